@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.16)
+project(corimp CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
+add_compile_options(-Wall -Wextra)
+
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs sensor_msgs message_generation)
+find_package(Eigen3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(nanoflann REQUIRED)
+set(OpenGL_GL_PREFERENCE GLVND)  # silences CMP0072 from Debian's mujoco config
+find_package(mujoco REQUIRED)
+# OpenBLAS directly (not the libblas.so alternative) so cblas_sgemm is always the optimised one.
+find_library(OPENBLAS_LIBRARY NAMES openblas REQUIRED)
+find_path(OPENBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas-pthread openblas REQUIRED)
+
+add_message_files(FILES RepairedEffort.msg)
+generate_messages(DEPENDENCIES std_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES corimp_core corimp_sim
+  CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs message_runtime
+)
+
+# ---- corimp_core: Eigen + HDF5 + BLAS only (no ROS, no MuJoCo) ----------------------------------
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*/*.cpp)
+add_library(corimp_core ${CORE_SOURCES})
+target_include_directories(corimp_core PUBLIC include ${HDF5_INCLUDE_DIRS} ${OPENBLAS_INCLUDE_DIR})
+target_link_libraries(corimp_core PUBLIC Eigen3::Eigen ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
+                      ${OPENBLAS_LIBRARY} nanoflann::nanoflann nlohmann_json::nlohmann_json)
+set_target_properties(corimp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---- corimp_sim: MuJoCo environments behind the rl/Env interface --------------------------------
+file(GLOB SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)
+if(SIM_SOURCES)
+  add_library(corimp_sim ${SIM_SOURCES})
+  target_link_libraries(corimp_sim PUBLIC corimp_core mujoco::mujoco)
+  target_compile_definitions(corimp_sim PUBLIC CORIMP_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
+endif()
+
+# ---- tools: thin mains over the libraries, one executable each ----------------------------------
+function(corimp_tool name)
+  add_executable(${name} src/tools/${name}.cpp)
+  target_link_libraries(${name} PRIVATE CLI11::CLI11 ${ARGN})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endfunction()
+
+corimp_tool(dataset_info     corimp_core)
+corimp_tool(corrupt_dataset  corimp_core)
+corimp_tool(impute_dataset   corimp_core)
+corimp_tool(dcor_matrix      corimp_core)
+
+if(CATKIN_ENABLE_TESTING)
+  add_subdirectory(test)
+endif()
+add_subdirectory(bench)

@@ -1,0 +1,16 @@
+# Benchmarks: each compares against a peer measured in the same run and prints the ratio. Not tests.
+function(corimp_bench name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE CLI11::CLI11 ${ARGN})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endfunction()
+
+# ---- data ----
+corimp_bench(bench_hdf5_io  corimp_core)
+corimp_bench(bench_dcor     corimp_core)
+
+# ---- nn / corimp ----
+
+# ---- mice / knn ----
+
+# ---- sim ----

@@ -1,0 +1,28 @@
+#pragma once
+// Output files appear complete or not at all: writers fill "<path>.tmp-<pid>" and rename at the end.
+
+#include <string>
+
+namespace corimp {
+
+/// \brief A temporary sibling of `target` that becomes `target` on commit() and is removed otherwise.
+class AtomicFile {
+ public:
+  /// Throws Error if `target` names a directory or its directory does not exist.
+  explicit AtomicFile(std::string target);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  /// where to write
+  const std::string& tempPath() const { return temp_; }
+  /// rename the temporary file onto the target
+  void commit();
+
+ private:
+  std::string target_;
+  std::string temp_;
+  bool committed_ = false;
+};
+
+}  // namespace corimp

@@ -1,0 +1,35 @@
+#pragma once
+// A D4RL-style dataset held in memory: one row per environment step.
+
+#include <map>
+#include <string>
+
+#include "corimp/data/matrix.h"
+
+namespace corimp {
+
+/// \brief Provenance written as HDF5 attributes of the `metadata` group (env, policy, seed, missing spec...).
+using Metadata = std::map<std::string, std::string>;
+
+/// \brief The columns of a D4RL file plus corimp's action mask; all row counts are equal.
+struct Transitions {
+  MatrixF observations;       ///< N x S
+  MatrixF actions;            ///< N x A; missing entries hold 0.0, the mask is the truth
+  VectorF rewards;            ///< N
+  FlagVector terminals;       ///< N, true termination of the episode at this step
+  FlagVector timeouts;        ///< N, episode cut by the time limit at this step
+  MatrixF next_observations;  ///< N x S
+  ActionMask action_mask;     ///< N x A, 1 = observed; all ones when the data is complete
+  MatrixF qpos;               ///< N x nq or empty (`infos/qpos`)
+  MatrixF qvel;               ///< N x nv or empty (`infos/qvel`)
+  Metadata metadata;
+
+  Eigen::Index rows() const { return observations.rows(); }
+  Eigen::Index stateDim() const { return observations.cols(); }
+  Eigen::Index actionDim() const { return actions.cols(); }
+
+  /// Throws Error naming `source` if the columns disagree in rows or widths, or hold NaN/inf.
+  void validate(const std::string& source) const;
+};
+
+}  // namespace corimp

@@ -1,0 +1,33 @@
+# Unit tests (gtest via catkin, so `catkin_make run_tests` and plain `ctest` both run them) and
+# cross-checks against the reference implementations (h5py, scikit-learn, PyTorch) run by /usr/bin/python3.
+find_package(GTest REQUIRED)
+set(CORIMP_PYTHON /usr/bin/python3)
+
+# corimp_gtest(<name> <libraries...>): test/<name>.cpp linked with gtest_main.
+function(corimp_gtest name)
+  catkin_add_gtest(${name} ${name}.cpp WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  target_link_libraries(${name} ${ARGN} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE CORIMP_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+endfunction()
+
+# corimp_pytest(<name>): test/<name>.py run with Debian's python, given the tool directory.
+function(corimp_pytest name)
+  add_test(NAME ${name} COMMAND ${CORIMP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py
+           --bin ${CMAKE_BINARY_DIR}/bin --work ${CMAKE_CURRENT_BINARY_DIR}/${name}_work)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+endfunction()
+
+# ---- data / missing / metrics / simple imputers ----
+corimp_gtest(test_transitions      corimp_core)
+corimp_gtest(test_hdf5_dataset     corimp_core)
+corimp_gtest(test_missing          corimp_core)
+corimp_gtest(test_metrics          corimp_core)
+corimp_gtest(test_simple_imputers  corimp_core)
+corimp_pytest(check_h5py_roundtrip)
+corimp_pytest(check_tools_errors)
+
+# ---- nn / corimp ----
+
+# ---- mice / knn ----
+
+# ---- sim ----
