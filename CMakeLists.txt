@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(corimp CXX)
+project(corimp C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -53,10 +53,10 @@ function(corimp_tool name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endfunction()
 
-corimp_tool(dataset_info     corimp_core)
-corimp_tool(corrupt_dataset  corimp_core)
-corimp_tool(impute_dataset   corimp_core)
-corimp_tool(dcor_matrix      corimp_core)
+# corimp_tool(dataset_info     corimp_core)
+# corimp_tool(corrupt_dataset  corimp_core)
+# corimp_tool(impute_dataset   corimp_core)
+# corimp_tool(dcor_matrix      corimp_core)
 
 if(CATKIN_ENABLE_TESTING)
   add_subdirectory(test)

@@ -6,8 +6,6 @@ function(corimp_bench name)
 endfunction()
 
 # ---- data ----
-corimp_bench(bench_hdf5_io  corimp_core)
-corimp_bench(bench_dcor     corimp_core)
 
 # ---- nn / corimp ----
 

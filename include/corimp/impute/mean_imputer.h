@@ -1,0 +1,23 @@
+#pragma once
+
+#include "corimp/impute/imputer.h"
+
+namespace corimp {
+
+/// \brief Fills each missing entry with its column's mean over the observed entries of the fit data.
+class MeanImputer : public Imputer {
+ public:
+  std::string name() const override { return "mean"; }
+  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) override;
+  MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
+  ModelState save() const override;
+  void load(const ModelState& state) override;
+
+  /// per-column means learned by fit()
+  const RowVectorF& means() const { return means_; }
+
+ private:
+  RowVectorF means_;
+};
+
+}  // namespace corimp

@@ -1,0 +1,17 @@
+#pragma once
+
+#include "corimp/impute/imputer.h"
+
+namespace corimp {
+
+/// \brief Fills missing entries with 0.0 — what a dataset with dropped channels already holds.
+class ZeroImputer : public Imputer {
+ public:
+  std::string name() const override { return "zero"; }
+  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) override;
+  MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
+  ModelState save() const override;
+  void load(const ModelState& state) override;
+};
+
+}  // namespace corimp

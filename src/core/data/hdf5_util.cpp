@@ -1,0 +1,164 @@
+#include "hdf5_util.h"
+
+#include <filesystem>
+#include <sstream>
+
+#include "corimp/data/error.h"
+
+namespace corimp::hdf5 {
+
+namespace fs = std::filesystem;
+
+void quietErrors() {
+  static const bool silenced = [] {
+    H5::Exception::dontPrint();
+    return true;
+  }();
+  (void)silenced;
+}
+
+H5::H5File openForReading(const std::string& path) {
+  quietErrors();
+  if (!fs::exists(path)) throw Error(path + ": no such file");
+  if (fs::is_directory(path)) throw Error(path + ": is a directory, expected an HDF5 file");
+  if (H5::H5File::isHdf5(path) <= 0) throw Error(path + ": not an HDF5 file");
+  try {
+    return H5::H5File(path, H5F_ACC_RDONLY);
+  } catch (const H5::Exception& e) {
+    throw Error(path + ": cannot open HDF5 file (" + e.getDetailMsg() + ")");
+  }
+}
+
+bool exists(const H5::H5File& file, const std::string& key) {
+  // H5Lexists fails (rather than returning false) when an intermediate group is missing: walk the path.
+  std::string prefix;
+  std::stringstream parts(key);
+  for (std::string part; std::getline(parts, part, '/');) {
+    if (part.empty()) continue;
+    prefix += (prefix.empty() ? "" : "/") + part;
+    if (H5Lexists(file.getId(), prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+  }
+  return !prefix.empty();
+}
+
+static H5::DataSet openDataset(const H5::H5File& file, const std::string& key, const std::string& source) {
+  if (!exists(file, key)) throw Error(source + ": missing key '" + key + "'");
+  try {
+    return file.openDataSet(key);
+  } catch (const H5::Exception&) {
+    throw Error(source + ": '" + key + "' is not a dataset");
+  }
+}
+
+std::vector<hsize_t> shape(const H5::H5File& file, const std::string& key, const std::string& source) {
+  const H5::DataSpace space = openDataset(file, key, source).getSpace();
+  std::vector<hsize_t> dims(space.getSimpleExtentNdims());
+  space.getSimpleExtentDims(dims.data());
+  return dims;
+}
+
+// Rows x cols of a dataset that must be 1-D, or 2-D; a 1-D dataset is a column.
+static std::pair<hsize_t, hsize_t> matrixShape(const std::vector<hsize_t>& dims, const std::string& source,
+                                               const std::string& key) {
+  if (dims.size() == 1) return {dims[0], 1};
+  if (dims.size() == 2) return {dims[0], dims[1]};
+  throw Error(source + ": '" + key + "' has " + std::to_string(dims.size()) + " dimensions, expected 1 or 2");
+}
+
+MatrixF readFloatMatrix(const H5::H5File& file, const std::string& key, const std::string& source) {
+  const H5::DataSet dataset = openDataset(file, key, source);
+  const H5T_class_t cls = dataset.getTypeClass();
+  if (cls != H5T_FLOAT && cls != H5T_INTEGER)
+    throw Error(source + ": '" + key + "' is not numeric, expected float32");
+  const auto [rows, cols] = matrixShape(shape(file, key, source), source, key);
+  MatrixF values(rows, cols);
+  if (values.size() > 0) dataset.read(values.data(), H5::PredType::NATIVE_FLOAT);
+  return values;
+}
+
+FlagVector readFlags(const H5::H5File& file, const std::string& key, const std::string& source) {
+  const H5::DataSet dataset = openDataset(file, key, source);
+  const auto [rows, cols] = matrixShape(shape(file, key, source), source, key);
+  if (cols != 1) throw Error(source + ": '" + key + "' has shape (" + std::to_string(rows) + ", " +
+                             std::to_string(cols) + "), expected (N,)");
+  FlagVector flags(rows);
+  if (rows == 0) return flags;
+  const H5::DataType type = dataset.getDataType();
+  if (type.getClass() == H5T_ENUM && type.getSize() == 1) {
+    // An enum does not convert to an integer type; read it with its own 1-byte type.
+    dataset.read(flags.data(), type);
+  } else if (type.getClass() == H5T_INTEGER || type.getClass() == H5T_FLOAT) {
+    dataset.read(flags.data(), H5::PredType::NATIVE_UINT8);
+  } else {
+    throw Error(source + ": '" + key + "' is not boolean");
+  }
+  for (Eigen::Index i = 0; i < flags.size(); ++i) flags[i] = flags[i] != 0;
+  return flags;
+}
+
+ActionMask readMask(const H5::H5File& file, const std::string& key, const std::string& source) {
+  const H5::DataSet dataset = openDataset(file, key, source);
+  const std::vector<hsize_t> dims = shape(file, key, source);
+  if (dims.size() != 2) throw Error(source + ": '" + key + "' must be 2-D (N x A)");
+  const H5::DataType type = dataset.getDataType();
+  ActionMask mask(dims[0], dims[1]);
+  if (mask.size() == 0) return mask;
+  if (type.getClass() == H5T_ENUM && type.getSize() == 1)
+    dataset.read(mask.data(), type);
+  else
+    dataset.read(mask.data(), H5::PredType::NATIVE_UINT8);
+  return mask;
+}
+
+H5::EnumType boolType() {
+  H5::EnumType type(H5::PredType::NATIVE_INT8);
+  std::int8_t no = 0, yes = 1;  // insert() takes void*
+  type.insert("FALSE", &no);
+  type.insert("TRUE", &yes);
+  return type;
+}
+
+void createParents(H5::H5File& file, const std::string& key) {
+  std::string prefix;
+  std::stringstream parts(key);
+  std::vector<std::string> names;
+  for (std::string part; std::getline(parts, part, '/');)
+    if (!part.empty()) names.push_back(part);
+  for (size_t i = 0; i + 1 < names.size(); ++i) {
+    prefix += (prefix.empty() ? "" : "/") + names[i];
+    if (!exists(file, prefix)) file.createGroup(prefix);
+  }
+}
+
+void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  type.setCset(H5T_CSET_UTF8);
+  H5::Attribute attribute = object.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  attribute.write(type, value);
+}
+
+std::string readStringAttribute(const H5::Attribute& attribute) {
+  const H5::DataType type = attribute.getDataType();
+  if (type.getClass() == H5T_STRING) {
+    std::string value;
+    attribute.read(attribute.getStrType(), value);
+    return value;
+  }
+  // Numeric attributes (h5py writes Python ints/floats natively) are shown as text.
+  if (type.getClass() == H5T_INTEGER && attribute.getSpace().getSimpleExtentNpoints() == 1) {
+    long long value = 0;
+    attribute.read(H5::PredType::NATIVE_LLONG, &value);
+    return std::to_string(value);
+  }
+  if (type.getClass() == H5T_FLOAT && attribute.getSpace().getSimpleExtentNpoints() == 1) {
+    double value = 0;
+    attribute.read(H5::PredType::NATIVE_DOUBLE, &value);
+    std::ostringstream text;
+    text.precision(17);
+    text << value;
+    return text.str();
+  }
+  return "<unsupported attribute type>";
+}
+
+}  // namespace corimp::hdf5

@@ -1,0 +1,45 @@
+#pragma once
+// Private HDF5 helpers shared by the dataset and model-file code: every failure becomes a corimp::Error
+// that names the file and the key, instead of HDF5's multi-line error stack.
+
+#include <H5Cpp.h>
+
+#include <string>
+#include <vector>
+
+#include "corimp/data/matrix.h"
+
+namespace corimp::hdf5 {
+
+/// Opens `path` read-only; throws Error for a missing file, a directory or a non-HDF5 file.
+H5::H5File openForReading(const std::string& path);
+
+/// True if the slash-separated `key` (e.g. "infos/qpos") names an object in `file`.
+bool exists(const H5::H5File& file, const std::string& key);
+
+/// Shape of dataset `key`; throws Error naming `source` and `key` if absent.
+std::vector<hsize_t> shape(const H5::H5File& file, const std::string& key, const std::string& source);
+
+/// Reads a 1-D or 2-D numeric dataset as float, shaped rows x cols (1-D reads as N x 1).
+MatrixF readFloatMatrix(const H5::H5File& file, const std::string& key, const std::string& source);
+
+/// Reads a 1-D (or N x 1) bool/integer dataset as 0/1 bytes; h5py bools are int8 enums.
+FlagVector readFlags(const H5::H5File& file, const std::string& key, const std::string& source);
+
+/// Reads a 2-D uint8 dataset.
+ActionMask readMask(const H5::H5File& file, const std::string& key, const std::string& source);
+
+/// h5py's representation of numpy bool: an enum over int8 with FALSE = 0 and TRUE = 1.
+H5::EnumType boolType();
+
+/// Creates the groups on the way to `key` (like h5py's create_dataset("a/b/c")).
+void createParents(H5::H5File& file, const std::string& key);
+
+/// Writes / reads a variable-length UTF-8 string attribute (what h5py writes for a Python str).
+void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value);
+std::string readStringAttribute(const H5::Attribute& attribute);
+
+/// Silences HDF5's own error printing once per process; our messages replace it.
+void quietErrors();
+
+}  // namespace corimp::hdf5

@@ -1,0 +1,66 @@
+#include "corimp/data/model_file.h"
+
+#include "corimp/data/atomic_file.h"
+#include "corimp/data/error.h"
+#include "hdf5_util.h"
+
+namespace corimp {
+
+const MatrixF& ModelState::array(const std::string& name) const {
+  const auto it = arrays.find(name);
+  if (it == arrays.end()) throw Error("model: missing array '" + name + "'");
+  return it->second;
+}
+
+const std::string& ModelState::attribute(const std::string& name) const {
+  const auto it = attributes.find(name);
+  if (it == attributes.end()) throw Error("model: missing attribute '" + name + "'");
+  return it->second;
+}
+
+void writeModelFile(const std::string& path, const ModelState& state) {
+  hdf5::quietErrors();
+  AtomicFile output(path);
+  try {
+    H5::H5File file(output.tempPath(), H5F_ACC_TRUNC);
+    for (const auto& [name, values] : state.arrays) {
+      hdf5::createParents(file, name);
+      const hsize_t dims[2] = {static_cast<hsize_t>(values.rows()), static_cast<hsize_t>(values.cols())};
+      H5::DataSet dataset = file.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims));
+      if (values.size() > 0) dataset.write(values.data(), H5::PredType::NATIVE_FLOAT);
+    }
+    H5::Group root = file.openGroup("/");
+    for (const auto& [name, value] : state.attributes) hdf5::writeStringAttribute(root, name, value);
+    file.close();
+  } catch (const H5::Exception& e) {
+    throw Error(path + ": cannot write model (" + e.getDetailMsg() + ")");
+  }
+  output.commit();
+}
+
+ModelState readModelFile(const std::string& path) {
+  const H5::H5File file = hdf5::openForReading(path);
+  ModelState state;
+  try {
+    const H5::Group root = file.openGroup("/");
+    for (int i = 0; i < root.getNumAttrs(); ++i) {
+      const H5::Attribute attribute = root.openAttribute(static_cast<unsigned>(i));
+      state.attributes[attribute.getName()] = hdf5::readStringAttribute(attribute);
+    }
+    // Visit every dataset, depth first, keeping the slash-separated path as its name.
+    std::vector<std::string> names;
+    H5Ovisit(
+        file.getId(), H5_INDEX_NAME, H5_ITER_NATIVE,
+        [](hid_t, const char* name, const H5O_info_t* info, void* out) -> herr_t {
+          if (info->type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(out)->push_back(name);
+          return 0;
+        },
+        &names);
+    for (const std::string& name : names) state.arrays[name] = hdf5::readFloatMatrix(file, name, path);
+  } catch (const H5::Exception& e) {
+    throw Error(path + ": cannot read model (" + e.getDetailMsg() + ")");
+  }
+  return state;
+}
+
+}  // namespace corimp

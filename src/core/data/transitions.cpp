@@ -1,0 +1,51 @@
+#include "corimp/data/transitions.h"
+
+#include "corimp/data/error.h"
+
+namespace corimp {
+
+namespace {
+
+std::string shapeText(Eigen::Index rows, Eigen::Index cols) {
+  return "(" + std::to_string(rows) + ", " + std::to_string(cols) + ")";
+}
+
+void requireRows(const std::string& source, const std::string& key, Eigen::Index rows, Eigen::Index expected) {
+  if (rows != expected)
+    throw Error(source + ": '" + key + "' has " + std::to_string(rows) + " rows, 'observations' has " +
+                std::to_string(expected));
+}
+
+void requireFinite(const std::string& source, const std::string& key, const MatrixF& values) {
+  if (!values.allFinite()) {
+    for (Eigen::Index i = 0; i < values.rows(); ++i)
+      if (!values.row(i).allFinite())
+        throw Error(source + ": '" + key + "' holds NaN or inf at row " + std::to_string(i));
+  }
+}
+
+}  // namespace
+
+void Transitions::validate(const std::string& source) const {
+  const Eigen::Index n = rows();
+  requireRows(source, "actions", actions.rows(), n);
+  requireRows(source, "rewards", rewards.rows(), n);
+  requireRows(source, "terminals", terminals.rows(), n);
+  requireRows(source, "timeouts", timeouts.rows(), n);
+  requireRows(source, "next_observations", next_observations.rows(), n);
+  if (next_observations.cols() != stateDim())
+    throw Error(source + ": 'next_observations' has shape " + shapeText(next_observations.rows(), next_observations.cols()) +
+                ", expected " + shapeText(n, stateDim()));
+  if (action_mask.rows() != n || action_mask.cols() != actionDim())
+    throw Error(source + ": 'action_mask' has shape " + shapeText(action_mask.rows(), action_mask.cols()) +
+                ", expected " + shapeText(n, actionDim()) + " like 'actions'");
+  if (qpos.size() > 0) requireRows(source, "infos/qpos", qpos.rows(), n);
+  if (qvel.size() > 0) requireRows(source, "infos/qvel", qvel.rows(), n);
+  if ((action_mask.array() > 1).any()) throw Error(source + ": 'action_mask' holds values other than 0 and 1");
+  requireFinite(source, "observations", observations);
+  requireFinite(source, "next_observations", next_observations);
+  requireFinite(source, "actions", actions);
+  if (!rewards.allFinite()) requireFinite(source, "rewards", MatrixF(rewards));
+}
+
+}  // namespace corimp

@@ -1,0 +1,39 @@
+#include "corimp/impute/imputer_factory.h"
+
+#include "corimp/data/error.h"
+#include "corimp/impute/mean_imputer.h"
+#include "corimp/impute/zero_imputer.h"
+
+namespace corimp {
+
+std::vector<std::string> imputerMethods() { return {"zero", "mean"}; }
+
+std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerOptions& options) {
+  (void)options;
+  if (method == "zero") return std::make_unique<ZeroImputer>();
+  if (method == "mean") return std::make_unique<MeanImputer>();
+  std::string valid;
+  for (const std::string& name : imputerMethods()) valid += (valid.empty() ? "" : ", ") + name;
+  throw Error("unknown imputation method '" + method + "' (valid: " + valid + ")");
+}
+
+void saveImputer(const Imputer& imputer, const std::string& path, const Metadata& extra) {
+  ModelState state = imputer.save();
+  for (const auto& [key, value] : extra) state.attributes.emplace(key, value);
+  writeModelFile(path, state);
+}
+
+std::unique_ptr<Imputer> loadImputer(const std::string& path) {
+  const ModelState state = readModelFile(path);
+  const auto method = state.attributes.find("method");
+  if (method == state.attributes.end()) throw Error(path + ": not an imputer model (no 'method' attribute)");
+  std::unique_ptr<Imputer> imputer = makeImputer(method->second);
+  try {
+    imputer->load(state);
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
+  return imputer;
+}
+
+}  // namespace corimp
