@@ -20,6 +20,7 @@ endfunction()
 # ---- data / missing / metrics / simple imputers ----
 
 # ---- nn / corimp ----
+corimp_gtest(test_nn_layers        corimp_core)
 
 # ---- mice / knn ----
 
