@@ -23,5 +23,13 @@ endfunction()
 corimp_gtest(test_nn_layers        corimp_core)
 
 # ---- mice / knn ----
+corimp_gtest(test_bayesian_ridge   corimp_core)
+corimp_gtest(test_mice_imputer     corimp_core)
+corimp_gtest(test_knn_imputer      corimp_core)
+# imputer_check_runner: fits/imputes arrays written by check_mice_knn_sklearn.py (scikit-learn side).
+add_executable(imputer_check_runner imputer_check_runner.cpp)
+target_link_libraries(imputer_check_runner PRIVATE corimp_core CLI11::CLI11)
+set_target_properties(imputer_check_runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_pytest(check_mice_knn_sklearn)
 
 # ---- sim ----

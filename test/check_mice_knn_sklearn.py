@@ -1,0 +1,144 @@
+"""Cross-check: corimp's MICE and KNN imputers give scikit-learn's answers (within 1e-4).
+
+The same float32 actions and masks go to scikit-learn (float64, NaN where the mask is 0) and to
+imputer_check_runner. Scenarios: the paper's protocol (c dims chosen once, each row masked on them
+with probability p), independent per-entry masking, fit on one set and impute another (transform
+semantics), and a model saved and reloaded in between.
+
+KNN: scikit-learn 1.2 still averages donors with NaN distance (no shared coordinate) when fewer
+than k finite-distance donors exist; corimp follows the 2024 fix (#29135). With independent masking
+the reference therefore uses a weights callable giving NaN distances weight 0, which is the fix.
+"""
+import argparse
+import os
+import subprocess
+import sys
+import warnings
+
+import h5py
+import numpy as np
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.experimental import enable_iterative_imputer  # noqa: F401
+from sklearn.impute import IterativeImputer, KNNImputer
+
+TOLERANCE = 1e-4
+
+
+def correlated_actions(rng, rows, dims):
+    """Actions in [-1, 1] driven by 3 latent factors, like a locomotion policy's efforts."""
+    latent = rng.standard_normal((rows, 3))
+    mixing = rng.standard_normal((3, dims))
+    return np.tanh(0.6 * latent @ mixing + 0.2 * rng.standard_normal((rows, dims))).astype(np.float32)
+
+
+def block_mask(rng, rows, dims, missing_dims, rate):
+    """Paper protocol: `missing_dims` columns chosen once; each row loses all of them with prob `rate`."""
+    chosen = rng.choice(dims, size=missing_dims, replace=False)
+    mask = np.ones((rows, dims), dtype=np.uint8)
+    dropped = rng.random(rows) < rate
+    mask[np.ix_(dropped, chosen)] = 0
+    return mask
+
+
+def entry_mask(rng, rows, dims, rate):
+    """Independent per-entry masking; every column keeps at least one observed value."""
+    mask = (rng.random((rows, dims)) >= rate).astype(np.uint8)
+    mask[0] = 1
+    return mask
+
+
+def with_nan(actions, mask):
+    values = actions.astype(np.float64)
+    values[mask == 0] = np.nan
+    return values
+
+
+def knn_without_nan_donors(distances):
+    return np.where(np.isnan(distances), 0.0, 1.0)
+
+
+def sklearn_reference(method, fit_actions, fit_mask, actions, mask):
+    fit_x = with_nan(fit_actions, fit_mask)
+    x = with_nan(actions, mask)
+    same = fit_actions is actions and fit_mask is mask
+    if method == "mice":
+        imputer = IterativeImputer(max_iter=10, tol=1e-3)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            result = imputer.fit_transform(fit_x) if same else imputer.fit(fit_x).transform(x)
+        return result, imputer.n_iter_
+    fixed = KNNImputer(n_neighbors=5, weights=knn_without_nan_donors).fit(fit_x).transform(x)
+    unfixed = KNNImputer(n_neighbors=5, weights="uniform").fit(fit_x).transform(x)
+    return fixed, f"1.2-uniform-differs-at={int((np.abs(fixed - unfixed) > TOLERANCE).sum())}"
+
+
+def run_corimp(args, method, name, fit_actions, fit_mask, actions, mask, reload):
+    os.makedirs(args.work, exist_ok=True)
+    input_path = os.path.join(args.work, f"{name}_{method}_in.h5")
+    output_path = os.path.join(args.work, f"{name}_{method}_out.h5")
+    with h5py.File(input_path, "w") as f:
+        f["fit_actions"] = fit_actions
+        f["fit_mask"] = fit_mask
+        f["actions"] = actions
+        f["mask"] = mask
+    command = [os.path.join(args.bin, "imputer_check_runner"), "--method", method,
+               "--input", input_path, "--output", output_path]
+    if reload:
+        command += ["--reload-via", os.path.join(args.work, f"{name}_{method}_model.h5")]
+    subprocess.run(command, check=True)
+    with h5py.File(output_path, "r") as f:
+        rounds = int(f.attrs["rounds"]) if "rounds" in f.attrs else None
+        return f["imputed"][()], rounds
+
+
+def check(args, name, fit_actions, fit_mask, actions=None, mask=None, reload=False):
+    if actions is None:
+        actions, mask = fit_actions, fit_mask
+    failures = 0
+    for method in ("mice", "knn"):
+        expected, sklearn_note = sklearn_reference(method, fit_actions, fit_mask, actions, mask)
+        got, rounds = run_corimp(args, method, name, fit_actions, fit_mask, actions, mask, reload)
+        diff = float(np.max(np.abs(got.astype(np.float64) - expected)))
+        observed_exact = bool(np.array_equal(got[mask == 1], actions[mask == 1]))
+        ok = diff < TOLERANCE and observed_exact and (method == "knn" or rounds == sklearn_note)
+        failures += not ok
+        detail = f"rounds={rounds} sklearn_rounds={sklearn_note}" if method == "mice" else sklearn_note
+        print(f"{'ok  ' if ok else 'FAIL'} {name:28s} {method:4s} rows={actions.shape[0]:5d} "
+              f"missing={int((mask == 0).sum()):5d} max|diff|={diff:.2e} observed_exact={observed_exact} {detail}")
+    return failures
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--bin", required=True)
+    parser.add_argument("--work", required=True)
+    args = parser.parse_args()
+    rng = np.random.default_rng(20240)
+
+    failures = 0
+    actions = correlated_actions(rng, 800, 6)
+    failures += check(args, "paper_block_c2_p0.5", actions, block_mask(rng, 800, 6, 2, 0.5))
+    actions = correlated_actions(rng, 600, 6)
+    failures += check(args, "paper_block_c3_p0.3", actions, block_mask(rng, 600, 6, 3, 0.3))
+    actions = correlated_actions(rng, 500, 6)
+    failures += check(args, "entry_p0.3", actions, entry_mask(rng, 500, 6, 0.3))
+
+    actions = correlated_actions(rng, 400, 3)
+    failures += check(args, "entry_p0.5_3dims", actions, entry_mask(rng, 400, 3, 0.5))
+    # Few rows, many holes: some receivers have fewer than k finite-distance donors (the #29135 case).
+    actions = correlated_actions(rng, 12, 3)
+    failures += check(args, "entry_p0.6_12rows", actions, entry_mask(rng, 12, 3, 0.6))
+
+    fit_actions = correlated_actions(rng, 700, 6)
+    fit_mask = block_mask(rng, 700, 6, 2, 0.5)
+    new_actions = correlated_actions(rng, 300, 6)
+    failures += check(args, "transform_block_to_entry", fit_actions, fit_mask,
+                      new_actions, entry_mask(rng, 300, 6, 0.25), reload=False)
+    failures += check(args, "transform_reloaded_model", fit_actions, fit_mask,
+                      new_actions, block_mask(rng, 300, 6, 2, 0.5), reload=True)
+    print("all checks passed" if failures == 0 else f"{failures} checks failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
