@@ -21,6 +21,11 @@ endfunction()
 
 # ---- nn / corimp ----
 corimp_gtest(test_nn_layers        corimp_core)
+# nn_torch_step: the C++ side of check_nn_torch.py (Adam and training steps compared with PyTorch).
+add_executable(nn_torch_step nn_torch_step.cpp)
+target_link_libraries(nn_torch_step PRIVATE corimp_core)
+set_target_properties(nn_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_pytest(check_nn_torch)
 
 # ---- mice / knn ----
 corimp_gtest(test_bayesian_ridge   corimp_core)

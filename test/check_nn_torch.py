@@ -1,0 +1,129 @@
+#!/usr/bin/env python3
+"""corimp::nn against PyTorch: three Adam steps (with and without weight decay) and two full training
+steps (forward, Huber or MSE loss, backward, Adam) of a fixed Linear-ReLU-Linear-Tanh-Linear-Clamp
+network must give torch's numbers within 1e-5. The C++ side is bin/nn_torch_step."""
+import argparse
+import pathlib
+import struct
+import subprocess
+import sys
+
+import numpy as np
+import torch
+
+TOLERANCE = 1e-5
+
+
+def write_arrays(path, arrays):
+    with open(path, "wb") as f:
+        f.write(struct.pack("<I", len(arrays)))
+        for name, value in arrays.items():
+            value = np.atleast_2d(np.asarray(value, dtype=np.float32))
+            encoded = name.encode()
+            f.write(struct.pack("<I", len(encoded)) + encoded + struct.pack("<II", *value.shape))
+            f.write(np.ascontiguousarray(value).tobytes())
+
+
+def read_arrays(path):
+    data = pathlib.Path(path).read_bytes()
+    (count,), offset = struct.unpack_from("<I", data), 4
+    arrays = {}
+    for _ in range(count):
+        (length,) = struct.unpack_from("<I", data, offset)
+        offset += 4
+        name = data[offset:offset + length].decode()
+        offset += length
+        rows, cols = struct.unpack_from("<II", data, offset)
+        offset += 8
+        arrays[name] = np.frombuffer(data, np.float32, rows * cols, offset).reshape(rows, cols)
+        offset += 4 * rows * cols
+    return arrays
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin", required=True)
+    parser.add_argument("--work", required=True)
+    args = parser.parse_args()
+    work = pathlib.Path(args.work)
+    work.mkdir(parents=True, exist_ok=True)
+    torch.manual_seed(0)
+    torch.set_num_threads(1)
+
+    net = torch.nn.Sequential(torch.nn.Linear(5, 16), torch.nn.ReLU(), torch.nn.Linear(16, 12), torch.nn.Tanh(),
+                              torch.nn.Linear(12, 3))
+    with torch.no_grad():
+        net[4].bias.copy_(torch.tensor([0.9, -0.9, 0.0]))  # some outputs start beyond the clamp
+    low, high = -0.8, 0.8
+    x = torch.randn(32, 5)
+    y = torch.randn(32, 3)  # about a third of |prediction - y| exceed the Huber delta of 1
+    inputs = {"x": x, "y": y, "lr": 1e-3, "huber_delta": 1.0, "clamp_low": low, "clamp_high": high}
+    linears = [net[0], net[2], net[4]]
+    for k, layer in enumerate(linears):
+        inputs[f"layer{k}/weight"] = layer.weight.detach().numpy()
+        inputs[f"layer{k}/bias"] = layer.bias.detach().numpy()
+    adam_param = torch.randn(4, 6)
+    adam_grads = [torch.randn(4, 6) * scale for scale in (1.0, 0.01, 3.0)]
+    inputs.update({"adam/param": adam_param, "adam/lr": 1e-2, "adam/weight_decay": 0.1})
+    inputs.update({f"adam/grad{i}": g for i, g in enumerate(adam_grads)})
+    write_arrays(work / "inputs.bin", {k: (v.numpy() if torch.is_tensor(v) else v) for k, v in inputs.items()})
+
+    subprocess.run([str(pathlib.Path(args.bin) / "nn_torch_step"), str(work / "inputs.bin"),
+                    str(work / "outputs.bin")], check=True)
+    ours = read_arrays(work / "outputs.bin")
+
+    expected = {}
+    for variant, decay in (("plain", 0.0), ("decay", 0.1)):
+        param = adam_param.clone().requires_grad_(True)
+        optimiser = torch.optim.Adam([param], lr=1e-2, weight_decay=decay)
+        for step, grad in enumerate(adam_grads):
+            param.grad = grad.clone()
+            optimiser.step()
+            expected[f"adam_{variant}/param{step}"] = param.detach().numpy().copy()
+
+    initial = {k: v.detach().clone() for k, v in net.state_dict().items()}
+    for loss_name, loss_function in (("huber", lambda p, t: torch.nn.functional.huber_loss(p, t, delta=1.0)),
+                                     ("mse", torch.nn.functional.mse_loss)):
+        net.load_state_dict(initial)
+        optimiser = torch.optim.Adam(net.parameters(), lr=1e-3)
+        for step in range(2):
+            prefix = f"{loss_name}/step{step}/"
+            inp = x.clone().requires_grad_(True)
+            output = torch.clamp(net(inp), low, high)
+            loss = loss_function(output, y)
+            optimiser.zero_grad()
+            loss.backward()
+            expected[prefix + "output"] = output.detach().numpy()
+            expected[prefix + "loss"] = loss.item()
+            expected[prefix + "input_grad"] = inp.grad.numpy()
+            for i, parameter in enumerate(net.parameters()):
+                expected[prefix + f"grad{i}"] = parameter.grad.numpy().copy()
+            optimiser.step()
+            for k, layer in enumerate(linears):
+                expected[prefix + f"updated/layer{k}/weight"] = layer.weight.detach().numpy().copy()
+                expected[prefix + f"updated/layer{k}/bias"] = layer.bias.detach().numpy().copy()
+
+    failures = 0
+    for name, value in expected.items():
+        value = np.atleast_2d(np.asarray(value, dtype=np.float32))
+        if name not in ours:
+            print(f"FAIL {name}: not written by nn_torch_step")
+            failures += 1
+            continue
+        mine = ours[name].reshape(value.shape)
+        error = float(np.max(np.abs(mine - value)))
+        ok = error <= TOLERANCE
+        failures += not ok
+        print(f"{'ok  ' if ok else 'FAIL'} {name:32s} max |corimp - torch| = {error:.2e}")
+    clamped = float(np.mean(np.abs(expected["huber/step0/output"]) >= high))
+    huber_linear = float(np.mean(np.abs(expected["huber/step0/output"] - y.numpy()) > 1.0))
+    print(f"clamped outputs {clamped:.2f}, Huber entries in the linear regime {huber_linear:.2f}")
+    if clamped == 0.0 or huber_linear == 0.0:
+        print("FAIL the fixture no longer exercises the clamp and both Huber branches")
+        failures += 1
+    print(f"{len(expected) - failures}/{len(expected)} arrays match torch within {TOLERANCE}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
