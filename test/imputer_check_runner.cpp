@@ -5,23 +5,13 @@
 #include <iostream>
 
 #include "corimp/data/error.h"
-#include "corimp/impute/knn_imputer.h"
+#include "corimp/impute/imputer_factory.h"
 #include "corimp/impute/mice_imputer.h"
-
-namespace {
-
-std::unique_ptr<corimp::Imputer> makeChecked(const std::string& method) {
-  if (method == "mice") return std::make_unique<corimp::MiceImputer>();
-  if (method == "knn") return std::make_unique<corimp::KnnImputer>();
-  throw corimp::Error("--method: expected mice or knn, got '" + method + "'");
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Fit an imputer on fit_actions/fit_mask and impute actions/mask"};
   std::string method, input, output, model;
-  app.add_option("--method", method, "mice | knn")->required();
+  app.add_option("--method", method, "an imputer method, e.g. mice | knn")->required();
   app.add_option("--input", input, "HDF5 file with fit_actions, fit_mask, actions, mask")->required();
   app.add_option("--output", output, "HDF5 file to write `imputed` to")->required();
   app.add_option("--reload-via", model, "save the fitted model to this file and impute with the reloaded one");
@@ -29,12 +19,11 @@ int main(int argc, char** argv) {
   try {
     const corimp::ModelState data = corimp::readModelFile(input);
     const auto toMask = [](const corimp::MatrixF& values) { return corimp::ActionMask(values.cast<std::uint8_t>()); };
-    std::unique_ptr<corimp::Imputer> imputer = makeChecked(method);
+    std::unique_ptr<corimp::Imputer> imputer = corimp::makeImputer(method);
     imputer->fit(data.array("fit_actions"), toMask(data.array("fit_mask")), corimp::MatrixF());
     if (!model.empty()) {
-      corimp::writeModelFile(model, imputer->save());
-      imputer = makeChecked(method);
-      imputer->load(corimp::readModelFile(model));
+      corimp::saveImputer(*imputer, model);
+      imputer = corimp::loadImputer(model);
     }
     corimp::ModelState result;
     result.arrays["imputed"] = imputer->impute(data.array("actions"), toMask(data.array("mask")), corimp::MatrixF());

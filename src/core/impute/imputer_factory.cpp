@@ -1,17 +1,21 @@
 #include "corimp/impute/imputer_factory.h"
 
 #include "corimp/data/error.h"
+#include "corimp/impute/knn_imputer.h"
 #include "corimp/impute/mean_imputer.h"
+#include "corimp/impute/mice_imputer.h"
 #include "corimp/impute/zero_imputer.h"
 
 namespace corimp {
 
-std::vector<std::string> imputerMethods() { return {"zero", "mean"}; }
+std::vector<std::string> imputerMethods() { return {"zero", "mean", "mice", "knn"}; }
 
 std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerOptions& options) {
   (void)options;
   if (method == "zero") return std::make_unique<ZeroImputer>();
   if (method == "mean") return std::make_unique<MeanImputer>();
+  if (method == "mice") return std::make_unique<MiceImputer>(options.mice_max_iter, options.mice_tol);
+  if (method == "knn") return std::make_unique<KnnImputer>(options.knn_neighbors);
   std::string valid;
   for (const std::string& name : imputerMethods()) valid += (valid.empty() ? "" : ", ") + name;
   throw Error("unknown imputation method '" + method + "' (valid: " + valid + ")");

@@ -254,11 +254,16 @@ void MiceImputer::load(const ModelState& state) {
     sequence.push_back(Step{static_cast<Index>(feature), coefficients.row(s).head(p - 1).transpose(),
                             coefficients(s, p - 1)});
   }
+  int max_iter = 0;
+  int rounds = 0;
   try {
-    rounds_ = std::stoi(state.attribute("rounds"));
+    max_iter = std::stoi(state.attribute("max_iter"));
+    rounds = std::stoi(state.attribute("rounds"));
   } catch (const std::logic_error&) {
-    throw Error("mice model: attribute 'rounds' is not an integer");
+    throw Error("mice model: attributes 'max_iter' and 'rounds' must be integers");
   }
+  max_iter_ = max_iter;
+  rounds_ = rounds;
   means_ = means;
   sequence_ = std::move(sequence);
 }
