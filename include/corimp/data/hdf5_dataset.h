@@ -22,6 +22,10 @@ enum class MissingAs {
 /// Parses "none" | "nan" | "zero"; throws Error otherwise.
 MissingAs parseMissingAs(const std::string& text);
 
+/// True for a repaired dataset (metadata `imputed_by` set): its actions where the mask is 0 hold the
+/// imputer's estimates. Otherwise they hold 0.0, and reading and writing enforce it.
+bool holdsImputedValues(const Metadata& metadata);
+
 /// \brief What readDataset found out about the file beyond its arrays.
 struct DatasetReadReport {
   bool had_mask = false;                   ///< the file carries `action_mask`
@@ -40,6 +44,7 @@ Transitions readDataset(const std::string& path, MissingAs missing_as = MissingA
 struct DatasetWriteOptions {
   int gzip_level = 0;       ///< 0 = no compression, 1..9 = gzip level (D4RL used gzip)
   hsize_t chunk_rows = 0;   ///< rows per HDF5 chunk; 0 = about 1 MiB per chunk
+  bool keep_imputed_values = false;  ///< write actions where the mask is 0 as given (a repaired dataset)
 };
 
 /// \brief Writes a D4RL-layout file of unknown length by appending rows; the file appears only on finish().
@@ -67,7 +72,8 @@ class DatasetWriter {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Writes a whole dataset in one go (the same code path as DatasetWriter).
-void writeDataset(const std::string& path, const Transitions& data, const DatasetWriteOptions& options = {});
+/// Writes a whole dataset in one go (the same code path as DatasetWriter); keep_imputed_values is
+/// taken from holdsImputedValues(data.metadata).
+void writeDataset(const std::string& path, const Transitions& data, DatasetWriteOptions options = {});
 
 }  // namespace corimp

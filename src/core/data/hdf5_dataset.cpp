@@ -17,6 +17,8 @@ MissingAs parseMissingAs(const std::string& text) {
   throw Error("--missing-as: '" + text + "' is not one of nan, zero, none");
 }
 
+bool holdsImputedValues(const Metadata& metadata) { return metadata.count("imputed_by") > 0; }
+
 // ---------------------------------------------------------------------------------------------
 // Reading
 
@@ -91,10 +93,13 @@ Transitions readDataset(const std::string& path, MissingAs missing_as, DatasetRe
     data.next_observations = found.derived_next_observations ? deriveNextObservations(data.observations, data.timeouts)
                                                              : readTable(file, "next_observations", path);
 
+    data.metadata = readMetadata(file);
     found.had_mask = hdf5::exists(file, "action_mask");
     if (found.had_mask) {
       data.action_mask = hdf5::readMask(file, "action_mask", path);
-      if (data.action_mask.rows() == data.actions.rows() && data.action_mask.cols() == data.actions.cols())
+      const bool same_shape =
+          data.action_mask.rows() == data.actions.rows() && data.action_mask.cols() == data.actions.cols();
+      if (same_shape && !holdsImputedValues(data.metadata))
         data.actions = (data.action_mask.array() == 0).select(0.0f, data.actions);
     } else {
       data.action_mask = maskFromValues(data.actions, missing_as);
@@ -105,7 +110,6 @@ Transitions readDataset(const std::string& path, MissingAs missing_as, DatasetRe
     }
     if (hdf5::exists(file, "infos/qpos")) data.qpos = readTable(file, "infos/qpos", path);
     if (hdf5::exists(file, "infos/qvel")) data.qvel = readTable(file, "infos/qvel", path);
-    data.metadata = readMetadata(file);
   } catch (const H5::Exception& e) {
     throw Error(path + ": cannot read dataset (" + e.getDetailMsg() + ")");
   }
@@ -282,9 +286,11 @@ class DatasetWriter::Impl {
     const hsize_t at = static_cast<hsize_t>(written_);
     const hsize_t n = static_cast<hsize_t>(count);
     try {
-      // Missing actions are stored as 0.0 whatever the caller held there: the mask is the truth.
+      // Missing actions are stored as 0.0 whatever the caller held there (the mask is the truth),
+      // except in a repaired dataset, whose missing entries carry the imputer's estimates.
       MatrixF actions = rows.actions.middleRows(first, count);
-      actions = (rows.action_mask.middleRows(first, count).array() == 0).select(0.0f, actions);
+      if (!options_.keep_imputed_values)
+        actions = (rows.action_mask.middleRows(first, count).array() == 0).select(0.0f, actions);
       observations_.write(rows.observations.row(first).data(), at, n);
       actions_.write(actions.data(), at, n);
       rewards_.write(rows.rewards.data() + first, at, n);
@@ -324,8 +330,9 @@ Eigen::Index DatasetWriter::rows() const { return impl_->rows(); }
 
 void DatasetWriter::finish(const Metadata& metadata) { impl_->finish(metadata); }
 
-void writeDataset(const std::string& path, const Transitions& data, const DatasetWriteOptions& options) {
+void writeDataset(const std::string& path, const Transitions& data, DatasetWriteOptions options) {
   data.validate(path);
+  options.keep_imputed_values = holdsImputedValues(data.metadata);
   DatasetWriter writer(path, data.stateDim(), data.actionDim(), options, data.qpos.cols(), data.qvel.cols());
   writer.append(data);
   writer.finish(data.metadata);

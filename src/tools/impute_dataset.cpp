@@ -1,0 +1,124 @@
+// impute_dataset IN OUT --method M: fills missing actions with an imputer and prints the RMSE table.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "corimp/data/hdf5_dataset.h"
+#include "corimp/impute/imputer_factory.h"
+#include "corimp/metrics/rmse.h"
+#include "tool_support.h"
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// OUT itself for one method; "<stem>-<method><ext>" for each of several.
+std::string outputPath(const std::string& out, const std::string& method, bool several) {
+  if (!several) return out;
+  const size_t dot = out.rfind('.');
+  const size_t slash = out.rfind('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  return has_ext ? out.substr(0, dot) + "-" + method + out.substr(dot) : out + "-" + method;
+}
+
+std::vector<std::string> parseMethods(const std::string& text) {
+  if (text == "all") return corimp::imputerMethods();
+  std::vector<std::string> methods;
+  std::stringstream parts(text);
+  for (std::string m; std::getline(parts, m, ',');)
+    if (!m.empty()) methods.push_back(m);
+  return methods;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Fill missing actions of a dataset (action_mask kept) and report RMSE against ground truth",
+               "impute_dataset"};
+  std::string in, out, method_text, truth_path, model_in, model_out, json_path, missing_as;
+  corimp::ImputerOptions options;
+  int gzip = 0;
+  app.add_option("in", in, "dataset with missing actions (.hdf5)")->required();
+  app.add_option("out", out, "repaired dataset; with several methods, one file per method named OUT-<method>")
+      ->required();
+  app.add_option("--method", method_text, "zero, mean, ..., a comma list, or all")->default_val("mean");
+  app.add_option("--truth", truth_path, "complete dataset to measure RMSE over the missing entries against");
+  auto* load = app.add_option("--model", model_in, "use this saved imputer instead of fitting one");
+  app.add_option("--model-out", model_out, "save the fitted imputer to this file")->excludes(load);
+  app.add_option("--seed", options.seed, "seed of every random choice (splits, init, shuffles)")->default_val(0);
+  app.add_option("--action-low", options.action_low, "lower action bound imputed values are clamped to")
+      ->default_val(-1.0);
+  app.add_option("--action-high", options.action_high, "upper action bound")->default_val(1.0);
+  app.add_option("--knn-neighbors", options.knn_neighbors, "KNN: k")->default_val(5);
+  app.add_option("--mice-rounds", options.mice_max_iter, "MICE: maximum rounds")->default_val(10);
+  app.add_option("--max-epochs", options.corimp_max_epochs, "CORIMP: epoch cap besides early stopping")
+      ->default_val(1000);
+  app.add_option("--patience", options.corimp_patience, "CORIMP: early-stopping patience in epochs")->default_val(35);
+  app.add_option("--hidden", options.corimp_hidden, "CORIMP: hidden layer width")->default_val(1024);
+  app.add_flag("--verbose", options.verbose, "progress lines while fitting");
+  app.add_option("--gzip", gzip, "gzip level of the output, 0 = none")->default_val(0)->check(CLI::Range(0, 9));
+  app.add_option("--json", json_path, "also write the RMSE table as JSON to this file");
+  corimp::tools::addMissingAsFlag(app, missing_as);
+  return corimp::tools::runTool(app, argc, argv, [&] {
+    const std::vector<std::string> methods = model_in.empty() ? parseMethods(method_text) : std::vector<std::string>{""};
+    if (methods.empty()) throw corimp::Error("--method: no method given");
+    if (!model_out.empty() && methods.size() > 1) throw corimp::Error("--model-out needs a single --method");
+    for (const std::string& method : methods)
+      if (!method.empty()) corimp::makeImputer(method, options);  // unknown names fail before any work
+
+    const corimp::Transitions data = corimp::readDataset(in, corimp::parseMissingAs(missing_as));
+    corimp::Transitions truth;
+    if (!truth_path.empty()) {
+      truth = corimp::readDataset(truth_path);
+      if (truth.actions.rows() != data.actions.rows() || truth.actions.cols() != data.actions.cols())
+        throw corimp::Error(truth_path + ": ground truth has " + std::to_string(truth.actions.rows()) + " x " +
+                            std::to_string(truth.actions.cols()) + " actions, " + in + " has " +
+                            std::to_string(data.actions.rows()) + " x " + std::to_string(data.actions.cols()));
+    }
+    const long missing = static_cast<long>((data.action_mask.array() == 0).count());
+    std::printf("%s: %ld rows, %ld missing action entries\n", in.c_str(), long(data.rows()), missing);
+    std::printf("%-8s %10s %9s %9s  %s\n", "method", "rmse", "fit s", "impute s", "rmse per missing dim");
+    nlohmann::json results = nlohmann::json::array();
+    for (const std::string& method : methods) {
+      auto start = std::chrono::steady_clock::now();
+      std::unique_ptr<corimp::Imputer> imputer;
+      if (model_in.empty()) {
+        imputer = corimp::makeImputer(method, options);
+        imputer->fit(data.actions, data.action_mask, data.observations);
+      } else {
+        imputer = corimp::loadImputer(model_in);
+      }
+      const double fit_seconds = secondsSince(start);
+      start = std::chrono::steady_clock::now();
+      corimp::Transitions repaired = data;
+      repaired.actions = imputer->impute(data.actions, data.action_mask, data.observations);
+      const double impute_seconds = secondsSince(start);
+      // The mask still says which entries were measured; the values there are now estimates.
+      repaired.metadata["imputed_by"] = imputer->name();
+      repaired.metadata["imputed_from"] = in;
+      corimp::writeDataset(outputPath(out, imputer->name(), methods.size() > 1), repaired, {gzip, 0});
+      if (!model_out.empty()) corimp::saveImputer(*imputer, model_out, {{"trained_on", in}});
+
+      nlohmann::json row = {{"method", imputer->name()}, {"fit_seconds", fit_seconds},
+                            {"impute_seconds", impute_seconds}, {"missing_entries", missing}};
+      std::string per_dim;
+      if (!truth_path.empty()) {
+        const corimp::RmseReport rmse = corimp::missingRmse(repaired.actions, truth.actions, data.action_mask);
+        row["rmse"] = rmse.overall;
+        row["rmse_per_dim"] = nlohmann::json::array();
+        for (size_t j = 0; j < rmse.per_dim.size(); ++j) {
+          row["rmse_per_dim"].push_back(std::isnan(rmse.per_dim[j]) ? nlohmann::json() : nlohmann::json(rmse.per_dim[j]));
+          if (rmse.missing[j] > 0) per_dim += " " + std::to_string(j) + ":" + std::to_string(rmse.per_dim[j]).substr(0, 6);
+        }
+        std::printf("%-8s %10.5f %9.3f %9.3f %s\n", imputer->name().c_str(), rmse.overall, fit_seconds,
+                    impute_seconds, per_dim.c_str());
+      } else {
+        std::printf("%-8s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds, impute_seconds);
+      }
+      results.push_back(row);
+    }
+    if (!json_path.empty()) corimp::tools::writeJson(json_path, {{"in", in}, {"truth", truth_path}, {"results", results}});
+  });
+}

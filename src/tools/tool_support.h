@@ -1,0 +1,52 @@
+#pragma once
+// What every command-line tool shares: one-line errors and a non-zero exit, JSON output files.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "corimp/data/atomic_file.h"
+#include "corimp/data/error.h"
+
+namespace corimp::tools {
+
+/// Parses flags with `app`, then runs `body`; any exception becomes "<tool>: error: <message>" and exit 1.
+inline int runTool(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    body();
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << app.get_name() << ": error: " << e.what() << std::endl;
+    return 1;
+  }
+}
+
+/// Writes `json` to `path` atomically (no half-written file is ever left behind).
+inline void writeJson(const std::string& path, const nlohmann::json& json) {
+  AtomicFile output(path);
+  {
+    std::ofstream stream(output.tempPath());
+    stream << json.dump(2) << "\n";
+    if (!stream) throw Error(path + ": cannot write JSON");
+  }
+  output.commit();
+}
+
+/// The --missing-as flag every tool that reads datasets takes.
+inline void addMissingAsFlag(CLI::App& app, std::string& value) {
+  app.add_option("--missing-as", value,
+                 "how a file without 'action_mask' marks missing actions: none (all observed), nan or zero")
+      ->check(CLI::IsMember({"none", "nan", "zero"}))
+      ->default_val("none");
+}
+
+}  // namespace corimp::tools
