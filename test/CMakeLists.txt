@@ -21,6 +21,7 @@ endfunction()
 
 # ---- nn / corimp ----
 corimp_gtest(test_nn_layers        corimp_core)
+corimp_gtest(test_corimp_imputer   corimp_core)
 # nn_torch_step: the C++ side of check_nn_torch.py (Adam and training steps compared with PyTorch).
 add_executable(nn_torch_step nn_torch_step.cpp)
 target_link_libraries(nn_torch_step PRIVATE corimp_core)

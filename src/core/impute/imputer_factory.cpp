@@ -1,6 +1,7 @@
 #include "corimp/impute/imputer_factory.h"
 
 #include "corimp/data/error.h"
+#include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/knn_imputer.h"
 #include "corimp/impute/mean_imputer.h"
 #include "corimp/impute/mice_imputer.h"
@@ -8,7 +9,7 @@
 
 namespace corimp {
 
-std::vector<std::string> imputerMethods() { return {"zero", "mean", "mice", "knn"}; }
+std::vector<std::string> imputerMethods() { return {"zero", "mean", "mice", "knn", "corimp"}; }
 
 std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerOptions& options) {
   (void)options;
@@ -16,6 +17,7 @@ std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerOpt
   if (method == "mean") return std::make_unique<MeanImputer>();
   if (method == "mice") return std::make_unique<MiceImputer>(options.mice_max_iter, options.mice_tol);
   if (method == "knn") return std::make_unique<KnnImputer>(options.knn_neighbors);
+  if (method == "corimp") return std::make_unique<CorimpImputer>(options);
   std::string valid;
   for (const std::string& name : imputerMethods()) valid += (valid.empty() ? "" : ", ") + name;
   throw Error("unknown imputation method '" + method + "' (valid: " + valid + ")");

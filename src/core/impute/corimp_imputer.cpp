@@ -1,0 +1,318 @@
+#include "corimp/impute/corimp_imputer.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "corimp/data/error.h"
+#include "corimp/impute/mask_checks.h"
+#include "corimp/nn/adam.h"
+#include "corimp/nn/loss.h"
+
+namespace corimp {
+namespace {
+
+using Index = Eigen::Index;
+using Clock = std::chrono::steady_clock;
+
+std::string joinDims(const std::vector<Index>& dims) {
+  std::string text;
+  for (Index d : dims) text += (text.empty() ? "" : ",") + std::to_string(d);
+  return text;
+}
+
+std::string numberText(double value) {
+  std::ostringstream text;
+  text.precision(17);  // round-trips through the model file exactly
+  text << value;
+  return text.str();
+}
+
+double numberAttribute(const ModelState& state, const std::string& name) {
+  const std::string& text = state.attribute(name);
+  try {
+    std::size_t used = 0;
+    const double value = std::stod(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  throw Error("corimp: model attribute '" + name + "' is '" + text + "', expected a number");
+}
+
+std::vector<Index> dimsAttribute(const ModelState& state, const std::string& name, Index actionDim) {
+  std::vector<Index> dims;
+  std::stringstream text(state.attribute(name));
+  for (std::string item; std::getline(text, item, ',');) {
+    try {
+      dims.push_back(std::stol(item));
+    } catch (const std::exception&) {
+      throw Error("corimp: model attribute '" + name + "' is '" + state.attribute(name) +
+                  "', expected comma-separated dim indices");
+    }
+    if (dims.back() < 0 || dims.back() >= actionDim) {
+      throw Error("corimp: model attribute '" + name + "' names dim " + std::to_string(dims.back()) +
+                  " outside 0.." + std::to_string(actionDim - 1));
+    }
+  }
+  if (dims.empty()) throw Error("corimp: model attribute '" + name + "' lists no dims");
+  return dims;
+}
+
+std::uint64_t seedAttribute(const ModelState& state) {
+  const std::string& text = state.attribute("seed");
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
+    throw Error("corimp: model attribute 'seed' is '" + text + "', expected an unsigned integer");
+  }
+  return std::stoull(text);
+}
+
+// rows x dims of `actions`
+MatrixF gather(const MatrixF& actions, const std::vector<Index>& rows, const std::vector<Index>& dims) {
+  MatrixF out(static_cast<Index>(rows.size()), static_cast<Index>(dims.size()));
+  for (Index r = 0; r < out.rows(); ++r) {
+    for (Index c = 0; c < out.cols(); ++c) out(r, c) = actions(rows[r], dims[c]);
+  }
+  return out;
+}
+
+// Split sizes of torch.utils.data.random_split with fractions: floors, remainder dealt round-robin.
+std::array<Index, 3> splitSizes(Index rows) {
+  const std::array<double, 3> fractions = {0.70, 0.15, 0.15};
+  std::array<Index, 3> sizes{};
+  Index assigned = 0;
+  for (int i = 0; i < 3; ++i) assigned += sizes[i] = static_cast<Index>(std::floor(rows * fractions[i]));
+  for (Index i = 0; assigned < rows; ++i, ++assigned) ++sizes[i % 3];
+  return sizes;
+}
+
+}  // namespace
+
+CorimpImputer::CorimpImputer(const ImputerOptions& options) : options_(options) {}
+
+nn::Mlp CorimpImputer::buildNetwork(std::uint64_t seed) const {
+  nn::Mlp net(static_cast<Index>(inputDims_.size()), seed);
+  net.linear(options_.corimp_hidden).relu().dropout(options_.corimp_dropout);
+  net.linear(options_.corimp_hidden).relu().dropout(options_.corimp_dropout);
+  net.linear(static_cast<Index>(outputDims_.size())).clamp(options_.action_low, options_.action_high);
+  return net;
+}
+
+const nn::Mlp& CorimpImputer::fittedNetwork() const {
+  if (!network_) throw Error("corimp: the imputer is not fitted (call fit or load first)");
+  return *network_;
+}
+
+MatrixF CorimpImputer::predict(const MatrixF& inputs) const {
+  fittedNetwork();
+  MatrixF outputs(inputs.rows(), static_cast<Index>(outputDims_.size()));
+  const Index chunk = std::max(1, options_.corimp_batch);
+  for (Index start = 0; start < inputs.rows(); start += chunk) {
+    const Index rows = std::min(chunk, inputs.rows() - start);
+    outputs.middleRows(start, rows) = network_->forward(inputs.middleRows(start, rows), nn::Mode::Eval);
+  }
+  return outputs;
+}
+
+void CorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, const MatrixF&) {
+  requireMaskShape(name(), actions, mask);
+  if (options_.corimp_batch < 1 || options_.corimp_hidden < 1 || options_.corimp_max_epochs < 1) {
+    throw Error("corimp: corimp_batch, corimp_hidden and corimp_max_epochs must be positive");
+  }
+  // Eqs. (6), (7): a dim is missing if any row misses it, available if no row does.
+  actionDim_ = actions.cols();
+  inputDims_.clear();
+  outputDims_.clear();
+  for (Index j = 0; j < actionDim_; ++j) {
+    ((mask.col(j).array() == 0).any() ? outputDims_ : inputDims_).push_back(j);
+  }
+  if (outputDims_.empty()) throw Error("corimp: no action dim has a missing entry, so there is nothing to learn");
+  if (inputDims_.empty()) {
+    throw Error("corimp: every action dim is missing in some row, so C_available (the model's input) is empty");
+  }
+  // Eq. (5): only complete rows train the model.
+  std::vector<Index> complete;
+  for (Index i = 0; i < actions.rows(); ++i) {
+    if ((mask.row(i).array() != 0).all()) complete.push_back(i);
+  }
+  const std::array<Index, 3> sizes = splitSizes(static_cast<Index>(complete.size()));
+  if (complete.empty()) throw Error("corimp: the data has no complete row (every dim observed) to train on");
+  if (sizes[1] == 0 || sizes[2] == 0) {
+    throw Error("corimp: " + std::to_string(complete.size()) +
+                " complete rows are too few for a 70/15/15 split (need at least 7)");
+  }
+  std::mt19937_64 rng(options_.seed);
+  std::shuffle(complete.begin(), complete.end(), rng);
+  const std::vector<Index> trainRows(complete.begin(), complete.begin() + sizes[0]);
+  const std::vector<Index> validationRows(complete.begin() + sizes[0], complete.begin() + sizes[0] + sizes[1]);
+  const std::vector<Index> testRows(complete.begin() + sizes[0] + sizes[1], complete.end());
+  const MatrixF trainX = gather(actions, trainRows, inputDims_), trainY = gather(actions, trainRows, outputDims_);
+  const MatrixF validationX = gather(actions, validationRows, inputDims_);
+  const MatrixF validationY = gather(actions, validationRows, outputDims_);
+
+  nn::Mlp& net = network_.emplace(buildNetwork(rng()));
+  nn::Mlp best = buildNetwork(0);
+  nn::AdamOptions adamOptions;
+  adamOptions.learning_rate = options_.corimp_lr;
+  nn::Adam adam(net.parameters(), adamOptions);
+
+  report_ = CorimpTrainingReport{};
+  report_.train_rows = sizes[0];
+  report_.validation_rows = sizes[1];
+  report_.test_rows = sizes[2];
+  report_.best_validation_loss = std::numeric_limits<double>::infinity();
+  const Index batch = options_.corimp_batch;
+  MatrixF batchX(batch, trainX.cols()), batchY(batch, trainY.cols());
+  std::vector<Index> order(trainRows.size());
+  std::iota(order.begin(), order.end(), 0);
+  for (int epoch = 1; epoch <= options_.corimp_max_epochs; ++epoch) {
+    // DataLoader(shuffle=True, drop_last=False): a fresh order each epoch, last batch may be short.
+    std::shuffle(order.begin(), order.end(), rng);
+    const auto epochStart = Clock::now();
+    double lossSum = 0.0;
+    for (Index start = 0; start < trainX.rows(); start += batch) {
+      const Index rows = std::min(batch, trainX.rows() - start);
+      for (Index r = 0; r < rows; ++r) {
+        batchX.row(r) = trainX.row(order[start + r]);
+        batchY.row(r) = trainY.row(order[start + r]);
+      }
+      const auto prediction = net.forward(batchX.topRows(rows), nn::Mode::Train);
+      lossSum += rows * static_cast<double>(nn::huberLoss(prediction, batchY.topRows(rows),
+                                                          options_.corimp_huber_delta, net.outputGradient()));
+      net.backward();
+      adam.step();
+    }
+    const double epochSeconds = std::chrono::duration<double>(Clock::now() - epochStart).count();
+    report_.train_seconds += epochSeconds;
+    report_.epochs = epoch;
+    const double validationLoss = nn::huberLoss(predict(validationX), validationY, options_.corimp_huber_delta);
+    if (validationLoss < report_.best_validation_loss) {
+      report_.best_validation_loss = validationLoss;
+      report_.best_epoch = epoch;
+      best.copyParametersFrom(net);
+    }
+    if (options_.verbose) {
+      std::fprintf(stderr, "corimp: epoch %d/%d  train %.6f  val %.6f  best %.6f @ %d  %.0f rows/s\n", epoch,
+                   options_.corimp_max_epochs, lossSum / trainX.rows(), validationLoss,
+                   report_.best_validation_loss, report_.best_epoch, trainX.rows() / epochSeconds);
+    }
+    if (epoch - report_.best_epoch >= options_.corimp_patience) {
+      report_.stopped_early = epoch < options_.corimp_max_epochs;
+      break;
+    }
+  }
+  net.copyParametersFrom(best);
+  report_.rows_per_second = report_.train_seconds > 0.0
+                                ? static_cast<double>(report_.epochs) * trainX.rows() / report_.train_seconds
+                                : 0.0;
+  const MatrixF testError = predict(gather(actions, testRows, inputDims_)) - gather(actions, testRows, outputDims_);
+  report_.test_rmse = std::sqrt(testError.array().square().cast<double>().mean());
+  if (options_.verbose) {
+    std::fprintf(stderr, "corimp: kept epoch %d of %d (val %.6f), test RMSE %.6f, %.0f rows/s\n", report_.best_epoch,
+                 report_.epochs, report_.best_validation_loss, report_.test_rmse, report_.rows_per_second);
+  }
+}
+
+MatrixF CorimpImputer::impute(const MatrixF& actions, const ActionMask& mask, const MatrixF&) const {
+  fittedNetwork();
+  requireMaskShape(name(), actions, mask);
+  requireActionDim(name(), actions, actionDim_);
+  std::vector<Index> incomplete;
+  for (Index i = 0; i < actions.rows(); ++i) {
+    if ((mask.row(i).array() != 0).all()) continue;
+    for (Index j : inputDims_) {
+      if (mask(i, j) == 0) {
+        throw Error("corimp: row " + std::to_string(i) + " misses action dim " + std::to_string(j) +
+                    ", which the model takes as input (it was never missing in the fit data; inputs: " +
+                    joinDims(inputDims_) + ")");
+      }
+    }
+    incomplete.push_back(i);
+  }
+  MatrixF out = actions;
+  const MatrixF predictions = predict(gather(actions, incomplete, inputDims_));
+  for (std::size_t r = 0; r < incomplete.size(); ++r) {
+    for (std::size_t c = 0; c < outputDims_.size(); ++c) {
+      if (mask(incomplete[r], outputDims_[c]) == 0) out(incomplete[r], outputDims_[c]) = predictions(r, c);
+    }
+  }
+  return out;
+}
+
+ModelState CorimpImputer::save() const {
+  ModelState state;
+  fittedNetwork().saveParameters(state);
+  state.attributes = {
+      {"method", name()},
+      {"architecture", network_->describe()},
+      {"action_dim", std::to_string(actionDim_)},
+      {"input_dims", joinDims(inputDims_)},
+      {"output_dims", joinDims(outputDims_)},
+      {"action_low", numberText(options_.action_low)},
+      {"action_high", numberText(options_.action_high)},
+      {"hidden", std::to_string(options_.corimp_hidden)},
+      {"dropout", numberText(options_.corimp_dropout)},
+      {"learning_rate", numberText(options_.corimp_lr)},
+      {"batch", std::to_string(options_.corimp_batch)},
+      {"huber_delta", numberText(options_.corimp_huber_delta)},
+      {"patience", std::to_string(options_.corimp_patience)},
+      {"max_epochs", std::to_string(options_.corimp_max_epochs)},
+      {"seed", std::to_string(options_.seed)},
+      {"epochs_trained", std::to_string(report_.epochs)},
+      {"best_epoch", std::to_string(report_.best_epoch)},
+      {"stopped_early", report_.stopped_early ? "true" : "false"},
+      {"best_validation_loss", numberText(report_.best_validation_loss)},
+      {"test_rmse", numberText(report_.test_rmse)},
+      {"train_rows", std::to_string(report_.train_rows)},
+      {"validation_rows", std::to_string(report_.validation_rows)},
+      {"test_rows", std::to_string(report_.test_rows)},
+  };
+  return state;
+}
+
+void CorimpImputer::load(const ModelState& state) {
+  if (state.attribute("method") != name()) {
+    throw Error("corimp: model file holds method '" + state.attribute("method") + "', not corimp");
+  }
+  const auto integer = [&](const char* key) { return static_cast<int>(numberAttribute(state, key)); };
+  actionDim_ = integer("action_dim");
+  if (actionDim_ < 2) throw Error("corimp: model attribute 'action_dim' must be at least 2");
+  inputDims_ = dimsAttribute(state, "input_dims", actionDim_);
+  outputDims_ = dimsAttribute(state, "output_dims", actionDim_);
+  std::vector<int> uses(static_cast<std::size_t>(actionDim_), 0);
+  for (Index d : inputDims_) ++uses[d];
+  for (Index d : outputDims_) ++uses[d];
+  if (std::any_of(uses.begin(), uses.end(), [](int count) { return count != 1; })) {
+    throw Error("corimp: model input_dims (" + joinDims(inputDims_) + ") and output_dims (" + joinDims(outputDims_) +
+                ") must split the " + std::to_string(actionDim_) + " action dims");
+  }
+  options_.action_low = static_cast<float>(numberAttribute(state, "action_low"));
+  options_.action_high = static_cast<float>(numberAttribute(state, "action_high"));
+  options_.corimp_hidden = integer("hidden");
+  options_.corimp_dropout = static_cast<float>(numberAttribute(state, "dropout"));
+  options_.corimp_lr = static_cast<float>(numberAttribute(state, "learning_rate"));
+  options_.corimp_batch = integer("batch");
+  options_.corimp_huber_delta = static_cast<float>(numberAttribute(state, "huber_delta"));
+  options_.corimp_patience = integer("patience");
+  options_.corimp_max_epochs = integer("max_epochs");
+  options_.seed = seedAttribute(state);
+  report_ = CorimpTrainingReport{};
+  report_.epochs = integer("epochs_trained");
+  report_.best_epoch = integer("best_epoch");
+  report_.stopped_early = state.attribute("stopped_early") == "true";
+  report_.best_validation_loss = numberAttribute(state, "best_validation_loss");
+  report_.test_rmse = numberAttribute(state, "test_rmse");
+  report_.train_rows = integer("train_rows");
+  report_.validation_rows = integer("validation_rows");
+  report_.test_rows = integer("test_rows");
+  nn::Mlp net = buildNetwork(0);
+  net.loadParameters(state);
+  network_.emplace(std::move(net));
+}
+
+}  // namespace corimp
