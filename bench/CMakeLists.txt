@@ -12,3 +12,4 @@ endfunction()
 # ---- mice / knn ----
 
 # ---- sim ----
+corimp_bench(bench_env_steps  corimp_sim)

@@ -39,3 +39,5 @@ set_target_properties(imputer_check_runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY $
 corimp_pytest(check_mice_knn_sklearn)
 
 # ---- sim ----
+corimp_gtest(test_mujoco_env   corimp_sim)
+corimp_gtest(test_d4rl_score   corimp_sim)

@@ -1,0 +1,69 @@
+<!-- corimp Walker2d: planar biped with the dynamics of Gym's Walker2d-v2/v3 (MuJoCo 2.2).
+
+  Written for corimp from the published facts of Gym's model: the same bodies, geoms, joints, ranges,
+  gears, compiler settings, defaults, integrator and timestep. Visual-only assets are left out.
+  Positions are global (coordinate="global"), as in Gym's file. The two legs are identical except for
+  the friction of the feet (0.9 right, 1.9 left).
+
+  qpos / qvel (nq = nv = 9): rootx (slide), rootz (slide, ref 1.25), rooty (hinge), thigh_joint,
+  leg_joint, foot_joint, thigh_left_joint, leg_left_joint, foot_left_joint.
+  ctrl (nu = 6): gear 100 each, ctrlrange [-1, 1]. The env steps this model 4 times per action: dt = 0.008 s.
+-->
+<mujoco model="corimp_walker2d">
+  <compiler angle="degree" coordinate="global" inertiafromgeom="true"/>
+  <option timestep="0.002" integrator="RK4"/>
+
+  <default>
+    <joint limited="true" armature="0.01" damping="0.1"/>
+    <geom type="capsule" contype="1" conaffinity="0" condim="3" density="1000" friction="0.7 0.1 0.1"
+          rgba="0.8 0.6 0.4 1"/>
+    <motor ctrllimited="true" ctrlrange="-1 1" gear="100"/>
+  </default>
+
+  <worldbody>
+    <geom name="floor" type="plane" size="40 40 40" pos="0 0 0" conaffinity="1" condim="3"
+          rgba="0.8 0.9 0.8 1"/>
+
+    <body name="torso" pos="0 0 1.25">
+      <joint name="rootx" type="slide" axis="1 0 0" pos="0 0 0" limited="false" armature="0" damping="0" stiffness="0"/>
+      <joint name="rootz" type="slide" axis="0 0 1" pos="0 0 0" ref="1.25" limited="false" armature="0" damping="0" stiffness="0"/>
+      <joint name="rooty" type="hinge" axis="0 1 0" pos="0 0 1.25" limited="false" armature="0" damping="0" stiffness="0"/>
+      <geom name="torso_geom" fromto="0 0 1.45 0 0 1.05" size="0.05" friction="0.9"/>
+
+      <body name="thigh" pos="0 0 1.05">
+        <joint name="thigh_joint" type="hinge" axis="0 -1 0" pos="0 0 1.05" range="-150 0"/>
+        <geom name="thigh_geom" fromto="0 0 1.05 0 0 0.6" size="0.05" friction="0.9"/>
+        <body name="leg" pos="0 0 0.35">
+          <joint name="leg_joint" type="hinge" axis="0 -1 0" pos="0 0 0.6" range="-150 0"/>
+          <geom name="leg_geom" fromto="0 0 0.6 0 0 0.1" size="0.04" friction="0.9"/>
+          <body name="foot" pos="0.2 0 0">
+            <joint name="foot_joint" type="hinge" axis="0 -1 0" pos="0 0 0.1" range="-45 45"/>
+            <geom name="foot_geom" fromto="0 0 0.1 0.2 0 0.1" size="0.06" friction="0.9"/>
+          </body>
+        </body>
+      </body>
+
+      <body name="thigh_left" pos="0 0 1.05">
+        <joint name="thigh_left_joint" type="hinge" axis="0 -1 0" pos="0 0 1.05" range="-150 0"/>
+        <geom name="thigh_left_geom" fromto="0 0 1.05 0 0 0.6" size="0.05" friction="0.9" rgba="0.7 0.3 0.6 1"/>
+        <body name="leg_left" pos="0 0 0.35">
+          <joint name="leg_left_joint" type="hinge" axis="0 -1 0" pos="0 0 0.6" range="-150 0"/>
+          <geom name="leg_left_geom" fromto="0 0 0.6 0 0 0.1" size="0.04" friction="0.9" rgba="0.7 0.3 0.6 1"/>
+          <body name="foot_left" pos="0.2 0 0">
+            <joint name="foot_left_joint" type="hinge" axis="0 -1 0" pos="0 0 0.1" range="-45 45"/>
+            <geom name="foot_left_geom" fromto="0 0 0.1 0.2 0 0.1" size="0.06" friction="1.9" rgba="0.7 0.3 0.6 1"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <motor name="thigh"      joint="thigh_joint"/>
+    <motor name="leg"        joint="leg_joint"/>
+    <motor name="foot"       joint="foot_joint"/>
+    <motor name="thigh_left" joint="thigh_left_joint"/>
+    <motor name="leg_left"   joint="leg_left_joint"/>
+    <motor name="foot_left"  joint="foot_left_joint"/>
+  </actuator>
+</mujoco>

@@ -1,0 +1,169 @@
+#include "corimp/sim/mujoco_env.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "corimp/data/error.h"
+
+namespace corimp {
+namespace {
+
+// MuJoCo's messages span lines ("XML Error: ...\nElement 'geom', line 12"); ours are one line.
+std::string oneLine(std::string text) {
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+mjModel* loadModel(const LocomotionTask& task) {
+  char error[1024] = "";
+  mjModel* model = mj_loadXML(task.model_path.c_str(), nullptr, error, sizeof error);
+  const std::string where = "MuJoCo model '" + task.model_path + "'";
+  if (model == nullptr) throw Error(where + ": " + oneLine(error));
+  // A model that loads with a warning is not the model the task was written for.
+  if (error[0] != '\0') {
+    mj_deleteModel(model);
+    throw Error(where + " loads with a warning: " + oneLine(error));
+  }
+  if (model->nq != task.nq || model->nv != task.nv || model->nu != task.nu) {
+    const std::string found = "nq=" + std::to_string(model->nq) + " nv=" + std::to_string(model->nv) +
+                              " nu=" + std::to_string(model->nu);
+    const std::string expected = "nq=" + std::to_string(task.nq) + " nv=" + std::to_string(task.nv) +
+                                 " nu=" + std::to_string(task.nu);
+    mj_deleteModel(model);
+    throw Error(where + " has " + found + ", expected " + expected + " for " + task.name);
+  }
+  return model;
+}
+
+mjData* makeData(const mjModel* model, const std::string& path) {
+  mjData* data = mj_makeData(model);
+  if (data == nullptr) throw Error("MuJoCo model '" + path + "': cannot allocate mjData");
+  return data;
+}
+
+}  // namespace
+
+MujocoEnv::MujocoEnv(LocomotionTask task)
+    : task_(std::move(task)),
+      model_(loadModel(task_), mj_deleteModel),
+      data_(makeData(model_.get(), task_.model_path), mj_deleteData) {}
+
+int MujocoEnv::observationDim() const { return (model_->nq - 1) + model_->nv; }
+
+VectorF MujocoEnv::actionLow() const {
+  VectorF low(model_->nu);
+  for (int i = 0; i < model_->nu; ++i) low[i] = static_cast<float>(model_->actuator_ctrlrange[2 * i]);
+  return low;
+}
+
+VectorF MujocoEnv::actionHigh() const {
+  VectorF high(model_->nu);
+  for (int i = 0; i < model_->nu; ++i) high[i] = static_cast<float>(model_->actuator_ctrlrange[2 * i + 1]);
+  return high;
+}
+
+VectorF MujocoEnv::reset(std::uint64_t seed) {
+  rng_.seed(seed);
+  mj_resetData(model_.get(), data_.get());
+  // Gym draws the qpos noise first, then the qvel noise.
+  const double scale = task_.reset_noise_scale;
+  std::uniform_real_distribution<double> uniform(-scale, scale);
+  for (int i = 0; i < model_->nq; ++i) data_->qpos[i] = model_->qpos0[i] + uniform(rng_);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int i = 0; i < model_->nv; ++i) {
+    data_->qvel[i] = task_.gaussian_qvel_noise ? scale * normal(rng_) : uniform(rng_);
+  }
+  mj_forward(model_.get(), data_.get());
+  elapsed_steps_ = 0;
+  episode_running_ = true;
+  VectorF observation;
+  observe(observation);
+  return observation;
+}
+
+StepResult MujocoEnv::step(const VectorF& action) {
+  StepResult result;
+  step(action, result);
+  return result;
+}
+
+void MujocoEnv::step(const VectorF& action, StepResult& result) {
+  if (!episode_running_) {
+    throw Error(task_.name + ": step() needs a running episode; call reset() first (also after it ends)");
+  }
+  if (action.size() != model_->nu) {
+    throw Error(task_.name + ": action has " + std::to_string(action.size()) + " entries, expected " +
+                std::to_string(model_->nu));
+  }
+  // D4RL's NormalizedBoxEnv clips the action to the bounds before Gym sees it, so the control cost
+  // is paid on the clipped action.
+  double action_sq = 0.0;
+  for (int i = 0; i < model_->nu; ++i) {
+    if (!std::isfinite(action[i])) {
+      throw Error(task_.name + ": action[" + std::to_string(i) + "] is not finite");
+    }
+    const double clipped = std::clamp(static_cast<double>(action[i]), model_->actuator_ctrlrange[2 * i],
+                                      model_->actuator_ctrlrange[2 * i + 1]);
+    data_->ctrl[i] = clipped;
+    action_sq += clipped * clipped;
+  }
+
+  const double x_before = rootX();
+  for (int k = 0; k < task_.frame_skip; ++k) mj_step(model_.get(), data_.get());
+  const double x_velocity = (rootX() - x_before) / dt();
+
+  // Gym v3 pays the alive bonus on the terminating step too when episodes end on falling.
+  const bool is_healthy = healthy();
+  const double alive = (is_healthy || task_.terminate_when_unhealthy) ? task_.healthy_reward : 0.0;
+  result.reward = task_.forward_reward_weight * x_velocity + alive - task_.ctrl_cost_weight * action_sq;
+  result.terminated = task_.terminate_when_unhealthy && !is_healthy;
+  ++elapsed_steps_;
+  result.truncated = elapsed_steps_ >= task_.max_episode_steps;
+  episode_running_ = !(result.terminated || result.truncated);
+  observe(result.observation);
+}
+
+void MujocoEnv::observe(VectorF& out) const {
+  out.resize(observationDim());
+  const int positions = model_->nq - 1;  // qpos[0] (root x) is left out, as in Gym
+  for (int i = 0; i < positions; ++i) out[i] = static_cast<float>(data_->qpos[i + 1]);
+  const double clip = task_.qvel_clip;
+  for (int i = 0; i < model_->nv; ++i) {
+    out[positions + i] = static_cast<float>(std::clamp(data_->qvel[i], -clip, clip));
+  }
+}
+
+void MujocoEnv::setState(const VectorD& qpos, const VectorD& qvel) {
+  if (qpos.size() != model_->nq || qvel.size() != model_->nv) {
+    throw Error(task_.name + ": setState got qpos " + std::to_string(qpos.size()) + " / qvel " +
+                std::to_string(qvel.size()) + " entries, expected " + std::to_string(model_->nq) + " / " +
+                std::to_string(model_->nv));
+  }
+  std::copy(qpos.data(), qpos.data() + qpos.size(), data_->qpos);
+  std::copy(qvel.data(), qvel.data() + qvel.size(), data_->qvel);
+  mj_forward(model_.get(), data_.get());
+}
+
+bool MujocoEnv::healthy() const {
+  // Written as "inside the open interval" so NaN and infinity count as unhealthy.
+  const double bound = task_.healthy_state_bound;
+  for (int i = 2; i < model_->nq; ++i) {
+    if (!(std::abs(data_->qpos[i]) < bound)) return false;
+  }
+  for (int i = 0; i < model_->nv; ++i) {
+    if (!(std::abs(data_->qvel[i]) < bound)) return false;
+  }
+  const double z = data_->qpos[1];
+  const double angle = data_->qpos[2];
+  return task_.min_z < z && z < task_.max_z && task_.min_angle < angle && angle < task_.max_angle;
+}
+
+int MujocoEnv::warningCount() const {
+  int count = 0;
+  for (const mjWarningStat& warning : data_->warning) count += warning.number;
+  return count;
+}
+
+}  // namespace corimp
