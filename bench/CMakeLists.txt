@@ -8,6 +8,8 @@ endfunction()
 # ---- data ----
 
 # ---- nn / corimp ----
+corimp_bench(bench_corimp_train  corimp_core)  # runs peer_corimp_torch.py (PyTorch side) itself
+target_compile_definitions(bench_corimp_train PRIVATE CORIMP_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # ---- mice / knn ----
 
