@@ -1,12 +1,13 @@
-// Env steps/s per locomotion task with uniform random actions (observation building included), next
-// to the peer: a bare mj_step loop replaying the same episodes on the same model, i.e. the physics alone.
+// Env steps per CPU-second (one core) per locomotion task with uniform random actions, observation
+// building included, next to the peer: a bare mj_step loop replaying the same episodes on the same
+// model, i.e. the physics alone.
 // Also the mean return of a uniformly random policy next to D4RL's random reference returns.
 #include <CLI/CLI.hpp>
 
-#include <chrono>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <random>
 #include <string>
@@ -21,10 +22,12 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
+// CPU time of this thread: on a machine shared with other jobs it measures the work of one core,
+// where wall-clock time would also count the time other processes held the core.
+double threadSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
 void fillRandom(std::mt19937_64& rng, corimp::VectorF& action) {
@@ -54,7 +57,7 @@ double envStepsPerSecond(corimp::MujocoEnv& env, const corimp::MatrixF& actions,
                          Rollout& rollout) {
   corimp::VectorF action(env.actionDim());
   corimp::StepResult result;
-  const auto start = Clock::now();
+  const double start = threadSeconds();
   std::uint64_t episode = 0;
   for (int t = 0; t < actions.rows(); ++t) {
     if (t == 0 || result.terminated || result.truncated) {
@@ -66,7 +69,7 @@ double envStepsPerSecond(corimp::MujocoEnv& env, const corimp::MatrixF& actions,
     action = actions.row(t).transpose();
     env.step(action, result);
   }
-  const double rate = actions.rows() / secondsSince(start);
+  const double rate = actions.rows() / (threadSeconds() - start);
   rollout.lengths.push_back(env.elapsedSteps());
   rollout.final_qpos = env.qpos();
   return rate;
@@ -79,7 +82,7 @@ double physicsStepsPerSecond(const corimp::MujocoEnv& env, const corimp::MatrixF
   mjModel* model = mj_copyModel(nullptr, &env.model());
   mjData* data = mj_makeData(model);
   const int frame_skip = env.task().frame_skip;
-  const auto start = Clock::now();
+  const double start = threadSeconds();
   int t = 0;
   for (std::size_t e = 0; e < rollout.lengths.size(); ++e) {
     mj_resetData(model, data);
@@ -91,7 +94,7 @@ double physicsStepsPerSecond(const corimp::MujocoEnv& env, const corimp::MatrixF
       for (int s = 0; s < frame_skip; ++s) mj_step(model, data);
     }
   }
-  const double rate = t / secondsSince(start);
+  const double rate = t / (threadSeconds() - start);
   same_trajectory = t == actions.rows() &&
                     std::equal(data->qpos, data->qpos + model->nq, rollout.final_qpos.data());
   mj_deleteData(data);
@@ -146,6 +149,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   nlohmann::json results = nlohmann::json::array();
+  std::printf("rates are steps per CPU-second of one thread, best of %d rounds of %d steps\n", rounds, steps);
   std::printf("%-12s %14s %16s %7s %22s %12s %8s\n", "env", "env steps/s", "mj_step loop/s", "ratio",
               "random return (std)", "D4RL random", "ep len");
   try {

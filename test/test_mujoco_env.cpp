@@ -355,6 +355,23 @@ TEST(MujocoEnv, SameSeedSameTrajectoryDifferentSeedDifferent) {
   }
 }
 
+TEST(MujocoEnv, InPlaceStepReusesTheObservationBuffer) {
+  // After the first step sizes it, step(action, result) writes into the same storage every time.
+  auto env = makeEnv("halfcheetah");
+  env->reset(6);
+  StepResult result;
+  const VectorF action = VectorF::Constant(6, 0.3f);
+  env->step(action, result);
+  const float* storage = result.observation.data();
+  for (int t = 0; t < 50; ++t) {
+    env->step(action, result);
+    ASSERT_EQ(result.observation.data(), storage) << "step " << t;
+  }
+  VectorF direct;
+  env->observe(direct);
+  EXPECT_EQ(direct, result.observation);
+}
+
 TEST(MujocoEnv, MovedEnvKeepsItsState) {
   MujocoEnv original(hopperTask());
   const VectorF obs = original.reset(8);
