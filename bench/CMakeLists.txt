@@ -12,6 +12,7 @@ corimp_bench(bench_corimp_train  corimp_core)  # runs peer_corimp_torch.py (PyTo
 target_compile_definitions(bench_corimp_train PRIVATE CORIMP_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # ---- mice / knn ----
+corimp_bench(bench_imputers  corimp_core)  # driven by run_imputer_bench.py (scikit-learn side)
 
 # ---- sim ----
 corimp_bench(bench_env_steps  corimp_sim)

@@ -22,15 +22,17 @@ struct PatternBlock {
 
 std::vector<PatternBlock> meanFilledBlocks(const MatrixF& actions, const ActionMask& mask, const VectorD& means,
                                            const std::string& source) {
+  const Index p = actions.cols();
   std::vector<PatternBlock> blocks;
   for (MaskPattern& pattern : groupByMaskPattern(mask, source)) {
-    PatternBlock block{std::move(pattern), Eigen::MatrixXd(0, actions.cols())};
-    block.values.resize(static_cast<Index>(block.pattern.rows.size()), actions.cols());
-    for (Index c = 0; c < actions.cols(); ++c) {
-      const bool observed = block.pattern.observes(c);
-      for (Index i = 0; i < block.values.rows(); ++i) {
-        block.values(i, c) = observed ? double{actions(block.pattern.rows[i], c)} : means[c];
-      }
+    PatternBlock block{std::move(pattern), Eigen::MatrixXd(0, p)};
+    const Index n = static_cast<Index>(block.pattern.rows.size());
+    block.values.resize(n, p);
+    std::vector<bool> observed(static_cast<std::size_t>(p));
+    for (Index c = 0; c < p; ++c) observed[c] = block.pattern.observes(c);
+    for (Index i = 0; i < n; ++i) {  // one pass over the (row-major) input rows
+      const float* row = &actions(block.pattern.rows[i], 0);
+      for (Index c = 0; c < p; ++c) block.values(i, c) = observed[c] ? double{row[c]} : means[c];
     }
     blocks.push_back(std::move(block));
   }
@@ -38,12 +40,13 @@ std::vector<PatternBlock> meanFilledBlocks(const MatrixF& actions, const ActionM
 }
 
 /// Replaces the step's feature in every row of `block` by its prediction; adds |change| per row to
-/// `row_change` (block rows long) when given.
-void predictFeature(const MiceImputer::Step& step, PatternBlock& block, double* row_change) {
-  Eigen::VectorXd prediction = Eigen::VectorXd::Constant(block.values.rows(), step.intercept);
+/// `row_change` (block rows long) when given. `prediction` is scratch space, reused between calls.
+void predictFeature(const MiceImputer::Step& step, PatternBlock& block, double* row_change,
+                    Eigen::VectorXd& prediction) {
+  prediction.setConstant(block.values.rows(), step.intercept);
   Index k = 0;
   for (Index c = 0; c < block.values.cols(); ++c) {
-    if (c != step.feature) prediction += step.coef[k++] * block.values.col(c);
+    if (c != step.feature) prediction.noalias() += step.coef[k++] * block.values.col(c);
   }
   if (row_change != nullptr) {
     Eigen::Map<Eigen::VectorXd>(row_change, prediction.size()) +=
@@ -60,16 +63,14 @@ struct ShiftedMoments {
 
   ShiftedMoments(const Eigen::MatrixXd& values, const VectorD& shift)
       : gram(shift.size(), shift.size()), sum(shift.size()) {
-    const Eigen::MatrixXd deviation = values.rowwise() - shift.transpose();
-    gram = deviation.transpose() * deviation;
-    sum = deviation.colwise().sum().transpose();
+    for (Index c = 0; c < values.cols(); ++c) update(values, shift, c);
   }
 
   /// Refreshes the row and column of `feature` after its values changed.
   void update(const Eigen::MatrixXd& values, const VectorD& shift, Index feature) {
-    const Eigen::VectorXd changed = values.col(feature).array() - shift[feature];
+    const auto changed = values.col(feature).array() - shift[feature];
     for (Index c = 0; c < values.cols(); ++c) {
-      gram(feature, c) = gram(c, feature) = changed.dot((values.col(c).array() - shift[c]).matrix());
+      gram(feature, c) = gram(c, feature) = (changed * (values.col(c).array() - shift[c])).sum();
     }
     sum[feature] = changed.sum();
   }
@@ -147,19 +148,19 @@ void MiceImputer::fit(const MatrixF& actions, const ActionMask& mask, const Matr
   checkImputeInput(actions, mask, actions.cols(), "mice fit");
   const Index p = actions.cols();
   VectorD means = VectorD::Zero(p);
-  Eigen::VectorXi missing_count = Eigen::VectorXi::Zero(p);
+  Eigen::VectorXi observed_count = Eigen::VectorXi::Zero(p);
   double max_abs_observed = 0.0;
-  for (Index c = 0; c < p; ++c) {
-    Index observed = 0;
-    for (Index r = 0; r < actions.rows(); ++r) {
+  for (Index r = 0; r < actions.rows(); ++r) {
+    for (Index c = 0; c < p; ++c) {
       if (!mask(r, c)) continue;
       means[c] += actions(r, c);
       max_abs_observed = std::max(max_abs_observed, std::abs(double{actions(r, c)}));
-      ++observed;
+      ++observed_count[c];
     }
-    if (observed == 0) throw Error("mice fit: action column " + std::to_string(c) + " has no observed value");
-    means[c] /= static_cast<double>(observed);
-    missing_count[c] = static_cast<int>(actions.rows() - observed);
+  }
+  for (Index c = 0; c < p; ++c) {
+    if (observed_count[c] == 0) throw Error("mice fit: action column " + std::to_string(c) + " has no observed value");
+    means[c] /= static_cast<double>(observed_count[c]);
   }
   means_ = means;
   sequence_.clear();
@@ -173,19 +174,20 @@ void MiceImputer::fit(const MatrixF& actions, const ActionMask& mask, const Matr
   // 'ascending': fewest missing first, ties by column index (numpy's stable mergesort).
   std::vector<Index> order(p);
   std::iota(order.begin(), order.end(), Index{0});
-  std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return missing_count[a] < missing_count[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return observed_count[a] > observed_count[b]; });
 
   const double normalized_tol = tol_ * max_abs_observed;
   std::vector<Eigen::VectorXd> row_change(blocks.size());
+  Eigen::VectorXd prediction;
   for (int round = 1; round <= max_iter_; ++round) {
-    for (std::size_t b = 0; b < blocks.size(); ++b) row_change[b] = Eigen::VectorXd::Zero(blocks[b].values.rows());
+    for (std::size_t b = 0; b < blocks.size(); ++b) row_change[b].setZero(blocks[b].values.rows());
     for (const Index feature : order) {
       BayesianRidge regression;
       regression.fit(regressionMoments(blocks, sums, means_, feature));
       const Step step{feature, regression.coef(), regression.intercept()};
       for (std::size_t b = 0; b < blocks.size(); ++b) {
         if (blocks[b].pattern.observes(feature)) continue;
-        predictFeature(step, blocks[b], row_change[b].data());
+        predictFeature(step, blocks[b], row_change[b].data(), prediction);
         sums[b].update(blocks[b].values, means_, feature);
       }
       sequence_.push_back(step);
@@ -204,9 +206,10 @@ MatrixF MiceImputer::impute(const MatrixF& actions, const ActionMask& mask, cons
   if (means_.size() == 0) throw Error("mice impute: the imputer is not fitted");
   checkImputeInput(actions, mask, means_.size(), "mice impute");
   std::vector<PatternBlock> blocks = meanFilledBlocks(actions, mask, means_, "mice impute");
+  Eigen::VectorXd prediction;
   for (const Step& step : sequence_) {
     for (PatternBlock& block : blocks) {
-      if (!block.pattern.observes(step.feature)) predictFeature(step, block, nullptr);
+      if (!block.pattern.observes(step.feature)) predictFeature(step, block, nullptr, prediction);
     }
   }
   return scatterImputed(actions, blocks);
