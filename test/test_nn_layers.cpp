@@ -167,6 +167,11 @@ TEST(NnLayers, DropoutIsInvertedSeededAndOffInEval) {
   dropout.backward(input, output, gradOutput, &gradInputRef, true);
   EXPECT_TRUE(gradInput.isApprox(output / 2.0f));
 
+  MatrixF next(400, 250);
+  dropout.forward(input, next, Mode::Train);
+  EXPECT_NE(next, output) << "each training forward draws a new mask";
+  EXPECT_NEAR((next.array() == 0.0f).cast<double>().mean(), p, 0.005);
+
   Dropout sameSeed(p, 11);
   MatrixF again(400, 250);
   sameSeed.forward(input, again, Mode::Train);

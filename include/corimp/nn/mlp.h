@@ -20,7 +20,8 @@ enum class Gradients { Parameters, Input, ParametersAndInput };
 /// \brief Layers applied in order, built fluently: Mlp(4, seed).linear(64).relu().linear(2).
 ///
 /// A ReLU/Tanh added directly after a Linear is fused into it. Buffers grow to the largest batch
-/// seen and are reused, so forward/backward do not allocate afterwards. Not thread-safe.
+/// seen and are reused, so forward/backward do not allocate afterwards; gradient buffers exist only
+/// once backward is used. Not thread-safe.
 class Mlp {
  public:
   /// An empty network taking `inputDim` columns; `seed` drives weight init and dropout masks.
@@ -70,6 +71,7 @@ class Mlp {
   Mlp& add(std::unique_ptr<Layer> layer);
   Mlp& activation(Activation activation);
   void ensureCapacity(Eigen::Index rows);
+  void ensureGradientCapacity(Eigen::Index rows);
   void checkSameShape(const Mlp& other, const char* operation) const;
 
   Eigen::Index inputDim_;
@@ -80,7 +82,8 @@ class Mlp {
   std::vector<Layer*> parameterLayers_;   ///< layers with parameters, in the order named layer<k>
 
   Eigen::Index rows_ = 0;                 ///< batch size of the last forward
-  Eigen::Index capacity_ = 0;             ///< rows every buffer below can hold
+  Eigen::Index capacity_ = 0;             ///< rows input_ and outputs_ can hold
+  Eigen::Index gradientCapacity_ = 0;     ///< rows gradients_ and inputGradient_ can hold
   MatrixF input_;                         ///< copy of the last forward's input (backward needs it)
   std::vector<MatrixF> outputs_;          ///< outputs_[i] = output of layer i
   std::vector<MatrixF> gradients_;        ///< gradients_[i] = dLoss/d(output of layer i)

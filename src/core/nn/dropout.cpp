@@ -8,7 +8,18 @@
 
 namespace corimp::nn {
 
-Dropout::Dropout(float probability, std::uint64_t seed) : probability_(probability), rng_(seed) {
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x *= 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+Dropout::Dropout(float probability, std::uint64_t seed) : probability_(probability), seed_(seed) {
   if (!(probability >= 0.0f && probability < 1.0f)) {
     throw Error("Dropout: probability must be in [0, 1), got " + std::to_string(probability));
   }
@@ -32,14 +43,19 @@ void Dropout::forward(const ConstMatrixRef& input, MatrixRef output, Mode mode) 
   const float scale = 1.0f / (1.0f - probability_);
   float* entries = keep.data();
   const Eigen::Index count = keep.size();
-  // One 64-bit draw decides two entries: the generator is the cost here, not the multiply.
-  Eigen::Index i = 0;
-  for (; i + 1 < count; i += 2) {
-    const std::uint64_t bits = rng_();
-    entries[i] = static_cast<std::uint32_t>(bits) < dropBelow_ ? 0.0f : scale;
-    entries[i + 1] = static_cast<std::uint32_t>(bits >> 32) < dropBelow_ ? 0.0f : scale;
+  // One 64-bit draw decides two entries.
+  const Eigen::Index pairs = (count + 1) / 2;
+  const std::uint64_t base = seed_ + draws_;
+  for (Eigen::Index i = 0; i < count / 2; ++i) {
+    const std::uint64_t bits = splitmix64(base + static_cast<std::uint64_t>(i));
+    entries[2 * i] = static_cast<std::uint32_t>(bits) < dropBelow_ ? 0.0f : scale;
+    entries[2 * i + 1] = static_cast<std::uint32_t>(bits >> 32) < dropBelow_ ? 0.0f : scale;
   }
-  if (i < count) entries[i] = static_cast<std::uint32_t>(rng_()) < dropBelow_ ? 0.0f : scale;
+  if (count % 2 != 0) {
+    const std::uint64_t bits = splitmix64(base + static_cast<std::uint64_t>(count / 2));
+    entries[count - 1] = static_cast<std::uint32_t>(bits) < dropBelow_ ? 0.0f : scale;
+  }
+  draws_ += static_cast<std::uint64_t>(pairs);
   output = input.cwiseProduct(keep);
 }
 

@@ -53,7 +53,8 @@ Mlp& Mlp::add(std::unique_ptr<Layer> layer) {
   layers_.push_back(std::move(layer));
   outputs_.emplace_back();
   gradients_.emplace_back();
-  capacity_ = 0;  // the buffers are re-sized for the new shape at the next forward
+  capacity_ = 0;  // the buffers are re-sized for the new shape at the next forward/backward
+  gradientCapacity_ = 0;
   return *this;
 }
 
@@ -74,12 +75,17 @@ double Mlp::multiplyAddsPerRow() const {
 void Mlp::ensureCapacity(Eigen::Index rows) {
   if (rows <= capacity_) return;
   input_.resize(rows, inputDim_);
-  inputGradient_.resize(rows, inputDim_);
-  for (std::size_t i = 0; i < layers_.size(); ++i) {
-    outputs_[i].resize(rows, widths_[i + 1]);
-    gradients_[i].resize(rows, widths_[i + 1]);
-  }
+  for (std::size_t i = 0; i < layers_.size(); ++i) outputs_[i].resize(rows, widths_[i + 1]);
   capacity_ = rows;
+}
+
+// Separate from ensureCapacity so networks that only run forward (target networks, the live repair
+// node, imputation) never hold gradient buffers.
+void Mlp::ensureGradientCapacity(Eigen::Index rows) {
+  if (rows <= gradientCapacity_) return;
+  inputGradient_.resize(rows, inputDim_);
+  for (std::size_t i = 0; i < layers_.size(); ++i) gradients_[i].resize(rows, widths_[i + 1]);
+  gradientCapacity_ = rows;
 }
 
 Eigen::Map<const MatrixF> Mlp::forward(const ConstMatrixRef& input, Mode mode) {
@@ -101,11 +107,13 @@ Eigen::Map<const MatrixF> Mlp::forward(const ConstMatrixRef& input, Mode mode) {
 
 Eigen::Map<MatrixF> Mlp::outputGradient() {
   if (rows_ == 0) throw Error("Mlp::outputGradient: call forward first");
+  ensureGradientCapacity(rows_);
   return firstRows(gradients_.back(), rows_);
 }
 
 void Mlp::backward(Gradients what) {
   if (rows_ == 0) throw Error("Mlp::backward: call forward first");
+  ensureGradientCapacity(rows_);
   const bool parameterGradients = what != Gradients::Input;
   const bool wantInputGradient = what != Gradients::Parameters;
   for (std::size_t i = layers_.size(); i-- > 0;) {
