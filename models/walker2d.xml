@@ -5,12 +5,18 @@
   Positions are global (coordinate="global"), as in Gym's file. The two legs are identical except for
   the friction of the feet (0.9 right, 1.9 left).
 
+  Inertia: Gym's file lets MuJoCo derive it from the geoms. MuJoCo before 2.1.2 (mujoco-py 1.50 / 2.0,
+  which made D4RL's datasets) approximated each capsule by a cylinder extended by r/2 at both ends;
+  2.1.2 made capsule inertia exact, which changes body masses by up to 8 percent. Each body therefore
+  states that older inertia explicitly (density 1000, positions global like the rest of the file),
+  so MuJoCo 2.2 simulates the robot D4RL's reference returns were measured on.
+
   qpos / qvel (nq = nv = 9): rootx (slide), rootz (slide, ref 1.25), rooty (hinge), thigh_joint,
   leg_joint, foot_joint, thigh_left_joint, leg_left_joint, foot_left_joint.
   ctrl (nu = 6): gear 100 each, ctrlrange [-1, 1]. The env steps this model 4 times per action: dt = 0.008 s.
 -->
 <mujoco model="corimp_walker2d">
-  <compiler angle="degree" coordinate="global" inertiafromgeom="true"/>
+  <compiler angle="degree" coordinate="global" inertiafromgeom="false"/>
   <option timestep="0.002" integrator="RK4"/>
 
   <default>
@@ -25,18 +31,22 @@
           rgba="0.8 0.9 0.8 1"/>
 
     <body name="torso" pos="0 0 1.25">
+      <inertial pos="0 0 1.25" mass="3.534291735" diaginertia="0.06185010537 0.06185010537 0.004417864669"/>
       <joint name="rootx" type="slide" axis="1 0 0" pos="0 0 0" limited="false" armature="0" damping="0" stiffness="0"/>
       <joint name="rootz" type="slide" axis="0 0 1" pos="0 0 0" ref="1.25" limited="false" armature="0" damping="0" stiffness="0"/>
       <joint name="rooty" type="hinge" axis="0 1 0" pos="0 0 1.25" limited="false" armature="0" damping="0" stiffness="0"/>
       <geom name="torso_geom" fromto="0 0 1.45 0 0 1.05" size="0.05" friction="0.9"/>
 
       <body name="thigh" pos="0 0 1.05">
+        <inertial pos="0 0 0.825" mass="3.926990817" diaginertia="0.08426667795 0.08426667795 0.004908738521"/>
         <joint name="thigh_joint" type="hinge" axis="0 -1 0" pos="0 0 1.05" range="-150 0"/>
         <geom name="thigh_geom" fromto="0 0 1.05 0 0 0.6" size="0.05" friction="0.9"/>
         <body name="leg" pos="0 0 0.35">
+          <inertial pos="0 0 0.35" mass="2.714336053" diaginertia="0.0670441005 0.0670441005 0.002171468842"/>
           <joint name="leg_joint" type="hinge" axis="0 -1 0" pos="0 0 0.6" range="-150 0"/>
           <geom name="leg_geom" fromto="0 0 0.6 0 0 0.1" size="0.04" friction="0.9"/>
           <body name="foot" pos="0.2 0 0">
+            <inertial pos="0.1 0 0.1" quat="0.7071067812 0 -0.7071067812 0" mass="2.940530724" diaginertia="0.0192114674 0.0192114674 0.005292955303"/>
             <joint name="foot_joint" type="hinge" axis="0 -1 0" pos="0 0 0.1" range="-45 45"/>
             <geom name="foot_geom" fromto="0 0 0.1 0.2 0 0.1" size="0.06" friction="0.9"/>
           </body>
@@ -44,12 +54,15 @@
       </body>
 
       <body name="thigh_left" pos="0 0 1.05">
+        <inertial pos="0 0 0.825" mass="3.926990817" diaginertia="0.08426667795 0.08426667795 0.004908738521"/>
         <joint name="thigh_left_joint" type="hinge" axis="0 -1 0" pos="0 0 1.05" range="-150 0"/>
         <geom name="thigh_left_geom" fromto="0 0 1.05 0 0 0.6" size="0.05" friction="0.9" rgba="0.7 0.3 0.6 1"/>
         <body name="leg_left" pos="0 0 0.35">
+          <inertial pos="0 0 0.35" mass="2.714336053" diaginertia="0.0670441005 0.0670441005 0.002171468842"/>
           <joint name="leg_left_joint" type="hinge" axis="0 -1 0" pos="0 0 0.6" range="-150 0"/>
           <geom name="leg_left_geom" fromto="0 0 0.6 0 0 0.1" size="0.04" friction="0.9" rgba="0.7 0.3 0.6 1"/>
           <body name="foot_left" pos="0.2 0 0">
+            <inertial pos="0.1 0 0.1" quat="0.7071067812 0 -0.7071067812 0" mass="2.940530724" diaginertia="0.0192114674 0.0192114674 0.005292955303"/>
             <joint name="foot_left_joint" type="hinge" axis="0 -1 0" pos="0 0 0.1" range="-45 45"/>
             <geom name="foot_left_geom" fromto="0 0 0.1 0.2 0 0.1" size="0.06" friction="1.9" rgba="0.7 0.3 0.6 1"/>
           </body>

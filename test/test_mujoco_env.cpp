@@ -95,6 +95,27 @@ TEST(MujocoEnv, ModelsLoadAndStepWithoutWarnings) {
   EXPECT_EQ(g_warnings, 0);
 }
 
+TEST(MujocoEnv, BodyInertiaIsThatOfMujoco20) {
+  // MuJoCo < 2.1.2 (what D4RL ran) gave a capsule of radius r and length L the mass and inertia of a
+  // cylinder of length L + r. Hopper masses of that era, as published: 3.53429174, 3.92699082,
+  // 2.71433605, 5.0893801 kg (torso, thigh, leg, foot); tolerance 1e-6 kg (printed digits).
+  const mjModel& hopper = makeEnv("hopper")->model();
+  const double expected[] = {3.53429174, 3.92699082, 2.71433605, 5.0893801};
+  for (int b = 1; b <= 4; ++b) EXPECT_NEAR(hopper.body_mass[b], expected[b - 1], 1e-6) << b;
+  // Thigh: r = 0.05, L = 0.45, so a cylinder of length 0.5: I_axis = m r²/2, I_across = m (3r² + H²)/12.
+  const double m = hopper.body_mass[2];
+  EXPECT_NEAR(hopper.body_inertia[3 * 2 + 0], m * (3 * 0.05 * 0.05 + 0.5 * 0.5) / 12, 1e-9);
+  EXPECT_NEAR(hopper.body_inertia[3 * 2 + 2], m * 0.05 * 0.05 / 2, 1e-9);
+
+  // Walker2d feet: r = 0.06, L = 0.2, density 1000: 1000 π r² (L + r).
+  const mjModel& walker = makeEnv("walker2d")->model();
+  EXPECT_NEAR(walker.body_mass[4], 1000 * M_PI * 0.06 * 0.06 * 0.26, 1e-6);
+  EXPECT_NEAR(walker.body_mass[7], walker.body_mass[4], 1e-12);
+
+  // HalfCheetah keeps Gym's settotalmass of 14 kg.
+  EXPECT_NEAR(mj_getTotalmass(&makeEnv("halfcheetah")->model()), 14.0, 1e-9);
+}
+
 TEST(MujocoEnv, BadModelFilesGiveErrorsNamingTheFile) {
   LocomotionTask missing = hopperTask();
   missing.model_path = "/nonexistent/hopper.xml";
