@@ -6,6 +6,9 @@ function(corimp_bench name)
 endfunction()
 
 # ---- data ----
+corimp_bench(bench_hdf5_io  corimp_core)  # runs peer_hdf5_h5py.py (h5py side) itself
+target_compile_definitions(bench_hdf5_io PRIVATE CORIMP_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+corimp_bench(bench_dcor     corimp_core)  # numpy's O(n^2) definition as the peer
 
 # ---- nn / corimp ----
 corimp_bench(bench_corimp_train  corimp_core)  # runs peer_corimp_torch.py (PyTorch side) itself

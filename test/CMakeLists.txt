@@ -18,6 +18,12 @@ function(corimp_pytest name)
 endfunction()
 
 # ---- data / missing / metrics / simple imputers ----
+corimp_gtest(test_hdf5_dataset     corimp_core)
+corimp_gtest(test_missing          corimp_core)
+corimp_gtest(test_metrics          corimp_core)
+corimp_gtest(test_simple_imputers  corimp_core)
+corimp_pytest(check_h5py_roundtrip)
+corimp_pytest(check_tools_errors)
 
 # ---- nn / corimp ----
 corimp_gtest(test_nn_layers        corimp_core)

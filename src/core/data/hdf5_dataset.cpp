@@ -85,9 +85,15 @@ Transitions readDataset(const std::string& path, MissingAs missing_as, DatasetRe
     const Eigen::Index n = data.observations.rows();
     found.had_timeouts = hdf5::exists(file, "timeouts");
     data.timeouts = found.had_timeouts ? hdf5::readFlags(file, "timeouts", path) : FlagVector::Zero(n);
-    if (data.timeouts.rows() != n)
-      throw Error(path + ": 'timeouts' has " + std::to_string(data.timeouts.rows()) + " rows, 'observations' has " +
-                  std::to_string(n));
+    // Row counts first (in D4RL's key order): deriving next_observations indexes timeouts by row.
+    const std::pair<const char*, Eigen::Index> counts[] = {{"actions", data.actions.rows()},
+                                                           {"rewards", data.rewards.rows()},
+                                                           {"terminals", data.terminals.rows()},
+                                                           {"timeouts", data.timeouts.rows()}};
+    for (const auto& [key, rows] : counts)
+      if (rows != n)
+        throw Error(path + ": '" + key + "' has " + std::to_string(rows) + " rows, 'observations' has " +
+                    std::to_string(n));
 
     found.derived_next_observations = !hdf5::exists(file, "next_observations");
     data.next_observations = found.derived_next_observations ? deriveNextObservations(data.observations, data.timeouts)
@@ -142,8 +148,10 @@ struct Column {
   }
 };
 
-hsize_t autoChunkRows(hsize_t cols) {
-  const hsize_t rows = (1u << 20) / (cols * sizeof(float));
+/// Rows per chunk, the same for every column so that each write covers whole chunks of all of them:
+/// about 512 KiB of the widest column, below HDF5's 1 MiB default chunk cache.
+hsize_t autoChunkRows(hsize_t widest_cols) {
+  const hsize_t rows = (1u << 19) / (widest_cols * sizeof(float));
   return std::clamp<hsize_t>(rows, 1024, 1u << 16);
 }
 
@@ -156,6 +164,8 @@ class DatasetWriter::Impl {
       : path_(path), output_(path), options_(options) {
     hdf5::quietErrors();
     if (state_dim <= 0 || action_dim <= 0) throw Error(path + ": state and action dims must be positive");
+    const Eigen::Index widest = std::max({state_dim, action_dim, qpos_dim, qvel_dim});
+    chunk_rows_ = options_.chunk_rows > 0 ? options_.chunk_rows : autoChunkRows(widest);
     try {
       file_ = H5::H5File(output_.tempPath(), H5F_ACC_TRUNC);
       observations_ = makeColumn("observations", state_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
@@ -177,7 +187,6 @@ class DatasetWriter::Impl {
     } catch (const H5::Exception& e) {
       throw Error(path + ": cannot create dataset file (" + e.getDetailMsg() + ")");
     }
-    chunk_rows_ = options_.chunk_rows > 0 ? options_.chunk_rows : autoChunkRows(state_dim);
     pending_ = emptyRows(chunk_rows_, state_dim, action_dim, qpos_dim, qvel_dim);
   }
 
@@ -227,7 +236,7 @@ class DatasetWriter::Impl {
     const int rank = column.two_d ? 2 : 1;
     const hsize_t dims[2] = {0, column.cols};
     const hsize_t max_dims[2] = {H5S_UNLIMITED, column.cols};
-    const hsize_t chunk[2] = {options_.chunk_rows > 0 ? options_.chunk_rows : autoChunkRows(column.cols), column.cols};
+    const hsize_t chunk[2] = {chunk_rows_, column.cols};
     H5::DSetCreatPropList properties;
     properties.setChunk(rank, chunk);
     if (options_.gzip_level > 0) properties.setDeflate(options_.gzip_level);

@@ -53,23 +53,25 @@ Prepared prepare(const VectorD& x) {
   return p;
 }
 
-/// Fenwick tree over y-ranks holding the four running sums the pair term needs.
+/// Fenwick tree over y-ranks holding the four running sums the pair term needs. Double suffices for
+/// the O(1)-scaled values (long double only for the final accumulations, where terms cancel).
 class Fenwick {
  public:
-  explicit Fenwick(int size) : tree_(size + 1) {}
-  void add(int rank, const std::array<long double, 4>& values) {
+  using Sums = std::array<double, 4>;
+  explicit Fenwick(int size) : tree_(size + 1, Sums{0, 0, 0, 0}) {}
+  void add(int rank, const Sums& values) {
     for (; rank < static_cast<int>(tree_.size()); rank += rank & -rank)
       for (int c = 0; c < 4; ++c) tree_[rank][c] += values[c];
   }
-  std::array<long double, 4> prefix(int rank) const {
-    std::array<long double, 4> sum{0, 0, 0, 0};
+  Sums prefix(int rank) const {
+    Sums sum{0, 0, 0, 0};
     for (; rank > 0; rank -= rank & -rank)
       for (int c = 0; c < 4; ++c) sum[c] += tree_[rank][c];
     return sum;
   }
 
  private:
-  std::vector<std::array<long double, 4>> tree_;
+  std::vector<Sums> tree_;
 };
 
 /// V-statistic dCov^2_n(x, y) = S1/n^2 - 2 S2/n^3 + S3/n^4 with S1 = sum_ij a_ij b_ij.
@@ -79,16 +81,16 @@ long double distanceCovarianceSquared(const Prepared& x, const Prepared& y) {
   // s = +1 when y_i <= y_j (ties add 0 whatever s is), so each row's sum over earlier rows needs only
   // sums of 1, y, x, xy over earlier rows split by y rank: the Fenwick tree gives those in O(log n).
   Fenwick below(y.rank_count);
-  std::array<long double, 4> all{0, 0, 0, 0};
+  Fenwick::Sums all{0, 0, 0, 0};
   long double s1 = 0;
   for (int j : x.order) {
-    const long double xj = x.value[j], yj = y.value[j];
-    const std::array<long double, 4> le = below.prefix(y.rank[j]);
-    std::array<long double, 4> signed_sum;
+    const double xj = x.value[j], yj = y.value[j];
+    const Fenwick::Sums le = below.prefix(y.rank[j]);
+    Fenwick::Sums signed_sum;
     for (int c = 0; c < 4; ++c) signed_sum[c] = 2 * le[c] - all[c];
     // sum_i s (x_j - x_i)(y_j - y_i) = xj yj S[1] - xj S[y] - yj S[x] + S[xy]
     s1 += xj * yj * signed_sum[0] - xj * signed_sum[1] - yj * signed_sum[2] + signed_sum[3];
-    const std::array<long double, 4> row{1.0L, yj, xj, xj * yj};
+    const Fenwick::Sums row{1.0, yj, xj, xj * yj};
     below.add(y.rank[j], row);
     for (int c = 0; c < 4; ++c) all[c] += row[c];
   }
