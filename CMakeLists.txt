@@ -47,6 +47,24 @@ if(SIM_SOURCES)
   target_compile_definitions(corimp_sim PUBLIC CORIMP_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
 endif()
 
+# ---- corimp_ros: ROS wrappers (channel buffers, live repair, fault injection, sim bridge, bags) ------
+file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
+if(ROS_SOURCES)
+  add_library(corimp_ros ${ROS_SOURCES})
+  target_include_directories(corimp_ros PUBLIC ${catkin_INCLUDE_DIRS})
+  target_link_libraries(corimp_ros PUBLIC corimp_core ${catkin_LIBRARIES})
+  if(TARGET corimp_sim)
+    target_link_libraries(corimp_ros PUBLIC corimp_sim)
+  endif()
+  add_dependencies(corimp_ros ${PROJECT_NAME}_generate_messages_cpp)
+endif()
+
+# ---- nodes: ~12-line mains over one corimp_ros class each (rosrun corimp <node>) --------------------
+function(corimp_node name)
+  add_executable(${name} src/nodes/${name}.cpp)
+  target_link_libraries(${name} PRIVATE corimp_ros ${ARGN})
+endfunction()
+
 # ---- tools: thin mains over the libraries, one executable each ----------------------------------
 function(corimp_tool name)
   add_executable(${name} src/tools/${name}.cpp)
@@ -58,6 +76,8 @@ corimp_tool(dataset_info     corimp_core)
 corimp_tool(corrupt_dataset  corimp_core)
 corimp_tool(impute_dataset   corimp_core)
 corimp_tool(dcor_matrix      corimp_core)
+
+# ---- nodes ----
 
 if(CATKIN_ENABLE_TESTING)
   add_subdirectory(test)
