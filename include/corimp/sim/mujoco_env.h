@@ -44,9 +44,9 @@ class MujocoEnv : public Env {
   /// the current observation, written into `out` (resized once)
   void observe(VectorF& out) const;
 
-  /// generalised positions (nq); a view valid until the next step, reset or setState
+  /// generalised positions (nq): a view of the live state, which step, reset and setState change
   Eigen::Map<const VectorD> qpos() const { return {data_->qpos, model_->nq}; }
-  /// generalised velocities (nv); a view valid until the next step, reset or setState
+  /// generalised velocities (nv): a view of the live state, which step, reset and setState change
   Eigen::Map<const VectorD> qvel() const { return {data_->qvel, model_->nv}; }
   /// x position of the root (qpos[0]), what the forward reward differentiates
   double rootX() const { return data_->qpos[0]; }
