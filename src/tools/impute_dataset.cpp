@@ -2,8 +2,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "corimp/data/hdf5_dataset.h"
+#include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/metrics/rmse.h"
 #include "tool_support.h"
@@ -37,7 +39,7 @@ std::vector<std::string> parseMethods(const std::string& text) {
 int main(int argc, char** argv) {
   CLI::App app{"Fill missing actions of a dataset (action_mask kept) and report RMSE against ground truth",
                "impute_dataset"};
-  std::string in, out, method_text, truth_path, model_in, model_out, json_path, missing_as;
+  std::string in, out, method_text, truth_path, model_in, model_out, model_dir, json_path, missing_as;
   corimp::ImputerOptions options;
   int gzip = 0;
   app.add_option("in", in, "dataset with missing actions (.hdf5)")->required();
@@ -46,7 +48,8 @@ int main(int argc, char** argv) {
   app.add_option("--method", method_text, "zero, mean, ..., a comma list, or all")->default_val("mean");
   app.add_option("--truth", truth_path, "complete dataset to measure RMSE over the missing entries against");
   auto* load = app.add_option("--model", model_in, "use this saved imputer instead of fitting one");
-  app.add_option("--model-out", model_out, "save the fitted imputer to this file")->excludes(load);
+  auto* save = app.add_option("--model-out", model_out, "save the fitted imputer to this file")->excludes(load);
+  app.add_option("--model-dir", model_dir, "save every fitted imputer as DIR/<method>.h5")->excludes(load)->excludes(save);
   app.add_option("--seed", options.seed, "seed of every random choice (splits, init, shuffles)")->default_val(0);
   app.add_option("--action-low", options.action_low, "lower action bound imputed values are clamped to")
       ->default_val(-1.0);
@@ -68,6 +71,7 @@ int main(int argc, char** argv) {
     for (const std::string& method : methods)
       if (!method.empty()) corimp::makeImputer(method, options);  // unknown names fail before any work
 
+    if (!model_dir.empty()) std::filesystem::create_directories(model_dir);
     const corimp::Transitions data = corimp::readDataset(in, corimp::parseMissingAs(missing_as));
     corimp::Transitions truth;
     if (!truth_path.empty()) {
@@ -100,6 +104,7 @@ int main(int argc, char** argv) {
       repaired.metadata["imputed_from"] = in;
       corimp::writeDataset(outputPath(out, imputer->name(), methods.size() > 1), repaired, {gzip, 0});
       if (!model_out.empty()) corimp::saveImputer(*imputer, model_out, {{"trained_on", in}});
+      if (!model_dir.empty()) corimp::saveImputer(*imputer, model_dir + "/" + imputer->name() + ".h5", {{"trained_on", in}});
 
       nlohmann::json row = {{"method", imputer->name()}, {"fit_seconds", fit_seconds},
                             {"impute_seconds", impute_seconds}, {"missing_entries", missing}};
@@ -116,6 +121,16 @@ int main(int argc, char** argv) {
                     impute_seconds, per_dim.c_str());
       } else {
         std::printf("%-8s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds, impute_seconds);
+      }
+      if (const auto* corimp = dynamic_cast<const corimp::CorimpImputer*>(imputer.get())) {
+        const corimp::CorimpTrainingReport& r = corimp->trainingReport();
+        std::printf("         corimp: %d epochs (best %d%s), validation Huber %.6f, test-split rmse %.5f, "
+                    "%ld/%ld/%ld train/val/test rows, %.0f rows/s\n",
+                    r.epochs, r.best_epoch, r.stopped_early ? ", early stop" : "", r.best_validation_loss,
+                    r.test_rmse, long(r.train_rows), long(r.validation_rows), long(r.test_rows), r.rows_per_second);
+        row["corimp"] = {{"epochs", r.epochs}, {"best_epoch", r.best_epoch}, {"stopped_early", r.stopped_early},
+                         {"best_validation_loss", r.best_validation_loss}, {"test_rmse", r.test_rmse},
+                         {"rows_per_second", r.rows_per_second}};
       }
       results.push_back(row);
     }

@@ -12,7 +12,6 @@ namespace corimp {
 std::vector<std::string> imputerMethods() { return {"zero", "mean", "mice", "knn", "corimp"}; }
 
 std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerOptions& options) {
-  (void)options;
   if (method == "zero") return std::make_unique<ZeroImputer>();
   if (method == "mean") return std::make_unique<MeanImputer>();
   if (method == "mice") return std::make_unique<MiceImputer>(options.mice_max_iter, options.mice_tol);

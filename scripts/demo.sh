@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The README's demo command: installs dependencies, builds, then runs corimp's main job on data it makes
+# itself — a HalfCheetah dataset rolled out in MuJoCo by the committed medium policy, two action channels
+# dropped at rate 0.5 (the paper's protocol), repaired by every imputer, RMSE table printed — followed by
+# the live ROS demo (sim -> channel dropper -> imputer_node -> monitor) when it is built.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${BUILD_DIR:-$root/build}"
+work="${DEMO_DIR:-$root/runs/demo}"
+rows="${DEMO_ROWS:-100000}"
+"$root/scripts/setup.sh"
+mkdir -p "$build" "$work"
+BUILD_DIR="$build" "$root/scripts/build.sh" all
+bin="$build/bin"
+
+echo "== 1. a D4RL-style dataset from the medium SAC policy ($rows rows)"
+"$bin/make_dataset" --env halfcheetah --quality medium --size "$rows" --seed 0 "$work/halfcheetah-medium.hdf5"
+"$bin/dataset_info" "$work/halfcheetah-medium.hdf5"
+
+echo "== 2. drop 2 action channels at rate 0.5 (block pattern, as in the paper)"
+"$bin/corrupt_dataset" "$work/halfcheetah-medium.hdf5" "$work/corrupt.hdf5" --dims 2 --rate 0.5 --seed 1
+
+echo "== 3. distance correlation between action dims (complete rows)"
+"$bin/dcor_matrix" "$work/corrupt.hdf5" --csv "$work/dcor.csv"
+
+echo "== 4. repair with every imputer, RMSE over the dropped entries"
+"$bin/impute_dataset" "$work/corrupt.hdf5" "$work/repaired.hdf5" --method all --truth "$work/halfcheetah-medium.hdf5" \
+  --model-dir "$work/models" --json "$work/rmse.json"
+
+if [ -x "$root/scripts/sim_demo.sh" ] && [ -x "$build/devel/lib/corimp/imputer_node" ]; then
+  echo "== 5. live repair on ROS: sim_node -> channel_dropper_node -> imputer_node -> repair_monitor"
+  BUILD_DIR="$build" MODEL="$work/models/corimp.h5" "$root/scripts/sim_demo.sh"
+fi
+echo "demo outputs in $work"
