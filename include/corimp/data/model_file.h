@@ -18,6 +18,10 @@ struct ModelState {
   const MatrixF& array(const std::string& name) const;
   /// The attribute called `name`; throws Error naming `name` if it is absent.
   const std::string& attribute(const std::string& name) const;
+  /// The attribute `name` parsed as a number; throws Error naming it if absent or not a number.
+  double number(const std::string& name) const;
+  /// Stores `value` as text that reads back to the same double.
+  void setNumber(const std::string& name, double value);
 };
 
 /// Writes `state` atomically (temp file + rename): arrays as datasets (paths may contain '/'),

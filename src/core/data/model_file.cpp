@@ -1,5 +1,7 @@
 #include "corimp/data/model_file.h"
 
+#include <sstream>
+
 #include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
 #include "hdf5_util.h"
@@ -16,6 +18,24 @@ const std::string& ModelState::attribute(const std::string& name) const {
   const auto it = attributes.find(name);
   if (it == attributes.end()) throw Error("model: missing attribute '" + name + "'");
   return it->second;
+}
+
+double ModelState::number(const std::string& name) const {
+  const std::string& text = attribute(name);
+  try {
+    std::size_t used = 0;
+    const double value = std::stod(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  throw Error("model: attribute '" + name + "' is '" + text + "', expected a number");
+}
+
+void ModelState::setNumber(const std::string& name, double value) {
+  std::ostringstream text;
+  text.precision(17);  // round-trips through the model file exactly
+  text << value;
+  attributes[name] = text.str();
 }
 
 void writeModelFile(const std::string& path, const ModelState& state) {
