@@ -76,6 +76,8 @@ corimp_tool(dataset_info     corimp_core)
 corimp_tool(corrupt_dataset  corimp_core)
 corimp_tool(impute_dataset   corimp_core)
 corimp_tool(dcor_matrix      corimp_core)
+# ---- rl / sac ----
+corimp_tool(train_agent      corimp_sim)
 
 # ---- nodes ----
 

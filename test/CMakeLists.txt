@@ -47,3 +47,12 @@ corimp_pytest(check_mice_knn_sklearn)
 # ---- sim ----
 corimp_gtest(test_mujoco_env   corimp_sim)
 corimp_gtest(test_d4rl_score   corimp_sim)
+
+# ---- rl / sac ----
+corimp_gtest(test_rl_infrastructure  corimp_core)
+corimp_gtest(test_sac                corimp_core)
+# sac_torch_step: the C++ side of check_sac_torch.py (one SAC update compared with PyTorch).
+add_executable(sac_torch_step sac_torch_step.cpp)
+target_link_libraries(sac_torch_step PRIVATE corimp_core)
+set_target_properties(sac_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_pytest(check_sac_torch)

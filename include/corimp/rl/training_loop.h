@@ -1,0 +1,52 @@
+#pragma once
+// The one training loop of every agent. Online (SAC, rlkit's loop): uniform random actions for the
+// first warm-up steps, then one env step with a stochastic action and one update per step; a
+// time-limit cut is stored as a non-terminal so the critic still bootstraps through it. Offline
+// (TD3+BC, IQL): one update per step from a buffer filled from a dataset. Both evaluate with
+// evaluatePolicy, log the curve, snapshot the actor at every evaluation and checkpoint for --resume.
+//
+// Files in out_dir: curve.csv / curve.json, checkpoint.h5 (agent + loop counters), replay.h5
+// (online, optional), snapshots/actor_<step>.h5, actor_best.h5 (best deterministic eval so far),
+// actor_final.h5.
+
+#include <cstdint>
+#include <string>
+
+#include "corimp/rl/agent.h"
+#include "corimp/rl/env.h"
+#include "corimp/rl/evaluation.h"
+#include "corimp/rl/replay_buffer.h"
+
+namespace corimp {
+
+/// \brief Settings of a training run; online defaults are rlkit's examples/sac.py.
+struct TrainingLoopConfig {
+  std::int64_t total_steps = 1000000;   ///< env steps (online) or updates (offline) to reach
+  std::int64_t warmup_steps = 1000;     ///< online: random actions before, and buffer size needed for, updates
+  int batch_size = 256;
+  std::int64_t eval_every = 5000;
+  int eval_episodes = 10;
+  std::int64_t checkpoint_every = 25000;
+  std::uint64_t seed = 0;
+  std::string out_dir;
+  std::string env_name;                 ///< recorded in policy files
+  std::string command;                  ///< the command line, recorded in policy files
+  bool save_replay = true;              ///< online: checkpoint the replay buffer as replay.h5
+  bool resume = false;                  ///< continue from out_dir/checkpoint.h5 if it exists
+  double progress_seconds = 10.0;       ///< seconds between progress lines
+};
+
+/// \brief How a run ended.
+struct TrainingSummary {
+  std::int64_t steps = 0;
+  EvaluationResult last_evaluation;
+  double best_score = 0.0;              ///< best mean normalised score (mean return if the env is no D4RL task)
+  std::int64_t best_step = -1;
+};
+
+/// Trains `agent` until config.total_steps; online when `trainEnv` is given, else offline from
+/// `buffer`. Throws Error naming the file if a checkpoint cannot be read or written.
+TrainingSummary runTraining(Agent& agent, ReplayBuffer& buffer, Env* trainEnv, Env& evalEnv,
+                            const TrainingLoopConfig& config);
+
+}  // namespace corimp

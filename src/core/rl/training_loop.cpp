@@ -1,0 +1,214 @@
+#include "corimp/rl/training_loop.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "corimp/data/error.h"
+#include "corimp/rl/policy_file.h"
+#include "corimp/rl/training_log.h"
+
+namespace corimp {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Loop counters kept in checkpoint.h5 next to the agent's state.
+struct LoopState {
+  std::int64_t step = 0;
+  std::int64_t episodes = 0;
+  double best_score = -INFINITY;
+  std::int64_t best_step = -1;
+};
+
+class Run {
+ public:
+  Run(Agent& agent, ReplayBuffer& buffer, Env* trainEnv, Env& evalEnv, const TrainingLoopConfig& config)
+      : agent_(agent),
+        buffer_(buffer),
+        trainEnv_(trainEnv),
+        evalEnv_(evalEnv),
+        config_(config),
+        dir_(config.out_dir),
+        actionRng_(config.seed + 7) {
+    if (config_.out_dir.empty()) throw Error("training: no output directory given");
+    fs::create_directories(dir_ / "snapshots");
+    if (config_.resume && fs::exists(dir_ / "checkpoint.h5")) restore();
+    log_ = std::make_unique<TrainingLog>((dir_ / "curve.csv").string(), (dir_ / "curve.json").string(),
+                                         agent_.algorithm() + " " + config_.env_name, config_.total_steps,
+                                         config_.resume, state_.step + 1);
+  }
+
+  TrainingSummary run() {
+    agent_.policy().seedNoise(config_.seed + 11 + static_cast<std::uint64_t>(state_.step));
+    if (trainEnv_ != nullptr) startEpisode();
+    log_->progress(state_.step, "starting", 0.0, true);
+    while (state_.step < config_.total_steps) {
+      if (trainEnv_ != nullptr) envStep();
+      ++state_.step;
+      if (buffer_.size() >= std::max<std::int64_t>(trainEnv_ ? config_.warmup_steps : 1, config_.batch_size)) {
+        buffer_.sample(config_.batch_size, batch_);
+        agent_.update(batch_);
+      }
+      if (state_.step % config_.eval_every == 0) evaluate();
+      if (state_.step % config_.checkpoint_every == 0) checkpoint();
+      log_->progress(state_.step, status(), config_.progress_seconds);
+    }
+    if (state_.step % config_.eval_every != 0 || summary_.last_evaluation.returns.empty()) evaluate();
+    checkpoint();
+    saveActor(dir_ / "actor_final.h5");
+    log_->progress(state_.step, status(), 0.0, true);
+    summary_.steps = state_.step;
+    summary_.best_score = state_.best_score;
+    summary_.best_step = state_.best_step;
+    return summary_;
+  }
+
+ private:
+  void startEpisode() {
+    observation_ = trainEnv_->reset(config_.seed + 10000 + static_cast<std::uint64_t>(state_.episodes));
+    episodeReturn_ = 0.0;
+  }
+
+  void envStep() {
+    const VectorF* action = nullptr;
+    if (state_.step < config_.warmup_steps) {
+      randomAction_.resize(trainEnv_->actionDim());
+      const VectorF low = trainEnv_->actionLow(), high = trainEnv_->actionHigh();
+      for (int j = 0; j < trainEnv_->actionDim(); ++j) {
+        randomAction_(j) = std::uniform_real_distribution<float>(low(j), high(j))(actionRng_);
+      }
+      action = &randomAction_;
+    } else {
+      action = &agent_.policy().act(observation_, ActionMode::Stochastic);
+    }
+    StepResult result = trainEnv_->step(*action);
+    buffer_.add(observation_, *action, static_cast<float>(result.reward), result.observation, result.terminated);
+    episodeReturn_ += result.reward;
+    observation_.swap(result.observation);
+    if (result.terminated || result.truncated) {
+      lastTrainReturn_ = episodeReturn_;
+      ++state_.episodes;
+      startEpisode();
+    }
+  }
+
+  void evaluate() {
+    const EvaluationResult eval =
+        evaluatePolicy(evalEnv_, agent_.policy(), config_.eval_episodes, config_.seed, ActionMode::Deterministic);
+    summary_.last_evaluation = eval;
+    const double score = eval.has_normalized ? eval.mean_normalized : eval.mean_return;
+    std::vector<std::pair<std::string, double>> row = {
+        {"updates", static_cast<double>(agent_.updates())},
+        {"episodes", static_cast<double>(state_.episodes)},
+        {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
+        {"steps_per_second", log_->stepsPerSecond(state_.step)},
+        {"eval_return_mean", eval.mean_return},
+        {"eval_return_std", eval.std_return},
+        {"eval_normalized_mean", eval.has_normalized ? eval.mean_normalized : NAN},
+        {"eval_normalized_std", eval.has_normalized ? eval.std_normalized : NAN},
+        {"train_episode_return", lastTrainReturn_}};
+    for (const auto& metric : agent_.lastMetrics()) row.push_back(metric);
+    log_->record(state_.step, row);
+    char name[64];
+    std::snprintf(name, sizeof name, "actor_%09ld.h5", long(state_.step));
+    saveActor(dir_ / "snapshots" / name);
+    if (score > state_.best_score) {
+      state_.best_score = score;
+      state_.best_step = state_.step;
+      saveActor(dir_ / "actor_best.h5");
+    }
+  }
+
+  void saveActor(const fs::path& path) const {
+    PolicyInfo info;
+    info.algorithm = agent_.algorithm();
+    info.env = config_.env_name;
+    info.training_step = state_.step;
+    info.source = config_.command;
+    info.normalizer = agent_.stateNormalizer();
+    const EvaluationResult& eval = summary_.last_evaluation;
+    if (!eval.returns.empty()) {
+      info.notes["eval_step"] = std::to_string(state_.step);
+      info.notes["eval_episodes"] = std::to_string(eval.returns.size());
+      info.notes["eval_return_mean"] = std::to_string(eval.mean_return);
+      info.notes["eval_return_std"] = std::to_string(eval.std_return);
+      if (eval.has_normalized) info.notes["eval_normalized_mean"] = std::to_string(eval.mean_normalized);
+    }
+    savePolicyFile(path.string(), agent_.policy(), info);
+  }
+
+  void checkpoint() const {
+    ModelState state;
+    agent_.saveCheckpoint(state);
+    state.attributes["loop/step"] = std::to_string(state_.step);
+    state.attributes["loop/episodes"] = std::to_string(state_.episodes);
+    state.attributes["loop/best_score"] = std::to_string(state_.best_score);
+    state.attributes["loop/best_step"] = std::to_string(state_.best_step);
+    state.attributes["loop/env"] = config_.env_name;
+    state.attributes["loop/seed"] = std::to_string(config_.seed);
+    state.attributes["loop/command"] = config_.command;
+    writeModelFile((dir_ / "checkpoint.h5").string(), state);
+    if (trainEnv_ != nullptr && config_.save_replay) {
+      ModelState replay;
+      buffer_.save(replay);
+      writeModelFile((dir_ / "replay.h5").string(), replay);
+    }
+  }
+
+  void restore() {
+    const std::string path = (dir_ / "checkpoint.h5").string();
+    const ModelState state = readModelFile(path);
+    try {
+      agent_.loadCheckpoint(state);
+      state_.step = std::stoll(state.attribute("loop/step"));
+      state_.episodes = std::stoll(state.attribute("loop/episodes"));
+      state_.best_score = std::stod(state.attribute("loop/best_score"));
+      state_.best_step = std::stoll(state.attribute("loop/best_step"));
+    } catch (const std::exception& e) {
+      throw Error(path + ": " + e.what());
+    }
+    const fs::path replay = dir_ / "replay.h5";
+    if (trainEnv_ != nullptr && fs::exists(replay)) buffer_.load(readModelFile(replay.string()));
+    std::fprintf(stderr, "resumed %s at step %ld (%ld updates, replay %ld transitions)\n", path.c_str(),
+                 long(state_.step), long(agent_.updates()), long(buffer_.size()));
+  }
+
+  std::string status() const {
+    char text[160];
+    const EvaluationResult& eval = summary_.last_evaluation;
+    if (eval.returns.empty()) {
+      std::snprintf(text, sizeof text, "buffer %ld", long(buffer_.size()));
+    } else {
+      std::snprintf(text, sizeof text, "last eval return %.1f (normalised %.1f), best %.1f at %ld", eval.mean_return,
+                    eval.has_normalized ? eval.mean_normalized : NAN, state_.best_score, long(state_.best_step));
+    }
+    return text;
+  }
+
+  Agent& agent_;
+  ReplayBuffer& buffer_;
+  Env* trainEnv_;
+  Env& evalEnv_;
+  TrainingLoopConfig config_;
+  fs::path dir_;
+  std::mt19937_64 actionRng_;
+  std::unique_ptr<TrainingLog> log_;
+  LoopState state_;
+  TrainingSummary summary_;
+  TransitionBatch batch_;
+  VectorF observation_, randomAction_;
+  double episodeReturn_ = 0.0;
+  double lastTrainReturn_ = NAN;
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+TrainingSummary runTraining(Agent& agent, ReplayBuffer& buffer, Env* trainEnv, Env& evalEnv,
+                            const TrainingLoopConfig& config) {
+  return Run(agent, buffer, trainEnv, evalEnv, config).run();
+}
+
+}  // namespace corimp
