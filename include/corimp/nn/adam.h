@@ -2,8 +2,10 @@
 // The optimiser of every network here, with torch.optim.Adam's exact update so results compare.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "corimp/data/model_file.h"
 #include "corimp/nn/parameter.h"
 
 namespace corimp::nn {
@@ -29,6 +31,12 @@ class Adam {
   std::int64_t steps() const { return steps_; }
   const AdamOptions& options() const { return options_; }
   void setLearningRate(float learningRate) { options_.learning_rate = learningRate; }
+
+  /// Adds the moments ("<prefix>m<i>", "<prefix>v<i>") and the step count ("<prefix>steps"), so a
+  /// resumed run continues with the same update.
+  void saveState(ModelState& state, const std::string& prefix) const;
+  /// Reads what saveState wrote; throws Error naming the array if absent or of another shape.
+  void loadState(const ModelState& state, const std::string& prefix);
 
  private:
   std::vector<Parameter*> parameters_;

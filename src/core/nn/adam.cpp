@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "corimp/data/error.h"
+
 namespace corimp::nn {
 
 Adam::Adam(std::vector<Parameter*> parameters, AdamOptions options)
@@ -30,6 +32,31 @@ void Adam::step() {
     second = second * beta2 + gradient.square() * (1.0f - beta2);
     value -= stepSize * (first / (second.sqrt() / correction2Sqrt + options_.epsilon));
   }
+}
+
+void Adam::saveState(ModelState& state, const std::string& prefix) const {
+  for (std::size_t i = 0; i < parameters_.size(); ++i) {
+    state.arrays[prefix + "m" + std::to_string(i)] = firstMoments_[i];
+    state.arrays[prefix + "v" + std::to_string(i)] = secondMoments_[i];
+  }
+  state.setNumber(prefix + "steps", static_cast<double>(steps_));
+}
+
+void Adam::loadState(const ModelState& state, const std::string& prefix) {
+  auto load = [&](const std::string& name, MatrixF& moment) {
+    const MatrixF& stored = state.array(name);
+    if (stored.rows() != moment.rows() || stored.cols() != moment.cols()) {
+      throw Error("model: array '" + name + "' is " + std::to_string(stored.rows()) + "x" +
+                  std::to_string(stored.cols()) + ", optimiser expects " + std::to_string(moment.rows()) + "x" +
+                  std::to_string(moment.cols()));
+    }
+    moment = stored;
+  };
+  for (std::size_t i = 0; i < parameters_.size(); ++i) {
+    load(prefix + "m" + std::to_string(i), firstMoments_[i]);
+    load(prefix + "v" + std::to_string(i), secondMoments_[i]);
+  }
+  steps_ = static_cast<std::int64_t>(state.number(prefix + "steps"));
 }
 
 }  // namespace corimp::nn
