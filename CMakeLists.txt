@@ -16,6 +16,7 @@ find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(nanoflann REQUIRED)
+find_package(yaml-cpp REQUIRED)
 set(OpenGL_GL_PREFERENCE GLVND)  # silences CMP0072 from Debian's mujoco config
 find_package(mujoco REQUIRED)
 # OpenBLAS directly (not the libblas.so alternative) so cblas_sgemm is always the optimised one.
@@ -52,7 +53,7 @@ file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
 if(ROS_SOURCES)
   add_library(corimp_ros ${ROS_SOURCES})
   target_include_directories(corimp_ros PUBLIC ${catkin_INCLUDE_DIRS})
-  target_link_libraries(corimp_ros PUBLIC corimp_core ${catkin_LIBRARIES})
+  target_link_libraries(corimp_ros PUBLIC corimp_core ${catkin_LIBRARIES} yaml-cpp)
   if(TARGET corimp_sim)
     target_link_libraries(corimp_ros PUBLIC corimp_sim)
   endif()
@@ -76,6 +77,13 @@ corimp_tool(dataset_info     corimp_core)
 corimp_tool(corrupt_dataset  corimp_core)
 corimp_tool(impute_dataset   corimp_core)
 corimp_tool(dcor_matrix      corimp_core)
+# ---- ros bags ----
+corimp_tool(bag_to_hdf5      corimp_ros)
+# Also under devel/lib/corimp, where roslaunch looks for <node pkg="corimp" type="bag_to_hdf5">.
+add_custom_command(TARGET bag_to_hdf5 POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}
+  COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:bag_to_hdf5>
+          ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/bag_to_hdf5)
 # ---- rl / sac ----
 corimp_tool(train_agent      corimp_sim)
 

@@ -56,3 +56,7 @@ add_executable(sac_torch_step sac_torch_step.cpp)
 target_link_libraries(sac_torch_step PRIVATE corimp_core)
 set_target_properties(sac_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 corimp_pytest(check_sac_torch)
+
+# ---- ros bags ----
+corimp_gtest(test_bag_converter  corimp_ros)
+corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors

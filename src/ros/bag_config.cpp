@@ -1,0 +1,218 @@
+#include "corimp/ros/bag_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "corimp/data/error.h"
+#include "corimp/sim/locomotion_task.h"
+
+namespace corimp {
+namespace {
+
+/// Reads keys of one YAML map, naming the file and the full key in every error, and refusing keys
+/// it does not know (a misspelt key would otherwise silently keep its default).
+class ConfigReader {
+ public:
+  ConfigReader(YAML::Node node, std::string source, std::string prefix)
+      : node_(std::move(node)), source_(std::move(source)), prefix_(std::move(prefix)) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) throw error("", "must be a map of keys");
+  }
+
+  template <class T>
+  void read(const std::string& key, T& value) {
+    known_.insert(key);
+    if (!node_ || node_.IsNull() || !node_[key] || node_[key].IsNull()) return;
+    try {
+      value = node_[key].as<T>();
+    } catch (const YAML::Exception&) {
+      throw error(key, "has the wrong type");
+    }
+  }
+
+  ConfigReader section(const std::string& key) {
+    known_.insert(key);
+    return ConfigReader(node_ && node_.IsMap() ? node_[key] : YAML::Node(), source_, prefix_ + key + ".");
+  }
+
+  /// throws on a key read() and section() were not asked for, or one given twice (yaml-cpp would
+  /// silently keep the first)
+  void rejectUnknownKeys() const {
+    if (!node_ || !node_.IsMap()) return;
+    std::set<std::string> seen;
+    for (const auto& entry : node_) {
+      const std::string key = entry.first.as<std::string>();
+      if (!known_.count(key)) throw error(key, "is not a converter setting");
+      if (!seen.insert(key).second) throw error(key, "is given twice");
+    }
+  }
+
+  Error error(const std::string& key, const std::string& what) const {
+    return Error(source_ + ": '" + prefix_ + key + "' " + what);
+  }
+
+ private:
+  YAML::Node node_;
+  std::string source_;
+  std::string prefix_;
+  std::set<std::string> known_;
+};
+
+template <class Enum>
+Enum parseChoice(const ConfigReader& reader, const std::string& key, const std::string& text,
+                 const std::vector<std::pair<std::string, Enum>>& choices) {
+  std::string names;
+  for (const auto& [name, value] : choices) {
+    if (name == text) return value;
+    names += (names.empty() ? "" : ", ") + name;
+  }
+  throw reader.error(key, "is '" + text + "', expected one of " + names);
+}
+
+std::string replaceAll(std::string text, const std::string& from, const std::string& to) {
+  for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+void requirePositive(const ConfigReader& reader, const std::string& key, double value) {
+  if (!(value > 0.0)) throw reader.error(key, "must be positive, got " + std::to_string(value));
+}
+
+}  // namespace
+
+ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw Error(source + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " + e.msg + ")");
+  }
+  ConverterConfig config;
+  config.yaml_text = yaml_text;
+  ConfigReader top(root, source, "");
+  std::string interpolation = "zoh", time_source = "header";
+  top.read("joints", config.joints);
+  top.read("rate", config.rate);
+  top.read("interpolation", interpolation);
+  top.read("time_source", time_source);
+  top.read("max_delay", config.max_delay);
+  top.read("stale_after", config.stale_after);
+
+  ConfigReader window = top.section("window");
+  window.read("start", config.window_start);
+  window.read("duration", config.window_duration);
+  window.rejectUnknownKeys();
+
+  ConfigReader observations = top.section("observations");
+  observations.read("joint_states_topic", config.joint_states_topic);
+  observations.read("positions", config.use_positions);
+  observations.read("velocities", config.use_velocities);
+  observations.read("exclude_positions", config.exclude_positions);
+  observations.read("extra_topics", config.extra_observation_topics);
+  observations.rejectUnknownKeys();
+
+  ConfigReader actions = top.section("actions");
+  std::string action_source = "float64", topic_pattern = "/{joint}/command";
+  actions.read("source", action_source);
+  actions.read("joints", config.action_joints);
+  actions.read("topic_pattern", topic_pattern);
+  actions.read("topics", config.action_topics);
+  actions.read("joint_state_topic", config.action_joint_state_topic);
+  actions.rejectUnknownKeys();
+
+  ConfigReader rewards = top.section("rewards");
+  std::string reward_source = "none";
+  rewards.read("source", reward_source);
+  rewards.read("topic", config.reward_topic);
+  rewards.read("function", config.reward_function);
+  rewards.read("root_x_joint", config.root_x_joint);
+  rewards.rejectUnknownKeys();
+
+  ConfigReader episodes = top.section("episodes");
+  episodes.read("end_topic", config.episode_end_topic);
+  episodes.read("gap", config.episode_gap);
+  episodes.read("length", config.episode_length);
+  episodes.rejectUnknownKeys();
+
+  ConfigReader output = top.section("output");
+  output.read("gzip", config.gzip_level);
+  output.read("chunk_rows", config.chunk_rows);
+  output.rejectUnknownKeys();
+  top.rejectUnknownKeys();
+
+  config.interpolation = parseChoice<Interpolation>(
+      top, "interpolation", interpolation, {{"zoh", Interpolation::ZeroOrderHold}, {"linear", Interpolation::Linear}});
+  config.time_source = parseChoice<TimeSource>(top, "time_source", time_source,
+                                               {{"header", TimeSource::Header}, {"record", TimeSource::Record}});
+  config.action_source = parseChoice<ActionSource>(
+      actions, "source", action_source,
+      {{"float64", ActionSource::Float64Topics}, {"joint_state_effort", ActionSource::JointStateEffort}});
+  config.reward_source = parseChoice<RewardSource>(
+      rewards, "source", reward_source,
+      {{"none", RewardSource::None}, {"topic", RewardSource::Topic}, {"function", RewardSource::Function}});
+
+  if (config.joints.empty()) throw top.error("joints", "must list the joint names (the observation order)");
+  const auto is_joint = [&](const std::string& name) {
+    return std::find(config.joints.begin(), config.joints.end(), name) != config.joints.end();
+  };
+  if (std::set<std::string>(config.joints.begin(), config.joints.end()).size() != config.joints.size())
+    throw top.error("joints", "names a joint twice");
+  if (!config.use_positions && !config.use_velocities && config.extra_observation_topics.empty())
+    throw observations.error("positions", "and 'velocities' are both off and no extra_topics are given: "
+                                          "observations would be empty");
+  for (const std::string& name : config.exclude_positions)
+    if (!is_joint(name)) throw observations.error("exclude_positions", "names '" + name + "', which is not in 'joints'");
+  requirePositive(top, "rate", config.rate);
+  requirePositive(top, "stale_after", config.stale_after);
+  requirePositive(episodes, "gap", config.episode_gap);
+  if (config.max_delay < 0.0) throw top.error("max_delay", "must not be negative");
+  if (config.window_start < 0.0 || config.window_duration < 0.0)
+    throw window.error("start", "and 'window.duration' must not be negative");
+  if (config.episode_length < 0) throw episodes.error("length", "must not be negative");
+  if (config.gzip_level < 0 || config.gzip_level > 9) throw output.error("gzip", "must be 0..9");
+  if (config.chunk_rows < 0) throw output.error("chunk_rows", "must not be negative");
+
+  if (config.action_joints.empty()) config.action_joints = config.joints;
+  if (config.action_source == ActionSource::Float64Topics) {
+    if (config.action_topics.empty())
+      for (const std::string& joint : config.action_joints)
+        config.action_topics.push_back(replaceAll(topic_pattern, "{joint}", joint));
+    if (config.action_topics.size() != config.action_joints.size())
+      throw actions.error("topics", "lists " + std::to_string(config.action_topics.size()) + " topics for " +
+                                        std::to_string(config.action_joints.size()) + " action joints");
+  } else {
+    if (!config.action_topics.empty())
+      throw actions.error("topics", "is only used with source: float64 (the effort comes from joint_state_topic)");
+    config.action_topics.clear();
+    if (config.action_joint_state_topic.empty()) config.action_joint_state_topic = config.joint_states_topic;
+  }
+  if (config.reward_source == RewardSource::Topic && config.reward_topic.empty())
+    throw rewards.error("topic", "must be given with source: topic");
+  if (config.reward_source == RewardSource::Function) {
+    locomotionTask(config.reward_function);  // throws listing the valid names
+    if (!is_joint(config.root_x_joint))
+      throw rewards.error("root_x_joint", "is '" + config.root_x_joint + "', which is not in 'joints'");
+    if (!config.use_positions) throw rewards.error("function", "needs observations.positions: true (it differentiates root x)");
+  }
+  return config;
+}
+
+ConverterConfig loadConverterConfig(const std::string& path) {
+  std::ifstream stream(path);
+  if (!stream) throw Error(path + ": cannot open converter config");
+  std::stringstream text;
+  text << stream.rdbuf();
+  return parseConverterConfig(text.str(), path);
+}
+
+const char* toString(Interpolation interpolation) {
+  return interpolation == Interpolation::Linear ? "linear" : "zoh";
+}
+
+const char* toString(TimeSource time_source) { return time_source == TimeSource::Record ? "record" : "header"; }
+
+}  // namespace corimp

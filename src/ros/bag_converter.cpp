@@ -1,0 +1,642 @@
+#include "corimp/ros/bag_converter.h"
+
+#include <rosbag/bag.h>
+#include <rosbag/query.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/Float64.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <set>
+#include <unordered_map>
+
+#include "corimp/data/error.h"
+#include "corimp/data/hdf5_dataset.h"
+#include "corimp/ros/resampler.h"
+#include "corimp/sim/make_env.h"
+
+namespace corimp {
+namespace {
+
+TimeNs seconds(double s) { return static_cast<TimeNs>(std::llround(s * 1e9)); }
+
+std::string secondsText(TimeNs ns) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6f", static_cast<double>(ns) * 1e-9);
+  return text;
+}
+
+std::string joined(const std::vector<std::string>& items, const std::string& separator = ",") {
+  std::string text;
+  for (const std::string& item : items) text += (text.empty() ? "" : separator) + item;
+  return text;
+}
+
+/// \brief Which resampler channel holds which quantity.
+struct ChannelLayout {
+  std::vector<int> position;  ///< per joint; empty if positions are not read
+  std::vector<int> velocity;  ///< per joint; empty if velocities are not read
+  std::vector<int> extra;     ///< per extra observation topic
+  std::vector<int> action;    ///< per action joint
+  int reward = -1;            ///< the reward topic's channel
+  std::vector<int> observation;  ///< the observation columns in order
+  std::vector<ChannelRole> roles;
+  std::vector<std::string> names;  ///< per channel, for messages and metadata
+
+  int add(ChannelRole role, std::string name) {
+    roles.push_back(role);
+    names.push_back(std::move(name));
+    return static_cast<int>(roles.size()) - 1;
+  }
+};
+
+ChannelLayout makeLayout(const ConverterConfig& config) {
+  ChannelLayout layout;
+  for (const std::string& joint : config.joints) {
+    if (config.use_positions) layout.position.push_back(layout.add(ChannelRole::Required, "position:" + joint));
+    if (config.use_velocities) layout.velocity.push_back(layout.add(ChannelRole::Required, "velocity:" + joint));
+  }
+  for (const std::string& topic : config.extra_observation_topics)
+    layout.extra.push_back(layout.add(ChannelRole::Required, "topic:" + topic));
+  for (const std::string& joint : config.action_joints)
+    layout.action.push_back(layout.add(ChannelRole::Optional, "effort:" + joint));
+  if (config.reward_source == RewardSource::Topic) layout.reward = layout.add(ChannelRole::Optional, "reward");
+
+  for (size_t j = 0; j < layout.position.size(); ++j) {
+    const auto& excluded = config.exclude_positions;
+    if (std::find(excluded.begin(), excluded.end(), config.joints[j]) == excluded.end())
+      layout.observation.push_back(layout.position[j]);
+  }
+  layout.observation.insert(layout.observation.end(), layout.velocity.begin(), layout.velocity.end());
+  layout.observation.insert(layout.observation.end(), layout.extra.begin(), layout.extra.end());
+  return layout;
+}
+
+/// \brief Gym's locomotion reward recomputed from the resampled stream: forward velocity of the root
+/// x joint, the alive bonus, and the control cost of the (clipped) observed actions.
+class GymReward {
+ public:
+  GymReward(const ConverterConfig& config, const ChannelLayout& layout, double period_seconds)
+      : period_(period_seconds) {
+    const auto env = makeEnv(config.reward_function);
+    const LocomotionTask& task = env->task();
+    if (static_cast<size_t>(env->actionDim()) != config.action_joints.size())
+      throw Error("rewards.function '" + config.reward_function + "' takes " + std::to_string(env->actionDim()) +
+                  " actions, actions.joints lists " + std::to_string(config.action_joints.size()));
+    // Gym v3 pays the alive bonus on every step of tasks that end on falling; none of ours pays it otherwise.
+    if (task.healthy_reward != 0.0 && !task.terminate_when_unhealthy)
+      throw Error("rewards.function '" + config.reward_function + "': an alive bonus without termination needs "
+                  "the task's health rule, which the converter does not evaluate");
+    forward_weight_ = task.forward_reward_weight;
+    ctrl_cost_weight_ = task.ctrl_cost_weight;
+    alive_ = task.healthy_reward;
+    low_ = env->actionLow();
+    high_ = env->actionHigh();
+    const auto root = std::find(config.joints.begin(), config.joints.end(), config.root_x_joint);
+    root_channel_ = layout.position[root - config.joints.begin()];
+  }
+
+  /// the reward of the step from `before` to `after` under the row's actions; missing entries cost nothing
+  double operator()(const GridSample& before, const GridSample& after, const float* actions,
+                    const std::uint8_t* mask) const {
+    const double x_velocity = (after.values[root_channel_] - before.values[root_channel_]) / period_;
+    double action_sq = 0.0;
+    for (Eigen::Index j = 0; j < low_.size(); ++j) {
+      if (!mask[j]) continue;
+      const double clipped = std::clamp<double>(actions[j], low_[j], high_[j]);
+      action_sq += clipped * clipped;
+    }
+    return forward_weight_ * x_velocity + alive_ - ctrl_cost_weight_ * action_sq;
+  }
+
+ private:
+  double period_;
+  double forward_weight_ = 1.0;
+  double ctrl_cost_weight_ = 0.0;
+  double alive_ = 0.0;
+  VectorF low_, high_;
+  int root_channel_ = -1;
+};
+
+/// \brief Turns consecutive grid samples of a segment into D4RL rows and appends them in blocks.
+///
+/// Row i is (sample i, action at sample i, reward, sample i+1). The last row of a block stays in
+/// memory until the next row arrives, because an episode end may still mark it terminal or timeout.
+class TransitionAssembler : public SampleSink {
+ public:
+  TransitionAssembler(const ConverterConfig& config, const ChannelLayout& layout, DatasetWriter& writer,
+                      const GymReward* gym_reward)
+      : layout_(layout), writer_(writer), gym_reward_(gym_reward), episode_length_(config.episode_length),
+        stale_entries_(layout.action.size(), 0) {
+    block_ = emptyBlock(kBlockRows);
+  }
+
+  void sample(const GridSample& sample) override {
+    if (have_previous_) addRow(previous_, sample);
+    previous_ = sample;
+    have_previous_ = true;
+  }
+
+  void endSegment(bool terminal) override {
+    if (segment_rows_ > 0) {
+      const Eigen::Index last = block_rows_ - 1;
+      block_.terminals[last] = terminal ? 1 : 0;
+      block_.timeouts[last] = terminal ? 0 : 1;
+    }
+    segment_rows_ = 0;
+    episode_rows_ = 0;
+    have_previous_ = false;
+  }
+
+  /// appends the rows still held
+  void flush() {
+    if (block_rows_ == 0) return;
+    if (block_rows_ < kBlockRows) block_ = shrunk(block_, block_rows_);
+    append(block_);
+    block_ = emptyBlock(kBlockRows);
+  }
+
+  std::int64_t rows() const { return rows_; }
+  std::int64_t episodes() const { return episodes_; }
+  std::int64_t missingRewards() const { return missing_rewards_; }
+  const std::vector<std::int64_t>& staleEntries() const { return stale_entries_; }
+
+ private:
+  static constexpr Eigen::Index kBlockRows = 4096;
+
+  Transitions emptyBlock(Eigen::Index rows) const {
+    Transitions t;
+    const Eigen::Index state_dim = static_cast<Eigen::Index>(layout_.observation.size());
+    const Eigen::Index action_dim = static_cast<Eigen::Index>(layout_.action.size());
+    t.observations.resize(rows, state_dim);
+    t.next_observations.resize(rows, state_dim);
+    t.actions.resize(rows, action_dim);
+    t.action_mask.resize(rows, action_dim);
+    t.rewards.resize(rows);
+    t.terminals.resize(rows);
+    t.timeouts.resize(rows);
+    t.qpos.resize(layout_.position.empty() ? 0 : rows, static_cast<Eigen::Index>(layout_.position.size()));
+    t.qvel.resize(layout_.velocity.empty() ? 0 : rows, static_cast<Eigen::Index>(layout_.velocity.size()));
+    return t;
+  }
+
+  static Transitions shrunk(const Transitions& full, Eigen::Index rows) {
+    Transitions t;
+    t.observations = full.observations.topRows(rows);
+    t.next_observations = full.next_observations.topRows(rows);
+    t.actions = full.actions.topRows(rows);
+    t.action_mask = full.action_mask.topRows(rows);
+    t.rewards = full.rewards.head(rows);
+    t.terminals = full.terminals.head(rows);
+    t.timeouts = full.timeouts.head(rows);
+    t.qpos = full.qpos.topRows(full.qpos.rows() ? rows : 0);
+    t.qvel = full.qvel.topRows(full.qvel.rows() ? rows : 0);
+    return t;
+  }
+
+  void append(const Transitions& rows) {
+    writer_.append(rows);
+    rows_ += rows.rows();
+    episodes_ += ((rows.terminals.array() + rows.timeouts.array()) > 0).count();
+  }
+
+  void addRow(const GridSample& before, const GridSample& after) {
+    if (block_rows_ == kBlockRows) {  // every held row is final once another one follows
+      append(block_);
+      block_rows_ = 0;
+    }
+    const Eigen::Index r = block_rows_++;
+    for (size_t c = 0; c < layout_.observation.size(); ++c) {
+      block_.observations(r, c) = static_cast<float>(before.values[layout_.observation[c]]);
+      block_.next_observations(r, c) = static_cast<float>(after.values[layout_.observation[c]]);
+    }
+    for (size_t j = 0; j < layout_.action.size(); ++j) {
+      const int channel = layout_.action[j];
+      block_.action_mask(r, j) = before.valid[channel];
+      block_.actions(r, j) = before.valid[channel] ? static_cast<float>(before.values[channel]) : 0.0f;
+      if (!before.valid[channel]) ++stale_entries_[j];
+    }
+    double reward = 0.0;
+    if (layout_.reward >= 0) {
+      // A reward is published once the step it rewards is done: sampled at the row's next state.
+      reward = after.values[layout_.reward];
+      if (!after.valid[layout_.reward]) ++missing_rewards_;
+    } else if (gym_reward_) {
+      reward = (*gym_reward_)(before, after, &block_.actions(r, 0), &block_.action_mask(r, 0));
+    }
+    block_.rewards[r] = static_cast<float>(reward);
+    block_.terminals[r] = 0;
+    block_.timeouts[r] = 0;
+    for (size_t j = 0; j < layout_.position.size(); ++j)
+      block_.qpos(r, j) = static_cast<float>(before.values[layout_.position[j]]);
+    for (size_t j = 0; j < layout_.velocity.size(); ++j)
+      block_.qvel(r, j) = static_cast<float>(before.values[layout_.velocity[j]]);
+    ++segment_rows_;
+    if (episode_length_ > 0 && ++episode_rows_ == episode_length_) {
+      block_.timeouts[r] = 1;
+      episode_rows_ = 0;
+    }
+  }
+
+  const ChannelLayout& layout_;
+  DatasetWriter& writer_;
+  const GymReward* gym_reward_;
+  std::int64_t episode_length_;
+  Transitions block_;
+  Eigen::Index block_rows_ = 0;
+  GridSample previous_;
+  bool have_previous_ = false;
+  std::int64_t segment_rows_ = 0;
+  std::int64_t episode_rows_ = 0;
+  std::int64_t rows_ = 0;
+  std::int64_t episodes_ = 0;
+  std::int64_t missing_rewards_ = 0;
+  std::vector<std::int64_t> stale_entries_;
+};
+
+/// Deserialises a bag message into `message`, reusing its storage (no allocation per message once
+/// the arrays have grown), which instantiate<T>() cannot do.
+template <class Message>
+void readInto(const rosbag::MessageInstance& instance, Message& message, std::vector<std::uint8_t>& buffer) {
+  buffer.resize(instance.size());
+  ros::serialization::OStream out(buffer.data(), static_cast<std::uint32_t>(buffer.size()));
+  instance.write(out);
+  ros::serialization::IStream in(buffer.data(), static_cast<std::uint32_t>(buffer.size()));
+  ros::serialization::deserialize(in, message);
+}
+
+/// \brief How one configured topic's messages feed the resampler.
+struct TopicHandler {
+  enum class Kind { JointStates, Float64, Bool };
+  Kind kind = Kind::Float64;
+  std::string topic;
+  std::vector<int> float_channels;           ///< Float64: every channel the value goes to
+  std::vector<int> position_channels;        ///< JointStates: per joint (empty: positions not read)
+  std::vector<int> velocity_channels;        ///< JointStates: per joint (empty: velocities not read)
+  std::vector<int> effort_channels;          ///< JointStates: per action joint (empty: efforts not read)
+  std::vector<std::string> position_joints;  ///< names matching position/velocity channels
+  std::vector<std::string> effort_joints;    ///< names matching effort channels
+  // name -> array index for the last message's name list (JointState publishers rarely change it)
+  std::vector<std::string> cached_names;
+  std::vector<int> position_index, effort_index;
+  TimeNs last_time = std::numeric_limits<TimeNs>::min();
+  std::int64_t messages = 0;
+
+  static const char* typeName(Kind kind) {
+    switch (kind) {
+      case Kind::JointStates: return ros::message_traits::DataType<sensor_msgs::JointState>::value();
+      case Kind::Bool: return ros::message_traits::DataType<std_msgs::Bool>::value();
+      default: return ros::message_traits::DataType<std_msgs::Float64>::value();
+    }
+  }
+  static const char* md5(Kind kind) {
+    switch (kind) {
+      case Kind::JointStates: return ros::message_traits::MD5Sum<sensor_msgs::JointState>::value();
+      case Kind::Bool: return ros::message_traits::MD5Sum<std_msgs::Bool>::value();
+      default: return ros::message_traits::MD5Sum<std_msgs::Float64>::value();
+    }
+  }
+};
+
+std::vector<int> indexOf(const std::vector<std::string>& wanted, const std::vector<std::string>& names) {
+  std::vector<int> index(wanted.size(), -1);
+  for (size_t j = 0; j < wanted.size(); ++j) {
+    const auto found = std::find(names.begin(), names.end(), wanted[j]);
+    if (found != names.end()) index[j] = static_cast<int>(found - names.begin());
+  }
+  return index;
+}
+
+}  // namespace
+
+class BagConverter::Impl {
+ public:
+  Impl(ConverterConfig config, std::vector<std::string> bag_paths)
+      : config_(std::move(config)), paths_(std::move(bag_paths)), layout_(makeLayout(config_)) {
+    if (paths_.empty()) throw Error("no bag given");
+    for (const std::string& path : paths_) bags_.push_back(openBag(path));
+    buildHandlers();
+    checkTopics();
+  }
+
+  ConversionReport convert(const std::string& output_path,
+                           const std::function<void(const ConversionProgress&)>& progress) {
+    const auto started = std::chrono::steady_clock::now();
+    const auto [start, end] = timeWindow();
+    rosbag::View view;
+    std::vector<std::string> topics;
+    for (const auto& [topic, handler] : handlers_) topics.push_back(topic);
+    for (const auto& bag : bags_) view.addQuery(*bag, rosbag::TopicQuery(topics), start, end);
+    ConversionProgress status;
+    status.total_messages = view.size();
+    if (status.total_messages == 0)
+      throw Error(joined(paths_, ", ") + ": no messages on the configured topics in the time window " +
+                  windowText(start, end) + " (window.start " + std::to_string(config_.window_start) +
+                  " s, window.duration " + std::to_string(config_.window_duration) + " s)");
+
+    DatasetWriteOptions options;
+    options.gzip_level = config_.gzip_level;
+    options.chunk_rows = static_cast<hsize_t>(config_.chunk_rows);
+    DatasetWriter writer(output_path, static_cast<Eigen::Index>(layout_.observation.size()),
+                         static_cast<Eigen::Index>(layout_.action.size()), options,
+                         static_cast<Eigen::Index>(layout_.position.size()),
+                         static_cast<Eigen::Index>(layout_.velocity.size()));
+    ResamplerSettings settings;
+    settings.period = seconds(1.0 / config_.rate);
+    settings.interpolation = config_.interpolation;
+    settings.stale_after = seconds(config_.stale_after);
+    settings.gap = seconds(config_.episode_gap);
+    Resampler resampler(settings, layout_.roles);
+    std::unique_ptr<GymReward> gym_reward;
+    if (config_.reward_source == RewardSource::Function)
+      gym_reward = std::make_unique<GymReward>(config_, layout_, static_cast<double>(settings.period) * 1e-9);
+    TransitionAssembler assembler(config_, layout_, writer, gym_reward.get());
+    pushed_.assign(layout_.roles.size(), false);
+
+    const TimeNs delay = config_.time_source == TimeSource::Header ? seconds(config_.max_delay) : 0;
+    auto last_report = started;
+    try {
+      for (const rosbag::MessageInstance& message : view) {
+        const TimeNs record_time = static_cast<TimeNs>(message.getTime().toNSec());
+        handle(message, record_time, resampler);
+        // Everything up to the record time has been read; header stamps may still lag by max_delay.
+        resampler.advance(record_time - 1 - delay, assembler);
+        if ((++status.messages & 4095) == 0 && progress) {
+          const auto now = std::chrono::steady_clock::now();
+          if (now - last_report >= std::chrono::seconds(1)) {
+            last_report = now;
+            status.elapsed_seconds = std::chrono::duration<double>(now - started).count();
+            progress(status);
+          }
+        }
+      }
+    } catch (const ros::Exception& e) {
+      throw Error(joined(paths_, ", ") + ": reading failed after " + std::to_string(status.messages) +
+                  " messages (" + e.what() + "); if a bag was truncated or not closed, run 'rosbag reindex' on it");
+    }
+    resampler.finish(assembler);
+    assembler.flush();
+    if (assembler.rows() == 0) throw Error(joined(paths_, ", ") + ": no transitions: " + whyNoRows());
+
+    ConversionReport report;
+    report.messages = status.messages;
+    report.rows = assembler.rows();
+    report.episodes = assembler.episodes();
+    report.dropped_samples = resampler.droppedSamples();
+    for (std::int64_t count : assembler.staleEntries()) report.stale_action_entries += count;
+    report.missing_rewards = assembler.missingRewards();
+    report.late_messages = resampler.lateMessages();
+    report.metadata = provenance(report, assembler, start, end);
+    writer.finish(report.metadata);
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return report;
+  }
+
+ private:
+  static std::unique_ptr<rosbag::Bag> openBag(const std::string& path) {
+    if (!std::filesystem::exists(path)) throw Error(path + ": no such bag file");
+    if (std::filesystem::is_directory(path)) throw Error(path + ": is a directory, expected a bag file");
+    auto bag = std::make_unique<rosbag::Bag>();
+    try {
+      bag->open(path, rosbag::bagmode::Read);
+    } catch (const rosbag::BagUnindexedException&) {
+      throw Error(path + ": bag is not indexed (a recording that was not closed?); run 'rosbag reindex " + path +
+                  "' first");
+    } catch (const rosbag::BagException& e) {
+      throw Error(path + ": cannot read bag (" + std::string(e.what()) +
+                  "); if it is truncated or was not closed, run 'rosbag reindex " + path + "'");
+    }
+    return bag;
+  }
+
+  TopicHandler& handlerFor(const std::string& topic, TopicHandler::Kind kind) {
+    TopicHandler& handler = handlers_[topic];
+    if (handler.topic.empty()) {
+      handler.topic = topic;
+      handler.kind = kind;
+    } else if (handler.kind != kind) {
+      throw Error("topic '" + topic + "' is configured both as " + TopicHandler::typeName(handler.kind) + " and " +
+                  TopicHandler::typeName(kind));
+    }
+    return handler;
+  }
+
+  void buildHandlers() {
+    using Kind = TopicHandler::Kind;
+    TopicHandler& states = handlerFor(config_.joint_states_topic, Kind::JointStates);
+    states.position_channels = layout_.position;
+    states.velocity_channels = layout_.velocity;
+    states.position_joints = config_.joints;
+    for (size_t i = 0; i < config_.extra_observation_topics.size(); ++i)
+      handlerFor(config_.extra_observation_topics[i], Kind::Float64).float_channels.push_back(layout_.extra[i]);
+    if (config_.action_source == ActionSource::Float64Topics) {
+      for (size_t j = 0; j < config_.action_topics.size(); ++j)
+        handlerFor(config_.action_topics[j], Kind::Float64).float_channels.push_back(layout_.action[j]);
+    } else {
+      TopicHandler& efforts = handlerFor(config_.action_joint_state_topic, Kind::JointStates);
+      efforts.effort_channels = layout_.action;
+      efforts.effort_joints = config_.action_joints;
+    }
+    if (config_.reward_source == RewardSource::Topic)
+      handlerFor(config_.reward_topic, Kind::Float64).float_channels.push_back(layout_.reward);
+    if (!config_.episode_end_topic.empty()) handlerFor(config_.episode_end_topic, Kind::Bool);
+  }
+
+  /// Every configured topic must be in some bag, with the type (and message definition) expected.
+  void checkTopics() const {
+    std::set<std::string> present;
+    for (size_t b = 0; b < bags_.size(); ++b) {
+      rosbag::View all(*bags_[b]);
+      for (const rosbag::ConnectionInfo* connection : all.getConnections()) {
+        present.insert(connection->topic);
+        const auto found = handlers_.find(connection->topic);
+        if (found == handlers_.end()) continue;
+        const TopicHandler& handler = found->second;
+        const std::string expected = TopicHandler::typeName(handler.kind);
+        if (connection->datatype != expected)
+          throw Error(paths_[b] + ": topic '" + connection->topic + "' is " + connection->datatype + ", expected " +
+                      expected);
+        if (connection->md5sum != TopicHandler::md5(handler.kind))
+          throw Error(paths_[b] + ": topic '" + connection->topic + "' has " + expected + " md5sum " +
+                      connection->md5sum + ", expected " + TopicHandler::md5(handler.kind) +
+                      " (a different message definition)");
+      }
+    }
+    for (const auto& [topic, handler] : handlers_)
+      if (!present.count(topic))
+        throw Error(joined(paths_, ", ") + ": topic '" + topic + "' (" + TopicHandler::typeName(handler.kind) +
+                    ") is not in the bag; it has " +
+                    (present.empty() ? std::string("no topics") : joined({present.begin(), present.end()}, ", ")));
+  }
+
+  std::pair<ros::Time, ros::Time> timeWindow() const {
+    ros::Time begin = ros::TIME_MAX;
+    for (const auto& bag : bags_) {
+      rosbag::View all(*bag);
+      if (all.size() > 0) begin = std::min(begin, all.getBeginTime());
+    }
+    if (begin == ros::TIME_MAX) throw Error(joined(paths_, ", ") + ": the bags hold no messages");
+    const ros::Time start = begin + ros::Duration(config_.window_start);
+    const ros::Time end = config_.window_duration > 0.0 ? start + ros::Duration(config_.window_duration) : ros::TIME_MAX;
+    return {start, end};
+  }
+
+  std::string windowText(const ros::Time& start, const ros::Time& end) const {
+    return "[" + secondsText(static_cast<TimeNs>(start.toNSec())) + ", " +
+           (end == ros::TIME_MAX ? std::string("end") : secondsText(static_cast<TimeNs>(end.toNSec()))) + "]";
+  }
+
+  void handle(const rosbag::MessageInstance& message, TimeNs record_time, Resampler& resampler) {
+    TopicHandler& handler = handlers_.at(message.getTopic());
+    ++handler.messages;
+    switch (handler.kind) {
+      case TopicHandler::Kind::Float64: {
+        readInto(message, float_message_, buffer_);
+        for (int channel : handler.float_channels) push(resampler, channel, record_time, float_message_.data);
+        break;
+      }
+      case TopicHandler::Kind::Bool: {
+        readInto(message, bool_message_, buffer_);
+        resampler.endEpisode(record_time, bool_message_.data);
+        break;
+      }
+      case TopicHandler::Kind::JointStates:
+        readInto(message, joint_state_, buffer_);
+        handleJointState(handler, record_time, resampler);
+        break;
+    }
+  }
+
+  void handleJointState(TopicHandler& handler, TimeNs record_time, Resampler& resampler) {
+    const sensor_msgs::JointState& state = joint_state_;
+    TimeNs time = record_time;
+    if (config_.time_source == TimeSource::Header) {
+      if (state.header.stamp.isZero())
+        throw Error("topic '" + handler.topic + "': header.stamp is 0 at record time " + secondsText(record_time) +
+                    " s; the publisher does not stamp its messages, convert with time_source: record");
+      time = static_cast<TimeNs>(state.header.stamp.toNSec());
+    }
+    if (time < handler.last_time)
+      throw Error("topic '" + handler.topic + "': " + (config_.time_source == TimeSource::Header ? "header" : "record") +
+                  " stamps out of order (" + secondsText(time) + " s after " + secondsText(handler.last_time) +
+                  " s, record time " + secondsText(record_time) + " s); resampling needs each topic in time order" +
+                  (config_.time_source == TimeSource::Header ? ", or convert with time_source: record" : ""));
+    handler.last_time = time;
+    if (state.name != handler.cached_names) {
+      handler.cached_names = state.name;
+      handler.position_index = indexOf(handler.position_joints, state.name);
+      handler.effort_index = indexOf(handler.effort_joints, state.name);
+    }
+    const auto check_length = [&](const std::vector<double>& field, const char* field_name) {
+      if (!field.empty() && field.size() != state.name.size())
+        throw Error("topic '" + handler.topic + "' at " + secondsText(time) + " s: " + std::to_string(state.name.size()) +
+                    " names but " + std::to_string(field.size()) + " " + field_name + " values");
+    };
+    check_length(state.position, "position");
+    check_length(state.velocity, "velocity");
+    check_length(state.effort, "effort");
+    // An absent joint or an empty field leaves an observation held (other publishers may share the
+    // topic) but makes an effort missing right away, as the live imputer treats it.
+    for (size_t j = 0; j < handler.position_index.size(); ++j) {
+      const int at = handler.position_index[j];
+      if (at < 0) continue;
+      if (!handler.position_channels.empty() && !state.position.empty())
+        push(resampler, handler.position_channels[j], time, state.position[at]);
+      if (!handler.velocity_channels.empty() && !state.velocity.empty())
+        push(resampler, handler.velocity_channels[j], time, state.velocity[at]);
+    }
+    for (size_t j = 0; j < handler.effort_channels.size(); ++j) {
+      const int at = handler.effort_index[j];
+      const double effort = at >= 0 && !state.effort.empty() ? state.effort[at] : std::nan("");
+      push(resampler, handler.effort_channels[j], time, effort);
+    }
+  }
+
+  void push(Resampler& resampler, int channel, TimeNs time, double value) {
+    resampler.push(channel, time, value);
+    pushed_[channel] = true;
+  }
+
+  std::string whyNoRows() const {
+    for (size_t c = 0; c < layout_.roles.size(); ++c)
+      if (layout_.roles[c] == ChannelRole::Required && !pushed_[c])
+        return "'" + layout_.names[c] + "' never arrived (joint not in " + config_.joint_states_topic +
+               ", empty field, or topic without messages in the window)";
+    return "the observations are never complete for two consecutive samples (rate " + std::to_string(config_.rate) +
+           " Hz, episodes.gap " + std::to_string(config_.episode_gap) + " s)";
+  }
+
+  Metadata provenance(const ConversionReport& report, const TransitionAssembler& assembler, const ros::Time& start,
+                      const ros::Time& end) const {
+    Metadata m;
+    m["source"] = "bag_to_hdf5";
+    std::vector<std::string> names;
+    for (const std::string& path : paths_) names.push_back(std::filesystem::path(path).filename().string());
+    m["bags"] = joined(names);
+    std::vector<std::string> topics;
+    for (const auto& [topic, handler] : handlers_) topics.push_back(topic + ":" + TopicHandler::typeName(handler.kind));
+    m["topics"] = joined(topics);
+    m["rate"] = std::to_string(config_.rate);
+    m["interpolation"] = toString(config_.interpolation);
+    m["time_source"] = config_.time_source == TimeSource::Header
+                           ? "header (sensor_msgs/JointState header.stamp; std_msgs/Float64 and Bool have no "
+                             "header and use record time)"
+                           : "record";
+    m["stale_after"] = std::to_string(config_.stale_after);
+    m["episode_gap"] = std::to_string(config_.episode_gap);
+    m["time_window"] = windowText(start, end);
+    m["joints"] = joined(config_.joints);
+    std::vector<std::string> columns;
+    for (int channel : layout_.observation) columns.push_back(layout_.names[channel]);
+    m["observation_columns"] = joined(columns);
+    m["action_joints"] = joined(config_.action_joints);
+    m["action_source"] = config_.action_source == ActionSource::Float64Topics
+                             ? "float64: " + joined(config_.action_topics)
+                             : "joint_state_effort: " + config_.action_joint_state_topic;
+    m["reward_source"] = config_.reward_source == RewardSource::Topic      ? "topic: " + config_.reward_topic
+                         : config_.reward_source == RewardSource::Function ? "function: " + config_.reward_function
+                                                                           : "none";
+    m["messages"] = std::to_string(report.messages);
+    m["rows"] = std::to_string(report.rows);
+    m["episodes"] = std::to_string(report.episodes);
+    m["dropped_samples"] = std::to_string(report.dropped_samples);
+    m["stale_action_entries"] = std::to_string(report.stale_action_entries);
+    std::vector<std::string> per_joint;
+    for (std::int64_t count : assembler.staleEntries()) per_joint.push_back(std::to_string(count));
+    m["stale_action_entries_per_joint"] = joined(per_joint);
+    m["missing_rewards"] = std::to_string(report.missing_rewards);
+    m["late_messages"] = std::to_string(report.late_messages);
+    m["converter_config"] = config_.yaml_text;
+    return m;
+  }
+
+  ConverterConfig config_;
+  std::vector<std::string> paths_;
+  ChannelLayout layout_;
+  std::vector<std::unique_ptr<rosbag::Bag>> bags_;
+  std::map<std::string, TopicHandler> handlers_;
+  std::vector<bool> pushed_;
+  // reused for every message
+  std::vector<std::uint8_t> buffer_;
+  sensor_msgs::JointState joint_state_;
+  std_msgs::Float64 float_message_;
+  std_msgs::Bool bool_message_;
+};
+
+BagConverter::BagConverter(ConverterConfig config, std::vector<std::string> bag_paths)
+    : impl_(std::make_unique<Impl>(std::move(config), std::move(bag_paths))) {}
+
+BagConverter::~BagConverter() = default;
+
+ConversionReport BagConverter::convert(const std::string& output_path,
+                                       const std::function<void(const ConversionProgress&)>& progress) {
+  return impl_->convert(output_path, progress);
+}
+
+}  // namespace corimp

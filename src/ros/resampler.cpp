@@ -1,0 +1,182 @@
+#include "corimp/ros/resampler.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "corimp/data/error.h"
+
+namespace corimp {
+namespace {
+
+constexpr TimeNs kNever = std::numeric_limits<TimeNs>::max();
+
+}  // namespace
+
+Resampler::Resampler(ResamplerSettings settings, std::vector<ChannelRole> roles)
+    : settings_(settings), roles_(std::move(roles)), channels_(roles_.size()), missing_(roles_.size(), 0) {
+  if (settings_.period <= 0) throw Error("resampler: the sample period must be positive");
+  if (std::find(roles_.begin(), roles_.end(), ChannelRole::Required) == roles_.end())
+    throw Error("resampler: at least one channel must be required (the observations)");
+  sample_.values.resize(roles_.size());
+  sample_.valid.resize(roles_.size());
+}
+
+void Resampler::push(int channel, TimeNs time, double value) {
+  if (time <= boundary_) {  // recorded before an episode end already applied: belongs to the old episode
+    ++late_messages_;
+    return;
+  }
+  if (time <= last_sampled_) ++late_messages_;
+  std::deque<Point>& points = channels_[channel];
+  if (!points.empty() && time < points.back().time)
+    throw Error("resampler: channel " + std::to_string(channel) + " goes back in time");
+  if (!points.empty() && points.back().time == time)
+    points.back().value = value;
+  else
+    points.push_back({time, value});
+}
+
+void Resampler::endEpisode(TimeNs time, bool terminal) {
+  if (time <= last_sampled_) ++late_messages_;
+  episode_ends_.push_back({time, terminal});
+}
+
+void Resampler::advance(TimeNs horizon, SampleSink& sink) {
+  if (!grid_started_ && !startGrid()) {
+    // Nothing can be sampled yet; keep only what a grid starting after `horizon` could use.
+    while (!episode_ends_.empty() && episode_ends_.front().time <= horizon) {
+      applyEpisodeEnd(episode_ends_.front(), sink);
+      episode_ends_.pop_front();
+    }
+    for (std::deque<Point>& points : channels_)
+      while (points.size() >= 2 && points[1].time <= horizon) points.pop_front();
+    return;
+  }
+  // Linear interpolation at t may use the first message after t, up to stale_after later.
+  const TimeNs lookahead = settings_.interpolation == Interpolation::Linear ? settings_.stale_after : 0;
+  emitUpTo(horizon - lookahead, sink);
+}
+
+void Resampler::finish(SampleSink& sink) {
+  if (grid_started_ || startGrid()) {
+    // The data ends where the first required channel ends: nothing is extrapolated past it.
+    TimeNs end = kNever;
+    for (size_t c = 0; c < channels_.size(); ++c)
+      if (roles_[c] == ChannelRole::Required)
+        end = std::min(end, channels_[c].empty() ? t0_ - 1 : channels_[c].back().time);
+    emitUpTo(end, sink);
+  }
+  closeSegment(!episode_ends_.empty() && episode_ends_.front().terminal, sink);
+  episode_ends_.clear();
+}
+
+std::int64_t Resampler::gridIndexAtOrAfter(TimeNs time) const {
+  if (time <= t0_) return 0;
+  return (time - t0_ + settings_.period - 1) / settings_.period;
+}
+
+bool Resampler::startGrid() {
+  for (;;) {
+    TimeNs start = std::numeric_limits<TimeNs>::min();
+    for (size_t c = 0; c < channels_.size(); ++c) {
+      if (roles_[c] != ChannelRole::Required) continue;
+      if (channels_[c].empty()) return false;
+      start = std::max(start, channels_[c].front().time);
+    }
+    // An episode end before the start removes what was recorded before it; look again.
+    if (!episode_ends_.empty() && episode_ends_.front().time < start) {
+      boundary_ = std::max(boundary_, episode_ends_.front().time);
+      for (std::deque<Point>& points : channels_)
+        while (!points.empty() && points.front().time <= boundary_) points.pop_front();
+      episode_ends_.pop_front();
+      continue;
+    }
+    t0_ = start;
+    next_k_ = 0;
+    grid_started_ = true;
+    return true;
+  }
+}
+
+void Resampler::emitUpTo(TimeNs limit, SampleSink& sink) {
+  for (TimeNs t = gridTime(next_k_); t <= limit; t = gridTime(next_k_)) {
+    while (!episode_ends_.empty() && episode_ends_.front().time < t) {
+      applyEpisodeEnd(episode_ends_.front(), sink);
+      episode_ends_.pop_front();
+    }
+    TimeNs retry_at = kNever;
+    if (sampleAt(t, retry_at)) {
+      segment_open_ = true;
+      sink.sample(sample_);
+      ++samples_;
+      last_sampled_ = t;
+      ++next_k_;
+    } else {
+      // A required channel is absent until retry_at at the earliest: skip the grid points before it.
+      closeSegment(false, sink);
+      const std::int64_t resume = gridIndexAtOrAfter(retry_at == kNever ? limit + 1 : retry_at);
+      const std::int64_t next = std::max(next_k_ + 1, resume);
+      dropped_samples_ += next - next_k_;
+      next_k_ = next;
+    }
+    // Grid points only move forward: keep the last message at or before t and everything after it.
+    for (std::deque<Point>& points : channels_)
+      while (points.size() >= 2 && points[1].time <= t) points.pop_front();
+  }
+}
+
+void Resampler::applyEpisodeEnd(const EpisodeEnd& end, SampleSink& sink) {
+  closeSegment(end.terminal, sink);
+  boundary_ = std::max(boundary_, end.time);
+  for (std::deque<Point>& points : channels_)
+    while (!points.empty() && points.front().time <= boundary_) points.pop_front();
+}
+
+bool Resampler::sampleAt(TimeNs t, TimeNs& retry_at) {
+  bool complete = true;
+  bool first_absent = true;
+  sample_.time = t;
+  for (size_t c = 0; c < channels_.size(); ++c) {
+    const std::deque<Point>& points = channels_[c];
+    size_t after = 0;  // index of the first message after t
+    while (after < points.size() && points[after].time <= t) ++after;
+    const bool required = roles_[c] == ChannelRole::Required;
+    const TimeNs max_age = required ? settings_.gap : settings_.stale_after;
+    bool valid = false;
+    double value = 0.0;
+    if (after > 0) {
+      const Point& last = points[after - 1];
+      valid = t - last.time <= max_age && std::isfinite(last.value);
+      value = last.value;
+      if (valid && settings_.interpolation == Interpolation::Linear && after < points.size()) {
+        const Point& next = points[after];
+        // Interpolation never bridges a dropout: beyond stale_after the value is held instead.
+        if (std::isfinite(next.value) && next.time - last.time <= settings_.stale_after)
+          value = last.value + (next.value - last.value) * static_cast<double>(t - last.time) /
+                                   static_cast<double>(next.time - last.time);
+      }
+    }
+    sample_.valid[c] = valid ? 1 : 0;
+    sample_.values[c] = valid ? value : 0.0;
+    if (!valid && required) {
+      complete = false;
+      // The sample can come back only once every absent required channel has a newer message.
+      const TimeNs comes_back = after < points.size() ? points[after].time : kNever;
+      retry_at = first_absent ? comes_back : std::max(retry_at, comes_back);
+      first_absent = false;
+    }
+  }
+  if (complete)
+    for (size_t c = 0; c < channels_.size(); ++c)
+      if (!sample_.valid[c]) ++missing_[c];
+  return complete;
+}
+
+void Resampler::closeSegment(bool terminal, SampleSink& sink) {
+  if (!segment_open_) return;
+  segment_open_ = false;
+  sink.endSegment(terminal);
+}
+
+}  // namespace corimp

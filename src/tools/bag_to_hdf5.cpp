@@ -1,0 +1,49 @@
+// bag_to_hdf5 BAG... -o OUT.hdf5 --config converter.yaml: rosbags -> one D4RL-layout dataset.
+#include <cstdio>
+
+#include "corimp/ros/bag_converter.h"
+#include "tool_support.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Convert rosbags (joint states, effort commands) to a D4RL-layout HDF5 dataset", "bag_to_hdf5"};
+  std::vector<std::string> bags;
+  std::string output, config_path, json_path;
+  bool quiet = false;
+  app.add_option("bags", bags, "bag files, converted together in record-time order")->required();
+  app.add_option("-o,--output", output, "dataset to write (.hdf5); appears only when complete")->required();
+  app.add_option("--config", config_path, "converter config (see config/converter.yaml)")->required();
+  app.add_option("--json", json_path, "also write the conversion report as JSON to this file");
+  app.add_flag("-q,--quiet", quiet, "no progress on stderr");
+  return corimp::tools::runTool(app, argc, argv, [&] {
+    corimp::BagConverter converter(corimp::loadConverterConfig(config_path), bags);
+    const auto show_progress = [](const corimp::ConversionProgress& p) {
+      const double rate = p.messages / p.elapsed_seconds;
+      std::fprintf(stderr, "\rbag_to_hdf5: %lld / %lld msgs  %.0f msgs/s  ETA %.0f s   ",
+                   static_cast<long long>(p.messages), static_cast<long long>(p.total_messages), rate,
+                   (p.total_messages - p.messages) / rate);
+    };
+    const corimp::ConversionReport report =
+        converter.convert(output, quiet ? std::function<void(const corimp::ConversionProgress&)>() : show_progress);
+    if (!quiet && report.seconds >= 1.0) std::fprintf(stderr, "\n");
+    std::printf("%s: %lld rows, %lld episodes from %lld messages in %.2f s (%.0f msgs/s); dropped samples %lld, "
+                "stale action entries %lld, missing rewards %lld, late messages %lld\n",
+                output.c_str(), static_cast<long long>(report.rows), static_cast<long long>(report.episodes),
+                static_cast<long long>(report.messages), report.seconds, report.messages / report.seconds,
+                static_cast<long long>(report.dropped_samples), static_cast<long long>(report.stale_action_entries),
+                static_cast<long long>(report.missing_rewards), static_cast<long long>(report.late_messages));
+    if (!json_path.empty()) {
+      nlohmann::json json = {{"output", output},
+                             {"rows", report.rows},
+                             {"episodes", report.episodes},
+                             {"messages", report.messages},
+                             {"seconds", report.seconds},
+                             {"messages_per_second", report.messages / report.seconds},
+                             {"dropped_samples", report.dropped_samples},
+                             {"stale_action_entries", report.stale_action_entries},
+                             {"missing_rewards", report.missing_rewards},
+                             {"late_messages", report.late_messages},
+                             {"metadata", report.metadata}};
+      corimp::tools::writeJson(json_path, json);
+    }
+  });
+}
