@@ -57,6 +57,18 @@ target_link_libraries(sac_torch_step PRIVATE corimp_core)
 set_target_properties(sac_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 corimp_pytest(check_sac_torch)
 
+# ---- rl / offline ----
+# rl_torch_step: the C++ side of check_rl_torch.py (TD3+BC and IQL updates compared with PyTorch).
+add_executable(rl_torch_step rl_torch_step.cpp)
+target_link_libraries(rl_torch_step PRIVATE corimp_core)
+set_target_properties(rl_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_pytest(check_rl_torch)
+corimp_gtest(test_offline_rl  corimp_core)
+corimp_pytest(check_offline_train)  # train_agent --algo td3bc|iql end to end, resume, discard, bad input
+# Small networks run faster on one OpenBLAS thread than on two shared with the rest of the suite.
+set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_offline_train PROPERTIES ENVIRONMENT
+                     "PYTHONDONTWRITEBYTECODE=1;OPENBLAS_NUM_THREADS=1")
+
 # ---- ros bags ----
 corimp_gtest(test_bag_converter  corimp_ros)
 corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors

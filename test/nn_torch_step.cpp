@@ -1,61 +1,21 @@
 // The C++ half of check_nn_torch.py: reads named float arrays written by the script, runs Adam steps
-// and full training steps with corimp::nn, and writes the results for the script to compare with torch.
-//
-// File format (both ways): uint32 count, then per array: uint32 name length, name, uint32 rows,
-// uint32 cols, rows*cols float32 row-major. Little-endian, as on every machine this runs on.
-#include <cstdint>
-#include <fstream>
+// and full training steps with corimp::nn, and writes the results for the script to compare with torch
+// (file format: array_file.h).
 #include <iostream>
-#include <map>
 #include <string>
 
-#include "corimp/data/error.h"
+#include "array_file.h"
+
 #include "corimp/nn/adam.h"
 #include "corimp/nn/loss.h"
 #include "corimp/nn/mlp.h"
 
 namespace {
 
-using corimp::Error;
 using corimp::MatrixF;
-using Arrays = std::map<std::string, MatrixF>;
-
-std::uint32_t readWord(std::istream& in) {
-  std::uint32_t word = 0;
-  in.read(reinterpret_cast<char*>(&word), sizeof word);
-  return word;
-}
-
-Arrays readArrays(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open");
-  Arrays arrays;
-  const std::uint32_t count = readWord(in);
-  for (std::uint32_t i = 0; i < count; ++i) {
-    std::string name(readWord(in), '\0');
-    in.read(name.data(), static_cast<std::streamsize>(name.size()));
-    const std::uint32_t rows = readWord(in), cols = readWord(in);
-    MatrixF values(rows, cols);
-    in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(float)));
-    arrays[name] = values;
-  }
-  if (!in) throw Error(path + ": truncated");
-  return arrays;
-}
-
-void writeArrays(const std::string& path, const Arrays& arrays) {
-  std::ofstream out(path, std::ios::binary);
-  auto word = [&](std::uint32_t value) { out.write(reinterpret_cast<const char*>(&value), sizeof value); };
-  word(static_cast<std::uint32_t>(arrays.size()));
-  for (const auto& [name, values] : arrays) {
-    word(static_cast<std::uint32_t>(name.size()));
-    out.write(name.data(), static_cast<std::streamsize>(name.size()));
-    word(static_cast<std::uint32_t>(values.rows()));
-    word(static_cast<std::uint32_t>(values.cols()));
-    out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(float)));
-  }
-  if (!out) throw Error(path + ": cannot write");
-}
+using corimp::test::Arrays;
+using corimp::test::readArrays;
+using corimp::test::writeArrays;
 
 float scalar(const Arrays& arrays, const std::string& name) { return arrays.at(name)(0, 0); }
 

@@ -3,37 +3,17 @@
 #include <filesystem>
 
 #include "corimp/data/error.h"
+#include "corimp/rl/deterministic_actor.h"
+#include "corimp/rl/normalizing_policy.h"
 #include "corimp/rl/tanh_gaussian_actor.h"
 
 namespace corimp {
 namespace {
 
-/// A policy trained on normalised states, acting on raw env observations.
-class NormalizingPolicy : public Policy {
- public:
-  NormalizingPolicy(std::unique_ptr<Policy> actor, StateNormalizer normalizer)
-      : actor_(std::move(actor)), normalizer_(std::move(normalizer)) {}
-  int observationDim() const override { return actor_->observationDim(); }
-  int actionDim() const override { return actor_->actionDim(); }
-  const VectorF& act(const VectorF& observation, ActionMode mode) override {
-    normalizer_.apply(observation, normalized_);
-    return actor_->act(normalized_, mode);
-  }
-  void seedNoise(std::uint64_t seed) override { actor_->seedNoise(seed); }
-  void saveActor(ModelState& state) const override {
-    actor_->saveActor(state);
-    normalizer_.save(state);
-  }
-
- private:
-  std::unique_ptr<Policy> actor_;
-  StateNormalizer normalizer_;
-  VectorF normalized_;
-};
-
 std::unique_ptr<Policy> rebuildActor(const ModelState& state, const std::string& policyClass) {
   if (policyClass == "tanh_gaussian") return TanhGaussianActor::fromState(state);
-  throw Error("unknown policy_class '" + policyClass + "' (known: tanh_gaussian)");
+  if (policyClass == "deterministic_tanh") return DeterministicActor::fromState(state);
+  throw Error("unknown policy_class '" + policyClass + "' (known: tanh_gaussian, deterministic_tanh)");
 }
 
 }  // namespace

@@ -1,0 +1,188 @@
+#include "corimp/rl/td3_bc.h"
+
+#include <sstream>
+#include <string>
+
+#include "corimp/data/error.h"
+#include "corimp/nn/loss.h"
+
+namespace corimp {
+namespace {
+
+// Linear(s + a, h)-ReLU-Linear(h, h)-ReLU-Linear(h, 1), PyTorch's default init from `seed`.
+nn::Mlp criticNetwork(int stateDim, int actionDim, int hidden, std::uint64_t seed) {
+  nn::Mlp net(stateDim + actionDim, seed);
+  net.linear(hidden).relu().linear(hidden).relu().linear(1);
+  return net;
+}
+
+// The shape of DeterministicActor's network, for the target actor.
+nn::Mlp actorNetwork(int stateDim, int actionDim, int hidden, std::uint64_t seed) {
+  nn::Mlp net(stateDim, seed);
+  net.linear(hidden).relu().linear(hidden).relu().linear(actionDim).tanh();
+  return net;
+}
+
+std::vector<nn::Parameter*> concat(const std::vector<nn::Parameter*>& a, const std::vector<nn::Parameter*>& b) {
+  std::vector<nn::Parameter*> all(a);
+  all.insert(all.end(), b.begin(), b.end());
+  return all;
+}
+
+nn::AdamOptions adamWith(float learningRate) {
+  nn::AdamOptions options;
+  options.learning_rate = learningRate;
+  return options;
+}
+
+}  // namespace
+
+Td3Bc::Td3Bc(int stateDim, int actionDim, int batchSize, Td3BcConfig config, std::uint64_t seed,
+             StateNormalizer normalizer)
+    : config_(config),
+      stateDim_(stateDim),
+      actionDim_(actionDim),
+      actor_(stateDim, actionDim, {config.hidden, config.hidden}, seed),
+      policy_(actor_, std::move(normalizer)),
+      actorTarget_(actorNetwork(stateDim, actionDim, config.hidden, seed)),  // weights copied below
+      critic1_(criticNetwork(stateDim, actionDim, config.hidden, seed + 1)),
+      critic2_(criticNetwork(stateDim, actionDim, config.hidden, seed + 2)),
+      critic1Target_(criticNetwork(stateDim, actionDim, config.hidden, seed)),
+      critic2Target_(criticNetwork(stateDim, actionDim, config.hidden, seed)),
+      actorOptimizer_(actor_.network().parameters(), adamWith(config.actor_lr)),
+      criticOptimizer_(concat(critic1_.parameters(), critic2_.parameters()), adamWith(config.critic_lr)),
+      rng_(seed + 3),
+      noise_(batchSize, actionDim),
+      stateAction_(batchSize, stateDim + actionDim),
+      nextStateAction_(batchSize, stateDim + actionDim),
+      stateActorAction_(batchSize, stateDim + actionDim),
+      target_(batchSize, 1) {
+  if (stateDim < 1 || actionDim < 1 || batchSize < 1) {
+    throw Error("Td3Bc: state dim, action dim and batch size must be positive, got " + std::to_string(stateDim) +
+                ", " + std::to_string(actionDim) + ", " + std::to_string(batchSize));
+  }
+  if (config.policy_freq < 1) throw Error("Td3Bc: policy_freq must be >= 1, got " + std::to_string(config.policy_freq));
+  // every target starts as a copy of its network
+  actorTarget_.copyParametersFrom(actor_.network());
+  critic1Target_.copyParametersFrom(critic1_);
+  critic2Target_.copyParametersFrom(critic2_);
+}
+
+void Td3Bc::update(const TransitionBatch& batch) {
+  for (Eigen::Index i = 0; i < noise_.size(); ++i) noise_.data()[i] = normal_(rng_);
+  update(batch, noise_);
+}
+
+Td3BcLosses Td3Bc::update(const TransitionBatch& batch, const MatrixF& standardNormalNoise) {
+  if (batch.rows() != noise_.rows() || standardNormalNoise.rows() != noise_.rows()) {
+    throw Error("Td3Bc::update: batch has " + std::to_string(batch.rows()) + " rows, the learner was built for " +
+                std::to_string(noise_.rows()));
+  }
+  ++iterations_;
+  Td3BcLosses losses;
+  criticStep(batch, standardNormalNoise, losses);
+  // Delayed policy updates: the actor and all targets move once per policy_freq critic steps.
+  if (iterations_ % config_.policy_freq == 0) actorStep(batch, losses);
+  last_.critic_loss = losses.critic_loss;
+  if (losses.actor_updated) last_ = losses;
+  return losses;
+}
+
+std::vector<std::pair<std::string, double>> Td3Bc::lastMetrics() const {
+  return {{"critic_loss", last_.critic_loss}, {"actor_loss", last_.actor_loss}, {"lambda", last_.lambda}};
+}
+
+// y = r + γ (1 - d) min_i Q'_i(s', clip(π'(s') + clip(σ ε, -c, c), -1, 1));
+// L = MSE(Q1(s, a), y) + MSE(Q2(s, a), y), one Adam step over both critics.
+void Td3Bc::criticStep(const TransitionBatch& batch, const MatrixF& noise, Td3BcLosses& losses) {
+  const float c = config_.noise_clip;
+  nextStateAction_.leftCols(stateDim_) = batch.next_states;
+  nextStateAction_.rightCols(actionDim_) =
+      (actorTarget_.forward(batch.next_states, nn::Mode::Eval).array() +
+       (noise.array() * config_.policy_noise).cwiseMax(-c).cwiseMin(c))
+          .cwiseMax(-1.0f)
+          .cwiseMin(1.0f)
+          .matrix();
+  const auto q1Next = critic1Target_.forward(nextStateAction_, nn::Mode::Eval);
+  const auto q2Next = critic2Target_.forward(nextStateAction_, nn::Mode::Eval);
+  target_ = (batch.rewards.array() + config_.discount * (1.0f - batch.dones.array()) * q1Next.cwiseMin(q2Next).array())
+                .matrix();
+
+  stateAction_.leftCols(stateDim_) = batch.states;
+  stateAction_.rightCols(actionDim_) = batch.actions;
+  losses.critic_loss = 0.0f;
+  for (nn::Mlp* critic : {&critic1_, &critic2_}) {
+    const auto q = critic->forward(stateAction_, nn::Mode::Train);
+    losses.critic_loss += nn::mseLoss(q, target_, critic->outputGradient());
+    critic->backward(nn::Gradients::Parameters);
+  }
+  criticOptimizer_.step();
+}
+
+// π = π(s), Q = Q1(s, π), λ = α / mean|Q| (a constant of the step), L = -λ mean(Q) + MSE(π, a);
+// then the Polyak updates of every target.
+void Td3Bc::actorStep(const TransitionBatch& batch, Td3BcLosses& losses) {
+  const auto rows = static_cast<float>(batch.states.rows());
+  nn::Mlp& actor = actor_.network();
+  const auto pi = actor.forward(batch.states, nn::Mode::Train);
+  stateActorAction_.leftCols(stateDim_) = batch.states;
+  stateActorAction_.rightCols(actionDim_) = pi;
+  const auto q = critic1_.forward(stateActorAction_, nn::Mode::Train);
+  const float lambda = config_.alpha / q.cwiseAbs().mean();
+  losses.lambda = lambda;
+  losses.actor_loss = -lambda * q.mean() + nn::mseLoss(pi, batch.actions);
+  losses.actor_updated = true;
+
+  // dL/dπ = -λ/B · dQ1/dπ (through the critic, whose own gradients are not wanted) + 2 (π - a) / (B·A).
+  critic1_.outputGradient().setConstant(-lambda / rows);
+  critic1_.backward(nn::Gradients::Input);
+  actor.outputGradient() =
+      critic1_.inputGradient().rightCols(actionDim_) + (pi - batch.actions) * (2.0f / (rows * actionDim_));
+  actor.backward(nn::Gradients::Parameters);
+  actorOptimizer_.step();
+
+  critic1Target_.softUpdateFrom(critic1_, config_.tau);
+  critic2Target_.softUpdateFrom(critic2_, config_.tau);
+  actorTarget_.softUpdateFrom(actor, config_.tau);
+}
+
+void Td3Bc::saveNetworks(ModelState& state) const {
+  actor_.network().saveParameters(state, "actor/");
+  actorTarget_.saveParameters(state, "actor_target/");
+  critic1_.saveParameters(state, "critic1/");
+  critic2_.saveParameters(state, "critic2/");
+  critic1Target_.saveParameters(state, "critic1_target/");
+  critic2Target_.saveParameters(state, "critic2_target/");
+}
+
+void Td3Bc::loadNetworks(const ModelState& state) {
+  actor_.network().loadParameters(state, "actor/");
+  actorTarget_.loadParameters(state, "actor_target/");
+  critic1_.loadParameters(state, "critic1/");
+  critic2_.loadParameters(state, "critic2/");
+  critic1Target_.loadParameters(state, "critic1_target/");
+  critic2Target_.loadParameters(state, "critic2_target/");
+}
+
+void Td3Bc::saveCheckpoint(ModelState& state) const {
+  saveNetworks(state);
+  actorOptimizer_.saveState(state, "actor_optimizer/");
+  criticOptimizer_.saveState(state, "critic_optimizer/");
+  state.setNumber("td3bc/iterations", static_cast<double>(iterations_));
+  std::ostringstream rng;
+  rng << rng_ << ' ' << normal_;
+  state.attributes["td3bc/noise_rng"] = rng.str();
+}
+
+void Td3Bc::loadCheckpoint(const ModelState& state) {
+  loadNetworks(state);
+  actorOptimizer_.loadState(state, "actor_optimizer/");
+  criticOptimizer_.loadState(state, "critic_optimizer/");
+  iterations_ = static_cast<std::int64_t>(state.number("td3bc/iterations"));
+  // the noise generator continues where it stopped, so a resumed run equals an uninterrupted one
+  std::istringstream rng(state.attribute("td3bc/noise_rng"));
+  rng >> rng_ >> normal_;
+  if (!rng) throw Error("model: attribute 'td3bc/noise_rng' is not a saved random state");
+}
+
+}  // namespace corimp

@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""train_agent --algo td3bc|iql end to end on small hopper-shaped files: the run writes its curve,
+summary (final score = mean of the last five evaluations) and a final actor evaluate_policy scores;
+--resume continues from the checkpoint; the discard baseline drops incomplete rows. Bad input —
+dims that do not match the env, an empty dataset, NaN rewards, nothing left after discarding —
+gives one clear line on stderr and a non-zero exit."""
+import argparse
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+OBS, ACT = 11, 3  # hopper
+
+
+def write(path, n=600, obs_dim=OBS, act_dim=ACT, nan_reward=False, all_incomplete=False, episode=100):
+    rng = np.random.default_rng(1)
+    obs = rng.standard_normal((n, obs_dim)).astype(np.float32)
+    rewards = rng.standard_normal(n).astype(np.float32)
+    if nan_reward:
+        rewards[5] = np.nan
+    timeouts = np.zeros(n, bool)
+    timeouts[episode - 1::episode] = True
+    with h5py.File(path, "w") as f:
+        f["observations"] = obs
+        f["actions"] = rng.uniform(-1, 1, (n, act_dim)).astype(np.float32)
+        f["rewards"] = rewards
+        f["terminals"] = np.zeros(n, bool)
+        f["timeouts"] = timeouts
+        f["next_observations"] = np.roll(obs, -1, axis=0)
+        mask = np.ones((n, act_dim), np.uint8)
+        mask[::3, 1] = 0
+        if all_incomplete:
+            mask[:, 0] = 0
+        f["action_mask"] = mask
+    return path
+
+
+def run(args, *command, expect_ok=True):
+    result = subprocess.run([os.path.join(args.bin, command[0]), *command[1:]], capture_output=True, text=True)
+    where = " ".join(command)
+    if expect_ok:
+        assert result.returncode == 0, f"{where}: exit {result.returncode}\n{result.stdout}\n{result.stderr}"
+    return result
+
+
+def expect_failure(args, fragment, *command):
+    result = run(args, *command, expect_ok=False)
+    where = " ".join(command)
+    assert result.returncode != 0, f"{where}: exit 0, expected an error"
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, f"{where}: expected one line on stderr, got {lines}"
+    assert fragment in lines[0], f"{where}: '{fragment}' not in: {lines[0]}"
+    print(f"ok   {command[2]} {os.path.basename(command[4])}: {lines[0]}")
+
+
+def train(args, algo, data, out, steps, *extra, expect_ok=True):
+    return run(args, "train_agent", "--algo", algo, "--data", data, "--env", "hopper", "--steps", str(steps),
+               "--eval-every", "50", "--eval-episodes", "2", "--checkpoint-every", "50", "--seed", "3", "--out", out,
+               *extra, expect_ok=expect_ok)
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin", required=True)
+    parser.add_argument("--work", required=True)
+    args = parser.parse_args()
+    shutil.rmtree(args.work, ignore_errors=True)
+    os.makedirs(args.work)
+    w = lambda name: os.path.join(args.work, name)
+
+    data = write(w("hopper.hdf5"))
+    for algo, extra in (("td3bc", []), ("iql", ["--iql-deterministic"])):
+        out = w(f"run_{algo}")
+        train(args, algo, data, out, 200, *extra)
+        with open(os.path.join(out, "curve.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+        assert [int(float(r["step"])) for r in rows] == [50, 100, 150, 200], rows
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+        last_five = [float(r["eval_normalized_mean"]) for r in rows][-5:]
+        assert abs(summary["final_score"] - sum(last_five) / len(last_five)) < 1e-6, summary
+        assert summary["algorithm"] == algo and summary["steps"] == 200, summary
+        assert summary["dataset"]["transitions"] == 600 - 6, summary  # the six timeouts are dropped
+        resumed = train(args, algo, data, out, 250, *extra, "--resume")
+        assert "resumed" in resumed.stderr, resumed.stderr
+        with open(os.path.join(out, "curve.csv"), newline="") as f:
+            steps = [int(float(r["step"])) for r in csv.DictReader(f)]
+        assert steps == [50, 100, 150, 200, 250], steps
+        scored = run(args, "evaluate_policy", "--policy", os.path.join(out, "actor_final.h5"), "--env", "hopper",
+                     "--episodes", "2")
+        print(f"ok   {algo}: 200 steps, resumed to 250, final score {summary['final_score']:.2f}; "
+              f"evaluate_policy: {scored.stdout.strip().splitlines()[-1]}")
+
+    discard = train(args, "td3bc", data, w("run_discard"), 50, "--drop-incomplete-actions")
+    with open(os.path.join(w("run_discard"), "summary.json")) as f:
+        summary = json.load(f)
+    assert summary["dataset"]["rows_incomplete_dropped"] == 200, summary  # every third row lacks action 1
+    print(f"ok   --drop-incomplete-actions: {summary['dataset']['rows_incomplete_dropped']} rows dropped")
+
+    cheetah = write(w("cheetah_shaped.hdf5"), obs_dim=17, act_dim=6)
+    expect_failure(args, "observations x actions are 17 x 6 wide, env hopper has 11 x 3",
+                   "train_agent", "--algo", "td3bc", "--data", cheetah, "--env", "hopper", "--steps", "10",
+                   "--out", w("bad1"))
+    empty = write(w("empty.hdf5"), n=0)
+    expect_failure(args, "empty.hdf5", "train_agent", "--algo", "iql", "--data", empty, "--env", "hopper",
+                   "--steps", "10", "--out", w("bad2"))
+    nan = write(w("nan_rewards.hdf5"), nan_reward=True)
+    expect_failure(args, "'rewards' holds NaN or inf at row 5", "train_agent", "--algo", "td3bc", "--data", nan,
+                   "--env", "hopper", "--steps", "10", "--out", w("bad3"))
+    incomplete = write(w("all_incomplete.hdf5"), all_incomplete=True)
+    expect_failure(args, "no rows left to train on", "train_agent", "--algo", "td3bc", "--data", incomplete,
+                   "--env", "hopper", "--steps", "10", "--out", w("bad4"), "--drop-incomplete-actions")
+    expect_failure(args, "missing.hdf5", "train_agent", "--algo", "iql", "--data", w("missing.hdf5"), "--env", "hopper",
+                   "--steps", "10", "--out", w("bad5"))
+    print("all offline train_agent checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,236 @@
+#!/usr/bin/env python3
+"""TD3+BC and IQL updates against PyTorch: from identical weights and batches, corimp's updates must give
+the reference implementations' networks within 1e-4 (absolute) and their losses within 1e-4 relative.
+
+- TD3+BC as sfujim/TD3_BC's TD3_BC.train: update 1 is a critic-only step, update 2 adds the actor step
+  and the target updates (policy_freq 2); both sides use the same target-policy noise.
+- IQL as tinkoff-ai/CORL's ImplicitQLearning.train, Gaussian and deterministic actor, with a 3-step
+  cosine schedule so the second update runs at a decayed actor learning rate.
+The C++ side is bin/rl_torch_step; arrays travel in check_nn_torch.py's binary format."""
+import argparse
+import copy
+import math
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from check_nn_torch import read_arrays, write_arrays
+
+TOLERANCE = 1e-4
+STATE, ACTION, BATCH, HIDDEN = 17, 6, 256, 256
+UPDATES = 2
+
+
+def mlp(inputs, outputs, tanh=False):
+    layers = [torch.nn.Linear(inputs, HIDDEN), torch.nn.ReLU(), torch.nn.Linear(HIDDEN, HIDDEN), torch.nn.ReLU(),
+              torch.nn.Linear(HIDDEN, outputs)]
+    return torch.nn.Sequential(*layers, *([torch.nn.Tanh()] if tanh else []))
+
+
+def linears(net):
+    return [m for m in net if isinstance(m, torch.nn.Linear)]
+
+
+def export(net, prefix, arrays):
+    for k, layer in enumerate(linears(net)):
+        arrays[f"{prefix}layer{k}/weight"] = layer.weight.detach().numpy().copy()
+        arrays[f"{prefix}layer{k}/bias"] = layer.bias.detach().numpy().copy()[None, :]
+
+
+def make_batches():
+    batches = []
+    for _ in range(UPDATES):
+        batches.append({"states": torch.randn(BATCH, STATE), "actions": torch.rand(BATCH, ACTION) * 2 - 1,
+                        "rewards": torch.randn(BATCH, 1), "next_states": torch.randn(BATCH, STATE),
+                        "dones": (torch.rand(BATCH, 1) < 0.1).float()})
+    return batches
+
+
+def export_batches(batches, tag, arrays):
+    for i, batch in enumerate(batches):
+        for key, value in batch.items():
+            arrays[f"{tag}/batch{i}/{key}"] = value.numpy()
+
+
+def td3bc_reference(arrays, expected):
+    """sfujim/TD3_BC TD3_BC.train, the critics as two Sequentials under one Adam."""
+    actor, critic1, critic2 = mlp(STATE, ACTION, tanh=True), mlp(STATE + ACTION, 1), mlp(STATE + ACTION, 1)
+    actor_target, critic1_target, critic2_target = (copy.deepcopy(n) for n in (actor, critic1, critic2))
+    for net, name in ((actor, "actor/"), (actor_target, "actor_target/"), (critic1, "critic1/"),
+                      (critic2, "critic2/"), (critic1_target, "critic1_target/"), (critic2_target, "critic2_target/")):
+        export(net, "td3bc/init/" + name, arrays)
+    actor_optimizer = torch.optim.Adam(actor.parameters(), lr=3e-4)
+    critic_optimizer = torch.optim.Adam(list(critic1.parameters()) + list(critic2.parameters()), lr=3e-4)
+    alpha, discount, tau, policy_noise, noise_clip, policy_freq = 2.5, 0.99, 0.005, 0.2, 0.5, 2
+    batches = make_batches()
+    export_batches(batches, "td3bc", arrays)
+    for it, batch in enumerate(batches, start=1):
+        state, action, reward = batch["states"], batch["actions"], batch["rewards"]
+        next_state, not_done = batch["next_states"], 1.0 - batch["dones"]
+        standard_noise = torch.randn(BATCH, ACTION)
+        arrays[f"td3bc/batch{it - 1}/noise"] = standard_noise.numpy()
+        with torch.no_grad():
+            noise = (standard_noise * policy_noise).clamp(-noise_clip, noise_clip)
+            next_action = (actor_target(next_state) + noise).clamp(-1.0, 1.0)
+            next_sa = torch.cat([next_state, next_action], 1)
+            target_q = reward + not_done * discount * torch.min(critic1_target(next_sa), critic2_target(next_sa))
+        sa = torch.cat([state, action], 1)
+        critic_loss = F.mse_loss(critic1(sa), target_q) + F.mse_loss(critic2(sa), target_q)
+        critic_optimizer.zero_grad()
+        critic_loss.backward()
+        critic_optimizer.step()
+        prefix = f"td3bc/step{it}/"
+        expected[prefix + "critic_loss"] = critic_loss.item()
+        if it % policy_freq == 0:
+            pi = actor(state)
+            q = critic1(torch.cat([state, pi], 1))
+            lmbda = alpha / q.abs().mean().detach()
+            actor_loss = -lmbda * q.mean() + F.mse_loss(pi, action)
+            actor_optimizer.zero_grad()
+            actor_loss.backward()
+            actor_optimizer.step()
+            with torch.no_grad():
+                for net, target in ((critic1, critic1_target), (critic2, critic2_target), (actor, actor_target)):
+                    for param, target_param in zip(net.parameters(), target.parameters()):
+                        target_param.data.copy_(tau * param.data + (1 - tau) * target_param.data)
+            expected[prefix + "actor_loss"] = actor_loss.item()
+            expected[prefix + "lambda"] = lmbda.item()
+        for net, name in ((actor, "actor/"), (actor_target, "actor_target/"), (critic1, "critic1/"),
+                          (critic2, "critic2/"), (critic1_target, "critic1_target/"),
+                          (critic2_target, "critic2_target/")):
+            export(net, prefix + name, expected)
+
+
+def iql_reference(arrays, expected, deterministic):
+    """tinkoff-ai/CORL iql.py ImplicitQLearning.train (GaussianPolicy or DeterministicPolicy)."""
+    tag = "iql_det" if deterministic else "iql"
+    beta, expectile, discount, tau, max_steps = 3.0, 0.7, 0.99, 0.005, UPDATES + 1
+    actor, q1, q2, value = mlp(STATE, ACTION, tanh=True), mlp(STATE + ACTION, 1), mlp(STATE + ACTION, 1), mlp(STATE, 1)
+    # a log σ away from 0 so that its gradient is exercised with σ != 1
+    log_std = torch.nn.Parameter(torch.full((ACTION,), -0.5))
+    # Q spread around 1.5 above V, so that some advantage weights exp(3 A) pass the clip at 100
+    with torch.no_grad():
+        for q in (q1, q2):
+            linears(q)[-1].weight.mul_(30.0)
+            linears(q)[-1].bias.add_(1.5)
+    q1_target, q2_target = copy.deepcopy(q1), copy.deepcopy(q2)
+    for net, name in ((actor, "actor/"), (q1, "q1/"), (q2, "q2/"), (q1_target, "q1_target/"),
+                      (q2_target, "q2_target/"), (value, "value/")):
+        export(net, f"{tag}/init/" + name, arrays)
+    if not deterministic:
+        arrays[f"{tag}/init/actor/log_std"] = log_std.detach().numpy()[None, :].copy()
+    actor_parameters = list(actor.parameters()) + ([] if deterministic else [log_std])
+    actor_optimizer = torch.optim.Adam(actor_parameters, lr=3e-4)
+    q_optimizer = torch.optim.Adam(list(q1.parameters()) + list(q2.parameters()), lr=3e-4)
+    v_optimizer = torch.optim.Adam(value.parameters(), lr=3e-4)
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(actor_optimizer, max_steps)
+    batches = make_batches()
+    export_batches(batches, tag, arrays)
+    for it, batch in enumerate(batches, start=1):
+        obs, actions = batch["states"], batch["actions"]
+        rewards, dones = batch["rewards"].squeeze(-1), batch["dones"].squeeze(-1)
+        sa = torch.cat([obs, actions], 1)
+        with torch.no_grad():
+            next_v = value(batch["next_states"]).squeeze(-1)
+        # _update_v
+        with torch.no_grad():
+            target_q = torch.min(q1_target(sa), q2_target(sa)).squeeze(-1)
+        v = value(obs).squeeze(-1)
+        adv = target_q - v
+        v_loss = torch.mean(torch.abs(expectile - (adv < 0).float()) * adv ** 2)
+        v_optimizer.zero_grad()
+        v_loss.backward()
+        v_optimizer.step()
+        # _update_q
+        targets = rewards + (1.0 - dones) * discount * next_v.detach()
+        q_loss = sum(F.mse_loss(q(sa).squeeze(-1), targets) for q in (q1, q2)) / 2
+        q_optimizer.zero_grad()
+        q_loss.backward()
+        q_optimizer.step()
+        with torch.no_grad():
+            for net, target in ((q1, q1_target), (q2, q2_target)):
+                for param, target_param in zip(net.parameters(), target.parameters()):
+                    target_param.data.copy_((1 - tau) * target_param.data + tau * param.data)
+        # _update_policy
+        exp_adv = torch.exp(beta * adv.detach()).clamp(max=100.0)
+        mean = actor(obs)
+        if deterministic:
+            bc_losses = torch.sum((mean - actions) ** 2, dim=1)
+        else:
+            dist = torch.distributions.Normal(mean, torch.exp(log_std.clamp(-20.0, 2.0)))
+            bc_losses = -dist.log_prob(actions).sum(-1)
+        actor_loss = torch.mean(exp_adv * bc_losses)
+        prefix = f"{tag}/step{it}/"
+        expected[prefix + "actor_lr"] = actor_optimizer.param_groups[0]["lr"]
+        actor_optimizer.zero_grad()
+        actor_loss.backward()
+        actor_optimizer.step()
+        schedule.step()
+        expected[prefix + "value_loss"] = v_loss.item()
+        expected[prefix + "q_loss"] = q_loss.item()
+        expected[prefix + "actor_loss"] = actor_loss.item()
+        for net, name in ((actor, "actor/"), (q1, "q1/"), (q2, "q2/"), (q1_target, "q1_target/"),
+                          (q2_target, "q2_target/"), (value, "value/")):
+            export(net, prefix + name, expected)
+        if not deterministic:
+            expected[prefix + "actor/log_std"] = log_std.detach().numpy()[None, :].copy()
+    expected[f"{tag}/clipped_weights"] = float((torch.exp(beta * adv) > 100.0).float().mean())
+    expected[f"{tag}/min_weight"] = float(exp_adv.min())
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin", required=True)
+    parser.add_argument("--work", required=True)
+    args = parser.parse_args()
+    work = pathlib.Path(args.work)
+    work.mkdir(parents=True, exist_ok=True)
+    torch.manual_seed(0)
+    torch.set_num_threads(1)
+
+    arrays, expected = {}, {}
+    td3bc_reference(arrays, expected)
+    iql_reference(arrays, expected, deterministic=False)
+    iql_reference(arrays, expected, deterministic=True)
+    arrays["iql/max_steps"] = UPDATES + 1
+    write_arrays(work / "inputs.bin", arrays)
+    subprocess.run([str(pathlib.Path(args.bin) / "rl_torch_step"), str(work / "inputs.bin"),
+                    str(work / "outputs.bin")], check=True)
+    ours = read_arrays(work / "outputs.bin")
+
+    failures, checked = 0, 0
+    for name, value in expected.items():
+        if name.endswith(("clipped_weights", "min_weight")):
+            continue
+        value = np.atleast_2d(np.asarray(value, dtype=np.float32))
+        checked += 1
+        if name not in ours:
+            print(f"FAIL {name}: not written by rl_torch_step")
+            failures += 1
+            continue
+        mine = ours[name].reshape(value.shape)
+        error = float(np.max(np.abs(mine - value)))
+        # parameters absolutely; a loss (up to ~1e3 with the spread Q below) relative to its size
+        ok = error <= TOLERANCE * (max(1.0, abs(float(value.flat[0]))) if value.size == 1 else 1.0)
+        failures += not ok
+        if not ok or not name.endswith(("weight", "bias")):
+            print(f"{'ok  ' if ok else 'FAIL'} {name:40s} max |corimp - torch| = {error:.2e}" +
+                  (f" (torch {float(value.flat[0]):.6g})" if value.size == 1 else ""))
+    worst = max(float(np.max(np.abs(ours[n].reshape(np.atleast_2d(v).shape) - np.atleast_2d(v))))
+                for n, v in expected.items() if n in ours and np.size(v) > 1)
+    print(f"largest parameter difference: {worst:.2e}")
+    clipped, smallest = expected["iql/clipped_weights"], expected["iql/min_weight"]
+    print(f"IQL advantage weights in the last update: {clipped:.2f} clipped at 100, smallest {smallest:.2f}")
+    if not 0.05 < clipped < 0.95:
+        print("FAIL the fixture no longer exercises both sides of the advantage-weight clip")
+        failures += 1
+    print(f"{checked - failures}/{checked} arrays match torch within {TOLERANCE}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
