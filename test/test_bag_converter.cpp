@@ -279,6 +279,52 @@ TEST_F(BagConverterTest, SeveralBagsAreMergedInTimeOrder) {
   EXPECT_EQ(merged.metadata.at("bags"), "late.bag,early.bag");
 }
 
+TEST_F(BagConverterTest, ChunkedCompressedAndOutOfOrderBagsConvertAlike) {
+  const Transitions single_chunk = convert(kBaseConfig, {irregularBag("single.bag")});
+  // The irregular bag's messages one chunk each: in time order with lz4 (streamed chunk by chunk),
+  // and in the written order, whose chunks overlap in time (read through rosbag::View).
+  struct Stamped {
+    double time;
+    std::string topic;
+    double value;
+  };
+  std::vector<Stamped> messages;
+  const double state_times[] = {1.00, 1.07, 1.18, 1.31};
+  for (int i = 0; i < 4; ++i) messages.push_back({state_times[i], "/joint_states", double(i)});
+  for (int i = 0; i < 4; ++i) messages.push_back({1.0 + 0.1 * i, "/a/command", 0.25 * (i + 1)});
+  messages.push_back({1.00, "/b/command", -1.0});
+  messages.push_back({1.30, "/b/command", -4.0});
+  const auto write = [&](const std::string& name, bool lz4, const std::vector<Stamped>& order) {
+    writeBag(path(name), [&](rosbag::Bag& bag) {
+      bag.setChunkThreshold(1);
+      if (lz4) bag.setCompression(rosbag::compression::LZ4);
+      for (const Stamped& m : order) {
+        if (m.topic == "/joint_states") {
+          const int i = int(m.value);
+          bag.write(m.topic, at(m.time), jointState(m.time, {"a", "b"}, {1.0 + i, 10.0 + i}, {0.5 * i, -1.0 * i}));
+        } else {
+          bag.write(m.topic, at(m.time), float64(m.value));
+        }
+      }
+    });
+    return path(name);
+  };
+  std::vector<Stamped> sorted = messages;
+  std::stable_sort(sorted.begin(), sorted.end(), [](const Stamped& a, const Stamped& b) { return a.time < b.time; });
+  const Transitions streamed = convert(kBaseConfig, {write("lz4_chunks.bag", true, sorted)});
+  EXPECT_EQ(streamed.metadata.at("bags_read_via_rosbag_view"), "none (all streamed chunk by chunk)");
+  const Transitions via_view = convert(kBaseConfig, {write("overlapping.bag", false, messages)});
+  EXPECT_EQ(via_view.metadata.at("bags_read_via_rosbag_view"),
+            "overlapping.bag (chunks overlap in time (written out of order))");
+  for (const Transitions* t : {&streamed, &via_view}) {
+    ASSERT_EQ(t->rows(), single_chunk.rows());
+    EXPECT_EQ(t->observations, single_chunk.observations);
+    EXPECT_EQ(t->next_observations, single_chunk.next_observations);
+    EXPECT_EQ(t->actions, single_chunk.actions);
+    EXPECT_EQ(t->action_mask, single_chunk.action_mask);
+  }
+}
+
 TEST_F(BagConverterTest, NanCommandsAndAbsentJointsAreMissing) {
   const std::string file = path("nan.bag");
   writeBag(file, [](rosbag::Bag& bag) {

@@ -1,8 +1,6 @@
 #include "corimp/ros/bag_converter.h"
 
-#include <rosbag/bag.h>
-#include <rosbag/query.h>
-#include <rosbag/view.h>
+#include <ros/serialization.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/Float64.h>
@@ -18,6 +16,7 @@
 
 #include "corimp/data/error.h"
 #include "corimp/data/hdf5_dataset.h"
+#include "corimp/ros/bag_reader.h"
 #include "corimp/ros/resampler.h"
 #include "corimp/sim/make_env.h"
 
@@ -261,13 +260,10 @@ class TransitionAssembler : public SampleSink {
 };
 
 /// Deserialises a bag message into `message`, reusing its storage (no allocation per message once
-/// the arrays have grown), which instantiate<T>() cannot do.
+/// its arrays have grown), which rosbag's instantiate<T>() cannot do.
 template <class Message>
-void readInto(const rosbag::MessageInstance& instance, Message& message, std::vector<std::uint8_t>& buffer) {
-  buffer.resize(instance.size());
-  ros::serialization::OStream out(buffer.data(), static_cast<std::uint32_t>(buffer.size()));
-  instance.write(out);
-  ros::serialization::IStream in(buffer.data(), static_cast<std::uint32_t>(buffer.size()));
+void deserialize(const BagMessage& bag_message, Message& message) {
+  ros::serialization::IStream in(const_cast<std::uint8_t*>(bag_message.data), bag_message.size);
   ros::serialization::deserialize(in, message);
 }
 
@@ -320,7 +316,7 @@ class BagConverter::Impl {
   Impl(ConverterConfig config, std::vector<std::string> bag_paths)
       : config_(std::move(config)), paths_(std::move(bag_paths)), layout_(makeLayout(config_)) {
     if (paths_.empty()) throw Error("no bag given");
-    for (const std::string& path : paths_) bags_.push_back(openBag(path));
+    for (const std::string& path : paths_) readers_.push_back(std::make_unique<BagReader>(path));
     buildHandlers();
     checkTopics();
   }
@@ -329,16 +325,16 @@ class BagConverter::Impl {
                            const std::function<void(const ConversionProgress&)>& progress) {
     const auto started = std::chrono::steady_clock::now();
     const auto [start, end] = timeWindow();
-    rosbag::View view;
-    std::vector<std::string> topics;
-    for (const auto& [topic, handler] : handlers_) topics.push_back(topic);
-    for (const auto& bag : bags_) view.addQuery(*bag, rosbag::TopicQuery(topics), start, end);
+    std::set<std::string> topics;
+    for (const auto& [topic, handler] : handlers_) topics.insert(topic);
     ConversionProgress status;
-    status.total_messages = view.size();
-    if (status.total_messages == 0)
-      throw Error(joined(paths_, ", ") + ": no messages on the configured topics in the time window " +
-                  windowText(start, end) + " (window.start " + std::to_string(config_.window_start) +
-                  " s, window.duration " + std::to_string(config_.window_duration) + " s)");
+    for (const auto& reader : readers_) status.total_messages += reader->select(topics, start, end);
+    const auto empty_window = [&] {
+      return Error(joined(paths_, ", ") + ": no messages on the configured topics in the time window " +
+                   windowText(start, end) + " (window.start " + std::to_string(config_.window_start) +
+                   " s, window.duration " + std::to_string(config_.window_duration) + " s)");
+    };
+    if (status.total_messages == 0) throw empty_window();
 
     DatasetWriteOptions options;
     options.gzip_level = config_.gzip_level;
@@ -361,25 +357,30 @@ class BagConverter::Impl {
 
     const TimeNs delay = config_.time_source == TimeSource::Header ? seconds(config_.max_delay) : 0;
     auto last_report = started;
-    try {
-      for (const rosbag::MessageInstance& message : view) {
-        const TimeNs record_time = static_cast<TimeNs>(message.getTime().toNSec());
-        handle(message, record_time, resampler);
-        // Everything up to the record time has been read; header stamps may still lag by max_delay.
-        resampler.advance(record_time - 1 - delay, assembler);
-        if ((++status.messages & 4095) == 0 && progress) {
-          const auto now = std::chrono::steady_clock::now();
-          if (now - last_report >= std::chrono::seconds(1)) {
-            last_report = now;
-            status.elapsed_seconds = std::chrono::duration<double>(now - started).count();
-            progress(status);
-          }
+    // All bags merged by record time: each reader is time-ordered, so the earliest head comes next.
+    std::vector<BagMessage> heads(readers_.size());
+    std::vector<bool> has_head(readers_.size());
+    for (size_t b = 0; b < readers_.size(); ++b) has_head[b] = readers_[b]->next(heads[b]);
+    for (;;) {
+      int earliest = -1;
+      for (size_t b = 0; b < readers_.size(); ++b)
+        if (has_head[b] && (earliest < 0 || heads[b].time < heads[earliest].time)) earliest = static_cast<int>(b);
+      if (earliest < 0) break;
+      const BagMessage& message = heads[earliest];
+      handle(message, resampler);
+      // Everything up to the record time has been read; header stamps may still lag by max_delay.
+      resampler.advance(message.time - 1 - delay, assembler);
+      has_head[earliest] = readers_[earliest]->next(heads[earliest]);
+      if ((++status.messages & 4095) == 0 && progress) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_report >= std::chrono::seconds(1)) {
+          last_report = now;
+          status.elapsed_seconds = std::chrono::duration<double>(now - started).count();
+          progress(status);
         }
       }
-    } catch (const ros::Exception& e) {
-      throw Error(joined(paths_, ", ") + ": reading failed after " + std::to_string(status.messages) +
-                  " messages (" + e.what() + "); if a bag was truncated or not closed, run 'rosbag reindex' on it");
     }
+    if (status.messages == 0) throw empty_window();
     resampler.finish(assembler);
     assembler.flush();
     if (assembler.rows() == 0) throw Error(joined(paths_, ", ") + ": no transitions: " + whyNoRows());
@@ -399,22 +400,6 @@ class BagConverter::Impl {
   }
 
  private:
-  static std::unique_ptr<rosbag::Bag> openBag(const std::string& path) {
-    if (!std::filesystem::exists(path)) throw Error(path + ": no such bag file");
-    if (std::filesystem::is_directory(path)) throw Error(path + ": is a directory, expected a bag file");
-    auto bag = std::make_unique<rosbag::Bag>();
-    try {
-      bag->open(path, rosbag::bagmode::Read);
-    } catch (const rosbag::BagUnindexedException&) {
-      throw Error(path + ": bag is not indexed (a recording that was not closed?); run 'rosbag reindex " + path +
-                  "' first");
-    } catch (const rosbag::BagException& e) {
-      throw Error(path + ": cannot read bag (" + std::string(e.what()) +
-                  "); if it is truncated or was not closed, run 'rosbag reindex " + path + "'");
-    }
-    return bag;
-  }
-
   TopicHandler& handlerFor(const std::string& topic, TopicHandler::Kind kind) {
     TopicHandler& handler = handlers_[topic];
     if (handler.topic.empty()) {
@@ -451,20 +436,19 @@ class BagConverter::Impl {
   /// Every configured topic must be in some bag, with the type (and message definition) expected.
   void checkTopics() const {
     std::set<std::string> present;
-    for (size_t b = 0; b < bags_.size(); ++b) {
-      rosbag::View all(*bags_[b]);
-      for (const rosbag::ConnectionInfo* connection : all.getConnections()) {
-        present.insert(connection->topic);
-        const auto found = handlers_.find(connection->topic);
+    for (const auto& reader : readers_) {
+      for (const BagConnection& connection : reader->connections()) {
+        present.insert(connection.topic);
+        const auto found = handlers_.find(connection.topic);
         if (found == handlers_.end()) continue;
         const TopicHandler& handler = found->second;
         const std::string expected = TopicHandler::typeName(handler.kind);
-        if (connection->datatype != expected)
-          throw Error(paths_[b] + ": topic '" + connection->topic + "' is " + connection->datatype + ", expected " +
+        if (connection.datatype != expected)
+          throw Error(reader->path() + ": topic '" + connection.topic + "' is " + connection.datatype + ", expected " +
                       expected);
-        if (connection->md5sum != TopicHandler::md5(handler.kind))
-          throw Error(paths_[b] + ": topic '" + connection->topic + "' has " + expected + " md5sum " +
-                      connection->md5sum + ", expected " + TopicHandler::md5(handler.kind) +
+        if (connection.md5sum != TopicHandler::md5(handler.kind))
+          throw Error(reader->path() + ": topic '" + connection.topic + "' has " + expected + " md5sum " +
+                      connection.md5sum + ", expected " + TopicHandler::md5(handler.kind) +
                       " (a different message definition)");
       }
     }
@@ -475,41 +459,44 @@ class BagConverter::Impl {
                     (present.empty() ? std::string("no topics") : joined({present.begin(), present.end()}, ", ")));
   }
 
-  std::pair<ros::Time, ros::Time> timeWindow() const {
-    ros::Time begin = ros::TIME_MAX;
-    for (const auto& bag : bags_) {
-      rosbag::View all(*bag);
-      if (all.size() > 0) begin = std::min(begin, all.getBeginTime());
-    }
-    if (begin == ros::TIME_MAX) throw Error(joined(paths_, ", ") + ": the bags hold no messages");
-    const ros::Time start = begin + ros::Duration(config_.window_start);
-    const ros::Time end = config_.window_duration > 0.0 ? start + ros::Duration(config_.window_duration) : ros::TIME_MAX;
+  std::pair<TimeNs, TimeNs> timeWindow() const {
+    TimeNs begin = std::numeric_limits<TimeNs>::max();
+    for (const auto& reader : readers_) begin = std::min(begin, reader->beginTime());
+    if (begin == std::numeric_limits<TimeNs>::max()) throw Error(joined(paths_, ", ") + ": the bags hold no messages");
+    const TimeNs start = begin + seconds(config_.window_start);
+    const TimeNs end = config_.window_duration > 0.0 ? start + seconds(config_.window_duration)
+                                                     : std::numeric_limits<TimeNs>::max();
     return {start, end};
   }
 
-  std::string windowText(const ros::Time& start, const ros::Time& end) const {
-    return "[" + secondsText(static_cast<TimeNs>(start.toNSec())) + ", " +
-           (end == ros::TIME_MAX ? std::string("end") : secondsText(static_cast<TimeNs>(end.toNSec()))) + "]";
+  static std::string windowText(TimeNs start, TimeNs end) {
+    return "[" + secondsText(start) + ", " +
+           (end == std::numeric_limits<TimeNs>::max() ? std::string("end") : secondsText(end)) + "]";
   }
 
-  void handle(const rosbag::MessageInstance& message, TimeNs record_time, Resampler& resampler) {
-    TopicHandler& handler = handlers_.at(message.getTopic());
+  void handle(const BagMessage& message, Resampler& resampler) {
+    TopicHandler*& cached = handler_of_connection_[message.connection];
+    if (cached == nullptr) cached = &handlers_.at(message.connection->topic);
+    TopicHandler& handler = *cached;
     ++handler.messages;
-    switch (handler.kind) {
-      case TopicHandler::Kind::Float64: {
-        readInto(message, float_message_, buffer_);
-        for (int channel : handler.float_channels) push(resampler, channel, record_time, float_message_.data);
-        break;
+    try {
+      switch (handler.kind) {
+        case TopicHandler::Kind::Float64:
+          deserialize(message, float_message_);
+          for (int channel : handler.float_channels) push(resampler, channel, message.time, float_message_.data);
+          break;
+        case TopicHandler::Kind::Bool:
+          deserialize(message, bool_message_);
+          resampler.endEpisode(message.time, bool_message_.data);
+          break;
+        case TopicHandler::Kind::JointStates:
+          deserialize(message, joint_state_);
+          handleJointState(handler, message.time, resampler);
+          break;
       }
-      case TopicHandler::Kind::Bool: {
-        readInto(message, bool_message_, buffer_);
-        resampler.endEpisode(record_time, bool_message_.data);
-        break;
-      }
-      case TopicHandler::Kind::JointStates:
-        readInto(message, joint_state_, buffer_);
-        handleJointState(handler, record_time, resampler);
-        break;
+    } catch (const ros::serialization::StreamOverrunException&) {
+      throw Error("topic '" + handler.topic + "': the message recorded at " + secondsText(message.time) +
+                  " s is shorter than a " + TopicHandler::typeName(handler.kind) + " (corrupt bag?)");
     }
   }
 
@@ -572,13 +559,17 @@ class BagConverter::Impl {
            " Hz, episodes.gap " + std::to_string(config_.episode_gap) + " s)";
   }
 
-  Metadata provenance(const ConversionReport& report, const TransitionAssembler& assembler, const ros::Time& start,
-                      const ros::Time& end) const {
+  Metadata provenance(const ConversionReport& report, const TransitionAssembler& assembler, TimeNs start,
+                      TimeNs end) const {
     Metadata m;
     m["source"] = "bag_to_hdf5";
     std::vector<std::string> names;
     for (const std::string& path : paths_) names.push_back(std::filesystem::path(path).filename().string());
     m["bags"] = joined(names);
+    std::vector<std::string> via_view;
+    for (const auto& reader : readers_)
+      if (reader->usesRosbagView()) via_view.push_back(std::filesystem::path(reader->path()).filename().string() + " (" + reader->viewReason() + ")");
+    m["bags_read_via_rosbag_view"] = via_view.empty() ? "none (all streamed chunk by chunk)" : joined(via_view, "; ");
     std::vector<std::string> topics;
     for (const auto& [topic, handler] : handlers_) topics.push_back(topic + ":" + TopicHandler::typeName(handler.kind));
     m["topics"] = joined(topics);
@@ -619,11 +610,11 @@ class BagConverter::Impl {
   ConverterConfig config_;
   std::vector<std::string> paths_;
   ChannelLayout layout_;
-  std::vector<std::unique_ptr<rosbag::Bag>> bags_;
+  std::vector<std::unique_ptr<BagReader>> readers_;
   std::map<std::string, TopicHandler> handlers_;
+  std::unordered_map<const BagConnection*, TopicHandler*> handler_of_connection_;
   std::vector<bool> pushed_;
   // reused for every message
-  std::vector<std::uint8_t> buffer_;
   sensor_msgs::JointState joint_state_;
   std_msgs::Float64 float_message_;
   std_msgs::Bool bool_message_;

@@ -1,4 +1,6 @@
 // bag_to_hdf5 BAG... -o OUT.hdf5 --config converter.yaml: rosbags -> one D4RL-layout dataset.
+#include <ros/init.h>
+
 #include <cstdio>
 
 #include "corimp/ros/bag_converter.h"
@@ -14,7 +16,12 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "converter config (see config/converter.yaml)")->required();
   app.add_option("--json", json_path, "also write the conversion report as JSON to this file");
   app.add_flag("-q,--quiet", quiet, "no progress on stderr");
-  return corimp::tools::runTool(app, argc, argv, [&] {
+  // roslaunch appends __name:= and __log:= to a node's arguments; they are not bags.
+  std::vector<std::string> args;
+  ros::removeROSArgs(argc, argv, args);
+  std::vector<char*> arg_pointers;
+  for (std::string& arg : args) arg_pointers.push_back(arg.data());
+  return corimp::tools::runTool(app, static_cast<int>(arg_pointers.size()), arg_pointers.data(), [&] {
     corimp::BagConverter converter(corimp::loadConverterConfig(config_path), bags);
     const auto show_progress = [](const corimp::ConversionProgress& p) {
       const double rate = p.messages / p.elapsed_seconds;

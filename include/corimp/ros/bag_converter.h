@@ -1,7 +1,8 @@
 #pragma once
 // rosbag -> D4RL HDF5 in one streaming pass: joint states, effort commands, rewards and episode ends
-// read through one time-ordered rosbag::View over all bags, resampled to a fixed rate, appended to a
-// DatasetWriter chunk by chunk. Memory does not grow with the bag; the output appears only when done.
+// read from all bags merged in record-time order (BagReader, one bag chunk in memory at a time),
+// resampled to a fixed rate, appended to a DatasetWriter chunk by chunk. Memory does not grow with
+// the bags; the output appears only when done.
 
 #include <cstdint>
 #include <functional>
