@@ -10,7 +10,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
 # GCC 12 reports false maybe-uninitialized warnings inside Eigen's AVX-512 kernels.
 add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs sensor_msgs message_generation)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs sensor_msgs diagnostic_msgs message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(CLI11 REQUIRED)
@@ -29,7 +29,7 @@ generate_messages(DEPENDENCIES std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES corimp_core corimp_sim
-  CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs message_runtime
+  CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs diagnostic_msgs message_runtime
 )
 
 # ---- corimp_core: Eigen + HDF5 + BLAS only (no ROS, no MuJoCo) ----------------------------------
@@ -77,6 +77,7 @@ corimp_tool(dataset_info     corimp_core)
 corimp_tool(corrupt_dataset  corimp_core)
 corimp_tool(impute_dataset   corimp_core)
 corimp_tool(dcor_matrix      corimp_core)
+corimp_tool(gait_dataset     corimp_ros corimp_sim)
 # ---- ros bags ----
 corimp_tool(bag_to_hdf5      corimp_ros)
 # Also under devel/lib/corimp, where roslaunch looks for <node pkg="corimp" type="bag_to_hdf5">.
@@ -88,6 +89,10 @@ add_custom_command(TARGET bag_to_hdf5 POST_BUILD
 corimp_tool(train_agent      corimp_sim)
 
 # ---- nodes ----
+corimp_node(imputer_node)
+corimp_node(channel_dropper_node)
+corimp_node(sim_node)
+corimp_node(repair_monitor)
 
 if(CATKIN_ENABLE_TESTING)
   add_subdirectory(test)

@@ -26,3 +26,8 @@ target_include_directories(bench_bag_to_hdf5 PRIVATE ${catkin_INCLUDE_DIRS})
 target_compile_definitions(bench_bag_to_hdf5 PRIVATE CORIMP_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                            CORIMP_TOOL_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(bench_bag_to_hdf5 bag_to_hdf5)
+
+# ---- ros live ----
+corimp_bench(bench_live_latency  corimp_ros)  # starts its own rosmaster, imputer_node and topic_tools relay
+target_compile_definitions(bench_live_latency PRIVATE CORIMP_IMPUTER_NODE="$<TARGET_FILE:imputer_node>")
+add_dependencies(bench_live_latency imputer_node)

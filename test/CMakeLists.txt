@@ -72,3 +72,30 @@ set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_of
 # ---- ros bags ----
 corimp_gtest(test_bag_converter  corimp_ros)
 corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors
+
+# ---- ros live ----
+find_package(rostest REQUIRED)
+corimp_gtest(test_live_repair  corimp_ros)
+# Node tests under rostest (it starts its own master); Debian's catkin adds no gtest_main, so each has a main().
+add_rostest_gtest(test_imputer_node ros/imputer_node.test ros/test_imputer_node.cpp)
+target_link_libraries(test_imputer_node corimp_ros GTest::gtest)
+add_rostest_gtest(test_bad_params ros/bad_params.test ros/test_bad_params.cpp)
+target_link_libraries(test_bad_params corimp_ros GTest::gtest)
+target_compile_definitions(test_bad_params PRIVATE CORIMP_IMPUTER_NODE="$<TARGET_FILE:imputer_node>"
+                           CORIMP_DROPPER_NODE="$<TARGET_FILE:channel_dropper_node>" CORIMP_SIM_NODE="$<TARGET_FILE:sim_node>")
+add_dependencies(test_bad_params imputer_node channel_dropper_node sim_node)
+# sim_demo.test needs the model as a launch arg, which add_rostest_gtest cannot pass: the same steps by hand.
+# The model comes from the offline tools (scripts/make_gait_model.sh) in a ctest fixture that runs first.
+add_executable(test_sim_demo EXCLUDE_FROM_ALL ros/test_sim_demo.cpp)
+target_link_libraries(test_sim_demo corimp_ros GTest::gtest)
+add_dependencies(tests test_sim_demo)
+add_dependencies(test_sim_demo sim_node channel_dropper_node imputer_node gait_dataset corrupt_dataset impute_dataset)
+set(CORIMP_GAIT_MODEL_DIR ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_model)
+add_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5 DEPENDENCIES test_sim_demo)
+add_test(NAME ros_sim_demo_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_gait_model.sh ${CMAKE_BINARY_DIR}/bin
+         ${CORIMP_GAIT_MODEL_DIR} --hidden 64 --patience 10 --max-epochs 150)
+set_tests_properties(ros_sim_demo_model PROPERTIES FIXTURES_SETUP gait_model ENVIRONMENT "GAIT_STEPS=10000")
+# add_rostest names the test after the file and its ARGS ('/' -> '_'), as rostest-extras.cmake does.
+string(REPLACE "/" "_" _corimp_model_arg "${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5")
+set_tests_properties(_ctest_corimp_rostest_sim_demo__model_file_${_corimp_model_arg}.test
+                     PROPERTIES FIXTURES_REQUIRED gait_model)

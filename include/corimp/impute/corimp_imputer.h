@@ -41,6 +41,11 @@ class CorimpImputer : public Imputer {
   MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
   ModelState save() const override;
   void load(const ModelState& state) override;
+  /// One row through the network with preallocated buffers; a row missing a C_available dim is an Error.
+  void imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                 const Eigen::Ref<const RowVectorF>& context) const override;
+  bool realTimeRow() const override { return true; }
+  std::vector<Eigen::Index> requiredObservedDims() const override { return inputDims_; }
 
   /// C_available, ascending: the network's inputs.
   const std::vector<Eigen::Index>& inputDims() const { return inputDims_; }
@@ -60,6 +65,7 @@ class CorimpImputer : public Imputer {
   std::vector<Eigen::Index> outputDims_;
   // mutable: forward passes reuse the network's buffers; impute() is logically const (not thread-safe)
   mutable std::optional<nn::Mlp> network_;
+  mutable MatrixF rowInput_;  ///< imputeRow's 1 x |C_available| network input, sized at its first call
   CorimpTrainingReport report_;
 };
 

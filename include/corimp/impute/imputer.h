@@ -3,11 +3,15 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "corimp/data/matrix.h"
 #include "corimp/data/model_file.h"
 
 namespace corimp {
+
+/// \brief One action row's observation mask (1 = observed), as the live repair path passes it.
+using RowMask = Eigen::Matrix<std::uint8_t, 1, Eigen::Dynamic>;
 
 /// \brief Fills missing action entries (mask 0) from the observed ones, after learning from a dataset.
 ///
@@ -31,6 +35,22 @@ class Imputer {
 
   /// Restore parameters written by save(); throws Error if they do not fit this imputer.
   virtual void load(const ModelState& state) = 0;
+
+  /// \name Real-Time Safe Functions (when realTimeRow() is true)
+  ///@{
+  /// impute() for one row, in place: fills the entries of `row` where `observed` is 0. Same errors as
+  /// impute(). This default goes through impute() and allocates; imputers that override it allocate
+  /// nothing after their first call, so a live node calls it once at start-up to warm up.
+  virtual void imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                         const Eigen::Ref<const RowVectorF>& context) const;
+  ///@}
+
+  /// Whether imputeRow allocates nothing after its first call.
+  virtual bool realTimeRow() const { return false; }
+
+  /// Action dims that must be observed for impute()/imputeRow to work (CORIMP: C_available, the
+  /// network's inputs); a live caller fills them itself first when they drop. Empty for most imputers.
+  virtual std::vector<Eigen::Index> requiredObservedDims() const { return {}; }
 };
 
 }  // namespace corimp

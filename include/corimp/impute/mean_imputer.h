@@ -12,6 +12,9 @@ class MeanImputer : public Imputer {
   MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
   ModelState save() const override;
   void load(const ModelState& state) override;
+  void imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                 const Eigen::Ref<const RowVectorF>& context) const override;
+  bool realTimeRow() const override { return true; }
 
   /// per-column means learned by fit()
   const RowVectorF& means() const { return means_; }

@@ -244,6 +244,26 @@ MatrixF CorimpImputer::impute(const MatrixF& actions, const ActionMask& mask, co
   return out;
 }
 
+void CorimpImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                              const Eigen::Ref<const RowVectorF>&) const {
+  fittedNetwork();
+  if (row.size() != actionDim_ || observed.size() != actionDim_)
+    throw Error("corimp: row has " + std::to_string(row.size()) + " dims (mask " + std::to_string(observed.size()) +
+                "), the model was fitted on " + std::to_string(actionDim_));
+  if ((observed.array() != 0).all()) return;
+  rowInput_.resize(1, static_cast<Index>(inputDims_.size()));  // no-op after the first call
+  for (std::size_t c = 0; c < inputDims_.size(); ++c) {
+    if (!observed[inputDims_[c]]) {
+      throw Error("corimp: the row misses action dim " + std::to_string(inputDims_[c]) +
+                  ", which the model takes as input (inputs: " + joinDims(inputDims_) + ")");
+    }
+    rowInput_(0, static_cast<Index>(c)) = row[inputDims_[c]];
+  }
+  const auto prediction = network_->forward(rowInput_, nn::Mode::Eval);
+  for (std::size_t c = 0; c < outputDims_.size(); ++c)
+    if (!observed[outputDims_[c]]) row[outputDims_[c]] = prediction(0, static_cast<Index>(c));
+}
+
 ModelState CorimpImputer::save() const {
   ModelState state;
   fittedNetwork().saveParameters(state);

@@ -23,6 +23,15 @@ MatrixF MeanImputer::impute(const MatrixF& actions, const ActionMask& mask, cons
   return fillMissing(actions, mask, [this](Eigen::Index, Eigen::Index j) { return means_[j]; });
 }
 
+void MeanImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                            const Eigen::Ref<const RowVectorF>&) const {
+  if (row.size() != means_.size() || observed.size() != row.size())
+    throw Error("mean: row has " + std::to_string(row.size()) + " dims (mask " + std::to_string(observed.size()) +
+                "), the model was fitted on " + std::to_string(means_.size()));
+  for (Eigen::Index j = 0; j < row.size(); ++j)
+    if (!observed[j]) row[j] = means_[j];
+}
+
 ModelState MeanImputer::save() const { return ModelState{{{"means", MatrixF(means_)}}, {{"method", name()}}}; }
 
 void MeanImputer::load(const ModelState& state) {

@@ -1,0 +1,70 @@
+# imputer_node parameters (private namespace). Loaded by launch/live_repair.launch and launch/sim_demo.launch
+# with clear_params="true". The values below are set for sim_node's HalfCheetah; on a robot, change joints,
+# topics, rate and model_file.
+
+# Model file written by `impute_dataset ... --method <m> --model-out FILE` (any saved imputer; CORIMP, mean and
+# zero repair without allocating per tick). Required: the node exits with a FATAL line if unset or unreadable.
+# The launch files pass it as the `model_file` arg.
+#model_file: /path/to/model.h5
+
+# Joint names in the model's channel (action dim) order. If the model file has a "joint_names" attribute, this
+# list must equal it; otherwise its length must be the model's action dim. Required.
+joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
+
+# Where the efforts come from: "float64" (one std_msgs/Float64 topic per joint, as ros_control's
+# /<controller>/command) or "joint_state" (the effort field of one sensor_msgs/JointState topic, by joint name).
+# Defaults to float64 if unspecified.
+input_type: float64
+
+# input_type float64: one input topic per joint, in the order of `joints`. Required for float64 (empty = FATAL).
+effort_topics: [input/bthigh_effort_controller/command, input/bshin_effort_controller/command,
+                input/bfoot_effort_controller/command, input/fthigh_effort_controller/command,
+                input/fshin_effort_controller/command, input/ffoot_effort_controller/command]
+
+# input_type joint_state: the JointState topic whose effort field is read. A joint missing from a message (or
+# without an effort entry) is missing for that tick. Defaults to effort_states if unspecified.
+effort_state_topic: effort_states
+
+# Optional state context: a JointState topic (e.g. joint_states) whose position and velocity of `joints` are
+# handed to the model as context. Empty = none. The current models (zero, mean, CORIMP) do not use context.
+# Defaults to "" if unspecified.
+context_topic: ""
+
+# Outputs: corimp/RepairedEffort (values + observed/imputed flags + model id), a sensor_msgs/JointState with
+# the repaired efforts, and one std_msgs/Float64 per joint, so the node can sit in front of effort
+# controllers unchanged. Defaults: repaired_effort, repaired_joint_states, repaired/<joint>/command.
+repaired_topic: repaired_effort
+repaired_joint_state_topic: repaired_joint_states
+output_command_topics: [bthigh_effort_controller/command, bshin_effort_controller/command,
+                        bfoot_effort_controller/command, fthigh_effort_controller/command,
+                        fshin_effort_controller/command, ffoot_effort_controller/command]
+
+# Control rate the inputs arrive at, in Hz (HalfCheetah: 20). If nothing arrives for 1.5/rate the node ticks
+# on its own (every channel then stale), so a dead link still yields repaired commands. Defaults to 100 if
+# unspecified.
+rate: 20.0
+
+# A channel is missing at a tick if its last message is older than this many seconds (or NaN/inf, or absent).
+# Keep it between max_wait and 1/rate: at a tick a dropped channel's last value is at least 1/rate old, an
+# arrived one at most max_wait. Defaults to 0.5/rate if unspecified.
+stale_after: 0.04
+
+# Float64 input: after the first message of a step, wait at most this long (s) for the other live channels
+# before ticking without them (the latency of a step with a dropped channel). 20 ms tolerates a loaded
+# machine scheduling sim, dropper and imputer apart. Defaults to 0.25/rate if unspecified.
+max_wait: 0.02
+
+# Float64 input: a channel heard from within this many seconds is waited for (up to max_wait) at each step;
+# one silent for longer (a dead link) is not, so the others tick at once. Several periods, so a channel that
+# comes back after a short drop-out is waited for again right away. Defaults to 3/rate if unspecified.
+wait_window: 0.15
+
+# Subscriber queue size; 1 keeps only the newest value. Defaults to 1 if unspecified.
+queue_size: 1
+
+# Period (s, wall clock) of the /diagnostics status: ticks, fallback ticks, latency mean/max since the last
+# status, per-joint drop rate since start. Defaults to 1.0 if unspecified.
+diagnostics_period: 1.0
+
+# Written into RepairedEffort.model_id. Defaults to the model_file path if unspecified.
+#model_id: halfcheetah-corimp

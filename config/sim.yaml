@@ -1,0 +1,36 @@
+# sim_node parameters (private namespace): a MuJoCo locomotion env publishing what a ros_control robot would.
+# Loaded by launch/sim_demo.launch with clear_params="true".
+
+# halfcheetah, hopper or walker2d (our MJCF models, Gym v3 dynamics). Defaults to halfcheetah if unspecified.
+env: halfcheetah
+
+# The actor. "scripted": the built-in gait a_j(t) = clip(gait_amplitude * sin(2 pi gait_frequency t + 2 pi j / A)
+# + N(0, gait_noise^2), -1, 1) — periodic and correlated across joints, NOT a trained policy; it stands in until
+# SAC policy files (policies/<env>-{medium,expert}.h5) can be loaded. Defaults to scripted if unspecified.
+policy: scripted
+gait_frequency: 1.5   # Hz of sim time. Defaults to 1.5 if unspecified.
+gait_amplitude: 0.8   # Defaults to 0.8 if unspecified.
+gait_noise: 0.05      # std of the per-step action noise. Defaults to 0.05 if unspecified.
+
+# Seed of the env resets and of the gait noise. Defaults to 0 if unspecified.
+seed: 0
+
+# Speed relative to real time; 0 = as fast as possible (then use publish_clock and /use_sim_time so the other
+# nodes follow the sim's clock). Defaults to 1.0 if unspecified.
+real_time_factor: 1.0
+
+# Publish /clock with the sim time (k + 1) * dt of step k. Defaults to false if unspecified.
+publish_clock: false
+
+# Stop after this many control steps; 0 = run until shut down. Defaults to 0 if unspecified.
+steps: 0
+
+# sensor_msgs/JointState of the actuated joints (position, velocity, applied torque = gear * action).
+# Defaults to joint_states if unspecified.
+joint_state_topic: joint_states
+
+# One std_msgs/Float64 per actuated joint carrying the policy's normalised action in [-1, 1] (what a D4RL
+# dataset's `actions` hold). Defaults to <joint>_effort_controller/command if unspecified.
+command_topics: [sim/bthigh_effort_controller/command, sim/bshin_effort_controller/command,
+                 sim/bfoot_effort_controller/command, sim/fthigh_effort_controller/command,
+                 sim/fshin_effort_controller/command, sim/ffoot_effort_controller/command]

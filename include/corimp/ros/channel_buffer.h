@@ -1,0 +1,59 @@
+#pragma once
+// The latest value of each input channel and when it arrived, so a tick can tell observed from dropped.
+
+#include <ros/time.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace corimp {
+
+/// \brief Why a channel is (not) observed at a tick; logged once when it changes.
+enum class ChannelState : std::uint8_t {
+  Fresh,         ///< a finite value arrived within stale_after
+  NeverReceived, ///< nothing has arrived yet
+  Stale,         ///< the last value is older than stale_after
+  NonFinite,     ///< the last value was NaN or inf
+  Absent,        ///< the last JointState did not carry this joint (or had no effort for it)
+};
+
+/// "fresh", "never received", "stale", "NaN/inf", "absent from JointState"
+const char* toString(ChannelState state);
+
+/// \brief Latest value and receipt time per channel, with the staleness rule of the live repair node.
+///
+/// Every method is real-time safe: the vectors are sized once in the constructor.
+class ChannelBuffer {
+ public:
+  ChannelBuffer(std::size_t channels, ros::Duration staleAfter);
+
+  std::size_t size() const { return value_.size(); }
+
+  /// \name Real-Time Safe Functions
+  ///@{
+  /// a message for `channel` arrived at `now` carrying `value` (NaN/inf allowed: it marks the channel missing)
+  void update(std::size_t channel, double value, ros::Time now);
+  /// the last JointState arrived at `now` without this channel
+  void markAbsent(std::size_t channel, ros::Time now);
+  /// the channel's state at `now`
+  ChannelState state(std::size_t channel, ros::Time now) const;
+  /// the last value received (meaningful only when state() is Fresh)
+  double value(std::size_t channel) const { return value_[channel]; }
+  /// whether any message for `channel` arrived in the `window` before `now`
+  bool receivedWithin(std::size_t channel, ros::Time now, ros::Duration window) const;
+  /// whether a message for `channel` arrived since the last clearArrivals()
+  bool arrived(std::size_t channel) const { return arrived_[channel] != 0; }
+  /// forget which channels arrived (called at each tick)
+  void clearArrivals();
+  ///@}
+
+ private:
+  ros::Duration staleAfter_;
+  std::vector<double> value_;
+  std::vector<ros::Time> stamp_;          ///< receipt time of the last message (zero = never)
+  std::vector<std::uint8_t> absent_;      ///< 1 while the last JointState lacked the joint
+  std::vector<std::uint8_t> arrived_;     ///< 1 if a message arrived since clearArrivals()
+};
+
+}  // namespace corimp

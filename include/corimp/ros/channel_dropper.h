@@ -1,0 +1,55 @@
+#pragma once
+// channel_dropper_node: fault injection between a robot and the imputer, with the truth kept aside.
+
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "corimp/ros/mask_stream.h"
+
+namespace corimp {
+
+/// \brief Relays effort channels, dropping them per a MissingSpec, and republishes them untouched as truth.
+///
+/// Float64 input: channel j's k-th message is step k of channel j, so a sender that publishes every
+/// joint once per control step gets block drops on the same step for all chosen joints. JointState
+/// input: one message is one step. A dropped value is either not sent (Float64) / left out of the
+/// message (JointState) — drop_as "omit" — or sent as NaN — drop_as "nan".
+class ChannelDropper {
+ public:
+  ChannelDropper(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+  /// Loads params and connects the topics; returns false after one ROS_FATAL line on a bad param.
+  bool initialize();
+
+ private:
+  bool loadParams();
+  void effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
+  void stateCallback(const sensor_msgs::JointState::ConstPtr& msg);
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+
+  // ---- params ----
+  std::string inputType_;
+  std::vector<std::string> joints_;
+  std::vector<std::string> inputTopics_, outputTopics_, truthTopics_;
+  std::string inputStateTopic_, outputStateTopic_, truthStateTopic_;
+  bool dropAsNan_ = false;
+  MissingSpec spec_;
+  int horizon_ = 1000000;
+
+  std::unique_ptr<MaskStream> mask_;
+  std::vector<std::uint64_t> steps_;  ///< messages seen per channel (Float64) or in total (JointState, [0])
+
+  // ---- ROS communication ----
+  std::vector<ros::Subscriber> subscribers_;
+  std::vector<ros::Publisher> outputPubs_, truthPubs_;
+  sensor_msgs::JointState relayed_;   ///< reused for the JointState relay
+};
+
+}  // namespace corimp

@@ -1,0 +1,112 @@
+#pragma once
+// imputer_node: per-joint effort channels in, the same channels out with every dropped value repaired.
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/Float64.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "corimp/RepairedEffort.h"
+#include "corimp/ros/channel_buffer.h"
+#include "corimp/ros/live_repair.h"
+
+namespace corimp {
+
+/// \brief The live repair node: channel buffers -> LiveRepair -> RepairedEffort, JointState, Float64s.
+///
+/// Inputs (param input_type): one std_msgs/Float64 topic per joint (ros_control's
+/// /<controller>/command), or the effort field of one sensor_msgs/JointState topic. A tick happens as
+/// soon as every live channel (one heard from within `wait_window`) has sent a new message (Float64),
+/// or on every JointState; if a channel is late, `max_wait` after the first arrival; and,
+/// when nothing arrives at all, from a timer once 1.5 / rate has passed since the last tick. See LiveRepair for what is published per channel.
+class ImputerNode {
+ public:
+  ImputerNode(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+  /// Loads params and the model and connects the topics; returns false after one ROS_FATAL line if a
+  /// param or the model file is unusable.
+  bool initialize();
+
+  /// \name Real-Time Safe Functions (for a model whose realTimeRow() is true)
+  ///@{
+  /// Repairs the current channel values and publishes them (roscpp's serialisation allocates inside publish)
+  void tick(ros::Time now);
+  ///@}
+
+ private:
+  bool loadParams();
+  void effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
+  void effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg);
+  void contextCallback(const sensor_msgs::JointState::ConstPtr& msg);
+  /// starts the max_wait window at the first message after a tick
+  void onArrival();
+  void syncTimerCallback(const ros::TimerEvent& event);
+  void watchdogCallback(const ros::TimerEvent& event);
+  void publishDiagnostics(const ros::WallTimerEvent& event);
+  /// one log line per channel whose state changed, and when the fallback starts or stops
+  void logStateChanges();
+  /// msgIndex[j] = position of joints_[j] in `names`, or -1; recomputed only when the names change
+  void mapJointNames(const std::vector<std::string>& names, std::vector<std::string>& cached, std::vector<int>& msgIndex);
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+
+  // ---- params (loadParams) ----
+  std::string modelFile_;
+  std::vector<std::string> joints_;
+  std::string inputType_;
+  std::vector<std::string> effortTopics_;
+  std::string effortStateTopic_;
+  std::string contextTopic_;
+  std::string repairedTopic_;
+  std::string repairedJointStateTopic_;
+  std::vector<std::string> outputCommandTopics_;
+  std::string modelId_;
+  double rate_ = 100.0;
+  double staleAfter_ = 0.0;
+  double maxWait_ = 0.0;
+  double waitWindow_ = 0.0;
+  double diagnosticsPeriod_ = 1.0;
+  int queueSize_ = 1;
+
+  // ---- repair state ----
+  std::unique_ptr<ChannelBuffer> buffer_;
+  std::unique_ptr<LiveRepair> repair_;
+  std::vector<double> values_;
+  std::vector<std::uint8_t> observed_;
+  std::vector<ChannelState> state_;       ///< this tick's state per channel
+  std::vector<ChannelState> loggedState_; ///< the state last logged per channel
+  bool loggedFallback_ = false;
+  bool stepPending_ = false;              ///< a message arrived since the last tick
+  ros::Time lastTick_;
+  ros::WallTime lastArrivalWall_;         ///< wall time the last input message was received (latency start)
+  std::vector<std::string> effortNames_, contextNames_;
+  std::vector<int> effortIndex_, contextIndex_;
+
+  // ---- ROS communication ----
+  std::vector<ros::Subscriber> subscribers_;
+  ros::Publisher repairedPub_;
+  ros::Publisher jointStatePub_;
+  std::vector<ros::Publisher> commandPubs_;
+  ros::Publisher diagnosticsPub_;
+  ros::Timer syncTimer_;
+  ros::Timer watchdogTimer_;
+  ros::WallTimer diagnosticsTimer_;
+  corimp::RepairedEffort repairedMsg_;    ///< preallocated outputs, refilled in place each tick
+  sensor_msgs::JointState jointStateMsg_;
+  std_msgs::Float64 commandMsg_;
+
+  // ---- statistics for /diagnostics (counters only, so tick() stays allocation-free) ----
+  std::uint64_t ticks_ = 0;
+  std::uint64_t fallbackTicks_ = 0;
+  std::vector<std::uint64_t> missingTicks_;
+  double latencySum_ = 0.0;               ///< seconds, since the last diagnostics message
+  double latencyMax_ = 0.0;
+  std::uint64_t latencyCount_ = 0;
+};
+
+}  // namespace corimp

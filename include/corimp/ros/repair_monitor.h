@@ -1,0 +1,85 @@
+#pragma once
+// repair_monitor: how good the live repair is, against the dropper's ground truth, while it runs.
+
+#include <ros/ros.h>
+#include <std_msgs/Float64.h>
+
+#include <string>
+#include <vector>
+
+#include "corimp/RepairedEffort.h"
+
+namespace corimp {
+
+/// \brief Running error sums of one joint (or of all joints) over the entries the imputer filled.
+struct RepairErrors {
+  std::uint64_t imputed = 0;       ///< entries the imputer filled (channel missing at that tick)
+  double sse_model = 0.0;          ///< Σ (repaired − truth)² over them
+  double sse_zero = 0.0;           ///< Σ truth² over them: what zero-fill (the paper's missing = 0.0) scores
+  double sse_hold = 0.0;           ///< Σ (last observed value − truth)²: what a controller holding its last command scores
+  std::uint64_t observed = 0;      ///< entries that arrived and were passed through
+  double observed_max_abs_error = 0.0;  ///< max |repaired − truth| over them (0 = bit-exact pass-through)
+
+  double rmseModel() const;
+  double rmseZero() const;
+  double rmseHold() const;
+};
+
+/// \brief Pairs each RepairedEffort with the truth of the same control step and accumulates RepairErrors.
+///
+/// Truth comes from the dropper's per-joint truth topics (one message per channel per step); the last
+/// repaired message of a step is scored once every truth channel has sent that step's value. A repaired
+/// message that arrives before any truth of the next step is a late second tick of the scored step
+/// (a channel came after max_wait) and is counted, not scored.
+class RepairMonitor {
+ public:
+  RepairMonitor(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+  /// Loads params and connects the topics; returns false after one ROS_FATAL line on a bad param.
+  bool initialize();
+  /// Writes output_file (JSON if it ends in .json, else CSV) if the param is set; called on shutdown.
+  void writeOutput() const;
+
+  /// errors per joint, in the order of `joints`
+  const std::vector<RepairErrors>& perJoint() const { return perJoint_; }
+  /// errors over all joints
+  const RepairErrors& total() const { return total_; }
+  std::uint64_t scoredTicks() const { return ticks_; }
+  std::uint64_t lateTicks() const { return lateTicks_; }
+  /// the table printed every print_period
+  std::string table() const;
+  /// prints the tick count and table() to stdout
+  void print() const;
+
+ private:
+  bool loadParams();
+  void truthCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
+  void repairedCallback(const corimp::RepairedEffort::ConstPtr& msg);
+  void scoreIfReady();
+  void printTable(const ros::WallTimerEvent& event);
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+
+  // ---- params ----
+  std::vector<std::string> joints_;
+  std::vector<std::string> truthTopics_;
+  std::string repairedTopic_;
+  double printPeriod_ = 5.0;
+  std::string outputFile_;
+
+  std::vector<double> truth_;
+  std::vector<std::uint8_t> truthArrived_;
+  std::vector<double> lastObserved_;       ///< per joint, for the hold-last baseline
+  corimp::RepairedEffort::ConstPtr pending_;
+  std::vector<RepairErrors> perJoint_;
+  RepairErrors total_;
+  std::uint64_t ticks_ = 0;
+  std::uint64_t lateTicks_ = 0;
+
+  // ---- ROS communication ----
+  std::vector<ros::Subscriber> subscribers_;
+  ros::WallTimer printTimer_;
+};
+
+}  // namespace corimp

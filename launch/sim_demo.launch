@@ -1,0 +1,40 @@
+<!-- The whole live repair chain without a robot:
+       sim_node -> channel_dropper (drops per dropper.yaml, publishes truth) -> imputer_node -> repair_monitor
+     roslaunch corimp sim_demo.launch model_file:=/path/to/model.h5 [monitor_output:=/tmp/monitor.json]
+     scripts/sim_demo.sh trains a model for the scripted gait and runs this for a fixed time. -->
+<launch>
+  <arg name="model_file" doc="imputer model trained on the sim's actions (scripts/sim_demo.sh makes one)"/>
+  <arg name="sim_config" default="$(find corimp)/config/sim.yaml"/>
+  <arg name="dropper_config" default="$(find corimp)/config/dropper.yaml"/>
+  <arg name="imputer_config" default="$(find corimp)/config/imputer.yaml"/>
+  <arg name="monitor" default="true" doc="start repair_monitor (the rostest hosts its own)"/>
+  <arg name="monitor_output" default="" doc="JSON (.json) or CSV file the monitor writes on shutdown"/>
+  <arg name="print_period" default="5.0" doc="seconds between the monitor's tables"/>
+
+  <node pkg="corimp" type="sim_node" name="sim_node" output="screen" required="true" clear_params="true">
+    <rosparam command="load" file="$(arg sim_config)"/>
+  </node>
+
+  <node pkg="corimp" type="channel_dropper_node" name="channel_dropper" output="screen" required="true"
+        clear_params="true">
+    <rosparam command="load" file="$(arg dropper_config)"/>
+  </node>
+
+  <node pkg="corimp" type="imputer_node" name="imputer_node" output="screen" required="true" clear_params="true">
+    <rosparam command="load" file="$(arg imputer_config)"/>
+    <param name="model_file" value="$(arg model_file)"/>
+  </node>
+
+  <node if="$(arg monitor)" pkg="corimp" type="repair_monitor" name="repair_monitor" output="screen"
+        clear_params="true">
+    <!-- joints in imputer_node's order; truth from the dropper; table every print_period s (wall clock);
+         output_file "" = none. Defaults: truth/<joint>/command, repaired_effort, 5.0, "". -->
+    <rosparam param="joints">[bthigh, bshin, bfoot, fthigh, fshin, ffoot]</rosparam>
+    <rosparam param="truth_topics">[truth/bthigh_effort_controller/command, truth/bshin_effort_controller/command,
+      truth/bfoot_effort_controller/command, truth/fthigh_effort_controller/command,
+      truth/fshin_effort_controller/command, truth/ffoot_effort_controller/command]</rosparam>
+    <param name="repaired_topic" value="repaired_effort"/>
+    <param name="print_period" value="$(arg print_period)"/>
+    <param name="output_file" value="$(arg monitor_output)"/>
+  </node>
+</launch>

@@ -1,0 +1,340 @@
+#include "corimp/ros/imputer_node.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <cblas.h>
+#include <diagnostic_msgs/KeyValue.h>
+
+#include "corimp/data/model_file.h"
+#include "corimp/impute/imputer_factory.h"
+
+namespace corimp {
+namespace {
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string text;
+  for (const std::string& item : items) text += (text.empty() ? "" : ",") + item;
+  return text;
+}
+
+diagnostic_msgs::KeyValue keyValue(const std::string& key, double value) {
+  diagnostic_msgs::KeyValue kv;
+  kv.key = key;
+  std::ostringstream text;
+  text << value;
+  kv.value = text.str();
+  return kv;
+}
+
+}  // namespace
+
+ImputerNode::ImputerNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
+
+bool ImputerNode::loadParams() {
+  pnh_.param("model_file", modelFile_, std::string());
+  pnh_.param("joints", joints_, std::vector<std::string>());
+  pnh_.param("input_type", inputType_, std::string("float64"));
+  pnh_.param("effort_topics", effortTopics_, std::vector<std::string>());
+  pnh_.param("effort_state_topic", effortStateTopic_, std::string("effort_states"));
+  pnh_.param("context_topic", contextTopic_, std::string());
+  pnh_.param("repaired_topic", repairedTopic_, std::string("repaired_effort"));
+  pnh_.param("repaired_joint_state_topic", repairedJointStateTopic_, std::string("repaired_joint_states"));
+  pnh_.param("output_command_topics", outputCommandTopics_, std::vector<std::string>());
+  pnh_.param("rate", rate_, 100.0);
+  pnh_.param("stale_after", staleAfter_, 0.5 / rate_);
+  pnh_.param("max_wait", maxWait_, 0.25 / rate_);
+  pnh_.param("wait_window", waitWindow_, 3.0 / rate_);
+  pnh_.param("diagnostics_period", diagnosticsPeriod_, 1.0);
+  pnh_.param("queue_size", queueSize_, 1);
+  pnh_.param("model_id", modelId_, modelFile_);
+
+  const std::string ns = pnh_.getNamespace();
+  if (modelFile_.empty()) {
+    ROS_FATAL("%s: param 'model_file' is not set (a model written by impute_dataset --model-out)", ns.c_str());
+    return false;
+  }
+  if (joints_.empty()) {
+    ROS_FATAL("%s: param 'joints' is empty; list the joint names in the model's channel order", ns.c_str());
+    return false;
+  }
+  if (inputType_ == "float64") {
+    if (effortTopics_.size() != joints_.size()) {
+      ROS_FATAL("%s: param 'effort_topics' has %zu topics, 'joints' has %zu names; give one Float64 topic per joint",
+                ns.c_str(), effortTopics_.size(), joints_.size());
+      return false;
+    }
+  } else if (inputType_ == "joint_state") {
+    if (effortStateTopic_.empty()) {
+      ROS_FATAL("%s: param 'effort_state_topic' is empty (input_type joint_state needs a JointState topic)", ns.c_str());
+      return false;
+    }
+  } else {
+    ROS_FATAL("%s: param 'input_type' is '%s', expected 'float64' or 'joint_state'", ns.c_str(), inputType_.c_str());
+    return false;
+  }
+  if (outputCommandTopics_.empty()) {
+    for (const std::string& joint : joints_) outputCommandTopics_.push_back("repaired/" + joint + "/command");
+  }
+  if (outputCommandTopics_.size() != joints_.size()) {
+    ROS_FATAL("%s: param 'output_command_topics' has %zu topics, 'joints' has %zu names", ns.c_str(),
+              outputCommandTopics_.size(), joints_.size());
+    return false;
+  }
+  if (!(rate_ > 0.0) || !(staleAfter_ > 0.0) || !(maxWait_ >= 0.0) || !(waitWindow_ >= 0.0) ||
+      !(diagnosticsPeriod_ > 0.0) || queueSize_ < 1) {
+    ROS_FATAL("%s: params rate (%g), stale_after (%g), diagnostics_period (%g) and queue_size (%d) must be positive, "
+              "max_wait (%g) and wait_window (%g) non-negative", ns.c_str(), rate_, staleAfter_, diagnosticsPeriod_,
+              queueSize_, maxWait_, waitWindow_);
+    return false;
+  }
+  return true;
+}
+
+bool ImputerNode::initialize() {
+  if (!loadParams()) return false;
+  const std::string ns = pnh_.getNamespace();
+  const std::size_t n = joints_.size();
+  // One row per tick is too small to share: OpenBLAS worker threads would only add wake-up jitter and
+  // spin on the cores the rest of the robot needs.
+  openblas_set_num_threads(1);
+  try {
+    // A model may record the joints it was trained on; if it does, they must be ours, in our order.
+    const ModelState state = readModelFile(modelFile_);
+    const auto names = state.attributes.find("joint_names");
+    if (names != state.attributes.end() && names->second != joined(joints_)) {
+      ROS_FATAL("%s: param 'joints' (%s) does not match the joints of model %s (%s)", ns.c_str(),
+                joined(joints_).c_str(), modelFile_.c_str(), names->second.c_str());
+      return false;
+    }
+    const std::size_t contextDim = contextTopic_.empty() ? 0 : 2 * n;
+    repair_ = std::make_unique<LiveRepair>(loadImputer(modelFile_), n, contextDim);
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: cannot use model file '%s' for %zu joints: %s", ns.c_str(), modelFile_.c_str(), n, e.what());
+    return false;
+  }
+  if (!repair_->imputer().realTimeRow()) {
+    ROS_WARN("%s: method '%s' has no allocation-free row path; ticks allocate (fine for tests, not for a robot)",
+             ns.c_str(), repair_->imputer().name().c_str());
+  }
+
+  buffer_ = std::make_unique<ChannelBuffer>(n, ros::Duration(staleAfter_));
+  values_.assign(n, 0.0);
+  observed_.assign(n, 0);
+  state_.assign(n, ChannelState::NeverReceived);
+  loggedState_.assign(n, ChannelState::NeverReceived);
+  missingTicks_.assign(n, 0);
+  repairedMsg_.name = joints_;
+  repairedMsg_.effort.assign(n, 0.0);
+  repairedMsg_.observed.assign(n, false);
+  repairedMsg_.imputed.assign(n, false);
+  repairedMsg_.model_id = modelId_;
+  jointStateMsg_.name = joints_;
+  jointStateMsg_.effort.assign(n, 0.0);
+
+  repairedPub_ = nh_.advertise<corimp::RepairedEffort>(repairedTopic_, 10);
+  jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(repairedJointStateTopic_, 10);
+  for (const std::string& topic : outputCommandTopics_) commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
+  diagnosticsPub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+
+  const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
+  if (inputType_ == "float64") {
+    for (std::size_t j = 0; j < n; ++j) {
+      subscribers_.push_back(nh_.subscribe<std_msgs::Float64>(
+          effortTopics_[j], queueSize_, [this, j](const std_msgs::Float64::ConstPtr& msg) { effortCallback(msg, j); },
+          ros::VoidConstPtr(), hints));
+    }
+  } else {
+    subscribers_.push_back(nh_.subscribe(effortStateTopic_, queueSize_, &ImputerNode::effortStateCallback, this, hints));
+  }
+  if (!contextTopic_.empty()) {
+    subscribers_.push_back(nh_.subscribe(contextTopic_, queueSize_, &ImputerNode::contextCallback, this, hints));
+  }
+  syncTimer_ = nh_.createTimer(ros::Duration(std::max(maxWait_, 1e-6)), &ImputerNode::syncTimerCallback, this,
+                               /*oneshot=*/true, /*autostart=*/false);
+  watchdogTimer_ = nh_.createTimer(ros::Duration(0.5 / rate_), &ImputerNode::watchdogCallback, this);
+  diagnosticsTimer_ = nh_.createWallTimer(ros::WallDuration(diagnosticsPeriod_), &ImputerNode::publishDiagnostics, this);
+  lastTick_ = ros::Time::now();
+
+  const std::string source = inputType_ == "float64" ? std::to_string(n) + " Float64 topics" : effortStateTopic_;
+  ROS_INFO("%s: repairing %zu joints (%s) from %s with model %s (method %s), rate %g Hz, stale_after %g s, "
+           "max_wait %g s, wait_window %g s", ns.c_str(), n, joined(joints_).c_str(), source.c_str(), modelFile_.c_str(),
+           repair_->imputer().name().c_str(), rate_, staleAfter_, maxWait_, waitWindow_);
+  return true;
+}
+
+void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel) {
+  const ros::Time now = ros::Time::now();
+  lastArrivalWall_ = ros::WallTime::now();
+  buffer_->update(channel, msg->data, now);
+  onArrival();
+  // Tick as soon as every live channel (one heard from within wait_window) has sent this step's value.
+  const ros::Duration live(waitWindow_);
+  for (std::size_t j = 0; j < values_.size(); ++j)
+    if (!buffer_->arrived(j) && buffer_->receivedWithin(j, now, live)) return;
+  tick(now);
+}
+
+void ImputerNode::mapJointNames(const std::vector<std::string>& names, std::vector<std::string>& cached,
+                                std::vector<int>& msgIndex) {
+  if (names == cached && msgIndex.size() == joints_.size()) return;
+  cached = names;
+  msgIndex.assign(joints_.size(), -1);
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const auto found = std::find(names.begin(), names.end(), joints_[j]);
+    if (found != names.end()) msgIndex[j] = static_cast<int>(found - names.begin());
+  }
+}
+
+void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg) {
+  const ros::Time now = ros::Time::now();
+  lastArrivalWall_ = ros::WallTime::now();
+  mapJointNames(msg->name, effortNames_, effortIndex_);
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const int k = effortIndex_[j];
+    if (k >= 0 && static_cast<std::size_t>(k) < msg->effort.size()) {
+      buffer_->update(j, msg->effort[k], now);
+    } else {
+      buffer_->markAbsent(j, now);
+    }
+  }
+  onArrival();
+  tick(now);
+}
+
+void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) {
+  mapJointNames(msg->name, contextNames_, contextIndex_);
+  Eigen::Ref<RowVectorF> context = repair_->context();
+  const std::size_t n = joints_.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    const int k = contextIndex_[j];
+    const auto field = [k](const std::vector<double>& values) {
+      const bool ok = k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k]);
+      return ok ? static_cast<float>(values[k]) : 0.0f;
+    };
+    context[j] = field(msg->position);
+    context[n + j] = field(msg->velocity);
+  }
+}
+
+void ImputerNode::onArrival() {
+  if (stepPending_) return;
+  stepPending_ = true;
+  if (inputType_ == "float64") {
+    syncTimer_.stop();
+    syncTimer_.setPeriod(ros::Duration(std::max(maxWait_, 1e-6)));
+    syncTimer_.start();
+  }
+}
+
+void ImputerNode::syncTimerCallback(const ros::TimerEvent&) {
+  if (stepPending_) tick(ros::Time::now());
+}
+
+void ImputerNode::watchdogCallback(const ros::TimerEvent&) {
+  const ros::Time now = ros::Time::now();
+  if (!stepPending_ && (now - lastTick_).toSec() >= 1.5 / rate_) {
+    lastArrivalWall_ = ros::WallTime::now();
+    tick(now);
+  }
+}
+
+void ImputerNode::tick(ros::Time now) {
+  const std::size_t n = joints_.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    state_[j] = buffer_->state(j, now);
+    observed_[j] = state_[j] == ChannelState::Fresh;
+    values_[j] = buffer_->value(j);
+  }
+  repair_->repair(values_, observed_);
+  const std::vector<double>& effort = repair_->effort();
+
+  repairedMsg_.header.stamp = now;
+  jointStateMsg_.header.stamp = now;
+  for (std::size_t j = 0; j < n; ++j) {
+    repairedMsg_.effort[j] = effort[j];
+    repairedMsg_.observed[j] = observed_[j] != 0;
+    repairedMsg_.imputed[j] = repair_->imputed()[j] != 0;
+    jointStateMsg_.effort[j] = effort[j];
+    missingTicks_[j] += observed_[j] ? 0 : 1;
+  }
+  repairedPub_.publish(repairedMsg_);
+  jointStatePub_.publish(jointStateMsg_);
+  for (std::size_t j = 0; j < n; ++j) {
+    commandMsg_.data = effort[j];
+    commandPubs_[j].publish(commandMsg_);
+  }
+
+  ++ticks_;
+  fallbackTicks_ += repair_->fallback() ? 1 : 0;
+  const double latency = (ros::WallTime::now() - lastArrivalWall_).toSec();
+  latencySum_ += latency;
+  latencyMax_ = std::max(latencyMax_, latency);
+  ++latencyCount_;
+  buffer_->clearArrivals();
+  syncTimer_.stop();
+  stepPending_ = false;
+  lastTick_ = now;
+  logStateChanges();
+}
+
+void ImputerNode::logStateChanges() {
+  const std::string& ns = pnh_.getNamespace();
+  bool changed = false;
+  for (std::size_t j = 0; j < joints_.size() && !changed; ++j) changed = state_[j] != loggedState_[j];
+  if (changed) {
+    // One line per tick that changed something; building it allocates, which only state changes pay for.
+    std::string missing, recovered;
+    for (std::size_t j = 0; j < joints_.size(); ++j) {
+      if (state_[j] == loggedState_[j]) continue;
+      if (state_[j] == ChannelState::Fresh) {
+        recovered += (recovered.empty() ? "" : ", ") + joints_[j];
+      } else if (state_[j] != ChannelState::NeverReceived) {
+        missing += (missing.empty() ? "" : ", ") + joints_[j] + " (" + toString(state_[j]) + ")";
+      }
+      loggedState_[j] = state_[j];
+    }
+    if (!missing.empty()) ROS_WARN("%s: missing, now repaired: %s", ns.c_str(), missing.c_str());
+    if (!recovered.empty()) ROS_INFO("%s: observed again: %s", ns.c_str(), recovered.c_str());
+  }
+  if (repair_->fallback() != loggedFallback_) {
+    loggedFallback_ = repair_->fallback();
+    if (loggedFallback_) {
+      ROS_WARN("%s: missing set outside what model '%s' was trained for; holding the last value of the model's "
+               "missing inputs", ns.c_str(), repair_->imputer().name().c_str());
+    } else {
+      ROS_INFO("%s: the model covers the missing set again", ns.c_str());
+    }
+  }
+}
+
+void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
+  diagnostic_msgs::DiagnosticArray array;
+  array.header.stamp = ros::Time::now();
+  diagnostic_msgs::DiagnosticStatus status;
+  status.name = pnh_.getNamespace() + ": live repair";
+  status.hardware_id = modelId_;
+  std::size_t missingNow = 0;
+  for (std::uint8_t o : observed_) missingNow += o ? 0 : 1;
+  status.level = ticks_ == 0 || missingNow > 0 || loggedFallback_ ? diagnostic_msgs::DiagnosticStatus::WARN
+                                                                  : diagnostic_msgs::DiagnosticStatus::OK;
+  status.message = ticks_ == 0 ? "no tick yet"
+                   : loggedFallback_ ? "fallback: missing set outside the model's"
+                   : missingNow > 0 ? std::to_string(missingNow) + " channel(s) repaired"
+                                    : "all channels observed";
+  status.values.push_back(keyValue("ticks", static_cast<double>(ticks_)));
+  status.values.push_back(keyValue("fallback ticks", static_cast<double>(fallbackTicks_)));
+  status.values.push_back(keyValue("latency mean s", latencyCount_ ? latencySum_ / latencyCount_ : 0.0));
+  status.values.push_back(keyValue("latency max s", latencyMax_));
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const double rate = ticks_ ? static_cast<double>(missingTicks_[j]) / ticks_ : 0.0;
+    status.values.push_back(keyValue(joints_[j] + " drop rate", rate));
+  }
+  latencySum_ = latencyMax_ = 0.0;
+  latencyCount_ = 0;
+  array.status.push_back(status);
+  diagnosticsPub_.publish(array);
+}
+
+}  // namespace corimp

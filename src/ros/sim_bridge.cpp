@@ -1,0 +1,121 @@
+#include "corimp/ros/sim_bridge.h"
+
+#include <algorithm>
+
+#include "corimp/sim/make_env.h"
+
+namespace corimp {
+
+SimBridge::SimBridge(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
+
+bool SimBridge::loadParams() {
+  pnh_.param("env", envName_, std::string("halfcheetah"));
+  pnh_.param("policy", policy_, std::string("scripted"));
+  pnh_.param("seed", seed_, 0);
+  pnh_.param("real_time_factor", realTimeFactor_, 1.0);
+  pnh_.param("publish_clock", publishClock_, false);
+  pnh_.param("steps", steps_, 0);
+  pnh_.param("joint_state_topic", jointStateTopic_, std::string("joint_states"));
+  pnh_.param("command_topics", commandTopics_, std::vector<std::string>());
+  pnh_.param("gait_frequency", gaitFrequency_, 1.5);
+  pnh_.param("gait_amplitude", gaitAmplitude_, 0.8);
+  pnh_.param("gait_noise", gaitNoise_, 0.05);
+
+  const std::string ns = pnh_.getNamespace();
+  if (policy_ != "scripted") {
+    ROS_FATAL("%s: param 'policy' is '%s'; only the built-in 'scripted' gait is available until policy files can be "
+              "loaded (corimp/rl/policy_file.h)", ns.c_str(), policy_.c_str());
+    return false;
+  }
+  if (realTimeFactor_ < 0.0 || steps_ < 0 || gaitNoise_ < 0.0) {
+    ROS_FATAL("%s: params real_time_factor (%g), steps (%d) and gait_noise (%g) must not be negative", ns.c_str(),
+              realTimeFactor_, steps_, gaitNoise_);
+    return false;
+  }
+  return true;
+}
+
+bool SimBridge::initialize() {
+  if (!loadParams()) return false;
+  const std::string ns = pnh_.getNamespace();
+  try {
+    env_ = makeEnv(envName_);
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: param 'env': %s", ns.c_str(), e.what());
+    return false;
+  }
+  const mjModel& m = env_->model();
+  for (int i = 0; i < m.nu; ++i) {
+    const int joint = m.actuator_trnid[2 * i];
+    joints_.push_back(mj_id2name(&m, mjOBJ_JOINT, joint));
+    qposIndex_.push_back(m.jnt_qposadr[joint]);
+    dofIndex_.push_back(m.jnt_dofadr[joint]);
+    gear_.push_back(m.actuator_gear[6 * i]);
+  }
+  if (commandTopics_.empty())
+    for (const std::string& joint : joints_) commandTopics_.push_back(joint + "_effort_controller/command");
+  if (commandTopics_.size() != joints_.size()) {
+    ROS_FATAL("%s: param 'command_topics' has %zu topics, env %s has %zu actuated joints", ns.c_str(),
+              commandTopics_.size(), envName_.c_str(), joints_.size());
+    return false;
+  }
+  gait_ = std::make_unique<ScriptedGait>(env_->actionDim(), gaitFrequency_, gaitAmplitude_, gaitNoise_,
+                                         static_cast<std::uint64_t>(seed_));
+  if (publishClock_) clockPub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(jointStateTopic_, 10);
+  for (const std::string& topic : commandTopics_) commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
+  jointStateMsg_.name = joints_;
+  jointStateMsg_.position.assign(joints_.size(), 0.0);
+  jointStateMsg_.velocity.assign(joints_.size(), 0.0);
+  jointStateMsg_.effort.assign(joints_.size(), 0.0);
+  std::string names;
+  for (const std::string& joint : joints_) names += (names.empty() ? "" : ",") + joint;
+  ROS_INFO("%s: %s (%s) at %g Hz x %g real time, policy %s, seed %d", ns.c_str(), envName_.c_str(), names.c_str(),
+           1.0 / env_->dt(), realTimeFactor_, policy_.c_str(), seed_);
+  return true;
+}
+
+void SimBridge::publishStep(const VectorF& action, double simTime) {
+  const ros::Time stamp = publishClock_ ? ros::Time(simTime) : ros::Time::now();
+  if (publishClock_) {
+    rosgraph_msgs::Clock clock;
+    clock.clock = stamp;
+    clockPub_.publish(clock);
+  }
+  std_msgs::Float64 command;
+  for (std::size_t j = 0; j < commandPubs_.size(); ++j) {
+    command.data = action[static_cast<Eigen::Index>(j)];
+    commandPubs_[j].publish(command);
+  }
+  const auto qpos = env_->qpos();
+  const auto qvel = env_->qvel();
+  jointStateMsg_.header.stamp = stamp;
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    jointStateMsg_.position[j] = qpos[qposIndex_[j]];
+    jointStateMsg_.velocity[j] = qvel[dofIndex_[j]];
+    jointStateMsg_.effort[j] = gear_[j] * std::clamp(static_cast<double>(action[static_cast<Eigen::Index>(j)]), -1.0, 1.0);
+  }
+  jointStatePub_.publish(jointStateMsg_);
+}
+
+void SimBridge::run() {
+  const double dt = env_->dt();
+  std::uint64_t episode = 0;
+  env_->reset(static_cast<std::uint64_t>(seed_));
+  StepResult result;
+  const ros::WallTime start = ros::WallTime::now();
+  for (int k = 0; ros::ok() && (steps_ == 0 || k < steps_); ++k) {
+    const double simTime = (k + 1) * dt;  // /clock must not start at 0, which means "no time yet"
+    const VectorF& action = gait_->act(simTime);
+    publishStep(action, simTime);
+    env_->step(action, result);
+    if (result.terminated || result.truncated) env_->reset(static_cast<std::uint64_t>(seed_) + ++episode);
+    if (realTimeFactor_ > 0.0) {
+      const ros::WallTime due = start + ros::WallDuration((k + 1) * dt / realTimeFactor_);
+      const ros::WallDuration wait = due - ros::WallTime::now();
+      if (wait > ros::WallDuration(0)) wait.sleep();
+    }
+  }
+}
+
+}  // namespace corimp

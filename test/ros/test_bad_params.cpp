@@ -1,0 +1,118 @@
+// Bad params fail at start: an unknown model file, an empty topic list, joints that do not match the
+// model (count or recorded names), a bad missing pattern, an unknown env. Each node process is started
+// here with its params on the test's master and must print one FATAL line and exit non-zero.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "corimp/impute/imputer_factory.h"
+#include "corimp/impute/mean_imputer.h"
+
+namespace corimp {
+namespace {
+
+struct Run {
+  int exitCode = -1;
+  std::vector<std::string> fatalLines;
+  std::string output;
+};
+
+// Runs `binary` as node `name` (its private params are /<name>/...) and collects its FATAL lines.
+Run runNode(const std::string& binary, const std::string& name) {
+  Run run;
+  const std::string command = binary + " __name:=" + name + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return run;
+  char line[4096];
+  while (std::fgets(line, sizeof line, pipe) != nullptr) {
+    run.output += line;
+    if (std::string(line).find("FATAL") != std::string::npos) run.fatalLines.push_back(line);
+  }
+  const int status = pclose(pipe);
+  run.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+std::string meanModel() {
+  const auto dir = std::filesystem::temp_directory_path() / ("corimp_test_bad_params_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  MeanImputer imputer;
+  imputer.fit(MatrixF::Zero(2, 3), ActionMask::Ones(2, 3), MatrixF(2, 0));
+  const std::string path = (dir / "mean.h5").string();
+  saveImputer(imputer, path, {{"joint_names", "j0,j1,j2"}});
+  return path;
+}
+
+void expectFatal(const std::string& binary, const std::string& name, const std::string& mentions) {
+  const Run run = runNode(binary, name);
+  EXPECT_NE(run.exitCode, 0) << name << ":\n" << run.output;
+  ASSERT_EQ(run.fatalLines.size(), 1u) << name << ":\n" << run.output;
+  EXPECT_NE(run.fatalLines[0].find(mentions), std::string::npos) << run.fatalLines[0];
+}
+
+const std::vector<std::string> kJoints = {"j0", "j1", "j2"};
+const std::vector<std::string> kTopics = {"in/j0", "in/j1", "in/j2"};
+
+TEST(BadParams, ImputerNodeUnknownModelFile) {
+  ros::param::set("/bad_model/model_file", std::string("/nonexistent/model.h5"));
+  ros::param::set("/bad_model/joints", kJoints);
+  ros::param::set("/bad_model/effort_topics", kTopics);
+  expectFatal(CORIMP_IMPUTER_NODE, "bad_model", "/nonexistent/model.h5");
+}
+
+TEST(BadParams, ImputerNodeMissingModelParam) {
+  ros::param::set("/no_model/joints", kJoints);
+  ros::param::set("/no_model/effort_topics", kTopics);
+  expectFatal(CORIMP_IMPUTER_NODE, "no_model", "model_file");
+}
+
+TEST(BadParams, ImputerNodeEmptyTopicList) {
+  ros::param::set("/no_topics/model_file", meanModel());
+  ros::param::set("/no_topics/joints", kJoints);
+  ros::param::set("/no_topics/effort_topics", std::vector<std::string>());
+  expectFatal(CORIMP_IMPUTER_NODE, "no_topics", "effort_topics");
+}
+
+TEST(BadParams, ImputerNodeJointNamesDoNotMatchTheModel) {
+  ros::param::set("/wrong_names/model_file", meanModel());
+  ros::param::set("/wrong_names/joints", std::vector<std::string>{"j0", "jX", "j2"});
+  ros::param::set("/wrong_names/effort_topics", kTopics);
+  expectFatal(CORIMP_IMPUTER_NODE, "wrong_names", "does not match");
+}
+
+TEST(BadParams, ImputerNodeJointCountDoesNotMatchTheModel) {
+  MeanImputer imputer;  // no joint_names attribute: only the count can be checked
+  imputer.fit(MatrixF::Zero(2, 3), ActionMask::Ones(2, 3), MatrixF(2, 0));
+  const std::string path = std::filesystem::path(meanModel()).parent_path() / "mean_unnamed.h5";
+  saveImputer(imputer, path);
+  ros::param::set("/wrong_count/model_file", path);
+  ros::param::set("/wrong_count/joints", std::vector<std::string>{"j0", "j1", "j2", "j3"});
+  ros::param::set("/wrong_count/effort_topics", std::vector<std::string>{"a", "b", "c", "d"});
+  expectFatal(CORIMP_IMPUTER_NODE, "wrong_count", "4 joints");
+}
+
+TEST(BadParams, DropperUnknownPattern) {
+  ros::param::set("/bad_pattern/joints", kJoints);
+  ros::param::set("/bad_pattern/input_topics", kTopics);
+  ros::param::set("/bad_pattern/pattern", std::string("zigzag"));
+  expectFatal(CORIMP_DROPPER_NODE, "bad_pattern", "zigzag");
+}
+
+TEST(BadParams, SimUnknownEnv) {
+  ros::param::set("/bad_env/env", std::string("ant"));
+  expectFatal(CORIMP_SIM_NODE, "bad_env", "ant");
+}
+
+}  // namespace
+}  // namespace corimp
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_bad_params");
+  ros::NodeHandle nh;
+  return RUN_ALL_TESTS();
+}

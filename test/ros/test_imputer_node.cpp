@@ -1,0 +1,314 @@
+// ImputerNode end to end on ROS topics, in this process, under a clock the test sets: observed efforts
+// pass through bit-exact on all three outputs, a stale channel and a NaN one get the Mean model's value,
+// a joint absent from a JointState too, a missing set CORIMP was not trained for holds the last value,
+// ticks come from the max_wait window and the watchdog when inputs are late or stop, diagnostics are
+// published, and nothing published is NaN.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <random>
+
+#include "corimp/impute/corimp_imputer.h"
+#include "corimp/impute/imputer_factory.h"
+#include "corimp/impute/mean_imputer.h"
+#include "corimp/ros/imputer_node.h"
+
+namespace corimp {
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string scratchFile(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("corimp_test_imputer_node_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+// Mean model over 3 joints with means 0.5, 0.5, -0.25.
+std::string meanModel() {
+  MatrixF data(2, 3);
+  data << 0.0f, 1.0f, -1.0f, 1.0f, 0.0f, 0.5f;
+  MeanImputer imputer;
+  imputer.fit(data, ActionMask::Ones(2, 3), MatrixF(2, 0));
+  const std::string path = scratchFile("mean.h5");
+  saveImputer(imputer, path, {{"joint_names", "j0,j1,j2"}});
+  return path;
+}
+
+// CORIMP on a0, a1 free, a2 = (a0 + a1) / 2, a3 = (a0 - a1) / 2; trained missing set {2, 3}.
+std::string linearCorimpModel() {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  const Eigen::Index rows = 3000;
+  MatrixF actions(rows, 4);
+  ActionMask mask = ActionMask::Ones(rows, 4);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const float a0 = uniform(rng), a1 = uniform(rng);
+    actions.row(i) << a0, a1, 0.5f * (a0 + a1), 0.5f * (a0 - a1);
+    if (i % 3 == 0) mask.row(i).tail(2).setZero();
+  }
+  actions = (mask.array() != 0).select(actions, 0.0f);
+  ImputerOptions options;
+  options.seed = 1;
+  options.corimp_hidden = 32;
+  options.corimp_batch = 128;
+  options.corimp_lr = 3e-3f;
+  options.corimp_patience = 10;
+  options.corimp_max_epochs = 300;
+  CorimpImputer imputer(options);
+  imputer.fit(actions, mask, MatrixF(rows, 0));
+  const std::string path = scratchFile("corimp.h5");
+  saveImputer(imputer, path);
+  return path;
+}
+
+bool spinUntil(const std::function<bool()>& done, double seconds = 3.0) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::WallTime::now() < end) {
+    ros::spinOnce();
+    if (done()) return true;
+    ros::WallDuration(0.0005).sleep();
+  }
+  return false;
+}
+
+void advanceClock(double seconds) { ros::Time::setNow(ros::Time::now() + ros::Duration(seconds)); }
+
+/// One ImputerNode under test in namespace `ns`, with publishers for its inputs and recorders of its outputs.
+class Harness {
+ public:
+  Harness(const std::string& ns, const std::string& model, const std::vector<std::string>& joints,
+          const std::string& inputType)
+      : nh_(ns), pnh_(ns + "/imputer"), joints_(joints), inputType_(inputType) {
+    pnh_.setParam("model_file", model);
+    pnh_.setParam("joints", joints);
+    pnh_.setParam("input_type", inputType);
+    std::vector<std::string> topics;
+    for (const std::string& joint : joints) topics.push_back("in/" + joint);
+    pnh_.setParam("effort_topics", topics);
+    pnh_.setParam("rate", 100.0);
+    pnh_.setParam("stale_after", 0.005);
+    pnh_.setParam("max_wait", 0.0025);
+    pnh_.setParam("diagnostics_period", 0.2);
+    node_ = std::make_unique<ImputerNode>(nh_, pnh_);
+    EXPECT_TRUE(node_->initialize());
+    for (const std::string& topic : topics) inputs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
+    stateInput_ = nh_.advertise<sensor_msgs::JointState>("effort_states", 10);
+    subs_.push_back(nh_.subscribe<corimp::RepairedEffort>("repaired_effort", 100, [this](const auto& msg) {
+      repaired_.push_back(*msg);
+      for (double e : msg->effort) nan_ = nan_ || !std::isfinite(e);
+    }));
+    subs_.push_back(nh_.subscribe<sensor_msgs::JointState>("repaired_joint_states", 100, [this](const auto& msg) {
+      jointStates_.push_back(*msg);
+      for (double e : msg->effort) nan_ = nan_ || !std::isfinite(e);
+    }));
+    commands_.resize(joints.size());
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      subs_.push_back(nh_.subscribe<std_msgs::Float64>("repaired/" + joints[j] + "/command", 100,
+                                                       [this, j](const auto& msg) {
+                                                         commands_[j].push_back(msg->data);
+                                                         nan_ = nan_ || !std::isfinite(msg->data);
+                                                       }));
+    }
+    subs_.push_back(nh_.subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10, [this](const auto& msg) {
+      for (const auto& status : msg->status)
+        if (status.name == pnh_.getNamespace() + ": live repair") diagnostics_.push_back(status);
+    }));
+    EXPECT_TRUE(spinUntil([this] {
+      bool ready = stateInput_.getNumSubscribers() > 0 || inputType_ != "joint_state";
+      if (inputType_ == "float64")
+        for (const auto& pub : inputs_) ready = ready && pub.getNumSubscribers() > 0;
+      for (const auto& sub : subs_) ready = ready && sub.getNumPublishers() > 0;
+      return ready;
+    }));
+  }
+
+  /// publishes `values[j]` on joint j's topic where `send[j]`
+  void publish(const std::vector<double>& values, const std::vector<bool>& send) {
+    for (std::size_t j = 0; j < values.size(); ++j) {
+      if (!send[j]) continue;
+      std_msgs::Float64 msg;
+      msg.data = values[j];
+      inputs_[j].publish(msg);
+    }
+  }
+  void publishState(const std::vector<std::string>& names, const std::vector<double>& effort) {
+    sensor_msgs::JointState msg;
+    msg.header.stamp = ros::Time::now();
+    msg.name = names;
+    msg.effort = effort;
+    stateInput_.publish(msg);
+  }
+  /// waits for the next repaired message and its JointState and Float64 copies; returns it
+  const corimp::RepairedEffort& next() {
+    const std::size_t want = repaired_.size() + 1;
+    EXPECT_TRUE(spinUntil([&] {
+      bool all = repaired_.size() >= want && jointStates_.size() >= want;
+      for (const auto& c : commands_) all = all && c.size() >= want;
+      return all;
+    })) << "no repaired message";
+    if (repaired_.size() < want) repaired_.resize(want);
+    const corimp::RepairedEffort& msg = repaired_[want - 1];
+    // The JointState and the per-joint Float64 topics carry the same values.
+    if (jointStates_.size() >= want) {
+      EXPECT_EQ(jointStates_[want - 1].effort, msg.effort);
+    }
+    for (std::size_t j = 0; j < commands_.size() && commands_[j].size() >= want; ++j) {
+      EXPECT_EQ(commands_[j][want - 1], msg.effort[j]);
+    }
+    return msg;
+  }
+  /// The first step: its first message ticks at once (no channel is live yet), the rest wait for
+  /// max_wait; afterwards every channel counts as live. Forgets what was recorded.
+  void startUp(const std::vector<double>& values) {
+    publish(values, std::vector<bool>(values.size(), true));
+    spinUntil([] { return false; }, 0.05);
+    advanceClock(0.003);
+    drain();
+  }
+  /// lets messages settle and forgets what was recorded so far
+  void drain() {
+    spinUntil([] { return false; }, 0.1);
+    repaired_.clear();
+    jointStates_.clear();
+    for (auto& c : commands_) c.clear();
+  }
+  std::size_t repairedCount() const { return repaired_.size(); }
+  bool sawNaN() const { return nan_; }
+  const std::vector<diagnostic_msgs::DiagnosticStatus>& diagnostics() const { return diagnostics_; }
+
+ private:
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+  std::vector<std::string> joints_;
+  std::string inputType_;
+  std::unique_ptr<ImputerNode> node_;
+  std::vector<ros::Publisher> inputs_;
+  ros::Publisher stateInput_;
+  std::vector<ros::Subscriber> subs_;
+  std::vector<corimp::RepairedEffort> repaired_;
+  std::vector<sensor_msgs::JointState> jointStates_;
+  std::vector<std::vector<double>> commands_;
+  std::vector<diagnostic_msgs::DiagnosticStatus> diagnostics_;
+  bool nan_ = false;
+};
+
+// RepairedEffort's bool[] fields are std::vector<uint8_t> in C++.
+std::vector<std::uint8_t> flags(const std::vector<std::uint8_t>& bits) { return bits; }
+
+TEST(ImputerNode, Float64InputsStaleNaNAndWatchdog) {
+  Harness h("float64_case", meanModel(), {"j0", "j1", "j2"}, "float64");
+  const std::vector<bool> all = {true, true, true};
+  h.startUp({0.0, 0.0, 0.0});
+
+  // All three arrive: one tick right after the last, every value bit-exact (0.1, 1/3 are not floats).
+  advanceClock(0.01);
+  h.publish({0.1, 1.0 / 3.0, -0.7}, all);
+  const corimp::RepairedEffort& full = h.next();
+  EXPECT_EQ(full.effort, (std::vector<double>{0.1, 1.0 / 3.0, -0.7}));
+  EXPECT_EQ(full.observed, flags({1, 1, 1}));
+  EXPECT_EQ(full.imputed, flags({0, 0, 0}));
+  EXPECT_EQ(full.name, (std::vector<std::string>{"j0", "j1", "j2"}));
+
+  // j1's message is lost: no tick until max_wait has passed, then j1 is stale and gets its mean 0.5.
+  advanceClock(0.01);
+  h.publish({0.2, 0.0, 0.3}, {true, false, true});
+  spinUntil([] { return false; }, 0.05);
+  EXPECT_EQ(h.repairedCount(), 1u) << "ticked before max_wait";
+  advanceClock(0.003);
+  const corimp::RepairedEffort& stale = h.next();
+  EXPECT_EQ(stale.effort, (std::vector<double>{0.2, 0.5, 0.3}));
+  EXPECT_EQ(stale.observed, flags({1, 0, 1}));
+  EXPECT_EQ(stale.imputed, flags({0, 1, 0}));
+
+  // j2 carries NaN: a tick as soon as all arrived, j2 missing and filled with -0.25.
+  advanceClock(0.007);
+  h.publish({0.25, 0.75, kNaN}, all);
+  const corimp::RepairedEffort& nan = h.next();
+  EXPECT_EQ(nan.effort, (std::vector<double>{0.25, 0.75, -0.25}));
+  EXPECT_EQ(nan.observed, flags({1, 1, 0}));
+  EXPECT_EQ(nan.imputed, flags({0, 0, 1}));
+
+  // Inputs stop: the watchdog still ticks (1.5 / rate later), every channel stale, all means.
+  advanceClock(0.02);
+  const corimp::RepairedEffort& silent = h.next();
+  EXPECT_EQ(silent.effort, (std::vector<double>{0.5, 0.5, -0.25}));
+  EXPECT_EQ(silent.observed, flags({0, 0, 0}));
+  EXPECT_EQ(silent.imputed, flags({1, 1, 1}));
+
+  EXPECT_TRUE(spinUntil([&] { return !h.diagnostics().empty(); }));
+  const diagnostic_msgs::DiagnosticStatus& status = h.diagnostics().back();
+  std::vector<std::string> keys;
+  for (const auto& kv : status.values) keys.push_back(kv.key);
+  for (const char* key : {"ticks", "fallback ticks", "latency mean s", "latency max s", "j1 drop rate"})
+    EXPECT_NE(std::find(keys.begin(), keys.end(), key), keys.end()) << key;
+  EXPECT_FALSE(h.sawNaN());
+}
+
+TEST(ImputerNode, JointStateInputAbsentJoint) {
+  Harness h("joint_state_case", meanModel(), {"j0", "j1", "j2"}, "joint_state");
+  // Names in another order, j1 absent: j0 and j2 pass through by name, j1 gets its mean.
+  advanceClock(0.01);
+  h.publishState({"j2", "other", "j0"}, {-0.3, 9.0, 0.1});
+  const corimp::RepairedEffort& absent = h.next();
+  EXPECT_EQ(absent.effort, (std::vector<double>{0.1, 0.5, -0.3}));
+  EXPECT_EQ(absent.observed, flags({1, 0, 1}));
+  EXPECT_EQ(absent.imputed, flags({0, 1, 0}));
+  // An effort array shorter than the name list: the joints without an effort are absent too.
+  advanceClock(0.01);
+  h.publishState({"j0", "j1", "j2"}, {0.4});
+  const corimp::RepairedEffort& shorter = h.next();
+  EXPECT_EQ(shorter.effort, (std::vector<double>{0.4, 0.5, -0.25}));
+  EXPECT_EQ(shorter.observed, flags({1, 0, 0}));
+  EXPECT_FALSE(h.sawNaN());
+}
+
+TEST(ImputerNode, CorimpUnknownMissingSetFallsBackToHoldLastValue) {
+  Harness h("corimp_case", linearCorimpModel(), {"a0", "a1", "a2", "a3"}, "float64");
+  const std::vector<bool> all = {true, true, true, true};
+  h.startUp({0.0, 0.0, 0.0, 0.0});
+  advanceClock(0.01);
+  h.publish({0.6, 0.2, 0.4, 0.2}, all);
+  EXPECT_EQ(h.next().effort, (std::vector<double>{0.6, 0.2, 0.4, 0.2}));
+
+  // The trained missing set {a2, a3}: the model's values.
+  advanceClock(0.01);
+  h.publish({-0.4, 0.2, kNaN, kNaN}, all);
+  const corimp::RepairedEffort& trained = h.next();
+  EXPECT_NEAR(trained.effort[2], -0.1, 0.05);
+  EXPECT_NEAR(trained.effort[3], -0.3, 0.05);
+  EXPECT_EQ(trained.imputed, flags({0, 0, 1, 1}));
+
+  // a0 is a model input and drops (NaN): it holds -0.4, and a2 comes from the model given the held a0.
+  advanceClock(0.01);
+  h.publish({kNaN, 0.6, kNaN, 0.1}, all);
+  const corimp::RepairedEffort& fallback = h.next();
+  EXPECT_EQ(fallback.effort[0], -0.4);
+  EXPECT_NEAR(fallback.effort[2], 0.1, 0.05);
+  EXPECT_EQ(fallback.effort[1], 0.6);
+  EXPECT_EQ(fallback.effort[3], 0.1);
+  EXPECT_EQ(fallback.observed, flags({0, 1, 0, 1}));
+  EXPECT_EQ(fallback.imputed, flags({1, 0, 1, 0}));
+  EXPECT_TRUE(spinUntil([&] {
+    for (const auto& status : h.diagnostics())
+      for (const auto& kv : status.values)
+        if (kv.key == "fallback ticks" && kv.value != "0") return true;
+    return false;
+  })) << "diagnostics do not count the fallback";
+  EXPECT_FALSE(h.sawNaN());
+}
+
+}  // namespace
+}  // namespace corimp
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_imputer_node");
+  ros::NodeHandle nh;
+  ros::Time::setNow(ros::Time(10.0));  // simulated time (use_sim_time in the .test): the test moves the clock
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,41 @@
+// sim_demo chain end to end: after a few seconds of sim_node -> channel_dropper -> imputer_node, the
+// repaired efforts beat zero-fill on the dropped entries and observed efforts arrive bit-exact.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include "corimp/ros/repair_monitor.h"
+
+namespace corimp {
+namespace {
+
+TEST(SimDemo, RepairedRmseBelowZeroFill) {
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  double seconds = 6.0;
+  pnh.param("seconds", seconds, seconds);
+  RepairMonitor monitor(nh, pnh);
+  ASSERT_TRUE(monitor.initialize());
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::ok() && ros::WallTime::now() < end) {
+    ros::spinOnce();
+    ros::WallDuration(0.001).sleep();
+  }
+  monitor.print();
+  const RepairErrors& total = monitor.total();
+  // 20 Hz for ~5 s after start-up, 3 of 6 joints dropped on 30% of the steps.
+  ASSERT_GT(monitor.scoredTicks(), 40u);
+  ASSERT_GT(total.imputed, 20u);
+  EXPECT_LT(total.rmseModel(), total.rmseZero());
+  EXPECT_LT(total.rmseModel(), 0.5 * total.rmseZero()) << "the model should be far better than zero-fill";
+  EXPECT_GT(total.observed, 100u);
+  EXPECT_EQ(total.observed_max_abs_error, 0.0) << "observed efforts must pass through bit-exact";
+}
+
+}  // namespace
+}  // namespace corimp
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_sim_demo");
+  return RUN_ALL_TESTS();
+}

@@ -1,0 +1,191 @@
+// The live repair tick without ROS: observed channels pass through bit-exact, dropped ones get the
+// model's value, a missing set CORIMP was not trained for falls back to hold-last-value, no output is
+// ever NaN, and after the warm-up a tick allocates nothing (malloc is counted in this executable).
+// Also the channel staleness rule and the dropper's mask stream.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <random>
+
+#include "corimp/impute/corimp_imputer.h"
+#include "corimp/impute/mean_imputer.h"
+#include "corimp/missing/mask_generator.h"
+#include "corimp/ros/channel_buffer.h"
+#include "corimp/ros/live_repair.h"
+#include "corimp/ros/mask_stream.h"
+
+// ---- allocation counter: every malloc in the process (Eigen, OpenBLAS, operator new) comes here ----
+namespace {
+bool g_counting = false;
+long g_allocations = 0;
+}  // namespace
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
+extern "C" void* __libc_realloc(void* pointer, std::size_t size);
+extern "C" void* malloc(std::size_t size) {
+  if (g_counting) ++g_allocations;
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(std::size_t count, std::size_t size) {
+  if (g_counting) ++g_allocations;
+  return __libc_calloc(count, size);
+}
+extern "C" void* realloc(void* pointer, std::size_t size) {
+  if (g_counting) ++g_allocations;
+  return __libc_realloc(pointer, size);
+}
+
+namespace corimp {
+namespace {
+
+// dims 0, 1 free; dim 2 = (a0 + a1) / 2 and dim 3 = (a0 - a1) / 2 exactly: a linear case CORIMP learns well.
+std::unique_ptr<CorimpImputer> linearCorimp() {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  const Eigen::Index rows = 3000;
+  MatrixF actions(rows, 4);
+  ActionMask mask = ActionMask::Ones(rows, 4);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const float a0 = uniform(rng), a1 = uniform(rng);
+    actions.row(i) << a0, a1, 0.5f * (a0 + a1), 0.5f * (a0 - a1);
+    if (i % 3 == 0) mask.row(i).tail(2).setZero();
+  }
+  actions = (mask.array() != 0).select(actions, 0.0f);
+  ImputerOptions options;
+  options.seed = 1;
+  options.corimp_hidden = 32;
+  options.corimp_batch = 128;
+  options.corimp_lr = 3e-3f;
+  options.corimp_patience = 10;
+  options.corimp_max_epochs = 300;
+  auto imputer = std::make_unique<CorimpImputer>(options);
+  imputer->fit(actions, mask, MatrixF(rows, 0));
+  return imputer;
+}
+
+std::unique_ptr<MeanImputer> meanImputer(const MatrixF& data) {
+  auto imputer = std::make_unique<MeanImputer>();
+  imputer->fit(data, ActionMask::Ones(data.rows(), data.cols()), MatrixF(data.rows(), 0));
+  return imputer;
+}
+
+TEST(LiveRepair, ObservedPassThroughBitExactAndDroppedGetTheMean) {
+  MatrixF data(2, 3);
+  data << 0.0f, 1.0f, -1.0f, 1.0f, 0.0f, 0.5f;  // means 0.5, 0.5, -0.25
+  LiveRepair repair(meanImputer(data), 3);
+  // 0.1 and 1/3 are not floats: a pass-through via float would change them.
+  repair.repair({0.1, 123.0, 1.0 / 3.0}, {1, 0, 1});
+  EXPECT_EQ(repair.effort()[0], 0.1);
+  EXPECT_EQ(repair.effort()[2], 1.0 / 3.0);
+  EXPECT_EQ(repair.effort()[1], 0.5);
+  EXPECT_EQ(repair.imputed(), (std::vector<std::uint8_t>{0, 1, 0}));
+  EXPECT_EQ(repair.held(), (std::vector<std::uint8_t>{0, 0, 0}));
+  EXPECT_FALSE(repair.fallback());
+}
+
+TEST(LiveRepair, WrongChannelCountIsAnErrorAtConstruction) {
+  MatrixF data = MatrixF::Zero(2, 3);
+  EXPECT_THROW(LiveRepair(meanImputer(data), 4), std::exception);
+}
+
+TEST(LiveRepair, CorimpRepairsTheTrainedMissingSetAndMatchesBatchImpute) {
+  auto model = linearCorimp();
+  const CorimpImputer& corimp = *model;
+  ASSERT_EQ(corimp.inputDims(), (std::vector<Eigen::Index>{0, 1}));
+  MatrixF batch(1, 4);
+  batch << 0.4f, -0.2f, 0.0f, 0.0f;
+  ActionMask batchMask(1, 4);
+  batchMask << 1, 1, 0, 0;
+  const MatrixF expected = corimp.impute(batch, batchMask, MatrixF(1, 0));
+  LiveRepair repair(std::move(model), 4);
+  repair.repair({0.4, -0.2, 0.0, 0.0}, {1, 1, 0, 0});
+  EXPECT_NEAR(repair.effort()[2], 0.1, 0.05);
+  EXPECT_NEAR(repair.effort()[3], 0.3, 0.05);
+  EXPECT_NEAR(repair.effort()[2], expected(0, 2), 1e-6);
+  EXPECT_NEAR(repair.effort()[3], expected(0, 3), 1e-6);
+  EXPECT_FALSE(repair.fallback());
+}
+
+TEST(LiveRepair, UnknownMissingSetHoldsTheModelInputAndStillUsesTheModel) {
+  LiveRepair repair(linearCorimp(), 4);
+  // Before any observation the held value is 0.0 (what an effort controller commands at start).
+  repair.repair({0.0, 0.0, 0.0, 0.0}, {0, 1, 0, 1});
+  EXPECT_EQ(repair.effort()[0], 0.0);
+  EXPECT_TRUE(repair.fallback());
+  repair.repair({0.6, 0.2, 0.4, 0.2}, {1, 1, 1, 1});
+  EXPECT_FALSE(repair.fallback());
+  // dim 0 (a model input) drops: held at 0.6, then dims 2, 3 come from the model given a0 = 0.6.
+  repair.repair({std::numeric_limits<double>::quiet_NaN(), 0.2, 0.0, 0.0}, {0, 1, 0, 0});
+  EXPECT_TRUE(repair.fallback());
+  EXPECT_EQ(repair.effort()[0], 0.6);
+  EXPECT_EQ(repair.held(), (std::vector<std::uint8_t>{1, 0, 0, 0}));
+  EXPECT_EQ(repair.imputed(), (std::vector<std::uint8_t>{1, 0, 1, 1}));
+  EXPECT_NEAR(repair.effort()[2], 0.4, 0.05);
+  EXPECT_NEAR(repair.effort()[3], 0.2, 0.05);
+  for (double e : repair.effort()) EXPECT_TRUE(std::isfinite(e));
+  // Everything missing: the inputs are held, the outputs still modelled; never NaN.
+  repair.repair({0.0, 0.0, 0.0, 0.0}, {0, 0, 0, 0});
+  for (double e : repair.effort()) EXPECT_TRUE(std::isfinite(e));
+  EXPECT_EQ(repair.effort()[1], 0.2);
+}
+
+TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
+  MatrixF data = MatrixF::Random(10, 4);
+  std::vector<std::unique_ptr<LiveRepair>> repairs;
+  repairs.push_back(std::make_unique<LiveRepair>(meanImputer(data), 4));
+  repairs.push_back(std::make_unique<LiveRepair>(linearCorimp(), 4));
+  const std::vector<double> values = {0.3, -0.1, 0.2, 0.4};
+  // The counter itself works: a vector and an Eigen matrix both come through malloc.
+  g_counting = true;
+  { std::vector<int> probe(10); MatrixF matrix(3, 3); (void)probe; (void)matrix; }
+  g_counting = false;
+  ASSERT_GE(g_allocations, 2);
+  const std::vector<std::vector<std::uint8_t>> masks = {{1, 1, 0, 0}, {1, 1, 1, 0}, {0, 1, 0, 1}, {1, 1, 1, 1}};
+  for (const auto& repair : repairs) {
+    g_allocations = 0;
+    g_counting = true;
+    for (int tick = 0; tick < 1000; ++tick) repair->repair(values, masks[tick % masks.size()]);
+    g_counting = false;
+    EXPECT_EQ(g_allocations, 0) << repair->imputer().name();
+  }
+}
+
+TEST(ChannelBuffer, StatesFollowTheStalenessRule) {
+  ChannelBuffer buffer(3, ros::Duration(0.01));
+  const ros::Time t0(100.0);
+  EXPECT_EQ(buffer.state(0, t0), ChannelState::NeverReceived);
+  buffer.update(0, 1.5, t0);
+  buffer.update(1, std::numeric_limits<double>::quiet_NaN(), t0);
+  buffer.markAbsent(2, t0);
+  EXPECT_EQ(buffer.state(0, t0 + ros::Duration(0.01)), ChannelState::Fresh);
+  EXPECT_EQ(buffer.state(0, t0 + ros::Duration(0.0101)), ChannelState::Stale);
+  EXPECT_EQ(buffer.state(1, t0), ChannelState::NonFinite);
+  EXPECT_EQ(buffer.state(2, t0), ChannelState::Absent);
+  EXPECT_TRUE(buffer.arrived(0) && buffer.arrived(2));
+  buffer.clearArrivals();
+  EXPECT_FALSE(buffer.arrived(0));
+  EXPECT_TRUE(buffer.receivedWithin(0, t0 + ros::Duration(0.02), ros::Duration(0.03)));
+  buffer.update(2, -0.5, t0 + ros::Duration(0.005));
+  EXPECT_EQ(buffer.state(2, t0 + ros::Duration(0.01)), ChannelState::Fresh);
+  EXPECT_EQ(buffer.value(2), -0.5);
+}
+
+TEST(MaskStream, StepsAreTheRowsOfTheOfflineMask) {
+  for (MissingPattern pattern : {MissingPattern::Block, MissingPattern::Entry, MissingPattern::Burst}) {
+    MissingSpec spec;
+    spec.pattern = pattern;
+    spec.dim_list = {1, 4};
+    spec.rate = 0.3;
+    spec.mean_burst = 5.0;
+    spec.seed = 11;
+    const ActionMask offline = generateMask(spec, 500, 6);
+    const MaskStream stream(spec, 6, 500);
+    for (Eigen::Index k = 0; k < 1000; ++k)  // past the horizon it repeats
+      for (int j = 0; j < 6; ++j) ASSERT_EQ(stream.kept(k, j), offline(k % 500, j) != 0) << toString(pattern);
+  }
+}
+
+}  // namespace
+}  // namespace corimp
