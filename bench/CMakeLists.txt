@@ -27,6 +27,10 @@ target_compile_definitions(bench_bag_to_hdf5 PRIVATE CORIMP_BENCH_DIR="${CMAKE_C
                            CORIMP_TOOL_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(bench_bag_to_hdf5 bag_to_hdf5)
 
+# ---- rl / offline ----
+corimp_bench(bench_offline_rl  corimp_core)  # runs peer_offline_rl_torch.py (PyTorch side) itself
+target_compile_definitions(bench_offline_rl PRIVATE CORIMP_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
 # ---- ros live ----
 corimp_bench(bench_live_latency  corimp_ros)  # starts its own rosmaster, imputer_node and topic_tools relay
 target_compile_definitions(bench_live_latency PRIVATE CORIMP_IMPUTER_NODE="$<TARGET_FILE:imputer_node>")

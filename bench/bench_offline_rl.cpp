@@ -1,0 +1,241 @@
+// TD3+BC and IQL updates/s (HalfCheetah shapes: 17-d states, 6-d actions, batch 256, 256x256
+// networks, each update sampling its batch from a 100k-transition buffer) next to PyTorch CPU doing
+// the same updates in the same run (bench/peer_offline_rl_torch.py: the reference code's update in
+// each of its thread configurations, the best one compared), and the GFLOP/s our updates reach
+// next to cblas_sgemm 256x256x256 measured in this run at the same OpenBLAS thread count.
+//
+// Two rates per run: updates per wall-clock second (what a user waits for; on a shared machine it
+// follows the load of the moment) and, single-threaded, updates per CPU-second of the process (what
+// the work costs, robust to other processes; both sides measure it the same way).
+#include <CLI/CLI.hpp>
+#include <cblas.h>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "corimp/data/error.h"
+#include "corimp/rl/iql.h"
+#include "corimp/rl/td3_bc.h"
+
+extern "C" void openblas_set_num_threads(int threads);
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kState = 17, kAction = 6, kBatch = 256, kHidden = 256;
+
+// Best of `repeats` 256^3 GEMMs (the shape of a hidden layer at batch 256), in GFLOP/s.
+double gemmGflops(int repeats) {
+  const int n = 256;
+  corimp::MatrixF a = corimp::MatrixF::Random(n, n), b = corimp::MatrixF::Random(n, n), c(n, n);
+  double best = 1e30;
+  for (int i = 0; i < repeats; ++i) {
+    const auto start = Clock::now();
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, n, n, n, 1.0f, a.data(), n, b.data(), n, 0.0f, c.data(), n);
+    best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  return 2.0 * n * n * n / best / 1e9;
+}
+
+// Multiply-adds of one row through Linear layers of `widths`: forward, weight gradients, and input
+// gradients of every layer but the first unless `inputGradient`.
+struct LayerWork {
+  double forward = 0, weights = 0, inputs = 0;
+};
+LayerWork work(const std::vector<int>& widths, bool inputGradient) {
+  LayerWork w;
+  for (std::size_t i = 0; i + 1 < widths.size(); ++i) {
+    const double macs = double(widths[i]) * widths[i + 1];
+    w.forward += macs;
+    w.weights += macs;
+    if (i > 0 || inputGradient) w.inputs += macs;
+  }
+  return w;
+}
+
+// FLOPs per TD3+BC iteration at batch B, the actor step counted on every second iteration.
+double td3bcFlops() {
+  const LayerWork actor = work({kState, kHidden, kHidden, kAction}, false);
+  const LayerWork critic = work({kState + kAction, kHidden, kHidden, 1}, false);
+  const LayerWork criticInput = work({kState + kAction, kHidden, kHidden, 1}, true);
+  const double criticStep = actor.forward + 2 * critic.forward +              // targets
+                            2 * (critic.forward + critic.weights + critic.inputs);  // Q1, Q2 and gradients
+  const double actorStep = actor.forward + critic.forward + criticInput.inputs + actor.weights + actor.inputs;
+  return 2.0 * kBatch * (criticStep + actorStep / 2.0);
+}
+
+// FLOPs per IQL iteration: V(s'), target Q(s, a) twice, V step, Q1/Q2 steps, actor step.
+double iqlFlops() {
+  const LayerWork actor = work({kState, kHidden, kHidden, kAction}, false);
+  const LayerWork q = work({kState + kAction, kHidden, kHidden, 1}, false);
+  const LayerWork v = work({kState, kHidden, kHidden, 1}, false);
+  const double total = v.forward + 2 * q.forward + (v.forward + v.weights + v.inputs) +
+                       2 * (q.forward + q.weights + q.inputs) + (actor.forward + actor.weights + actor.inputs);
+  return 2.0 * kBatch * total;
+}
+
+corimp::Transitions randomDataset(Eigen::Index rows) {
+  corimp::Transitions data;
+  data.observations = corimp::MatrixF::Random(rows, kState);
+  data.actions = corimp::MatrixF::Random(rows, kAction);
+  data.rewards = corimp::VectorF::Random(rows);
+  data.terminals = corimp::FlagVector::Zero(rows);
+  data.timeouts = corimp::FlagVector::Zero(rows);
+  data.next_observations = corimp::MatrixF::Random(rows, kState);
+  data.action_mask = corimp::ActionMask::Ones(rows, kAction);
+  return data;
+}
+
+double cpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return double(now.tv_sec) + 1e-9 * double(now.tv_nsec);
+}
+
+/// \brief Updates per wall-clock second and per CPU-second (best round of each).
+struct Rate {
+  double wall = 0.0, cpu = 0.0;
+};
+
+// Rates of `agent`, each update with a fresh batch from `buffer`: best of `rounds` timed runs.
+Rate updateRate(corimp::Agent& agent, corimp::ReplayBuffer& buffer, int updates, int rounds) {
+  corimp::TransitionBatch batch;
+  for (int i = 0; i < 20; ++i) {  // warm-up: buffers sized, OpenBLAS threads started
+    buffer.sample(kBatch, batch);
+    agent.update(batch);
+  }
+  Rate best;
+  for (int round = 0; round < rounds; ++round) {
+    const auto start = Clock::now();
+    const double cpuStart = cpuSeconds();
+    for (int i = 0; i < updates; ++i) {
+      buffer.sample(kBatch, batch);
+      agent.update(batch);
+    }
+    best.cpu = std::max(best.cpu, updates / (cpuSeconds() - cpuStart));
+    best.wall = std::max(best.wall, updates / std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  return best;
+}
+
+nlohmann::json runPeer(const std::string& script, int updates, int torchThreads, int blasThreads) {
+  const std::string command = "OPENBLAS_NUM_THREADS=" + std::to_string(blasThreads) + " /usr/bin/python3 " + script +
+                              " --updates " + std::to_string(updates) + " --torch-threads " +
+                              std::to_string(torchThreads);
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
+  if (!pipe) throw corimp::Error("cannot run the peer: " + command);
+  std::string output;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe.get()) != nullptr) output += buffer;
+  try {
+    return nlohmann::json::parse(output.substr(output.rfind('{')));
+  } catch (const std::exception&) {
+    throw corimp::Error("peer printed no JSON result: " + command + "\n" + output);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"TD3+BC and IQL update throughput against PyTorch CPU"};
+  int updates = 400;
+  int rounds = 3;
+  int peerUpdates = 200;
+  bool skipPeer = false;
+  std::string jsonPath;
+  app.add_option("--updates", updates, "updates per timed round on our side")->capture_default_str();
+  app.add_option("--rounds", rounds, "timed rounds per configuration (the best is kept)")->capture_default_str();
+  app.add_option("--peer-updates", peerUpdates, "updates per timed round on the PyTorch side")->capture_default_str();
+  app.add_flag("--no-peer", skipPeer, "skip the PyTorch runs");
+  app.add_option("--json", jsonPath, "also write the results as JSON here");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const corimp::Transitions data = randomDataset(100000);
+    corimp::ReplayBuffer buffer(data, 1);
+    const double flops[2] = {td3bcFlops(), iqlFlops()};
+    const char* names[2] = {"td3bc", "iql"};
+    nlohmann::json result = {{"td3bc_gflop_per_update", flops[0] / 1e9}, {"iql_gflop_per_update", flops[1] / 1e9}};
+    double ours[2] = {0.0, 0.0}, oursCpu[2] = {0.0, 0.0};
+    for (const int threads : {1, 2}) {
+      openblas_set_num_threads(threads);
+      const double gemm = gemmGflops(50);
+      std::printf("OpenBLAS %d thread(s): cblas_sgemm 256^3 %.1f GFLOP/s\n", threads, gemm);
+      result["gemm_gflops_threads" + std::to_string(threads)] = gemm;
+      for (int algo = 0; algo < 2; ++algo) {
+        std::unique_ptr<corimp::Agent> agent;
+        if (algo == 0) agent = std::make_unique<corimp::Td3Bc>(kState, kAction, kBatch, corimp::Td3BcConfig{}, 0);
+        else agent = std::make_unique<corimp::Iql>(kState, kAction, kBatch, corimp::IqlConfig{}, 0);
+        const Rate measured = updateRate(*agent, buffer, updates, rounds);
+        const double rate = measured.wall;
+        const double gflops = rate * flops[algo] / 1e9;
+        std::printf("  corimp %-5s %7.0f updates/s  %6.1f GFLOP/s  (%.0f%% of the GEMM rate)", names[algo], rate,
+                    gflops, 100.0 * gflops / gemm);
+        const std::string key = std::string("corimp_") + names[algo] + "_threads" + std::to_string(threads);
+        result[key] = rate;
+        result[std::string("corimp_") + names[algo] + "_gemm_fraction_threads" + std::to_string(threads)] =
+            gflops / gemm;
+        if (threads == 1) {
+          std::printf("  %7.0f updates per CPU-second", measured.cpu);
+          result[key + "_per_cpu_second"] = measured.cpu;
+          oursCpu[algo] = measured.cpu;
+        }
+        std::printf("\n");
+        ours[algo] = std::max(ours[algo], rate);
+      }
+    }
+    if (!skipPeer) {
+      double peerBest[2] = {0.0, 0.0}, peerCpu[2] = {0.0, 0.0};
+      std::string peerBestConfig[2];
+      for (const auto& [torchThreads, blasThreads] : std::vector<std::pair<int, int>>{{1, 2}, {2, 1}, {1, 1}}) {
+        const nlohmann::json peer = runPeer(CORIMP_BENCH_DIR "/peer_offline_rl_torch.py", peerUpdates, torchThreads,
+                                            blasThreads);
+        const std::string config =
+            "torch " + std::to_string(torchThreads) + " thread(s), OpenBLAS " + std::to_string(blasThreads);
+        std::printf("pytorch %s (%s): td3bc %.0f updates/s, iql %.0f updates/s",
+                    peer.at("torch").get<std::string>().c_str(), config.c_str(), peer.at("td3bc").get<double>(),
+                    peer.at("iql").get<double>());
+        if (torchThreads == 1 && blasThreads == 1) {
+          std::printf("; per CPU-second td3bc %.0f, iql %.0f", peer.at("td3bc_per_cpu_second").get<double>(),
+                      peer.at("iql_per_cpu_second").get<double>());
+          for (int algo = 0; algo < 2; ++algo) {
+            peerCpu[algo] = peer.at(std::string(names[algo]) + "_per_cpu_second").get<double>();
+          }
+        }
+        std::printf("\n");
+        for (int algo = 0; algo < 2; ++algo) {
+          const double rate = peer.at(names[algo]).get<double>();
+          result["pytorch_" + std::string(names[algo]) + "_torch" + std::to_string(torchThreads) + "_blas" +
+                 std::to_string(blasThreads)] = rate;
+          if (rate > peerBest[algo]) {
+            peerBest[algo] = rate;
+            peerBestConfig[algo] = config;
+          }
+        }
+      }
+      for (int algo = 0; algo < 2; ++algo) {
+        std::printf("ratio corimp / pytorch %-5s: %.2fx (best of each side: %.0f vs %.0f updates/s, pytorch %s)\n",
+                    names[algo], ours[algo] / peerBest[algo], ours[algo], peerBest[algo],
+                    peerBestConfig[algo].c_str());
+        result[std::string("ratio_") + names[algo]] = ours[algo] / peerBest[algo];
+        std::printf("ratio corimp / pytorch %-5s per CPU-second, one thread each: %.2fx (%.0f vs %.0f)\n", names[algo],
+                    oursCpu[algo] / peerCpu[algo], oursCpu[algo], peerCpu[algo]);
+        result[std::string("ratio_") + names[algo] + "_per_cpu_second"] = oursCpu[algo] / peerCpu[algo];
+      }
+    }
+    if (!jsonPath.empty()) std::ofstream(jsonPath) << result.dump(2) << "\n";
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_offline_rl: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
