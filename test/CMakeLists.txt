@@ -22,6 +22,7 @@ corimp_gtest(test_hdf5_dataset     corimp_core)
 corimp_gtest(test_missing          corimp_core)
 corimp_gtest(test_metrics          corimp_core)
 corimp_gtest(test_simple_imputers  corimp_core)
+corimp_gtest(test_context_corimp_imputer  corimp_core)
 corimp_pytest(check_h5py_roundtrip)
 corimp_pytest(check_tools_errors)
 

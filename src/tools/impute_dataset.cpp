@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "corimp/data/hdf5_dataset.h"
+#include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/metrics/rmse.h"
@@ -25,6 +26,15 @@ std::string outputPath(const std::string& out, const std::string& method, bool s
   return has_ext ? out.substr(0, dot) + "-" + method + out.substr(dot) : out + "-" + method;
 }
 
+/// Per-row context for imputers that use it: the state transition, the state, or nothing.
+corimp::MatrixF imputationContext(const corimp::Transitions& data, const std::string& kind) {
+  if (kind == "none") return corimp::MatrixF(data.rows(), 0);
+  if (kind == "state") return data.observations;
+  corimp::MatrixF transition(data.rows(), 2 * data.stateDim());
+  transition << data.observations, data.next_observations;
+  return transition;
+}
+
 std::vector<std::string> parseMethods(const std::string& text) {
   if (text == "all") return corimp::imputerMethods();
   std::vector<std::string> methods;
@@ -41,6 +51,7 @@ int main(int argc, char** argv) {
                "impute_dataset"};
   std::string in, out, method_text, truth_path, model_in, model_out, model_dir, json_path, missing_as;
   corimp::ImputerOptions options;
+  std::string context_kind;
   int gzip = 0;
   app.add_option("in", in, "dataset with missing actions (.hdf5)")->required();
   app.add_option("out", out, "repaired dataset; with several methods, one file per method named OUT-<method>")
@@ -60,6 +71,11 @@ int main(int argc, char** argv) {
       ->default_val(1000);
   app.add_option("--patience", options.corimp_patience, "CORIMP: early-stopping patience in epochs")->default_val(35);
   app.add_option("--hidden", options.corimp_hidden, "CORIMP: hidden layer width")->default_val(1024);
+  app.add_option("--context", context_kind,
+                 "what corimp_ctx sees besides the actions: transition (s, s'), state (s; what a live node has) "
+                 "or none")
+      ->check(CLI::IsMember({"transition", "state", "none"}))
+      ->default_val("transition");
   app.add_flag("--verbose", options.verbose, "progress lines while fitting");
   app.add_option("--gzip", gzip, "gzip level of the output, 0 = none")->default_val(0)->check(CLI::Range(0, 9));
   app.add_option("--json", json_path, "also write the RMSE table as JSON to this file");
@@ -81,30 +97,31 @@ int main(int argc, char** argv) {
                             std::to_string(truth.actions.cols()) + " actions, " + in + " has " +
                             std::to_string(data.actions.rows()) + " x " + std::to_string(data.actions.cols()));
     }
+    const corimp::MatrixF context = imputationContext(data, context_kind);
     const long missing = static_cast<long>((data.action_mask.array() == 0).count());
     std::printf("%s: %ld rows, %ld missing action entries\n", in.c_str(), long(data.rows()), missing);
-    std::printf("%-8s %10s %9s %9s  %s\n", "method", "rmse", "fit s", "impute s", "rmse per missing dim");
+    std::printf("%-10s %10s %9s %9s  %s\n", "method", "rmse", "fit s", "impute s", "rmse per missing dim");
     nlohmann::json results = nlohmann::json::array();
     for (const std::string& method : methods) {
       auto start = std::chrono::steady_clock::now();
       std::unique_ptr<corimp::Imputer> imputer;
       if (model_in.empty()) {
         imputer = corimp::makeImputer(method, options);
-        imputer->fit(data.actions, data.action_mask, data.observations);
+        imputer->fit(data.actions, data.action_mask, context);
       } else {
         imputer = corimp::loadImputer(model_in);
       }
       const double fit_seconds = secondsSince(start);
       start = std::chrono::steady_clock::now();
       corimp::Transitions repaired = data;
-      repaired.actions = imputer->impute(data.actions, data.action_mask, data.observations);
+      repaired.actions = imputer->impute(data.actions, data.action_mask, context);
       const double impute_seconds = secondsSince(start);
       // The mask still says which entries were measured; the values there are now estimates.
       repaired.metadata["imputed_by"] = imputer->name();
       repaired.metadata["imputed_from"] = in;
       corimp::writeDataset(outputPath(out, imputer->name(), methods.size() > 1), repaired, {gzip, 0});
-      if (!model_out.empty()) corimp::saveImputer(*imputer, model_out, {{"trained_on", in}});
-      if (!model_dir.empty()) corimp::saveImputer(*imputer, model_dir + "/" + imputer->name() + ".h5", {{"trained_on", in}});
+      if (!model_out.empty()) corimp::saveImputer(*imputer, model_out, {{"trained_on", in}, {"context", context_kind}});
+      if (!model_dir.empty()) corimp::saveImputer(*imputer, model_dir + "/" + imputer->name() + ".h5", {{"trained_on", in}, {"context", context_kind}});
 
       nlohmann::json row = {{"method", imputer->name()}, {"fit_seconds", fit_seconds},
                             {"impute_seconds", impute_seconds}, {"missing_entries", missing}};
@@ -117,10 +134,10 @@ int main(int argc, char** argv) {
           row["rmse_per_dim"].push_back(std::isnan(rmse.per_dim[j]) ? nlohmann::json() : nlohmann::json(rmse.per_dim[j]));
           if (rmse.missing[j] > 0) per_dim += " " + std::to_string(j) + ":" + std::to_string(rmse.per_dim[j]).substr(0, 6);
         }
-        std::printf("%-8s %10.5f %9.3f %9.3f %s\n", imputer->name().c_str(), rmse.overall, fit_seconds,
+        std::printf("%-10s %10.5f %9.3f %9.3f %s\n", imputer->name().c_str(), rmse.overall, fit_seconds,
                     impute_seconds, per_dim.c_str());
       } else {
-        std::printf("%-8s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds, impute_seconds);
+        std::printf("%-10s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds, impute_seconds);
       }
       if (const auto* corimp = dynamic_cast<const corimp::CorimpImputer*>(imputer.get())) {
         const corimp::CorimpTrainingReport& r = corimp->trainingReport();
@@ -131,6 +148,15 @@ int main(int argc, char** argv) {
         row["corimp"] = {{"epochs", r.epochs}, {"best_epoch", r.best_epoch}, {"stopped_early", r.stopped_early},
                          {"best_validation_loss", r.best_validation_loss}, {"test_rmse", r.test_rmse},
                          {"rows_per_second", r.rows_per_second}};
+      }
+      if (const auto* ctx = dynamic_cast<const corimp::ContextCorimpImputer*>(imputer.get())) {
+        const corimp::ContextCorimpReport& r = ctx->trainingReport();
+        std::printf("         corimp_ctx: %d epochs (best %d), %d missing sets, context %s (%ld cols), "
+                    "test-split rmse %.5f\n",
+                    r.epochs, r.best_epoch, r.mask_patterns, context_kind.c_str(), long(ctx->contextDim()),
+                    r.test_rmse);
+        row["corimp_ctx"] = {{"epochs", r.epochs}, {"best_epoch", r.best_epoch}, {"mask_patterns", r.mask_patterns},
+                             {"context", context_kind}, {"test_rmse", r.test_rmse}};
       }
       results.push_back(row);
     }

@@ -30,6 +30,9 @@ struct ImputerOptions {
   float corimp_huber_delta = 1.0f;
   int corimp_patience = 35;   ///< epochs without validation improvement before stopping
   int corimp_max_epochs = 1000;
+
+  int context_hidden = 256;   ///< CORIMP with context (corimp_ctx): hidden width; batch, Huber,
+  float context_lr = 1e-3f;   ///< patience and epoch cap are CORIMP's
 };
 
 /// The method names makeImputer accepts, in the order the RMSE table prints them.

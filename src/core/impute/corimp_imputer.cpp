@@ -1,7 +1,6 @@
 #include "corimp/impute/corimp_imputer.h"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +10,7 @@
 #include <sstream>
 
 #include "corimp/data/error.h"
+#include "corimp/impute/complete_row_split.h"
 #include "corimp/impute/mask_checks.h"
 #include "corimp/nn/adam.h"
 #include "corimp/nn/loss.h"
@@ -25,24 +25,6 @@ std::string joinDims(const std::vector<Index>& dims) {
   std::string text;
   for (Index d : dims) text += (text.empty() ? "" : ",") + std::to_string(d);
   return text;
-}
-
-std::string numberText(double value) {
-  std::ostringstream text;
-  text.precision(17);  // round-trips through the model file exactly
-  text << value;
-  return text.str();
-}
-
-double numberAttribute(const ModelState& state, const std::string& name) {
-  const std::string& text = state.attribute(name);
-  try {
-    std::size_t used = 0;
-    const double value = std::stod(text, &used);
-    if (used == text.size()) return value;
-  } catch (const std::exception&) {
-  }
-  throw Error("corimp: model attribute '" + name + "' is '" + text + "', expected a number");
 }
 
 std::vector<Index> dimsAttribute(const ModelState& state, const std::string& name, Index actionDim) {
@@ -79,16 +61,6 @@ MatrixF gather(const MatrixF& actions, const std::vector<Index>& rows, const std
     for (Index c = 0; c < out.cols(); ++c) out(r, c) = actions(rows[r], dims[c]);
   }
   return out;
-}
-
-// Split sizes of torch.utils.data.random_split with fractions: floors, remainder dealt round-robin.
-std::array<Index, 3> splitSizes(Index rows) {
-  const std::array<double, 3> fractions = {0.70, 0.15, 0.15};
-  std::array<Index, 3> sizes{};
-  Index assigned = 0;
-  for (int i = 0; i < 3; ++i) assigned += sizes[i] = static_cast<Index>(std::floor(rows * fractions[i]));
-  for (Index i = 0; assigned < rows; ++i, ++assigned) ++sizes[i % 3];
-  return sizes;
 }
 
 }  // namespace
@@ -135,22 +107,12 @@ void CorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, const Ma
   if (inputDims_.empty()) {
     throw Error("corimp: every action dim is missing in some row, so C_available (the model's input) is empty");
   }
-  // Eq. (5): only complete rows train the model.
-  std::vector<Index> complete;
-  for (Index i = 0; i < actions.rows(); ++i) {
-    if ((mask.row(i).array() != 0).all()) complete.push_back(i);
-  }
-  const std::array<Index, 3> sizes = splitSizes(static_cast<Index>(complete.size()));
-  if (complete.empty()) throw Error("corimp: the data has no complete row (every dim observed) to train on");
-  if (sizes[1] == 0 || sizes[2] == 0) {
-    throw Error("corimp: " + std::to_string(complete.size()) +
-                " complete rows are too few for a 70/15/15 split (need at least 7)");
-  }
+  // Eq. (5): only complete rows train the model, split 70/15/15 at random.
   std::mt19937_64 rng(options_.seed);
-  std::shuffle(complete.begin(), complete.end(), rng);
-  const std::vector<Index> trainRows(complete.begin(), complete.begin() + sizes[0]);
-  const std::vector<Index> validationRows(complete.begin() + sizes[0], complete.begin() + sizes[0] + sizes[1]);
-  const std::vector<Index> testRows(complete.begin() + sizes[0] + sizes[1], complete.end());
+  const CompleteRowSplit split = splitCompleteRows(name(), mask, rng);
+  const std::vector<Index>& trainRows = split.train;
+  const std::vector<Index>& validationRows = split.validation;
+  const std::vector<Index>& testRows = split.test;
   const MatrixF trainX = gather(actions, trainRows, inputDims_), trainY = gather(actions, trainRows, outputDims_);
   const MatrixF validationX = gather(actions, validationRows, inputDims_);
   const MatrixF validationY = gather(actions, validationRows, outputDims_);
@@ -162,9 +124,9 @@ void CorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, const Ma
   nn::Adam adam(net.parameters(), adamOptions);
 
   report_ = CorimpTrainingReport{};
-  report_.train_rows = sizes[0];
-  report_.validation_rows = sizes[1];
-  report_.test_rows = sizes[2];
+  report_.train_rows = static_cast<Index>(trainRows.size());
+  report_.validation_rows = static_cast<Index>(validationRows.size());
+  report_.test_rows = static_cast<Index>(testRows.size());
   report_.best_validation_loss = std::numeric_limits<double>::infinity();
   const Index batch = options_.corimp_batch;
   MatrixF batchX(batch, trainX.cols()), batchY(batch, trainY.cols());
@@ -273,25 +235,25 @@ ModelState CorimpImputer::save() const {
       {"action_dim", std::to_string(actionDim_)},
       {"input_dims", joinDims(inputDims_)},
       {"output_dims", joinDims(outputDims_)},
-      {"action_low", numberText(options_.action_low)},
-      {"action_high", numberText(options_.action_high)},
       {"hidden", std::to_string(options_.corimp_hidden)},
-      {"dropout", numberText(options_.corimp_dropout)},
-      {"learning_rate", numberText(options_.corimp_lr)},
       {"batch", std::to_string(options_.corimp_batch)},
-      {"huber_delta", numberText(options_.corimp_huber_delta)},
       {"patience", std::to_string(options_.corimp_patience)},
       {"max_epochs", std::to_string(options_.corimp_max_epochs)},
       {"seed", std::to_string(options_.seed)},
       {"epochs_trained", std::to_string(report_.epochs)},
       {"best_epoch", std::to_string(report_.best_epoch)},
       {"stopped_early", report_.stopped_early ? "true" : "false"},
-      {"best_validation_loss", numberText(report_.best_validation_loss)},
-      {"test_rmse", numberText(report_.test_rmse)},
       {"train_rows", std::to_string(report_.train_rows)},
       {"validation_rows", std::to_string(report_.validation_rows)},
       {"test_rows", std::to_string(report_.test_rows)},
   };
+  state.setNumber("action_low", options_.action_low);
+  state.setNumber("action_high", options_.action_high);
+  state.setNumber("dropout", options_.corimp_dropout);
+  state.setNumber("learning_rate", options_.corimp_lr);
+  state.setNumber("huber_delta", options_.corimp_huber_delta);
+  state.setNumber("best_validation_loss", report_.best_validation_loss);
+  state.setNumber("test_rmse", report_.test_rmse);
   return state;
 }
 
@@ -299,7 +261,7 @@ void CorimpImputer::load(const ModelState& state) {
   if (state.attribute("method") != name()) {
     throw Error("corimp: model file holds method '" + state.attribute("method") + "', not corimp");
   }
-  const auto integer = [&](const char* key) { return static_cast<int>(numberAttribute(state, key)); };
+  const auto integer = [&](const char* key) { return static_cast<int>(state.number(key)); };
   actionDim_ = integer("action_dim");
   if (actionDim_ < 2) throw Error("corimp: model attribute 'action_dim' must be at least 2");
   inputDims_ = dimsAttribute(state, "input_dims", actionDim_);
@@ -311,13 +273,13 @@ void CorimpImputer::load(const ModelState& state) {
     throw Error("corimp: model input_dims (" + joinDims(inputDims_) + ") and output_dims (" + joinDims(outputDims_) +
                 ") must split the " + std::to_string(actionDim_) + " action dims");
   }
-  options_.action_low = static_cast<float>(numberAttribute(state, "action_low"));
-  options_.action_high = static_cast<float>(numberAttribute(state, "action_high"));
+  options_.action_low = static_cast<float>(state.number("action_low"));
+  options_.action_high = static_cast<float>(state.number("action_high"));
   options_.corimp_hidden = integer("hidden");
-  options_.corimp_dropout = static_cast<float>(numberAttribute(state, "dropout"));
-  options_.corimp_lr = static_cast<float>(numberAttribute(state, "learning_rate"));
+  options_.corimp_dropout = static_cast<float>(state.number("dropout"));
+  options_.corimp_lr = static_cast<float>(state.number("learning_rate"));
   options_.corimp_batch = integer("batch");
-  options_.corimp_huber_delta = static_cast<float>(numberAttribute(state, "huber_delta"));
+  options_.corimp_huber_delta = static_cast<float>(state.number("huber_delta"));
   options_.corimp_patience = integer("patience");
   options_.corimp_max_epochs = integer("max_epochs");
   options_.seed = seedAttribute(state);
@@ -325,8 +287,8 @@ void CorimpImputer::load(const ModelState& state) {
   report_.epochs = integer("epochs_trained");
   report_.best_epoch = integer("best_epoch");
   report_.stopped_early = state.attribute("stopped_early") == "true";
-  report_.best_validation_loss = numberAttribute(state, "best_validation_loss");
-  report_.test_rmse = numberAttribute(state, "test_rmse");
+  report_.best_validation_loss = state.number("best_validation_loss");
+  report_.test_rmse = state.number("test_rmse");
   report_.train_rows = integer("train_rows");
   report_.validation_rows = integer("validation_rows");
   report_.test_rows = integer("test_rows");

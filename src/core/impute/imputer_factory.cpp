@@ -1,6 +1,7 @@
 #include "corimp/impute/imputer_factory.h"
 
 #include "corimp/data/error.h"
+#include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/knn_imputer.h"
 #include "corimp/impute/mean_imputer.h"
@@ -9,7 +10,7 @@
 
 namespace corimp {
 
-std::vector<std::string> imputerMethods() { return {"zero", "mean", "mice", "knn", "corimp"}; }
+std::vector<std::string> imputerMethods() { return {"zero", "mean", "mice", "knn", "corimp", "corimp_ctx"}; }
 
 std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerOptions& options) {
   if (method == "zero") return std::make_unique<ZeroImputer>();
@@ -17,6 +18,7 @@ std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerOpt
   if (method == "mice") return std::make_unique<MiceImputer>(options.mice_max_iter, options.mice_tol);
   if (method == "knn") return std::make_unique<KnnImputer>(options.knn_neighbors);
   if (method == "corimp") return std::make_unique<CorimpImputer>(options);
+  if (method == "corimp_ctx") return std::make_unique<ContextCorimpImputer>(options);
   std::string valid;
   for (const std::string& name : imputerMethods()) valid += (valid.empty() ? "" : ", ") + name;
   throw Error("unknown imputation method '" + method + "' (valid: " + valid + ")");
