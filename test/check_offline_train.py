@@ -61,7 +61,7 @@ def expect_failure(args, fragment, *command):
 
 def train(args, algo, data, out, steps, *extra, expect_ok=True):
     return run(args, "train_agent", "--algo", algo, "--data", data, "--env", "hopper", "--steps", str(steps),
-               "--eval-every", "50", "--eval-episodes", "2", "--checkpoint-every", "50", "--seed", "3", "--out", out,
+               "--eval-every", "25", "--eval-episodes", "2", "--checkpoint-every", "25", "--seed", "3", "--out", out,
                *extra, expect_ok=expect_ok)
 
 
@@ -77,27 +77,27 @@ def main():
     data = write(w("hopper.hdf5"))
     for algo, extra in (("td3bc", []), ("iql", ["--iql-deterministic"])):
         out = w(f"run_{algo}")
-        train(args, algo, data, out, 200, *extra)
+        train(args, algo, data, out, 100, *extra)
         with open(os.path.join(out, "curve.csv"), newline="") as f:
             rows = list(csv.DictReader(f))
-        assert [int(float(r["step"])) for r in rows] == [50, 100, 150, 200], rows
+        assert [int(float(r["step"])) for r in rows] == [25, 50, 75, 100], rows
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
         last_five = [float(r["eval_normalized_mean"]) for r in rows][-5:]
         assert abs(summary["final_score"] - sum(last_five) / len(last_five)) < 1e-6, summary
-        assert summary["algorithm"] == algo and summary["steps"] == 200, summary
+        assert summary["algorithm"] == algo and summary["steps"] == 100, summary
         assert summary["dataset"]["transitions"] == 600 - 6, summary  # the six timeouts are dropped
-        resumed = train(args, algo, data, out, 250, *extra, "--resume")
+        resumed = train(args, algo, data, out, 125, *extra, "--resume")
         assert "resumed" in resumed.stderr, resumed.stderr
         with open(os.path.join(out, "curve.csv"), newline="") as f:
             steps = [int(float(r["step"])) for r in csv.DictReader(f)]
-        assert steps == [50, 100, 150, 200, 250], steps
+        assert steps == [25, 50, 75, 100, 125], steps
         scored = run(args, "evaluate_policy", "--policy", os.path.join(out, "actor_final.h5"), "--env", "hopper",
                      "--episodes", "2")
-        print(f"ok   {algo}: 200 steps, resumed to 250, final score {summary['final_score']:.2f}; "
+        print(f"ok   {algo}: 100 steps, resumed to 125, final score {summary['final_score']:.2f}; "
               f"evaluate_policy: {scored.stdout.strip().splitlines()[-1]}")
 
-    discard = train(args, "td3bc", data, w("run_discard"), 50, "--drop-incomplete-actions")
+    train(args, "td3bc", data, w("run_discard"), 25, "--drop-incomplete-actions")
     with open(os.path.join(w("run_discard"), "summary.json")) as f:
         summary = json.load(f)
     assert summary["dataset"]["rows_incomplete_dropped"] == 200, summary  # every third row lacks action 1
