@@ -2,10 +2,10 @@
 # terminals, timeouts, next_observations, action_mask, infos/qpos, infos/qvel, metadata).
 #   bag_to_hdf5 a.bag b.bag -o out.hdf5 --config config/converter.yaml
 # All bags given are read together in record-time order. Unknown keys are an error.
-# This template is set up for the simulated HalfCheetah of launch/record_sim.launch.
+# This template converts the bags of launch/record_sim.launch (sim_node's HalfCheetah, config/sim.yaml).
 
 # Joint names, in the order of the observation columns and of infos/qpos, infos/qvel. Required.
-joints: [rootx, rootz, rooty, bthigh, bshin, bfoot, fthigh, fshin, ffoot]
+joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 
 # Output samples per second: every stream is resampled onto t0 + k / rate, t0 being the first time
 # all observation channels have a value. Defaults to 100 if unspecified.
@@ -47,8 +47,8 @@ observations:
   # Put the joint velocities in the observations (after all positions). Defaults to true if unspecified.
   velocities: true
   # Joints whose position is left out of the observations but kept in infos/qpos (Gym leaves out the
-  # root x position). Defaults to [] if unspecified.
-  exclude_positions: [rootx]
+  # root x position: [rootx]). Defaults to [] if unspecified.
+  exclude_positions: []
   # std_msgs/Float64 topics appended to the observations, in this order. Defaults to [] if unspecified.
   extra_topics: []
 
@@ -61,7 +61,7 @@ actions:
   joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
   # Command topic of each action joint, {joint} replaced by its name (source: float64).
   # Defaults to /{joint}/command if unspecified.
-  topic_pattern: /{joint}/command
+  topic_pattern: /sim/{joint}_effort_controller/command
   # Explicit command topics, one per action joint, instead of topic_pattern. Defaults to [] if unspecified.
   topics: []
   # JointState topic whose effort field holds the actions (source: joint_state_effort).
@@ -73,13 +73,14 @@ rewards:
   # reward is published once its step is done), 0 where stale (counted as missing_rewards);
   # function: the Gym reward of one of our sim envs recomputed from the resampled joints,
   # forward_weight * d(root x)/dt + alive bonus - ctrl_cost * |clip(observed actions)|^2
-  # (a missing action entry adds no control cost). Defaults to none if unspecified.
-  source: function
+  # (a missing action entry adds no control cost; it needs root_x_joint's position in joint_states,
+  # which sim_node does not publish: it publishes the actuated joints only). Defaults to none if unspecified.
+  source: none
   # std_msgs/Float64 reward topic (source: topic). Defaults to "" if unspecified.
   topic: ""
   # halfcheetah, hopper or walker2d (source: function); actions.joints must match its actuators.
   # Defaults to "" if unspecified.
-  function: halfcheetah
+  function: ""
   # The joint whose velocity the forward reward pays for; must be in joints. Defaults to rootx if unspecified.
   root_x_joint: rootx
 

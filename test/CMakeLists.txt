@@ -70,10 +70,6 @@ corimp_pytest(check_offline_train)  # train_agent --algo td3bc|iql end to end, r
 set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_offline_train PROPERTIES ENVIRONMENT
                      "PYTHONDONTWRITEBYTECODE=1;OPENBLAS_NUM_THREADS=1")
 
-# ---- ros bags ----
-corimp_gtest(test_bag_converter  corimp_ros)
-corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors
-
 # ---- ros live ----
 find_package(rostest REQUIRED)
 corimp_gtest(test_live_repair  corimp_ros)
@@ -100,3 +96,16 @@ set_tests_properties(ros_sim_demo_model PROPERTIES FIXTURES_SETUP gait_model ENV
 string(REPLACE "/" "_" _corimp_model_arg "${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5")
 set_tests_properties(_ctest_corimp_rostest_sim_demo__model_file_${_corimp_model_arg}.test
                      PROPERTIES FIXTURES_REQUIRED gait_model)
+
+# ---- ros bags ----
+corimp_gtest(test_bag_converter  corimp_ros)
+corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors
+# bag_sim.test: `rosbag record` of sim_node (launch/record_sim.launch), converted and compared with the
+# sim's own rollout. The bag path is a launch arg, which add_rostest_gtest cannot pass.
+add_executable(test_bag_sim EXCLUDE_FROM_ALL ros/test_bag_sim.cpp)
+target_link_libraries(test_bag_sim corimp_ros GTest::gtest)
+target_compile_definitions(test_bag_sim PRIVATE CORIMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(tests test_bag_sim)
+add_dependencies(test_bag_sim sim_node)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bag_sim)
+add_rostest(ros/bag_sim.test ARGS bag:=${CMAKE_CURRENT_BINARY_DIR}/bag_sim/sim.bag DEPENDENCIES test_bag_sim)

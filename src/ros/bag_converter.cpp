@@ -322,7 +322,8 @@ class BagConverter::Impl {
   }
 
   ConversionReport convert(const std::string& output_path,
-                           const std::function<void(const ConversionProgress&)>& progress) {
+                           const std::function<void(const ConversionProgress&)>& progress,
+                           const std::atomic<bool>* stop) {
     const auto started = std::chrono::steady_clock::now();
     const auto [start, end] = timeWindow();
     std::set<std::string> topics;
@@ -371,7 +372,10 @@ class BagConverter::Impl {
       // Everything up to the record time has been read; header stamps may still lag by max_delay.
       resampler.advance(message.time - 1 - delay, assembler);
       has_head[earliest] = readers_[earliest]->next(heads[earliest]);
-      if ((++status.messages & 4095) == 0 && progress) {
+      if ((++status.messages & 4095) != 0) continue;
+      if (stop && *stop)
+        throw Error(output_path + ": interrupted after " + std::to_string(status.messages) + " messages; nothing written");
+      if (progress) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last_report >= std::chrono::seconds(1)) {
           last_report = now;
@@ -626,8 +630,9 @@ BagConverter::BagConverter(ConverterConfig config, std::vector<std::string> bag_
 BagConverter::~BagConverter() = default;
 
 ConversionReport BagConverter::convert(const std::string& output_path,
-                                       const std::function<void(const ConversionProgress&)>& progress) {
-  return impl_->convert(output_path, progress);
+                                       const std::function<void(const ConversionProgress&)>& progress,
+                                       const std::atomic<bool>* stop) {
+  return impl_->convert(output_path, progress, stop);
 }
 
 }  // namespace corimp

@@ -1,10 +1,17 @@
 // bag_to_hdf5 BAG... -o OUT.hdf5 --config converter.yaml: rosbags -> one D4RL-layout dataset.
 #include <ros/init.h>
 
+#include <csignal>
 #include <cstdio>
 
 #include "corimp/ros/bag_converter.h"
 #include "tool_support.h"
+
+namespace {
+// Ctrl-C ends the conversion through an exception, so the temporary output is removed.
+std::atomic<bool> g_stop{false};
+extern "C" void requestStop(int) { g_stop = true; }
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Convert rosbags (joint states, effort commands) to a D4RL-layout HDF5 dataset", "bag_to_hdf5"};
@@ -23,15 +30,28 @@ int main(int argc, char** argv) {
   for (std::string& arg : args) arg_pointers.push_back(arg.data());
   return corimp::tools::runTool(app, static_cast<int>(arg_pointers.size()), arg_pointers.data(), [&] {
     corimp::BagConverter converter(corimp::loadConverterConfig(config_path), bags);
-    const auto show_progress = [](const corimp::ConversionProgress& p) {
+    bool progress_shown = false;
+    const auto show_progress = [&progress_shown](const corimp::ConversionProgress& p) {
+      progress_shown = true;
       const double rate = p.messages / p.elapsed_seconds;
       std::fprintf(stderr, "\rbag_to_hdf5: %lld / %lld msgs  %.0f msgs/s  ETA %.0f s   ",
                    static_cast<long long>(p.messages), static_cast<long long>(p.total_messages), rate,
                    (p.total_messages - p.messages) / rate);
     };
-    const corimp::ConversionReport report =
-        converter.convert(output, quiet ? std::function<void(const corimp::ConversionProgress&)>() : show_progress);
-    if (!quiet && report.seconds >= 1.0) std::fprintf(stderr, "\n");
+    std::signal(SIGINT, requestStop);
+    std::signal(SIGTERM, requestStop);
+    const auto end_progress_line = [&] {
+      if (progress_shown) std::fprintf(stderr, "\n");
+    };
+    corimp::ConversionReport report;
+    try {
+      report = converter.convert(
+          output, quiet ? std::function<void(const corimp::ConversionProgress&)>() : show_progress, &g_stop);
+    } catch (...) {
+      end_progress_line();  // the error gets a line of its own
+      throw;
+    }
+    end_progress_line();
     std::printf("%s: %lld rows, %lld episodes from %lld messages in %.2f s (%.0f msgs/s); dropped samples %lld, "
                 "stale action entries %lld, missing rewards %lld, late messages %lld\n",
                 output.c_str(), static_cast<long long>(report.rows), static_cast<long long>(report.episodes),

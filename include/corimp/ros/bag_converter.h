@@ -4,6 +4,7 @@
 // resampled to a fixed rate, appended to a DatasetWriter chunk by chunk. Memory does not grow with
 // the bags; the output appears only when done.
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -44,9 +45,11 @@ class BagConverter {
   BagConverter(const BagConverter&) = delete;
   BagConverter& operator=(const BagConverter&) = delete;
 
-  /// Writes `output_path` (atomically); `progress`, if given, is called about once a second.
+  /// Writes `output_path` (atomically); `progress`, if given, is called about once a second. Once
+  /// `stop` (e.g. set by a SIGINT handler) is true, throws Error and leaves no file behind.
   ConversionReport convert(const std::string& output_path,
-                           const std::function<void(const ConversionProgress&)>& progress = {});
+                           const std::function<void(const ConversionProgress&)>& progress = {},
+                           const std::atomic<bool>* stop = nullptr);
 
  private:
   class Impl;

@@ -1,0 +1,157 @@
+// A bag that `rosbag record` made of sim_node (bag_sim.test) converts, and its transitions are the
+// sim's own rollout: states exactly (header stamps are the sim's step times; where the recorder
+// dropped a message the hold keeps the step before), actions from the JointState effort exactly, and
+// actions from the Float64 command topics (record time, when the recorder saw them; converted with
+// config/converter.yaml) at most two steps early.
+#include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/JointState.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "corimp/data/hdf5_dataset.h"
+#include "corimp/ros/bag_converter.h"
+#include "corimp/ros/scripted_gait.h"
+#include "corimp/sim/make_env.h"
+
+namespace corimp {
+namespace {
+
+std::string g_bag;  // from the launch file
+
+/// \brief The sim's rollout as sim_node runs it with config/sim.yaml: actuated joints' states, actions.
+struct Rollout {
+  std::vector<VectorF> qpos, qvel, action, torque;
+};
+
+Rollout rollOut(int steps) {
+  auto env = makeEnv("halfcheetah");
+  ScriptedGait gait(env->actionDim(), 1.5, 0.8, 0.05, 0);  // config/sim.yaml
+  const mjModel& m = env->model();
+  env->reset(0);
+  Rollout rollout;
+  StepResult result;
+  for (int k = 0; k < steps; ++k) {
+    const VectorF action = gait.act((k + 1) * env->dt());
+    VectorF qpos(m.nu), qvel(m.nu), torque(m.nu);
+    for (int i = 0; i < m.nu; ++i) {
+      const int joint = m.actuator_trnid[2 * i];
+      qpos[i] = static_cast<float>(env->qpos()[m.jnt_qposadr[joint]]);
+      qvel[i] = static_cast<float>(env->qvel()[m.jnt_dofadr[joint]]);
+      torque[i] = static_cast<float>(m.actuator_gear[6 * i] * std::clamp(static_cast<double>(action[i]), -1.0, 1.0));
+    }
+    rollout.qpos.push_back(qpos);
+    rollout.qvel.push_back(qvel);
+    rollout.action.push_back(action);
+    rollout.torque.push_back(torque);
+    env->step(action, result);
+  }
+  return rollout;
+}
+
+const char* kConfig = R"(
+joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
+rate: 20
+time_source: header
+stale_after: 0.075
+)";
+
+Transitions convert(const ConverterConfig& config, const std::string& output) {
+  BagConverter converter(config, {g_bag});
+  converter.convert(output);
+  return readDataset(output);
+}
+
+/// The sim steps whose joint state the bag holds: sim_node stamps step k with (k + 1) dt. The
+/// recorder misses the first steps while it subscribes, and drops a message when it falls behind.
+std::vector<int> recordedSteps(double dt) {
+  rosbag::Bag bag(g_bag, rosbag::bagmode::Read);
+  std::vector<int> steps;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery("/joint_states")))
+    if (auto state = m.instantiate<sensor_msgs::JointState>())
+      steps.push_back(static_cast<int>(std::lround(state->header.stamp.toSec() / dt)) - 1);
+  return steps;
+}
+
+/// the step a zero-order hold sees at grid step `step`: the last recorded one at or before it
+int heldStep(const std::vector<int>& recorded, int step) {
+  return *(std::upper_bound(recorded.begin(), recorded.end(), step) - 1);
+}
+
+TEST(BagSim, RecordedSimConvertsToItsOwnRollout) {
+  // rosbag record renames <bag>.active to <bag> once it has closed the bag (a bag of an earlier run
+  // is older than this test)
+  const auto started = std::filesystem::file_time_type::clock::now() - std::chrono::seconds(5);
+  const auto bag_closed = [&] {
+    std::error_code error;
+    return std::filesystem::exists(g_bag) && std::filesystem::last_write_time(g_bag, error) > started;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!bag_closed() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(bag_closed()) << g_bag << " was not recorded";
+
+  const std::string dir = std::filesystem::path(g_bag).parent_path().string();
+  const Transitions effort =
+      convert(parseConverterConfig(std::string(kConfig) + "actions: {source: joint_state_effort}\n", "effort config"),
+              dir + "/effort.hdf5");
+  // the shipped template, which is written for these bags
+  const Transitions commands = convert(loadConverterConfig(CORIMP_SOURCE_DIR "/config/converter.yaml"),
+                                       dir + "/commands.hdf5");
+  const Rollout rollout = rollOut(400);
+  const std::vector<int> recorded = recordedSteps(0.05);
+  ASSERT_FALSE(recorded.empty());
+  const int k0 = recorded.front();  // the grid starts at the first joint state
+
+  // 10 s of sim time at 20 Hz, less what the recorder missed while it subscribed
+  ASSERT_GT(effort.rows(), 150);
+  ASSERT_EQ(commands.rows(), effort.rows());
+  EXPECT_EQ(effort.metadata.at("dropped_samples"), "0");
+  EXPECT_EQ(effort.timeouts.cast<int>().sum(), 1);  // the end of the recording
+
+  Eigen::Index exact_commands = 0, missing_commands = 0;
+  for (Eigen::Index r = 0; r < effort.rows(); ++r) {
+    const int k = k0 + static_cast<int>(r);
+    const int held = heldStep(recorded, k), next_held = heldStep(recorded, k + 1);
+    ASSERT_EQ(effort.qpos.row(r), rollout.qpos[held].transpose()) << "row " << r;
+    ASSERT_EQ(effort.qvel.row(r), rollout.qvel[held].transpose()) << "row " << r;
+    ASSERT_EQ(effort.next_observations.row(r).head(6), rollout.qpos[next_held].transpose()) << "row " << r;
+    ASSERT_EQ(effort.actions.row(r), rollout.torque[held].transpose()) << "row " << r;
+    ASSERT_EQ(commands.observations.row(r), effort.observations.row(r));
+    // A command's record time is the recorder's /clock when it arrived: that step or, if the clock
+    // messages came after it, an earlier one. ZOH then samples step k's command or a later one's. A
+    // command topic the recorder subscribed to late is missing (mask 0) until its first message.
+    for (Eigen::Index j = 0; j < commands.actionDim(); ++j) {
+      if (!commands.action_mask(r, j)) {
+        EXPECT_TRUE(r == 0 || !commands.action_mask(r - 1, j)) << "row " << r << " joint " << j << " missing";
+        ++missing_commands;
+        continue;
+      }
+      const float value = commands.actions(r, j);
+      const bool exact = value == rollout.action[k][j];
+      const bool close = value == rollout.action[k + 1][j] || value == rollout.action[k + 2][j];
+      EXPECT_TRUE(exact || close) << "row " << r << " joint " << j << ": " << value;
+      exact_commands += exact;
+    }
+  }
+  const Eigen::Index observed = commands.rows() * commands.actionDim() - missing_commands;
+  EXPECT_LT(missing_commands, 20 * commands.actionDim());  // the recorder's first second at most
+  EXPECT_GE(exact_commands, observed / 2);  // how many come one step early depends on the load
+  std::printf("bag_sim: %ld rows from step %d, %zu joint states recorded; commands: %ld exact, %ld one or two "
+              "steps ahead, %ld missing\n", long(effort.rows()), k0, recorded.size(), long(exact_commands),
+              long(observed - exact_commands), long(missing_commands));
+}
+
+}  // namespace
+}  // namespace corimp
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  // the bag path; rostest also passes __name:= and __log:= remappings
+  for (int i = 1; i < argc; ++i)
+    if (argv[i][0] != '-' && std::string(argv[i]).find(":=") == std::string::npos) corimp::g_bag = argv[i];
+  return RUN_ALL_TESTS();
+}
