@@ -10,5 +10,5 @@
   <arg name="json" default="" doc="also write the conversion report as JSON to this file"/>
 
   <node pkg="corimp" type="bag_to_hdf5" name="bag_to_hdf5" output="screen" required="true"
-        args="$(arg bags) -o $(arg output) --config $(arg config) $(eval '--json ' + arg('json') if arg('json') else '')"/>
+        args="$(eval arg('bags') + ' -o ' + arg('output') + ' --config ' + arg('config') + (' --json ' + arg('json') if arg('json') else ''))"/>
 </launch>
