@@ -340,7 +340,6 @@ Eigen::Index DatasetWriter::rows() const { return impl_->rows(); }
 void DatasetWriter::finish(const Metadata& metadata) { impl_->finish(metadata); }
 
 void writeDataset(const std::string& path, const Transitions& data, DatasetWriteOptions options) {
-  data.validate(path);
   options.keep_imputed_values = holdsImputedValues(data.metadata);
   DatasetWriter writer(path, data.stateDim(), data.actionDim(), options, data.qpos.cols(), data.qvel.cols());
   writer.append(data);
