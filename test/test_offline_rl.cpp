@@ -1,11 +1,34 @@
 // Offline RL: dataset preparation (checks, the discard baseline, D4RL's unknown last next state,
-// normalisation, IQL's reward scale), checkpoint round trips, and short TD3+BC / IQL runs on a small
-// point-reaching task that must beat a random policy by a wide margin.
+// normalisation, IQL's reward scale), checkpoint round trips, updates that allocate nothing, and
+// short TD3+BC / IQL runs on a small point-reaching task that must beat a random policy widely.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <random>
+
+// Every heap allocation of the process, the libraries' included, goes through these (ELF symbol
+// interposition: the executable's definitions win), so a test can count those in a code region.
+extern "C" void* __libc_malloc(std::size_t size);
+extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
+extern "C" void* __libc_realloc(void* pointer, std::size_t size);
+namespace {
+std::atomic<long> allocations{0};
+}  // namespace
+extern "C" void* malloc(std::size_t size) {
+  ++allocations;
+  return __libc_malloc(size);
+}
+extern "C" void* calloc(std::size_t count, std::size_t size) {
+  ++allocations;
+  return __libc_calloc(count, size);
+}
+extern "C" void* realloc(void* pointer, std::size_t size) {
+  ++allocations;
+  return __libc_realloc(pointer, size);
+}
 
 #include "corimp/data/error.h"
 #include "corimp/rl/evaluation.h"
@@ -193,6 +216,32 @@ TEST(OfflineLearners, CheckpointsResumeExactly) {
   IqlConfig iql;
   iql.hidden = 32;
   expectCheckpointResumesExactly<Iql>(iql);
+}
+
+TEST(OfflineLearners, UpdatesAllocateNothing) {
+  const Transitions data = scriptedDataset(4);
+  ReplayBuffer buffer(data, 3);
+  TransitionBatch batch;
+  Td3Bc td3bc(2, 2, 64, Td3BcConfig{}, 1);
+  Iql iql(2, 2, 64, IqlConfig{}, 1);
+  for (int i = 0; i < 3; ++i) {  // first updates size the buffers
+    buffer.sample(64, batch);
+    td3bc.update(batch);
+    iql.update(batch);
+  }
+  const long before = allocations.load();
+  for (int i = 0; i < 4; ++i) {  // both critic-only and actor iterations of TD3+BC
+    buffer.sample(64, batch);
+    td3bc.update(batch);
+    iql.update(batch);
+  }
+  EXPECT_EQ(allocations.load() - before, 0);
+  // the counter itself works
+  const long probeStart = allocations.load();
+  MatrixF probe(64, 64);
+  volatile float* escape = probe.data();
+  (void)escape;
+  EXPECT_GT(allocations.load() - probeStart, 0);
 }
 
 // Trains `agent` for `updates` on the scripted dataset and returns its evaluation return.

@@ -83,6 +83,7 @@ class Iql : public Agent {
   void valueStep(const TransitionBatch& batch, IqlLosses& losses);
   void qStep(const TransitionBatch& batch, IqlLosses& losses);
   void actorStep(const TransitionBatch& batch, IqlLosses& losses);
+  void scaleRows(Eigen::Map<MatrixF>& gradient, float factor) const;
   std::vector<nn::Parameter*> actorParameters();
 
   IqlConfig config_;

@@ -138,7 +138,7 @@ void Iql::actorStep(const TransitionBatch& batch, IqlLosses& losses) {
   const auto w = weights_.col(0).array();
   if (config_.deterministic_actor) {
     losses.actor_loss = (w * gradMean.array().square().rowwise().sum()).mean();
-    gradMean.array().colwise() *= w * (2.0f / rows);
+    scaleRows(gradMean, 2.0f / rows);
   } else {
     // bc = Σ_j (a_j - μ_j)² / (2 σ_j²) + log σ_j + log √(2π), σ = exp(clamp(log_std))
     float logNormaliser = 0.5f * static_cast<float>(actionDim_) * std::log(2.0f * static_cast<float>(M_PI));
@@ -157,10 +157,16 @@ void Iql::actorStep(const TransitionBatch& batch, IqlLosses& losses) {
     }
     // dL/dμ = w (μ - a) / (B σ²)
     gradMean.array().rowwise() *= inverseVariance_.row(0).array();
-    gradMean.array().colwise() *= w / rows;
+    scaleRows(gradMean, 1.0f / rows);
   }
   actor.backward(nn::Gradients::Parameters);
   actorOptimizer_.step();
+}
+
+// rows b of `gradient` *= w_b * factor (a loop: Eigen's colwise product with an expression would
+// evaluate it into a temporary every update)
+void Iql::scaleRows(Eigen::Map<MatrixF>& gradient, float factor) const {
+  for (Eigen::Index b = 0; b < gradient.rows(); ++b) gradient.row(b) *= weights_(b, 0) * factor;
 }
 
 void Iql::saveNetworks(ModelState& state) const {
