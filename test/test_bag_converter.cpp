@@ -282,7 +282,8 @@ TEST_F(BagConverterTest, SeveralBagsAreMergedInTimeOrder) {
 TEST_F(BagConverterTest, ChunkedCompressedAndOutOfOrderBagsConvertAlike) {
   const Transitions single_chunk = convert(kBaseConfig, {irregularBag("single.bag")});
   // The irregular bag's messages one chunk each: in time order with lz4 (streamed chunk by chunk),
-  // and in the written order, whose chunks overlap in time (read through rosbag::View).
+  // in the written order, whose chunks overlap in time, and bz2-compressed (both read through
+  // rosbag::View).
   struct Stamped {
     double time;
     std::string topic;
@@ -294,10 +295,11 @@ TEST_F(BagConverterTest, ChunkedCompressedAndOutOfOrderBagsConvertAlike) {
   for (int i = 0; i < 4; ++i) messages.push_back({1.0 + 0.1 * i, "/a/command", 0.25 * (i + 1)});
   messages.push_back({1.00, "/b/command", -1.0});
   messages.push_back({1.30, "/b/command", -4.0});
-  const auto write = [&](const std::string& name, bool lz4, const std::vector<Stamped>& order) {
+  const auto write = [&](const std::string& name, rosbag::compression::CompressionType compression,
+                         const std::vector<Stamped>& order) {
     writeBag(path(name), [&](rosbag::Bag& bag) {
       bag.setChunkThreshold(1);
-      if (lz4) bag.setCompression(rosbag::compression::LZ4);
+      bag.setCompression(compression);
       for (const Stamped& m : order) {
         if (m.topic == "/joint_states") {
           const int i = int(m.value);
@@ -311,12 +313,15 @@ TEST_F(BagConverterTest, ChunkedCompressedAndOutOfOrderBagsConvertAlike) {
   };
   std::vector<Stamped> sorted = messages;
   std::stable_sort(sorted.begin(), sorted.end(), [](const Stamped& a, const Stamped& b) { return a.time < b.time; });
-  const Transitions streamed = convert(kBaseConfig, {write("lz4_chunks.bag", true, sorted)});
+  const Transitions streamed = convert(kBaseConfig, {write("lz4_chunks.bag", rosbag::compression::LZ4, sorted)});
   EXPECT_EQ(streamed.metadata.at("bags_read_via_rosbag_view"), "none (all streamed chunk by chunk)");
-  const Transitions via_view = convert(kBaseConfig, {write("overlapping.bag", false, messages)});
+  const Transitions via_view =
+      convert(kBaseConfig, {write("overlapping.bag", rosbag::compression::Uncompressed, messages)});
   EXPECT_EQ(via_view.metadata.at("bags_read_via_rosbag_view"),
             "overlapping.bag (chunks overlap in time (written out of order))");
-  for (const Transitions* t : {&streamed, &via_view}) {
+  const Transitions bz2 = convert(kBaseConfig, {write("bz2.bag", rosbag::compression::BZ2, sorted)});
+  EXPECT_EQ(bz2.metadata.at("bags_read_via_rosbag_view"), "bz2.bag (bz2-compressed)");
+  for (const Transitions* t : {&streamed, &via_view, &bz2}) {
     ASSERT_EQ(t->rows(), single_chunk.rows());
     EXPECT_EQ(t->observations, single_chunk.observations);
     EXPECT_EQ(t->next_observations, single_chunk.next_observations);

@@ -173,6 +173,12 @@ void BagReader::readIndex() {
     // Chunks in file order must also be in time order for a chunk-by-chunk read to be time-ordered.
     for (size_t i = 1; i < chunks_.size(); ++i)
       if (chunks_[i].start_time < chunks_[i - 1].end_time) view_reason_ = "chunks overlap in time (written out of order)";
+    // A bag is compressed one way throughout (rosbag record --bz2 / --lz4): the first chunk tells.
+    if (!chunks_.empty()) {
+      if (std::fseek(file_, static_cast<long>(chunks_.front().position), SEEK_SET) != 0) fail("cannot seek to a chunk");
+      read_record(fields, data, "first chunk");
+      if (fields["compression"] == "bz2") view_reason_ = "bz2-compressed";
+    }
   }
   if (view_reason_.empty()) return;
 
@@ -292,8 +298,8 @@ bool BagReader::loadNextChunk() {
         decompressed != size)
       fail("cannot decompress the lz4 " + where);
   } else {
-    throw Error(path_ + ": the " + where + " is '" + compression +
-                "'-compressed; only none and lz4 can be streamed (rosbag decompress the bag first)");
+    throw Error(path_ + ": the " + where + " is '" + compression + "'-compressed unlike the first chunk; run "
+                "'rosbag compress --lz4 " + path_ + "' to make the compression uniform");
   }
 
   // the records inside: message data (op 2, conn, time) and connection records, in write order

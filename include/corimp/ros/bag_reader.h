@@ -2,7 +2,8 @@
 // Reads one ROS bag (format 2.0) in record-time order holding one chunk at a time, so memory does
 // not grow with the bag. rosbag::Bag::open instead loads an index entry for every message (about
 // 60 bytes each: hundreds of MB for a multi-GB bag). Bags whose chunks overlap in time (written out
-// of order) or are bz2-compressed are read through rosbag::View, which orders them via that index.
+// of order), bz2-compressed, encrypted or of format 1.2 are read through rosbag::View instead, which
+// orders them via that index.
 
 #include <cstdint>
 #include <cstdio>
