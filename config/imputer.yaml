@@ -50,9 +50,9 @@ rate: 20.0
 stale_after: 0.04
 
 # Float64 input: after the first message of a step, wait at most this long (s) for the other live channels
-# before ticking without them (the latency of a step with a dropped channel). 20 ms tolerates a loaded
+# before ticking without them (the latency of a step with a dropped channel). 10 ms tolerates a loaded
 # machine scheduling sim, dropper and imputer apart. Defaults to 0.25/rate if unspecified.
-max_wait: 0.02
+max_wait: 0.01
 
 # Float64 input: a channel heard from within this many seconds is waited for (up to max_wait) at each step;
 # one silent for longer (a dead link) is not, so the others tick at once. Several periods, so a channel that

@@ -4,10 +4,18 @@
 # halfcheetah, hopper or walker2d (our MJCF models, Gym v3 dynamics). Defaults to halfcheetah if unspecified.
 env: halfcheetah
 
-# The actor. "scripted": the built-in gait a_j(t) = clip(gait_amplitude * sin(2 pi gait_frequency t + 2 pi j / A)
-# + N(0, gait_noise^2), -1, 1) — periodic and correlated across joints, NOT a trained policy; it stands in until
-# SAC policy files (policies/<env>-{medium,expert}.h5) can be loaded. Defaults to scripted if unspecified.
+# The actor: a policy file written by train_agent (e.g. $(find corimp)/policies/halfcheetah-medium.h5; it must
+# fit `env`), or "scripted": the built-in gait a_j(t) = clip(gait_amplitude * sin(2 pi gait_frequency t +
+# 2 pi j / A) + N(0, gait_noise^2), -1, 1) — periodic and correlated across joints, NOT a trained policy; the
+# sim demo uses it because its model is trained on the same gait (scripts/make_gait_model.sh).
+# Defaults to scripted if unspecified.
 policy: scripted
+
+# Policy files: "stochastic" (sampled actions, as D4RL collected its datasets) or "deterministic" (the
+# distribution's mode). Defaults to stochastic if unspecified.
+action_mode: stochastic
+
+# Built-in gait only:
 gait_frequency: 1.5   # Hz of sim time. Defaults to 1.5 if unspecified.
 gait_amplitude: 0.8   # Defaults to 0.8 if unspecified.
 gait_noise: 0.05      # std of the per-step action noise. Defaults to 0.05 if unspecified.

@@ -28,7 +28,9 @@
   <node if="$(arg monitor)" pkg="corimp" type="repair_monitor" name="repair_monitor" output="screen"
         clear_params="true">
     <!-- joints in imputer_node's order; truth from the dropper; table every print_period s (wall clock);
-         output_file "" = none. Defaults: truth/<joint>/command, repaired_effort, 5.0, "". -->
+         output_file "" = none; match_window (s) pairs a repaired message with the truth of its step and must
+         lie between the imputer's max_wait and the step period minus max_wait.
+         Defaults: truth/<joint>/command, repaired_effort, 5.0, "", 0.02. -->
     <rosparam param="joints">[bthigh, bshin, bfoot, fthigh, fshin, ffoot]</rosparam>
     <rosparam param="truth_topics">[truth/bthigh_effort_controller/command, truth/bshin_effort_controller/command,
       truth/bfoot_effort_controller/command, truth/fthigh_effort_controller/command,
@@ -36,5 +38,6 @@
     <param name="repaired_topic" value="repaired_effort"/>
     <param name="print_period" value="$(arg print_period)"/>
     <param name="output_file" value="$(arg monitor_output)"/>
+    <param name="match_window" value="0.02"/>
   </node>
 </launch>

@@ -43,6 +43,7 @@ bool RepairMonitor::loadParams() {
   pnh_.param("truth_topics", truthTopics_, std::vector<std::string>());
   pnh_.param("repaired_topic", repairedTopic_, std::string("repaired_effort"));
   pnh_.param("print_period", printPeriod_, 5.0);
+  pnh_.param("match_window", matchWindow_, 0.02);
   pnh_.param("output_file", outputFile_, std::string());
   const std::string ns = pnh_.getNamespace();
   if (joints_.empty()) {
@@ -51,9 +52,9 @@ bool RepairMonitor::loadParams() {
   }
   if (truthTopics_.empty())
     for (const std::string& joint : joints_) truthTopics_.push_back("truth/" + joint + "/command");
-  if (truthTopics_.size() != joints_.size() || !(printPeriod_ > 0.0)) {
-    ROS_FATAL("%s: param 'truth_topics' has %zu topics for %zu joints, print_period %g must be positive", ns.c_str(),
-              truthTopics_.size(), joints_.size(), printPeriod_);
+  if (truthTopics_.size() != joints_.size() || !(printPeriod_ > 0.0) || !(matchWindow_ > 0.0)) {
+    ROS_FATAL("%s: param 'truth_topics' has %zu topics for %zu joints; print_period %g and match_window %g must be "
+              "positive", ns.c_str(), truthTopics_.size(), joints_.size(), printPeriod_, matchWindow_);
     return false;
   }
   return true;
@@ -62,14 +63,14 @@ bool RepairMonitor::loadParams() {
 bool RepairMonitor::initialize() {
   if (!loadParams()) return false;
   const std::size_t n = joints_.size();
-  truth_.assign(n, 0.0);
-  truthArrived_.assign(n, 0);
+  truth_.assign(n, {});
   lastObserved_.assign(n, 0.0);
   perJoint_.assign(n, RepairErrors{});
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
   for (std::size_t j = 0; j < n; ++j) {
     subscribers_.push_back(nh_.subscribe<std_msgs::Float64>(
-        truthTopics_[j], 10, [this, j](const std_msgs::Float64::ConstPtr& msg) { truthCallback(msg, j); },
+        truthTopics_[j], 10,
+        [this, j](const ros::MessageEvent<const std_msgs::Float64>& event) { truthCallback(event, j); },
         ros::VoidConstPtr(), hints));
   }
   subscribers_.push_back(nh_.subscribe(repairedTopic_, 10, &RepairMonitor::repairedCallback, this, hints));
@@ -77,10 +78,10 @@ bool RepairMonitor::initialize() {
   return true;
 }
 
-void RepairMonitor::truthCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel) {
-  truth_[channel] = msg->data;
-  truthArrived_[channel] = 1;
-  scoreIfReady();
+void RepairMonitor::truthCallback(const ros::MessageEvent<const std_msgs::Float64>& event, std::size_t channel) {
+  truth_[channel][1] = truth_[channel][0];
+  truth_[channel][0] = {event.getMessage()->data, event.getReceiptTime()};
+  scoreComplete(event.getReceiptTime());
 }
 
 void RepairMonitor::repairedCallback(const corimp::RepairedEffort::ConstPtr& msg) {
@@ -89,28 +90,42 @@ void RepairMonitor::repairedCallback(const corimp::RepairedEffort::ConstPtr& msg
                   pnh_.getNamespace().c_str());
     return;
   }
-  // No truth of a new step yet: a second tick for the step just scored (a channel came after max_wait).
-  if (ticks_ > 0 && std::none_of(truthArrived_.begin(), truthArrived_.end(), [](std::uint8_t a) { return a != 0; })) {
+  const ros::Duration window(matchWindow_);
+  if (!pending_.empty() && msg->header.stamp - pending_.back()->header.stamp < window) {
+    pending_.back() = msg;
     ++lateTicks_;
     return;
   }
-  pending_ = msg;
-  scoreIfReady();
+  pending_.push_back(msg);
 }
 
-void RepairMonitor::scoreIfReady() {
-  if (!pending_) return;
-  for (std::uint8_t arrived : truthArrived_)
-    if (!arrived) return;
+void RepairMonitor::scoreComplete(ros::Time now) {
+  const ros::Duration window(matchWindow_);
+  while (!pending_.empty() && now > pending_.front()->header.stamp + window) {
+    score(*pending_.front());
+    pending_.pop_front();
+  }
+}
+
+void RepairMonitor::score(const corimp::RepairedEffort& msg) {
+  const ros::Time deadline = msg.header.stamp + ros::Duration(matchWindow_);
+  const ros::Time earliest = msg.header.stamp - ros::Duration(2.0 * matchWindow_);
+  std::vector<double> truth(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const bool observed = pending_->observed[j];
-    add(perJoint_[j], observed, pending_->effort[j], truth_[j], lastObserved_[j]);
-    add(total_, observed, pending_->effort[j], truth_[j], lastObserved_[j]);
-    if (observed) lastObserved_[j] = pending_->effort[j];
-    truthArrived_[j] = 0;
+    const TruthSample& sample = truth_[j][0].received <= deadline ? truth_[j][0] : truth_[j][1];
+    if (sample.received > deadline || sample.received < earliest) {
+      ++unmatched_;
+      return;
+    }
+    truth[j] = sample.value;
+  }
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const bool observed = msg.observed[j];
+    add(perJoint_[j], observed, msg.effort[j], truth[j], lastObserved_[j]);
+    add(total_, observed, msg.effort[j], truth[j], lastObserved_[j]);
+    if (observed) lastObserved_[j] = msg.effort[j];
   }
   ++ticks_;
-  pending_.reset();
 }
 
 std::string RepairMonitor::table() const {
@@ -133,8 +148,9 @@ std::string RepairMonitor::table() const {
 void RepairMonitor::printTable(const ros::WallTimerEvent&) { print(); }
 
 void RepairMonitor::print() const {
-  std::printf("repair_monitor: %llu ticks scored, %llu late ticks ignored\n%s", static_cast<unsigned long long>(ticks_),
-              static_cast<unsigned long long>(lateTicks_), table().c_str());
+  std::printf("repair_monitor: %llu ticks scored, %llu late ticks ignored, %llu unmatched\n%s",
+              static_cast<unsigned long long>(ticks_), static_cast<unsigned long long>(lateTicks_),
+              static_cast<unsigned long long>(unmatched_), table().c_str());
   std::fflush(stdout);
 }
 
@@ -143,7 +159,7 @@ void RepairMonitor::writeOutput() const {
   std::ofstream out(outputFile_);
   const bool json = outputFile_.size() >= 5 && outputFile_.compare(outputFile_.size() - 5, 5, ".json") == 0;
   if (json) {
-    nlohmann::json doc = {{"ticks", ticks_}, {"late_ticks", lateTicks_}, {"all", toJson(total_)}, {"joints", nlohmann::json::object()}};
+    nlohmann::json doc = {{"ticks", ticks_}, {"late_ticks", lateTicks_}, {"unmatched", unmatched_}, {"all", toJson(total_)}, {"joints", nlohmann::json::object()}};
     for (std::size_t j = 0; j < joints_.size(); ++j) doc["joints"][joints_[j]] = toJson(perJoint_[j]);
     out << doc.dump(2) << "\n";
   } else {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "corimp/rl/policy_file.h"
 #include "corimp/sim/make_env.h"
 
 namespace corimp {
@@ -11,6 +12,7 @@ SimBridge::SimBridge(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
 bool SimBridge::loadParams() {
   pnh_.param("env", envName_, std::string("halfcheetah"));
   pnh_.param("policy", policy_, std::string("scripted"));
+  pnh_.param("action_mode", actionMode_, std::string("stochastic"));
   pnh_.param("seed", seed_, 0);
   pnh_.param("real_time_factor", realTimeFactor_, 1.0);
   pnh_.param("publish_clock", publishClock_, false);
@@ -22,11 +24,12 @@ bool SimBridge::loadParams() {
   pnh_.param("gait_noise", gaitNoise_, 0.05);
 
   const std::string ns = pnh_.getNamespace();
-  if (policy_ != "scripted") {
-    ROS_FATAL("%s: param 'policy' is '%s'; only the built-in 'scripted' gait is available until policy files can be "
-              "loaded (corimp/rl/policy_file.h)", ns.c_str(), policy_.c_str());
+  if (actionMode_ != "stochastic" && actionMode_ != "deterministic") {
+    ROS_FATAL("%s: param 'action_mode' is '%s', expected 'stochastic' or 'deterministic'", ns.c_str(),
+              actionMode_.c_str());
     return false;
   }
+  mode_ = actionMode_ == "stochastic" ? ActionMode::Stochastic : ActionMode::Deterministic;
   if (realTimeFactor_ < 0.0 || steps_ < 0 || gaitNoise_ < 0.0) {
     ROS_FATAL("%s: params real_time_factor (%g), steps (%d) and gait_noise (%g) must not be negative", ns.c_str(),
               realTimeFactor_, steps_, gaitNoise_);
@@ -43,6 +46,17 @@ bool SimBridge::initialize() {
   } catch (const std::exception& e) {
     ROS_FATAL("%s: param 'env': %s", ns.c_str(), e.what());
     return false;
+  }
+  if (policy_ != "scripted") {
+    try {
+      LoadedPolicy loaded = loadPolicyFile(policy_);
+      checkPolicyFitsEnv(loaded, policy_, envName_, env_->observationDim(), env_->actionDim());
+      policyFile_ = std::move(loaded.policy);
+      policyFile_->seedNoise(static_cast<std::uint64_t>(seed_));
+    } catch (const std::exception& e) {
+      ROS_FATAL("%s: param 'policy': %s", ns.c_str(), e.what());
+      return false;
+    }
   }
   const mjModel& m = env_->model();
   for (int i = 0; i < m.nu; ++i) {
@@ -70,8 +84,9 @@ bool SimBridge::initialize() {
   jointStateMsg_.effort.assign(joints_.size(), 0.0);
   std::string names;
   for (const std::string& joint : joints_) names += (names.empty() ? "" : ",") + joint;
-  ROS_INFO("%s: %s (%s) at %g Hz x %g real time, policy %s, seed %d", ns.c_str(), envName_.c_str(), names.c_str(),
-           1.0 / env_->dt(), realTimeFactor_, policy_.c_str(), seed_);
+  ROS_INFO("%s: %s (%s) at %g Hz x %g real time, policy %s (%s), seed %d", ns.c_str(), envName_.c_str(),
+           names.c_str(), 1.0 / env_->dt(), realTimeFactor_, policy_.c_str(),
+           policyFile_ ? actionMode_.c_str() : "built-in gait", seed_);
   return true;
 }
 
@@ -101,15 +116,16 @@ void SimBridge::publishStep(const VectorF& action, double simTime) {
 void SimBridge::run() {
   const double dt = env_->dt();
   std::uint64_t episode = 0;
-  env_->reset(static_cast<std::uint64_t>(seed_));
+  VectorF observation = env_->reset(static_cast<std::uint64_t>(seed_));
   StepResult result;
   const ros::WallTime start = ros::WallTime::now();
   for (int k = 0; ros::ok() && (steps_ == 0 || k < steps_); ++k) {
     const double simTime = (k + 1) * dt;  // /clock must not start at 0, which means "no time yet"
-    const VectorF& action = gait_->act(simTime);
+    const VectorF& action = policyFile_ ? policyFile_->act(observation, mode_) : gait_->act(simTime);
     publishStep(action, simTime);
     env_->step(action, result);
-    if (result.terminated || result.truncated) env_->reset(static_cast<std::uint64_t>(seed_) + ++episode);
+    const bool done = result.terminated || result.truncated;
+    observation = done ? env_->reset(static_cast<std::uint64_t>(seed_) + ++episode) : result.observation;
     if (realTimeFactor_ > 0.0) {
       const ros::WallTime due = start + ros::WallDuration((k + 1) * dt / realTimeFactor_);
       const ros::WallDuration wait = due - ros::WallTime::now();

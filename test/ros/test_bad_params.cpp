@@ -1,29 +1,38 @@
-// Bad params fail at start: an unknown model file, an empty topic list, joints that do not match the
-// model (count or recorded names), a bad missing pattern, an unknown env. Each node process is started
-// here with its params on the test's master and must print one FATAL line and exit non-zero.
+// Node processes at start-up. Bad params fail at start: an unknown model file, an empty topic list,
+// joints that do not match the model (count or recorded names), a bad missing pattern, an unknown env,
+// a policy file that does not fit the env. Each node process is started here with its params on the
+// test's master and must print one FATAL line and exit non-zero. And sim_node drives the env with a
+// policy file (a small actor saved by the test) and exits 0 after `steps`.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
+#include <sensor_msgs/JointState.h>
+
+#include <atomic>
+
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/impute/mean_imputer.h"
+#include "corimp/rl/policy_file.h"
+#include "corimp/rl/tanh_gaussian_actor.h"
 
 namespace corimp {
 namespace {
 
-struct Run {
+struct NodeRun {
   int exitCode = -1;
   std::vector<std::string> fatalLines;
   std::string output;
 };
 
 // Runs `binary` as node `name` (its private params are /<name>/...) and collects its FATAL lines.
-Run runNode(const std::string& binary, const std::string& name) {
-  Run run;
+NodeRun runNode(const std::string& binary, const std::string& name) {
+  NodeRun run;
   const std::string command = binary + " __name:=" + name + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return run;
@@ -37,9 +46,25 @@ Run runNode(const std::string& binary, const std::string& name) {
   return run;
 }
 
-std::string meanModel() {
+std::filesystem::path scratchDir() {
   const auto dir = std::filesystem::temp_directory_path() / ("corimp_test_bad_params_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// A small untrained SAC actor for an env with these dims.
+std::string policyFile(int observationDim, int actionDim) {
+  TanhGaussianActor actor(observationDim, actionDim, {32, 32}, 5);
+  PolicyInfo info;
+  info.algorithm = "sac";
+  info.env = "halfcheetah";
+  const std::string path = (scratchDir() / ("policy_" + std::to_string(observationDim) + ".h5")).string();
+  savePolicyFile(path, actor, info);
+  return path;
+}
+
+std::string meanModel() {
+  const auto dir = scratchDir();
   MeanImputer imputer;
   imputer.fit(MatrixF::Zero(2, 3), ActionMask::Ones(2, 3), MatrixF(2, 0));
   const std::string path = (dir / "mean.h5").string();
@@ -48,7 +73,7 @@ std::string meanModel() {
 }
 
 void expectFatal(const std::string& binary, const std::string& name, const std::string& mentions) {
-  const Run run = runNode(binary, name);
+  const NodeRun run = runNode(binary, name);
   EXPECT_NE(run.exitCode, 0) << name << ":\n" << run.output;
   ASSERT_EQ(run.fatalLines.size(), 1u) << name << ":\n" << run.output;
   EXPECT_NE(run.fatalLines[0].find(mentions), std::string::npos) << run.fatalLines[0];
@@ -105,6 +130,34 @@ TEST(BadParams, DropperUnknownPattern) {
 TEST(BadParams, SimUnknownEnv) {
   ros::param::set("/bad_env/env", std::string("ant"));
   expectFatal(CORIMP_SIM_NODE, "bad_env", "ant");
+}
+
+TEST(BadParams, SimPolicyThatDoesNotFitTheEnv) {
+  const std::string path = policyFile(11, 3);  // Hopper's dims, HalfCheetah's env
+  ros::param::set("/bad_policy/policy", path);
+  expectFatal(CORIMP_SIM_NODE, "bad_policy", path);
+}
+
+TEST(SimNode, DrivesTheEnvWithAPolicyFile) {
+  ros::NodeHandle nh;
+  std::atomic<int> states{0};
+  std::atomic<bool> finite{true};
+  ros::Subscriber sub = nh.subscribe<sensor_msgs::JointState>("/policy_sim/joint_states", 100, [&](const auto& msg) {
+    ++states;
+    for (double e : msg->effort) finite = finite && std::isfinite(e) && std::abs(e) <= 120.0;
+  });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  ros::param::set("/policy_sim/policy", policyFile(17, 6));
+  ros::param::set("/policy_sim/joint_state_topic", std::string("/policy_sim/joint_states"));
+  ros::param::set("/policy_sim/steps", 300);
+  ros::param::set("/policy_sim/real_time_factor", 10.0);  // 300 steps of 0.05 s in 1.5 s
+  const NodeRun run = runNode(CORIMP_SIM_NODE, "policy_sim");
+  spinner.stop();
+  EXPECT_EQ(run.exitCode, 0) << run.output;
+  EXPECT_TRUE(run.fatalLines.empty()) << run.output;
+  EXPECT_GT(states.load(), 100) << "joint_states received while the node ran";
+  EXPECT_TRUE(finite.load()) << "efforts must be finite and within gear x [-1, 1]";
 }
 
 }  // namespace

@@ -31,13 +31,14 @@ class ImputerNode {
   /// param or the model file is unusable.
   bool initialize();
 
+ private:
   /// \name Real-Time Safe Functions (for a model whose realTimeRow() is true)
   ///@{
-  /// Repairs the current channel values and publishes them (roscpp's serialisation allocates inside publish)
+  /// Repairs the current channel values and publishes them. Allocation-free on our side; roscpp's
+  /// serialisation inside publish() allocates, and a log line on a state change does.
   void tick(ros::Time now);
   ///@}
 
- private:
   bool loadParams();
   void effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
   void effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg);

@@ -4,6 +4,8 @@
 #include <ros/ros.h>
 #include <std_msgs/Float64.h>
 
+#include <array>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -27,10 +29,12 @@ struct RepairErrors {
 
 /// \brief Pairs each RepairedEffort with the truth of the same control step and accumulates RepairErrors.
 ///
-/// Truth comes from the dropper's per-joint truth topics (one message per channel per step); the last
-/// repaired message of a step is scored once every truth channel has sent that step's value. A repaired
-/// message that arrives before any truth of the next step is a late second tick of the scored step
-/// (a channel came after max_wait) and is counted, not scored.
+/// Truth comes from the dropper's per-joint truth topics (one Float64 per channel per step, no stamp), so
+/// steps are matched by time: a repaired message stamped s is scored against, per channel, the newest
+/// truth received (transport receipt time) no later than s + match_window, once a truth message received
+/// after s + match_window shows that step is complete. Two repaired messages less than match_window apart
+/// are two ticks of one step (a channel came after max_wait): the later one is scored, the earlier counted
+/// as a late tick. match_window must exceed the imputer's max_wait and stay below the step period.
 class RepairMonitor {
  public:
   RepairMonitor(ros::NodeHandle nh, ros::NodeHandle pnh);
@@ -53,9 +57,11 @@ class RepairMonitor {
 
  private:
   bool loadParams();
-  void truthCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
+  void truthCallback(const ros::MessageEvent<const std_msgs::Float64>& event, std::size_t channel);
   void repairedCallback(const corimp::RepairedEffort::ConstPtr& msg);
-  void scoreIfReady();
+  /// scores every pending repaired message whose step is complete as of truth receipt time `now`
+  void scoreComplete(ros::Time now);
+  void score(const corimp::RepairedEffort& msg);
   void printTable(const ros::WallTimerEvent& event);
 
   ros::NodeHandle nh_;
@@ -66,16 +72,22 @@ class RepairMonitor {
   std::vector<std::string> truthTopics_;
   std::string repairedTopic_;
   double printPeriod_ = 5.0;
+  double matchWindow_ = 0.02;
   std::string outputFile_;
 
-  std::vector<double> truth_;
-  std::vector<std::uint8_t> truthArrived_;
-  std::vector<double> lastObserved_;       ///< per joint, for the hold-last baseline
-  corimp::RepairedEffort::ConstPtr pending_;
+  /// \brief One truth value and when the transport received it.
+  struct TruthSample {
+    double value = 0.0;
+    ros::Time received;
+  };
+  std::vector<std::array<TruthSample, 2>> truth_;  ///< per joint: [0] newest, [1] the one before
+  std::vector<double> lastObserved_;               ///< per joint, for the hold-last baseline
+  std::deque<corimp::RepairedEffort::ConstPtr> pending_;
   std::vector<RepairErrors> perJoint_;
   RepairErrors total_;
   std::uint64_t ticks_ = 0;
   std::uint64_t lateTicks_ = 0;
+  std::uint64_t unmatched_ = 0;  ///< repaired messages with no truth in their window (start-up)
 
   // ---- ROS communication ----
   std::vector<ros::Subscriber> subscribers_;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "corimp/rl/policy.h"
 #include "corimp/ros/scripted_gait.h"
 #include "corimp/sim/mujoco_env.h"
 
@@ -17,7 +18,8 @@ namespace corimp {
 
 /// \brief Steps a MujocoEnv at its control rate and publishes what a ros_control robot would.
 ///
-/// Per control step k (sim time k · dt since start): /clock (if publish_clock), then the policy's action
+/// The actor is a policy file (policies/<env>-{medium,expert}.h5, written by train_agent) or the built-in
+/// ScriptedGait. Per control step k (sim time (k + 1) · dt since start): /clock (if publish_clock), then the policy's action
 /// for joint j on command_topics[j] as std_msgs/Float64 (the normalised action in [-1, 1], as a D4RL
 /// dataset holds it), then sensor_msgs/JointState on joint_state_topic with the actuated joints' position,
 /// velocity and applied torque (gear · action). Episodes restart on termination or after
@@ -41,6 +43,7 @@ class SimBridge {
   // ---- params ----
   std::string envName_;
   std::string policy_;
+  std::string actionMode_;
   int seed_ = 0;
   double realTimeFactor_ = 1.0;
   bool publishClock_ = false;
@@ -52,6 +55,8 @@ class SimBridge {
   double gaitNoise_ = 0.05;
 
   std::unique_ptr<MujocoEnv> env_;
+  std::unique_ptr<Policy> policyFile_;  ///< the loaded policy, or null for the scripted gait
+  ActionMode mode_ = ActionMode::Stochastic;
   std::unique_ptr<ScriptedGait> gait_;
   std::vector<std::string> joints_;
   std::vector<int> qposIndex_, dofIndex_;
