@@ -140,6 +140,7 @@ TEST_F(BagConverterTest, ZeroOrderHoldTakesTheLastMessageAndMasksStaleCommands) 
   EXPECT_EQ(t.metadata.at("bags"), "irregular.bag");
   EXPECT_EQ(t.metadata.at("interpolation"), "zoh");
   EXPECT_EQ(t.metadata.at("messages"), "10");
+  EXPECT_EQ(t.metadata.at("messages_per_topic"), "/a/command:4,/b/command:2,/joint_states:4");
   EXPECT_NE(t.metadata.at("converter_config").find("stale_after: 0.15"), std::string::npos);
 }
 

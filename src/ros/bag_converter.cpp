@@ -572,11 +572,16 @@ class BagConverter::Impl {
     m["bags"] = joined(names);
     std::vector<std::string> via_view;
     for (const auto& reader : readers_)
-      if (reader->usesRosbagView()) via_view.push_back(std::filesystem::path(reader->path()).filename().string() + " (" + reader->viewReason() + ")");
+      if (reader->usesRosbagView())
+        via_view.push_back(std::filesystem::path(reader->path()).filename().string() + " (" + reader->viewReason() +
+                           ")");
     m["bags_read_via_rosbag_view"] = via_view.empty() ? "none (all streamed chunk by chunk)" : joined(via_view, "; ");
     std::vector<std::string> topics;
     for (const auto& [topic, handler] : handlers_) topics.push_back(topic + ":" + TopicHandler::typeName(handler.kind));
     m["topics"] = joined(topics);
+    std::vector<std::string> counts;
+    for (const auto& [topic, handler] : handlers_) counts.push_back(topic + ":" + std::to_string(handler.messages));
+    m["messages_per_topic"] = joined(counts);
     m["rate"] = std::to_string(config_.rate);
     m["interpolation"] = toString(config_.interpolation);
     m["time_source"] = config_.time_source == TimeSource::Header
