@@ -6,30 +6,13 @@
 
 #include "corimp/data/error.h"
 #include "corimp/nn/loss.h"
+#include "offline_networks.h"
 
 namespace corimp {
-namespace {
 
-// Linear(in, h)-ReLU-Linear(h, h)-ReLU-Linear(h, out), PyTorch's default init from `seed`.
-nn::Mlp twoHiddenLayers(int in, int hidden, int out, std::uint64_t seed) {
-  nn::Mlp net(in, seed);
-  net.linear(hidden).relu().linear(hidden).relu().linear(out);
-  return net;
-}
-
-nn::AdamOptions adamWith(float learningRate) {
-  nn::AdamOptions options;
-  options.learning_rate = learningRate;
-  return options;
-}
-
-std::vector<nn::Parameter*> concat(const std::vector<nn::Parameter*>& a, const std::vector<nn::Parameter*>& b) {
-  std::vector<nn::Parameter*> all(a);
-  all.insert(all.end(), b.begin(), b.end());
-  return all;
-}
-
-}  // namespace
+using offline::adamWith;
+using offline::concat;
+using offline::twoHiddenLayers;
 
 Iql::Iql(int stateDim, int actionDim, int batchSize, IqlConfig config, std::uint64_t seed, StateNormalizer normalizer)
     : config_(config),

@@ -5,34 +5,24 @@
 
 #include "corimp/data/error.h"
 #include "corimp/nn/loss.h"
+#include "offline_networks.h"
 
 namespace corimp {
+
+using offline::adamWith;
+using offline::concat;
+
 namespace {
 
-// Linear(s + a, h)-ReLU-Linear(h, h)-ReLU-Linear(h, 1), PyTorch's default init from `seed`.
 nn::Mlp criticNetwork(int stateDim, int actionDim, int hidden, std::uint64_t seed) {
-  nn::Mlp net(stateDim + actionDim, seed);
-  net.linear(hidden).relu().linear(hidden).relu().linear(1);
-  return net;
+  return offline::twoHiddenLayers(stateDim + actionDim, hidden, 1, seed);
 }
 
 // The shape of DeterministicActor's network, for the target actor.
 nn::Mlp actorNetwork(int stateDim, int actionDim, int hidden, std::uint64_t seed) {
-  nn::Mlp net(stateDim, seed);
-  net.linear(hidden).relu().linear(hidden).relu().linear(actionDim).tanh();
+  nn::Mlp net = offline::twoHiddenLayers(stateDim, hidden, actionDim, seed);
+  net.tanh();
   return net;
-}
-
-std::vector<nn::Parameter*> concat(const std::vector<nn::Parameter*>& a, const std::vector<nn::Parameter*>& b) {
-  std::vector<nn::Parameter*> all(a);
-  all.insert(all.end(), b.begin(), b.end());
-  return all;
-}
-
-nn::AdamOptions adamWith(float learningRate) {
-  nn::AdamOptions options;
-  options.learning_rate = learningRate;
-  return options;
 }
 
 }  // namespace
