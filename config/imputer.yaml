@@ -40,8 +40,8 @@ output_command_topics: [bthigh_effort_controller/command, bshin_effort_controlle
                         fshin_effort_controller/command, ffoot_effort_controller/command]
 
 # Control rate the inputs arrive at, in Hz (HalfCheetah: 20). If nothing arrives for 1.5/rate the node ticks
-# on its own (every channel then stale), so a dead link still yields repaired commands. Defaults to 100 if
-# unspecified.
+# on its own (every channel then stale), so a dead link still yields repaired commands; before the first
+# input ever arrives it publishes nothing. Defaults to 100 if unspecified.
 rate: 20.0
 
 # A channel is missing at a tick if its last message is older than this many seconds (or NaN/inf, or absent).

@@ -233,6 +233,9 @@ void ImputerNode::syncTimerCallback(const ros::TimerEvent&) {
 }
 
 void ImputerNode::watchdogCallback(const ros::TimerEvent&) {
+  // Before the first input the node stays silent: the model's guess from all-held zeros is no command
+  // to send a robot that has not been commanded yet.
+  if (ticks_ == 0) return;
   const ros::Time now = ros::Time::now();
   if (!stepPending_ && (now - lastTick_).toSec() >= 1.5 / rate_) {
     lastArrivalWall_ = ros::WallTime::now();

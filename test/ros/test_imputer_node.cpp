@@ -1,8 +1,8 @@
 // ImputerNode end to end on ROS topics, in this process, under a clock the test sets: observed efforts
 // pass through bit-exact on all three outputs, a stale channel and a NaN one get the Mean model's value,
 // a joint absent from a JointState too, a missing set CORIMP was not trained for holds the last value,
-// ticks come from the max_wait window and the watchdog when inputs are late or stop, diagnostics are
-// published, and nothing published is NaN.
+// ticks come from the max_wait window and the watchdog when inputs are late or stop (and not before the
+// first input), diagnostics are published, and nothing published is NaN.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -251,6 +251,10 @@ TEST(ImputerNode, Float64InputsStaleNaNAndWatchdog) {
 
 TEST(ImputerNode, JointStateInputAbsentJoint) {
   Harness h("joint_state_case", meanModel(), {"j0", "j1", "j2"}, "joint_state");
+  // Before any input, the watchdog publishes nothing (no command for a robot not yet commanded).
+  advanceClock(0.05);
+  spinUntil([] { return false; }, 0.05);
+  EXPECT_EQ(h.repairedCount(), 0u);
   // Names in another order, j1 absent: j0 and j2 pass through by name, j1 gets its mean.
   advanceClock(0.01);
   h.publishState({"j2", "other", "j0"}, {-0.3, 9.0, 0.1});

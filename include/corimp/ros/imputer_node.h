@@ -22,7 +22,8 @@ namespace corimp {
 /// /<controller>/command), or the effort field of one sensor_msgs/JointState topic. A tick happens as
 /// soon as every live channel (one heard from within `wait_window`) has sent a new message (Float64),
 /// or on every JointState; if a channel is late, `max_wait` after the first arrival; and,
-/// when nothing arrives at all, from a timer once 1.5 / rate has passed since the last tick. See LiveRepair for what is published per channel.
+/// when nothing arrives at all, from a timer once 1.5 / rate has passed since the last tick (only after
+/// the first input: before it, the node publishes nothing). See LiveRepair for what is published per channel.
 class ImputerNode {
  public:
   ImputerNode(ros::NodeHandle nh, ros::NodeHandle pnh);
