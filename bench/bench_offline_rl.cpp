@@ -152,11 +152,14 @@ int main(int argc, char** argv) {
   int rounds = 3;
   int peerUpdates = 200;
   bool skipPeer = false;
+  bool singleThread = false;
   std::string jsonPath;
   app.add_option("--updates", updates, "updates per timed round on our side")->capture_default_str();
   app.add_option("--rounds", rounds, "timed rounds per configuration (the best is kept)")->capture_default_str();
   app.add_option("--peer-updates", peerUpdates, "updates per timed round on the PyTorch side")->capture_default_str();
   app.add_flag("--no-peer", skipPeer, "skip the PyTorch runs");
+  app.add_flag("--single-thread", singleThread,
+               "only one thread on each side (OpenBLAS 1; torch 1 + OpenBLAS 1): quick, and robust to load per CPU-second");
   app.add_option("--json", jsonPath, "also write the results as JSON here");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -166,7 +169,8 @@ int main(int argc, char** argv) {
     const char* names[2] = {"td3bc", "iql"};
     nlohmann::json result = {{"td3bc_gflop_per_update", flops[0] / 1e9}, {"iql_gflop_per_update", flops[1] / 1e9}};
     double ours[2] = {0.0, 0.0}, oursCpu[2] = {0.0, 0.0};
-    for (const int threads : {1, 2}) {
+    const std::vector<int> ourThreads = singleThread ? std::vector<int>{1} : std::vector<int>{1, 2};
+    for (const int threads : ourThreads) {
       openblas_set_num_threads(threads);
       const double gemm = gemmGflops(50);
       std::printf("OpenBLAS %d thread(s): cblas_sgemm 256^3 %.1f GFLOP/s\n", threads, gemm);
@@ -196,7 +200,9 @@ int main(int argc, char** argv) {
     if (!skipPeer) {
       double peerBest[2] = {0.0, 0.0}, peerCpu[2] = {0.0, 0.0};
       std::string peerBestConfig[2];
-      for (const auto& [torchThreads, blasThreads] : std::vector<std::pair<int, int>>{{1, 2}, {2, 1}, {1, 1}}) {
+      const std::vector<std::pair<int, int>> peerThreads =
+          singleThread ? std::vector<std::pair<int, int>>{{1, 1}} : std::vector<std::pair<int, int>>{{1, 2}, {2, 1}, {1, 1}};
+      for (const auto& [torchThreads, blasThreads] : peerThreads) {
         const nlohmann::json peer = runPeer(CORIMP_BENCH_DIR "/peer_offline_rl_torch.py", peerUpdates, torchThreads,
                                             blasThreads);
         const std::string config =
