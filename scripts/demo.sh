@@ -2,7 +2,7 @@
 # The README's demo command: installs dependencies, builds, then runs corimp's main job on data it makes
 # itself — a HalfCheetah dataset rolled out in MuJoCo by the committed medium policy, two action channels
 # dropped at rate 0.5 (the paper's protocol), repaired by every imputer, RMSE table printed — followed by
-# the live ROS demo (sim -> channel dropper -> imputer_node -> monitor) when it is built.
+# the live ROS demo (sim -> channel dropper -> imputer_node -> monitor) with its RMSE table.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
@@ -27,8 +27,6 @@ echo "== 4. repair with every imputer, RMSE over the dropped entries"
 "$bin/impute_dataset" "$work/corrupt.hdf5" "$work/repaired.hdf5" --method all --truth "$work/halfcheetah-medium.hdf5" \
   --model-dir "$work/models" --json "$work/rmse.json"
 
-if [ -x "$root/scripts/sim_demo.sh" ] && [ -x "$build/devel/lib/corimp/imputer_node" ]; then
-  echo "== 5. live repair on ROS: sim_node -> channel_dropper_node -> imputer_node -> repair_monitor"
-  BUILD_DIR="$build" MODEL="$work/models/corimp.h5" "$root/scripts/sim_demo.sh"
-fi
+echo "== 5. live repair on ROS: sim_node -> channel_dropper_node -> imputer_node -> repair_monitor (30 s)"
+BUILD_DIR="$build" "$root/scripts/sim_demo.sh" 30
 echo "demo outputs in $work"
