@@ -8,6 +8,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
 work="${DEMO_DIR:-$root/runs/demo}"
 rows="${DEMO_ROWS:-100000}"
+epochs="${DEMO_EPOCHS:-100}"  # CORIMP's epoch cap; the paper's other settings (2x1024, patience 35) stay
 "$root/scripts/setup.sh"
 mkdir -p "$build" "$work"
 BUILD_DIR="$build" "$root/scripts/build.sh" all
@@ -23,9 +24,9 @@ echo "== 2. drop 2 action channels at rate 0.5 (block pattern, as in the paper)"
 echo "== 3. distance correlation between action dims (complete rows)"
 "$bin/dcor_matrix" "$work/corrupt.hdf5" --csv "$work/dcor.csv"
 
-echo "== 4. repair with every imputer, RMSE over the dropped entries"
+echo "== 4. repair with every imputer, RMSE over the dropped entries (CORIMP capped at $epochs epochs)"
 "$bin/impute_dataset" "$work/corrupt.hdf5" "$work/repaired.hdf5" --method all --truth "$work/halfcheetah-medium.hdf5" \
-  --model-dir "$work/models" --json "$work/rmse.json"
+  --max-epochs "$epochs" --model-dir "$work/models" --json "$work/rmse.json"
 
 echo "== 5. live repair on ROS: sim_node -> channel_dropper_node -> imputer_node -> repair_monitor (30 s)"
 BUILD_DIR="$build" "$root/scripts/sim_demo.sh" 30
