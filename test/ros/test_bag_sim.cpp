@@ -7,6 +7,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/JointState.h>
+#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <filesystem>
@@ -27,11 +28,18 @@ struct Rollout {
   std::vector<VectorF> qpos, qvel, action, torque;
 };
 
+/// sim_node's run with the config the launch file gives it (config/sim.yaml), replayed offline
 Rollout rollOut(int steps) {
+  const YAML::Node sim = YAML::LoadFile(CORIMP_SOURCE_DIR "/config/sim.yaml");
+  const auto value = [&](const char* key, double fallback) { return sim[key] ? sim[key].as<double>() : fallback; };
+  EXPECT_EQ(sim["env"].as<std::string>("halfcheetah"), "halfcheetah") << "the converter configs are HalfCheetah's";
+  EXPECT_EQ(sim["policy"].as<std::string>("scripted"), "scripted") << "this rollout replays the scripted gait";
+  const auto seed = static_cast<std::uint64_t>(value("seed", 0));
   auto env = makeEnv("halfcheetah");
-  ScriptedGait gait(env->actionDim(), 1.5, 0.8, 0.05, 0);  // config/sim.yaml
+  ScriptedGait gait(env->actionDim(), value("gait_frequency", 1.5), value("gait_amplitude", 0.8),
+                    value("gait_noise", 0.05), seed);
   const mjModel& m = env->model();
-  env->reset(0);
+  env->reset(seed);
   Rollout rollout;
   StepResult result;
   for (int k = 0; k < steps; ++k) {
