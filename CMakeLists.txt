@@ -87,6 +87,9 @@ add_custom_command(TARGET bag_to_hdf5 POST_BUILD
           ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/bag_to_hdf5)
 # ---- rl / sac ----
 corimp_tool(train_agent      corimp_sim)
+corimp_tool(evaluate_policy  corimp_sim)
+corimp_tool(make_dataset     corimp_sim)
+target_compile_definitions(make_dataset PRIVATE CORIMP_POLICIES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/policies")
 
 # ---- nodes ----
 corimp_node(imputer_node)

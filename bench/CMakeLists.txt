@@ -20,6 +20,11 @@ corimp_bench(bench_imputers  corimp_core)  # driven by run_imputer_bench.py (sci
 # ---- sim ----
 corimp_bench(bench_env_steps  corimp_sim)
 
+# ---- rl / sac ----
+corimp_bench(bench_sac_update    corimp_core)  # runs peer_sac_torch.py (PyTorch side) itself
+target_compile_definitions(bench_sac_update PRIVATE CORIMP_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+corimp_bench(bench_make_dataset  corimp_sim)
+
 # ---- ros bags ----
 corimp_bench(bench_bag_to_hdf5  corimp_core ${catkin_LIBRARIES})  # runs bag_to_hdf5 and peer_bag_to_hdf5.py
 target_include_directories(bench_bag_to_hdf5 PRIVATE ${catkin_INCLUDE_DIRS})

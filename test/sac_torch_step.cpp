@@ -2,59 +2,17 @@
 // two updates on the script's batch with the script's Gaussian noise, and writes every parameter,
 // gradient and loss for the script to compare with its rlkit-style PyTorch SAC.
 //
-// File format (both ways), as nn_torch_step: uint32 count, then per array: uint32 name length,
-// name, uint32 rows, uint32 cols, rows*cols float32 row-major, little-endian.
-#include <cstdint>
-#include <fstream>
+// Arrays are exchanged in test/array_file.h's format.
 #include <iostream>
-#include <map>
 #include <string>
 
-#include "corimp/data/error.h"
+#include "array_file.h"
 #include "corimp/rl/sac.h"
 
 namespace {
 
-using corimp::Error;
 using corimp::MatrixF;
-using Arrays = std::map<std::string, MatrixF>;
-
-std::uint32_t readWord(std::istream& in) {
-  std::uint32_t word = 0;
-  in.read(reinterpret_cast<char*>(&word), sizeof word);
-  return word;
-}
-
-Arrays readArrays(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open");
-  Arrays arrays;
-  const std::uint32_t count = readWord(in);
-  for (std::uint32_t i = 0; i < count; ++i) {
-    std::string name(readWord(in), '\0');
-    in.read(name.data(), static_cast<std::streamsize>(name.size()));
-    const std::uint32_t rows = readWord(in), cols = readWord(in);
-    MatrixF values(rows, cols);
-    in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(float)));
-    arrays[name] = values;
-  }
-  if (!in) throw Error(path + ": truncated");
-  return arrays;
-}
-
-void writeArrays(const std::string& path, const Arrays& arrays) {
-  std::ofstream out(path, std::ios::binary);
-  auto word = [&](std::uint32_t value) { out.write(reinterpret_cast<const char*>(&value), sizeof value); };
-  word(static_cast<std::uint32_t>(arrays.size()));
-  for (const auto& [name, values] : arrays) {
-    word(static_cast<std::uint32_t>(name.size()));
-    out.write(name.data(), static_cast<std::streamsize>(name.size()));
-    word(static_cast<std::uint32_t>(values.rows()));
-    word(static_cast<std::uint32_t>(values.cols()));
-    out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(float)));
-  }
-  if (!out) throw Error(path + ": cannot write");
-}
+using corimp::test::Arrays;
 
 int scalarInt(const Arrays& arrays, const std::string& name) { return static_cast<int>(arrays.at(name)(0, 0)); }
 
@@ -72,7 +30,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const Arrays in = readArrays(argv[1]);
+    const Arrays in = corimp::test::readArrays(argv[1]);
     const int stateDim = scalarInt(in, "state_dim"), actionDim = scalarInt(in, "action_dim");
     const int hidden = scalarInt(in, "hidden");
     corimp::SacConfig config;
@@ -114,7 +72,7 @@ int main(int argc, char** argv) {
         if (name.compare(0, 5, "adam/") != 0) out[prefix + "updated/" + name] = array;
       }
     }
-    writeArrays(argv[2], out);
+    corimp::test::writeArrays(argv[2], out);
   } catch (const std::exception& e) {
     std::cerr << "sac_torch_step: error: " << e.what() << "\n";
     return 1;

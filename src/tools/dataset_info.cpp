@@ -1,8 +1,10 @@
 // dataset_info FILE: rows, dims, episodes, returns and missing actions per dimension of a D4RL file.
+#include <algorithm>
 #include <cstdio>
 
 #include "corimp/data/dataset_summary.h"
 #include "corimp/data/hdf5_dataset.h"
+#include "corimp/metrics/d4rl_score.h"
 #include "tool_support.h"
 
 int main(int argc, char** argv) {
@@ -19,6 +21,13 @@ int main(int argc, char** argv) {
                 long(s.action_dim));
     std::printf("  episodes %ld (terminals %ld, timeouts %ld)  return mean %.2f std %.2f min %.2f max %.2f\n",
                 s.episodes, s.terminals, s.timeouts, s.return_mean, s.return_std, s.return_min, s.return_max);
+    // The D4RL score is linear in the return, so the normalised mean is the mean's normalisation.
+    const auto env = data.metadata.find("env");
+    const std::vector<std::string> tasks = corimp::d4rlTasks();
+    const bool scored = env != data.metadata.end() && s.episodes > 0 &&
+                        std::find(tasks.begin(), tasks.end(), env->second) != tasks.end();
+    const double normalized = scored ? corimp::d4rlNormalizedScore(env->second, s.return_mean) : 0.0;
+    if (scored) std::printf("  D4RL-normalised episode return (%s) mean %.1f\n", env->second.c_str(), normalized);
     std::printf("  action mask: %s  complete rows %ld (%.1f%%)\n",
                 report.had_mask ? "from file" : ("--missing-as " + missing_as).c_str(), s.complete_rows,
                 s.rows ? 100.0 * s.complete_rows / s.rows : 0.0);
@@ -32,6 +41,7 @@ int main(int argc, char** argv) {
       nlohmann::json json = s.toJson();
       json["file"] = path;
       json["metadata"] = data.metadata;
+      if (scored) json["return_normalized_mean"] = normalized;
       corimp::tools::writeJson(json_path, json);
     }
   });

@@ -1,0 +1,82 @@
+#!/usr/bin/python3
+"""Copies the D4RL-style behaviour policies out of SAC runs into policies/:
+
+    scripts/pick_policies.py --runs runs --bin build/bin [--envs halfcheetah hopper walker2d]
+
+For each env's run (RUNS/sac-<env>-s0): the snapshot with the best deterministic evaluation becomes
+policies/<env>-expert.h5; the earlier snapshot whose evaluation return is closest to one third of
+that return becomes policies/<env>-medium.h5 (D4RL: "a policy trained to approximately 1/3 the
+performance of the expert"). Both are re-scored with evaluate_policy (10 episodes, seed 0,
+deterministic and stochastic), the run's curve.csv is copied to policies/curves/<env>.csv, its
+checkpoint.h5 (networks + optimisers, no replay buffer) to policies/checkpoints/<env>.h5, and
+policies/selection.json records what was picked and the scores."""
+import argparse
+import csv
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+
+
+def read_curve(path):
+    with open(path, newline="") as f:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def score(bin_dir, env, policy, stochastic):
+    with tempfile.TemporaryDirectory() as work:
+        command = [os.path.join(bin_dir, "evaluate_policy"), "--env", env, "--policy", policy, "--episodes", "10",
+                   "--seed", "0", "--json", os.path.join(work, "eval.json")]
+        if stochastic:
+            command.append("--stochastic")
+        subprocess.run(command, check=True, capture_output=True, text=True)
+        result = json.load(open(os.path.join(work, "eval.json")))
+    return {"return_mean": result["mean_return"], "return_std": result["std_return"],
+            "normalized_mean": result["mean_normalized"], "normalized_std": result["std_normalized"]}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--runs", required=True)
+    parser.add_argument("--bin", required=True)
+    parser.add_argument("--policies", default=os.path.join(os.path.dirname(__file__), "..", "policies"))
+    parser.add_argument("--envs", nargs="+", default=["halfcheetah", "hopper", "walker2d"])
+    args = parser.parse_args()
+    os.makedirs(os.path.join(args.policies, "curves"), exist_ok=True)
+    os.makedirs(os.path.join(args.policies, "checkpoints"), exist_ok=True)
+    selection_path = os.path.join(args.policies, "selection.json")
+    selection = json.load(open(selection_path)) if os.path.exists(selection_path) else {}
+    for env in args.envs:
+        run = os.path.join(args.runs, f"sac-{env}-s0")
+        curve = read_curve(os.path.join(run, "curve.csv"))
+        snapshots = [row for row in curve
+                     if os.path.exists(os.path.join(run, "snapshots", f"actor_{int(row['step']):09d}.h5"))]
+        expert = max(snapshots, key=lambda row: row["eval_return_mean"])
+        target = expert["eval_return_mean"] / 3.0
+        earlier = [row for row in snapshots if row["step"] < expert["step"]] or [expert]
+        medium = min(earlier, key=lambda row: abs(row["eval_return_mean"] - target))
+        entry = {"run": run, "steps_trained": int(curve[-1]["step"]), "curve_rows": len(curve)}
+        for quality, row in (("expert", expert), ("medium", medium)):
+            source = os.path.join(run, "snapshots", f"actor_{int(row['step']):09d}.h5")
+            destination = os.path.join(args.policies, f"{env}-{quality}.h5")
+            shutil.copyfile(source, destination)
+            entry[quality] = {"step": int(row["step"]), "training_eval_return": row["eval_return_mean"],
+                              "training_eval_normalized": row["eval_normalized_mean"],
+                              "deterministic": score(args.bin, env, destination, False),
+                              "stochastic": score(args.bin, env, destination, True)}
+        shutil.copyfile(os.path.join(run, "curve.csv"), os.path.join(args.policies, "curves", f"{env}.csv"))
+        shutil.copyfile(os.path.join(run, "checkpoint.h5"), os.path.join(args.policies, "checkpoints", f"{env}.h5"))
+        selection[env] = entry
+        print(f"{env}: trained {entry['steps_trained']} steps; expert = step {expert['step']:.0f} "
+              f"(det {entry['expert']['deterministic']['normalized_mean']:.1f}, "
+              f"stoch {entry['expert']['stochastic']['normalized_mean']:.1f}); medium = step {medium['step']:.0f} "
+              f"(det {entry['medium']['deterministic']['normalized_mean']:.1f}, "
+              f"stoch {entry['medium']['stochastic']['normalized_mean']:.1f})")
+    with open(selection_path, "w") as f:
+        json.dump(selection, f, indent=2)
+        f.write("\n")
+
+
+if __name__ == "__main__":
+    main()
