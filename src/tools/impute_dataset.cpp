@@ -159,6 +159,7 @@ int main(int argc, char** argv) {
                              {"context", context_kind}, {"test_rmse", r.test_rmse}};
       }
       results.push_back(row);
+      std::fflush(stdout);  // one row per method as it finishes, also when stdout is a file
     }
     if (!json_path.empty()) corimp::tools::writeJson(json_path, {{"in", in}, {"truth", truth_path}, {"results", results}});
   });
