@@ -22,6 +22,7 @@ find_package(mujoco REQUIRED)
 # OpenBLAS directly (not the libblas.so alternative) so cblas_sgemm is always the optimised one.
 find_library(OPENBLAS_LIBRARY NAMES openblas REQUIRED)
 find_path(OPENBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas-pthread openblas REQUIRED)
+find_package(OpenMP REQUIRED)  # threads of our own GEMM (nn/sgemm.cpp)
 
 add_message_files(FILES RepairedEffort.msg)
 generate_messages(DEPENDENCIES std_msgs)
@@ -38,6 +39,7 @@ add_library(corimp_core ${CORE_SOURCES})
 target_include_directories(corimp_core PUBLIC include ${HDF5_INCLUDE_DIRS} ${OPENBLAS_INCLUDE_DIR})
 target_link_libraries(corimp_core PUBLIC Eigen3::Eigen ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
                       ${OPENBLAS_LIBRARY} nanoflann::nanoflann nlohmann_json::nlohmann_json)
+target_link_libraries(corimp_core PRIVATE OpenMP::OpenMP_CXX)
 set_target_properties(corimp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- corimp_sim: MuJoCo environments behind the rl/Env interface --------------------------------

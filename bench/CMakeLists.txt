@@ -11,6 +11,7 @@ target_compile_definitions(bench_hdf5_io PRIVATE CORIMP_BENCH_DIR="${CMAKE_CURRE
 corimp_bench(bench_dcor     corimp_core)  # numpy's O(n^2) definition as the peer
 
 # ---- nn / corimp ----
+corimp_bench(bench_sgemm  corimp_core)  # our GEMM against cblas_sgemm, same run
 corimp_bench(bench_corimp_train  corimp_core)  # runs peer_corimp_torch.py (PyTorch side) itself
 target_compile_definitions(bench_corimp_train PRIVATE CORIMP_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

@@ -27,6 +27,7 @@ corimp_pytest(check_h5py_roundtrip)
 corimp_pytest(check_tools_errors)
 
 # ---- nn / corimp ----
+corimp_gtest(test_sgemm            corimp_core)
 corimp_gtest(test_nn_layers        corimp_core)
 corimp_gtest(test_corimp_imputer   corimp_core)
 # nn_torch_step: the C++ side of check_nn_torch.py (Adam and training steps compared with PyTorch).

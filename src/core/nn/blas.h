@@ -1,9 +1,8 @@
 #pragma once
-// Private to nn/: the OpenBLAS GEMM on Eigen row-major blocks, and growable scratch buffers.
-
-#include <cblas.h>
+// Private to nn/: GEMM on Eigen row-major blocks, and growable scratch buffers.
 
 #include "corimp/nn/layer.h"
+#include "corimp/nn/sgemm.h"
 
 namespace corimp::nn {
 
@@ -11,11 +10,8 @@ namespace corimp::nn {
 /// contiguous rows (Eigen::Ref of a MatrixF, a Map or a block of whole rows).
 inline void gemm(const ConstMatrixRef& a, bool transposeA, const ConstMatrixRef& b, bool transposeB, MatrixRef c,
                  float beta = 0.0f) {
-  const auto k = static_cast<blasint>(transposeA ? a.rows() : a.cols());
-  cblas_sgemm(CblasRowMajor, transposeA ? CblasTrans : CblasNoTrans, transposeB ? CblasTrans : CblasNoTrans,
-              static_cast<blasint>(c.rows()), static_cast<blasint>(c.cols()), k, 1.0f, a.data(),
-              static_cast<blasint>(a.outerStride()), b.data(), static_cast<blasint>(b.outerStride()), beta, c.data(),
-              static_cast<blasint>(c.outerStride()));
+  sgemm(transposeA, transposeB, c.rows(), c.cols(), transposeA ? a.rows() : a.cols(), a.data(), a.outerStride(),
+        b.data(), b.outerStride(), beta, c.data(), c.outerStride());
 }
 
 /// The first rows x cols entries of `buffer` as a matrix, growing `buffer` only when it is too small,

@@ -1,0 +1,229 @@
+#include "corimp/nn/sgemm.h"
+
+#include <cblas.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#ifdef __AVX512F__
+#include <immintrin.h>
+#include <omp.h>
+#endif
+
+namespace corimp::nn {
+
+void sgemmBlas(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k,
+               const float* a, std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c,
+               std::ptrdiff_t ldc) {
+  cblas_sgemm(CblasRowMajor, transposeA ? CblasTrans : CblasNoTrans, transposeB ? CblasTrans : CblasNoTrans,
+              static_cast<blasint>(m), static_cast<blasint>(n), static_cast<blasint>(k), 1.0f, a,
+              static_cast<blasint>(lda), b, static_cast<blasint>(ldb), beta, c, static_cast<blasint>(ldc));
+}
+
+#ifndef __AVX512F__
+
+void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, const float* a,
+           std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc) {
+  sgemmBlas(transposeA, transposeB, m, n, k, a, lda, b, ldb, beta, c, ldc);
+}
+
+#else
+
+namespace {
+
+// Register tile: 12 rows x 32 columns = 24 zmm accumulators, plus 2 for the B row; the A value is a
+// broadcast operand of the FMA itself. Cache blocks (BLIS naming): a KC x NR sliver of B (32 KiB) stays
+// in L1 while MC x KC of A (96 KiB) streams from L2; the packed KC x NC panel of B lives in L3.
+constexpr std::ptrdiff_t kMr = 12;
+constexpr std::ptrdiff_t kNr = 32;
+constexpr std::ptrdiff_t kKc = 256;
+constexpr std::ptrdiff_t kMc = 8 * kMr;
+constexpr std::ptrdiff_t kNc = 2048;
+
+// Below this many rows packing B costs as much as the product, and below this many columns most of the
+// 32-wide register tile would be padding: leave such products to BLAS (its GEMV-like paths).
+constexpr std::ptrdiff_t kMinRows = 8;
+constexpr std::ptrdiff_t kMinCols = 16;
+// Below this many multiply-adds a second thread costs more than it saves.
+constexpr double kMinParallelWork = 4.0e6;
+
+struct Operand {
+  const float* data;
+  std::ptrdiff_t ld;
+  bool transposed;
+};
+
+// Packs op(B)[k0:k0+kc, j0:j0+nc] as ceil(nc/NR) slivers, each kc rows of NR contiguous values,
+// zero-padded past nc. Slivers [first, last) only, so threads can share the work.
+void packB(const Operand& b, std::ptrdiff_t k0, std::ptrdiff_t kc, std::ptrdiff_t j0, std::ptrdiff_t nc,
+           std::ptrdiff_t first, std::ptrdiff_t last, float* out) {
+  for (std::ptrdiff_t s = first; s < last; ++s) {
+    float* dst = out + s * kc * kNr;
+    const std::ptrdiff_t j = j0 + s * kNr;
+    const std::ptrdiff_t width = std::min(kNr, j0 + nc - j);
+    if (!b.transposed) {
+      const __mmask16 lo = width >= 16 ? 0xFFFF : static_cast<__mmask16>((1u << width) - 1u);
+      const __mmask16 hi = width >= 32 ? 0xFFFF : width > 16 ? static_cast<__mmask16>((1u << (width - 16)) - 1u) : 0;
+      for (std::ptrdiff_t p = 0; p < kc; ++p) {
+        const float* src = b.data + (k0 + p) * b.ld + j;
+        _mm512_store_ps(dst + p * kNr, _mm512_maskz_loadu_ps(lo, src));
+        _mm512_store_ps(dst + p * kNr + 16, _mm512_maskz_loadu_ps(hi, src + 16));
+      }
+    } else {
+      // op(B)[p][j] = b[j][p]: read each source row contiguously, write it down a column of the sliver.
+      for (std::ptrdiff_t q = 0; q < kNr; ++q) {
+        if (q < width) {
+          const float* src = b.data + (j + q) * b.ld + k0;
+          for (std::ptrdiff_t p = 0; p < kc; ++p) dst[p * kNr + q] = src[p];
+        } else {
+          for (std::ptrdiff_t p = 0; p < kc; ++p) dst[p * kNr + q] = 0.0f;
+        }
+      }
+    }
+  }
+}
+
+// Packs op(A)[i0:i0+mc, k0:k0+kc] as ceil(mc/MR) slivers, each kc columns of MR contiguous values,
+// zero-padded past mc.
+void packA(const Operand& a, std::ptrdiff_t i0, std::ptrdiff_t mc, std::ptrdiff_t k0, std::ptrdiff_t kc, float* out) {
+  for (std::ptrdiff_t s = 0; s * kMr < mc; ++s) {
+    float* dst = out + s * kc * kMr;
+    const std::ptrdiff_t i = i0 + s * kMr;
+    const std::ptrdiff_t height = std::min(kMr, i0 + mc - i);
+    if (a.transposed) {
+      // op(A)[i][p] = a[p][i]: MR contiguous values per column.
+      for (std::ptrdiff_t p = 0; p < kc; ++p) {
+        const float* src = a.data + (k0 + p) * a.ld + i;
+        for (std::ptrdiff_t r = 0; r < kMr; ++r) dst[p * kMr + r] = r < height ? src[r] : 0.0f;
+      }
+    } else {
+      for (std::ptrdiff_t r = 0; r < kMr; ++r) {
+        if (r < height) {
+          const float* src = a.data + (i + r) * a.ld + k0;
+          for (std::ptrdiff_t p = 0; p < kc; ++p) dst[p * kMr + r] = src[p];
+        } else {
+          for (std::ptrdiff_t p = 0; p < kc; ++p) dst[p * kMr + r] = 0.0f;
+        }
+      }
+    }
+  }
+}
+
+// c[0:rows, 0:cols] = beta * c + (packed A sliver) * (packed B sliver). beta == 0 never reads c.
+inline void kernel(std::ptrdiff_t kc, const float* __restrict ap, const float* __restrict bp, float* c,
+                   std::ptrdiff_t ldc, std::ptrdiff_t rows, std::ptrdiff_t cols, float beta) {
+  __m512 acc[kMr][2];
+#pragma GCC unroll 12
+  for (int r = 0; r < kMr; ++r) acc[r][0] = acc[r][1] = _mm512_setzero_ps();
+  for (std::ptrdiff_t p = 0; p < kc; ++p) {
+    const __m512 b0 = _mm512_load_ps(bp);
+    const __m512 b1 = _mm512_load_ps(bp + 16);
+#pragma GCC unroll 12
+    for (int r = 0; r < kMr; ++r) {
+      const __m512 av = _mm512_set1_ps(ap[r]);
+      acc[r][0] = _mm512_fmadd_ps(av, b0, acc[r][0]);
+      acc[r][1] = _mm512_fmadd_ps(av, b1, acc[r][1]);
+    }
+    ap += kMr;
+    bp += kNr;
+  }
+  const __mmask16 lo = cols >= 16 ? 0xFFFF : static_cast<__mmask16>((1u << cols) - 1u);
+  const __mmask16 hi = cols >= 32 ? 0xFFFF : cols > 16 ? static_cast<__mmask16>((1u << (cols - 16)) - 1u) : 0;
+  const __m512 betav = _mm512_set1_ps(beta);
+#pragma GCC unroll 12
+  for (int r = 0; r < kMr; ++r) {
+    if (r >= rows) break;
+    float* row = c + r * ldc;
+    __m512 v0 = acc[r][0];
+    __m512 v1 = acc[r][1];
+    if (beta != 0.0f) {
+      v0 = _mm512_fmadd_ps(betav, _mm512_maskz_loadu_ps(lo, row), v0);
+      v1 = _mm512_fmadd_ps(betav, _mm512_maskz_loadu_ps(hi, row + 16), v1);
+    }
+    _mm512_mask_storeu_ps(row, lo, v0);
+    _mm512_mask_storeu_ps(row + 16, hi, v1);
+  }
+}
+
+// Grow-only 64-byte-aligned scratch, one per thread, so steady-state calls never allocate.
+float* threadScratch(std::vector<float>& buffer, std::ptrdiff_t floats) {
+  const auto needed = static_cast<std::size_t>(floats + 16);
+  if (buffer.size() < needed) buffer.resize(needed);
+  auto address = reinterpret_cast<std::uintptr_t>(buffer.data());
+  return reinterpret_cast<float*>((address + 63) & ~std::uintptr_t{63});
+}
+
+float* packedBBuffer() {
+  thread_local std::vector<float> buffer;
+  return threadScratch(buffer, kKc * kNc);
+}
+
+float* packedABuffer() {
+  thread_local std::vector<float> buffer;
+  return threadScratch(buffer, kMc * kKc);
+}
+
+// One thread's share of C = op(A) op(B) + beta C: rows [rowBegin, rowEnd), for every (jc, pc) block.
+// With several threads the B panel is packed cooperatively; the barriers keep the panel stable while
+// anyone still multiplies with it.
+void runBlocks(const Operand& a, const Operand& b, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, float beta,
+               float* c, std::ptrdiff_t ldc, float* panelB, int thread, int threads) {
+  const std::ptrdiff_t rowsPerThread = ((m + threads - 1) / threads + kMr - 1) / kMr * kMr;
+  const std::ptrdiff_t rowBegin = std::min(m, thread * rowsPerThread);
+  const std::ptrdiff_t rowEnd = std::min(m, rowBegin + rowsPerThread);
+  float* packedA = packedABuffer();
+  for (std::ptrdiff_t jc = 0; jc < n; jc += kNc) {
+    const std::ptrdiff_t nc = std::min(kNc, n - jc);
+    const std::ptrdiff_t slivers = (nc + kNr - 1) / kNr;
+    for (std::ptrdiff_t pc = 0; pc < k; pc += kKc) {
+      const std::ptrdiff_t kc = std::min(kKc, k - pc);
+      const float blockBeta = pc == 0 ? beta : 1.0f;
+      const std::ptrdiff_t share = (slivers + threads - 1) / threads;
+      packB(b, pc, kc, jc, nc, std::min(slivers, thread * share), std::min(slivers, (thread + 1) * share), panelB);
+      if (threads > 1) {
+#pragma omp barrier
+      }
+      for (std::ptrdiff_t ic = rowBegin; ic < rowEnd; ic += kMc) {
+        const std::ptrdiff_t mc = std::min(kMc, rowEnd - ic);
+        packA(a, ic, mc, pc, kc, packedA);
+        for (std::ptrdiff_t s = 0; s < slivers; ++s) {
+          const std::ptrdiff_t cols = std::min(kNr, nc - s * kNr);
+          for (std::ptrdiff_t ir = 0; ir < mc; ir += kMr) {
+            kernel(kc, packedA + ir * kc, panelB + s * kc * kNr, c + (ic + ir) * ldc + jc + s * kNr, ldc,
+                   std::min(kMr, mc - ir), cols, blockBeta);
+          }
+        }
+      }
+      if (threads > 1) {
+#pragma omp barrier
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, const float* a,
+           std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc) {
+  if (m <= 0 || n <= 0) return;
+  if (m < kMinRows || n < kMinCols || k <= 0) {
+    sgemmBlas(transposeA, transposeB, m, n, k, a, lda, b, ldb, beta, c, ldc);
+    return;
+  }
+  const Operand opA{a, lda, transposeA};
+  const Operand opB{b, ldb, transposeB};
+  float* panelB = packedBBuffer();
+  const double work = static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
+  const int threads = work < kMinParallelWork ? 1 : std::max(1, std::min(openblas_get_num_threads(), 64));
+  if (threads == 1) {
+    runBlocks(opA, opB, m, n, k, beta, c, ldc, panelB, 0, 1);
+    return;
+  }
+#pragma omp parallel num_threads(threads)
+  runBlocks(opA, opB, m, n, k, beta, c, ldc, panelB, omp_get_thread_num(), omp_get_num_threads());
+}
+
+#endif
+
+}  // namespace corimp::nn

@@ -1,0 +1,138 @@
+// Our GEMM (nn/sgemm) against a double-precision reference on every transpose combination and the
+// shapes that hit its edges: partial register tiles (m, n not multiples of 12 / 32), several k blocks,
+// several n panels, strided operands, beta 0 / 1 / other, and the threaded path.
+#include <gtest/gtest.h>
+
+#include <cblas.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "corimp/nn/sgemm.h"
+
+namespace corimp::nn {
+namespace {
+
+struct Case {
+  bool transposeA, transposeB;
+  std::ptrdiff_t m, n, k;
+  float beta;
+};
+
+struct Operands {
+  std::vector<float> a, b, c;
+  std::ptrdiff_t lda, ldb, ldc;
+};
+
+// Operands with leading dimensions 3 wider than needed, so strides are exercised.
+Operands makeOperands(const Case& t, std::mt19937& rng) {
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  Operands o;
+  const std::ptrdiff_t aRows = t.transposeA ? t.k : t.m, aCols = t.transposeA ? t.m : t.k;
+  const std::ptrdiff_t bRows = t.transposeB ? t.n : t.k, bCols = t.transposeB ? t.k : t.n;
+  o.lda = aCols + 3;
+  o.ldb = bCols + 3;
+  o.ldc = t.n + 3;
+  o.a.resize(static_cast<std::size_t>(aRows * o.lda));
+  o.b.resize(static_cast<std::size_t>(bRows * o.ldb));
+  o.c.resize(static_cast<std::size_t>(t.m * o.ldc));
+  for (float& x : o.a) x = uniform(rng);
+  for (float& x : o.b) x = uniform(rng);
+  for (float& x : o.c) x = t.beta == 0.0f ? std::numeric_limits<float>::quiet_NaN() : uniform(rng);
+  return o;
+}
+
+float elementA(const Case& t, const Operands& o, std::ptrdiff_t i, std::ptrdiff_t p) {
+  return t.transposeA ? o.a[p * o.lda + i] : o.a[i * o.lda + p];
+}
+float elementB(const Case& t, const Operands& o, std::ptrdiff_t p, std::ptrdiff_t j) {
+  return t.transposeB ? o.b[j * o.ldb + p] : o.b[p * o.ldb + j];
+}
+
+std::string describe(const Case& t) {
+  return std::string(t.transposeA ? "T" : "N") + (t.transposeB ? "T" : "N") + " m=" + std::to_string(t.m) +
+         " n=" + std::to_string(t.n) + " k=" + std::to_string(t.k) + " beta=" + std::to_string(t.beta);
+}
+
+// Checks every element against the double reference; the padding columns of c must stay untouched.
+void expectMatchesReference(const Case& t) {
+  std::mt19937 rng(static_cast<unsigned>(t.m * 131 + t.n * 17 + t.k));
+  Operands o = makeOperands(t, rng);
+  const std::vector<float> before = o.c;
+  sgemm(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, t.beta, o.c.data(), o.ldc);
+  // Float accumulation over k terms of size <= 1: error <= k * eps * sum|a b|, far below 1e-6 * k.
+  const double tolerance = 1e-6 * static_cast<double>(t.k) + 1e-6;
+  for (std::ptrdiff_t i = 0; i < t.m; ++i) {
+    for (std::ptrdiff_t j = 0; j < o.ldc; ++j) {
+      const float got = o.c[static_cast<std::size_t>(i * o.ldc + j)];
+      const float old = before[static_cast<std::size_t>(i * o.ldc + j)];
+      if (j >= t.n) {
+        ASSERT_TRUE(std::isnan(old) ? std::isnan(got) : got == old) << describe(t) << " wrote padding";
+        continue;
+      }
+      double expected = t.beta == 0.0f ? 0.0 : static_cast<double>(t.beta) * old;
+      for (std::ptrdiff_t p = 0; p < t.k; ++p) {
+        expected += static_cast<double>(elementA(t, o, i, p)) * static_cast<double>(elementB(t, o, p, j));
+      }
+      ASSERT_NEAR(got, expected, tolerance) << describe(t) << " at (" << i << ", " << j << ")";
+    }
+  }
+}
+
+TEST(Sgemm, MatchesReferenceOnEdgeShapes) {
+  const std::ptrdiff_t ms[] = {1, 8, 13, 97, 200};
+  const std::ptrdiff_t ns[] = {1, 16, 33, 100};
+  const std::ptrdiff_t ks[] = {1, 7, 257, 600};
+  for (bool ta : {false, true})
+    for (bool tb : {false, true})
+      for (auto m : ms)
+        for (auto n : ns)
+          for (auto k : ks) expectMatchesReference({ta, tb, m, n, k, 0.0f});
+}
+
+TEST(Sgemm, HonoursBeta) {
+  for (bool ta : {false, true})
+    for (bool tb : {false, true})
+      for (float beta : {1.0f, 0.5f, -2.0f}) expectMatchesReference({ta, tb, 37, 45, 300, beta});
+}
+
+TEST(Sgemm, SpansSeveralColumnPanels) {
+  // n beyond one packed panel of B (2048 columns).
+  expectMatchesReference({false, true, 24, 2100, 40, 0.0f});
+  expectMatchesReference({true, false, 24, 2100, 40, 1.0f});
+}
+
+TEST(Sgemm, TwoThreadsGiveTheSameBitsAsOne) {
+  // Each element is summed by one thread in the same k order, so threading must not change any bit.
+  const Case t{false, true, 300, 260, 520, 0.0f};
+  std::mt19937 rng(7);
+  Operands o = makeOperands(t, rng);
+  const int saved = openblas_get_num_threads();
+  std::vector<float> one(o.c.size()), two(o.c.size());
+  openblas_set_num_threads(1);
+  sgemm(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, 0.0f, one.data(), o.ldc);
+  openblas_set_num_threads(2);
+  sgemm(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, 0.0f, two.data(), o.ldc);
+  openblas_set_num_threads(saved);
+  for (std::ptrdiff_t i = 0; i < t.m; ++i)
+    for (std::ptrdiff_t j = 0; j < t.n; ++j)
+      ASSERT_EQ(one[static_cast<std::size_t>(i * o.ldc + j)], two[static_cast<std::size_t>(i * o.ldc + j)]);
+}
+
+TEST(Sgemm, AgreesWithBlas) {
+  const Case t{true, false, 64, 96, 1024, 0.0f};
+  std::mt19937 rng(3);
+  Operands o = makeOperands(t, rng);
+  std::vector<float> ours(o.c.size()), blas(o.c.size());
+  sgemm(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, 0.0f, ours.data(), o.ldc);
+  sgemmBlas(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, 0.0f, blas.data(),
+            o.ldc);
+  for (std::ptrdiff_t i = 0; i < t.m; ++i)
+    for (std::ptrdiff_t j = 0; j < t.n; ++j)
+      ASSERT_NEAR(ours[static_cast<std::size_t>(i * o.ldc + j)], blas[static_cast<std::size_t>(i * o.ldc + j)], 1e-4);
+}
+
+}  // namespace
+}  // namespace corimp::nn
