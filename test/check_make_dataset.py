@@ -101,9 +101,9 @@ def main():
     run(make, "--env", "halfcheetah", "--quality", "random", "--size", 2500, "--seed", 3, work / "random_again.hdf5")
     run(make, "--env", "halfcheetah", "--quality", "random", "--size", 2500, "--seed", 4, work / "random_other.hdf5")
     check(same_content(work / "random.hdf5", work / "random_again.hdf5"), "same seed: identical arrays and metadata")
-    # Not a check: HDF5 stamps object creation times unless the writer turns track_times off.
-    identical_bytes = (work / "random.hdf5").read_bytes() == (work / "random_again.hdf5").read_bytes()
-    print(f"note same seed: byte-identical files: {identical_bytes}")
+    # HDF5 stamps object creation times unless the writer turns track_times off, which it does.
+    check((work / "random.hdf5").read_bytes() == (work / "random_again.hdf5").read_bytes(),
+          "same seed: byte-identical files")
     check(not same_content(work / "random.hdf5", work / "random_other.hdf5"), "another seed: other data")
 
     # medium-expert on hopper from the tiny policy (it falls quickly: terminals, short episodes)

@@ -177,11 +177,11 @@ class DatasetWriter::Impl {
           makeColumn("next_observations", state_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
       action_mask_ = makeColumn("action_mask", action_dim, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8);
       if (qpos_dim > 0) {
-        file_.createGroup("infos");
+        hdf5::createGroup(file_, "infos");
         qpos_ = makeColumn("infos/qpos", qpos_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
       }
       if (qvel_dim > 0) {
-        if (!hdf5::exists(file_, "infos")) file_.createGroup("infos");
+        if (!hdf5::exists(file_, "infos")) hdf5::createGroup(file_, "infos");
         qvel_ = makeColumn("infos/qvel", qvel_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
       }
     } catch (const H5::Exception& e) {
@@ -216,7 +216,7 @@ class DatasetWriter::Impl {
     if (finished_) throw Error(path_ + ": finish called twice");
     try {
       flushPending();
-      H5::Group group = file_.createGroup("metadata");
+      H5::Group group = hdf5::createGroup(file_, "metadata");
       for (const auto& [key, value] : metadata) hdf5::writeStringAttribute(group, key, value);
       group.close();
       file_.close();
@@ -237,7 +237,7 @@ class DatasetWriter::Impl {
     const hsize_t dims[2] = {0, column.cols};
     const hsize_t max_dims[2] = {H5S_UNLIMITED, column.cols};
     const hsize_t chunk[2] = {chunk_rows_, column.cols};
-    H5::DSetCreatPropList properties;
+    H5::DSetCreatPropList properties = hdf5::untimedDatasetProperties();
     properties.setChunk(rank, chunk);
     if (options_.gzip_level > 0) properties.setDeflate(options_.gzip_level);
     column.dataset = file_.createDataSet(key, file_type, H5::DataSpace(rank, dims, max_dims), properties);

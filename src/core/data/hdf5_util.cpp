@@ -126,8 +126,27 @@ void createParents(H5::H5File& file, const std::string& key) {
     if (!part.empty()) names.push_back(part);
   for (size_t i = 0; i + 1 < names.size(); ++i) {
     prefix += (prefix.empty() ? "" : "/") + names[i];
-    if (!exists(file, prefix)) file.createGroup(prefix);
+    if (!exists(file, prefix)) createGroup(file, prefix);
   }
+}
+
+// HDF5 stamps every object with its creation time by default; regenerating a dataset from the same seed
+// must give the same file, byte for byte.
+H5::Group createGroup(H5::H5File& file, const std::string& key) {
+  const hid_t properties = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(properties, false);
+  const hid_t group = H5Gcreate2(file.getId(), key.c_str(), H5P_DEFAULT, properties, H5P_DEFAULT);
+  H5Pclose(properties);
+  if (group < 0) throw H5::GroupIException("createGroup", "cannot create group " + key);
+  H5::Group result(group);
+  H5Gclose(group);  // H5::Group took its own reference
+  return result;
+}
+
+H5::DSetCreatPropList untimedDatasetProperties() {
+  H5::DSetCreatPropList properties;
+  H5Pset_obj_track_times(properties.getId(), false);
+  return properties;
 }
 
 void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value) {

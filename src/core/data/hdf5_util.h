@@ -35,6 +35,12 @@ H5::EnumType boolType();
 /// Creates the groups on the way to `key` (like h5py's create_dataset("a/b/c")).
 void createParents(H5::H5File& file, const std::string& key);
 
+/// Creates group `key` without modification times, so that the same content gives the same bytes.
+H5::Group createGroup(H5::H5File& file, const std::string& key);
+
+/// Dataset creation properties without modification times (see createGroup).
+H5::DSetCreatPropList untimedDatasetProperties();
+
 /// Writes / reads a variable-length UTF-8 string attribute (what h5py writes for a Python str).
 void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value);
 std::string readStringAttribute(const H5::Attribute& attribute);

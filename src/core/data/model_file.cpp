@@ -46,7 +46,8 @@ void writeModelFile(const std::string& path, const ModelState& state) {
     for (const auto& [name, values] : state.arrays) {
       hdf5::createParents(file, name);
       const hsize_t dims[2] = {static_cast<hsize_t>(values.rows()), static_cast<hsize_t>(values.cols())};
-      H5::DataSet dataset = file.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims));
+      H5::DataSet dataset =
+          file.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims), hdf5::untimedDatasetProperties());
       if (values.size() > 0) dataset.write(values.data(), H5::PredType::NATIVE_FLOAT);
     }
     H5::Group root = file.openGroup("/");
