@@ -1,39 +1,20 @@
 // CORIMP training rows/s (4 -> 1024 -> 1024 -> 2, batch 1024, Huber, Adam: CorimpImputer::fit itself)
 // next to PyTorch CPU doing the same steps in the same run (bench/peer_corimp_torch.py, torch 1 thread,
-// OpenBLAS 2 threads: its best setting here), and the achieved GFLOP/s next to a cblas_sgemm
-// 1024x1024x1024 rate measured in this run.
+// OpenBLAS 2 threads: its best setting here), and the achieved GFLOP/s next to the 1024x1024x1024 GEMM
+// rates (ours and OpenBLAS's) measured in this run.
 #include <CLI/CLI.hpp>
-#include <cblas.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
-#include <memory>
 #include <random>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
-#include "corimp/data/error.h"
+#include "bench_util.h"
 #include "corimp/impute/corimp_imputer.h"
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-// Best of `repeats` single 1024^3 GEMMs, in GFLOP/s, with OpenBLAS's thread setting of this process.
-double gemmGflops(int repeats) {
-  const int n = 1024;
-  corimp::MatrixF a = corimp::MatrixF::Random(n, n), b = corimp::MatrixF::Random(n, n), c(n, n);
-  double best = 1e30;
-  for (int i = 0; i < repeats; ++i) {
-    const auto start = Clock::now();
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, n, n, n, 1.0f, a.data(), n, b.data(), n, 0.0f, c.data(), n);
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
-  }
-  return 2.0 * n * n * n / best / 1e9;
-}
 
 // 6 action dims: 0..3 never missing (the inputs), 4 and 5 missing together in every 10th row.
 void makeActions(Eigen::Index rows, corimp::MatrixF& actions, corimp::ActionMask& mask) {
@@ -50,18 +31,9 @@ void makeActions(Eigen::Index rows, corimp::MatrixF& actions, corimp::ActionMask
 }
 
 nlohmann::json runPeer(const std::string& script, Eigen::Index rows, int epochs) {
-  const std::string command = "OPENBLAS_NUM_THREADS=2 /usr/bin/python3 " + script + " --rows " + std::to_string(rows) +
-                              " --epochs " + std::to_string(epochs) + " --torch-threads 1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
-  if (!pipe) throw corimp::Error("cannot run the peer: " + command);
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe.get()) != nullptr) output += buffer;
-  try {
-    return nlohmann::json::parse(output.substr(output.rfind('{')));
-  } catch (const std::exception&) {
-    throw corimp::Error("peer printed no JSON result: " + command + "\n" + output);
-  }
+  return corimp::bench::runPeer("OPENBLAS_NUM_THREADS=2 /usr/bin/python3 " + script + " --rows " +
+                                std::to_string(rows) + " --epochs " + std::to_string(epochs) +
+                                " --torch-threads 1");
 }
 
 }  // namespace
@@ -78,7 +50,7 @@ int main(int argc, char** argv) {
   app.add_option("--json", jsonPath, "also write the results as JSON here");
   CLI11_PARSE(app, argc, argv);
   try {
-    const double gemm = gemmGflops(10);
+    const corimp::bench::GemmRates gemm = corimp::bench::measureGemm(1024, 10);
 
     // complete rows are 90%; 70% of them train
     const auto rows = static_cast<Eigen::Index>(std::ceil(trainRows / 0.7 / 0.9));
@@ -95,11 +67,14 @@ int main(int argc, char** argv) {
     const double flopsPerRow = 6.0 * (4.0 * hidden + double(hidden) * hidden + hidden * 2.0);
     const double ourGflops = report.rows_per_second * flopsPerRow / 1e9;
 
-    std::printf("cblas_sgemm 1024^3 (this process's OpenBLAS threads): %.1f GFLOP/s\n", gemm);
-    std::printf("corimp  4->%d->%d->2 batch %d: %d train rows x %d epochs: %.0f rows/s, %.1f GFLOP/s (%.0f%% of GEMM)\n",
+    const char* coretype = std::getenv("OPENBLAS_CORETYPE");
+    std::printf("GEMM 1024^3, this process's threads: ours %.1f GFLOP/s, OpenBLAS %.1f GFLOP/s (OPENBLAS_CORETYPE=%s)\n",
+                gemm.ours, gemm.openblas, coretype != nullptr ? coretype : "unset");
+    std::printf("corimp  4->%d->%d->2 batch %d: %d train rows x %d epochs: %.0f rows/s, %.1f GFLOP/s (%.0f%% of our GEMM)\n",
                 hidden, hidden, options.corimp_batch, static_cast<int>(report.train_rows), report.epochs,
-                report.rows_per_second, ourGflops, 100.0 * ourGflops / gemm);
-    nlohmann::json result = {{"gemm_gflops", gemm},
+                report.rows_per_second, ourGflops, 100.0 * ourGflops / gemm.ours);
+    nlohmann::json result = {{"gemm_gflops", gemm.ours},
+                             {"openblas_gemm_gflops", gemm.openblas},
                              {"train_rows", report.train_rows},
                              {"epochs", report.epochs},
                              {"corimp_rows_per_second", report.rows_per_second},
@@ -107,8 +82,9 @@ int main(int argc, char** argv) {
     if (!skipPeer) {
       const nlohmann::json peer = runPeer(CORIMP_BENCH_DIR "/peer_corimp_torch.py", report.train_rows, epochs);
       const double peerRate = peer.at("rows_per_second").get<double>();
-      std::printf("pytorch %s (1 thread, OpenBLAS 2 threads): %.0f rows/s, %.1f GFLOP/s\n",
-                  peer.at("torch").get<std::string>().c_str(), peerRate, peerRate * flopsPerRow / 1e9);
+      std::printf("pytorch %s (1 thread, OpenBLAS 2 threads): %.0f rows/s, %.1f GFLOP/s (%.0f%% of OpenBLAS GEMM)\n",
+                  peer.at("torch").get<std::string>().c_str(), peerRate, peerRate * flopsPerRow / 1e9,
+                  100.0 * peerRate * flopsPerRow / 1e9 / gemm.openblas);
       std::printf("ratio corimp / pytorch: %.2fx\n", report.rows_per_second / peerRate);
       result["pytorch_rows_per_second"] = peerRate;
       result["ratio"] = report.rows_per_second / peerRate;

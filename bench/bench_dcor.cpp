@@ -7,13 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "bench_util.h"
 #include "corimp/metrics/distance_correlation.h"
 
 namespace {
-
-double seconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 corimp::MatrixF correlatedActions(Eigen::Index n) {
   std::mt19937 rng(0);
@@ -42,7 +39,7 @@ int main(int argc, char** argv) {
   const corimp::MatrixF small = correlatedActions(peer_rows);
   auto start = std::chrono::steady_clock::now();
   const corimp::MatrixD ours = corimp::distanceCorrelationMatrix(small);
-  const double our_small = seconds(start);
+  const double our_small = corimp::bench::secondsSince(start);
 
   // numpy peer on the same matrix, passed through a temporary .npy-free text file.
   const std::string data_path = "/tmp/bench_dcor_input.txt";
@@ -65,15 +62,13 @@ int main(int argc, char** argv) {
       "print(json.dumps({'seconds': time.perf_counter() - t, 'dcor': m}))\n";
   const std::string script_path = "/tmp/bench_dcor_peer.py";
   std::ofstream(script_path) << script;
-  FILE* pipe = popen((python + " " + script_path + " " + data_path).c_str(), "r");
-  std::string output;
-  char buffer[65536];
-  while (pipe && fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  if (!pipe || pclose(pipe) != 0) {
-    std::fprintf(stderr, "bench_dcor: numpy peer failed\n");
+  nlohmann::json peer;
+  try {
+    peer = corimp::bench::runPeer(python + " " + script_path + " " + data_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_dcor: %s\n", e.what());
     return 1;
   }
-  const nlohmann::json peer = nlohmann::json::parse(output);
   double max_diff = 0;
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j) max_diff = std::max(max_diff, std::abs(peer["dcor"][i][j].get<double>() - ours(i, j)));
@@ -84,7 +79,7 @@ int main(int argc, char** argv) {
   const corimp::MatrixF big = correlatedActions(rows);
   start = std::chrono::steady_clock::now();
   const corimp::MatrixD full = corimp::distanceCorrelationMatrix(big);
-  const double big_seconds = seconds(start);
+  const double big_seconds = corimp::bench::secondsSince(start);
   std::printf("n=%ld x 6: corimp %.2f s for the %d pairs (numpy O(n^2) would need ~%.0f s and %.0f GB per matrix)\n",
               rows, big_seconds, 15, peer_seconds * double(rows) * rows / (double(peer_rows) * peer_rows),
               8.0 * rows * rows / 1e9);

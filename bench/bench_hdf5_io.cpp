@@ -7,13 +7,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "bench_util.h"
 #include "corimp/data/hdf5_dataset.h"
 
 namespace {
-
-double seconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 corimp::Transitions halfcheetahShaped(Eigen::Index n) {
   corimp::Transitions t;
@@ -33,13 +30,7 @@ corimp::Transitions halfcheetahShaped(Eigen::Index n) {
 nlohmann::json runPeer(const std::string& python, const std::string& source, const std::string& path, int gzip) {
   const std::string command = python + " " + CORIMP_BENCH_DIR "/peer_hdf5_h5py.py --source " + source +
                               " --path " + path + " --gzip " + std::to_string(gzip);
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) throw std::runtime_error("cannot run " + command);
-  std::string output;
-  char buffer[4096];
-  while (fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  if (pclose(pipe) != 0) throw std::runtime_error("peer failed: " + command);
-  return nlohmann::json::parse(output);
+  return corimp::bench::runPeer(command);
 }
 
 }  // namespace
@@ -64,10 +55,10 @@ int main(int argc, char** argv) {
     const std::string theirs = dir + "/bench_h5py_" + std::to_string(gzip) + ".hdf5";
     auto start = std::chrono::steady_clock::now();
     corimp::writeDataset(ours, data, {gzip, 0});
-    const double write_seconds = seconds(start);
+    const double write_seconds = corimp::bench::secondsSince(start);
     start = std::chrono::steady_clock::now();
     const corimp::Transitions back = corimp::readDataset(ours);
-    const double read_seconds = seconds(start);
+    const double read_seconds = corimp::bench::secondsSince(start);
     if (back.rows() != rows) return 1;
     const nlohmann::json peer = runPeer(python, source, theirs, gzip);
     for (const auto& [op, mine, other] :

@@ -7,14 +7,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "bench_util.h"
 #include "corimp/data/error.h"
 #include "corimp/impute/imputer_factory.h"
 
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 // VmHWM of this process image; getrusage's ru_maxrss would include the forking parent's peak.
 double peakResidentMiB() {
@@ -43,10 +40,10 @@ int main(int argc, char** argv) {
     std::unique_ptr<corimp::Imputer> imputer = corimp::makeImputer(method);
     const auto fit_start = std::chrono::steady_clock::now();
     imputer->fit(actions, mask, corimp::MatrixF());
-    const double fit_seconds = secondsSince(fit_start);
+    const double fit_seconds = corimp::bench::secondsSince(fit_start);
     const auto impute_start = std::chrono::steady_clock::now();
     const corimp::MatrixF imputed = imputer->impute(actions, mask, corimp::MatrixF());
-    const double impute_seconds = secondsSince(impute_start);
+    const double impute_seconds = corimp::bench::secondsSince(impute_start);
 
     const nlohmann::json report = {{"method", method},
                                    {"rows", actions.rows()},

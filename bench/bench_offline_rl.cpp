@@ -2,13 +2,13 @@
 // networks, each update sampling its batch from a 100k-transition buffer) next to PyTorch CPU doing
 // the same updates in the same run (bench/peer_offline_rl_torch.py: the reference code's update in
 // each of its thread configurations, the best one compared), and the GFLOP/s our updates reach
-// next to cblas_sgemm 256x256x256 measured in this run at the same OpenBLAS thread count.
+// next to the 256x256x256 GEMM rate (ours, which the networks use) measured in this run at the same
+// thread count.
 //
 // Two rates per run: updates per wall-clock second (what a user waits for; on a shared machine it
 // follows the load of the moment) and, single-threaded, updates per CPU-second of the process (what
 // the work costs, robust to other processes; both sides measure it the same way).
 #include <CLI/CLI.hpp>
-#include <cblas.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,31 +21,14 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "corimp/data/error.h"
+#include "bench_util.h"
 #include "corimp/rl/iql.h"
 #include "corimp/rl/td3_bc.h"
 
-extern "C" void openblas_set_num_threads(int threads);
-
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using corimp::bench::Clock;
 constexpr int kState = 17, kAction = 6, kBatch = 256, kHidden = 256;
-
-// Best of `repeats` 256^3 GEMMs (the shape of a hidden layer at batch 256), in GFLOP/s.
-double gemmGflops(int repeats) {
-  const int n = 256;
-  corimp::MatrixF a = corimp::MatrixF::Random(n, n), b = corimp::MatrixF::Random(n, n), c(n, n);
-  double best = 1e30;
-  for (int i = 0; i < repeats; ++i) {
-    const auto start = Clock::now();
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, n, n, n, 1.0f, a.data(), n, b.data(), n, 0.0f, c.data(), n);
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - start).count());
-  }
-  return 2.0 * n * n * n / best / 1e9;
-}
 
 // Multiply-adds of one row through Linear layers of `widths`: forward, weight gradients, and input
 // gradients of every layer but the first unless `inputGradient`.
@@ -129,19 +112,9 @@ Rate updateRate(corimp::Agent& agent, corimp::ReplayBuffer& buffer, int updates,
 }
 
 nlohmann::json runPeer(const std::string& script, int updates, int torchThreads, int blasThreads) {
-  const std::string command = "OPENBLAS_NUM_THREADS=" + std::to_string(blasThreads) + " /usr/bin/python3 " + script +
-                              " --updates " + std::to_string(updates) + " --torch-threads " +
-                              std::to_string(torchThreads);
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
-  if (!pipe) throw corimp::Error("cannot run the peer: " + command);
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe.get()) != nullptr) output += buffer;
-  try {
-    return nlohmann::json::parse(output.substr(output.rfind('{')));
-  } catch (const std::exception&) {
-    throw corimp::Error("peer printed no JSON result: " + command + "\n" + output);
-  }
+  return corimp::bench::runPeer("OPENBLAS_NUM_THREADS=" + std::to_string(blasThreads) + " /usr/bin/python3 " + script +
+                                " --updates " + std::to_string(updates) + " --torch-threads " +
+                                std::to_string(torchThreads));
 }
 
 }  // namespace
@@ -172,8 +145,11 @@ int main(int argc, char** argv) {
     const std::vector<int> ourThreads = singleThread ? std::vector<int>{1} : std::vector<int>{1, 2};
     for (const int threads : ourThreads) {
       openblas_set_num_threads(threads);
-      const double gemm = gemmGflops(50);
-      std::printf("OpenBLAS %d thread(s): cblas_sgemm 256^3 %.1f GFLOP/s\n", threads, gemm);
+      const corimp::bench::GemmRates rates = corimp::bench::measureGemm(256, 50);
+      const double gemm = rates.ours;
+      std::printf("%d thread(s): GEMM 256^3 ours %.1f GFLOP/s, OpenBLAS %.1f GFLOP/s\n", threads, rates.ours,
+                  rates.openblas);
+      result["openblas_gemm_gflops_threads" + std::to_string(threads)] = rates.openblas;
       result["gemm_gflops_threads" + std::to_string(threads)] = gemm;
       for (int algo = 0; algo < 2; ++algo) {
         std::unique_ptr<corimp::Agent> agent;

@@ -11,14 +11,12 @@
 #include <random>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
-#include "corimp/data/error.h"
+#include "bench_util.h"
 #include "corimp/rl/sac.h"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using corimp::bench::Clock;
 
 double ourUpdatesPerSecond(int threads, int updates) {
   openblas_set_num_threads(threads);
@@ -48,19 +46,10 @@ double ourUpdatesPerSecond(int threads, int updates) {
 }
 
 double peerUpdatesPerSecond(const std::string& script, int torchThreads, int blasThreads, int updates) {
-  const std::string command = "OPENBLAS_NUM_THREADS=" + std::to_string(blasThreads) + " /usr/bin/python3 " + script +
-                              " --updates " + std::to_string(updates) + " --torch-threads " +
-                              std::to_string(torchThreads);
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
-  if (!pipe) throw corimp::Error("cannot run the peer: " + command);
-  std::string output;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof buffer, pipe.get()) != nullptr) output += buffer;
-  try {
-    return nlohmann::json::parse(output).at("updates_per_second").get<double>();
-  } catch (const std::exception&) {
-    throw corimp::Error("peer printed no result: " + command + "\n" + output);
-  }
+  const nlohmann::json result = corimp::bench::runPeer(
+      "OPENBLAS_NUM_THREADS=" + std::to_string(blasThreads) + " /usr/bin/python3 " + script + " --updates " +
+      std::to_string(updates) + " --torch-threads " + std::to_string(torchThreads));
+  return result.at("updates_per_second").get<double>();
 }
 
 }  // namespace
