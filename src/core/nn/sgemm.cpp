@@ -154,50 +154,64 @@ float* threadScratch(std::vector<float>& buffer, std::ptrdiff_t floats) {
   return reinterpret_cast<float*>((address + 63) & ~std::uintptr_t{63});
 }
 
-float* packedBBuffer() {
-  thread_local std::vector<float> buffer;
-  return threadScratch(buffer, kKc * kNc);
-}
-
 float* packedABuffer() {
   thread_local std::vector<float> buffer;
   return threadScratch(buffer, kMc * kKc);
 }
 
-// One thread's share of C = op(A) op(B) + beta C: rows [rowBegin, rowEnd), for every (jc, pc) block.
-// With several threads the B panel is packed cooperatively; the barriers keep the panel stable while
-// anyone still multiplies with it.
+// Columns of B packed at once: the whole k extent of up to this many floats (16 MiB, well inside L3),
+// so that threads synchronise once per panel rather than once per k block.
+constexpr std::ptrdiff_t kPanelFloats = std::ptrdiff_t{1} << 22;
+
+std::ptrdiff_t panelColumns(std::ptrdiff_t k) {
+  const std::ptrdiff_t fit = kPanelFloats / std::max<std::ptrdiff_t>(k, 1) / kNr * kNr;
+  return std::max(kNr, std::min(kNc, fit));
+}
+
+float* packedBBuffer(std::ptrdiff_t k) {
+  thread_local std::vector<float> buffer;
+  return threadScratch(buffer, std::max<std::ptrdiff_t>(k, 1) * panelColumns(k));
+}
+
+// One thread's share of C = op(A) op(B) + beta C: rows [rowBegin, rowEnd), for every column panel. The
+// panel of B (all k, nc columns; k block pc at offset pc * slivers * NR) is packed by all threads
+// together; the barriers keep it stable while anyone still multiplies with it.
 void runBlocks(const Operand& a, const Operand& b, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, float beta,
                float* c, std::ptrdiff_t ldc, float* panelB, int thread, int threads) {
   const std::ptrdiff_t rowsPerThread = ((m + threads - 1) / threads + kMr - 1) / kMr * kMr;
   const std::ptrdiff_t rowBegin = std::min(m, thread * rowsPerThread);
   const std::ptrdiff_t rowEnd = std::min(m, rowBegin + rowsPerThread);
   float* packedA = packedABuffer();
-  for (std::ptrdiff_t jc = 0; jc < n; jc += kNc) {
-    const std::ptrdiff_t nc = std::min(kNc, n - jc);
+  const std::ptrdiff_t panel = panelColumns(k);
+  for (std::ptrdiff_t jc = 0; jc < n; jc += panel) {
+    const std::ptrdiff_t nc = std::min(panel, n - jc);
     const std::ptrdiff_t slivers = (nc + kNr - 1) / kNr;
+    const std::ptrdiff_t share = (slivers + threads - 1) / threads;
+    const std::ptrdiff_t first = std::min(slivers, thread * share), last = std::min(slivers, (thread + 1) * share);
+    for (std::ptrdiff_t pc = 0; pc < k; pc += kKc) {
+      packB(b, pc, std::min(kKc, k - pc), jc, nc, first, last, panelB + pc * slivers * kNr);
+    }
+    if (threads > 1) {
+#pragma omp barrier
+    }
     for (std::ptrdiff_t pc = 0; pc < k; pc += kKc) {
       const std::ptrdiff_t kc = std::min(kKc, k - pc);
       const float blockBeta = pc == 0 ? beta : 1.0f;
-      const std::ptrdiff_t share = (slivers + threads - 1) / threads;
-      packB(b, pc, kc, jc, nc, std::min(slivers, thread * share), std::min(slivers, (thread + 1) * share), panelB);
-      if (threads > 1) {
-#pragma omp barrier
-      }
+      const float* panelBlock = panelB + pc * slivers * kNr;
       for (std::ptrdiff_t ic = rowBegin; ic < rowEnd; ic += kMc) {
         const std::ptrdiff_t mc = std::min(kMc, rowEnd - ic);
         packA(a, ic, mc, pc, kc, packedA);
         for (std::ptrdiff_t s = 0; s < slivers; ++s) {
           const std::ptrdiff_t cols = std::min(kNr, nc - s * kNr);
           for (std::ptrdiff_t ir = 0; ir < mc; ir += kMr) {
-            kernel(kc, packedA + ir * kc, panelB + s * kc * kNr, c + (ic + ir) * ldc + jc + s * kNr, ldc,
+            kernel(kc, packedA + ir * kc, panelBlock + s * kc * kNr, c + (ic + ir) * ldc + jc + s * kNr, ldc,
                    std::min(kMr, mc - ir), cols, blockBeta);
           }
         }
       }
-      if (threads > 1) {
+    }
+    if (threads > 1 && jc + panel < n) {
 #pragma omp barrier
-      }
     }
   }
 }
@@ -213,7 +227,7 @@ void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n,
   }
   const Operand opA{a, lda, transposeA};
   const Operand opB{b, ldb, transposeB};
-  float* panelB = packedBBuffer();
+  float* panelB = packedBBuffer(k);
   const double work = static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
   const int threads = work < kMinParallelWork ? 1 : std::max(1, std::min(openblas_get_num_threads(), 64));
   if (threads == 1) {
