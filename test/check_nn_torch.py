@@ -2,53 +2,21 @@
 """corimp::nn against PyTorch: three Adam steps (with and without weight decay) and two full training
 steps (forward, Huber or MSE loss, backward, Adam) of a fixed Linear-ReLU-Linear-Tanh-Linear-Clamp
 network must give torch's numbers within 1e-5. The C++ side is bin/nn_torch_step."""
-import argparse
 import pathlib
-import struct
-import subprocess
 import sys
 
 import numpy as np
 import torch
 
+sys.path.insert(0, str(pathlib.Path(__file__).parent))
+from torch_exchange import run_cpp_side, setup  # noqa: E402
+
 TOLERANCE = 1e-5
 
 
-def write_arrays(path, arrays):
-    with open(path, "wb") as f:
-        f.write(struct.pack("<I", len(arrays)))
-        for name, value in arrays.items():
-            value = np.atleast_2d(np.asarray(value, dtype=np.float32))
-            encoded = name.encode()
-            f.write(struct.pack("<I", len(encoded)) + encoded + struct.pack("<II", *value.shape))
-            f.write(np.ascontiguousarray(value).tobytes())
-
-
-def read_arrays(path):
-    data = pathlib.Path(path).read_bytes()
-    (count,), offset = struct.unpack_from("<I", data), 4
-    arrays = {}
-    for _ in range(count):
-        (length,) = struct.unpack_from("<I", data, offset)
-        offset += 4
-        name = data[offset:offset + length].decode()
-        offset += length
-        rows, cols = struct.unpack_from("<II", data, offset)
-        offset += 8
-        arrays[name] = np.frombuffer(data, np.float32, rows * cols, offset).reshape(rows, cols)
-        offset += 4 * rows * cols
-    return arrays
-
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    work = pathlib.Path(args.work)
-    work.mkdir(parents=True, exist_ok=True)
-    torch.manual_seed(0)
-    torch.set_num_threads(1)
+    bin_dir, work = setup()
 
     net = torch.nn.Sequential(torch.nn.Linear(5, 16), torch.nn.ReLU(), torch.nn.Linear(16, 12), torch.nn.Tanh(),
                               torch.nn.Linear(12, 3))
@@ -66,11 +34,7 @@ def main():
     adam_grads = [torch.randn(4, 6) * scale for scale in (1.0, 0.01, 3.0)]
     inputs.update({"adam/param": adam_param, "adam/lr": 1e-2, "adam/weight_decay": 0.1})
     inputs.update({f"adam/grad{i}": g for i, g in enumerate(adam_grads)})
-    write_arrays(work / "inputs.bin", {k: (v.numpy() if torch.is_tensor(v) else v) for k, v in inputs.items()})
-
-    subprocess.run([str(pathlib.Path(args.bin) / "nn_torch_step"), str(work / "inputs.bin"),
-                    str(work / "outputs.bin")], check=True)
-    ours = read_arrays(work / "outputs.bin")
+    ours = run_cpp_side(bin_dir, "nn_torch_step", work, inputs)
 
     expected = {}
     for variant, decay in (("plain", 0.0), ("decay", 0.1)):

@@ -6,19 +6,18 @@ the reference implementations' networks within 1e-4 (absolute) and their losses 
   and the target updates (policy_freq 2); both sides use the same target-policy noise.
 - IQL as tinkoff-ai/CORL's ImplicitQLearning.train, Gaussian and deterministic actor, with a 3-step
   cosine schedule so the second update runs at a decayed actor learning rate.
-The C++ side is bin/rl_torch_step; arrays travel in check_nn_torch.py's binary format."""
-import argparse
+The C++ side is bin/rl_torch_step; arrays travel as torch_exchange.py writes them."""
 import copy
 import math
 import pathlib
-import subprocess
 import sys
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 
-from check_nn_torch import read_arrays, write_arrays
+sys.path.insert(0, str(pathlib.Path(__file__).parent))
+from torch_exchange import run_cpp_side, setup  # noqa: E402
 
 TOLERANCE = 1e-4
 STATE, ACTION, BATCH, HIDDEN = 17, 6, 256, 256
@@ -183,24 +182,14 @@ def iql_reference(arrays, expected, deterministic):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    work = pathlib.Path(args.work)
-    work.mkdir(parents=True, exist_ok=True)
-    torch.manual_seed(0)
-    torch.set_num_threads(1)
+    bin_dir, work = setup()
 
     arrays, expected = {}, {}
     td3bc_reference(arrays, expected)
     iql_reference(arrays, expected, deterministic=False)
     iql_reference(arrays, expected, deterministic=True)
     arrays["iql/max_steps"] = UPDATES + 1
-    write_arrays(work / "inputs.bin", arrays)
-    subprocess.run([str(pathlib.Path(args.bin) / "rl_torch_step"), str(work / "inputs.bin"),
-                    str(work / "outputs.bin")], check=True)
-    ours = read_arrays(work / "outputs.bin")
+    ours = run_cpp_side(bin_dir, "rl_torch_step", work, arrays)
 
     failures, checked = 0, 0
     for name, value in expected.items():

@@ -4,17 +4,15 @@ alpha, policy, qf1, qf2 Adam steps, then Polyak targets) from identical networks
 noise must give the same losses, gradients and updated parameters within 1e-5 (gradients relative
 to max(1, |g|)). Some log-std head outputs start above the clamp so its zero-gradient branch is
 exercised. The C++ side is bin/sac_torch_step."""
-import argparse
 import math
 import pathlib
-import subprocess
 import sys
 
 import numpy as np
 import torch
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from check_nn_torch import read_arrays, write_arrays  # noqa: E402
+from torch_exchange import run_cpp_side, setup  # noqa: E402
 
 TOLERANCE = 1e-5
 S, A, H, B = 5, 3, 32, 64
@@ -70,14 +68,7 @@ def export_all(actor, qfs, log_alpha, prefix, arrays):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    work = pathlib.Path(args.work)
-    work.mkdir(parents=True, exist_ok=True)
-    torch.manual_seed(0)
-    torch.set_num_threads(1)
+    bin_dir, work = setup()
 
     actor = Actor()
     with torch.no_grad():
@@ -101,10 +92,7 @@ def main():
     for step, (noise, next_noise) in enumerate(noises):
         inputs[f"step{step}/noise"] = noise.numpy()
         inputs[f"step{step}/next_noise"] = next_noise.numpy()
-    write_arrays(work / "inputs.bin", inputs)
-    subprocess.run([str(pathlib.Path(args.bin) / "sac_torch_step"), str(work / "inputs.bin"),
-                    str(work / "outputs.bin")], check=True)
-    ours = read_arrays(work / "outputs.bin")
+    ours = run_cpp_side(bin_dir, "sac_torch_step", work, inputs)
 
     lr, gamma, tau = 3e-4, 0.99, 5e-3
     alpha_optimizer = torch.optim.Adam([log_alpha], lr=lr)

@@ -1,0 +1,57 @@
+"""What the PyTorch cross-checks share: their command line, a seeded single-thread torch, and the exchange
+with their C++ side (bin/<name>_torch_step), which reads named float32 matrices from one binary file
+and writes its results to another:
+    u32 count, then per array: u32 name length, name bytes, u32 rows, u32 cols, rows*cols float32."""
+import argparse
+import pathlib
+import struct
+import subprocess
+
+import numpy as np
+import torch
+
+
+def write_arrays(path, arrays):
+    with open(path, "wb") as f:
+        f.write(struct.pack("<I", len(arrays)))
+        for name, value in arrays.items():
+            value = np.atleast_2d(np.asarray(value.numpy() if torch.is_tensor(value) else value, dtype=np.float32))
+            encoded = name.encode()
+            f.write(struct.pack("<I", len(encoded)) + encoded + struct.pack("<II", *value.shape))
+            f.write(np.ascontiguousarray(value).tobytes())
+
+
+def read_arrays(path):
+    data = pathlib.Path(path).read_bytes()
+    (count,), offset = struct.unpack_from("<I", data), 4
+    arrays = {}
+    for _ in range(count):
+        (length,) = struct.unpack_from("<I", data, offset)
+        offset += 4
+        name = data[offset:offset + length].decode()
+        offset += length
+        rows, cols = struct.unpack_from("<II", data, offset)
+        offset += 8
+        arrays[name] = np.frombuffer(data, np.float32, rows * cols, offset).reshape(rows, cols)
+        offset += 4 * rows * cols
+    return arrays
+
+
+def setup():
+    """Parses --bin and --work, creates the work folder, seeds torch and pins it to one thread."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin", required=True, help="folder with the C++ side")
+    parser.add_argument("--work", required=True, help="scratch folder for the exchanged files")
+    args = parser.parse_args()
+    work = pathlib.Path(args.work)
+    work.mkdir(parents=True, exist_ok=True)
+    torch.manual_seed(0)
+    torch.set_num_threads(1)
+    return pathlib.Path(args.bin), work
+
+
+def run_cpp_side(bin_dir, program, work, inputs):
+    """Writes `inputs`, runs bin_dir/program on them and returns the arrays it wrote."""
+    write_arrays(work / "inputs.bin", inputs)
+    subprocess.run([str(bin_dir / program), str(work / "inputs.bin"), str(work / "outputs.bin")], check=True)
+    return read_arrays(work / "outputs.bin")
