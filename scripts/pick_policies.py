@@ -3,13 +3,18 @@
 
     scripts/pick_policies.py --runs runs --bin build/bin [--envs halfcheetah hopper walker2d]
 
-For each env's run (RUNS/sac-<env>-s0): the snapshot with the best deterministic evaluation becomes
-policies/<env>-expert.h5; the earlier snapshot whose evaluation return is closest to one third of
-that return becomes policies/<env>-medium.h5 (D4RL: "a policy trained to approximately 1/3 the
-performance of the expert"). Both are re-scored with evaluate_policy (10 episodes, seed 0,
-deterministic and stochastic), the run's curve.csv is copied to policies/curves/<env>.csv, its
-checkpoint.h5 (networks + optimisers, no replay buffer) to policies/checkpoints/<env>.h5, and
-policies/selection.json records what was picked and the scores."""
+For each env's run (RUNS/sac-<env>-s0):
+- expert: the training-time evaluations are single 10-episode scores, and a lucky one is common early
+  in SAC, so the --candidates best snapshots by that score are re-scored with evaluate_policy
+  (10 episodes, seed 0, stochastic: datasets are rolled out with the stochastic policy, as D4RL's
+  were) and the best of them becomes policies/<env>-expert.h5;
+- medium: D4RL's medium policies reached "approximately 1/3 the performance of the expert", and their
+  datasets score about 40 / 44 / 62 normalised on halfcheetah / hopper / walker2d; the
+  earlier snapshot whose training score is nearest that dataset score (or one third of the expert's
+  return, with --medium third) becomes policies/<env>-medium.h5.
+Both are re-scored deterministic and stochastic, the run's curve.csv is copied to
+policies/curves/<env>.csv, its checkpoint.h5 (networks + optimisers, no replay buffer) to
+policies/checkpoints/<env>.h5, and policies/selection.json records what was picked and the scores."""
 import argparse
 import csv
 import json
@@ -18,10 +23,17 @@ import shutil
 import subprocess
 import tempfile
 
+# Mean normalised episode score of D4RL's *-medium-v2 datasets (what their medium policies achieved).
+D4RL_MEDIUM_SCORE = {"halfcheetah": 40.0, "hopper": 44.0, "walker2d": 62.0}
+
 
 def read_curve(path):
     with open(path, newline="") as f:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def snapshot_path(run, row):
+    return os.path.join(run, "snapshots", f"actor_{int(row['step']):09d}.h5")
 
 
 def score(bin_dir, env, policy, stochastic):
@@ -42,6 +54,9 @@ def main():
     parser.add_argument("--bin", required=True)
     parser.add_argument("--policies", default=os.path.join(os.path.dirname(__file__), "..", "policies"))
     parser.add_argument("--envs", nargs="+", default=["halfcheetah", "hopper", "walker2d"])
+    parser.add_argument("--candidates", type=int, default=5, help="snapshots re-scored for the expert")
+    parser.add_argument("--medium", choices=["d4rl", "third"], default="d4rl",
+                        help="medium = nearest D4RL's medium dataset score, or one third of the expert return")
     args = parser.parse_args()
     os.makedirs(os.path.join(args.policies, "curves"), exist_ok=True)
     os.makedirs(os.path.join(args.policies, "checkpoints"), exist_ok=True)
@@ -50,15 +65,18 @@ def main():
     for env in args.envs:
         run = os.path.join(args.runs, f"sac-{env}-s0")
         curve = read_curve(os.path.join(run, "curve.csv"))
-        snapshots = [row for row in curve
-                     if os.path.exists(os.path.join(run, "snapshots", f"actor_{int(row['step']):09d}.h5"))]
-        expert = max(snapshots, key=lambda row: row["eval_return_mean"])
-        target = expert["eval_return_mean"] / 3.0
+        snapshots = [row for row in curve if os.path.exists(snapshot_path(run, row))]
+        candidates = sorted(snapshots, key=lambda row: row["eval_return_mean"])[-args.candidates:]
+        rescored = {int(row["step"]): score(args.bin, env, snapshot_path(run, row), True) for row in candidates}
+        expert = max(candidates, key=lambda row: rescored[int(row["step"])]["return_mean"])
         earlier = [row for row in snapshots if row["step"] < expert["step"]] or [expert]
-        medium = min(earlier, key=lambda row: abs(row["eval_return_mean"] - target))
+        if args.medium == "d4rl" and expert["eval_normalized_mean"] > D4RL_MEDIUM_SCORE[env]:
+            medium = min(earlier, key=lambda row: abs(row["eval_normalized_mean"] - D4RL_MEDIUM_SCORE[env]))
+        else:
+            medium = min(earlier, key=lambda row: abs(row["eval_return_mean"] - expert["eval_return_mean"] / 3.0))
         entry = {"run": run, "steps_trained": int(curve[-1]["step"]), "curve_rows": len(curve)}
         for quality, row in (("expert", expert), ("medium", medium)):
-            source = os.path.join(run, "snapshots", f"actor_{int(row['step']):09d}.h5")
+            source = snapshot_path(run, row)
             destination = os.path.join(args.policies, f"{env}-{quality}.h5")
             shutil.copyfile(source, destination)
             entry[quality] = {"step": int(row["step"]), "training_eval_return": row["eval_return_mean"],
