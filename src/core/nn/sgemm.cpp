@@ -54,6 +54,50 @@ struct Operand {
   bool transposed;
 };
 
+// In-register transpose of a 16 x 16 block: r[a][c] becomes r[c][a]. Three rounds: interleave row
+// pairs, gather 4 x 4 blocks within 128-bit lanes, then move the lanes.
+inline void transpose16x16(__m512 r[16]) {
+  __m512 t[16];
+  for (int i = 0; i < 8; ++i) {
+    t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+  }
+  // r[4i + k], lane L: column 4L + k of rows 4i .. 4i+3
+  for (int i = 0; i < 4; ++i) {
+    r[4 * i + 0] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], 0x44);
+    r[4 * i + 1] = _mm512_shuffle_ps(t[4 * i + 0], t[4 * i + 2], 0xEE);
+    r[4 * i + 2] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], 0x44);
+    r[4 * i + 3] = _mm512_shuffle_ps(t[4 * i + 1], t[4 * i + 3], 0xEE);
+  }
+  for (int k = 0; k < 4; ++k) {
+    const __m512 u0 = _mm512_shuffle_f32x4(r[k], r[4 + k], 0x44), u1 = _mm512_shuffle_f32x4(r[k], r[4 + k], 0xEE);
+    const __m512 v0 = _mm512_shuffle_f32x4(r[8 + k], r[12 + k], 0x44);
+    const __m512 v1 = _mm512_shuffle_f32x4(r[8 + k], r[12 + k], 0xEE);
+    t[k] = _mm512_shuffle_f32x4(u0, v0, 0x88);
+    t[4 + k] = _mm512_shuffle_f32x4(u0, v0, 0xDD);
+    t[8 + k] = _mm512_shuffle_f32x4(u1, v1, 0x88);
+    t[12 + k] = _mm512_shuffle_f32x4(u1, v1, 0xDD);
+  }
+  for (int i = 0; i < 16; ++i) r[i] = t[i];
+}
+
+// dst[p * stride + q] = src[q * ld + p] for p < count and q < width (<= 16), zero for q >= rows: a
+// block of source rows written down the columns of a packed sliver, 16 x 16 at a time.
+void transposeInto(const float* src, std::ptrdiff_t ld, std::ptrdiff_t rows, std::ptrdiff_t count, float* dst,
+                   std::ptrdiff_t stride, std::ptrdiff_t width) {
+  const auto store = static_cast<__mmask16>((1u << width) - 1u);
+  std::ptrdiff_t p = 0;
+  for (; p + 16 <= count; p += 16) {
+    __m512 r[16];
+    for (int q = 0; q < 16; ++q) r[q] = q < rows ? _mm512_loadu_ps(src + q * ld + p) : _mm512_setzero_ps();
+    transpose16x16(r);
+    for (int t = 0; t < 16; ++t) _mm512_mask_storeu_ps(dst + (p + t) * stride, store, r[t]);
+  }
+  for (; p < count; ++p) {
+    for (std::ptrdiff_t q = 0; q < width; ++q) dst[p * stride + q] = q < rows ? src[q * ld + p] : 0.0f;
+  }
+}
+
 // Packs op(B)[k0:k0+kc, j0:j0+nc] as ceil(nc/NR) slivers, each kc rows of NR contiguous values,
 // zero-padded past nc. Slivers [first, last) only, so threads can share the work.
 void packB(const Operand& b, std::ptrdiff_t k0, std::ptrdiff_t kc, std::ptrdiff_t j0, std::ptrdiff_t nc,
@@ -71,15 +115,11 @@ void packB(const Operand& b, std::ptrdiff_t k0, std::ptrdiff_t kc, std::ptrdiff_
         _mm512_store_ps(dst + p * kNr + 16, _mm512_maskz_loadu_ps(hi, src + 16));
       }
     } else {
-      // op(B)[p][j] = b[j][p]: read each source row contiguously, write it down a column of the sliver.
-      for (std::ptrdiff_t q = 0; q < kNr; ++q) {
-        if (q < width) {
-          const float* src = b.data + (j + q) * b.ld + k0;
-          for (std::ptrdiff_t p = 0; p < kc; ++p) dst[p * kNr + q] = src[p];
-        } else {
-          for (std::ptrdiff_t p = 0; p < kc; ++p) dst[p * kNr + q] = 0.0f;
-        }
-      }
+      // op(B)[p][j] = b[j][p]: source rows j .. j+31 go down the sliver's columns, 16 at a time.
+      const float* src = b.data + j * b.ld + k0;
+      transposeInto(src, b.ld, std::min<std::ptrdiff_t>(16, width), kc, dst, kNr, 16);
+      transposeInto(src + (width > 16 ? 16 * b.ld : 0), b.ld, std::max<std::ptrdiff_t>(0, width - 16), kc, dst + 16,
+                    kNr, 16);
     }
   }
 }
@@ -98,14 +138,7 @@ void packA(const Operand& a, std::ptrdiff_t i0, std::ptrdiff_t mc, std::ptrdiff_
         for (std::ptrdiff_t r = 0; r < kMr; ++r) dst[p * kMr + r] = r < height ? src[r] : 0.0f;
       }
     } else {
-      for (std::ptrdiff_t r = 0; r < kMr; ++r) {
-        if (r < height) {
-          const float* src = a.data + (i + r) * a.ld + k0;
-          for (std::ptrdiff_t p = 0; p < kc; ++p) dst[p * kMr + r] = src[p];
-        } else {
-          for (std::ptrdiff_t p = 0; p < kc; ++p) dst[p * kMr + r] = 0.0f;
-        }
-      }
+      transposeInto(a.data + i * a.ld + k0, a.ld, height, kc, dst, kMr, kMr);
     }
   }
 }
