@@ -3,6 +3,7 @@
 #include <cblas.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -28,6 +29,8 @@ void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n,
   sgemmBlas(transposeA, transposeB, m, n, k, a, lda, b, ldb, beta, c, ldc);
 }
 
+void setAdaptiveGemmThreads(bool) {}
+
 #else
 
 namespace {
@@ -45,8 +48,9 @@ constexpr std::ptrdiff_t kNc = 2048;
 // 32-wide register tile would be padding: leave such products to BLAS (its GEMV-like paths).
 constexpr std::ptrdiff_t kMinRows = 8;
 constexpr std::ptrdiff_t kMinCols = 16;
-// Below this many multiply-adds a second thread costs more than it saves.
-constexpr double kMinParallelWork = 4.0e6;
+// Below this many multiply-adds (about 0.2 ms on one core) a second thread costs more than it saves:
+// the RL networks' 256-wide layers stay on one thread, CORIMP's 1024-wide ones split.
+constexpr double kMinParallelWork = 3.2e7;
 
 struct Operand {
   const float* data;
@@ -249,7 +253,11 @@ void runBlocks(const Operand& a, const Operand& b, std::ptrdiff_t m, std::ptrdif
   }
 }
 
+std::atomic<bool> adaptiveThreads{true};
+
 }  // namespace
+
+void setAdaptiveGemmThreads(bool adaptive) { adaptiveThreads.store(adaptive, std::memory_order_relaxed); }
 
 void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, const float* a,
            std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc) {
@@ -267,6 +275,10 @@ void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n,
     runBlocks(opA, opB, m, n, k, beta, c, ldc, panelB, 0, 1);
     return;
   }
+  // Dynamic teams: libgomp then shrinks the team when the load average says the cores are busy. A
+  // thread that is descheduled mid-product stalls its partner at the barrier, which on a loaded
+  // 2-core machine made threaded products several times slower than one thread.
+  omp_set_dynamic(adaptiveThreads.load(std::memory_order_relaxed) ? 1 : 0);
 #pragma omp parallel num_threads(threads)
   runBlocks(opA, opB, m, n, k, beta, c, ldc, panelB, omp_get_thread_num(), omp_get_num_threads());
 }
