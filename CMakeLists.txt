@@ -24,7 +24,7 @@ find_library(OPENBLAS_LIBRARY NAMES openblas REQUIRED)
 find_path(OPENBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas-pthread openblas REQUIRED)
 find_package(OpenMP REQUIRED)  # threads of our own GEMM (nn/sgemm.cpp)
 
-add_message_files(FILES RepairedEffort.msg)
+add_message_files(FILES RepairedEffort.msg TrainingProgress.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
@@ -98,6 +98,8 @@ corimp_node(imputer_node)
 corimp_node(channel_dropper_node)
 corimp_node(sim_node)
 corimp_node(repair_monitor)
+corimp_node(train_agent_node)
+corimp_node(train_imputer_node)
 
 if(CATKIN_ENABLE_TESTING)
   add_subdirectory(test)

@@ -30,6 +30,7 @@ corimp_pytest(check_tools_errors)
 corimp_gtest(test_sgemm            corimp_core)
 corimp_gtest(test_nn_layers        corimp_core)
 corimp_gtest(test_corimp_imputer   corimp_core)
+corimp_gtest(test_imputer_training corimp_core)
 # nn_torch_step: the C++ side of check_nn_torch.py (Adam and training steps compared with PyTorch).
 add_executable(nn_torch_step nn_torch_step.cpp)
 target_link_libraries(nn_torch_step PRIVATE corimp_core)
@@ -68,6 +69,7 @@ set_target_properties(rl_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_
 corimp_pytest(check_rl_torch)
 corimp_gtest(test_offline_rl  corimp_core)
 corimp_pytest(check_offline_train)  # train_agent --algo td3bc|iql end to end, resume, discard, bad input
+corimp_gtest(test_agent_training  corimp_sim)  # the run train_agent and train_agent_node share
 # Small networks run faster on one OpenBLAS thread than on two shared with the rest of the suite.
 set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_offline_train PROPERTIES ENVIRONMENT
                      "PYTHONDONTWRITEBYTECODE=1;OPENBLAS_NUM_THREADS=1")
@@ -100,6 +102,27 @@ set_tests_properties(_ctest_corimp_rostest_sim_demo__model_file_${_corimp_model_
                      PROPERTIES FIXTURES_REQUIRED gait_model)
 
 # ---- ros bags ----
+# ---- ros training nodes ----
+# Node processes started by the test: bad params, Ctrl-C and resume.
+add_rostest_gtest(test_train_nodes ros/train_nodes.test ros/test_train_nodes.cpp)
+target_link_libraries(test_train_nodes corimp_ros GTest::gtest)
+target_compile_definitions(test_train_nodes PRIVATE CORIMP_TRAIN_AGENT_NODE="$<TARGET_FILE:train_agent_node>"
+                           CORIMP_TRAIN_IMPUTER_NODE="$<TARGET_FILE:train_imputer_node>")
+add_dependencies(test_train_nodes train_agent_node train_imputer_node)
+# train_launch.test runs launch/train.launch in a scratch directory (a launch arg, which add_rostest_gtest
+# cannot pass), emptied first so no earlier run's dataset starts the jobs before the test listens.
+add_executable(test_train_launch EXCLUDE_FROM_ALL ros/test_train_launch.cpp)
+target_link_libraries(test_train_launch corimp_ros GTest::gtest)
+add_dependencies(tests test_train_launch)
+add_dependencies(test_train_launch train_agent_node train_imputer_node)
+set(CORIMP_TRAIN_LAUNCH_DIR ${CMAKE_CURRENT_BINARY_DIR}/train_launch)
+add_rostest(ros/train_launch.test ARGS work:=${CORIMP_TRAIN_LAUNCH_DIR} DEPENDENCIES test_train_launch)
+add_test(NAME ros_train_launch_scratch COMMAND ${CMAKE_COMMAND} -E remove_directory ${CORIMP_TRAIN_LAUNCH_DIR})
+set_tests_properties(ros_train_launch_scratch PROPERTIES FIXTURES_SETUP train_launch_scratch)
+string(REPLACE "/" "_" _corimp_train_arg "${CORIMP_TRAIN_LAUNCH_DIR}")
+set_tests_properties(_ctest_corimp_rostest_train_launch__work_${_corimp_train_arg}.test
+                     PROPERTIES FIXTURES_REQUIRED train_launch_scratch)
+
 corimp_gtest(test_bag_converter  corimp_ros)
 corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors
 # bag_sim.test: `rosbag record` of sim_node (launch/record_sim.launch), converted and compared with the

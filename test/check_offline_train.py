@@ -9,7 +9,9 @@ import csv
 import json
 import os
 import shutil
+import signal
 import subprocess
+import time
 import sys
 
 import h5py
@@ -104,6 +106,26 @@ def main():
             scored = "not built, skipped"
         print(f"ok   {algo}: 100 steps, resumed to 125, final score {summary['final_score']:.2f}; "
               f"evaluate_policy: {scored}")
+
+    # Ctrl-C: stops between two updates with a checkpoint, exit 0; --resume continues from that step
+    out = w("run_interrupted")
+    command = [os.path.join(args.bin, "train_agent"), "--algo", "td3bc", "--data", data, "--env", "hopper",
+               "--steps", "100000000", "--eval-every", "1000000", "--checkpoint-every", "1000000", "--out", out]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not os.path.exists(os.path.join(out, "curve.csv")) and time.time() < deadline:
+        time.sleep(0.1)  # the log is opened once the run has started
+    time.sleep(1.0)
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 0, f"interrupted train_agent: exit {process.returncode}\n{stdout}\n{stderr}"
+    assert "stopped at step" in stdout, stdout
+    stopped_at = int(stdout.split("stopped at step ")[1].split()[0].rstrip(","))
+    assert stopped_at > 0 and os.path.exists(os.path.join(out, "checkpoint.h5")), stdout
+    resumed = run(args, "train_agent", "--algo", "td3bc", "--data", data, "--env", "hopper", "--steps",
+                  str(stopped_at + 10), "--eval-every", "1000000", "--eval-episodes", "1", "--out", out, "--resume")
+    assert f"at step {stopped_at}" in resumed.stderr, resumed.stderr
+    print(f"ok   SIGINT: stopped at step {stopped_at} with a checkpoint; --resume continued to {stopped_at + 10}")
 
     train(args, "td3bc", data, w("run_discard"), 25, "--drop-incomplete-actions")
     with open(os.path.join(w("run_discard"), "summary.json")) as f:

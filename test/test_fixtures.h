@@ -43,4 +43,34 @@ inline Transitions syntheticDataset(int episodes, int length, int state_dim, int
   return t;
 }
 
+/// Hopper's widths (11 x 3): random states, a0 and a1 uniform and a2 = (a0 + a1) / 2 (so an imputer
+/// can learn it), a2 dropped in every third row as the paper's block pattern does, 100-step episodes.
+inline Transitions gappyHopperDataset(Eigen::Index rows = 2000, unsigned seed = 1) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> normal;
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  Transitions t;
+  t.observations.resize(rows, 11);
+  t.actions.resize(rows, 3);
+  t.rewards.resize(rows);
+  t.terminals = FlagVector::Zero(rows);
+  t.timeouts = FlagVector::Zero(rows);
+  t.action_mask = ActionMask::Ones(rows, 3);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    for (Eigen::Index s = 0; s < 11; ++s) t.observations(i, s) = normal(rng);
+    const float a0 = uniform(rng), a1 = uniform(rng);
+    t.actions.row(i) << a0, a1, 0.5f * (a0 + a1);
+    t.rewards[i] = normal(rng);
+    if (i % 100 == 99) t.timeouts[i] = 1;
+    if (i % 3 == 0) {
+      t.action_mask(i, 2) = 0;
+      t.actions(i, 2) = 0.0f;  // the paper's convention: missing entries hold 0, the mask is the truth
+    }
+  }
+  t.next_observations = t.observations;
+  t.next_observations.topRows(rows - 1) = t.observations.bottomRows(rows - 1);
+  t.metadata["env"] = "hopper";
+  return t;
+}
+
 }  // namespace corimp::test

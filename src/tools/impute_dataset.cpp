@@ -8,6 +8,7 @@
 #include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/imputer_factory.h"
+#include "corimp/impute/imputer_training.h"
 #include "corimp/metrics/rmse.h"
 #include "tool_support.h"
 
@@ -24,15 +25,6 @@ std::string outputPath(const std::string& out, const std::string& method, bool s
   const size_t slash = out.rfind('/');
   const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
   return has_ext ? out.substr(0, dot) + "-" + method + out.substr(dot) : out + "-" + method;
-}
-
-/// Per-row context for imputers that use it: the state transition, the state, or nothing.
-corimp::MatrixF imputationContext(const corimp::Transitions& data, const std::string& kind) {
-  if (kind == "none") return corimp::MatrixF(data.rows(), 0);
-  if (kind == "state") return data.observations;
-  corimp::MatrixF transition(data.rows(), 2 * data.stateDim());
-  transition << data.observations, data.next_observations;
-  return transition;
 }
 
 std::vector<std::string> parseMethods(const std::string& text) {
@@ -74,7 +66,7 @@ int main(int argc, char** argv) {
   app.add_option("--context", context_kind,
                  "what corimp_ctx sees besides the actions: transition (s, s'), state (s; what a live node has) "
                  "or none")
-      ->check(CLI::IsMember({"transition", "state", "none"}))
+      ->check(CLI::IsMember(corimp::imputationContextKinds()))
       ->default_val("transition");
   app.add_flag("--verbose", options.verbose, "progress lines while fitting");
   app.add_option("--gzip", gzip, "gzip level of the output, 0 = none")->default_val(0)->check(CLI::Range(0, 9));
@@ -97,7 +89,7 @@ int main(int argc, char** argv) {
                             std::to_string(truth.actions.cols()) + " actions, " + in + " has " +
                             std::to_string(data.actions.rows()) + " x " + std::to_string(data.actions.cols()));
     }
-    const corimp::MatrixF context = imputationContext(data, context_kind);
+    const corimp::MatrixF context = corimp::imputationContext(data, context_kind);
     const long missing = static_cast<long>((data.action_mask.array() == 0).count());
     std::printf("%s: %ld rows, %ld missing action entries\n", in.c_str(), long(data.rows()), missing);
     std::printf("%-10s %10s %9s %9s  %s\n", "method", "rmse", "fit s", "impute s", "rmse per missing dim");
@@ -113,15 +105,12 @@ int main(int argc, char** argv) {
       }
       const double fit_seconds = secondsSince(start);
       start = std::chrono::steady_clock::now();
-      corimp::Transitions repaired = data;
-      repaired.actions = imputer->impute(data.actions, data.action_mask, context);
+      const corimp::Transitions repaired = corimp::repairedDataset(data, *imputer, context, in);
       const double impute_seconds = secondsSince(start);
-      // The mask still says which entries were measured; the values there are now estimates.
-      repaired.metadata["imputed_by"] = imputer->name();
-      repaired.metadata["imputed_from"] = in;
       corimp::writeDataset(outputPath(out, imputer->name(), methods.size() > 1), repaired, {gzip, 0});
-      if (!model_out.empty()) corimp::saveImputer(*imputer, model_out, {{"trained_on", in}, {"context", context_kind}});
-      if (!model_dir.empty()) corimp::saveImputer(*imputer, model_dir + "/" + imputer->name() + ".h5", {{"trained_on", in}, {"context", context_kind}});
+      const corimp::Metadata provenance = corimp::imputerProvenance(in, context_kind);
+      if (!model_out.empty()) corimp::saveImputer(*imputer, model_out, provenance);
+      if (!model_dir.empty()) corimp::saveImputer(*imputer, model_dir + "/" + imputer->name() + ".h5", provenance);
 
       nlohmann::json row = {{"method", imputer->name()}, {"fit_seconds", fit_seconds},
                             {"impute_seconds", impute_seconds}, {"missing_entries", missing}};

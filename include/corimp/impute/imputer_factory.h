@@ -2,6 +2,7 @@
 // Builds imputers by method name and restores saved ones, so tools and nodes never name a class.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +11,16 @@
 #include "corimp/impute/imputer.h"
 
 namespace corimp {
+
+/// \brief One finished training epoch of a learned imputer (corimp, corimp_ctx).
+struct EpochProgress {
+  int epoch = 0;                      ///< 1-based
+  int max_epochs = 0;                 ///< the cap; early stopping may end training sooner
+  double train_loss = 0.0;            ///< mean Huber loss over the epoch's training batches
+  double validation_loss = 0.0;
+  double best_validation_loss = 0.0;  ///< of the weights kept so far
+  int best_epoch = 0;
+};
 
 /// \brief Settings of every imputer; each method reads the fields it needs. Defaults are the paper's.
 struct ImputerOptions {
@@ -33,6 +44,10 @@ struct ImputerOptions {
 
   int context_hidden = 256;   ///< CORIMP with context (corimp_ctx): hidden width; batch, Huber,
   float context_lr = 1e-3f;   ///< patience and epoch cap are CORIMP's
+
+  /// Optional: learned imputers call it after every epoch (progress for a node or a bar); returning
+  /// false ends training there, as early stopping does (best weights kept). Not saved with a model.
+  std::function<bool(const EpochProgress&)> on_epoch;
 };
 
 /// The method names makeImputer accepts, in the order the RMSE table prints them.

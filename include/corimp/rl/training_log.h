@@ -22,8 +22,8 @@ class TrainingLog {
   void record(std::int64_t step, const std::vector<std::pair<std::string, double>>& values);
 
   /// Prints "<label> step k/N (p%)  r steps/s  ETA ...  <extra>" if `intervalSeconds` have passed
-  /// since the last line (always when `force`).
-  void progress(std::int64_t step, const std::string& extra, double intervalSeconds = 10.0, bool force = false);
+  /// since the last line (always when `force`); returns whether it printed one.
+  bool progress(std::int64_t step, const std::string& extra, double intervalSeconds = 10.0, bool force = false);
 
   /// steps per second since construction (or resume)
   double stepsPerSecond(std::int64_t step) const;

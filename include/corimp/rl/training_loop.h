@@ -8,9 +8,16 @@
 // Files in out_dir: curve.csv / curve.json, checkpoint.h5 (agent + loop counters), replay.h5
 // (online, optional), snapshots/actor_<step>.h5, actor_best.h5 (best deterministic eval so far),
 // actor_final.h5.
+//
+// Callers that show progress elsewhere (train_agent_node publishes it on a topic) pass on_progress;
+// callers that can be interrupted pass stop_requested: the loop then stops between two updates,
+// writes a checkpoint a resumed run continues from, and returns with TrainingSummary::stopped.
 
 #include <cstdint>
+#include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "corimp/rl/agent.h"
 #include "corimp/rl/env.h"
@@ -18,6 +25,26 @@
 #include "corimp/rl/replay_buffer.h"
 
 namespace corimp {
+
+/// \brief Where a run is, as TrainingLoopConfig::on_progress sees it.
+struct TrainingLoopProgress {
+  enum class Event {
+    Started,     ///< before the first step (of this process: a resumed run starts at its checkpoint)
+    Progress,    ///< a progress line was printed (every progress_seconds)
+    Evaluation,  ///< an evaluation finished; `evaluation` holds it
+    Finished,    ///< total_steps reached, actor_final.h5 written
+    Stopped      ///< stop_requested said stop; checkpoint.h5 written
+  };
+  Event event = Event::Progress;
+  std::int64_t step = 0;
+  std::int64_t total_steps = 0;
+  double steps_per_second = 0.0;        ///< since this process started (or resumed) the run
+  std::vector<std::pair<std::string, double>> metrics;  ///< the agent's last update (losses, ...)
+  const EvaluationResult* evaluation = nullptr;         ///< the latest evaluation; null before the first
+  std::int64_t evaluation_step = -1;
+  double best_score = 0.0;              ///< as TrainingSummary::best_score; best_step -1 before the first
+  std::int64_t best_step = -1;
+};
 
 /// \brief Settings of a training run; online defaults are rlkit's examples/sac.py.
 struct TrainingLoopConfig {
@@ -34,6 +61,8 @@ struct TrainingLoopConfig {
   bool save_replay = true;              ///< online: checkpoint the replay buffer as replay.h5
   bool resume = false;                  ///< continue from out_dir/checkpoint.h5 if it exists
   double progress_seconds = 10.0;       ///< seconds between progress lines
+  std::function<void(const TrainingLoopProgress&)> on_progress;  ///< optional: called at every event
+  std::function<bool()> stop_requested;  ///< optional: polled before every step; true = stop and checkpoint
 };
 
 /// \brief How a run ended.
@@ -42,10 +71,16 @@ struct TrainingSummary {
   EvaluationResult last_evaluation;
   double best_score = 0.0;              ///< best mean normalised score (mean return if the env is no D4RL task)
   std::int64_t best_step = -1;
+  bool stopped = false;                 ///< stop_requested ended the run before total_steps
 };
 
+/// Throws Error naming the setting if a step count, the episode count or the batch size is not
+/// positive (warm-up may be 0) or no output directory is given.
+void checkTrainingLoopConfig(const TrainingLoopConfig& config);
+
 /// Trains `agent` until config.total_steps; online when `trainEnv` is given, else offline from
-/// `buffer`. Throws Error naming the file if a checkpoint cannot be read or written.
+/// `buffer`. Throws Error as checkTrainingLoopConfig, or naming the file if a checkpoint cannot be
+/// read or written.
 TrainingSummary runTraining(Agent& agent, ReplayBuffer& buffer, Env* trainEnv, Env& evalEnv,
                             const TrainingLoopConfig& config);
 

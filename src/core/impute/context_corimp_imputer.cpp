@@ -176,6 +176,7 @@ void ContextCorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, c
   report_.best_validation_loss = std::numeric_limits<double>::infinity();
   for (int epoch = 1; epoch <= options_.corimp_max_epochs; ++epoch) {
     std::shuffle(order.begin(), order.end(), rng);
+    double trainLossSum = 0.0;
     for (std::size_t start = 0; start < order.size(); start += batchRows) {
       const Index rows = std::min<Index>(batchRows, static_cast<Index>(order.size() - start));
       for (Index r = 0; r < rows; ++r) {
@@ -187,8 +188,8 @@ void ContextCorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, c
       }
       const auto prediction = net.forward(batch.input.topRows(rows), nn::Mode::Train);
       Eigen::Ref<MatrixF> gradient = net.outputGradient();
-      maskedHuber(prediction, batch.target.topRows(rows), batch.mask.topRows(rows), options_.corimp_huber_delta,
-                  &gradient);
+      trainLossSum += rows * maskedHuber(prediction, batch.target.topRows(rows), batch.mask.topRows(rows),
+                                         options_.corimp_huber_delta, &gradient);
       net.backward();
       adam.step();
     }
@@ -202,7 +203,11 @@ void ContextCorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, c
     if (options_.verbose)
       std::fprintf(stderr, "%s: epoch %d  validation %.6f  best %.6f @ %d\n", name().c_str(), epoch, loss,
                    report_.best_validation_loss, report_.best_epoch);
-    if (epoch - report_.best_epoch >= options_.corimp_patience) break;
+    const bool stopRequested =
+        options_.on_epoch && !options_.on_epoch({epoch, options_.corimp_max_epochs,
+                                                 trainLossSum / static_cast<double>(order.size()), loss,
+                                                 report_.best_validation_loss, report_.best_epoch});
+    if (epoch - report_.best_epoch >= options_.corimp_patience || stopRequested) break;
   }
   net.copyParametersFrom(best);
 

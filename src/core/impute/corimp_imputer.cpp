@@ -163,10 +163,14 @@ void CorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, const Ma
                    options_.corimp_max_epochs, lossSum / trainX.rows(), validationLoss,
                    report_.best_validation_loss, report_.best_epoch, trainX.rows() / epochSeconds);
     }
+    const bool stopRequested =
+        options_.on_epoch && !options_.on_epoch({epoch, options_.corimp_max_epochs, lossSum / trainX.rows(),
+                                                 validationLoss, report_.best_validation_loss, report_.best_epoch});
     if (epoch - report_.best_epoch >= options_.corimp_patience) {
       report_.stopped_early = epoch < options_.corimp_max_epochs;
       break;
     }
+    if (stopRequested) break;
   }
   net.copyParametersFrom(best);
   report_.rows_per_second = report_.train_seconds > 0.0

@@ -109,20 +109,21 @@ double TrainingLog::stepsPerSecond(std::int64_t step) const {
   return seconds > 0 ? static_cast<double>(step - startStep_) / seconds : 0.0;
 }
 
-void TrainingLog::progress(std::int64_t step, const std::string& extra, double intervalSeconds, bool force) {
+bool TrainingLog::progress(std::int64_t step, const std::string& extra, double intervalSeconds, bool force) {
   if (!startStepSet_) {
     startStep_ = step;
     startStepSet_ = true;
     start_ = std::chrono::steady_clock::now();
   }
   const auto now = std::chrono::steady_clock::now();
-  if (!force && std::chrono::duration<double>(now - lastProgress_).count() < intervalSeconds) return;
+  if (!force && std::chrono::duration<double>(now - lastProgress_).count() < intervalSeconds) return false;
   lastProgress_ = now;
   const double rate = stepsPerSecond(step);
   const double eta = rate > 0 ? static_cast<double>(totalSteps_ - step) / rate : INFINITY;
   std::fprintf(stderr, "%s step %ld/%ld (%.1f%%)  %.0f steps/s  ETA %s  %s\n", label_.c_str(), long(step),
                long(totalSteps_), 100.0 * static_cast<double>(step) / static_cast<double>(totalSteps_), rate,
                duration(eta).c_str(), extra.c_str());
+  return true;
 }
 
 }  // namespace corimp

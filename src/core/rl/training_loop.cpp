@@ -32,7 +32,7 @@ class Run {
         config_(config),
         dir_(config.out_dir),
         actionRng_(config.seed + 7) {
-    if (config_.out_dir.empty()) throw Error("training: no output directory given");
+    checkTrainingLoopConfig(config_);
     fs::create_directories(dir_ / "snapshots");
     if (config_.resume && fs::exists(dir_ / "checkpoint.h5")) restore();
     log_ = std::make_unique<TrainingLog>((dir_ / "curve.csv").string(), (dir_ / "curve.json").string(),
@@ -44,7 +44,16 @@ class Run {
     agent_.policy().seedNoise(config_.seed + 11 + static_cast<std::uint64_t>(state_.step));
     if (trainEnv_ != nullptr) startEpisode();
     log_->progress(state_.step, "starting", 0.0, true);
+    report(TrainingLoopProgress::Event::Started);
     while (state_.step < config_.total_steps) {
+      if (config_.stop_requested && config_.stop_requested()) {
+        // Between two steps agent, buffer and counters agree: a resumed run continues from this step.
+        checkpoint();
+        log_->progress(state_.step, "stopped, checkpoint written", 0.0, true);
+        report(TrainingLoopProgress::Event::Stopped);
+        summary_.stopped = true;
+        return finish();
+      }
       if (trainEnv_ != nullptr) envStep();
       ++state_.step;
       if (buffer_.size() >= std::max<std::int64_t>(trainEnv_ ? config_.warmup_steps : 1, config_.batch_size)) {
@@ -53,19 +62,41 @@ class Run {
       }
       if (state_.step % config_.eval_every == 0) evaluate();
       if (state_.step % config_.checkpoint_every == 0) checkpoint();
-      log_->progress(state_.step, status(), config_.progress_seconds);
+      if (log_->progress(state_.step, status(), config_.progress_seconds)) report(TrainingLoopProgress::Event::Progress);
     }
     if (state_.step % config_.eval_every != 0 || summary_.last_evaluation.returns.empty()) evaluate();
     checkpoint();
     saveActor(dir_ / "actor_final.h5");
     log_->progress(state_.step, status(), 0.0, true);
+    report(TrainingLoopProgress::Event::Finished);
+    return finish();
+  }
+
+ private:
+  TrainingSummary finish() {
     summary_.steps = state_.step;
     summary_.best_score = state_.best_score;
     summary_.best_step = state_.best_step;
     return summary_;
   }
 
- private:
+  void report(TrainingLoopProgress::Event event) const {
+    if (!config_.on_progress) return;
+    TrainingLoopProgress progress;
+    progress.event = event;
+    progress.step = state_.step;
+    progress.total_steps = config_.total_steps;
+    progress.steps_per_second = log_->stepsPerSecond(state_.step);
+    progress.metrics = agent_.lastMetrics();
+    if (lastEvaluationStep_ >= 0) {
+      progress.evaluation = &summary_.last_evaluation;
+      progress.evaluation_step = lastEvaluationStep_;
+    }
+    progress.best_score = state_.best_score;
+    progress.best_step = state_.best_step;
+    config_.on_progress(progress);
+  }
+
   void startEpisode() {
     observation_ = trainEnv_->reset(config_.seed + 10000 + static_cast<std::uint64_t>(state_.episodes));
     episodeReturn_ = 0.0;
@@ -98,6 +129,7 @@ class Run {
     const EvaluationResult eval =
         evaluatePolicy(evalEnv_, agent_.policy(), config_.eval_episodes, config_.seed, ActionMode::Deterministic);
     summary_.last_evaluation = eval;
+    lastEvaluationStep_ = state_.step;
     const double score = eval.has_normalized ? eval.mean_normalized : eval.mean_return;
     std::vector<std::pair<std::string, double>> row = {
         {"updates", static_cast<double>(agent_.updates())},
@@ -119,6 +151,7 @@ class Run {
       state_.best_step = state_.step;
       saveActor(dir_ / "actor_best.h5");
     }
+    report(TrainingLoopProgress::Event::Evaluation);
   }
 
   void saveActor(const fs::path& path) const {
@@ -201,10 +234,24 @@ class Run {
   VectorF observation_, randomAction_;
   double episodeReturn_ = 0.0;
   double lastTrainReturn_ = NAN;
+  std::int64_t lastEvaluationStep_ = -1;  ///< step of summary_.last_evaluation; -1 before the first
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace
+
+void checkTrainingLoopConfig(const TrainingLoopConfig& config) {
+  const auto positive = [](const char* name, std::int64_t value) {
+    if (value < 1) throw Error(std::string("training: ") + name + " must be positive, got " + std::to_string(value));
+  };
+  positive("total_steps", config.total_steps);
+  positive("eval_every", config.eval_every);
+  positive("eval_episodes", config.eval_episodes);
+  positive("checkpoint_every", config.checkpoint_every);
+  positive("batch_size", config.batch_size);
+  if (config.warmup_steps < 0) throw Error("training: warmup_steps must not be negative");
+  if (config.out_dir.empty()) throw Error("training: no output directory given");
+}
 
 TrainingSummary runTraining(Agent& agent, ReplayBuffer& buffer, Env* trainEnv, Env& evalEnv,
                             const TrainingLoopConfig& config) {

@@ -1,0 +1,57 @@
+#pragma once
+// train_imputer_node: `impute_dataset --model-out` as a ROS node. It fits any imputer (CORIMP,
+// corimp_ctx, mean, ...) on a dataset with dropped actions, saves the model file imputer_node loads
+// and, if asked, the repaired dataset an agent trains on; progress goes out as corimp/TrainingProgress.
+
+#include <ros/ros.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "corimp/data/transitions.h"
+#include "corimp/impute/imputer_factory.h"
+#include "corimp/ros/training_job.h"
+
+namespace corimp {
+
+/// \brief One imputer fit driven by ROS params, reporting every epoch on a topic.
+///
+/// Messages: started, one per training epoch of the learned methods (train and validation loss),
+/// then finished (model_file and repaired_file written), interrupted (Ctrl-C: nothing written,
+/// since an unfinished fit is not the model that was asked for) or failed.
+class ImputerTrainingNode {
+ public:
+  ImputerTrainingNode(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+  /// Reads the params, waits for the dataset if asked to and reads it; returns false after one
+  /// ROS_FATAL line if a param or the dataset is unusable.
+  bool initialize();
+  /// Fits and writes the outputs; returns false after one ROS_FATAL line if that fails.
+  bool run();
+
+ private:
+  bool loadParams(ParamReader& params);
+  bool onEpoch(const EpochProgress& progress);
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+  TrainingJob job_;
+
+  // ---- params ----
+  std::string data_;
+  std::string missingAs_ = "none";
+  std::string method_ = "corimp";
+  std::string modelFile_;
+  std::string repairedFile_;
+  std::string contextKind_ = "transition";
+  std::vector<std::string> jointNames_;
+  ImputerOptions options_;
+  int gzip_ = 0;
+
+  Transitions dataset_;
+  MatrixF context_;
+  ros::WallTime start_;
+};
+
+}  // namespace corimp

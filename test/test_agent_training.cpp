@@ -1,0 +1,129 @@
+// AgentTraining, the run train_agent and train_agent_node share, on a small Hopper-shaped dataset:
+// the progress hook sees start, every evaluation and the end in step order; a stop request ends the
+// run between two steps with a checkpoint and no final actor, and resume continues from that step;
+// bad settings fail in the constructor, before any training.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "corimp/data/error.h"
+#include "corimp/data/hdf5_dataset.h"
+#include "corimp/data/model_file.h"
+#include "corimp/rl/agent_training.h"
+#include "corimp/sim/make_env.h"
+#include "test_fixtures.h"
+
+namespace corimp {
+namespace {
+
+namespace fs = std::filesystem;
+using Event = TrainingLoopProgress::Event;
+
+AgentTrainingSettings smallRun(const std::string& name) {
+  const std::string dir = test::scratchDir(name);
+  AgentTrainingSettings settings;
+  settings.algo = "td3bc";
+  settings.data = dir + "/gappy.hdf5";
+  writeDataset(settings.data, test::gappyHopperDataset(600));
+  settings.td3bc.hidden = 32;
+  settings.td3bc_batch = 64;
+  settings.loop.env_name = "hopper";
+  settings.loop.out_dir = dir + "/run";
+  settings.loop.total_steps = 60;
+  settings.loop.eval_every = 20;
+  settings.loop.eval_episodes = 1;
+  settings.loop.checkpoint_every = 1000;
+  settings.loop.progress_seconds = 1e9;  // no timed progress events: the sequence below is exact
+  return settings;
+}
+
+struct Seen {
+  Event event;
+  std::int64_t step;
+  std::int64_t evaluationStep;
+};
+
+TEST(AgentTraining, ReportsStartEveryEvaluationAndTheEnd) {
+  AgentTrainingSettings settings = smallRun("agent_training_events");
+  std::vector<Seen> seen;
+  settings.loop.on_progress = [&](const TrainingLoopProgress& p) {
+    seen.push_back({p.event, p.step, p.evaluation ? p.evaluation_step : -1});
+    EXPECT_EQ(p.total_steps, 60);
+  };
+  const std::unique_ptr<MujocoEnv> env = makeEnv("hopper");
+  AgentTraining training(settings, *env, nullptr);
+  const AgentTrainingResult result = training.run();
+  ASSERT_EQ(seen.size(), 5u);
+  const std::vector<Event> events = {Event::Started, Event::Evaluation, Event::Evaluation, Event::Evaluation,
+                                     Event::Finished};
+  const std::vector<std::int64_t> steps = {0, 20, 40, 60, 60}, evaluated = {-1, 20, 40, 60, 60};
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].event, events[i]) << i;
+    EXPECT_EQ(seen[i].step, steps[i]) << i;
+    EXPECT_EQ(seen[i].evaluationStep, evaluated[i]) << i;
+  }
+  EXPECT_FALSE(result.summary.stopped);
+  EXPECT_EQ(result.summary_json["steps"], 60);
+  EXPECT_EQ(result.summary_json["evaluations"], 3);
+  EXPECT_TRUE(fs::exists(settings.loop.out_dir + "/summary.json"));
+  EXPECT_TRUE(fs::exists(settings.loop.out_dir + "/actor_final.h5"));
+}
+
+TEST(AgentTraining, StopWritesACheckpointThatResumeContinues) {
+  AgentTrainingSettings settings = smallRun("agent_training_stop");
+  int polls = 0;
+  settings.loop.stop_requested = [&] { return ++polls > 30; };  // polled once before each step
+  std::vector<Event> events;
+  settings.loop.on_progress = [&](const TrainingLoopProgress& p) { events.push_back(p.event); };
+  const std::unique_ptr<MujocoEnv> env = makeEnv("hopper");
+  {
+    AgentTraining training(settings, *env, nullptr);
+    const AgentTrainingResult result = training.run();
+    EXPECT_TRUE(result.summary.stopped);
+    EXPECT_EQ(result.summary.steps, 30);
+    EXPECT_TRUE(result.summary_json.is_null()) << "no final score for an unfinished run";
+  }
+  EXPECT_EQ(events.back(), Event::Stopped);
+  const std::string dir = settings.loop.out_dir;
+  EXPECT_EQ(readModelFile(dir + "/checkpoint.h5").attribute("loop/step"), "30");
+  EXPECT_FALSE(fs::exists(dir + "/actor_final.h5"));
+  EXPECT_FALSE(fs::exists(dir + "/summary.json"));
+
+  settings.loop.stop_requested = nullptr;
+  settings.loop.resume = true;
+  std::vector<std::int64_t> steps;
+  settings.loop.on_progress = [&](const TrainingLoopProgress& p) { steps.push_back(p.step); };
+  AgentTraining resumed(settings, *env, nullptr);
+  const AgentTrainingResult result = resumed.run();
+  EXPECT_FALSE(result.summary.stopped);
+  EXPECT_EQ(result.summary.steps, 60);
+  EXPECT_EQ(steps, (std::vector<std::int64_t>{30, 40, 60, 60})) << "started at the checkpoint";
+  EXPECT_EQ(result.summary_json["evaluations"], 3) << "evaluation 20 from before the stop, 40 and 60 after";
+}
+
+TEST(AgentTraining, BadSettingsFailBeforeTraining) {
+  const std::unique_ptr<MujocoEnv> hopper = makeEnv("hopper"), cheetah = makeEnv("halfcheetah");
+  const auto message = [](AgentTrainingSettings settings, Env& env) {
+    try {
+      AgentTraining training(settings, env, nullptr);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  AgentTrainingSettings settings = smallRun("agent_training_bad");
+  settings.algo = "ppo";
+  EXPECT_NE(message(settings, *hopper).find("algorithm 'ppo'"), std::string::npos);
+  settings = smallRun("agent_training_bad");
+  settings.loop.eval_every = 0;
+  EXPECT_NE(message(settings, *hopper).find("eval_every must be positive"), std::string::npos);
+  settings = smallRun("agent_training_bad");
+  settings.loop.env_name = "halfcheetah";
+  EXPECT_NE(message(settings, *cheetah).find("env halfcheetah has 17 x 6"), std::string::npos);
+  settings = smallRun("agent_training_bad");
+  settings.algo = "sac";
+  EXPECT_NE(message(settings, *hopper).find("needs an env to train in"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace corimp

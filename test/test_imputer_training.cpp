@@ -1,0 +1,82 @@
+// What fitting an imputer outside the imputer means (impute_dataset and train_imputer_node share it):
+// the context kinds, the repaired copy with its mask and provenance, and the epoch hook of the
+// learned imputers, which sees every epoch in order and can end training early.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "corimp/data/error.h"
+#include "corimp/impute/context_corimp_imputer.h"
+#include "corimp/impute/corimp_imputer.h"
+#include "corimp/impute/imputer_training.h"
+#include "test_fixtures.h"
+
+namespace corimp {
+namespace {
+
+TEST(ImputationContext, TransitionStateOrNothing) {
+  const Transitions data = test::gappyHopperDataset(50);
+  EXPECT_EQ(imputationContext(data, "transition").cols(), 22);
+  EXPECT_TRUE(imputationContext(data, "transition").rightCols(11).isApprox(data.next_observations));
+  EXPECT_TRUE(imputationContext(data, "state").isApprox(data.observations));
+  EXPECT_EQ(imputationContext(data, "none").cols(), 0);
+  EXPECT_EQ(imputationContext(data, "none").rows(), 50);
+  EXPECT_THROW(imputationContext(data, "future"), Error);
+}
+
+TEST(RepairedDataset, FillsTheMissingEntriesAndKeepsTheMask) {
+  const Transitions data = test::gappyHopperDataset(300);
+  ImputerOptions options;
+  options.corimp_hidden = 16;
+  options.corimp_max_epochs = 5;
+  auto imputer = makeImputer("mean", options);
+  const MatrixF context = imputationContext(data, "none");
+  imputer->fit(data.actions, data.action_mask, context);
+  const Transitions repaired = repairedDataset(data, *imputer, context, "gappy.hdf5");
+  EXPECT_TRUE(repaired.action_mask == data.action_mask);
+  EXPECT_EQ(repaired.metadata.at("imputed_by"), "mean");
+  EXPECT_EQ(repaired.metadata.at("imputed_from"), "gappy.hdf5");
+  EXPECT_NE(repaired.actions(0, 2), 0.0f) << "row 0 misses a2: it holds the column mean now";
+  EXPECT_EQ(repaired.actions(1, 2), data.actions(1, 2)) << "observed entries pass through";
+  EXPECT_EQ(imputerProvenance("gappy.hdf5", "none"), (Metadata{{"trained_on", "gappy.hdf5"}, {"context", "none"}}));
+}
+
+// Both learned imputers report epochs 1, 2, ... and stop when the hook says so.
+TEST(EpochHook, SeesEveryEpochAndCanStopTraining) {
+  const Transitions data = test::gappyHopperDataset(600);
+  for (const std::string method : {"corimp", "corimp_ctx"}) {
+    std::vector<EpochProgress> epochs;
+    ImputerOptions options;
+    options.corimp_hidden = 16;
+    options.context_hidden = 16;
+    options.corimp_batch = 128;
+    options.corimp_max_epochs = 100;
+    options.corimp_patience = 100;
+    options.on_epoch = [&](const EpochProgress& progress) {
+      epochs.push_back(progress);
+      return progress.epoch < 4;
+    };
+    auto imputer = makeImputer(method, options);
+    imputer->fit(data.actions, data.action_mask, imputationContext(data, "state"));
+    ASSERT_EQ(epochs.size(), 4u) << method;
+    for (std::size_t i = 0; i < epochs.size(); ++i) {
+      EXPECT_EQ(epochs[i].epoch, static_cast<int>(i) + 1) << method;
+      EXPECT_EQ(epochs[i].max_epochs, 100) << method;
+      EXPECT_TRUE(std::isfinite(epochs[i].train_loss) && epochs[i].train_loss > 0.0) << method;
+      EXPECT_LE(epochs[i].best_validation_loss, epochs[i].validation_loss) << method;
+    }
+    const MatrixF filled = imputer->impute(data.actions, data.action_mask, imputationContext(data, "state"));
+    EXPECT_TRUE(filled.allFinite()) << method << ": the weights kept so far impute";
+  }
+  ImputerOptions options;
+  options.corimp_hidden = 16;
+  options.corimp_max_epochs = 100;
+  options.on_epoch = [](const EpochProgress& progress) { return progress.epoch < 2; };
+  CorimpImputer corimp(options);
+  corimp.fit(data.actions, data.action_mask, MatrixF(data.rows(), 0));
+  EXPECT_EQ(corimp.trainingReport().epochs, 2);
+  EXPECT_FALSE(corimp.trainingReport().stopped_early) << "a hook's stop is not patience running out";
+}
+
+}  // namespace
+}  // namespace corimp
