@@ -114,10 +114,8 @@ TEST(Sgemm, TwoThreadsGiveTheSameBitsAsOne) {
   openblas_set_num_threads(1);
   sgemm(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, 0.0f, one.data(), o.ldc);
   openblas_set_num_threads(2);
-  setAdaptiveGemmThreads(false);  // two threads even on a busy machine
   sgemm(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, 0.0f, two.data(), o.ldc);
   openblas_set_num_threads(saved);
-  setAdaptiveGemmThreads(true);
   for (std::ptrdiff_t i = 0; i < t.m; ++i)
     for (std::ptrdiff_t j = 0; j < t.n; ++j)
       ASSERT_EQ(one[static_cast<std::size_t>(i * o.ldc + j)], two[static_cast<std::size_t>(i * o.ldc + j)]);

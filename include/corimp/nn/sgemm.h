@@ -18,10 +18,6 @@ namespace corimp::nn {
 void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, const float* a,
            std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc);
 
-/// Adaptive (the default): the thread team shrinks while the load average says the cores are busy,
-/// since a descheduled thread stalls its partner. Off: always the requested count (tests use this).
-void setAdaptiveGemmThreads(bool adaptive);
-
 /// The same product by cblas_sgemm (the reference the tests and benches compare against).
 void sgemmBlas(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k,
                const float* a, std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c,

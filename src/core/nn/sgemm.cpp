@@ -3,13 +3,11 @@
 #include <cblas.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cstdint>
 #include <vector>
 
 #ifdef __AVX512F__
 #include <immintrin.h>
-#include <omp.h>
 #endif
 
 namespace corimp::nn {
@@ -28,8 +26,6 @@ void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n,
            std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc) {
   sgemmBlas(transposeA, transposeB, m, n, k, a, lda, b, ldb, beta, c, ldc);
 }
-
-void setAdaptiveGemmThreads(bool) {}
 
 #else
 
@@ -210,54 +206,53 @@ float* packedBBuffer(std::ptrdiff_t k) {
   return threadScratch(buffer, std::max<std::ptrdiff_t>(k, 1) * panelColumns(k));
 }
 
-// One thread's share of C = op(A) op(B) + beta C: rows [rowBegin, rowEnd), for every column panel. The
-// panel of B (all k, nc columns; k block pc at offset pc * slivers * NR) is packed by all threads
-// together; the barriers keep it stable while anyone still multiplies with it.
-void runBlocks(const Operand& a, const Operand& b, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, float beta,
-               float* c, std::ptrdiff_t ldc, float* panelB, int thread, int threads) {
-  const std::ptrdiff_t rowsPerThread = ((m + threads - 1) / threads + kMr - 1) / kMr * kMr;
-  const std::ptrdiff_t rowBegin = std::min(m, thread * rowsPerThread);
-  const std::ptrdiff_t rowEnd = std::min(m, rowBegin + rowsPerThread);
+// Rows [ic, ic + mc) of C = op(A) op(B) + beta C for one packed column panel (all of k; k block pc at
+// offset pc * slivers * NR in panelB).
+void multiplyRowBlock(const Operand& a, std::ptrdiff_t ic, std::ptrdiff_t mc, std::ptrdiff_t k, float beta,
+                      const float* panelB, std::ptrdiff_t jc, std::ptrdiff_t nc, float* c, std::ptrdiff_t ldc) {
   float* packedA = packedABuffer();
-  const std::ptrdiff_t panel = panelColumns(k);
-  for (std::ptrdiff_t jc = 0; jc < n; jc += panel) {
-    const std::ptrdiff_t nc = std::min(panel, n - jc);
-    const std::ptrdiff_t slivers = (nc + kNr - 1) / kNr;
-    const std::ptrdiff_t share = (slivers + threads - 1) / threads;
-    const std::ptrdiff_t first = std::min(slivers, thread * share), last = std::min(slivers, (thread + 1) * share);
-    for (std::ptrdiff_t pc = 0; pc < k; pc += kKc) {
-      packB(b, pc, std::min(kKc, k - pc), jc, nc, first, last, panelB + pc * slivers * kNr);
-    }
-    if (threads > 1) {
-#pragma omp barrier
-    }
-    for (std::ptrdiff_t pc = 0; pc < k; pc += kKc) {
-      const std::ptrdiff_t kc = std::min(kKc, k - pc);
-      const float blockBeta = pc == 0 ? beta : 1.0f;
-      const float* panelBlock = panelB + pc * slivers * kNr;
-      for (std::ptrdiff_t ic = rowBegin; ic < rowEnd; ic += kMc) {
-        const std::ptrdiff_t mc = std::min(kMc, rowEnd - ic);
-        packA(a, ic, mc, pc, kc, packedA);
-        for (std::ptrdiff_t s = 0; s < slivers; ++s) {
-          const std::ptrdiff_t cols = std::min(kNr, nc - s * kNr);
-          for (std::ptrdiff_t ir = 0; ir < mc; ir += kMr) {
-            kernel(kc, packedA + ir * kc, panelBlock + s * kc * kNr, c + (ic + ir) * ldc + jc + s * kNr, ldc,
-                   std::min(kMr, mc - ir), cols, blockBeta);
-          }
-        }
+  const std::ptrdiff_t slivers = (nc + kNr - 1) / kNr;
+  for (std::ptrdiff_t pc = 0; pc < k; pc += kKc) {
+    const std::ptrdiff_t kc = std::min(kKc, k - pc);
+    const float blockBeta = pc == 0 ? beta : 1.0f;
+    const float* panelBlock = panelB + pc * slivers * kNr;
+    packA(a, ic, mc, pc, kc, packedA);
+    for (std::ptrdiff_t s = 0; s < slivers; ++s) {
+      const std::ptrdiff_t cols = std::min(kNr, nc - s * kNr);
+      for (std::ptrdiff_t ir = 0; ir < mc; ir += kMr) {
+        kernel(kc, packedA + ir * kc, panelBlock + s * kc * kNr, c + (ic + ir) * ldc + jc + s * kNr, ldc,
+               std::min(kMr, mc - ir), cols, blockBeta);
       }
-    }
-    if (threads > 1 && jc + panel < n) {
-#pragma omp barrier
     }
   }
 }
 
-std::atomic<bool> adaptiveThreads{true};
+// The whole product, column panel by column panel. With a thread team (inside `omp parallel`) the
+// slivers of B and the row blocks of C are handed out dynamically, a few at a time: a thread that the
+// OS deschedules mid-product (common on a loaded 2-core machine) then delays the others by one small
+// block at most, where a fixed half each made them wait for its whole half.
+void runBlocks(const Operand& a, const Operand& b, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, float beta,
+               float* c, std::ptrdiff_t ldc, float* panelB) {
+  const std::ptrdiff_t panel = panelColumns(k);
+  for (std::ptrdiff_t jc = 0; jc < n; jc += panel) {
+    const std::ptrdiff_t nc = std::min(panel, n - jc);
+    const std::ptrdiff_t slivers = (nc + kNr - 1) / kNr;
+#pragma omp for schedule(dynamic, 2)
+    for (std::ptrdiff_t s = 0; s < slivers; ++s) {
+      for (std::ptrdiff_t pc = 0; pc < k; pc += kKc) {
+        packB(b, pc, std::min(kKc, k - pc), jc, nc, s, s + 1, panelB + pc * slivers * kNr);
+      }
+    }
+    // (implicit barrier: the panel is complete)
+#pragma omp for schedule(dynamic, 1)
+    for (std::ptrdiff_t ic = 0; ic < m; ic += kMc) {
+      multiplyRowBlock(a, ic, std::min(kMc, m - ic), k, beta, panelB, jc, nc, c, ldc);
+    }
+    // (implicit barrier: nobody multiplies with the panel any more)
+  }
+}
 
 }  // namespace
-
-void setAdaptiveGemmThreads(bool adaptive) { adaptiveThreads.store(adaptive, std::memory_order_relaxed); }
 
 void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, const float* a,
            std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc) {
@@ -272,15 +267,11 @@ void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n,
   const double work = static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
   const int threads = work < kMinParallelWork ? 1 : std::max(1, std::min(openblas_get_num_threads(), 64));
   if (threads == 1) {
-    runBlocks(opA, opB, m, n, k, beta, c, ldc, panelB, 0, 1);
+    runBlocks(opA, opB, m, n, k, beta, c, ldc, panelB);  // the omp for loops run serially outside a team
     return;
   }
-  // Dynamic teams: libgomp then shrinks the team when the load average says the cores are busy. A
-  // thread that is descheduled mid-product stalls its partner at the barrier, which on a loaded
-  // 2-core machine made threaded products several times slower than one thread.
-  omp_set_dynamic(adaptiveThreads.load(std::memory_order_relaxed) ? 1 : 0);
 #pragma omp parallel num_threads(threads)
-  runBlocks(opA, opB, m, n, k, beta, c, ldc, panelB, omp_get_thread_num(), omp_get_num_threads());
+  runBlocks(opA, opB, m, n, k, beta, c, ldc, panelB);
 }
 
 #endif
