@@ -56,7 +56,12 @@ void TrainingJob::finish(const std::string& event, const std::string& text) {
   msg_.done = true;
   msg_.message = text;
   publish(event);
-  // roscpp sends from its own thread: exiting right after publish() can lose the last message.
+  // roscpp sends from its own thread: exiting right after publish() can lose the last message. A short
+  // job can also end before a monitor that is already listening has connected to this new publisher,
+  // so a finished or interrupted job gives it a second to do so (a failure at start exits at once).
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(1.0);
+  while (event != "failed" && publisher_.getNumSubscribers() == 0 && ros::WallTime::now() < deadline)
+    ros::WallDuration(0.02).sleep();
   if (publisher_.getNumSubscribers() > 0) ros::WallDuration(0.5).sleep();
 }
 
