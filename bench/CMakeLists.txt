@@ -17,6 +17,7 @@ target_compile_definitions(bench_corimp_train PRIVATE CORIMP_BENCH_DIR="${CMAKE_
 
 # ---- mice / knn ----
 corimp_bench(bench_imputers  corimp_core)  # driven by run_imputer_bench.py (scikit-learn side)
+corimp_bench(bench_imputer_rows  corimp_core)  # imputeRow per tick against impute() of one row
 
 # ---- sim ----
 corimp_bench(bench_env_steps  corimp_sim)

@@ -3,9 +3,12 @@
 // and 12 channels, with a third of the channels NaN every step so the model runs on every tick. Reports
 // p50 / p99 / max, the node's CPU use, and the node's own receive -> publish latency (from /diagnostics).
 // Peers in the same run: imputer_node with the zero model (the pipeline without the network) and
-// topic_tools' C++ relay of one Float64 (the ROS transport floor). Starts its own rosmaster.
+// topic_tools' C++ relay of one Float64 (the ROS transport floor). Starts its own rosmaster. --rates,
+// --channels and --methods pick cases; --imputer-node measures another build (before/after a change);
+// --fifo-priority runs everything under SCHED_FIFO, so a loaded machine's other work does not set the tail.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
+#include <sched.h>
 #include <signal.h>
 #include <std_msgs/Float64.h>
 #include <sys/wait.h>
@@ -75,6 +78,7 @@ struct Result {
   double p50 = 0, p99 = 0, max = 0;  // microseconds
   double cpu = 0;                    // percent of one core
   double nodeMean = 0, nodeMax = 0;  // microseconds, the node's own receive -> publish
+  std::vector<std::pair<std::size_t, double>> samples_us;  // (step, latency) in order of arrival
 };
 
 double percentile(std::vector<double> v, double q) {
@@ -105,7 +109,7 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   std::mutex mutex;
   std::vector<Clock::time_point> sentAt;  // per step, when its last input was published
   std::vector<std::uint8_t> answered;     // per step, whether its first output has been timed
-  std::vector<double> latencies;
+  std::vector<std::pair<std::size_t, double>> latencies;  // (step, us)
   std::size_t extra = 0;                  // outputs not answering a step (watchdog ticks, repeats)
   double nodeMean = 0, nodeMax = 0;
   const auto record = [&](std::size_t step, bool fresh) {
@@ -116,7 +120,7 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
       return;
     }
     answered[step] = 1;
-    latencies.push_back(std::chrono::duration<double, std::micro>(now - sentAt[step]).count());
+    latencies.emplace_back(step, std::chrono::duration<double, std::micro>(now - sentAt[step]).count());
   };
   ros::Subscriber sub;
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
@@ -191,12 +195,15 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   r.rate = rate;
   r.channels = relay ? 1 : channels;
   std::lock_guard<std::mutex> lock(mutex);
-  r.samples = latencies.size();
+  std::vector<double> us;
+  for (const auto& sample : latencies) us.push_back(sample.second);
+  r.samples = us.size();
   r.extra = extra;
   r.sent = steps - warmup;
-  r.p50 = percentile(latencies, 0.50);
-  r.p99 = percentile(latencies, 0.99);
-  r.max = latencies.empty() ? std::nan("") : *std::max_element(latencies.begin(), latencies.end());
+  r.p50 = percentile(us, 0.50);
+  r.p99 = percentile(us, 0.99);
+  r.max = us.empty() ? std::nan("") : *std::max_element(us.begin(), us.end());
+  r.samples_us = std::move(latencies);
   r.cpu = 100.0 * cpu / seconds;
   r.nodeMean = nodeMean;
   r.nodeMax = nodeMax;
@@ -226,8 +233,25 @@ int main(int argc, char** argv) {
                "bench_live_latency"};
   double seconds = 5.0;
   std::string json_path;
+  std::vector<double> rates = {100.0, 1000.0};
+  std::vector<int> channelCounts = {6, 12};
+  std::vector<std::string> methods = {"corimp", "zero"};
   app.add_option("--seconds", seconds, "measured seconds per case (after 1 s of warm-up)")->default_val(5.0);
   app.add_option("--json", json_path, "also write the results as JSON to this file");
+  std::string samples_dir;
+  app.add_option("--samples-dir", samples_dir, "also write every latency sample, one CSV (step,latency_us) per case");
+  app.add_option("--rates", rates, "input rates in Hz")->delimiter(',')->default_str("100,1000");
+  app.add_option("--channels", channelCounts, "channel counts")->delimiter(',')->default_str("6,12");
+  app.add_option("--methods", methods, "models imputer_node loads (any impute_dataset method)")
+      ->delimiter(',')->default_str("corimp,zero");
+  std::string imputerNode = CORIMP_IMPUTER_NODE;
+  app.add_option("--imputer-node", imputerNode, "imputer_node executable to measure (another build of it)")
+      ->default_str(CORIMP_IMPUTER_NODE);
+  int priority = 0;
+  app.add_option("--fifo-priority", priority,
+                 "run this bench and the measured processes under SCHED_FIFO at this priority (as a robot runs its "
+                 "control path), so other load on the machine does not decide the tail; 0 = normal scheduling")
+      ->default_val(0)->check(CLI::Range(0, 99));
   CLI11_PARSE(app, argc, argv);
 
   const int port = 11800 + static_cast<int>(getpid() % 100);
@@ -236,6 +260,15 @@ int main(int argc, char** argv) {
   setenv("ROS_IP", "127.0.0.1", 0);
   const pid_t masterPid = spawn({"/usr/bin/python3", "/usr/bin/rosmaster", "--core", "-p", std::to_string(port)});
   std::this_thread::sleep_for(std::chrono::seconds(2));
+  if (priority > 0) {
+    // Before ros::init and the spawns: roscpp's threads and the measured processes inherit the policy.
+    const sched_param parameter{priority};
+    if (sched_setscheduler(0, SCHED_FIFO, &parameter) != 0) {
+      std::perror("bench_live_latency: --fifo-priority: sched_setscheduler");
+      stop(masterPid);
+      return 1;
+    }
+  }
   ros::init(argc, argv, "bench_live_latency", ros::init_options::NoSigintHandler);
   ros::AsyncSpinner spinner(2);
   spinner.start();
@@ -244,14 +277,14 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(dir);
   std::vector<Result> results;
   int id = 0;
-  for (double rate : {100.0, 1000.0}) {
-    for (int channels : {6, 12}) {
+  for (double rate : rates) {
+    for (int channels : channelCounts) {
       const int missing = channels / 3;
-      for (const std::string method : {"corimp", "zero"}) {
+      for (const std::string& method : methods) {
         const std::string name = "imputer_" + std::to_string(id++);
         const std::string model = writeModel(dir, method, channels, missing);
         // stale_after / max_wait as config/imputer.yaml's defaults for this rate
-        results.push_back(measure("imputer_node " + method, {CORIMP_IMPUTER_NODE, "__name:=" + name,
+        results.push_back(measure("imputer_node " + method, {imputerNode, "__name:=" + name,
                                   "_model_file:=" + model}, name, rate, channels, missing, seconds, false));
       }
     }
@@ -267,20 +300,29 @@ int main(int argc, char** argv) {
   std::printf("%-22s %7s %4s %11s %6s %9s %9s %9s %7s %10s %10s\n", "subject", "rate Hz", "ch", "answered",
               "extra", "p50 us", "p99 us", "max us", "cpu %", "node mean", "node max");
   nlohmann::json json = nlohmann::json::array();
+  for (std::size_t i = 0; i < results.size() && !samples_dir.empty(); ++i) {
+    std::filesystem::create_directories(samples_dir);
+    std::ofstream csv(samples_dir + "/case" + std::to_string(i) + ".csv");
+    csv << "# " << results[i].subject << ", " << results[i].rate << " Hz, " << results[i].channels
+        << " channels\nstep,latency_us\n";
+    for (const auto& [step, us] : results[i].samples_us) csv << step << "," << us << "\n";
+  }
   for (const Result& r : results) {
     std::printf("%-22s %7.0f %4d %5zu/%-5zu %6zu %9.1f %9.1f %9.1f %7.1f %10.1f %10.1f\n", r.subject.c_str(), r.rate,
                 r.channels, r.samples, r.sent, r.extra, r.p50, r.p99, r.max, r.cpu, r.nodeMean, r.nodeMax);
     json.push_back({{"subject", r.subject}, {"rate_hz", r.rate}, {"channels", r.channels}, {"answered", r.samples},
                     {"sent", r.sent}, {"extra_outputs", r.extra}, {"p50_us", r.p50}, {"p99_us", r.p99}, {"max_us", r.max}, {"cpu_percent", r.cpu},
-                    {"node_latency_mean_us", r.nodeMean}, {"node_latency_max_us", r.nodeMax}});
+                    {"node_latency_mean_us", r.nodeMean}, {"node_latency_max_us", r.nodeMax},
+                    {"fifo_priority", priority}});
   }
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
   std::printf("p99 target at 1 kHz: < 1000 us. answered = steps whose first output arrived (latency samples);\n"
               "extra = outputs answering no step (watchdog ticks when inputs were late). 'node' = imputer_node's own\n"
               "receive -> publish, worst mean/max of its diagnostics windows. The relay peer forwards one channel\n"
-              "without TCP_NODELAY on its input. Load average at the end: %.2f on %ld cores.\n",
-              load[0], sysconf(_SC_NPROCESSORS_ONLN));
+              "without TCP_NODELAY on its input. Load average at the end: %.2f on %ld cores; scheduling: %s.\n",
+              load[0], sysconf(_SC_NPROCESSORS_ONLN),
+              priority > 0 ? ("SCHED_FIFO " + std::to_string(priority)).c_str() : "normal");
   if (!json_path.empty()) std::ofstream(json_path) << json.dump(2) << "\n";
   return 0;
 }

@@ -2,9 +2,9 @@
 # with clear_params="true". The values below are set for sim_node's HalfCheetah; on a robot, change joints,
 # topics, rate and model_file.
 
-# Model file written by `impute_dataset ... --method <m> --model-out FILE` (any saved imputer; CORIMP, mean and
-# zero repair without allocating per tick). Required: the node exits with a FATAL line if unset or unreadable.
-# The launch files pass it as the `model_file` arg.
+# Model file written by `impute_dataset ... --method <m> --model-out FILE` (any saved imputer; every method
+# repairs without allocating per tick, KNN after building its search trees at start-up). Required: the node
+# exits with a FATAL line if unset or unreadable. The launch files pass it as the `model_file` arg.
 #model_file: /path/to/model.h5
 
 # Joint names in the model's channel (action dim) order. If the model file has a "joint_names" attribute, this
@@ -25,10 +25,21 @@ effort_topics: [input/bthigh_effort_controller/command, input/bshin_effort_contr
 # without an effort entry) is missing for that tick. Defaults to effort_states if unspecified.
 effort_state_topic: effort_states
 
-# Optional state context: a JointState topic (e.g. joint_states) whose position and velocity of `joints` are
-# handed to the model as context. Empty = none. The current models (zero, mean, CORIMP) do not use context.
-# Defaults to "" if unspecified.
+# Optional state context for models that take one (corimp_ctx; the others ignore it): a JointState topic (e.g.
+# joint_states). The context row is bag_to_hdf5's observation layout: the positions of context_joints less
+# context_exclude_positions, then the velocities of all context_joints (a missing joint or NaN reads 0). A
+# corimp_ctx model must have been fitted on that layout (impute_dataset --context state on a converted bag with
+# the same joints, or on make_dataset's data with the joints below); the node exits with a FATAL line if the
+# model's context width differs. The latest message is used at each tick, so it must carry the state the
+# efforts were computed from (sim_node publishes it before the commands). Empty = none. Defaults to "" if
+# unspecified.
 context_topic: ""
+# Joints whose state forms the context, in column order. Here sim_node's HalfCheetah with its root, which makes
+# the context the env's observation (what `impute_dataset --context state` fits on for make_dataset's data).
+# Defaults to `joints` if unspecified.
+context_joints: [rootx, rootz, rooty, bthigh, bshin, bfoot, fthigh, fshin, ffoot]
+# context_joints whose position is left out (Gym leaves out the root x position). Defaults to [] if unspecified.
+context_exclude_positions: [rootx]
 
 # Outputs: corimp/RepairedEffort (values + observed/imputed flags + model id), a sensor_msgs/JointState with
 # the repaired efforts, and one std_msgs/Float64 per joint, so the node can sit in front of effort

@@ -6,9 +6,9 @@ env: halfcheetah
 
 # The actor: a policy file written by train_agent (e.g. $(find corimp)/policies/halfcheetah-medium.h5; it must
 # fit `env`), or "scripted": the built-in gait a_j(t) = clip(gait_amplitude * sin(2 pi gait_frequency t +
-# 2 pi j / A) + N(0, gait_noise^2), -1, 1) — periodic and correlated across joints, NOT a trained policy; the
-# sim demo uses it because its model is trained on the same gait (scripts/make_gait_model.sh).
-# Defaults to scripted if unspecified.
+# 2 pi j / A) + N(0, gait_noise^2), -1, 1) — periodic and correlated across joints, NOT a trained policy. The
+# repair model must be trained on the same actor's rollouts (scripts/make_demo_model.sh); scripts/sim_demo.sh
+# overrides this with a policy file (launch arg `policy`). Defaults to scripted if unspecified.
 policy: scripted
 
 # Policy files: "stochastic" (sampled actions, as D4RL collected its datasets) or "deterministic" (the
@@ -33,8 +33,9 @@ publish_clock: false
 # Stop after this many control steps; 0 = run until shut down. Defaults to 0 if unspecified.
 steps: 0
 
-# sensor_msgs/JointState of the actuated joints (position, velocity, applied torque = gear * action).
-# Defaults to joint_states if unspecified.
+# sensor_msgs/JointState of every hinge and slide joint, the root's included (position, velocity, applied
+# torque = gear * action, 0 if unactuated), published before the step's commands. Defaults to joint_states if
+# unspecified.
 joint_state_topic: joint_states
 
 # One std_msgs/Float64 per actuated joint carrying the policy's normalised action in [-1, 1] (what a D4RL

@@ -1,28 +1,45 @@
 #!/usr/bin/env bash
-# sim_demo.sh [SECONDS]: trains a CORIMP model on sim_node's scripted gait (once, cached in the build dir),
-# then runs launch/sim_demo.launch for SECONDS (default 30) and prints repair_monitor's RMSE table:
-# the repaired efforts against the dropper's truth, next to zero-fill and hold-last-value.
+# sim_demo.sh [SECONDS]: trains a repair model on rollouts of sim_node's actor (once per actor and method, cached
+# in the build dir), then runs launch/sim_demo.launch for SECONDS (default 30) and prints repair_monitor's RMSE
+# table: the repaired efforts against the dropper's truth, next to zero-fill and hold-last-value.
+# DEMO_POLICY: the actor, a policy file (default policies/halfcheetah-expert.h5, the committed SAC snapshot) or
+# "scripted" (the built-in gait). DEMO_METHOD: corimp_ctx (default, corimp's own: it also sees the state, from
+# joint_states) or corimp (the paper's).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
 seconds="${1:-30}"
-work="$build/sim_demo"
-BUILD_DIR="$build" "$root/scripts/build.sh" gait_dataset corrupt_dataset impute_dataset sim_node \
+policy="${DEMO_POLICY:-$root/policies/halfcheetah-expert.h5}"
+method="${DEMO_METHOD:-corimp_ctx}"
+context_topic=""
+[ "$method" = corimp_ctx ] && context_topic=joint_states
+BUILD_DIR="$build" "$root/scripts/build.sh" gait_dataset make_dataset corrupt_dataset impute_dataset sim_node \
   channel_dropper_node imputer_node repair_monitor >/dev/null
-if [ ! -f "$work/gait_corimp.h5" ]; then
-  echo "sim_demo: training CORIMP on the scripted gait (offline tools, same model file the node loads)"
-  "$root/scripts/make_gait_model.sh" "$build/bin" "$work" --hidden 256 --patience 15 --max-epochs 300
+if [ "$policy" = scripted ]; then
+  work="$build/sim_demo/scripted"
+  model="$work/gait_$method.h5"
+else
+  [ -f "$policy" ] || { echo "sim_demo: DEMO_POLICY '$policy' is not a file (a policy .h5 or 'scripted')" >&2; exit 1; }
+  policy="$(cd "$(dirname "$policy")" && pwd)/$(basename "$policy")"
+  # keyed by the policy's content, so a re-trained policy gets a new model
+  work="$build/sim_demo/$(basename "$policy" .h5)-$(sha1sum <"$policy" | cut -c1-8)"
+  model="$work/$(basename "$policy" .h5)_$method.h5"
 fi
-echo "sim_demo: running sim -> dropper -> imputer -> monitor for $seconds s"
+if [ ! -f "$model" ]; then
+  echo "sim_demo: training $method on rollouts of $policy (offline tools, same model file the node loads)"
+  DEMO_METHOD="$method" "$root/scripts/make_demo_model.sh" "$build/bin" "$work" "$policy" --hidden 256 --patience 15 --max-epochs 300
+fi
+echo "sim_demo: running sim ($policy) -> dropper -> imputer ($method) -> monitor for $seconds s"
 export ROS_IP="${ROS_IP:-127.0.0.1}"
 # A private master port, so the demo never joins another roscore on this machine.
 port=$((11400 + RANDOM % 500))
-log="$work/sim_demo.log"
+log="$work/$method-sim_demo.log"
 set +e
 ROS_MASTER_URI="http://127.0.0.1:$port" timeout -s INT "$seconds" "$build/devel/env.sh" roslaunch -p "$port" corimp \
-  sim_demo.launch model_file:="$work/gait_corimp.h5" monitor_output:="$work/monitor.json" \
+  sim_demo.launch model_file:="$model" policy:="$policy" context_topic:="$context_topic" \
+  monitor_output:="$work/$method-monitor.json" \
   print_period:=$((seconds > 10 ? 10 : seconds)) >"$log" 2>&1
 set -e
 # The monitor prints a final table on shutdown: show the last one.
 awk '/^repair_monitor: /{table=""} {if (/^repair_monitor: / || /^(joint|all|bthigh|bshin|bfoot|fthigh|fshin|ffoot) /) table=table $0 "\n"} END{printf "%s", table}' "$log"
-echo "sim_demo: monitor JSON in $work/monitor.json, full log in $log"
+echo "sim_demo: monitor JSON in $work/$method-monitor.json, full log in $log"

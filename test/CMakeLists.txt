@@ -41,6 +41,7 @@ corimp_pytest(check_nn_torch)
 corimp_gtest(test_bayesian_ridge   corimp_core)
 corimp_gtest(test_mice_imputer     corimp_core)
 corimp_gtest(test_knn_imputer      corimp_core)
+corimp_gtest(test_imputer_rows     corimp_core)  # every method's imputeRow: batch values, no allocation
 # imputer_check_runner: fits/imputes arrays written by check_mice_knn_sklearn.py (scikit-learn side).
 add_executable(imputer_check_runner imputer_check_runner.cpp)
 target_link_libraries(imputer_check_runner PRIVATE corimp_core CLI11::CLI11)
@@ -68,8 +69,8 @@ target_link_libraries(rl_torch_step PRIVATE corimp_core)
 set_target_properties(rl_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 corimp_pytest(check_rl_torch)
 corimp_gtest(test_offline_rl  corimp_core)
-corimp_pytest(check_offline_train)  # train_agent --algo td3bc|iql end to end, resume, discard, bad input
 corimp_gtest(test_agent_training  corimp_sim)  # the run train_agent and train_agent_node share
+corimp_pytest(check_offline_train)  # train_agent --algo td3bc|iql end to end, resume, discard, bad input
 # Small networks run faster on one OpenBLAS thread than on two shared with the rest of the suite.
 set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_offline_train PROPERTIES ENVIRONMENT
                      "PYTHONDONTWRITEBYTECODE=1;OPENBLAS_NUM_THREADS=1")
@@ -86,22 +87,35 @@ target_compile_definitions(test_bad_params PRIVATE CORIMP_IMPUTER_NODE="$<TARGET
                            CORIMP_DROPPER_NODE="$<TARGET_FILE:channel_dropper_node>" CORIMP_SIM_NODE="$<TARGET_FILE:sim_node>")
 add_dependencies(test_bad_params imputer_node channel_dropper_node sim_node)
 # sim_demo.test needs the model as a launch arg, which add_rostest_gtest cannot pass: the same steps by hand.
-# The model comes from the offline tools (scripts/make_gait_model.sh) in a ctest fixture that runs first.
+# The model comes from the offline tools (scripts/make_demo_model.sh) in a ctest fixture that runs first.
 add_executable(test_sim_demo EXCLUDE_FROM_ALL ros/test_sim_demo.cpp)
 target_link_libraries(test_sim_demo corimp_ros GTest::gtest)
 add_dependencies(tests test_sim_demo)
-add_dependencies(test_sim_demo sim_node channel_dropper_node imputer_node gait_dataset corrupt_dataset impute_dataset)
+add_dependencies(test_sim_demo sim_node channel_dropper_node imputer_node gait_dataset make_dataset corrupt_dataset
+                 impute_dataset)
 set(CORIMP_GAIT_MODEL_DIR ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_model)
 add_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5 DEPENDENCIES test_sim_demo)
-add_test(NAME ros_sim_demo_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_gait_model.sh ${CMAKE_BINARY_DIR}/bin
-         ${CORIMP_GAIT_MODEL_DIR} --hidden 64 --patience 10 --max-epochs 150)
-set_tests_properties(ros_sim_demo_model PROPERTIES FIXTURES_SETUP gait_model ENVIRONMENT "GAIT_STEPS=10000")
+add_test(NAME ros_sim_demo_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh ${CMAKE_BINARY_DIR}/bin
+         ${CORIMP_GAIT_MODEL_DIR} scripted --hidden 64 --patience 10 --max-epochs 150)
+set_tests_properties(ros_sim_demo_model PROPERTIES FIXTURES_SETUP gait_model ENVIRONMENT "DEMO_STEPS=10000")
 # add_rostest names the test after the file and its ARGS ('/' -> '_'), as rostest-extras.cmake does.
 string(REPLACE "/" "_" _corimp_model_arg "${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5")
 set_tests_properties(_ctest_corimp_rostest_sim_demo__model_file_${_corimp_model_arg}.test
                      PROPERTIES FIXTURES_REQUIRED gait_model)
+# The chain with a SAC policy and corimp_ctx fed from joint_states: the state must reach imputer_node before
+# the commands it explains (one step stale, corimp_ctx does worse than zero-fill).
+set(CORIMP_DEMO_POLICY ${PROJECT_SOURCE_DIR}/policies/halfcheetah-expert.h5)
+set(CORIMP_CTX_MODEL ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_ctx_model/halfcheetah-expert_corimp_ctx.h5)
+add_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_MODEL} policy:=${CORIMP_DEMO_POLICY}
+            context_topic:=joint_states DEPENDENCIES test_sim_demo)
+add_test(NAME ros_sim_demo_ctx_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh ${CMAKE_BINARY_DIR}/bin
+         ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_ctx_model ${CORIMP_DEMO_POLICY} --patience 15 --max-epochs 150)
+set_tests_properties(ros_sim_demo_ctx_model PROPERTIES FIXTURES_SETUP ctx_model
+                     ENVIRONMENT "DEMO_STEPS=20000;DEMO_METHOD=corimp_ctx")
+string(REPLACE "/" "_" _corimp_ctx_test
+       "sim_demo__model_file_${CORIMP_CTX_MODEL}__policy_${CORIMP_DEMO_POLICY}__context_topic_joint_states.test")
+set_tests_properties(_ctest_corimp_rostest_${_corimp_ctx_test} PROPERTIES FIXTURES_REQUIRED ctx_model)
 
-# ---- ros bags ----
 # ---- ros training nodes ----
 # Node processes started by the test: bad params, Ctrl-C and resume.
 add_rostest_gtest(test_train_nodes ros/train_nodes.test ros/test_train_nodes.cpp)
@@ -123,6 +137,7 @@ string(REPLACE "/" "_" _corimp_train_arg "${CORIMP_TRAIN_LAUNCH_DIR}")
 set_tests_properties(_ctest_corimp_rostest_train_launch__work_${_corimp_train_arg}.test
                      PROPERTIES FIXTURES_REQUIRED train_launch_scratch)
 
+# ---- ros bags ----
 corimp_gtest(test_bag_converter  corimp_ros)
 corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors
 # bag_sim.test: `rosbag record` of sim_node (launch/record_sim.launch), converted and compared with the

@@ -1,80 +1,28 @@
 // The live repair tick without ROS: observed channels pass through bit-exact, dropped ones get the
 // model's value, a missing set CORIMP was not trained for falls back to hold-last-value, no output is
-// ever NaN, and after the warm-up a tick allocates nothing (malloc is counted in this executable).
+// ever NaN, and after the warm-up a tick allocates nothing (malloc is counted in this executable; every
+// method's row path is checked alone in test_imputer_rows).
 // Also the channel staleness rule and the dropper's mask stream.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <limits>
-#include <random>
 
-#include "corimp/impute/corimp_imputer.h"
-#include "corimp/impute/mean_imputer.h"
+#include "allocation_counter.h"
 #include "corimp/missing/mask_generator.h"
 #include "corimp/ros/channel_buffer.h"
 #include "corimp/ros/live_repair.h"
 #include "corimp/ros/mask_stream.h"
-
-// ---- allocation counter: every malloc in the process (Eigen, OpenBLAS, operator new) comes here ----
-namespace {
-bool g_counting = false;
-long g_allocations = 0;
-}  // namespace
-extern "C" void* __libc_malloc(std::size_t size);
-extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
-extern "C" void* __libc_realloc(void* pointer, std::size_t size);
-extern "C" void* malloc(std::size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_malloc(size);
-}
-extern "C" void* calloc(std::size_t count, std::size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_calloc(count, size);
-}
-extern "C" void* realloc(void* pointer, std::size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_realloc(pointer, size);
-}
+#include "live_repair_fixtures.h"
 
 namespace corimp {
 namespace {
 
-// dims 0, 1 free; dim 2 = (a0 + a1) / 2 and dim 3 = (a0 - a1) / 2 exactly: a linear case CORIMP learns well.
-std::unique_ptr<CorimpImputer> linearCorimp() {
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
-  const Eigen::Index rows = 3000;
-  MatrixF actions(rows, 4);
-  ActionMask mask = ActionMask::Ones(rows, 4);
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    const float a0 = uniform(rng), a1 = uniform(rng);
-    actions.row(i) << a0, a1, 0.5f * (a0 + a1), 0.5f * (a0 - a1);
-    if (i % 3 == 0) mask.row(i).tail(2).setZero();
-  }
-  actions = (mask.array() != 0).select(actions, 0.0f);
-  ImputerOptions options;
-  options.seed = 1;
-  options.corimp_hidden = 32;
-  options.corimp_batch = 128;
-  options.corimp_lr = 3e-3f;
-  options.corimp_patience = 10;
-  options.corimp_max_epochs = 300;
-  auto imputer = std::make_unique<CorimpImputer>(options);
-  imputer->fit(actions, mask, MatrixF(rows, 0));
-  return imputer;
-}
-
-std::unique_ptr<MeanImputer> meanImputer(const MatrixF& data) {
-  auto imputer = std::make_unique<MeanImputer>();
-  imputer->fit(data, ActionMask::Ones(data.rows(), data.cols()), MatrixF(data.rows(), 0));
-  return imputer;
-}
+using test::linearCorimp;
+using test::threeChannelMean;
 
 TEST(LiveRepair, ObservedPassThroughBitExactAndDroppedGetTheMean) {
-  MatrixF data(2, 3);
-  data << 0.0f, 1.0f, -1.0f, 1.0f, 0.0f, 0.5f;  // means 0.5, 0.5, -0.25
-  LiveRepair repair(meanImputer(data), 3);
+  LiveRepair repair(threeChannelMean(), 3);  // means 0.5, 0.5, -0.25
   // 0.1 and 1/3 are not floats: a pass-through via float would change them.
   repair.repair({0.1, 123.0, 1.0 / 3.0}, {1, 0, 1});
   EXPECT_EQ(repair.effort()[0], 0.1);
@@ -86,8 +34,7 @@ TEST(LiveRepair, ObservedPassThroughBitExactAndDroppedGetTheMean) {
 }
 
 TEST(LiveRepair, WrongChannelCountIsAnErrorAtConstruction) {
-  MatrixF data = MatrixF::Zero(2, 3);
-  EXPECT_THROW(LiveRepair(meanImputer(data), 4), std::exception);
+  EXPECT_THROW(LiveRepair(threeChannelMean(), 4), std::exception);
 }
 
 TEST(LiveRepair, CorimpRepairsTheTrainedMissingSetAndMatchesBatchImpute) {
@@ -132,23 +79,32 @@ TEST(LiveRepair, UnknownMissingSetHoldsTheModelInputAndStillUsesTheModel) {
 }
 
 TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
-  MatrixF data = MatrixF::Random(10, 4);
   std::vector<std::unique_ptr<LiveRepair>> repairs;
-  repairs.push_back(std::make_unique<LiveRepair>(meanImputer(data), 4));
+  repairs.push_back(std::make_unique<LiveRepair>(threeChannelMean(), 3));
   repairs.push_back(std::make_unique<LiveRepair>(linearCorimp(), 4));
   const std::vector<double> values = {0.3, -0.1, 0.2, 0.4};
   // The counter itself works: a vector and an Eigen matrix both come through malloc.
-  g_counting = true;
-  { std::vector<int> probe(10); MatrixF matrix(3, 3); (void)probe; (void)matrix; }
-  g_counting = false;
-  ASSERT_GE(g_allocations, 2);
-  const std::vector<std::vector<std::uint8_t>> masks = {{1, 1, 0, 0}, {1, 1, 1, 0}, {0, 1, 0, 1}, {1, 1, 1, 1}};
+  EXPECT_GE(test::allocationsDuring([] {
+              std::vector<int> probe(10);
+              MatrixF matrix(3, 3);
+              static const void* volatile sink;  // a volatile write keeps both allocations
+              sink = probe.data();
+              sink = matrix.data();
+            }),
+            2);
+  // Every mask (the trained set, a fallback set, all missing, all observed), prepared before counting.
   for (const auto& repair : repairs) {
-    g_allocations = 0;
-    g_counting = true;
-    for (int tick = 0; tick < 1000; ++tick) repair->repair(values, masks[tick % masks.size()]);
-    g_counting = false;
-    EXPECT_EQ(g_allocations, 0) << repair->imputer().name();
+    const std::size_t n = repair->channels();
+    std::vector<std::vector<std::uint8_t>> masks;
+    for (std::uint32_t bits = 0; bits < (1u << n); ++bits) {
+      masks.emplace_back(n);
+      for (std::size_t j = 0; j < n; ++j) masks.back()[j] = (bits >> j) & 1u;
+    }
+    const std::vector<double> row(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n));
+    const long allocations = test::allocationsDuring([&] {
+      for (int tick = 0; tick < 1000; ++tick) repair->repair(row, masks[tick % masks.size()]);
+    });
+    EXPECT_EQ(allocations, 0) << repair->imputer().name();
   }
 }
 

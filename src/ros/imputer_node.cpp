@@ -39,6 +39,8 @@ bool ImputerNode::loadParams() {
   pnh_.param("effort_topics", effortTopics_, std::vector<std::string>());
   pnh_.param("effort_state_topic", effortStateTopic_, std::string("effort_states"));
   pnh_.param("context_topic", contextTopic_, std::string());
+  pnh_.param("context_joints", contextJoints_, joints_);
+  pnh_.param("context_exclude_positions", contextExcludePositions_, std::vector<std::string>());
   pnh_.param("repaired_topic", repairedTopic_, std::string("repaired_effort"));
   pnh_.param("repaired_joint_state_topic", repairedJointStateTopic_, std::string("repaired_joint_states"));
   pnh_.param("output_command_topics", outputCommandTopics_, std::vector<std::string>());
@@ -74,6 +76,16 @@ bool ImputerNode::loadParams() {
     ROS_FATAL("%s: param 'input_type' is '%s', expected 'float64' or 'joint_state'", ns.c_str(), inputType_.c_str());
     return false;
   }
+  contextPositionUsed_.assign(contextJoints_.size(), 1);
+  for (const std::string& name : contextExcludePositions_) {
+    const auto found = std::find(contextJoints_.begin(), contextJoints_.end(), name);
+    if (found == contextJoints_.end()) {
+      ROS_FATAL("%s: param 'context_exclude_positions' names '%s', which is not in 'context_joints' (%s)", ns.c_str(),
+                name.c_str(), joined(contextJoints_).c_str());
+      return false;
+    }
+    contextPositionUsed_[found - contextJoints_.begin()] = 0;
+  }
   if (outputCommandTopics_.empty()) {
     for (const std::string& joint : joints_) outputCommandTopics_.push_back("repaired/" + joint + "/command");
   }
@@ -108,8 +120,19 @@ bool ImputerNode::initialize() {
                 joined(joints_).c_str(), modelFile_.c_str(), names->second.c_str());
       return false;
     }
-    const std::size_t contextDim = contextTopic_.empty() ? 0 : 2 * n;
-    repair_ = std::make_unique<LiveRepair>(loadImputer(modelFile_), n, contextDim);
+    // A model that takes context (corimp_ctx) must have been fitted on the columns this node builds.
+    const std::size_t contextColumns = contextDim();
+    if (state.attributes.count("context_dim") && state.number("context_dim") != static_cast<double>(contextColumns)) {
+      const auto kind = state.attributes.find("context");
+      ROS_FATAL("%s: model %s takes %g context columns (context '%s'), but the node builds %zu from context_topic "
+                "'%s': the positions of context_joints (%s) less context_exclude_positions, then their velocities. "
+                "Fit the model on observations of that layout (impute_dataset --context state on a bag_to_hdf5 "
+                "dataset with the same joints), or set the params to match", ns.c_str(), modelFile_.c_str(),
+                state.number("context_dim"), kind == state.attributes.end() ? "?" : kind->second.c_str(),
+                contextColumns, contextTopic_.c_str(), joined(contextJoints_).c_str());
+      return false;
+    }
+    repair_ = std::make_unique<LiveRepair>(loadImputer(modelFile_), n, contextColumns);
   } catch (const std::exception& e) {
     ROS_FATAL("%s: cannot use model file '%s' for %zu joints: %s", ns.c_str(), modelFile_.c_str(), n, e.what());
     return false;
@@ -138,6 +161,13 @@ bool ImputerNode::initialize() {
   for (const std::string& topic : outputCommandTopics_) commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
   diagnosticsPub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
 
+  try {
+    alarm_ = std::make_unique<PollAlarm>([this] { onAlarm(); });
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", ns.c_str(), e.what());
+    return false;
+  }
+
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
   if (inputType_ == "float64") {
     for (std::size_t j = 0; j < n; ++j) {
@@ -151,11 +181,7 @@ bool ImputerNode::initialize() {
   if (!contextTopic_.empty()) {
     subscribers_.push_back(nh_.subscribe(contextTopic_, queueSize_, &ImputerNode::contextCallback, this, hints));
   }
-  syncTimer_ = nh_.createTimer(ros::Duration(std::max(maxWait_, 1e-6)), &ImputerNode::syncTimerCallback, this,
-                               /*oneshot=*/true, /*autostart=*/false);
-  watchdogTimer_ = nh_.createTimer(ros::Duration(0.5 / rate_), &ImputerNode::watchdogCallback, this);
   diagnosticsTimer_ = nh_.createWallTimer(ros::WallDuration(diagnosticsPeriod_), &ImputerNode::publishDiagnostics, this);
-  lastTick_ = ros::Time::now();
 
   const std::string source = inputType_ == "float64" ? std::to_string(n) + " Float64 topics" : effortStateTopic_;
   ROS_INFO("%s: repairing %zu joints (%s) from %s with model %s (method %s), rate %g Hz, stale_after %g s, "
@@ -168,7 +194,7 @@ void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::si
   const ros::Time now = ros::Time::now();
   lastArrivalWall_ = ros::WallTime::now();
   buffer_->update(channel, msg->data, now);
-  onArrival();
+  onArrival(now);
   // Tick as soon as every live channel (one heard from within wait_window) has sent this step's value.
   const ros::Duration live(waitWindow_);
   for (std::size_t j = 0; j < values_.size(); ++j)
@@ -176,13 +202,20 @@ void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::si
   tick(now);
 }
 
-void ImputerNode::mapJointNames(const std::vector<std::string>& names, std::vector<std::string>& cached,
-                                std::vector<int>& msgIndex) {
-  if (names == cached && msgIndex.size() == joints_.size()) return;
+std::size_t ImputerNode::contextDim() const {
+  if (contextTopic_.empty()) return 0;
+  std::size_t positions = 0;
+  for (std::uint8_t used : contextPositionUsed_) positions += used;
+  return positions + contextJoints_.size();
+}
+
+void ImputerNode::mapJointNames(const std::vector<std::string>& wanted, const std::vector<std::string>& names,
+                                std::vector<std::string>& cached, std::vector<int>& msgIndex) {
+  if (names == cached && msgIndex.size() == wanted.size()) return;
   cached = names;
-  msgIndex.assign(joints_.size(), -1);
-  for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const auto found = std::find(names.begin(), names.end(), joints_[j]);
+  msgIndex.assign(wanted.size(), -1);
+  for (std::size_t j = 0; j < wanted.size(); ++j) {
+    const auto found = std::find(names.begin(), names.end(), wanted[j]);
     if (found != names.end()) msgIndex[j] = static_cast<int>(found - names.begin());
   }
 }
@@ -190,7 +223,7 @@ void ImputerNode::mapJointNames(const std::vector<std::string>& names, std::vect
 void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg) {
   const ros::Time now = ros::Time::now();
   lastArrivalWall_ = ros::WallTime::now();
-  mapJointNames(msg->name, effortNames_, effortIndex_);
+  mapJointNames(joints_, msg->name, effortNames_, effortIndex_);
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const int k = effortIndex_[j];
     if (k >= 0 && static_cast<std::size_t>(k) < msg->effort.size()) {
@@ -199,45 +232,43 @@ void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& m
       buffer_->markAbsent(j, now);
     }
   }
-  onArrival();
+  onArrival(now);
   tick(now);
 }
 
 void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) {
-  mapJointNames(msg->name, contextNames_, contextIndex_);
+  mapJointNames(contextJoints_, msg->name, contextNames_, contextIndex_);
+  // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) reads 0
+  const auto field = [](const std::vector<double>& values, int k) {
+    const bool ok = k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k]);
+    return ok ? static_cast<float>(values[k]) : 0.0f;
+  };
+  contextSeen_ = true;
   Eigen::Ref<RowVectorF> context = repair_->context();
-  const std::size_t n = joints_.size();
-  for (std::size_t j = 0; j < n; ++j) {
-    const int k = contextIndex_[j];
-    const auto field = [k](const std::vector<double>& values) {
-      const bool ok = k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k]);
-      return ok ? static_cast<float>(values[k]) : 0.0f;
-    };
-    context[j] = field(msg->position);
-    context[n + j] = field(msg->velocity);
-  }
+  Eigen::Index column = 0;
+  for (std::size_t i = 0; i < contextJoints_.size(); ++i)
+    if (contextPositionUsed_[i]) context[column++] = field(msg->position, contextIndex_[i]);
+  for (std::size_t i = 0; i < contextJoints_.size(); ++i) context[column++] = field(msg->velocity, contextIndex_[i]);
 }
 
-void ImputerNode::onArrival() {
+void ImputerNode::onArrival(ros::Time now) {
   if (stepPending_) return;
   stepPending_ = true;
   if (inputType_ == "float64") {
-    syncTimer_.stop();
-    syncTimer_.setPeriod(ros::Duration(std::max(maxWait_, 1e-6)));
-    syncTimer_.start();
+    windowEnd_ = now + ros::Duration(maxWait_);
+    alarm_->armAt(windowEnd_);
   }
 }
 
-void ImputerNode::syncTimerCallback(const ros::TimerEvent&) {
-  if (stepPending_) tick(ros::Time::now());
-}
-
-void ImputerNode::watchdogCallback(const ros::TimerEvent&) {
+void ImputerNode::onAlarm() {
+  const ros::Time now = ros::Time::now();
+  if (stepPending_) {
+    if (now >= windowEnd_) tick(now);  // max_wait is over: the channels still missing are dropped
+    return;
+  }
   // Before the first input the node stays silent: the model's guess from all-held zeros is no command
   // to send a robot that has not been commanded yet.
-  if (ticks_ == 0) return;
-  const ros::Time now = ros::Time::now();
-  if (!stepPending_ && (now - lastTick_).toSec() >= 1.5 / rate_) {
+  if (ticks_ > 0 && now >= watchdogDue_) {
     lastArrivalWall_ = ros::WallTime::now();
     tick(now);
   }
@@ -276,14 +307,19 @@ void ImputerNode::tick(ros::Time now) {
   latencyMax_ = std::max(latencyMax_, latency);
   ++latencyCount_;
   buffer_->clearArrivals();
-  syncTimer_.stop();
   stepPending_ = false;
-  lastTick_ = now;
+  watchdogDue_ = now + ros::Duration(1.5 / rate_);
+  alarm_->armAt(watchdogDue_);
   logStateChanges();
 }
 
 void ImputerNode::logStateChanges() {
   const std::string& ns = pnh_.getNamespace();
+  if (!loggedNoContext_ && !contextSeen_ && contextDim() > 0) {
+    loggedNoContext_ = true;
+    ROS_WARN("%s: no message on context_topic '%s' yet; the model repairs with a zero context until one arrives",
+             ns.c_str(), contextTopic_.c_str());
+  }
   bool changed = false;
   for (std::size_t j = 0; j < joints_.size() && !changed; ++j) changed = state_[j] != loggedState_[j];
   if (changed) {

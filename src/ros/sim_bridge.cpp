@@ -59,12 +59,21 @@ bool SimBridge::initialize() {
     }
   }
   const mjModel& m = env_->model();
+  std::vector<int> actuatorOf(static_cast<std::size_t>(m.njnt), -1);
   for (int i = 0; i < m.nu; ++i) {
     const int joint = m.actuator_trnid[2 * i];
     joints_.push_back(mj_id2name(&m, mjOBJ_JOINT, joint));
+    actuatorOf[joint] = i;
+  }
+  // JointState carries every hinge and slide joint, the root's too, so that a subscriber can rebuild the
+  // env's observation (Gym's: the positions of all but rootx, then all velocities).
+  for (int joint = 0; joint < m.njnt; ++joint) {
+    if (m.jnt_type[joint] != mjJNT_HINGE && m.jnt_type[joint] != mjJNT_SLIDE) continue;
+    jointStateMsg_.name.push_back(mj_id2name(&m, mjOBJ_JOINT, joint));
     qposIndex_.push_back(m.jnt_qposadr[joint]);
     dofIndex_.push_back(m.jnt_dofadr[joint]);
-    gear_.push_back(m.actuator_gear[6 * i]);
+    actuatorIndex_.push_back(actuatorOf[joint]);
+    gear_.push_back(actuatorOf[joint] >= 0 ? m.actuator_gear[6 * actuatorOf[joint]] : 0.0);
   }
   if (commandTopics_.empty())
     for (const std::string& joint : joints_) commandTopics_.push_back(joint + "_effort_controller/command");
@@ -78,10 +87,9 @@ bool SimBridge::initialize() {
   if (publishClock_) clockPub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(jointStateTopic_, 10);
   for (const std::string& topic : commandTopics_) commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
-  jointStateMsg_.name = joints_;
-  jointStateMsg_.position.assign(joints_.size(), 0.0);
-  jointStateMsg_.velocity.assign(joints_.size(), 0.0);
-  jointStateMsg_.effort.assign(joints_.size(), 0.0);
+  jointStateMsg_.position.assign(qposIndex_.size(), 0.0);
+  jointStateMsg_.velocity.assign(qposIndex_.size(), 0.0);
+  jointStateMsg_.effort.assign(qposIndex_.size(), 0.0);
   std::string names;
   for (const std::string& joint : joints_) names += (names.empty() ? "" : ",") + joint;
   ROS_INFO("%s: %s (%s) at %g Hz x %g real time, policy %s (%s), seed %d", ns.c_str(), envName_.c_str(),
@@ -97,20 +105,24 @@ void SimBridge::publishStep(const VectorF& action, double simTime) {
     clock.clock = stamp;
     clockPub_.publish(clock);
   }
+  // The state the action was chosen in goes out before the commands, as a robot's controller reads its
+  // state before it commands: whoever sees a step's commands has seen that step's state (imputer_node's
+  // context; one step stale, the state says little about the action).
+  const auto qpos = env_->qpos();
+  const auto qvel = env_->qvel();
+  jointStateMsg_.header.stamp = stamp;
+  for (std::size_t s = 0; s < qposIndex_.size(); ++s) {
+    jointStateMsg_.position[s] = qpos[qposIndex_[s]];
+    jointStateMsg_.velocity[s] = qvel[dofIndex_[s]];
+    const int a = actuatorIndex_[s];
+    jointStateMsg_.effort[s] = a < 0 ? 0.0 : gear_[s] * std::clamp(static_cast<double>(action[a]), -1.0, 1.0);
+  }
+  jointStatePub_.publish(jointStateMsg_);
   std_msgs::Float64 command;
   for (std::size_t j = 0; j < commandPubs_.size(); ++j) {
     command.data = action[static_cast<Eigen::Index>(j)];
     commandPubs_[j].publish(command);
   }
-  const auto qpos = env_->qpos();
-  const auto qvel = env_->qvel();
-  jointStateMsg_.header.stamp = stamp;
-  for (std::size_t j = 0; j < joints_.size(); ++j) {
-    jointStateMsg_.position[j] = qpos[qposIndex_[j]];
-    jointStateMsg_.velocity[j] = qvel[dofIndex_[j]];
-    jointStateMsg_.effort[j] = gear_[j] * std::clamp(static_cast<double>(action[static_cast<Eigen::Index>(j)]), -1.0, 1.0);
-  }
-  jointStatePub_.publish(jointStateMsg_);
 }
 
 void SimBridge::run() {

@@ -12,9 +12,9 @@
 #include <limits>
 #include <random>
 
-#include "corimp/impute/corimp_imputer.h"
+#include "../live_repair_fixtures.h"
+#include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/imputer_factory.h"
-#include "corimp/impute/mean_imputer.h"
 #include "corimp/ros/imputer_node.h"
 
 namespace corimp {
@@ -28,41 +28,17 @@ std::string scratchFile(const std::string& name) {
   return (dir / name).string();
 }
 
-// Mean model over 3 joints with means 0.5, 0.5, -0.25.
+// The mean model with means 0.5, 0.5, -0.25, for joints j0..j2.
 std::string meanModel() {
-  MatrixF data(2, 3);
-  data << 0.0f, 1.0f, -1.0f, 1.0f, 0.0f, 0.5f;
-  MeanImputer imputer;
-  imputer.fit(data, ActionMask::Ones(2, 3), MatrixF(2, 0));
   const std::string path = scratchFile("mean.h5");
-  saveImputer(imputer, path, {{"joint_names", "j0,j1,j2"}});
+  saveImputer(*test::threeChannelMean(), path, {{"joint_names", "j0,j1,j2"}});
   return path;
 }
 
 // CORIMP on a0, a1 free, a2 = (a0 + a1) / 2, a3 = (a0 - a1) / 2; trained missing set {2, 3}.
 std::string linearCorimpModel() {
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
-  const Eigen::Index rows = 3000;
-  MatrixF actions(rows, 4);
-  ActionMask mask = ActionMask::Ones(rows, 4);
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    const float a0 = uniform(rng), a1 = uniform(rng);
-    actions.row(i) << a0, a1, 0.5f * (a0 + a1), 0.5f * (a0 - a1);
-    if (i % 3 == 0) mask.row(i).tail(2).setZero();
-  }
-  actions = (mask.array() != 0).select(actions, 0.0f);
-  ImputerOptions options;
-  options.seed = 1;
-  options.corimp_hidden = 32;
-  options.corimp_batch = 128;
-  options.corimp_lr = 3e-3f;
-  options.corimp_patience = 10;
-  options.corimp_max_epochs = 300;
-  CorimpImputer imputer(options);
-  imputer.fit(actions, mask, MatrixF(rows, 0));
   const std::string path = scratchFile("corimp.h5");
-  saveImputer(imputer, path);
+  saveImputer(*test::linearCorimp(), path);
   return path;
 }
 
@@ -81,8 +57,9 @@ void advanceClock(double seconds) { ros::Time::setNow(ros::Time::now() + ros::Du
 /// One ImputerNode under test in namespace `ns`, with publishers for its inputs and recorders of its outputs.
 class Harness {
  public:
+  /// `moreParams` sets further node params before the node starts (context_topic: joint_states, ...).
   Harness(const std::string& ns, const std::string& model, const std::vector<std::string>& joints,
-          const std::string& inputType)
+          const std::string& inputType, const std::function<void(ros::NodeHandle&)>& moreParams = nullptr)
       : nh_(ns), pnh_(ns + "/imputer"), joints_(joints), inputType_(inputType) {
     pnh_.setParam("model_file", model);
     pnh_.setParam("joints", joints);
@@ -94,10 +71,13 @@ class Harness {
     pnh_.setParam("stale_after", 0.005);
     pnh_.setParam("max_wait", 0.0025);
     pnh_.setParam("diagnostics_period", 0.2);
+    if (moreParams) moreParams(pnh_);
+    const bool context = pnh_.hasParam("context_topic");
     node_ = std::make_unique<ImputerNode>(nh_, pnh_);
     EXPECT_TRUE(node_->initialize());
     for (const std::string& topic : topics) inputs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
     stateInput_ = nh_.advertise<sensor_msgs::JointState>("effort_states", 10);
+    contextInput_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
     subs_.push_back(nh_.subscribe<corimp::RepairedEffort>("repaired_effort", 100, [this](const auto& msg) {
       repaired_.push_back(*msg);
       for (double e : msg->effort) nan_ = nan_ || !std::isfinite(e);
@@ -118,8 +98,9 @@ class Harness {
       for (const auto& status : msg->status)
         if (status.name == pnh_.getNamespace() + ": live repair") diagnostics_.push_back(status);
     }));
-    EXPECT_TRUE(spinUntil([this] {
+    EXPECT_TRUE(spinUntil([this, context] {
       bool ready = stateInput_.getNumSubscribers() > 0 || inputType_ != "joint_state";
+      ready = ready && (contextInput_.getNumSubscribers() > 0 || !context);
       if (inputType_ == "float64")
         for (const auto& pub : inputs_) ready = ready && pub.getNumSubscribers() > 0;
       for (const auto& sub : subs_) ready = ready && sub.getNumPublishers() > 0;
@@ -142,6 +123,15 @@ class Harness {
     msg.name = names;
     msg.effort = effort;
     stateInput_.publish(msg);
+  }
+  void publishContext(const std::vector<std::string>& names, const std::vector<double>& position,
+                      const std::vector<double>& velocity) {
+    sensor_msgs::JointState msg;
+    msg.header.stamp = ros::Time::now();
+    msg.name = names;
+    msg.position = position;
+    msg.velocity = velocity;
+    contextInput_.publish(msg);
   }
   /// waits for the next repaired message and its JointState and Float64 copies; returns it
   const corimp::RepairedEffort& next() {
@@ -189,6 +179,7 @@ class Harness {
   std::unique_ptr<ImputerNode> node_;
   std::vector<ros::Publisher> inputs_;
   ros::Publisher stateInput_;
+  ros::Publisher contextInput_;
   std::vector<ros::Subscriber> subs_;
   std::vector<corimp::RepairedEffort> repaired_;
   std::vector<sensor_msgs::JointState> jointStates_;
@@ -304,6 +295,91 @@ TEST(ImputerNode, CorimpUnknownMissingSetFallsBackToHoldLastValue) {
     return false;
   })) << "diagnostics do not count the fallback";
   EXPECT_FALSE(h.sawNaN());
+}
+
+// corimp_ctx on joints j0..j2 whose efforts follow the joint state: a_j = tanh(p_j + v_j - v_base / 2).
+// Its context is what the node builds from joint_states with context_joints [base, j0, j1, j2] and
+// context_exclude_positions [base]: positions of j0..j2, then velocities of base, j0..j2 (7 columns).
+std::string contextModel() {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> normal(0.0f, 0.5f);
+  const Eigen::Index rows = 4000;
+  MatrixF actions(rows, 3), context(rows, 7);
+  ActionMask mask = ActionMask::Ones(rows, 3);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    for (int k = 0; k < 7; ++k) context(i, k) = normal(rng);
+    for (int j = 0; j < 3; ++j) actions(i, j) = std::tanh(context(i, j) + context(i, 4 + j) - 0.5f * context(i, 3));
+    if (i % 2 == 0) mask(i, 2) = 0;
+  }
+  actions = (mask.array() != 0).select(actions, 0.0f);
+  ImputerOptions options;
+  options.seed = 2;
+  options.context_hidden = 32;
+  options.corimp_batch = 128;
+  options.corimp_max_epochs = 40;
+  options.corimp_patience = 10;
+  ContextCorimpImputer imputer(options);
+  imputer.fit(actions, mask, context);
+  const std::string path = scratchFile("corimp_ctx.h5");
+  saveImputer(imputer, path, {{"context", "state"}});
+  return path;
+}
+
+void contextParams(ros::NodeHandle& pnh) {
+  pnh.setParam("context_topic", "joint_states");
+  pnh.setParam("context_joints", std::vector<std::string>{"base", "j0", "j1", "j2"});
+  pnh.setParam("context_exclude_positions", std::vector<std::string>{"base"});
+}
+
+TEST(ImputerNode, CorimpCtxRepairsFromTheJointStateContext) {
+  const std::string model = contextModel();
+  Harness h("context_case", model, {"j0", "j1", "j2"}, "float64", contextParams);
+  const std::unique_ptr<Imputer> reference = loadImputer(model);
+  h.startUp({0.0, 0.0, 0.0});
+  // Two joint states (names in another order) and for each a step with j2 dropped: the node's value must
+  // be the model's for the context in the documented layout, and the context must matter.
+  const std::vector<std::vector<double>> positions = {{0.3, 99.0, -0.2, 0.4}, {-0.5, 99.0, 0.1, 0.6}};
+  const std::vector<std::vector<double>> velocities = {{0.2, -0.4, 0.1, 0.3}, {-0.3, 0.5, -0.6, 0.2}};
+  std::vector<double> repaired;
+  for (std::size_t c = 0; c < positions.size(); ++c) {
+    const std::vector<double>& p = positions[c];  // names j2, base, j0, j1
+    const std::vector<double>& v = velocities[c];
+    advanceClock(0.01);
+    h.publishContext({"j2", "base", "j0", "j1"}, p, v);
+    spinUntil([] { return false; }, 0.05);  // another connection than the efforts': let it arrive first
+    h.publish({0.25, -0.5, kNaN}, {true, true, true});
+    const corimp::RepairedEffort& msg = h.next();
+    RowVectorF context(7);
+    context << float(p[2]), float(p[3]), float(p[0]), float(v[1]), float(v[2]), float(v[3]), float(v[0]);
+    RowVectorF row(3);
+    row << 0.25f, -0.5f, 0.0f;
+    RowMask observed(3);
+    observed << 1, 1, 0;
+    reference->imputeRow(row, observed, context);
+    EXPECT_NEAR(msg.effort[2], row[2], 1e-6) << "context " << c;
+    EXPECT_EQ(msg.imputed, flags({0, 0, 1}));
+    repaired.push_back(msg.effort[2]);
+  }
+  EXPECT_GT(std::abs(repaired[0] - repaired[1]), 0.1) << "the repair ignores the context";
+  EXPECT_FALSE(h.sawNaN());
+}
+
+TEST(ImputerNode, ContextLayoutOtherThanTheModelsIsFatal) {
+  const std::string model = contextModel();
+  for (const bool withContext : {false, true}) {
+    const std::string ns = withContext ? "/layout_case_a" : "/layout_case_b";
+    ros::NodeHandle nh(ns), pnh(ns + "/imputer");
+    pnh.setParam("model_file", model);
+    pnh.setParam("joints", std::vector<std::string>{"j0", "j1", "j2"});
+    pnh.setParam("effort_topics", std::vector<std::string>{"in/j0", "in/j1", "in/j2"});
+    // with the context topic but without the excluded base position: 8 columns, the model takes 7
+    if (withContext) {
+      pnh.setParam("context_topic", "joint_states");
+      pnh.setParam("context_joints", std::vector<std::string>{"base", "j0", "j1", "j2"});
+    }
+    ImputerNode node(nh, pnh);
+    EXPECT_FALSE(node.initialize()) << (withContext ? "8 context columns" : "no context topic");
+  }
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
-// sim_demo chain end to end: after a few seconds of sim_node -> channel_dropper -> imputer_node, the
-// repaired efforts beat zero-fill on the dropped entries and observed efforts arrive bit-exact.
+// sim_demo chain end to end: after a warm-up and a few seconds of sim_node -> channel_dropper ->
+// imputer_node, the repaired efforts beat zero-fill on the dropped entries and observed efforts arrive
+// bit-exact.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -11,8 +12,12 @@ namespace {
 TEST(SimDemo, RepairedRmseBelowZeroFill) {
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
-  double seconds = 6.0;
+  double seconds = 6.0, warmup = 0.0;
   pnh.param("seconds", seconds, seconds);
+  pnh.param("warmup", warmup, warmup);
+  // Scoring starts once the chain runs: until every node has connected, the imputer can be missing inputs
+  // (corimp_ctx its state context) that it has in steady state.
+  ros::WallDuration(warmup).sleep();
   RepairMonitor monitor(nh, pnh);
   ASSERT_TRUE(monitor.initialize());
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);

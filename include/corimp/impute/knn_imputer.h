@@ -2,12 +2,15 @@
 // The paper's KNN baseline: scikit-learn's KNNImputer, same answers, with KD-tree searches per pair of
 // mask patterns instead of a dense receivers x donors distance matrix.
 
+#include <memory>
 #include <vector>
 
 #include "corimp/impute/imputer.h"
 #include "corimp/impute/mask_patterns.h"
 
 namespace corimp {
+
+class KnnRowSearch;
 
 /// \brief KNNImputer(n_neighbors=k, weights='uniform', metric='nan_euclidean') of scikit-learn.
 ///
@@ -27,15 +30,23 @@ namespace corimp {
 ///
 /// As in scikit-learn the model is the fit data itself: save() stores every fit row and its mask, so
 /// the model file grows with the dataset (4 * (p + p) bytes per row as float arrays).
+///
+/// imputeRow searches one KD-tree per donor pattern, built at its first call (see KnnRowSearch): the
+/// same values as impute() without building a search per row. Not thread-safe (shared scratch).
 class KnnImputer : public Imputer {
  public:
   explicit KnnImputer(int neighbors = 5);
+  ~KnnImputer() override;
 
   std::string name() const override { return "knn"; }
   void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) override;
   MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
   ModelState save() const override;
   void load(const ModelState& state) override;
+
+  void imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                 const Eigen::Ref<const RowVectorF>& context) const override;
+  bool realTimeRow() const override { return true; }
 
  private:
   /// Validates and adopts fit data (shared by fit and load).
@@ -46,6 +57,7 @@ class KnnImputer : public Imputer {
   ActionMask fit_mask_;
   VectorD column_means_;                  ///< fallback when no donor shares a coordinate
   std::vector<MaskPattern> fit_patterns_; ///< donor rows grouped by pattern
+  mutable std::unique_ptr<KnnRowSearch> row_search_;  ///< imputeRow's trees, built at its first call
 };
 
 }  // namespace corimp

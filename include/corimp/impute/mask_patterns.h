@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "corimp/data/matrix.h"
+#include "corimp/impute/imputer.h"
 
 namespace corimp {
 
@@ -26,5 +26,10 @@ std::vector<MaskPattern> groupByMaskPattern(const ActionMask& mask, const std::s
 /// and every observed entry is finite.
 void checkImputeInput(const MatrixF& actions, const ActionMask& mask, Eigen::Index columns,
                       const std::string& source);
+
+/// checkImputeInput for the one row of Imputer::imputeRow, which also rejects mask entries other than
+/// 0/1 (groupByMaskPattern's error in impute()). Allocates only to throw.
+void checkImputeRow(const Eigen::Ref<const RowVectorF>& row, const Eigen::Ref<const RowMask>& observed,
+                    Eigen::Index columns, const std::string& source);
 
 }  // namespace corimp

@@ -31,6 +31,12 @@ class MiceImputer : public Imputer {
   ModelState save() const override;
   void load(const ModelState& state) override;
 
+  /// transform() of one row: mean-fill, then every step of the sequence whose feature the row misses,
+  /// in order — the same arithmetic as impute(), so the same values.
+  void imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                 const Eigen::Ref<const RowVectorF>& context) const override;
+  bool realTimeRow() const override { return true; }
+
   /// Rounds run by fit (sklearn's n_iter_); fewer than max_iter when the tolerance was reached.
   int rounds() const { return rounds_; }
 
@@ -48,6 +54,7 @@ class MiceImputer : public Imputer {
   VectorD means_;  ///< initial imputation; empty until fitted
   std::vector<Step> sequence_;
   int rounds_ = 0;
+  mutable VectorD rowValues_;  ///< imputeRow's working row (double, as impute's), sized at its first call
 };
 
 }  // namespace corimp

@@ -13,6 +13,7 @@
 #include "corimp/RepairedEffort.h"
 #include "corimp/ros/channel_buffer.h"
 #include "corimp/ros/live_repair.h"
+#include "corimp/ros/poll_alarm.h"
 
 namespace corimp {
 
@@ -22,8 +23,13 @@ namespace corimp {
 /// /<controller>/command), or the effort field of one sensor_msgs/JointState topic. A tick happens as
 /// soon as every live channel (one heard from within `wait_window`) has sent a new message (Float64),
 /// or on every JointState; if a channel is late, `max_wait` after the first arrival; and,
-/// when nothing arrives at all, from a timer once 1.5 / rate has passed since the last tick (only after
-/// the first input: before it, the node publishes nothing). See LiveRepair for what is published per channel.
+/// when nothing arrives at all, once 1.5 / rate has passed since the last tick (only after the first
+/// input: before it, the node publishes nothing). See LiveRepair for what is published per channel.
+///
+/// The two deadlines are one PollAlarm, not ros::Timers: moving a one-shot ros::Timer at every step and
+/// polling a watchdog timer at 2 / rate cost roscpp's timer thread and the spinner several wake-ups and
+/// allocations per step (at 1 kHz over half the node's CPU). Every callback, the alarm's included, runs
+/// on the global callback queue: one spinner thread, so no lock.
 class ImputerNode {
  public:
   ImputerNode(ros::NodeHandle nh, ros::NodeHandle pnh);
@@ -45,14 +51,17 @@ class ImputerNode {
   void effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg);
   void contextCallback(const sensor_msgs::JointState::ConstPtr& msg);
   /// starts the max_wait window at the first message after a tick
-  void onArrival();
-  void syncTimerCallback(const ros::TimerEvent& event);
-  void watchdogCallback(const ros::TimerEvent& event);
+  void onArrival(ros::Time now);
+  /// ticks if the max_wait window or the watchdog period is over
+  void onAlarm();
   void publishDiagnostics(const ros::WallTimerEvent& event);
   /// one log line per channel whose state changed, and when the fallback starts or stops
   void logStateChanges();
-  /// msgIndex[j] = position of joints_[j] in `names`, or -1; recomputed only when the names change
-  void mapJointNames(const std::vector<std::string>& names, std::vector<std::string>& cached, std::vector<int>& msgIndex);
+  /// msgIndex[j] = position of wanted[j] in `names`, or -1; recomputed only when the names change
+  void mapJointNames(const std::vector<std::string>& wanted, const std::vector<std::string>& names,
+                     std::vector<std::string>& cached, std::vector<int>& msgIndex);
+  /// columns of the context row: positions of contextJoints_ less the excluded ones, then all their velocities
+  std::size_t contextDim() const;
 
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
@@ -64,6 +73,9 @@ class ImputerNode {
   std::vector<std::string> effortTopics_;
   std::string effortStateTopic_;
   std::string contextTopic_;
+  std::vector<std::string> contextJoints_;
+  std::vector<std::string> contextExcludePositions_;
+  std::vector<std::uint8_t> contextPositionUsed_;  ///< per context joint: 0 if its position is excluded
   std::string repairedTopic_;
   std::string repairedJointStateTopic_;
   std::vector<std::string> outputCommandTopics_;
@@ -83,8 +95,11 @@ class ImputerNode {
   std::vector<ChannelState> state_;       ///< this tick's state per channel
   std::vector<ChannelState> loggedState_; ///< the state last logged per channel
   bool loggedFallback_ = false;
+  bool contextSeen_ = false;              ///< a context message has arrived (until then the context is 0)
+  bool loggedNoContext_ = false;
   bool stepPending_ = false;              ///< a message arrived since the last tick
-  ros::Time lastTick_;
+  ros::Time windowEnd_;                   ///< when the pending step ticks without its late channels
+  ros::Time watchdogDue_;                 ///< when the watchdog ticks if nothing arrives
   ros::WallTime lastArrivalWall_;         ///< wall time the last input message was received (latency start)
   std::vector<std::string> effortNames_, contextNames_;
   std::vector<int> effortIndex_, contextIndex_;
@@ -95,8 +110,6 @@ class ImputerNode {
   ros::Publisher jointStatePub_;
   std::vector<ros::Publisher> commandPubs_;
   ros::Publisher diagnosticsPub_;
-  ros::Timer syncTimer_;
-  ros::Timer watchdogTimer_;
   ros::WallTimer diagnosticsTimer_;
   corimp::RepairedEffort repairedMsg_;    ///< preallocated outputs, refilled in place each tick
   sensor_msgs::JointState jointStateMsg_;
@@ -109,6 +122,8 @@ class ImputerNode {
   double latencySum_ = 0.0;               ///< seconds, since the last diagnostics message
   double latencyMax_ = 0.0;
   std::uint64_t latencyCount_ = 0;
+
+  std::unique_ptr<PollAlarm> alarm_;      ///< last: destroyed first, so no ring reaches a half-destroyed node
 };
 
 }  // namespace corimp

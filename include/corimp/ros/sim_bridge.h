@@ -19,10 +19,11 @@ namespace corimp {
 /// \brief Steps a MujocoEnv at its control rate and publishes what a ros_control robot would.
 ///
 /// The actor is a policy file (policies/<env>-{medium,expert}.h5, written by train_agent) or the built-in
-/// ScriptedGait. Per control step k (sim time (k + 1) · dt since start): /clock (if publish_clock), then the policy's action
-/// for joint j on command_topics[j] as std_msgs/Float64 (the normalised action in [-1, 1], as a D4RL
-/// dataset holds it), then sensor_msgs/JointState on joint_state_topic with the actuated joints' position,
-/// velocity and applied torque (gear · action). Episodes restart on termination or after
+/// ScriptedGait. Per control step k (sim time (k + 1) · dt since start): /clock (if publish_clock), then
+/// sensor_msgs/JointState on joint_state_topic with the state the action is chosen in — position and
+/// velocity of every hinge and slide joint, the root's included, and the applied torque (gear · action;
+/// 0 for unactuated joints) — then the policy's action for joint j on command_topics[j] as
+/// std_msgs/Float64 (the normalised action in [-1, 1], as a D4RL dataset holds it). Episodes restart on termination or after
 /// max_episode_steps. Runs at real_time_factor × real time (0: as fast as possible, with /clock).
 class SimBridge {
  public:
@@ -58,9 +59,10 @@ class SimBridge {
   std::unique_ptr<Policy> policyFile_;  ///< the loaded policy, or null for the scripted gait
   ActionMode mode_ = ActionMode::Stochastic;
   std::unique_ptr<ScriptedGait> gait_;
-  std::vector<std::string> joints_;
-  std::vector<int> qposIndex_, dofIndex_;
-  std::vector<double> gear_;
+  std::vector<std::string> joints_;        ///< the actuated joints, in action order
+  std::vector<int> qposIndex_, dofIndex_;  ///< per JointState entry
+  std::vector<int> actuatorIndex_;         ///< per JointState entry: its action dim, or -1
+  std::vector<double> gear_;               ///< per JointState entry (0 if unactuated)
 
   // ---- ROS communication ----
   ros::Publisher clockPub_;

@@ -6,22 +6,13 @@
 #include <nanoflann.hpp>
 
 #include "corimp/data/error.h"
+#include "knn_candidates.h"
+#include "knn_row_search.h"
 
 namespace corimp {
 namespace {
 
 using Index = Eigen::Index;
-
-/// A donor found for one receiver row: scaled squared nan_euclidean distance, fit row, donor group.
-struct Candidate {
-  double distance;
-  Index row;
-  int group;
-};
-
-bool closer(const Candidate& a, const Candidate& b) {
-  return a.distance < b.distance || (a.distance == b.distance && a.row < b.row);
-}
 
 /// \brief The fit rows of one donor pattern, restricted to the coordinates they share with one
 /// receiver pattern, searchable for the nearest rows to a receiver.
@@ -52,7 +43,7 @@ class DonorGroup {
   bool observes(Index column) const { return (observed_ >> column) & 1u; }
 
   /// Appends this group's `k` nearest donors to the receiver row `receiver` (full width) to `out`.
-  void nearest(const float* receiver, int k, int group, std::vector<Candidate>& out) const {
+  void nearest(const float* receiver, int k, int group, std::vector<KnnCandidate>& out) const {
     const std::size_t dims = shared_columns_.size();
     double query[64];
     for (std::size_t d = 0; d < dims; ++d) query[d] = receiver[shared_columns_[d]];
@@ -72,7 +63,7 @@ class DonorGroup {
       }
     }
     for (std::size_t j = 0; j < result.size(); ++j) {
-      out.push_back(Candidate{scale_ * found_distance[j], rows_[found_index[j]], group});
+      out.push_back(KnnCandidate{scale_ * found_distance[j], rows_[found_index[j]], group});
     }
   }
 
@@ -101,6 +92,8 @@ KnnImputer::KnnImputer(int neighbors) : neighbors_(neighbors) {
   }
 }
 
+KnnImputer::~KnnImputer() = default;
+
 void KnnImputer::setFitData(MatrixF actions, ActionMask mask, const std::string& source) {
   checkImputeInput(actions, mask, actions.cols(), source);
   std::vector<MaskPattern> patterns = groupByMaskPattern(mask, source);
@@ -119,6 +112,7 @@ void KnnImputer::setFitData(MatrixF actions, ActionMask mask, const std::string&
   fit_mask_ = std::move(mask);
   column_means_ = means;
   fit_patterns_ = std::move(patterns);
+  row_search_.reset();
 }
 
 void KnnImputer::fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& /*context*/) {
@@ -131,8 +125,8 @@ MatrixF KnnImputer::impute(const MatrixF& actions, const ActionMask& mask, const
   checkImputeInput(actions, mask, p, "knn impute");
   const std::uint64_t all_columns = p == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << p) - 1;
   MatrixF imputed = actions;
-  std::vector<Candidate> candidates;
-  std::vector<Candidate> donors;
+  std::vector<KnnCandidate> candidates;
+  std::vector<KnnCandidate> donors;
   for (const MaskPattern& receivers : groupByMaskPattern(mask, "knn impute")) {
     const std::uint64_t missing = all_columns & ~receivers.observed;
     if (missing == 0) continue;
@@ -149,25 +143,21 @@ MatrixF KnnImputer::impute(const MatrixF& actions, const ActionMask& mask, const
       for (std::size_t g = 0; g < groups.size(); ++g) {
         groups[g]->nearest(&actions(r, 0), neighbors_, static_cast<int>(g), candidates);
       }
-      for (Index c = 0; c < p; ++c) {
-        if (!((missing >> c) & 1u)) continue;
-        donors.clear();
-        for (const Candidate& candidate : candidates) {
-          if (groups[candidate.group]->observes(c)) donors.push_back(candidate);
-        }
-        if (donors.empty()) {
-          imputed(r, c) = static_cast<float>(column_means_[c]);
-          continue;
-        }
-        const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(neighbors_), donors.size());
-        std::partial_sort(donors.begin(), donors.begin() + static_cast<std::ptrdiff_t>(k), donors.end(), closer);
-        double sum = 0.0;
-        for (std::size_t j = 0; j < k; ++j) sum += fit_actions_(donors[j].row, c);
-        imputed(r, c) = static_cast<float>(sum / static_cast<double>(k));
-      }
+      const auto observes = [&groups](int group, Index c) { return groups[group]->observes(c); };
+      fillFromCandidates(missing, neighbors_, candidates, observes, fit_actions_, column_means_, donors, &imputed(r, 0));
     }
   }
   return imputed;
+}
+
+void KnnImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                           const Eigen::Ref<const RowVectorF>& /*context*/) const {
+  if (column_means_.size() == 0) throw Error("knn impute: the imputer is not fitted");
+  checkImputeRow(row, observed, column_means_.size(), "knn impute");
+  std::uint64_t bits = 0;
+  for (Index c = 0; c < row.size(); ++c) bits |= std::uint64_t{observed[c]} << c;
+  if (!row_search_) row_search_ = std::make_unique<KnnRowSearch>(fit_actions_, fit_patterns_, neighbors_);
+  row_search_->impute(row.data(), bits, fit_actions_, column_means_);
 }
 
 ModelState KnnImputer::save() const {
@@ -194,9 +184,9 @@ void KnnImputer::load(const ModelState& state) {
   } catch (const std::logic_error&) {
     throw Error("knn model: attribute 'neighbors' is not an integer");
   }
-  KnnImputer loaded(neighbors);
-  loaded.setFitData(state.array("fit_actions"), mask.cast<std::uint8_t>(), "knn model");
-  *this = std::move(loaded);
+  const KnnImputer checked(neighbors);  // the range check of the constructor
+  setFitData(state.array("fit_actions"), mask.cast<std::uint8_t>(), "knn model");
+  neighbors_ = neighbors;
 }
 
 }  // namespace corimp

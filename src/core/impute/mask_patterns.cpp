@@ -51,4 +51,18 @@ void checkImputeInput(const MatrixF& actions, const ActionMask& mask, Eigen::Ind
   }
 }
 
+void checkImputeRow(const Eigen::Ref<const RowVectorF>& row, const Eigen::Ref<const RowMask>& observed,
+                    Eigen::Index columns, const std::string& source) {
+  if (row.size() != columns || observed.size() != columns) {
+    throw Error(source + ": a row of " + std::to_string(row.size()) + " actions (mask " +
+                std::to_string(observed.size()) + "), the fitted model has " + std::to_string(columns));
+  }
+  for (Eigen::Index c = 0; c < columns; ++c) {
+    if (observed[c] > 1) throw Error(source + ": mask entry " + std::to_string(c) + " is neither 0 nor 1");
+    if (observed[c] && !std::isfinite(row[c])) {
+      throw Error(source + ": observed action " + std::to_string(c) + " is not finite");
+    }
+  }
+}
+
 }  // namespace corimp

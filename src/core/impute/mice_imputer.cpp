@@ -215,6 +215,34 @@ MatrixF MiceImputer::impute(const MatrixF& actions, const ActionMask& mask, cons
   return scatterImputed(actions, blocks);
 }
 
+void MiceImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                            const Eigen::Ref<const RowVectorF>& /*context*/) const {
+  if (means_.size() == 0) throw Error("mice impute: the imputer is not fitted");
+  const Index p = means_.size();
+  checkImputeRow(row, observed, p, "mice impute");
+  rowValues_.resize(p);  // no-op after the first call
+  bool complete = true;
+  for (Index c = 0; c < p; ++c) {
+    rowValues_[c] = observed[c] ? double{row[c]} : means_[c];
+    complete = complete && observed[c];
+  }
+  if (complete) return;
+  // predictFeature's arithmetic for a block of one row: intercept, then coefficient x value in
+  // ascending column order.
+  for (const Step& step : sequence_) {
+    if (observed[step.feature]) continue;
+    double prediction = step.intercept;
+    Index k = 0;
+    for (Index c = 0; c < p; ++c) {
+      if (c != step.feature) prediction += step.coef[k++] * rowValues_[c];
+    }
+    rowValues_[step.feature] = prediction;
+  }
+  for (Index c = 0; c < p; ++c) {
+    if (!observed[c]) row[c] = static_cast<float>(rowValues_[c]);
+  }
+}
+
 ModelState MiceImputer::save() const {
   if (means_.size() == 0) throw Error("mice save: the imputer is not fitted");
   const Index p = means_.size();

@@ -1,0 +1,48 @@
+#pragma once
+// The models the live repair tests repair with (test_live_repair.cpp without ROS, ros/test_imputer_node.cpp
+// on topics), so both check the same known answers.
+
+#include <memory>
+#include <random>
+
+#include "corimp/impute/corimp_imputer.h"
+#include "corimp/impute/mean_imputer.h"
+
+namespace corimp::test {
+
+/// Mean model over 3 channels with means 0.5, 0.5, -0.25.
+inline std::unique_ptr<MeanImputer> threeChannelMean() {
+  MatrixF data(2, 3);
+  data << 0.0f, 1.0f, -1.0f, 1.0f, 0.0f, 0.5f;
+  auto imputer = std::make_unique<MeanImputer>();
+  imputer->fit(data, ActionMask::Ones(2, 3), MatrixF(2, 0));
+  return imputer;
+}
+
+/// CORIMP on 4 channels: a0, a1 free, a2 = (a0 + a1) / 2 and a3 = (a0 - a1) / 2 exactly, a linear case it
+/// learns well; trained missing set {2, 3}, so its inputs are {0, 1}.
+inline std::unique_ptr<CorimpImputer> linearCorimp() {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  const Eigen::Index rows = 3000;
+  MatrixF actions(rows, 4);
+  ActionMask mask = ActionMask::Ones(rows, 4);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const float a0 = uniform(rng), a1 = uniform(rng);
+    actions.row(i) << a0, a1, 0.5f * (a0 + a1), 0.5f * (a0 - a1);
+    if (i % 3 == 0) mask.row(i).tail(2).setZero();
+  }
+  actions = (mask.array() != 0).select(actions, 0.0f);
+  ImputerOptions options;
+  options.seed = 1;
+  options.corimp_hidden = 32;
+  options.corimp_batch = 128;
+  options.corimp_lr = 3e-3f;
+  options.corimp_patience = 10;
+  options.corimp_max_epochs = 300;
+  auto imputer = std::make_unique<CorimpImputer>(options);
+  imputer->fit(actions, mask, MatrixF(rows, 0));
+  return imputer;
+}
+
+}  // namespace corimp::test
