@@ -9,9 +9,9 @@ For each env's run (RUNS/sac-<env>-s0):
   (10 episodes, seed 0, stochastic: datasets are rolled out with the stochastic policy, as D4RL's
   were) and the best of them becomes policies/<env>-expert.h5;
 - medium: D4RL's medium policies reached "approximately 1/3 the performance of the expert", and their
-  datasets score about 40 / 44 / 62 normalised on halfcheetah / hopper / walker2d; the
-  earlier snapshot whose training score is nearest that dataset score (or one third of the expert's
-  return, with --medium third) becomes policies/<env>-medium.h5.
+  datasets score about 40 / 44 / 62 normalised on halfcheetah / hopper / walker2d; the --candidates
+  earlier snapshots whose training score is nearest that dataset score (or one third of the expert's
+  return, with --medium third) are re-scored stochastically and the nearest becomes policies/<env>-medium.h5.
 Both are re-scored deterministic and stochastic, the run's curve.csv is copied to
 policies/curves/<env>.csv, its checkpoint.h5 (networks + optimisers, no replay buffer) to
 policies/checkpoints/<env>.h5, and policies/selection.json records what was picked and the scores."""
@@ -70,10 +70,16 @@ def main():
         rescored = {int(row["step"]): score(args.bin, env, snapshot_path(run, row), True) for row in candidates}
         expert = max(candidates, key=lambda row: rescored[int(row["step"])]["return_mean"])
         earlier = [row for row in snapshots if row["step"] < expert["step"]] or [expert]
+        # The medium target is a dataset score, and datasets are rolled out stochastically: a snapshot can
+        # score 61 deterministic yet 38 stochastic, so the nearest by training score are re-scored too.
         if args.medium == "d4rl" and expert["eval_normalized_mean"] > D4RL_MEDIUM_SCORE[env]:
-            medium = min(earlier, key=lambda row: abs(row["eval_normalized_mean"] - D4RL_MEDIUM_SCORE[env]))
+            key, target = "normalized_mean", D4RL_MEDIUM_SCORE[env]
         else:
-            medium = min(earlier, key=lambda row: abs(row["eval_return_mean"] - expert["eval_return_mean"] / 3.0))
+            key, target = "return_mean", rescored[int(expert["step"])]["return_mean"] / 3.0
+        column = "eval_" + key
+        nearest = sorted(earlier, key=lambda row: abs(row[column] - target))[:args.candidates]
+        medium_scores = {int(row["step"]): score(args.bin, env, snapshot_path(run, row), True) for row in nearest}
+        medium = min(nearest, key=lambda row: abs(medium_scores[int(row["step"])][key] - target))
         entry = {"run": run, "steps_trained": int(curve[-1]["step"]), "curve_rows": len(curve)}
         for quality, row in (("expert", expert), ("medium", medium)):
             source = snapshot_path(run, row)
