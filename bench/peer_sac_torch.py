@@ -1,39 +1,17 @@
 #!/usr/bin/env python3
-"""The PyTorch peer of bench_sac_update: rlkit's SAC update (the same losses and step order as
-test/check_sac_torch.py) on halfcheetah-shaped random batches, 256x256 networks, batch 256.
-Prints one JSON line: {"updates_per_second": ..., "torch_threads": ..., "seconds": ...}."""
+"""The PyTorch peer of bench_sac_update: rlkit's SAC update (the same networks, test/torch_models.py,
+and the same losses and step order as test/check_sac_torch.py) on halfcheetah-shaped random batches,
+256x256 networks, batch 256. Prints one JSON line: {"updates_per_second": ..., "torch_threads": ..., "seconds": ...}."""
 import argparse
 import json
-import math
+import pathlib
+import sys
 import time
 
 import torch
 
-
-def mlp(sizes, final_relu):
-    layers = []
-    for i in range(len(sizes) - 1):
-        layers.append(torch.nn.Linear(sizes[i], sizes[i + 1]))
-        if i < len(sizes) - 2 or final_relu:
-            layers.append(torch.nn.ReLU())
-    return torch.nn.Sequential(*layers)
-
-
-class Actor(torch.nn.Module):
-    def __init__(self, s, a, h):
-        super().__init__()
-        self.trunk = mlp([s, h, h], final_relu=True)
-        self.mean = torch.nn.Linear(h, a)
-        self.log_std = torch.nn.Linear(h, a)
-
-    def rsample_and_logprob(self, obs):
-        h = self.trunk(obs)
-        mean = self.mean(h)
-        std = torch.exp(torch.clamp(self.log_std(h), -20.0, 2.0))
-        z = mean + std * torch.randn_like(mean)
-        log_prob = torch.distributions.Normal(mean, std).log_prob(z)
-        correction = -2.0 * (math.log(2.0) - z - torch.nn.functional.softplus(-2.0 * z))
-        return torch.tanh(z), (log_prob + correction).sum(dim=1, keepdim=True)
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "test"))
+from torch_models import TanhGaussianActor, mlp  # noqa: E402
 
 
 def main():
@@ -48,7 +26,7 @@ def main():
     torch.set_num_threads(args.torch_threads)
     torch.manual_seed(0)
     s, a, h, b = args.state_dim, args.action_dim, args.hidden, args.batch
-    actor = Actor(s, a, h)
+    actor = TanhGaussianActor(s, a, h)
     qf1, qf2 = mlp([s + a, h, h, 1], False), mlp([s + a, h, h, 1], False)
     target_qf1, target_qf2 = mlp([s + a, h, h, 1], False), mlp([s + a, h, h, 1], False)
     target_qf1.load_state_dict(qf1.state_dict())

@@ -11,8 +11,9 @@ import os
 import shutil
 import signal
 import subprocess
-import time
 import sys
+import threading
+import time
 
 import h5py
 import numpy as np
@@ -112,12 +113,26 @@ def main():
     command = [os.path.join(args.bin, "train_agent"), "--algo", "td3bc", "--data", data, "--env", "hopper",
                "--steps", "100000000", "--eval-every", "1000000", "--checkpoint-every", "1000000", "--out", out]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 60
-    while not os.path.exists(os.path.join(out, "curve.csv")) and time.time() < deadline:
-        time.sleep(0.1)  # the log is opened once the run has started
-    time.sleep(1.0)
+    stderr_lines, started = [], threading.Event()
+
+    def read_stderr():
+        for line in process.stderr:
+            stderr_lines.append(line)
+            if line.rstrip().endswith("starting"):  # the loop's first progress line, before step 1
+                started.set()
+        started.set()  # the run ended without starting: the exit code below says why
+
+    reader = threading.Thread(target=read_stderr)
+    reader.start()
+    if not started.wait(timeout=60):
+        process.kill()
+        reader.join()
+        raise AssertionError(f"interrupted train_agent: no 'starting' line in 60 s\n{''.join(stderr_lines)}")
+    time.sleep(1.0)  # some updates, so the stop comes between two of them
     process.send_signal(signal.SIGINT)
-    stdout, stderr = process.communicate(timeout=60)
+    process.wait(timeout=60)
+    reader.join()
+    stdout, stderr = process.stdout.read(), "".join(stderr_lines)
     assert process.returncode == 0, f"interrupted train_agent: exit {process.returncode}\n{stdout}\n{stderr}"
     assert "stopped at step" in stdout, stdout
     stopped_at = int(stdout.split("stopped at step ")[1].split()[0].rstrip(","))

@@ -4,7 +4,6 @@ alpha, policy, qf1, qf2 Adam steps, then Polyak targets) from identical networks
 noise must give the same losses, gradients and updated parameters within 1e-5 (gradients relative
 to max(1, |g|)). Some log-std head outputs start above the clamp so its zero-gradient branch is
 exercised. The C++ side is bin/sac_torch_step."""
-import math
 import pathlib
 import sys
 
@@ -13,39 +12,10 @@ import torch
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 from torch_exchange import run_cpp_side, setup  # noqa: E402
+from torch_models import LOG_STD_MAX, TanhGaussianActor, mlp  # noqa: E402
 
 TOLERANCE = 1e-5
 S, A, H, B = 5, 3, 32, 64
-LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
-
-
-def mlp(sizes, final_relu):
-    layers = []
-    for i in range(len(sizes) - 1):
-        layers.append(torch.nn.Linear(sizes[i], sizes[i + 1]))
-        if i < len(sizes) - 2 or final_relu:
-            layers.append(torch.nn.ReLU())
-    return torch.nn.Sequential(*layers)
-
-
-class Actor(torch.nn.Module):
-    """rlkit TanhGaussianPolicy: hidden fcs, last_fc (mean), last_fc_log_std."""
-
-    def __init__(self):
-        super().__init__()
-        self.trunk = mlp([S, H, H], final_relu=True)
-        self.mean = torch.nn.Linear(H, A)
-        self.log_std = torch.nn.Linear(H, A)
-
-    def rsample_and_logprob(self, obs, eps):
-        h = self.trunk(obs)
-        mean = self.mean(h)
-        log_std = torch.clamp(self.log_std(h), LOG_STD_MIN, LOG_STD_MAX)
-        std = torch.exp(log_std)
-        z = mean + std * eps  # rlkit TanhNormal.rsample_with_pretanh
-        log_prob = torch.distributions.Normal(mean, std).log_prob(z)
-        correction = -2.0 * (math.log(2.0) - z - torch.nn.functional.softplus(-2.0 * z))
-        return torch.tanh(z), (log_prob + correction).sum(dim=1, keepdim=True)
 
 
 def linears(module):
@@ -70,7 +40,7 @@ def export_all(actor, qfs, log_alpha, prefix, arrays):
 def main():
     bin_dir, work = setup()
 
-    actor = Actor()
+    actor = TanhGaussianActor(S, A, H)
     with torch.no_grad():
         actor.log_std.bias.copy_(torch.tensor([2.6, 0.0, -0.5]))  # dim 0 mostly beyond LOG_STD_MAX
     qfs = {name: mlp([S + A, H, H, 1], final_relu=False) for name in ("qf1", "qf2")}

@@ -1,10 +1,13 @@
 // AgentTraining, the run train_agent and train_agent_node share, on a small Hopper-shaped dataset:
 // the progress hook sees start, every evaluation and the end in step order; a stop request ends the
 // run between two steps with a checkpoint and no final actor, and resume continues from that step;
-// bad settings fail in the constructor, before any training.
+// bad settings fail in the constructor, before any training. The settings list the tool's flags and
+// the node's params come from names every setting once, and config/train.yaml documents each param.
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <set>
 
 #include "corimp/data/error.h"
 #include "corimp/data/hdf5_dataset.h"
@@ -123,6 +126,34 @@ TEST(AgentTraining, BadSettingsFailBeforeTraining) {
   settings = smallRun("agent_training_bad");
   settings.algo = "sac";
   EXPECT_NE(message(settings, *hopper).find("needs an env to train in"), std::string::npos);
+}
+
+TEST(AgentTrainingOptions, EverySettingOnceAndDocumentedInTrainYaml) {
+  // The params config/train.yaml lists under agent_training, set or commented out.
+  std::ifstream yaml(std::string(CORIMP_TEST_DIR) + "/../config/train.yaml");
+  ASSERT_TRUE(yaml) << "config/train.yaml";
+  std::set<std::string> documented;
+  bool inAgentSection = false;
+  for (std::string line; std::getline(yaml, line);) {
+    if (!line.empty() && line[0] != ' ' && line[0] != '#') inAgentSection = line == "agent_training:";
+    const std::size_t key = line.find_first_not_of(" #"), colon = line.find(':');
+    if (inAgentSection && line.rfind("  ", 0) == 0 && key != std::string::npos && colon != std::string::npos &&
+        line.find(' ', key) > colon)
+      documented.insert(line.substr(key, colon - key));
+  }
+  AgentTrainingSettings settings;
+  std::set<std::string> params, flags;
+  std::set<const void*> fields;
+  forEachAgentTrainingOption(settings, [&](const AgentTrainingOption& option, auto& field) {
+    EXPECT_TRUE(params.insert(option.param).second) << "param " << option.param << " twice";
+    EXPECT_TRUE(fields.insert(&field).second) << option.param << " sets a field another setting sets";
+    EXPECT_EQ(documented.count(option.param), 1u) << option.param << " is not in config/train.yaml";
+    EXPECT_EQ(option.flag == nullptr, option.kind == AgentTrainingOption::Flag::None) << option.param;
+    if (option.flag != nullptr) {
+      EXPECT_TRUE(flags.insert(option.flag).second) << "flag " << option.flag << " twice";
+      EXPECT_EQ(std::string(option.flag).rfind("--", 0), 0u) << option.flag;
+    }
+  });
 }
 
 }  // namespace

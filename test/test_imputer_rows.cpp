@@ -121,15 +121,7 @@ void expectRowPathMatchesBatch(const Imputer& imputer, const Rows& queries) {
 }
 
 TEST(ImputerRows, EveryMethodMatchesBatchImputeAndAllocatesNothing) {
-  // The counter itself works: a vector and an Eigen matrix both come through malloc.
-  EXPECT_GE(test::allocationsDuring([] {
-              std::vector<int> probe(10);
-              MatrixF matrix(3, 3);
-              static const void* volatile sink;  // a volatile write keeps both allocations
-              sink = probe.data();
-              sink = matrix.data();
-            }),
-            2);
+  test::expectCounterSeesAllocations();
   const Rows fit = fitRows(3000, 5, 1);
   for (const std::string& method : imputerMethods()) {
     const std::unique_ptr<Imputer> imputer = reloaded(method, fit);

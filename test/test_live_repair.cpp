@@ -83,15 +83,7 @@ TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
   repairs.push_back(std::make_unique<LiveRepair>(threeChannelMean(), 3));
   repairs.push_back(std::make_unique<LiveRepair>(linearCorimp(), 4));
   const std::vector<double> values = {0.3, -0.1, 0.2, 0.4};
-  // The counter itself works: a vector and an Eigen matrix both come through malloc.
-  EXPECT_GE(test::allocationsDuring([] {
-              std::vector<int> probe(10);
-              MatrixF matrix(3, 3);
-              static const void* volatile sink;  // a volatile write keeps both allocations
-              sink = probe.data();
-              sink = matrix.data();
-            }),
-            2);
+  test::expectCounterSeesAllocations();
   // Every mask (the trained set, a fallback set, all missing, all observed), prepared before counting.
   for (const auto& repair : repairs) {
     const std::size_t n = repair->channels();

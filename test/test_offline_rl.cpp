@@ -3,33 +3,11 @@
 // short TD3+BC / IQL runs on a small point-reaching task that must beat a random policy widely.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstddef>
 #include <limits>
 #include <random>
 
-// Every heap allocation of the process, the libraries' included, goes through these (ELF symbol
-// interposition: the executable's definitions win), so a test can count those in a code region.
-extern "C" void* __libc_malloc(std::size_t size);
-extern "C" void* __libc_calloc(std::size_t count, std::size_t size);
-extern "C" void* __libc_realloc(void* pointer, std::size_t size);
-namespace {
-std::atomic<long> allocations{0};
-}  // namespace
-extern "C" void* malloc(std::size_t size) {
-  ++allocations;
-  return __libc_malloc(size);
-}
-extern "C" void* calloc(std::size_t count, std::size_t size) {
-  ++allocations;
-  return __libc_calloc(count, size);
-}
-extern "C" void* realloc(void* pointer, std::size_t size) {
-  ++allocations;
-  return __libc_realloc(pointer, size);
-}
-
+#include "allocation_counter.h"
 #include "corimp/data/error.h"
 #include "corimp/rl/evaluation.h"
 #include "corimp/rl/iql.h"
@@ -229,19 +207,15 @@ TEST(OfflineLearners, UpdatesAllocateNothing) {
     td3bc.update(batch);
     iql.update(batch);
   }
-  const long before = allocations.load();
-  for (int i = 0; i < 4; ++i) {  // both critic-only and actor iterations of TD3+BC
-    buffer.sample(64, batch);
-    td3bc.update(batch);
-    iql.update(batch);
-  }
-  EXPECT_EQ(allocations.load() - before, 0);
-  // the counter itself works
-  const long probeStart = allocations.load();
-  MatrixF probe(64, 64);
-  volatile float* escape = probe.data();
-  (void)escape;
-  EXPECT_GT(allocations.load() - probeStart, 0);
+  test::expectCounterSeesAllocations();
+  const long allocations = test::allocationsDuring([&] {
+    for (int i = 0; i < 4; ++i) {  // both critic-only and actor iterations of TD3+BC
+      buffer.sample(64, batch);
+      td3bc.update(batch);
+      iql.update(batch);
+    }
+  });
+  EXPECT_EQ(allocations, 0);
 }
 
 // Trains `agent` for `updates` on the scripted dataset and returns its evaluation return.

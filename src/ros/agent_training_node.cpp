@@ -11,57 +11,16 @@ namespace corimp {
 AgentTrainingNode::AgentTrainingNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), job_(nh, "agent") {}
 
-// Names are train_agent's flags with '_' for '-'; defaults are the settings structs' own, so they are
-// train_agent's too.
+// Every setting of forEachAgentTrainingOption under its param name; defaults are the settings
+// structs' own, so they are train_agent's too.
 bool AgentTrainingNode::loadParams(ParamReader& params) {
   AgentTrainingSettings& s = settings_;
   TrainingLoopConfig& loop = s.loop;
-  bool replayCheckpoint = loop.save_replay;
-  params.read("algo", s.algo);
-  params.read("env", loop.env_name);
-  params.read("data", s.data);
-  params.read("out_dir", loop.out_dir);
-  params.read("steps", loop.total_steps);
-  params.read("seed", loop.seed);
-  params.read("eval_every", loop.eval_every);
-  params.read("eval_episodes", loop.eval_episodes);
-  params.read("checkpoint_every", loop.checkpoint_every);
-  params.read("progress_period", loop.progress_seconds);
-  params.read("resume", loop.resume);
-  params.read("missing_as", s.missing_as);
-  params.read("drop_incomplete_actions", s.drop_incomplete_actions);
-  params.read("normalize_states", s.normalize_states);
-  params.read("td3bc_alpha", s.td3bc.alpha);
-  params.read("td3bc_actor_lr", s.td3bc.actor_lr);
-  params.read("td3bc_critic_lr", s.td3bc.critic_lr);
-  params.read("td3bc_discount", s.td3bc.discount);
-  params.read("td3bc_tau", s.td3bc.tau);
-  params.read("td3bc_policy_noise", s.td3bc.policy_noise);
-  params.read("td3bc_noise_clip", s.td3bc.noise_clip);
-  params.read("td3bc_policy_freq", s.td3bc.policy_freq);
-  params.read("td3bc_batch", s.td3bc_batch);
-  params.read("iql_expectile", s.iql.expectile);
-  params.read("iql_beta", s.iql.beta);
-  params.read("iql_actor_lr", s.iql.actor_lr);
-  params.read("iql_critic_lr", s.iql.critic_lr);
-  params.read("iql_value_lr", s.iql.value_lr);
-  params.read("iql_discount", s.iql.discount);
-  params.read("iql_tau", s.iql.tau);
-  params.read("iql_deterministic", s.iql.deterministic_actor);
-  params.read("iql_reward_scale", s.iql_scale_rewards);
-  params.read("iql_batch", s.iql_batch);
-  params.read("sac_hidden", s.sac.hidden_sizes);
-  params.read("sac_policy_lr", s.sac.policy_lr);
-  params.read("sac_qf_lr", s.sac.qf_lr);
-  params.read("sac_discount", s.sac.discount);
-  params.read("sac_tau", s.sac.soft_target_tau);
-  params.read("sac_reward_scale", s.sac.reward_scale);
-  params.read("warmup", loop.warmup_steps);
-  params.read("replay_size", s.replay_size);
-  params.read("replay_checkpoint", replayCheckpoint);
+  forEachAgentTrainingOption(s, [&params](const AgentTrainingOption& option, auto& field) {
+    params.read(option.param, field);
+  });
   job_.start(params);
   params.rejectUnknown();
-  loop.save_replay = replayCheckpoint;
   loop.command = "train_agent_node " + params.summary();
 
   const std::vector<std::string>& algorithms = agentAlgorithms();

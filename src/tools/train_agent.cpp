@@ -1,13 +1,19 @@
 // train_agent --algo sac --env E --steps N --seed S --out DIR: trains an agent with the shared
-// training loop (rl/training_loop.h) through rl/agent_training.h, as train_agent_node does. Each
-// algorithm contributes its flags below; the offline ones (td3bc, iql) train from --data FILE, any
-// D4RL-format file including corrupted and repaired ones, and write DIR/summary.json with the final
-// score (mean of the last five evaluations). Ctrl-C (SIGINT) or SIGTERM stops between two updates
-// after writing a checkpoint, so `--resume` continues exactly there.
+// training loop (rl/training_loop.h) through rl/agent_training.h, as train_agent_node does; the flags
+// are that header's list of settings, which the node reads as params. The offline algorithms (td3bc,
+// iql) train from --data FILE, any D4RL-format file including corrupted and repaired ones, and write
+// DIR/summary.json with the final score (mean of the last five evaluations). Ctrl-C (SIGINT) or
+// SIGTERM stops between two updates after writing a checkpoint, so `--resume` continues exactly there.
 #include <atomic>
 #include <csignal>
+#include <list>
+#include <map>
 #include <memory>
 #include <sstream>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "corimp/rl/agent_training.h"
 #include "corimp/sim/make_env.h"
@@ -26,65 +32,63 @@ std::vector<int> parseSizes(const std::string& text) {
   return sizes;
 }
 
-/// SAC's flags (defaults: rlkit examples/sac.py).
-void addSacFlags(CLI::App& app, corimp::SacConfig& config, std::string& hidden) {
-  auto* group = app.add_option_group("sac", "SAC (--algo sac) hyper-parameters");
-  group->add_option("--sac-hidden", hidden, "hidden layer widths of policy and Q networks")->capture_default_str();
-  group->add_option("--sac-policy-lr", config.policy_lr, "policy and alpha learning rate")->capture_default_str();
-  group->add_option("--sac-qf-lr", config.qf_lr, "Q learning rate")->capture_default_str();
-  group->add_option("--sac-discount", config.discount, "discount gamma")->capture_default_str();
-  group->add_option("--sac-tau", config.soft_target_tau, "target Polyak rate")->capture_default_str();
-  group->add_option("--sac-reward-scale", config.reward_scale, "reward scale")->capture_default_str();
+std::string joined(const std::vector<int>& sizes) {
+  std::string text;
+  for (const int size : sizes) text += (text.empty() ? "" : ",") + std::to_string(size);
+  return text;
 }
 
-/// TD3+BC's flags (defaults: the paper's, sfujim/TD3_BC).
-void addTd3BcFlags(CLI::App& app, corimp::AgentTrainingSettings& s) {
-  corimp::Td3BcConfig& config = s.td3bc;
-  auto* group = app.add_option_group("td3bc", "TD3+BC (--algo td3bc) hyper-parameters");
-  group->add_option("--td3bc-alpha", config.alpha, "weight of the RL term against behaviour cloning")
-      ->capture_default_str();
-  group->add_option("--td3bc-actor-lr", config.actor_lr, "actor learning rate")->capture_default_str();
-  group->add_option("--td3bc-critic-lr", config.critic_lr, "critic learning rate")->capture_default_str();
-  group->add_option("--td3bc-discount", config.discount, "discount gamma")->capture_default_str();
-  group->add_option("--td3bc-tau", config.tau, "target Polyak rate")->capture_default_str();
-  group->add_option("--td3bc-policy-noise", config.policy_noise, "target-policy noise std")->capture_default_str();
-  group->add_option("--td3bc-noise-clip", config.noise_clip, "target-policy noise clip")->capture_default_str();
-  group->add_option("--td3bc-policy-freq", config.policy_freq, "critic updates per actor update")
-      ->capture_default_str();
-  group->add_option("--td3bc-batch", s.td3bc_batch, "minibatch size")->capture_default_str();
-}
+/// \brief train_agent's flags, one per corimp::forEachAgentTrainingOption setting.
+class SettingFlags {
+ public:
+  SettingFlags(CLI::App& app, corimp::AgentTrainingSettings& settings) {
+    groups_[""] = &app;
+    groups_["sac"] = app.add_option_group("sac", "SAC (--algo sac) hyper-parameters");
+    groups_["td3bc"] = app.add_option_group("td3bc", "TD3+BC (--algo td3bc) hyper-parameters");
+    groups_["iql"] = app.add_option_group("iql", "IQL (--algo iql) hyper-parameters");
+    groups_["offline"] = app.add_option_group("offline", "offline algorithms (--algo td3bc | iql)");
+    corimp::forEachAgentTrainingOption(settings, [this](const corimp::AgentTrainingOption& option, auto& field) {
+      add(option, field);
+    });
+    app.get_option("--algo")->check(CLI::IsMember(corimp::agentAlgorithms()));
+    app.get_option("--missing-as")->check(CLI::IsMember({"none", "nan", "zero"}));
+  }
 
-/// IQL's flags (defaults: the paper's locomotion settings, CORL's iql.py).
-void addIqlFlags(CLI::App& app, corimp::AgentTrainingSettings& s, bool& noRewardScale) {
-  corimp::IqlConfig& config = s.iql;
-  auto* group = app.add_option_group("iql", "IQL (--algo iql) hyper-parameters");
-  group->add_option("--iql-expectile", config.expectile, "expectile tau of the V loss")->capture_default_str();
-  group->add_option("--iql-beta", config.beta, "inverse temperature of the advantage weights")
-      ->capture_default_str();
-  group->add_option("--iql-actor-lr", config.actor_lr, "initial actor learning rate (cosine-decayed over --steps)")
-      ->capture_default_str();
-  group->add_option("--iql-critic-lr", config.critic_lr, "Q learning rate")->capture_default_str();
-  group->add_option("--iql-value-lr", config.value_lr, "V learning rate")->capture_default_str();
-  group->add_option("--iql-discount", config.discount, "discount gamma")->capture_default_str();
-  group->add_option("--iql-tau", config.tau, "target Polyak rate")->capture_default_str();
-  group->add_flag("--iql-deterministic", config.deterministic_actor,
-                  "deterministic actor (CORL's hopper-medium setting) instead of the Gaussian one");
-  group->add_flag("--iql-no-reward-scale", noRewardScale,
-                  "train on raw rewards instead of r * 1000 / (max - min episode return)");
-  group->add_option("--iql-batch", s.iql_batch, "minibatch size")->capture_default_str();
-}
+  /// Sets the list settings from their flags' text; call it after parsing.
+  void finishParse() {
+    for (auto& [text, sizes] : lists_) *sizes = parseSizes(text);
+  }
 
-/// The offline data flags (TD3+BC and IQL).
-void addOfflineFlags(CLI::App& app, corimp::AgentTrainingSettings& s, bool& noStateNormalization) {
-  auto* group = app.add_option_group("offline", "offline algorithms (--algo td3bc | iql)");
-  group->add_option("--data", s.data, "D4RL-format HDF5 dataset to train on");
-  group->add_flag("--drop-incomplete-actions", s.drop_incomplete_actions,
-                  "drop rows with any missing action (the 'discard' baseline); by default the mask is ignored "
-                  "and the stored actions, imputed or not, are used");
-  group->add_flag("--no-state-normalization", noStateNormalization,
-                  "train on raw states instead of (s - mean) / (std + 1e-3)");
-  corimp::tools::addMissingAsFlag(*group, s.missing_as);
-}
+ private:
+  using Flag = corimp::AgentTrainingOption::Flag;
+
+  template <class T>
+  void add(const corimp::AgentTrainingOption& option, T& field) {
+    if (option.kind == Flag::None) return;
+    CLI::App& group = *groups_.at(option.group);
+    if constexpr (std::is_same_v<T, bool>) {
+      if (option.kind == Flag::Negated) {
+        group.add_flag_callback(option.flag, [&field] { field = false; }, option.help)
+            ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+      } else {
+        group.add_flag(option.flag, field, option.help);
+      }
+    } else if constexpr (std::is_same_v<T, std::vector<int>>) {  // given as "256,256"
+      std::string& text = lists_.emplace_back(joined(field), &field).first;
+      group.add_option(option.flag, text, option.help)->capture_default_str();
+    } else {
+      CLI::Option* flag = group.add_option(option.flag, field, option.help);
+      if (option.kind == Flag::Required) {
+        flag->required();
+      } else {
+        flag->capture_default_str();
+      }
+    }
+  }
+
+  std::map<std::string, CLI::App*> groups_;
+  std::list<std::pair<std::string, std::vector<int>*>> lists_;  // a list: flags hold the text's address
+};
 
 std::string commandLine(int argc, char** argv) {
   std::string text;
@@ -99,33 +103,10 @@ int main(int argc, char** argv) {
                "train_agent"};
   corimp::AgentTrainingSettings settings;
   corimp::TrainingLoopConfig& loop = settings.loop;
-  bool noReplayCheckpoint = false, noStateNormalization = false, noRewardScale = false;
-  std::string sacHidden = "256,256";
-  app.add_option("--algo", settings.algo, "algorithm: sac (online) or td3bc | iql (offline, from --data)")
-      ->required()
-      ->check(CLI::IsMember(corimp::agentAlgorithms()));
-  app.add_option("--env", loop.env_name, "halfcheetah | hopper | walker2d")->required();
-  app.add_option("--steps", loop.total_steps, "env steps (online) or updates (offline) to train for, in total")
-      ->required();
-  app.add_option("--seed", loop.seed, "seed of networks, noise and env resets")->default_val(0);
-  app.add_option("--out", loop.out_dir, "run directory")->required();
-  app.add_option("--eval-every", loop.eval_every, "steps between evaluations")->capture_default_str();
-  app.add_option("--eval-episodes", loop.eval_episodes, "deterministic episodes per evaluation")->capture_default_str();
-  app.add_option("--checkpoint-every", loop.checkpoint_every, "steps between checkpoints")->capture_default_str();
-  app.add_option("--warmup", loop.warmup_steps, "uniform random steps before the first update")->capture_default_str();
-  app.add_option("--replay-size", settings.replay_size, "replay buffer capacity")->capture_default_str();
-  app.add_flag("--resume", loop.resume, "continue from DIR/checkpoint.h5 (and DIR/replay.h5) if present");
-  app.add_flag("--no-replay-checkpoint", noReplayCheckpoint, "do not write DIR/replay.h5 at checkpoints");
-  addSacFlags(app, settings.sac, sacHidden);
-  addTd3BcFlags(app, settings);
-  addIqlFlags(app, settings, noRewardScale);
-  addOfflineFlags(app, settings, noStateNormalization);
+  SettingFlags flags(app, settings);
   return corimp::tools::runTool(app, argc, argv, [&] {
     loop.command = commandLine(argc, argv);
-    loop.save_replay = !noReplayCheckpoint;
-    settings.normalize_states = !noStateNormalization;
-    settings.iql_scale_rewards = !noRewardScale;
-    settings.sac.hidden_sizes = parseSizes(sacHidden);
+    flags.finishParse();
     if (settings.algo != "sac" && settings.data.empty())
       throw corimp::Error("--algo " + settings.algo + " trains offline: give --data FILE");
     const std::unique_ptr<corimp::MujocoEnv> evalEnv = corimp::makeEnv(loop.env_name);

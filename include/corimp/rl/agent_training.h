@@ -41,6 +41,95 @@ struct AgentTrainingSettings {
   std::int64_t replay_size = 1000000;
 };
 
+/// \brief How train_agent (a flag) and train_agent_node (a private param) name one setting.
+struct AgentTrainingOption {
+  enum class Flag {
+    Optional,  ///< --flag VALUE, its default shown in --help; a bool: --flag sets it true
+    Required,  ///< --flag VALUE, which must be given
+    Negated,   ///< a bool that --flag sets false; the param holds the bool itself
+    None       ///< no flag: a param of the node only
+  };
+  const char* param;  ///< train_agent_node's private param (config/train.yaml)
+  const char* flag;   ///< train_agent's flag; null with Flag::None
+  const char* group;  ///< train_agent's option group (sac, td3bc, iql, offline); "" = none
+  const char* help;   ///< what train_agent --help says of the flag
+  Flag kind = Flag::Optional;
+};
+
+/// Calls `visit(option, field)` for every setting train_agent and train_agent_node take, `field` being
+/// the member of `settings` it sets, in train_agent's --help order. The tool's flags and the node's
+/// params are both made from this one list, so neither can gain a setting the other lacks.
+template <class Visit>
+void forEachAgentTrainingOption(AgentTrainingSettings& settings, Visit&& visit) {
+  using O = AgentTrainingOption;
+  using F = AgentTrainingOption::Flag;
+  AgentTrainingSettings& s = settings;
+  TrainingLoopConfig& loop = settings.loop;
+  visit(O{"algo", "--algo", "", "algorithm: sac (online) or td3bc | iql (offline, from --data)", F::Required}, s.algo);
+  visit(O{"env", "--env", "", "halfcheetah | hopper | walker2d", F::Required}, loop.env_name);
+  visit(O{"steps", "--steps", "", "env steps (online) or updates (offline) to train for, in total", F::Required},
+        loop.total_steps);
+  visit(O{"seed", "--seed", "", "seed of networks, noise and env resets"}, loop.seed);
+  visit(O{"out_dir", "--out", "", "run directory", F::Required}, loop.out_dir);
+  visit(O{"eval_every", "--eval-every", "", "steps between evaluations"}, loop.eval_every);
+  visit(O{"eval_episodes", "--eval-episodes", "", "deterministic episodes per evaluation"}, loop.eval_episodes);
+  visit(O{"checkpoint_every", "--checkpoint-every", "", "steps between checkpoints"}, loop.checkpoint_every);
+  visit(O{"progress_period", nullptr, "", "seconds between progress lines and messages", F::None},
+        loop.progress_seconds);
+  visit(O{"warmup", "--warmup", "", "uniform random steps before the first update"}, loop.warmup_steps);
+  visit(O{"replay_size", "--replay-size", "", "replay buffer capacity"}, s.replay_size);
+  visit(O{"resume", "--resume", "", "continue from DIR/checkpoint.h5 (and DIR/replay.h5) if present"}, loop.resume);
+  visit(O{"replay_checkpoint", "--no-replay-checkpoint", "", "do not write DIR/replay.h5 at checkpoints",
+          F::Negated},
+        loop.save_replay);
+  // SAC (defaults: rlkit examples/sac.py)
+  visit(O{"sac_hidden", "--sac-hidden", "sac", "hidden layer widths of policy and Q networks"}, s.sac.hidden_sizes);
+  visit(O{"sac_policy_lr", "--sac-policy-lr", "sac", "policy and alpha learning rate"}, s.sac.policy_lr);
+  visit(O{"sac_qf_lr", "--sac-qf-lr", "sac", "Q learning rate"}, s.sac.qf_lr);
+  visit(O{"sac_discount", "--sac-discount", "sac", "discount gamma"}, s.sac.discount);
+  visit(O{"sac_tau", "--sac-tau", "sac", "target Polyak rate"}, s.sac.soft_target_tau);
+  visit(O{"sac_reward_scale", "--sac-reward-scale", "sac", "reward scale"}, s.sac.reward_scale);
+  // TD3+BC (defaults: the paper's, sfujim/TD3_BC)
+  visit(O{"td3bc_alpha", "--td3bc-alpha", "td3bc", "weight of the RL term against behaviour cloning"}, s.td3bc.alpha);
+  visit(O{"td3bc_actor_lr", "--td3bc-actor-lr", "td3bc", "actor learning rate"}, s.td3bc.actor_lr);
+  visit(O{"td3bc_critic_lr", "--td3bc-critic-lr", "td3bc", "critic learning rate"}, s.td3bc.critic_lr);
+  visit(O{"td3bc_discount", "--td3bc-discount", "td3bc", "discount gamma"}, s.td3bc.discount);
+  visit(O{"td3bc_tau", "--td3bc-tau", "td3bc", "target Polyak rate"}, s.td3bc.tau);
+  visit(O{"td3bc_policy_noise", "--td3bc-policy-noise", "td3bc", "target-policy noise std"}, s.td3bc.policy_noise);
+  visit(O{"td3bc_noise_clip", "--td3bc-noise-clip", "td3bc", "target-policy noise clip"}, s.td3bc.noise_clip);
+  visit(O{"td3bc_policy_freq", "--td3bc-policy-freq", "td3bc", "critic updates per actor update"},
+        s.td3bc.policy_freq);
+  visit(O{"td3bc_batch", "--td3bc-batch", "td3bc", "minibatch size"}, s.td3bc_batch);
+  // IQL (defaults: the paper's locomotion settings, CORL's iql.py)
+  visit(O{"iql_expectile", "--iql-expectile", "iql", "expectile tau of the V loss"}, s.iql.expectile);
+  visit(O{"iql_beta", "--iql-beta", "iql", "inverse temperature of the advantage weights"}, s.iql.beta);
+  visit(O{"iql_actor_lr", "--iql-actor-lr", "iql", "initial actor learning rate (cosine-decayed over --steps)"},
+        s.iql.actor_lr);
+  visit(O{"iql_critic_lr", "--iql-critic-lr", "iql", "Q learning rate"}, s.iql.critic_lr);
+  visit(O{"iql_value_lr", "--iql-value-lr", "iql", "V learning rate"}, s.iql.value_lr);
+  visit(O{"iql_discount", "--iql-discount", "iql", "discount gamma"}, s.iql.discount);
+  visit(O{"iql_tau", "--iql-tau", "iql", "target Polyak rate"}, s.iql.tau);
+  visit(O{"iql_deterministic", "--iql-deterministic", "iql",
+          "deterministic actor (CORL's hopper-medium setting) instead of the Gaussian one"},
+        s.iql.deterministic_actor);
+  visit(O{"iql_reward_scale", "--iql-no-reward-scale", "iql",
+          "train on raw rewards instead of r * 1000 / (max - min episode return)", F::Negated},
+        s.iql_scale_rewards);
+  visit(O{"iql_batch", "--iql-batch", "iql", "minibatch size"}, s.iql_batch);
+  // the offline data (TD3+BC and IQL)
+  visit(O{"data", "--data", "offline", "D4RL-format HDF5 dataset to train on"}, s.data);
+  visit(O{"drop_incomplete_actions", "--drop-incomplete-actions", "offline",
+          "drop rows with any missing action (the 'discard' baseline); by default the mask is ignored and the "
+          "stored actions, imputed or not, are used"},
+        s.drop_incomplete_actions);
+  visit(O{"normalize_states", "--no-state-normalization", "offline",
+          "train on raw states instead of (s - mean) / (std + 1e-3)", F::Negated},
+        s.normalize_states);
+  visit(O{"missing_as", "--missing-as", "offline",
+          "how a file without 'action_mask' marks missing actions: none (all observed), nan or zero"},
+        s.missing_as);
+}
+
 /// The algorithm names AgentTraining accepts.
 const std::vector<std::string>& agentAlgorithms();
 
