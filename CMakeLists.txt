@@ -40,6 +40,9 @@ target_include_directories(corimp_core PUBLIC include ${HDF5_INCLUDE_DIRS} ${OPE
 target_link_libraries(corimp_core PUBLIC Eigen3::Eigen ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
                       ${OPENBLAS_LIBRARY} nanoflann::nanoflann nlohmann_json::nlohmann_json)
 target_link_libraries(corimp_core PRIVATE OpenMP::OpenMP_CXX)
+# OpenMP is for our own GEMM and element-wise passes (nn/); Eigen's products stay on the calling thread,
+# as they do in every target built without OpenMP (nn/sgemm.cpp uses them for the thin shapes).
+target_compile_definitions(corimp_core PRIVATE EIGEN_DONT_PARALLELIZE)
 set_target_properties(corimp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- corimp_sim: MuJoCo environments behind the rl/Env interface --------------------------------

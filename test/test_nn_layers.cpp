@@ -9,6 +9,8 @@
 // missing factor, a transposed weight, a wrong derivative) cannot pass.
 #include <gtest/gtest.h>
 
+#include <cblas.h>
+
 #include <functional>
 #include <random>
 
@@ -180,6 +182,69 @@ TEST(NnLayers, DropoutIsInvertedSeededAndOffInEval) {
   dropout.forward(input, output, Mode::Eval);
   EXPECT_EQ(output, input);
   EXPECT_THROW(Dropout(1.0f, 0), Error);
+}
+
+TEST(NnLayers, DropoutMaskSlicesAgreeWithTheWholeMask) {
+  DropoutMask mask(0.3f, 21);
+  std::vector<float> whole(1001), slices(1001);
+  mask.fill(0, 1001, whole.data());
+  // slices starting on either half of a pair, of odd and even lengths, as threads and row chunks cut it
+  for (std::ptrdiff_t begin : {0, 1, 7, 256, 999}) {
+    for (std::ptrdiff_t length : {1, 2, 5, 300}) {
+      const std::ptrdiff_t count = std::min<std::ptrdiff_t>(length, 1001 - begin);
+      mask.fill(static_cast<std::uint64_t>(begin), count, slices.data() + begin);
+      for (std::ptrdiff_t i = begin; i < begin + count; ++i) ASSERT_EQ(slices[i], whole[i]) << begin << "+" << length;
+    }
+  }
+  mask.advance(1001);
+  mask.fill(0, 1001, slices.data());
+  EXPECT_NE(slices, whole) << "the next pass draws a new mask";
+}
+
+// Mlp fuses ReLU -> Dropout into the Linear; the result must be the separate layers' bit for bit, with
+// the threaded passes (600 x 300 entries) and on one thread.
+TEST(NnMlp, FusedReluDropoutMatchesSeparateLayers) {
+  const std::uint64_t seed = 12;
+  std::mt19937_64 data(13);
+  const MatrixF input = uniformMatrix(600, 4, data);
+  const MatrixF gradOutput = uniformMatrix(600, 3, data);
+  std::vector<MatrixF> twoThreadGradients;
+  for (int threads : {2, 1}) {
+    openblas_set_num_threads(threads);
+    std::mt19937_64 rng(seed);  // consumed in Mlp's order: first layer, dropout seed, second layer
+    Linear first(4, 300, rng);
+    first.fuseActivation(Activation::Relu);
+    Dropout dropout(0.2f, rng());
+    Linear second(300, 3, rng);
+    Mlp fused(4, seed);
+    fused.linear(300).relu().dropout(0.2f).linear(3);
+    EXPECT_EQ(fused.describe(), "Linear(4, 300)+ReLU+Dropout(0.2) -> Linear(300, 3)");
+    for (int pass = 0; pass < 2; ++pass) {  // the second pass draws the next mask on both sides
+      MatrixF hidden(600, 300), dropped(600, 300), output(600, 3);
+      first.forward(input, hidden, Mode::Train);
+      dropout.forward(hidden, dropped, Mode::Train);
+      second.forward(dropped, output, Mode::Train);
+      ASSERT_EQ(MatrixF(fused.forward(input, Mode::Train)), output) << threads << " threads, pass " << pass;
+
+      MatrixF gradOut = gradOutput, gradDropped(600, 300), gradHidden(600, 300);
+      MatrixRef gradDroppedRef(gradDropped), gradHiddenRef(gradHidden);
+      second.backward(dropped, output, gradOut, &gradDroppedRef, true);
+      dropout.backward(hidden, dropped, gradDropped, &gradHiddenRef, true);
+      first.backward(input, hidden, gradHidden, nullptr, true);
+      fused.backward(gradOutput);
+      const std::vector<Parameter*> expected = {&first.weight(), &first.bias(), &second.weight(), &second.bias()};
+      for (std::size_t i = 0; i < expected.size(); ++i) {
+        ASSERT_EQ(fused.parameters()[i]->grad, expected[i]->grad) << "parameter " << i << ", " << threads << " threads";
+        if (threads == 2) twoThreadGradients.push_back(expected[i]->grad);
+        // our passes (the bias gradients) are thread-count independent; the weight gradients of these
+        // skinny shapes are cblas_sgemm's, whose reduction order may follow its thread count
+        if (threads == 1 && i % 2 == 1) {
+          ASSERT_EQ(expected[i]->grad, twoThreadGradients[pass * expected.size() + i]) << "threads change bits";
+        }
+      }
+    }
+  }
+  openblas_set_num_threads(2);
 }
 
 TEST(NnLayers, LinearInitIsTorchUniform) {

@@ -82,8 +82,8 @@ void expectMatchesReference(const Case& t) {
 }
 
 TEST(Sgemm, MatchesReferenceOnEdgeShapes) {
-  const std::ptrdiff_t ms[] = {1, 8, 13, 97, 200};
-  const std::ptrdiff_t ns[] = {1, 16, 33, 100};
+  const std::ptrdiff_t ms[] = {1, 3, 8, 13, 97, 200};
+  const std::ptrdiff_t ns[] = {1, 5, 16, 33, 100};
   const std::ptrdiff_t ks[] = {1, 7, 257, 600};
   for (bool ta : {false, true})
     for (bool tb : {false, true})
@@ -95,7 +95,10 @@ TEST(Sgemm, MatchesReferenceOnEdgeShapes) {
 TEST(Sgemm, HonoursBeta) {
   for (bool ta : {false, true})
     for (bool tb : {false, true})
-      for (float beta : {1.0f, 0.5f, -2.0f}) expectMatchesReference({ta, tb, 37, 45, 300, beta});
+      for (float beta : {1.0f, 0.5f, -2.0f}) {
+        expectMatchesReference({ta, tb, 37, 45, 300, beta});
+        expectMatchesReference({ta, tb, 1, 45, 300, beta});  // the single-row (matrix-vector) path
+      }
 }
 
 TEST(Sgemm, SpansSeveralColumnPanels) {

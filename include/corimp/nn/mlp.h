@@ -19,7 +19,7 @@ enum class Gradients { Parameters, Input, ParametersAndInput };
 
 /// \brief Layers applied in order, built fluently: Mlp(4, seed).linear(64).relu().linear(2).
 ///
-/// A ReLU/Tanh added directly after a Linear is fused into it. Buffers grow to the largest batch
+/// A ReLU/Tanh added directly after a Linear is fused into it, and so is a dropout after a Linear+ReLU. Buffers grow to the largest batch
 /// seen and are reused, so forward/backward do not allocate afterwards; gradient buffers exist only
 /// once backward is used. Not thread-safe.
 class Mlp {
@@ -37,7 +37,7 @@ class Mlp {
 
   Eigen::Index inputDim() const { return inputDim_; }
   Eigen::Index outputDim() const { return widths_.back(); }
-  /// e.g. "Linear(4, 1024)+ReLU -> Dropout(0.1) -> ... -> Clamp(-1, 1)"
+  /// e.g. "Linear(4, 1024)+ReLU+Dropout(0.1) -> ... -> Clamp(-1, 1)"
   std::string describe() const;
   /// multiply-adds of one forward pass per row (the GEMM work)
   double multiplyAddsPerRow() const;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "corimp/data/error.h"
+#include "parallel.h"
 
 namespace corimp::nn {
 
@@ -24,13 +25,18 @@ void Adam::step() {
   const float beta1 = options_.beta1;
   const float beta2 = options_.beta2;
   for (std::size_t i = 0; i < parameters_.size(); ++i) {
-    auto value = parameters_[i]->value.array();
-    const auto gradient = parameters_[i]->grad.array() + options_.weight_decay * value;
-    auto first = firstMoments_[i].array();
-    auto second = secondMoments_[i].array();
-    first = first * beta1 + gradient * (1.0f - beta1);
-    second = second * beta2 + gradient.square() * (1.0f - beta2);
-    value -= stepSize * (first / (second.sqrt() / correction2Sqrt + options_.epsilon));
+    Parameter& parameter = *parameters_[i];
+    // Element-wise, so splitting a large parameter over threads changes no bits.
+    parallelRanges(parameter.value.size(), parameter.value.size(), 64, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+      auto slice = [begin, end](MatrixF& m) { return Eigen::Map<Eigen::ArrayXf>(m.data() + begin, end - begin); };
+      auto value = slice(parameter.value);
+      const auto gradient = slice(parameter.grad) + options_.weight_decay * value;
+      auto first = slice(firstMoments_[i]);
+      auto second = slice(secondMoments_[i]);
+      first = first * beta1 + gradient * (1.0f - beta1);
+      second = second * beta2 + gradient.square() * (1.0f - beta2);
+      value -= stepSize * (first / (second.sqrt() / correction2Sqrt + options_.epsilon));
+    });
   }
 }
 

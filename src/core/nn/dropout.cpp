@@ -1,10 +1,12 @@
 #include "corimp/nn/dropout.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "blas.h"
 #include "corimp/data/error.h"
+#include "parallel.h"
 
 namespace corimp::nn {
 
@@ -19,7 +21,8 @@ std::uint64_t splitmix64(std::uint64_t x) {
 
 }  // namespace
 
-Dropout::Dropout(float probability, std::uint64_t seed) : probability_(probability), seed_(seed) {
+DropoutMask::DropoutMask(float probability, std::uint64_t seed)
+    : probability_(probability), keepScale_(1.0f / (1.0f - probability)), seed_(seed) {
   if (!(probability >= 0.0f && probability < 1.0f)) {
     throw Error("Dropout: probability must be in [0, 1), got " + std::to_string(probability));
   }
@@ -27,46 +30,67 @@ Dropout::Dropout(float probability, std::uint64_t seed) : probability_(probabili
   dropBelow_ = static_cast<std::uint32_t>(std::min(threshold, 4294967295.0));
 }
 
-std::string Dropout::describe() const {
+void DropoutMask::fill(std::uint64_t first, std::ptrdiff_t count, float* out) const {
+  if (count <= 0) return;
+  const std::uint64_t base = seed_ + offset_;
+  const float scale = keepScale_;
+  const std::uint32_t below = dropBelow_;
+  auto decide = [below, scale](std::uint32_t bits) { return bits < below ? 0.0f : scale; };
+  std::uint64_t entry = first;
+  const std::uint64_t end = first + static_cast<std::uint64_t>(count);
+  if (entry % 2 != 0) {  // the slice starts on the high half of a pair
+    *out++ = decide(static_cast<std::uint32_t>(splitmix64(base + entry / 2) >> 32));
+    ++entry;
+  }
+  const std::uint64_t firstPair = entry / 2;
+  const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>((end - entry) / 2);
+  for (std::ptrdiff_t i = 0; i < pairs; ++i) {
+    const std::uint64_t bits = splitmix64(base + firstPair + static_cast<std::uint64_t>(i));
+    out[2 * i] = decide(static_cast<std::uint32_t>(bits));
+    out[2 * i + 1] = decide(static_cast<std::uint32_t>(bits >> 32));
+  }
+  entry += 2 * static_cast<std::uint64_t>(pairs);
+  if (entry < end) out[2 * pairs] = decide(static_cast<std::uint32_t>(splitmix64(base + entry / 2)));
+}
+
+std::string dropoutName(float probability) {
   std::ostringstream text;
-  text << "Dropout(" << probability_ << ")";
+  text << "Dropout(" << probability << ")";
   return text.str();
 }
 
+Dropout::Dropout(float probability, std::uint64_t seed) : mask_(probability, seed) {}
+
+std::string Dropout::describe() const { return dropoutName(mask_.probability()); }
+
 void Dropout::forward(const ConstMatrixRef& input, MatrixRef output, Mode mode) {
-  lastForwardTrained_ = mode == Mode::Train && probability_ > 0.0f;
+  lastForwardTrained_ = mode == Mode::Train && mask_.probability() > 0.0f;
   if (!lastForwardTrained_) {
     output = input;
     return;
   }
   auto keep = scratch(keepScale_, input.rows(), input.cols());
-  const float scale = 1.0f / (1.0f - probability_);
-  float* entries = keep.data();
-  const Eigen::Index count = keep.size();
-  // One 64-bit draw decides two entries.
-  const Eigen::Index pairs = (count + 1) / 2;
-  const std::uint64_t base = seed_ + draws_;
-  for (Eigen::Index i = 0; i < count / 2; ++i) {
-    const std::uint64_t bits = splitmix64(base + static_cast<std::uint64_t>(i));
-    entries[2 * i] = static_cast<std::uint32_t>(bits) < dropBelow_ ? 0.0f : scale;
-    entries[2 * i + 1] = static_cast<std::uint32_t>(bits >> 32) < dropBelow_ ? 0.0f : scale;
-  }
-  if (count % 2 != 0) {
-    const std::uint64_t bits = splitmix64(base + static_cast<std::uint64_t>(count / 2));
-    entries[count - 1] = static_cast<std::uint32_t>(bits) < dropBelow_ ? 0.0f : scale;
-  }
-  draws_ += static_cast<std::uint64_t>(pairs);
-  output = input.cwiseProduct(keep);
+  const Eigen::Index cols = input.cols();
+  parallelRanges(input.rows(), input.size(), 1, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+    const Eigen::Index rows = end - begin;
+    mask_.fill(static_cast<std::uint64_t>(begin * cols), rows * cols, keep.data() + begin * cols);
+    output.middleRows(begin, rows) = input.middleRows(begin, rows).cwiseProduct(keep.middleRows(begin, rows));
+  });
+  mask_.advance(static_cast<std::uint64_t>(input.size()));
 }
 
 void Dropout::backward(const ConstMatrixRef&, const ConstMatrixRef&, MatrixRef gradOutput, MatrixRef* gradInput,
                        bool) {
   if (gradInput == nullptr) return;
-  if (lastForwardTrained_) {
-    *gradInput = gradOutput.cwiseProduct(scratch(keepScale_, gradOutput.rows(), gradOutput.cols()));
-  } else {
+  if (!lastForwardTrained_) {
     *gradInput = gradOutput;
+    return;
   }
+  auto keep = scratch(keepScale_, gradOutput.rows(), gradOutput.cols());
+  parallelRanges(gradOutput.rows(), gradOutput.size(), 1, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+    gradInput->middleRows(begin, end - begin) =
+        gradOutput.middleRows(begin, end - begin).cwiseProduct(keep.middleRows(begin, end - begin));
+  });
 }
 
 }  // namespace corimp::nn

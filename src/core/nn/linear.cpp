@@ -1,11 +1,53 @@
 #include "corimp/nn/linear.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "blas.h"
 #include "corimp/data/error.h"
+#include "parallel.h"
 
 namespace corimp::nn {
+namespace {
+
+// values = max(values + bias, 0) * keep for rows [begin, end), keep drawn from `mask` for the same
+// entries the stand-alone Dropout layer would draw, a cache-resident chunk of a row at a time.
+void addBiasReluAndDrop(const DropoutMask& mask, const float* bias, MatrixRef values, std::ptrdiff_t begin,
+                        std::ptrdiff_t end) {
+  constexpr std::ptrdiff_t kChunk = 256;
+  alignas(64) float keep[kChunk];
+  const std::ptrdiff_t cols = values.cols();
+  for (std::ptrdiff_t r = begin; r < end; ++r) {
+    float* row = values.data() + r * values.outerStride();
+    for (std::ptrdiff_t c0 = 0; c0 < cols; c0 += kChunk) {
+      const std::ptrdiff_t width = std::min(kChunk, cols - c0);
+      mask.fill(static_cast<std::uint64_t>(r * cols + c0), width, keep);
+      for (std::ptrdiff_t j = 0; j < width; ++j) row[c0 + j] = std::max(row[c0 + j] + bias[c0 + j], 0.0f) * keep[j];
+    }
+  }
+}
+
+// grad <- derivative(output, grad) for columns [begin, end), in place, and their column sums (the bias
+// gradient, when asked) accumulated row after row: a fixed order, so any split over threads gives the
+// same bits.
+template <class Derivative>
+void backpropagateColumns(const Derivative& derivative, const ConstMatrixRef& output, MatrixRef grad,
+                          std::ptrdiff_t begin, std::ptrdiff_t end, float* biasGrad) {
+  for (std::ptrdiff_t r = 0; r < grad.rows(); ++r) {
+    const float* y = output.data() + r * output.outerStride();
+    float* g = grad.data() + r * grad.outerStride();
+    if (biasGrad == nullptr) {
+      for (std::ptrdiff_t j = begin; j < end; ++j) g[j] = derivative(y[j], g[j]);
+    } else {
+      for (std::ptrdiff_t j = begin; j < end; ++j) {
+        g[j] = derivative(y[j], g[j]);
+        biasGrad[j] += g[j];
+      }
+    }
+  }
+}
+
+}  // namespace
 
 Linear::Linear(Eigen::Index inputDim, Eigen::Index outputDim, std::mt19937_64& rng) {
   if (inputDim < 1 || outputDim < 1) {
@@ -21,12 +63,6 @@ Linear::Linear(Eigen::Index inputDim, Eigen::Index outputDim, std::mt19937_64& r
   for (Eigen::Index i = 0; i < bias_.value.size(); ++i) bias_.value.data()[i] = uniform(rng);
 }
 
-std::string Linear::describe() const {
-  const std::string suffix = activationName(activation_);
-  return "Linear(" + std::to_string(weight_.value.cols()) + ", " + std::to_string(weight_.value.rows()) + ")" +
-         (suffix.empty() ? "" : "+" + suffix);
-}
-
 Eigen::Index Linear::outputDim(Eigen::Index inputDim) const {
   if (inputDim != weight_.value.cols()) {
     throw Error("Linear: input has " + std::to_string(inputDim) + " columns, layer expects " +
@@ -35,19 +71,53 @@ Eigen::Index Linear::outputDim(Eigen::Index inputDim) const {
   return weight_.value.rows();
 }
 
-void Linear::forward(const ConstMatrixRef& input, MatrixRef output, Mode) {
+void Linear::fuseDropout(float probability, std::uint64_t seed) {
+  if (activation_ != Activation::Relu) throw Error("Linear::fuseDropout: needs a fused ReLU, the layer has " + describe());
+  dropout_.emplace(probability, seed);
+}
+
+std::string Linear::describe() const {
+  const std::string suffix = activationName(activation_);
+  return "Linear(" + std::to_string(weight_.value.cols()) + ", " + std::to_string(weight_.value.rows()) + ")" +
+         (suffix.empty() ? "" : "+" + suffix) + (dropout_ ? "+" + dropoutName(dropout_->probability()) : "");
+}
+
+void Linear::forward(const ConstMatrixRef& input, MatrixRef output, Mode mode) {
   gemm(input, false, weight_.value, true, output);
-  addBiasAndActivate(activation_, bias_.value, output);
+  const bool drop = dropout_ && mode == Mode::Train && dropout_->probability() > 0.0f;
+  lastKeepScale_ = drop ? dropout_->keepScale() : 1.0f;
+  parallelRanges(output.rows(), output.size(), 1, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+    if (drop) {
+      addBiasReluAndDrop(*dropout_, bias_.value.data(), output, begin, end);
+    } else {
+      addBiasAndActivate(activation_, bias_.value, output.middleRows(begin, end - begin));
+    }
+  });
+  if (drop) dropout_->advance(static_cast<std::uint64_t>(output.size()));
 }
 
 void Linear::backward(const ConstMatrixRef& input, const ConstMatrixRef& output, MatrixRef gradOutput,
                       MatrixRef* gradInput, bool parameterGradients) {
-  // gradOutput becomes dLoss/d(pre-activation) in place.
-  multiplyByActivationDerivative(activation_, output, gradOutput);
+  // gradOutput becomes dLoss/d(pre-activation) in place, with the bias gradient in the same pass.
+  float* biasGrad = nullptr;
   if (parameterGradients) {
-    gemm(gradOutput, true, input, false, weight_.grad);
-    bias_.grad = gradOutput.colwise().sum();
+    bias_.grad.setZero();
+    biasGrad = bias_.grad.data();
   }
+  const float keepScale = lastKeepScale_;
+  parallelRanges(gradOutput.cols(), gradOutput.size(), 16, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+    switch (activation_) {
+      case Activation::Identity:
+        return backpropagateColumns([](float, float g) { return g; }, output, gradOutput, begin, end, biasGrad);
+      case Activation::Relu:  // with a fused dropout, a positive output is a kept one
+        return backpropagateColumns([keepScale](float y, float g) { return y > 0.0f ? g * keepScale : 0.0f; },
+                                    output, gradOutput, begin, end, biasGrad);
+      case Activation::Tanh:
+        return backpropagateColumns([](float y, float g) { return g * (1.0f - y * y); }, output, gradOutput, begin,
+                                    end, biasGrad);
+    }
+  });
+  if (parameterGradients) gemm(gradOutput, true, input, false, weight_.grad);
   if (gradInput != nullptr) gemm(gradOutput, false, weight_.value, false, *gradInput);
 }
 

@@ -29,7 +29,17 @@ Mlp::Mlp(Eigen::Index inputDim, std::uint64_t seed) : inputDim_(inputDim), rng_(
 Mlp& Mlp::linear(Eigen::Index outputDim) { return add(std::make_unique<Linear>(this->outputDim(), outputDim, rng_)); }
 Mlp& Mlp::relu() { return activation(Activation::Relu); }
 Mlp& Mlp::tanh() { return activation(Activation::Tanh); }
-Mlp& Mlp::dropout(float probability) { return add(std::make_unique<Dropout>(probability, rng_())); }
+Mlp& Mlp::dropout(float probability) {
+  const std::uint64_t seed = rng_();
+  if (!layers_.empty()) {
+    auto* previous = dynamic_cast<Linear*>(layers_.back().get());
+    if (previous != nullptr && previous->activation() == Activation::Relu && !previous->hasDropout()) {
+      previous->fuseDropout(probability, seed);  // one pass instead of two, and no mask kept for backward
+      return *this;
+    }
+  }
+  return add(std::make_unique<Dropout>(probability, seed));
+}
 Mlp& Mlp::clamp(float low, float high) { return add(std::make_unique<Clamp>(low, high)); }
 
 Mlp& Mlp::activation(Activation activation) {

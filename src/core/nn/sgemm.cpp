@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "corimp/data/matrix.h"
+
 #ifdef __AVX512F__
 #include <immintrin.h>
 #endif
@@ -20,11 +22,48 @@ void sgemmBlas(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_
               static_cast<blasint>(lda), b, static_cast<blasint>(ldb), beta, c, static_cast<blasint>(ldc));
 }
 
+namespace {
+
+// Products too thin for the 12 x 32 register tile (m < 8 or n < 16: a network's input or output layer,
+// a single row of the live repair) are matrix-vector work, done here by Eigen's kernels on the calling
+// thread. OpenBLAS would do them as well, but its thread pool then spins (sched_yield) against our
+// OpenMP team for the same two cores: 20% of a CORIMP training step went to that.
+void thinProduct(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k,
+                 const float* a, std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c,
+                 std::ptrdiff_t ldc) {
+  using Stride = Eigen::OuterStride<>;
+  const Eigen::Map<const MatrixF, 0, Stride> matrixA(a, transposeA ? k : m, transposeA ? m : k, Stride(lda));
+  const Eigen::Map<const MatrixF, 0, Stride> matrixB(b, transposeB ? n : k, transposeB ? k : n, Stride(ldb));
+  Eigen::Map<MatrixF, 0, Stride> matrixC(c, m, n, Stride(ldc));
+  if (beta == 0.0f) {
+    matrixC.setZero();  // never read c when beta is 0, even if it holds NaN
+  } else if (beta != 1.0f) {
+    matrixC *= beta;
+  }
+  if (k <= 0) return;
+  if (!transposeA && !transposeB) {
+    matrixC.noalias() += matrixA * matrixB;
+  } else if (!transposeA) {
+    matrixC.noalias() += matrixA * matrixB.transpose();
+  } else if (!transposeB) {
+    matrixC.noalias() += matrixA.transpose() * matrixB;
+  } else {
+    matrixC.noalias() += matrixA.transpose() * matrixB.transpose();
+  }
+}
+
+}  // namespace
+
 #ifndef __AVX512F__
 
 void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, const float* a,
            std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc) {
-  sgemmBlas(transposeA, transposeB, m, n, k, a, lda, b, ldb, beta, c, ldc);
+  if (m <= 0 || n <= 0) return;
+  if (m < 8 || n < 16 || k <= 0) {
+    thinProduct(transposeA, transposeB, m, n, k, a, lda, b, ldb, beta, c, ldc);
+  } else {
+    sgemmBlas(transposeA, transposeB, m, n, k, a, lda, b, ldb, beta, c, ldc);
+  }
 }
 
 #else
@@ -41,7 +80,7 @@ constexpr std::ptrdiff_t kMc = 8 * kMr;
 constexpr std::ptrdiff_t kNc = 2048;
 
 // Below this many rows packing B costs as much as the product, and below this many columns most of the
-// 32-wide register tile would be padding: leave such products to BLAS (its GEMV-like paths).
+// 32-wide register tile would be padding: such products go to thinProduct.
 constexpr std::ptrdiff_t kMinRows = 8;
 constexpr std::ptrdiff_t kMinCols = 16;
 // Below this many multiply-adds (about 0.2 ms on one core) a second thread costs more than it saves:
@@ -258,7 +297,7 @@ void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n,
            std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc) {
   if (m <= 0 || n <= 0) return;
   if (m < kMinRows || n < kMinCols || k <= 0) {
-    sgemmBlas(transposeA, transposeB, m, n, k, a, lda, b, ldb, beta, c, ldc);
+    thinProduct(transposeA, transposeB, m, n, k, a, lda, b, ldb, beta, c, ldc);
     return;
   }
   const Operand opA{a, lda, transposeA};
