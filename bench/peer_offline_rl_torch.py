@@ -7,19 +7,22 @@ CPU-second of each (best of rounds)."""
 import argparse
 import copy
 import json
+import pathlib
+import sys
 import time
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "test"))
+from torch_models import two_hidden_mlp  # noqa: E402
+
 STATE, ACTION, BATCH, HIDDEN, ROWS = 17, 6, 256, 256, 100000
 
 
 def mlp(inputs, outputs, tanh=False):
-    layers = [torch.nn.Linear(inputs, HIDDEN), torch.nn.ReLU(), torch.nn.Linear(HIDDEN, HIDDEN), torch.nn.ReLU(),
-              torch.nn.Linear(HIDDEN, outputs)]
-    return torch.nn.Sequential(*layers, *([torch.nn.Tanh()] if tanh else []))
+    return two_hidden_mlp(inputs, outputs, HIDDEN, tanh)
 
 
 class Buffer:

@@ -163,6 +163,8 @@ def main():
                    "--env", "hopper", "--steps", "10", "--out", w("bad4"), "--drop-incomplete-actions")
     expect_failure(args, "missing.hdf5", "train_agent", "--algo", "iql", "--data", w("missing.hdf5"), "--env", "hopper",
                    "--steps", "10", "--out", w("bad5"))
+    expect_failure(args, "--sac-hidden: expected comma-separated positive layer widths, got '256,x'", "train_agent",
+                   "--algo", "sac", "--env", "hopper", "--steps", "10", "--out", w("bad6"), "--sac-hidden", "256,x")
     print("all offline train_agent checks passed")
     return 0
 

@@ -18,6 +18,7 @@ import torch.nn.functional as F
 
 sys.path.insert(0, str(pathlib.Path(__file__).parent))
 from torch_exchange import run_cpp_side, setup  # noqa: E402
+from torch_models import two_hidden_mlp  # noqa: E402
 
 TOLERANCE = 1e-4
 STATE, ACTION, BATCH, HIDDEN = 17, 6, 256, 256
@@ -25,9 +26,7 @@ UPDATES = 2
 
 
 def mlp(inputs, outputs, tanh=False):
-    layers = [torch.nn.Linear(inputs, HIDDEN), torch.nn.ReLU(), torch.nn.Linear(HIDDEN, HIDDEN), torch.nn.ReLU(),
-              torch.nn.Linear(HIDDEN, outputs)]
-    return torch.nn.Sequential(*layers, *([torch.nn.Tanh()] if tanh else []))
+    return two_hidden_mlp(inputs, outputs, HIDDEN, tanh)
 
 
 def linears(net):

@@ -1,5 +1,6 @@
-"""The PyTorch networks of rlkit's SAC that test/check_sac_torch.py checks corimp::Sac against and
-bench/peer_sac_torch.py times."""
+"""The PyTorch networks the cross-checks compare corimp against and the peer benches time: rlkit's SAC
+(test/check_sac_torch.py, bench/peer_sac_torch.py) and the TD3+BC / IQL networks
+(test/check_rl_torch.py, bench/peer_offline_rl_torch.py)."""
 import math
 
 import torch
@@ -15,6 +16,12 @@ def mlp(sizes, final_relu):
         if i < len(sizes) - 2 or final_relu:
             layers.append(torch.nn.ReLU())
     return torch.nn.Sequential(*layers)
+
+
+def two_hidden_mlp(inputs, outputs, hidden, tanh=False):
+    """inputs -> hidden -> hidden -> outputs with ReLUs, and a final Tanh for a deterministic actor."""
+    return torch.nn.Sequential(*mlp([inputs, hidden, hidden, outputs], final_relu=False),
+                               *([torch.nn.Tanh()] if tanh else []))
 
 
 class TanhGaussianActor(torch.nn.Module):

@@ -25,10 +25,21 @@ std::atomic<bool> stopRequested{false};
 extern "C" void requestStop(int) { stopRequested = true; }
 
 std::vector<int> parseSizes(const std::string& text) {
+  const corimp::Error bad("--sac-hidden: expected comma-separated positive layer widths, got '" + text + "'");
   std::vector<int> sizes;
   std::stringstream stream(text);
-  for (std::string item; std::getline(stream, item, ',');) sizes.push_back(std::stoi(item));
-  if (sizes.empty()) throw corimp::Error("--hidden: expected comma-separated layer widths, got '" + text + "'");
+  for (std::string item; std::getline(stream, item, ',');) {
+    std::size_t used = 0;
+    int width = 0;
+    try {
+      width = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      throw bad;
+    }
+    if (used != item.size() || width <= 0) throw bad;
+    sizes.push_back(width);
+  }
+  if (sizes.empty()) throw bad;
   return sizes;
 }
 
