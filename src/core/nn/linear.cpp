@@ -105,7 +105,8 @@ void Linear::backward(const ConstMatrixRef& input, const ConstMatrixRef& output,
     biasGrad = bias_.grad.data();
   }
   const float keepScale = lastKeepScale_;
-  parallelRanges(gradOutput.cols(), gradOutput.size(), 16, [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
+  // Without an activation gradOutput already is dLoss/d(pre-activation): a pass only for the bias.
+  const auto columns = [&](std::ptrdiff_t begin, std::ptrdiff_t end) {
     switch (activation_) {
       case Activation::Identity:
         return backpropagateColumns([](float, float g) { return g; }, output, gradOutput, begin, end, biasGrad);
@@ -116,7 +117,10 @@ void Linear::backward(const ConstMatrixRef& input, const ConstMatrixRef& output,
         return backpropagateColumns([](float y, float g) { return g * (1.0f - y * y); }, output, gradOutput, begin,
                                     end, biasGrad);
     }
-  });
+  };
+  if (activation_ != Activation::Identity || biasGrad != nullptr) {
+    parallelRanges(gradOutput.cols(), gradOutput.size(), 16, columns);
+  }
   if (parameterGradients) gemm(gradOutput, true, input, false, weight_.grad);
   if (gradInput != nullptr) gemm(gradOutput, false, weight_.value, false, *gradInput);
 }
