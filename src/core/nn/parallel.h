@@ -15,12 +15,16 @@ namespace corimp::nn {
 // the RL networks' 256 x 256 batches stay on the calling thread, CORIMP's 1024 x 1024 ones split.
 constexpr std::ptrdiff_t kMinParallelEntries = std::ptrdiff_t{1} << 17;
 
+/// The team size of every threaded pass and GEMM in nn/: as many threads as OpenBLAS is set to use
+/// (OPENBLAS_NUM_THREADS / openblas_set_num_threads), so one knob governs them all.
+inline int teamSize() { return std::max(1, std::min(openblas_get_num_threads(), 64)); }
+
 /// Calls body(begin, end) on disjoint ranges that cover [0, count): one contiguous range per thread,
 /// cut at multiples of `grain`, when `entries` (the size of the pass) is large enough; otherwise once
-/// on the calling thread. Threads: as many as OpenBLAS is set to use, like sgemm.
+/// on the calling thread.
 template <class Body>
 void parallelRanges(std::ptrdiff_t count, std::ptrdiff_t entries, std::ptrdiff_t grain, const Body& body) {
-  const int threads = entries < kMinParallelEntries ? 1 : std::max(1, std::min(openblas_get_num_threads(), 64));
+  const int threads = entries < kMinParallelEntries ? 1 : teamSize();
   if (threads == 1 || count <= grain) {
     if (count > 0) body(std::ptrdiff_t{0}, count);
     return;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "corimp/data/matrix.h"
+#include "parallel.h"
 
 #ifdef __AVX512F__
 #include <immintrin.h>
@@ -304,7 +305,7 @@ void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n,
   const Operand opB{b, ldb, transposeB};
   float* panelB = packedBBuffer(k);
   const double work = static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k);
-  const int threads = work < kMinParallelWork ? 1 : std::max(1, std::min(openblas_get_num_threads(), 64));
+  const int threads = work < kMinParallelWork ? 1 : teamSize();
   if (threads == 1) {
     runBlocks(opA, opB, m, n, k, beta, c, ldc, panelB);  // the omp for loops run serially outside a team
     return;
