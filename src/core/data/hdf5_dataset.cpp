@@ -219,6 +219,12 @@ class DatasetWriter::Impl {
       H5::Group group = hdf5::createGroup(file_, "metadata");
       for (const auto& [key, value] : metadata) hdf5::writeStringAttribute(group, key, value);
       group.close();
+      // HDF5 keeps a file open (and unflushed) while any of its datasets is: close them all first, so
+      // the file is complete on disk before the rename shows it to readers.
+      for (Column* column : {&observations_, &actions_, &rewards_, &terminals_, &timeouts_, &next_observations_,
+                             &action_mask_, &qpos_, &qvel_}) {
+        column->dataset.close();
+      }
       file_.close();
     } catch (const H5::Exception& e) {
       throw Error(path_ + ": cannot write dataset file (" + e.getDetailMsg() + ")");
