@@ -107,6 +107,7 @@ TEST(ContextCorimpImputer, ReloadsToIdenticalAnswersAndChecksTheContextWidth) {
   saveImputer(*imputer, dir + "/ctx.h5");
   auto loaded = loadImputer(dir + "/ctx.h5");
   EXPECT_EQ(loaded->impute(p.truth, mask, p.context), imputer->impute(p.truth, mask, p.context));
+  EXPECT_EQ(loaded->save().attributes, imputer->save().attributes) << "load restores every attribute save writes";
   EXPECT_THROW(loaded->impute(p.truth, mask, MatrixF::Zero(p.truth.rows(), 5)), Error);
   EXPECT_THROW(imputer->fit(p.truth, ActionMask::Ones(800, 4), p.context), Error) << "nothing missing";
 }

@@ -144,6 +144,7 @@ TEST_F(CorimpFitted, SavedModelReloadsToIdenticalPredictions) {
   EXPECT_EQ(reloaded.trainingReport().epochs, imputer_->trainingReport().epochs);
   EXPECT_EQ(reloaded.trainingReport().test_rmse, imputer_->trainingReport().test_rmse);
   const ModelState state = imputer_->save();
+  EXPECT_EQ(reloaded.save().attributes, state.attributes) << "load restores every attribute save writes";
   EXPECT_EQ(state.attribute("input_dims"), "0,1");
   EXPECT_EQ(state.attribute("output_dims"), "2,3");
   EXPECT_EQ(state.array("layer0/weight").rows(), 64);

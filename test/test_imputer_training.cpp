@@ -1,9 +1,14 @@
 // What fitting an imputer outside the imputer means (impute_dataset and train_imputer_node share it):
 // the context kinds, the repaired copy with its mask and provenance, and the epoch hook of the
-// learned imputers, which sees every epoch in order and can end training early.
+// learned imputers, which sees every epoch in order and can end training early. The settings list the
+// tool's flags and the node's params come from names every setting once, and config/train.yaml
+// documents each param.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <set>
 
 #include "corimp/data/error.h"
 #include "corimp/impute/context_corimp_imputer.h"
@@ -76,6 +81,34 @@ TEST(EpochHook, SeesEveryEpochAndCanStopTraining) {
   corimp.fit(data.actions, data.action_mask, MatrixF(data.rows(), 0));
   EXPECT_EQ(corimp.trainingReport().epochs, 2);
   EXPECT_FALSE(corimp.trainingReport().stopped_early) << "a hook's stop is not patience running out";
+}
+
+TEST(ImputerOptions, EverySettingOnceAndDocumentedInTrainYaml) {
+  // The params config/train.yaml lists under imputer_training, set or commented out.
+  std::ifstream yaml(std::string(CORIMP_TEST_DIR) + "/../config/train.yaml");
+  ASSERT_TRUE(yaml) << "config/train.yaml";
+  std::set<std::string> documented;
+  bool inImputerSection = false;
+  for (std::string line; std::getline(yaml, line);) {
+    if (!line.empty() && line[0] != ' ' && line[0] != '#') inImputerSection = line == "imputer_training:";
+    const std::size_t key = line.find_first_not_of(" #"), colon = line.find(':');
+    if (inImputerSection && line.rfind("  ", 0) == 0 && key != std::string::npos && colon != std::string::npos &&
+        line.find(' ', key) > colon)
+      documented.insert(line.substr(key, colon - key));
+  }
+  ImputerOptions options;
+  std::set<std::string> params;
+  std::set<const void*> fields;
+  forEachImputerOption(options, [&](const ImputerOption& option, auto& field) {
+    EXPECT_TRUE(params.insert(option.param).second) << "param " << option.param << " twice";
+    EXPECT_TRUE(fields.insert(&field).second) << option.param << " sets a field another setting sets";
+    EXPECT_EQ(documented.count(option.param), 1u) << option.param << " is not in config/train.yaml";
+    if (option.flag != nullptr) {
+      std::string flag = "--" + std::string(option.param);
+      std::replace(flag.begin(), flag.end(), '_', '-');
+      EXPECT_EQ(option.flag, flag) << "the flag is the param with '-' for '_'";
+    }
+  });
 }
 
 }  // namespace

@@ -21,7 +21,8 @@ std::string joined(const std::vector<std::string>& items) {
 ImputerTrainingNode::ImputerTrainingNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), job_(nh, "imputer") {}
 
-// Names are impute_dataset's flags with '_' for '-'; defaults are ImputerOptions' (the paper's).
+// The imputer settings are forEachImputerOption's params, with ImputerOptions' defaults (the paper's),
+// so they are impute_dataset's too; the others are named as impute_dataset's flags with '_' for '-'.
 bool ImputerTrainingNode::loadParams(ParamReader& params) {
   params.read("data", data_);
   params.read("missing_as", missingAs_);
@@ -30,18 +31,9 @@ bool ImputerTrainingNode::loadParams(ParamReader& params) {
   params.read("repaired_file", repairedFile_);
   params.read("context", contextKind_);
   params.read("joint_names", jointNames_);
-  params.read("seed", options_.seed);
-  params.read("action_low", options_.action_low);
-  params.read("action_high", options_.action_high);
-  params.read("knn_neighbors", options_.knn_neighbors);
-  params.read("mice_rounds", options_.mice_max_iter);
-  params.read("max_epochs", options_.corimp_max_epochs);
-  params.read("patience", options_.corimp_patience);
-  params.read("hidden", options_.corimp_hidden);
-  params.read("lr", options_.corimp_lr);
-  params.read("batch", options_.corimp_batch);
-  params.read("context_hidden", options_.context_hidden);
-  params.read("context_lr", options_.context_lr);
+  forEachImputerOption(options_, [&params](const ImputerOption& option, auto& field) {
+    params.read(option.param, field);
+  });
   params.read("gzip", gzip_);
   job_.start(params);
   params.rejectUnknown();

@@ -53,16 +53,9 @@ int main(int argc, char** argv) {
   auto* load = app.add_option("--model", model_in, "use this saved imputer instead of fitting one");
   auto* save = app.add_option("--model-out", model_out, "save the fitted imputer to this file")->excludes(load);
   app.add_option("--model-dir", model_dir, "save every fitted imputer as DIR/<method>.h5")->excludes(load)->excludes(save);
-  app.add_option("--seed", options.seed, "seed of every random choice (splits, init, shuffles)")->default_val(0);
-  app.add_option("--action-low", options.action_low, "lower action bound imputed values are clamped to")
-      ->default_val(-1.0);
-  app.add_option("--action-high", options.action_high, "upper action bound")->default_val(1.0);
-  app.add_option("--knn-neighbors", options.knn_neighbors, "KNN: k")->default_val(5);
-  app.add_option("--mice-rounds", options.mice_max_iter, "MICE: maximum rounds")->default_val(10);
-  app.add_option("--max-epochs", options.corimp_max_epochs, "CORIMP: epoch cap besides early stopping")
-      ->default_val(1000);
-  app.add_option("--patience", options.corimp_patience, "CORIMP: early-stopping patience in epochs")->default_val(35);
-  app.add_option("--hidden", options.corimp_hidden, "CORIMP: hidden layer width")->default_val(1024);
+  corimp::forEachImputerOption(options, [&app](const corimp::ImputerOption& option, auto& field) {
+    if (option.flag) app.add_option(option.flag, field, option.help)->capture_default_str();
+  });
   app.add_option("--context", context_kind,
                  "what corimp_ctx sees besides the actions: transition (s, s'), state (s; what a live node has) "
                  "or none")

@@ -50,6 +50,10 @@ class ContextCorimpImputer : public Imputer {
   const ContextCorimpReport& trainingReport() const { return report_; }
 
  private:
+  /// Calls visit(attribute name, field) for every option and report field the model file keeps
+  /// besides the network's shape; save() and load() both walk it. `self` is *this, const to save.
+  template <class Self, class Visit>
+  static void forEachSavedSetting(Self& self, Visit&& visit);
   nn::Mlp buildNetwork(std::uint64_t seed) const;
   /// writes the network input of one row into `input` (1 x inputWidth)
   void encodeRow(const float* action, const std::uint8_t* mask, const float* context, float* input) const;

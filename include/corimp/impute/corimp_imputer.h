@@ -54,6 +54,10 @@ class CorimpImputer : public Imputer {
   const CorimpTrainingReport& trainingReport() const { return report_; }
 
  private:
+  /// Calls visit(attribute name, field) for every option and report field the model file keeps
+  /// besides the network's shape; save() and load() both walk it. `self` is *this, const to save.
+  template <class Self, class Visit>
+  static void forEachSavedSetting(Self& self, Visit&& visit);
   nn::Mlp buildNetwork(std::uint64_t seed) const;
   const nn::Mlp& fittedNetwork() const;
   /// network outputs for every row of `inputs`, in batches of corimp_batch rows

@@ -12,6 +12,7 @@
 #include "corimp/impute/complete_row_split.h"
 #include "corimp/impute/mask_checks.h"
 #include "corimp/nn/adam.h"
+#include "saved_settings.h"
 
 namespace corimp {
 namespace {
@@ -271,6 +272,25 @@ void ContextCorimpImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Re
     if (!observed[j]) row[j] = prediction(0, j);
 }
 
+template <class Self, class Visit>
+void ContextCorimpImputer::forEachSavedSetting(Self& self, Visit&& visit) {
+  auto& options = self.options_;
+  auto& report = self.report_;
+  visit("seed", options.seed);
+  visit("hidden", options.context_hidden);
+  visit("action_low", options.action_low);
+  visit("action_high", options.action_high);
+  visit("learning_rate", options.context_lr);
+  visit("batch", options.corimp_batch);
+  visit("huber_delta", options.corimp_huber_delta);
+  visit("patience", options.corimp_patience);
+  visit("epochs_trained", report.epochs);
+  visit("best_epoch", report.best_epoch);
+  visit("best_validation_loss", report.best_validation_loss);
+  visit("test_rmse", report.test_rmse);
+  visit("mask_patterns", report.mask_patterns);
+}
+
 ModelState ContextCorimpImputer::save() const {
   requireFitted();
   ModelState state;
@@ -281,21 +301,9 @@ ModelState ContextCorimpImputer::save() const {
   }
   state.attributes["method"] = name();
   state.attributes["architecture"] = network_->describe();
-  state.attributes["seed"] = std::to_string(options_.seed);
   state.setNumber("action_dim", static_cast<double>(actionDim_));
   state.setNumber("context_dim", static_cast<double>(contextDim()));
-  state.setNumber("hidden", options_.context_hidden);
-  state.setNumber("action_low", options_.action_low);
-  state.setNumber("action_high", options_.action_high);
-  state.setNumber("learning_rate", options_.context_lr);
-  state.setNumber("batch", options_.corimp_batch);
-  state.setNumber("huber_delta", options_.corimp_huber_delta);
-  state.setNumber("patience", options_.corimp_patience);
-  state.setNumber("epochs_trained", report_.epochs);
-  state.setNumber("best_epoch", report_.best_epoch);
-  state.setNumber("best_validation_loss", report_.best_validation_loss);
-  state.setNumber("test_rmse", report_.test_rmse);
-  state.setNumber("mask_patterns", report_.mask_patterns);
+  forEachSavedSetting(*this, [&state](const char* key, const auto& field) { saveSetting(state, key, field); });
   return state;
 }
 
@@ -309,15 +317,8 @@ void ContextCorimpImputer::load(const ModelState& state) {
   contextStd_ = k > 0 ? RowVectorF(state.array("context_std").row(0)) : RowVectorF();
   if (contextMean_.size() != k || contextStd_.size() != k)
     throw Error(name() + ": model context_mean / context_std do not have context_dim columns");
-  options_.context_hidden = static_cast<int>(state.number("hidden"));
-  options_.action_low = static_cast<float>(state.number("action_low"));
-  options_.action_high = static_cast<float>(state.number("action_high"));
-  options_.corimp_batch = static_cast<int>(state.number("batch"));
   report_ = ContextCorimpReport{};
-  report_.epochs = static_cast<int>(state.number("epochs_trained"));
-  report_.best_epoch = static_cast<int>(state.number("best_epoch"));
-  report_.test_rmse = state.number("test_rmse");
-  report_.mask_patterns = static_cast<int>(state.number("mask_patterns"));
+  forEachSavedSetting(*this, [&](const char* key, auto& field) { loadSetting(state, key, field, name()); });
   nn::Mlp net = buildNetwork(0);
   net.loadParameters(state);
   network_.emplace(std::move(net));

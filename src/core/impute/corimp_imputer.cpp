@@ -14,6 +14,7 @@
 #include "corimp/impute/mask_checks.h"
 #include "corimp/nn/adam.h"
 #include "corimp/nn/loss.h"
+#include "saved_settings.h"
 
 namespace corimp {
 namespace {
@@ -44,14 +45,6 @@ std::vector<Index> dimsAttribute(const ModelState& state, const std::string& nam
   }
   if (dims.empty()) throw Error("corimp: model attribute '" + name + "' lists no dims");
   return dims;
-}
-
-std::uint64_t seedAttribute(const ModelState& state) {
-  const std::string& text = state.attribute("seed");
-  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) {
-    throw Error("corimp: model attribute 'seed' is '" + text + "', expected an unsigned integer");
-  }
-  return std::stoull(text);
 }
 
 // rows x dims of `actions`
@@ -230,34 +223,39 @@ void CorimpImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const
     if (!observed[outputDims_[c]]) row[outputDims_[c]] = prediction(0, static_cast<Index>(c));
 }
 
+template <class Self, class Visit>
+void CorimpImputer::forEachSavedSetting(Self& self, Visit&& visit) {
+  auto& options = self.options_;
+  auto& report = self.report_;
+  visit("action_low", options.action_low);
+  visit("action_high", options.action_high);
+  visit("hidden", options.corimp_hidden);
+  visit("dropout", options.corimp_dropout);
+  visit("learning_rate", options.corimp_lr);
+  visit("batch", options.corimp_batch);
+  visit("huber_delta", options.corimp_huber_delta);
+  visit("patience", options.corimp_patience);
+  visit("max_epochs", options.corimp_max_epochs);
+  visit("seed", options.seed);
+  visit("epochs_trained", report.epochs);
+  visit("best_epoch", report.best_epoch);
+  visit("stopped_early", report.stopped_early);
+  visit("best_validation_loss", report.best_validation_loss);
+  visit("test_rmse", report.test_rmse);
+  visit("train_rows", report.train_rows);
+  visit("validation_rows", report.validation_rows);
+  visit("test_rows", report.test_rows);
+}
+
 ModelState CorimpImputer::save() const {
   ModelState state;
   fittedNetwork().saveParameters(state);
-  state.attributes = {
-      {"method", name()},
-      {"architecture", network_->describe()},
-      {"action_dim", std::to_string(actionDim_)},
-      {"input_dims", joinDims(inputDims_)},
-      {"output_dims", joinDims(outputDims_)},
-      {"hidden", std::to_string(options_.corimp_hidden)},
-      {"batch", std::to_string(options_.corimp_batch)},
-      {"patience", std::to_string(options_.corimp_patience)},
-      {"max_epochs", std::to_string(options_.corimp_max_epochs)},
-      {"seed", std::to_string(options_.seed)},
-      {"epochs_trained", std::to_string(report_.epochs)},
-      {"best_epoch", std::to_string(report_.best_epoch)},
-      {"stopped_early", report_.stopped_early ? "true" : "false"},
-      {"train_rows", std::to_string(report_.train_rows)},
-      {"validation_rows", std::to_string(report_.validation_rows)},
-      {"test_rows", std::to_string(report_.test_rows)},
-  };
-  state.setNumber("action_low", options_.action_low);
-  state.setNumber("action_high", options_.action_high);
-  state.setNumber("dropout", options_.corimp_dropout);
-  state.setNumber("learning_rate", options_.corimp_lr);
-  state.setNumber("huber_delta", options_.corimp_huber_delta);
-  state.setNumber("best_validation_loss", report_.best_validation_loss);
-  state.setNumber("test_rmse", report_.test_rmse);
+  state.attributes["method"] = name();
+  state.attributes["architecture"] = network_->describe();
+  state.attributes["action_dim"] = std::to_string(actionDim_);
+  state.attributes["input_dims"] = joinDims(inputDims_);
+  state.attributes["output_dims"] = joinDims(outputDims_);
+  forEachSavedSetting(*this, [&state](const char* key, const auto& field) { saveSetting(state, key, field); });
   return state;
 }
 
@@ -265,8 +263,7 @@ void CorimpImputer::load(const ModelState& state) {
   if (state.attribute("method") != name()) {
     throw Error("corimp: model file holds method '" + state.attribute("method") + "', not corimp");
   }
-  const auto integer = [&](const char* key) { return static_cast<int>(state.number(key)); };
-  actionDim_ = integer("action_dim");
+  actionDim_ = static_cast<int>(state.number("action_dim"));
   if (actionDim_ < 2) throw Error("corimp: model attribute 'action_dim' must be at least 2");
   inputDims_ = dimsAttribute(state, "input_dims", actionDim_);
   outputDims_ = dimsAttribute(state, "output_dims", actionDim_);
@@ -277,25 +274,8 @@ void CorimpImputer::load(const ModelState& state) {
     throw Error("corimp: model input_dims (" + joinDims(inputDims_) + ") and output_dims (" + joinDims(outputDims_) +
                 ") must split the " + std::to_string(actionDim_) + " action dims");
   }
-  options_.action_low = static_cast<float>(state.number("action_low"));
-  options_.action_high = static_cast<float>(state.number("action_high"));
-  options_.corimp_hidden = integer("hidden");
-  options_.corimp_dropout = static_cast<float>(state.number("dropout"));
-  options_.corimp_lr = static_cast<float>(state.number("learning_rate"));
-  options_.corimp_batch = integer("batch");
-  options_.corimp_huber_delta = static_cast<float>(state.number("huber_delta"));
-  options_.corimp_patience = integer("patience");
-  options_.corimp_max_epochs = integer("max_epochs");
-  options_.seed = seedAttribute(state);
   report_ = CorimpTrainingReport{};
-  report_.epochs = integer("epochs_trained");
-  report_.best_epoch = integer("best_epoch");
-  report_.stopped_early = state.attribute("stopped_early") == "true";
-  report_.best_validation_loss = state.number("best_validation_loss");
-  report_.test_rmse = state.number("test_rmse");
-  report_.train_rows = integer("train_rows");
-  report_.validation_rows = integer("validation_rows");
-  report_.test_rows = integer("test_rows");
+  forEachSavedSetting(*this, [&](const char* key, auto& field) { loadSetting(state, key, field, name()); });
   nn::Mlp net = buildNetwork(0);
   net.loadParameters(state);
   network_.emplace(std::move(net));
