@@ -5,6 +5,8 @@
 # Model file written by `impute_dataset ... --method <m> --model-out FILE` (any saved imputer; every method
 # repairs without allocating per tick, KNN after building its search trees at start-up). Required: the node
 # exits with a FATAL line if unset or unreadable. The launch files pass it as the `model_file` arg.
+# Per-tick cost with 1M training rows (bench/RESULTS.md): CORIMP ~60 us, MICE ~1 us; KNN 0.1-0.5 ms for 6
+# channels but 0.6-10 ms for 12, too slow for 1 kHz there (fit KNN on fewer rows, or use CORIMP).
 #model_file: /path/to/model.h5
 
 # Joint names in the model's channel (action dim) order. If the model file has a "joint_names" attribute, this
