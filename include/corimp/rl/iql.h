@@ -80,6 +80,11 @@ class Iql : public Agent {
   const IqlConfig& config() const { return config_; }
 
  private:
+  /// The networks (by state-file prefix) and the optimisers, listed once for save and load.
+  template <class Self, class Visit>
+  static void forEachNetwork(Self& self, Visit&& visit);
+  template <class Self, class Visit>
+  static void forEachOptimizer(Self& self, Visit&& visit);
   void valueStep(const TransitionBatch& batch, IqlLosses& losses);
   void qStep(const TransitionBatch& batch, IqlLosses& losses);
   void actorStep(const TransitionBatch& batch, IqlLosses& losses);

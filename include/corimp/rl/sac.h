@@ -77,6 +77,10 @@ class Sac : public Agent {
   float logAlpha() const { return logAlpha_.value(0, 0); }
 
  private:
+  /// The Q networks and the optimisers by state-file prefix (the actor and log α are saved apart),
+  /// listed once for save and load.
+  template <class Self, class Visit>
+  static void forEachPart(Self& self, Visit&& visit);
   /// Policy and α losses; leaves the actor's gradients in place. Returns α used by both losses.
   float policyAndAlphaLoss(const TransitionBatch& batch, const MatrixF& noise);
   void qLosses(const TransitionBatch& batch, const MatrixF& nextNoise, float alpha);

@@ -76,6 +76,11 @@ class Td3Bc : public Agent {
   const Td3BcConfig& config() const { return config_; }
 
  private:
+  /// The networks (by state-file prefix) and the optimisers, listed once for save and load.
+  template <class Self, class Visit>
+  static void forEachNetwork(Self& self, Visit&& visit);
+  template <class Self, class Visit>
+  static void forEachOptimizer(Self& self, Visit&& visit);
   void criticStep(const TransitionBatch& batch, const MatrixF& noise, Td3BcLosses& losses);
   void actorStep(const TransitionBatch& batch, Td3BcLosses& losses);
 

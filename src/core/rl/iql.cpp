@@ -7,6 +7,7 @@
 #include "corimp/data/error.h"
 #include "corimp/nn/loss.h"
 #include "offline_networks.h"
+#include "saved_parts.h"
 
 namespace corimp {
 
@@ -152,18 +153,30 @@ void Iql::scaleRows(Eigen::Map<MatrixF>& gradient, float factor) const {
   for (Eigen::Index b = 0; b < gradient.rows(); ++b) gradient.row(b) *= weights_(b, 0) * factor;
 }
 
+template <class Self, class Visit>
+void Iql::forEachNetwork(Self& self, Visit&& visit) {
+  visit("actor/", self.actor_.network());
+  visit("q1/", self.q1_);
+  visit("q2/", self.q2_);
+  visit("q1_target/", self.q1Target_);
+  visit("q2_target/", self.q2Target_);
+  visit("value/", self.value_);
+}
+
+template <class Self, class Visit>
+void Iql::forEachOptimizer(Self& self, Visit&& visit) {
+  visit("actor_optimizer/", self.actorOptimizer_);
+  visit("q_optimizer/", self.qOptimizer_);
+  visit("value_optimizer/", self.valueOptimizer_);
+}
+
 void Iql::saveNetworks(ModelState& state) const {
-  actor_.network().saveParameters(state, "actor/");
+  forEachNetwork(*this, saved_parts::Save{state});
   if (!config_.deterministic_actor) state.arrays["actor/log_std"] = logStd_.value;
-  q1_.saveParameters(state, "q1/");
-  q2_.saveParameters(state, "q2/");
-  q1Target_.saveParameters(state, "q1_target/");
-  q2Target_.saveParameters(state, "q2_target/");
-  value_.saveParameters(state, "value/");
 }
 
 void Iql::loadNetworks(const ModelState& state) {
-  actor_.network().loadParameters(state, "actor/");
+  forEachNetwork(*this, saved_parts::Load{state});
   if (!config_.deterministic_actor) {
     const MatrixF& logStd = state.array("actor/log_std");
     if (logStd.rows() != 1 || logStd.cols() != actionDim_) {
@@ -172,26 +185,17 @@ void Iql::loadNetworks(const ModelState& state) {
     }
     logStd_.value = logStd;
   }
-  q1_.loadParameters(state, "q1/");
-  q2_.loadParameters(state, "q2/");
-  q1Target_.loadParameters(state, "q1_target/");
-  q2Target_.loadParameters(state, "q2_target/");
-  value_.loadParameters(state, "value/");
 }
 
 void Iql::saveCheckpoint(ModelState& state) const {
   saveNetworks(state);
-  actorOptimizer_.saveState(state, "actor_optimizer/");
-  qOptimizer_.saveState(state, "q_optimizer/");
-  valueOptimizer_.saveState(state, "value_optimizer/");
+  forEachOptimizer(*this, saved_parts::Save{state});
   state.setNumber("iql/iterations", static_cast<double>(iterations_));
 }
 
 void Iql::loadCheckpoint(const ModelState& state) {
   loadNetworks(state);
-  actorOptimizer_.loadState(state, "actor_optimizer/");
-  qOptimizer_.loadState(state, "q_optimizer/");
-  valueOptimizer_.loadState(state, "value_optimizer/");
+  forEachOptimizer(*this, saved_parts::Load{state});
   iterations_ = static_cast<std::int64_t>(state.number("iql/iterations"));
 }
 

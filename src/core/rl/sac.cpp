@@ -6,6 +6,7 @@
 #include "corimp/data/error.h"
 #include "model_state_nesting.h"
 #include "rlkit_init.h"
+#include "saved_parts.h"
 
 namespace corimp {
 namespace {
@@ -175,19 +176,24 @@ std::vector<std::pair<std::string, double>> Sac::lastMetrics() const {
           {"mean_log_pi", metrics_.mean_log_pi}};
 }
 
+template <class Self, class Visit>
+void Sac::forEachPart(Self& self, Visit&& visit) {
+  visit("qf1/", self.qf1_);
+  visit("qf2/", self.qf2_);
+  visit("target_qf1/", self.targetQf1_);
+  visit("target_qf2/", self.targetQf2_);
+  visit("adam/alpha/", self.alphaOptimizer_);
+  visit("adam/policy/", self.policyOptimizer_);
+  visit("adam/qf1/", self.qf1Optimizer_);
+  visit("adam/qf2/", self.qf2Optimizer_);
+}
+
 void Sac::saveCheckpoint(ModelState& state) const {
   ModelState actorState;
   actor_.saveActor(actorState);
   nestState(state, actorState, "actor/");
-  qf1_.saveParameters(state, "qf1/");
-  qf2_.saveParameters(state, "qf2/");
-  targetQf1_.saveParameters(state, "target_qf1/");
-  targetQf2_.saveParameters(state, "target_qf2/");
+  forEachPart(*this, saved_parts::Save{state});
   state.arrays["log_alpha"] = logAlpha_.value;
-  alphaOptimizer_.saveState(state, "adam/alpha/");
-  policyOptimizer_.saveState(state, "adam/policy/");
-  qf1Optimizer_.saveState(state, "adam/qf1/");
-  qf2Optimizer_.saveState(state, "adam/qf2/");
   state.attributes["algorithm"] = algorithm();
   state.attributes["updates"] = std::to_string(updates_);
   std::ostringstream rng;
@@ -201,15 +207,8 @@ void Sac::loadCheckpoint(const ModelState& state) {
   }
   const auto actor = TanhGaussianActor::fromState(extractState(state, "actor/"));
   actor_.copyParametersFrom(*actor);
-  qf1_.loadParameters(state, "qf1/");
-  qf2_.loadParameters(state, "qf2/");
-  targetQf1_.loadParameters(state, "target_qf1/");
-  targetQf2_.loadParameters(state, "target_qf2/");
+  forEachPart(*this, saved_parts::Load{state});
   logAlpha_.value = state.array("log_alpha");
-  alphaOptimizer_.loadState(state, "adam/alpha/");
-  policyOptimizer_.loadState(state, "adam/policy/");
-  qf1Optimizer_.loadState(state, "adam/qf1/");
-  qf2Optimizer_.loadState(state, "adam/qf2/");
   updates_ = std::stoll(state.attribute("updates"));
   std::istringstream rng(state.attribute("noise_rng"));
   rng >> rng_;

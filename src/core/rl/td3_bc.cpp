@@ -6,6 +6,7 @@
 #include "corimp/data/error.h"
 #include "corimp/nn/loss.h"
 #include "offline_networks.h"
+#include "saved_parts.h"
 
 namespace corimp {
 
@@ -136,28 +137,29 @@ void Td3Bc::actorStep(const TransitionBatch& batch, Td3BcLosses& losses) {
   actorTarget_.softUpdateFrom(actor, config_.tau);
 }
 
-void Td3Bc::saveNetworks(ModelState& state) const {
-  actor_.network().saveParameters(state, "actor/");
-  actorTarget_.saveParameters(state, "actor_target/");
-  critic1_.saveParameters(state, "critic1/");
-  critic2_.saveParameters(state, "critic2/");
-  critic1Target_.saveParameters(state, "critic1_target/");
-  critic2Target_.saveParameters(state, "critic2_target/");
+template <class Self, class Visit>
+void Td3Bc::forEachNetwork(Self& self, Visit&& visit) {
+  visit("actor/", self.actor_.network());
+  visit("actor_target/", self.actorTarget_);
+  visit("critic1/", self.critic1_);
+  visit("critic2/", self.critic2_);
+  visit("critic1_target/", self.critic1Target_);
+  visit("critic2_target/", self.critic2Target_);
 }
 
-void Td3Bc::loadNetworks(const ModelState& state) {
-  actor_.network().loadParameters(state, "actor/");
-  actorTarget_.loadParameters(state, "actor_target/");
-  critic1_.loadParameters(state, "critic1/");
-  critic2_.loadParameters(state, "critic2/");
-  critic1Target_.loadParameters(state, "critic1_target/");
-  critic2Target_.loadParameters(state, "critic2_target/");
+template <class Self, class Visit>
+void Td3Bc::forEachOptimizer(Self& self, Visit&& visit) {
+  visit("actor_optimizer/", self.actorOptimizer_);
+  visit("critic_optimizer/", self.criticOptimizer_);
 }
+
+void Td3Bc::saveNetworks(ModelState& state) const { forEachNetwork(*this, saved_parts::Save{state}); }
+
+void Td3Bc::loadNetworks(const ModelState& state) { forEachNetwork(*this, saved_parts::Load{state}); }
 
 void Td3Bc::saveCheckpoint(ModelState& state) const {
   saveNetworks(state);
-  actorOptimizer_.saveState(state, "actor_optimizer/");
-  criticOptimizer_.saveState(state, "critic_optimizer/");
+  forEachOptimizer(*this, saved_parts::Save{state});
   state.setNumber("td3bc/iterations", static_cast<double>(iterations_));
   std::ostringstream rng;
   rng << rng_ << ' ' << normal_;
@@ -166,8 +168,7 @@ void Td3Bc::saveCheckpoint(ModelState& state) const {
 
 void Td3Bc::loadCheckpoint(const ModelState& state) {
   loadNetworks(state);
-  actorOptimizer_.loadState(state, "actor_optimizer/");
-  criticOptimizer_.loadState(state, "critic_optimizer/");
+  forEachOptimizer(*this, saved_parts::Load{state});
   iterations_ = static_cast<std::int64_t>(state.number("td3bc/iterations"));
   // the noise generator continues where it stopped, so a resumed run equals an uninterrupted one
   std::istringstream rng(state.attribute("td3bc/noise_rng"));
