@@ -16,6 +16,7 @@
 
 #include "corimp/data/error.h"
 #include "corimp/data/hdf5_dataset.h"
+#include "corimp/data/text.h"
 #include "corimp/ros/bag_reader.h"
 #include "corimp/ros/resampler.h"
 #include "corimp/sim/make_env.h"
@@ -28,12 +29,6 @@ TimeNs seconds(double s) { return static_cast<TimeNs>(std::llround(s * 1e9)); }
 std::string secondsText(TimeNs ns) {
   char text[32];
   std::snprintf(text, sizeof text, "%.6f", static_cast<double>(ns) * 1e-9);
-  return text;
-}
-
-std::string joined(const std::vector<std::string>& items, const std::string& separator = ",") {
-  std::string text;
-  for (const std::string& item : items) text += (text.empty() ? "" : separator) + item;
   return text;
 }
 

@@ -8,16 +8,11 @@
 #include <diagnostic_msgs/KeyValue.h>
 
 #include "corimp/data/model_file.h"
+#include "corimp/data/text.h"
 #include "corimp/impute/imputer_factory.h"
 
 namespace corimp {
 namespace {
-
-std::string joined(const std::vector<std::string>& items) {
-  std::string text;
-  for (const std::string& item : items) text += (text.empty() ? "" : ",") + item;
-  return text;
-}
 
 diagnostic_msgs::KeyValue keyValue(const std::string& key, double value) {
   diagnostic_msgs::KeyValue kv;

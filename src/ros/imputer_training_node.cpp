@@ -5,19 +5,10 @@
 #include <filesystem>
 
 #include "corimp/data/hdf5_dataset.h"
+#include "corimp/data/text.h"
 #include "corimp/impute/imputer_training.h"
 
 namespace corimp {
-namespace {
-
-std::string joined(const std::vector<std::string>& items) {
-  std::string text;
-  for (const std::string& item : items) text += (text.empty() ? "" : ",") + item;
-  return text;
-}
-
-}  // namespace
-
 ImputerTrainingNode::ImputerTrainingNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), job_(nh, "imputer") {}
 
