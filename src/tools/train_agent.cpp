@@ -9,12 +9,11 @@
 #include <list>
 #include <map>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <type_traits>
-#include <utility>
 #include <vector>
 
+#include "corimp/data/text.h"
 #include "corimp/rl/agent_training.h"
 #include "corimp/sim/make_env.h"
 #include "tool_support.h"
@@ -23,31 +22,6 @@ namespace {
 
 std::atomic<bool> stopRequested{false};
 extern "C" void requestStop(int) { stopRequested = true; }
-
-std::vector<int> parseSizes(const std::string& text) {
-  const corimp::Error bad("--sac-hidden: expected comma-separated positive layer widths, got '" + text + "'");
-  std::vector<int> sizes;
-  std::stringstream stream(text);
-  for (std::string item; std::getline(stream, item, ',');) {
-    std::size_t used = 0;
-    int width = 0;
-    try {
-      width = std::stoi(item, &used);
-    } catch (const std::exception&) {
-      throw bad;
-    }
-    if (used != item.size() || width <= 0) throw bad;
-    sizes.push_back(width);
-  }
-  if (sizes.empty()) throw bad;
-  return sizes;
-}
-
-std::string joined(const std::vector<int>& sizes) {
-  std::string text;
-  for (const int size : sizes) text += (text.empty() ? "" : ",") + std::to_string(size);
-  return text;
-}
 
 /// \brief train_agent's flags, one per corimp::forEachAgentTrainingOption setting.
 class SettingFlags {
@@ -67,7 +41,7 @@ class SettingFlags {
 
   /// Sets the list settings from their flags' text; call it after parsing.
   void finishParse() {
-    for (auto& [text, sizes] : lists_) *sizes = parseSizes(text);
+    for (WidthsFlag& list : lists_) *list.field = corimp::parseWidths(list.text, list.flag);
   }
 
  private:
@@ -85,8 +59,8 @@ class SettingFlags {
         group.add_flag(option.flag, field, option.help);
       }
     } else if constexpr (std::is_same_v<T, std::vector<int>>) {  // given as "256,256"
-      std::string& text = lists_.emplace_back(joined(field), &field).first;
-      group.add_option(option.flag, text, option.help)->capture_default_str();
+      lists_.push_back({corimp::joinedWidths(field), &field, option.flag});
+      group.add_option(option.flag, lists_.back().text, option.help)->capture_default_str();
     } else {
       CLI::Option* flag = group.add_option(option.flag, field, option.help);
       if (option.kind == Flag::Required) {
@@ -98,7 +72,12 @@ class SettingFlags {
   }
 
   std::map<std::string, CLI::App*> groups_;
-  std::list<std::pair<std::string, std::vector<int>*>> lists_;  // a list: flags hold the text's address
+  struct WidthsFlag {
+    std::string text;  // what the flag sets; parsed into *field by finishParse
+    std::vector<int>* field;
+    std::string flag;
+  };
+  std::list<WidthsFlag> lists_;  // a list: flags hold the text's address
 };
 
 std::string commandLine(int argc, char** argv) {

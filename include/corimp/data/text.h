@@ -1,8 +1,12 @@
 #pragma once
 // Small text helpers for messages and metadata attributes.
 
+#include <exception>
+#include <sstream>
 #include <string>
 #include <vector>
+
+#include "corimp/data/error.h"
 
 namespace corimp {
 
@@ -11,6 +15,33 @@ inline std::string joined(const std::vector<std::string>& items, const std::stri
   std::string text;
   for (const std::string& item : items) text += (text.empty() ? "" : separator) + item;
   return text;
+}
+
+/// Layer widths as "256,256", the form flags take and policy files store.
+inline std::string joinedWidths(const std::vector<int>& widths) {
+  std::vector<std::string> items;
+  for (const int width : widths) items.push_back(std::to_string(width));
+  return joined(items);
+}
+
+/// The widths of "256,256"; anything but comma-separated positive integers is an Error naming `what`.
+inline std::vector<int> parseWidths(const std::string& text, const std::string& what) {
+  const Error bad(what + ": expected comma-separated positive layer widths, got '" + text + "'");
+  std::vector<int> widths;
+  std::stringstream stream(text);
+  for (std::string item; std::getline(stream, item, ',');) {
+    std::size_t used = 0;
+    int width = 0;
+    try {
+      width = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      throw bad;
+    }
+    if (used != item.size() || width <= 0) throw bad;
+    widths.push_back(width);
+  }
+  if (widths.empty()) throw bad;
+  return widths;
 }
 
 }  // namespace corimp

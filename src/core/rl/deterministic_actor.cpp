@@ -1,9 +1,9 @@
 #include "corimp/rl/deterministic_actor.h"
 
-#include <sstream>
 #include <string>
 
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 
 namespace corimp {
 namespace {
@@ -13,19 +13,6 @@ nn::Mlp tanhMlp(int observationDim, int actionDim, const std::vector<int>& hidde
   for (const int width : hiddenSizes) net.linear(width).relu();
   net.linear(actionDim).tanh();
   return net;
-}
-
-std::string joined(const std::vector<int>& sizes) {
-  std::string text;
-  for (const int size : sizes) text += (text.empty() ? "" : ",") + std::to_string(size);
-  return text;
-}
-
-std::vector<int> parseSizes(const std::string& text) {
-  std::vector<int> sizes;
-  std::stringstream stream(text);
-  for (std::string item; std::getline(stream, item, ',');) sizes.push_back(std::stoi(item));
-  return sizes;
 }
 
 }  // namespace
@@ -38,9 +25,9 @@ DeterministicActor::DeterministicActor(int observationDim, int actionDim, const 
       action_(actionDim) {}
 
 std::unique_ptr<DeterministicActor> DeterministicActor::fromState(const ModelState& state) {
+  const std::vector<int> hiddenSizes = parseWidths(state.attribute("hidden_sizes"), "policy attribute hidden_sizes");
   auto actor = std::make_unique<DeterministicActor>(std::stoi(state.attribute("observation_dim")),
-                                                    std::stoi(state.attribute("action_dim")),
-                                                    parseSizes(state.attribute("hidden_sizes")), 0);
+                                                    std::stoi(state.attribute("action_dim")), hiddenSizes, 0);
   actor->network_.loadParameters(state, "actor/");
   return actor;
 }
@@ -58,7 +45,7 @@ const VectorF& DeterministicActor::act(const VectorF& observation, ActionMode) {
 void DeterministicActor::saveActor(ModelState& state) const {
   network_.saveParameters(state, "actor/");
   state.attributes["policy_class"] = "deterministic_tanh";
-  state.attributes["hidden_sizes"] = joined(hiddenSizes_);
+  state.attributes["hidden_sizes"] = joinedWidths(hiddenSizes_);
   state.attributes["observation_dim"] = std::to_string(observationDim());
   state.attributes["action_dim"] = std::to_string(actionDim());
 }
