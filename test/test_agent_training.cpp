@@ -1,10 +1,12 @@
 // AgentTraining, the run train_agent and train_agent_node share, on a small Hopper-shaped dataset:
 // the progress hook sees start, every evaluation and the end in step order; a stop request ends the
-// run between two steps with a checkpoint and no final actor, and resume continues from that step;
-// bad settings fail in the constructor, before any training. The settings list the tool's flags and
-// the node's params come from names every setting once, and config/train.yaml documents each param.
+// run between two steps with a checkpoint and no final actor, and resume continues from that step,
+// counting the training time before the stop; bad settings fail in the constructor, before any
+// training. The settings list the tool's flags and the node's params come from names every setting
+// once, and config/train.yaml documents each param.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -79,16 +81,25 @@ TEST(AgentTraining, StopWritesACheckpointThatResumeContinues) {
   std::vector<Event> events;
   settings.loop.on_progress = [&](const TrainingLoopProgress& p) { events.push_back(p.event); };
   const std::unique_ptr<MujocoEnv> env = makeEnv("hopper");
+  double firstSeconds = 0.0;
   {
     AgentTraining training(settings, *env, nullptr);
     const AgentTrainingResult result = training.run();
     EXPECT_TRUE(result.summary.stopped);
     EXPECT_EQ(result.summary.steps, 30);
     EXPECT_TRUE(result.summary_json.is_null()) << "no final score for an unfinished run";
+    firstSeconds = result.summary.wall_seconds;
   }
   EXPECT_EQ(events.back(), Event::Stopped);
   const std::string dir = settings.loop.out_dir;
-  EXPECT_EQ(readModelFile(dir + "/checkpoint.h5").attribute("loop/step"), "30");
+  ModelState checkpoint = readModelFile(dir + "/checkpoint.h5");
+  EXPECT_EQ(checkpoint.attribute("loop/step"), "30");
+  const double savedSeconds = std::stod(checkpoint.attribute("loop/wall_seconds"));
+  EXPECT_GT(savedSeconds, 0.0);
+  EXPECT_LE(savedSeconds, firstSeconds);
+  // A long first segment, so that the resumed run's total must include it.
+  checkpoint.attributes["loop/wall_seconds"] = "1000";
+  writeModelFile(dir + "/checkpoint.h5", checkpoint);
   EXPECT_FALSE(fs::exists(dir + "/actor_final.h5"));
   EXPECT_FALSE(fs::exists(dir + "/summary.json"));
 
@@ -96,9 +107,14 @@ TEST(AgentTraining, StopWritesACheckpointThatResumeContinues) {
   settings.loop.resume = true;
   std::vector<std::int64_t> steps;
   settings.loop.on_progress = [&](const TrainingLoopProgress& p) { steps.push_back(p.step); };
+  const auto resumedStart = std::chrono::steady_clock::now();
   AgentTraining resumed(settings, *env, nullptr);
   const AgentTrainingResult result = resumed.run();
+  const double resumedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - resumedStart).count();
   EXPECT_FALSE(result.summary.stopped);
+  EXPECT_GE(result.summary.wall_seconds, 1000.0) << "the time before the stop counts";
+  EXPECT_LE(result.summary.wall_seconds, 1000.0 + resumedSeconds);
+  EXPECT_DOUBLE_EQ(result.summary_json["wall_seconds"].get<double>(), result.summary.wall_seconds);
   EXPECT_EQ(result.summary.steps, 60);
   EXPECT_EQ(steps, (std::vector<std::int64_t>{30, 40, 60, 60})) << "started at the checkpoint";
   EXPECT_EQ(result.summary_json["evaluations"], 3) << "evaluation 20 from before the stop, 40 and 60 after";

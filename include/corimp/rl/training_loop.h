@@ -72,6 +72,7 @@ struct TrainingSummary {
   double best_score = 0.0;              ///< best mean normalised score (mean return if the env is no D4RL task)
   std::int64_t best_step = -1;
   bool stopped = false;                 ///< stop_requested ended the run before total_steps
+  double wall_seconds = 0.0;            ///< training time, summed over the segments of a resumed run
 };
 
 /// Throws Error naming the setting if a step count, the episode count or the batch size is not

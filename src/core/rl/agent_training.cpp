@@ -129,6 +129,7 @@ AgentTrainingResult AgentTraining::run() {
                {"steps", result.summary.steps},
                {"best_score", result.summary.best_score},
                {"best_step", result.summary.best_step},
+               {"wall_seconds", result.summary.wall_seconds},
                {"dataset",
                 {{"rows_read", prepared_.rows_read},
                  {"transitions", buffer_->size()},

@@ -20,6 +20,7 @@ struct LoopState {
   std::int64_t episodes = 0;
   double best_score = -INFINITY;
   std::int64_t best_step = -1;
+  double earlier_wall_seconds = 0.0;  ///< training time of the runs this one resumes
 };
 
 class Run {
@@ -77,7 +78,14 @@ class Run {
     summary_.steps = state_.step;
     summary_.best_score = state_.best_score;
     summary_.best_step = state_.best_step;
+    summary_.wall_seconds = wallSeconds();
     return summary_;
+  }
+
+  /// Training time so far, over every resumed segment: a complete run's wall time even when it was stopped.
+  double wallSeconds() const {
+    return state_.earlier_wall_seconds +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
   }
 
   void report(TrainingLoopProgress::Event event) const {
@@ -134,7 +142,7 @@ class Run {
     std::vector<std::pair<std::string, double>> row = {
         {"updates", static_cast<double>(agent_.updates())},
         {"episodes", static_cast<double>(state_.episodes)},
-        {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
+        {"wall_seconds", wallSeconds()},
         {"steps_per_second", log_->stepsPerSecond(state_.step)},
         {"eval_return_mean", eval.mean_return},
         {"eval_return_std", eval.std_return},
@@ -179,6 +187,7 @@ class Run {
     state.attributes["loop/episodes"] = std::to_string(state_.episodes);
     state.attributes["loop/best_score"] = std::to_string(state_.best_score);
     state.attributes["loop/best_step"] = std::to_string(state_.best_step);
+    state.attributes["loop/wall_seconds"] = std::to_string(wallSeconds());
     state.attributes["loop/env"] = config_.env_name;
     state.attributes["loop/seed"] = std::to_string(config_.seed);
     state.attributes["loop/command"] = config_.command;
@@ -199,6 +208,10 @@ class Run {
       state_.episodes = std::stoll(state.attribute("loop/episodes"));
       state_.best_score = std::stod(state.attribute("loop/best_score"));
       state_.best_step = std::stoll(state.attribute("loop/best_step"));
+      // Checkpoints from before wall time was kept start their count at the resume.
+      if (state.attributes.count("loop/wall_seconds")) {
+        state_.earlier_wall_seconds = std::stod(state.attribute("loop/wall_seconds"));
+      }
     } catch (const std::exception& e) {
       throw Error(path + ": " + e.what());
     }
