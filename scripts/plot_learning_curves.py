@@ -79,7 +79,9 @@ def main():
     axes.grid(alpha=0.3)
     axes.legend(fontsize=8)
     figure.tight_layout()
-    figure.savefig(args.out, dpi=120)
+    temporary = args.out + ".tmp"  # renamed at the end: a failed run leaves no half-written PNG
+    figure.savefig(temporary, dpi=120, format="png")
+    os.replace(temporary, args.out)
     print(f"wrote {args.out} ({len(args.runs)} run(s), metric {args.metric})")
     return 0
 

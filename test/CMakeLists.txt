@@ -71,9 +71,10 @@ corimp_pytest(check_rl_torch)
 corimp_gtest(test_offline_rl  corimp_core)
 corimp_gtest(test_agent_training  corimp_sim)  # the run train_agent and train_agent_node share
 corimp_pytest(check_offline_train)  # train_agent --algo td3bc|iql end to end, resume, discard, bad input
+corimp_pytest(check_run_reports)  # summarize_runs.py and plot_learning_curves.py on train_agent runs
 # Small networks run faster on one OpenBLAS thread than on two shared with the rest of the suite.
-set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_offline_train PROPERTIES ENVIRONMENT
-                     "PYTHONDONTWRITEBYTECODE=1;OPENBLAS_NUM_THREADS=1")
+set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_offline_train check_run_reports
+                     PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;OPENBLAS_NUM_THREADS=1")
 
 # ---- ros live ----
 find_package(rostest REQUIRED)
