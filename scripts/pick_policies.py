@@ -11,7 +11,8 @@ For each env's run (RUNS/sac-<env>-s0):
 - medium: D4RL's medium policies reached "approximately 1/3 the performance of the expert", and their
   datasets score about 40 / 44 / 62 normalised on halfcheetah / hopper / walker2d; the --candidates
   earlier snapshots whose training score is nearest that dataset score (or one third of the expert's
-  return, with --medium third) are re-scored stochastically and the nearest becomes policies/<env>-medium.h5.
+  return, with --medium third) are re-scored stochastically and the nearest becomes policies/<env>-medium.h5
+  (--keep-medium leaves it: a run trained further picks a new expert without changing the medium data);
 Both are re-scored deterministic and stochastic, the run's curve.csv is copied to
 policies/curves/<env>.csv, its checkpoint.h5 (networks + optimisers, no replay buffer) to
 policies/checkpoints/<env>.h5, and policies/selection.json records what was picked and the scores."""
@@ -48,6 +49,21 @@ def score(bin_dir, env, policy, stochastic):
             "normalized_mean": result["mean_normalized"], "normalized_std": result["std_normalized"]}
 
 
+def pick_medium(args, env, run, snapshots, expert, rescored):
+    """The medium snapshot: of those before the expert nearest the target by training score, the one whose
+    stochastic re-score is nearest. The target is a dataset score, and datasets are rolled out
+    stochastically: a snapshot can score 61 deterministic yet 38 stochastic."""
+    earlier = [row for row in snapshots if row["step"] < expert["step"]] or [expert]
+    if args.medium == "d4rl" and expert["eval_normalized_mean"] > D4RL_MEDIUM_SCORE[env]:
+        key, target = "normalized_mean", D4RL_MEDIUM_SCORE[env]
+    else:
+        key, target = "return_mean", rescored[int(expert["step"])]["return_mean"] / 3.0
+    column = "eval_" + key
+    nearest = sorted(earlier, key=lambda row: abs(row[column] - target))[:args.candidates]
+    medium_scores = {int(row["step"]): score(args.bin, env, snapshot_path(run, row), True) for row in nearest}
+    return min(nearest, key=lambda row: abs(medium_scores[int(row["step"])][key] - target))
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--runs", required=True)
@@ -57,6 +73,9 @@ def main():
     parser.add_argument("--candidates", type=int, default=5, help="snapshots re-scored for the expert")
     parser.add_argument("--medium", choices=["d4rl", "third"], default="d4rl",
                         help="medium = nearest D4RL's medium dataset score, or one third of the expert return")
+    parser.add_argument("--keep-medium", action="store_true",
+                        help="pick the expert only; <env>-medium.h5 and its selection entry stay as they are "
+                             "(when datasets and runs were already made from it)")
     args = parser.parse_args()
     os.makedirs(os.path.join(args.policies, "curves"), exist_ok=True)
     os.makedirs(os.path.join(args.policies, "checkpoints"), exist_ok=True)
@@ -69,19 +88,15 @@ def main():
         candidates = sorted(snapshots, key=lambda row: row["eval_return_mean"])[-args.candidates:]
         rescored = {int(row["step"]): score(args.bin, env, snapshot_path(run, row), True) for row in candidates}
         expert = max(candidates, key=lambda row: rescored[int(row["step"])]["return_mean"])
-        earlier = [row for row in snapshots if row["step"] < expert["step"]] or [expert]
-        # The medium target is a dataset score, and datasets are rolled out stochastically: a snapshot can
-        # score 61 deterministic yet 38 stochastic, so the nearest by training score are re-scored too.
-        if args.medium == "d4rl" and expert["eval_normalized_mean"] > D4RL_MEDIUM_SCORE[env]:
-            key, target = "normalized_mean", D4RL_MEDIUM_SCORE[env]
-        else:
-            key, target = "return_mean", rescored[int(expert["step"])]["return_mean"] / 3.0
-        column = "eval_" + key
-        nearest = sorted(earlier, key=lambda row: abs(row[column] - target))[:args.candidates]
-        medium_scores = {int(row["step"]): score(args.bin, env, snapshot_path(run, row), True) for row in nearest}
-        medium = min(nearest, key=lambda row: abs(medium_scores[int(row["step"])][key] - target))
         entry = {"run": run, "steps_trained": int(curve[-1]["step"]), "curve_rows": len(curve)}
-        for quality, row in (("expert", expert), ("medium", medium)):
+        picks = [("expert", expert)]
+        if args.keep_medium:
+            if "medium" not in selection.get(env, {}):
+                raise SystemExit(f"pick_policies: error: --keep-medium: {selection_path} has no {env} medium")
+            entry["medium"] = selection[env]["medium"]
+        else:
+            picks.append(("medium", pick_medium(args, env, run, snapshots, expert, rescored)))
+        for quality, row in picks:
             source = snapshot_path(run, row)
             destination = os.path.join(args.policies, f"{env}-{quality}.h5")
             shutil.copyfile(source, destination)
@@ -92,14 +107,17 @@ def main():
         shutil.copyfile(os.path.join(run, "curve.csv"), os.path.join(args.policies, "curves", f"{env}.csv"))
         shutil.copyfile(os.path.join(run, "checkpoint.h5"), os.path.join(args.policies, "checkpoints", f"{env}.h5"))
         selection[env] = entry
-        print(f"{env}: trained {entry['steps_trained']} steps; expert = step {expert['step']:.0f} "
-              f"(det {entry['expert']['deterministic']['normalized_mean']:.1f}, "
-              f"stoch {entry['expert']['stochastic']['normalized_mean']:.1f}); medium = step {medium['step']:.0f} "
-              f"(det {entry['medium']['deterministic']['normalized_mean']:.1f}, "
-              f"stoch {entry['medium']['stochastic']['normalized_mean']:.1f})")
-    with open(selection_path, "w") as f:
+        expert_entry, medium_entry = entry["expert"], entry["medium"]
+        print(f"{env}: trained {entry['steps_trained']} steps; expert = step {expert_entry['step']} "
+              f"(det {expert_entry['deterministic']['normalized_mean']:.1f}, "
+              f"stoch {expert_entry['stochastic']['normalized_mean']:.1f}); medium = step {medium_entry['step']} "
+              f"(det {medium_entry['deterministic']['normalized_mean']:.1f}, "
+              f"stoch {medium_entry['stochastic']['normalized_mean']:.1f})"
+              + (", kept" if args.keep_medium else ""))
+    with open(selection_path + ".tmp", "w") as f:
         json.dump(selection, f, indent=2)
         f.write("\n")
+    os.replace(selection_path + ".tmp", selection_path)
 
 
 if __name__ == "__main__":
