@@ -35,7 +35,7 @@ catkin_package(
   CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs diagnostic_msgs message_runtime
 )
 
-# ---- corimp_core: Eigen + HDF5 + BLAS only (no ROS, no MuJoCo) ----------------------------------
+# ---- corimp_core: Eigen + HDF5 + BLAS + yaml-cpp only (no ROS, no MuJoCo) ---------------------
 # The kernel families, one object per instruction set (src/core/nn/kernels/kernels.h says why they may
 # use no outside inline code). -fno-math-errno and -fno-trapping-math let sqrt and the ReLU selects
 # vectorise; neither changes a result (nothing here reads errno or floating-point traps).
@@ -51,7 +51,7 @@ file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*/*.cpp)
 add_library(corimp_core ${CORE_SOURCES} $<TARGET_OBJECTS:corimp_kernels>)
 target_include_directories(corimp_core PUBLIC include ${HDF5_INCLUDE_DIRS} ${OPENBLAS_INCLUDE_DIR})
 target_link_libraries(corimp_core PUBLIC Eigen3::Eigen ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
-                      ${OPENBLAS_LIBRARY} nanoflann::nanoflann nlohmann_json::nlohmann_json)
+                      ${OPENBLAS_LIBRARY} nanoflann::nanoflann nlohmann_json::nlohmann_json yaml-cpp)
 target_link_libraries(corimp_core PRIVATE OpenMP::OpenMP_CXX)
 # OpenMP is for our own GEMM and element-wise passes (nn/); Eigen's products stay on the calling thread,
 # as they do in every target built without OpenMP (nn/sgemm.cpp uses them for the thin shapes).
@@ -109,6 +109,9 @@ corimp_tool(train_agent      corimp_sim)
 corimp_tool(evaluate_policy  corimp_sim)
 corimp_tool(make_dataset     corimp_sim)
 target_compile_definitions(make_dataset PRIVATE CORIMP_POLICIES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/policies")
+# ---- experiment ----
+corimp_tool(run_experiment   corimp_sim)
+target_compile_definitions(run_experiment PRIVATE CORIMP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # ---- nodes ----
 corimp_node(imputer_node)

@@ -1,0 +1,95 @@
+#pragma once
+// An experiment as its YAML file states it (config/experiment_*.yaml): grids of settings whose product
+// is the set of cells, plus the imputer, agent and Slurm settings every cell shares.
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace corimp::experiment {
+
+/// Which action dims a cell drops: a count drawn from the cell's seed (the paper's protocol), or a list.
+struct DimsChoice {
+  int count = 0;          ///< number of dims dropped
+  std::vector<int> list;  ///< the dims themselves; empty = draw `count` of them from the seed
+};
+
+/// Where a grid's datasets come from.
+struct DatasetSource {
+  std::string kind = "make_dataset";  ///< make_dataset (MuJoCo rollouts) | ros (sim_node -> rosbag -> bag_to_hdf5)
+  int size = 1000000;                 ///< rows per policy (make_dataset --size)
+  int episodes = 0;                   ///< ros: episodes recorded (1000 steps at most each)
+  unsigned seed = 0;                  ///< seed of the rollouts; fixed across cell seeds, as D4RL's files are
+};
+
+/// One grid: every combination of its lists is a cell.
+struct GridSpec {
+  std::string name;
+  std::vector<std::string> envs;
+  std::vector<std::string> qualities;
+  DatasetSource dataset;
+  /// per env: the dims choices (a "1..C-1" entry expands to counts 1 .. actionDim - 1)
+  std::map<std::string, std::vector<DimsChoice>> dims;
+  std::vector<double> rates;
+  std::vector<std::string> patterns;
+  double mean_burst = 10.0;
+  std::vector<std::string> methods;
+  std::vector<std::string> agents;  ///< empty: RMSE-only cells (no training)
+  std::vector<unsigned> seeds;
+};
+
+/// Settings of the imputers (impute_dataset's flags).
+struct ImputerSettings {
+  int max_epochs = 1000;
+  int patience = 35;
+  int hidden = 1024;
+  int knn_neighbors = 5;
+  int mice_rounds = 10;
+  std::string context = "transition";
+};
+
+/// Settings of the agents (train_agent's flags).
+struct AgentSettings {
+  int steps = 1000000;
+  int eval_every = 5000;
+  int eval_episodes = 10;
+  int checkpoint_every = 25000;
+};
+
+/// Resources of one Slurm array task, and how the runner treats the queue.
+struct SlurmSettings {
+  std::string partition;  ///< empty: the cluster's default
+  int cpus_per_task = 1;
+  std::string mem = "4G";
+  std::string time = "24:00:00";
+  int max_parallel = 0;  ///< at most this many tasks at once (sbatch --array=...%N); 0 = no limit
+  int retries = 2;       ///< resubmissions of a failed task
+  double poll_seconds = 10.0;
+  std::vector<std::string> extra_args;  ///< passed to sbatch as they are (e.g. --account=lab)
+};
+
+struct ExperimentSpec {
+  std::string name;
+  std::string source;            ///< the file it came from
+  std::string yaml_text;         ///< its text, copied into the run folder
+  int threads_per_job = 1;       ///< GEMM threads of each cell process
+  ImputerSettings imputer;
+  AgentSettings agent;
+  SlurmSettings slurm;
+  std::vector<GridSpec> grids;
+};
+
+/// The action dims of each env the spec may name (the tool asks MuJoCo; tests pass their own).
+using EnvActionDims = std::map<std::string, int>;
+
+/// Every method a cell may use: the paper's (oracle, zero, mean, mice = "LR", knn, corimp), ours
+/// (corimp_ctx) and the discard baseline.
+const std::vector<std::string>& knownMethods();
+
+/// Parses and checks an experiment file. Any unknown key, unknown env / quality / method / agent /
+/// pattern, rate outside [0, 1] or more dims than an env can drop is one Error naming the key.
+ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::string& source,
+                                   const EnvActionDims& envs);
+ExperimentSpec loadExperimentSpec(const std::string& path, const EnvActionDims& envs);
+
+}  // namespace corimp::experiment

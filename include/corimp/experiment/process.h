@@ -1,0 +1,39 @@
+#pragma once
+// Child processes for the experiment runner: launching tools with their output in a log file, and
+// capturing a short command's output (--version, git, sbatch, squeue). POSIX only, no shell involved.
+
+#include <sys/types.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace corimp::experiment {
+
+struct SpawnOptions {
+  std::map<std::string, std::string> env;  ///< set in the child's environment
+  std::string log_path;                    ///< stdout and stderr appended here; empty = inherited
+  bool die_with_parent = false;            ///< the child gets SIGTERM if the launching process dies
+};
+
+/// Starts argv[0] (a path) with `argv`; Error if it cannot be started.
+pid_t spawnProcess(const std::vector<std::string>& argv, const SpawnOptions& options = {});
+
+/// The exit status as a shell reports it: the exit code, or 128 + the signal that ended it.
+int exitCodeOf(int wait_status);
+
+/// Waits for `pid` (retrying on EINTR) and returns exitCodeOf its status.
+int waitProcess(pid_t pid);
+
+struct CommandOutput {
+  int exit_code = 0;
+  std::string output;  ///< stdout and stderr together
+};
+
+/// Runs argv[0] (looked up on PATH if it has no '/') and returns its output; Error if it cannot start.
+CommandOutput runCommand(const std::vector<std::string>& argv, const std::map<std::string, std::string>& env = {});
+
+/// This executable's absolute path (/proc/self/exe).
+std::string selfExecutable();
+
+}  // namespace corimp::experiment

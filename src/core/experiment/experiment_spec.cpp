@@ -1,0 +1,217 @@
+#include "corimp/experiment/experiment_spec.h"
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "corimp/data/error.h"
+#include "corimp/data/text.h"
+#include "corimp/data/yaml_reader.h"
+
+namespace corimp::experiment {
+namespace {
+
+const std::vector<std::string> kQualities = {"random", "medium", "expert", "medium-expert"};
+const std::vector<std::string> kPatterns = {"block", "entry", "burst"};
+const std::vector<std::string> kAgents = {"td3bc", "iql"};
+const std::vector<std::string> kContexts = {"transition", "state", "none"};
+
+bool contains(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+/// A list of names, each one of `allowed`; at least one unless `may_be_empty`.
+std::vector<std::string> readNames(YamlReader& reader, const std::string& key, const std::vector<std::string>& allowed,
+                                   bool may_be_empty = false) {
+  std::vector<std::string> names;
+  reader.read(key, names);
+  if (names.empty() && !may_be_empty) throw reader.error(key, "must list at least one value");
+  std::set<std::string> seen;
+  for (const std::string& name : names) {
+    if (!contains(allowed, name))
+      throw reader.error(key, "has '" + name + "', expected one of " + joined(allowed, ", "));
+    if (!seen.insert(name).second) throw reader.error(key, "lists '" + name + "' twice");
+  }
+  return names;
+}
+
+void requirePositive(const YamlReader& reader, const std::string& key, double value) {
+  if (!(value > 0)) throw reader.error(key, "must be positive");
+}
+
+/// `dims` entries: a count (2), a list of dims ([0, 3]) or "1..C-1" (every count an env allows).
+std::map<std::string, std::vector<DimsChoice>> readDims(YamlReader& grid, const std::vector<std::string>& envs,
+                                                        const EnvActionDims& action_dims) {
+  const YAML::Node node = grid.node("dims");
+  if (!node || !node.IsSequence() || node.size() == 0)
+    throw grid.error("dims", "must list dim counts (2), dim lists ([0, 3]) or \"1..C-1\"");
+  std::map<std::string, std::vector<DimsChoice>> choices;
+  for (const std::string& env : envs) {
+    const int available = action_dims.at(env);
+    for (const YAML::Node& entry : node) {
+      std::vector<DimsChoice> expanded;
+      try {
+        if (entry.IsScalar() && entry.as<std::string>() == "1..C-1") {
+          for (int count = 1; count < available; ++count) expanded.push_back({count, {}});
+        } else if (entry.IsScalar()) {
+          expanded.push_back({entry.as<int>(), {}});
+        } else if (entry.IsSequence()) {
+          DimsChoice choice;
+          choice.list = entry.as<std::vector<int>>();
+          choice.count = static_cast<int>(choice.list.size());
+          expanded.push_back(choice);
+        } else {
+          throw grid.error("dims", "has an entry that is neither a count, a list nor \"1..C-1\"");
+        }
+      } catch (const YAML::Exception&) {
+        throw grid.error("dims", "has an entry that is neither a count, a list nor \"1..C-1\"");
+      }
+      for (const DimsChoice& choice : expanded) {
+        // CORIMP, MICE and KNN predict the missing dims from the observed ones: one must stay observed.
+        if (choice.count < 1 || choice.count >= available)
+          throw grid.error("dims", "drops " + std::to_string(choice.count) + " dims of " + env + ", which has " +
+                                       std::to_string(available) + " action dims (1 to " +
+                                       std::to_string(available - 1) + " may be dropped)");
+        std::set<int> distinct(choice.list.begin(), choice.list.end());
+        for (const int dim : choice.list)
+          if (dim < 0 || dim >= available || distinct.size() != choice.list.size())
+            throw grid.error("dims", "lists dims that are not distinct dims 0.." + std::to_string(available - 1) +
+                                         " of " + env);
+        choices[env].push_back(choice);
+      }
+    }
+  }
+  return choices;
+}
+
+GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t index) {
+  GridSpec spec;
+  spec.name = "grid" + std::to_string(index);
+  grid.read("name", spec.name);
+  std::vector<std::string> env_names;
+  for (const auto& [name, dims] : action_dims) env_names.push_back(name);
+  spec.envs = readNames(grid, "envs", env_names);
+  spec.qualities = readNames(grid, "qualities", kQualities);
+
+  YamlReader dataset = grid.section("dataset");
+  dataset.read("source", spec.dataset.kind);
+  dataset.read("size", spec.dataset.size);
+  dataset.read("episodes", spec.dataset.episodes);
+  dataset.read("seed", spec.dataset.seed);
+  dataset.rejectUnknownKeys();
+  if (spec.dataset.kind != "make_dataset" && spec.dataset.kind != "ros")
+    throw dataset.error("source", "is '" + spec.dataset.kind + "', expected make_dataset or ros");
+  requirePositive(dataset, "size", spec.dataset.size);
+  if (spec.dataset.kind == "ros") {
+    requirePositive(dataset, "episodes", spec.dataset.episodes);
+    for (const std::string& quality : spec.qualities)
+      if (quality != "medium" && quality != "expert")
+        throw grid.error("qualities", "has '" + quality + "': a ros dataset records one policy (medium or expert)");
+  }
+
+  spec.dims = readDims(grid, spec.envs, action_dims);
+  grid.read("rates", spec.rates);
+  if (spec.rates.empty()) throw grid.error("rates", "must list at least one missing rate");
+  for (const double rate : spec.rates)
+    if (!(rate >= 0.0 && rate <= 1.0)) throw grid.error("rates", "has " + std::to_string(rate) + ", outside [0, 1]");
+  spec.patterns = {"block"};
+  if (grid.has("patterns")) spec.patterns = readNames(grid, "patterns", kPatterns);
+  grid.read("mean_burst", spec.mean_burst);
+  requirePositive(grid, "mean_burst", spec.mean_burst);
+  spec.methods = readNames(grid, "methods", knownMethods());
+  spec.agents = readNames(grid, "agents", kAgents, /*may_be_empty=*/true);
+  if (spec.agents.empty())
+    for (const std::string& method : spec.methods)
+      if (method == "oracle" || method == "discard")
+        throw grid.error("methods", "has '" + method + "', which only means something with an agent (agents is empty)");
+  grid.read("seeds", spec.seeds);
+  if (spec.seeds.empty()) spec.seeds = {0};
+  grid.rejectUnknownKeys();
+  return spec;
+}
+
+}  // namespace
+
+const std::vector<std::string>& knownMethods() {
+  static const std::vector<std::string> methods = {"oracle", "zero", "mean", "mice", "knn",
+                                                   "corimp", "corimp_ctx", "discard"};
+  return methods;
+}
+
+ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::string& source,
+                                   const EnvActionDims& envs) {
+  ExperimentSpec spec;
+  spec.source = source;
+  spec.yaml_text = yaml_text;
+  YamlReader top(YamlReader::load(yaml_text, source), source, "an experiment");
+  top.read("name", spec.name);
+  if (spec.name.empty()) throw top.error("name", "must be given (it names the run in the results)");
+  top.read("threads_per_job", spec.threads_per_job);
+  requirePositive(top, "threads_per_job", spec.threads_per_job);
+
+  YamlReader imputer = top.section("imputer");
+  imputer.read("max_epochs", spec.imputer.max_epochs);
+  imputer.read("patience", spec.imputer.patience);
+  imputer.read("hidden", spec.imputer.hidden);
+  imputer.read("knn_neighbors", spec.imputer.knn_neighbors);
+  imputer.read("mice_rounds", spec.imputer.mice_rounds);
+  imputer.read("context", spec.imputer.context);
+  imputer.rejectUnknownKeys();
+  const ImputerSettings& fit = spec.imputer;
+  for (const auto& [key, value] : std::vector<std::pair<std::string, int>>{
+           {"max_epochs", fit.max_epochs}, {"patience", fit.patience}, {"hidden", fit.hidden},
+           {"knn_neighbors", fit.knn_neighbors}, {"mice_rounds", fit.mice_rounds}})
+    requirePositive(imputer, key, value);
+  if (!contains(kContexts, spec.imputer.context))
+    throw imputer.error("context", "is '" + spec.imputer.context + "', expected " + joined(kContexts, ", "));
+
+  YamlReader agent = top.section("agent");
+  agent.read("steps", spec.agent.steps);
+  agent.read("eval_every", spec.agent.eval_every);
+  agent.read("eval_episodes", spec.agent.eval_episodes);
+  agent.read("checkpoint_every", spec.agent.checkpoint_every);
+  agent.rejectUnknownKeys();
+  const AgentSettings& train = spec.agent;
+  for (const auto& [key, value] : std::vector<std::pair<std::string, int>>{
+           {"steps", train.steps}, {"eval_every", train.eval_every}, {"eval_episodes", train.eval_episodes},
+           {"checkpoint_every", train.checkpoint_every}})
+    requirePositive(agent, key, value);
+
+  YamlReader slurm = top.section("slurm");
+  slurm.read("partition", spec.slurm.partition);
+  slurm.read("cpus_per_task", spec.slurm.cpus_per_task);
+  slurm.read("mem", spec.slurm.mem);
+  slurm.read("time", spec.slurm.time);
+  slurm.read("max_parallel", spec.slurm.max_parallel);
+  slurm.read("retries", spec.slurm.retries);
+  slurm.read("poll_seconds", spec.slurm.poll_seconds);
+  slurm.read("extra_args", spec.slurm.extra_args);
+  slurm.rejectUnknownKeys();
+  requirePositive(slurm, "cpus_per_task", spec.slurm.cpus_per_task);
+  requirePositive(slurm, "poll_seconds", spec.slurm.poll_seconds);
+  if (spec.slurm.max_parallel < 0) throw slurm.error("max_parallel", "must be 0 (no limit) or positive");
+  if (spec.slurm.retries < 0) throw slurm.error("retries", "must be 0 or positive");
+
+  const YAML::Node grids = top.node("grids");
+  if (!grids || !grids.IsSequence() || grids.size() == 0)
+    throw top.error("grids", "must list at least one grid (envs, qualities, dims, rates, methods, ...)");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < grids.size(); ++i) {
+    spec.grids.push_back(readGrid(YamlReader(grids[i], source, "a grid", "grids[" + std::to_string(i) + "]."), envs, i));
+    if (!names.insert(spec.grids.back().name).second)
+      throw top.error("grids", "has two grids named '" + spec.grids.back().name + "'");
+  }
+  top.rejectUnknownKeys();
+  return spec;
+}
+
+ExperimentSpec loadExperimentSpec(const std::string& path, const EnvActionDims& envs) {
+  std::ifstream file(path);
+  if (!file) throw Error(path + ": cannot read the experiment file");
+  std::stringstream text;
+  text << file.rdbuf();
+  return parseExperimentSpec(text.str(), path, envs);
+}
+
+}  // namespace corimp::experiment

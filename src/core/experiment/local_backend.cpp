@@ -1,0 +1,97 @@
+#include "corimp/experiment/local_backend.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "corimp/data/error.h"
+#include "corimp/experiment/process.h"
+
+namespace corimp::experiment {
+
+std::vector<std::string> stepCommand(const std::string& runner, const Plan& plan, const std::string& step_id) {
+  return {runner, "--out", plan.out_dir, "--run-step", step_id};
+}
+
+LocalBackend::LocalBackend(std::string runner, int jobs, int threads_per_job)
+    : runner_(std::move(runner)), jobs_(std::max(1, jobs)), threads_per_job_(std::max(1, threads_per_job)) {}
+
+void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending, RunMonitor& monitor) {
+  std::set<std::string> waiting(pending.begin(), pending.end());
+  std::set<std::string> done, failed;  // failed: failed, or will never run because a dependency failed
+  for (const Step& step : plan.steps) {
+    if (waiting.count(step.id)) continue;
+    const StepState state = readStepStatus(plan, step).state;
+    (state == StepState::Done ? done : failed).insert(step.id);  // not asked to run and not done: failed
+  }
+  std::map<pid_t, const Step*> running;
+  SpawnOptions options;
+  options.env = {{"OMP_NUM_THREADS", std::to_string(threads_per_job_)},
+                 {"OPENBLAS_NUM_THREADS", std::to_string(threads_per_job_)}};
+  options.die_with_parent = true;  // a killed runner takes its steps with it (they keep their checkpoints)
+  bool stopping = false;
+  auto last_tick = std::chrono::steady_clock::now();
+
+  for (;;) {
+    if (!stopping && monitor.stopRequested()) {
+      stopping = true;
+      for (const auto& [pid, step] : running) kill(pid, SIGTERM);
+    }
+    if (!stopping) {
+      // Ready steps by priority (trainings first: they are the long ones), then in plan order.
+      std::vector<const Step*> ready;
+      for (const Step& step : plan.steps) {
+        if (!waiting.count(step.id)) continue;
+        bool blocked = false, all_done = true;
+        for (const std::string& dep : step.deps) {
+          blocked |= failed.count(dep) > 0;
+          all_done &= done.count(dep) > 0;
+        }
+        if (blocked) {
+          waiting.erase(step.id);
+          failed.insert(step.id);
+        } else if (all_done) {
+          ready.push_back(&step);
+        }
+      }
+      std::stable_sort(ready.begin(), ready.end(),
+                       [](const Step* a, const Step* b) { return a->priority > b->priority; });
+      for (const Step* step : ready) {
+        if (static_cast<int>(running.size()) >= jobs_) break;
+        running[spawnProcess(stepCommand(runner_, plan, step->id), options)] = step;
+        waiting.erase(step->id);
+        monitor.stepStarted(*step);
+      }
+    }
+    if (running.empty() && (stopping || waiting.empty())) return;
+    if (running.empty()) return;  // what is left waits on steps that will never be done
+
+    int wait_status = 0;
+    const pid_t pid = waitpid(-1, &wait_status, WNOHANG);
+    if (pid > 0 && running.count(pid)) {
+      const Step* step = running[pid];
+      running.erase(pid);
+      const StepStatus status = readStepStatus(plan, *step);
+      if (status.state == StepState::Done) done.insert(step->id);
+      if (status.state == StepState::Failed) failed.insert(step->id);
+      if (status.state == StepState::Pending && !stopping) failed.insert(step->id);  // killed from outside
+      monitor.stepFinished(*step, status);
+      continue;
+    }
+    if (pid < 0 && errno != EINTR && errno != ECHILD) throw Error("waitpid: cannot wait for the steps");
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (std::chrono::steady_clock::now() - last_tick >= std::chrono::seconds(1)) {
+      last_tick = std::chrono::steady_clock::now();
+      monitor.tick();
+    }
+  }
+}
+
+}  // namespace corimp::experiment

@@ -1,0 +1,318 @@
+#include "corimp/experiment/plan.h"
+
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "corimp/data/atomic_file.h"
+#include "corimp/data/error.h"
+#include "corimp/data/text.h"
+
+namespace corimp::experiment {
+namespace {
+
+/// Builds the steps, each once however many cells need it.
+class PlanBuilder {
+ public:
+  PlanBuilder(const ExperimentSpec& spec, std::string out_dir, ToolPaths tools)
+      : spec_(spec), out_(std::move(out_dir)), tools_(std::move(tools)) {
+    plan_.name = spec.name;
+    plan_.out_dir = out_;
+  }
+
+  void addCell(const GridSpec& grid, Cell cell) {
+    if (!cell_ids_.insert({cellId(cell), true}).second) return;  // the same cell from an earlier grid
+    cell.id = cellId(cell);
+    cell.grid = grid.name;
+    cell.steps = cell.agent.empty() ? 0 : spec_.agent.steps;
+    const std::string dataset = datasetStep(grid, cell);
+    cell.step_ids.push_back(dataset);
+    std::string training_data = cell.dataset_file;
+    if (cell.method != "oracle") {
+      cell.step_ids.push_back(corruptStep(grid, cell, dataset));
+      training_data = cell.corrupted_file;
+      if (cell.method != "discard") {
+        cell.step_ids.push_back(imputeStep(cell));
+        training_data = cell.imputed_file;
+      }
+    }
+    if (!cell.agent.empty()) cell.step_ids.push_back(trainStep(cell, training_data));
+    plan_.cells.push_back(std::move(cell));
+  }
+
+  Plan take() { return std::move(plan_); }
+
+ private:
+  static std::string dimsTag(const DimsChoice& dims) {
+    if (dims.list.empty()) return "c" + std::to_string(dims.count);
+    std::vector<std::string> items;
+    for (const int dim : dims.list) items.push_back(std::to_string(dim));
+    return "d" + joined(items, "_");
+  }
+
+  static std::string datasetName(const Cell& cell, const DatasetSource& source) {
+    const std::string base = cell.env + "-" + cell.quality;
+    if (source.kind == "ros") return base + "-ros-e" + std::to_string(source.episodes) + "-s" + std::to_string(source.seed);
+    return base + "-n" + std::to_string(source.size) + "-s" + std::to_string(source.seed);
+  }
+
+  std::string corruptionName(const Cell& cell) const {
+    std::string name = dataset_names_.at(cell.id) + "-" + dimsTag(cell.dims) + "-p" + formatRate(cell.rate) + "-" +
+                       cell.pattern;
+    if (cell.pattern == "burst") name += "-b" + formatRate(mean_burst_.at(cell.id));
+    return name + "-s" + std::to_string(cell.seed);
+  }
+
+  static std::string cellId(const Cell& cell) {
+    const std::string dims = cell.dims.list.empty() ? "c" + std::to_string(cell.dims.count) : dimsTag(cell.dims);
+    return cell.env + "-" + cell.quality + (cell.dataset_kind == "ros" ? "-ros" : "") + "-n" +
+           std::to_string(cell.dataset_size) + "-" + dims + "-p" + formatRate(cell.rate) + "-" + cell.pattern + "-" +
+           cell.method + "-" + (cell.agent.empty() ? "rmse" : cell.agent) + "-s" + std::to_string(cell.seed);
+  }
+
+  std::string datasetStep(const GridSpec& grid, Cell& cell) {
+    const std::string name = datasetName(cell, grid.dataset);
+    dataset_names_[cell.id] = name;
+    mean_burst_[cell.id] = grid.mean_burst;
+    cell.dataset_file = out_ + "/cache/datasets/" + name + ".hdf5";
+    Step step;
+    step.id = "dataset-" + name;
+    step.kind = "dataset";
+    step.outputs = {cell.dataset_file};
+    if (grid.dataset.kind == "ros") {
+      step.argv = {tools_.scripts_dir + "/record_sim_dataset.sh", "--env", cell.env, "--policy",
+                   tools_.policies_dir + "/" + cell.env + "-" + cell.quality + ".h5", "--episodes",
+                   std::to_string(grid.dataset.episodes), "--seed", std::to_string(grid.dataset.seed), "--out",
+                   cell.dataset_file};
+    } else {
+      step.argv = {tools_.bin_dir + "/make_dataset", "--env", cell.env, "--quality", cell.quality, "--size",
+                   std::to_string(grid.dataset.size), "--seed", std::to_string(grid.dataset.seed), cell.dataset_file};
+    }
+    return add(std::move(step));
+  }
+
+  std::string corruptStep(const GridSpec& grid, Cell& cell, const std::string& dataset_step) {
+    const std::string name = corruptionName(cell);
+    cell.corrupted_file = out_ + "/cache/corrupted/" + name + ".hdf5";
+    cell.corrupt_json = out_ + "/cache/corrupted/" + name + ".json";
+    Step step;
+    step.id = "corrupt-" + name;
+    step.kind = "corrupt";
+    step.argv = {tools_.bin_dir + "/corrupt_dataset", cell.dataset_file, cell.corrupted_file};
+    if (cell.dims.list.empty()) {
+      step.argv.insert(step.argv.end(), {"--dims", std::to_string(cell.dims.count)});
+    } else {
+      step.argv.push_back("--dim-list");
+      for (const int dim : cell.dims.list) step.argv.push_back(std::to_string(dim));
+    }
+    step.argv.insert(step.argv.end(), {"--rate", formatRate(cell.rate), "--pattern", cell.pattern, "--seed",
+                                       std::to_string(cell.seed), "--json", cell.corrupt_json});
+    if (cell.pattern == "burst") step.argv.insert(step.argv.end(), {"--mean-burst", formatRate(grid.mean_burst)});
+    step.outputs = {cell.corrupted_file, cell.corrupt_json};
+    step.deps = {dataset_step};
+    return add(std::move(step));
+  }
+
+  std::string imputeStep(Cell& cell) {
+    const std::string name = corruptionName(cell) + "-" + cell.method;
+    cell.imputed_file = out_ + "/cache/imputed/" + name + ".hdf5";
+    cell.impute_json = out_ + "/cache/imputed/" + name + ".json";
+    const ImputerSettings& fit = spec_.imputer;
+    Step step;
+    step.id = "impute-" + name;
+    step.kind = "impute";
+    step.method = cell.method;
+    step.argv = {tools_.bin_dir + "/impute_dataset", cell.corrupted_file, cell.imputed_file, "--method", cell.method,
+                 "--truth", cell.dataset_file, "--seed", std::to_string(cell.seed), "--json", cell.impute_json,
+                 "--quiet", "--max-epochs", std::to_string(fit.max_epochs), "--patience", std::to_string(fit.patience),
+                 "--hidden", std::to_string(fit.hidden), "--knn-neighbors", std::to_string(fit.knn_neighbors),
+                 "--mice-rounds", std::to_string(fit.mice_rounds), "--context", fit.context};
+    step.outputs = {cell.imputed_file, cell.impute_json};
+    step.deps = {"corrupt-" + corruptionName(cell)};
+    step.priority = cell.agent.empty() ? 1 : 2;  // repairs that trainings wait for first
+    return add(std::move(step));
+  }
+
+  std::string trainStep(Cell& cell, const std::string& data) {
+    // The oracle trains on the complete dataset: one run serves every missing setting of the grid.
+    const std::string name = cell.method == "oracle"
+                                 ? dataset_names_.at(cell.id) + "-oracle-" + cell.agent + "-s" + std::to_string(cell.seed)
+                                 : corruptionName(cell) + "-" + cell.method + "-" + cell.agent;
+    cell.agent_dir = out_ + "/runs/" + name;
+    const AgentSettings& agent = spec_.agent;
+    Step step;
+    step.id = "train-" + name;
+    step.kind = "train";
+    step.method = cell.method;
+    step.argv = {tools_.bin_dir + "/train_agent", "--algo", cell.agent, "--data", data, "--env", cell.env,
+                 "--steps", std::to_string(agent.steps), "--seed", std::to_string(cell.seed), "--out", cell.agent_dir,
+                 "--eval-every", std::to_string(agent.eval_every), "--eval-episodes",
+                 std::to_string(agent.eval_episodes), "--checkpoint-every", std::to_string(agent.checkpoint_every),
+                 "--resume"};  // an interrupted training continues from its checkpoint
+    if (cell.method == "discard") step.argv.push_back("--drop-incomplete-actions");
+    step.outputs = {cell.agent_dir + "/summary.json"};
+    step.deps = {cell.step_ids.back()};
+    step.priority = 3;
+    return add(std::move(step));
+  }
+
+  std::string add(Step step) {
+    const std::string id = step.id;
+    if (!step_index_.count(id)) {
+      step_index_[id] = plan_.steps.size();
+      plan_.steps.push_back(std::move(step));
+    }
+    return id;
+  }
+
+  const ExperimentSpec& spec_;
+  std::string out_;
+  ToolPaths tools_;
+  Plan plan_;
+  std::map<std::string, std::size_t> step_index_;
+  std::map<std::string, bool> cell_ids_;
+  std::map<std::string, std::string> dataset_names_;  // by cell id, while the cell is built
+  std::map<std::string, double> mean_burst_;
+};
+
+nlohmann::json toJson(const Step& step) {
+  return {{"id", step.id},     {"kind", step.kind}, {"method", step.method},    {"argv", step.argv},
+          {"outputs", step.outputs}, {"deps", step.deps}, {"priority", step.priority}};
+}
+
+nlohmann::json toJson(const Cell& cell) {
+  return {{"id", cell.id},
+          {"grid", cell.grid},
+          {"env", cell.env},
+          {"quality", cell.quality},
+          {"dataset_kind", cell.dataset_kind},
+          {"dataset_size", cell.dataset_size},
+          {"dim_count", cell.dims.count},
+          {"dim_list", cell.dims.list},
+          {"rate", cell.rate},
+          {"pattern", cell.pattern},
+          {"method", cell.method},
+          {"agent", cell.agent},
+          {"seed", cell.seed},
+          {"steps", cell.steps},
+          {"step_ids", cell.step_ids},
+          {"dataset_file", cell.dataset_file},
+          {"corrupted_file", cell.corrupted_file},
+          {"corrupt_json", cell.corrupt_json},
+          {"imputed_file", cell.imputed_file},
+          {"impute_json", cell.impute_json},
+          {"agent_dir", cell.agent_dir}};
+}
+
+}  // namespace
+
+std::string formatRate(double rate) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", rate);
+  return text;
+}
+
+const Step& Plan::step(const std::string& id) const {
+  for (const Step& step : steps)
+    if (step.id == id) return step;
+  throw Error(out_dir + "/plan.json: no step '" + id + "'");
+}
+
+Plan makePlan(const ExperimentSpec& spec, const std::string& out_dir, const ToolPaths& tools) {
+  PlanBuilder builder(spec, out_dir, tools);
+  for (const GridSpec& grid : spec.grids)
+    for (const std::string& env : grid.envs)
+      for (const std::string& quality : grid.qualities)
+        for (const DimsChoice& dims : grid.dims.at(env))
+          for (const double rate : grid.rates)
+            for (const std::string& pattern : grid.patterns)
+              for (const unsigned seed : grid.seeds)
+                for (const std::string& method : grid.methods) {
+                  std::vector<std::string> agents = grid.agents;
+                  if (agents.empty()) agents = {""};
+                  for (const std::string& agent : agents) {
+                    Cell cell;
+                    cell.env = env;
+                    cell.quality = quality;
+                    cell.dataset_kind = grid.dataset.kind;
+                    cell.dataset_size = grid.dataset.kind == "ros" ? 0 : grid.dataset.size;
+                    cell.dims = dims;
+                    cell.rate = rate;
+                    cell.pattern = pattern;
+                    cell.method = method;
+                    cell.agent = agent;
+                    cell.seed = seed;
+                    builder.addCell(grid, std::move(cell));
+                  }
+                }
+  return builder.take();
+}
+
+void writePlan(const Plan& plan, const std::string& path) {
+  nlohmann::json json = {{"name", plan.name}, {"out_dir", plan.out_dir}};
+  json["steps"] = nlohmann::json::array();
+  for (const Step& step : plan.steps) json["steps"].push_back(toJson(step));
+  json["cells"] = nlohmann::json::array();
+  for (const Cell& cell : plan.cells) json["cells"].push_back(toJson(cell));
+  AtomicFile output(path);
+  {
+    std::ofstream stream(output.tempPath());
+    stream << json.dump(1) << "\n";
+    if (!stream) throw Error(path + ": cannot write the plan");
+  }
+  output.commit();
+}
+
+Plan readPlan(const std::string& path) {
+  std::ifstream stream(path);
+  if (!stream) throw Error(path + ": cannot read the plan (is this a run_experiment --out folder?)");
+  nlohmann::json json;
+  try {
+    json = nlohmann::json::parse(stream);
+    Plan plan;
+    plan.name = json.at("name");
+    plan.out_dir = json.at("out_dir");
+    for (const auto& item : json.at("steps")) {
+      Step step;
+      step.id = item.at("id");
+      step.kind = item.at("kind");
+      step.method = item.at("method");
+      step.argv = item.at("argv").get<std::vector<std::string>>();
+      step.outputs = item.at("outputs").get<std::vector<std::string>>();
+      step.deps = item.at("deps").get<std::vector<std::string>>();
+      step.priority = item.at("priority");
+      plan.steps.push_back(std::move(step));
+    }
+    for (const auto& item : json.at("cells")) {
+      Cell cell;
+      cell.id = item.at("id");
+      cell.grid = item.at("grid");
+      cell.env = item.at("env");
+      cell.quality = item.at("quality");
+      cell.dataset_kind = item.at("dataset_kind");
+      cell.dataset_size = item.at("dataset_size");
+      cell.dims.count = item.at("dim_count");
+      cell.dims.list = item.at("dim_list").get<std::vector<int>>();
+      cell.rate = item.at("rate");
+      cell.pattern = item.at("pattern");
+      cell.method = item.at("method");
+      cell.agent = item.at("agent");
+      cell.seed = item.at("seed");
+      cell.steps = item.at("steps");
+      cell.step_ids = item.at("step_ids").get<std::vector<std::string>>();
+      cell.dataset_file = item.at("dataset_file");
+      cell.corrupted_file = item.at("corrupted_file");
+      cell.corrupt_json = item.at("corrupt_json");
+      cell.imputed_file = item.at("imputed_file");
+      cell.impute_json = item.at("impute_json");
+      cell.agent_dir = item.at("agent_dir");
+      plan.cells.push_back(std::move(cell));
+    }
+    return plan;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": not a plan written by run_experiment (" + std::string(e.what()) + ")");
+  }
+}
+
+}  // namespace corimp::experiment

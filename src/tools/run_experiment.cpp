@@ -1,0 +1,68 @@
+// run_experiment: the paper's grid (env x dataset x missing dims x rate x pattern x imputer x agent x seed)
+// from one YAML file, on this machine (--backend local, --jobs at a time) or on a Slurm cluster. Each cell
+// makes or reuses its dataset, corrupts it, repairs it, trains and scores the agent; DIR/results.csv holds
+// one row per cell. Re-running with --resume skips what is done and resumes interrupted trainings.
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+
+#include "corimp/experiment/experiment_runner.h"
+#include "corimp/experiment/process.h"
+#include "corimp/sim/make_env.h"
+#include "tool_support.h"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void requestStop(int) { g_stop = 1; }
+
+corimp::experiment::EnvActionDims envActionDims() {
+  corimp::experiment::EnvActionDims dims;
+  for (const char* env : {"halfcheetah", "hopper", "walker2d"}) dims[env] = corimp::makeEnv(env)->actionDim();
+  return dims;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Run an experiment grid from a YAML file; one results row per cell in OUT/results.csv",
+               "run_experiment"};
+  corimp::experiment::RunnerOptions options;
+  std::string step;
+  bool quiet = false;
+  app.add_option("--config", options.config_path, "experiment file (config/experiment_*.yaml)")->check(CLI::ExistingFile);
+  app.add_option("--out", options.out_dir, "run folder: plan, cached data, agent runs, results.csv")->required();
+  app.add_option("--backend", options.backend, "local (this machine) or slurm (sbatch --array)")
+      ->check(CLI::IsMember({"local", "slurm"}))
+      ->default_val("local");
+  app.add_option("--jobs", options.jobs, "local: steps run at once (default: one per core)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--resume", options.resume, "continue the run in --out: finished steps are kept, failed ones retried");
+  app.add_flag("--quiet", quiet, "no progress lines on stderr");
+  app.add_option("--run-step", step, "(what backends launch) run one step of the plan in --out")->group("");
+  return corimp::tools::runTool(app, argc, argv, [&] {
+    if (!step.empty()) {
+      const int code = corimp::experiment::runPlannedStep(options.out_dir, step);
+      if (code != 0) std::exit(code);
+      return;
+    }
+    if (options.config_path.empty()) throw corimp::Error("--config is required");
+    const std::filesystem::path bin = std::filesystem::path(corimp::experiment::selfExecutable()).parent_path();
+    options.tools.bin_dir = bin.string();
+    options.tools.scripts_dir = std::string(CORIMP_SOURCE_DIR) + "/scripts";
+    options.tools.policies_dir = std::string(CORIMP_SOURCE_DIR) + "/policies";
+    options.runner_path = corimp::experiment::selfExecutable();
+    options.source_dir = CORIMP_SOURCE_DIR;
+    options.envs = envActionDims();
+    corimp::experiment::ExperimentRunner runner(options);
+    std::signal(SIGINT, requestStop);
+    std::signal(SIGTERM, requestStop);
+    const int code = runner.run([] { return g_stop != 0; },
+                                [&](const corimp::experiment::Progress& progress) {
+                                  if (quiet && !progress.finished) return;
+                                  if (!progress.event.empty()) std::cerr << "run_experiment: " << progress.event << "\n";
+                                  std::cerr << "run_experiment: " << corimp::experiment::ExperimentRunner::describe(progress)
+                                            << std::endl;
+                                });
+    if (code != 0) std::exit(code);
+  });
+}
