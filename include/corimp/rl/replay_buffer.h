@@ -58,6 +58,11 @@ class ReplayBuffer {
   /// Restores what save() wrote; throws Error if the dims differ or it holds more than capacity().
   void load(const ModelState& state);
 
+  /// Only the sampler's random state (an offline buffer's transitions come from the dataset again): what
+  /// an offline run's checkpoint needs to sample, after a resume, the minibatches it would have.
+  void saveSampler(ModelState& state) const;
+  void loadSampler(const ModelState& state);
+
  private:
   MatrixF states_;
   MatrixF actions_;

@@ -91,9 +91,19 @@ void ReplayBuffer::save(ModelState& state) const {
   state.arrays["replay/next_states"] = nextStates_.topRows(size_);
   state.arrays["replay/dones"] = dones_.head(size_).transpose();
   state.attributes["replay/next"] = std::to_string(next_);
+  saveSampler(state);
+}
+
+void ReplayBuffer::saveSampler(ModelState& state) const {
   std::ostringstream rng;
   rng << rng_;
   state.attributes["replay/rng"] = rng.str();
+}
+
+void ReplayBuffer::loadSampler(const ModelState& state) {
+  std::istringstream rng(state.attribute("replay/rng"));
+  rng >> rng_;
+  if (!rng) throw Error("model: attribute 'replay/rng' is not a saved random state");
 }
 
 void ReplayBuffer::load(const ModelState& state) {
@@ -117,8 +127,7 @@ void ReplayBuffer::load(const ModelState& state) {
   dones_.head(rows) = Eigen::Map<const VectorF>(dones.data(), rows);
   size_ = rows;
   next_ = std::stoll(state.attribute("replay/next")) % capacity();
-  std::istringstream rng(state.attribute("replay/rng"));
-  rng >> rng_;
+  loadSampler(state);
 }
 
 }  // namespace corimp

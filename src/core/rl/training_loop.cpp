@@ -191,6 +191,7 @@ class Run {
     state.attributes["loop/env"] = config_.env_name;
     state.attributes["loop/seed"] = std::to_string(config_.seed);
     state.attributes["loop/command"] = config_.command;
+    if (trainEnv_ == nullptr) buffer_.saveSampler(state);  // online runs keep it in replay.h5
     writeModelFile((dir_ / "checkpoint.h5").string(), state);
     if (trainEnv_ != nullptr && config_.save_replay) {
       ModelState replay;
@@ -208,6 +209,8 @@ class Run {
       state_.episodes = std::stoll(state.attribute("loop/episodes"));
       state_.best_score = std::stod(state.attribute("loop/best_score"));
       state_.best_step = std::stoll(state.attribute("loop/best_step"));
+      // Offline checkpoints from before the sampler was kept resume with a fresh one.
+      if (trainEnv_ == nullptr && state.attributes.count("replay/rng")) buffer_.loadSampler(state);
       // Checkpoints from before wall time was kept start their count at the resume.
       if (state.attributes.count("loop/wall_seconds")) {
         state_.earlier_wall_seconds = std::stod(state.attribute("loop/wall_seconds"));
