@@ -176,3 +176,6 @@ add_test(NAME check_older_cpus
          COMMAND ${CORIMP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_older_cpus.py --bin ${CMAKE_BINARY_DIR}/bin
                  --work ${CMAKE_CURRENT_BINARY_DIR}/check_older_cpus_work --test-sgemm $<TARGET_FILE:test_sgemm>)
 set_tests_properties(check_older_cpus PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+
+# ---- experiment ----
+corimp_pytest(check_experiment_report)  # scripts/experiment_report.py on a synthetic run and a two-cell smoke run
