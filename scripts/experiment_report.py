@@ -235,11 +235,11 @@ def tables_section(cells, paper):
             out += [f"### Table {number}{'' if pattern == 'block' else f' ({pattern} masking)'}: "
                     f"{AGENT_NAME[agent]}, varying {what}", ""]
             table, held = score_table(cells, paper, number, pattern)
-            out.append(table if table else "No scored cells of this table in this run.")
+            out += [table if table else "No scored cells of this table in this run.", ""]
             if table and pattern == "block":
                 total = sum(1 for r in paper.tables[str(number)]["rows"] for m in IMPUTERS if r.get(m)) + \
                     len(paper.tables[str(number)]["oracle"])
-                out.append(f"\nThis run holds {held} of the paper's {total} cells of this table.")
+                out.append(f"This run holds {held} of the paper's {total} cells of this table.")
             seeds = sorted({len(v) for v in score_groups(cells, agent=agent, pattern=pattern,
                                                          **{fixed: value}).values()})
             if seeds:

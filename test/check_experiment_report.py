@@ -124,6 +124,11 @@ def check_full(args, w):
         rows.append(cell(f"hc-md3-zero-s{seed}", "halfcheetah", "zero", dims=(0, 1, 2), rate=0.5, seed=seed,
                          score=score, dataset_file=cheetah))
     rows.append(cell("hop-oracle", "hopper", "oracle", score=55.0, dataset_file=hopper))
+    # Not the paper's protocol: burst masking, and data recorded through ROS. Their own rows, no paper number.
+    burst = cell("hc-burst", "halfcheetah", "corimp", score=30.0, rmse=0.5, dataset_file=cheetah)
+    rows.append({**burst, "pattern": "burst"})
+    bag = cell("bag-corimp", "walker2d", "corimp", score=20.0, rmse=0.6, dataset_file=walker)
+    rows.append({**bag, "dataset": "rosbag"})
     for method, path in imputed.items():  # RMSE-only cells: Fig. 7 and Fig. 9
         rows.append(cell(f"walker-{method}", "walker2d", method, agent="", dims=(1, 4), rmse=0.3,
                          dataset_file=walker, imputed_file=path))
@@ -155,6 +160,10 @@ def check_full(args, w):
     col3 = dict(zip(table_row(text, 3, "| Dataset"), table_row(text, 3, "| halfcheetah-medium | 3")))
     assert col3["Zero"] == "**12.00 ± 2.00** (17.02)" and col3["Oracle"] == f"{pm(scores['oracle'])} (48.30)", col3
     assert "No scored cells of this table" in text.split("### Table 4:")[1].split("###")[0]
+    bag = dict(zip(table_row(text, 1, "| Dataset"), table_row(text, 1, "| walker2d-medium (rosbag) | 0.7")))
+    assert bag["CORIMP"] == "**20.00 ± 0.00**" and bag["Oracle"] == "–", bag
+    burst = text.split("### Table 1 (burst masking):")[1].split("###")[0]
+    assert "| halfcheetah-medium | 0.7 | 48.00 ± 1.63 | **30.00 ± 0.00** | 62.50% |" in burst, burst
     print("ok   Tables 2-3: IQL oracle and rate-0.5 dims rows with the paper's numbers; Table 4 says it is empty")
 
     # Missing cells: listed with their error, and named under the tables they belong to.
