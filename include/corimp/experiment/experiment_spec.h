@@ -17,6 +17,8 @@ struct DimsChoice {
 /// Where a grid's datasets come from.
 struct DatasetSource {
   std::string kind = "make_dataset";  ///< make_dataset (MuJoCo rollouts) | ros (sim_node -> rosbag -> bag_to_hdf5)
+                                      ///< | file (a D4RL-layout file of the env, e.g. from D4RL or a robot)
+  std::string path;                   ///< file: the dataset
   int size = 1000000;                 ///< rows per policy (make_dataset --size)
   int episodes = 0;                   ///< ros: episodes recorded (1000 steps at most each)
   unsigned seed = 0;                  ///< seed of the rollouts; fixed across cell seeds, as D4RL's files are

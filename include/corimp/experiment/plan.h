@@ -27,11 +27,13 @@ struct Cell {
   std::string grid;
   std::string env;
   std::string quality;
-  std::string dataset_kind;  ///< make_dataset | ros
-  int dataset_size = 0;
+  std::string dataset_kind;  ///< make_dataset | ros | file
+  std::string dataset_name;  ///< "hopper-medium-n1000000-s0": names its files and steps
+  int dataset_size = 0;      ///< make_dataset rows per policy (0 for the other sources)
   DimsChoice dims;
   double rate = 0.0;
   std::string pattern;
+  double mean_burst = 10.0;  ///< burst pattern: mean drop-out length
   std::string method;
   std::string agent;  ///< empty: RMSE only
   unsigned seed = 0;

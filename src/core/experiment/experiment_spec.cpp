@@ -99,9 +99,14 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
   dataset.read("size", spec.dataset.size);
   dataset.read("episodes", spec.dataset.episodes);
   dataset.read("seed", spec.dataset.seed);
+  dataset.read("path", spec.dataset.path);
   dataset.rejectUnknownKeys();
-  if (spec.dataset.kind != "make_dataset" && spec.dataset.kind != "ros")
-    throw dataset.error("source", "is '" + spec.dataset.kind + "', expected make_dataset or ros");
+  if (spec.dataset.kind != "make_dataset" && spec.dataset.kind != "ros" && spec.dataset.kind != "file")
+    throw dataset.error("source", "is '" + spec.dataset.kind + "', expected make_dataset, ros or file");
+  if ((spec.dataset.kind == "file") != !spec.dataset.path.empty())
+    throw dataset.error("path", "names the dataset of source: file (and only of it)");
+  if (spec.dataset.kind == "file" && spec.envs.size() != 1)
+    throw grid.error("envs", "must name the one env a source: file dataset comes from");
   requirePositive(dataset, "size", spec.dataset.size);
   if (spec.dataset.kind == "ros") {
     requirePositive(dataset, "episodes", spec.dataset.episodes);

@@ -1,8 +1,10 @@
 #include "corimp/experiment/plan.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "corimp/data/atomic_file.h"
@@ -22,7 +24,8 @@ class PlanBuilder {
   }
 
   void addCell(const GridSpec& grid, Cell cell) {
-    if (!cell_ids_.insert({cellId(cell), true}).second) return;  // the same cell from an earlier grid
+    cell.dataset_name = datasetName(cell, grid.dataset);
+    if (!cell_ids_.insert(cellId(cell)).second) return;  // the same cell from an earlier grid
     cell.id = cellId(cell);
     cell.grid = grid.name;
     cell.steps = cell.agent.empty() ? 0 : spec_.agent.steps;
@@ -30,7 +33,7 @@ class PlanBuilder {
     cell.step_ids.push_back(dataset);
     std::string training_data = cell.dataset_file;
     if (cell.method != "oracle") {
-      cell.step_ids.push_back(corruptStep(grid, cell, dataset));
+      cell.step_ids.push_back(corruptStep(cell, dataset));
       training_data = cell.corrupted_file;
       if (cell.method != "discard") {
         cell.step_ids.push_back(imputeStep(cell));
@@ -53,34 +56,35 @@ class PlanBuilder {
 
   static std::string datasetName(const Cell& cell, const DatasetSource& source) {
     const std::string base = cell.env + "-" + cell.quality;
+    if (source.kind == "file") return base + "-file-" + std::filesystem::path(source.path).stem().string();
     if (source.kind == "ros") return base + "-ros-e" + std::to_string(source.episodes) + "-s" + std::to_string(source.seed);
     return base + "-n" + std::to_string(source.size) + "-s" + std::to_string(source.seed);
   }
 
   std::string corruptionName(const Cell& cell) const {
-    std::string name = dataset_names_.at(cell.id) + "-" + dimsTag(cell.dims) + "-p" + formatRate(cell.rate) + "-" +
+    std::string name = cell.dataset_name + "-" + dimsTag(cell.dims) + "-p" + formatRate(cell.rate) + "-" +
                        cell.pattern;
-    if (cell.pattern == "burst") name += "-b" + formatRate(mean_burst_.at(cell.id));
+    if (cell.pattern == "burst") name += "-b" + formatRate(cell.mean_burst);
     return name + "-s" + std::to_string(cell.seed);
   }
 
   static std::string cellId(const Cell& cell) {
     const std::string dims = cell.dims.list.empty() ? "c" + std::to_string(cell.dims.count) : dimsTag(cell.dims);
-    return cell.env + "-" + cell.quality + (cell.dataset_kind == "ros" ? "-ros" : "") + "-n" +
-           std::to_string(cell.dataset_size) + "-" + dims + "-p" + formatRate(cell.rate) + "-" + cell.pattern + "-" +
+    return cell.dataset_name + "-" + dims + "-p" + formatRate(cell.rate) + "-" + cell.pattern + "-" +
            cell.method + "-" + (cell.agent.empty() ? "rmse" : cell.agent) + "-s" + std::to_string(cell.seed);
   }
 
   std::string datasetStep(const GridSpec& grid, Cell& cell) {
-    const std::string name = datasetName(cell, grid.dataset);
-    dataset_names_[cell.id] = name;
-    mean_burst_[cell.id] = grid.mean_burst;
+    const std::string& name = cell.dataset_name;
     cell.dataset_file = out_ + "/cache/datasets/" + name + ".hdf5";
     Step step;
     step.id = "dataset-" + name;
     step.kind = "dataset";
-    step.outputs = {cell.dataset_file};
-    if (grid.dataset.kind == "ros") {
+    if (grid.dataset.kind == "file") {
+      // The user's file: the step only checks that it reads as a dataset, so a bad path fails its cells.
+      cell.dataset_file = std::filesystem::absolute(grid.dataset.path).lexically_normal().string();
+      step.argv = {tools_.bin_dir + "/dataset_info", cell.dataset_file};
+    } else if (grid.dataset.kind == "ros") {
       step.argv = {tools_.scripts_dir + "/record_sim_dataset.sh", "--env", cell.env, "--policy",
                    tools_.policies_dir + "/" + cell.env + "-" + cell.quality + ".h5", "--episodes",
                    std::to_string(grid.dataset.episodes), "--seed", std::to_string(grid.dataset.seed), "--out",
@@ -89,10 +93,11 @@ class PlanBuilder {
       step.argv = {tools_.bin_dir + "/make_dataset", "--env", cell.env, "--quality", cell.quality, "--size",
                    std::to_string(grid.dataset.size), "--seed", std::to_string(grid.dataset.seed), cell.dataset_file};
     }
+    step.outputs = {cell.dataset_file};
     return add(std::move(step));
   }
 
-  std::string corruptStep(const GridSpec& grid, Cell& cell, const std::string& dataset_step) {
+  std::string corruptStep(Cell& cell, const std::string& dataset_step) {
     const std::string name = corruptionName(cell);
     cell.corrupted_file = out_ + "/cache/corrupted/" + name + ".hdf5";
     cell.corrupt_json = out_ + "/cache/corrupted/" + name + ".json";
@@ -108,7 +113,7 @@ class PlanBuilder {
     }
     step.argv.insert(step.argv.end(), {"--rate", formatRate(cell.rate), "--pattern", cell.pattern, "--seed",
                                        std::to_string(cell.seed), "--json", cell.corrupt_json});
-    if (cell.pattern == "burst") step.argv.insert(step.argv.end(), {"--mean-burst", formatRate(grid.mean_burst)});
+    if (cell.pattern == "burst") step.argv.insert(step.argv.end(), {"--mean-burst", formatRate(cell.mean_burst)});
     step.outputs = {cell.corrupted_file, cell.corrupt_json};
     step.deps = {dataset_step};
     return add(std::move(step));
@@ -137,7 +142,7 @@ class PlanBuilder {
   std::string trainStep(Cell& cell, const std::string& data) {
     // The oracle trains on the complete dataset: one run serves every missing setting of the grid.
     const std::string name = cell.method == "oracle"
-                                 ? dataset_names_.at(cell.id) + "-oracle-" + cell.agent + "-s" + std::to_string(cell.seed)
+                                 ? cell.dataset_name + "-oracle-" + cell.agent + "-s" + std::to_string(cell.seed)
                                  : corruptionName(cell) + "-" + cell.method + "-" + cell.agent;
     cell.agent_dir = out_ + "/runs/" + name;
     const AgentSettings& agent = spec_.agent;
@@ -171,9 +176,7 @@ class PlanBuilder {
   ToolPaths tools_;
   Plan plan_;
   std::map<std::string, std::size_t> step_index_;
-  std::map<std::string, bool> cell_ids_;
-  std::map<std::string, std::string> dataset_names_;  // by cell id, while the cell is built
-  std::map<std::string, double> mean_burst_;
+  std::set<std::string> cell_ids_;
 };
 
 nlohmann::json toJson(const Step& step) {
@@ -187,11 +190,13 @@ nlohmann::json toJson(const Cell& cell) {
           {"env", cell.env},
           {"quality", cell.quality},
           {"dataset_kind", cell.dataset_kind},
+          {"dataset_name", cell.dataset_name},
           {"dataset_size", cell.dataset_size},
           {"dim_count", cell.dims.count},
           {"dim_list", cell.dims.list},
           {"rate", cell.rate},
           {"pattern", cell.pattern},
+          {"mean_burst", cell.mean_burst},
           {"method", cell.method},
           {"agent", cell.agent},
           {"seed", cell.seed},
@@ -236,10 +241,11 @@ Plan makePlan(const ExperimentSpec& spec, const std::string& out_dir, const Tool
                     cell.env = env;
                     cell.quality = quality;
                     cell.dataset_kind = grid.dataset.kind;
-                    cell.dataset_size = grid.dataset.kind == "ros" ? 0 : grid.dataset.size;
+                    cell.dataset_size = grid.dataset.kind == "make_dataset" ? grid.dataset.size : 0;
                     cell.dims = dims;
                     cell.rate = rate;
                     cell.pattern = pattern;
+                    cell.mean_burst = grid.mean_burst;
                     cell.method = method;
                     cell.agent = agent;
                     cell.seed = seed;
@@ -291,11 +297,13 @@ Plan readPlan(const std::string& path) {
       cell.env = item.at("env");
       cell.quality = item.at("quality");
       cell.dataset_kind = item.at("dataset_kind");
+      cell.dataset_name = item.at("dataset_name");
       cell.dataset_size = item.at("dataset_size");
       cell.dims.count = item.at("dim_count");
       cell.dims.list = item.at("dim_list").get<std::vector<int>>();
       cell.rate = item.at("rate");
       cell.pattern = item.at("pattern");
+      cell.mean_burst = item.at("mean_burst");
       cell.method = item.at("method");
       cell.agent = item.at("agent");
       cell.seed = item.at("seed");

@@ -115,7 +115,7 @@ nlohmann::json collectResults(const Plan& plan, const nlohmann::json& run_info) 
   nlohmann::json rows = nlohmann::json::array();
   for (const Cell& cell : plan.cells) {
     nlohmann::json row = {{"cell", cell.id},       {"grid", cell.grid},     {"env", cell.env},
-                          {"quality", cell.quality}, {"dataset", cell.dataset_kind == "ros" ? "rosbag" : "make_dataset"},
+                          {"quality", cell.quality}, {"dataset", cell.dataset_kind == "ros" ? "rosbag" : cell.dataset_kind},
                           {"dim_count", cell.dims.count}, {"rate", cell.rate}, {"pattern", cell.pattern},
                           {"method", cell.method}, {"agent", cell.agent},   {"seed", cell.seed},
                           {"steps", cell.steps},   {"dataset_file", cell.dataset_file},
