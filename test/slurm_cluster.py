@@ -206,6 +206,9 @@ class SlurmCluster:
             "AccountingStorageType=accounting_storage/none",
             "JobCompType=jobcomp/none",
             "MailProg=/bin/true",
+            # Pending batch jobs are scheduled on the controller's next 1 s tick, not after the default 3 s:
+            # a 4-task array on 2 CPUs takes ~2 s instead of ~4-6 s.
+            "SchedulerParameters=batch_sched_delay=0",
             f"StateSaveLocation={d('state')}",
             f"SlurmdSpoolDir={d('spool')}",
             f"SlurmctldPidFile={self.pid_file('slurmctld')}",
