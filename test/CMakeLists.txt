@@ -183,3 +183,5 @@ corimp_pytest(check_experiment_report)  # scripts/experiment_report.py on a synt
 # ports picked at random: two such clusters run side by side, so no RUN_SERIAL). About 10 s.
 corimp_pytest(check_slurm_cluster)
 set_tests_properties(check_slurm_cluster PROPERTIES TIMEOUT 120)
+# SlurmBackend on such a cluster, with a stand-in step runner: order, retries, max_parallel, stop, errors. ~20 s.
+corimp_gtest(test_slurm_backend corimp_core)
