@@ -130,13 +130,13 @@ class SlurmRun {
       (state == StepState::Done ? done_ : failed_).insert(step.id);  // not asked to run and not done: failed
     }
     auto last_poll = Clock::now(), last_tick = Clock::now();
+    if (!monitor_.stopRequested()) submitReady();
     for (;;) {
       if (!stopping_ && monitor_.stopRequested()) beginStop();
       if (stopping_ && !killed_ && !tasks_.empty() && secondsSince(stop_started_) > kStopGraceSeconds) {
         scancel({});  // SIGTERM now, SIGKILL after the cluster's KillWait
         killed_ = true;
       }
-      if (!stopping_) submitReady();
       if (tasks_.empty()) return;  // nothing runs, and nothing more can start (or we are stopping)
 
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -148,6 +148,7 @@ class SlurmRun {
       if (secondsSince(last_poll) >= poll) {
         last_poll = Clock::now();
         pollQueue();
+        if (!stopping_) submitReady();  // what the finished tasks made ready, and retries
       }
     }
   }
