@@ -26,7 +26,7 @@ find_library(OPENBLAS_LIBRARY NAMES openblas REQUIRED)
 find_path(OPENBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas-pthread openblas REQUIRED)
 find_package(OpenMP REQUIRED)  # threads of our own GEMM (nn/sgemm.cpp)
 
-add_message_files(FILES RepairedEffort.msg TrainingProgress.msg)
+add_message_files(FILES RepairedEffort.msg TrainingProgress.msg ExperimentProgress.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
@@ -76,6 +76,9 @@ if(ROS_SOURCES)
     target_link_libraries(corimp_ros PUBLIC corimp_sim)
   endif()
   add_dependencies(corimp_ros ${PROJECT_NAME}_generate_messages_cpp)
+  # experiment_node finds run_experiment and the scripts here
+  target_compile_definitions(corimp_ros PRIVATE CORIMP_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+                             CORIMP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()
 
 # ---- nodes: ~12-line mains over one corimp_ros class each (rosrun corimp <node>) --------------------
@@ -120,6 +123,8 @@ corimp_node(sim_node)
 corimp_node(repair_monitor)
 corimp_node(train_agent_node)
 corimp_node(train_imputer_node)
+corimp_node(experiment_node)  # its steps are run_experiment processes
+add_dependencies(experiment_node run_experiment)
 
 if(CATKIN_ENABLE_TESTING)
   add_subdirectory(test)

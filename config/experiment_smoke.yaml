@@ -16,6 +16,11 @@ agent:
   eval_episodes: 2
   checkpoint_every: 100
 
+slurm:
+  mem: 1G
+  time: "00:10:00"
+  poll_seconds: 1   # the tests wait on the queue
+
 grids:
   - name: smoke
     envs: [hopper]

@@ -185,3 +185,21 @@ corimp_pytest(check_slurm_cluster)
 set_tests_properties(check_slurm_cluster PROPERTIES TIMEOUT 120)
 # SlurmBackend on such a cluster, with a stand-in step runner: order, retries, max_parallel, stop, errors. ~20 s.
 corimp_gtest(test_slurm_backend corimp_core)
+# run_experiment on the smoke preset: table, report figures, re-run, SIGKILL + --resume, a failing cell and
+# bad configs (about a minute); then the same grid through --backend slurm on a real single-node Slurm.
+corimp_pytest(check_experiment_runner)
+corimp_pytest(check_experiment_slurm)
+set_tests_properties(check_experiment_runner check_experiment_slurm PROPERTIES TIMEOUT 600)
+# experiment.launch (experiment_node) on the smoke preset, in a scratch directory emptied first: a run
+# folder that holds a run is refused without resume.
+add_executable(test_experiment_node EXCLUDE_FROM_ALL ros/test_experiment_node.cpp)
+target_link_libraries(test_experiment_node corimp_ros GTest::gtest)
+add_dependencies(tests test_experiment_node)
+add_dependencies(test_experiment_node experiment_node run_experiment)
+set(CORIMP_EXPERIMENT_LAUNCH_DIR ${CMAKE_CURRENT_BINARY_DIR}/experiment_launch)
+add_rostest(ros/experiment_node.test ARGS work:=${CORIMP_EXPERIMENT_LAUNCH_DIR} DEPENDENCIES test_experiment_node)
+add_test(NAME ros_experiment_launch_scratch COMMAND ${CMAKE_COMMAND} -E remove_directory ${CORIMP_EXPERIMENT_LAUNCH_DIR})
+set_tests_properties(ros_experiment_launch_scratch PROPERTIES FIXTURES_SETUP experiment_launch_scratch)
+string(REPLACE "/" "_" _corimp_experiment_arg "${CORIMP_EXPERIMENT_LAUNCH_DIR}")
+set_tests_properties(_ctest_corimp_rostest_experiment_node__work_${_corimp_experiment_arg}.test
+                     PROPERTIES FIXTURES_REQUIRED experiment_launch_scratch)

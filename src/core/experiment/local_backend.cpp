@@ -78,10 +78,15 @@ void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending
     if (pid > 0 && running.count(pid)) {
       const Step* step = running[pid];
       running.erase(pid);
-      const StepStatus status = readStepStatus(plan, *step);
-      if (status.state == StepState::Done) done.insert(step->id);
-      if (status.state == StepState::Failed) failed.insert(step->id);
-      if (status.state == StepState::Pending && !stopping) failed.insert(step->id);  // killed from outside
+      StepStatus status = readStepStatus(plan, *step);
+      if (status.state == StepState::Pending && !stopping) {
+        // The step process ended without a status: it could not run the tool, or was killed from outside.
+        status.state = StepState::Failed;
+        status.exit_code = exitCodeOf(wait_status);
+        status.error = "the step process ended with code " + std::to_string(status.exit_code) +
+                       " and no status (its error is on the runner's stderr)";
+      }
+      (status.state == StepState::Done ? done : failed).insert(step->id);
       monitor.stepFinished(*step, status);
       continue;
     }

@@ -1,0 +1,41 @@
+#pragma once
+// experiment_node: run_experiment as a ROS node, for labs that start everything with roslaunch. Its
+// settings are private params (launch/experiment.launch documents them); it runs the same library
+// (experiment/experiment_runner.h), writes the same run folder, and publishes corimp/ExperimentProgress.
+
+#include <ros/ros.h>
+
+#include <memory>
+
+#include "corimp/ExperimentProgress.h"
+#include "corimp/experiment/experiment_runner.h"
+#include "corimp/ros/param_reader.h"
+
+namespace corimp {
+
+class ExperimentNode {
+ public:
+  ExperimentNode(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+  /// Reads the params and checks the experiment file; false after one ROS_FATAL line if either is bad.
+  bool initialize();
+  /// Runs every pending step; false after one ROS_FATAL line if the run failed or a cell did. A Ctrl-C or
+  /// shutdown stops the steps (trainings checkpoint) and returns true: resume:=true continues.
+  bool run();
+
+ private:
+  void loadParams(ParamReader& params);
+  void publish(const experiment::Progress& progress, const std::string& event);
+
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+  experiment::RunnerOptions options_;
+  double progress_period_ = 10.0;
+  std::string topic_ = "experiment_progress";
+  ros::Publisher publisher_;
+  ExperimentProgress msg_;
+  ros::WallTime last_publish_;
+  std::unique_ptr<experiment::ExperimentRunner> runner_;
+};
+
+}  // namespace corimp

@@ -1,0 +1,27 @@
+<!-- An experiment grid as a ROS node: experiment_node runs what run_experiment runs (the same library, the same
+     run folder), with corimp/ExperimentProgress on /experiment_progress (cells and steps done, running, failed,
+     ETA, the step that just ended, done).
+       roslaunch corimp experiment.launch config:=$(rospack find corimp)/config/experiment_quick.yaml out_dir:=/data/runs/quick
+       roslaunch corimp experiment.launch config:=... out_dir:=/shared/paper backend:=slurm
+       rostopic echo /experiment_progress
+     Ctrl-C stops the running steps (trainings write their checkpoints); run again with resume:=true to continue.
+     The report: scripts/experiment_report.py OUT_DIR. -->
+<launch>
+  <arg name="config" doc="experiment file (config/experiment_*.yaml)"/>
+  <arg name="out_dir" doc="run folder: plan, cached datasets, agent runs, results.csv"/>
+  <arg name="backend" default="local" doc="local (this machine) | slurm (sbatch --array on a cluster)"/>
+  <arg name="jobs" default="0" doc="local: steps at once; 0 = one per core"/>
+  <arg name="resume" default="false" doc="continue the run in out_dir (finished steps kept, failed ones retried)"/>
+  <arg name="progress_period" default="10" doc="seconds between two progress messages while steps run"/>
+  <arg name="required" default="true" doc="end the launch when the experiment ends"/>
+
+  <node pkg="corimp" type="experiment_node" name="experiment" output="screen" required="$(arg required)"
+        clear_params="true">
+    <param name="config" value="$(arg config)"/>
+    <param name="out_dir" value="$(arg out_dir)"/>
+    <param name="backend" value="$(arg backend)"/>
+    <param name="jobs" value="$(arg jobs)"/>
+    <param name="resume" value="$(arg resume)"/>
+    <param name="progress_period" value="$(arg progress_period)"/>
+  </node>
+</launch>

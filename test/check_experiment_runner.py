@@ -1,0 +1,191 @@
+#!/usr/bin/env python3
+"""run_experiment end to end on the smoke preset (two cells: make_dataset, corrupt, CORIMP, TD3+BC, scored
+in MuJoCo): the table and every report figure appear; a re-run needs --resume and then runs nothing;
+SIGKILL to the runner while a cell trains, then --resume, gives the table of an uninterrupted run; a cell
+whose dataset path is bad is reported failed while the others finish; and every bad config (unknown key,
+env or method, rate outside [0, 1], too many dims) is one line naming the key, before anything is written."""
+import argparse
+import csv
+import glob
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+SMOKE = os.path.join(ROOT, "config", "experiment_smoke.yaml")
+# Columns that must match between two runs of the same grid (times and paths may differ).
+COMPARED = ["cell", "env", "quality", "dim_count", "dims", "rate", "pattern", "method", "agent", "seed", "steps",
+            "status", "rmse", "rmse_per_dim", "missing_entries", "final_score", "best_score"]
+
+
+def runner(args, *flags, expect=0):
+    result = subprocess.run([os.path.join(args.bin, "run_experiment"), *map(str, flags)],
+                            capture_output=True, text=True, timeout=600)
+    assert result.returncode == expect, \
+        f"run_experiment {' '.join(map(str, flags))}: exit {result.returncode}, expected {expect}\n{result.stderr}"
+    return result
+
+
+def table(out):
+    with open(os.path.join(out, "results.csv"), newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def compared(rows):
+    return [{key: row[key] for key in COMPARED} for row in rows]
+
+
+def smoke_variant(work, name, extra="", steps=300, checkpoint_every=100):
+    """The smoke preset with another update count, plus extra grids."""
+    with open(SMOKE) as f:
+        text = f.read()
+    text = text.replace("steps: 300", f"steps: {steps}").replace("checkpoint_every: 100",
+                                                                  f"checkpoint_every: {checkpoint_every}")
+    path = os.path.join(work, name + ".yaml")
+    with open(path, "w") as f:
+        f.write(text + extra)
+    return path
+
+
+def processes_using(path):
+    """pids whose command line mentions `path` (the runner and its step processes)."""
+    pids = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/cmdline", "rb") as f:
+                if path.encode() in f.read():
+                    pids.append(int(entry))
+        except OSError:
+            pass
+    return pids
+
+
+def check_smoke_and_rerun(args, w):
+    out = w("smoke")
+    runner(args, "--config", SMOKE, "--out", out)
+    rows = table(out)
+    assert [r["method"] for r in rows] == ["oracle", "corimp"], rows
+    assert all(r["status"] == "done" for r in rows), rows
+    corimp = rows[1]
+    assert float(corimp["rmse"]) > 0 and len(corimp["dims"].split(";")) == 2, corimp
+    assert all(r["final_score"] and r["best_score"] and float(r["train_hours"]) > 0 for r in rows), rows
+    assert rows[0]["commit"] and rows[0]["version"].startswith("corimp "), rows[0]
+
+    report = os.path.join(out, "report")
+    subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "experiment_report.py"), out, "--out", report,
+                    "--bin", args.bin], check=True, capture_output=True)
+    for name in ["report.md", "headline.md", "fig2_score_vs_rate.png", "fig5_dcor.png", "fig6_score_vs_rate_dims.png",
+                 "fig7_rmse_box.png", "fig8_bars.png", "fig9_pca.png"]:
+        assert os.path.getsize(os.path.join(report, name)) > 0, name
+
+    # Again: refused without --resume; with it nothing runs and the table stays.
+    again = runner(args, "--config", SMOKE, "--out", out, expect=1)
+    assert "--resume" in again.stderr and len(again.stderr.strip().splitlines()) == 1, again.stderr
+    logs = {p: os.path.getmtime(p) for p in glob.glob(os.path.join(out, "steps", "*", "log.txt"))}
+    resumed = runner(args, "--config", SMOKE, "--out", out, "--resume")
+    assert "0 to run" in resumed.stderr, resumed.stderr
+    assert logs == {p: os.path.getmtime(p) for p in logs}, "a finished step ran again"
+    assert compared(table(out)) == compared(rows)
+    print("smoke: table, report figures, re-run skips finished steps: ok")
+    return rows
+
+
+def check_kill_and_resume(args, w):
+    config = smoke_variant(args.work, "longer", steps=1500, checkpoint_every=100)
+    reference = w("reference")
+    runner(args, "--config", config, "--out", reference)
+
+    out = w("killed")
+    process = subprocess.Popen([os.path.join(args.bin, "run_experiment"), "--config", config, "--out", out],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline:  # until an agent has evaluated twice: mid-training
+        curves = glob.glob(os.path.join(out, "runs", "*", "curve.csv"))
+        if any(sum(1 for _ in open(c)) >= 3 for c in curves):
+            break
+        assert process.poll() is None, "the run ended before it could be killed"
+        time.sleep(0.05)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    deadline = time.time() + 60
+    while processes_using(out) and time.time() < deadline:
+        time.sleep(0.1)  # its steps notice the runner died, checkpoint and stop
+    assert not processes_using(out), "steps of a killed runner kept running"
+
+    runner(args, "--config", config, "--out", out, "--resume")
+    logs = "".join(open(p).read() for p in glob.glob(os.path.join(out, "steps", "train-*", "log.txt")))
+    assert "resumed" in logs, "no training resumed from its checkpoint"
+    assert compared(table(out)) == compared(table(reference)), \
+        f"killed + resumed:\n{compared(table(out))}\nuninterrupted:\n{compared(table(reference))}"
+    print("SIGKILL mid-training, then --resume: the uninterrupted table: ok")
+
+
+def check_failing_cell(args, w):
+    bad = w("no-such-dataset.hdf5")
+    config = smoke_variant(args.work, "with-bad-cell", extra=f"""
+  - name: broken
+    envs: [hopper]
+    qualities: [medium]
+    dataset: {{source: file, path: {bad}}}
+    dims: [1]
+    rates: [0.5]
+    methods: [mean]
+    agents: []
+""")
+    out = w("failing")
+    result = runner(args, "--config", config, "--out", out, expect=1)
+    rows = {r["grid"]: r for r in table(out)}
+    assert rows["broken"]["status"] == "failed" and "no-such-dataset.hdf5" in rows["broken"]["error"], rows["broken"]
+    assert rows["smoke"]["status"] == "done", rows["smoke"]
+    assert "FAILED" in result.stderr, result.stderr
+    print("a cell with a bad dataset path fails, the others finish: ok")
+
+
+def check_bad_configs(args, w):
+    with open(SMOKE) as f:
+        good = f.read()
+    cases = [
+        ("typo: 1\n", "", "'typo' is not an experiment setting"),
+        ("", ("    seeds: [0]", "    seeds: [0]\n    colour: red"), "'grids[0].colour' is not a grid setting"),
+        ("", ("envs: [hopper]", "envs: [ant]"), "'grids[0].envs' has 'ant'"),
+        ("", ("methods: [oracle, corimp]", "methods: [oracle, magic]"), "'grids[0].methods' has 'magic'"),
+        ("", ("rates: [0.5]", "rates: [1.5]"), "'grids[0].rates'"),
+        ("", ("dims: [2]", "dims: [3]"), "'grids[0].dims' drops 3 dims of hopper"),
+        ("", ("  max_epochs: 3", "  max_epoch: 3"), "'imputer.max_epoch' is not an experiment setting"),
+    ]
+    for prefix, change, expected in cases:
+        text = prefix + (good.replace(change[0], change[1]) if change else good)
+        assert not change or change[0] in good, change
+        path = os.path.join(args.work, "bad.yaml")
+        with open(path, "w") as f:
+            f.write(text)
+        out = w("bad-run")
+        result = runner(args, "--config", path, "--out", out, expect=1)
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and expected in lines[0], f"expected one line with {expected!r}, got {result.stderr!r}"
+        assert not os.path.exists(out), f"a bad config left {out}"
+    print(f"{len(cases)} bad configs: one line naming the key, nothing written: ok")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin", required=True)
+    parser.add_argument("--work", required=True)
+    args = parser.parse_args()
+    shutil.rmtree(args.work, ignore_errors=True)
+    os.makedirs(args.work)
+    w = lambda name: os.path.join(args.work, name)
+    check_bad_configs(args, w)
+    check_smoke_and_rerun(args, w)
+    check_failing_cell(args, w)
+    check_kill_and_resume(args, w)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
