@@ -2,6 +2,7 @@
 // Where steps run. A backend only launches step processes (`<runner> --out DIR --run-step ID`, see
 // step_runner.h) and learns their outcome from DIR/steps/<id>/status.json; it never runs a tool itself.
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,11 @@ class Backend {
   /// a training writes its checkpoint and the step stays pending).
   virtual void run(const Plan& plan, const std::vector<std::string>& pending, RunMonitor& monitor) = 0;
 };
+
+/// The steps of `waiting` that may start now (every dependency in `done`), trainings first (they are the
+/// long ones), then in plan order. A waiting step with a failed dependency moves to `failed`: it never runs.
+std::vector<const Step*> readySteps(const Plan& plan, std::set<std::string>& waiting, const std::set<std::string>& done,
+                                    std::set<std::string>& failed);
 
 /// How a step process is started: this executable with --out and --run-step.
 std::vector<std::string> stepCommand(const std::string& runner, const Plan& plan, const std::string& step_id);

@@ -14,7 +14,8 @@ namespace corimp::experiment {
 struct Step {
   std::string id;                    ///< unique, readable: "impute-hopper-medium-n1000000-s0-c2-p0.7-block-s0-knn"
   std::string kind;                  ///< dataset | corrupt | impute | train
-  std::string method;                ///< impute / train: the method (for time estimates)
+  std::string method;                ///< impute / train: the method
+  std::string cost_class;            ///< steps of one class take about as long: "impute/corimp/<dataset>"
   std::vector<std::string> argv;     ///< argv[0] is the tool's absolute path
   std::vector<std::string> outputs;  ///< every one exists once the step succeeded
   std::vector<std::string> deps;     ///< ids of the steps whose outputs it reads

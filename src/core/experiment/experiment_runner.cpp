@@ -66,32 +66,31 @@ std::string cpuModel() {
          (avx512 ? "yes" : "no");
 }
 
-/// Estimates how long the steps left will take from the steps measured so far (same kind and method).
+/// Estimates how long the steps left will take from the steps measured so far: those of the same class
+/// (kind, method and dataset), else of the same kind and method, else of the same kind.
 class StepClock {
  public:
-  explicit StepClock(int agent_steps) : agent_steps_(agent_steps) {}
-
   void measured(const Step& step, double seconds) {
-    auto& [sum, count] = seconds_[key(step)];
-    sum += seconds;
-    ++count;
-    auto& [kind_sum, kind_count] = seconds_[step.kind];
-    kind_sum += seconds;
-    ++kind_count;
+    for (const std::string& key : keys(step)) {
+      auto& [sum, count] = seconds_[key];
+      sum += seconds;
+      ++count;
+    }
   }
 
-  /// -1 when neither this kind of step nor any step has been measured
+  /// -1 when no step of its kind has been measured
   double estimate(const Step& step) const {
-    for (const std::string& name : {key(step), step.kind}) {
-      const auto found = seconds_.find(name);
+    for (const std::string& key : keys(step)) {
+      const auto found = seconds_.find(key);
       if (found != seconds_.end()) return found->second.first / found->second.second;
     }
     return -1.0;
   }
 
  private:
-  static std::string key(const Step& step) { return step.kind + "/" + step.method; }
-  int agent_steps_;
+  static std::vector<std::string> keys(const Step& step) {
+    return {step.cost_class, step.kind + "/" + step.method, step.kind};
+  }
   std::map<std::string, std::pair<double, int>> seconds_;
 };
 
@@ -99,9 +98,9 @@ class StepClock {
 class Monitor : public RunMonitor {
  public:
   Monitor(const Plan& plan, const nlohmann::json& run_info, int slots, const std::function<bool()>& stop,
-          const std::function<void(const Progress&)>& report, int agent_steps)
+          const std::function<void(const Progress&)>& report)
       : plan_(plan), run_info_(run_info), slots_(std::max(1, slots)), stop_(stop), report_(report),
-        clock_(agent_steps), start_(Clock::now()) {
+        start_(Clock::now()) {
     for (const Step& step : plan.steps) {
       const StepStatus status = readStepStatus(plan, step);
       if (status.state == StepState::Done) {
@@ -263,7 +262,7 @@ int ExperimentRunner::run(const std::function<bool()>& stop, const std::function
     backend = std::make_unique<LocalBackend>(options_.runner_path, options_.jobs, spec_.threads_per_job);
 
   Monitor monitor(plan_, run_info, options_.backend == "slurm" ? static_cast<int>(pending.size()) : options_.jobs,
-                  stop, report, spec_.agent.steps);
+                  stop, report);
   writeResults(plan_, run_info);
   report(monitor.progress("plan: " + std::to_string(plan_.cells.size()) + " cells, " +
                           std::to_string(plan_.steps.size()) + " steps, " + std::to_string(pending.size()) +

@@ -40,6 +40,12 @@ void requirePositive(const YamlReader& reader, const std::string& key, double va
   if (!(value > 0)) throw reader.error(key, "must be positive");
 }
 
+template <class T>
+void readPositive(YamlReader& reader, const std::string& key, T& value) {
+  reader.read(key, value);
+  requirePositive(reader, key, static_cast<double>(value));
+}
+
 /// `dims` entries: a count (2), a list of dims ([0, 3]) or "1..C-1" (every count an env allows).
 std::map<std::string, std::vector<DimsChoice>> readDims(YamlReader& grid, const std::vector<std::string>& envs,
                                                         const EnvActionDims& action_dims) {
@@ -122,8 +128,7 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
     if (!(rate >= 0.0 && rate <= 1.0)) throw grid.error("rates", "has " + std::to_string(rate) + ", outside [0, 1]");
   spec.patterns = {"block"};
   if (grid.has("patterns")) spec.patterns = readNames(grid, "patterns", kPatterns);
-  grid.read("mean_burst", spec.mean_burst);
-  requirePositive(grid, "mean_burst", spec.mean_burst);
+  readPositive(grid, "mean_burst", spec.mean_burst);
   spec.methods = readNames(grid, "methods", knownMethods());
   spec.agents = readNames(grid, "agents", kAgents, /*may_be_empty=*/true);
   if (spec.agents.empty())
@@ -152,49 +157,36 @@ ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::stri
   YamlReader top(YamlReader::load(yaml_text, source), source, "an experiment");
   top.read("name", spec.name);
   if (spec.name.empty()) throw top.error("name", "must be given (it names the run in the results)");
-  top.read("threads_per_job", spec.threads_per_job);
-  requirePositive(top, "threads_per_job", spec.threads_per_job);
+  readPositive(top, "threads_per_job", spec.threads_per_job);
 
   YamlReader imputer = top.section("imputer");
-  imputer.read("max_epochs", spec.imputer.max_epochs);
-  imputer.read("patience", spec.imputer.patience);
-  imputer.read("hidden", spec.imputer.hidden);
-  imputer.read("knn_neighbors", spec.imputer.knn_neighbors);
-  imputer.read("mice_rounds", spec.imputer.mice_rounds);
+  readPositive(imputer, "max_epochs", spec.imputer.max_epochs);
+  readPositive(imputer, "patience", spec.imputer.patience);
+  readPositive(imputer, "hidden", spec.imputer.hidden);
+  readPositive(imputer, "knn_neighbors", spec.imputer.knn_neighbors);
+  readPositive(imputer, "mice_rounds", spec.imputer.mice_rounds);
   imputer.read("context", spec.imputer.context);
   imputer.rejectUnknownKeys();
-  const ImputerSettings& fit = spec.imputer;
-  for (const auto& [key, value] : std::vector<std::pair<std::string, int>>{
-           {"max_epochs", fit.max_epochs}, {"patience", fit.patience}, {"hidden", fit.hidden},
-           {"knn_neighbors", fit.knn_neighbors}, {"mice_rounds", fit.mice_rounds}})
-    requirePositive(imputer, key, value);
   if (!contains(kContexts, spec.imputer.context))
     throw imputer.error("context", "is '" + spec.imputer.context + "', expected " + joined(kContexts, ", "));
 
   YamlReader agent = top.section("agent");
-  agent.read("steps", spec.agent.steps);
-  agent.read("eval_every", spec.agent.eval_every);
-  agent.read("eval_episodes", spec.agent.eval_episodes);
-  agent.read("checkpoint_every", spec.agent.checkpoint_every);
+  readPositive(agent, "steps", spec.agent.steps);
+  readPositive(agent, "eval_every", spec.agent.eval_every);
+  readPositive(agent, "eval_episodes", spec.agent.eval_episodes);
+  readPositive(agent, "checkpoint_every", spec.agent.checkpoint_every);
   agent.rejectUnknownKeys();
-  const AgentSettings& train = spec.agent;
-  for (const auto& [key, value] : std::vector<std::pair<std::string, int>>{
-           {"steps", train.steps}, {"eval_every", train.eval_every}, {"eval_episodes", train.eval_episodes},
-           {"checkpoint_every", train.checkpoint_every}})
-    requirePositive(agent, key, value);
 
   YamlReader slurm = top.section("slurm");
   slurm.read("partition", spec.slurm.partition);
-  slurm.read("cpus_per_task", spec.slurm.cpus_per_task);
+  readPositive(slurm, "cpus_per_task", spec.slurm.cpus_per_task);
   slurm.read("mem", spec.slurm.mem);
   slurm.read("time", spec.slurm.time);
   slurm.read("max_parallel", spec.slurm.max_parallel);
   slurm.read("retries", spec.slurm.retries);
-  slurm.read("poll_seconds", spec.slurm.poll_seconds);
+  readPositive(slurm, "poll_seconds", spec.slurm.poll_seconds);
   slurm.read("extra_args", spec.slurm.extra_args);
   slurm.rejectUnknownKeys();
-  requirePositive(slurm, "cpus_per_task", spec.slurm.cpus_per_task);
-  requirePositive(slurm, "poll_seconds", spec.slurm.poll_seconds);
   if (spec.slurm.max_parallel < 0) throw slurm.error("max_parallel", "must be 0 (no limit) or positive");
   if (spec.slurm.retries < 0) throw slurm.error("retries", "must be 0 or positive");
 

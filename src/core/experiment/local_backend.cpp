@@ -16,10 +16,6 @@
 
 namespace corimp::experiment {
 
-std::vector<std::string> stepCommand(const std::string& runner, const Plan& plan, const std::string& step_id) {
-  return {runner, "--out", plan.out_dir, "--run-step", step_id};
-}
-
 LocalBackend::LocalBackend(std::string runner, int jobs, int threads_per_job)
     : runner_(std::move(runner)), jobs_(std::max(1, jobs)), threads_per_job_(std::max(1, threads_per_job)) {}
 
@@ -45,24 +41,7 @@ void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending
       for (const auto& [pid, step] : running) kill(pid, SIGTERM);
     }
     if (!stopping) {
-      // Ready steps by priority (trainings first: they are the long ones), then in plan order.
-      std::vector<const Step*> ready;
-      for (const Step& step : plan.steps) {
-        if (!waiting.count(step.id)) continue;
-        bool blocked = false, all_done = true;
-        for (const std::string& dep : step.deps) {
-          blocked |= failed.count(dep) > 0;
-          all_done &= done.count(dep) > 0;
-        }
-        if (blocked) {
-          waiting.erase(step.id);
-          failed.insert(step.id);
-        } else if (all_done) {
-          ready.push_back(&step);
-        }
-      }
-      std::stable_sort(ready.begin(), ready.end(),
-                       [](const Step* a, const Step* b) { return a->priority > b->priority; });
+      const std::vector<const Step*> ready = readySteps(plan, waiting, done, failed);
       for (const Step* step : ready) {
         if (static_cast<int>(running.size()) >= jobs_) break;
         running[spawnProcess(stepCommand(runner_, plan, step->id), options)] = step;

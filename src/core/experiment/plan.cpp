@@ -94,7 +94,7 @@ class PlanBuilder {
                    std::to_string(grid.dataset.size), "--seed", std::to_string(grid.dataset.seed), cell.dataset_file};
     }
     step.outputs = {cell.dataset_file};
-    return add(std::move(step));
+    return add(std::move(step), cell);
   }
 
   std::string corruptStep(Cell& cell, const std::string& dataset_step) {
@@ -116,7 +116,7 @@ class PlanBuilder {
     if (cell.pattern == "burst") step.argv.insert(step.argv.end(), {"--mean-burst", formatRate(cell.mean_burst)});
     step.outputs = {cell.corrupted_file, cell.corrupt_json};
     step.deps = {dataset_step};
-    return add(std::move(step));
+    return add(std::move(step), cell);
   }
 
   std::string imputeStep(Cell& cell) {
@@ -136,7 +136,7 @@ class PlanBuilder {
     step.outputs = {cell.imputed_file, cell.impute_json};
     step.deps = {"corrupt-" + corruptionName(cell)};
     step.priority = cell.agent.empty() ? 1 : 2;  // repairs that trainings wait for first
-    return add(std::move(step));
+    return add(std::move(step), cell);
   }
 
   std::string trainStep(Cell& cell, const std::string& data) {
@@ -159,10 +159,11 @@ class PlanBuilder {
     step.outputs = {cell.agent_dir + "/summary.json"};
     step.deps = {cell.step_ids.back()};
     step.priority = 3;
-    return add(std::move(step));
+    return add(std::move(step), cell);
   }
 
-  std::string add(Step step) {
+  std::string add(Step step, const Cell& cell) {
+    step.cost_class = step.kind + "/" + step.method + "/" + cell.dataset_name;
     const std::string id = step.id;
     if (!step_index_.count(id)) {
       step_index_[id] = plan_.steps.size();
@@ -180,7 +181,7 @@ class PlanBuilder {
 };
 
 nlohmann::json toJson(const Step& step) {
-  return {{"id", step.id},     {"kind", step.kind}, {"method", step.method},    {"argv", step.argv},
+  return {{"id", step.id},     {"kind", step.kind}, {"method", step.method}, {"cost_class", step.cost_class}, {"argv", step.argv},
           {"outputs", step.outputs}, {"deps", step.deps}, {"priority", step.priority}};
 }
 
@@ -284,6 +285,7 @@ Plan readPlan(const std::string& path) {
       step.id = item.at("id");
       step.kind = item.at("kind");
       step.method = item.at("method");
+      step.cost_class = item.value("cost_class", "");
       step.argv = item.at("argv").get<std::vector<std::string>>();
       step.outputs = item.at("outputs").get<std::vector<std::string>>();
       step.deps = item.at("deps").get<std::vector<std::string>>();

@@ -156,23 +156,7 @@ class SlurmRun {
  private:
   // ---- submitting ----
   void submitReady() {
-    // Ready steps by priority (trainings first: they are the long ones), then in plan order.
-    std::vector<const Step*> ready;
-    for (const Step& step : plan_.steps) {
-      if (!waiting_.count(step.id)) continue;
-      bool blocked = false, all_done = true;
-      for (const std::string& dep : step.deps) {
-        blocked |= failed_.count(dep) > 0;
-        all_done &= done_.count(dep) > 0;
-      }
-      if (blocked) {
-        waiting_.erase(step.id);
-        failed_.insert(step.id);
-      } else if (all_done) {
-        ready.push_back(&step);
-      }
-    }
-    std::stable_sort(ready.begin(), ready.end(), [](const Step* a, const Step* b) { return a->priority > b->priority; });
+    std::vector<const Step*> ready = readySteps(plan_, waiting_, done_, failed_);
     if (settings_.max_parallel > 0) {  // at most max_parallel tasks queued at once, over all our arrays
       const std::size_t room = static_cast<std::size_t>(std::max(0, settings_.max_parallel - static_cast<int>(tasks_.size())));
       if (ready.size() > room) ready.resize(room);
