@@ -26,7 +26,7 @@ find_library(OPENBLAS_LIBRARY NAMES openblas REQUIRED)
 find_path(OPENBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas-pthread openblas REQUIRED)
 find_package(OpenMP REQUIRED)  # threads of our own GEMM (nn/sgemm.cpp)
 
-add_message_files(FILES RepairedEffort.msg TrainingProgress.msg)
+add_message_files(FILES RepairedEffort.msg StepOutcome.msg TrainingProgress.msg)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(

@@ -2,7 +2,9 @@
 # terminals, timeouts, next_observations, action_mask, infos/qpos, infos/qvel, metadata).
 #   bag_to_hdf5 a.bag b.bag -o out.hdf5 --config config/converter.yaml
 # All bags given are read together in record-time order. Unknown keys are an error.
-# This template converts the bags of launch/record_sim.launch (sim_node's HalfCheetah, config/sim.yaml).
+# This template converts the bags of launch/record_sim.launch (sim_node's HalfCheetah, config/sim.yaml) the way a
+# robot's bags are converted: resampled, actions from the command topics (record time). For a dataset equal to
+# what the env gives (make_dataset's), config/converter_sim_<env>.yaml read everything from header stamps.
 
 # Joint names, in the order of the observation columns and of infos/qpos, infos/qvel. Required.
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
@@ -15,8 +17,8 @@ rate: 20.0
 # around it, if they are at most stale_after apart (otherwise held). Defaults to zoh if unspecified.
 interpolation: zoh
 
-# header: sensor_msgs/JointState header.stamp; record: the time rosbag record received the message.
-# std_msgs/Float64 and std_msgs/Bool have no header: those topics always use record time, so with
+# header: sensor_msgs/JointState and corimp/StepOutcome header.stamp; record: the time rosbag record received
+# the message. std_msgs/Float64 and std_msgs/Bool have no header: those topics always use record time, so with
 # header, the publishers' clock must be the recorder's (both wall time, or both /clock).
 # Defaults to header if unspecified.
 time_source: header
@@ -51,6 +53,9 @@ observations:
   exclude_positions: []
   # std_msgs/Float64 topics appended to the observations, in this order. Defaults to [] if unspecified.
   extra_topics: []
+  # Clip the velocities in the observations to +-this (Gym's Hopper and Walker2d: 10); infos/qvel keeps them
+  # unclipped. 0 = no clipping. Defaults to 0 if unspecified.
+  velocity_clip: 0.0
 
 actions:
   # float64: one std_msgs/Float64 effort command topic per joint (ros_control's /<controller>/command);
@@ -67,14 +72,18 @@ actions:
   # JointState topic whose effort field holds the actions (source: joint_state_effort).
   # Defaults to observations.joint_states_topic if unspecified.
   joint_state_topic: ""
+  # source: joint_state_effort: action = effort / effort_scale, one per action joint (sim_node's efforts are
+  # gear * action: the actuators' gears give the normalised actions back). Defaults to [] (no scaling) if unspecified.
+  effort_scale: []
 
 rewards:
   # none: every reward is 0; topic: a std_msgs/Float64 topic, sampled at the row's next state (a
   # reward is published once its step is done), 0 where stale (counted as missing_rewards);
   # function: the Gym reward of one of our sim envs recomputed from the resampled joints,
   # forward_weight * d(root x)/dt + alive bonus - ctrl_cost * |clip(observed actions)|^2
-  # (a missing action entry adds no control cost; it needs root_x_joint's position in joint_states,
-  # which sim_node does not publish: it publishes the actuated joints only). Defaults to none if unspecified.
+  # (a missing action entry adds no control cost; it needs root_x_joint's position in joint_states);
+  # outcome: the reward field of episodes.outcome_topic's messages, sampled like topic's (sim_node's own
+  # reward, header-stamped). Defaults to none if unspecified.
   source: none
   # std_msgs/Float64 reward topic (source: topic). Defaults to "" if unspecified.
   topic: ""
@@ -89,9 +98,20 @@ episodes:
   # timeout (cut). Samples after it use only messages after it. "" = no such topic.
   # Defaults to "" if unspecified.
   end_topic: ""
+  # corimp/StepOutcome topic (sim_node's outcome_topic) whose messages end the episode at their header
+  # stamp when terminated or truncated: terminated alone = terminal, truncated (also with terminated) =
+  # timeout, as D4RL marks a fall on the last allowed step. Not with end_topic. "" = no such topic.
+  # Defaults to "" if unspecified.
+  outcome_topic: ""
   # Seconds without a joint state (any observation channel) after which the episode ends; the rows
   # before it end with a timeout. Up to this age observations are held. Defaults to 0.5 if unspecified.
   gap: 0.5
+  # Keep only the episodes recorded whole: from the start of the data or an episode end (end_topic or
+  # outcome_topic, one of which it needs) to the next episode end, with no sample dropped, no stale action
+  # entry and no missing reward in between. The others are left out (discarded_episodes, discarded_rows in
+  # the metadata): a recorder that lost messages costs episodes, never rows stitched across the loss.
+  # Defaults to false if unspecified.
+  whole_only: false
   # Rows per episode: every length-th row of a stream is marked as a timeout (D4RL's 1000-step
   # episodes). 0 = episodes end only by end_topic, gap or the end of the data. Defaults to 0 if unspecified.
   length: 0

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -113,6 +114,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   observations.read("velocities", config.use_velocities);
   observations.read("exclude_positions", config.exclude_positions);
   observations.read("extra_topics", config.extra_observation_topics);
+  observations.read("velocity_clip", config.velocity_clip);
   observations.rejectUnknownKeys();
 
   ConfigReader actions = top.section("actions");
@@ -122,6 +124,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   actions.read("topic_pattern", topic_pattern);
   actions.read("topics", config.action_topics);
   actions.read("joint_state_topic", config.action_joint_state_topic);
+  actions.read("effort_scale", config.effort_scale);
   actions.rejectUnknownKeys();
 
   ConfigReader rewards = top.section("rewards");
@@ -134,8 +137,10 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
 
   ConfigReader episodes = top.section("episodes");
   episodes.read("end_topic", config.episode_end_topic);
+  episodes.read("outcome_topic", config.episode_outcome_topic);
   episodes.read("gap", config.episode_gap);
   episodes.read("length", config.episode_length);
+  episodes.read("whole_only", config.episode_whole_only);
   episodes.rejectUnknownKeys();
 
   ConfigReader output = top.section("output");
@@ -153,7 +158,8 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
       {{"float64", ActionSource::Float64Topics}, {"joint_state_effort", ActionSource::JointStateEffort}});
   config.reward_source = parseChoice<RewardSource>(
       rewards, "source", reward_source,
-      {{"none", RewardSource::None}, {"topic", RewardSource::Topic}, {"function", RewardSource::Function}});
+      {{"none", RewardSource::None}, {"topic", RewardSource::Topic}, {"function", RewardSource::Function},
+       {"outcome", RewardSource::Outcome}});
 
   if (config.joints.empty()) throw top.error("joints", "must list the joint names (the observation order)");
   const auto is_joint = [&](const std::string& name) {
@@ -170,6 +176,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   requirePositive(top, "stale_after", config.stale_after);
   requirePositive(episodes, "gap", config.episode_gap);
   if (config.max_delay < 0.0) throw top.error("max_delay", "must not be negative");
+  if (config.velocity_clip < 0.0) throw observations.error("velocity_clip", "must not be negative");
   if (config.window_start < 0.0 || config.window_duration < 0.0)
     throw window.error("start", "and 'window.duration' must not be negative");
   if (config.episode_length < 0) throw episodes.error("length", "must not be negative");
@@ -190,8 +197,23 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
     config.action_topics.clear();
     if (config.action_joint_state_topic.empty()) config.action_joint_state_topic = config.joint_states_topic;
   }
+  if (!config.effort_scale.empty()) {
+    if (config.action_source != ActionSource::JointStateEffort)
+      throw actions.error("effort_scale", "is only used with source: joint_state_effort");
+    if (config.effort_scale.size() != config.action_joints.size())
+      throw actions.error("effort_scale", "lists " + std::to_string(config.effort_scale.size()) + " scales for " +
+                                              std::to_string(config.action_joints.size()) + " action joints");
+    for (double scale : config.effort_scale)
+      if (!(scale != 0.0 && std::isfinite(scale))) throw actions.error("effort_scale", "must be finite and non-zero");
+  }
   if (config.reward_source == RewardSource::Topic && config.reward_topic.empty())
     throw rewards.error("topic", "must be given with source: topic");
+  if (config.reward_source == RewardSource::Outcome && config.episode_outcome_topic.empty())
+    throw rewards.error("source", "is 'outcome', which needs episodes.outcome_topic");
+  if (config.episode_whole_only && config.episode_end_topic.empty() && config.episode_outcome_topic.empty())
+    throw episodes.error("whole_only", "needs episodes.end_topic or episodes.outcome_topic (what ends an episode)");
+  if (!config.episode_end_topic.empty() && !config.episode_outcome_topic.empty())
+    throw episodes.error("end_topic", "and 'episodes.outcome_topic' both end episodes: give one");
   if (config.reward_source == RewardSource::Function) {
     locomotionTask(config.reward_function);  // throws listing the valid names
     if (!is_joint(config.root_x_joint))

@@ -1,5 +1,6 @@
 #include "corimp/ros/bag_converter.h"
 
+#include <corimp/StepOutcome.h>
 #include <ros/serialization.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
@@ -40,6 +41,7 @@ struct ChannelLayout {
   std::vector<int> action;    ///< per action joint
   int reward = -1;            ///< the reward topic's channel
   std::vector<int> observation;  ///< the observation columns in order
+  std::vector<double> observation_limit;  ///< per observation column: clipped to ±this (infinity: not clipped)
   std::vector<ChannelRole> roles;
   std::vector<std::string> names;  ///< per channel, for messages and metadata
 
@@ -60,15 +62,20 @@ ChannelLayout makeLayout(const ConverterConfig& config) {
     layout.extra.push_back(layout.add(ChannelRole::Required, "topic:" + topic));
   for (const std::string& joint : config.action_joints)
     layout.action.push_back(layout.add(ChannelRole::Optional, "effort:" + joint));
-  if (config.reward_source == RewardSource::Topic) layout.reward = layout.add(ChannelRole::Optional, "reward");
+  if (config.reward_source == RewardSource::Topic || config.reward_source == RewardSource::Outcome)
+    layout.reward = layout.add(ChannelRole::Optional, "reward");
 
   for (size_t j = 0; j < layout.position.size(); ++j) {
     const auto& excluded = config.exclude_positions;
     if (std::find(excluded.begin(), excluded.end(), config.joints[j]) == excluded.end())
       layout.observation.push_back(layout.position[j]);
   }
+  const double unclipped = std::numeric_limits<double>::infinity();
+  layout.observation_limit.assign(layout.observation.size(), unclipped);
   layout.observation.insert(layout.observation.end(), layout.velocity.begin(), layout.velocity.end());
+  layout.observation_limit.resize(layout.observation.size(), config.velocity_clip > 0.0 ? config.velocity_clip : unclipped);
   layout.observation.insert(layout.observation.end(), layout.extra.begin(), layout.extra.end());
+  layout.observation_limit.resize(layout.observation.size(), unclipped);
   return layout;
 }
 
@@ -121,13 +128,14 @@ class GymReward {
 /// \brief Turns consecutive grid samples of a segment into D4RL rows and appends them in blocks.
 ///
 /// Row i is (sample i, action at sample i, reward, sample i+1). The last row of a block stays in
-/// memory until the next row arrives, because an episode end may still mark it terminal or timeout.
+/// memory until the next row arrives, because an episode end may still mark it terminal or timeout;
+/// with episodes.whole_only, all rows of the open segment do, until its end says whether it is kept.
 class TransitionAssembler : public SampleSink {
  public:
   TransitionAssembler(const ConverterConfig& config, const ChannelLayout& layout, DatasetWriter& writer,
                       const GymReward* gym_reward)
       : layout_(layout), writer_(writer), gym_reward_(gym_reward), episode_length_(config.episode_length),
-        stale_entries_(layout.action.size(), 0) {
+        whole_only_(config.episode_whole_only), stale_entries_(layout.action.size(), 0) {
     block_ = emptyBlock(kBlockRows);
   }
 
@@ -137,12 +145,20 @@ class TransitionAssembler : public SampleSink {
     have_previous_ = true;
   }
 
-  void endSegment(bool terminal) override {
-    if (segment_rows_ > 0) {
+  void endSegment(bool terminal, bool episode_end) override {
+    // Whole: from the data's start or an episode end to the next episode end, every sample and row complete.
+    const bool whole = segment_starts_episode_ && episode_end && !segment_incomplete_;
+    if (whole_only_ && !whole) {
+      if (segment_rows_ > 0) ++discarded_episodes_;
+      discarded_rows_ += segment_rows_;
+      block_rows_ -= static_cast<Eigen::Index>(segment_rows_);
+    } else if (segment_rows_ > 0) {
       const Eigen::Index last = block_rows_ - 1;
       block_.terminals[last] = terminal ? 1 : 0;
       block_.timeouts[last] = terminal ? 0 : 1;
     }
+    segment_starts_episode_ = episode_end;
+    segment_incomplete_ = false;
     segment_rows_ = 0;
     episode_rows_ = 0;
     have_previous_ = false;
@@ -151,14 +167,17 @@ class TransitionAssembler : public SampleSink {
   /// appends the rows still held
   void flush() {
     if (block_rows_ == 0) return;
-    if (block_rows_ < kBlockRows) block_ = shrunk(block_, block_rows_);
+    if (block_rows_ < block_.rows()) block_ = copyRows(block_, 0, block_rows_, block_rows_);
     append(block_);
     block_ = emptyBlock(kBlockRows);
+    block_rows_ = 0;
   }
 
   std::int64_t rows() const { return rows_; }
   std::int64_t episodes() const { return episodes_; }
   std::int64_t missingRewards() const { return missing_rewards_; }
+  std::int64_t discardedEpisodes() const { return discarded_episodes_; }
+  std::int64_t discardedRows() const { return discarded_rows_; }
   const std::vector<std::int64_t>& staleEntries() const { return stale_entries_; }
 
  private:
@@ -180,18 +199,28 @@ class TransitionAssembler : public SampleSink {
     return t;
   }
 
-  static Transitions shrunk(const Transitions& full, Eigen::Index rows) {
-    Transitions t;
-    t.observations = full.observations.topRows(rows);
-    t.next_observations = full.next_observations.topRows(rows);
-    t.actions = full.actions.topRows(rows);
-    t.action_mask = full.action_mask.topRows(rows);
-    t.rewards = full.rewards.head(rows);
-    t.terminals = full.terminals.head(rows);
-    t.timeouts = full.timeouts.head(rows);
-    t.qpos = full.qpos.topRows(full.qpos.rows() ? rows : 0);
-    t.qvel = full.qvel.topRows(full.qvel.rows() ? rows : 0);
+  /// rows [begin, begin + rows) of `from` at the top of a block of `capacity` rows
+  Transitions copyRows(const Transitions& from, Eigen::Index begin, Eigen::Index rows, Eigen::Index capacity) const {
+    Transitions t = emptyBlock(capacity);
+    t.observations.topRows(rows) = from.observations.middleRows(begin, rows);
+    t.next_observations.topRows(rows) = from.next_observations.middleRows(begin, rows);
+    t.actions.topRows(rows) = from.actions.middleRows(begin, rows);
+    t.action_mask.topRows(rows) = from.action_mask.middleRows(begin, rows);
+    t.rewards.head(rows) = from.rewards.segment(begin, rows);
+    t.terminals.head(rows) = from.terminals.segment(begin, rows);
+    t.timeouts.head(rows) = from.timeouts.segment(begin, rows);
+    if (t.qpos.rows()) t.qpos.topRows(rows) = from.qpos.middleRows(begin, rows);
+    if (t.qvel.rows()) t.qvel.topRows(rows) = from.qvel.middleRows(begin, rows);
     return t;
+  }
+
+  /// The block is full: append its final rows, keep the undecided ones (growing the block if they fill it).
+  void makeRoom() {
+    const Eigen::Index held = whole_only_ ? static_cast<Eigen::Index>(segment_rows_) : 0;
+    const Eigen::Index final_rows = block_rows_ - held;
+    if (final_rows > 0) append(held == 0 ? block_ : copyRows(block_, 0, final_rows, final_rows));
+    block_ = copyRows(block_, final_rows, held, std::max(kBlockRows, 2 * held));
+    block_rows_ = held;
   }
 
   void append(const Transitions& rows) {
@@ -201,26 +230,32 @@ class TransitionAssembler : public SampleSink {
   }
 
   void addRow(const GridSample& before, const GridSample& after) {
-    if (block_rows_ == kBlockRows) {  // every held row is final once another one follows
-      append(block_);
-      block_rows_ = 0;
-    }
+    if (block_rows_ == block_.rows()) makeRoom();
     const Eigen::Index r = block_rows_++;
     for (size_t c = 0; c < layout_.observation.size(); ++c) {
-      block_.observations(r, c) = static_cast<float>(before.values[layout_.observation[c]]);
-      block_.next_observations(r, c) = static_cast<float>(after.values[layout_.observation[c]]);
+      // clipped in double before the cast, as MujocoEnv::observe clips qvel
+      const double limit = layout_.observation_limit[c];
+      block_.observations(r, c) = static_cast<float>(std::clamp(before.values[layout_.observation[c]], -limit, limit));
+      block_.next_observations(r, c) =
+          static_cast<float>(std::clamp(after.values[layout_.observation[c]], -limit, limit));
     }
     for (size_t j = 0; j < layout_.action.size(); ++j) {
       const int channel = layout_.action[j];
       block_.action_mask(r, j) = before.valid[channel];
       block_.actions(r, j) = before.valid[channel] ? static_cast<float>(before.values[channel]) : 0.0f;
-      if (!before.valid[channel]) ++stale_entries_[j];
+      if (!before.valid[channel]) {
+        ++stale_entries_[j];
+        segment_incomplete_ = true;
+      }
     }
     double reward = 0.0;
     if (layout_.reward >= 0) {
       // A reward is published once the step it rewards is done: sampled at the row's next state.
       reward = after.values[layout_.reward];
-      if (!after.valid[layout_.reward]) ++missing_rewards_;
+      if (!after.valid[layout_.reward]) {
+        ++missing_rewards_;
+        segment_incomplete_ = true;
+      }
     } else if (gym_reward_) {
       reward = (*gym_reward_)(before, after, &block_.actions(r, 0), &block_.action_mask(r, 0));
     }
@@ -242,6 +277,11 @@ class TransitionAssembler : public SampleSink {
   DatasetWriter& writer_;
   const GymReward* gym_reward_;
   std::int64_t episode_length_;
+  bool whole_only_;
+  bool segment_starts_episode_ = true;  ///< the open segment began at the data's start or an episode end
+  bool segment_incomplete_ = false;     ///< one of its rows has a stale action entry or a missing reward
+  std::int64_t discarded_episodes_ = 0;
+  std::int64_t discarded_rows_ = 0;
   Transitions block_;
   Eigen::Index block_rows_ = 0;
   GridSample previous_;
@@ -264,10 +304,10 @@ void deserialize(const BagMessage& bag_message, Message& message) {
 
 /// \brief How one configured topic's messages feed the resampler.
 struct TopicHandler {
-  enum class Kind { JointStates, Float64, Bool };
+  enum class Kind { JointStates, Float64, Bool, StepOutcome };
   Kind kind = Kind::Float64;
   std::string topic;
-  std::vector<int> float_channels;           ///< Float64: every channel the value goes to
+  std::vector<int> float_channels;           ///< Float64, StepOutcome (its reward): every channel the value goes to
   std::vector<int> position_channels;        ///< JointStates: per joint (empty: positions not read)
   std::vector<int> velocity_channels;        ///< JointStates: per joint (empty: velocities not read)
   std::vector<int> effort_channels;          ///< JointStates: per action joint (empty: efforts not read)
@@ -283,6 +323,7 @@ struct TopicHandler {
     switch (kind) {
       case Kind::JointStates: return ros::message_traits::DataType<sensor_msgs::JointState>::value();
       case Kind::Bool: return ros::message_traits::DataType<std_msgs::Bool>::value();
+      case Kind::StepOutcome: return ros::message_traits::DataType<corimp::StepOutcome>::value();
       default: return ros::message_traits::DataType<std_msgs::Float64>::value();
     }
   }
@@ -290,6 +331,7 @@ struct TopicHandler {
     switch (kind) {
       case Kind::JointStates: return ros::message_traits::MD5Sum<sensor_msgs::JointState>::value();
       case Kind::Bool: return ros::message_traits::MD5Sum<std_msgs::Bool>::value();
+      case Kind::StepOutcome: return ros::message_traits::MD5Sum<corimp::StepOutcome>::value();
       default: return ros::message_traits::MD5Sum<std_msgs::Float64>::value();
     }
   }
@@ -392,6 +434,8 @@ class BagConverter::Impl {
     for (std::int64_t count : assembler.staleEntries()) report.stale_action_entries += count;
     report.missing_rewards = assembler.missingRewards();
     report.late_messages = resampler.lateMessages();
+    report.discarded_episodes = assembler.discardedEpisodes();
+    report.discarded_rows = assembler.discardedRows();
     report.metadata = provenance(report, assembler, start, end);
     writer.finish(report.metadata);
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -430,6 +474,10 @@ class BagConverter::Impl {
     if (config_.reward_source == RewardSource::Topic)
       handlerFor(config_.reward_topic, Kind::Float64).float_channels.push_back(layout_.reward);
     if (!config_.episode_end_topic.empty()) handlerFor(config_.episode_end_topic, Kind::Bool);
+    if (!config_.episode_outcome_topic.empty()) {
+      TopicHandler& outcomes = handlerFor(config_.episode_outcome_topic, Kind::StepOutcome);
+      if (config_.reward_source == RewardSource::Outcome) outcomes.float_channels.push_back(layout_.reward);
+    }
   }
 
   /// Every configured topic must be in some bag, with the type (and message definition) expected.
@@ -492,6 +540,10 @@ class BagConverter::Impl {
           deserialize(message, joint_state_);
           handleJointState(handler, message.time, resampler);
           break;
+        case TopicHandler::Kind::StepOutcome:
+          deserialize(message, outcome_);
+          handleOutcome(handler, message.time, resampler);
+          break;
       }
     } catch (const ros::serialization::StreamOverrunException&) {
       throw Error("topic '" + handler.topic + "': the message recorded at " + secondsText(message.time) +
@@ -499,14 +551,14 @@ class BagConverter::Impl {
     }
   }
 
-  void handleJointState(TopicHandler& handler, TimeNs record_time, Resampler& resampler) {
-    const sensor_msgs::JointState& state = joint_state_;
+  /// the time a stamped message is placed at (header or record time), checked to be in order on its topic
+  TimeNs stampedTime(TopicHandler& handler, const ros::Time& stamp, TimeNs record_time) const {
     TimeNs time = record_time;
     if (config_.time_source == TimeSource::Header) {
-      if (state.header.stamp.isZero())
+      if (stamp.isZero())
         throw Error("topic '" + handler.topic + "': header.stamp is 0 at record time " + secondsText(record_time) +
                     " s; the publisher does not stamp its messages, convert with time_source: record");
-      time = static_cast<TimeNs>(state.header.stamp.toNSec());
+      time = static_cast<TimeNs>(stamp.toNSec());
     }
     if (time < handler.last_time)
       throw Error("topic '" + handler.topic + "': " + (config_.time_source == TimeSource::Header ? "header" : "record") +
@@ -514,6 +566,19 @@ class BagConverter::Impl {
                   " s, record time " + secondsText(record_time) + " s); resampling needs each topic in time order" +
                   (config_.time_source == TimeSource::Header ? ", or convert with time_source: record" : ""));
     handler.last_time = time;
+    return time;
+  }
+
+  void handleOutcome(TopicHandler& handler, TimeNs record_time, Resampler& resampler) {
+    const TimeNs time = stampedTime(handler, outcome_.header.stamp, record_time);
+    for (int channel : handler.float_channels) push(resampler, channel, time, outcome_.reward);
+    // D4RL's rule: a step that reaches the time limit is a timeout, even if the robot also fell on it.
+    if (outcome_.terminated || outcome_.truncated) resampler.endEpisode(time, outcome_.terminated && !outcome_.truncated);
+  }
+
+  void handleJointState(TopicHandler& handler, TimeNs record_time, Resampler& resampler) {
+    const sensor_msgs::JointState& state = joint_state_;
+    const TimeNs time = stampedTime(handler, state.header.stamp, record_time);
     if (state.name != handler.cached_names) {
       handler.cached_names = state.name;
       handler.position_index = indexOf(handler.position_joints, state.name);
@@ -540,7 +605,8 @@ class BagConverter::Impl {
     for (size_t j = 0; j < handler.effort_channels.size(); ++j) {
       const int at = handler.effort_index[j];
       const double effort = at >= 0 && !state.effort.empty() ? state.effort[at] : std::nan("");
-      push(resampler, handler.effort_channels[j], time, effort);
+      push(resampler, handler.effort_channels[j], time,
+           config_.effort_scale.empty() ? effort : effort / config_.effort_scale[j]);
     }
   }
 
@@ -580,8 +646,8 @@ class BagConverter::Impl {
     m["rate"] = std::to_string(config_.rate);
     m["interpolation"] = toString(config_.interpolation);
     m["time_source"] = config_.time_source == TimeSource::Header
-                           ? "header (sensor_msgs/JointState header.stamp; std_msgs/Float64 and Bool have no "
-                             "header and use record time)"
+                           ? "header (sensor_msgs/JointState and corimp/StepOutcome header.stamp; std_msgs/Float64 "
+                             "and Bool have no header and use record time)"
                            : "record";
     m["stale_after"] = std::to_string(config_.stale_after);
     m["episode_gap"] = std::to_string(config_.episode_gap);
@@ -596,7 +662,11 @@ class BagConverter::Impl {
                              : "joint_state_effort: " + config_.action_joint_state_topic;
     m["reward_source"] = config_.reward_source == RewardSource::Topic      ? "topic: " + config_.reward_topic
                          : config_.reward_source == RewardSource::Function ? "function: " + config_.reward_function
+                         : config_.reward_source == RewardSource::Outcome  ? "outcome: " + config_.episode_outcome_topic
                                                                            : "none";
+    m["episode_ends"] = !config_.episode_end_topic.empty()       ? "end_topic: " + config_.episode_end_topic
+                        : !config_.episode_outcome_topic.empty() ? "outcome_topic: " + config_.episode_outcome_topic
+                                                                 : "gap and length only";
     m["messages"] = std::to_string(report.messages);
     m["rows"] = std::to_string(report.rows);
     m["episodes"] = std::to_string(report.episodes);
@@ -607,6 +677,9 @@ class BagConverter::Impl {
     m["stale_action_entries_per_joint"] = joined(per_joint);
     m["missing_rewards"] = std::to_string(report.missing_rewards);
     m["late_messages"] = std::to_string(report.late_messages);
+    m["whole_episodes_only"] = config_.episode_whole_only ? "true" : "false";
+    m["discarded_episodes"] = std::to_string(report.discarded_episodes);
+    m["discarded_rows"] = std::to_string(report.discarded_rows);
     m["converter_config"] = config_.yaml_text;
     return m;
   }
@@ -622,6 +695,7 @@ class BagConverter::Impl {
   sensor_msgs::JointState joint_state_;
   std_msgs::Float64 float_message_;
   std_msgs::Bool bool_message_;
+  corimp::StepOutcome outcome_;
 };
 
 BagConverter::BagConverter(ConverterConfig config, std::vector<std::string> bag_paths)

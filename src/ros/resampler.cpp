@@ -67,7 +67,9 @@ void Resampler::finish(SampleSink& sink) {
         end = std::min(end, channels_[c].empty() ? t0_ - 1 : channels_[c].back().time);
     emitUpTo(end, sink);
   }
-  closeSegment(!episode_ends_.empty() && episode_ends_.front().terminal, sink);
+  // an end not yet applied is at the last sample: the data ends with its episode
+  const bool episode_end = !episode_ends_.empty();
+  closeSegment(episode_end && episode_ends_.front().terminal, episode_end, sink);
   episode_ends_.clear();
 }
 
@@ -114,7 +116,7 @@ void Resampler::emitUpTo(TimeNs limit, SampleSink& sink) {
       ++next_k_;
     } else {
       // A required channel is absent until retry_at at the earliest: skip the grid points before it.
-      closeSegment(false, sink);
+      closeSegment(false, false, sink);
       const std::int64_t resume = gridIndexAtOrAfter(retry_at == kNever ? limit + 1 : retry_at);
       const std::int64_t next = std::max(next_k_ + 1, resume);
       dropped_samples_ += next - next_k_;
@@ -127,7 +129,7 @@ void Resampler::emitUpTo(TimeNs limit, SampleSink& sink) {
 }
 
 void Resampler::applyEpisodeEnd(const EpisodeEnd& end, SampleSink& sink) {
-  closeSegment(end.terminal, sink);
+  closeSegment(end.terminal, true, sink);
   boundary_ = std::max(boundary_, end.time);
   for (std::deque<Point>& points : channels_)
     while (!points.empty() && points.front().time <= boundary_) points.pop_front();
@@ -173,10 +175,10 @@ bool Resampler::sampleAt(TimeNs t, TimeNs& retry_at) {
   return complete;
 }
 
-void Resampler::closeSegment(bool terminal, SampleSink& sink) {
+void Resampler::closeSegment(bool terminal, bool episode_end, SampleSink& sink) {
   if (!segment_open_) return;
   segment_open_ = false;
-  sink.endSegment(terminal);
+  sink.endSegment(terminal, episode_end);
 }
 
 }  // namespace corimp

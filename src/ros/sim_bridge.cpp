@@ -1,9 +1,13 @@
 #include "corimp/ros/sim_bridge.h"
 
+#include <corimp/StepOutcome.h>
+
 #include <algorithm>
+#include <cmath>
 
 #include "corimp/nn/kernel.h"
 #include "corimp/rl/policy_file.h"
+#include "corimp/sim/collect_dataset.h"
 #include "corimp/sim/make_env.h"
 
 namespace corimp {
@@ -18,8 +22,13 @@ bool SimBridge::loadParams() {
   pnh_.param("real_time_factor", realTimeFactor_, 1.0);
   pnh_.param("publish_clock", publishClock_, false);
   pnh_.param("steps", steps_, 0);
+  pnh_.param("episodes", episodes_, 0);
+  pnh_.param("wait_for_subscribers", waitForSubscribers_, 0.0);
+  pnh_.param("linger", linger_, 0.0);
+  pnh_.param("queue_size", queueSize_, 10);
   pnh_.param("joint_state_topic", jointStateTopic_, std::string("joint_states"));
   pnh_.param("command_topics", commandTopics_, std::vector<std::string>());
+  pnh_.param("outcome_topic", outcomeTopic_, std::string("step_outcome"));
   pnh_.param("gait_frequency", gaitFrequency_, 1.5);
   pnh_.param("gait_amplitude", gaitAmplitude_, 0.8);
   pnh_.param("gait_noise", gaitNoise_, 0.05);
@@ -31,9 +40,11 @@ bool SimBridge::loadParams() {
     return false;
   }
   mode_ = actionMode_ == "stochastic" ? ActionMode::Stochastic : ActionMode::Deterministic;
-  if (realTimeFactor_ < 0.0 || steps_ < 0 || gaitNoise_ < 0.0) {
-    ROS_FATAL("%s: params real_time_factor (%g), steps (%d) and gait_noise (%g) must not be negative", ns.c_str(),
-              realTimeFactor_, steps_, gaitNoise_);
+  if (realTimeFactor_ < 0.0 || steps_ < 0 || episodes_ < 0 || gaitNoise_ < 0.0 || waitForSubscribers_ < 0.0 ||
+      linger_ < 0.0 || queueSize_ < 0) {
+    ROS_FATAL("%s: params real_time_factor (%g), steps (%d), episodes (%d), gait_noise (%g), wait_for_subscribers "
+              "(%g), linger (%g) and queue_size (%d) must not be negative", ns.c_str(), realTimeFactor_, steps_,
+              episodes_, gaitNoise_, waitForSubscribers_, linger_, queueSize_);
     return false;
   }
   return true;
@@ -59,7 +70,7 @@ bool SimBridge::initialize() {
       LoadedPolicy loaded = loadPolicyFile(policy_);
       checkPolicyFitsEnv(loaded, policy_, envName_, env_->observationDim(), env_->actionDim());
       policyFile_ = std::move(loaded.policy);
-      policyFile_->seedNoise(static_cast<std::uint64_t>(seed_));
+      policyFile_->seedNoise(policyNoiseSeed(static_cast<std::uint64_t>(seed_)));
     } catch (const std::exception& e) {
       ROS_FATAL("%s: param 'policy': %s", ns.c_str(), e.what());
       return false;
@@ -91,9 +102,12 @@ bool SimBridge::initialize() {
   }
   gait_ = std::make_unique<ScriptedGait>(env_->actionDim(), gaitFrequency_, gaitAmplitude_, gaitNoise_,
                                          static_cast<std::uint64_t>(seed_));
-  if (publishClock_) clockPub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
-  jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(jointStateTopic_, 10);
-  for (const std::string& topic : commandTopics_) commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
+  dtNs_ = std::llround(env_->dt() * 1e9);
+  if (publishClock_) clockPub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", queueSize_);
+  jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(jointStateTopic_, queueSize_);
+  for (const std::string& topic : commandTopics_)
+    commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, queueSize_));
+  outcomePub_ = nh_.advertise<StepOutcome>(outcomeTopic_, queueSize_);
   jointStateMsg_.position.assign(qposIndex_.size(), 0.0);
   jointStateMsg_.velocity.assign(qposIndex_.size(), 0.0);
   jointStateMsg_.effort.assign(qposIndex_.size(), 0.0);
@@ -105,8 +119,46 @@ bool SimBridge::initialize() {
   return true;
 }
 
-void SimBridge::publishStep(const VectorF& action, double simTime) {
-  const ros::Time stamp = publishClock_ ? ros::Time(simTime) : ros::Time::now();
+ros::Time SimBridge::tickTime(std::int64_t tick) const {
+  ros::Time time;
+  time.fromNSec(static_cast<std::uint64_t>((tick + 1) * dtNs_));  // /clock must not start at 0 ("no time yet")
+  return time;
+}
+
+bool SimBridge::waitForSubscribers() {
+  // what a dataset needs (the commands' values are in the JointState efforts too)
+  std::vector<ros::Publisher*> publishers{&jointStatePub_, &outcomePub_};
+  if (publishClock_) publishers.push_back(&clockPub_);
+  const auto missing = [&]() -> ros::Publisher* {
+    for (ros::Publisher* publisher : publishers)
+      if (publisher->getNumSubscribers() == 0) return publisher;
+    return nullptr;
+  };
+  // The start time goes out on /clock meanwhile: a recorder under use_sim_time waits for it.
+  rosgraph_msgs::Clock clock;
+  clock.clock = tickTime(0);
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(waitForSubscribers_);
+  for (;;) {
+    if (publishClock_) clockPub_.publish(clock);
+    if (!missing() || !ros::ok() || ros::WallTime::now() > deadline) break;
+    ros::WallDuration(0.05).sleep();
+  }
+  if (const ros::Publisher* publisher = missing()) {
+    if (ros::ok())
+      ROS_FATAL("%s: no subscriber on %s after wait_for_subscribers (%g s)", pnh_.getNamespace().c_str(),
+                publisher->getTopic().c_str(), waitForSubscribers_);
+    return false;
+  }
+  // Connected is not yet listening: give the subscribers' spinners a moment, still on the start time.
+  for (int i = 0; i < 10 && ros::ok(); ++i) {
+    if (publishClock_) clockPub_.publish(clock);
+    ros::WallDuration(0.05).sleep();
+  }
+  return ros::ok();
+}
+
+void SimBridge::publishTick(std::int64_t tick, const VectorF* action) {
+  const ros::Time stamp = publishClock_ ? tickTime(tick) : ros::Time::now();
   if (publishClock_) {
     rosgraph_msgs::Clock clock;
     clock.clock = stamp;
@@ -122,35 +174,55 @@ void SimBridge::publishStep(const VectorF& action, double simTime) {
     jointStateMsg_.position[s] = qpos[qposIndex_[s]];
     jointStateMsg_.velocity[s] = qvel[dofIndex_[s]];
     const int a = actuatorIndex_[s];
-    jointStateMsg_.effort[s] = a < 0 ? 0.0 : gear_[s] * std::clamp(static_cast<double>(action[a]), -1.0, 1.0);
+    jointStateMsg_.effort[s] =
+        a < 0 || !action ? 0.0 : gear_[s] * std::clamp(static_cast<double>((*action)[a]), -1.0, 1.0);
   }
   jointStatePub_.publish(jointStateMsg_);
+  if (!action) return;
   std_msgs::Float64 command;
   for (std::size_t j = 0; j < commandPubs_.size(); ++j) {
-    command.data = action[static_cast<Eigen::Index>(j)];
+    command.data = (*action)[static_cast<Eigen::Index>(j)];
     commandPubs_[j].publish(command);
   }
 }
 
 void SimBridge::run() {
+  if (waitForSubscribers_ > 0.0 && !waitForSubscribers()) return;
   const double dt = env_->dt();
-  std::uint64_t episode = 0;
-  VectorF observation = env_->reset(static_cast<std::uint64_t>(seed_));
+  const auto seed = static_cast<std::uint64_t>(seed_);
+  std::int64_t episode = 0;
+  VectorF observation = env_->reset(episodeResetSeed(seed, episode));
   StepResult result;
+  StepOutcome outcome;
+  std::int64_t tick = 0;
   const ros::WallTime start = ros::WallTime::now();
-  for (int k = 0; ros::ok() && (steps_ == 0 || k < steps_); ++k) {
-    const double simTime = (k + 1) * dt;  // /clock must not start at 0, which means "no time yet"
-    const VectorF& action = policyFile_ ? policyFile_->act(observation, mode_) : gait_->act(simTime);
-    publishStep(action, simTime);
+  // paces tick n to real_time_factor x real time
+  const auto pace = [&](std::int64_t n) {
+    if (realTimeFactor_ <= 0.0) return;
+    const ros::WallTime due = start + ros::WallDuration((n + 1) * dt / realTimeFactor_);
+    const ros::WallDuration wait = due - ros::WallTime::now();
+    if (wait > ros::WallDuration(0)) wait.sleep();
+  };
+  for (int k = 0; ros::ok() && (steps_ == 0 || k < steps_) && (episodes_ == 0 || episode < episodes_); ++k) {
+    const VectorF& action = policyFile_ ? policyFile_->act(observation, mode_) : gait_->act((tick + 1) * dt);
+    publishTick(tick, &action);
+    pace(tick++);
     env_->step(action, result);
-    const bool done = result.terminated || result.truncated;
-    observation = done ? env_->reset(static_cast<std::uint64_t>(seed_) + ++episode) : result.observation;
-    if (realTimeFactor_ > 0.0) {
-      const ros::WallTime due = start + ros::WallDuration((k + 1) * dt / realTimeFactor_);
-      const ros::WallDuration wait = due - ros::WallTime::now();
-      if (wait > ros::WallDuration(0)) wait.sleep();
+    outcome.header.stamp = publishClock_ ? tickTime(tick) : ros::Time::now();
+    outcome.reward = result.reward;
+    outcome.terminated = result.terminated;
+    outcome.truncated = result.truncated;
+    outcomePub_.publish(outcome);
+    if (result.terminated || result.truncated) {
+      publishTick(tick, nullptr);  // the state the episode ended in: the last transition's next state
+      pace(tick++);
+      observation = env_->reset(episodeResetSeed(seed, ++episode));
+    } else {
+      observation = result.observation;
     }
   }
+  // Published is not yet delivered: stay connected while subscribers (rosbag record) catch up.
+  if (linger_ > 0.0 && ros::ok()) ros::WallDuration(linger_).sleep();
 }
 
 }  // namespace corimp

@@ -33,6 +33,12 @@ Transitions emptyChunk(Eigen::Index rows, const MujocoEnv& env) {
 
 }  // namespace
 
+std::uint64_t policyNoiseSeed(std::uint64_t seed) { return mix(seed ^ 0x5A5A5A5Aull); }
+
+std::uint64_t episodeResetSeed(std::uint64_t seed, std::int64_t episode) {
+  return mix(seed + static_cast<std::uint64_t>(episode));
+}
+
 RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOptions& options, DatasetWriter& writer,
                                const std::function<void(std::int64_t)>& progress) {
   if (options.rows < 1) throw Error("collectRollouts: rows must be positive, got " + std::to_string(options.rows));
@@ -40,7 +46,7 @@ RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOpti
     throw Error("collectRollouts: policy dims " + std::to_string(policy->observationDim()) + "/" +
                 std::to_string(policy->actionDim()) + " do not match env " + env.name());
   }
-  if (policy != nullptr) policy->seedNoise(mix(options.seed ^ 0x5A5A5A5Aull));
+  if (policy != nullptr) policy->seedNoise(policyNoiseSeed(options.seed));
   std::mt19937_64 actionRng(mix(options.seed ^ 0xA5A5A5A5ull));
   const VectorF low = env.actionLow(), high = env.actionHigh();
   VectorF randomAction(env.actionDim());
@@ -67,7 +73,7 @@ RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOpti
   };
 
   std::int64_t episode = 0;
-  VectorF observation = env.reset(mix(options.seed + static_cast<std::uint64_t>(episode)));
+  VectorF observation = env.reset(episodeResetSeed(options.seed, episode));
   StepResult result;
   int t = 0;
   double episodeReturn = 0.0;
@@ -97,7 +103,7 @@ RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOpti
     if (++filled == kChunkRows) flush();
     if (terminal || timeout) {
       summary.episode_returns.push_back(episodeReturn);
-      observation = env.reset(mix(options.seed + static_cast<std::uint64_t>(++episode)));
+      observation = env.reset(episodeResetSeed(options.seed, ++episode));
       t = 0;
       episodeReturn = 0.0;
     } else {

@@ -16,6 +16,7 @@
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/ros/bag_converter.h"
 #include "corimp/ros/scripted_gait.h"
+#include "corimp/sim/collect_dataset.h"
 #include "corimp/sim/make_env.h"
 
 namespace corimp {
@@ -39,7 +40,7 @@ Rollout rollOut(int steps) {
   ScriptedGait gait(env->actionDim(), value("gait_frequency", 1.5), value("gait_amplitude", 0.8),
                     value("gait_noise", 0.05), seed);
   const mjModel& m = env->model();
-  env->reset(seed);
+  env->reset(episodeResetSeed(seed, 0));  // sim_node seeds its resets as make_dataset does
   Rollout rollout;
   StepResult result;
   for (int k = 0; k < steps; ++k) {

@@ -32,6 +32,7 @@ enum class RewardSource {
   None,      ///< every reward is 0
   Topic,     ///< a std_msgs/Float64 topic
   Function,  ///< the Gym reward of one of our sim envs, computed from the resampled joints
+  Outcome,   ///< the `reward` of the corimp/StepOutcome messages on episode_outcome_topic
 };
 
 /// \brief The converter's whole configuration, as loaded from YAML (times in seconds).
@@ -50,11 +51,13 @@ struct ConverterConfig {
   bool use_velocities = true;
   std::vector<std::string> exclude_positions;  ///< joints whose position is left out of observations
   std::vector<std::string> extra_observation_topics;  ///< std_msgs/Float64 topics appended to observations
+  double velocity_clip = 0.0;  ///< observations clip velocities to ±this (Gym's Hopper, Walker2d: 10); 0 = none
 
   ActionSource action_source = ActionSource::Float64Topics;
   std::vector<std::string> action_joints;  ///< actuated joints in action order (default: joints)
   std::vector<std::string> action_topics;  ///< one per action joint (Float64Topics)
   std::string action_joint_state_topic;    ///< JointStateEffort source (default: joint_states_topic)
+  std::vector<double> effort_scale;        ///< JointStateEffort: action = effort / scale, per action joint
 
   RewardSource reward_source = RewardSource::None;
   std::string reward_topic;
@@ -62,8 +65,10 @@ struct ConverterConfig {
   std::string root_x_joint = "rootx";     ///< the joint whose velocity the forward reward pays for
 
   std::string episode_end_topic;  ///< std_msgs/Bool: true = terminal, false = timeout; "" = none
+  std::string episode_outcome_topic;  ///< corimp/StepOutcome: header-stamped rewards and episode ends; "" = none
   double episode_gap = 0.5;       ///< a joint-state gap longer than this ends the episode
   std::int64_t episode_length = 0;  ///< rows per episode (timeouts); 0 = no limit
+  bool episode_whole_only = false;  ///< keep only episodes recorded whole (needs an episode-end topic)
 
   int gzip_level = 0;
   std::int64_t chunk_rows = 0;

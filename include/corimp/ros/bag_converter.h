@@ -32,6 +32,8 @@ struct ConversionReport {
   std::int64_t stale_action_entries = 0;  ///< action entries written as missing (mask 0)
   std::int64_t missing_rewards = 0;       ///< rows whose reward topic was stale (reward 0)
   std::int64_t late_messages = 0;         ///< messages that came after their time had been sampled
+  std::int64_t discarded_episodes = 0;    ///< episodes.whole_only: segments left out, not recorded whole
+  std::int64_t discarded_rows = 0;        ///< their rows
   double seconds = 0.0;
   Metadata metadata;
 };

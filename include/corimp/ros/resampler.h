@@ -42,8 +42,8 @@ class SampleSink {
   /// the next grid point of the open segment (the first one opens a segment)
   virtual void sample(const GridSample& sample) = 0;
   /// the open segment ends: `terminal` if an episode-end message said so, else a cut (gap, end topic
-  /// with "timeout", end of data)
-  virtual void endSegment(bool terminal) = 0;
+  /// with "timeout", end of data); `episode_end`: an episode-end message ended it (not a gap or the data's end)
+  virtual void endSegment(bool terminal, bool episode_end) = 0;
 };
 
 /// \brief Streams messages of N channels in, grid samples out.
@@ -93,7 +93,7 @@ class Resampler {
   void applyEpisodeEnd(const EpisodeEnd& end, SampleSink& sink);
   /// fills sample_ at time t; returns false (and when a required channel could return) if one is absent
   bool sampleAt(TimeNs t, TimeNs& retry_at);
-  void closeSegment(bool terminal, SampleSink& sink);
+  void closeSegment(bool terminal, bool episode_end, SampleSink& sink);
 
   ResamplerSettings settings_;
   std::vector<ChannelRole> roles_;

@@ -6,6 +6,8 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64.h>
 
+#include <cstdint>
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,12 +21,16 @@ namespace corimp {
 /// \brief Steps a MujocoEnv at its control rate and publishes what a ros_control robot would.
 ///
 /// The actor is a policy file (policies/<env>-{medium,expert}.h5, written by train_agent) or the built-in
-/// ScriptedGait. Per control step k (sim time (k + 1) · dt since start): /clock (if publish_clock), then
+/// ScriptedGait. Per tick n (sim time (n + 1) · dt since start): /clock (if publish_clock), then
 /// sensor_msgs/JointState on joint_state_topic with the state the action is chosen in — position and
 /// velocity of every hinge and slide joint, the root's included, and the applied torque (gear · action;
 /// 0 for unactuated joints) — then the policy's action for joint j on command_topics[j] as
-/// std_msgs/Float64 (the normalised action in [-1, 1], as a D4RL dataset holds it). Episodes restart on termination or after
-/// max_episode_steps. Runs at real_time_factor × real time (0: as fast as possible, with /clock).
+/// std_msgs/Float64 (the normalised action in [-1, 1], as a D4RL dataset holds it), then, once the env
+/// has stepped, corimp/StepOutcome on outcome_topic (reward, terminated, truncated) stamped n + 1. When an
+/// episode ends (termination or max_episode_steps), tick n + 1 publishes its final state (zero torques, no
+/// commands) and the next episode starts at n + 2: a subscriber sees every transition of every episode.
+/// Resets and policy noise are seeded as make_dataset's (collect_dataset.h), so the same seed rolls out
+/// the same episodes. Runs at real_time_factor × real time (0: as fast as possible, with /clock).
 class SimBridge {
  public:
   SimBridge(ros::NodeHandle nh, ros::NodeHandle pnh);
@@ -36,7 +42,12 @@ class SimBridge {
 
  private:
   bool loadParams();
-  void publishStep(const VectorF& action, double simTime);
+  /// waits up to wait_for_subscribers seconds for a subscriber on joint states, outcomes and /clock
+  bool waitForSubscribers();
+  /// the header stamp (and /clock) of tick n: (n + 1) · dt, in whole nanoseconds so a grid at 1 / dt hits it
+  ros::Time tickTime(std::int64_t tick) const;
+  /// the state at `tick`, with the torques of `action`, and the commands; no action: the final state
+  void publishTick(std::int64_t tick, const VectorF* action);
 
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
@@ -49,8 +60,13 @@ class SimBridge {
   double realTimeFactor_ = 1.0;
   bool publishClock_ = false;
   int steps_ = 0;
+  int episodes_ = 0;
+  double waitForSubscribers_ = 0.0;
+  double linger_ = 0.0;
+  int queueSize_ = 10;
   std::string jointStateTopic_;
   std::vector<std::string> commandTopics_;
+  std::string outcomeTopic_;
   double gaitFrequency_ = 1.5;
   double gaitAmplitude_ = 0.8;
   double gaitNoise_ = 0.05;
@@ -68,7 +84,9 @@ class SimBridge {
   ros::Publisher clockPub_;
   ros::Publisher jointStatePub_;
   std::vector<ros::Publisher> commandPubs_;
+  ros::Publisher outcomePub_;
   sensor_msgs::JointState jointStateMsg_;
+  std::int64_t dtNs_ = 0;
 };
 
 }  // namespace corimp

@@ -27,6 +27,12 @@ struct RolloutSummary {
   std::vector<double> episode_returns;     ///< returns of the episodes that ended by termination or time limit
 };
 
+/// The seed of the policy's action noise in a collection seeded with `seed`. sim_node seeds its policy and
+/// its resets (episodeResetSeed) the same way, so that it rolls out the episodes make_dataset writes.
+std::uint64_t policyNoiseSeed(std::uint64_t seed);
+/// The reset seed of episode `episode` (0, 1, ...) of a collection seeded with `seed`.
+std::uint64_t episodeResetSeed(std::uint64_t seed, std::int64_t episode);
+
 /// Appends `options.rows` rows to `writer` (whose dims must be the env's, with qpos/qvel): actions
 /// sampled from `policy` (ActionMode::Stochastic), or uniform in the action box if `policy` is null.
 /// Per row, as collect_data.py: `timeouts` when the episode reaches max_episode_steps, else

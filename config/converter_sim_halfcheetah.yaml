@@ -1,0 +1,46 @@
+# bag_to_hdf5 config for bags of sim_node's HalfCheetah recorded by launch/record_sim.launch
+# (scripts/record_sim_dataset.sh --env halfcheetah): gives the dataset the env itself gives, row for row what
+# make_dataset writes for the same policy and seed. Every key is documented in config/converter.yaml.
+#   bag_to_hdf5 sim.bag -o halfcheetah-medium-ros.hdf5 --config config/converter_sim_halfcheetah.yaml
+# Everything comes from header stamps (the sim's step times), none from the recorder's clock: the
+# observations and actions from /joint_states, the rewards and episode ends from /sim/step_outcome.
+
+# Every joint sim_node publishes, in qpos order (the root's slide and hinges first).
+joints: [rootx, rootz, rooty, bthigh, bshin, bfoot, fthigh, fshin, ffoot]
+
+# One sample per control step: 1 / dt (0.01 s x frame skip 5 = 0.05 s); sim_node stamps tick n with (n + 1) dt exactly.
+rate: 20.0
+interpolation: zoh
+time_source: header
+
+# Sim seconds a message may reach the recorder after its stamp: at real_time_factor 0 the recorder's
+# /clock can run well ahead of a topic it is still reading.
+max_delay: 10.0
+
+# Half a step: an action or reward message lost on the way shows as missing, never as the previous step's.
+stale_after: 0.025
+
+observations:
+  joint_states_topic: /joint_states
+  # Gym's observation: qpos without the root's x, then qvel.
+  exclude_positions: [rootx]
+  # Gym's HalfCheetah does not clip qvel.
+  velocity_clip: 0.0
+
+actions:
+  # The JointState's effort is gear * action, stamped with the state the action was chosen in.
+  source: joint_state_effort
+  joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
+  effort_scale: [120, 90, 60, 120, 60, 30]
+
+rewards:
+  source: outcome
+
+episodes:
+  # terminated = terminal (the robot fell), truncated = timeout (1000 steps), as make_dataset marks them.
+  outcome_topic: /sim/step_outcome
+  # Half a step: a lost joint state ends the segment there instead of being held.
+  gap: 0.025
+  # rosbag record drops messages when it falls behind (its incoming queues hold 100): an episode that lost
+  # any is left out rather than stitched together.
+  whole_only: true
