@@ -154,6 +154,8 @@ set_tests_properties(_ctest_corimp_rostest_train_launch__work_${_corimp_train_ar
 # ---- ros bags ----
 corimp_gtest(test_bag_converter  corimp_ros)
 corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors
+# record_sim.launch (sim_node + rosbag record) -> bag_to_hdf5: each kept episode is make_dataset's, bit for bit
+corimp_pytest(check_ros_dataset)
 # bag_sim.test: `rosbag record` of sim_node (launch/record_sim.launch), converted and compared with the
 # sim's own rollout. The bag path is a launch arg, which add_rostest_gtest cannot pass.
 add_executable(test_bag_sim EXCLUDE_FROM_ALL ros/test_bag_sim.cpp)

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""A dataset that came through ROS is the env's own: scripts/record_sim_dataset.py records sim_node (the committed
+hopper-medium policy, sampled actions) with rosbag record and converts the bag with bag_to_hdf5; every episode it
+keeps must be, array for array and bit for bit, the episode of make_dataset with the same seed that starts in the
+same state (sim_node seeds resets and policy noise as make_dataset does). That covers the observations (qpos
+without root x, clipped qvel), the actions (efforts / gear), the env's rewards, terminals at falls, timeouts at
+1000 steps, next_observations at episode ends (each episode's final state) and infos/qpos, infos/qvel. A bad
+request fails with one line and leaves no file."""
+import argparse
+import os
+import pathlib
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+KEYS = ("observations", "actions", "rewards", "terminals", "timeouts", "next_observations", "infos/qpos",
+        "infos/qvel", "action_mask")
+failures = []
+
+
+def check(condition, message):
+    print(("ok   " if condition else "FAIL ") + message)
+    if not condition:
+        failures.append(message)
+
+
+def episodes(f):
+    ends = np.flatnonzero(f["terminals"][:] | f["timeouts"][:])
+    return list(zip(np.concatenate([[0], ends[:-1] + 1]), ends + 1))
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bin", required=True, type=pathlib.Path)
+    parser.add_argument("--work", required=True, type=pathlib.Path)
+    args = parser.parse_args()
+    args.work.mkdir(parents=True, exist_ok=True)
+    build = args.bin.resolve().parent
+    env = dict(os.environ, BUILD_DIR=str(build))
+    ros = args.work / "hopper-ros.hdf5"
+    ros.unlink(missing_ok=True)
+    # Real time: on a loaded machine rosbag record loses messages at higher speeds (and those episodes are left out).
+    record = [sys.executable, str(ROOT / "scripts" / "record_sim_dataset.py"), "--env", "hopper", "--policy",
+              str(ROOT / "policies" / "hopper-medium.h5"), "--seed", "3", "--real-time-factor", "1"]
+    result = subprocess.run(record + ["--episodes", "3", "--out", str(ros), "--bags-dir", str(args.work / "bags")],
+                            env=env, capture_output=True, text=True)
+    print(result.stdout.strip(), result.stderr.strip())
+    check(result.returncode == 0 and ros.exists(), "record_sim_dataset.py recorded and converted 3 episodes")
+    if failures:
+        return 1
+
+    with h5py.File(ros, "r") as f:
+        kept = episodes(f)
+        rows = f["observations"].shape[0]
+        check(1 <= len(kept) <= 3, f"{len(kept)} of 3 episodes recorded whole, {rows} rows")
+        # make_dataset's same-seed rollout, long enough to hold the 3 episodes (they are at most 1000 steps)
+        made = args.work / "hopper-made.hdf5"
+        subprocess.run([str(args.bin / "make_dataset"), "--env", "hopper", "--quality", "medium", "--size", "3000",
+                        "--seed", "3", str(made)], check=True, capture_output=True)
+        with h5py.File(made, "r") as g:
+            check(f["observations"].shape[1:] == g["observations"].shape[1:] and
+                  f["actions"].shape[1:] == g["actions"].shape[1:] and
+                  f["infos/qpos"].shape[1:] == g["infos/qpos"].shape[1:],
+                  "dims are make_dataset's (observations 11, actions 3, qpos 6)")
+            for key in KEYS:
+                check(f[key].dtype == g[key].dtype, f"{key} is {g[key].dtype}, as make_dataset writes it")
+            starts = {g["observations"][a].tobytes(): (a, b) for a, b in episodes(g)}
+            for number, (a, b) in enumerate(kept):
+                match = starts.get(f["observations"][a].tobytes())
+                check(match is not None and match[1] - match[0] == b - a,
+                      f"episode {number} ({b - a} rows) starts where one of make_dataset's of that length starts")
+                if match is None:
+                    continue
+                c, d = match
+                for key in KEYS:
+                    check(np.array_equal(f[key][a:b], g[key][c:d]), f"episode {number}: {key} equal to make_dataset's")
+                ret = float(f["rewards"][a:b].sum())
+                end = "a fall (terminal)" if f["terminals"][b - 1] else "the time limit (timeout)"
+                check(f["terminals"][b - 1] != f["timeouts"][b - 1], f"episode {number} ends by {end}")
+                # the medium policy's returns: D4RL's hopper-medium episodes score about 1000-3200
+                check(500 < ret < 3500, f"episode {number}: return {ret:.1f} is a medium policy's")
+
+    # bad input: one line, exit 1, nothing written
+    bad = args.work / "never.hdf5"
+    for extra, what in ((["--episodes", "0"], "--episodes 0"), (["--episodes", "1", "--policy", "/nonexistent.h5"],
+                                                                "a missing policy")):
+        result = subprocess.run(record + extra + ["--out", str(bad)], env=env, capture_output=True, text=True)
+        check(result.returncode == 1 and len(result.stderr.strip().splitlines()) == 1 and not bad.exists(),
+              f"{what}: one line ({result.stderr.strip()}), exit 1, no file")
+    print(f"{len(failures)} failures" if failures else "all checks passed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
