@@ -1,7 +1,9 @@
 // Bags written here with the rosbag C++ API convert to hand-computed arrays: ZOH and linear
 // resampling, header vs record time, stale and NaN commands masked, episode ends by topic, gap and
-// length, several bags in time order, Gym rewards; and bad input fails with one clear message and
+// length, several bags in time order, Gym rewards, sim_node's step outcomes with whole episodes only;
+// and bad input fails with one clear message and
 // leaves no file behind.
+#include <corimp/StepOutcome.h>
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/JointState.h>
@@ -367,6 +369,60 @@ TEST_F(BagConverterTest, RewardTopicIsSampledAtTheNextState) {
   ASSERT_EQ(t.rows(), 2);
   EXPECT_EQ(t.rewards[0], 1.5f);
   EXPECT_EQ(t.rewards[1], 2.5f);
+}
+
+TEST_F(BagConverterTest, StepOutcomesGiveRewardsAndEpisodeEndsAndOnlyWholeEpisodesAreKept) {
+  // As sim_node publishes: a state per tick (effort = 2 a, 4 b; a's velocity 20), the outcome of a step
+  // stamped with the state it led to, each episode's final state. C loses its state of 1.8, D its outcome of 2.2.
+  const std::string file = path("outcomes.bag");
+  writeBag(file, [](rosbag::Bag& bag) {
+    const auto state = [&](double t) {
+      bag.write("/joint_states", at(t), jointState(t, {"a", "b"}, {t, -t}, {20.0, 1.0}, {2.0 * t, -4.0 * t}));
+    };
+    const auto outcome = [&](double t, double reward, bool terminated, bool truncated) {
+      corimp::StepOutcome message;
+      message.header.stamp = at(t);
+      message.reward = reward;
+      message.terminated = terminated;
+      message.truncated = truncated;
+      bag.write("/outcome", at(t), message);
+    };
+    state(1.0), state(1.1), outcome(1.1, 1, false, false), state(1.2), outcome(1.2, 2, true, false);  // A: fell
+    state(1.3), state(1.4), outcome(1.4, 3, false, false), state(1.5), outcome(1.5, 4, true, true);   // B: time limit
+    state(1.6), state(1.7), outcome(1.7, 5, false, false), outcome(1.8, 6, false, false);             // C
+    state(1.9), outcome(1.9, 7, false, false), state(2.0), outcome(2.0, 8, false, true);
+    state(2.1), state(2.2), state(2.3), outcome(2.3, 10, true, false);                                // D
+    state(2.4), state(2.5), outcome(2.5, 11, true, false);                                            // E
+  });
+  ConversionReport report;
+  const Transitions t = convert(R"(
+joints: [a, b]
+rate: 10
+stale_after: 0.05
+observations: {velocity_clip: 10}
+actions: {source: joint_state_effort, effort_scale: [2, -4]}
+rewards: {source: outcome}
+episodes: {outcome_topic: /outcome, whole_only: true, gap: 0.05}
+)", {file}, &report);
+  // A (1.0 1.1 | 1.1 1.2 terminal), B (1.3 1.4 | 1.4 1.5 timeout: a fall on the last step is a timeout), E (2.4 2.5)
+  ASSERT_EQ(t.rows(), 5);
+  const float first[] = {1.0f, 1.1f, 1.3f, 1.4f, 2.4f};
+  const float rewards[] = {1, 2, 3, 4, 11};
+  for (int r = 0; r < 5; ++r) {
+    EXPECT_FLOAT_EQ(t.observations(r, 0), first[r]);
+    EXPECT_FLOAT_EQ(t.next_observations(r, 0), first[r] + 0.1f);
+    EXPECT_EQ(t.observations(r, 2), 10.0f);  // a's velocity, clipped
+    EXPECT_EQ(t.qvel(r, 0), 20.0f);          // not in infos/qvel
+    EXPECT_FLOAT_EQ(t.actions(r, 0), first[r]);
+    EXPECT_FLOAT_EQ(t.actions(r, 1), first[r]);
+    EXPECT_EQ(t.rewards[r], rewards[r]);
+  }
+  EXPECT_EQ(t.terminals.cast<int>(), (Eigen::Matrix<int, 5, 1>() << 0, 1, 0, 0, 1).finished());
+  EXPECT_EQ(t.timeouts.cast<int>(), (Eigen::Matrix<int, 5, 1>() << 0, 0, 0, 1, 0).finished());
+  // C is two segments either side of its gap, D lacks a reward
+  EXPECT_EQ(report.discarded_episodes, 3);
+  EXPECT_EQ(report.discarded_rows, 4);
+  EXPECT_EQ(report.episodes, 3);
 }
 
 TEST_F(BagConverterTest, GymRewardFunctionMatchesHalfCheetahsFormula) {
