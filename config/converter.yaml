@@ -122,3 +122,7 @@ output:
   # Rows per HDF5 chunk (rows are appended chunk by chunk); 0 = about 512 KiB per chunk.
   # Defaults to 0 if unspecified.
   chunk_rows: 0
+  # Attributes added to the output's metadata as given, e.g. {env: hopper} so that dataset_info gives the
+  # D4RL-normalised return; a key the converter writes itself (rows, episodes, ...) is an error.
+  # Defaults to {} if unspecified.
+  metadata: {}

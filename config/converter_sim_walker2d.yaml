@@ -1,5 +1,5 @@
 # bag_to_hdf5 config for bags of sim_node's Walker2d recorded by launch/record_sim.launch
-# (scripts/record_sim_dataset.sh --env walker2d): gives the dataset the env itself gives, row for row what
+# (scripts/record_sim_dataset.py --env walker2d): gives the dataset the env itself gives, row for row what
 # make_dataset writes for the same policy and seed. Every key is documented in config/converter.yaml.
 #   bag_to_hdf5 sim.bag -o walker2d-medium-ros.hdf5 --config config/converter_sim_walker2d.yaml
 # Everything comes from header stamps (the sim's step times), none from the recorder's clock: the
@@ -45,3 +45,7 @@ episodes:
   # rosbag record drops messages when it falls behind (its incoming queues hold 100): an episode that lost
   # any is left out rather than stitched together.
   whole_only: true
+
+output:
+  # what the data is, as make_dataset says it (dataset_info scores the episodes for env)
+  metadata: {env: walker2d, generator: "sim_node via rosbag record (scripts/record_sim_dataset.py)"}

@@ -403,6 +403,7 @@ observations: {velocity_clip: 10}
 actions: {source: joint_state_effort, effort_scale: [2, -4]}
 rewards: {source: outcome}
 episodes: {outcome_topic: /outcome, whole_only: true, gap: 0.05}
+output: {metadata: {env: hopper}}
 )", {file}, &report);
   // A (1.0 1.1 | 1.1 1.2 terminal), B (1.3 1.4 | 1.4 1.5 timeout: a fall on the last step is a timeout), E (2.4 2.5)
   ASSERT_EQ(t.rows(), 5);
@@ -423,6 +424,12 @@ episodes: {outcome_topic: /outcome, whole_only: true, gap: 0.05}
   EXPECT_EQ(report.discarded_episodes, 3);
   EXPECT_EQ(report.discarded_rows, 4);
   EXPECT_EQ(report.episodes, 3);
+  EXPECT_EQ(t.metadata.at("env"), "hopper");
+}
+
+TEST_F(BagConverterTest, MetadataKeyOfTheConvertersOwn) {
+  expectFailure(std::string(kBaseConfig) + "output: {metadata: {rows: '3'}}\n", {irregularBag("irregular.bag")},
+                "output.metadata: 'rows' is written by the converter itself");
 }
 
 TEST_F(BagConverterTest, GymRewardFunctionMatchesHalfCheetahsFormula) {

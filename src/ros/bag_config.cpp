@@ -146,6 +146,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   ConfigReader output = top.section("output");
   output.read("gzip", config.gzip_level);
   output.read("chunk_rows", config.chunk_rows);
+  output.read("metadata", config.metadata);
   output.rejectUnknownKeys();
   top.rejectUnknownKeys();
 

@@ -681,6 +681,9 @@ class BagConverter::Impl {
     m["discarded_episodes"] = std::to_string(report.discarded_episodes);
     m["discarded_rows"] = std::to_string(report.discarded_rows);
     m["converter_config"] = config_.yaml_text;
+    for (const auto& [key, value] : config_.metadata)
+      if (!m.emplace(key, value).second)
+        throw Error("output.metadata: '" + key + "' is written by the converter itself; choose another key");
     return m;
   }
 

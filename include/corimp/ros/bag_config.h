@@ -4,6 +4,7 @@
 // template documents each one.
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,7 @@ struct ConverterConfig {
 
   int gzip_level = 0;
   std::int64_t chunk_rows = 0;
+  std::map<std::string, std::string> metadata;  ///< attributes added to the output's metadata as given
 
   std::string yaml_text;  ///< the configuration as given, for the output's provenance
 };
