@@ -119,7 +119,10 @@ def main():
     parser.add_argument("--bags-dir", type=pathlib.Path, help="keep the bag, sim config and logs here "
                                                                 "(default: a temporary directory, removed)")
     parser.add_argument("--real-time-factor", type=float, default=0.0,
-                        help="sim speed relative to wall time (default: 0 = as fast as possible)")
+                        help="sim speed relative to wall time (default: 0 = as fast as possible). On a loaded "
+                             "machine rosbag record falls behind at full speed and loses messages in most episodes "
+                             "(measured with every core busy: hopper at 0 lost some in each of 3 episodes, at 1 "
+                             "and 2 none in 250)")
     parser.add_argument("--sim-prefix", default="chrt --idle 0",
                         help="launch-prefix of sim_node (default: %(default)s, so that rosbag record, whose "
                              "incoming queues hold 100 messages, runs before the sim gets further ahead)")
