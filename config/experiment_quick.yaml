@@ -10,6 +10,9 @@
 #   fig8: TD3+BC on the three medium datasets (1M rows each) with 2 dims missing at rate 0.7, for every method
 #         (oracle = complete data, zero, mean, mice = the paper's LR, knn, corimp, corimp_ctx = ours, discard).
 #   fig7: the RMSE of every imputer over rates 0.1-0.9 (2 dims), on 100k-row datasets (RMSE only, no agent).
+#   ros:  the design card as one row: hopper-medium recorded through ROS (sim_node -> rosbag record ->
+#         bag_to_hdf5), corrupted, repaired and scored like the others; ros_twin is make_dataset's file of the
+#         same policy, seed and rows, whose oracle score the ROS dataset's is compared with.
 # Smaller than the paper in two places, both measured: TD3+BC runs 50k updates instead of 1M (the score is the
 # mean of the evaluations at 30k-50k; by then behaviour cloning has shaped the policy, which is where
 # zero-filled actions do their harm), and the learned imputers stop after at most 20 epochs (on 1M rows an epoch
@@ -54,4 +57,28 @@ grids:
     patterns: [block]
     methods: [zero, mean, mice, knn, corimp, corimp_ctx]
     agents: []
+    seeds: [0]
+
+  - name: ros
+    envs: [hopper]
+    qualities: [medium]
+    # 100 episodes at twice real time: ~53k rows in ~4 min (faster than that, rosbag record drops messages)
+    dataset: {source: ros, episodes: 100, seed: 0, real_time_factor: 2}
+    dims: [2]
+    rates: [0.7]
+    patterns: [block]
+    methods: [oracle, corimp_ctx]
+    agents: [td3bc]
+    seeds: [0]
+
+  - name: ros_twin
+    envs: [hopper]
+    qualities: [medium]
+    # make_dataset's first 100 hopper-medium episodes at seed 0 end at row 53,024: the rows the ROS recording holds
+    dataset: {source: make_dataset, size: 53024, seed: 0}
+    dims: [2]
+    rates: [0.7]
+    patterns: [block]
+    methods: [oracle]
+    agents: [td3bc]
     seeds: [0]

@@ -38,6 +38,7 @@ COLOR = {"oracle": "black", "zero": "tab:blue", "mean": "tab:green", "mice": "ta
          "corimp": "tab:red", "corimp_ctx": "tab:brown", "discard": "tab:gray"}
 ENVS = ["halfcheetah", "walker2d", "hopper"]  # the paper's row order
 QUALITIES = ["medium", "medium-expert", "expert", "random"]
+D4RL_ROWS = 1000000  # rows per policy of D4RL's datasets (medium-expert: two such halves)
 AGENT_NAME = {"td3bc": "TD3+BC", "iql": "IQL"}
 # Table number -> (agent, what varies, the fixed setting), as in the paper.
 TABLES = {1: ("td3bc", "rate", ("dim_count", 2)), 2: ("iql", "rate", ("dim_count", 2)),
@@ -62,8 +63,16 @@ def parse_row(row, line, path):
         cell["rate"] = round(cell["rate"], 6)  # "0.7" and "0.70000001" are the same grid point
     cell["dims"] = [int(d) for d in row["dims"].split(";") if d.strip()]
     cell["rmse_per_dim"] = [float(v) for v in row["rmse_per_dim"].split(";") if v.strip()]
-    # rosbag-recorded data is its own dataset: it never shares a row (or a paper number) with make_dataset's
-    cell["label"] = f"{row['env']}-{row['quality']}" + (" (rosbag)" if row["dataset"] == "rosbag" else "")
+    # Only D4RL-sized make_dataset data is the paper's dataset; rosbag-recorded data and other sizes are
+    # datasets of their own: they never share a row (or a paper number) with it.
+    cell["label"] = f"{row['env']}-{row['quality']}"
+    size = row.get("dataset_size", "").strip()
+    if row["dataset"] == "rosbag":
+        cell["label"] += " (rosbag)"
+    elif row["dataset"] == "make_dataset" and size and int(float(size)) != D4RL_ROWS:
+        cell["label"] += f" ({int(float(size)):,} rows)"
+    elif row["dataset"] == "file":
+        cell["label"] += f" ({os.path.basename(row['dataset_file'])})"
     cell["scored"] = row["status"] == "done" and bool(row["agent"]) and cell["final_score"] is not None
     return cell
 
@@ -130,7 +139,7 @@ def missing_line(cells):
 def label_order(labels):
     def key(label):
         env, _, rest = label.partition("-")
-        quality = rest.replace(" (rosbag)", "")
+        quality = rest.split(" (")[0]
         return (QUALITIES.index(quality) if quality in QUALITIES else 9, ENVS.index(env) if env in ENVS else 9, label)
     return sorted(labels, key=key)
 

@@ -21,6 +21,7 @@ struct DatasetSource {
   std::string path;                   ///< file: the dataset
   int size = 1000000;                 ///< rows per policy (make_dataset --size)
   int episodes = 0;                   ///< ros: episodes recorded (1000 steps at most each)
+  double real_time_factor = 2.0;      ///< ros: sim speed; faster than rosbag record keeps up with loses episodes
   unsigned seed = 0;                  ///< seed of the rollouts; fixed across cell seeds, as D4RL's files are
 };
 

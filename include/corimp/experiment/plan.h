@@ -56,7 +56,7 @@ struct Plan {
 /// Where the tools are.
 struct ToolPaths {
   std::string bin_dir;      ///< make_dataset, corrupt_dataset, impute_dataset, train_agent
-  std::string scripts_dir;  ///< record_sim_dataset.sh
+  std::string scripts_dir;  ///< record_sim_dataset.py
   std::string policies_dir; ///< <env>-<quality>.h5 for ros datasets
 };
 

@@ -106,6 +106,7 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
   dataset.read("episodes", spec.dataset.episodes);
   dataset.read("seed", spec.dataset.seed);
   dataset.read("path", spec.dataset.path);
+  readPositive(dataset, "real_time_factor", spec.dataset.real_time_factor);
   dataset.rejectUnknownKeys();
   if (spec.dataset.kind != "make_dataset" && spec.dataset.kind != "ros" && spec.dataset.kind != "file")
     throw dataset.error("source", "is '" + spec.dataset.kind + "', expected make_dataset, ros or file");

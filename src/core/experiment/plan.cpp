@@ -85,15 +85,18 @@ class PlanBuilder {
       cell.dataset_file = std::filesystem::absolute(grid.dataset.path).lexically_normal().string();
       step.argv = {tools_.bin_dir + "/dataset_info", cell.dataset_file};
     } else if (grid.dataset.kind == "ros") {
-      step.argv = {tools_.scripts_dir + "/record_sim_dataset.sh", "--env", cell.env, "--policy",
+      // sim_node -> rosbag record -> bag_to_hdf5, with the build's nodes (BUILD_DIR: the bin folder's parent)
+      step.argv = {"/usr/bin/env", "BUILD_DIR=" + std::filesystem::path(tools_.bin_dir).parent_path().string(),
+                   "/usr/bin/python3", tools_.scripts_dir + "/record_sim_dataset.py", "--env", cell.env, "--policy",
                    tools_.policies_dir + "/" + cell.env + "-" + cell.quality + ".h5", "--episodes",
-                   std::to_string(grid.dataset.episodes), "--seed", std::to_string(grid.dataset.seed), "--out",
-                   cell.dataset_file};
+                   std::to_string(grid.dataset.episodes), "--seed", std::to_string(grid.dataset.seed),
+                   "--real-time-factor", formatRate(grid.dataset.real_time_factor), "--out", cell.dataset_file};
     } else {
       step.argv = {tools_.bin_dir + "/make_dataset", "--env", cell.env, "--quality", cell.quality, "--size",
                    std::to_string(grid.dataset.size), "--seed", std::to_string(grid.dataset.seed), cell.dataset_file};
     }
     step.outputs = {cell.dataset_file};
+    step.priority = 4;  // datasets and corruptions first: every longer step waits on them
     return add(std::move(step), cell);
   }
 
@@ -116,6 +119,7 @@ class PlanBuilder {
     if (cell.pattern == "burst") step.argv.insert(step.argv.end(), {"--mean-burst", formatRate(cell.mean_burst)});
     step.outputs = {cell.corrupted_file, cell.corrupt_json};
     step.deps = {dataset_step};
+    step.priority = 4;
     return add(std::move(step), cell);
   }
 

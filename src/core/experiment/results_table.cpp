@@ -103,7 +103,7 @@ void writeAtomically(const std::string& path, Write write) {
 
 const std::vector<std::string>& resultColumns() {
   static const std::vector<std::string> columns = {
-      "cell",          "grid",           "env",          "quality",       "dataset",     "dim_count",
+      "cell",          "grid",           "env",          "quality",       "dataset",     "dataset_size", "dim_count",
       "dims",          "rate",           "pattern",      "method",        "agent",       "seed",
       "steps",         "status",         "error",        "rmse",          "rmse_per_dim", "missing_entries",
       "impute_seconds", "final_score",   "best_score",   "train_hours",   "dataset_file", "corrupted_file",
@@ -116,6 +116,7 @@ nlohmann::json collectResults(const Plan& plan, const nlohmann::json& run_info) 
   for (const Cell& cell : plan.cells) {
     nlohmann::json row = {{"cell", cell.id},       {"grid", cell.grid},     {"env", cell.env},
                           {"quality", cell.quality}, {"dataset", cell.dataset_kind == "ros" ? "rosbag" : cell.dataset_kind},
+                          {"dataset_size", cell.dataset_size},
                           {"dim_count", cell.dims.count}, {"rate", cell.rate}, {"pattern", cell.pattern},
                           {"method", cell.method}, {"agent", cell.agent},   {"seed", cell.seed},
                           {"steps", cell.steps},   {"dataset_file", cell.dataset_file},
