@@ -2,9 +2,9 @@
 # imputer repairs, at the scale one 2-core machine affords in under two hours.
 #   build/bin/run_experiment --config config/experiment_quick.yaml --out runs/quick
 #   scripts/experiment_report.py runs/quick --out runs/quick/report
-# Measured on an AMD EPYC Zen 5 (AVX-512 kernel, 2 cores, 2 jobs of 1 thread): see docs/results/quick/README.md
-# for the wall time. An AVX2-only Zen 2 runs the RL updates and CORIMP fits about 1.5-1.7x slower
-# (bench/RESULTS.md), so expect up to ~2 hours there.
+# Measured on an AMD EPYC Zen 5 (AVX-512 kernel, 2 cores, 2 jobs of 1 thread): 81 min (9,127 s of step
+# processes; docs/results/quick/README.md). An AVX2-only Zen 2 runs the RL updates ~1.7x slower
+# (bench/RESULTS.md), about 2.2 h in all: there, agent.steps 40000 keeps it within two hours.
 #
 # What it answers (the paper's Fig. 8 and Fig. 7 questions):
 #   fig8: TD3+BC on the three medium datasets (1M rows each) with 2 dims missing at rate 0.7, for every method

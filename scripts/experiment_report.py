@@ -117,10 +117,14 @@ def score_groups(cells, **where):
 
 def oracle_scores(cells, agent):
     """The oracle trains on the complete data, so one oracle serves every rate and dim count of a dataset."""
-    groups = defaultdict(list)
+    # Each (dataset, seed) once: the oracle cells of every rate and dim count are rows of one training.
+    by_seed = {}
     for c in cells:
         if c["scored"] and c["method"] == "oracle" and c["agent"] == agent:
-            groups[c["label"]].append(c["final_score"])
+            by_seed[(c["label"], c["seed"])] = c["final_score"]
+    groups = defaultdict(list)
+    for (label, _), score in by_seed.items():
+        groups[label].append(score)
     return {label: stats(v) for label, v in groups.items()}
 
 
@@ -171,7 +175,8 @@ class Paper:
 
 
 def fmt(s, bold=False, paper=None):
-    text = "–" if s is None else f"{s[0]:.2f} ± {s[1]:.2f}"
+    # one seed has no spread to show
+    text = "–" if s is None else f"{s[0]:.2f}" if s[2] == 1 else f"{s[0]:.2f} ± {s[1]:.2f}"
     if bold and s is not None:
         text = f"**{text}**"
     if s is not None and paper is not None:

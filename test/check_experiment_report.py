@@ -155,15 +155,16 @@ def check_full(args, w):
     print("ok   Table 1 row:", " | ".join(row))
     # Table 2 (IQL) holds its own oracle; Table 3 (rate 0.5) the 3-dim row with Table 3's paper number.
     col2 = dict(zip(table_row(text, 2, "| Dataset"), table_row(text, 2, "| halfcheetah-medium | 0.7")))
-    assert col2["Oracle"] == "47.00 ± 0.00 (48.30)" and col2["CORIMP"] == "**44.00 ± 0.00** (45.17)", col2
+    # one seed: the mean alone (no spread to show)
+    assert col2["Oracle"] == "47.00 (48.30)" and col2["CORIMP"] == "**44.00** (45.17)", col2
     assert col2["Rel. % CORIMP"] == f"{100 * 44 / 47:.2f}% (93.52%)", col2
     col3 = dict(zip(table_row(text, 3, "| Dataset"), table_row(text, 3, "| halfcheetah-medium | 3")))
     assert col3["Zero"] == "**12.00 ± 2.00** (17.02)" and col3["Oracle"] == f"{pm(scores['oracle'])} (48.30)", col3
     assert "No scored cells of this table" in text.split("### Table 4:")[1].split("###")[0]
     bag = dict(zip(table_row(text, 1, "| Dataset"), table_row(text, 1, "| walker2d-medium (rosbag) | 0.7")))
-    assert bag["CORIMP"] == "**20.00 ± 0.00**" and bag["Oracle"] == "–", bag
+    assert bag["CORIMP"] == "**20.00**" and bag["Oracle"] == "–", bag
     burst = text.split("### Table 1 (burst masking):")[1].split("###")[0]
-    assert "| halfcheetah-medium | 0.7 | 48.00 ± 1.63 | **30.00 ± 0.00** | 62.50% |" in burst, burst
+    assert "| halfcheetah-medium | 0.7 | 48.00 ± 1.63 | **30.00** | 62.50% |" in burst, burst
     print("ok   Tables 2-3: IQL oracle and rate-0.5 dims rows with the paper's numbers; Table 4 says it is empty")
 
     # Missing cells: listed with their error, and named under the tables they belong to.

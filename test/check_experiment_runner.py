@@ -2,7 +2,8 @@
 """run_experiment end to end on the smoke preset (two cells: make_dataset, corrupt, CORIMP, TD3+BC, scored
 in MuJoCo): the table and every report figure appear; a re-run needs --resume and then runs nothing;
 SIGKILL to the runner while a cell trains, then --resume, gives the table of an uninterrupted run; a cell
-whose dataset path is bad is reported failed while the others finish; and every bad config (unknown key,
+whose dataset path is bad is reported failed while the others finish; --dry-run counts the paper
+preset's cells and writes nothing; and every bad config (unknown key,
 env or method, rate outside [0, 1], too many dims) is one line naming the key, before anything is written."""
 import argparse
 import csv
@@ -173,6 +174,15 @@ def check_bad_configs(args, w):
     print(f"{len(cases)} bad configs: one line naming the key, nothing written: ok")
 
 
+def check_dry_run(args, w):
+    out = w("paper")
+    result = runner(args, "--config", os.path.join(ROOT, "config", "experiment_paper.yaml"), "--out", out, "--dry-run")
+    # 3 envs x 2 qualities; 2 dims x 5 rates and rate 0.5 x 1..C-1 dims (one shared); 8 methods, 2 agents, 3 seeds
+    assert "paper: 2304 cells" in result.stdout and "2052 train" in result.stdout, result.stdout
+    assert not os.path.exists(out), "--dry-run wrote the run folder"
+    print("--dry-run on the paper preset: 2304 cells, 2052 trainings, nothing written: ok")
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--bin", required=True)
@@ -182,6 +192,7 @@ def main():
     os.makedirs(args.work)
     w = lambda name: os.path.join(args.work, name)
     check_bad_configs(args, w)
+    check_dry_run(args, w)
     check_smoke_and_rerun(args, w)
     check_failing_cell(args, w)
     check_kill_and_resume(args, w)

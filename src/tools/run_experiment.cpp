@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
                "run_experiment"};
   corimp::experiment::RunnerOptions options;
   std::string step;
-  bool quiet = false;
+  bool quiet = false, dry_run = false;
   app.add_option("--config", options.config_path, "experiment file (config/experiment_*.yaml)")->check(CLI::ExistingFile);
   app.add_option("--out", options.out_dir, "run folder: plan, cached data, agent runs, results.csv")->required();
   app.add_option("--backend", options.backend, "local (this machine) or slurm (sbatch --array)")
@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", options.jobs, "local: steps run at once (default: one per core)")->check(CLI::NonNegativeNumber);
   app.add_flag("--resume", options.resume, "continue the run in --out: finished steps are kept, failed ones retried");
   app.add_flag("--quiet", quiet, "no progress lines on stderr");
+  app.add_flag("--dry-run", dry_run, "check the config, print what would run, write nothing");
   app.add_option("--run-step", step, "(what backends launch) run one step of the plan in --out")->group("");
   return corimp::tools::runTool(app, argc, argv, [&] {
     if (!step.empty()) {
@@ -53,7 +54,12 @@ int main(int argc, char** argv) {
     options.runner_path = corimp::experiment::selfExecutable();
     options.source_dir = CORIMP_SOURCE_DIR;
     options.envs = envActionDims();
+    if (dry_run) options.resume = true;  // looking at a run folder changes nothing in it
     corimp::experiment::ExperimentRunner runner(options);
+    if (dry_run) {
+      std::cout << runner.describePlan() << std::endl;
+      return;
+    }
     std::signal(SIGINT, requestStop);
     std::signal(SIGTERM, requestStop);
     const int code = runner.run([] { return g_stop != 0; },

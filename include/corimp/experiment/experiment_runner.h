@@ -41,6 +41,8 @@ class ExperimentRunner {
   int run(const std::function<bool()>& stop, const std::function<void(const Progress&)>& report);
 
   const Plan& plan() const { return plan_; }
+  /// "paper: 2304 cells, 3066 steps, 3066 to run (6 dataset, 144 corrupt, 864 impute, 2052 train of 1000000 updates)"
+  std::string describePlan() const;
   /// "cells 5/24 done, 0 failed · steps 20/71 done, 2 running · 12 min elapsed, ETA 45 min"
   static std::string describe(const Progress& progress);
 

@@ -279,6 +279,26 @@ int ExperimentRunner::run(const std::function<bool()>& stop, const std::function
   return last.cells_done == last.cells_total ? 0 : 1;
 }
 
+std::string ExperimentRunner::describePlan() const {
+  std::map<std::string, int> pending;
+  int total_pending = 0;
+  for (const Step& step : plan_.steps)
+    if (readStepStatus(plan_, step).state != StepState::Done) {
+      ++pending[step.kind];
+      ++total_pending;
+    }
+  std::ostringstream text;
+  text << plan_.name << ": " << plan_.cells.size() << " cells, " << plan_.steps.size() << " steps, " << total_pending
+       << " to run (";
+  bool first = true;
+  for (const char* kind : {"dataset", "corrupt", "impute", "train"}) {
+    text << (first ? "" : ", ") << pending[kind] << " " << kind;
+    first = false;
+  }
+  text << " of " << spec_.agent.steps << " updates) in " << options_.out_dir;
+  return text.str();
+}
+
 std::string ExperimentRunner::describe(const Progress& p) {
   std::ostringstream text;
   text << "cells " << p.cells_done << "/" << p.cells_total << " done, " << p.cells_failed << " failed · steps "
