@@ -184,38 +184,14 @@ class PlanBuilder {
   std::set<std::string> cell_ids_;
 };
 
-nlohmann::json toJson(const Step& step) {
-  return {{"id", step.id},     {"kind", step.kind}, {"method", step.method}, {"cost_class", step.cost_class}, {"argv", step.argv},
-          {"outputs", step.outputs}, {"deps", step.deps}, {"priority", step.priority}};
-}
-
-nlohmann::json toJson(const Cell& cell) {
-  return {{"id", cell.id},
-          {"grid", cell.grid},
-          {"env", cell.env},
-          {"quality", cell.quality},
-          {"dataset_kind", cell.dataset_kind},
-          {"dataset_name", cell.dataset_name},
-          {"dataset_size", cell.dataset_size},
-          {"dim_count", cell.dims.count},
-          {"dim_list", cell.dims.list},
-          {"rate", cell.rate},
-          {"pattern", cell.pattern},
-          {"mean_burst", cell.mean_burst},
-          {"method", cell.method},
-          {"agent", cell.agent},
-          {"seed", cell.seed},
-          {"steps", cell.steps},
-          {"step_ids", cell.step_ids},
-          {"dataset_file", cell.dataset_file},
-          {"corrupted_file", cell.corrupted_file},
-          {"corrupt_json", cell.corrupt_json},
-          {"imputed_file", cell.imputed_file},
-          {"impute_json", cell.impute_json},
-          {"agent_dir", cell.agent_dir}};
-}
-
 }  // namespace
+
+// plan.json: every field of a step and a cell, by its name
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(DimsChoice, count, list)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Step, id, kind, method, cost_class, argv, outputs, deps, priority)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Cell, id, grid, env, quality, dataset_kind, dataset_name, dataset_size, dims, rate,
+                                   pattern, mean_burst, method, agent, seed, steps, step_ids, dataset_file,
+                                   corrupted_file, corrupt_json, imputed_file, impute_json, agent_dir)
 
 std::string formatRate(double rate) {
   char text[32];
@@ -261,11 +237,8 @@ Plan makePlan(const ExperimentSpec& spec, const std::string& out_dir, const Tool
 }
 
 void writePlan(const Plan& plan, const std::string& path) {
-  nlohmann::json json = {{"name", plan.name}, {"out_dir", plan.out_dir}};
-  json["steps"] = nlohmann::json::array();
-  for (const Step& step : plan.steps) json["steps"].push_back(toJson(step));
-  json["cells"] = nlohmann::json::array();
-  for (const Cell& cell : plan.cells) json["cells"].push_back(toJson(cell));
+  const nlohmann::json json = {{"name", plan.name}, {"out_dir", plan.out_dir}, {"steps", plan.steps},
+                               {"cells", plan.cells}};
   AtomicFile output(path);
   {
     std::ofstream stream(output.tempPath());
@@ -278,54 +251,16 @@ void writePlan(const Plan& plan, const std::string& path) {
 Plan readPlan(const std::string& path) {
   std::ifstream stream(path);
   if (!stream) throw Error(path + ": cannot read the plan (is this a run_experiment --out folder?)");
-  nlohmann::json json;
   try {
-    json = nlohmann::json::parse(stream);
+    const nlohmann::json json = nlohmann::json::parse(stream);
     Plan plan;
     plan.name = json.at("name");
     plan.out_dir = json.at("out_dir");
-    for (const auto& item : json.at("steps")) {
-      Step step;
-      step.id = item.at("id");
-      step.kind = item.at("kind");
-      step.method = item.at("method");
-      step.cost_class = item.value("cost_class", "");
-      step.argv = item.at("argv").get<std::vector<std::string>>();
-      step.outputs = item.at("outputs").get<std::vector<std::string>>();
-      step.deps = item.at("deps").get<std::vector<std::string>>();
-      step.priority = item.at("priority");
-      plan.steps.push_back(std::move(step));
-    }
-    for (const auto& item : json.at("cells")) {
-      Cell cell;
-      cell.id = item.at("id");
-      cell.grid = item.at("grid");
-      cell.env = item.at("env");
-      cell.quality = item.at("quality");
-      cell.dataset_kind = item.at("dataset_kind");
-      cell.dataset_name = item.at("dataset_name");
-      cell.dataset_size = item.at("dataset_size");
-      cell.dims.count = item.at("dim_count");
-      cell.dims.list = item.at("dim_list").get<std::vector<int>>();
-      cell.rate = item.at("rate");
-      cell.pattern = item.at("pattern");
-      cell.mean_burst = item.at("mean_burst");
-      cell.method = item.at("method");
-      cell.agent = item.at("agent");
-      cell.seed = item.at("seed");
-      cell.steps = item.at("steps");
-      cell.step_ids = item.at("step_ids").get<std::vector<std::string>>();
-      cell.dataset_file = item.at("dataset_file");
-      cell.corrupted_file = item.at("corrupted_file");
-      cell.corrupt_json = item.at("corrupt_json");
-      cell.imputed_file = item.at("imputed_file");
-      cell.impute_json = item.at("impute_json");
-      cell.agent_dir = item.at("agent_dir");
-      plan.cells.push_back(std::move(cell));
-    }
+    plan.steps = json.at("steps").get<std::vector<Step>>();
+    plan.cells = json.at("cells").get<std::vector<Cell>>();
     return plan;
   } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": not a plan written by run_experiment (" + std::string(e.what()) + ")");
+    throw Error(path + ": not a plan written by this run_experiment (" + std::string(e.what()) + ")");
   }
 }
 
