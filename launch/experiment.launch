@@ -12,11 +12,13 @@
   <arg name="backend" default="local" doc="local (this machine) | slurm (sbatch --array on a cluster)"/>
   <arg name="jobs" default="0" doc="local: steps at once; 0 = one per core"/>
   <arg name="resume" default="false" doc="continue the run in out_dir (finished steps kept, failed ones retried)"/>
-  <arg name="progress_period" default="10" doc="seconds between two progress messages while steps run"/>
+  <arg name="progress_period" default="10.0" doc="seconds between two progress messages while steps run"/>
   <arg name="required" default="true" doc="end the launch when the experiment ends"/>
+  <arg name="node_config" default="$(find corimp)/config/experiment_node.yaml" doc="the node's params (commented)"/>
 
   <node pkg="corimp" type="experiment_node" name="experiment" output="screen" required="$(arg required)"
         clear_params="true">
+    <rosparam command="load" file="$(arg node_config)"/>
     <param name="config" value="$(arg config)"/>
     <param name="out_dir" value="$(arg out_dir)"/>
     <param name="backend" value="$(arg backend)"/>
