@@ -9,61 +9,14 @@
 #include <sstream>
 
 #include "corimp/data/error.h"
+#include "corimp/data/yaml_reader.h"
 #include "corimp/sim/locomotion_task.h"
 
 namespace corimp {
 namespace {
 
-/// Reads keys of one YAML map, naming the file and the full key in every error, and refusing keys
-/// it does not know (a misspelt key would otherwise silently keep its default).
-class ConfigReader {
- public:
-  ConfigReader(YAML::Node node, std::string source, std::string prefix)
-      : node_(std::move(node)), source_(std::move(source)), prefix_(std::move(prefix)) {
-    if (node_ && !node_.IsNull() && !node_.IsMap()) throw error("", "must be a map of keys");
-  }
-
-  template <class T>
-  void read(const std::string& key, T& value) {
-    known_.insert(key);
-    if (!node_ || node_.IsNull() || !node_[key] || node_[key].IsNull()) return;
-    try {
-      value = node_[key].as<T>();
-    } catch (const YAML::Exception&) {
-      throw error(key, "has the wrong type");
-    }
-  }
-
-  ConfigReader section(const std::string& key) {
-    known_.insert(key);
-    return ConfigReader(node_ && node_.IsMap() ? node_[key] : YAML::Node(), source_, prefix_ + key + ".");
-  }
-
-  /// throws on a key read() and section() were not asked for, or one given twice (yaml-cpp would
-  /// silently keep the first)
-  void rejectUnknownKeys() const {
-    if (!node_ || !node_.IsMap()) return;
-    std::set<std::string> seen;
-    for (const auto& entry : node_) {
-      const std::string key = entry.first.as<std::string>();
-      if (!known_.count(key)) throw error(key, "is not a converter setting");
-      if (!seen.insert(key).second) throw error(key, "is given twice");
-    }
-  }
-
-  Error error(const std::string& key, const std::string& what) const {
-    return Error(source_ + ": '" + prefix_ + key + "' " + what);
-  }
-
- private:
-  YAML::Node node_;
-  std::string source_;
-  std::string prefix_;
-  std::set<std::string> known_;
-};
-
 template <class Enum>
-Enum parseChoice(const ConfigReader& reader, const std::string& key, const std::string& text,
+Enum parseChoice(const YamlReader& reader, const std::string& key, const std::string& text,
                  const std::vector<std::pair<std::string, Enum>>& choices) {
   std::string names;
   for (const auto& [name, value] : choices) {
@@ -79,22 +32,16 @@ std::string replaceAll(std::string text, const std::string& from, const std::str
   return text;
 }
 
-void requirePositive(const ConfigReader& reader, const std::string& key, double value) {
+void requirePositive(const YamlReader& reader, const std::string& key, double value) {
   if (!(value > 0.0)) throw reader.error(key, "must be positive, got " + std::to_string(value));
 }
 
 }  // namespace
 
 ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw Error(source + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + ": " + e.msg + ")");
-  }
   ConverterConfig config;
   config.yaml_text = yaml_text;
-  ConfigReader top(root, source, "");
+  YamlReader top(YamlReader::load(yaml_text, source), source, "a converter");
   std::string interpolation = "zoh", time_source = "header";
   top.read("joints", config.joints);
   top.read("rate", config.rate);
@@ -103,12 +50,12 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   top.read("max_delay", config.max_delay);
   top.read("stale_after", config.stale_after);
 
-  ConfigReader window = top.section("window");
+  YamlReader window = top.section("window");
   window.read("start", config.window_start);
   window.read("duration", config.window_duration);
   window.rejectUnknownKeys();
 
-  ConfigReader observations = top.section("observations");
+  YamlReader observations = top.section("observations");
   observations.read("joint_states_topic", config.joint_states_topic);
   observations.read("positions", config.use_positions);
   observations.read("velocities", config.use_velocities);
@@ -117,7 +64,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   observations.read("velocity_clip", config.velocity_clip);
   observations.rejectUnknownKeys();
 
-  ConfigReader actions = top.section("actions");
+  YamlReader actions = top.section("actions");
   std::string action_source = "float64", topic_pattern = "/{joint}/command";
   actions.read("source", action_source);
   actions.read("joints", config.action_joints);
@@ -127,7 +74,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   actions.read("effort_scale", config.effort_scale);
   actions.rejectUnknownKeys();
 
-  ConfigReader rewards = top.section("rewards");
+  YamlReader rewards = top.section("rewards");
   std::string reward_source = "none";
   rewards.read("source", reward_source);
   rewards.read("topic", config.reward_topic);
@@ -135,7 +82,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   rewards.read("root_x_joint", config.root_x_joint);
   rewards.rejectUnknownKeys();
 
-  ConfigReader episodes = top.section("episodes");
+  YamlReader episodes = top.section("episodes");
   episodes.read("end_topic", config.episode_end_topic);
   episodes.read("outcome_topic", config.episode_outcome_topic);
   episodes.read("gap", config.episode_gap);
@@ -143,7 +90,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   episodes.read("whole_only", config.episode_whole_only);
   episodes.rejectUnknownKeys();
 
-  ConfigReader output = top.section("output");
+  YamlReader output = top.section("output");
   output.read("gzip", config.gzip_level);
   output.read("chunk_rows", config.chunk_rows);
   output.read("metadata", config.metadata);
