@@ -1,18 +1,12 @@
 // bag_to_hdf5 BAG... -o OUT.hdf5 --config converter.yaml: rosbags -> one D4RL-layout dataset.
 #include <ros/init.h>
 
-#include <csignal>
 #include <cstdio>
 
 #include "corimp/ros/bag_converter.h"
 #include "tool_support.h"
 
-namespace {
 // Ctrl-C ends the conversion through an exception, so the temporary output is removed.
-std::atomic<bool> g_stop{false};
-extern "C" void requestStop(int) { g_stop = true; }
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{"Convert rosbags (joint states, effort commands) to a D4RL-layout HDF5 dataset", "bag_to_hdf5"};
   std::vector<std::string> bags;
@@ -38,15 +32,14 @@ int main(int argc, char** argv) {
                    static_cast<long long>(p.messages), static_cast<long long>(p.total_messages), rate,
                    (p.total_messages - p.messages) / rate);
     };
-    std::signal(SIGINT, requestStop);
-    std::signal(SIGTERM, requestStop);
+    corimp::tools::installStopHandlers();
     const auto end_progress_line = [&] {
       if (progress_shown) std::fprintf(stderr, "\n");
     };
     corimp::ConversionReport report;
     try {
       report = converter.convert(
-          output, quiet ? std::function<void(const corimp::ConversionProgress&)>() : show_progress, &g_stop);
+          output, quiet ? std::function<void(const corimp::ConversionProgress&)>() : show_progress, &corimp::tools::stopFlag());
     } catch (...) {
       end_progress_line();  // the error gets a line of its own
       throw;

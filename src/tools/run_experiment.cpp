@@ -2,7 +2,6 @@
 // from one YAML file, on this machine (--backend local, --jobs at a time) or on a Slurm cluster. Each cell
 // makes or reuses its dataset, corrupts it, repairs it, trains and scores the agent; DIR/results.csv holds
 // one row per cell. Re-running with --resume skips what is done and resumes interrupted trainings.
-#include <csignal>
 #include <filesystem>
 #include <iostream>
 
@@ -12,9 +11,6 @@
 #include "tool_support.h"
 
 namespace {
-
-volatile std::sig_atomic_t g_stop = 0;
-void requestStop(int) { g_stop = 1; }
 
 corimp::experiment::EnvActionDims envActionDims() {
   corimp::experiment::EnvActionDims dims;
@@ -60,9 +56,8 @@ int main(int argc, char** argv) {
       std::cout << runner.describePlan() << std::endl;
       return;
     }
-    std::signal(SIGINT, requestStop);
-    std::signal(SIGTERM, requestStop);
-    const int code = runner.run([] { return g_stop != 0; },
+    corimp::tools::installStopHandlers();
+    const int code = runner.run([] { return corimp::tools::stopFlag().load(); },
                                 [&](const corimp::experiment::Progress& progress) {
                                   if (quiet && !progress.finished) return;
                                   if (!progress.event.empty()) std::cerr << "run_experiment: " << progress.event << "\n";

@@ -2,6 +2,8 @@
 // What every command-line tool shares: one-line errors and a non-zero exit, JSON output files.
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -50,6 +52,21 @@ inline void writeJson(const std::string& path, const nlohmann::json& json) {
     if (!stream) throw Error(path + ": cannot write JSON");
   }
   output.commit();
+}
+
+/// Set by SIGINT and SIGTERM once installStopHandlers() ran: long tools poll it and stop at a safe point
+/// (a training writes its checkpoint, a converter leaves no output, the runner stops its steps).
+inline std::atomic<bool>& stopFlag() {
+  static std::atomic<bool> flag{false};  // lock-free, so a signal handler may set it
+  return flag;
+}
+
+inline void setStopFlag(int) { stopFlag() = true; }
+
+inline void installStopHandlers() {
+  stopFlag();  // constructed before any signal can arrive
+  std::signal(SIGINT, setStopFlag);
+  std::signal(SIGTERM, setStopFlag);
 }
 
 /// The --missing-as flag every tool that reads datasets takes.

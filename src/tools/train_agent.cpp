@@ -4,8 +4,6 @@
 // iql) train from --data FILE, any D4RL-format file including corrupted and repaired ones, and write
 // DIR/summary.json with the final score (mean of the last five evaluations). Ctrl-C (SIGINT) or
 // SIGTERM stops between two updates after writing a checkpoint, so `--resume` continues exactly there.
-#include <atomic>
-#include <csignal>
 #include <list>
 #include <map>
 #include <memory>
@@ -19,9 +17,6 @@
 #include "tool_support.h"
 
 namespace {
-
-std::atomic<bool> stopRequested{false};
-extern "C" void requestStop(int) { stopRequested = true; }
 
 /// \brief train_agent's flags, one per corimp::forEachAgentTrainingOption setting.
 class SettingFlags {
@@ -102,9 +97,8 @@ int main(int argc, char** argv) {
     const std::unique_ptr<corimp::MujocoEnv> evalEnv = corimp::makeEnv(loop.env_name);
     const std::unique_ptr<corimp::MujocoEnv> trainEnv =
         settings.algo == "sac" ? corimp::makeEnv(loop.env_name) : nullptr;
-    std::signal(SIGINT, requestStop);
-    std::signal(SIGTERM, requestStop);
-    loop.stop_requested = [] { return stopRequested.load(); };
+    corimp::tools::installStopHandlers();
+    loop.stop_requested = [] { return corimp::tools::stopFlag().load(); };
     corimp::AgentTraining training(settings, *evalEnv, trainEnv.get());
     if (training.offline()) std::fprintf(stderr, "%s\n", training.description().c_str());
     const corimp::AgentTrainingResult result = training.run();
