@@ -2,7 +2,8 @@
 # The README's demo command: installs dependencies, builds, then runs corimp's main job on data it makes
 # itself — a HalfCheetah dataset rolled out in MuJoCo by the committed medium policy, two action channels
 # dropped at rate 0.5 (the paper's protocol), repaired by every imputer, RMSE table printed — followed by
-# the live ROS demo (sim -> channel dropper -> imputer_node -> monitor) with its RMSE table.
+# the live ROS demo (sim -> channel dropper -> imputer_node -> monitor) with its RMSE table, and the smoke
+# experiment (what the repair is worth to TD3+BC, scored in MuJoCo).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${BUILD_DIR:-$root/build}"
@@ -13,7 +14,8 @@ epochs="${DEMO_EPOCHS:-100}"  # CORIMP's epoch cap; the paper's other settings (
 mkdir -p "$build" "$work"
 # Only what the demo runs (step 5's sim_demo.sh builds its nodes itself); the benches and test helpers
 # belong to the test command.
-BUILD_DIR="$build" "$root/scripts/build.sh" make_dataset dataset_info corrupt_dataset dcor_matrix impute_dataset
+BUILD_DIR="$build" "$root/scripts/build.sh" make_dataset dataset_info corrupt_dataset dcor_matrix impute_dataset \
+  train_agent run_experiment
 bin="$build/bin"
 
 echo "== 1. a D4RL-style dataset from the medium SAC policy ($rows rows)"
@@ -32,4 +34,9 @@ echo "== 4. repair with every imputer, RMSE over the dropped entries (CORIMP cap
 
 echo "== 5. live repair on ROS: sim_node -> channel_dropper_node -> imputer_node -> repair_monitor (30 s)"
 BUILD_DIR="$build" "$root/scripts/sim_demo.sh" 30
+echo "== 6. what repair is worth to offline RL: the smoke experiment (oracle and CORIMP, TD3+BC, a few hundred updates)"
+rm -rf "$work/experiment"
+"$bin/run_experiment" --config "$root/config/experiment_smoke.yaml" --out "$work/experiment" --quiet
+cut -d, -f3,11,12,15,17,21 "$work/experiment/results.csv" | tr , "\t"   # env, method, agent, status, rmse, score
+echo "   the full grids: config/experiment_quick.yaml (about 1.5 h), config/experiment_paper.yaml (a cluster)"
 echo "demo outputs in $work"
