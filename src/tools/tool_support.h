@@ -45,13 +45,7 @@ inline int runTool(CLI::App& app, int argc, char** argv, const std::function<voi
 
 /// Writes `json` to `path` atomically (no half-written file is ever left behind).
 inline void writeJson(const std::string& path, const nlohmann::json& json) {
-  AtomicFile output(path);
-  {
-    std::ofstream stream(output.tempPath());
-    stream << json.dump(2) << "\n";
-    if (!stream) throw Error(path + ": cannot write JSON");
-  }
-  output.commit();
+  writeFileAtomically(path, json.dump(2) + "\n");
 }
 
 /// Set by SIGINT and SIGTERM once installStopHandlers() ran: long tools poll it and stop at a safe point

@@ -91,13 +91,11 @@ int heldStep(const std::vector<int>& recorded, int step) {
 }
 
 TEST(BagSim, RecordedSimConvertsToItsOwnRollout) {
-  // rosbag record renames <bag>.active to <bag> once it has closed the bag (a bag of an earlier run
-  // is older than this test)
-  const auto started = std::filesystem::file_time_type::clock::now() - std::chrono::seconds(5);
-  const auto bag_closed = [&] {
-    std::error_code error;
-    return std::filesystem::exists(g_bag) && std::filesystem::last_write_time(g_bag, error) > started;
-  };
+  // rosbag record writes <bag>.active and renames it to <bag> once it has closed the bag, seconds from
+  // now (10 s of sim time at 2x real time). A bag of an earlier run is removed first: one that ended
+  // moments ago, cut short when that run's test finished, would otherwise pass for this run's.
+  std::filesystem::remove(g_bag);
+  const auto bag_closed = [&] { return std::filesystem::exists(g_bag); };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (!bag_closed() && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));

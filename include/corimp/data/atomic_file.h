@@ -25,4 +25,8 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+/// Writes `text` to `path` through an AtomicFile: the file appears complete or not at all. Error naming
+/// `path` if it cannot be written.
+void writeFileAtomically(const std::string& path, const std::string& text);
+
 }  // namespace corimp

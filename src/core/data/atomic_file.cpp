@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "corimp/data/error.h"
 
@@ -28,6 +29,16 @@ void AtomicFile::commit() {
   fs::rename(temp_, target_, ec);
   if (ec) throw Error(target_ + ": cannot rename " + temp_ + " onto it: " + ec.message());
   committed_ = true;
+}
+
+void writeFileAtomically(const std::string& path, const std::string& text) {
+  AtomicFile output(path);
+  {
+    std::ofstream stream(output.tempPath());
+    stream << text;
+    if (!stream) throw Error(path + ": cannot write");
+  }
+  output.commit();
 }
 
 }  // namespace corimp

@@ -27,16 +27,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void writeText(const std::string& path, const std::string& text) {
-  AtomicFile output(path);
-  {
-    std::ofstream stream(output.tempPath());
-    stream << text;
-    if (!stream) throw Error(path + ": cannot write");
-  }
-  output.commit();
-}
-
 std::string firstLine(const std::string& text) { return text.substr(0, text.find('\n')); }
 
 /// The commit the binaries were built from (the source tree's HEAD) and whether the tree had changes.
@@ -218,7 +208,7 @@ ExperimentRunner::ExperimentRunner(RunnerOptions options) : options_(std::move(o
 int ExperimentRunner::run(const std::function<bool()>& stop, const std::function<void(const Progress&)>& report) {
   const std::string& out = options_.out_dir;
   std::filesystem::create_directories(out + "/steps");
-  writeText(out + "/config.yaml", spec_.yaml_text);
+  writeFileAtomically(out + "/config.yaml", spec_.yaml_text);
   writePlan(plan_, out + "/plan.json");
 
   nlohmann::json run_info = {{"experiment", spec_.name}, {"config", options_.config_path},

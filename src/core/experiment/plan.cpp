@@ -239,13 +239,7 @@ Plan makePlan(const ExperimentSpec& spec, const std::string& out_dir, const Tool
 void writePlan(const Plan& plan, const std::string& path) {
   const nlohmann::json json = {{"name", plan.name}, {"out_dir", plan.out_dir}, {"steps", plan.steps},
                                {"cells", plan.cells}};
-  AtomicFile output(path);
-  {
-    std::ofstream stream(output.tempPath());
-    stream << json.dump(1) << "\n";
-    if (!stream) throw Error(path + ": cannot write the plan");
-  }
-  output.commit();
+  writeFileAtomically(path, json.dump(1) + "\n");
 }
 
 Plan readPlan(const std::string& path) {

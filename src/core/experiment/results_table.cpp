@@ -88,17 +88,6 @@ std::string csvField(const nlohmann::json& value) {
   return quoted + "\"";
 }
 
-template <class Write>
-void writeAtomically(const std::string& path, Write write) {
-  AtomicFile output(path);
-  {
-    std::ofstream stream(output.tempPath());
-    write(stream);
-    if (!stream) throw Error(path + ": cannot write");
-  }
-  output.commit();
-}
-
 }  // namespace
 
 const std::vector<std::string>& resultColumns() {
@@ -133,17 +122,17 @@ nlohmann::json collectResults(const Plan& plan, const nlohmann::json& run_info) 
 
 void writeResults(const Plan& plan, const nlohmann::json& run_info) {
   const nlohmann::json rows = collectResults(plan, run_info);
-  writeAtomically(plan.out_dir + "/results.csv", [&](std::ostream& out) {
-    out << joined(resultColumns()) << "\n";
-    for (const nlohmann::json& row : rows) {
-      std::vector<std::string> fields;
-      for (const std::string& column : resultColumns()) fields.push_back(csvField(row.value(column, nlohmann::json())));
-      out << joined(fields) << "\n";
-    }
-  });
+  std::ostringstream csv;
+  csv << joined(resultColumns()) << "\n";
+  for (const nlohmann::json& row : rows) {
+    std::vector<std::string> fields;
+    for (const std::string& column : resultColumns()) fields.push_back(csvField(row.value(column, nlohmann::json())));
+    csv << joined(fields) << "\n";
+  }
+  writeFileAtomically(plan.out_dir + "/results.csv", csv.str());
   nlohmann::json json = run_info;
   json["cells"] = rows;
-  writeAtomically(plan.out_dir + "/results.json", [&](std::ostream& out) { out << json.dump(1) << "\n"; });
+  writeFileAtomically(plan.out_dir + "/results.json", json.dump(1) + "\n");
 }
 
 }  // namespace corimp::experiment

@@ -116,13 +116,7 @@ int runStep(const Plan& plan, const Step& step) {
         break;
       }
   }
-  AtomicFile file(dir + "/status.json");
-  {
-    std::ofstream stream(file.tempPath());
-    stream << status.dump(2) << "\n";
-    if (!stream) throw Error(dir + "/status.json: cannot write");
-  }
-  file.commit();
+  writeFileAtomically(dir + "/status.json", status.dump(2) + "\n");
   return status["exit_code"].get<int>();
 }
 

@@ -44,16 +44,6 @@ nlohmann::json finalScore(const std::string& curvePath) {
           {"evaluations", scores.size()}};
 }
 
-void writeJson(const std::string& path, const nlohmann::json& json) {
-  AtomicFile output(path);
-  {
-    std::ofstream stream(output.tempPath());
-    stream << json.dump(2) << "\n";
-    if (!stream) throw Error(path + ": cannot write JSON");
-  }
-  output.commit();
-}
-
 }  // namespace
 
 const std::vector<std::string>& agentAlgorithms() {
@@ -139,7 +129,7 @@ AgentTrainingResult AgentTraining::run() {
                  {"reward_scale", prepared_.reward_scale},
                  {"normalized_states", !prepared_.normalizer.empty()}}},
                {"command", loop.command}});
-  writeJson(loop.out_dir + "/summary.json", json);
+  writeFileAtomically(loop.out_dir + "/summary.json", json.dump(2) + "\n");
   result.summary_json = std::move(json);
   return result;
 }
