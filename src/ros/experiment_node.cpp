@@ -32,7 +32,7 @@ void ExperimentNode::loadParams(ParamReader& params) {
   if (!std::filesystem::exists(options_.runner_path))
     throw Error(params.ns() + "/bin_dir: " + options_.runner_path + " does not exist (build run_experiment)");
   options_.source_dir = CORIMP_SOURCE_DIR;
-  for (const char* env : {"halfcheetah", "hopper", "walker2d"}) options_.envs[env] = makeEnv(env)->actionDim();
+  options_.envs = envActionDims();
 }
 
 bool ExperimentNode::initialize() {

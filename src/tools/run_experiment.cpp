@@ -10,16 +10,6 @@
 #include "corimp/sim/make_env.h"
 #include "tool_support.h"
 
-namespace {
-
-corimp::experiment::EnvActionDims envActionDims() {
-  corimp::experiment::EnvActionDims dims;
-  for (const char* env : {"halfcheetah", "hopper", "walker2d"}) dims[env] = corimp::makeEnv(env)->actionDim();
-  return dims;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{"Run an experiment grid from a YAML file; one results row per cell in OUT/results.csv",
                "run_experiment"};
@@ -49,7 +39,7 @@ int main(int argc, char** argv) {
     options.tools.policies_dir = std::string(CORIMP_SOURCE_DIR) + "/policies";
     options.runner_path = corimp::experiment::selfExecutable();
     options.source_dir = CORIMP_SOURCE_DIR;
-    options.envs = envActionDims();
+    options.envs = corimp::envActionDims();
     if (dry_run) options.resume = true;  // looking at a run folder changes nothing in it
     corimp::experiment::ExperimentRunner runner(options);
     if (dry_run) {

@@ -34,6 +34,13 @@ class Backend {
   virtual void run(const Plan& plan, const std::vector<std::string>& pending, RunMonitor& monitor) = 0;
 };
 
+/// Where a backend's run starts: the `pending` steps wait; every other step is done if its status says
+/// so, else failed (it will not run this time, and neither will what needs it).
+struct StepSets {
+  std::set<std::string> waiting, done, failed;
+};
+StepSets startingSets(const Plan& plan, const std::vector<std::string>& pending);
+
 /// The steps of `waiting` that may start now (every dependency in `done`), trainings first (they are the
 /// long ones), then in plan order. A waiting step with a failed dependency moves to `failed`: it never runs.
 std::vector<const Step*> readySteps(const Plan& plan, std::set<std::string>& waiting, const std::set<std::string>& done,

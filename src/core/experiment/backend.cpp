@@ -4,6 +4,16 @@
 
 namespace corimp::experiment {
 
+StepSets startingSets(const Plan& plan, const std::vector<std::string>& pending) {
+  StepSets sets;
+  sets.waiting.insert(pending.begin(), pending.end());
+  for (const Step& step : plan.steps) {
+    if (sets.waiting.count(step.id)) continue;
+    (readStepStatus(plan, step).state == StepState::Done ? sets.done : sets.failed).insert(step.id);
+  }
+  return sets;
+}
+
 std::vector<const Step*> readySteps(const Plan& plan, std::set<std::string>& waiting, const std::set<std::string>& done,
                                     std::set<std::string>& failed) {
   std::vector<const Step*> ready;

@@ -20,13 +20,8 @@ LocalBackend::LocalBackend(std::string runner, int jobs, int threads_per_job)
     : runner_(std::move(runner)), jobs_(std::max(1, jobs)), threads_per_job_(std::max(1, threads_per_job)) {}
 
 void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending, RunMonitor& monitor) {
-  std::set<std::string> waiting(pending.begin(), pending.end());
-  std::set<std::string> done, failed;  // failed: failed, or will never run because a dependency failed
-  for (const Step& step : plan.steps) {
-    if (waiting.count(step.id)) continue;
-    const StepState state = readStepStatus(plan, step).state;
-    (state == StepState::Done ? done : failed).insert(step.id);  // not asked to run and not done: failed
-  }
+  // failed: failed, or will never run because a dependency failed
+  auto [waiting, done, failed] = startingSets(plan, pending);
   std::map<pid_t, const Step*> running;
   SpawnOptions options;
   options.env = {{"OMP_NUM_THREADS", std::to_string(threads_per_job_)},
@@ -49,8 +44,8 @@ void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending
         monitor.stepStarted(*step);
       }
     }
-    if (running.empty() && (stopping || waiting.empty())) return;
-    if (running.empty()) return;  // what is left waits on steps that will never be done
+    // Nothing runs: all done, stopping, or what is left waits on steps that will never be done.
+    if (running.empty()) return;
 
     int wait_status = 0;
     const pid_t pid = waitpid(-1, &wait_status, WNOHANG);

@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <sstream>
 
 #include "corimp/data/atomic_file.h"
@@ -23,16 +24,18 @@ nlohmann::json readJsonOrNull(const std::string& path) {
   }
 }
 
+/// Each step with its status, read once per table: steps are shared by many cells.
+using StepStatuses = std::map<std::string, std::pair<const Step*, StepStatus>>;
+
 /// Where the cell stands: done, failed (with the first failing step's line) or pending.
-void addStatus(const Plan& plan, const Cell& cell, nlohmann::json& row) {
+void addStatus(const StepStatuses& statuses, const Cell& cell, nlohmann::json& row) {
   row["status"] = "done";
   row["error"] = "";
   for (const std::string& id : cell.step_ids) {
-    const Step& step = plan.step(id);
-    const StepStatus status = readStepStatus(plan, step);
+    const auto& [step, status] = statuses.at(id);
     if (status.state == StepState::Done) continue;
     row["status"] = status.state == StepState::Failed ? "failed" : "pending";
-    if (status.state == StepState::Failed) row["error"] = step.kind + " step " + step.id + ": " + status.error;
+    if (status.state == StepState::Failed) row["error"] = step->kind + " step " + step->id + ": " + status.error;
     return;
   }
 }
@@ -101,6 +104,8 @@ const std::vector<std::string>& resultColumns() {
 }
 
 nlohmann::json collectResults(const Plan& plan, const nlohmann::json& run_info) {
+  StepStatuses statuses;
+  for (const Step& step : plan.steps) statuses[step.id] = {&step, readStepStatus(plan, step)};
   nlohmann::json rows = nlohmann::json::array();
   for (const Cell& cell : plan.cells) {
     nlohmann::json row = {{"cell", cell.id},       {"grid", cell.grid},     {"env", cell.env},
@@ -112,7 +117,7 @@ nlohmann::json collectResults(const Plan& plan, const nlohmann::json& run_info) 
                           {"corrupted_file", cell.corrupted_file}, {"imputed_file", cell.imputed_file},
                           {"agent_dir", cell.agent_dir}, {"commit", run_info.value("commit", "")},
                           {"version", run_info.value("version", "")}};
-    addStatus(plan, cell, row);
+    addStatus(statuses, cell, row);
     addRepair(cell, row);
     addAgent(cell, row);
     rows.push_back(std::move(row));

@@ -123,12 +123,10 @@ class SlurmRun {
         slurm_dir_(plan.out_dir + "/slurm") {}
 
   void run(const std::vector<std::string>& pending) {
-    waiting_.insert(pending.begin(), pending.end());
-    for (const Step& step : plan_.steps) {
-      if (waiting_.count(step.id)) continue;
-      const StepState state = readStepStatus(plan_, step).state;
-      (state == StepState::Done ? done_ : failed_).insert(step.id);  // not asked to run and not done: failed
-    }
+    StepSets sets = startingSets(plan_, pending);
+    waiting_ = std::move(sets.waiting);
+    done_ = std::move(sets.done);
+    failed_ = std::move(sets.failed);
     auto last_poll = Clock::now(), last_tick = Clock::now();
     if (!monitor_.stopRequested()) submitReady();
     for (;;) {
