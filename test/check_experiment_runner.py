@@ -125,6 +125,26 @@ def check_kill_and_resume(args, w):
     assert compared(table(out)) == compared(table(reference)), \
         f"killed + resumed:\n{compared(table(out))}\nuninterrupted:\n{compared(table(reference))}"
     print("SIGKILL mid-training, then --resume: the uninterrupted table: ok")
+    return config, reference
+
+
+def check_changed_settings(args, w, config, reference):
+    """The smoke run resumed with more updates in its YAML: the trainings are made again from scratch (not
+    kept, not resumed from their 300-update checkpoints), the data steps are kept, and the table is that of
+    a fresh run of the new YAML."""
+    out = w("smoke")
+    logs = lambda pattern: {p: os.path.getmtime(p) for p in glob.glob(os.path.join(out, "steps", pattern, "log.txt"))}
+    data_logs = {**logs("dataset-*"), **logs("corrupt-*"), **logs("impute-*")}
+    train_logs = logs("train-*")
+    resumed = runner(args, "--config", config, "--out", out, "--resume")
+    assert f"{len(train_logs)} to run" in resumed.stderr, resumed.stderr
+    assert data_logs == {**logs("dataset-*"), **logs("corrupt-*"), **logs("impute-*")}, "a data step ran again"
+    assert all(os.path.getmtime(p) > t for p, t in train_logs.items()), "a training was kept"
+    trained = "".join(open(p).read() for p in train_logs)
+    assert "resumed" not in trained, "a training resumed a checkpoint made with other settings"
+    assert compared(table(out)) == compared(table(reference)), \
+        f"resumed with new settings:\n{compared(table(out))}\nfresh run:\n{compared(table(reference))}"
+    print("changed YAML, then --resume: the changed steps are made again, the table is a fresh run's: ok")
 
 
 def check_failing_cell(args, w):
@@ -195,7 +215,8 @@ def main():
     check_dry_run(args, w)
     check_smoke_and_rerun(args, w)
     check_failing_cell(args, w)
-    check_kill_and_resume(args, w)
+    config, reference = check_kill_and_resume(args, w)
+    check_changed_settings(args, w, config, reference)
 
 
 if __name__ == "__main__":

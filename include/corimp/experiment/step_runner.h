@@ -22,14 +22,16 @@ struct StepStatus {
 /// DIR/steps/<id>
 std::string stepDir(const Plan& plan, const Step& step);
 
-/// Done: status.json says exit 0 and every output exists. Failed: it says otherwise. Pending: no status
-/// (never run, interrupted, or still running).
+/// Done: status.json says exit 0, every output exists and the step ran with the settings it has now.
+/// Failed: it says otherwise. Pending: no status (never run, interrupted, or still running), or the
+/// experiment's YAML changed the step's settings since (it is made again).
 StepStatus readStepStatus(const Plan& plan, const Step& step);
 
 /// Forgets a failed step's status, so it runs again.
 void clearStepStatus(const Plan& plan, const Step& step);
 
-/// Runs the step's tool to the end and writes its status. SIGINT / SIGTERM are passed on to the tool as
+/// Runs the step's tool to the end and writes its status. Outputs (and a training's checkpoint) left by an
+/// earlier run of the step with other settings are removed first, so a changed YAML never resumes them. SIGINT / SIGTERM are passed on to the tool as
 /// SIGINT (a training then writes its checkpoint) and no status is written: the step stays pending.
 /// Returns the tool's exit code (130 when interrupted).
 int runStep(const Plan& plan, const Step& step);

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "corimp/data/atomic_file.h"
@@ -43,6 +44,31 @@ std::string failureLine(const std::string& log_path) {
   return reason;
 }
 
+/// What a step's result depends on: its arguments (not the tool's path: a rebuild elsewhere changes no result).
+std::string settingsOf(const Step& step) {
+  std::string settings;
+  for (std::size_t i = 1; i < step.argv.size(); ++i) settings += (i > 1 ? " " : "") + step.argv[i];
+  return settings;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream file(path);
+  return std::string(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+}
+
+/// An earlier attempt of the step with other settings (the YAML was edited between invocations) leaves
+/// outputs, or a training's checkpoint, that must not be kept or resumed.
+void removeOtherSettingsOutputs(const Plan& plan, const Step& step) {
+  const std::string settings_path = stepDir(plan, step) + "/settings.txt";
+  const std::string settings = settingsOf(step);
+  if (exists(settings_path) && readText(settings_path) != settings + "\n") {
+    for (const std::string& output : step.outputs) std::filesystem::remove(output);
+    if (step.kind == "train" && !step.outputs.empty())  // the agent's folder: checkpoint, curve, snapshots
+      std::filesystem::remove_all(std::filesystem::path(step.outputs.front()).parent_path());
+  }
+  writeFileAtomically(settings_path, settings + "\n");
+}
+
 std::string hostName() {
   char name[256] = {0};
   gethostname(name, sizeof name - 1);
@@ -63,6 +89,8 @@ StepStatus readStepStatus(const Plan& plan, const Step& step) {
     status.seconds = json.at("seconds");
     status.error = json.at("error");
     status.host = json.value("host", "");
+    if (json.contains("settings") && json.at("settings").get<std::string>() != settingsOf(step))
+      return StepStatus{};  // made with other settings: make it again
   } catch (const nlohmann::json::exception&) {
     return status;  // unreadable: as if it never ran (status files are written atomically)
   }
@@ -85,6 +113,7 @@ int runStep(const Plan& plan, const Step& step) {
   std::filesystem::create_directories(dir);
   for (const std::string& output : step.outputs)
     std::filesystem::create_directories(std::filesystem::path(output).parent_path());
+  removeOtherSettingsOutputs(plan, step);
   const std::string log_path = dir + "/log.txt";
   {
     std::ofstream log(log_path, std::ios::app);
@@ -105,7 +134,8 @@ int runStep(const Plan& plan, const Step& step) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (g_interrupted) return 130;
 
-  nlohmann::json status = {{"exit_code", exit_code}, {"seconds", seconds}, {"host", hostName()}, {"error", ""}};
+  nlohmann::json status = {{"exit_code", exit_code}, {"seconds", seconds}, {"host", hostName()}, {"error", ""},
+                           {"settings", settingsOf(step)}};
   if (exit_code != 0) {
     status["error"] = failureLine(log_path);
   } else {
