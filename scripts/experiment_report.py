@@ -528,18 +528,30 @@ def fig9(cells, path):
 # ---- report.md, headline.md ----
 
 def headline(cells, paper):
-    """Per env: every method's TD3+BC score on medium data at 2 dims / rate 0.7, ours (paper)."""
-    groups = score_groups(cells, agent="td3bc", pattern="block", dim_count=2, rate=0.7)
-    oracles = oracle_scores(cells, "td3bc")
-    lines = ["| Dataset | " + " | ".join(LABEL[m] for m in METHODS) + " |", "|" + "---|" * (len(METHODS) + 1)]
-    for env in ENVS:
-        label = f"{env}-medium"
-        s = {m: oracles.get(label) if m == "oracle" else stats(groups.get((label, m, 2, 0.7), [])) for m in METHODS}
-        pub = {m: paper.cell(1, label, 0.7, m) for m in METHODS}
-        shown = [fmt(s[m], paper=pub[m]) if s[m] else (f"– ({pub[m][0]:.2f})" if pub[m] else "–") for m in METHODS]
-        lines.append(f"| {label} | " + " | ".join(shown) + " |")
-    return ["TD3+BC on the medium datasets, 2 missing dims, rate 0.7 (block): final score mean ± std over seeds, "
-            "the paper's Table 1 number in brackets ('–' = not in this run).", ""] + lines
+    """Per agent and medium dataset of the run: every method's score at 2 dims / rate 0.7, ours (the paper's
+    Table 1 / Table 2 number in brackets). The paper's numbers are for D4RL's 1M-row files: a dataset of
+    another size gets them too, its row label saying what it is."""
+    lines = []
+    for table, agent, name in ((1, "td3bc", "TD3+BC"), (2, "iql", "IQL")):
+        groups = score_groups(cells, agent=agent, pattern="block", dim_count=2, rate=0.7)
+        oracles = oracle_scores(cells, agent)
+        labels = {c["label"] for c in cells if c["agent"] == agent and c["quality"] == "medium"
+                  and c["dataset"] == "make_dataset"}
+        if table == 1:  # the paper's numbers for an env the run has no medium data of
+            labels |= {f"{env}-medium" for env in ENVS if not any(l.startswith(env + "-medium") for l in labels)}
+        if not labels:
+            continue
+        methods = [m for m in METHODS if table == 1 or m == "oracle" and oracles or any(k[1] == m for k in groups)]
+        rows = ["| Dataset | " + " | ".join(LABEL[m] for m in methods) + " |", "|" + "---|" * (len(methods) + 1)]
+        for label in label_order(labels):
+            s = {m: oracles.get(label) if m == "oracle" else stats(groups.get((label, m, 2, 0.7), [])) for m in methods}
+            pub = {m: paper.cell(table, label.split(" (")[0], 0.7, m) for m in methods}
+            shown = [fmt(s[m], paper=pub[m]) if s[m] else (f"– ({pub[m][0]:.2f})" if pub[m] else "–") for m in methods]
+            rows.append(f"| {label} | " + " | ".join(shown) + " |")
+        lines += [f"{name} on the medium datasets, 2 missing dims, rate 0.7 (block): final score mean ± std over "
+                  f"seeds, the paper's Table {table} number (D4RL's 1M-row files) in brackets ('–' = not in this run).",
+                  ""] + rows + [""]
+    return lines
 
 
 def missing_section(cells):

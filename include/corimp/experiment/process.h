@@ -22,8 +22,9 @@ pid_t spawnProcess(const std::vector<std::string>& argv, const SpawnOptions& opt
 /// The exit status as a shell reports it: the exit code, or 128 + the signal that ended it.
 int exitCodeOf(int wait_status);
 
-/// Waits for `pid` (retrying on EINTR) and returns exitCodeOf its status.
-int waitProcess(pid_t pid);
+/// Waits for `pid` (retrying on EINTR) and returns exitCodeOf its status. `cpu_seconds`, if given, gets
+/// the user + system time of the process and its waited-for children: what a step costs on a busy machine.
+int waitProcess(pid_t pid, double* cpu_seconds = nullptr);
 
 struct CommandOutput {
   int exit_code = 0;

@@ -129,13 +129,14 @@ int runStep(const Plan& plan, const Step& step) {
   options.die_with_parent = true;
   const pid_t child = spawnProcess(step.argv, options);
   g_child = child;
-  const int exit_code = waitProcess(child);
+  double cpu_seconds = 0.0;
+  const int exit_code = waitProcess(child, &cpu_seconds);
   g_child = 0;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (g_interrupted) return 130;
 
-  nlohmann::json status = {{"exit_code", exit_code}, {"seconds", seconds}, {"host", hostName()}, {"error", ""},
-                           {"settings", settingsOf(step)}};
+  nlohmann::json status = {{"exit_code", exit_code}, {"seconds", seconds}, {"cpu_seconds", cpu_seconds},
+                           {"host", hostName()}, {"error", ""}, {"settings", settingsOf(step)}};
   if (exit_code != 0) {
     status["error"] = failureLine(log_path);
   } else {
