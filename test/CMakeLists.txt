@@ -205,3 +205,9 @@ set_tests_properties(ros_experiment_launch_scratch PROPERTIES FIXTURES_SETUP exp
 string(REPLACE "/" "_" _corimp_experiment_arg "${CORIMP_EXPERIMENT_LAUNCH_DIR}")
 set_tests_properties(_ctest_corimp_rostest_experiment_node__work_${_corimp_experiment_arg}.test
                      PROPERTIES FIXTURES_REQUIRED experiment_launch_scratch)
+
+# ---- fuzzing: every parser fed real files and their mutations (the long campaign: bench/fuzz_all.sh) ----
+add_executable(fuzz_parsers fuzz/fuzz_parsers.cpp fuzz/fuzz_targets.cpp)
+target_link_libraries(fuzz_parsers PRIVATE corimp_ros corimp_sim CLI11::CLI11)
+set_target_properties(fuzz_parsers PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_pytest(check_fuzz_corpus)
