@@ -23,6 +23,7 @@ constexpr std::uint8_t kOpChunk = 0x05;
 constexpr std::uint8_t kOpChunkInfo = 0x06;
 constexpr std::uint8_t kOpConnection = 0x07;
 constexpr char kMagic[] = "#ROSBAG V2.0\n";
+constexpr std::uint32_t kMaxConnectionId = 1u << 20;  ///< far above any real bag's count of topics
 
 using Fields = std::map<std::string, std::string>;
 
@@ -106,15 +107,15 @@ void BagReader::readIndex() {
   const auto read_record = [&](Fields& fields, std::vector<std::uint8_t>& data, const char* what) {
     std::uint8_t length[4];
     std::vector<std::uint8_t> header;
-    if (std::fread(length, 1, 4, file_) != 4) fail(std::string("cannot read the ") + what);
+    // A length is checked against the file before it sizes a buffer: a corrupted one must not allocate 4 GiB.
+    if (std::fread(length, 1, 4, file_) != 4 || u32(length) > file_size_) fail(std::string("cannot read the ") + what);
     header.resize(u32(length));
-    if (header.size() > file_size_ || std::fread(header.data(), 1, header.size(), file_) != header.size() ||
+    if (std::fread(header.data(), 1, header.size(), file_) != header.size() ||
         !parseFields(header.data(), static_cast<std::uint32_t>(header.size()), fields) ||
-        std::fread(length, 1, 4, file_) != 4)
+        std::fread(length, 1, 4, file_) != 4 || u32(length) > file_size_)
       fail(std::string("cannot read the ") + what);
     data.resize(u32(length));
-    if (data.size() > file_size_ || std::fread(data.data(), 1, data.size(), file_) != data.size())
-      fail(std::string("cannot read the ") + what);
+    if (std::fread(data.data(), 1, data.size(), file_) != data.size()) fail(std::string("cannot read the ") + what);
   };
   const auto op_of = [](const Fields& fields) {
     const auto op = fields.find("op");
@@ -148,6 +149,8 @@ void BagReader::readIndex() {
       if (op_of(fields) != kOpConnection) fail("the index holds no connection record where one is expected");
       BagConnection connection;
       connection.id = u32(field(fields, "conn", 4, "a connection record"));
+      // ids index a table: rosbag numbers connections from 0, so a huge one is a corrupted record
+      if (connection.id >= kMaxConnectionId) fail("a connection record has id " + std::to_string(connection.id));
       connection.topic = fields["topic"];
       Fields header;
       if (!parseFields(data.data(), static_cast<std::uint32_t>(data.size()), header))
@@ -272,17 +275,19 @@ bool BagReader::loadNextChunk() {
   std::uint8_t length[4];
   std::vector<std::uint8_t> header;
   Fields fields;
-  if (std::fseek(file_, static_cast<long>(chunk.position), SEEK_SET) != 0 || std::fread(length, 1, 4, file_) != 4)
+  if (std::fseek(file_, static_cast<long>(chunk.position), SEEK_SET) != 0 || std::fread(length, 1, 4, file_) != 4 ||
+      u32(length) > file_size_)
     fail("cannot read the " + where);
   header.resize(u32(length));
-  if (header.size() > file_size_ || std::fread(header.data(), 1, header.size(), file_) != header.size() ||
+  if (std::fread(header.data(), 1, header.size(), file_) != header.size() ||
       !parseFields(header.data(), static_cast<std::uint32_t>(header.size()), fields) ||
       fields["op"] != std::string(1, static_cast<char>(kOpChunk)) || fields["size"].size() != 4 ||
       std::fread(length, 1, 4, file_) != 4)
     fail("cannot read the " + where);
   const std::uint32_t stored = u32(length);
   std::uint32_t size = u32(reinterpret_cast<const std::uint8_t*>(fields["size"].data()));
-  if (stored > file_size_ || size > (1u << 31)) fail("the " + where + " has an impossible size");
+  // lz4 expands at most 255-fold: a larger claimed size is a corrupted header, not a buffer to allocate
+  if (stored > file_size_ || size > 255ull * stored + 65536) fail("the " + where + " has an impossible size");
   const std::string compression = fields["compression"];
   if (compression == "none") {
     chunk_data_.resize(stored);

@@ -39,6 +39,7 @@ namespace {
 struct Limits {
   int timeout_seconds = 5;
   long cap_mb = 2048;
+  bool in_process = false;  ///< no child: for a debugger (the first input's outcome ends the driver)
 };
 
 enum class Verdict { Accepted, Rejected, Failed };
@@ -107,7 +108,7 @@ Outcome runOne(const FuzzTarget& target, const std::string& bytes, const std::st
   writeBytes(input, bytes);
   int pipe_fds[2];
   if (pipe(pipe_fds) != 0) throw corimp::Error("pipe failed");
-  const pid_t child = fork();
+  const pid_t child = limits.in_process ? 0 : fork();
   if (child < 0) throw corimp::Error("fork failed");
   if (child == 0) {
     close(pipe_fds[0]);
@@ -342,6 +343,7 @@ int main(int argc, char** argv) {
   Limits limits;
   app.add_option("--timeout", limits.timeout_seconds, "seconds an input may take before it counts as a hang");
   app.add_option("--cap-mb", limits.cap_mb, "address-space cap of the child, MiB");
+  app.add_flag("--in-process", limits.in_process, "run the input in this process (to debug one input)");
   std::string target_name, failures_dir;
   std::vector<std::string> paths, corpus;
   double seconds = 10.0;

@@ -28,7 +28,8 @@ struct ModelState {
 /// attributes on the root group.
 void writeModelFile(const std::string& path, const ModelState& state);
 
-/// Reads a file written by writeModelFile; throws Error naming the file on any problem.
+/// Reads a file written by writeModelFile; throws Error naming the file on any problem, a NaN or inf in an
+/// array included.
 ModelState readModelFile(const std::string& path);
 
 }  // namespace corimp

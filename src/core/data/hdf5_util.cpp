@@ -1,6 +1,8 @@
 #include "hdf5_util.h"
 
+#include <cstdio>
 #include <filesystem>
+#include <numeric>
 #include <sstream>
 
 #include "corimp/data/error.h"
@@ -65,12 +67,29 @@ static std::pair<hsize_t, hsize_t> matrixShape(const std::vector<hsize_t>& dims,
   throw Error(source + ": '" + key + "' has " + std::to_string(dims.size()) + " dimensions, expected 1 or 2");
 }
 
+// A corrupted (or hostile) header can claim any extent; it must not size an allocation. An array may claim
+// at most 64 times the file's bytes plus 64 MiB in memory: our files and D4RL's gzip'd ones compress far
+// less than that, except all-zero columns, which the slack covers up to millions of rows.
+static void checkClaimedSize(const H5::H5File& file, const std::vector<hsize_t>& dims, std::size_t element_bytes,
+                             const std::string& source, const std::string& key) {
+  const long double claimed = std::accumulate(dims.begin(), dims.end(), static_cast<long double>(element_bytes),
+                                              [](long double bytes, hsize_t n) { return bytes * n; });
+  const long double cap = 64.0L * static_cast<long double>(file.getFileSize()) + 64.0L * (1 << 20);
+  if (claimed > cap) {
+    char mib[32];
+    std::snprintf(mib, sizeof mib, "%.3g", static_cast<double>(claimed / (1 << 20)));
+    throw Error(source + ": '" + key + "' claims " + mib + " MiB, more than the file can hold; it is corrupted");
+  }
+}
+
 MatrixF readFloatMatrix(const H5::H5File& file, const std::string& key, const std::string& source) {
   const H5::DataSet dataset = openDataset(file, key, source);
   const H5T_class_t cls = dataset.getTypeClass();
   if (cls != H5T_FLOAT && cls != H5T_INTEGER)
     throw Error(source + ": '" + key + "' is not numeric, expected float32");
-  const auto [rows, cols] = matrixShape(shape(file, key, source), source, key);
+  const std::vector<hsize_t> dims = shape(file, key, source);
+  checkClaimedSize(file, dims, sizeof(float), source, key);
+  const auto [rows, cols] = matrixShape(dims, source, key);
   MatrixF values(rows, cols);
   if (values.size() > 0) dataset.read(values.data(), H5::PredType::NATIVE_FLOAT);
   return values;
@@ -78,7 +97,9 @@ MatrixF readFloatMatrix(const H5::H5File& file, const std::string& key, const st
 
 FlagVector readFlags(const H5::H5File& file, const std::string& key, const std::string& source) {
   const H5::DataSet dataset = openDataset(file, key, source);
-  const auto [rows, cols] = matrixShape(shape(file, key, source), source, key);
+  const std::vector<hsize_t> dims = shape(file, key, source);
+  checkClaimedSize(file, dims, 1, source, key);
+  const auto [rows, cols] = matrixShape(dims, source, key);
   if (cols != 1) throw Error(source + ": '" + key + "' has shape (" + std::to_string(rows) + ", " +
                              std::to_string(cols) + "), expected (N,)");
   FlagVector flags(rows);
@@ -100,6 +121,7 @@ ActionMask readMask(const H5::H5File& file, const std::string& key, const std::s
   const H5::DataSet dataset = openDataset(file, key, source);
   const std::vector<hsize_t> dims = shape(file, key, source);
   if (dims.size() != 2) throw Error(source + ": '" + key + "' must be 2-D (N x A)");
+  checkClaimedSize(file, dims, 1, source, key);
   const H5::DataType type = dataset.getDataType();
   ActionMask mask(dims[0], dims[1]);
   if (mask.size() == 0) return mask;

@@ -77,7 +77,11 @@ ModelState readModelFile(const std::string& path) {
           return 0;
         },
         &names);
-    for (const std::string& name : names) state.arrays[name] = hdf5::readFloatMatrix(file, name, path);
+    for (const std::string& name : names) {
+      state.arrays[name] = hdf5::readFloatMatrix(file, name, path);
+      // No model we write holds NaN or inf; one that does would repair or act with NaN.
+      if (!state.arrays[name].allFinite()) throw Error(path + ": array '" + name + "' holds NaN or inf");
+    }
   } catch (const H5::Exception& e) {
     throw Error(path + ": cannot read model (" + e.getDetailMsg() + ")");
   }
