@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The long fuzz campaign: every target of fuzz_parsers for MINUTES each, from a fresh corpus of real
-# files, one target per core. Failing inputs are kept in OUT/failures/<target>/ (each with a .why);
+# files, one target per core. Failing inputs are kept in OUT/failures/<target>/ (each with a .why), those
+# that crash or hang inside libhdf5 in OUT/failures/libhdf5/<target>/;
 # copy the ones that reproduce into test/fuzz/regressions/<target>/ once fixed, so they stay fixed.
 #   bench/fuzz_all.sh MINUTES [OUT]      (BUILD_DIR as for scripts/build.sh; needs the tools built)
 set -euo pipefail
@@ -17,12 +18,12 @@ echo "fuzzing $("$bin/fuzz_parsers" list | wc -l) targets for $minutes min each,
 "$bin/fuzz_parsers" list | xargs -P "$jobs" -I{} sh -c \
   "\"$bin/fuzz_parsers\" run --target {} --corpus \"$out/corpus/{}\" --seconds $seconds --seed \$(date +%s) \
      --failures \"$out/failures\" > \"$out/{}.tally\" 2> \"$out/{}.log\" || true"
-printf "\n| target | inputs tried | accepted | rejected | failures |\n|---|---|---|---|---|\n"
+printf "\n| target | inputs tried | accepted | rejected | failures (ours) | failures inside libhdf5 |\n|---|---|---|---|---|---|\n"
 for tally in "$out"/*.tally; do
-  read -r target inputs accepted rejected failures < "$tally"
-  printf "| %s | %s | %s | %s | %s |\n" "$target" "$inputs" "$accepted" "$rejected" "$failures"
+  read -r target inputs accepted rejected failures in_libhdf5 < "$tally"
+  printf "| %s | %s | %s | %s | %s | %s |\n" "$target" "$inputs" "$accepted" "$rejected" "$failures" "$in_libhdf5"
 done
 if ls "$out"/failures/*/* >/dev/null 2>&1; then
-  echo; echo "failing inputs (first of each reason):"
-  cat "$out"/failures/*/*.why | sort | uniq -c | sort -rn | head -20
+  echo; echo "failing inputs, by reason:"
+  find "$out/failures" -name "*.why" -exec cat {} + | sort | uniq -c | sort -rn | head -20
 fi

@@ -9,7 +9,10 @@
 // Outcome of one input: accepted, or rejected with one clear line (a corimp::Error); a failure is
 // anything else — a crash, a hang (> --timeout s), std::bad_alloc under the --cap-mb address-space
 // cap, another exception type, an error message that is empty or spans lines, a NaN in an output, or a
-// file left in the scratch folder that should not be there.
+// file left in the scratch folder that should not be there. Crashes and hangs with libhdf5 on the stack
+// are counted apart: the exit status counts only ours.
+#include <dlfcn.h>
+#include <execinfo.h>
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -42,7 +45,9 @@ struct Limits {
   bool in_process = false;  ///< no child: for a debugger (the first input's outcome ends the driver)
 };
 
-enum class Verdict { Accepted, Rejected, Failed };
+/// Failed: ours to fix. InLibhdf5: a crash or hang with libhdf5 on the stack (corrupted metadata that
+/// Debian's HDF5 1.10 itself does not survive; no check of ours runs before the call that dies).
+enum class Verdict { Accepted, Rejected, Failed, InLibhdf5 };
 
 struct Outcome {
   Verdict verdict = Verdict::Failed;
@@ -61,12 +66,41 @@ void writeBytes(const std::string& path, const std::string& bytes) {
   if (!file) throw corimp::Error(path + ": cannot write");
 }
 
-/// Child side: exit code 0 accepted, 10 rejected, 20 a failure; the message goes through `fd`.
+int g_message_fd = -1;
+
+/// A fatal signal (or the hang alarm) in the child: is libhdf5 on the stack? Then say so and exit 30;
+/// otherwise die of the signal, as a crash or hang of ours.
+void onFatalSignal(int sig) {
+  void* frames[64];
+  const int depth = backtrace(frames, 64);
+  for (int i = 0; i < depth; ++i) {
+    Dl_info info;
+    if (dladdr(frames[i], &info) != 0 && info.dli_fname != nullptr && std::strstr(info.dli_fname, "libhdf5")) {
+      char text[96];
+      const int n = std::snprintf(text, sizeof text, "inside libhdf5: %s (%s)", sig == SIGALRM ? "hang" : "crash",
+                                  strsignal(sig));
+      if (write(g_message_fd, text, static_cast<size_t>(n)) < 0) _exit(31);
+      _exit(30);
+    }
+  }
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+/// Child side: exit code 0 accepted, 10 rejected, 20 a failure, 30 a failure inside libhdf5; the message
+/// goes through `fd`.
 [[noreturn]] void runChild(const FuzzTarget& target, const std::string& input, const std::string& scratch,
                            const Limits& limits, int fd) {
   const rlim_t cap = static_cast<rlim_t>(limits.cap_mb) << 20;
   const rlimit address_space{cap, cap};
   setrlimit(RLIMIT_AS, &address_space);
+  g_message_fd = fd;
+  void* warm[1];
+  backtrace(warm, 1);  // loads the unwinder now: the signal handler must not
+  struct sigaction action {};
+  action.sa_handler = onFatalSignal;
+  action.sa_flags = SA_RESETHAND;
+  for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGALRM}) sigaction(sig, &action, nullptr);
   alarm(static_cast<unsigned>(limits.timeout_seconds));
   const int null = open("/dev/null", O_WRONLY);
   dup2(null, STDOUT_FILENO);
@@ -131,6 +165,7 @@ Outcome runOne(const FuzzTarget& target, const std::string& bytes, const std::st
   }
   const int code = WEXITSTATUS(status);
   outcome.message = message;
+  if (code == 30) outcome.verdict = Verdict::InLibhdf5;
   if (code == 0) outcome.verdict = Verdict::Accepted;
   if (code == 10) outcome.verdict = Verdict::Rejected;
   if (code != 0 && code != 10) return outcome;
@@ -277,16 +312,20 @@ std::string hexHash(const std::string& bytes) {
 }
 
 struct Tally {
-  long inputs = 0, accepted = 0, rejected = 0, failures = 0;
+  long inputs = 0, accepted = 0, rejected = 0, failures = 0, in_libhdf5 = 0;
   void add(Verdict verdict) {
     ++inputs;
-    (verdict == Verdict::Accepted ? accepted : verdict == Verdict::Rejected ? rejected : failures) += 1;
+    (verdict == Verdict::Accepted   ? accepted
+     : verdict == Verdict::Rejected ? rejected
+     : verdict == Verdict::Failed   ? failures
+                                    : in_libhdf5) += 1;
   }
 };
 
+/// target, inputs, accepted, rejected, failures (ours), failures inside libhdf5
 void printTally(const std::string& target, const Tally& tally) {
-  std::printf("%-16s %9ld %9ld %9ld %9ld\n", target.c_str(), tally.inputs, tally.accepted, tally.rejected,
-              tally.failures);
+  std::printf("%-16s %9ld %9ld %9ld %9ld %9ld\n", target.c_str(), tally.inputs, tally.accepted, tally.rejected,
+              tally.failures, tally.in_libhdf5);
 }
 
 std::string scratchDir() { return (fs::temp_directory_path() / ("corimp-fuzz-" + std::to_string(getpid()))).string(); }
@@ -297,9 +336,9 @@ int replay(const FuzzTarget& target, const std::vector<std::string>& paths, cons
   for (const std::string& file : inputFiles(paths)) {
     const Outcome outcome = runOne(target, readBytes(file), scratch, limits);
     tally.add(outcome.verdict);
-    if (outcome.verdict == Verdict::Failed) std::printf("FAILED %s: %s\n", file.c_str(), outcome.message.c_str());
-    if (verbose && outcome.verdict != Verdict::Failed)
-      std::printf("%s %s%s%s\n", outcome.verdict == Verdict::Accepted ? "accepted" : "rejected", file.c_str(),
+    static const char* kNames[] = {"accepted", "rejected", "FAILED", "libhdf5"};
+    if (verbose || outcome.verdict == Verdict::Failed)
+      std::printf("%s %s%s%s\n", kNames[static_cast<int>(outcome.verdict)], file.c_str(),
                   outcome.message.empty() ? "" : ": ", outcome.message.c_str());
   }
   fs::remove_all(scratch);
@@ -321,11 +360,12 @@ int fuzz(const FuzzTarget& target, const std::vector<std::string>& corpus_paths,
     const std::string bytes = mutator.next();
     const Outcome outcome = runOne(target, bytes, scratch, limits);
     tally.add(outcome.verdict);
-    if (outcome.verdict != Verdict::Failed) continue;
+    if (outcome.verdict != Verdict::Failed && outcome.verdict != Verdict::InLibhdf5) continue;
     std::fprintf(stderr, "%s: failure: %s\n", target.name.c_str(), outcome.message.c_str());
     if (!failures_dir.empty()) {
-      const std::string base = failures_dir + "/" + target.name + "/" + hexHash(bytes);
-      fs::create_directories(failures_dir + "/" + target.name);
+      const std::string folder = failures_dir + (outcome.verdict == Verdict::Failed ? "/" : "/libhdf5/") + target.name;
+      const std::string base = folder + "/" + hexHash(bytes);
+      fs::create_directories(folder);
       writeBytes(base + target.extension, bytes);
       writeBytes(base + ".why", outcome.message + "\n");
     }

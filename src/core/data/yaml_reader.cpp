@@ -42,6 +42,7 @@ void YamlReader::rejectUnknownKeys() const {
   if (!node_ || !node_.IsMap()) return;
   std::set<std::string> seen;
   for (const auto& entry : node_) {
+    if (!entry.first.IsScalar()) throw error("?", "holds a key that is not a name (a YAML list or map as a key)");
     const std::string key = entry.first.as<std::string>();
     if (!known_.count(key)) throw error(key, "is not " + what_ + " setting");
     if (!seen.insert(key).second) throw error(key, "is given twice");
@@ -49,7 +50,16 @@ void YamlReader::rejectUnknownKeys() const {
 }
 
 Error YamlReader::error(const std::string& key, const std::string& what) const {
-  return Error(source_ + ": '" + prefix_ + key + "' " + what);
+  // A key of a broken file can be any text: shown on one line, and not at full length.
+  std::string shown;
+  for (const char c : prefix_ + key) {
+    if (c == '\n')
+      shown += "\\n";
+    else if (c != '\r')
+      shown += c;
+  }
+  if (shown.size() > 80) shown = shown.substr(0, 77) + "...";
+  return Error(source_ + ": '" + shown + "' " + what);
 }
 
 }  // namespace corimp
