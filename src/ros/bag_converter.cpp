@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -294,10 +295,55 @@ class TransitionAssembler : public SampleSink {
   std::vector<std::int64_t> stale_entries_;
 };
 
+/// \brief Walks the length fields of a serialised message: roscpp's deserializer sizes every array and
+/// string from its length before it checks that the bytes are there, so one corrupted length in a bag
+/// would allocate gigabytes. Each length must fit in what is left of the message.
+class LengthWalk {
+ public:
+  explicit LengthWalk(const BagMessage& message) : at_(message.data), left_(message.size) {}
+  void skip(std::uint64_t bytes) {
+    if (bytes > left_) throw ros::serialization::StreamOverrunException("a length exceeds the message");
+    at_ += bytes;
+    left_ -= bytes;
+  }
+  std::uint32_t length() {
+    std::uint32_t n = 0;
+    if (left_ >= 4) std::memcpy(&n, at_, 4);
+    skip(4);
+    return n;
+  }
+  void string() { skip(length()); }
+  void header() {  // seq, stamp, frame_id
+    skip(12);
+    string();
+  }
+  void strings() {  // each takes at least its 4-byte length, so a huge count runs out of bytes soon
+    for (std::uint32_t n = length(); n > 0; --n) string();
+  }
+  void doubles() { skip(8ull * length()); }
+
+ private:
+  const std::uint8_t* at_;
+  std::uint64_t left_;
+};
+
+void checkLengths(const BagMessage& message, const sensor_msgs::JointState&) {
+  LengthWalk walk(message);
+  walk.header();
+  walk.strings();  // name
+  walk.doubles();  // position
+  walk.doubles();  // velocity
+  walk.doubles();  // effort
+}
+void checkLengths(const BagMessage& message, const corimp::StepOutcome&) { LengthWalk(message).header(); }
+template <class Message>
+void checkLengths(const BagMessage&, const Message&) {}  // std_msgs Float64 and Bool: fixed size
+
 /// Deserialises a bag message into `message`, reusing its storage (no allocation per message once
 /// its arrays have grown), which rosbag's instantiate<T>() cannot do.
 template <class Message>
 void deserialize(const BagMessage& bag_message, Message& message) {
+  checkLengths(bag_message, message);
   ros::serialization::IStream in(const_cast<std::uint8_t*>(bag_message.data), bag_message.size);
   ros::serialization::deserialize(in, message);
 }
