@@ -50,16 +50,20 @@ void YamlReader::rejectUnknownKeys() const {
 }
 
 Error YamlReader::error(const std::string& key, const std::string& what) const {
-  // A key of a broken file can be any text: shown on one line, and not at full length.
-  std::string shown;
-  for (const char c : prefix_ + key) {
-    if (c == '\n')
-      shown += "\\n";
-    else if (c != '\r')
-      shown += c;
-  }
+  // A broken file's keys and values can be any text: the message stays on one line, the key not at full length.
+  const auto one_line = [](const std::string& text) {
+    std::string line;
+    for (const char c : text) {
+      if (c == '\n')
+        line += "\\n";
+      else if (c != '\r')
+        line += c;
+    }
+    return line;
+  };
+  std::string shown = one_line(prefix_ + key);
   if (shown.size() > 80) shown = shown.substr(0, 77) + "...";
-  return Error(source_ + ": '" + shown + "' " + what);
+  return Error(source_ + ": '" + shown + "' " + one_line(what));
 }
 
 }  // namespace corimp
