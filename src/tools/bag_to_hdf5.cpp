@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
                              {"discarded_episodes", report.discarded_episodes},
                              {"discarded_rows", report.discarded_rows},
                              {"metadata", report.metadata}};
-      corimp::tools::writeJson(json_path, json);
+      corimp::writeJsonFile(json_path, json);
     }
   });
 }

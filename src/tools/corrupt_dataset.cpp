@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
     std::printf("%s -> %s: %s, %ld missing entries (%.2f%% of all), %ld were missing before\n", in.c_str(),
                 out.c_str(), data.metadata["missing_spec"].c_str(), after, 100.0 * fraction, before);
     if (!json_path.empty())
-      corimp::tools::writeJson(json_path, {{"in", in}, {"out", out},
-                                           {"spec", nlohmann::json::parse(data.metadata["missing_spec"])},
-                                           {"missing_entries", after}, {"missing_before", before}});
+      corimp::writeJsonFile(json_path, {{"in", in}, {"out", out},
+                                        {"spec", nlohmann::json::parse(data.metadata["missing_spec"])},
+                                        {"missing_entries", after}, {"missing_before", before}});
   });
 }

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
       json["file"] = path;
       json["metadata"] = data.metadata;
       if (scored) json["return_normalized_mean"] = normalized;
-      corimp::tools::writeJson(json_path, json);
+      corimp::writeJsonFile(json_path, json);
     }
   });
 }

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "corimp/data/atomic_file.h"
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/metrics/distance_correlation.h"
 #include "tool_support.h"
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
       matrix.push_back(row);
     }
     if (!json_path.empty())
-      corimp::tools::writeJson(json_path, {{"file", path}, {"key", key}, {"rows", rows.size()}, {"dcor", matrix}});
+      corimp::writeJsonFile(json_path, {{"file", path}, {"key", key}, {"rows", rows.size()}, {"dcor", matrix}});
     if (!csv_path.empty()) {
       corimp::AtomicFile output(csv_path);
       {

@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
       json["mode"] = stochastic ? "stochastic" : "deterministic";
       json["seed"] = seed;
       json["policy_training_step"] = loaded.info.training_step;
-      corimp::tools::writeJson(jsonPath, json);
+      corimp::writeJsonFile(jsonPath, json);
     }
   });
 }

@@ -172,6 +172,6 @@ int main(int argc, char** argv) {
       results.push_back(row);
       std::fflush(stdout);  // one row per method as it finishes, also when stdout is a file
     }
-    if (!json_path.empty()) corimp::tools::writeJson(json_path, {{"in", in}, {"truth", truth_path}, {"results", results}});
+    if (!json_path.empty()) corimp::writeJsonFile(json_path, {{"in", in}, {"truth", truth_path}, {"results", results}});
   });
 }

@@ -115,10 +115,10 @@ int main(int argc, char** argv) {
                 out.c_str(), envName.c_str(), quality.c_str(), long(total), seconds, total / seconds, returns.size(),
                 mean, normalized);
     if (!jsonPath.empty()) {
-      corimp::tools::writeJson(jsonPath, {{"file", out}, {"env", envName}, {"quality", quality}, {"rows", total},
-                                          {"seconds", seconds}, {"episodes", returns.size()},
-                                          {"mean_return", mean}, {"mean_normalized", normalized},
-                                          {"parts", partsJson}, {"metadata", metadata}});
+      corimp::writeJsonFile(jsonPath, {{"file", out}, {"env", envName}, {"quality", quality}, {"rows", total},
+                                       {"seconds", seconds}, {"episodes", returns.size()},
+                                       {"mean_return", mean}, {"mean_normalized", normalized},
+                                       {"parts", partsJson}, {"metadata", metadata}});
     }
   });
 }

@@ -1,18 +1,19 @@
 #pragma once
-// What every command-line tool shares: one-line errors and a non-zero exit, JSON output files.
+// What every command-line tool shares: one-line errors and a non-zero exit, the stop flag, progress
+// lines on stderr, JSON output files.
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "corimp/data/json_file.h"
 #include "corimp/nn/kernel.h"
 
 namespace corimp::tools {
@@ -41,11 +42,6 @@ inline int runTool(CLI::App& app, int argc, char** argv, const std::function<voi
     std::cerr << app.get_name() << ": error: " << e.what() << std::endl;
     return 1;
   }
-}
-
-/// Writes `json` to `path` atomically (no half-written file is ever left behind).
-inline void writeJson(const std::string& path, const nlohmann::json& json) {
-  writeFileAtomically(path, json.dump(2) + "\n");
 }
 
 /// Set by SIGINT and SIGTERM once installStopHandlers() ran: long tools poll it and stop at a safe point

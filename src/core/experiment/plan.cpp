@@ -7,8 +7,8 @@
 #include <set>
 #include <nlohmann/json.hpp>
 
-#include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "corimp/data/json_file.h"
 #include "corimp/data/text.h"
 
 namespace corimp::experiment {
@@ -239,7 +239,7 @@ Plan makePlan(const ExperimentSpec& spec, const std::string& out_dir, const Tool
 void writePlan(const Plan& plan, const std::string& path) {
   const nlohmann::json json = {{"name", plan.name}, {"out_dir", plan.out_dir}, {"steps", plan.steps},
                                {"cells", plan.cells}};
-  writeFileAtomically(path, json.dump(1) + "\n");
+  writeJsonFile(path, json, 1);
 }
 
 Plan readPlan(const std::string& path) {

@@ -7,6 +7,7 @@
 
 #include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "corimp/data/json_file.h"
 #include "corimp/data/text.h"
 #include "corimp/experiment/step_runner.h"
 
@@ -137,7 +138,7 @@ void writeResults(const Plan& plan, const nlohmann::json& run_info) {
   writeFileAtomically(plan.out_dir + "/results.csv", csv.str());
   nlohmann::json json = run_info;
   json["cells"] = rows;
-  writeFileAtomically(plan.out_dir + "/results.json", json.dump(1) + "\n");
+  writeJsonFile(plan.out_dir + "/results.json", json, 1);
 }
 
 }  // namespace corimp::experiment

@@ -9,8 +9,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "corimp/data/json_file.h"
 #include "corimp/experiment/process.h"
 
 namespace corimp::experiment {
@@ -116,7 +116,7 @@ int runStep(const Plan& plan, const Step& step) {
         break;
       }
   }
-  writeFileAtomically(dir + "/status.json", status.dump(2) + "\n");
+  writeJsonFile(dir + "/status.json", status);
   return status["exit_code"].get<int>();
 }
 

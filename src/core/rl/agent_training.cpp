@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
 #include "corimp/data/hdf5_dataset.h"
+#include "corimp/data/json_file.h"
 
 namespace corimp {
 namespace {
@@ -129,7 +129,7 @@ AgentTrainingResult AgentTraining::run() {
                  {"reward_scale", prepared_.reward_scale},
                  {"normalized_states", !prepared_.normalizer.empty()}}},
                {"command", loop.command}});
-  writeFileAtomically(loop.out_dir + "/summary.json", json.dump(2) + "\n");
+  writeJsonFile(loop.out_dir + "/summary.json", json);
   result.summary_json = std::move(json);
   return result;
 }

@@ -10,6 +10,7 @@
 
 #include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "corimp/data/json_file.h"
 
 namespace corimp {
 namespace {
@@ -71,37 +72,25 @@ void TrainingLog::record(std::int64_t step, const std::vector<std::pair<std::str
 }
 
 void TrainingLog::write() const {
-  {
-    AtomicFile file(csvPath_);
-    {
-      std::ofstream out(file.tempPath());
-      for (std::size_t c = 0; c < columns_.size(); ++c) out << (c ? "," : "") << columns_[c];
-      out << "\n";
-      char number[32];
-      for (const auto& row : rows_) {
-        for (std::size_t c = 0; c < row.size(); ++c) {
-          std::snprintf(number, sizeof number, c == 0 ? "%.0f" : "%.6g", row[c]);
-          out << (c ? "," : "") << number;
-        }
-        out << "\n";
-      }
-      if (!out) throw Error(csvPath_ + ": cannot write");
+  std::ostringstream csv;
+  for (std::size_t c = 0; c < columns_.size(); ++c) csv << (c ? "," : "") << columns_[c];
+  csv << "\n";
+  char number[32];
+  for (const auto& row : rows_) {
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      std::snprintf(number, sizeof number, c == 0 ? "%.0f" : "%.6g", row[c]);
+      csv << (c ? "," : "") << number;
     }
-    file.commit();
+    csv << "\n";
   }
+  writeFileAtomically(csvPath_, csv.str());
   nlohmann::json json = nlohmann::json::array();
   for (const auto& row : rows_) {
     nlohmann::json entry;
     for (std::size_t c = 0; c < row.size(); ++c) entry[columns_[c]] = std::isfinite(row[c]) ? nlohmann::json(row[c]) : nlohmann::json();
     json.push_back(entry);
   }
-  AtomicFile file(jsonPath_);
-  {
-    std::ofstream out(file.tempPath());
-    out << nlohmann::json{{"label", label_}, {"total_steps", totalSteps_}, {"rows", json}}.dump(1) << "\n";
-    if (!out) throw Error(jsonPath_ + ": cannot write");
-  }
-  file.commit();
+  writeJsonFile(jsonPath_, {{"label", label_}, {"total_steps", totalSteps_}, {"rows", json}}, 1);
 }
 
 double TrainingLog::stepsPerSecond(std::int64_t step) const {
