@@ -54,7 +54,7 @@ struct Seen {
 TEST(AgentTraining, ReportsStartEveryEvaluationAndTheEnd) {
   AgentTrainingSettings settings = smallRun("agent_training_events");
   std::vector<Seen> seen;
-  settings.loop.on_progress = [&](const TrainingLoopProgress& p) {
+  settings.loop.progress.report = [&](const TrainingLoopProgress& p) {
     seen.push_back({p.event, p.step, p.evaluation ? p.evaluation_step : -1});
     EXPECT_EQ(p.total_steps, 60);
   };
@@ -80,9 +80,9 @@ TEST(AgentTraining, ReportsStartEveryEvaluationAndTheEnd) {
 TEST(AgentTraining, StopWritesACheckpointThatResumeContinues) {
   AgentTrainingSettings settings = smallRun("agent_training_stop");
   int polls = 0;
-  settings.loop.stop_requested = [&] { return ++polls > 30; };  // polled once before each step
+  settings.loop.progress.stop = [&] { return ++polls > 30; };  // polled once before each step
   std::vector<Event> events;
-  settings.loop.on_progress = [&](const TrainingLoopProgress& p) { events.push_back(p.event); };
+  settings.loop.progress.report = [&](const TrainingLoopProgress& p) { events.push_back(p.event); };
   const std::unique_ptr<MujocoEnv> env = makeEnv("hopper");
   double firstSeconds = 0.0;
   {
@@ -106,10 +106,10 @@ TEST(AgentTraining, StopWritesACheckpointThatResumeContinues) {
   EXPECT_FALSE(fs::exists(dir + "/actor_final.h5"));
   EXPECT_FALSE(fs::exists(dir + "/summary.json"));
 
-  settings.loop.stop_requested = nullptr;
+  settings.loop.progress.stop = nullptr;
   settings.loop.resume = true;
   std::vector<std::int64_t> steps;
-  settings.loop.on_progress = [&](const TrainingLoopProgress& p) { steps.push_back(p.step); };
+  settings.loop.progress.report = [&](const TrainingLoopProgress& p) { steps.push_back(p.step); };
   const auto resumedStart = std::chrono::steady_clock::now();
   AgentTraining resumed(settings, *env, nullptr);
   const AgentTrainingResult result = resumed.run();
@@ -143,14 +143,14 @@ TEST(AgentTraining, IqlCosineScheduleStaysWholeAcrossResume) {
   std::map<std::int64_t, double> whole, resumed;
   {
     AgentTrainingSettings settings = iqlRun("iql_schedule_whole");
-    settings.loop.on_progress = [&](const TrainingLoopProgress& p) { whole[p.step] = actorRate(p); };
+    settings.loop.progress.report = [&](const TrainingLoopProgress& p) { whole[p.step] = actorRate(p); };
     AgentTraining(settings, *env, nullptr).run();
   }
   AgentTrainingSettings settings = iqlRun("iql_schedule_resumed");
   int polls = 0;
-  settings.loop.stop_requested = [&] { return ++polls > 30; };
+  settings.loop.progress.stop = [&] { return ++polls > 30; };
   ASSERT_TRUE(AgentTraining(settings, *env, nullptr).run().summary.stopped);
-  settings.loop.stop_requested = nullptr;
+  settings.loop.progress.stop = nullptr;
   settings.loop.resume = true;
   settings.loop.total_steps = 80;  // a longer run than the checkpoint's schedule
   try {
@@ -161,7 +161,7 @@ TEST(AgentTraining, IqlCosineScheduleStaysWholeAcrossResume) {
         << e.what();
   }
   settings.loop.total_steps = 60;
-  settings.loop.on_progress = [&](const TrainingLoopProgress& p) { resumed[p.step] = actorRate(p); };
+  settings.loop.progress.report = [&](const TrainingLoopProgress& p) { resumed[p.step] = actorRate(p); };
   AgentTraining(settings, *env, nullptr).run();
 
   // The rate of update 60 is the cosine at 59 of 60 actor steps: (1 + cos(pi 59 / 60)) / 2 of 3e-4.

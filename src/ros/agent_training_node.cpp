@@ -48,8 +48,8 @@ bool AgentTrainingNode::initialize() {
       return job_.fail(std::string("param 'env': ") + e.what());
     }
     if (settings_.algo != "sac" && !job_.waitForFile("data", settings_.data)) return false;
-    settings_.loop.on_progress = [this](const TrainingLoopProgress& progress) { onProgress(progress); };
-    settings_.loop.stop_requested = &TrainingJob::stopRequested;
+    settings_.loop.progress.report = [this](const TrainingLoopProgress& progress) { onProgress(progress); };
+    settings_.loop.progress.stop = &TrainingJob::stopRequested;
     training_ = std::make_unique<AgentTraining>(settings_, *evalEnv_, trainEnv_.get());
   } catch (const std::exception& e) {
     return job_.fail(e.what());

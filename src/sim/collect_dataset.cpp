@@ -40,7 +40,7 @@ std::uint64_t episodeResetSeed(std::uint64_t seed, std::int64_t episode) {
 }
 
 RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOptions& options, DatasetWriter& writer,
-                               const std::function<void(std::int64_t)>& progress) {
+                               const ProgressHooks<RolloutProgress>& progress) {
   if (options.rows < 1) throw Error("collectRollouts: rows must be positive, got " + std::to_string(options.rows));
   if (policy != nullptr && (policy->observationDim() != env.observationDim() || policy->actionDim() != env.actionDim())) {
     throw Error("collectRollouts: policy dims " + std::to_string(policy->observationDim()) + "/" +
@@ -109,7 +109,12 @@ RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOpti
     } else {
       observation = result.observation;
     }
-    if (progress && (row + 1) % 1000 == 0) progress(row + 1);
+    if ((row + 1) % 1000 == 0) {
+      progress.tell({row + 1, options.rows});
+      if (progress.stopRequested())
+        throw Error("collectRollouts: stopped after " + std::to_string(row + 1) + " of " +
+                    std::to_string(options.rows) + " rows");
+    }
   }
   flush();
   summary.rows = options.rows;

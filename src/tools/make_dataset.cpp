@@ -19,12 +19,10 @@ struct Part {
   std::string policy_path;
 };
 
-void printProgress(std::int64_t done, std::int64_t total, std::chrono::steady_clock::time_point start,
-                   std::chrono::steady_clock::time_point& last) {
-  const auto now = std::chrono::steady_clock::now();
-  if (done < total && std::chrono::duration<double>(now - last).count() < 5.0) return;
-  last = now;
-  const double seconds = std::chrono::duration<double>(now - start).count();
+/// "make_dataset: 5000/20000 rows (25.0%)  1234 rows/s  ETA 12 s" every 5 s and at the end.
+void printProgress(std::int64_t done, std::int64_t total, corimp::tools::ProgressPace& pace) {
+  if (!pace.due(done == total)) return;
+  const double seconds = pace.elapsed();
   const double rate = seconds > 0 ? done / seconds : 0.0;
   std::fprintf(stderr, "make_dataset: %ld/%ld rows (%.1f%%)  %.0f rows/s  ETA %.0f s\n", long(done), long(total),
                100.0 * done / total, rate, rate > 0 ? (total - done) / rate : 0.0);
@@ -38,6 +36,7 @@ int main(int argc, char** argv) {
   std::int64_t size = 1000000;
   std::uint64_t seed = 0;
   int gzip = 0;
+  bool quiet = false;
   app.add_option("out", out, "output .hdf5")->required();
   app.add_option("--env", envName, "halfcheetah | hopper | walker2d")->required();
   app.add_option("--quality", quality, "behaviour policy")
@@ -50,6 +49,8 @@ int main(int argc, char** argv) {
   app.add_option("--expert-policy", expertPolicy, "expert policy file (default: POLICIES/<env>-expert.h5)");
   app.add_option("--gzip", gzip, "gzip level of the datasets, 0 = none (D4RL used gzip)")->capture_default_str();
   app.add_option("--json", jsonPath, "also write the summary as JSON");
+  app.add_flag("--quiet", quiet, "no progress lines on stderr (by default: one every 5 s)");
+  // Ctrl-C or SIGTERM stops the rollout within 1000 rows; the output file is then not written.
   return corimp::tools::runTool(app, argc, argv, [&] {
     if (size < 1) throw corimp::Error("--size must be positive, got " + std::to_string(size));
     const std::unique_ptr<corimp::MujocoEnv> env = corimp::makeEnv(envName);
@@ -82,8 +83,10 @@ int main(int argc, char** argv) {
                                  {"size", std::to_string(size)},
                                  {"max_episode_steps", "1000"},
                                  {"generator", "corimp make_dataset (D4RL collect_data.py rules, sampled actions)"}};
+    corimp::tools::installStopHandlers();
     const auto start = std::chrono::steady_clock::now();
-    auto last = start;
+    corimp::tools::ProgressPace pace(5.0);
+    pace.due();  // the first line after 5 s, not at row 1000
     const std::int64_t total = size * static_cast<std::int64_t>(parts.size());
     std::vector<double> returns;
     nlohmann::json partsJson = nlohmann::json::array();
@@ -93,8 +96,11 @@ int main(int argc, char** argv) {
       options.seed = seed + 1000003ull * p;
       corimp::Policy* policy = policies[p].policy.get();
       const std::int64_t offset = size * static_cast<std::int64_t>(p);
-      const corimp::RolloutSummary summary = corimp::collectRollouts(
-          *env, policy, options, writer, [&](std::int64_t done) { printProgress(offset + done, total, start, last); });
+      corimp::ProgressHooks<corimp::RolloutProgress> progress;
+      if (!quiet)
+        progress.report = [&](const corimp::RolloutProgress& p) { printProgress(offset + p.rows, total, pace); };
+      progress.stop = [] { return corimp::tools::stopFlag().load(); };
+      const corimp::RolloutSummary summary = corimp::collectRollouts(*env, policy, options, writer, progress);
       const std::string key = parts.size() > 1 ? parts[p].quality + "_" : "";
       metadata[key + "policy"] = policy ? parts[p].policy_path : "uniform random actions";
       metadata[key + "algorithm"] = policy ? policies[p].info.algorithm : "random";

@@ -59,6 +59,30 @@ inline void installStopHandlers() {
   std::signal(SIGTERM, setStopFlag);
 }
 
+/// \brief Paces a tool's progress lines on stderr: the first line at once, then one every `period` seconds.
+class ProgressPace {
+ public:
+  explicit ProgressPace(double period) : period_(period) {}
+  /// Whether a line is due now (always when `force`); if so, the next one is due a period later.
+  bool due(bool force = false) {
+    const double now = elapsed();
+    if (!force && printed_ && now - last_ < period_) return false;
+    printed_ = true;
+    last_ = now;
+    return true;
+  }
+  /// seconds since construction
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  double period_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double last_ = 0.0;
+  bool printed_ = false;
+};
+
 /// The --missing-as flag every tool that reads datasets takes.
 inline void addMissingAsFlag(CLI::App& app, std::string& value) {
   app.add_option("--missing-as", value,

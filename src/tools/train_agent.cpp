@@ -89,7 +89,10 @@ int main(int argc, char** argv) {
   corimp::AgentTrainingSettings settings;
   corimp::TrainingLoopConfig& loop = settings.loop;
   SettingFlags flags(app, settings);
+  bool quiet = false;
+  app.add_flag("--quiet", quiet, "no progress lines on stderr (by default: one every 10 s)");
   return corimp::tools::runTool(app, argc, argv, [&] {
+    loop.print_progress = !quiet;
     loop.command = commandLine(argc, argv);
     flags.finishParse();
     if (settings.algo != "sac" && settings.data.empty())
@@ -98,9 +101,9 @@ int main(int argc, char** argv) {
     const std::unique_ptr<corimp::MujocoEnv> trainEnv =
         settings.algo == "sac" ? corimp::makeEnv(loop.env_name) : nullptr;
     corimp::tools::installStopHandlers();
-    loop.stop_requested = [] { return corimp::tools::stopFlag().load(); };
+    loop.progress.stop = [] { return corimp::tools::stopFlag().load(); };
     corimp::AgentTraining training(settings, *evalEnv, trainEnv.get());
-    if (training.offline()) std::fprintf(stderr, "%s\n", training.description().c_str());
+    if (training.offline() && loop.print_progress) std::fprintf(stderr, "%s\n", training.description().c_str());
     const corimp::AgentTrainingResult result = training.run();
     const corimp::TrainingSummary& summary = result.summary;
     if (summary.stopped) {

@@ -22,8 +22,10 @@ class TrainingLog {
   void record(std::int64_t step, const std::vector<std::pair<std::string, double>>& values);
 
   /// Prints "<label> step k/N (p%)  r steps/s  ETA ...  <extra>" if `intervalSeconds` have passed
-  /// since the last line (always when `force`); returns whether it printed one.
+  /// since the last line (always when `force`); returns whether a line was due (printed unless quiet).
   bool progress(std::int64_t step, const std::string& extra, double intervalSeconds = 10.0, bool force = false);
+  /// Whether progress() prints its lines (default) or only paces them.
+  void setPrinting(bool print) { print_ = print; }
 
   /// steps per second since construction (or resume)
   double stepsPerSecond(std::int64_t step) const;
@@ -38,6 +40,7 @@ class TrainingLog {
   std::chrono::steady_clock::time_point start_, lastProgress_;
   std::int64_t startStep_ = 0;
   bool startStepSet_ = false;
+  bool print_ = true;
 };
 
 }  // namespace corimp

@@ -9,16 +9,16 @@
 // (online, optional), snapshots/actor_<step>.h5, actor_best.h5 (best deterministic eval so far),
 // actor_final.h5.
 //
-// Callers that show progress elsewhere (train_agent_node publishes it on a topic) pass on_progress;
-// callers that can be interrupted pass stop_requested: the loop then stops between two updates,
+// Callers that show progress elsewhere (train_agent_node publishes it on a topic) pass progress.report;
+// callers that can be interrupted pass progress.stop: the loop then stops between two updates,
 // writes a checkpoint a resumed run continues from, and returns with TrainingSummary::stopped.
 
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "corimp/data/progress_hooks.h"
 #include "corimp/rl/agent.h"
 #include "corimp/rl/env.h"
 #include "corimp/rl/evaluation.h"
@@ -26,14 +26,14 @@
 
 namespace corimp {
 
-/// \brief Where a run is, as TrainingLoopConfig::on_progress sees it.
+/// \brief Where a run is, as TrainingLoopConfig::progress sees it.
 struct TrainingLoopProgress {
   enum class Event {
     Started,     ///< before the first step (of this process: a resumed run starts at its checkpoint)
-    Progress,    ///< a progress line was printed (every progress_seconds)
+    Progress,    ///< a progress line was due (every progress_seconds; printed unless print_progress is off)
     Evaluation,  ///< an evaluation finished; `evaluation` holds it
     Finished,    ///< total_steps reached, actor_final.h5 written
-    Stopped      ///< stop_requested said stop; checkpoint.h5 written
+    Stopped      ///< progress.stop said stop; checkpoint.h5 written
   };
   Event event = Event::Progress;
   std::int64_t step = 0;
@@ -61,8 +61,9 @@ struct TrainingLoopConfig {
   bool save_replay = true;              ///< online: checkpoint the replay buffer as replay.h5
   bool resume = false;                  ///< continue from out_dir/checkpoint.h5 if it exists
   double progress_seconds = 10.0;       ///< seconds between progress lines
-  std::function<void(const TrainingLoopProgress&)> on_progress;  ///< optional: called at every event
-  std::function<bool()> stop_requested;  ///< optional: polled before every step; true = stop and checkpoint
+  bool print_progress = true;           ///< progress lines on stderr (train_agent --quiet turns them off)
+  /// optional: told every event; stop polled before every step (true = stop and checkpoint)
+  ProgressHooks<TrainingLoopProgress> progress;
 };
 
 /// \brief How a run ended.
@@ -71,7 +72,7 @@ struct TrainingSummary {
   EvaluationResult last_evaluation;
   double best_score = 0.0;              ///< best mean normalised score (mean return if the env is no D4RL task)
   std::int64_t best_step = -1;
-  bool stopped = false;                 ///< stop_requested ended the run before total_steps
+  bool stopped = false;                 ///< progress.stop ended the run before total_steps
   double wall_seconds = 0.0;            ///< training time, summed over the segments of a resumed run
 };
 

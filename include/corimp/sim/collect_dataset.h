@@ -3,10 +3,10 @@
 // policy out with sampled actions in 1000-step episodes, recording qpos/qvel before each step.
 
 #include <cstdint>
-#include <functional>
 #include <vector>
 
 #include "corimp/data/hdf5_dataset.h"
+#include "corimp/data/progress_hooks.h"
 #include "corimp/rl/policy.h"
 #include "corimp/sim/mujoco_env.h"
 
@@ -17,6 +17,12 @@ struct RolloutOptions {
   std::int64_t rows = 1000000;
   std::uint64_t seed = 0;          ///< env resets, policy noise and random actions all derive from it
   int max_episode_steps = 1000;    ///< D4RL's max_path
+};
+
+/// \brief Where a collection is, as its progress hooks see it (every 1000 rows).
+struct RolloutProgress {
+  std::int64_t rows = 0;        ///< rows appended so far
+  std::int64_t total_rows = 0;  ///< RolloutOptions::rows
 };
 
 /// \brief What a collection produced.
@@ -38,8 +44,9 @@ std::uint64_t episodeResetSeed(std::uint64_t seed, std::int64_t episode);
 /// Per row, as collect_data.py: `timeouts` when the episode reaches max_episode_steps, else
 /// `terminals` when the task ends it; observations / qpos / qvel before the step, next_observations
 /// after it. The last row is marked a timeout if its episode is unfinished, so no episode of this
-/// part runs into whatever is appended next. `progress(rows done)` is called every 1000 rows.
+/// part runs into whatever is appended next. Every 1000 rows `progress` is told the count and its stop
+/// polled: a stop ends the collection there with an Error (the caller's writer then leaves no file).
 RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOptions& options, DatasetWriter& writer,
-                               const std::function<void(std::int64_t)>& progress = {});
+                               const ProgressHooks<RolloutProgress>& progress = {});
 
 }  // namespace corimp

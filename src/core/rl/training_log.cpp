@@ -107,6 +107,7 @@ bool TrainingLog::progress(std::int64_t step, const std::string& extra, double i
   const auto now = std::chrono::steady_clock::now();
   if (!force && std::chrono::duration<double>(now - lastProgress_).count() < intervalSeconds) return false;
   lastProgress_ = now;
+  if (!print_) return true;
   const double rate = stepsPerSecond(step);
   const double eta = rate > 0 ? static_cast<double>(totalSteps_ - step) / rate : INFINITY;
   std::fprintf(stderr, "%s step %ld/%ld (%.1f%%)  %.0f steps/s  ETA %s  %s\n", label_.c_str(), long(step),

@@ -39,6 +39,7 @@ class Run {
     log_ = std::make_unique<TrainingLog>((dir_ / "curve.csv").string(), (dir_ / "curve.json").string(),
                                          agent_.algorithm() + " " + config_.env_name, config_.total_steps,
                                          config_.resume, state_.step + 1);
+    log_->setPrinting(config_.print_progress);
   }
 
   TrainingSummary run() {
@@ -47,7 +48,7 @@ class Run {
     log_->progress(state_.step, "starting", 0.0, true);
     report(TrainingLoopProgress::Event::Started);
     while (state_.step < config_.total_steps) {
-      if (config_.stop_requested && config_.stop_requested()) {
+      if (config_.progress.stopRequested()) {
         // Between two steps agent, buffer and counters agree: a resumed run continues from this step.
         checkpoint();
         log_->progress(state_.step, "stopped, checkpoint written", 0.0, true);
@@ -89,7 +90,7 @@ class Run {
   }
 
   void report(TrainingLoopProgress::Event event) const {
-    if (!config_.on_progress) return;
+    if (!config_.progress.report) return;
     TrainingLoopProgress progress;
     progress.event = event;
     progress.step = state_.step;
@@ -102,7 +103,7 @@ class Run {
     }
     progress.best_score = state_.best_score;
     progress.best_step = state_.best_step;
-    config_.on_progress(progress);
+    config_.progress.tell(progress);
   }
 
   void startEpisode() {
