@@ -13,6 +13,7 @@
 
 #include "bench_util.h"
 #include "corimp/impute/corimp_imputer.h"
+#include "corimp/impute/imputer_factory.h"
 
 namespace {
 
@@ -58,12 +59,12 @@ int main(int argc, char** argv) {
     corimp::MatrixF actions;
     corimp::ActionMask mask;
     makeActions(rows, actions, mask);
-    corimp::ImputerOptions options;
-    options.corimp_max_epochs = epochs;
-    corimp::CorimpImputer imputer(options);
+    corimp::ImputerSettings options;
+    options.max_epochs = epochs;
+    corimp::CorimpImputer imputer(corimp::corimpConfig(options));
     imputer.fit(actions, mask, corimp::MatrixF());
     const corimp::CorimpTrainingReport& report = imputer.trainingReport();
-    const int hidden = options.corimp_hidden;
+    const int hidden = options.hidden;
     // forward 2 flops per multiply-add, backward twice that (dInput is skipped for the first layer only)
     const double flopsPerRow = 6.0 * (4.0 * hidden + double(hidden) * hidden + hidden * 2.0);
     const double ourGflops = report.rows_per_second * flopsPerRow / 1e9;
@@ -72,7 +73,7 @@ int main(int argc, char** argv) {
     std::printf("GEMM 1024^3, this process's threads: ours %.1f GFLOP/s, OpenBLAS %.1f GFLOP/s (OPENBLAS_CORETYPE=%s)\n",
                 gemm.ours, gemm.openblas, coretype != nullptr ? coretype : "unset");
     std::printf("corimp  4->%d->%d->2 batch %d: %d train rows x %d epochs: %.0f rows/s, %.1f GFLOP/s (%.0f%% of our GEMM)\n",
-                hidden, hidden, options.corimp_batch, static_cast<int>(report.train_rows), report.epochs,
+                hidden, hidden, options.batch, static_cast<int>(report.train_rows), report.epochs,
                 report.rows_per_second, ourGflops, 100.0 * ourGflops / gemm.ours);
     nlohmann::json result = {{"gemm_gflops", gemm.ours},
                              {"openblas_gemm_gflops", gemm.openblas},

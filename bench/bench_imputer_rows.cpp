@@ -86,8 +86,8 @@ int main(int argc, char** argv) {
   std::printf("%-8s %7s %8s %10s %10s %10s %12s %12s %8s\n", "method", "missing", "build s", "row p50 us",
               "row p99 us", "row max us", "impute p50", "impute p99", "speedup");
   for (const std::string& method : methods) {
-    corimp::ImputerOptions options;
-    options.corimp_max_epochs = 1;  // the weights do not matter for the time
+    corimp::ImputerSettings options;
+    options.max_epochs = 1;  // the weights do not matter for the time
     auto imputer = corimp::makeImputer(method, options);
     // A network's row cost does not depend on its training set: one epoch on a few thousand rows.
     const bool learned = method == "corimp" || method == "corimp_ctx";

@@ -213,9 +213,9 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
 
 std::string writeModel(const std::string& dir, const std::string& method, int channels, int missing) {
   // The paper's CORIMP (2 x 1024) for the latency; one epoch on random rows: the weights do not matter here.
-  corimp::ImputerOptions options;
-  options.corimp_max_epochs = 1;
-  options.corimp_patience = 1;
+  corimp::ImputerSettings options;
+  options.max_epochs = 1;
+  options.patience = 1;
   auto imputer = corimp::makeImputer(method, options);
   const Eigen::Index rows = 64;
   corimp::MatrixF actions = corimp::MatrixF::Random(rows, channels) * 0.5f;

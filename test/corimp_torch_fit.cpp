@@ -42,25 +42,25 @@ int main(int argc, char** argv) {
     const Arrays in = corimp::test::readArrays(argv[1]);
     const MatrixF& actions = in.at("actions");
     const corimp::ActionMask mask = (in.at("mask").array() != 0.0f).cast<std::uint8_t>();
-    corimp::ImputerOptions options;
-    options.seed = static_cast<std::uint64_t>(number(in, "seed"));
-    options.corimp_hidden = static_cast<int>(number(in, "hidden"));
-    options.corimp_batch = static_cast<int>(number(in, "batch"));
-    options.corimp_lr = number(in, "lr");
-    options.corimp_patience = static_cast<int>(number(in, "patience"));
-    options.corimp_max_epochs = static_cast<int>(number(in, "max_epochs"));
-    options.corimp_dropout = 0.0f;  // the one thing torch cannot replay
+    corimp::CorimpConfig config;
+    config.seed = static_cast<std::uint64_t>(number(in, "seed"));
+    config.hidden = static_cast<int>(number(in, "hidden"));
+    config.training.batch = static_cast<int>(number(in, "batch"));
+    config.training.learning_rate = number(in, "lr");
+    config.training.patience = static_cast<int>(number(in, "patience"));
+    config.training.max_epochs = static_cast<int>(number(in, "max_epochs"));
+    config.dropout = 0.0f;  // the one thing torch cannot replay
 
     Arrays out;
     // The fit's random sequence, replayed: split, network seed, one shuffle of the training order per epoch.
-    std::mt19937_64 rng(options.seed);
+    std::mt19937_64 rng(config.seed);
     const corimp::CompleteRowSplit split = corimp::splitCompleteRows("corimp", mask, rng);
     out["split/train"] = indices(split.train);
     out["split/validation"] = indices(split.validation);
     const std::uint64_t networkSeed = rng();
     std::vector<Index> order(split.train.size());
     std::iota(order.begin(), order.end(), 0);
-    for (int epoch = 1; epoch <= options.corimp_max_epochs; ++epoch) {
+    for (int epoch = 1; epoch <= config.training.max_epochs; ++epoch) {
       std::shuffle(order.begin(), order.end(), rng);
       out["order/" + std::to_string(epoch)] = indices(order);
     }
@@ -68,21 +68,21 @@ int main(int argc, char** argv) {
     Index inputs = 0;
     for (Index j = 0; j < mask.cols(); ++j) inputs += (mask.col(j).array() != 0).all() ? 1 : 0;
     corimp::nn::Mlp initial(inputs, networkSeed);
-    initial.linear(options.corimp_hidden).relu().dropout(0.0f);
-    initial.linear(options.corimp_hidden).relu().dropout(0.0f);
-    initial.linear(mask.cols() - inputs).clamp(options.action_low, options.action_high);
+    initial.linear(config.hidden).relu().dropout(0.0f);
+    initial.linear(config.hidden).relu().dropout(0.0f);
+    initial.linear(mask.cols() - inputs).clamp(config.action_low, config.action_high);
     corimp::ModelState initialState;
     initial.saveParameters(initialState);
     for (const auto& [name, values] : initialState.arrays) out["init/" + name] = values;
 
     std::vector<float> trainLoss, validationLoss;
-    options.on_epoch = [&](const corimp::EpochProgress& progress) {
-      trainLoss.push_back(static_cast<float>(progress.train_loss));
-      validationLoss.push_back(static_cast<float>(progress.validation_loss));
-      return true;
+    corimp::FitProgress progress;
+    progress.report = [&](const corimp::EpochProgress& epoch) {
+      trainLoss.push_back(static_cast<float>(epoch.train_loss));
+      validationLoss.push_back(static_cast<float>(epoch.validation_loss));
     };
-    corimp::CorimpImputer imputer(options);
-    imputer.fit(actions, mask, MatrixF(actions.rows(), 0));
+    corimp::CorimpImputer imputer(config);
+    imputer.fit(actions, mask, MatrixF(actions.rows(), 0), progress);
     out["train_loss"] = Eigen::Map<const MatrixF>(trainLoss.data(), 1, static_cast<Index>(trainLoss.size()));
     out["validation_loss"] =
         Eigen::Map<const MatrixF>(validationLoss.data(), 1, static_cast<Index>(validationLoss.size()));

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "corimp/impute/corimp_imputer.h"
+#include "corimp/impute/imputer_factory.h"
 #include "corimp/impute/mean_imputer.h"
 
 namespace corimp::test {
@@ -33,14 +34,14 @@ inline std::unique_ptr<CorimpImputer> linearCorimp() {
     if (i % 3 == 0) mask.row(i).tail(2).setZero();
   }
   actions = (mask.array() != 0).select(actions, 0.0f);
-  ImputerOptions options;
+  ImputerSettings options;
   options.seed = 1;
-  options.corimp_hidden = 32;
-  options.corimp_batch = 128;
-  options.corimp_lr = 3e-3f;
-  options.corimp_patience = 10;
-  options.corimp_max_epochs = 300;
-  auto imputer = std::make_unique<CorimpImputer>(options);
+  options.hidden = 32;
+  options.batch = 128;
+  options.lr = 3e-3f;
+  options.patience = 10;
+  options.max_epochs = 300;
+  auto imputer = std::make_unique<CorimpImputer>(corimpConfig(options));
   imputer->fit(actions, mask, MatrixF(rows, 0));
   return imputer;
 }

@@ -34,14 +34,14 @@ Problem contextDeterminedActions(Eigen::Index rows, unsigned seed = 3) {
   return p;
 }
 
-ImputerOptions smallOptions() {
-  ImputerOptions o;
+ImputerSettings smallOptions() {
+  ImputerSettings o;
   o.context_hidden = 64;
-  o.corimp_hidden = 64;
-  o.corimp_batch = 256;
-  o.corimp_patience = 5;
-  o.corimp_max_epochs = 60;
-  o.corimp_lr = 1e-3f;
+  o.hidden = 64;
+  o.batch = 256;
+  o.patience = 5;
+  o.max_epochs = 60;
+  o.lr = 1e-3f;
   o.seed = 1;
   return o;
 }
@@ -54,9 +54,9 @@ TEST(ContextCorimpImputer, UsesTheContextWhereCorimpCannot) {
   const ActionMask mask = generateMask(spec, p.truth.rows(), 4);
   const MatrixF gappy = (mask.array() == 0).select(0.0f, p.truth);
 
-  ContextCorimpImputer context(smallOptions());
+  ContextCorimpImputer context(contextCorimpConfig(smallOptions()));
   context.fit(gappy, mask, p.context);
-  CorimpImputer corimp(smallOptions());
+  CorimpImputer corimp(corimpConfig(smallOptions()));
   corimp.fit(gappy, mask, p.context);
   const double with_context = missingRmse(context.impute(gappy, mask, p.context), p.truth, mask).overall;
   const double without = missingRmse(corimp.impute(gappy, mask, p.context), p.truth, mask).overall;
@@ -75,7 +75,7 @@ TEST(ContextCorimpImputer, OneModelServesEveryMissingSetAndTheRowPathAgrees) {
   spec.rate = 0.3;
   const ActionMask mask = generateMask(spec, p.truth.rows(), 4);
   const MatrixF gappy = (mask.array() == 0).select(0.0f, p.truth);
-  ContextCorimpImputer imputer(smallOptions());
+  ContextCorimpImputer imputer(contextCorimpConfig(smallOptions()));
   imputer.fit(gappy, mask, p.context);
   EXPECT_GT(imputer.trainingReport().mask_patterns, 10);
   const MatrixF batch = imputer.impute(gappy, mask, p.context);
@@ -100,8 +100,8 @@ TEST(ContextCorimpImputer, ReloadsToIdenticalAnswersAndChecksTheContextWidth) {
   spec.dim_list = {0};
   spec.rate = 0.4;
   const ActionMask mask = generateMask(spec, p.truth.rows(), 4);
-  ImputerOptions options = smallOptions();
-  options.corimp_max_epochs = 3;
+  ImputerSettings options = smallOptions();
+  options.max_epochs = 3;
   auto imputer = makeImputer("corimp_ctx", options);
   imputer->fit(p.truth, mask, p.context);
   saveImputer(*imputer, dir + "/ctx.h5");

@@ -40,14 +40,14 @@ Dataset correlatedActions(Eigen::Index rows, std::uint64_t seed) {
   return data;
 }
 
-ImputerOptions smallOptions() {
-  ImputerOptions options;
+ImputerSettings smallOptions() {
+  ImputerSettings options;
   options.seed = 3;
-  options.corimp_hidden = 64;
-  options.corimp_batch = 128;
-  options.corimp_lr = 3e-3f;
-  options.corimp_patience = 8;
-  options.corimp_max_epochs = 400;
+  options.hidden = 64;
+  options.batch = 128;
+  options.lr = 3e-3f;
+  options.patience = 8;
+  options.max_epochs = 400;
   return options;
 }
 
@@ -79,7 +79,7 @@ class CorimpFitted : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     data_ = new Dataset(correlatedActions(8000, 1));
-    imputer_ = new CorimpImputer(smallOptions());
+    imputer_ = new CorimpImputer(corimpConfig(smallOptions()));
     imputer_->fit(data_->actions, data_->mask, MatrixF());
   }
   static void TearDownTestSuite() {
@@ -128,8 +128,8 @@ TEST_F(CorimpFitted, BeatsMeanImputationClearly) {
 TEST_F(CorimpFitted, EarlyStoppingStopsAndKeepsTheBestEpoch) {
   const CorimpTrainingReport& report = imputer_->trainingReport();
   EXPECT_TRUE(report.stopped_early);
-  EXPECT_LT(report.epochs, smallOptions().corimp_max_epochs);
-  EXPECT_EQ(report.epochs, report.best_epoch + smallOptions().corimp_patience);
+  EXPECT_LT(report.epochs, smallOptions().max_epochs);
+  EXPECT_EQ(report.epochs, report.best_epoch + smallOptions().patience);
   EXPECT_GT(report.best_validation_loss, 0.0);
 }
 
@@ -163,7 +163,7 @@ TEST_F(CorimpFitted, RejectsDataTheModelCannotServe) {
 }
 
 TEST(Corimp, RejectsUnusableFitData) {
-  CorimpImputer imputer(smallOptions());
+  CorimpImputer imputer(corimpConfig(smallOptions()));
   expectErrorMentioning([&] { imputer.impute(MatrixF::Zero(1, 2), ActionMask::Ones(1, 2), MatrixF()); },
                         "not fitted");
   // dim 0 always observed, every row misses dim 1 or dim 2: no complete row
@@ -184,9 +184,9 @@ TEST(Corimp, RejectsUnusableFitData) {
 
 TEST(Corimp, SameSeedSameModel) {
   const Dataset data = correlatedActions(600, 2);
-  ImputerOptions options = smallOptions();
-  options.corimp_max_epochs = 3;
-  CorimpImputer first(options), second(options);
+  ImputerSettings options = smallOptions();
+  options.max_epochs = 3;
+  CorimpImputer first(corimpConfig(options)), second(corimpConfig(options));
   first.fit(data.actions, data.mask, MatrixF());
   second.fit(data.actions, data.mask, MatrixF());
   EXPECT_EQ(first.impute(data.actions, data.mask, MatrixF()), second.impute(data.actions, data.mask, MatrixF()));

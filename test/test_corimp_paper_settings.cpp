@@ -31,14 +31,14 @@ void blockData(Eigen::Index rows, MatrixF& actions, ActionMask& mask) {
 
 TEST(CorimpPaperSettings, DefaultsAreThePapers) {
   // Paper section 4: 2 x 1024 ReLU + Dropout 0.1, Adam 1e-4, batch 1024, Huber delta 1, patience 35.
-  const ImputerOptions defaults;
-  EXPECT_EQ(defaults.corimp_hidden, 1024);
-  EXPECT_FLOAT_EQ(defaults.corimp_dropout, 0.1f);
-  EXPECT_FLOAT_EQ(defaults.corimp_lr, 1e-4f);
-  EXPECT_EQ(defaults.corimp_batch, 1024);
-  EXPECT_FLOAT_EQ(defaults.corimp_huber_delta, 1.0f);
-  EXPECT_EQ(defaults.corimp_patience, 35);
-  EXPECT_EQ(defaults.corimp_max_epochs, 1000) << "ours, not the paper's (README, impute_dataset --help)";
+  const CorimpConfig defaults;
+  EXPECT_EQ(defaults.hidden, 1024);
+  EXPECT_FLOAT_EQ(defaults.dropout, 0.1f);
+  EXPECT_FLOAT_EQ(defaults.training.learning_rate, 1e-4f);
+  EXPECT_EQ(defaults.training.batch, 1024);
+  EXPECT_FLOAT_EQ(defaults.training.huber_delta, 1.0f);
+  EXPECT_EQ(defaults.training.patience, 35);
+  EXPECT_EQ(defaults.training.max_epochs, 1000) << "ours, not the paper's (README, impute_dataset --help)";
   EXPECT_FLOAT_EQ(defaults.action_low, -1.0f);
   EXPECT_FLOAT_EQ(defaults.action_high, 1.0f);
 
@@ -56,8 +56,8 @@ TEST(CorimpPaperSettings, DefaultsAreThePapers) {
   // The network a default fit builds (one epoch, to keep the test short: only the cap is changed).
   MatrixF actions;
   blockData(40, actions, mask);
-  ImputerOptions options;
-  options.corimp_max_epochs = 1;
+  ImputerSettings options;
+  options.max_epochs = 1;
   const auto imputer = makeImputer("corimp", options);
   imputer->fit(actions, mask, MatrixF(40, 0));
   const ModelState saved = imputer->save();
@@ -78,10 +78,10 @@ TEST(CorimpPaperSettings, NeverFiniteValidationLossIsAnError) {
   blockData(60, actions, mask);
   for (Eigen::Index i = 0; i < actions.rows(); ++i)
     if (mask(i, 3) != 0) actions(i, 3) = std::numeric_limits<float>::infinity();
-  ImputerOptions options;
-  options.corimp_hidden = 8;
-  options.corimp_patience = 3;
-  options.corimp_max_epochs = 20;
+  ImputerSettings options;
+  options.hidden = 8;
+  options.patience = 3;
+  options.max_epochs = 20;
   for (const char* method : {"corimp", "corimp_ctx"}) {
     SCOPED_TRACE(method);
     const auto imputer = makeImputer(method, options);

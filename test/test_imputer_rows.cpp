@@ -69,13 +69,13 @@ Rows everyMissingSet(Eigen::Index p, const std::vector<Eigen::Index>& required, 
 
 /// `method` fitted on `fit`, saved and read back through the model file.
 std::unique_ptr<Imputer> reloaded(const std::string& method, const Rows& fit) {
-  ImputerOptions options;
+  ImputerSettings options;
   options.seed = 3;
-  options.corimp_hidden = 32;
+  options.hidden = 32;
   options.context_hidden = 32;
-  options.corimp_batch = 256;
-  options.corimp_max_epochs = 15;
-  options.corimp_patience = 5;
+  options.batch = 256;
+  options.max_epochs = 15;
+  options.patience = 5;
   auto imputer = makeImputer(method, options);
   const MatrixF context = method == "corimp_ctx" ? fit.context : MatrixF(fit.actions.rows(), 0);
   imputer->fit(fit.actions, fit.mask, context);

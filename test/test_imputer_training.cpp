@@ -31,9 +31,9 @@ TEST(ImputationContext, TransitionStateOrNothing) {
 
 TEST(RepairedDataset, FillsTheMissingEntriesAndKeepsTheMask) {
   const Transitions data = test::gappyHopperDataset(300);
-  ImputerOptions options;
-  options.corimp_hidden = 16;
-  options.corimp_max_epochs = 5;
+  ImputerSettings options;
+  options.hidden = 16;
+  options.max_epochs = 5;
   auto imputer = makeImputer("mean", options);
   const MatrixF context = imputationContext(data, "none");
   imputer->fit(data.actions, data.action_mask, context);
@@ -51,18 +51,17 @@ TEST(EpochHook, SeesEveryEpochAndCanStopTraining) {
   const Transitions data = test::gappyHopperDataset(600);
   for (const std::string method : {"corimp", "corimp_ctx"}) {
     std::vector<EpochProgress> epochs;
-    ImputerOptions options;
-    options.corimp_hidden = 16;
+    ImputerSettings options;
+    options.hidden = 16;
     options.context_hidden = 16;
-    options.corimp_batch = 128;
-    options.corimp_max_epochs = 100;
-    options.corimp_patience = 100;
-    options.on_epoch = [&](const EpochProgress& progress) {
-      epochs.push_back(progress);
-      return progress.epoch < 4;
-    };
+    options.batch = 128;
+    options.max_epochs = 100;
+    options.patience = 100;
+    FitProgress progress;
+    progress.report = [&](const EpochProgress& epoch) { epochs.push_back(epoch); };
+    progress.stop = [&] { return epochs.back().epoch >= 4; };
     auto imputer = makeImputer(method, options);
-    imputer->fit(data.actions, data.action_mask, imputationContext(data, "state"));
+    imputer->fit(data.actions, data.action_mask, imputationContext(data, "state"), progress);
     ASSERT_EQ(epochs.size(), 4u) << method;
     for (std::size_t i = 0; i < epochs.size(); ++i) {
       EXPECT_EQ(epochs[i].epoch, static_cast<int>(i) + 1) << method;
@@ -73,12 +72,15 @@ TEST(EpochHook, SeesEveryEpochAndCanStopTraining) {
     const MatrixF filled = imputer->impute(data.actions, data.action_mask, imputationContext(data, "state"));
     EXPECT_TRUE(filled.allFinite()) << method << ": the weights kept so far impute";
   }
-  ImputerOptions options;
-  options.corimp_hidden = 16;
-  options.corimp_max_epochs = 100;
-  options.on_epoch = [](const EpochProgress& progress) { return progress.epoch < 2; };
-  CorimpImputer corimp(options);
-  corimp.fit(data.actions, data.action_mask, MatrixF(data.rows(), 0));
+  ImputerSettings options;
+  options.hidden = 16;
+  options.max_epochs = 100;
+  int epochsSeen = 0;
+  FitProgress stopAfterTwo;
+  stopAfterTwo.report = [&](const EpochProgress& epoch) { epochsSeen = epoch.epoch; };
+  stopAfterTwo.stop = [&] { return epochsSeen >= 2; };
+  CorimpImputer corimp(corimpConfig(options));
+  corimp.fit(data.actions, data.action_mask, MatrixF(data.rows(), 0), stopAfterTwo);
   EXPECT_EQ(corimp.trainingReport().epochs, 2);
   EXPECT_FALSE(corimp.trainingReport().stopped_early) << "a hook's stop is not patience running out";
 }
@@ -96,7 +98,7 @@ TEST(ImputerOptions, EverySettingOnceAndDocumentedInTrainYaml) {
         line.find(' ', key) > colon)
       documented.insert(line.substr(key, colon - key));
   }
-  ImputerOptions options;
+  ImputerSettings options;
   std::set<std::string> params;
   std::set<const void*> fields;
   forEachImputerOption(options, [&](const ImputerOption& option, auto& field) {

@@ -61,9 +61,9 @@ TEST(ImputerFactory, SavedImputersReloadToIdenticalAnswers) {
   const std::string dir = test::scratchDir("saved_imputers");
   const Gappy g = gappy();
   for (const std::string& method : imputerMethods()) {
-    ImputerOptions options;
-    options.corimp_hidden = 8;
-    options.corimp_max_epochs = 2;
+    ImputerSettings options;
+    options.hidden = 8;
+    options.max_epochs = 2;
     Transitions data = test::syntheticDataset(1, 400, 2, 3);
     for (Eigen::Index i = 0; i < data.rows(); i += 3) data.action_mask(i, 1) = 0;
     auto imputer = makeImputer(method, options);

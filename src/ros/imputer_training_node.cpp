@@ -12,7 +12,7 @@ namespace corimp {
 ImputerTrainingNode::ImputerTrainingNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), job_(nh, "imputer") {}
 
-// The imputer settings are forEachImputerOption's params, with ImputerOptions' defaults (the paper's),
+// The imputer settings are forEachImputerOption's params, with ImputerSettings' defaults (the paper's),
 // so they are impute_dataset's too; the others are named as impute_dataset's flags with '_' for '-'.
 bool ImputerTrainingNode::loadParams(ParamReader& params) {
   params.read("data", data_);
@@ -22,7 +22,7 @@ bool ImputerTrainingNode::loadParams(ParamReader& params) {
   params.read("repaired_file", repairedFile_);
   params.read("context", contextKind_);
   params.read("joint_names", jointNames_);
-  forEachImputerOption(options_, [&params](const ImputerOption& option, auto& field) {
+  forEachImputerOption(settings_, [&params](const ImputerOption& option, auto& field) {
     params.read(option.param, field);
   });
   params.read("gzip", gzip_);
@@ -41,12 +41,13 @@ bool ImputerTrainingNode::loadParams(ParamReader& params) {
   if (missingAs_ != "none" && missingAs_ != "nan" && missingAs_ != "zero")
     return job_.fail("param 'missing_as' is '" + missingAs_ + "', expected none, nan or zero");
   const bool learned = method_ == "corimp" || method_ == "corimp_ctx";
-  if (learned && (options_.corimp_max_epochs < 1 || options_.corimp_patience < 1 || options_.corimp_hidden < 1 ||
-                  options_.corimp_batch < 1 || options_.context_hidden < 1))
+  if (learned && (settings_.max_epochs < 1 || settings_.patience < 1 || settings_.hidden < 1 || settings_.batch < 1 ||
+                  settings_.context_hidden < 1))
     return job_.fail("params max_epochs, patience, hidden, batch and context_hidden must be positive");
   job_.message().algorithm = method_;
-  job_.message().total_steps = learned ? options_.corimp_max_epochs : 1;
-  options_.on_epoch = [this](const EpochProgress& progress) { return onEpoch(progress); };
+  job_.message().total_steps = learned ? settings_.max_epochs : 1;
+  progress_.report = [this](const EpochProgress& progress) { onEpoch(progress); };
+  progress_.stop = &TrainingJob::stopRequested;
   return true;
 }
 
@@ -70,7 +71,7 @@ bool ImputerTrainingNode::initialize() {
   return true;
 }
 
-bool ImputerTrainingNode::onEpoch(const EpochProgress& progress) {
+void ImputerTrainingNode::onEpoch(const EpochProgress& progress) {
   TrainingProgress& msg = job_.message();
   const double seconds = (ros::WallTime::now() - start_).toSec();
   msg.step = progress.epoch;
@@ -82,7 +83,6 @@ bool ImputerTrainingNode::onEpoch(const EpochProgress& progress) {
   msg.best_score = progress.best_validation_loss;
   msg.best_step = progress.best_epoch;
   job_.publish("epoch");
-  return !TrainingJob::stopRequested();
 }
 
 bool ImputerTrainingNode::run() {
@@ -90,8 +90,8 @@ bool ImputerTrainingNode::run() {
   try {
     start_ = ros::WallTime::now();
     job_.publish("started");
-    std::unique_ptr<Imputer> imputer = makeImputer(method_, options_);
-    imputer->fit(dataset_.actions, dataset_.action_mask, context_);
+    std::unique_ptr<Imputer> imputer = makeImputer(method_, settings_);
+    imputer->fit(dataset_.actions, dataset_.action_mask, context_, progress_);
     if (TrainingJob::stopRequested()) {
       const std::string text = "stopped at epoch " + std::to_string(job_.message().step) + "; nothing written";
       ROS_INFO("%s: %s", ns.c_str(), text.c_str());

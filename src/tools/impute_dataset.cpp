@@ -1,17 +1,16 @@
 // impute_dataset IN OUT --method M: fills missing actions with an imputer and prints the RMSE table.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <memory>
+#include <optional>
 
 #include "corimp/data/hdf5_dataset.h"
-#include "corimp/impute/context_corimp_imputer.h"
-#include "corimp/impute/corimp_imputer.h"
+#include "corimp/data/text.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/impute/imputer_training.h"
-#include "corimp/data/text.h"
 #include "corimp/metrics/rmse.h"
 #include "tool_support.h"
 
@@ -30,24 +29,43 @@ std::string outputPath(const std::string& out, const std::string& method, bool s
   return has_ext ? out.substr(0, dot) + "-" + method + out.substr(dot) : out + "-" + method;
 }
 
-/// The default progress of a learned imputer's fit on stderr, at most one line a second: where the
-/// epochs are, and when early stopping ends them if the validation loss stops improving.
-std::function<bool(const corimp::EpochProgress&)> progressPrinter(const std::string& method, int patience) {
-  auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
-  auto lastPrint = std::make_shared<double>(-1.0);
-  return [method, patience, start, lastPrint](const corimp::EpochProgress& p) {
-    const double elapsed = secondsSince(*start);
-    if (elapsed - *lastPrint < 1.0 && p.epoch > 1) return true;
-    *lastPrint = elapsed;
-    const double perEpoch = elapsed / p.epoch;
-    const int stopAt = std::min(p.max_epochs, p.best_epoch + patience);
+/// A learned imputer's epochs on stderr, at most one line a second (every epoch when `everyEpoch`):
+/// where the fit is, how fast, and when early stopping ends it if the validation loss stops improving.
+corimp::FitProgress progressPrinter(const std::string& method, bool everyEpoch) {
+  auto pace = std::make_shared<corimp::tools::ProgressPace>(everyEpoch ? 0.0 : 1.0);
+  corimp::FitProgress progress;
+  progress.report = [method, pace](const corimp::EpochProgress& p) {
+    if (!pace->due()) return;
+    const double perEpoch = p.seconds / p.epoch;
+    const int stopAt = std::min(p.max_epochs, p.best_epoch + p.patience);
     std::fprintf(stderr,
-                 "impute_dataset: %s epoch %d/%d  train %.5f  val %.5f  best %.5f @ %d  %.2f s/epoch  "
-                 "stops at epoch %d (~%.0f s) unless it improves\n",
+                 "impute_dataset: %s epoch %d/%d  train %.5f  val %.5f  best %.5f @ %d  %.0f rows/s  %.2f s/epoch  "
+                 "stops at epoch %d (ETA %.0f s) unless it improves\n",
                  method.c_str(), p.epoch, p.max_epochs, p.train_loss, p.validation_loss, p.best_validation_loss,
-                 p.best_epoch, perEpoch, stopAt, std::max(0, stopAt - p.epoch) * perEpoch);
-    return true;
+                 p.best_epoch, p.rows_per_second, perEpoch, stopAt, std::max(0, stopAt - p.epoch) * perEpoch);
   };
+  return progress;
+}
+
+/// The table's second line for a learned imputer, and the same numbers for --json.
+nlohmann::json reportFit(const std::string& method, const corimp::FitReport& r) {
+  std::string details;
+  char number[32];
+  for (const auto& [name, value] : r.details) {
+    std::snprintf(number, sizeof number, "%g", value);
+    details += ", " + name + " " + number;
+  }
+  std::printf("         %s: %d epochs (best %d, ended by %s), validation loss %.6f, test-split rmse %.5f, "
+              "%ld/%ld/%ld train/val/test rows, %.0f rows/s%s\n",
+              method.c_str(), r.epochs, r.best_epoch, r.stopReason().c_str(), r.best_validation_loss, r.test_rmse,
+              long(r.train_rows), long(r.validation_rows), long(r.test_rows), r.rows_per_second, details.c_str());
+  nlohmann::json json = {{"epochs", r.epochs}, {"best_epoch", r.best_epoch}, {"stopped_early", r.stopped_early},
+                         {"stop_reason", r.stopReason()}, {"best_validation_loss", r.best_validation_loss},
+                         {"test_rmse", r.test_rmse}, {"train_rows", r.train_rows},
+                         {"validation_rows", r.validation_rows}, {"test_rows", r.test_rows},
+                         {"train_seconds", r.train_seconds}, {"rows_per_second", r.rows_per_second}};
+  for (const auto& [name, value] : r.details) json[name] = value;
+  return json;
 }
 
 std::vector<std::string> parseMethods(const std::string& text) {
@@ -65,7 +83,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Fill missing actions of a dataset (action_mask kept) and report RMSE against ground truth",
                "impute_dataset"};
   std::string in, out, method_text, truth_path, model_in, model_out, model_dir, json_path, missing_as;
-  corimp::ImputerOptions options;
+  corimp::ImputerSettings settings;
   std::string context_kind;
   int gzip = 0;
   app.add_option("in", in, "dataset with missing actions (.hdf5)")->required();
@@ -77,7 +95,7 @@ int main(int argc, char** argv) {
   auto* load = app.add_option("--model", model_in, "use this saved imputer instead of fitting one");
   auto* save = app.add_option("--model-out", model_out, "save the fitted imputer to this file")->excludes(load);
   app.add_option("--model-dir", model_dir, "save every fitted imputer as DIR/<method>.h5")->excludes(load)->excludes(save);
-  corimp::forEachImputerOption(options, [&app](const corimp::ImputerOption& option, auto& field) {
+  corimp::forEachImputerOption(settings, [&app](const corimp::ImputerOption& option, auto& field) {
     if (option.flag) app.add_option(option.flag, field, option.help)->capture_default_str();
   });
   app.add_option("--context", context_kind,
@@ -85,8 +103,8 @@ int main(int argc, char** argv) {
                  "or none")
       ->check(CLI::IsMember(corimp::imputationContextKinds()))
       ->default_val("transition");
-  bool quiet = false;
-  app.add_flag("--verbose", options.verbose, "a progress line for every epoch of a learned imputer's fit");
+  bool quiet = false, verbose = false;
+  app.add_flag("--verbose", verbose, "a progress line for every epoch of a learned imputer's fit");
   app.add_flag("--quiet", quiet, "no progress lines on stderr (by default: one a second while a model fits)")
       ->excludes("--verbose");
   app.add_option("--gzip", gzip, "gzip level of the output, 0 = none")->default_val(0)->check(CLI::Range(0, 9));
@@ -97,7 +115,7 @@ int main(int argc, char** argv) {
     if (methods.empty()) throw corimp::Error("--method: no method given");
     if (!model_out.empty() && methods.size() > 1) throw corimp::Error("--model-out needs a single --method");
     for (const std::string& method : methods)
-      if (!method.empty()) corimp::makeImputer(method, options);  // unknown names fail before any work
+      if (!method.empty()) corimp::makeImputer(method, settings);  // unknown names fail before any work
 
     if (!model_dir.empty()) std::filesystem::create_directories(model_dir);
     const corimp::Transitions data = corimp::readDataset(in, corimp::parseMissingAs(missing_as));
@@ -118,10 +136,9 @@ int main(int argc, char** argv) {
       auto start = std::chrono::steady_clock::now();
       std::unique_ptr<corimp::Imputer> imputer;
       if (model_in.empty()) {
-        corimp::ImputerOptions methodOptions = options;
-        if (!quiet && !options.verbose) methodOptions.on_epoch = progressPrinter(method, options.corimp_patience);
-        imputer = corimp::makeImputer(method, methodOptions);
-        imputer->fit(data.actions, data.action_mask, context);
+        imputer = corimp::makeImputer(method, settings);
+        const corimp::FitProgress progress = quiet ? corimp::FitProgress{} : progressPrinter(method, verbose);
+        imputer->fit(data.actions, data.action_mask, context, progress);
       } else {
         imputer = corimp::loadImputer(model_in);
       }
@@ -135,7 +152,7 @@ int main(int argc, char** argv) {
       if (!model_dir.empty()) corimp::saveImputer(*imputer, model_dir + "/" + imputer->name() + ".h5", provenance);
 
       nlohmann::json row = {{"method", imputer->name()}, {"fit_seconds", fit_seconds},
-                            {"impute_seconds", impute_seconds}, {"missing_entries", missing}};
+                            {"impute_seconds", impute_seconds}, {"missing_entries", missing}, {"context", context_kind}};
       std::string per_dim;
       if (!truth_path.empty()) {
         const corimp::RmseReport rmse = corimp::missingRmse(repaired.actions, truth.actions, data.action_mask);
@@ -150,25 +167,8 @@ int main(int argc, char** argv) {
       } else {
         std::printf("%-10s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds, impute_seconds);
       }
-      if (const auto* corimp = dynamic_cast<const corimp::CorimpImputer*>(imputer.get())) {
-        const corimp::CorimpTrainingReport& r = corimp->trainingReport();
-        std::printf("         corimp: %d epochs (best %d%s), validation Huber %.6f, test-split rmse %.5f, "
-                    "%ld/%ld/%ld train/val/test rows, %.0f rows/s\n",
-                    r.epochs, r.best_epoch, r.stopped_early ? ", early stop" : "", r.best_validation_loss,
-                    r.test_rmse, long(r.train_rows), long(r.validation_rows), long(r.test_rows), r.rows_per_second);
-        row["corimp"] = {{"epochs", r.epochs}, {"best_epoch", r.best_epoch}, {"stopped_early", r.stopped_early},
-                         {"best_validation_loss", r.best_validation_loss}, {"test_rmse", r.test_rmse},
-                         {"rows_per_second", r.rows_per_second}};
-      }
-      if (const auto* ctx = dynamic_cast<const corimp::ContextCorimpImputer*>(imputer.get())) {
-        const corimp::ContextCorimpReport& r = ctx->trainingReport();
-        std::printf("         corimp_ctx: %d epochs (best %d), %d missing sets, context %s (%ld cols), "
-                    "test-split rmse %.5f\n",
-                    r.epochs, r.best_epoch, r.mask_patterns, context_kind.c_str(), long(ctx->contextDim()),
-                    r.test_rmse);
-        row["corimp_ctx"] = {{"epochs", r.epochs}, {"best_epoch", r.best_epoch}, {"mask_patterns", r.mask_patterns},
-                             {"context", context_kind}, {"test_rmse", r.test_rmse}};
-      }
+      if (const std::optional<corimp::FitReport> fit = imputer->fitReport())
+        row[imputer->name()] = reportFit(imputer->name(), *fit);
       results.push_back(row);
       std::fflush(stdout);  // one row per method as it finishes, also when stdout is a file
     }

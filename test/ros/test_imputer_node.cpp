@@ -312,13 +312,13 @@ std::string contextModel() {
     if (i % 2 == 0) mask(i, 2) = 0;
   }
   actions = (mask.array() != 0).select(actions, 0.0f);
-  ImputerOptions options;
+  ImputerSettings options;
   options.seed = 2;
   options.context_hidden = 32;
-  options.corimp_batch = 128;
-  options.corimp_max_epochs = 40;
-  options.corimp_patience = 10;
-  ContextCorimpImputer imputer(options);
+  options.batch = 128;
+  options.max_epochs = 40;
+  options.patience = 10;
+  ContextCorimpImputer imputer(contextCorimpConfig(options));
   imputer.fit(actions, mask, context);
   const std::string path = scratchFile("corimp_ctx.h5");
   saveImputer(imputer, path, {{"context", "state"}});

@@ -1,6 +1,5 @@
 #pragma once
-// The paper's training data for learned imputers: the complete rows, split at random 70/15/15; and the
-// check both learned imputers make when their early stopping is over.
+// The paper's training data for learned imputers: the complete rows, split at random 70/15/15.
 
 #include <random>
 #include <string>
@@ -19,9 +18,5 @@ struct CompleteRowSplit {
 /// torch.utils.data.random_split (floors, remainder dealt round-robin). Throws Error naming `method`
 /// if there are fewer than 7 complete rows (the validation and test splits would be empty).
 CompleteRowSplit splitCompleteRows(const std::string& method, const ActionMask& mask, std::mt19937_64& rng);
-
-/// Throws Error naming `method` if no epoch of `epochs` had a finite validation loss (`bestEpoch` 0):
-/// restoring the "best" weights would then hand back an untrained network.
-void requireFiniteValidation(const std::string& method, int bestEpoch, int epochs, double lastValidationLoss);
 
 }  // namespace corimp

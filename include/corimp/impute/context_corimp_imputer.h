@@ -6,23 +6,28 @@
 // one model serves any missing set: block, entry or burst drop-outs, and the unknown sets a live
 // node meets.
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
+#include "corimp/impute/early_stopping.h"
 #include "corimp/impute/imputer.h"
-#include "corimp/impute/imputer_factory.h"
 #include "corimp/nn/mlp.h"
 
 namespace corimp {
 
-/// \brief How a ContextCorimpImputer fit went.
-struct ContextCorimpReport {
-  int epochs = 0;
-  int best_epoch = 0;
-  double best_validation_loss = 0.0;  ///< masked Huber loss of the kept weights on the validation split
-  double test_rmse = 0.0;             ///< RMSE over the entries masked out of the test split's rows
-  Eigen::Index train_rows = 0, validation_rows = 0, test_rows = 0;
-  int mask_patterns = 0;              ///< distinct missing sets seen in the data, sampled in training
+/// \brief corimp_ctx's settings: CORIMP's training, but a narrower network and a faster learning rate.
+struct ContextCorimpConfig {
+  std::uint64_t seed = 0;     ///< split, weight init, mask draws and shuffles
+  float action_low = -1.0f;   ///< outputs are clamped to [action_low, action_high]
+  float action_high = 1.0f;
+  int hidden = 256;           ///< width of each of the two hidden layers
+  EarlyStoppingConfig training{1e-3f};  ///< Adam 1e-3; CORIMP's batch, Huber, patience and epoch cap
+};
+
+/// \brief How a ContextCorimpImputer fit went (losses and RMSE over the entries the masks hid).
+struct ContextCorimpReport : FitReport {
+  int mask_patterns = 0;  ///< distinct missing sets seen in the data, sampled in training
 };
 
 /// \brief MLP [a * m, m, standardised context] -> a, trained on complete rows with masks drawn from
@@ -33,10 +38,9 @@ struct ContextCorimpReport {
 /// clamped to the action bounds. No dropout: the random masks regularise.
 class ContextCorimpImputer : public Imputer {
  public:
-  explicit ContextCorimpImputer(const ImputerOptions& options = {});
+  explicit ContextCorimpImputer(const ContextCorimpConfig& config = {});
 
   std::string name() const override { return "corimp_ctx"; }
-  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) override;
   MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
   ModelState save() const override;
   void load(const ModelState& state) override;
@@ -48,8 +52,12 @@ class ContextCorimpImputer : public Imputer {
   /// context columns the model was fitted with (0 = actions only)
   Eigen::Index contextDim() const { return contextMean_.size(); }
   const ContextCorimpReport& trainingReport() const { return report_; }
+  /// The training report, with mask_patterns and context_columns as details.
+  std::optional<FitReport> fitReport() const override;
 
  private:
+  void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+             const FitProgress& progress) override;
   /// Calls visit(attribute name, field) for every option and report field the model file keeps
   /// besides the network's shape; save() and load() both walk it. `self` is *this, const to save.
   template <class Self, class Visit>
@@ -59,7 +67,7 @@ class ContextCorimpImputer : public Imputer {
   void encodeRow(const float* action, const std::uint8_t* mask, const float* context, float* input) const;
   void requireFitted() const;
 
-  ImputerOptions options_;
+  ContextCorimpConfig config_;
   Eigen::Index actionDim_ = 0;
   RowVectorF contextMean_, contextStd_;  ///< standardisation of the context columns
   mutable std::optional<nn::Mlp> network_;  // forward passes reuse its buffers (not thread-safe)

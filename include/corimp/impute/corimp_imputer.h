@@ -2,28 +2,28 @@
 // CORIMP (paper section 4): an MLP trained on the complete rows maps the never-missing action dims
 // (C_available) to the sometimes-missing ones (C_missing); imputing is a batched forward pass.
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
+#include "corimp/impute/early_stopping.h"
 #include "corimp/impute/imputer.h"
-#include "corimp/impute/imputer_factory.h"
 #include "corimp/nn/mlp.h"
 
 namespace corimp {
 
-/// \brief How a CORIMP fit went; also restored by load() from the model file.
-struct CorimpTrainingReport {
-  int epochs = 0;                     ///< epochs run
-  int best_epoch = 0;                 ///< 1-based epoch whose weights were kept
-  bool stopped_early = false;         ///< patience ran out before corimp_max_epochs
-  double best_validation_loss = 0.0;  ///< Huber loss of the kept weights on the validation split
-  double test_rmse = 0.0;             ///< RMSE over the test split's C_missing entries, kept weights
-  Eigen::Index train_rows = 0;
-  Eigen::Index validation_rows = 0;
-  Eigen::Index test_rows = 0;
-  double train_seconds = 0.0;         ///< time in training batches (forward, backward, Adam)
-  double rows_per_second = 0.0;       ///< training rows processed per train_seconds
+/// \brief CORIMP's settings; the defaults are the paper's (section 4) but for the epoch cap.
+struct CorimpConfig {
+  std::uint64_t seed = 0;       ///< split, weight init, dropout masks and shuffles
+  float action_low = -1.0f;     ///< lower bound of every action dim (outputs are clamped to it)
+  float action_high = 1.0f;     ///< upper bound of every action dim
+  int hidden = 1024;            ///< width of each of the two hidden layers
+  float dropout = 0.1f;
+  EarlyStoppingConfig training;  ///< Adam 1e-4, batch 1024, Huber delta 1, patience 35
 };
+
+/// \brief How a CORIMP fit went; also restored by load() from the model file.
+using CorimpTrainingReport = FitReport;
 
 /// \brief The paper's correlation-driven imputer: |C_available| -> h -> h -> |C_missing| MLP.
 ///
@@ -34,10 +34,9 @@ struct CorimpTrainingReport {
 /// actions only).
 class CorimpImputer : public Imputer {
  public:
-  explicit CorimpImputer(const ImputerOptions& options = {});
+  explicit CorimpImputer(const CorimpConfig& config = {});
 
   std::string name() const override { return "corimp"; }
-  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) override;
   MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
   ModelState save() const override;
   void load(const ModelState& state) override;
@@ -52,18 +51,21 @@ class CorimpImputer : public Imputer {
   /// C_missing, ascending: the network's outputs.
   const std::vector<Eigen::Index>& outputDims() const { return outputDims_; }
   const CorimpTrainingReport& trainingReport() const { return report_; }
+  std::optional<FitReport> fitReport() const override { return report_; }
 
  private:
+  void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+             const FitProgress& progress) override;
   /// Calls visit(attribute name, field) for every option and report field the model file keeps
   /// besides the network's shape; save() and load() both walk it. `self` is *this, const to save.
   template <class Self, class Visit>
   static void forEachSavedSetting(Self& self, Visit&& visit);
   nn::Mlp buildNetwork(std::uint64_t seed) const;
   const nn::Mlp& fittedNetwork() const;
-  /// network outputs for every row of `inputs`, in batches of corimp_batch rows
+  /// network outputs for every row of `inputs`, in batches of config_.training.batch rows
   MatrixF predict(const MatrixF& inputs) const;
 
-  ImputerOptions options_;
+  CorimpConfig config_;
   Eigen::Index actionDim_ = 0;
   std::vector<Eigen::Index> inputDims_;
   std::vector<Eigen::Index> outputDims_;

@@ -2,11 +2,13 @@
 // The one interface every action imputer implements, from Zero-fill to CORIMP.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "corimp/data/matrix.h"
 #include "corimp/data/model_file.h"
+#include "corimp/impute/fit_report.h"
 
 namespace corimp {
 
@@ -24,8 +26,13 @@ class Imputer {
   /// Method name as given on the command line: "zero", "mean", "mice", "knn", "corimp", ...
   virtual std::string name() const = 0;
 
-  /// Learn from `actions` where `mask` is 1; missing entries of `actions` are ignored.
-  virtual void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) = 0;
+  /// Learn from `actions` where `mask` is 1; missing entries of `actions` are ignored. Imputers that
+  /// train in epochs (corimp, corimp_ctx) tell `progress` about every epoch and, when its stop says so,
+  /// end there with the best weights so far; the others fit in one pass and ignore it.
+  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+           const FitProgress& progress = {}) {
+    learn(actions, mask, context, progress);
+  }
 
   /// Return `actions` with every entry where `mask` is 0 filled in.
   virtual MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const = 0;
@@ -51,6 +58,15 @@ class Imputer {
   /// Action dims that must be observed for impute()/imputeRow to work (CORIMP: C_available, the
   /// network's inputs); a live caller fills them itself first when they drop. Empty for most imputers.
   virtual std::vector<Eigen::Index> requiredObservedDims() const { return {}; }
+
+  /// How the last fit, or the loaded model's, went (epochs, best validation loss, why it stopped,
+  /// time), for tools and nodes to print; empty for imputers that fit in one pass (zero, mean, mice, knn).
+  virtual std::optional<FitReport> fitReport() const { return std::nullopt; }
+
+ private:
+  /// What fit() does (fit itself is not virtual, so its default progress argument is stated once).
+  virtual void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+                     const FitProgress& progress) = 0;
 };
 
 }  // namespace corimp

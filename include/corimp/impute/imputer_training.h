@@ -12,37 +12,37 @@
 
 namespace corimp {
 
-/// \brief How impute_dataset (a flag) and train_imputer_node (a private param) name one ImputerOptions field.
+/// \brief How impute_dataset (a flag) and train_imputer_node (a private param) name one ImputerSettings field.
 struct ImputerOption {
   const char* param;  ///< train_imputer_node's private param (config/train.yaml)
   const char* flag;   ///< impute_dataset's flag, its default shown in --help; null = a param of the node only
   const char* help;   ///< what impute_dataset --help says of the flag
 };
 
-/// Calls `visit(option, field)` for every ImputerOptions field impute_dataset and train_imputer_node
-/// set, `field` being the member of `options` it sets, in impute_dataset's --help order. The tool's
-/// flags and the node's params are both made from this one list. Not in it: `verbose` (the tool's
-/// --verbose; the node publishes progress instead) and `on_epoch`.
+/// Calls `visit(option, field)` for every ImputerSettings field, `field` being the member of `settings`
+/// it sets, in impute_dataset's --help order. The tool's flags and the node's params are both made
+/// from this one list.
 template <class Visit>
-void forEachImputerOption(ImputerOptions& options, Visit&& visit) {
+void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
   using O = ImputerOption;
-  visit(O{"seed", "--seed", "seed of every random choice (splits, init, shuffles)"}, options.seed);
-  visit(O{"action_low", "--action-low", "lower action bound imputed values are clamped to"}, options.action_low);
-  visit(O{"action_high", "--action-high", "upper action bound"}, options.action_high);
+  ImputerSettings& s = settings;
+  visit(O{"seed", "--seed", "seed of every random choice (splits, init, shuffles)"}, s.seed);
+  visit(O{"action_low", "--action-low", "lower action bound imputed values are clamped to"}, s.action_low);
+  visit(O{"action_high", "--action-high", "upper action bound"}, s.action_high);
   visit(O{"knn_neighbors", "--knn-neighbors",
           "KNN: k; a donor sharing no observed dim with the row never counts (scikit-learn >= 1.6; "
           "1.2 averages such donors in when fewer than k others exist)"},
-        options.knn_neighbors);
-  visit(O{"mice_rounds", "--mice-rounds", "MICE: maximum rounds"}, options.mice_max_iter);
+        s.knn_neighbors);
+  visit(O{"mice_rounds", "--mice-rounds", "MICE: maximum rounds"}, s.mice_rounds);
   visit(O{"max_epochs", "--max-epochs",
-          "CORIMP: epoch cap besides early stopping (ours; the paper stops on its patience of 35 only)"},
-        options.corimp_max_epochs);
-  visit(O{"patience", "--patience", "CORIMP: early-stopping patience in epochs"}, options.corimp_patience);
-  visit(O{"hidden", "--hidden", "CORIMP: hidden layer width"}, options.corimp_hidden);
-  visit(O{"lr", nullptr, "CORIMP: Adam learning rate"}, options.corimp_lr);
-  visit(O{"batch", nullptr, "CORIMP and corimp_ctx: minibatch rows"}, options.corimp_batch);
-  visit(O{"context_hidden", nullptr, "corimp_ctx: hidden layer width"}, options.context_hidden);
-  visit(O{"context_lr", nullptr, "corimp_ctx: Adam learning rate"}, options.context_lr);
+          "CORIMP and corimp_ctx: epoch cap besides early stopping (ours; the paper stops on its patience of 35 only)"},
+        s.max_epochs);
+  visit(O{"patience", "--patience", "CORIMP and corimp_ctx: early-stopping patience in epochs"}, s.patience);
+  visit(O{"hidden", "--hidden", "CORIMP: hidden layer width"}, s.hidden);
+  visit(O{"lr", nullptr, "CORIMP: Adam learning rate"}, s.lr);
+  visit(O{"batch", nullptr, "CORIMP and corimp_ctx: minibatch rows"}, s.batch);
+  visit(O{"context_hidden", nullptr, "corimp_ctx: hidden layer width"}, s.context_hidden);
+  visit(O{"context_lr", nullptr, "corimp_ctx: Adam learning rate"}, s.context_lr);
 }
 
 /// The context kinds imputationContext accepts.

@@ -39,7 +39,6 @@ class KnnImputer : public Imputer {
   ~KnnImputer() override;
 
   std::string name() const override { return "knn"; }
-  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) override;
   MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
   ModelState save() const override;
   void load(const ModelState& state) override;
@@ -49,6 +48,7 @@ class KnnImputer : public Imputer {
   bool realTimeRow() const override { return true; }
 
  private:
+  void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const FitProgress&) override;
   /// Validates and adopts fit data (shared by fit and load).
   void setFitData(MatrixF actions, ActionMask mask, const std::string& source);
 

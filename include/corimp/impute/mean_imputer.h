@@ -8,7 +8,6 @@ namespace corimp {
 class MeanImputer : public Imputer {
  public:
   std::string name() const override { return "mean"; }
-  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) override;
   MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
   ModelState save() const override;
   void load(const ModelState& state) override;
@@ -20,6 +19,7 @@ class MeanImputer : public Imputer {
   const RowVectorF& means() const { return means_; }
 
  private:
+  void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const FitProgress&) override;
   RowVectorF means_;
 };
 

@@ -26,7 +26,6 @@ class MiceImputer : public Imputer {
   explicit MiceImputer(int max_iter = 10, double tol = 1e-3);
 
   std::string name() const override { return "mice"; }
-  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) override;
   MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
   ModelState save() const override;
   void load(const ModelState& state) override;
@@ -49,6 +48,7 @@ class MiceImputer : public Imputer {
   const std::vector<Step>& sequence() const { return sequence_; }
 
  private:
+  void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const FitProgress&) override;
   int max_iter_;
   double tol_;
   VectorD means_;  ///< initial imputation; empty until fitted

@@ -8,13 +8,15 @@ namespace corimp {
 class ZeroImputer : public Imputer {
  public:
   std::string name() const override { return "zero"; }
-  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) override;
   MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
   ModelState save() const override;
   void load(const ModelState& state) override;
   void imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
                  const Eigen::Ref<const RowVectorF>& context) const override;
   bool realTimeRow() const override { return true; }
+
+ private:
+  void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const FitProgress&) override;
 };
 
 }  // namespace corimp

@@ -32,7 +32,7 @@ class ImputerTrainingNode {
 
  private:
   bool loadParams(ParamReader& params);
-  bool onEpoch(const EpochProgress& progress);
+  void onEpoch(const EpochProgress& progress);
 
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
@@ -46,8 +46,10 @@ class ImputerTrainingNode {
   std::string repairedFile_;
   std::string contextKind_ = "transition";
   std::vector<std::string> jointNames_;
-  ImputerOptions options_;
+  ImputerSettings settings_;
   int gzip_ = 0;
+
+  FitProgress progress_;  ///< publishes every epoch, stops on Ctrl-C
 
   Transitions dataset_;
   MatrixF context_;

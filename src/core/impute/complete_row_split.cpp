@@ -30,11 +30,4 @@ CompleteRowSplit splitCompleteRows(const std::string& method, const ActionMask& 
   return split;
 }
 
-void requireFiniteValidation(const std::string& method, int bestEpoch, int epochs, double lastValidationLoss) {
-  if (bestEpoch > 0) return;
-  throw Error(method + ": the validation loss was never finite in " + std::to_string(epochs) + " epochs (last: " +
-              std::to_string(lastValidationLoss) + "), so there are no trained weights to keep; check the actions " +
-              "for huge or infinite values, or lower the learning rate");
-}
-
 }  // namespace corimp

@@ -2,16 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <limits>
 #include <map>
-#include <numeric>
 #include <random>
 
 #include "corimp/data/error.h"
 #include "corimp/impute/complete_row_split.h"
 #include "corimp/impute/mask_checks.h"
-#include "corimp/nn/adam.h"
 #include "saved_settings.h"
 
 namespace corimp {
@@ -77,13 +73,13 @@ double maskedHuber(const Eigen::Ref<const MatrixF>& prediction, const Eigen::Ref
 
 }  // namespace
 
-ContextCorimpImputer::ContextCorimpImputer(const ImputerOptions& options) : options_(options) {}
+ContextCorimpImputer::ContextCorimpImputer(const ContextCorimpConfig& config) : config_(config) {}
 
 nn::Mlp ContextCorimpImputer::buildNetwork(std::uint64_t seed) const {
   nn::Mlp net(2 * actionDim_ + contextDim(), seed);
-  net.linear(options_.context_hidden).relu();
-  net.linear(options_.context_hidden).relu();
-  net.linear(actionDim_).clamp(options_.action_low, options_.action_high);
+  net.linear(config_.hidden).relu();
+  net.linear(config_.hidden).relu();
+  net.linear(actionDim_).clamp(config_.action_low, config_.action_high);
   return net;
 }
 
@@ -102,7 +98,8 @@ void ContextCorimpImputer::encodeRow(const float* action, const std::uint8_t* ma
     input[2 * actionDim_ + k] = (context[k] - contextMean_[k]) / contextStd_[k];
 }
 
-void ContextCorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) {
+void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+                                 const FitProgress& progress) {
   requireMaskShape(name(), actions, mask);
   if (context.cols() > 0 && context.rows() != actions.rows())
     throw Error(name() + ": context has " + std::to_string(context.rows()) + " rows, actions have " +
@@ -111,7 +108,7 @@ void ContextCorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, c
   actionDim_ = actions.cols();
   const MaskSampler sampler(mask);
   if (sampler.patterns.empty()) throw Error(name() + ": no action entry is missing, so there is nothing to learn");
-  std::mt19937_64 rng(options_.seed);
+  std::mt19937_64 rng(config_.seed);
   const CompleteRowSplit split = splitCompleteRows(name(), mask, rng);
 
   // Standardise the context on the training rows (velocities and positions differ in scale by 10x).
@@ -151,68 +148,39 @@ void ContextCorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, c
   const Batch test = fixedBatch(split.test);
 
   nn::Mlp& net = network_.emplace(buildNetwork(rng()));
-  nn::Mlp best = buildNetwork(0);
-  nn::AdamOptions adamOptions;
-  adamOptions.learning_rate = options_.context_lr;
-  nn::Adam adam(net.parameters(), adamOptions);
-  const Index batchRows = std::max(1, options_.corimp_batch);
+  nn::Mlp scratch = buildNetwork(0);
+  const float delta = config_.training.huber_delta;
+  const Index batchRows = std::max(1, config_.training.batch);
   Batch batch{MatrixF(batchRows, width), MatrixF(batchRows, actionDim_), ActionMask(batchRows, actionDim_)};
-  std::vector<Index> order = split.train;
-  const auto evaluate = [&](const Batch& b) {
-    double loss = 0;
-    for (Index start = 0; start < b.input.rows(); start += batchRows) {
-      const Index rows = std::min(batchRows, b.input.rows() - start);
-      loss += rows * maskedHuber(net.forward(b.input.middleRows(start, rows), nn::Mode::Eval),
-                                 b.target.middleRows(start, rows), b.mask.middleRows(start, rows),
-                                 options_.corimp_huber_delta, nullptr);
+  EarlyStoppingTask task;
+  task.train_rows = static_cast<Index>(split.train.size());
+  task.train_batch = [&](const Index* order, Index rows) {
+    for (Index r = 0; r < rows; ++r) {
+      const Index i = split.train[order[r]];
+      const std::uint8_t* m = sampler.draw(rng);  // a fresh mask every time a row is seen
+      std::copy(m, m + actionDim_, batch.mask.row(r).data());
+      batch.target.row(r) = actions.row(i);
+      encodeRow(actions.row(i).data(), m, contextOf(i), batch.input.row(r).data());
     }
-    return loss / static_cast<double>(b.input.rows());
+    const auto prediction = net.forward(batch.input.topRows(rows), nn::Mode::Train);
+    Eigen::Ref<MatrixF> gradient = net.outputGradient();
+    return maskedHuber(prediction, batch.target.topRows(rows), batch.mask.topRows(rows), delta, &gradient);
   };
-
-  report_ = ContextCorimpReport{};
-  report_.train_rows = static_cast<Index>(split.train.size());
+  task.validation_loss = [&] {
+    double loss = 0;
+    for (Index start = 0; start < validation.input.rows(); start += batchRows) {
+      const Index rows = std::min(batchRows, validation.input.rows() - start);
+      loss += rows * maskedHuber(net.forward(validation.input.middleRows(start, rows), nn::Mode::Eval),
+                                 validation.target.middleRows(start, rows), validation.mask.middleRows(start, rows),
+                                 delta, nullptr);
+    }
+    return loss / static_cast<double>(validation.input.rows());
+  };
+  FitReport& common = report_;  // the part every learned imputer reports
+  common = trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
   report_.validation_rows = static_cast<Index>(split.validation.size());
   report_.test_rows = static_cast<Index>(split.test.size());
   report_.mask_patterns = static_cast<int>(sampler.patterns.size());
-  report_.best_validation_loss = std::numeric_limits<double>::infinity();
-  double loss = 0.0;  // the validation loss of the last epoch
-  for (int epoch = 1; epoch <= options_.corimp_max_epochs; ++epoch) {
-    std::shuffle(order.begin(), order.end(), rng);
-    double trainLossSum = 0.0;
-    for (std::size_t start = 0; start < order.size(); start += batchRows) {
-      const Index rows = std::min<Index>(batchRows, static_cast<Index>(order.size() - start));
-      for (Index r = 0; r < rows; ++r) {
-        const Index i = order[start + r];
-        const std::uint8_t* m = sampler.draw(rng);  // a fresh mask every time a row is seen
-        std::copy(m, m + actionDim_, batch.mask.row(r).data());
-        batch.target.row(r) = actions.row(i);
-        encodeRow(actions.row(i).data(), m, contextOf(i), batch.input.row(r).data());
-      }
-      const auto prediction = net.forward(batch.input.topRows(rows), nn::Mode::Train);
-      Eigen::Ref<MatrixF> gradient = net.outputGradient();
-      trainLossSum += rows * maskedHuber(prediction, batch.target.topRows(rows), batch.mask.topRows(rows),
-                                         options_.corimp_huber_delta, &gradient);
-      net.backward();
-      adam.step();
-    }
-    report_.epochs = epoch;
-    loss = evaluate(validation);
-    if (loss < report_.best_validation_loss) {
-      report_.best_validation_loss = loss;
-      report_.best_epoch = epoch;
-      best.copyParametersFrom(net);
-    }
-    if (options_.verbose)
-      std::fprintf(stderr, "%s: epoch %d  validation %.6f  best %.6f @ %d\n", name().c_str(), epoch, loss,
-                   report_.best_validation_loss, report_.best_epoch);
-    const bool stopRequested =
-        options_.on_epoch && !options_.on_epoch({epoch, options_.corimp_max_epochs,
-                                                 trainLossSum / static_cast<double>(order.size()), loss,
-                                                 report_.best_validation_loss, report_.best_epoch});
-    if (epoch - report_.best_epoch >= options_.corimp_patience || stopRequested) break;
-  }
-  requireFiniteValidation(name(), report_.best_epoch, report_.epochs, loss);
-  net.copyParametersFrom(best);
 
   double squared = 0;
   long hidden = 0;
@@ -241,7 +209,7 @@ MatrixF ContextCorimpImputer::impute(const MatrixF& actions, const ActionMask& m
   for (Index i = 0; i < actions.rows(); ++i)
     if (!(mask.row(i).array() != 0).all()) incomplete.push_back(i);
   MatrixF out = actions;
-  const Index batchRows = std::max(1, options_.corimp_batch);
+  const Index batchRows = std::max(1, config_.training.batch);
   MatrixF input(batchRows, 2 * actionDim_ + contextDim());
   for (std::size_t start = 0; start < incomplete.size(); start += batchRows) {
     const Index rows = std::min<Index>(batchRows, static_cast<Index>(incomplete.size() - start));
@@ -274,18 +242,25 @@ void ContextCorimpImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Re
     if (!observed[j]) row[j] = prediction(0, j);
 }
 
+std::optional<FitReport> ContextCorimpImputer::fitReport() const {
+  FitReport report = report_;
+  report.details = {{"mask_patterns", report_.mask_patterns}, {"context_columns", static_cast<double>(contextDim())}};
+  return report;
+}
+
 template <class Self, class Visit>
 void ContextCorimpImputer::forEachSavedSetting(Self& self, Visit&& visit) {
-  auto& options = self.options_;
+  auto& config = self.config_;
+  auto& training = config.training;
   auto& report = self.report_;
-  visit("seed", options.seed);
-  visit("hidden", options.context_hidden);
-  visit("action_low", options.action_low);
-  visit("action_high", options.action_high);
-  visit("learning_rate", options.context_lr);
-  visit("batch", options.corimp_batch);
-  visit("huber_delta", options.corimp_huber_delta);
-  visit("patience", options.corimp_patience);
+  visit("seed", config.seed);
+  visit("hidden", config.hidden);
+  visit("action_low", config.action_low);
+  visit("action_high", config.action_high);
+  visit("learning_rate", training.learning_rate);
+  visit("batch", training.batch);
+  visit("huber_delta", training.huber_delta);
+  visit("patience", training.patience);
   visit("epochs_trained", report.epochs);
   visit("best_epoch", report.best_epoch);
   visit("best_validation_loss", report.best_validation_loss);

@@ -1,18 +1,13 @@
 #include "corimp/impute/corimp_imputer.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <limits>
-#include <numeric>
 #include <random>
 #include <sstream>
 
 #include "corimp/data/error.h"
 #include "corimp/impute/complete_row_split.h"
 #include "corimp/impute/mask_checks.h"
-#include "corimp/nn/adam.h"
 #include "corimp/nn/loss.h"
 #include "saved_settings.h"
 
@@ -20,7 +15,6 @@ namespace corimp {
 namespace {
 
 using Index = Eigen::Index;
-using Clock = std::chrono::steady_clock;
 
 std::string joinDims(const std::vector<Index>& dims) {
   std::string text;
@@ -58,13 +52,13 @@ MatrixF gather(const MatrixF& actions, const std::vector<Index>& rows, const std
 
 }  // namespace
 
-CorimpImputer::CorimpImputer(const ImputerOptions& options) : options_(options) {}
+CorimpImputer::CorimpImputer(const CorimpConfig& config) : config_(config) {}
 
 nn::Mlp CorimpImputer::buildNetwork(std::uint64_t seed) const {
   nn::Mlp net(static_cast<Index>(inputDims_.size()), seed);
-  net.linear(options_.corimp_hidden).relu().dropout(options_.corimp_dropout);
-  net.linear(options_.corimp_hidden).relu().dropout(options_.corimp_dropout);
-  net.linear(static_cast<Index>(outputDims_.size())).clamp(options_.action_low, options_.action_high);
+  net.linear(config_.hidden).relu().dropout(config_.dropout);
+  net.linear(config_.hidden).relu().dropout(config_.dropout);
+  net.linear(static_cast<Index>(outputDims_.size())).clamp(config_.action_low, config_.action_high);
   return net;
 }
 
@@ -76,7 +70,7 @@ const nn::Mlp& CorimpImputer::fittedNetwork() const {
 MatrixF CorimpImputer::predict(const MatrixF& inputs) const {
   fittedNetwork();
   MatrixF outputs(inputs.rows(), static_cast<Index>(outputDims_.size()));
-  const Index chunk = std::max(1, options_.corimp_batch);
+  const Index chunk = std::max(1, config_.training.batch);
   for (Index start = 0; start < inputs.rows(); start += chunk) {
     const Index rows = std::min(chunk, inputs.rows() - start);
     outputs.middleRows(start, rows) = network_->forward(inputs.middleRows(start, rows), nn::Mode::Eval);
@@ -84,10 +78,11 @@ MatrixF CorimpImputer::predict(const MatrixF& inputs) const {
   return outputs;
 }
 
-void CorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, const MatrixF&) {
+void CorimpImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF&,
+                          const FitProgress& progress) {
   requireMaskShape(name(), actions, mask);
-  if (options_.corimp_batch < 1 || options_.corimp_hidden < 1 || options_.corimp_max_epochs < 1) {
-    throw Error("corimp: corimp_batch, corimp_hidden and corimp_max_epochs must be positive");
+  if (config_.training.batch < 1 || config_.hidden < 1 || config_.training.max_epochs < 1) {
+    throw Error("corimp: batch, hidden and max_epochs must be positive");
   }
   // Eqs. (6), (7): a dim is missing if any row misses it, available if no row does.
   actionDim_ = actions.cols();
@@ -101,82 +96,32 @@ void CorimpImputer::fit(const MatrixF& actions, const ActionMask& mask, const Ma
     throw Error("corimp: every action dim is missing in some row, so C_available (the model's input) is empty");
   }
   // Eq. (5): only complete rows train the model, split 70/15/15 at random.
-  std::mt19937_64 rng(options_.seed);
+  std::mt19937_64 rng(config_.seed);
   const CompleteRowSplit split = splitCompleteRows(name(), mask, rng);
-  const std::vector<Index>& trainRows = split.train;
-  const std::vector<Index>& validationRows = split.validation;
-  const std::vector<Index>& testRows = split.test;
-  const MatrixF trainX = gather(actions, trainRows, inputDims_), trainY = gather(actions, trainRows, outputDims_);
-  const MatrixF validationX = gather(actions, validationRows, inputDims_);
-  const MatrixF validationY = gather(actions, validationRows, outputDims_);
+  const MatrixF trainX = gather(actions, split.train, inputDims_), trainY = gather(actions, split.train, outputDims_);
+  const MatrixF validationX = gather(actions, split.validation, inputDims_);
+  const MatrixF validationY = gather(actions, split.validation, outputDims_);
 
   nn::Mlp& net = network_.emplace(buildNetwork(rng()));
-  nn::Mlp best = buildNetwork(0);
-  nn::AdamOptions adamOptions;
-  adamOptions.learning_rate = options_.corimp_lr;
-  nn::Adam adam(net.parameters(), adamOptions);
-
-  report_ = CorimpTrainingReport{};
-  report_.train_rows = static_cast<Index>(trainRows.size());
-  report_.validation_rows = static_cast<Index>(validationRows.size());
-  report_.test_rows = static_cast<Index>(testRows.size());
-  report_.best_validation_loss = std::numeric_limits<double>::infinity();
-  const Index batch = options_.corimp_batch;
-  MatrixF batchX(batch, trainX.cols()), batchY(batch, trainY.cols());
-  std::vector<Index> order(trainRows.size());
-  std::iota(order.begin(), order.end(), 0);
-  double validationLoss = 0.0;
-  for (int epoch = 1; epoch <= options_.corimp_max_epochs; ++epoch) {
-    // DataLoader(shuffle=True, drop_last=False): a fresh order each epoch, last batch may be short.
-    std::shuffle(order.begin(), order.end(), rng);
-    const auto epochStart = Clock::now();
-    double lossSum = 0.0;
-    for (Index start = 0; start < trainX.rows(); start += batch) {
-      const Index rows = std::min(batch, trainX.rows() - start);
-      for (Index r = 0; r < rows; ++r) {
-        batchX.row(r) = trainX.row(order[start + r]);
-        batchY.row(r) = trainY.row(order[start + r]);
-      }
-      const auto prediction = net.forward(batchX.topRows(rows), nn::Mode::Train);
-      lossSum += rows * static_cast<double>(nn::huberLoss(prediction, batchY.topRows(rows),
-                                                          options_.corimp_huber_delta, net.outputGradient()));
-      net.backward();
-      adam.step();
+  nn::Mlp scratch = buildNetwork(0);
+  const float delta = config_.training.huber_delta;
+  MatrixF batchX(config_.training.batch, trainX.cols()), batchY(config_.training.batch, trainY.cols());
+  EarlyStoppingTask task;
+  task.train_rows = trainX.rows();
+  task.train_batch = [&](const Index* order, Index rows) {
+    for (Index r = 0; r < rows; ++r) {
+      batchX.row(r) = trainX.row(order[r]);
+      batchY.row(r) = trainY.row(order[r]);
     }
-    const double epochSeconds = std::chrono::duration<double>(Clock::now() - epochStart).count();
-    report_.train_seconds += epochSeconds;
-    report_.epochs = epoch;
-    validationLoss = nn::huberLoss(predict(validationX), validationY, options_.corimp_huber_delta);
-    if (validationLoss < report_.best_validation_loss) {
-      report_.best_validation_loss = validationLoss;
-      report_.best_epoch = epoch;
-      best.copyParametersFrom(net);
-    }
-    if (options_.verbose) {
-      std::fprintf(stderr, "corimp: epoch %d/%d  train %.6f  val %.6f  best %.6f @ %d  %.0f rows/s\n", epoch,
-                   options_.corimp_max_epochs, lossSum / trainX.rows(), validationLoss,
-                   report_.best_validation_loss, report_.best_epoch, trainX.rows() / epochSeconds);
-    }
-    const bool stopRequested =
-        options_.on_epoch && !options_.on_epoch({epoch, options_.corimp_max_epochs, lossSum / trainX.rows(),
-                                                 validationLoss, report_.best_validation_loss, report_.best_epoch});
-    if (epoch - report_.best_epoch >= options_.corimp_patience) {
-      report_.stopped_early = epoch < options_.corimp_max_epochs;
-      break;
-    }
-    if (stopRequested) break;
-  }
-  requireFiniteValidation(name(), report_.best_epoch, report_.epochs, validationLoss);
-  net.copyParametersFrom(best);
-  report_.rows_per_second = report_.train_seconds > 0.0
-                                ? static_cast<double>(report_.epochs) * trainX.rows() / report_.train_seconds
-                                : 0.0;
-  const MatrixF testError = predict(gather(actions, testRows, inputDims_)) - gather(actions, testRows, outputDims_);
+    const auto prediction = net.forward(batchX.topRows(rows), nn::Mode::Train);
+    return static_cast<double>(nn::huberLoss(prediction, batchY.topRows(rows), delta, net.outputGradient()));
+  };
+  task.validation_loss = [&] { return static_cast<double>(nn::huberLoss(predict(validationX), validationY, delta)); };
+  report_ = trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
+  report_.validation_rows = static_cast<Index>(split.validation.size());
+  report_.test_rows = static_cast<Index>(split.test.size());
+  const MatrixF testError = predict(gather(actions, split.test, inputDims_)) - gather(actions, split.test, outputDims_);
   report_.test_rmse = std::sqrt(testError.array().square().cast<double>().mean());
-  if (options_.verbose) {
-    std::fprintf(stderr, "corimp: kept epoch %d of %d (val %.6f), test RMSE %.6f, %.0f rows/s\n", report_.best_epoch,
-                 report_.epochs, report_.best_validation_loss, report_.test_rmse, report_.rows_per_second);
-  }
 }
 
 MatrixF CorimpImputer::impute(const MatrixF& actions, const ActionMask& mask, const MatrixF&) const {
@@ -227,18 +172,19 @@ void CorimpImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const
 
 template <class Self, class Visit>
 void CorimpImputer::forEachSavedSetting(Self& self, Visit&& visit) {
-  auto& options = self.options_;
+  auto& config = self.config_;
+  auto& training = config.training;
   auto& report = self.report_;
-  visit("action_low", options.action_low);
-  visit("action_high", options.action_high);
-  visit("hidden", options.corimp_hidden);
-  visit("dropout", options.corimp_dropout);
-  visit("learning_rate", options.corimp_lr);
-  visit("batch", options.corimp_batch);
-  visit("huber_delta", options.corimp_huber_delta);
-  visit("patience", options.corimp_patience);
-  visit("max_epochs", options.corimp_max_epochs);
-  visit("seed", options.seed);
+  visit("action_low", config.action_low);
+  visit("action_high", config.action_high);
+  visit("hidden", config.hidden);
+  visit("dropout", config.dropout);
+  visit("learning_rate", training.learning_rate);
+  visit("batch", training.batch);
+  visit("huber_delta", training.huber_delta);
+  visit("patience", training.patience);
+  visit("max_epochs", training.max_epochs);
+  visit("seed", config.seed);
   visit("epochs_trained", report.epochs);
   visit("best_epoch", report.best_epoch);
   visit("stopped_early", report.stopped_early);

@@ -1,8 +1,6 @@
 #include "corimp/impute/imputer_factory.h"
 
 #include "corimp/data/error.h"
-#include "corimp/impute/context_corimp_imputer.h"
-#include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/knn_imputer.h"
 #include "corimp/impute/mean_imputer.h"
 #include "corimp/impute/mice_imputer.h"
@@ -10,15 +8,48 @@
 
 namespace corimp {
 
+namespace {
+
+EarlyStoppingConfig earlyStopping(const ImputerSettings& settings, float learningRate) {
+  EarlyStoppingConfig config;
+  config.learning_rate = learningRate;
+  config.batch = settings.batch;
+  config.patience = settings.patience;
+  config.max_epochs = settings.max_epochs;
+  return config;
+}
+
+}  // namespace
+
+CorimpConfig corimpConfig(const ImputerSettings& settings) {
+  CorimpConfig config;
+  config.seed = settings.seed;
+  config.action_low = settings.action_low;
+  config.action_high = settings.action_high;
+  config.hidden = settings.hidden;
+  config.training = earlyStopping(settings, settings.lr);
+  return config;
+}
+
+ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings) {
+  ContextCorimpConfig config;
+  config.seed = settings.seed;
+  config.action_low = settings.action_low;
+  config.action_high = settings.action_high;
+  config.hidden = settings.context_hidden;
+  config.training = earlyStopping(settings, settings.context_lr);
+  return config;
+}
+
 std::vector<std::string> imputerMethods() { return {"zero", "mean", "mice", "knn", "corimp", "corimp_ctx"}; }
 
-std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerOptions& options) {
+std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerSettings& settings) {
   if (method == "zero") return std::make_unique<ZeroImputer>();
   if (method == "mean") return std::make_unique<MeanImputer>();
-  if (method == "mice") return std::make_unique<MiceImputer>(options.mice_max_iter, options.mice_tol);
-  if (method == "knn") return std::make_unique<KnnImputer>(options.knn_neighbors);
-  if (method == "corimp") return std::make_unique<CorimpImputer>(options);
-  if (method == "corimp_ctx") return std::make_unique<ContextCorimpImputer>(options);
+  if (method == "mice") return std::make_unique<MiceImputer>(settings.mice_rounds);
+  if (method == "knn") return std::make_unique<KnnImputer>(settings.knn_neighbors);
+  if (method == "corimp") return std::make_unique<CorimpImputer>(corimpConfig(settings));
+  if (method == "corimp_ctx") return std::make_unique<ContextCorimpImputer>(contextCorimpConfig(settings));
   std::string valid;
   for (const std::string& name : imputerMethods()) valid += (valid.empty() ? "" : ", ") + name;
   throw Error("unknown imputation method '" + method + "' (valid: " + valid + ")");

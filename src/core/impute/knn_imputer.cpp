@@ -115,7 +115,7 @@ void KnnImputer::setFitData(MatrixF actions, ActionMask mask, const std::string&
   row_search_.reset();
 }
 
-void KnnImputer::fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& /*context*/) {
+void KnnImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF&, const FitProgress&) {
   setFitData(actions, mask, "knn fit");
 }
 

@@ -5,7 +5,7 @@
 
 namespace corimp {
 
-void MeanImputer::fit(const MatrixF& actions, const ActionMask& mask, const MatrixF&) {
+void MeanImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF&, const FitProgress&) {
   requireMaskShape(name(), actions, mask);
   // Accumulate in double: a float sum over 1M rows loses digits.
   const MatrixD observed = (mask.array() != 0).select(actions, 0.0f).cast<double>();

@@ -144,7 +144,7 @@ MiceImputer::MiceImputer(int max_iter, double tol) : max_iter_(max_iter), tol_(t
   if (!(tol >= 0.0)) throw Error("mice: tol must be >= 0, got " + std::to_string(tol));
 }
 
-void MiceImputer::fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& /*context*/) {
+void MiceImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF&, const FitProgress&) {
   checkImputeInput(actions, mask, actions.cols(), "mice fit");
   const Index p = actions.cols();
   VectorD means = VectorD::Zero(p);

@@ -5,7 +5,7 @@
 
 namespace corimp {
 
-void ZeroImputer::fit(const MatrixF& actions, const ActionMask& mask, const MatrixF&) {
+void ZeroImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF&, const FitProgress&) {
   requireMaskShape(name(), actions, mask);
 }
 
