@@ -1,18 +1,19 @@
 #pragma once
-// What every command-line tool shares: one-line errors and a non-zero exit, JSON output files.
+// What every command-line tool shares: one-line errors and a non-zero exit, the stop flag, progress
+// lines on stderr, JSON output files.
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "corimp/data/json_file.h"
 #include "corimp/nn/kernel.h"
 
 namespace corimp::tools {
@@ -43,11 +44,6 @@ inline int runTool(CLI::App& app, int argc, char** argv, const std::function<voi
   }
 }
 
-/// Writes `json` to `path` atomically (no half-written file is ever left behind).
-inline void writeJson(const std::string& path, const nlohmann::json& json) {
-  writeFileAtomically(path, json.dump(2) + "\n");
-}
-
 /// Set by SIGINT and SIGTERM once installStopHandlers() ran: long tools poll it and stop at a safe point
 /// (a training writes its checkpoint, a converter leaves no output, the runner stops its steps).
 inline std::atomic<bool>& stopFlag() {
@@ -62,6 +58,30 @@ inline void installStopHandlers() {
   std::signal(SIGINT, setStopFlag);
   std::signal(SIGTERM, setStopFlag);
 }
+
+/// \brief Paces a tool's progress lines on stderr: the first line at once, then one every `period` seconds.
+class ProgressPace {
+ public:
+  explicit ProgressPace(double period) : period_(period) {}
+  /// Whether a line is due now (always when `force`); if so, the next one is due a period later.
+  bool due(bool force = false) {
+    const double now = elapsed();
+    if (!force && printed_ && now - last_ < period_) return false;
+    printed_ = true;
+    last_ = now;
+    return true;
+  }
+  /// seconds since construction
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  double period_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double last_ = 0.0;
+  bool printed_ = false;
+};
 
 /// The --missing-as flag every tool that reads datasets takes.
 inline void addMissingAsFlag(CLI::App& app, std::string& value) {
