@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "corimp/data/error.h"
+#include "corimp/data/hdf5_dataset.h"
 #include "corimp/sim/make_env.h"
 
 namespace corimp {
@@ -29,8 +30,7 @@ bool AgentTrainingNode::loadParams(ParamReader& params) {
   if (s.algo != "sac" && s.data.empty())
     return job_.fail("param 'data' is not set (" + s.algo + " trains offline from a D4RL-format HDF5 file)");
   if (loop.out_dir.empty()) return job_.fail("param 'out_dir' is not set (the run directory)");
-  if (s.missing_as != "none" && s.missing_as != "nan" && s.missing_as != "zero")
-    return job_.fail("param 'missing_as' is '" + s.missing_as + "', expected none, nan or zero");
+  parseMissingAs(s.missing_as, "param 'missing_as'");  // AgentTraining parses it again when it reads the data
   job_.message().algorithm = s.algo;
   job_.message().total_steps = loop.total_steps;
   checkTrainingLoopConfig(loop);

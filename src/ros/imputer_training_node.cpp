@@ -16,7 +16,8 @@ ImputerTrainingNode::ImputerTrainingNode(ros::NodeHandle nh, ros::NodeHandle pnh
 // so they are impute_dataset's too; the others are named as impute_dataset's flags with '_' for '-'.
 bool ImputerTrainingNode::loadParams(ParamReader& params) {
   params.read("data", data_);
-  params.read("missing_as", missingAs_);
+  std::string missingAs = "none";
+  params.read("missing_as", missingAs);
   params.read("method", method_);
   params.read("model_file", modelFile_);
   params.read("repaired_file", repairedFile_);
@@ -38,8 +39,7 @@ bool ImputerTrainingNode::loadParams(ParamReader& params) {
   const std::vector<std::string>& kinds = imputationContextKinds();
   if (std::find(kinds.begin(), kinds.end(), contextKind_) == kinds.end())
     return job_.fail("param 'context' is '" + contextKind_ + "', expected one of " + joined(kinds));
-  if (missingAs_ != "none" && missingAs_ != "nan" && missingAs_ != "zero")
-    return job_.fail("param 'missing_as' is '" + missingAs_ + "', expected none, nan or zero");
+  missingAs_ = parseMissingAs(missingAs, "param 'missing_as'");
   const bool learned = method_ == "corimp" || method_ == "corimp_ctx";
   if (learned && (options_.corimp_max_epochs < 1 || options_.corimp_patience < 1 || options_.corimp_hidden < 1 ||
                   options_.corimp_batch < 1 || options_.context_hidden < 1))
@@ -55,7 +55,7 @@ bool ImputerTrainingNode::initialize() {
     ParamReader params(pnh_);
     if (!loadParams(params)) return false;
     if (!job_.waitForFile("data", data_)) return false;
-    dataset_ = readDataset(data_, parseMissingAs(missingAs_));
+    dataset_ = readDataset(data_, missingAs_);
     if (!jointNames_.empty() && static_cast<Eigen::Index>(jointNames_.size()) != dataset_.actionDim())
       return job_.fail("param 'joint_names' has " + std::to_string(jointNames_.size()) + " names, " + data_ +
                        " has " + std::to_string(dataset_.actionDim()) + " action dims");

@@ -17,18 +17,8 @@ std::uint64_t mix(std::uint64_t value) {
   return value ^ (value >> 31);
 }
 
-Transitions emptyChunk(Eigen::Index rows, const MujocoEnv& env) {
-  Transitions chunk;
-  chunk.observations.resize(rows, env.observationDim());
-  chunk.actions.resize(rows, env.actionDim());
-  chunk.rewards.resize(rows);
-  chunk.terminals.resize(rows);
-  chunk.timeouts.resize(rows);
-  chunk.next_observations.resize(rows, env.observationDim());
-  chunk.action_mask = ActionMask::Ones(rows, env.actionDim());
-  chunk.qpos.resize(rows, env.model().nq);
-  chunk.qvel.resize(rows, env.model().nv);
-  return chunk;
+TransitionsShape shapeOf(const MujocoEnv& env) {
+  return {env.observationDim(), env.actionDim(), env.model().nq, env.model().nv};
 }
 
 }  // namespace
@@ -52,21 +42,16 @@ RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOpti
   VectorF randomAction(env.actionDim());
 
   RolloutSummary summary;
-  Transitions chunk = emptyChunk(kChunkRows, env);
+  const TransitionsShape shape = shapeOf(env);
+  Transitions chunk = emptyTransitions(kChunkRows, shape);
+  chunk.action_mask.setOnes();  // every action is observed
   Eigen::Index filled = 0;
   auto flush = [&] {
     if (filled == kChunkRows) {
       writer.append(chunk);
     } else if (filled > 0) {
-      Transitions tail = emptyChunk(filled, env);
-      tail.observations = chunk.observations.topRows(filled);
-      tail.actions = chunk.actions.topRows(filled);
-      tail.rewards = chunk.rewards.head(filled);
-      tail.terminals = chunk.terminals.head(filled);
-      tail.timeouts = chunk.timeouts.head(filled);
-      tail.next_observations = chunk.next_observations.topRows(filled);
-      tail.qpos = chunk.qpos.topRows(filled);
-      tail.qvel = chunk.qvel.topRows(filled);
+      Transitions tail = emptyTransitions(filled, shape);
+      copyTransitionRows(chunk, 0, filled, tail);
       writer.append(tail);
     }
     filled = 0;

@@ -19,8 +19,8 @@ enum class MissingAs {
   Zero,  ///< exact 0.0 entries are missing (the paper's convention)
 };
 
-/// Parses "none" | "nan" | "zero"; throws Error otherwise.
-MissingAs parseMissingAs(const std::string& text);
+/// Parses "none" | "nan" | "zero"; throws Error starting with `what` (the flag or param it came from) otherwise.
+MissingAs parseMissingAs(const std::string& text, const std::string& what = "--missing-as");
 
 /// True for a repaired dataset (metadata `imputed_by` set): its actions where the mask is 0 hold the
 /// imputer's estimates. Otherwise they hold 0.0, and reading and writing enforce it.

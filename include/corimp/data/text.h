@@ -4,6 +4,7 @@
 #include <exception>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "corimp/data/error.h"
@@ -15,6 +16,26 @@ inline std::string joined(const std::vector<std::string>& items, const std::stri
   std::string text;
   for (const std::string& item : items) text += (text.empty() ? "" : separator) + item;
   return text;
+}
+
+/// \brief The values of an enum setting by the names configs spell them in, e.g. {{"zoh", ZeroOrderHold}, ...}.
+template <class Enum>
+using Choices = std::vector<std::pair<std::string, Enum>>;
+
+/// The names of `choices` as "a, b, c", for "expected one of" messages.
+template <class Enum>
+std::string choiceNames(const Choices<Enum>& choices) {
+  std::vector<std::string> names;
+  for (const auto& choice : choices) names.push_back(choice.first);
+  return joined(names, ", ");
+}
+
+/// The value called `text` in `choices`, or nullptr if none is.
+template <class Enum>
+const Enum* findChoice(const std::string& text, const Choices<Enum>& choices) {
+  for (const auto& choice : choices)
+    if (choice.first == text) return &choice.second;
+  return nullptr;
 }
 
 /// Layer widths as "256,256", the form flags take and policy files store.

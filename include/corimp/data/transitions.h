@@ -32,4 +32,21 @@ struct Transitions {
   void validate(const std::string& source) const;
 };
 
+/// \brief The column widths of a Transitions block (qpos / qvel 0: no `infos/*`).
+struct TransitionsShape {
+  Eigen::Index state_dim = 0;
+  Eigen::Index action_dim = 0;
+  Eigen::Index qpos_dim = 0;
+  Eigen::Index qvel_dim = 0;
+};
+
+/// `rows` rows of `shape`, values uninitialised (a block to fill row by row); qpos / qvel have no rows
+/// where their width is 0, as a file without `infos/*` reads.
+Transitions emptyTransitions(Eigen::Index rows, const TransitionsShape& shape);
+
+/// Copies rows [begin, begin + count) of every column of `from` into `to` from row `at` on; `to` must have
+/// the rows and the widths (its qpos / qvel are copied only if it has them).
+void copyTransitionRows(const Transitions& from, Eigen::Index begin, Eigen::Index count, Transitions& to,
+                        Eigen::Index at = 0);
+
 }  // namespace corimp

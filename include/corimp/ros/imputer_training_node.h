@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/transitions.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/ros/training_job.h"
@@ -40,7 +41,7 @@ class ImputerTrainingNode {
 
   // ---- params ----
   std::string data_;
-  std::string missingAs_ = "none";
+  MissingAs missingAs_ = MissingAs::None;
   std::string method_ = "corimp";
   std::string modelFile_;
   std::string repairedFile_;

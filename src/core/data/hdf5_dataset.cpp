@@ -10,11 +10,11 @@
 
 namespace corimp {
 
-MissingAs parseMissingAs(const std::string& text) {
+MissingAs parseMissingAs(const std::string& text, const std::string& what) {
   if (text == "none") return MissingAs::None;
   if (text == "nan") return MissingAs::Nan;
   if (text == "zero") return MissingAs::Zero;
-  throw Error("--missing-as: '" + text + "' is not one of nan, zero, none");
+  throw Error(what + ": '" + text + "' is not one of nan, zero, none");
 }
 
 bool holdsImputedValues(const Metadata& metadata) { return metadata.count("imputed_by") > 0; }
@@ -187,7 +187,7 @@ class DatasetWriter::Impl {
     } catch (const H5::Exception& e) {
       throw Error(path + ": cannot create dataset file (" + e.getDetailMsg() + ")");
     }
-    pending_ = emptyRows(chunk_rows_, state_dim, action_dim, qpos_dim, qvel_dim);
+    pending_ = emptyTransitions(static_cast<Eigen::Index>(chunk_rows_), {state_dim, action_dim, qpos_dim, qvel_dim});
   }
 
   void append(const Transitions& rows) {
@@ -204,7 +204,8 @@ class DatasetWriter::Impl {
         continue;
       }
       const Eigen::Index take = std::min<Eigen::Index>(chunk_rows_ - pending_rows_, n - offset);
-      copyRows(rows, offset, take);
+      copyTransitionRows(rows, offset, take, pending_, pending_rows_);
+      pending_rows_ += take;
       offset += take;
       if (pending_rows_ == static_cast<Eigen::Index>(chunk_rows_)) flushPending();
     }
@@ -251,20 +252,6 @@ class DatasetWriter::Impl {
     return column;
   }
 
-  static Transitions emptyRows(hsize_t n, Eigen::Index s, Eigen::Index a, Eigen::Index nq, Eigen::Index nv) {
-    Transitions t;
-    t.observations.resize(n, s);
-    t.actions.resize(n, a);
-    t.rewards.resize(n);
-    t.terminals.resize(n);
-    t.timeouts.resize(n);
-    t.next_observations.resize(n, s);
-    t.action_mask.resize(n, a);
-    t.qpos.resize(nq > 0 ? n : 0, nq);
-    t.qvel.resize(nv > 0 ? n : 0, nv);
-    return t;
-  }
-
   void checkWidths(const Transitions& rows) const {
     const auto wrong = [&](const std::string& key, Eigen::Index got, Eigen::Index want) {
       if (got != want)
@@ -275,20 +262,6 @@ class DatasetWriter::Impl {
     wrong("actions", rows.actionDim(), pending_.actionDim());
     wrong("infos/qpos", rows.qpos.cols(), pending_.qpos.cols());
     wrong("infos/qvel", rows.qvel.cols(), pending_.qvel.cols());
-  }
-
-  void copyRows(const Transitions& rows, Eigen::Index first, Eigen::Index count) {
-    const Eigen::Index at = pending_rows_;
-    pending_.observations.middleRows(at, count) = rows.observations.middleRows(first, count);
-    pending_.actions.middleRows(at, count) = rows.actions.middleRows(first, count);
-    pending_.rewards.segment(at, count) = rows.rewards.segment(first, count);
-    pending_.terminals.segment(at, count) = rows.terminals.segment(first, count);
-    pending_.timeouts.segment(at, count) = rows.timeouts.segment(first, count);
-    pending_.next_observations.middleRows(at, count) = rows.next_observations.middleRows(first, count);
-    pending_.action_mask.middleRows(at, count) = rows.action_mask.middleRows(first, count);
-    if (pending_.qpos.cols() > 0) pending_.qpos.middleRows(at, count) = rows.qpos.middleRows(first, count);
-    if (pending_.qvel.cols() > 0) pending_.qvel.middleRows(at, count) = rows.qvel.middleRows(first, count);
-    pending_rows_ += count;
   }
 
   void flushPending() {

@@ -48,4 +48,31 @@ void Transitions::validate(const std::string& source) const {
   if (!rewards.allFinite()) requireFinite(source, "rewards", MatrixF(rewards));
 }
 
+Transitions emptyTransitions(Eigen::Index rows, const TransitionsShape& shape) {
+  Transitions t;
+  t.observations.resize(rows, shape.state_dim);
+  t.actions.resize(rows, shape.action_dim);
+  t.rewards.resize(rows);
+  t.terminals.resize(rows);
+  t.timeouts.resize(rows);
+  t.next_observations.resize(rows, shape.state_dim);
+  t.action_mask.resize(rows, shape.action_dim);
+  t.qpos.resize(shape.qpos_dim > 0 ? rows : 0, shape.qpos_dim);
+  t.qvel.resize(shape.qvel_dim > 0 ? rows : 0, shape.qvel_dim);
+  return t;
+}
+
+void copyTransitionRows(const Transitions& from, Eigen::Index begin, Eigen::Index count, Transitions& to,
+                        Eigen::Index at) {
+  to.observations.middleRows(at, count) = from.observations.middleRows(begin, count);
+  to.actions.middleRows(at, count) = from.actions.middleRows(begin, count);
+  to.rewards.segment(at, count) = from.rewards.segment(begin, count);
+  to.terminals.segment(at, count) = from.terminals.segment(begin, count);
+  to.timeouts.segment(at, count) = from.timeouts.segment(begin, count);
+  to.next_observations.middleRows(at, count) = from.next_observations.middleRows(begin, count);
+  to.action_mask.middleRows(at, count) = from.action_mask.middleRows(begin, count);
+  if (to.qpos.cols() > 0) to.qpos.middleRows(at, count) = from.qpos.middleRows(begin, count);
+  if (to.qvel.cols() > 0) to.qvel.middleRows(at, count) = from.qvel.middleRows(begin, count);
+}
+
 }  // namespace corimp

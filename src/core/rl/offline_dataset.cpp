@@ -10,25 +10,9 @@ namespace {
 
 // Rows `rows` of `data`, every column including the mask (qpos/qvel are not needed for training).
 Transitions selectRows(const Transitions& data, const std::vector<Eigen::Index>& rows) {
-  Transitions out;
   const auto n = static_cast<Eigen::Index>(rows.size());
-  out.observations.resize(n, data.stateDim());
-  out.actions.resize(n, data.actionDim());
-  out.rewards.resize(n);
-  out.terminals.resize(n);
-  out.timeouts.resize(n);
-  out.next_observations.resize(n, data.stateDim());
-  out.action_mask.resize(n, data.actionDim());
-  for (Eigen::Index k = 0; k < n; ++k) {
-    const Eigen::Index i = rows[static_cast<std::size_t>(k)];
-    out.observations.row(k) = data.observations.row(i);
-    out.actions.row(k) = data.actions.row(i);
-    out.rewards[k] = data.rewards[i];
-    out.terminals[k] = data.terminals[i];
-    out.timeouts[k] = data.timeouts[i];
-    out.next_observations.row(k) = data.next_observations.row(i);
-    out.action_mask.row(k) = data.action_mask.row(i);
-  }
+  Transitions out = emptyTransitions(n, {data.stateDim(), data.actionDim()});
+  for (Eigen::Index k = 0; k < n; ++k) copyTransitionRows(data, rows[static_cast<std::size_t>(k)], 1, out, k);
   out.metadata = data.metadata;
   return out;
 }
