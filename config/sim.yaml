@@ -1,5 +1,5 @@
 # sim_node parameters (private namespace): a MuJoCo locomotion env publishing what a ros_control robot would.
-# Loaded by launch/sim_demo.launch with clear_params="true".
+# Loaded by launch/sim_demo.launch with clear_params="true". A key the node does not read (a typo) is FATAL.
 
 # halfcheetah, hopper or walker2d (our MJCF models, Gym v3 dynamics). Defaults to halfcheetah if unspecified.
 env: halfcheetah
@@ -20,9 +20,9 @@ gait_frequency: 1.5   # Hz of sim time. Defaults to 1.5 if unspecified.
 gait_amplitude: 0.8   # Defaults to 0.8 if unspecified.
 gait_noise: 0.05      # std of the per-step action noise. Defaults to 0.05 if unspecified.
 
-# Seed of the env resets, the policy noise and the gait noise. Resets and policy noise are derived as make_dataset
-# derives them, so a policy file with seed S rolls out the episodes of `make_dataset --seed S` (its first part).
-# Defaults to 0 if unspecified.
+# Seed of the env resets and the actor's noise (policy or gait), derived as make_dataset and gait_dataset derive
+# them: a policy file with seed S rolls out the episodes of `make_dataset --seed S` (its first part), the gait
+# those of `gait_dataset --seed S`. Defaults to 0 if unspecified.
 seed: 0
 
 # Speed relative to real time; 0 = as fast as possible (then use publish_clock and /use_sim_time so the other

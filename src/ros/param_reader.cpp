@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 
 namespace corimp {
 namespace {
@@ -16,9 +17,9 @@ std::string text(const T& value) {
 
 template <typename T>
 std::string text(const std::vector<T>& values) {
-  std::string joined;
-  for (const T& value : values) joined += (joined.empty() ? "" : ",") + text(value);
-  return "[" + joined + "]";
+  std::vector<std::string> items;
+  for (const T& value : values) items.push_back(text(value));
+  return "[" + joined(items) + "]";
 }
 
 }  // namespace

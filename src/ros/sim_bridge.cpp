@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
+#include "corimp/data/error.h"
+#include "corimp/data/text.h"
 #include "corimp/nn/kernel.h"
 #include "corimp/rl/policy_file.h"
 #include "corimp/sim/collect_dataset.h"
@@ -14,108 +17,92 @@ namespace corimp {
 
 SimBridge::SimBridge(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
-bool SimBridge::loadParams() {
-  pnh_.param("env", envName_, std::string("halfcheetah"));
-  pnh_.param("policy", policy_, std::string("scripted"));
-  pnh_.param("action_mode", actionMode_, std::string("stochastic"));
-  pnh_.param("seed", seed_, 0);
-  pnh_.param("real_time_factor", realTimeFactor_, 1.0);
-  pnh_.param("publish_clock", publishClock_, false);
-  pnh_.param("steps", steps_, 0);
-  pnh_.param("episodes", episodes_, 0);
-  pnh_.param("wait_for_subscribers", waitForSubscribers_, 0.0);
-  pnh_.param("linger", linger_, 0.0);
-  pnh_.param("queue_size", queueSize_, 10);
-  pnh_.param("joint_state_topic", jointStateTopic_, std::string("joint_states"));
-  pnh_.param("command_topics", commandTopics_, std::vector<std::string>());
-  pnh_.param("outcome_topic", outcomeTopic_, std::string("step_outcome"));
-  pnh_.param("gait_frequency", gaitFrequency_, 1.5);
-  pnh_.param("gait_amplitude", gaitAmplitude_, 0.8);
-  pnh_.param("gait_noise", gaitNoise_, 0.05);
+void SimBridge::loadParams(ParamReader& params) {
+  params.read("env", envName_);
+  params.read("policy", policy_);
+  mode_ = params.choice<ActionMode>("action_mode", "stochastic",
+                                    {{"stochastic", ActionMode::Stochastic}, {"deterministic", ActionMode::Deterministic}});
+  params.read("seed", seed_);
+  params.read("real_time_factor", realTimeFactor_);
+  params.read("publish_clock", publishClock_);
+  params.read("steps", steps_);
+  params.read("episodes", episodes_);
+  params.read("wait_for_subscribers", waitForSubscribers_);
+  params.read("linger", linger_);
+  params.read("queue_size", queueSize_);
+  params.read("joint_state_topic", jointStateTopic_);
+  params.read("command_topics", commandTopics_);
+  params.read("outcome_topic", outcomeTopic_);
+  params.read("gait_frequency", gait_.frequency);
+  params.read("gait_amplitude", gait_.amplitude);
+  params.read("gait_noise", gait_.noise);
+  params.rejectUnknown();
 
-  const std::string ns = pnh_.getNamespace();
-  if (actionMode_ != "stochastic" && actionMode_ != "deterministic") {
-    ROS_FATAL("%s: param 'action_mode' is '%s', expected 'stochastic' or 'deterministic'", ns.c_str(),
-              actionMode_.c_str());
-    return false;
-  }
-  mode_ = actionMode_ == "stochastic" ? ActionMode::Stochastic : ActionMode::Deterministic;
-  if (realTimeFactor_ < 0.0 || steps_ < 0 || episodes_ < 0 || gaitNoise_ < 0.0 || waitForSubscribers_ < 0.0 ||
+  if (realTimeFactor_ < 0.0 || steps_ < 0 || episodes_ < 0 || gait_.noise < 0.0 || waitForSubscribers_ < 0.0 ||
       linger_ < 0.0 || queueSize_ < 0) {
-    ROS_FATAL("%s: params real_time_factor (%g), steps (%d), episodes (%d), gait_noise (%g), wait_for_subscribers "
-              "(%g), linger (%g) and queue_size (%d) must not be negative", ns.c_str(), realTimeFactor_, steps_,
-              episodes_, gaitNoise_, waitForSubscribers_, linger_, queueSize_);
-    return false;
+    char text[512];
+    std::snprintf(text, sizeof text, "params real_time_factor (%g), steps (%d), episodes (%d), gait_noise (%g), "
+                  "wait_for_subscribers (%g), linger (%g) and queue_size (%d) must not be negative", realTimeFactor_,
+                  steps_, episodes_, gait_.noise, waitForSubscribers_, linger_, queueSize_);
+    throw Error(text);
   }
-  return true;
 }
 
-bool SimBridge::initialize() {
-  if (!loadParams()) return false;
-  const std::string ns = pnh_.getNamespace();
-  try {
-    ROS_INFO("%s: %s", ns.c_str(), nn::kernelSummary().c_str());
-  } catch (const std::exception& e) {  // a bad CORIMP_KERNEL
-    ROS_FATAL("%s: %s", ns.c_str(), e.what());
-    return false;
-  }
+void SimBridge::makeEnvAndActor() {
   try {
     env_ = makeEnv(envName_);
   } catch (const std::exception& e) {
-    ROS_FATAL("%s: param 'env': %s", ns.c_str(), e.what());
-    return false;
+    throw Error(std::string("param 'env': ") + e.what());
   }
-  if (policy_ != "scripted") {
+  if (policy_ == "scripted") {
+    actor_ = std::make_unique<ScriptedGait>(env_->observationDim(), env_->actionDim(), env_->dt(), gait_, seed_);
+  } else {
     try {
       LoadedPolicy loaded = loadPolicyFile(policy_);
       checkPolicyFitsEnv(loaded, policy_, envName_, env_->observationDim(), env_->actionDim());
-      policyFile_ = std::move(loaded.policy);
-      policyFile_->seedNoise(policyNoiseSeed(static_cast<std::uint64_t>(seed_)));
+      actor_ = std::move(loaded.policy);
     } catch (const std::exception& e) {
-      ROS_FATAL("%s: param 'policy': %s", ns.c_str(), e.what());
-      return false;
+      throw Error(std::string("param 'policy': ") + e.what());
     }
   }
-  const mjModel& m = env_->model();
-  std::vector<int> actuatorOf(static_cast<std::size_t>(m.njnt), -1);
-  for (int i = 0; i < m.nu; ++i) {
-    const int joint = m.actuator_trnid[2 * i];
-    joints_.push_back(mj_id2name(&m, mjOBJ_JOINT, joint));
-    actuatorOf[joint] = i;
-  }
-  // JointState carries every hinge and slide joint, the root's too, so that a subscriber can rebuild the
-  // env's observation (Gym's: the positions of all but rootx, then all velocities).
-  for (int joint = 0; joint < m.njnt; ++joint) {
-    if (m.jnt_type[joint] != mjJNT_HINGE && m.jnt_type[joint] != mjJNT_SLIDE) continue;
-    jointStateMsg_.name.push_back(mj_id2name(&m, mjOBJ_JOINT, joint));
-    qposIndex_.push_back(m.jnt_qposadr[joint]);
-    dofIndex_.push_back(m.jnt_dofadr[joint]);
-    actuatorIndex_.push_back(actuatorOf[joint]);
-    gear_.push_back(actuatorOf[joint] >= 0 ? m.actuator_gear[6 * actuatorOf[joint]] : 0.0);
-  }
-  if (commandTopics_.empty())
-    for (const std::string& joint : joints_) commandTopics_.push_back(joint + "_effort_controller/command");
-  if (commandTopics_.size() != joints_.size()) {
-    ROS_FATAL("%s: param 'command_topics' has %zu topics, env %s has %zu actuated joints", ns.c_str(),
-              commandTopics_.size(), envName_.c_str(), joints_.size());
+  actor_->seedNoise(policyNoiseSeed(seed_));  // as collectRollouts seeds it
+}
+
+bool SimBridge::initialize() {
+  const std::string ns = pnh_.getNamespace();
+  try {
+    ParamReader params(pnh_);
+    loadParams(params);
+    ROS_INFO("%s: %s", ns.c_str(), nn::kernelSummary().c_str());  // throws on a bad CORIMP_KERNEL
+    makeEnvAndActor();
+    joints_ = env_->actuatedJoints();
+    // JointState carries every hinge and slide joint, the root's too, so that a subscriber can rebuild the
+    // env's observation (Gym's: the positions of all but rootx, then all velocities).
+    layout_ = env_->joints();
+    if (commandTopics_.empty())
+      for (const std::string& joint : joints_) commandTopics_.push_back(joint + "_effort_controller/command");
+    if (commandTopics_.size() != joints_.size())
+      throw Error("param 'command_topics' has " + std::to_string(commandTopics_.size()) + " topics, env " + envName_ +
+                  " has " + std::to_string(joints_.size()) + " actuated joints");
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", ns.c_str(), e.what());
     return false;
   }
-  gait_ = std::make_unique<ScriptedGait>(env_->actionDim(), gaitFrequency_, gaitAmplitude_, gaitNoise_,
-                                         static_cast<std::uint64_t>(seed_));
   dtNs_ = std::llround(env_->dt() * 1e9);
   if (publishClock_) clockPub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", queueSize_);
   jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(jointStateTopic_, queueSize_);
   for (const std::string& topic : commandTopics_)
     commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, queueSize_));
   outcomePub_ = nh_.advertise<StepOutcome>(outcomeTopic_, queueSize_);
-  jointStateMsg_.position.assign(qposIndex_.size(), 0.0);
-  jointStateMsg_.velocity.assign(qposIndex_.size(), 0.0);
-  jointStateMsg_.effort.assign(qposIndex_.size(), 0.0);
-  std::string names;
-  for (const std::string& joint : joints_) names += (names.empty() ? "" : ",") + joint;
-  ROS_INFO("%s: %s (%s) at %g Hz x %g real time, policy %s (%s), seed %d", ns.c_str(), envName_.c_str(),
-           names.c_str(), 1.0 / env_->dt(), realTimeFactor_, policy_.c_str(),
-           policyFile_ ? actionMode_.c_str() : "built-in gait", seed_);
+  for (const JointLayout& joint : layout_) jointStateMsg_.name.push_back(joint.name);
+  jointStateMsg_.position.assign(layout_.size(), 0.0);
+  jointStateMsg_.velocity.assign(layout_.size(), 0.0);
+  jointStateMsg_.effort.assign(layout_.size(), 0.0);
+  const bool scripted = policy_ == "scripted";
+  ROS_INFO("%s: %s (%s) at %g Hz x %g real time, policy %s (%s), seed %llu", ns.c_str(), envName_.c_str(),
+           joined(joints_).c_str(), 1.0 / env_->dt(), realTimeFactor_, policy_.c_str(),
+           scripted ? "built-in gait" : mode_ == ActionMode::Stochastic ? "stochastic" : "deterministic",
+           static_cast<unsigned long long>(seed_));
   return true;
 }
 
@@ -169,13 +156,15 @@ void SimBridge::publishTick(std::int64_t tick, const VectorF* action) {
   // context; one step stale, the state says little about the action).
   const auto qpos = env_->qpos();
   const auto qvel = env_->qvel();
+  const double limit = env_->task().action_limit;
   jointStateMsg_.header.stamp = stamp;
-  for (std::size_t s = 0; s < qposIndex_.size(); ++s) {
-    jointStateMsg_.position[s] = qpos[qposIndex_[s]];
-    jointStateMsg_.velocity[s] = qvel[dofIndex_[s]];
-    const int a = actuatorIndex_[s];
-    jointStateMsg_.effort[s] =
-        a < 0 || !action ? 0.0 : gear_[s] * std::clamp(static_cast<double>((*action)[a]), -1.0, 1.0);
+  for (std::size_t s = 0; s < layout_.size(); ++s) {
+    const JointLayout& joint = layout_[s];
+    jointStateMsg_.position[s] = qpos[joint.qpos_index];
+    jointStateMsg_.velocity[s] = qvel[joint.qvel_index];
+    jointStateMsg_.effort[s] = joint.actuator < 0 || !action
+                                   ? 0.0
+                                   : joint.gear * std::clamp(static_cast<double>((*action)[joint.actuator]), -limit, limit);
   }
   jointStatePub_.publish(jointStateMsg_);
   if (!action) return;
@@ -189,9 +178,8 @@ void SimBridge::publishTick(std::int64_t tick, const VectorF* action) {
 void SimBridge::run() {
   if (waitForSubscribers_ > 0.0 && !waitForSubscribers()) return;
   const double dt = env_->dt();
-  const auto seed = static_cast<std::uint64_t>(seed_);
   std::int64_t episode = 0;
-  VectorF observation = env_->reset(episodeResetSeed(seed, episode));
+  VectorF observation = env_->reset(episodeResetSeed(seed_, episode));
   StepResult result;
   StepOutcome outcome;
   std::int64_t tick = 0;
@@ -204,7 +192,7 @@ void SimBridge::run() {
     if (wait > ros::WallDuration(0)) wait.sleep();
   };
   for (int k = 0; ros::ok() && (steps_ == 0 || k < steps_) && (episodes_ == 0 || episode < episodes_); ++k) {
-    const VectorF& action = policyFile_ ? policyFile_->act(observation, mode_) : gait_->act((tick + 1) * dt);
+    const VectorF& action = actor_->act(observation, mode_);
     publishTick(tick, &action);
     pace(tick++);
     env_->step(action, result);
@@ -216,7 +204,7 @@ void SimBridge::run() {
     if (result.terminated || result.truncated) {
       publishTick(tick, nullptr);  // the state the episode ended in: the last transition's next state
       pace(tick++);
-      observation = env_->reset(episodeResetSeed(seed, ++episode));
+      observation = env_->reset(episodeResetSeed(seed_, ++episode));
     } else {
       observation = result.observation;
     }

@@ -1,5 +1,6 @@
 #include "corimp/sim/locomotion_task.h"
 
+#include <algorithm>
 #include <limits>
 
 #include "corimp/data/error.h"
@@ -75,6 +76,21 @@ LocomotionTask walker2dTask() {
   task.qvel_clip = 10.0;
   task.reset_noise_scale = 5e-3;
   return task;
+}
+
+double stepReward(const LocomotionTask& task, double x_velocity, bool healthy, const float* action,
+                  const std::uint8_t* observed) {
+  // D4RL's NormalizedBoxEnv clips the action to the bounds before Gym sees it, so the control cost
+  // is paid on the clipped action.
+  double action_sq = 0.0;
+  for (int j = 0; j < task.nu; ++j) {
+    if (observed && !observed[j]) continue;
+    const double clipped = std::clamp(static_cast<double>(action[j]), -task.action_limit, task.action_limit);
+    action_sq += clipped * clipped;
+  }
+  // Gym v3 pays the alive bonus on the terminating step too when episodes end on falling.
+  const double alive = (healthy || task.terminate_when_unhealthy) ? task.healthy_reward : 0.0;
+  return task.forward_reward_weight * x_velocity + alive - task.ctrl_cost_weight * action_sq;
 }
 
 std::vector<std::string> locomotionTaskNames() { return {"halfcheetah", "hopper", "walker2d"}; }

@@ -34,6 +34,17 @@ mjModel* loadModel(const LocomotionTask& task) {
     mj_deleteModel(model);
     throw Error(where + " has " + found + ", expected " + expected + " for " + task.name);
   }
+  // The reward clips actions to ±action_limit without the model (stepReward): the model must agree.
+  for (int i = 0; i < model->nu; ++i) {
+    if (!model->actuator_ctrllimited[i] || model->actuator_ctrlrange[2 * i] != -task.action_limit ||
+        model->actuator_ctrlrange[2 * i + 1] != task.action_limit) {
+      const std::string range = std::to_string(model->actuator_ctrlrange[2 * i]) + ", " +
+                                std::to_string(model->actuator_ctrlrange[2 * i + 1]);
+      mj_deleteModel(model);
+      throw Error(where + ": actuator " + std::to_string(i) + " has ctrlrange [" + range + "], expected ±" +
+                  std::to_string(task.action_limit) + " (limited) for " + task.name);
+    }
+  }
   return model;
 }
 
@@ -97,27 +108,20 @@ void MujocoEnv::step(const VectorF& action, StepResult& result) {
     throw Error(task_.name + ": action has " + std::to_string(action.size()) + " entries, expected " +
                 std::to_string(model_->nu));
   }
-  // D4RL's NormalizedBoxEnv clips the action to the bounds before Gym sees it, so the control cost
-  // is paid on the clipped action.
-  double action_sq = 0.0;
   for (int i = 0; i < model_->nu; ++i) {
     if (!std::isfinite(action[i])) {
       throw Error(task_.name + ": action[" + std::to_string(i) + "] is not finite");
     }
-    const double clipped = std::clamp(static_cast<double>(action[i]), model_->actuator_ctrlrange[2 * i],
-                                      model_->actuator_ctrlrange[2 * i + 1]);
-    data_->ctrl[i] = clipped;
-    action_sq += clipped * clipped;
+    data_->ctrl[i] = std::clamp(static_cast<double>(action[i]), model_->actuator_ctrlrange[2 * i],
+                                model_->actuator_ctrlrange[2 * i + 1]);
   }
 
   const double x_before = rootX();
   for (int k = 0; k < task_.frame_skip; ++k) mj_step(model_.get(), data_.get());
   const double x_velocity = (rootX() - x_before) / dt();
 
-  // Gym v3 pays the alive bonus on the terminating step too when episodes end on falling.
   const bool is_healthy = healthy();
-  const double alive = (is_healthy || task_.terminate_when_unhealthy) ? task_.healthy_reward : 0.0;
-  result.reward = task_.forward_reward_weight * x_velocity + alive - task_.ctrl_cost_weight * action_sq;
+  result.reward = stepReward(task_, x_velocity, is_healthy, action.data());
   result.terminated = task_.terminate_when_unhealthy && !is_healthy;
   ++elapsed_steps_;
   result.truncated = elapsed_steps_ >= task_.max_episode_steps;
@@ -164,6 +168,31 @@ int MujocoEnv::warningCount() const {
   int count = 0;
   for (const mjWarningStat& warning : data_->warning) count += warning.number;
   return count;
+}
+
+std::vector<JointLayout> MujocoEnv::joints() const {
+  const mjModel& m = *model_;
+  std::vector<int> actuatorOf(static_cast<std::size_t>(m.njnt), -1);
+  for (int i = 0; i < m.nu; ++i)
+    if (m.actuator_trntype[i] == mjTRN_JOINT) actuatorOf[m.actuator_trnid[2 * i]] = i;
+  std::vector<JointLayout> joints;
+  for (int joint = 0; joint < m.njnt; ++joint) {
+    if (m.jnt_type[joint] != mjJNT_HINGE && m.jnt_type[joint] != mjJNT_SLIDE) continue;  // one qpos, one dof
+    JointLayout layout;
+    layout.name = mj_id2name(&m, mjOBJ_JOINT, joint);
+    layout.qpos_index = m.jnt_qposadr[joint];
+    layout.qvel_index = m.jnt_dofadr[joint];
+    layout.actuator = actuatorOf[joint];
+    layout.gear = layout.actuator >= 0 ? m.actuator_gear[6 * layout.actuator] : 0.0;
+    joints.push_back(layout);
+  }
+  return joints;
+}
+
+std::vector<std::string> MujocoEnv::actuatedJoints() const {
+  std::vector<std::string> names;
+  for (int i = 0; i < model_->nu; ++i) names.push_back(mj_id2name(model_.get(), mjOBJ_JOINT, model_->actuator_trnid[2 * i]));
+  return names;
 }
 
 }  // namespace corimp

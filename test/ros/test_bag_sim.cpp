@@ -15,9 +15,9 @@
 
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/ros/bag_converter.h"
-#include "corimp/ros/scripted_gait.h"
 #include "corimp/sim/collect_dataset.h"
 #include "corimp/sim/make_env.h"
+#include "corimp/sim/scripted_gait.h"
 
 namespace corimp {
 namespace {
@@ -37,20 +37,24 @@ Rollout rollOut(int steps) {
   EXPECT_EQ(sim["policy"].as<std::string>("scripted"), "scripted") << "this rollout replays the scripted gait";
   const auto seed = static_cast<std::uint64_t>(value("seed", 0));
   auto env = makeEnv("halfcheetah");
-  ScriptedGait gait(env->actionDim(), value("gait_frequency", 1.5), value("gait_amplitude", 0.8),
-                    value("gait_noise", 0.05), seed);
-  const mjModel& m = env->model();
-  env->reset(episodeResetSeed(seed, 0));  // sim_node seeds its resets as make_dataset does
+  const GaitSettings settings{value("gait_frequency", 1.5), value("gait_amplitude", 0.8), value("gait_noise", 0.05)};
+  ScriptedGait gait(env->observationDim(), env->actionDim(), env->dt(), settings, seed);
+  gait.seedNoise(policyNoiseSeed(seed));  // sim_node seeds its actor and its resets as make_dataset does
+  env->reset(episodeResetSeed(seed, 0));
+  // the actuated joints' entries of sim_node's JointState, in action order
+  std::vector<JointLayout> actuated(env->actionDim());
+  for (const JointLayout& joint : env->joints())
+    if (joint.actuator >= 0) actuated[joint.actuator] = joint;
   Rollout rollout;
   StepResult result;
   for (int k = 0; k < steps; ++k) {
-    const VectorF action = gait.act((k + 1) * env->dt());
-    VectorF qpos(m.nu), qvel(m.nu), torque(m.nu);
-    for (int i = 0; i < m.nu; ++i) {
-      const int joint = m.actuator_trnid[2 * i];
-      qpos[i] = static_cast<float>(env->qpos()[m.jnt_qposadr[joint]]);
-      qvel[i] = static_cast<float>(env->qvel()[m.jnt_dofadr[joint]]);
-      torque[i] = static_cast<float>(m.actuator_gear[6 * i] * std::clamp(static_cast<double>(action[i]), -1.0, 1.0));
+    const VectorF action = gait.act(VectorF(), ActionMode::Stochastic);  // step k acts at sim time (k + 1) dt
+    const int nu = env->actionDim();
+    VectorF qpos(nu), qvel(nu), torque(nu);
+    for (int i = 0; i < nu; ++i) {
+      qpos[i] = static_cast<float>(env->qpos()[actuated[i].qpos_index]);
+      qvel[i] = static_cast<float>(env->qvel()[actuated[i].qvel_index]);
+      torque[i] = static_cast<float>(actuated[i].gear * std::clamp(static_cast<double>(action[i]), -1.0, 1.0));
     }
     rollout.qpos.push_back(qpos);
     rollout.qvel.push_back(qvel);

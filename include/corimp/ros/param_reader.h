@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "corimp/data/error.h"
+#include "corimp/data/text.h"
+
 namespace corimp {
 
 /// \brief Reads a node's private params and remembers what it read.
@@ -27,6 +30,16 @@ class ParamReader {
   void read(const std::string& name, double& value);
   void read(const std::string& name, std::vector<int>& value);
   void read(const std::string& name, std::vector<std::string>& value);
+
+  /// Reads ~name as the name of one of `choices` (`fallback` if unset) and returns its value: a mode string
+  /// parsed once, at start. Throws Error naming the param and the valid names otherwise.
+  template <class Enum>
+  Enum choice(const std::string& name, const std::string& fallback, const Choices<Enum>& choices) {
+    std::string text = fallback;
+    read(name, text);
+    if (const Enum* value = findChoice(text, choices)) return *value;
+    throw Error("param '" + name + "' is '" + text + "', expected one of " + choiceNames(choices));
+  }
 
   /// Throws Error naming the first private param that no read() asked for.
   void rejectUnknown() const;

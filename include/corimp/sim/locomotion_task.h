@@ -2,6 +2,7 @@
 // What makes HalfCheetah, Hopper and Walker2d different tasks on the same planar-robot env: the
 // parameters of Gym's v3 locomotion classes, with the defaults of their v2 versions (what D4RL used).
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@ struct LocomotionTask {
   int nu = 0;              ///< actuators the model must have
   int frame_skip = 1;      ///< physics steps per action; dt = timestep · frame_skip
   int max_episode_steps = 1000;  ///< Gym's TimeLimit: the step that reaches it is truncated
+  double action_limit = 1.0;     ///< every actuator's ctrlrange is ±this (checked at load): actions are clipped to it
 
   double forward_reward_weight = 1.0;  ///< reward per m/s of root x velocity
   double ctrl_cost_weight = 0.0;       ///< cost per unit of |a|² (a clipped to the action bounds)
@@ -44,6 +46,14 @@ LocomotionTask halfCheetahTask();
 LocomotionTask hopperTask();
 /// Gym Walker2d: obs qpos[1:] + clip(qvel, ±10) (17), reward dx/dt + 1 − 1e-3|a|², height in (0.8, 2).
 LocomotionTask walker2dTask();
+
+/// Gym v3's reward of one step of `task`: forward_reward_weight · x_velocity (m/s of the root x joint) + the
+/// alive bonus (paid on every step of a task that ends when unhealthy, else only while `healthy`) −
+/// ctrl_cost_weight · |clip(action, ±action_limit)|². `observed`, if given, leaves out the entries it marks 0
+/// (a dropped channel's value is unknown, so it costs nothing). MujocoEnv::step and the rosbag converter's
+/// reward function both compute it here.
+double stepReward(const LocomotionTask& task, double x_velocity, bool healthy, const float* action,
+                  const std::uint8_t* observed = nullptr);
 
 /// The names locomotionTask accepts, in D4RL's order.
 std::vector<std::string> locomotionTaskNames();

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <memory>
 #include <random>
+#include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -14,6 +16,15 @@
 #include "corimp/sim/locomotion_task.h"
 
 namespace corimp {
+
+/// \brief One hinge or slide joint of the model: its name, where its state lives, and what drives it.
+struct JointLayout {
+  std::string name;
+  int qpos_index = 0;  ///< into qpos()
+  int qvel_index = 0;  ///< into qvel()
+  int actuator = -1;   ///< the action dim that drives it, or -1 if none does
+  double gear = 0.0;   ///< torque per unit of that action (0 if unactuated)
+};
 
 /// \brief One MuJoCo model and its simulation state, stepped as a Gym v3 locomotion env.
 ///
@@ -63,6 +74,10 @@ class MujocoEnv : public Env {
   int warningCount() const;
   const LocomotionTask& task() const { return task_; }
   const mjModel& model() const { return *model_; }
+  /// every hinge and slide joint in model order, the root's included: what a robot's JointState carries
+  std::vector<JointLayout> joints() const;
+  /// the joint each action dim drives, in action order
+  std::vector<std::string> actuatedJoints() const;
 
  private:
   using ModelPtr = std::unique_ptr<mjModel, void (*)(mjModel*)>;
