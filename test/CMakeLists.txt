@@ -26,6 +26,10 @@ corimp_gtest(test_context_corimp_imputer  corimp_core)
 corimp_pytest(check_h5py_roundtrip)
 corimp_pytest(check_tools_errors)
 
+# ---- stream (ROS-free: the converter's stages, staleness, masks, the live repair tick) ----
+corimp_gtest(test_stream       corimp_core)
+corimp_gtest(test_live_repair  corimp_core)
+
 # ---- nn / corimp ----
 corimp_gtest(test_sgemm            corimp_core)
 corimp_gtest(test_nn_layers        corimp_core)
@@ -91,15 +95,15 @@ set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_of
 
 # ---- ros live ----
 find_package(rostest REQUIRED)
-corimp_gtest(test_live_repair  corimp_ros)
 # Node tests under rostest (it starts its own master); Debian's catkin adds no gtest_main, so each has a main().
 add_rostest_gtest(test_imputer_node ros/imputer_node.test ros/test_imputer_node.cpp)
 target_link_libraries(test_imputer_node corimp_ros GTest::gtest)
 add_rostest_gtest(test_bad_params ros/bad_params.test ros/test_bad_params.cpp)
 target_link_libraries(test_bad_params corimp_ros GTest::gtest)
 target_compile_definitions(test_bad_params PRIVATE CORIMP_IMPUTER_NODE="$<TARGET_FILE:imputer_node>"
-                           CORIMP_DROPPER_NODE="$<TARGET_FILE:channel_dropper_node>" CORIMP_SIM_NODE="$<TARGET_FILE:sim_node>")
-add_dependencies(test_bad_params imputer_node channel_dropper_node sim_node)
+                           CORIMP_DROPPER_NODE="$<TARGET_FILE:channel_dropper_node>" CORIMP_SIM_NODE="$<TARGET_FILE:sim_node>"
+                           CORIMP_MONITOR_NODE="$<TARGET_FILE:repair_monitor>")
+add_dependencies(test_bad_params imputer_node channel_dropper_node sim_node repair_monitor)
 # sim_demo.test needs the model as a launch arg, which add_rostest_gtest cannot pass: the same steps by hand.
 # The model comes from the offline tools (scripts/make_demo_model.sh) in a ctest fixture that runs first.
 add_executable(test_sim_demo EXCLUDE_FROM_ALL ros/test_sim_demo.cpp)

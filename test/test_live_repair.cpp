@@ -10,9 +10,9 @@
 
 #include "allocation_counter.h"
 #include "corimp/missing/mask_generator.h"
-#include "corimp/ros/channel_buffer.h"
-#include "corimp/ros/live_repair.h"
-#include "corimp/ros/mask_stream.h"
+#include "corimp/stream/channel_buffer.h"
+#include "corimp/stream/live_repair.h"
+#include "corimp/stream/mask_stream.h"
 #include "live_repair_fixtures.h"
 
 namespace corimp {
@@ -101,22 +101,22 @@ TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
 }
 
 TEST(ChannelBuffer, StatesFollowTheStalenessRule) {
-  ChannelBuffer buffer(3, ros::Duration(0.01));
-  const ros::Time t0(100.0);
+  ChannelBuffer buffer(3, nanoseconds(0.01));
+  const TimeNs t0 = nanoseconds(100.0);
   EXPECT_EQ(buffer.state(0, t0), ChannelState::NeverReceived);
   buffer.update(0, 1.5, t0);
   buffer.update(1, std::numeric_limits<double>::quiet_NaN(), t0);
   buffer.markAbsent(2, t0);
-  EXPECT_EQ(buffer.state(0, t0 + ros::Duration(0.01)), ChannelState::Fresh);
-  EXPECT_EQ(buffer.state(0, t0 + ros::Duration(0.0101)), ChannelState::Stale);
+  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.01)), ChannelState::Fresh);
+  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.0101)), ChannelState::Stale);
   EXPECT_EQ(buffer.state(1, t0), ChannelState::NonFinite);
   EXPECT_EQ(buffer.state(2, t0), ChannelState::Absent);
   EXPECT_TRUE(buffer.arrived(0) && buffer.arrived(2));
   buffer.clearArrivals();
   EXPECT_FALSE(buffer.arrived(0));
-  EXPECT_TRUE(buffer.receivedWithin(0, t0 + ros::Duration(0.02), ros::Duration(0.03)));
-  buffer.update(2, -0.5, t0 + ros::Duration(0.005));
-  EXPECT_EQ(buffer.state(2, t0 + ros::Duration(0.01)), ChannelState::Fresh);
+  EXPECT_TRUE(buffer.receivedWithin(0, t0 + nanoseconds(0.02), nanoseconds(0.03)));
+  buffer.update(2, -0.5, t0 + nanoseconds(0.005));
+  EXPECT_EQ(buffer.state(2, t0 + nanoseconds(0.01)), ChannelState::Fresh);
   EXPECT_EQ(buffer.value(2), -0.5);
 }
 

@@ -19,13 +19,14 @@
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/text.h"
 #include "corimp/ros/bag_reader.h"
-#include "corimp/ros/resampler.h"
-#include "corimp/sim/make_env.h"
+#include "corimp/sim/locomotion_task.h"
+#include "corimp/stream/converter_layout.h"
+#include "corimp/stream/joint_index.h"
+#include "corimp/stream/resampler.h"
+#include "corimp/stream/transition_assembler.h"
 
 namespace corimp {
 namespace {
-
-TimeNs seconds(double s) { return static_cast<TimeNs>(std::llround(s * 1e9)); }
 
 std::string secondsText(TimeNs ns) {
   char text[32];
@@ -33,266 +34,26 @@ std::string secondsText(TimeNs ns) {
   return text;
 }
 
-/// \brief Which resampler channel holds which quantity.
-struct ChannelLayout {
-  std::vector<int> position;  ///< per joint; empty if positions are not read
-  std::vector<int> velocity;  ///< per joint; empty if velocities are not read
-  std::vector<int> extra;     ///< per extra observation topic
-  std::vector<int> action;    ///< per action joint
-  int reward = -1;            ///< the reward topic's channel
-  std::vector<int> observation;  ///< the observation columns in order
-  std::vector<double> observation_limit;  ///< per observation column: clipped to ±this (infinity: not clipped)
-  std::vector<ChannelRole> roles;
-  std::vector<std::string> names;  ///< per channel, for messages and metadata
-
-  int add(ChannelRole role, std::string name) {
-    roles.push_back(role);
-    names.push_back(std::move(name));
-    return static_cast<int>(roles.size()) - 1;
-  }
-};
-
-ChannelLayout makeLayout(const ConverterConfig& config) {
-  ChannelLayout layout;
-  for (const std::string& joint : config.joints) {
-    if (config.use_positions) layout.position.push_back(layout.add(ChannelRole::Required, "position:" + joint));
-    if (config.use_velocities) layout.velocity.push_back(layout.add(ChannelRole::Required, "velocity:" + joint));
-  }
-  for (const std::string& topic : config.extra_observation_topics)
-    layout.extra.push_back(layout.add(ChannelRole::Required, "topic:" + topic));
-  for (const std::string& joint : config.action_joints)
-    layout.action.push_back(layout.add(ChannelRole::Optional, "effort:" + joint));
-  if (config.reward_source == RewardSource::Topic || config.reward_source == RewardSource::Outcome)
-    layout.reward = layout.add(ChannelRole::Optional, "reward");
-
-  for (size_t j = 0; j < layout.position.size(); ++j) {
-    const auto& excluded = config.exclude_positions;
-    if (std::find(excluded.begin(), excluded.end(), config.joints[j]) == excluded.end())
-      layout.observation.push_back(layout.position[j]);
-  }
-  const double unclipped = std::numeric_limits<double>::infinity();
-  layout.observation_limit.assign(layout.observation.size(), unclipped);
-  layout.observation.insert(layout.observation.end(), layout.velocity.begin(), layout.velocity.end());
-  layout.observation_limit.resize(layout.observation.size(), config.velocity_clip > 0.0 ? config.velocity_clip : unclipped);
-  layout.observation.insert(layout.observation.end(), layout.extra.begin(), layout.extra.end());
-  layout.observation_limit.resize(layout.observation.size(), unclipped);
-  return layout;
+/// rewards.source function: Gym's locomotion reward of the task, recomputed from the resampled stream — the
+/// root x joint's velocity over the row, and the control cost of its observed (clipped) actions.
+StepReward gymReward(const ConverterConfig& config, const ChannelLayout& layout, double period_seconds) {
+  const LocomotionTask task = locomotionTask(config.reward_function);  // throws listing the valid names
+  if (static_cast<size_t>(task.nu) != config.action_joints.size())
+    throw Error("rewards.function '" + config.reward_function + "' takes " + std::to_string(task.nu) +
+                " actions, actions.joints lists " + std::to_string(config.action_joints.size()));
+  // Gym v3 pays the alive bonus on every step of tasks that end on falling; none of ours pays it otherwise.
+  if (task.healthy_reward != 0.0 && !task.terminate_when_unhealthy)
+    throw Error("rewards.function '" + config.reward_function + "': an alive bonus without termination needs "
+                "the task's health rule, which the converter does not evaluate");
+  const auto root = std::find(config.joints.begin(), config.joints.end(), config.root_x_joint);
+  const int root_channel = layout.position[root - config.joints.begin()];
+  return [task, root_channel, period_seconds](const GridSample& before, const GridSample& after,
+                                              const float* actions, const std::uint8_t* mask) {
+    const double x_velocity = (after.values[root_channel] - before.values[root_channel]) / period_seconds;
+    // healthy: the check above leaves only tasks whose bonus does not depend on it
+    return stepReward(task, x_velocity, /*healthy=*/true, actions, mask);
+  };
 }
-
-/// \brief Gym's locomotion reward recomputed from the resampled stream: forward velocity of the root
-/// x joint, the alive bonus, and the control cost of the (clipped) observed actions.
-class GymReward {
- public:
-  GymReward(const ConverterConfig& config, const ChannelLayout& layout, double period_seconds)
-      : period_(period_seconds) {
-    const auto env = makeEnv(config.reward_function);
-    const LocomotionTask& task = env->task();
-    if (static_cast<size_t>(env->actionDim()) != config.action_joints.size())
-      throw Error("rewards.function '" + config.reward_function + "' takes " + std::to_string(env->actionDim()) +
-                  " actions, actions.joints lists " + std::to_string(config.action_joints.size()));
-    // Gym v3 pays the alive bonus on every step of tasks that end on falling; none of ours pays it otherwise.
-    if (task.healthy_reward != 0.0 && !task.terminate_when_unhealthy)
-      throw Error("rewards.function '" + config.reward_function + "': an alive bonus without termination needs "
-                  "the task's health rule, which the converter does not evaluate");
-    forward_weight_ = task.forward_reward_weight;
-    ctrl_cost_weight_ = task.ctrl_cost_weight;
-    alive_ = task.healthy_reward;
-    low_ = env->actionLow();
-    high_ = env->actionHigh();
-    const auto root = std::find(config.joints.begin(), config.joints.end(), config.root_x_joint);
-    root_channel_ = layout.position[root - config.joints.begin()];
-  }
-
-  /// the reward of the step from `before` to `after` under the row's actions; missing entries cost nothing
-  double operator()(const GridSample& before, const GridSample& after, const float* actions,
-                    const std::uint8_t* mask) const {
-    const double x_velocity = (after.values[root_channel_] - before.values[root_channel_]) / period_;
-    double action_sq = 0.0;
-    for (Eigen::Index j = 0; j < low_.size(); ++j) {
-      if (!mask[j]) continue;
-      const double clipped = std::clamp<double>(actions[j], low_[j], high_[j]);
-      action_sq += clipped * clipped;
-    }
-    return forward_weight_ * x_velocity + alive_ - ctrl_cost_weight_ * action_sq;
-  }
-
- private:
-  double period_;
-  double forward_weight_ = 1.0;
-  double ctrl_cost_weight_ = 0.0;
-  double alive_ = 0.0;
-  VectorF low_, high_;
-  int root_channel_ = -1;
-};
-
-/// \brief Turns consecutive grid samples of a segment into D4RL rows and appends them in blocks.
-///
-/// Row i is (sample i, action at sample i, reward, sample i+1). The last row of a block stays in
-/// memory until the next row arrives, because an episode end may still mark it terminal or timeout;
-/// with episodes.whole_only, all rows of the open segment do, until its end says whether it is kept.
-class TransitionAssembler : public SampleSink {
- public:
-  TransitionAssembler(const ConverterConfig& config, const ChannelLayout& layout, DatasetWriter& writer,
-                      const GymReward* gym_reward)
-      : layout_(layout), writer_(writer), gym_reward_(gym_reward), episode_length_(config.episode_length),
-        whole_only_(config.episode_whole_only), stale_entries_(layout.action.size(), 0) {
-    block_ = emptyBlock(kBlockRows);
-  }
-
-  void sample(const GridSample& sample) override {
-    if (have_previous_) addRow(previous_, sample);
-    previous_ = sample;
-    have_previous_ = true;
-  }
-
-  void endSegment(bool terminal, bool episode_end) override {
-    // Whole: from the data's start or an episode end to the next episode end, every sample and row complete.
-    const bool whole = segment_starts_episode_ && episode_end && !segment_incomplete_;
-    if (whole_only_ && !whole) {
-      if (segment_rows_ > 0) ++discarded_episodes_;
-      discarded_rows_ += segment_rows_;
-      block_rows_ -= static_cast<Eigen::Index>(segment_rows_);
-    } else if (segment_rows_ > 0) {
-      const Eigen::Index last = block_rows_ - 1;
-      block_.terminals[last] = terminal ? 1 : 0;
-      block_.timeouts[last] = terminal ? 0 : 1;
-    }
-    segment_starts_episode_ = episode_end;
-    segment_incomplete_ = false;
-    segment_rows_ = 0;
-    episode_rows_ = 0;
-    have_previous_ = false;
-  }
-
-  /// appends the rows still held
-  void flush() {
-    if (block_rows_ == 0) return;
-    if (block_rows_ < block_.rows()) block_ = copyRows(block_, 0, block_rows_, block_rows_);
-    append(block_);
-    block_ = emptyBlock(kBlockRows);
-    block_rows_ = 0;
-  }
-
-  std::int64_t rows() const { return rows_; }
-  std::int64_t episodes() const { return episodes_; }
-  std::int64_t missingRewards() const { return missing_rewards_; }
-  std::int64_t discardedEpisodes() const { return discarded_episodes_; }
-  std::int64_t discardedRows() const { return discarded_rows_; }
-  const std::vector<std::int64_t>& staleEntries() const { return stale_entries_; }
-
- private:
-  static constexpr Eigen::Index kBlockRows = 4096;
-
-  Transitions emptyBlock(Eigen::Index rows) const {
-    Transitions t;
-    const Eigen::Index state_dim = static_cast<Eigen::Index>(layout_.observation.size());
-    const Eigen::Index action_dim = static_cast<Eigen::Index>(layout_.action.size());
-    t.observations.resize(rows, state_dim);
-    t.next_observations.resize(rows, state_dim);
-    t.actions.resize(rows, action_dim);
-    t.action_mask.resize(rows, action_dim);
-    t.rewards.resize(rows);
-    t.terminals.resize(rows);
-    t.timeouts.resize(rows);
-    t.qpos.resize(layout_.position.empty() ? 0 : rows, static_cast<Eigen::Index>(layout_.position.size()));
-    t.qvel.resize(layout_.velocity.empty() ? 0 : rows, static_cast<Eigen::Index>(layout_.velocity.size()));
-    return t;
-  }
-
-  /// rows [begin, begin + rows) of `from` at the top of a block of `capacity` rows
-  Transitions copyRows(const Transitions& from, Eigen::Index begin, Eigen::Index rows, Eigen::Index capacity) const {
-    Transitions t = emptyBlock(capacity);
-    t.observations.topRows(rows) = from.observations.middleRows(begin, rows);
-    t.next_observations.topRows(rows) = from.next_observations.middleRows(begin, rows);
-    t.actions.topRows(rows) = from.actions.middleRows(begin, rows);
-    t.action_mask.topRows(rows) = from.action_mask.middleRows(begin, rows);
-    t.rewards.head(rows) = from.rewards.segment(begin, rows);
-    t.terminals.head(rows) = from.terminals.segment(begin, rows);
-    t.timeouts.head(rows) = from.timeouts.segment(begin, rows);
-    if (t.qpos.rows()) t.qpos.topRows(rows) = from.qpos.middleRows(begin, rows);
-    if (t.qvel.rows()) t.qvel.topRows(rows) = from.qvel.middleRows(begin, rows);
-    return t;
-  }
-
-  /// The block is full: append its final rows, keep the undecided ones (growing the block if they fill it).
-  void makeRoom() {
-    const Eigen::Index held = whole_only_ ? static_cast<Eigen::Index>(segment_rows_) : 0;
-    const Eigen::Index final_rows = block_rows_ - held;
-    if (final_rows > 0) append(held == 0 ? block_ : copyRows(block_, 0, final_rows, final_rows));
-    block_ = copyRows(block_, final_rows, held, std::max(kBlockRows, 2 * held));
-    block_rows_ = held;
-  }
-
-  void append(const Transitions& rows) {
-    writer_.append(rows);
-    rows_ += rows.rows();
-    episodes_ += ((rows.terminals.array() + rows.timeouts.array()) > 0).count();
-  }
-
-  void addRow(const GridSample& before, const GridSample& after) {
-    if (block_rows_ == block_.rows()) makeRoom();
-    const Eigen::Index r = block_rows_++;
-    for (size_t c = 0; c < layout_.observation.size(); ++c) {
-      // clipped in double before the cast, as MujocoEnv::observe clips qvel
-      const double limit = layout_.observation_limit[c];
-      block_.observations(r, c) = static_cast<float>(std::clamp(before.values[layout_.observation[c]], -limit, limit));
-      block_.next_observations(r, c) =
-          static_cast<float>(std::clamp(after.values[layout_.observation[c]], -limit, limit));
-    }
-    for (size_t j = 0; j < layout_.action.size(); ++j) {
-      const int channel = layout_.action[j];
-      block_.action_mask(r, j) = before.valid[channel];
-      block_.actions(r, j) = before.valid[channel] ? static_cast<float>(before.values[channel]) : 0.0f;
-      if (!before.valid[channel]) {
-        ++stale_entries_[j];
-        segment_incomplete_ = true;
-      }
-    }
-    double reward = 0.0;
-    if (layout_.reward >= 0) {
-      // A reward is published once the step it rewards is done: sampled at the row's next state.
-      reward = after.values[layout_.reward];
-      if (!after.valid[layout_.reward]) {
-        ++missing_rewards_;
-        segment_incomplete_ = true;
-      }
-    } else if (gym_reward_) {
-      reward = (*gym_reward_)(before, after, &block_.actions(r, 0), &block_.action_mask(r, 0));
-    }
-    block_.rewards[r] = static_cast<float>(reward);
-    block_.terminals[r] = 0;
-    block_.timeouts[r] = 0;
-    for (size_t j = 0; j < layout_.position.size(); ++j)
-      block_.qpos(r, j) = static_cast<float>(before.values[layout_.position[j]]);
-    for (size_t j = 0; j < layout_.velocity.size(); ++j)
-      block_.qvel(r, j) = static_cast<float>(before.values[layout_.velocity[j]]);
-    ++segment_rows_;
-    if (episode_length_ > 0 && ++episode_rows_ == episode_length_) {
-      block_.timeouts[r] = 1;
-      episode_rows_ = 0;
-    }
-  }
-
-  const ChannelLayout& layout_;
-  DatasetWriter& writer_;
-  const GymReward* gym_reward_;
-  std::int64_t episode_length_;
-  bool whole_only_;
-  bool segment_starts_episode_ = true;  ///< the open segment began at the data's start or an episode end
-  bool segment_incomplete_ = false;     ///< one of its rows has a stale action entry or a missing reward
-  std::int64_t discarded_episodes_ = 0;
-  std::int64_t discarded_rows_ = 0;
-  Transitions block_;
-  Eigen::Index block_rows_ = 0;
-  GridSample previous_;
-  bool have_previous_ = false;
-  std::int64_t segment_rows_ = 0;
-  std::int64_t episode_rows_ = 0;
-  std::int64_t rows_ = 0;
-  std::int64_t episodes_ = 0;
-  std::int64_t missing_rewards_ = 0;
-  std::vector<std::int64_t> stale_entries_;
-};
 
 /// Deserialises a bag message into `message`, reusing its storage (no allocation per message once
 /// its arrays have grown), which rosbag's instantiate<T>() cannot do.
@@ -311,11 +72,8 @@ struct TopicHandler {
   std::vector<int> position_channels;        ///< JointStates: per joint (empty: positions not read)
   std::vector<int> velocity_channels;        ///< JointStates: per joint (empty: velocities not read)
   std::vector<int> effort_channels;          ///< JointStates: per action joint (empty: efforts not read)
-  std::vector<std::string> position_joints;  ///< names matching position/velocity channels
-  std::vector<std::string> effort_joints;    ///< names matching effort channels
-  // name -> array index for the last message's name list (JointState publishers rarely change it)
-  std::vector<std::string> cached_names;
-  std::vector<int> position_index, effort_index;
+  JointIndex position_index;                 ///< JointStates: the joints of position/velocity channels
+  JointIndex effort_index;                   ///< JointStates: the joints of effort channels
   TimeNs last_time = std::numeric_limits<TimeNs>::min();
   std::int64_t messages = 0;
 
@@ -337,21 +95,15 @@ struct TopicHandler {
   }
 };
 
-std::vector<int> indexOf(const std::vector<std::string>& wanted, const std::vector<std::string>& names) {
-  std::vector<int> index(wanted.size(), -1);
-  for (size_t j = 0; j < wanted.size(); ++j) {
-    const auto found = std::find(names.begin(), names.end(), wanted[j]);
-    if (found != names.end()) index[j] = static_cast<int>(found - names.begin());
-  }
-  return index;
-}
-
 }  // namespace
 
 class BagConverter::Impl {
  public:
   Impl(ConverterConfig config, std::vector<std::string> bag_paths)
-      : config_(std::move(config)), paths_(std::move(bag_paths)), layout_(makeLayout(config_)) {
+      : config_(std::move(config)), paths_(std::move(bag_paths)), layout_(converterLayout(config_)),
+        reward_(config_.reward_source == RewardSource::Function
+                    ? gymReward(config_, layout_, static_cast<double>(resamplerSettings(config_).period) * 1e-9)
+                    : StepReward()) {
     if (paths_.empty()) throw Error("no bag given");
     for (const std::string& path : paths_) readers_.push_back(std::make_unique<BagReader>(path));
     buildHandlers();
@@ -381,19 +133,11 @@ class BagConverter::Impl {
                          static_cast<Eigen::Index>(layout_.action.size()), options,
                          static_cast<Eigen::Index>(layout_.position.size()),
                          static_cast<Eigen::Index>(layout_.velocity.size()));
-    ResamplerSettings settings;
-    settings.period = seconds(1.0 / config_.rate);
-    settings.interpolation = config_.interpolation;
-    settings.stale_after = seconds(config_.stale_after);
-    settings.gap = seconds(config_.episode_gap);
-    Resampler resampler(settings, layout_.roles);
-    std::unique_ptr<GymReward> gym_reward;
-    if (config_.reward_source == RewardSource::Function)
-      gym_reward = std::make_unique<GymReward>(config_, layout_, static_cast<double>(settings.period) * 1e-9);
-    TransitionAssembler assembler(config_, layout_, writer, gym_reward.get());
+    Resampler resampler(resamplerSettings(config_), layout_.roles);
+    TransitionAssembler assembler(config_, layout_, writer, reward_);
     pushed_.assign(layout_.roles.size(), false);
 
-    const TimeNs delay = config_.time_source == TimeSource::Header ? seconds(config_.max_delay) : 0;
+    const TimeNs delay = config_.time_source == TimeSource::Header ? nanoseconds(config_.max_delay) : 0;
     auto last_report = started;
     // All bags merged by record time: each reader is time-ordered, so the earliest head comes next.
     std::vector<BagMessage> heads(readers_.size());
@@ -460,7 +204,7 @@ class BagConverter::Impl {
     TopicHandler& states = handlerFor(config_.joint_states_topic, Kind::JointStates);
     states.position_channels = layout_.position;
     states.velocity_channels = layout_.velocity;
-    states.position_joints = config_.joints;
+    states.position_index = JointIndex(config_.joints);
     for (size_t i = 0; i < config_.extra_observation_topics.size(); ++i)
       handlerFor(config_.extra_observation_topics[i], Kind::Float64).float_channels.push_back(layout_.extra[i]);
     if (config_.action_source == ActionSource::Float64Topics) {
@@ -469,7 +213,7 @@ class BagConverter::Impl {
     } else {
       TopicHandler& efforts = handlerFor(config_.action_joint_state_topic, Kind::JointStates);
       efforts.effort_channels = layout_.action;
-      efforts.effort_joints = config_.action_joints;
+      efforts.effort_index = JointIndex(config_.action_joints);
     }
     if (config_.reward_source == RewardSource::Topic)
       handlerFor(config_.reward_topic, Kind::Float64).float_channels.push_back(layout_.reward);
@@ -510,8 +254,8 @@ class BagConverter::Impl {
     TimeNs begin = std::numeric_limits<TimeNs>::max();
     for (const auto& reader : readers_) begin = std::min(begin, reader->beginTime());
     if (begin == std::numeric_limits<TimeNs>::max()) throw Error(joined(paths_, ", ") + ": the bags hold no messages");
-    const TimeNs start = begin + seconds(config_.window_start);
-    const TimeNs end = config_.window_duration > 0.0 ? start + seconds(config_.window_duration)
+    const TimeNs start = begin + nanoseconds(config_.window_start);
+    const TimeNs end = config_.window_duration > 0.0 ? start + nanoseconds(config_.window_duration)
                                                      : std::numeric_limits<TimeNs>::max();
     return {start, end};
   }
@@ -579,11 +323,8 @@ class BagConverter::Impl {
   void handleJointState(TopicHandler& handler, TimeNs record_time, Resampler& resampler) {
     const sensor_msgs::JointState& state = joint_state_;
     const TimeNs time = stampedTime(handler, state.header.stamp, record_time);
-    if (state.name != handler.cached_names) {
-      handler.cached_names = state.name;
-      handler.position_index = indexOf(handler.position_joints, state.name);
-      handler.effort_index = indexOf(handler.effort_joints, state.name);
-    }
+    const std::vector<int>& position_index = handler.position_index.of(state.name);
+    const std::vector<int>& effort_index = handler.effort_index.of(state.name);
     const auto check_length = [&](const std::vector<double>& field, const char* field_name) {
       if (!field.empty() && field.size() != state.name.size())
         throw Error("topic '" + handler.topic + "' at " + secondsText(time) + " s: " + std::to_string(state.name.size()) +
@@ -594,8 +335,8 @@ class BagConverter::Impl {
     check_length(state.effort, "effort");
     // An absent joint or an empty field leaves an observation held (other publishers may share the
     // topic) but makes an effort missing right away, as the live imputer treats it.
-    for (size_t j = 0; j < handler.position_index.size(); ++j) {
-      const int at = handler.position_index[j];
+    for (size_t j = 0; j < position_index.size(); ++j) {
+      const int at = position_index[j];
       if (at < 0) continue;
       if (!handler.position_channels.empty() && !state.position.empty())
         push(resampler, handler.position_channels[j], time, state.position[at]);
@@ -603,7 +344,7 @@ class BagConverter::Impl {
         push(resampler, handler.velocity_channels[j], time, state.velocity[at]);
     }
     for (size_t j = 0; j < handler.effort_channels.size(); ++j) {
-      const int at = handler.effort_index[j];
+      const int at = effort_index[j];
       const double effort = at >= 0 && !state.effort.empty() ? state.effort[at] : std::nan("");
       push(resampler, handler.effort_channels[j], time,
            config_.effort_scale.empty() ? effort : effort / config_.effort_scale[j]);
@@ -690,6 +431,7 @@ class BagConverter::Impl {
   ConverterConfig config_;
   std::vector<std::string> paths_;
   ChannelLayout layout_;
+  StepReward reward_;  ///< rewards.source function; empty otherwise
   std::vector<std::unique_ptr<BagReader>> readers_;
   std::map<std::string, TopicHandler> handlers_;
   std::unordered_map<const BagConnection*, TopicHandler*> handler_of_connection_;

@@ -3,76 +3,68 @@
 #include <algorithm>
 #include <limits>
 
+#include "corimp/data/error.h"
+#include "corimp/data/text.h"
+
 namespace corimp {
 
 ChannelDropper::ChannelDropper(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
-bool ChannelDropper::loadParams() {
-  std::string pattern;
-  std::string dropAs;
-  int seed = 0;
-  pnh_.param("input_type", inputType_, std::string("float64"));
-  pnh_.param("joints", joints_, std::vector<std::string>());
-  pnh_.param("input_topics", inputTopics_, std::vector<std::string>());
-  pnh_.param("output_topics", outputTopics_, std::vector<std::string>());
-  pnh_.param("truth_topics", truthTopics_, std::vector<std::string>());
-  pnh_.param("input_state_topic", inputStateTopic_, std::string("effort_states"));
-  pnh_.param("output_state_topic", outputStateTopic_, std::string("dropped/effort_states"));
-  pnh_.param("truth_state_topic", truthStateTopic_, std::string("truth/effort_states"));
-  pnh_.param("drop_as", dropAs, std::string("omit"));
-  pnh_.param("pattern", pattern, std::string("block"));
-  pnh_.param("dims", spec_.dim_count, 0);
-  pnh_.param("dim_list", spec_.dim_list, std::vector<int>());
-  pnh_.param("rate", spec_.rate, 0.5);
-  pnh_.param("mean_burst", spec_.mean_burst, 10.0);
-  pnh_.param("seed", seed, 0);
-  pnh_.param("horizon", horizon_, 1000000);
-  spec_.seed = static_cast<std::uint64_t>(seed);
+void ChannelDropper::loadParams(ParamReader& params) {
+  input_ = params.choice<ActionSource>("input_type", "float64",
+                                       {{"float64", ActionSource::Float64Topics},
+                                        {"joint_state", ActionSource::JointStateEffort}});
+  params.read("joints", joints_);
+  params.read("input_topics", inputTopics_);
+  params.read("output_topics", outputTopics_);
+  params.read("truth_topics", truthTopics_);
+  params.read("input_state_topic", inputStateTopic_);
+  params.read("output_state_topic", outputStateTopic_);
+  params.read("truth_state_topic", truthStateTopic_);
+  dropAsNan_ = params.choice<bool>("drop_as", "omit", {{"omit", false}, {"nan", true}});
+  std::string pattern = toString(spec_.pattern);
+  params.read("pattern", pattern);
+  params.read("dims", spec_.dim_count);
+  params.read("dim_list", spec_.dim_list);
+  params.read("rate", spec_.rate);
+  params.read("mean_burst", spec_.mean_burst);
+  params.read("seed", spec_.seed);
+  params.read("horizon", horizon_);
+  params.rejectUnknown();
 
-  const std::string ns = pnh_.getNamespace();
-  if (joints_.empty()) {
-    ROS_FATAL("%s: param 'joints' is empty; list the relayed joints", ns.c_str());
-    return false;
-  }
+  if (joints_.empty()) throw Error("param 'joints' is empty; list the relayed joints");
   const std::size_t n = joints_.size();
-  if (inputType_ == "float64") {
-    if (inputTopics_.size() != n) {
-      ROS_FATAL("%s: param 'input_topics' has %zu topics, 'joints' has %zu names", ns.c_str(), inputTopics_.size(), n);
-      return false;
-    }
+  if (input_ == ActionSource::Float64Topics) {
+    if (inputTopics_.size() != n)
+      throw Error("param 'input_topics' has " + std::to_string(inputTopics_.size()) + " topics, 'joints' has " +
+                  std::to_string(n) + " names");
     if (outputTopics_.empty())
       for (const std::string& joint : joints_) outputTopics_.push_back("dropped/" + joint + "/command");
     if (truthTopics_.empty())
       for (const std::string& joint : joints_) truthTopics_.push_back("truth/" + joint + "/command");
-    if (outputTopics_.size() != n || truthTopics_.size() != n) {
-      ROS_FATAL("%s: params 'output_topics' (%zu) and 'truth_topics' (%zu) need one topic per joint (%zu)", ns.c_str(),
-                outputTopics_.size(), truthTopics_.size(), n);
-      return false;
-    }
-  } else if (inputType_ != "joint_state") {
-    ROS_FATAL("%s: param 'input_type' is '%s', expected 'float64' or 'joint_state'", ns.c_str(), inputType_.c_str());
-    return false;
+    if (outputTopics_.size() != n || truthTopics_.size() != n)
+      throw Error("params 'output_topics' (" + std::to_string(outputTopics_.size()) + ") and 'truth_topics' (" +
+                  std::to_string(truthTopics_.size()) + ") need one topic per joint (" + std::to_string(n) + ")");
   }
-  if (dropAs != "omit" && dropAs != "nan") {
-    ROS_FATAL("%s: param 'drop_as' is '%s', expected 'omit' or 'nan'", ns.c_str(), dropAs.c_str());
-    return false;
-  }
-  dropAsNan_ = dropAs == "nan";
   try {
     spec_.pattern = parseMissingPattern(pattern);
     mask_ = std::make_unique<MaskStream>(spec_, static_cast<int>(n), horizon_);
   } catch (const std::exception& e) {
-    ROS_FATAL("%s: bad missing spec: %s", ns.c_str(), e.what());
-    return false;
+    throw Error(std::string("bad missing spec: ") + e.what());
   }
-  return true;
 }
 
 bool ChannelDropper::initialize() {
-  if (!loadParams()) return false;
+  try {
+    ParamReader params(pnh_);
+    loadParams(params);
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", pnh_.getNamespace().c_str(), e.what());
+    return false;
+  }
   const std::size_t n = joints_.size();
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
-  if (inputType_ == "float64") {
+  if (input_ == ActionSource::Float64Topics) {
     steps_.assign(n, 0);
     for (std::size_t j = 0; j < n; ++j) {
       outputPubs_.push_back(nh_.advertise<std_msgs::Float64>(outputTopics_[j], 10));
@@ -87,10 +79,10 @@ bool ChannelDropper::initialize() {
     truthPubs_.push_back(nh_.advertise<sensor_msgs::JointState>(truthStateTopic_, 10));
     subscribers_.push_back(nh_.subscribe(inputStateTopic_, 10, &ChannelDropper::stateCallback, this, hints));
   }
-  std::string dims;
-  for (int d : spec_.chosenDims(static_cast<int>(n))) dims += (dims.empty() ? "" : ",") + joints_[d];
+  std::vector<std::string> dropped;
+  for (int d : spec_.chosenDims(static_cast<int>(n))) dropped.push_back(joints_[d]);
   ROS_INFO("%s: dropping %s of [%s] (pattern %s, rate %g, mean burst %g, seed %llu) as %s", pnh_.getNamespace().c_str(),
-           inputType_ == "float64" ? "Float64 messages" : "JointState entries", dims.c_str(),
+           input_ == ActionSource::Float64Topics ? "Float64 messages" : "JointState entries", joined(dropped).c_str(),
            toString(spec_.pattern).c_str(), spec_.rate, spec_.mean_burst,
            static_cast<unsigned long long>(spec_.seed), dropAsNan_ ? "NaN" : "omitted values");
   return true;

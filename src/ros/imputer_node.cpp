@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include <cblas.h>
 #include <diagnostic_msgs/KeyValue.h>
 
+#include "corimp/data/error.h"
 #include "corimp/data/model_file.h"
 #include "corimp/data/text.h"
 #include "corimp/impute/imputer_factory.h"
@@ -14,6 +16,10 @@
 
 namespace corimp {
 namespace {
+
+// the stream layer's clock: ros::Time and ros::Duration as whole nanoseconds (exact)
+TimeNs nanosecondsOf(ros::Time time) { return static_cast<TimeNs>(time.toNSec()); }
+TimeNs nanosecondsOf(ros::Duration duration) { return duration.toNSec(); }
 
 diagnostic_msgs::KeyValue keyValue(const std::string& key, double value) {
   diagnostic_msgs::KeyValue kv;
@@ -28,81 +34,76 @@ diagnostic_msgs::KeyValue keyValue(const std::string& key, double value) {
 
 ImputerNode::ImputerNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
-bool ImputerNode::loadParams() {
-  pnh_.param("model_file", modelFile_, std::string());
-  pnh_.param("joints", joints_, std::vector<std::string>());
-  pnh_.param("input_type", inputType_, std::string("float64"));
-  pnh_.param("effort_topics", effortTopics_, std::vector<std::string>());
-  pnh_.param("effort_state_topic", effortStateTopic_, std::string("effort_states"));
-  pnh_.param("context_topic", contextTopic_, std::string());
-  pnh_.param("context_joints", contextJoints_, joints_);
-  pnh_.param("context_exclude_positions", contextExcludePositions_, std::vector<std::string>());
-  pnh_.param("repaired_topic", repairedTopic_, std::string("repaired_effort"));
-  pnh_.param("repaired_joint_state_topic", repairedJointStateTopic_, std::string("repaired_joint_states"));
-  pnh_.param("output_command_topics", outputCommandTopics_, std::vector<std::string>());
-  pnh_.param("rate", rate_, 100.0);
-  pnh_.param("stale_after", staleAfter_, 0.5 / rate_);
-  pnh_.param("max_wait", maxWait_, 0.25 / rate_);
-  pnh_.param("wait_window", waitWindow_, 3.0 / rate_);
-  pnh_.param("diagnostics_period", diagnosticsPeriod_, 1.0);
-  pnh_.param("queue_size", queueSize_, 1);
-  pnh_.param("model_id", modelId_, modelFile_);
+void ImputerNode::loadParams(ParamReader& params) {
+  params.read("model_file", modelFile_);
+  params.read("joints", joints_);
+  input_ = params.choice<ActionSource>("input_type", "float64",
+                                       {{"float64", ActionSource::Float64Topics},
+                                        {"joint_state", ActionSource::JointStateEffort}});
+  params.read("effort_topics", effortTopics_);
+  params.read("effort_state_topic", effortStateTopic_);
+  params.read("context_topic", contextTopic_);
+  contextJoints_ = joints_;
+  params.read("context_joints", contextJoints_);
+  params.read("context_exclude_positions", contextExcludePositions_);
+  params.read("repaired_topic", repairedTopic_);
+  params.read("repaired_joint_state_topic", repairedJointStateTopic_);
+  params.read("output_command_topics", outputCommandTopics_);
+  params.read("rate", rate_);
+  // the timing defaults scale with the rate
+  staleAfter_ = 0.5 / rate_;
+  maxWait_ = 0.25 / rate_;
+  waitWindow_ = 3.0 / rate_;
+  params.read("stale_after", staleAfter_);
+  params.read("max_wait", maxWait_);
+  params.read("wait_window", waitWindow_);
+  params.read("diagnostics_period", diagnosticsPeriod_);
+  params.read("queue_size", queueSize_);
+  modelId_ = modelFile_;
+  params.read("model_id", modelId_);
+  params.rejectUnknown();
 
-  const std::string ns = pnh_.getNamespace();
-  if (modelFile_.empty()) {
-    ROS_FATAL("%s: param 'model_file' is not set (a model written by impute_dataset --model-out)", ns.c_str());
-    return false;
-  }
-  if (joints_.empty()) {
-    ROS_FATAL("%s: param 'joints' is empty; list the joint names in the model's channel order", ns.c_str());
-    return false;
-  }
-  if (inputType_ == "float64") {
-    if (effortTopics_.size() != joints_.size()) {
-      ROS_FATAL("%s: param 'effort_topics' has %zu topics, 'joints' has %zu names; give one Float64 topic per joint",
-                ns.c_str(), effortTopics_.size(), joints_.size());
-      return false;
-    }
-  } else if (inputType_ == "joint_state") {
-    if (effortStateTopic_.empty()) {
-      ROS_FATAL("%s: param 'effort_state_topic' is empty (input_type joint_state needs a JointState topic)", ns.c_str());
-      return false;
-    }
-  } else {
-    ROS_FATAL("%s: param 'input_type' is '%s', expected 'float64' or 'joint_state'", ns.c_str(), inputType_.c_str());
-    return false;
-  }
+  if (modelFile_.empty()) throw Error("param 'model_file' is not set (a model written by impute_dataset --model-out)");
+  if (joints_.empty()) throw Error("param 'joints' is empty; list the joint names in the model's channel order");
+  if (input_ == ActionSource::Float64Topics && effortTopics_.size() != joints_.size())
+    throw Error("param 'effort_topics' has " + std::to_string(effortTopics_.size()) + " topics, 'joints' has " +
+                std::to_string(joints_.size()) + " names; give one Float64 topic per joint");
+  if (input_ == ActionSource::JointStateEffort && effortStateTopic_.empty())
+    throw Error("param 'effort_state_topic' is empty (input_type joint_state needs a JointState topic)");
   contextPositionUsed_.assign(contextJoints_.size(), 1);
   for (const std::string& name : contextExcludePositions_) {
     const auto found = std::find(contextJoints_.begin(), contextJoints_.end(), name);
-    if (found == contextJoints_.end()) {
-      ROS_FATAL("%s: param 'context_exclude_positions' names '%s', which is not in 'context_joints' (%s)", ns.c_str(),
-                name.c_str(), joined(contextJoints_).c_str());
-      return false;
-    }
+    if (found == contextJoints_.end())
+      throw Error("param 'context_exclude_positions' names '" + name + "', which is not in 'context_joints' (" +
+                  joined(contextJoints_) + ")");
     contextPositionUsed_[found - contextJoints_.begin()] = 0;
   }
-  if (outputCommandTopics_.empty()) {
+  if (outputCommandTopics_.empty())
     for (const std::string& joint : joints_) outputCommandTopics_.push_back("repaired/" + joint + "/command");
-  }
-  if (outputCommandTopics_.size() != joints_.size()) {
-    ROS_FATAL("%s: param 'output_command_topics' has %zu topics, 'joints' has %zu names", ns.c_str(),
-              outputCommandTopics_.size(), joints_.size());
-    return false;
-  }
+  if (outputCommandTopics_.size() != joints_.size())
+    throw Error("param 'output_command_topics' has " + std::to_string(outputCommandTopics_.size()) +
+                " topics, 'joints' has " + std::to_string(joints_.size()) + " names");
   if (!(rate_ > 0.0) || !(staleAfter_ > 0.0) || !(maxWait_ >= 0.0) || !(waitWindow_ >= 0.0) ||
       !(diagnosticsPeriod_ > 0.0) || queueSize_ < 1) {
-    ROS_FATAL("%s: params rate (%g), stale_after (%g), diagnostics_period (%g) and queue_size (%d) must be positive, "
-              "max_wait (%g) and wait_window (%g) non-negative", ns.c_str(), rate_, staleAfter_, diagnosticsPeriod_,
-              queueSize_, maxWait_, waitWindow_);
-    return false;
+    char text[512];
+    std::snprintf(text, sizeof text, "params rate (%g), stale_after (%g), diagnostics_period (%g) and queue_size (%d) "
+                  "must be positive, max_wait (%g) and wait_window (%g) non-negative", rate_, staleAfter_,
+                  diagnosticsPeriod_, queueSize_, maxWait_, waitWindow_);
+    throw Error(text);
   }
-  return true;
+  effortIndex_ = JointIndex(joints_);
+  contextIndex_ = JointIndex(contextJoints_);
 }
 
 bool ImputerNode::initialize() {
-  if (!loadParams()) return false;
   const std::string ns = pnh_.getNamespace();
+  try {
+    ParamReader params(pnh_);
+    loadParams(params);
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", ns.c_str(), e.what());
+    return false;
+  }
   const std::size_t n = joints_.size();
   // One row per tick is too small to share: OpenBLAS worker threads would only add wake-up jitter and
   // spin on the cores the rest of the robot needs.
@@ -139,7 +140,7 @@ bool ImputerNode::initialize() {
              ns.c_str(), repair_->imputer().name().c_str());
   }
 
-  buffer_ = std::make_unique<ChannelBuffer>(n, ros::Duration(staleAfter_));
+  buffer_ = std::make_unique<ChannelBuffer>(n, nanosecondsOf(ros::Duration(staleAfter_)));
   values_.assign(n, 0.0);
   observed_.assign(n, 0);
   state_.assign(n, ChannelState::NeverReceived);
@@ -166,7 +167,7 @@ bool ImputerNode::initialize() {
   }
 
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
-  if (inputType_ == "float64") {
+  if (input_ == ActionSource::Float64Topics) {
     for (std::size_t j = 0; j < n; ++j) {
       subscribers_.push_back(nh_.subscribe<std_msgs::Float64>(
           effortTopics_[j], queueSize_, [this, j](const std_msgs::Float64::ConstPtr& msg) { effortCallback(msg, j); },
@@ -180,7 +181,8 @@ bool ImputerNode::initialize() {
   }
   diagnosticsTimer_ = nh_.createWallTimer(ros::WallDuration(diagnosticsPeriod_), &ImputerNode::publishDiagnostics, this);
 
-  const std::string source = inputType_ == "float64" ? std::to_string(n) + " Float64 topics" : effortStateTopic_;
+  const std::string source =
+      input_ == ActionSource::Float64Topics ? std::to_string(n) + " Float64 topics" : effortStateTopic_;
   ROS_INFO("%s: repairing %zu joints (%s) from %s with model %s (method %s), rate %g Hz, stale_after %g s, "
            "max_wait %g s, wait_window %g s", ns.c_str(), n, joined(joints_).c_str(), source.c_str(), modelFile_.c_str(),
            repair_->imputer().name().c_str(), rate_, staleAfter_, maxWait_, waitWindow_);
@@ -190,12 +192,12 @@ bool ImputerNode::initialize() {
 void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel) {
   const ros::Time now = ros::Time::now();
   lastArrivalWall_ = ros::WallTime::now();
-  buffer_->update(channel, msg->data, now);
+  buffer_->update(channel, msg->data, nanosecondsOf(now));
   onArrival(now);
   // Tick as soon as every live channel (one heard from within wait_window) has sent this step's value.
-  const ros::Duration live(waitWindow_);
+  const TimeNs live = nanosecondsOf(ros::Duration(waitWindow_));
   for (std::size_t j = 0; j < values_.size(); ++j)
-    if (!buffer_->arrived(j) && buffer_->receivedWithin(j, now, live)) return;
+    if (!buffer_->arrived(j) && buffer_->receivedWithin(j, nanosecondsOf(now), live)) return;
   tick(now);
 }
 
@@ -206,27 +208,16 @@ std::size_t ImputerNode::contextDim() const {
   return positions + contextJoints_.size();
 }
 
-void ImputerNode::mapJointNames(const std::vector<std::string>& wanted, const std::vector<std::string>& names,
-                                std::vector<std::string>& cached, std::vector<int>& msgIndex) {
-  if (names == cached && msgIndex.size() == wanted.size()) return;
-  cached = names;
-  msgIndex.assign(wanted.size(), -1);
-  for (std::size_t j = 0; j < wanted.size(); ++j) {
-    const auto found = std::find(names.begin(), names.end(), wanted[j]);
-    if (found != names.end()) msgIndex[j] = static_cast<int>(found - names.begin());
-  }
-}
-
 void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg) {
   const ros::Time now = ros::Time::now();
   lastArrivalWall_ = ros::WallTime::now();
-  mapJointNames(joints_, msg->name, effortNames_, effortIndex_);
+  const std::vector<int>& effortIndex = effortIndex_.of(msg->name);
   for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const int k = effortIndex_[j];
+    const int k = effortIndex[j];
     if (k >= 0 && static_cast<std::size_t>(k) < msg->effort.size()) {
-      buffer_->update(j, msg->effort[k], now);
+      buffer_->update(j, msg->effort[k], nanosecondsOf(now));
     } else {
-      buffer_->markAbsent(j, now);
+      buffer_->markAbsent(j, nanosecondsOf(now));
     }
   }
   onArrival(now);
@@ -234,7 +225,7 @@ void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& m
 }
 
 void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) {
-  mapJointNames(contextJoints_, msg->name, contextNames_, contextIndex_);
+  const std::vector<int>& contextIndex = contextIndex_.of(msg->name);
   // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) reads 0
   const auto field = [](const std::vector<double>& values, int k) {
     const bool ok = k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k]);
@@ -244,14 +235,14 @@ void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) 
   Eigen::Ref<RowVectorF> context = repair_->context();
   Eigen::Index column = 0;
   for (std::size_t i = 0; i < contextJoints_.size(); ++i)
-    if (contextPositionUsed_[i]) context[column++] = field(msg->position, contextIndex_[i]);
-  for (std::size_t i = 0; i < contextJoints_.size(); ++i) context[column++] = field(msg->velocity, contextIndex_[i]);
+    if (contextPositionUsed_[i]) context[column++] = field(msg->position, contextIndex[i]);
+  for (std::size_t i = 0; i < contextJoints_.size(); ++i) context[column++] = field(msg->velocity, contextIndex[i]);
 }
 
 void ImputerNode::onArrival(ros::Time now) {
   if (stepPending_) return;
   stepPending_ = true;
-  if (inputType_ == "float64") {
+  if (input_ == ActionSource::Float64Topics) {
     windowEnd_ = now + ros::Duration(maxWait_);
     alarm_->armAt(windowEnd_);
   }
@@ -274,7 +265,7 @@ void ImputerNode::onAlarm() {
 void ImputerNode::tick(ros::Time now) {
   const std::size_t n = joints_.size();
   for (std::size_t j = 0; j < n; ++j) {
-    state_[j] = buffer_->state(j, now);
+    state_[j] = buffer_->state(j, nanosecondsOf(now));
     observed_[j] = state_[j] == ChannelState::Fresh;
     values_[j] = buffer_->value(j);
   }
@@ -321,18 +312,18 @@ void ImputerNode::logStateChanges() {
   for (std::size_t j = 0; j < joints_.size() && !changed; ++j) changed = state_[j] != loggedState_[j];
   if (changed) {
     // One line per tick that changed something; building it allocates, which only state changes pay for.
-    std::string missing, recovered;
+    std::vector<std::string> missing, recovered;
     for (std::size_t j = 0; j < joints_.size(); ++j) {
       if (state_[j] == loggedState_[j]) continue;
       if (state_[j] == ChannelState::Fresh) {
-        recovered += (recovered.empty() ? "" : ", ") + joints_[j];
+        recovered.push_back(joints_[j]);
       } else if (state_[j] != ChannelState::NeverReceived) {
-        missing += (missing.empty() ? "" : ", ") + joints_[j] + " (" + toString(state_[j]) + ")";
+        missing.push_back(joints_[j] + " (" + toString(state_[j]) + ")");
       }
       loggedState_[j] = state_[j];
     }
-    if (!missing.empty()) ROS_WARN("%s: missing, now repaired: %s", ns.c_str(), missing.c_str());
-    if (!recovered.empty()) ROS_INFO("%s: observed again: %s", ns.c_str(), recovered.c_str());
+    if (!missing.empty()) ROS_WARN("%s: missing, now repaired: %s", ns.c_str(), joined(missing, ", ").c_str());
+    if (!recovered.empty()) ROS_INFO("%s: observed again: %s", ns.c_str(), joined(recovered, ", ").c_str());
   }
   if (repair_->fallback() != loggedFallback_) {
     loggedFallback_ = repair_->fallback();

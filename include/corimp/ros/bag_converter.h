@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "corimp/data/transitions.h"
-#include "corimp/ros/bag_config.h"
+#include "corimp/stream/converter_config.h"
 
 namespace corimp {
 

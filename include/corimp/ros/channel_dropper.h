@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "corimp/ros/mask_stream.h"
+#include "corimp/ros/param_reader.h"
+#include "corimp/stream/converter_config.h"
+#include "corimp/stream/mask_stream.h"
 
 namespace corimp {
 
@@ -27,7 +29,8 @@ class ChannelDropper {
   bool initialize();
 
  private:
-  bool loadParams();
+  /// every param (config/dropper.yaml), checked; throws Error naming the bad one
+  void loadParams(ParamReader& params);
   void effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
   void stateCallback(const sensor_msgs::JointState::ConstPtr& msg);
 
@@ -35,11 +38,13 @@ class ChannelDropper {
   ros::NodeHandle pnh_;
 
   // ---- params ----
-  std::string inputType_;
+  ActionSource input_ = ActionSource::Float64Topics;  ///< input_type float64 | joint_state
   std::vector<std::string> joints_;
   std::vector<std::string> inputTopics_, outputTopics_, truthTopics_;
-  std::string inputStateTopic_, outputStateTopic_, truthStateTopic_;
-  bool dropAsNan_ = false;
+  std::string inputStateTopic_ = "effort_states";
+  std::string outputStateTopic_ = "dropped/effort_states";
+  std::string truthStateTopic_ = "truth/effort_states";
+  bool dropAsNan_ = false;  ///< drop_as nan (else omit)
   MissingSpec spec_;
   int horizon_ = 1000000;
 

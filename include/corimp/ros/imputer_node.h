@@ -11,9 +11,12 @@
 #include <vector>
 
 #include "corimp/RepairedEffort.h"
-#include "corimp/ros/channel_buffer.h"
-#include "corimp/ros/live_repair.h"
+#include "corimp/ros/param_reader.h"
 #include "corimp/ros/poll_alarm.h"
+#include "corimp/stream/channel_buffer.h"
+#include "corimp/stream/converter_config.h"
+#include "corimp/stream/joint_index.h"
+#include "corimp/stream/live_repair.h"
 
 namespace corimp {
 
@@ -46,7 +49,8 @@ class ImputerNode {
   void tick(ros::Time now);
   ///@}
 
-  bool loadParams();
+  /// every param (config/imputer.yaml), checked; throws Error naming the bad one
+  void loadParams(ParamReader& params);
   void effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
   void effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg);
   void contextCallback(const sensor_msgs::JointState::ConstPtr& msg);
@@ -57,9 +61,6 @@ class ImputerNode {
   void publishDiagnostics(const ros::WallTimerEvent& event);
   /// one log line per channel whose state changed, and when the fallback starts or stops
   void logStateChanges();
-  /// msgIndex[j] = position of wanted[j] in `names`, or -1; recomputed only when the names change
-  void mapJointNames(const std::vector<std::string>& wanted, const std::vector<std::string>& names,
-                     std::vector<std::string>& cached, std::vector<int>& msgIndex);
   /// columns of the context row: positions of contextJoints_ less the excluded ones, then all their velocities
   std::size_t contextDim() const;
 
@@ -69,15 +70,15 @@ class ImputerNode {
   // ---- params (loadParams) ----
   std::string modelFile_;
   std::vector<std::string> joints_;
-  std::string inputType_;
+  ActionSource input_ = ActionSource::Float64Topics;  ///< input_type float64 | joint_state
   std::vector<std::string> effortTopics_;
-  std::string effortStateTopic_;
+  std::string effortStateTopic_ = "effort_states";
   std::string contextTopic_;
   std::vector<std::string> contextJoints_;
   std::vector<std::string> contextExcludePositions_;
   std::vector<std::uint8_t> contextPositionUsed_;  ///< per context joint: 0 if its position is excluded
-  std::string repairedTopic_;
-  std::string repairedJointStateTopic_;
+  std::string repairedTopic_ = "repaired_effort";
+  std::string repairedJointStateTopic_ = "repaired_joint_states";
   std::vector<std::string> outputCommandTopics_;
   std::string modelId_;
   double rate_ = 100.0;
@@ -101,8 +102,8 @@ class ImputerNode {
   ros::Time windowEnd_;                   ///< when the pending step ticks without its late channels
   ros::Time watchdogDue_;                 ///< when the watchdog ticks if nothing arrives
   ros::WallTime lastArrivalWall_;         ///< wall time the last input message was received (latency start)
-  std::vector<std::string> effortNames_, contextNames_;
-  std::vector<int> effortIndex_, contextIndex_;
+  JointIndex effortIndex_;                ///< `joints` in the effort JointState
+  JointIndex contextIndex_;               ///< `context_joints` in the context JointState
 
   // ---- ROS communication ----
   std::vector<ros::Subscriber> subscribers_;

@@ -8,13 +8,9 @@
 #include <string>
 #include <vector>
 
-namespace corimp {
+#include "corimp/stream/resampler.h"
 
-/// \brief How a channel's value between two messages is computed.
-enum class Interpolation {
-  ZeroOrderHold,  ///< the last message at or before the sample time
-  Linear,         ///< between the messages around the sample time, if no more than stale_after apart
-};
+namespace corimp {
 
 /// \brief Which clock places a message on the sample grid.
 enum class TimeSource {

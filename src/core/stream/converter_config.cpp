@@ -1,4 +1,4 @@
-#include "corimp/ros/bag_config.h"
+#include "corimp/stream/converter_config.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -9,21 +9,17 @@
 #include <sstream>
 
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 #include "corimp/data/yaml_reader.h"
-#include "corimp/sim/locomotion_task.h"
 
 namespace corimp {
 namespace {
 
 template <class Enum>
 Enum parseChoice(const YamlReader& reader, const std::string& key, const std::string& text,
-                 const std::vector<std::pair<std::string, Enum>>& choices) {
-  std::string names;
-  for (const auto& [name, value] : choices) {
-    if (name == text) return value;
-    names += (names.empty() ? "" : ", ") + name;
-  }
-  throw reader.error(key, "is '" + text + "', expected one of " + names);
+                 const Choices<Enum>& choices) {
+  if (const Enum* value = findChoice(text, choices)) return *value;
+  throw reader.error(key, "is '" + text + "', expected one of " + choiceNames(choices));
 }
 
 std::string replaceAll(std::string text, const std::string& from, const std::string& to) {
@@ -162,8 +158,8 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
     throw episodes.error("whole_only", "needs episodes.end_topic or episodes.outcome_topic (what ends an episode)");
   if (!config.episode_end_topic.empty() && !config.episode_outcome_topic.empty())
     throw episodes.error("end_topic", "and 'episodes.outcome_topic' both end episodes: give one");
+  // The function's name is checked where the reward is built (the sim layer knows the tasks).
   if (config.reward_source == RewardSource::Function) {
-    locomotionTask(config.reward_function);  // throws listing the valid names
     if (!is_joint(config.root_x_joint))
       throw rewards.error("root_x_joint", "is '" + config.root_x_joint + "', which is not in 'joints'");
     if (!config.use_positions) throw rewards.error("function", "needs observations.positions: true (it differentiates root x)");

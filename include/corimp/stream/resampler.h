@@ -7,12 +7,15 @@
 #include <deque>
 #include <vector>
 
-#include "corimp/ros/bag_config.h"
+#include "corimp/stream/time_ns.h"
 
 namespace corimp {
 
-/// nanoseconds since the epoch (ros::Time::toNSec)
-using TimeNs = std::int64_t;
+/// \brief How a channel's value between two messages is computed.
+enum class Interpolation {
+  ZeroOrderHold,  ///< the last message at or before the sample time
+  Linear,         ///< between the messages around the sample time, if no more than stale_after apart
+};
 
 /// \brief What a channel's absence at a grid point means.
 enum class ChannelRole {

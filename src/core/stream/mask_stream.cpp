@@ -1,4 +1,4 @@
-#include "corimp/ros/mask_stream.h"
+#include "corimp/stream/mask_stream.h"
 
 #include "corimp/data/error.h"
 #include "corimp/missing/mask_generator.h"

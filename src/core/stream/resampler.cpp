@@ -1,4 +1,4 @@
-#include "corimp/ros/resampler.h"
+#include "corimp/stream/resampler.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "corimp/ros/channel_buffer.h"
+#include "corimp/stream/channel_buffer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,32 +16,32 @@ const char* toString(ChannelState state) {
   return "?";
 }
 
-ChannelBuffer::ChannelBuffer(std::size_t channels, ros::Duration staleAfter)
-    : staleAfter_(staleAfter), value_(channels, 0.0), stamp_(channels), absent_(channels, 0), arrived_(channels, 0) {}
+ChannelBuffer::ChannelBuffer(std::size_t channels, TimeNs staleAfter)
+    : staleAfter_(staleAfter), value_(channels, 0.0), stamp_(channels, 0), absent_(channels, 0), arrived_(channels, 0) {}
 
-void ChannelBuffer::update(std::size_t channel, double value, ros::Time now) {
+void ChannelBuffer::update(std::size_t channel, double value, TimeNs now) {
   value_[channel] = value;
   stamp_[channel] = now;
   absent_[channel] = 0;
   arrived_[channel] = 1;
 }
 
-void ChannelBuffer::markAbsent(std::size_t channel, ros::Time now) {
+void ChannelBuffer::markAbsent(std::size_t channel, TimeNs now) {
   stamp_[channel] = now;
   absent_[channel] = 1;
   arrived_[channel] = 1;
 }
 
-ChannelState ChannelBuffer::state(std::size_t channel, ros::Time now) const {
-  if (stamp_[channel].isZero()) return ChannelState::NeverReceived;
+ChannelState ChannelBuffer::state(std::size_t channel, TimeNs now) const {
+  if (stamp_[channel] == 0) return ChannelState::NeverReceived;
   if (absent_[channel]) return ChannelState::Absent;
   if (!std::isfinite(value_[channel])) return ChannelState::NonFinite;
   if (now - stamp_[channel] > staleAfter_) return ChannelState::Stale;
   return ChannelState::Fresh;
 }
 
-bool ChannelBuffer::receivedWithin(std::size_t channel, ros::Time now, ros::Duration window) const {
-  return !stamp_[channel].isZero() && now - stamp_[channel] <= window;
+bool ChannelBuffer::receivedWithin(std::size_t channel, TimeNs now, TimeNs window) const {
+  return stamp_[channel] != 0 && now - stamp_[channel] <= window;
 }
 
 void ChannelBuffer::clearArrivals() { std::fill(arrived_.begin(), arrived_.end(), std::uint8_t{0}); }

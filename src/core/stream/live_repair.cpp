@@ -1,4 +1,4 @@
-#include "corimp/ros/live_repair.h"
+#include "corimp/stream/live_repair.h"
 
 #include <cmath>
 

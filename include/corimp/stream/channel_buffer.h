@@ -1,11 +1,10 @@
 #pragma once
 // The latest value of each input channel and when it arrived, so a tick can tell observed from dropped.
 
-#include <ros/time.h>
-
 #include <cstdint>
-#include <string>
 #include <vector>
+
+#include "corimp/stream/time_ns.h"
 
 namespace corimp {
 
@@ -26,22 +25,22 @@ const char* toString(ChannelState state);
 /// Every method is real-time safe: the vectors are sized once in the constructor.
 class ChannelBuffer {
  public:
-  ChannelBuffer(std::size_t channels, ros::Duration staleAfter);
+  ChannelBuffer(std::size_t channels, TimeNs staleAfter);
 
   std::size_t size() const { return value_.size(); }
 
   /// \name Real-Time Safe Functions
   ///@{
   /// a message for `channel` arrived at `now` carrying `value` (NaN/inf allowed: it marks the channel missing)
-  void update(std::size_t channel, double value, ros::Time now);
+  void update(std::size_t channel, double value, TimeNs now);
   /// the last JointState arrived at `now` without this channel
-  void markAbsent(std::size_t channel, ros::Time now);
+  void markAbsent(std::size_t channel, TimeNs now);
   /// the channel's state at `now`
-  ChannelState state(std::size_t channel, ros::Time now) const;
+  ChannelState state(std::size_t channel, TimeNs now) const;
   /// the last value received (meaningful only when state() is Fresh)
   double value(std::size_t channel) const { return value_[channel]; }
   /// whether any message for `channel` arrived in the `window` before `now`
-  bool receivedWithin(std::size_t channel, ros::Time now, ros::Duration window) const;
+  bool receivedWithin(std::size_t channel, TimeNs now, TimeNs window) const;
   /// whether a message for `channel` arrived since the last clearArrivals()
   bool arrived(std::size_t channel) const { return arrived_[channel] != 0; }
   /// forget which channels arrived (called at each tick)
@@ -49,9 +48,9 @@ class ChannelBuffer {
   ///@}
 
  private:
-  ros::Duration staleAfter_;
+  TimeNs staleAfter_;
   std::vector<double> value_;
-  std::vector<ros::Time> stamp_;          ///< receipt time of the last message (zero = never)
+  std::vector<TimeNs> stamp_;             ///< receipt time of the last message (0 = never, as ros::Time::isZero)
   std::vector<std::uint8_t> absent_;      ///< 1 while the last JointState lacked the joint
   std::vector<std::uint8_t> arrived_;     ///< 1 if a message arrived since clearArrivals()
 };

@@ -1,0 +1,32 @@
+#pragma once
+// Where each joint of interest sits in a JointState's name list, the lookup the live node and the rosbag
+// converter both do per message.
+
+#include <string>
+#include <vector>
+
+namespace corimp {
+
+/// \brief Per wanted joint, its position in a message's names; recomputed only when the names change
+/// (JointState publishers rarely change them), so a lookup with the same names allocates nothing.
+class JointIndex {
+ public:
+  JointIndex() = default;
+  explicit JointIndex(std::vector<std::string> wanted) : wanted_(std::move(wanted)) {}
+
+  /// \name Real-Time Safe Functions (while `names` stay those of the last call)
+  ///@{
+  /// per wanted joint, its index in `names`, or -1 if absent
+  const std::vector<int>& of(const std::vector<std::string>& names);
+  ///@}
+
+  const std::vector<std::string>& wanted() const { return wanted_; }
+
+ private:
+  std::vector<std::string> wanted_;
+  std::vector<std::string> names_;  ///< the names `index_` was computed for
+  std::vector<int> index_;
+  bool computed_ = false;
+};
+
+}  // namespace corimp

@@ -1,0 +1,19 @@
+#include "corimp/stream/joint_index.h"
+
+#include <algorithm>
+
+namespace corimp {
+
+const std::vector<int>& JointIndex::of(const std::vector<std::string>& names) {
+  if (computed_ && names == names_) return index_;
+  computed_ = true;
+  names_ = names;
+  index_.assign(wanted_.size(), -1);
+  for (std::size_t j = 0; j < wanted_.size(); ++j) {
+    const auto found = std::find(names.begin(), names.end(), wanted_[j]);
+    if (found != names.end()) index_[j] = static_cast<int>(found - names.begin());
+  }
+  return index_;
+}
+
+}  // namespace corimp
