@@ -1,5 +1,6 @@
 # channel_dropper_node parameters (private namespace): fault injection between a robot (or sim_node) and
-# imputer_node. Loaded by launch/sim_demo.launch with clear_params="true".
+# imputer_node. Loaded by launch/sim_demo.launch with clear_params="true". A key the node does not read (a
+# typo) is FATAL.
 
 # Relayed joints, in the order the missing spec's dims refer to (dim j = joints[j]). Required.
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]

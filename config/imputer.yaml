@@ -1,6 +1,6 @@
 # imputer_node parameters (private namespace). Loaded by launch/live_repair.launch and launch/sim_demo.launch
-# with clear_params="true". The values below are set for sim_node's HalfCheetah; on a robot, change joints,
-# topics, rate and model_file.
+# with clear_params="true". A key the node does not read (a typo) is FATAL. The values below are set for
+# sim_node's HalfCheetah; on a robot, change joints, topics, rate and model_file.
 
 # Model file written by `impute_dataset ... --method <m> --model-out FILE` (any saved imputer; every method
 # repairs without allocating per tick, KNN after building its search trees at start-up). Required: the node

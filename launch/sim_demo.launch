@@ -10,6 +10,7 @@
   <arg name="imputer_config" default="$(find corimp)/config/imputer.yaml"/>
   <arg name="context_topic" default="" doc="imputer_node's state context (joint_states for a corimp_ctx model)"/>
   <arg name="monitor" default="true" doc="start repair_monitor (the rostest hosts its own)"/>
+  <arg name="monitor_config" default="$(find corimp)/config/monitor.yaml"/>
   <arg name="monitor_output" default="" doc="JSON (.json) or CSV file the monitor writes on shutdown"/>
   <arg name="print_period" default="5.0" doc="seconds between the monitor's tables"/>
 
@@ -31,17 +32,8 @@
 
   <node if="$(arg monitor)" pkg="corimp" type="repair_monitor" name="repair_monitor" output="screen"
         clear_params="true">
-    <!-- joints in imputer_node's order; truth from the dropper; table every print_period s (wall clock);
-         output_file "" = none; match_window (s) pairs a repaired message with the truth of its step and must
-         lie between the imputer's max_wait and the step period minus max_wait.
-         Defaults: truth/<joint>/command, repaired_effort, 5.0, "", 0.02. -->
-    <rosparam param="joints">[bthigh, bshin, bfoot, fthigh, fshin, ffoot]</rosparam>
-    <rosparam param="truth_topics">[truth/bthigh_effort_controller/command, truth/bshin_effort_controller/command,
-      truth/bfoot_effort_controller/command, truth/fthigh_effort_controller/command,
-      truth/fshin_effort_controller/command, truth/ffoot_effort_controller/command]</rosparam>
-    <param name="repaired_topic" value="repaired_effort"/>
+    <rosparam command="load" file="$(arg monitor_config)"/>
     <param name="print_period" value="$(arg print_period)"/>
     <param name="output_file" value="$(arg monitor_output)"/>
-    <param name="match_window" value="0.02"/>
   </node>
 </launch>

@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "corimp/data/error.h"
+
 namespace corimp {
 namespace {
 
@@ -38,30 +40,33 @@ double RepairErrors::rmseHold() const { return rmse(sse_hold, imputed); }
 
 RepairMonitor::RepairMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
-bool RepairMonitor::loadParams() {
-  pnh_.param("joints", joints_, std::vector<std::string>());
-  pnh_.param("truth_topics", truthTopics_, std::vector<std::string>());
-  pnh_.param("repaired_topic", repairedTopic_, std::string("repaired_effort"));
-  pnh_.param("print_period", printPeriod_, 5.0);
-  pnh_.param("match_window", matchWindow_, 0.02);
-  pnh_.param("output_file", outputFile_, std::string());
-  const std::string ns = pnh_.getNamespace();
-  if (joints_.empty()) {
-    ROS_FATAL("%s: param 'joints' is empty; list the joints in the imputer's order", ns.c_str());
-    return false;
-  }
+void RepairMonitor::loadParams(ParamReader& params) {
+  params.read("joints", joints_);
+  params.read("truth_topics", truthTopics_);
+  params.read("repaired_topic", repairedTopic_);
+  params.read("print_period", printPeriod_);
+  params.read("match_window", matchWindow_);
+  params.read("output_file", outputFile_);
+  params.rejectUnknown();
+  if (joints_.empty()) throw Error("param 'joints' is empty; list the joints in the imputer's order");
   if (truthTopics_.empty())
     for (const std::string& joint : joints_) truthTopics_.push_back("truth/" + joint + "/command");
   if (truthTopics_.size() != joints_.size() || !(printPeriod_ > 0.0) || !(matchWindow_ > 0.0)) {
-    ROS_FATAL("%s: param 'truth_topics' has %zu topics for %zu joints; print_period %g and match_window %g must be "
-              "positive", ns.c_str(), truthTopics_.size(), joints_.size(), printPeriod_, matchWindow_);
-    return false;
+    char text[256];
+    std::snprintf(text, sizeof text, "param 'truth_topics' has %zu topics for %zu joints; print_period %g and "
+                  "match_window %g must be positive", truthTopics_.size(), joints_.size(), printPeriod_, matchWindow_);
+    throw Error(text);
   }
-  return true;
 }
 
 bool RepairMonitor::initialize() {
-  if (!loadParams()) return false;
+  try {
+    ParamReader params(pnh_);
+    loadParams(params);
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", pnh_.getNamespace().c_str(), e.what());
+    return false;
+  }
   const std::size_t n = joints_.size();
   truth_.assign(n, {});
   lastObserved_.assign(n, 0.0);

@@ -1,6 +1,6 @@
 // Node processes at start-up. Bad params fail at start: an unknown model file, an empty topic list,
 // joints that do not match the model (count or recorded names), a bad missing pattern, an unknown env,
-// a policy file that does not fit the env. Each node process is started here with its params on the
+// a policy file that does not fit the env, a misspelt param, a value of the wrong type or an unknown mode. Each node process is started here with its params on the
 // test's master and must print one FATAL line and exit non-zero. And sim_node drives the env with a
 // policy file (a small actor saved by the test) and exits 0 after `steps`.
 #include <gtest/gtest.h>
@@ -136,6 +136,54 @@ TEST(BadParams, SimPolicyThatDoesNotFitTheEnv) {
   const std::string path = policyFile(11, 3);  // Hopper's dims, HalfCheetah's env
   ros::param::set("/bad_policy/policy", path);
   expectFatal(CORIMP_SIM_NODE, "bad_policy", path);
+}
+
+// Every live node reads its params strictly (ParamReader): a misspelt key or a value of the wrong type is
+// a FATAL line naming it, not a silent default.
+TEST(BadParams, ImputerNodeUnknownParam) {
+  ros::param::set("/typo_imputer/model_file", meanModel());
+  ros::param::set("/typo_imputer/joints", kJoints);
+  ros::param::set("/typo_imputer/effort_topics", kTopics);
+  ros::param::set("/typo_imputer/stale_afterr", 0.01);
+  expectFatal(CORIMP_IMPUTER_NODE, "typo_imputer", "param 'stale_afterr' is not a setting of this node");
+}
+
+TEST(BadParams, ImputerNodeParamOfTheWrongType) {
+  ros::param::set("/typed_imputer/model_file", meanModel());
+  ros::param::set("/typed_imputer/joints", kJoints);
+  ros::param::set("/typed_imputer/effort_topics", kTopics);
+  ros::param::set("/typed_imputer/rate", std::string("fast"));
+  expectFatal(CORIMP_IMPUTER_NODE, "typed_imputer", "param 'rate' is not a number");
+}
+
+TEST(BadParams, ImputerNodeUnknownInputType) {
+  ros::param::set("/bad_input/model_file", meanModel());
+  ros::param::set("/bad_input/joints", kJoints);
+  ros::param::set("/bad_input/input_type", std::string("udp"));
+  expectFatal(CORIMP_IMPUTER_NODE, "bad_input", "param 'input_type' is 'udp', expected one of float64, joint_state");
+}
+
+TEST(BadParams, DropperUnknownParam) {
+  ros::param::set("/typo_dropper/joints", kJoints);
+  ros::param::set("/typo_dropper/input_topics", kTopics);
+  ros::param::set("/typo_dropper/dim_lists", std::vector<int>{0});
+  expectFatal(CORIMP_DROPPER_NODE, "typo_dropper", "param 'dim_lists' is not a setting of this node");
+}
+
+TEST(BadParams, SimUnknownParam) {
+  ros::param::set("/typo_sim/seeds", 3);
+  expectFatal(CORIMP_SIM_NODE, "typo_sim", "param 'seeds' is not a setting of this node");
+}
+
+TEST(BadParams, MonitorUnknownParam) {
+  ros::param::set("/typo_monitor/joints", kJoints);
+  ros::param::set("/typo_monitor/match_windows", 0.02);
+  expectFatal(CORIMP_MONITOR_NODE, "typo_monitor", "param 'match_windows' is not a setting of this node");
+}
+
+TEST(BadParams, MonitorWithoutJoints) {
+  ros::param::set("/no_joints_monitor/print_period", 1.0);
+  expectFatal(CORIMP_MONITOR_NODE, "no_joints_monitor", "param 'joints' is empty");
 }
 
 TEST(SimNode, DrivesTheEnvWithAPolicyFile) {

@@ -18,7 +18,7 @@ TEST(SimDemo, RepairedRmseBelowZeroFill) {
   // Scoring starts once the chain runs: until every node has connected, the imputer can be missing inputs
   // (corimp_ctx its state context) that it has in steady state.
   ros::WallDuration(warmup).sleep();
-  RepairMonitor monitor(nh, pnh);
+  RepairMonitor monitor(nh, ros::NodeHandle(pnh, "monitor"));  // its params: config/monitor.yaml
   ASSERT_TRUE(monitor.initialize());
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
   while (ros::ok() && ros::WallTime::now() < end) {

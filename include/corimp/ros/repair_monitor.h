@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "corimp/RepairedEffort.h"
+#include "corimp/ros/param_reader.h"
 
 namespace corimp {
 
@@ -56,7 +57,8 @@ class RepairMonitor {
   void print() const;
 
  private:
-  bool loadParams();
+  /// every param (config/monitor.yaml), checked; throws Error naming the bad one
+  void loadParams(ParamReader& params);
   void truthCallback(const ros::MessageEvent<const std_msgs::Float64>& event, std::size_t channel);
   void repairedCallback(const corimp::RepairedEffort::ConstPtr& msg);
   /// scores every pending repaired message whose step is complete as of truth receipt time `now`
@@ -70,7 +72,7 @@ class RepairMonitor {
   // ---- params ----
   std::vector<std::string> joints_;
   std::vector<std::string> truthTopics_;
-  std::string repairedTopic_;
+  std::string repairedTopic_ = "repaired_effort";
   double printPeriod_ = 5.0;
   double matchWindow_ = 0.02;
   std::string outputFile_;

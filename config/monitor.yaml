@@ -1,0 +1,29 @@
+# repair_monitor parameters (private namespace): the live repair's RMSE against the dropper's ground truth.
+# Loaded by launch/sim_demo.launch with clear_params="true" (and by test/ros/sim_demo.test, under ~monitor,
+# for the monitor inside the test). The values below are set for sim_node's HalfCheetah and config/dropper.yaml.
+
+# Joint names in imputer_node's order (RepairedEffort.name must equal this list; other messages are ignored
+# with a warning). Required.
+joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
+
+# One std_msgs/Float64 truth topic per joint, in the order of `joints`: channel_dropper's truth_topics.
+# Defaults to truth/<joint>/command if unspecified.
+truth_topics: [truth/bthigh_effort_controller/command, truth/bshin_effort_controller/command,
+               truth/bfoot_effort_controller/command, truth/fthigh_effort_controller/command,
+               truth/fshin_effort_controller/command, truth/ffoot_effort_controller/command]
+
+# imputer_node's corimp/RepairedEffort topic. Defaults to repaired_effort if unspecified.
+repaired_topic: repaired_effort
+
+# Seconds (wall clock) between the tables printed on stdout; a last one is printed on shutdown. The launch
+# file's `print_period` arg overrides it. Defaults to 5.0 if unspecified.
+print_period: 5.0
+
+# Seconds that pair a repaired message with the truth of its step: the newest truth received no later than
+# the message's stamp + match_window. Must lie between imputer_node's max_wait and the step period minus
+# max_wait (HalfCheetah at 20 Hz, max_wait 0.01: between 0.01 and 0.04). Defaults to 0.02 if unspecified.
+match_window: 0.02
+
+# File written on shutdown with the final numbers: JSON if it ends in .json, else CSV; "" = none. The launch
+# file's `monitor_output` arg overrides it. Defaults to "" if unspecified.
+output_file: ""
