@@ -17,7 +17,7 @@
 #include "corimp/impute/imputer_training.h"
 #include "corimp/rl/agent_training.h"
 #include "corimp/rl/policy_file.h"
-#include "corimp/ros/bag_config.h"
+#include "corimp/stream/converter_config.h"
 #include "corimp/ros/bag_converter.h"
 #include "corimp/sim/make_env.h"
 

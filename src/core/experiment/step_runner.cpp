@@ -10,6 +10,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 
+#include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
 #include "corimp/data/json_file.h"
 #include "corimp/experiment/process.h"
