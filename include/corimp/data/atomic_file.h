@@ -1,5 +1,6 @@
 #pragma once
-// Output files appear complete or not at all: writers fill "<path>.tmp-<pid>" and rename at the end.
+// Output files appear complete or not at all: writers fill "<path>.tmp-<pid>" and rename at the end
+// (a temporary file a killed writer left is removed by the next writer of the same path).
 
 #include <string>
 

@@ -47,6 +47,11 @@ class ReplayBuffer {
   /// TD3_BC's utils.py); throws Error if the buffer is empty.
   void sample(Eigen::Index rows, TransitionBatch& batch);
 
+  /// action and next state of the transition added `age` add() calls ago (0 = the latest; age < size()):
+  /// what a resumed online run replays to bring its env back to the episode in progress
+  VectorF recentAction(Eigen::Index age) const { return actions_.row(recentRow(age)).transpose(); }
+  VectorF recentNextState(Eigen::Index age) const { return nextStates_.row(recentRow(age)).transpose(); }
+
   Eigen::Index size() const { return size_; }
   Eigen::Index capacity() const { return states_.rows(); }
   Eigen::Index stateDim() const { return states_.cols(); }
@@ -72,6 +77,8 @@ class ReplayBuffer {
   Eigen::Index size_ = 0;
   Eigen::Index next_ = 0;  ///< ring position the next add() writes
   std::mt19937_64 rng_;
+
+  Eigen::Index recentRow(Eigen::Index age) const { return (next_ - 1 - age + capacity()) % capacity(); }
 };
 
 }  // namespace corimp

@@ -63,7 +63,7 @@ class Sac : public Agent {
   std::vector<std::pair<std::string, double>> lastMetrics() const override;
   std::int64_t updates() const override { return updates_; }
   /// "actor/", "qf1/", "qf2/", "target_qf1/", "target_qf2/", "log_alpha", optimiser moments under
-  /// "adam/<net>/", counters and the noise generator
+  /// "adam/<net>/", counters, and the noise generators of the updates and of the actor's exploration
   void saveCheckpoint(ModelState& state) const override;
   void loadCheckpoint(const ModelState& state) override;
 

@@ -55,6 +55,10 @@ class TanhGaussianActor : public Policy {
     actRng_.seed(seed);
     standardNormal_.reset();
   }
+  /// act()'s noise generator as text, and back: what a checkpoint keeps so a resumed run explores as the
+  /// uninterrupted one would (the distribution caches every second draw). setNoiseState throws Error on bad text.
+  std::string noiseState() const;
+  void setNoiseState(const std::string& text);
   /// arrays "trunk/layer<k>/*", "mean/layer0/*", "log_std/layer0/*"; attributes policy_class =
   /// tanh_gaussian, hidden_sizes ("256,256"), observation_dim, action_dim
   void saveActor(ModelState& state) const override;

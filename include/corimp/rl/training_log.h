@@ -13,12 +13,14 @@ namespace corimp {
 /// \brief Rows of named numbers keyed by step, rewritten to disk after every record().
 class TrainingLog {
  public:
-  /// Writes `csvPath` and `jsonPath`. With `resume`, rows already in `csvPath` are kept (rows at or
-  /// beyond `resumeStep` are dropped: they belong to work the resumed run will redo).
+  /// Writes `csvPath` and `jsonPath`. With `resume`, rows already in `csvPath` are kept, with the full
+  /// precision of `jsonPath` where it has them (rows at or beyond `resumeStep` are dropped: they belong to
+  /// work the resumed run will redo).
   TrainingLog(std::string csvPath, std::string jsonPath, std::string label, std::int64_t totalSteps,
               bool resume = false, std::int64_t resumeStep = 0);
 
-  /// Appends one row; the first row fixes the columns (a later missing column is written as NaN).
+  /// Appends one row (replacing the last if it is of the same step); the first row fixes the columns (a
+  /// later missing column is written as NaN).
   void record(std::int64_t step, const std::vector<std::pair<std::string, double>>& values);
 
   /// Prints "<label> step k/N (p%)  r steps/s  ETA ...  <extra>" if `intervalSeconds` have passed

@@ -227,6 +227,7 @@ class DatasetWriter::Impl {
       }
       file_.close();
     } catch (const H5::Exception& e) {
+      hdf5::abandon(file_);
       throw Error(path_ + ": cannot write dataset file (" + e.getDetailMsg() + ")");
     }
     output_.commit();
@@ -316,6 +317,7 @@ class DatasetWriter::Impl {
       if (rows.qpos.cols() > 0) qpos_.write(rows.qpos.row(first).data(), at, n);
       if (rows.qvel.cols() > 0) qvel_.write(rows.qvel.row(first).data(), at, n);
     } catch (const H5::Exception& e) {
+      hdf5::abandon(file_);
       throw Error(path_ + ": cannot write rows (" + e.getDetailMsg() + ")");
     }
     written_ += count;

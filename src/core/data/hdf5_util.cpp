@@ -1,5 +1,8 @@
 #include "hdf5_util.h"
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <sstream>
 
@@ -178,6 +181,15 @@ std::string readStringAttribute(const H5::Attribute& attribute) {
     return text.str();
   }
   return "<unsupported attribute type>";
+}
+
+void abandon(H5::H5File& file) {
+  int* descriptor = nullptr;
+  if (H5Fget_vfd_handle(file.getId(), H5P_DEFAULT, reinterpret_cast<void**>(&descriptor)) < 0 || !descriptor) return;
+  const int memory = ::memfd_create("abandoned-hdf5", 0);
+  if (memory < 0) return;
+  ::dup2(memory, *descriptor);
+  ::close(memory);
 }
 
 }  // namespace corimp::hdf5

@@ -48,4 +48,10 @@ std::string readStringAttribute(const H5::Attribute& attribute);
 /// Silences HDF5's own error printing once per process; our messages replace it.
 void quietErrors();
 
+/// After a failed write (a full disk): points `file`'s descriptor at an anonymous memory file, so the flush
+/// HDF5 does when it closes the file and its datasets succeeds and goes nowhere. Otherwise each close fails
+/// again, the destructors print to stderr and the library crashes at exit on the file it could not close.
+/// The caller removes the file's path (AtomicFile does).
+void abandon(H5::H5File& file);
+
 }  // namespace corimp::hdf5

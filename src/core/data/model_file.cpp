@@ -41,20 +41,34 @@ void ModelState::setNumber(const std::string& name, double value) {
 void writeModelFile(const std::string& path, const ModelState& state) {
   hdf5::quietErrors();
   AtomicFile output(path);
+  const auto failed = [&](const H5::Exception& e) {
+    return Error(path + ": cannot write model (" + e.getDetailMsg() + ")");
+  };
+  // Outside the try, so a failed write (a full disk) can abandon them before they are closed.
+  H5::H5File file = [&] {
+    try {
+      return H5::H5File(output.tempPath(), H5F_ACC_TRUNC);
+    } catch (const H5::Exception& e) {
+      throw failed(e);
+    }
+  }();
+  H5::DataSet dataset;
   try {
-    H5::H5File file(output.tempPath(), H5F_ACC_TRUNC);
     for (const auto& [name, values] : state.arrays) {
       hdf5::createParents(file, name);
       const hsize_t dims[2] = {static_cast<hsize_t>(values.rows()), static_cast<hsize_t>(values.cols())};
-      H5::DataSet dataset =
+      dataset =
           file.createDataSet(name, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims), hdf5::untimedDatasetProperties());
       if (values.size() > 0) dataset.write(values.data(), H5::PredType::NATIVE_FLOAT);
+      dataset.close();
     }
     H5::Group root = file.openGroup("/");
     for (const auto& [name, value] : state.attributes) hdf5::writeStringAttribute(root, name, value);
+    root.close();
     file.close();
   } catch (const H5::Exception& e) {
-    throw Error(path + ": cannot write model (" + e.getDetailMsg() + ")");
+    hdf5::abandon(file);
+    throw failed(e);
   }
   output.commit();
 }

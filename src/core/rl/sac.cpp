@@ -199,6 +199,7 @@ void Sac::saveCheckpoint(ModelState& state) const {
   std::ostringstream rng;
   rng << rng_;
   state.attributes["noise_rng"] = rng.str();
+  state.attributes["actor_noise_rng"] = actor_.noiseState();
 }
 
 void Sac::loadCheckpoint(const ModelState& state) {
@@ -213,6 +214,8 @@ void Sac::loadCheckpoint(const ModelState& state) {
   std::istringstream rng(state.attribute("noise_rng"));
   rng >> rng_;
   standardNormal_.reset();
+  // Checkpoints from before the exploration noise was kept resume with the noise the actor was built with.
+  if (state.attributes.count("actor_noise_rng")) actor_.setNoiseState(state.attribute("actor_noise_rng"));
 }
 
 }  // namespace corimp

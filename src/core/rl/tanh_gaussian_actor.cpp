@@ -155,6 +155,18 @@ const VectorF& TanhGaussianActor::act(const VectorF& observation, ActionMode mod
   return action_;
 }
 
+std::string TanhGaussianActor::noiseState() const {
+  std::ostringstream text;
+  text << actRng_ << ' ' << standardNormal_;
+  return text.str();
+}
+
+void TanhGaussianActor::setNoiseState(const std::string& text) {
+  std::istringstream in(text);
+  in >> actRng_ >> standardNormal_;
+  if (!in) throw Error("model: '" + text.substr(0, 40) + "...' is not a saved random state");
+}
+
 void TanhGaussianActor::saveActor(ModelState& state) const {
   trunk_.saveParameters(state, "trunk/");
   mean_.saveParameters(state, "mean/");

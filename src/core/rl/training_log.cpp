@@ -44,13 +44,31 @@ TrainingLog::TrainingLog(std::string csvPath, std::string jsonPath, std::string 
   std::string line;
   if (!in || !std::getline(in, line)) return;
   columns_ = splitCsv(line);
+  std::vector<std::vector<double>> rows;
   while (std::getline(in, line)) {
     const std::vector<std::string> fields = splitCsv(line);
     if (fields.size() != columns_.size()) throw Error(csvPath_ + ": row with " + std::to_string(fields.size()) +
                                                       " fields, header has " + std::to_string(columns_.size()));
     std::vector<double> row;
     for (const std::string& field : fields) row.push_back(std::stod(field));
-    if (row[0] < static_cast<double>(resumeStep) + 0.5) rows_.push_back(row);
+    rows.push_back(row);
+  }
+  // The CSV holds 6 digits; the JSON every bit, so the resumed curve is the uninterrupted one's. Its rows are
+  // taken where their step matches (a kill between the two writes leaves the JSON a row behind).
+  const nlohmann::json saved = nlohmann::json::parse(std::ifstream(jsonPath_), nullptr, false);
+  if (saved.is_object() && saved.contains("rows") && saved["rows"].is_array()) {
+    const nlohmann::json& jsonRows = saved["rows"];
+    for (std::size_t r = 0; r < rows.size() && r < jsonRows.size(); ++r) {
+      const nlohmann::json& entry = jsonRows[r];
+      if (!entry.is_object() || entry.value("step", -1.0) != rows[r][0]) continue;
+      for (std::size_t c = 1; c < columns_.size(); ++c) {
+        const auto value = entry.find(columns_[c]);
+        if (value != entry.end()) rows[r][c] = value->is_number() ? value->get<double>() : NAN;
+      }
+    }
+  }
+  for (const auto& row : rows) {
+    if (row[0] < static_cast<double>(resumeStep) - 0.5) rows_.push_back(row);
   }
 }
 
@@ -66,6 +84,8 @@ void TrainingLog::record(std::int64_t step, const std::vector<std::pair<std::str
       if (columns_[c] == name) row[c] = value;
     }
   }
+  // A run resumed from its last step evaluates that step again: the row is replaced, not repeated.
+  if (!rows_.empty() && rows_.back()[0] == row[0]) rows_.pop_back();
   rows_.push_back(std::move(row));
   write();
 }
@@ -85,7 +105,8 @@ void TrainingLog::write() const {
         }
         out << "\n";
       }
-      if (!out) throw Error(csvPath_ + ": cannot write");
+      out.close();  // a full disk shows only once the buffer is written: never rename a short curve
+      if (!out) throw Error(csvPath_ + ": cannot write (disk full?)");
     }
     file.commit();
   }
@@ -99,7 +120,8 @@ void TrainingLog::write() const {
   {
     std::ofstream out(file.tempPath());
     out << nlohmann::json{{"label", label_}, {"total_steps", totalSteps_}, {"rows", json}}.dump(1) << "\n";
-    if (!out) throw Error(jsonPath_ + ": cannot write");
+    out.close();
+    if (!out) throw Error(jsonPath_ + ": cannot write (disk full?)");
   }
   file.commit();
 }

@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <random>
+#include <sstream>
 
 #include "corimp/data/error.h"
 #include "corimp/rl/policy_file.h"
@@ -21,6 +23,8 @@ struct LoopState {
   double best_score = -INFINITY;
   std::int64_t best_step = -1;
   double earlier_wall_seconds = 0.0;  ///< training time of the runs this one resumes
+  std::int64_t episode_steps = 0;     ///< online: steps of the episode in progress
+  double last_train_return = NAN;     ///< online: return of the last finished training episode
 };
 
 class Run {
@@ -42,8 +46,12 @@ class Run {
   }
 
   TrainingSummary run() {
-    agent_.policy().seedNoise(config_.seed + 11 + static_cast<std::uint64_t>(state_.step));
-    if (trainEnv_ != nullptr) startEpisode();
+    if (!resumed_) agent_.policy().seedNoise(config_.seed + 11);  // a resumed agent brought its noise back
+    if (trainEnv_ != nullptr) {
+      const std::int64_t episodeSteps = state_.episode_steps;
+      startEpisode();
+      if (episodeSteps > 0) replayEpisode(episodeSteps);
+    }
     log_->progress(state_.step, "starting", 0.0, true);
     report(TrainingLoopProgress::Event::Started);
     while (state_.step < config_.total_steps) {
@@ -108,6 +116,25 @@ class Run {
   void startEpisode() {
     observation_ = trainEnv_->reset(config_.seed + 10000 + static_cast<std::uint64_t>(state_.episodes));
     episodeReturn_ = 0.0;
+    state_.episode_steps = 0;
+  }
+
+  /// A resumed online run: the env back where the checkpoint left the episode in progress, by stepping it
+  /// again with the episode's actions from the replay buffer (same reset seed and actions give the same
+  /// bits). Without them (no replay.h5, or a ring too small to hold the episode) it starts a new one.
+  void replayEpisode(std::int64_t steps) {
+    bool replayed = buffer_.size() >= steps;
+    for (std::int64_t age = steps - 1; replayed && age >= 0; --age) {
+      const StepResult result = trainEnv_->step(buffer_.recentAction(age));
+      replayed = result.observation == buffer_.recentNextState(age) && !result.terminated && !result.truncated;
+      episodeReturn_ += result.reward;
+      observation_ = result.observation;
+      ++state_.episode_steps;
+    }
+    if (replayed) return;
+    std::fprintf(stderr, "resume: could not replay the %ld steps of the episode in progress from the replay "
+                 "buffer; a new episode starts (not bit-identical to an uninterrupted run)\n", long(steps));
+    startEpisode();
   }
 
   void envStep() {
@@ -126,8 +153,9 @@ class Run {
     buffer_.add(observation_, *action, static_cast<float>(result.reward), result.observation, result.terminated);
     episodeReturn_ += result.reward;
     observation_.swap(result.observation);
+    ++state_.episode_steps;
     if (result.terminated || result.truncated) {
-      lastTrainReturn_ = episodeReturn_;
+      state_.last_train_return = episodeReturn_;
       ++state_.episodes;
       startEpisode();
     }
@@ -148,7 +176,7 @@ class Run {
         {"eval_return_std", eval.std_return},
         {"eval_normalized_mean", eval.has_normalized ? eval.mean_normalized : NAN},
         {"eval_normalized_std", eval.has_normalized ? eval.std_normalized : NAN},
-        {"train_episode_return", lastTrainReturn_}};
+        {"train_episode_return", state_.last_train_return}};
     for (const auto& metric : agent_.lastMetrics()) row.push_back(metric);
     log_->record(state_.step, row);
     char name[64];
@@ -180,25 +208,41 @@ class Run {
     savePolicyFile(path.string(), agent_.policy(), info);
   }
 
+  /// checkpoint.h5 and (online) replay.h5, a pair from the same step whenever the process dies: the new
+  /// replay is written as replay.h5.new and takes replay.h5's name only once the checkpoint it belongs
+  /// with is in place (restore() finishes that rename after a kill between the two).
   void checkpoint() const {
     ModelState state;
     agent_.saveCheckpoint(state);
     state.attributes["loop/step"] = std::to_string(state_.step);
     state.attributes["loop/episodes"] = std::to_string(state_.episodes);
-    state.attributes["loop/best_score"] = std::to_string(state_.best_score);
+    state.setNumber("loop/best_score", state_.best_score);  // every digit: later scores are compared with it
     state.attributes["loop/best_step"] = std::to_string(state_.best_step);
     state.attributes["loop/wall_seconds"] = std::to_string(wallSeconds());
     state.attributes["loop/env"] = config_.env_name;
     state.attributes["loop/seed"] = std::to_string(config_.seed);
     state.attributes["loop/command"] = config_.command;
-    if (trainEnv_ == nullptr) buffer_.saveSampler(state);  // online runs keep it in replay.h5
-    writeModelFile((dir_ / "checkpoint.h5").string(), state);
-    if (trainEnv_ != nullptr && config_.save_replay) {
-      ModelState replay;
-      buffer_.save(replay);
-      writeModelFile((dir_ / "replay.h5").string(), replay);
+    const bool replay = trainEnv_ != nullptr && config_.save_replay;
+    if (trainEnv_ != nullptr) {
+      state.attributes["loop/episode_steps"] = std::to_string(state_.episode_steps);
+      state.setNumber("loop/last_train_return", state_.last_train_return);
+      std::ostringstream rng;
+      rng << actionRng_;
+      state.attributes["loop/action_rng"] = rng.str();
+    } else {
+      buffer_.saveSampler(state);  // online runs keep it in replay.h5
     }
+    if (replay) {
+      ModelState transitions;
+      buffer_.save(transitions);
+      transitions.attributes["loop/step"] = state.attributes["loop/step"];
+      writeModelFile(pendingReplayPath(), transitions);
+    }
+    writeModelFile((dir_ / "checkpoint.h5").string(), state);
+    if (replay) fs::rename(pendingReplayPath(), dir_ / "replay.h5");
   }
+
+  fs::path pendingReplayPath() const { return dir_ / "replay.h5.new"; }
 
   void restore() {
     const std::string path = (dir_ / "checkpoint.h5").string();
@@ -215,13 +259,45 @@ class Run {
       if (state.attributes.count("loop/wall_seconds")) {
         state_.earlier_wall_seconds = std::stod(state.attribute("loop/wall_seconds"));
       }
+      // Online checkpoints from before the episode in progress was kept start a new episode.
+      if (trainEnv_ != nullptr && state.attributes.count("loop/action_rng")) {
+        state_.episode_steps = std::stoll(state.attribute("loop/episode_steps"));
+        state_.last_train_return = state.number("loop/last_train_return");
+        std::istringstream rng(state.attribute("loop/action_rng"));
+        rng >> actionRng_;
+        if (!rng) throw Error("attribute 'loop/action_rng' is not a saved random state");
+      }
     } catch (const std::exception& e) {
       throw Error(path + ": " + e.what());
     }
-    const fs::path replay = dir_ / "replay.h5";
-    if (trainEnv_ != nullptr && fs::exists(replay)) buffer_.load(readModelFile(replay.string()));
+    resumed_ = true;
+    if (trainEnv_ != nullptr) restoreReplay(state.attribute("loop/step"));
     std::fprintf(stderr, "resumed %s at step %ld (%ld updates, replay %ld transitions)\n", path.c_str(),
                  long(state_.step), long(agent_.updates()), long(buffer_.size()));
+  }
+
+  /// The replay buffer saved with the checkpoint of `step`: replay.h5, or replay.h5.new if the process
+  /// died after the checkpoint was written but before that file was renamed (a replay.h5.new of another
+  /// step is an unfinished checkpoint's, removed). A replay of another step is loaded with a warning.
+  void restoreReplay(const std::string& step) {
+    const fs::path replay = dir_ / "replay.h5";
+    std::optional<ModelState> transitions;
+    if (fs::exists(pendingReplayPath())) {
+      transitions = readModelFile(pendingReplayPath().string());
+      if (transitions->attributes["loop/step"] == step) {
+        fs::rename(pendingReplayPath(), replay);
+      } else {
+        transitions.reset();
+        fs::remove(pendingReplayPath());
+      }
+    }
+    if (!transitions && fs::exists(replay)) transitions = readModelFile(replay.string());
+    if (!transitions) return;
+    const auto saved = transitions->attributes.find("loop/step");
+    if (saved != transitions->attributes.end() && saved->second != step)
+      std::fprintf(stderr, "resume: %s holds the replay buffer of step %s, the checkpoint is of step %s (not "
+                   "bit-identical to an uninterrupted run)\n", replay.c_str(), saved->second.c_str(), step.c_str());
+    buffer_.load(*transitions);
   }
 
   std::string status() const {
@@ -249,7 +325,7 @@ class Run {
   TransitionBatch batch_;
   VectorF observation_, randomAction_;
   double episodeReturn_ = 0.0;
-  double lastTrainReturn_ = NAN;
+  bool resumed_ = false;  ///< restored from a checkpoint
   std::int64_t lastEvaluationStep_ = -1;  ///< step of summary_.last_evaluation; -1 before the first
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
