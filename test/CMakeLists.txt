@@ -85,6 +85,10 @@ corimp_gtest(test_offline_rl  corimp_core)
 corimp_gtest(test_agent_training  corimp_sim)  # the run train_agent and train_agent_node share
 corimp_pytest(check_offline_train)  # train_agent --algo td3bc|iql end to end, resume, discard, bad input
 corimp_pytest(check_run_reports)  # summarize_runs.py and plot_learning_curves.py on train_agent runs
+# SIGKILL of every long tool at a random moment or inside a checkpoint or dataset write, then --resume or a
+# re-run: outputs whole, trainings bit-identical; and a full disk (a tmpfs it mounts) (about a minute).
+corimp_pytest(check_kill9_resume)
+set_tests_properties(check_kill9_resume PROPERTIES TIMEOUT 600)
 # Small networks run faster on one OpenBLAS thread than on two shared with the rest of the suite.
 set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_offline_train check_run_reports
                      PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;OPENBLAS_NUM_THREADS=1")
