@@ -5,9 +5,10 @@
 // (TD3+BC, IQL): one update per step from a buffer filled from a dataset. Both evaluate with
 // evaluatePolicy, log the curve, snapshot the actor at every evaluation and checkpoint for --resume.
 //
-// Files in out_dir: curve.csv / curve.json, checkpoint.h5 (agent + loop counters), replay.h5
-// (online, optional), snapshots/actor_<step>.h5, actor_best.h5 (best deterministic eval so far),
-// actor_final.h5.
+// Files in out_dir: curve.csv / curve.json, checkpoint.h5 (agent, loop counters, random states),
+// replay.h5 (online, optional; replay.h5.new while a checkpoint is written), snapshots/actor_<step>.h5,
+// actor_best.h5 (best deterministic eval so far), actor_final.h5. A run killed at any moment resumes
+// from its last checkpoint with the bits of an uninterrupted run (online: if replay.h5 is kept).
 //
 // Callers that show progress elsewhere (train_agent_node publishes it on a topic) pass on_progress;
 // callers that can be interrupted pass stop_requested: the loop then stops between two updates,
