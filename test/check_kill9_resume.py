@@ -39,6 +39,11 @@ VARYING_JSON_KEYS = CLOCK_COLUMNS | {"command", "fit_seconds", "impute_seconds",
                                      "messages_per_second"}
 
 
+def varying_key(key):
+    """A clock reading (e.g. an imputer fit's train_seconds) or the command line: differs between runs."""
+    return key in VARYING_JSON_KEYS or key.endswith("_seconds") or key.endswith("_per_second")
+
+
 def is_temp(name):
     return ".tmp-" in name
 
@@ -137,7 +142,7 @@ def same_curve(a, b, what):
 def same_json(a, b, what, rename=lambda value: value):
     def strip(value):
         if isinstance(value, dict):
-            return {k: strip(v) for k, v in value.items() if k not in VARYING_JSON_KEYS}
+            return {k: strip(v) for k, v in value.items() if not varying_key(k)}
         if isinstance(value, list):
             return [strip(v) for v in value]
         return rename(value)
