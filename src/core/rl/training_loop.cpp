@@ -178,7 +178,9 @@ class Run {
         {"eval_normalized_mean", eval.has_normalized ? eval.mean_normalized : NAN},
         {"eval_normalized_std", eval.has_normalized ? eval.std_normalized : NAN},
         {"train_episode_return", state_.last_train_return}};
-    for (const auto& metric : agent_.lastMetrics()) row.push_back(metric);
+    // A run resumed at its last step evaluates it again before any update: its losses are the checkpoint's.
+    const bool updated = agent_.updates() != restoredUpdates_ || restoredMetrics_.empty();
+    for (const auto& metric : updated ? agent_.lastMetrics() : restoredMetrics_) row.push_back(metric);
     log_->record(state_.step, row);
     char name[64];
     std::snprintf(name, sizeof name, "actor_%09ld.h5", long(state_.step));
@@ -223,6 +225,7 @@ class Run {
     state.attributes["loop/env"] = config_.env_name;
     state.attributes["loop/seed"] = std::to_string(config_.seed);
     state.attributes["loop/command"] = config_.command;
+    for (const auto& [name, value] : agent_.lastMetrics()) state.setNumber("loop/metric/" + name, value);
     const bool replay = trainEnv_ != nullptr && config_.save_replay;
     if (trainEnv_ != nullptr) {
       state.attributes["loop/episode_steps"] = std::to_string(state_.episode_steps);
@@ -272,6 +275,10 @@ class Run {
       throw Error(path + ": " + e.what());
     }
     resumed_ = true;
+    restoredUpdates_ = agent_.updates();
+    for (const auto& [name, value] : agent_.lastMetrics())  // the agent's metric names, in its order
+      if (state.attributes.count("loop/metric/" + name))
+        restoredMetrics_.emplace_back(name, state.number("loop/metric/" + name));
     if (trainEnv_ != nullptr) restoreReplay(state.attribute("loop/step"));
     std::fprintf(stderr, "resumed %s at step %ld (%ld updates, replay %ld transitions)\n", path.c_str(),
                  long(state_.step), long(agent_.updates()), long(buffer_.size()));
@@ -327,6 +334,8 @@ class Run {
   VectorF observation_, randomAction_;
   double episodeReturn_ = 0.0;
   bool resumed_ = false;  ///< restored from a checkpoint
+  std::int64_t restoredUpdates_ = -1;  ///< the agent's updates when restored
+  std::vector<std::pair<std::string, double>> restoredMetrics_;  ///< its last losses, as the checkpoint kept them
   std::int64_t lastEvaluationStep_ = -1;  ///< step of summary_.last_evaluation; -1 before the first
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
