@@ -55,6 +55,21 @@ class Imputer {
   /// Whether imputeRow allocates nothing after its first call.
   virtual bool realTimeRow() const { return false; }
 
+  /// \name Uncertainty (when givesStd() is true)
+  ///@{
+  /// Whether the imputer gives every filled entry a standard deviation (corimp_ctx fitted with
+  /// uncertainty); imputers that do not throw Error from the two functions below.
+  virtual bool givesStd() const { return false; }
+  /// impute(), and in `std` (resized to actions' shape) each filled entry's standard deviation, in
+  /// action units; 0 where `mask` is 1.
+  virtual MatrixF imputeWithStd(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+                                MatrixF& std) const;
+  /// imputeRow(), and in `std` (row's size) each filled entry's standard deviation, 0 where observed.
+  /// Real-time safe like imputeRow when realTimeRow() is true.
+  virtual void imputeRowWithStd(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                                const Eigen::Ref<const RowVectorF>& context, Eigen::Ref<RowVectorF> std) const;
+  ///@}
+
   /// Action dims that must be observed for impute()/imputeRow to work (CORIMP: C_available, the
   /// network's inputs); a live caller fills them itself first when they drop. Empty for most imputers.
   virtual std::vector<Eigen::Index> requiredObservedDims() const { return {}; }

@@ -1,5 +1,7 @@
 #include "corimp/impute/imputer.h"
 
+#include "corimp/data/error.h"
+
 namespace corimp {
 
 void Imputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
@@ -7,6 +9,15 @@ void Imputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMa
   const MatrixF actions = row;
   const ActionMask mask = observed;
   row = impute(actions, mask, MatrixF(context)).row(0);
+}
+
+MatrixF Imputer::imputeWithStd(const MatrixF&, const ActionMask&, const MatrixF&, MatrixF&) const {
+  throw Error(name() + ": this imputer gives no standard deviations (only corimp_ctx fitted with --uncertainty does)");
+}
+
+void Imputer::imputeRowWithStd(Eigen::Ref<RowVectorF>, const Eigen::Ref<const RowMask>&,
+                               const Eigen::Ref<const RowVectorF>&, Eigen::Ref<RowVectorF>) const {
+  throw Error(name() + ": this imputer gives no standard deviations (only corimp_ctx fitted with --uncertainty does)");
 }
 
 }  // namespace corimp
