@@ -65,6 +65,13 @@ imputer_training:
   # corimp_ctx: hidden layer width and Adam learning rate. Defaults to 256 and 0.001 if unspecified.
   context_hidden: 256
   context_lr: 0.001
+  # corimp_ctx: whether each filled entry gets a standard deviation (written to repaired_file as
+  # action_std, published by imputer_node): none, gaussian (a variance head) or ensemble (ensemble_members
+  # networks with variance heads). Defaults to none and 5 if unspecified.
+  uncertainty: none
+  ensemble_members: 5
+  # corimp_ctx: train on the observed entries of every row, not only on the complete ones. Defaults to false.
+  partial_rows: false
 
   # gzip level of repaired_file, 0 = none. Defaults to 0 if unspecified.
   gzip: 0

@@ -52,6 +52,7 @@ corimp_gtest(test_bayesian_ridge   corimp_core)
 corimp_gtest(test_mice_imputer     corimp_core)
 corimp_gtest(test_knn_imputer      corimp_core)
 corimp_gtest(test_imputer_rows     corimp_core)  # every method's imputeRow: batch values, no allocation
+corimp_gtest(test_imputer_uncertainty  corimp_core)  # corimp_ctx's sigma, partial rows, any mask
 # imputer_check_runner: fits/imputes arrays written by check_mice_knn_sklearn.py (scikit-learn side).
 add_executable(imputer_check_runner imputer_check_runner.cpp)
 target_link_libraries(imputer_check_runner PRIVATE corimp_core CLI11::CLI11)

@@ -6,11 +6,13 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <type_traits>
 
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/text.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/impute/imputer_training.h"
+#include "corimp/metrics/calibration.h"
 #include "corimp/metrics/rmse.h"
 #include "tool_support.h"
 
@@ -68,6 +70,18 @@ nlohmann::json reportFit(const std::string& method, const corimp::FitReport& r) 
   return json;
 }
 
+/// How well the repaired file's action_std describes its errors (a line under the table, and --json).
+nlohmann::json reportCalibration(const corimp::Transitions& repaired, const corimp::Transitions& truth) {
+  const corimp::CalibrationReport c =
+      corimp::missingCalibration(repaired.actions, truth.actions, repaired.action_mask, repaired.action_std);
+  std::printf("           sigma: %.1f%% of missing entries within 1 sigma, %.1f%% within 2 (a calibrated Gaussian: "
+              "68.3%%, 95.4%%); rmse of the 10%% most certain %.5f, of the 10%% least certain %.5f; mean sigma %.5f\n",
+              100 * c.within_1std, 100 * c.within_2std, c.rmse_most_certain, c.rmse_least_certain, c.mean_std);
+  return {{"entries", c.entries}, {"within_1std", c.within_1std}, {"within_2std", c.within_2std},
+          {"rmse_most_certain", c.rmse_most_certain}, {"rmse_least_certain", c.rmse_least_certain},
+          {"mean_std", c.mean_std}};
+}
+
 std::vector<std::string> parseMethods(const std::string& text) {
   if (text == "all") return corimp::imputerMethods();
   std::vector<std::string> methods;
@@ -96,7 +110,11 @@ int main(int argc, char** argv) {
   auto* save = app.add_option("--model-out", model_out, "save the fitted imputer to this file")->excludes(load);
   app.add_option("--model-dir", model_dir, "save every fitted imputer as DIR/<method>.h5")->excludes(load)->excludes(save);
   corimp::forEachImputerOption(settings, [&app](const corimp::ImputerOption& option, auto& field) {
-    if (option.flag) app.add_option(option.flag, field, option.help)->capture_default_str();
+    if (!option.flag) return;
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, bool>)
+      app.add_flag(option.flag, field, option.help);
+    else
+      app.add_option(option.flag, field, option.help)->capture_default_str();
   });
   app.add_option("--context", context_kind,
                  "what corimp_ctx sees besides the actions: transition (s, s'), state (s; what a live node has) "
@@ -164,6 +182,7 @@ int main(int argc, char** argv) {
         }
         std::printf("%-10s %10.5f %9.3f %9.3f %s\n", imputer->name().c_str(), rmse.overall, fit_seconds,
                     impute_seconds, per_dim.c_str());
+        if (repaired.action_std.size() > 0) row["calibration"] = reportCalibration(repaired, truth);
       } else {
         std::printf("%-10s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds, impute_seconds);
       }

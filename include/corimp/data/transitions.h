@@ -22,6 +22,9 @@ struct Transitions {
   ActionMask action_mask;     ///< N x A, 1 = observed; all ones when the data is complete
   MatrixF qpos;               ///< N x nq or empty (`infos/qpos`)
   MatrixF qvel;               ///< N x nv or empty (`infos/qvel`)
+  /// N x A or empty: a repaired entry's standard deviation as the imputer estimates it (imputers with
+  /// uncertainty), 0 where the action was observed.
+  MatrixF action_std;
   Metadata metadata;
 
   Eigen::Index rows() const { return observations.rows(); }
@@ -38,14 +41,15 @@ struct TransitionsShape {
   Eigen::Index action_dim = 0;
   Eigen::Index qpos_dim = 0;
   Eigen::Index qvel_dim = 0;
+  bool action_std = false;  ///< has an `action_std` column (action_dim wide)
 };
 
 /// `rows` rows of `shape`, values uninitialised (a block to fill row by row); qpos / qvel have no rows
-/// where their width is 0, as a file without `infos/*` reads.
+/// where their width is 0, as a file without `infos/*` reads, and action_std none unless shape asks.
 Transitions emptyTransitions(Eigen::Index rows, const TransitionsShape& shape);
 
 /// Copies rows [begin, begin + count) of every column of `from` into `to` from row `at` on; `to` must have
-/// the rows and the widths (its qpos / qvel are copied only if it has them).
+/// the rows and the widths (its qpos / qvel / action_std are copied only if it has them).
 void copyTransitionRows(const Transitions& from, Eigen::Index begin, Eigen::Index count, Transitions& to,
                         Eigen::Index at = 0);
 

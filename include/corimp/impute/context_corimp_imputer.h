@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "corimp/impute/early_stopping.h"
@@ -16,6 +17,18 @@
 
 namespace corimp {
 
+/// \brief Whether and how corimp_ctx says how sure each filled entry is.
+enum class Uncertainty {
+  None,      ///< a mean only
+  Gaussian,  ///< a second network gives each entry's log-variance, fitted to the mean network's residuals
+             ///< by the Gaussian likelihood
+  Ensemble,  ///< `ensemble_members` mean networks from different seeds; their mean, sigma from their spread
+};
+/// "none", "gaussian", "ensemble", in enum order.
+const std::vector<std::string>& uncertaintyNames();
+/// Throws Error listing the names if `name` is none of them.
+Uncertainty parseUncertainty(const std::string& name);
+
 /// \brief corimp_ctx's settings: CORIMP's training, but a narrower network and a faster learning rate.
 struct ContextCorimpConfig {
   std::uint64_t seed = 0;     ///< split, weight init, mask draws and shuffles
@@ -23,11 +36,24 @@ struct ContextCorimpConfig {
   float action_high = 1.0f;
   int hidden = 256;           ///< width of each of the two hidden layers
   EarlyStoppingConfig training{1e-3f};  ///< Adam 1e-3; CORIMP's batch, Huber, patience and epoch cap
+  Uncertainty uncertainty = Uncertainty::None;
+  int ensemble_members = 5;   ///< networks of Uncertainty::Ensemble
+  /// Train on every row's observed entries (with more of them hidden at random as inputs), not on the
+  /// complete rows only: at a drop rate of 0.9 the complete rows are a tenth of the data.
+  bool partial_rows = false;
 };
 
 /// \brief How a ContextCorimpImputer fit went (losses and RMSE over the entries the masks hid).
 struct ContextCorimpReport : FitReport {
   int mask_patterns = 0;  ///< distinct missing sets seen in the data, sampled in training
+  /// With uncertainty: the factor the variance heads' sigma is multiplied by, the one that makes the
+  /// validation split's standardised residuals have unit variance (the maximum-likelihood scale).
+  double std_scale = 1.0;
+  /// With uncertainty: the share of the test split's hidden entries within 1 and 2 sigma of the mean
+  /// (68% and 95% for a calibrated Gaussian).
+  double test_within_1std = 0.0, test_within_2std = 0.0;
+  int variance_epochs = 0;               ///< Gaussian: epochs of the variance network
+  double variance_validation_nll = 0.0;  ///< Gaussian: its best validation negative log-likelihood
 };
 
 /// \brief MLP [a * m, m, standardised context] -> a, trained on complete rows with masks drawn from
@@ -36,6 +62,12 @@ struct ContextCorimpReport : FitReport {
 /// Training follows the paper otherwise: complete rows only, random 70/15/15 split, Adam, Huber loss
 /// (on the masked-out entries), early stopping on validation loss with best weights restored, output
 /// clamped to the action bounds. No dropout: the random masks regularise.
+///
+/// Gaussian uncertainty trains the mean network exactly as without, then a variance network of the same
+/// shape on its residuals (the mean held fixed: trained together, the likelihood pulls the mean towards
+/// the easy rows, and on halfcheetah the RMSE doubled). Either kind of sigma is then rescaled once on the
+/// validation split (ContextCorimpReport::std_scale). With partial_rows every row with an observed entry
+/// trains.
 class ContextCorimpImputer : public Imputer {
  public:
   explicit ContextCorimpImputer(const ContextCorimpConfig& config = {});
@@ -48,6 +80,12 @@ class ContextCorimpImputer : public Imputer {
   void imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
                  const Eigen::Ref<const RowVectorF>& context) const override;
   bool realTimeRow() const override { return true; }
+
+  bool givesStd() const override { return config_.uncertainty != Uncertainty::None; }
+  MatrixF imputeWithStd(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+                        MatrixF& std) const override;
+  void imputeRowWithStd(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                        const Eigen::Ref<const RowVectorF>& context, Eigen::Ref<RowVectorF> std) const override;
 
   /// context columns the model was fitted with (0 = actions only)
   Eigen::Index contextDim() const { return contextMean_.size(); }
@@ -63,15 +101,26 @@ class ContextCorimpImputer : public Imputer {
   template <class Self, class Visit>
   static void forEachSavedSetting(Self& self, Visit&& visit);
   nn::Mlp buildNetwork(std::uint64_t seed) const;
+  nn::Mlp buildVarianceNetwork(std::uint64_t seed) const;
+  int members() const { return config_.uncertainty == Uncertainty::Ensemble ? config_.ensemble_members : 1; }
   /// writes the network input of one row into `input` (1 x inputWidth)
   void encodeRow(const float* action, const std::uint8_t* mask, const float* context, float* input) const;
+  /// The networks' mean for each row of `input`, and their sigma into `std` when it is non-null (only
+  /// with uncertainty); allocates nothing.
+  void predict(const Eigen::Ref<const MatrixF>& input, Eigen::Ref<MatrixF> mean, Eigen::Ref<MatrixF>* std) const;
+  /// impute()'s work: every incomplete row through predict, sigma into `std` when it is non-null.
+  MatrixF fill(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, MatrixF* std) const;
+  void fillRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+               const Eigen::Ref<const RowVectorF>& context, Eigen::Ref<RowVectorF>* std) const;
   void requireFitted() const;
 
   ContextCorimpConfig config_;
   Eigen::Index actionDim_ = 0;
   RowVectorF contextMean_, contextStd_;  ///< standardisation of the context columns
-  mutable std::optional<nn::Mlp> network_;  // forward passes reuse its buffers (not thread-safe)
-  mutable MatrixF rowInput_;               ///< imputeRow's input, sized once
+  mutable std::vector<nn::Mlp> networks_;  // the mean (one per ensemble member); forward passes reuse
+                                           // their buffers (not thread-safe)
+  mutable std::optional<nn::Mlp> variance_;  ///< Uncertainty::Gaussian's log-variance network
+  mutable MatrixF rowInput_, rowMean_, rowStd_;  ///< imputeRow's buffers, sized once
   ContextCorimpReport report_;
 };
 

@@ -30,6 +30,9 @@ struct ImputerSettings {
   float lr = CorimpConfig{}.training.learning_rate;                    ///< CORIMP's Adam learning rate
   int context_hidden = ContextCorimpConfig{}.hidden;                   ///< corimp_ctx's hidden width
   float context_lr = ContextCorimpConfig{}.training.learning_rate;     ///< corimp_ctx's learning rate
+  std::string uncertainty = "none";                                    ///< corimp_ctx: none, gaussian or ensemble
+  int ensemble_members = ContextCorimpConfig{}.ensemble_members;       ///< corimp_ctx: networks of an ensemble
+  bool partial_rows = ContextCorimpConfig{}.partial_rows;              ///< corimp_ctx: train on partial rows too
 };
 
 /// CORIMP's settings from `settings` (its dropout and Huber delta stay the paper's).

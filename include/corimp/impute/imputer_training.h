@@ -43,6 +43,15 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
   visit(O{"batch", nullptr, "CORIMP and corimp_ctx: minibatch rows"}, s.batch);
   visit(O{"context_hidden", nullptr, "corimp_ctx: hidden layer width"}, s.context_hidden);
   visit(O{"context_lr", nullptr, "corimp_ctx: Adam learning rate"}, s.context_lr);
+  visit(O{"uncertainty", "--uncertainty",
+          "corimp_ctx: none, gaussian (a variance head: each filled entry's sigma, written as action_std) or "
+          "ensemble (--ensemble-members such networks)"},
+        s.uncertainty);
+  visit(O{"ensemble_members", "--ensemble-members", "corimp_ctx: networks of --uncertainty ensemble"},
+        s.ensemble_members);
+  visit(O{"partial_rows", "--partial-rows",
+          "corimp_ctx: train on the observed entries of every row, not only on the complete rows"},
+        s.partial_rows);
 }
 
 /// The context kinds imputationContext accepts.
@@ -57,6 +66,7 @@ Metadata imputerProvenance(const std::string& source, const std::string& kind);
 
 /// `data` with its missing actions filled by `imputer` (fitted, given `context`); the mask is kept,
 /// since it still says which entries were measured, and metadata records the imputer and `source`.
+/// An imputer with uncertainty also gives action_std; any other leaves none.
 Transitions repairedDataset(const Transitions& data, const Imputer& imputer, const MatrixF& context,
                             const std::string& source);
 

@@ -116,6 +116,7 @@ Transitions readDataset(const std::string& path, MissingAs missing_as, DatasetRe
     }
     if (hdf5::exists(file, "infos/qpos")) data.qpos = readTable(file, "infos/qpos", path);
     if (hdf5::exists(file, "infos/qvel")) data.qvel = readTable(file, "infos/qvel", path);
+    if (hdf5::exists(file, "action_std")) data.action_std = readTable(file, "action_std", path);
   } catch (const H5::Exception& e) {
     throw Error(path + ": cannot read dataset (" + e.getDetailMsg() + ")");
   }
@@ -184,10 +185,13 @@ class DatasetWriter::Impl {
         if (!hdf5::exists(file_, "infos")) hdf5::createGroup(file_, "infos");
         qvel_ = makeColumn("infos/qvel", qvel_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
       }
+      if (options_.action_std)
+        action_std_ = makeColumn("action_std", action_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
     } catch (const H5::Exception& e) {
       throw Error(path + ": cannot create dataset file (" + e.getDetailMsg() + ")");
     }
-    pending_ = emptyTransitions(static_cast<Eigen::Index>(chunk_rows_), {state_dim, action_dim, qpos_dim, qvel_dim});
+    pending_ = emptyTransitions(static_cast<Eigen::Index>(chunk_rows_),
+                                {state_dim, action_dim, qpos_dim, qvel_dim, options_.action_std});
   }
 
   void append(const Transitions& rows) {
@@ -223,7 +227,7 @@ class DatasetWriter::Impl {
       // HDF5 keeps a file open (and unflushed) while any of its datasets is: close them all first, so
       // the file is complete on disk before the rename shows it to readers.
       for (Column* column : {&observations_, &actions_, &rewards_, &terminals_, &timeouts_, &next_observations_,
-                             &action_mask_, &qpos_, &qvel_}) {
+                             &action_mask_, &qpos_, &qvel_, &action_std_}) {
         column->dataset.close();
       }
       file_.close();
@@ -263,6 +267,7 @@ class DatasetWriter::Impl {
     wrong("actions", rows.actionDim(), pending_.actionDim());
     wrong("infos/qpos", rows.qpos.cols(), pending_.qpos.cols());
     wrong("infos/qvel", rows.qvel.cols(), pending_.qvel.cols());
+    wrong("action_std", rows.action_std.cols(), pending_.action_std.cols());
   }
 
   void flushPending() {
@@ -289,6 +294,11 @@ class DatasetWriter::Impl {
       action_mask_.write(rows.action_mask.row(first).data(), at, n);
       if (rows.qpos.cols() > 0) qpos_.write(rows.qpos.row(first).data(), at, n);
       if (rows.qvel.cols() > 0) qvel_.write(rows.qvel.row(first).data(), at, n);
+      if (rows.action_std.cols() > 0) {
+        const MatrixF std = (rows.action_mask.middleRows(first, count).array() != 0)
+                                .select(0.0f, rows.action_std.middleRows(first, count));
+        action_std_.write(std.data(), at, n);
+      }
     } catch (const H5::Exception& e) {
       hdf5::abandon(file_);
       throw Error(path_ + ": cannot write rows (" + e.getDetailMsg() + ")");
@@ -300,7 +310,8 @@ class DatasetWriter::Impl {
   AtomicFile output_;
   DatasetWriteOptions options_;
   H5::H5File file_;
-  Column observations_, actions_, rewards_, terminals_, timeouts_, next_observations_, action_mask_, qpos_, qvel_;
+  Column observations_, actions_, rewards_, terminals_, timeouts_, next_observations_, action_mask_, qpos_, qvel_,
+      action_std_;
   hsize_t chunk_rows_ = 0;
   Transitions pending_;  ///< rows waiting to fill a chunk
   Eigen::Index pending_rows_ = 0;
@@ -322,6 +333,7 @@ void DatasetWriter::finish(const Metadata& metadata) { impl_->finish(metadata); 
 
 void writeDataset(const std::string& path, const Transitions& data, DatasetWriteOptions options) {
   options.keep_imputed_values = holdsImputedValues(data.metadata);
+  options.action_std = data.action_std.size() > 0;
   DatasetWriter writer(path, data.stateDim(), data.actionDim(), options, data.qpos.cols(), data.qvel.cols());
   writer.append(data);
   writer.finish(data.metadata);

@@ -41,11 +41,16 @@ void Transitions::validate(const std::string& source) const {
                 ", expected " + shapeText(n, actionDim()) + " like 'actions'");
   if (qpos.size() > 0) requireRows(source, "infos/qpos", qpos.rows(), n);
   if (qvel.size() > 0) requireRows(source, "infos/qvel", qvel.rows(), n);
+  if (action_std.size() > 0 && (action_std.rows() != n || action_std.cols() != actionDim()))
+    throw Error(source + ": 'action_std' has shape " + shapeText(action_std.rows(), action_std.cols()) +
+                ", expected " + shapeText(n, actionDim()) + " like 'actions'");
   if ((action_mask.array() > 1).any()) throw Error(source + ": 'action_mask' holds values other than 0 and 1");
   requireFinite(source, "observations", observations);
   requireFinite(source, "next_observations", next_observations);
   requireFinite(source, "actions", actions);
   if (!rewards.allFinite()) requireFinite(source, "rewards", MatrixF(rewards));
+  requireFinite(source, "action_std", action_std);
+  if ((action_std.array() < 0.0f).any()) throw Error(source + ": 'action_std' holds negative values");
 }
 
 Transitions emptyTransitions(Eigen::Index rows, const TransitionsShape& shape) {
@@ -59,6 +64,7 @@ Transitions emptyTransitions(Eigen::Index rows, const TransitionsShape& shape) {
   t.action_mask.resize(rows, shape.action_dim);
   t.qpos.resize(shape.qpos_dim > 0 ? rows : 0, shape.qpos_dim);
   t.qvel.resize(shape.qvel_dim > 0 ? rows : 0, shape.qvel_dim);
+  if (shape.action_std) t.action_std.resize(rows, shape.action_dim);
   return t;
 }
 
@@ -73,6 +79,7 @@ void copyTransitionRows(const Transitions& from, Eigen::Index begin, Eigen::Inde
   to.action_mask.middleRows(at, count) = from.action_mask.middleRows(begin, count);
   if (to.qpos.cols() > 0) to.qpos.middleRows(at, count) = from.qpos.middleRows(begin, count);
   if (to.qvel.cols() > 0) to.qvel.middleRows(at, count) = from.qvel.middleRows(begin, count);
+  if (to.action_std.cols() > 0) to.action_std.middleRows(at, count) = from.action_std.middleRows(begin, count);
 }
 
 }  // namespace corimp

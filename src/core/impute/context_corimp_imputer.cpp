@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <random>
 
 #include "corimp/data/error.h"
 #include "corimp/impute/complete_row_split.h"
 #include "corimp/impute/mask_checks.h"
+#include "masked_targets.h"
 #include "saved_settings.h"
 
 namespace corimp {
@@ -15,63 +15,32 @@ namespace {
 
 using Index = Eigen::Index;
 
-/// The missing sets of the incomplete rows with their frequencies: training masks are drawn from
-/// them, so the model learns exactly the drop-outs this data has.
-struct MaskSampler {
-  std::vector<std::vector<std::uint8_t>> patterns;
-  std::vector<double> cumulative;
+/// The smallest sigma an ensemble reports: where every member clamps to an action bound their spread is
+/// exactly 0, and a 0 would make the calibration scale (and the claimed certainty) unbounded.
+constexpr float kMinEnsembleStd = 1e-3f;
 
-  MaskSampler(const ActionMask& mask) {
-    std::map<std::vector<std::uint8_t>, long> counts;
-    for (Index i = 0; i < mask.rows(); ++i) {
-      if ((mask.row(i).array() != 0).all()) continue;
-      ++counts[std::vector<std::uint8_t>(mask.row(i).data(), mask.row(i).data() + mask.cols())];
-    }
-    double total = 0;
-    for (const auto& [pattern, count] : counts) {
-      patterns.push_back(pattern);
-      cumulative.push_back(total += static_cast<double>(count));
-    }
-    for (double& c : cumulative) c /= total;
-  }
-
-  const std::uint8_t* draw(std::mt19937_64& rng) const {
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-    const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), u);
-    return patterns[std::min<std::size_t>(it - cumulative.begin(), patterns.size() - 1)].data();
-  }
-};
-
-/// A batch of network inputs, targets and the mask each row was given.
+/// A batch of network inputs, targets (0 outside the loss mask) and the entries the loss covers.
 struct Batch {
   MatrixF input, target;
-  ActionMask mask;
+  ActionMask loss;
+
+  Batch(Index rows, Index width, Index actionDim)
+      : input(rows, width), target(rows, actionDim), loss(rows, actionDim) {}
 };
 
-/// Huber(delta) averaged over the entries the mask hid (the only ones the model must predict);
-/// writes dLoss/dPrediction (zero on the shown entries) into `gradient` when it is non-null.
-double maskedHuber(const Eigen::Ref<const MatrixF>& prediction, const Eigen::Ref<const MatrixF>& target,
-                   const Eigen::Ref<const ActionMask>& mask, float delta, Eigen::Ref<MatrixF>* gradient) {
-  double loss = 0;
-  long hidden = 0;
-  for (Index i = 0; i < prediction.rows(); ++i)
-    for (Index j = 0; j < prediction.cols(); ++j) hidden += mask(i, j) == 0;
-  const float scale = hidden > 0 ? 1.0f / static_cast<float>(hidden) : 0.0f;
-  for (Index i = 0; i < prediction.rows(); ++i)
-    for (Index j = 0; j < prediction.cols(); ++j) {
-      float g = 0.0f;
-      if (mask(i, j) == 0) {
-        const float d = prediction(i, j) - target(i, j);
-        const float a = std::abs(d);
-        loss += a <= delta ? 0.5 * d * d : delta * (a - 0.5 * delta);
-        g = (a <= delta ? d : (d > 0 ? delta : -delta)) * scale;
-      }
-      if (gradient) (*gradient)(i, j) = g;
-    }
-  return hidden > 0 ? loss / hidden : 0.0;
+}  // namespace
+
+const std::vector<std::string>& uncertaintyNames() {
+  static const std::vector<std::string> names = {"none", "gaussian", "ensemble"};
+  return names;
 }
 
-}  // namespace
+Uncertainty parseUncertainty(const std::string& name) {
+  const auto& names = uncertaintyNames();
+  const auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) throw Error("uncertainty '" + name + "': expected none, gaussian or ensemble");
+  return static_cast<Uncertainty>(it - names.begin());
+}
 
 ContextCorimpImputer::ContextCorimpImputer(const ContextCorimpConfig& config) : config_(config) {}
 
@@ -83,8 +52,16 @@ nn::Mlp ContextCorimpImputer::buildNetwork(std::uint64_t seed) const {
   return net;
 }
 
+nn::Mlp ContextCorimpImputer::buildVarianceNetwork(std::uint64_t seed) const {
+  nn::Mlp net(2 * actionDim_ + contextDim(), seed);
+  net.linear(config_.hidden).relu();
+  net.linear(config_.hidden).relu();
+  net.linear(actionDim_);  // log-variances, read through boundedLogVariance
+  return net;
+}
+
 void ContextCorimpImputer::requireFitted() const {
-  if (!network_) throw Error(name() + ": the imputer is not fitted (call fit or load first)");
+  if (networks_.empty()) throw Error(name() + ": the imputer is not fitted (call fit or load first)");
 }
 
 void ContextCorimpImputer::encodeRow(const float* action, const std::uint8_t* mask, const float* context,
@@ -98,6 +75,37 @@ void ContextCorimpImputer::encodeRow(const float* action, const std::uint8_t* ma
     input[2 * actionDim_ + k] = (context[k] - contextMean_[k]) / contextStd_[k];
 }
 
+void ContextCorimpImputer::predict(const Eigen::Ref<const MatrixF>& input, Eigen::Ref<MatrixF> mean,
+                                   Eigen::Ref<MatrixF>* std) const {
+  if (networks_.size() == 1) {
+    mean = networks_.front().forward(input, nn::Mode::Eval);
+  } else {  // an ensemble: the mean of the means and their spread (Welford's updates: no cancellation)
+    for (std::size_t k = 0; k < networks_.size(); ++k) {
+      const auto out = networks_[k].forward(input, nn::Mode::Eval);
+      if (k == 0) {
+        mean = out;
+        if (std) std->setZero();
+        continue;
+      }
+      const float weight = 1.0f / static_cast<float>(k + 1);
+      for (Index i = 0; i < input.rows(); ++i)
+        for (Index j = 0; j < actionDim_; ++j) {
+          const float delta = out(i, j) - mean(i, j);
+          mean(i, j) += weight * delta;
+          if (std) (*std)(i, j) += delta * (out(i, j) - mean(i, j));
+        }
+    }
+    if (std) *std = (*std / static_cast<float>(networks_.size())).cwiseSqrt().cwiseMax(kMinEnsembleStd);
+  }
+  if (!std) return;
+  if (variance_) {
+    const auto logVariance = variance_->forward(input, nn::Mode::Eval);
+    for (Index i = 0; i < input.rows(); ++i)
+      for (Index j = 0; j < actionDim_; ++j) (*std)(i, j) = std::exp(0.5f * boundedLogVariance(logVariance(i, j)));
+  }
+  *std *= static_cast<float>(report_.std_scale);
+}
+
 void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
                                  const FitProgress& progress) {
   requireMaskShape(name(), actions, mask);
@@ -105,11 +113,15 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     throw Error(name() + ": context has " + std::to_string(context.rows()) + " rows, actions have " +
                 std::to_string(actions.rows()));
   if (!context.allFinite()) throw Error(name() + ": context holds NaN or inf");
+  if (config_.uncertainty == Uncertainty::Ensemble && config_.ensemble_members < 2)
+    throw Error(name() + ": an ensemble needs at least 2 members, got " + std::to_string(config_.ensemble_members));
   actionDim_ = actions.cols();
   const MaskSampler sampler(mask);
-  if (sampler.patterns.empty()) throw Error(name() + ": no action entry is missing, so there is nothing to learn");
+  if (sampler.empty()) throw Error(name() + ": no action entry is missing, so there is nothing to learn");
   std::mt19937_64 rng(config_.seed);
-  const CompleteRowSplit split = splitCompleteRows(name(), mask, rng);
+  const CompleteRowSplit split =
+      config_.partial_rows ? splitObservedRows(name(), mask, rng) : splitCompleteRows(name(), mask, rng);
+  const TrainingMasks masks(sampler, config_.partial_rows, actionDim_);
 
   // Standardise the context on the training rows (velocities and positions differ in scale by 10x).
   const Index k = context.cols();
@@ -133,72 +145,153 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
   const Index width = 2 * actionDim_ + k;
   const float* no_context = nullptr;
   const auto contextOf = [&](Index i) { return k > 0 ? context.row(i).data() : no_context; };
+  // Row r of `b` from data row i with fresh masks; the target holds only the entries the loss covers,
+  // so a missing entry's stored value (whatever it is) is never read.
+  std::vector<std::uint8_t> inputMask(static_cast<std::size_t>(actionDim_));
+  const auto encodeTrainingRow = [&](Index i, Batch& b, Index r, bool heldOut) {
+    masks.draw(mask.row(i).data(), rng, inputMask.data(), b.loss.row(r).data(), heldOut);
+    for (Index j = 0; j < actionDim_; ++j) b.target(r, j) = b.loss(r, j) ? actions(i, j) : 0.0f;
+    encodeRow(actions.row(i).data(), inputMask.data(), contextOf(i), b.input.row(r).data());
+  };
   // Validation and test rows get one fixed draw of masks, so their losses compare across epochs.
   const auto fixedBatch = [&](const std::vector<Index>& rows) {
-    Batch b{MatrixF(rows.size(), width), MatrixF(rows.size(), actionDim_), ActionMask(rows.size(), actionDim_)};
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      const std::uint8_t* m = sampler.draw(rng);
-      std::copy(m, m + actionDim_, b.mask.row(r).data());
-      b.target.row(r) = actions.row(rows[r]);
-      encodeRow(actions.row(rows[r]).data(), m, contextOf(rows[r]), b.input.row(r).data());
-    }
+    Batch b(static_cast<Index>(rows.size()), width, actionDim_);
+    for (std::size_t r = 0; r < rows.size(); ++r) encodeTrainingRow(rows[r], b, static_cast<Index>(r), true);
     return b;
   };
   const Batch validation = fixedBatch(split.validation);
   const Batch test = fixedBatch(split.test);
 
-  nn::Mlp& net = network_.emplace(buildNetwork(rng()));
   nn::Mlp scratch = buildNetwork(0);
   const float delta = config_.training.huber_delta;
+  const bool uncertain = config_.uncertainty != Uncertainty::None;
   const Index batchRows = std::max(1, config_.training.batch);
-  Batch batch{MatrixF(batchRows, width), MatrixF(batchRows, actionDim_), ActionMask(batchRows, actionDim_)};
-  EarlyStoppingTask task;
-  task.train_rows = static_cast<Index>(split.train.size());
-  task.train_batch = [&](const Index* order, Index rows) {
-    for (Index r = 0; r < rows; ++r) {
-      const Index i = split.train[order[r]];
-      const std::uint8_t* m = sampler.draw(rng);  // a fresh mask every time a row is seen
-      std::copy(m, m + actionDim_, batch.mask.row(r).data());
-      batch.target.row(r) = actions.row(i);
-      encodeRow(actions.row(i).data(), m, contextOf(i), batch.input.row(r).data());
-    }
-    const auto prediction = net.forward(batch.input.topRows(rows), nn::Mode::Train);
-    Eigen::Ref<MatrixF> gradient = net.outputGradient();
-    return maskedHuber(prediction, batch.target.topRows(rows), batch.mask.topRows(rows), delta, &gradient);
-  };
-  task.validation_loss = [&] {
+  Batch batch(batchRows, width, actionDim_);
+  MatrixF mean(batchRows, actionDim_), sigma(batchRows, actionDim_);
+  // The validation Huber loss of networks_' mean: what early stopping watches.
+  const auto validationLoss = [&] {
     double loss = 0;
     for (Index start = 0; start < validation.input.rows(); start += batchRows) {
       const Index rows = std::min(batchRows, validation.input.rows() - start);
-      loss += rows * maskedHuber(net.forward(validation.input.middleRows(start, rows), nn::Mode::Eval),
-                                 validation.target.middleRows(start, rows), validation.mask.middleRows(start, rows),
-                                 delta, nullptr);
+      predict(validation.input.middleRows(start, rows), mean.topRows(rows), nullptr);
+      loss += rows * maskedHuber(mean.topRows(rows), validation.target.middleRows(start, rows),
+                                 validation.loss.middleRows(start, rows), delta, nullptr);
     }
     return loss / static_cast<double>(validation.input.rows());
   };
+
+  // Mean networks train one after another, each alone in networks_ (so early stopping watches its own).
+  report_ = ContextCorimpReport{};
+  variance_.reset();
   FitReport& common = report_;  // the part every learned imputer reports
-  common = trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
+  std::vector<nn::Mlp> trained;
+  for (int member = 0; member < members() && !report_.stop_requested; ++member) {
+    networks_.clear();
+    nn::Mlp& net = networks_.emplace_back(buildNetwork(rng()));
+    EarlyStoppingTask task;
+    task.train_rows = static_cast<Index>(split.train.size());
+    task.train_batch = [&](const Index* order, Index rows) {
+      for (Index r = 0; r < rows; ++r) encodeTrainingRow(split.train[order[r]], batch, r, false);  // fresh masks
+      const auto prediction = net.forward(batch.input.topRows(rows), nn::Mode::Train);
+      Eigen::Ref<MatrixF> gradient = net.outputGradient();
+      return maskedHuber(prediction, batch.target.topRows(rows), batch.loss.topRows(rows), delta, &gradient);
+    };
+    task.validation_loss = validationLoss;
+    const FitReport fit = trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
+    trained.push_back(std::move(net));
+    if (member == 0) {
+      common = fit;
+    } else {
+      report_.epochs += fit.epochs;
+      report_.train_seconds += fit.train_seconds;
+      report_.stop_requested = fit.stop_requested;  // the members trained so far are the ensemble
+    }
+  }
+  networks_ = std::move(trained);
+
+  if (config_.uncertainty == Uncertainty::Gaussian && !report_.stop_requested) {
+    // The variance network learns the size of the (fixed) mean network's errors on fresh masks.
+    nn::Mlp& net = variance_.emplace(buildVarianceNetwork(rng()));
+    nn::Mlp varianceScratch = buildVarianceNetwork(0);
+    MatrixF residual(batchRows, actionDim_);
+    const auto residualOf = [&](const Eigen::Ref<const MatrixF>& input, const Eigen::Ref<const MatrixF>& target,
+                                Index rows) {
+      residual.topRows(rows) = target - networks_.front().forward(input, nn::Mode::Eval);
+      return residual.topRows(rows);
+    };
+    EarlyStoppingTask task;
+    task.train_rows = static_cast<Index>(split.train.size());
+    task.train_batch = [&](const Index* order, Index rows) {
+      for (Index r = 0; r < rows; ++r) encodeTrainingRow(split.train[order[r]], batch, r, false);
+      const auto r = residualOf(batch.input.topRows(rows), batch.target.topRows(rows), rows);
+      const auto logVariance = net.forward(batch.input.topRows(rows), nn::Mode::Train);
+      Eigen::Ref<MatrixF> gradient = net.outputGradient();
+      return varianceNll(logVariance, r, batch.loss.topRows(rows), &gradient);
+    };
+    task.validation_loss = [&] {
+      double loss = 0;
+      for (Index start = 0; start < validation.input.rows(); start += batchRows) {
+        const Index rows = std::min(batchRows, validation.input.rows() - start);
+        const auto input = validation.input.middleRows(start, rows);
+        const auto r = residualOf(input, validation.target.middleRows(start, rows), rows);
+        loss += rows * varianceNll(net.forward(input, nn::Mode::Eval), r, validation.loss.middleRows(start, rows),
+                                   nullptr);
+      }
+      return loss / static_cast<double>(validation.input.rows());
+    };
+    const FitReport fit = trainWithEarlyStopping(name() + " variance", config_.training, task, net, varianceScratch,
+                                                 rng, progress);
+    report_.variance_epochs = fit.epochs;
+    report_.variance_validation_nll = fit.best_validation_loss;
+    report_.train_seconds += fit.train_seconds;
+    report_.stop_requested = fit.stop_requested;
+  }
+  if (networks_.size() > 1) {
+    report_.best_validation_loss = validationLoss();
+    report_.rows_per_second =
+        report_.train_seconds > 0.0 ? static_cast<double>(report_.epochs) * split.train.size() / report_.train_seconds : 0.0;
+  }
   report_.validation_rows = static_cast<Index>(split.validation.size());
   report_.test_rows = static_cast<Index>(split.test.size());
-  report_.mask_patterns = static_cast<int>(sampler.patterns.size());
+  report_.mask_patterns = sampler.size();
 
-  double squared = 0;
-  long hidden = 0;
-  for (Index start = 0; start < test.input.rows(); start += batchRows) {
-    const Index rows = std::min(batchRows, test.input.rows() - start);
-    const auto prediction = net.forward(test.input.middleRows(start, rows), nn::Mode::Eval);
-    for (Index r = 0; r < rows; ++r)
-      for (Index j = 0; j < actionDim_; ++j)
-        if (test.mask(start + r, j) == 0) {
-          const double d = prediction(r, j) - test.target(start + r, j);
-          squared += d * d;
-          ++hidden;
-        }
+  // Calibrate sigma on the validation split: the scale that gives its standardised residuals unit variance.
+  const auto visitHidden = [&](const Batch& b, auto&& visit) {
+    for (Index start = 0; start < b.input.rows(); start += batchRows) {
+      const Index rows = std::min(batchRows, b.input.rows() - start);
+      Eigen::Ref<MatrixF> sigmaRows = sigma.topRows(rows);
+      predict(b.input.middleRows(start, rows), mean.topRows(rows), uncertain ? &sigmaRows : nullptr);
+      for (Index r = 0; r < rows; ++r)
+        for (Index j = 0; j < actionDim_; ++j)
+          if (b.loss(start + r, j)) visit(mean(r, j) - b.target(start + r, j), uncertain ? sigma(r, j) : 0.0f);
+    }
+  };
+  if (uncertain) {
+    double standardised = 0;
+    long count = 0;
+    visitHidden(validation, [&](double residual, double s) {
+      standardised += residual * residual / std::max(s * s, 1e-12);
+      ++count;
+    });
+    report_.std_scale = count > 0 ? std::sqrt(standardised / count) : 1.0;
   }
+  double squared = 0;
+  long hidden = 0, within1 = 0, within2 = 0;
+  visitHidden(test, [&](double residual, double s) {
+    squared += residual * residual;
+    ++hidden;
+    within1 += std::abs(residual) <= s;
+    within2 += std::abs(residual) <= 2 * s;
+  });
   report_.test_rmse = hidden > 0 ? std::sqrt(squared / hidden) : 0.0;
+  if (uncertain && hidden > 0) {
+    report_.test_within_1std = static_cast<double>(within1) / hidden;
+    report_.test_within_2std = static_cast<double>(within2) / hidden;
+  }
 }
 
-MatrixF ContextCorimpImputer::impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const {
+MatrixF ContextCorimpImputer::fill(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+                                   MatrixF* std) const {
   requireFitted();
   requireMaskShape(name(), actions, mask);
   requireActionDim(name(), actions, actionDim_);
@@ -209,8 +302,9 @@ MatrixF ContextCorimpImputer::impute(const MatrixF& actions, const ActionMask& m
   for (Index i = 0; i < actions.rows(); ++i)
     if (!(mask.row(i).array() != 0).all()) incomplete.push_back(i);
   MatrixF out = actions;
+  if (std) *std = MatrixF::Zero(actions.rows(), actions.cols());
   const Index batchRows = std::max(1, config_.training.batch);
-  MatrixF input(batchRows, 2 * actionDim_ + contextDim());
+  MatrixF input(batchRows, 2 * actionDim_ + contextDim()), mean(batchRows, actionDim_), sigma(batchRows, actionDim_);
   for (std::size_t start = 0; start < incomplete.size(); start += batchRows) {
     const Index rows = std::min<Index>(batchRows, static_cast<Index>(incomplete.size() - start));
     for (Index r = 0; r < rows; ++r) {
@@ -218,33 +312,72 @@ MatrixF ContextCorimpImputer::impute(const MatrixF& actions, const ActionMask& m
       encodeRow(actions.row(i).data(), mask.row(i).data(), contextDim() > 0 ? context.row(i).data() : nullptr,
                 input.row(r).data());
     }
-    const auto prediction = network_->forward(input.topRows(rows), nn::Mode::Eval);
+    Eigen::Ref<MatrixF> sigmaRows = sigma.topRows(rows);
+    predict(input.topRows(rows), mean.topRows(rows), std ? &sigmaRows : nullptr);
     for (Index r = 0; r < rows; ++r) {
       const Index i = incomplete[start + r];
       for (Index j = 0; j < actionDim_; ++j)
-        if (mask(i, j) == 0) out(i, j) = prediction(r, j);
+        if (mask(i, j) == 0) {
+          out(i, j) = mean(r, j);
+          if (std) (*std)(i, j) = sigma(r, j);
+        }
     }
   }
   return out;
 }
 
-void ContextCorimpImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
-                                     const Eigen::Ref<const RowVectorF>& context) const {
+MatrixF ContextCorimpImputer::impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const {
+  return fill(actions, mask, context, nullptr);
+}
+
+MatrixF ContextCorimpImputer::imputeWithStd(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+                                            MatrixF& std) const {
+  if (!givesStd()) return Imputer::imputeWithStd(actions, mask, context, std);  // its error
+  return fill(actions, mask, context, &std);
+}
+
+void ContextCorimpImputer::fillRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                                   const Eigen::Ref<const RowVectorF>& context, Eigen::Ref<RowVectorF>* std) const {
   requireFitted();
-  if (row.size() != actionDim_ || observed.size() != actionDim_ || context.size() != contextDim())
+  if (row.size() != actionDim_ || observed.size() != actionDim_ || context.size() != contextDim() ||
+      (std && (*std).size() != actionDim_))
     throw Error(name() + ": a row of " + std::to_string(row.size()) + " actions and " +
                 std::to_string(context.size()) + " context values, the model takes " + std::to_string(actionDim_) +
                 " and " + std::to_string(contextDim()));
-  rowInput_.resize(1, 2 * actionDim_ + contextDim());  // no-op after the first call
+  // no-ops after the first call
+  rowInput_.resize(1, 2 * actionDim_ + contextDim());
+  rowMean_.resize(1, actionDim_);
+  rowStd_.resize(1, actionDim_);
   encodeRow(row.data(), observed.data(), context.data(), rowInput_.data());
-  const auto prediction = network_->forward(rowInput_, nn::Mode::Eval);
-  for (Index j = 0; j < actionDim_; ++j)
-    if (!observed[j]) row[j] = prediction(0, j);
+  Eigen::Ref<MatrixF> sigma = rowStd_;
+  predict(rowInput_, rowMean_, std ? &sigma : nullptr);
+  for (Index j = 0; j < actionDim_; ++j) {
+    if (!observed[j]) row[j] = rowMean_(0, j);
+    if (std) (*std)[j] = observed[j] ? 0.0f : rowStd_(0, j);
+  }
+}
+
+void ContextCorimpImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                                     const Eigen::Ref<const RowVectorF>& context) const {
+  fillRow(row, observed, context, nullptr);
+}
+
+void ContextCorimpImputer::imputeRowWithStd(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                                            const Eigen::Ref<const RowVectorF>& context,
+                                            Eigen::Ref<RowVectorF> std) const {
+  if (!givesStd()) return Imputer::imputeRowWithStd(row, observed, context, std);  // its error
+  fillRow(row, observed, context, &std);
 }
 
 std::optional<FitReport> ContextCorimpImputer::fitReport() const {
   FitReport report = report_;
   report.details = {{"mask_patterns", report_.mask_patterns}, {"context_columns", static_cast<double>(contextDim())}};
+  if (givesStd())
+    report.details.insert(report.details.end(), {{"members", static_cast<double>(networks_.size())},
+                                                 {"variance_epochs", static_cast<double>(report_.variance_epochs)},
+                                                 {"std_scale", report_.std_scale},
+                                                 {"test_within_1std", report_.test_within_1std},
+                                                 {"test_within_2std", report_.test_within_2std}});
   return report;
 }
 
@@ -268,19 +401,39 @@ void ContextCorimpImputer::forEachSavedSetting(Self& self, Visit&& visit) {
   visit("mask_patterns", report.mask_patterns);
 }
 
+namespace {
+
+/// "member<k>/" for the k-th network of an ensemble; the first one's arrays carry no prefix, so a
+/// single network's file reads as before ensembles existed.
+std::string memberPrefix(std::size_t k) { return k == 0 ? "" : "member" + std::to_string(k) + "/"; }
+
+}  // namespace
+
 ModelState ContextCorimpImputer::save() const {
   requireFitted();
   ModelState state;
-  network_->saveParameters(state);
+  for (std::size_t m = 0; m < networks_.size(); ++m) networks_[m].saveParameters(state, memberPrefix(m));
+  if (variance_) variance_->saveParameters(state, "variance/");
   if (contextDim() > 0) {
     state.arrays["context_mean"] = contextMean_;
     state.arrays["context_std"] = contextStd_;
   }
   state.attributes["method"] = name();
-  state.attributes["architecture"] = network_->describe();
+  state.attributes["architecture"] = networks_.front().describe();
   state.setNumber("action_dim", static_cast<double>(actionDim_));
   state.setNumber("context_dim", static_cast<double>(contextDim()));
   forEachSavedSetting(*this, [&state](const char* key, const auto& field) { saveSetting(state, key, field); });
+  // Written only with uncertainty, so the files of mean-only models stay as they were.
+  if (givesStd()) {
+    state.attributes["uncertainty"] = uncertaintyNames()[static_cast<std::size_t>(config_.uncertainty)];
+    saveSetting(state, "members", static_cast<int>(networks_.size()));
+    saveSetting(state, "std_scale", report_.std_scale);
+    saveSetting(state, "test_within_1std", report_.test_within_1std);
+    saveSetting(state, "test_within_2std", report_.test_within_2std);
+    saveSetting(state, "variance_epochs", report_.variance_epochs);
+    saveSetting(state, "variance_validation_nll", report_.variance_validation_nll);
+  }
+  if (config_.partial_rows) saveSetting(state, "partial_rows", true);
   return state;
 }
 
@@ -296,9 +449,41 @@ void ContextCorimpImputer::load(const ModelState& state) {
     throw Error(name() + ": model context_mean / context_std do not have context_dim columns");
   report_ = ContextCorimpReport{};
   forEachSavedSetting(*this, [&](const char* key, auto& field) { loadSetting(state, key, field, name()); });
-  nn::Mlp net = buildNetwork(0);
-  net.loadParameters(state);
-  network_.emplace(std::move(net));
+  const auto uncertainty = state.attributes.find("uncertainty");
+  config_.uncertainty = Uncertainty::None;
+  int members = 1;
+  if (uncertainty != state.attributes.end()) {
+    try {
+      config_.uncertainty = parseUncertainty(uncertainty->second);
+    } catch (const Error& e) {
+      throw Error(name() + ": model attribute " + e.what());
+    }
+    loadSetting(state, "members", members, name());
+    loadSetting(state, "std_scale", report_.std_scale, name());
+    loadSetting(state, "test_within_1std", report_.test_within_1std, name());
+    loadSetting(state, "test_within_2std", report_.test_within_2std, name());
+    loadSetting(state, "variance_epochs", report_.variance_epochs, name());
+    loadSetting(state, "variance_validation_nll", report_.variance_validation_nll, name());
+    if (members < 1 || members > 64 || (config_.uncertainty != Uncertainty::Ensemble && members != 1))
+      throw Error(name() + ": model has " + std::to_string(members) + " members for uncertainty '" +
+                  uncertainty->second + "'");
+    if (!std::isfinite(report_.std_scale) || report_.std_scale <= 0.0)
+      throw Error(name() + ": model std_scale is not a positive number");
+    config_.ensemble_members = members;
+  }
+  config_.partial_rows = state.attributes.count("partial_rows") > 0;
+  std::vector<nn::Mlp> networks;
+  for (int m = 0; m < members; ++m) {
+    networks.push_back(buildNetwork(0));
+    networks.back().loadParameters(state, memberPrefix(static_cast<std::size_t>(m)));
+  }
+  std::optional<nn::Mlp> variance;
+  if (config_.uncertainty == Uncertainty::Gaussian) {
+    variance.emplace(buildVarianceNetwork(0));
+    variance->loadParameters(state, "variance/");
+  }
+  networks_ = std::move(networks);
+  variance_ = std::move(variance);
 }
 
 }  // namespace corimp

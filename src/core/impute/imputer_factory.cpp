@@ -38,6 +38,9 @@ ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings) {
   config.action_high = settings.action_high;
   config.hidden = settings.context_hidden;
   config.training = earlyStopping(settings, settings.context_lr);
+  config.uncertainty = parseUncertainty(settings.uncertainty);
+  config.ensemble_members = settings.ensemble_members;
+  config.partial_rows = settings.partial_rows;
   return config;
 }
 

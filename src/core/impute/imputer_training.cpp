@@ -25,7 +25,12 @@ Metadata imputerProvenance(const std::string& source, const std::string& kind) {
 Transitions repairedDataset(const Transitions& data, const Imputer& imputer, const MatrixF& context,
                             const std::string& source) {
   Transitions repaired = data;
-  repaired.actions = imputer.impute(data.actions, data.action_mask, context);
+  // A new repair's sigma replaces an earlier one's; without uncertainty, none describes the new values.
+  repaired.action_std.resize(0, 0);
+  if (imputer.givesStd())
+    repaired.actions = imputer.imputeWithStd(data.actions, data.action_mask, context, repaired.action_std);
+  else
+    repaired.actions = imputer.impute(data.actions, data.action_mask, context);
   repaired.metadata["imputed_by"] = imputer.name();
   repaired.metadata["imputed_from"] = source;
   return repaired;
