@@ -121,7 +121,28 @@ def main():
         reported = json.load(r)["results"][0]["rmse"]
     assert abs(reported - rmse) < 1e-6, f"rmse {reported} vs numpy {rmse}"
 
-    # 4. Distance correlation of complete rows against the O(n^2) definition.
+    # 4. corimp_ctx with sigma: action_std is float32 (N, A), 0 where observed, positive where filled,
+    #    its calibration line agrees with numpy, and corrupt_dataset rewriting the file keeps it.
+    sigma_file = os.path.join(args.work, "sigma.hdf5")
+    sigma_json = os.path.join(args.work, "sigma.json")
+    run(args, "impute_dataset", corrupt, sigma_file, "--method", "corimp_ctx", "--uncertainty", "gaussian",
+        "--max-epochs", "3", "--truth", source, "--json", sigma_json, "--quiet")
+    with h5py.File(sigma_file, "r") as f:
+        std = f["action_std"][()]
+        mask = f["action_mask"][()].astype(bool)
+        filled = f["actions"][()]
+        assert std.dtype == np.float32 and std.shape == mask.shape, (std.dtype, std.shape)
+        assert np.all(std[mask] == 0.0) and np.all(std[~mask] > 0.0), "sigma: 0 where observed, > 0 where filled"
+        within = np.mean(np.abs(filled[~mask].astype(np.float64) - truth[~mask]) <= std[~mask])
+    with open(sigma_json) as r:
+        calibration = json.load(r)["results"][0]["calibration"]
+    assert abs(calibration["within_1std"] - within) < 1e-9, (calibration, within)
+    rewritten = os.path.join(args.work, "sigma-rewritten.hdf5")
+    run(args, "corrupt_dataset", sigma_file, rewritten, "--dim-list", "0", "--rate", "0", "--seed", "1")
+    with h5py.File(rewritten, "r") as f:
+        assert np.array_equal(f["action_std"][()], std), "corrupt_dataset keeps action_std"
+
+    # 5. Distance correlation of complete rows against the O(n^2) definition.
     dcor_json = os.path.join(args.work, "dcor.json")
     run(args, "dcor_matrix", corrupt, "--max-rows", "800", "--json", dcor_json)
     with open(dcor_json) as d, h5py.File(corrupt, "r") as c:

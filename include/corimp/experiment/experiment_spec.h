@@ -49,6 +49,8 @@ struct ImputerSettings {
   int knn_neighbors = 5;
   int mice_rounds = 10;
   std::string context = "transition";
+  std::string uncertainty = "gaussian";  ///< corimp_ctx's sigma: none, gaussian or ensemble
+  bool partial_rows = false;             ///< corimp_ctx trains on partial rows too
 };
 
 /// Settings of the agents (train_agent's flags).

@@ -46,8 +46,8 @@ struct ContextCorimpConfig {
 /// \brief How a ContextCorimpImputer fit went (losses and RMSE over the entries the masks hid).
 struct ContextCorimpReport : FitReport {
   int mask_patterns = 0;  ///< distinct missing sets seen in the data, sampled in training
-  /// With uncertainty: the factor the variance heads' sigma is multiplied by, the one that makes the
-  /// validation split's standardised residuals have unit variance (the maximum-likelihood scale).
+  /// With uncertainty: the factor sigma is multiplied by, the one that brings the validation split's
+  /// shares within 1 and 2 sigma nearest to a Gaussian's 68.3% and 95.4%.
   double std_scale = 1.0;
   /// With uncertainty: the share of the test split's hidden entries within 1 and 2 sigma of the mean
   /// (68% and 95% for a calibrated Gaussian).
@@ -66,7 +66,7 @@ struct ContextCorimpReport : FitReport {
 /// Gaussian uncertainty trains the mean network exactly as without, then a variance network of the same
 /// shape on its residuals (the mean held fixed: trained together, the likelihood pulls the mean towards
 /// the easy rows, and on halfcheetah the RMSE doubled). Either kind of sigma is then rescaled once on the
-/// validation split (ContextCorimpReport::std_scale). With partial_rows every row with an observed entry
+/// validation split (ContextCorimpReport::std_scale) to a Gaussian's coverage. With partial_rows every row with an observed entry
 /// trains.
 class ContextCorimpImputer : public Imputer {
  public:

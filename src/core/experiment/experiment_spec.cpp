@@ -8,6 +8,7 @@
 #include "corimp/data/error.h"
 #include "corimp/data/text.h"
 #include "corimp/data/yaml_reader.h"
+#include "corimp/impute/context_corimp_imputer.h"
 
 namespace corimp::experiment {
 namespace {
@@ -167,7 +168,12 @@ ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::stri
   readPositive(imputer, "knn_neighbors", spec.imputer.knn_neighbors);
   readPositive(imputer, "mice_rounds", spec.imputer.mice_rounds);
   imputer.read("context", spec.imputer.context);
+  imputer.read("uncertainty", spec.imputer.uncertainty);
+  imputer.read("partial_rows", spec.imputer.partial_rows);
   imputer.rejectUnknownKeys();
+  if (!contains(uncertaintyNames(), spec.imputer.uncertainty))
+    throw imputer.error("uncertainty", "is '" + spec.imputer.uncertainty + "', expected " +
+                                           joined(uncertaintyNames(), ", "));
   if (!contains(kContexts, spec.imputer.context))
     throw imputer.error("context", "is '" + spec.imputer.context + "', expected " + joined(kContexts, ", "));
 

@@ -137,6 +137,10 @@ class PlanBuilder {
                  "--quiet", "--max-epochs", std::to_string(fit.max_epochs), "--patience", std::to_string(fit.patience),
                  "--hidden", std::to_string(fit.hidden), "--knn-neighbors", std::to_string(fit.knn_neighbors),
                  "--mice-rounds", std::to_string(fit.mice_rounds), "--context", fit.context};
+    if (cell.method == "corimp_ctx") {  // the flags only corimp_ctx takes
+      step.argv.insert(step.argv.end(), {"--uncertainty", fit.uncertainty});
+      if (fit.partial_rows) step.argv.push_back("--partial-rows");
+    }
     step.outputs = {cell.imputed_file, cell.impute_json};
     step.deps = {"corrupt-" + corruptionName(cell)};
     step.priority = cell.agent.empty() ? 1 : 2;  // repairs that trainings wait for first

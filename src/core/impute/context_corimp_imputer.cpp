@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "corimp/data/error.h"
@@ -18,6 +19,30 @@ using Index = Eigen::Index;
 /// The smallest sigma an ensemble reports: where every member clamps to an action bound their spread is
 /// exactly 0, and a 0 would make the calibration scale (and the claimed certainty) unbounded.
 constexpr float kMinEnsembleStd = 1e-3f;
+
+/// The factor c for sigma that brings the shares of `standardised` (|residual| / sigma) within c and 2c
+/// nearest to a Gaussian's 68.3% and 95.4% (least squares over a log grid from 0.05 to 20). The errors of
+/// a learned imputer are heavier-tailed than a Gaussian: the maximum-likelihood scale (unit variance)
+/// then puts 80%+ of them within 1 sigma, so coverage is what the scale is fitted to.
+double coverageMatchingScale(std::vector<double> standardised) {
+  if (standardised.empty()) return 1.0;
+  std::sort(standardised.begin(), standardised.end());
+  const double n = static_cast<double>(standardised.size());
+  const auto within = [&](double bound) {
+    return static_cast<double>(std::upper_bound(standardised.begin(), standardised.end(), bound) -
+                               standardised.begin()) / n;
+  };
+  double best = 1.0, bestError = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 400; ++k) {
+    const double c = 0.05 * std::pow(400.0, k / 400.0);
+    const double e1 = within(c) - 0.6827, e2 = within(2 * c) - 0.9545;
+    if (e1 * e1 + e2 * e2 < bestError) {
+      bestError = e1 * e1 + e2 * e2;
+      best = c;
+    }
+  }
+  return best;
+}
 
 /// A batch of network inputs, targets (0 outside the loss mask) and the entries the loss covers.
 struct Batch {
@@ -267,13 +292,11 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     }
   };
   if (uncertain) {
-    double standardised = 0;
-    long count = 0;
+    std::vector<double> standardised;  // |residual| / sigma
     visitHidden(validation, [&](double residual, double s) {
-      standardised += residual * residual / std::max(s * s, 1e-12);
-      ++count;
+      standardised.push_back(std::abs(residual) / std::max(s, 1e-12));
     });
-    report_.std_scale = count > 0 ? std::sqrt(standardised / count) : 1.0;
+    report_.std_scale = coverageMatchingScale(std::move(standardised));
   }
   double squared = 0;
   long hidden = 0, within1 = 0, within2 = 0;
