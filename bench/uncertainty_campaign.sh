@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Issue 16's measurements: corimp_ctx with and without sigma and partial rows against the paper's CORIMP,
 # on the same corrupted files: 3 envs x {medium, medium-expert} (50k rows), 2 dims dropped (block) at
-# rates 0.5 and 0.9, plus entry-wise drop-outs of every dim at rate 0.3 (where few rows are complete).
+# rates 0.5 and 0.9, plus on medium entry-wise drop-outs of every dim at rate 0.3 (where few rows are
+# complete, and CORIMP, which needs dims that never drop, does not apply).
 #   bench/uncertainty_campaign.sh [OUT] [LANES]       (BUILD_DIR as for scripts/build.sh)
 #   then: /usr/bin/python3 bench/uncertainty_table.py OUT
 # Re-running skips every output that exists. CORIMP is capped at 100 epochs (the paper stops on a
@@ -21,7 +22,9 @@ chain() {
   local size=50000
   [ "$quality" = medium-expert ] && size=25000
   [ -f "$data" ] || "$bin/make_dataset" "$data" --env "$env" --quality "$quality" --size $size --seed 0 --quiet >/dev/null
-  for case in "block 2 0.5" "block 2 0.9" "entry all 0.3"; do
+  local cases=("block 2 0.5" "block 2 0.9")
+  [ "$quality" = medium ] && cases+=("entry all 0.3")
+  for case in "${cases[@]}"; do
     set -- $case
     local pattern=$1 dims=$2 rate=$3 name="$env-$quality-$1-$2-$3"
     local corrupted="$out/corrupted/$name.hdf5"
@@ -29,9 +32,11 @@ chain() {
     [ "$dims" = all ] && dimflags=(--dims "$(/usr/bin/python3 -c "import h5py; print(h5py.File('$data')['actions'].shape[1])")")
     [ -f "$corrupted" ] || "$bin/corrupt_dataset" "$data" "$corrupted" "${dimflags[@]}" --rate "$rate" --pattern "$pattern" --seed 0 >/dev/null
     fit "$name" "$corrupted" "$data" corimp --method corimp --max-epochs 100
-    fit "$name" "$corrupted" "$data" ctx --method corimp_ctx
+    # corimp_ctx without sigma has the same mean bit for bit (its variance network trains after it):
+    # ctx_sigma's RMSE is its RMSE too
     fit "$name" "$corrupted" "$data" ctx_sigma --method corimp_ctx --uncertainty gaussian
-    fit "$name" "$corrupted" "$data" ctx_sigma_partial --method corimp_ctx --uncertainty gaussian --partial-rows
+    [ "$quality" = medium ] &&  # partial rows on the medium datasets only, for time
+      fit "$name" "$corrupted" "$data" ctx_sigma_partial --method corimp_ctx --uncertainty gaussian --partial-rows
   done
 }
 

@@ -37,6 +37,8 @@ def main():
     print("|---|---|---|---|---|---|---|---|")
     for case, variants in rows.items():
         rmse = {v: variants[v]["rmse"] for v in VARIANTS if v in variants}
+        if "ctx" not in rmse and "ctx_sigma" in rmse:
+            rmse["ctx"] = rmse["ctx_sigma"]  # the same mean network, bit for bit
         ours = [rmse[v] for v in ("ctx_sigma", "ctx_sigma_partial") if v in rmse]
         ratio = min(ours) / rmse["corimp"] if ours and "corimp" in rmse else float("nan")
         calibration = [variants[v].get("calibration") for v in ("ctx_sigma", "ctx_sigma_partial") if v in variants]

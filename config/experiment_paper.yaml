@@ -26,7 +26,7 @@ imputer:
   mice_rounds: 10      # MICE's rounds (scikit-learn's max_iter, the paper's). Defaults to 10.
   context: transition  # what corimp_ctx sees besides the actions: transition, state or none. Defaults to transition.
   uncertainty: gaussian  # corimp_ctx's sigma per filled entry (action_std): none, gaussian or ensemble. Defaults to gaussian.
-  partial_rows: false  # corimp_ctx also trains on the observed entries of incomplete rows. Defaults to false.
+  partial_rows: true   # corimp_ctx also trains on the observed entries of incomplete rows. Defaults to true.
 
 # train_agent's settings for every agent (hyper-parameters are train_agent's defaults: TD3+BC's and IQL's
 # published ones).

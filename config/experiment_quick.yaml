@@ -36,6 +36,8 @@ imputer:
   knn_neighbors: 5
   mice_rounds: 10
   context: transition
+  uncertainty: gaussian   # corimp_ctx (ours) with sigma and partial rows; CORIMP stays the paper's
+  partial_rows: true
 
 agent:
   steps: 15000

@@ -50,7 +50,7 @@ struct ImputerSettings {
   int mice_rounds = 10;
   std::string context = "transition";
   std::string uncertainty = "gaussian";  ///< corimp_ctx's sigma: none, gaussian or ensemble
-  bool partial_rows = false;             ///< corimp_ctx trains on partial rows too
+  bool partial_rows = true;              ///< corimp_ctx trains on partial rows too
 };
 
 /// Settings of the agents (train_agent's flags).
