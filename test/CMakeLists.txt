@@ -98,6 +98,7 @@ set_tests_properties(check_rl_torch _ctest_corimp_gtest_test_offline_rl check_of
                      PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;OPENBLAS_NUM_THREADS=1")
 
 # ---- ros live ----
+corimp_gtest(test_param_reader corimp_ros)  # a param tree in memory read as the server's: no master needed
 find_package(rostest REQUIRED)
 # Node tests under rostest (it starts its own master); Debian's catkin adds no gtest_main, so each has a main().
 add_rostest_gtest(test_imputer_node ros/imputer_node.test ros/test_imputer_node.cpp)
@@ -215,7 +216,7 @@ set_tests_properties(_ctest_corimp_rostest_experiment_node__work_${_corimp_exper
                      PROPERTIES FIXTURES_REQUIRED experiment_launch_scratch)
 
 # ---- fuzzing: every parser fed real files and their mutations (the long campaign: bench/fuzz_all.sh) ----
-add_executable(fuzz_parsers fuzz/fuzz_parsers.cpp fuzz/fuzz_targets.cpp)
+add_executable(fuzz_parsers fuzz/fuzz_parsers.cpp fuzz/fuzz_targets.cpp fuzz/ros_params_target.cpp fuzz/rosparam_yaml.cpp)
 target_link_libraries(fuzz_parsers PRIVATE corimp_ros corimp_sim CLI11::CLI11)
 set_target_properties(fuzz_parsers PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 corimp_pytest(check_fuzz_corpus)

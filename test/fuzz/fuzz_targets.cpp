@@ -20,6 +20,7 @@
 #include "corimp/stream/converter_config.h"
 #include "corimp/ros/bag_converter.h"
 #include "corimp/sim/make_env.h"
+#include "ros_params_target.h"
 
 namespace corimp::fuzz {
 namespace {
@@ -205,6 +206,7 @@ const std::vector<FuzzTarget>& fuzzTargets() {
       {"converter_yaml", ".yaml", converterConfigTarget},
       {"bag", ".bag", bagTarget},
       {"checkpoint", ".h5", checkpointTarget},
+      {"ros_params", ".yaml", rosParamsTarget},
   };
   return targets;
 }

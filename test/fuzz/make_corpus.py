@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Writes the fuzz corpus: real files of every kind the parsers read, made by our own tools (datasets,
 imputer models, policies), by h5py (a D4RL-style file without our mask), by python rosbag (bags) and
-taken from config/ (YAML). Usage: make_corpus.py --bin BUILD/bin --out DIR  ->  DIR/<target>/..."""
+taken from config/ (YAML; the node params also with what the launch files add to them).
+Usage: make_corpus.py --bin BUILD/bin --out DIR  ->  DIR/<target>/..."""
 import argparse
+import json
 import os
 import shutil
 import subprocess
@@ -87,17 +89,57 @@ def yaml_files(out):
             shutil.copy(os.path.join(ROOT, "config", name), os.path.join(out, "converter_yaml", name))
 
 
+# What the launch files set besides each node config: the params a config leaves to its launch file, so that
+# the corpus holds params every node accepts (section None: the whole file is the node's).
+LAUNCH_PARAMS = {
+    "imputer.yaml": [(None, {"model_file": "/tmp/corimp-fuzz/corimp.h5"})],
+    "train.yaml": [("imputer_training", {"data": "/tmp/corimp-fuzz/gappy.hdf5", "method": "corimp",
+                                         "model_file": "/tmp/corimp-fuzz/corimp.h5",
+                                         "repaired_file": "/tmp/corimp-fuzz/repaired-corimp.hdf5"}),
+                   ("agent_training", {"algo": "td3bc", "env": "hopper", "data": "/tmp/corimp-fuzz/repaired.hdf5",
+                                       "out_dir": "/tmp/corimp-fuzz/td3bc"})],
+    "experiment_node.yaml": [(None, {"config": os.path.join(ROOT, "config", "experiment_smoke.yaml"),
+                                     "out_dir": "/tmp/corimp-fuzz/experiment"})],
+}
+
+
+def with_launch_params(text, additions):
+    """`text` with each section's params added (JSON strings are YAML scalars), as <param> tags add them."""
+    lines = text.splitlines()
+    for section, params in additions:
+        added = [f"{key}: {json.dumps(value)}" for key, value in params.items()]
+        if section is None:
+            lines += added
+        else:
+            at = lines.index(section + ":") + 1
+            lines[at:at] = ["  " + line for line in added]
+    return "\n".join(lines) + "\n"
+
+
+def node_params(out):
+    for name in ["imputer.yaml", "dropper.yaml", "sim.yaml", "monitor.yaml", "train.yaml", "experiment_node.yaml"]:
+        with open(os.path.join(ROOT, "config", name)) as source:
+            text = source.read()
+        with open(os.path.join(out, "ros_params", name), "w") as target:
+            target.write(text)
+        if name in LAUNCH_PARAMS:
+            with open(os.path.join(out, "ros_params", "launched_" + name), "w") as target:
+                target.write(with_launch_params(text, LAUNCH_PARAMS[name]))
+
+
 def make_corpus(bin_dir, out):
     shutil.rmtree(out, ignore_errors=True)
     work = out + "-work"
     shutil.rmtree(work, ignore_errors=True)
-    for target in ["dataset", "model", "policy", "experiment_yaml", "converter_yaml", "bag", "checkpoint"]:
+    targets = ["dataset", "model", "policy", "experiment_yaml", "converter_yaml", "bag", "checkpoint", "ros_params"]
+    for target in targets:
         os.makedirs(os.path.join(out, target))
     os.makedirs(work)
     data = datasets_and_models(bin_dir, work, out)
     policies_and_checkpoints(bin_dir, data, work, out)
     bags(out)
     yaml_files(out)
+    node_params(out)
     shutil.rmtree(work)
 
 

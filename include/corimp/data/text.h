@@ -18,6 +18,19 @@ inline std::string joined(const std::vector<std::string>& items, const std::stri
   return text;
 }
 
+/// `text` on one line for a message ("\n" for a line break, no '\r'): a broken file's keys and values can
+/// be any text, and an error stays one line.
+inline std::string oneLine(const std::string& text) {
+  std::string line;
+  for (const char c : text) {
+    if (c == '\n')
+      line += "\\n";
+    else if (c != '\r')
+      line += c;
+  }
+  return line;
+}
+
 /// \brief The values of an enum setting by the names configs spell them in, e.g. {{"zoh", ZeroOrderHold}, ...}.
 template <class Enum>
 using Choices = std::vector<std::pair<std::string, Enum>>;

@@ -29,8 +29,12 @@ class AgentTrainingNode {
   /// Trains to the end or to a stop request; returns false after one ROS_FATAL line if training fails.
   bool run();
 
- private:
+  /// Reads every param (config/train.yaml) and checks them; false after one ROS_FATAL line (and a "failed"
+  /// TrainingProgress) on a bad one. Reads no file: initialize() starts with it, and the ros_params fuzz
+  /// target runs it without a master.
   bool loadParams(ParamReader& params);
+
+ private:
   void onProgress(const TrainingLoopProgress& progress);
 
   ros::NodeHandle nh_;

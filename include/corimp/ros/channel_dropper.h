@@ -28,9 +28,11 @@ class ChannelDropper {
   /// Loads params and connects the topics; returns false after one ROS_FATAL line on a bad param.
   bool initialize();
 
- private:
-  /// every param (config/dropper.yaml), checked; throws Error naming the bad one
+  /// Reads every param (config/dropper.yaml) and checks them; throws Error naming the bad one. Touches no topic:
+  /// initialize() starts with it, and the ros_params fuzz target runs it without a master.
   void loadParams(ParamReader& params);
+
+ private:
   void effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
   void stateCallback(const sensor_msgs::JointState::ConstPtr& msg);
 

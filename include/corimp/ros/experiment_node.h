@@ -23,8 +23,11 @@ class ExperimentNode {
   /// shutdown stops the steps (trainings checkpoint) and returns true: resume:=true continues.
   bool run();
 
- private:
+  /// Reads every param (config/experiment_node.yaml) and checks them; throws Error naming the bad one.
+  /// Touches no topic: initialize() starts with it, and the ros_params fuzz target runs it without a master.
   void loadParams(ParamReader& params);
+
+ private:
   void publish(const experiment::Progress& progress, const std::string& event);
 
   ros::NodeHandle nh_;

@@ -41,6 +41,10 @@ class ImputerNode {
   /// param or the model file is unusable.
   bool initialize();
 
+  /// Reads every param (config/imputer.yaml) and checks them; throws Error naming the bad one. Touches no topic:
+  /// initialize() starts with it, and the ros_params fuzz target runs it without a master.
+  void loadParams(ParamReader& params);
+
  private:
   /// \name Real-Time Safe Functions (for a model whose realTimeRow() is true)
   ///@{
@@ -49,8 +53,6 @@ class ImputerNode {
   void tick(ros::Time now);
   ///@}
 
-  /// every param (config/imputer.yaml), checked; throws Error naming the bad one
-  void loadParams(ParamReader& params);
   void effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
   void effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg);
   void contextCallback(const sensor_msgs::JointState::ConstPtr& msg);

@@ -31,8 +31,12 @@ class ImputerTrainingNode {
   /// Fits and writes the outputs; returns false after one ROS_FATAL line if that fails.
   bool run();
 
- private:
+  /// Reads every param (config/train.yaml) and checks them; false after one ROS_FATAL line (and a "failed"
+  /// TrainingProgress) on a bad one. Reads no file: initialize() starts with it, and the ros_params fuzz
+  /// target runs it without a master.
   bool loadParams(ParamReader& params);
+
+ private:
   void onEpoch(const EpochProgress& progress);
 
   ros::NodeHandle nh_;

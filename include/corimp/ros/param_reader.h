@@ -3,8 +3,11 @@
 // wrong type, or one that no code reads (a typo in the YAML), is an error instead of a silent default.
 
 #include <ros/ros.h>
+#include <xmlrpcpp/XmlRpcValue.h>
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -15,9 +18,16 @@
 namespace corimp {
 
 /// \brief Reads a node's private params and remembers what it read.
+///
+/// The values come from the parameter server or from a tree held in memory; either way they are converted
+/// here, as roscpp's param::get converts them, so a node reads a tree exactly as it reads the server.
 class ParamReader {
  public:
+  /// The parameter server's params under pnh's namespace.
   explicit ParamReader(ros::NodeHandle pnh);
+  /// The params of `tree` (a struct, as the server holds the namespace `ns`): no master is asked, so a
+  /// node's loadParams() runs without a roscore (the ros_params fuzz target).
+  ParamReader(XmlRpc::XmlRpcValue tree, std::string ns);
 
   /// Sets `value` from ~name if that is set; otherwise `value` keeps its default. Throws Error naming
   /// the param if it holds another type (or, for the unsigned and 64-bit counts, a negative number).
@@ -51,11 +61,20 @@ class ParamReader {
  private:
   template <typename T>
   void readTyped(const std::string& name, T& value, const char* type);
+  /// ~name's value, if it is set
+  std::optional<XmlRpc::XmlRpcValue> fetch(const std::string& name) const;
+  /// the full name of every param below ns(), as the master's getParamNames lists them
+  std::vector<std::string> paramNames() const;
 
-  ros::NodeHandle pnh_;
+  std::optional<ros::NodeHandle> pnh_;  ///< unset: the params are tree_
+  XmlRpc::XmlRpcValue tree_;
   std::string ns_;
   std::set<std::string> known_;
   std::string summary_;
 };
+
+/// The start of every node's initialize(): runs `load` on a ParamReader of pnh's params. An exception
+/// becomes one ROS_FATAL line "<namespace>: <what>" (a line break in a param's value shown as \n) and false.
+bool loadParamsOrFatal(ros::NodeHandle pnh, const std::function<void(ParamReader&)>& load);
 
 }  // namespace corimp

@@ -56,9 +56,11 @@ class RepairMonitor {
   /// prints the tick count and table() to stdout
   void print() const;
 
- private:
-  /// every param (config/monitor.yaml), checked; throws Error naming the bad one
+  /// Reads every param (config/monitor.yaml) and checks them; throws Error naming the bad one. Touches no topic:
+  /// initialize() starts with it, and the ros_params fuzz target runs it without a master.
   void loadParams(ParamReader& params);
+
+ private:
   void truthCallback(const ros::MessageEvent<const std_msgs::Float64>& event, std::size_t channel);
   void repairedCallback(const corimp::RepairedEffort::ConstPtr& msg);
   /// scores every pending repaired message whose step is complete as of truth receipt time `now`

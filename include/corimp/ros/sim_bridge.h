@@ -41,9 +41,11 @@ class SimBridge {
   /// Runs until ROS shuts down or `steps` control steps (if positive) have been published.
   void run();
 
- private:
-  /// every param (config/sim.yaml), checked; throws Error naming the bad one
+  /// Reads every param (config/sim.yaml) and checks them; throws Error naming the bad one. Touches no topic:
+  /// initialize() starts with it, and the ros_params fuzz target runs it without a master.
   void loadParams(ParamReader& params);
+
+ private:
   /// the env and the actor the params name; throws Error naming the param
   void makeEnvAndActor();
   /// waits up to wait_for_subscribers seconds for a subscriber on joint states, outcomes and /clock

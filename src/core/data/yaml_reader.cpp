@@ -1,5 +1,7 @@
 #include "corimp/data/yaml_reader.h"
 
+#include "corimp/data/text.h"
+
 namespace corimp {
 
 YamlReader::YamlReader(YAML::Node node, std::string source, std::string what, std::string prefix)
@@ -50,20 +52,10 @@ void YamlReader::rejectUnknownKeys() const {
 }
 
 Error YamlReader::error(const std::string& key, const std::string& what) const {
-  // A broken file's keys and values can be any text: the message stays on one line, the key not at full length.
-  const auto one_line = [](const std::string& text) {
-    std::string line;
-    for (const char c : text) {
-      if (c == '\n')
-        line += "\\n";
-      else if (c != '\r')
-        line += c;
-    }
-    return line;
-  };
-  std::string shown = one_line(prefix_ + key);
+  // A broken file's keys can be any text: the message stays on one line, the key not at full length.
+  std::string shown = oneLine(prefix_ + key);
   if (shown.size() > 80) shown = shown.substr(0, 77) + "...";
-  return Error(source_ + ": '" + shown + "' " + one_line(what));
+  return Error(source_ + ": '" + shown + "' " + oneLine(what));
 }
 
 }  // namespace corimp
