@@ -55,13 +55,7 @@ void ChannelDropper::loadParams(ParamReader& params) {
 }
 
 bool ChannelDropper::initialize() {
-  try {
-    ParamReader params(pnh_);
-    loadParams(params);
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", pnh_.getNamespace().c_str(), e.what());
-    return false;
-  }
+  if (!loadParamsOrFatal(pnh_, [this](ParamReader& params) { loadParams(params); })) return false;
   const std::size_t n = joints_.size();
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
   if (input_ == ActionSource::Float64Topics) {

@@ -36,14 +36,11 @@ void ExperimentNode::loadParams(ParamReader& params) {
 }
 
 bool ExperimentNode::initialize() {
-  try {
-    ParamReader params(pnh_);
+  const bool loaded = loadParamsOrFatal(pnh_, [this](ParamReader& params) {
     loadParams(params);
     runner_ = std::make_unique<experiment::ExperimentRunner>(options_);
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", pnh_.getNamespace().c_str(), e.what());
-    return false;
-  }
+  });
+  if (!loaded) return false;
   publisher_ = nh_.advertise<ExperimentProgress>(topic_, 100, /*latch=*/true);
   msg_.experiment = runner_->plan().name;
   msg_.out_dir = runner_->plan().out_dir;

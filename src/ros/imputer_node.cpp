@@ -97,13 +97,7 @@ void ImputerNode::loadParams(ParamReader& params) {
 
 bool ImputerNode::initialize() {
   const std::string ns = pnh_.getNamespace();
-  try {
-    ParamReader params(pnh_);
-    loadParams(params);
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", ns.c_str(), e.what());
-    return false;
-  }
+  if (!loadParamsOrFatal(pnh_, [this](ParamReader& params) { loadParams(params); })) return false;
   const std::size_t n = joints_.size();
   // One row per tick is too small to share: OpenBLAS worker threads would only add wake-up jitter and
   // spin on the cores the rest of the robot needs.

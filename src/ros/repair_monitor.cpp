@@ -60,13 +60,7 @@ void RepairMonitor::loadParams(ParamReader& params) {
 }
 
 bool RepairMonitor::initialize() {
-  try {
-    ParamReader params(pnh_);
-    loadParams(params);
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", pnh_.getNamespace().c_str(), e.what());
-    return false;
-  }
+  if (!loadParamsOrFatal(pnh_, [this](ParamReader& params) { loadParams(params); })) return false;
   const std::size_t n = joints_.size();
   truth_.assign(n, {});
   lastObserved_.assign(n, 0.0);

@@ -70,8 +70,7 @@ void SimBridge::makeEnvAndActor() {
 
 bool SimBridge::initialize() {
   const std::string ns = pnh_.getNamespace();
-  try {
-    ParamReader params(pnh_);
+  const bool loaded = loadParamsOrFatal(pnh_, [&](ParamReader& params) {
     loadParams(params);
     ROS_INFO("%s: %s", ns.c_str(), nn::kernelSummary().c_str());  // throws on a bad CORIMP_KERNEL
     makeEnvAndActor();
@@ -84,10 +83,8 @@ bool SimBridge::initialize() {
     if (commandTopics_.size() != joints_.size())
       throw Error("param 'command_topics' has " + std::to_string(commandTopics_.size()) + " topics, env " + envName_ +
                   " has " + std::to_string(joints_.size()) + " actuated joints");
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", ns.c_str(), e.what());
-    return false;
-  }
+  });
+  if (!loaded) return false;
   dtNs_ = std::llround(env_->dt() * 1e9);
   if (publishClock_) clockPub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", queueSize_);
   jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(jointStateTopic_, queueSize_);
