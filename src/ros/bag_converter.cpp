@@ -156,9 +156,7 @@ class BagConverter::Impl {
     checkTopics();
   }
 
-  ConversionReport convert(const std::string& output_path,
-                           const std::function<void(const ConversionProgress&)>& progress,
-                           const std::atomic<bool>* stop) {
+  ConversionReport convert(const std::string& output_path, const ProgressHooks<ConversionProgress>& progress) {
     const auto started = std::chrono::steady_clock::now();
     const auto [start, end] = timeWindow();
     std::set<std::string> topics;
@@ -200,15 +198,13 @@ class BagConverter::Impl {
       resampler.advance(message.time - 1 - delay, assembler);
       has_head[earliest] = readers_[earliest]->next(heads[earliest]);
       if ((++status.messages & 4095) != 0) continue;
-      if (stop && *stop)
+      if (progress.stopRequested())
         throw Error(output_path + ": interrupted after " + std::to_string(status.messages) + " messages; nothing written");
-      if (progress) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_report >= std::chrono::seconds(1)) {
-          last_report = now;
-          status.elapsed_seconds = std::chrono::duration<double>(now - started).count();
-          progress(status);
-        }
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_report >= std::chrono::seconds(1)) {
+        last_report = now;
+        status.elapsed_seconds = std::chrono::duration<double>(now - started).count();
+        progress.tell(status);
       }
     }
     if (status.messages == 0) throw empty_window();
@@ -495,9 +491,8 @@ BagConverter::BagConverter(ConverterConfig config, std::vector<std::string> bag_
 BagConverter::~BagConverter() = default;
 
 ConversionReport BagConverter::convert(const std::string& output_path,
-                                       const std::function<void(const ConversionProgress&)>& progress,
-                                       const std::atomic<bool>* stop) {
-  return impl_->convert(output_path, progress, stop);
+                                       const ProgressHooks<ConversionProgress>& progress) {
+  return impl_->convert(output_path, progress);
 }
 
 }  // namespace corimp

@@ -70,22 +70,24 @@ bool ExperimentNode::run() {
   bool started = false;
   int code = 1;
   try {
-    code = runner_->run([] { return TrainingJob::stopRequested(); },
-                        [&](const experiment::Progress& progress) {
-                          std::string event = started ? "progress" : "started";
-                          started = true;
-                          if (!progress.event.empty() && !progress.finished) {
-                            event = progress.event.rfind("plan:", 0) == 0 ? "started" : "step";
-                            ROS_INFO("%s", progress.event.c_str());
-                          } else if (progress.finished) {
-                            event = TrainingJob::stopRequested() ? "interrupted"
-                                    : progress.cells_done == progress.cells_total ? "finished"
-                                                                                  : "failed";
-                          } else if ((ros::WallTime::now() - last_publish_).toSec() < progress_period_) {
-                            return;
-                          }
-                          publish(progress, event);
-                        });
+    ProgressHooks<experiment::Progress> hooks;
+    hooks.report = [&](const experiment::Progress& progress) {
+      std::string event = started ? "progress" : "started";
+      started = true;
+      if (!progress.event.empty() && !progress.finished) {
+        event = progress.event.rfind("plan:", 0) == 0 ? "started" : "step";
+        ROS_INFO("%s", progress.event.c_str());
+      } else if (progress.finished) {
+        event = TrainingJob::stopRequested() ? "interrupted"
+                : progress.cells_done == progress.cells_total ? "finished"
+                                                              : "failed";
+      } else if ((ros::WallTime::now() - last_publish_).toSec() < progress_period_) {
+        return;
+      }
+      publish(progress, event);
+    };
+    hooks.stop = &TrainingJob::stopRequested;
+    code = runner_->run(hooks);
   } catch (const std::exception& e) {
     experiment::Progress failed;
     failed.finished = true;

@@ -25,21 +25,23 @@ int main(int argc, char** argv) {
   return corimp::tools::runTool(app, static_cast<int>(arg_pointers.size()), arg_pointers.data(), [&] {
     corimp::BagConverter converter(corimp::loadConverterConfig(config_path), bags);
     bool progress_shown = false;
-    const auto show_progress = [&progress_shown](const corimp::ConversionProgress& p) {
-      progress_shown = true;
-      const double rate = p.messages / p.elapsed_seconds;
-      std::fprintf(stderr, "\rbag_to_hdf5: %lld / %lld msgs  %.0f msgs/s  ETA %.0f s   ",
-                   static_cast<long long>(p.messages), static_cast<long long>(p.total_messages), rate,
-                   (p.total_messages - p.messages) / rate);
-    };
+    corimp::ProgressHooks<corimp::ConversionProgress> progress;
+    if (!quiet)
+      progress.report = [&progress_shown](const corimp::ConversionProgress& p) {
+        progress_shown = true;
+        const double rate = p.messages / p.elapsed_seconds;
+        std::fprintf(stderr, "\rbag_to_hdf5: %lld / %lld msgs  %.0f msgs/s  ETA %.0f s   ",
+                     static_cast<long long>(p.messages), static_cast<long long>(p.total_messages), rate,
+                     (p.total_messages - p.messages) / rate);
+      };
+    progress.stop = [] { return corimp::tools::stopFlag().load(); };
     corimp::tools::installStopHandlers();
     const auto end_progress_line = [&] {
       if (progress_shown) std::fprintf(stderr, "\n");
     };
     corimp::ConversionReport report;
     try {
-      report = converter.convert(
-          output, quiet ? std::function<void(const corimp::ConversionProgress&)>() : show_progress, &corimp::tools::stopFlag());
+      report = converter.convert(output, progress);
     } catch (...) {
       end_progress_line();  // the error gets a line of its own
       throw;

@@ -47,13 +47,14 @@ int main(int argc, char** argv) {
       return;
     }
     corimp::tools::installStopHandlers();
-    const int code = runner.run([] { return corimp::tools::stopFlag().load(); },
-                                [&](const corimp::experiment::Progress& progress) {
-                                  if (quiet && !progress.finished) return;
-                                  if (!progress.event.empty()) std::cerr << "run_experiment: " << progress.event << "\n";
-                                  std::cerr << "run_experiment: " << corimp::experiment::ExperimentRunner::describe(progress)
-                                            << std::endl;
-                                });
+    corimp::ProgressHooks<corimp::experiment::Progress> hooks;
+    hooks.report = [&](const corimp::experiment::Progress& progress) {
+      if (quiet && !progress.finished) return;
+      if (!progress.event.empty()) std::cerr << "run_experiment: " << progress.event << "\n";
+      std::cerr << "run_experiment: " << corimp::experiment::ExperimentRunner::describe(progress) << std::endl;
+    };
+    hooks.stop = [] { return corimp::tools::stopFlag().load(); };
+    const int code = runner.run(hooks);
     if (code != 0) std::exit(code);
   });
 }

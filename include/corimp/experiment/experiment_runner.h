@@ -2,9 +2,9 @@
 // run_experiment's whole job, for the tool and the ROS node alike: check the config, lay out the run
 // folder, plan the cells, run the pending steps on a backend with progress, and write the results table.
 
-#include <functional>
 #include <string>
 
+#include "corimp/data/progress_hooks.h"
 #include "corimp/experiment/experiment_spec.h"
 #include "corimp/experiment/plan.h"
 
@@ -37,8 +37,9 @@ class ExperimentRunner {
   explicit ExperimentRunner(RunnerOptions options);
 
   /// Runs every pending step. Returns 0 when every cell is done, 1 when some failed, 130 when stopped.
-  /// `stop` is polled about ten times a second; `report` gets every event and a tick every second.
-  int run(const std::function<bool()>& stop, const std::function<void(const Progress&)>& report);
+  /// `progress.stop` is polled about ten times a second; `progress.report` gets every event and a tick every
+  /// ten seconds.
+  int run(const ProgressHooks<Progress>& progress);
 
   const Plan& plan() const { return plan_; }
   /// "paper: 2304 cells, 3066 steps, 3066 to run (6 dataset, 144 corrupt, 864 impute, 2052 train of 1000000 updates)"

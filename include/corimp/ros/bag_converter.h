@@ -4,13 +4,12 @@
 // resampled to a fixed rate, appended to a DatasetWriter chunk by chunk. Memory does not grow with
 // the bags; the output appears only when done.
 
-#include <atomic>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "corimp/data/progress_hooks.h"
 #include "corimp/data/transitions.h"
 #include "corimp/stream/converter_config.h"
 
@@ -47,11 +46,9 @@ class BagConverter {
   BagConverter(const BagConverter&) = delete;
   BagConverter& operator=(const BagConverter&) = delete;
 
-  /// Writes `output_path` (atomically); `progress`, if given, is called about once a second. Once
-  /// `stop` (e.g. set by a SIGINT handler) is true, throws Error and leaves no file behind.
-  ConversionReport convert(const std::string& output_path,
-                           const std::function<void(const ConversionProgress&)>& progress = {},
-                           const std::atomic<bool>* stop = nullptr);
+  /// Writes `output_path` (atomically); `progress` is told about once a second. Once it says stop (e.g.
+  /// after a SIGINT), throws Error and leaves no file behind.
+  ConversionReport convert(const std::string& output_path, const ProgressHooks<ConversionProgress>& progress = {});
 
  private:
   class Impl;

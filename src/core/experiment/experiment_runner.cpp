@@ -87,10 +87,8 @@ class StepClock {
 /// Tracks the run for the progress lines and keeps results.csv up to date as steps finish.
 class Monitor : public RunMonitor {
  public:
-  Monitor(const Plan& plan, const nlohmann::json& run_info, int slots, const std::function<bool()>& stop,
-          const std::function<void(const Progress&)>& report)
-      : plan_(plan), run_info_(run_info), slots_(std::max(1, slots)), stop_(stop), report_(report),
-        start_(Clock::now()) {
+  Monitor(const Plan& plan, const nlohmann::json& run_info, int slots, const ProgressHooks<Progress>& hooks)
+      : plan_(plan), run_info_(run_info), slots_(std::max(1, slots)), hooks_(hooks), start_(Clock::now()) {
     for (const Step& step : plan.steps) {
       const StepStatus status = readStepStatus(plan, step);
       if (status.state == StepState::Done) {
@@ -123,7 +121,7 @@ class Monitor : public RunMonitor {
     if (Clock::now() - last_report_ >= std::chrono::seconds(10)) send("");
   }
 
-  bool stopRequested() const override { return stop_(); }
+  bool stopRequested() const override { return hooks_.stopRequested(); }
 
   Progress progress(const std::string& event) const {
     Progress progress;
@@ -165,14 +163,13 @@ class Monitor : public RunMonitor {
 
   void send(const std::string& event) {
     last_report_ = Clock::now();
-    report_(progress(event));
+    hooks_.tell(progress(event));
   }
 
   const Plan& plan_;
   const nlohmann::json& run_info_;
   int slots_;
-  const std::function<bool()>& stop_;
-  const std::function<void(const Progress&)>& report_;
+  const ProgressHooks<Progress>& hooks_;
   StepClock clock_;
   Clock::time_point start_;
   Clock::time_point last_report_ = Clock::now();
@@ -205,7 +202,7 @@ ExperimentRunner::ExperimentRunner(RunnerOptions options) : options_(std::move(o
   plan_ = makePlan(spec_, options_.out_dir, options_.tools);
 }
 
-int ExperimentRunner::run(const std::function<bool()>& stop, const std::function<void(const Progress&)>& report) {
+int ExperimentRunner::run(const ProgressHooks<Progress>& progress) {
   const std::string& out = options_.out_dir;
   std::filesystem::create_directories(out + "/steps");
   writeFileAtomically(out + "/config.yaml", spec_.yaml_text);
@@ -252,9 +249,9 @@ int ExperimentRunner::run(const std::function<bool()>& stop, const std::function
     backend = std::make_unique<LocalBackend>(options_.runner_path, options_.jobs, spec_.threads_per_job);
 
   Monitor monitor(plan_, run_info, options_.backend == "slurm" ? static_cast<int>(pending.size()) : options_.jobs,
-                  stop, report);
+                  progress);
   writeResults(plan_, run_info);
-  report(monitor.progress("plan: " + std::to_string(plan_.cells.size()) + " cells, " +
+  progress.tell(monitor.progress("plan: " + std::to_string(plan_.cells.size()) + " cells, " +
                           std::to_string(plan_.steps.size()) + " steps, " + std::to_string(pending.size()) +
                           " to run on " + backend->name() + " (" + out + ")"));
   backend->run(plan_, pending, monitor);
@@ -263,9 +260,10 @@ int ExperimentRunner::run(const std::function<bool()>& stop, const std::function
   writeResults(plan_, run_info);
   Progress last = monitor.progress("");
   last.finished = true;
-  last.event = stop() ? "stopped: run again with --resume to continue" : "finished: " + out + "/results.csv";
-  report(last);
-  if (stop()) return 130;
+  last.event = progress.stopRequested() ? "stopped: run again with --resume to continue"
+                                        : "finished: " + out + "/results.csv";
+  progress.tell(last);
+  if (progress.stopRequested()) return 130;
   return last.cells_done == last.cells_total ? 0 : 1;
 }
 
