@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "corimp/data/json_file.h"
 
 namespace corimp {
 namespace {
@@ -155,13 +157,17 @@ void RepairMonitor::print() const {
 
 void RepairMonitor::writeOutput() const {
   if (outputFile_.empty()) return;
-  std::ofstream out(outputFile_);
   const bool json = outputFile_.size() >= 5 && outputFile_.compare(outputFile_.size() - 5, 5, ".json") == 0;
-  if (json) {
-    nlohmann::json doc = {{"ticks", ticks_}, {"late_ticks", lateTicks_}, {"unmatched", unmatched_}, {"all", toJson(total_)}, {"joints", nlohmann::json::object()}};
-    for (std::size_t j = 0; j < joints_.size(); ++j) doc["joints"][joints_[j]] = toJson(perJoint_[j]);
-    out << doc.dump(2) << "\n";
-  } else {
+  try {
+    if (json) {
+      nlohmann::json doc = {{"ticks", ticks_},         {"late_ticks", lateTicks_},
+                            {"unmatched", unmatched_}, {"all", toJson(total_)},
+                            {"joints", nlohmann::json::object()}};
+      for (std::size_t j = 0; j < joints_.size(); ++j) doc["joints"][joints_[j]] = toJson(perJoint_[j]);
+      writeJsonFile(outputFile_, doc);
+      return;
+    }
+    std::ostringstream out;
     out << "joint,imputed,rmse_model,rmse_zero,rmse_hold,observed,observed_max_abs_error\n";
     const auto row = [&](const std::string& name, const RepairErrors& e) {
       out << name << "," << e.imputed << "," << e.rmseModel() << "," << e.rmseZero() << "," << e.rmseHold() << ","
@@ -169,8 +175,10 @@ void RepairMonitor::writeOutput() const {
     };
     for (std::size_t j = 0; j < joints_.size(); ++j) row(joints_[j], perJoint_[j]);
     row("all", total_);
+    writeFileAtomically(outputFile_, out.str());
+  } catch (const std::exception& e) {
+    ROS_ERROR("%s: %s", pnh_.getNamespace().c_str(), e.what());
   }
-  if (!out) ROS_ERROR("%s: could not write %s", pnh_.getNamespace().c_str(), outputFile_.c_str());
 }
 
 }  // namespace corimp

@@ -42,7 +42,8 @@ class RepairMonitor {
 
   /// Loads params and connects the topics; returns false after one ROS_FATAL line on a bad param.
   bool initialize();
-  /// Writes output_file (JSON if it ends in .json, else CSV) if the param is set; called on shutdown.
+  /// Writes output_file (JSON if it ends in .json, else CSV; atomically) if the param is set; called on
+  /// shutdown. A file it cannot write is one ROS_ERROR line.
   void writeOutput() const;
 
   /// errors per joint, in the order of `joints`
