@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 #include "rlkit_init.h"
 
 namespace corimp {
@@ -31,19 +32,6 @@ float softplus(float x) { return x > 20.0f ? x : std::log1p(std::exp(x)); }
 // its derivative as torch's backward computes it
 float softplusDerivative(float x) { return x > 20.0f ? 1.0f : 1.0f / (1.0f + std::exp(-x)); }
 
-std::string joinSizes(const std::vector<int>& sizes) {
-  std::string text;
-  for (int size : sizes) text += (text.empty() ? "" : ",") + std::to_string(size);
-  return text;
-}
-
-std::vector<int> parseSizes(const std::string& text) {
-  std::vector<int> sizes;
-  std::stringstream stream(text);
-  for (std::string item; std::getline(stream, item, ',');) sizes.push_back(std::stoi(item));
-  return sizes;
-}
-
 }  // namespace
 
 TanhGaussianActor::TanhGaussianActor(int observationDim, int actionDim, const std::vector<int>& hiddenSizes,
@@ -63,9 +51,9 @@ std::unique_ptr<TanhGaussianActor> TanhGaussianActor::fromState(const ModelState
   if (state.attribute("policy_class") != "tanh_gaussian") {
     throw Error("model: policy_class is '" + state.attribute("policy_class") + "', expected 'tanh_gaussian'");
   }
+  const std::vector<int> hiddenSizes = parseWidths(state.attribute("hidden_sizes"), "policy attribute hidden_sizes");
   auto actor = std::make_unique<TanhGaussianActor>(std::stoi(state.attribute("observation_dim")),
-                                                   std::stoi(state.attribute("action_dim")),
-                                                   parseSizes(state.attribute("hidden_sizes")), 0);
+                                                   std::stoi(state.attribute("action_dim")), hiddenSizes, 0);
   actor->trunk_.loadParameters(state, "trunk/");
   actor->mean_.loadParameters(state, "mean/");
   actor->logStd_.loadParameters(state, "log_std/");
@@ -172,7 +160,7 @@ void TanhGaussianActor::saveActor(ModelState& state) const {
   mean_.saveParameters(state, "mean/");
   logStd_.saveParameters(state, "log_std/");
   state.attributes["policy_class"] = "tanh_gaussian";
-  state.attributes["hidden_sizes"] = joinSizes(hiddenSizes_);
+  state.attributes["hidden_sizes"] = joinedWidths(hiddenSizes_);
   state.attributes["observation_dim"] = std::to_string(observationDim());
   state.attributes["action_dim"] = std::to_string(actionDim());
 }
