@@ -1,6 +1,7 @@
 #include "corimp/impute/imputer_factory.h"
 
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 #include "corimp/impute/knn_imputer.h"
 #include "corimp/impute/mean_imputer.h"
 #include "corimp/impute/mice_imputer.h"
@@ -10,35 +11,30 @@ namespace corimp {
 
 namespace {
 
-EarlyStoppingConfig earlyStopping(const ImputerSettings& settings, float learningRate) {
-  EarlyStoppingConfig config;
-  config.learning_rate = learningRate;
-  config.batch = settings.batch;
-  config.patience = settings.patience;
-  config.max_epochs = settings.max_epochs;
+/// The settings CORIMP and corimp_ctx share, with the method's own hidden width and learning rate.
+template <class Config>
+Config learnedImputerConfig(const ImputerSettings& settings, int hidden, float learning_rate) {
+  Config config;
+  config.seed = settings.seed;
+  config.action_low = settings.action_low;
+  config.action_high = settings.action_high;
+  config.hidden = hidden;
+  config.training = EarlyStoppingConfig{};
+  config.training.learning_rate = learning_rate;
+  config.training.batch = settings.batch;
+  config.training.patience = settings.patience;
+  config.training.max_epochs = settings.max_epochs;
   return config;
 }
 
 }  // namespace
 
 CorimpConfig corimpConfig(const ImputerSettings& settings) {
-  CorimpConfig config;
-  config.seed = settings.seed;
-  config.action_low = settings.action_low;
-  config.action_high = settings.action_high;
-  config.hidden = settings.hidden;
-  config.training = earlyStopping(settings, settings.lr);
-  return config;
+  return learnedImputerConfig<CorimpConfig>(settings, settings.hidden, settings.lr);
 }
 
 ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings) {
-  ContextCorimpConfig config;
-  config.seed = settings.seed;
-  config.action_low = settings.action_low;
-  config.action_high = settings.action_high;
-  config.hidden = settings.context_hidden;
-  config.training = earlyStopping(settings, settings.context_lr);
-  return config;
+  return learnedImputerConfig<ContextCorimpConfig>(settings, settings.context_hidden, settings.context_lr);
 }
 
 std::vector<std::string> imputerMethods() { return {"zero", "mean", "mice", "knn", "corimp", "corimp_ctx"}; }
@@ -50,9 +46,7 @@ std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerSet
   if (method == "knn") return std::make_unique<KnnImputer>(settings.knn_neighbors);
   if (method == "corimp") return std::make_unique<CorimpImputer>(corimpConfig(settings));
   if (method == "corimp_ctx") return std::make_unique<ContextCorimpImputer>(contextCorimpConfig(settings));
-  std::string valid;
-  for (const std::string& name : imputerMethods()) valid += (valid.empty() ? "" : ", ") + name;
-  throw Error("unknown imputation method '" + method + "' (valid: " + valid + ")");
+  throw Error("unknown imputation method '" + method + "' (valid: " + joined(imputerMethods(), ", ") + ")");
 }
 
 void saveImputer(const Imputer& imputer, const std::string& path, const Metadata& extra) {
