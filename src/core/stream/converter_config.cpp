@@ -32,6 +32,18 @@ void requirePositive(const YamlReader& reader, const std::string& key, double va
   if (!(value > 0.0)) throw reader.error(key, "must be positive, got " + std::to_string(value));
 }
 
+void requireNonNegative(const YamlReader& reader, const std::string& key, double value) {
+  if (value < 0.0) throw reader.error(key, "must not be negative");
+}
+
+/// The list `key` has `count` `what`, which must be one per action joint.
+void requireOnePerJoint(const YamlReader& actions, const std::string& key, std::size_t count, const std::string& what,
+                        const std::vector<std::string>& action_joints) {
+  if (count != action_joints.size())
+    throw actions.error(key, "lists " + std::to_string(count) + " " + what + " for " +
+                                 std::to_string(action_joints.size()) + " action joints");
+}
+
 }  // namespace
 
 ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::string& source) {
@@ -119,22 +131,20 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   requirePositive(top, "rate", config.rate);
   requirePositive(top, "stale_after", config.stale_after);
   requirePositive(episodes, "gap", config.episode_gap);
-  if (config.max_delay < 0.0) throw top.error("max_delay", "must not be negative");
-  if (config.velocity_clip < 0.0) throw observations.error("velocity_clip", "must not be negative");
+  requireNonNegative(top, "max_delay", config.max_delay);
+  requireNonNegative(observations, "velocity_clip", config.velocity_clip);
   if (config.window_start < 0.0 || config.window_duration < 0.0)
     throw window.error("start", "and 'window.duration' must not be negative");
-  if (config.episode_length < 0) throw episodes.error("length", "must not be negative");
+  requireNonNegative(episodes, "length", static_cast<double>(config.episode_length));
   if (config.gzip_level < 0 || config.gzip_level > 9) throw output.error("gzip", "must be 0..9");
-  if (config.chunk_rows < 0) throw output.error("chunk_rows", "must not be negative");
+  requireNonNegative(output, "chunk_rows", static_cast<double>(config.chunk_rows));
 
   if (config.action_joints.empty()) config.action_joints = config.joints;
   if (config.action_source == ActionSource::Float64Topics) {
     if (config.action_topics.empty())
       for (const std::string& joint : config.action_joints)
         config.action_topics.push_back(replaceAll(topic_pattern, "{joint}", joint));
-    if (config.action_topics.size() != config.action_joints.size())
-      throw actions.error("topics", "lists " + std::to_string(config.action_topics.size()) + " topics for " +
-                                        std::to_string(config.action_joints.size()) + " action joints");
+    requireOnePerJoint(actions, "topics", config.action_topics.size(), "topics", config.action_joints);
   } else {
     if (!config.action_topics.empty())
       throw actions.error("topics", "is only used with source: float64 (the effort comes from joint_state_topic)");
@@ -144,9 +154,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   if (!config.effort_scale.empty()) {
     if (config.action_source != ActionSource::JointStateEffort)
       throw actions.error("effort_scale", "is only used with source: joint_state_effort");
-    if (config.effort_scale.size() != config.action_joints.size())
-      throw actions.error("effort_scale", "lists " + std::to_string(config.effort_scale.size()) + " scales for " +
-                                              std::to_string(config.action_joints.size()) + " action joints");
+    requireOnePerJoint(actions, "effort_scale", config.effort_scale.size(), "scales", config.action_joints);
     for (double scale : config.effort_scale)
       if (!(scale != 0.0 && std::isfinite(scale))) throw actions.error("effort_scale", "must be finite and non-zero");
   }
