@@ -6,6 +6,9 @@
 // topic_tools' C++ relay of one Float64 (the ROS transport floor). Starts its own rosmaster. --rates,
 // --channels and --methods pick cases; --imputer-node measures another build (before/after a change);
 // --fifo-priority runs everything under SCHED_FIFO, so a loaded machine's other work does not set the tail.
+// --context-modes adds corimp_ctx fed a JointState state before each step's efforts: causal (latency from
+// the step's last effort, as above) and delayed (each row goes out when the next step's state arrives, so
+// its latency runs from that state's publication).
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
 #include <sched.h>
@@ -24,6 +27,7 @@
 #include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <sensor_msgs/JointState.h>
 #include <sstream>
 #include <thread>
 
@@ -89,9 +93,11 @@ double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
-/// One measurement: `channels` Float64 inputs at `rate` for `seconds` into a freshly started process.
+/// One measurement: `channels` Float64 inputs at `rate` for `seconds` into a freshly started process;
+/// with a `contextMode` (causal | delayed), each step's JointState state first.
 Result measure(const std::string& subject, const std::vector<std::string>& command, const std::string& name,
-               double rate, int channels, int missing, double seconds, bool relay) {
+               double rate, int channels, int missing, double seconds, bool relay,
+               const std::string& contextMode = "") {
   ros::NodeHandle nh;
   const std::string ns = "/" + name;
   std::vector<ros::Publisher> inputs;
@@ -105,6 +111,12 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   ros::param::set(ns + "/rate", rate);
   ros::param::set(ns + "/diagnostics_period", 0.5);
   ros::param::set(ns + "/repaired_topic", ns + "/repaired");
+  const bool withState = !contextMode.empty();
+  const bool delayed = contextMode == "delayed";
+  if (withState) {
+    ros::param::set(ns + "/context_topic", ns + "/state");
+    ros::param::set(ns + "/context_mode", contextMode);
+  }
   const pid_t pid = spawn(command);
 
   std::mutex mutex;
@@ -148,10 +160,18 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   });
   for (int j = 0; j < (relay ? 1 : channels); ++j)
     inputs.push_back(nh.advertise<std_msgs::Float64>(relay ? ns + "/in" : topics[j], 1000));
+  ros::Publisher statePub;
+  sensor_msgs::JointState state;
+  if (withState) {
+    statePub = nh.advertise<sensor_msgs::JointState>(ns + "/state", 1000);
+    state.name = joints;
+    state.position.assign(static_cast<std::size_t>(channels), 0.0);
+    state.velocity.assign(static_cast<std::size_t>(channels), 0.0);
+  }
   // Wait for the connections both ways, then a second of warm-up that is not recorded.
   const auto ready = Clock::now() + std::chrono::seconds(20);
   while (Clock::now() < ready) {
-    bool ok = sub.getNumPublishers() > 0;
+    bool ok = sub.getNumPublishers() > 0 && (!withState || statePub.getNumSubscribers() > 0);
     for (const auto& pub : inputs) ok = ok && pub.getNumSubscribers() > 0;
     if (ok) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -176,12 +196,24 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
     }
     std::this_thread::sleep_until(due);
     due += period;
+    if (withState) {
+      // the step's state before its efforts, as a controller reads its state before it commands
+      for (int j = 0; j < channels; ++j) {
+        state.position[static_cast<std::size_t>(j)] = 0.01 * static_cast<double>((step + j) % 100);
+        state.velocity[static_cast<std::size_t>(j)] = -0.01 * static_cast<double>((step + 2 * j) % 100);
+      }
+      if (delayed && step > 0) {
+        std::lock_guard<std::mutex> lock(mutex);
+        sentAt[step - 1] = Clock::now();  // this state completes the previous step's row
+      }
+      statePub.publish(state);
+    }
     for (std::size_t j = 0; j < inputs.size(); ++j) {
       // channel 0 carries the step (x 1e-6 stays inside the action range); the last `missing` are NaN
       const bool nan = static_cast<int>(j) >= channels - missing && !relay;
       msg.data = j == 0 ? static_cast<double>(step) * (relay ? 1.0 : 1e-6)
                         : (nan ? std::numeric_limits<double>::quiet_NaN() : 0.1 * static_cast<double>(j));
-      if (j + 1 == inputs.size()) {
+      if (j + 1 == inputs.size() && !delayed) {
         std::lock_guard<std::mutex> lock(mutex);
         sentAt[step] = Clock::now();
       }
@@ -200,7 +232,7 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   for (const auto& sample : latencies) us.push_back(sample.second);
   r.samples = us.size();
   r.extra = extra;
-  r.sent = steps - warmup;
+  r.sent = steps - warmup - (delayed ? 1 : 0);  // the last step's row waits for a state that never comes
   r.p50 = percentile(us, 0.50);
   r.p99 = percentile(us, 0.99);
   r.max = us.empty() ? std::nan("") : *std::max_element(us.begin(), us.end());
@@ -211,8 +243,11 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   return r;
 }
 
-std::string writeModel(const std::string& dir, const std::string& method, int channels, int missing) {
-  // The paper's CORIMP (2 x 1024) for the latency; one epoch on random rows: the weights do not matter here.
+/// A model over `channels` dims taking `contextColumns` context columns, saved in `dir`.
+std::string writeModel(const std::string& dir, const std::string& method, int channels, int missing,
+                       int contextColumns = 0) {
+  // The paper's CORIMP (2 x 1024), corimp_ctx's 2 x 256, for the latency; one epoch on random rows: the
+  // weights do not matter here.
   corimp::ImputerSettings options;
   options.max_epochs = 1;
   options.patience = 1;
@@ -221,8 +256,9 @@ std::string writeModel(const std::string& dir, const std::string& method, int ch
   corimp::MatrixF actions = corimp::MatrixF::Random(rows, channels) * 0.5f;
   corimp::ActionMask mask = corimp::ActionMask::Ones(rows, channels);
   for (Eigen::Index i = 0; i < rows; i += 2) mask.row(i).tail(missing).setZero();
-  imputer->fit(actions, mask, corimp::MatrixF(rows, 0));
-  const std::string path = dir + "/" + method + "_" + std::to_string(channels) + ".h5";
+  imputer->fit(actions, mask, corimp::MatrixF::Random(rows, contextColumns));
+  const std::string path =
+      dir + "/" + method + "_" + std::to_string(channels) + "_" + std::to_string(contextColumns) + ".h5";
   corimp::saveImputer(*imputer, path);
   return path;
 }
@@ -245,6 +281,11 @@ int main(int argc, char** argv) {
   app.add_option("--channels", channelCounts, "channel counts")->delimiter(',')->default_str("6,12");
   app.add_option("--methods", methods, "models imputer_node loads (any impute_dataset method)")
       ->delimiter(',')->default_str("corimp,zero");
+  std::vector<std::string> contextModes = {"causal", "delayed"};
+  app.add_option("--context-modes", contextModes,
+                 "also corimp_ctx with a state topic in these context modes (causal, delayed; none = skip)")
+      ->delimiter(',')->default_str("causal,delayed")
+      ->check(CLI::IsMember({"causal", "delayed", "none"}));
   std::string imputerNode = CORIMP_IMPUTER_NODE;
   app.add_option("--imputer-node", imputerNode, "imputer_node executable to measure (another build of it)")
       ->default_str(CORIMP_IMPUTER_NODE);
@@ -289,6 +330,16 @@ int main(int argc, char** argv) {
         results.push_back(measure("imputer_node " + method, {imputerNode, "__name:=" + name,
                                   "_model_file:=" + model}, name, rate, channels, missing, seconds, false));
       }
+      for (const std::string& mode : contextModes) {
+        if (mode == "none") continue;
+        // the state is each joint's position and velocity: 2 x channels columns, twice that for the transition
+        const int stateColumns = 2 * channels;
+        const std::string name = "imputer_" + std::to_string(id++);
+        const std::string model = writeModel(dir, "corimp_ctx", channels, missing,
+                                             mode == "delayed" ? 2 * stateColumns : stateColumns);
+        results.push_back(measure("corimp_ctx " + mode, {imputerNode, "__name:=" + name, "_model_file:=" + model},
+                                  name, rate, channels, missing, seconds, false, mode));
+      }
     }
     const std::string name = "relay_" + std::to_string(id++);
     results.push_back(measure("topic_tools relay", {"/usr/lib/topic_tools/relay", "/" + name + "/in",
@@ -319,7 +370,9 @@ int main(int argc, char** argv) {
   }
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
-  std::printf("p99 target at 1 kHz: < 1000 us. answered = steps whose first output arrived (latency samples);\n"
+  std::printf("p99 target at 1 kHz: < 1000 us. corimp_ctx delayed: from the publication of the next step's state\n"
+              "(which completes the row) to the row's arrival; the others from the step's last effort.\n"
+              "answered = steps whose first output arrived (latency samples);\n"
               "extra = outputs answering no step (watchdog ticks when inputs were late). 'node' = imputer_node's own\n"
               "receive -> publish, worst mean/max of its diagnostics windows. The relay peer forwards one channel\n"
               "without TCP_NODELAY on its input. Load average at the end: %.2f on %ld cores; scheduling: %s.\n",

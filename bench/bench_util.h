@@ -3,6 +3,7 @@
 // its result, and the GEMM rate of this machine measured in the same run (ours and OpenBLAS's), so each
 // bench can say how close it comes to the hardware.
 #include <cblas.h>
+#include <sys/utsname.h>
 
 #include <chrono>
 #include <cstdio>
@@ -25,8 +26,8 @@ inline double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// "AMD EPYC 9R45 (avx512f: yes), kernel avx512 (...)": every figure a bench prints says which CPU and
-/// which kernel family produced it (CORIMP_KERNEL forces one).
+/// "AMD EPYC 9R45 (avx512f: yes), Linux 6.1.0-..., kernel avx512 (...)": every figure a bench prints says
+/// which CPU, OS kernel and GEMM kernel family produced it (CORIMP_KERNEL forces one).
 inline std::string machineLine() {
   std::ifstream cpuinfo("/proc/cpuinfo");
   std::string line, model = "unknown CPU", flags;
@@ -38,7 +39,9 @@ inline std::string machineLine() {
     if (key == "flags" && flags.empty()) flags = " " + line.substr(colon + 1) + " ";
   }
   const bool avx512 = flags.find(" avx512f ") != std::string::npos;
-  return model + " (avx512f: " + (avx512 ? "yes" : "no") + "), " + nn::kernelSummary();
+  utsname os{};
+  const std::string release = uname(&os) == 0 ? std::string(os.sysname) + " " + os.release : "unknown OS";
+  return model + " (avx512f: " + (avx512 ? "yes" : "no") + "), " + release + ", " + nn::kernelSummary();
 }
 
 inline void printMachine() { std::printf("machine: %s\n", machineLine().c_str()); }

@@ -28,14 +28,35 @@ effort_topics: [input/bthigh_effort_controller/command, input/bshin_effort_contr
 effort_state_topic: effort_states
 
 # Optional state context for models that take one (corimp_ctx; the others ignore it): a JointState topic (e.g.
-# joint_states). The context row is bag_to_hdf5's observation layout: the positions of context_joints less
-# context_exclude_positions, then the velocities of all context_joints (a missing joint or NaN reads 0). A
-# corimp_ctx model must have been fitted on that layout (impute_dataset --context state on a converted bag with
-# the same joints, or on make_dataset's data with the joints below); the node exits with a FATAL line if the
-# model's context width differs. The latest message is used at each tick, so it must carry the state the
-# efforts were computed from (sim_node publishes it before the commands). Empty = none. Defaults to "" if
-# unspecified.
+# joint_states). A state row is bag_to_hdf5's observation layout: the positions of context_joints less
+# context_exclude_positions, then the velocities of all context_joints (a missing joint or NaN reads 0). The
+# state of a step must arrive before its efforts (sim_node publishes it before the commands; a controller reads
+# its state before it commands). Empty = none. Defaults to "" if unspecified.
 context_topic: ""
+
+# What a corimp_ctx model sees of the state, and when a tick's repaired row goes out. The model must have been
+# fitted with the matching impute_dataset / train_imputer_node `--context` on that state layout (a converted bag
+# with the same joints, or make_dataset's data with the joints below); the node exits with a FATAL line if the
+# model's context width is not the mode's.
+# - causal: the latest state s_t when the tick's efforts are complete; published at once. Model: --context state
+#   (one state row wide). The state says little about the action chosen in it (sim demo: RMSE 0.27 vs zero-fill 0.75).
+# - delayed: the transition (s_t, s_{t+1}); the row waits for the next message on context_topic and is published
+#   when it arrives, one control period late, stamped with the tick's time. Model: --context transition (two state
+#   rows wide; the transition nearly fixes the action it came from). For logging and recording, not for a
+#   controller that needs the command now. A row without a transition is published with its missing channels
+#   holding their last value (a fallback, counted in /diagnostics): a tick whose latest state is older than
+#   stale_after (none yet, or s_t lost), every row still waiting then (its s_{t+1} lost), and a row still waiting
+#   1.5/rate after its tick. Needs context_topic.
+# Defaults to causal if unspecified.
+context_mode: causal
+
+# Models that give each filled entry a standard deviation (corimp_ctx fitted with --uncertainty gaussian) publish it
+# in RepairedEffort.std. A filled entry whose standard deviation (action units) exceeds max_std is replaced by the
+# high_std_fallback value — hold (its last observed value) or zero (0.0) — and counts as a fallback (its imputed
+# flag stays set; /diagnostics counts it under "fallback ticks" and "fallback ticks max_std"). 0 = off. max_std
+# above 0 with a model that gives no standard deviations is FATAL. Defaults to 0 and hold if unspecified.
+max_std: 0.0
+high_std_fallback: hold
 # Joints whose state forms the context, in column order. Here sim_node's HalfCheetah with its root, which makes
 # the context the env's observation (what `impute_dataset --context state` fits on for make_dataset's data).
 # Defaults to `joints` if unspecified.
@@ -43,7 +64,7 @@ context_joints: [rootx, rootz, rooty, bthigh, bshin, bfoot, fthigh, fshin, ffoot
 # context_joints whose position is left out (Gym leaves out the root x position). Defaults to [] if unspecified.
 context_exclude_positions: [rootx]
 
-# Outputs: corimp/RepairedEffort (values + observed/imputed flags + model id), a sensor_msgs/JointState with
+# Outputs: corimp/RepairedEffort (values + observed/imputed flags + std + model id), a sensor_msgs/JointState with
 # the repaired efforts, and one std_msgs/Float64 per joint, so the node can sit in front of effort
 # controllers unchanged. Defaults: repaired_effort, repaired_joint_states, repaired/<joint>/command.
 repaired_topic: repaired_effort

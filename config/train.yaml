@@ -29,8 +29,10 @@ imputer_training:
   # on it when train.launch runs both stages. "" = do not write. Defaults to "" if unspecified.
   repaired_file: ""
 
-  # What corimp_ctx sees besides the actions: transition (s, s'), state (s; what a live imputer_node can feed) or
-  # none. Other methods ignore it. Defaults to transition if unspecified.
+  # What corimp_ctx sees besides the actions: transition (s, s'), state (s) or none. Other methods ignore it. For
+  # imputer_node, fit the model its context_mode feeds: state for context_mode causal (the latest state, repaired
+  # at once), transition for context_mode delayed (the row waits one control period for s'). train.launch's
+  # `context` arg sets it. Defaults to transition if unspecified.
   context: transition
 
   # Joint names in action-dim order, recorded in the model file so imputer_node checks its `joints` against

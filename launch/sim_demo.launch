@@ -1,6 +1,10 @@
 <!-- The whole live repair chain without a robot:
        sim_node -> channel_dropper (drops per dropper.yaml, publishes truth) -> imputer_node -> repair_monitor
      roslaunch corimp sim_demo.launch model_file:=/path/to/model.h5 [policy:=/path/to/policy.h5] [monitor_output:=/tmp/monitor.json]
+     corimp_ctx, causal (fitted with impute_dataset --context state):
+       roslaunch corimp sim_demo.launch model_file:=ctx_state.h5 policy:=... context_topic:=joint_states
+     corimp_ctx, delayed (fitted with --context transition; each row goes out one step late, when s_{t+1} arrives):
+       roslaunch corimp sim_demo.launch model_file:=ctx_transition.h5 policy:=... context_topic:=joint_states context_mode:=delayed
      scripts/sim_demo.sh trains a model on the actor's rollouts and runs this for a fixed time. -->
 <launch>
   <arg name="model_file" doc="imputer model trained on the sim's actions (scripts/sim_demo.sh makes one)"/>
@@ -9,6 +13,8 @@
   <arg name="dropper_config" default="$(find corimp)/config/dropper.yaml"/>
   <arg name="imputer_config" default="$(find corimp)/config/imputer.yaml"/>
   <arg name="context_topic" default="" doc="imputer_node's state context (joint_states for a corimp_ctx model)"/>
+  <arg name="context_mode" default="causal"
+       doc="causal (model sees s_t, a --context state model) | delayed (s_t, s_{t+1}, a --context transition model)"/>
   <arg name="monitor" default="true" doc="start repair_monitor (the rostest hosts its own)"/>
   <arg name="monitor_config" default="$(find corimp)/config/monitor.yaml"/>
   <arg name="monitor_output" default="" doc="JSON (.json) or CSV file the monitor writes on shutdown"/>
@@ -28,6 +34,7 @@
     <rosparam command="load" file="$(arg imputer_config)"/>
     <param name="model_file" value="$(arg model_file)"/>
     <param name="context_topic" value="$(arg context_topic)"/>
+    <param name="context_mode" value="$(arg context_mode)"/>
   </node>
 
   <node if="$(arg monitor)" pkg="corimp" type="repair_monitor" name="repair_monitor" output="screen"

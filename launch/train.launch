@@ -4,6 +4,7 @@
        roslaunch corimp train.launch dataset:=/data/gappy.hdf5 env:=hopper out_dir:=/data/runs/hopper
        roslaunch corimp train.launch stage:=agent dataset:=/data/repaired.hdf5 env:=hopper algo:=iql out_dir:=...
        roslaunch corimp train.launch stage:=imputer dataset:=/data/gappy.hdf5 env:=hopper method:=corimp_ctx ...
+     corimp_ctx for imputer_node: context:=state for its context_mode causal, context:=transition for delayed.
      Outputs: <out_dir>/<method>.h5 and <out_dir>/repaired-<method>.hdf5 (imputer), <out_dir>/<algo>/ (the agent's
      run directory, as train_agent writes it). Every setting is in config/train.yaml; `overrides` names a file of
      the same layout holding only the keys you change. Ctrl-C stops the agent with a checkpoint; run again with
@@ -15,6 +16,8 @@
   <arg name="stage" default="both" doc="both (imputer, then agent on its repaired data) | imputer | agent"/>
   <arg name="algo" default="td3bc" doc="td3bc | iql (| sac: online, no dataset)"/>
   <arg name="method" default="corimp" doc="imputation method: corimp | corimp_ctx | mean | zero | mice | knn"/>
+  <arg name="context" default=""
+       doc="corimp_ctx's context: state (imputer_node causal) | transition (delayed) | none; empty = the config's"/>
   <arg name="seed" default="" doc="seed of both jobs; empty = the config's"/>
   <arg name="steps" default="" doc="agent updates; empty = the config's"/>
   <arg name="resume" default="false" doc="continue the agent from out_dir/algo/checkpoint.h5"/>
@@ -39,6 +42,7 @@
     <param name="method" value="$(arg method)"/>
     <param name="model_file" value="$(arg model_file)"/>
     <param name="repaired_file" value="$(arg repaired_file)"/>
+    <param if="$(eval context != '')" name="context" value="$(arg context)"/>
     <param if="$(eval seed != '')" name="seed" value="$(arg seed)"/>
   </node>
 

@@ -29,6 +29,7 @@ corimp_pytest(check_tools_errors)
 # ---- stream (ROS-free: the converter's stages, staleness, masks, the live repair tick) ----
 corimp_gtest(test_stream       corimp_core)
 corimp_gtest(test_live_repair  corimp_core)
+corimp_gtest(test_state_context_repair  corimp_core)  # context_mode causal / delayed: pairing rows with s_{t+1}
 
 # ---- nn / corimp ----
 corimp_gtest(test_sgemm            corimp_core)
@@ -125,18 +126,31 @@ string(REPLACE "/" "_" _corimp_model_arg "${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h
 set_tests_properties(_ctest_corimp_rostest_sim_demo__model_file_${_corimp_model_arg}.test
                      PROPERTIES FIXTURES_REQUIRED gait_model)
 # The chain with a SAC policy and corimp_ctx fed from joint_states: the state must reach imputer_node before
-# the commands it explains (one step stale, corimp_ctx does worse than zero-fill).
+# the commands it explains (one step stale, corimp_ctx does worse than zero-fill). add_rostest names a test (and
+# a file) after all its args, so they are kept short: the policy by its name in policies/.
 set(CORIMP_DEMO_POLICY ${PROJECT_SOURCE_DIR}/policies/halfcheetah-expert.h5)
 set(CORIMP_CTX_MODEL ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_ctx_model/halfcheetah-expert_corimp_ctx.h5)
-add_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_MODEL} policy:=${CORIMP_DEMO_POLICY}
+add_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_MODEL} policy_file:=halfcheetah-expert.h5
             context_topic:=joint_states DEPENDENCIES test_sim_demo)
 add_test(NAME ros_sim_demo_ctx_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh ${CMAKE_BINARY_DIR}/bin
          ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_ctx_model ${CORIMP_DEMO_POLICY} --patience 15 --max-epochs 150)
 set_tests_properties(ros_sim_demo_ctx_model PROPERTIES FIXTURES_SETUP ctx_model
                      ENVIRONMENT "DEMO_STEPS=20000;DEMO_METHOD=corimp_ctx")
 string(REPLACE "/" "_" _corimp_ctx_test
-       "sim_demo__model_file_${CORIMP_CTX_MODEL}__policy_${CORIMP_DEMO_POLICY}__context_topic_joint_states.test")
+       "sim_demo__model_file_${CORIMP_CTX_MODEL}__policy_file_halfcheetah-expert.h5__context_topic_joint_states.test")
 set_tests_properties(_ctest_corimp_rostest_${_corimp_ctx_test} PROPERTIES FIXTURES_REQUIRED ctx_model)
+# The same chain in context_mode delayed: corimp_ctx fitted on the transition (s, s') of the same rollouts, each row
+# published when sim_node's next joint_states arrives.
+set(CORIMP_CTX_TRANSITION_MODEL ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_tr/halfcheetah-expert_corimp_ctx-transition.h5)
+add_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_TRANSITION_MODEL} policy_file:=halfcheetah-expert.h5
+            context_topic:=joint_states context_mode:=delayed DEPENDENCIES test_sim_demo)
+add_test(NAME ros_sim_demo_ctx_transition_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh
+         ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_tr ${CORIMP_DEMO_POLICY} --patience 15 --max-epochs 150)
+set_tests_properties(ros_sim_demo_ctx_transition_model PROPERTIES FIXTURES_SETUP ctx_transition_model
+                     ENVIRONMENT "DEMO_STEPS=20000;DEMO_METHOD=corimp_ctx;DEMO_CONTEXT=transition")
+string(REPLACE "/" "_" _corimp_delayed_test "sim_demo__model_file_${CORIMP_CTX_TRANSITION_MODEL}__policy_file_\
+halfcheetah-expert.h5__context_topic_joint_states__context_mode_delayed.test")
+set_tests_properties(_ctest_corimp_rostest_${_corimp_delayed_test} PROPERTIES FIXTURES_REQUIRED ctx_transition_model)
 
 # ---- ros training nodes ----
 # Node processes started by the test: bad params, Ctrl-C and resume.

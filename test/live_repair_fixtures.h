@@ -1,9 +1,10 @@
 #pragma once
-// The models the live repair tests repair with (test_live_repair.cpp without ROS, ros/test_imputer_node.cpp
-// on topics), so both check the same known answers.
+// The models the live repair tests repair with (test_live_repair.cpp and test_state_context_repair.cpp without
+// ROS, ros/test_imputer_node.cpp on topics), so they check the same known answers.
 
 #include <memory>
 #include <random>
+#include <vector>
 
 #include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/imputer_factory.h"
@@ -45,5 +46,41 @@ inline std::unique_ptr<CorimpImputer> linearCorimp() {
   imputer->fit(actions, mask, MatrixF(rows, 0));
   return imputer;
 }
+
+/// \brief A test double, never a product imputer: fills missing action j with context[j] (0.5 past the
+/// context's end), so a test can see which context a repair was given, and, if it gives standard
+/// deviations, gives entry j the fixed `stdDev[j]`.
+class ContextEchoImputer : public Imputer {
+ public:
+  /// `stdDev` empty: no standard deviations (givesStd() false)
+  explicit ContextEchoImputer(std::vector<float> stdDev = {}) : stdDev_(std::move(stdDev)) {}
+
+  std::string name() const override { return "context_echo"; }
+  MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override {
+    MatrixF out = actions;
+    for (Eigen::Index i = 0; i < out.rows(); ++i)
+      for (Eigen::Index j = 0; j < out.cols(); ++j)
+        if (!mask(i, j)) out(i, j) = j < context.cols() ? context(i, j) : 0.5f;
+    return out;
+  }
+  ModelState save() const override { return {{}, {{"method", name()}}}; }
+  void load(const ModelState&) override {}
+  void imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                 const Eigen::Ref<const RowVectorF>& context) const override {
+    for (Eigen::Index j = 0; j < row.size(); ++j)
+      if (!observed[j]) row[j] = j < context.size() ? context[j] : 0.5f;
+  }
+  bool realTimeRow() const override { return true; }
+  bool givesStd() const override { return !stdDev_.empty(); }
+  void imputeRowWithStd(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
+                        const Eigen::Ref<const RowVectorF>& context, Eigen::Ref<RowVectorF> std) const override {
+    imputeRow(row, observed, context);
+    for (Eigen::Index j = 0; j < row.size(); ++j) std[j] = observed[j] ? 0.0f : stdDev_.at(j);
+  }
+
+ private:
+  void learn(const MatrixF&, const ActionMask&, const MatrixF&, const FitProgress&) override {}
+  std::vector<float> stdDev_;
+};
 
 }  // namespace corimp::test

@@ -1,7 +1,8 @@
 // The live repair tick without ROS: observed channels pass through bit-exact, dropped ones get the
-// model's value, a missing set CORIMP was not trained for falls back to hold-last-value, no output is
-// ever NaN, and after the warm-up a tick allocates nothing (malloc is counted in this executable; every
-// method's row path is checked alone in test_imputer_rows).
+// model's value (and its standard deviation), a missing set CORIMP was not trained for falls back to
+// hold-last-value, so does a value less sure than max_std (or it is zeroed), no output is ever NaN, and
+// after the warm-up a tick allocates nothing (malloc is counted in this executable; every method's row
+// path is checked alone in test_imputer_rows).
 // Also the channel staleness rule and the dropper's mask stream.
 #include <gtest/gtest.h>
 
@@ -18,6 +19,7 @@
 namespace corimp {
 namespace {
 
+using test::ContextEchoImputer;
 using test::linearCorimp;
 using test::threeChannelMean;
 
@@ -78,10 +80,69 @@ TEST(LiveRepair, UnknownMissingSetHoldsTheModelInputAndStillUsesTheModel) {
   EXPECT_EQ(repair.effort()[1], 0.2);
 }
 
+TEST(LiveRepair, StdIsTheModelsOnFilledChannelsAndZeroOnObservedOnes) {
+  LiveRepair repair(std::make_unique<ContextEchoImputer>(std::vector<float>{0.1f, 0.2f, 0.3f}), 3);
+  repair.repair({0.4, 0.0, 0.0}, {1, 0, 0});
+  EXPECT_EQ(repair.effort(), (std::vector<double>{0.4, 0.5, 0.5}));
+  EXPECT_EQ(repair.stdDev(), (std::vector<double>{0.0, 0.2f, 0.3f}));
+  EXPECT_FALSE(repair.fallback());
+  // a model without standard deviations: 0 everywhere
+  LiveRepair mean(threeChannelMean(), 3);
+  mean.repair({0.1, 0.0, 0.0}, {1, 0, 0});
+  EXPECT_EQ(mean.stdDev(), (std::vector<double>{0.0, 0.0, 0.0}));
+}
+
+TEST(LiveRepair, MaxStdHoldsOrZeroesTheUnsureChannelsAndFlagsAFallback) {
+  for (const HighStdFallback fallback : {HighStdFallback::Hold, HighStdFallback::Zero}) {
+    StdGate gate;
+    gate.maxStd = 0.25;  // channel 1 (0.2) passes, channel 2 (0.3) does not
+    gate.fallback = fallback;
+    LiveRepair repair(std::make_unique<ContextEchoImputer>(std::vector<float>{0.1f, 0.2f, 0.3f}), 3, 0, gate);
+    repair.repair({0.4, -0.6, 0.7}, {1, 1, 1});
+    EXPECT_FALSE(repair.fallback());
+    repair.repair({0.4, 0.0, 0.0}, {1, 0, 0});
+    const double expected = fallback == HighStdFallback::Zero ? 0.0 : 0.7;
+    EXPECT_EQ(repair.effort(), (std::vector<double>{0.4, 0.5, expected}));
+    EXPECT_EQ(repair.held(), (std::vector<std::uint8_t>{0, 0, 1}));
+    EXPECT_EQ(repair.imputed(), (std::vector<std::uint8_t>{0, 1, 1}));
+    EXPECT_EQ(repair.fallbackCauses(), kHighStd);
+    EXPECT_EQ(repair.stdDev()[2], 0.3f) << "the std that caused the fallback is still reported";
+  }
+}
+
+TEST(LiveRepair, MaxStdForAModelWithoutStdIsAnError) {
+  StdGate gate;
+  gate.maxStd = 0.5;
+  try {
+    LiveRepair repair(threeChannelMean(), 3, 0, gate);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("max_std"), std::string::npos) << e.what();
+  }
+  gate.maxStd = -1.0;
+  EXPECT_THROW(LiveRepair(std::make_unique<ContextEchoImputer>(std::vector<float>{0.1f, 0.1f, 0.1f}), 3, 0, gate),
+               std::exception);
+}
+
+TEST(LiveRepair, HoldMissingHoldsEveryMissingChannelAsAFallback) {
+  LiveRepair repair(threeChannelMean(), 3);
+  repair.holdMissing({0.2, 0.3, 0.4}, {1, 1, 1}, kNoTransition);
+  EXPECT_FALSE(repair.fallback());
+  repair.holdMissing({0.0, 0.9, 0.0}, {0, 1, 0}, kNoTransition);
+  EXPECT_EQ(repair.effort(), (std::vector<double>{0.2, 0.9, 0.4}));
+  EXPECT_EQ(repair.held(), (std::vector<std::uint8_t>{1, 0, 1}));
+  EXPECT_EQ(repair.fallbackCauses(), kNoTransition);
+  EXPECT_NE(fallbackCauseText(kNoTransition | kHighStd).find("max_std"), std::string::npos);
+}
+
 TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
   std::vector<std::unique_ptr<LiveRepair>> repairs;
   repairs.push_back(std::make_unique<LiveRepair>(threeChannelMean(), 3));
   repairs.push_back(std::make_unique<LiveRepair>(linearCorimp(), 4));
+  StdGate gate;
+  gate.maxStd = 0.25;
+  repairs.push_back(std::make_unique<LiveRepair>(
+      std::make_unique<ContextEchoImputer>(std::vector<float>{0.1f, 0.2f, 0.3f, 0.4f}), 4, 2, gate));
   const std::vector<double> values = {0.3, -0.1, 0.2, 0.4};
   test::expectCounterSeesAllocations();
   // Every mask (the trained set, a fallback set, all missing, all observed), prepared before counting.

@@ -21,14 +21,20 @@ namespace {
 TimeNs nanosecondsOf(ros::Time time) { return static_cast<TimeNs>(time.toNSec()); }
 TimeNs nanosecondsOf(ros::Duration duration) { return duration.toNSec(); }
 
-diagnostic_msgs::KeyValue keyValue(const std::string& key, double value) {
+diagnostic_msgs::KeyValue keyValue(const std::string& key, const std::string& value) {
   diagnostic_msgs::KeyValue kv;
   kv.key = key;
-  std::ostringstream text;
-  text << value;
-  kv.value = text.str();
+  kv.value = value;
   return kv;
 }
+
+diagnostic_msgs::KeyValue keyValue(const std::string& key, double value) {
+  std::ostringstream text;
+  text << value;
+  return keyValue(key, text.str());
+}
+
+const char* toString(ContextMode mode) { return mode == ContextMode::Delayed ? "delayed" : "causal"; }
 
 }  // namespace
 
@@ -61,6 +67,11 @@ void ImputerNode::loadParams(ParamReader& params) {
   params.read("queue_size", queueSize_);
   modelId_ = modelFile_;
   params.read("model_id", modelId_);
+  contextMode_ = params.choice<ContextMode>("context_mode", "causal",
+                                            {{"causal", ContextMode::Causal}, {"delayed", ContextMode::Delayed}});
+  params.read("max_std", stdGate_.maxStd);
+  stdGate_.fallback = params.choice<HighStdFallback>("high_std_fallback", "hold",
+                                                     {{"hold", HighStdFallback::Hold}, {"zero", HighStdFallback::Zero}});
   params.rejectUnknown();
 
   if (modelFile_.empty()) throw Error("param 'model_file' is not set (a model written by impute_dataset --model-out)");
@@ -78,6 +89,11 @@ void ImputerNode::loadParams(ParamReader& params) {
                   joined(contextJoints_) + ")");
     contextPositionUsed_[found - contextJoints_.begin()] = 0;
   }
+  if (contextMode_ == ContextMode::Delayed && contextTopic_.empty())
+    throw Error("param 'context_mode' is 'delayed', which needs 'context_topic' (the JointState topic whose next "
+                "message completes each row's transition)");
+  if (!(stdGate_.maxStd >= 0.0))
+    throw Error("param 'max_std' is " + std::to_string(stdGate_.maxStd) + ", expected >= 0 (0 = off)");
   if (outputCommandTopics_.empty())
     for (const std::string& joint : joints_) outputCommandTopics_.push_back("repaired/" + joint + "/command");
   if (outputCommandTopics_.size() != joints_.size())
@@ -118,26 +134,50 @@ bool ImputerNode::initialize() {
                 joined(joints_).c_str(), modelFile_.c_str(), names->second.c_str());
       return false;
     }
-    // A model that takes context (corimp_ctx) must have been fitted on the columns this node builds.
-    const std::size_t contextColumns = contextDim();
-    if (state.attributes.count("context_dim") && state.number("context_dim") != static_cast<double>(contextColumns)) {
-      const auto kind = state.attributes.find("context");
-      ROS_FATAL("%s: model %s takes %g context columns (context '%s'), but the node builds %zu from context_topic "
-                "'%s': the positions of context_joints (%s) less context_exclude_positions, then their velocities. "
-                "Fit the model on observations of that layout (impute_dataset --context state on a bag_to_hdf5 "
-                "dataset with the same joints), or set the params to match", ns.c_str(), modelFile_.c_str(),
-                state.number("context_dim"), kind == state.attributes.end() ? "?" : kind->second.c_str(),
-                contextColumns, contextTopic_.c_str(), joined(contextJoints_).c_str());
+    // A model that takes context (corimp_ctx) must have been fitted on the columns this node builds: the
+    // state s_t (causal), or s_t then s_{t+1} (delayed).
+    const std::size_t stateColumns = contextDim();
+    const bool delayed = contextMode_ == ContextMode::Delayed;
+    const std::size_t modelColumns = delayed ? 2 * stateColumns : stateColumns;
+    const auto kind = state.attributes.find("context");
+    const std::string kindText = kind == state.attributes.end() ? "?" : kind->second;
+    if (delayed && !state.attributes.count("context_dim")) {
+      ROS_FATAL("%s: context_mode 'delayed' needs a model that sees the transition (s_t, s_{t+1}), corimp_ctx fitted "
+                "with --context transition; model %s (method %s) takes no context", ns.c_str(), modelFile_.c_str(),
+                state.attributes.count("method") ? state.attribute("method").c_str() : "?");
       return false;
     }
-    repair_ = std::make_unique<LiveRepair>(loadImputer(modelFile_), n, contextColumns);
+    if (state.attributes.count("context_dim") && state.number("context_dim") != static_cast<double>(modelColumns)) {
+      const double columns = state.number("context_dim");
+      const std::string hint =
+          !delayed && stateColumns > 0 && columns == 2.0 * stateColumns
+              ? "That is a transition model (s_t, s_{t+1}): set context_mode delayed"
+          : delayed && columns == static_cast<double>(stateColumns)
+              ? "That is a state model (s_t): set context_mode causal, or fit with --context transition"
+              : "Fit the model on observations of that layout (impute_dataset --context state for context_mode causal, "
+                "--context transition for delayed, on a bag_to_hdf5 dataset with the same joints), or set the params "
+                "to match";
+      ROS_FATAL("%s: model %s takes %g context columns (context '%s'), but context_mode '%s' gives it %zu: %s%zu state "
+                "columns from context_topic '%s', the positions of context_joints (%s) less context_exclude_positions, "
+                "then their velocities. %s", ns.c_str(), modelFile_.c_str(), columns, kindText.c_str(),
+                toString(contextMode_), modelColumns, delayed ? "twice " : "", stateColumns, contextTopic_.c_str(),
+                joined(contextJoints_).c_str(), hint.c_str());
+      return false;
+    }
+    StateContextRepair::Timing timing;
+    // s_t must be as fresh as an observed channel; a row waits for s_{t+1} as long as the watchdog for inputs.
+    timing.stateFreshFor = nanosecondsOf(ros::Duration(staleAfter_));
+    timing.maxRowWait = nanosecondsOf(ros::Duration(1.5 / rate_));
+    repair_ = std::make_unique<StateContextRepair>(loadImputer(modelFile_), n, stateColumns, contextMode_, stdGate_,
+                                                   timing, [this](TimeNs tick) { publishRepaired(tick); });
   } catch (const std::exception& e) {
     ROS_FATAL("%s: cannot use model file '%s' for %zu joints: %s", ns.c_str(), modelFile_.c_str(), n, e.what());
     return false;
   }
-  if (!repair_->imputer().realTimeRow()) {
+  const Imputer& imputer = repair_->repair().imputer();
+  if (!imputer.realTimeRow()) {
     ROS_WARN("%s: method '%s' has no allocation-free row path; ticks allocate (fine for tests, not for a robot)",
-             ns.c_str(), repair_->imputer().name().c_str());
+             ns.c_str(), imputer.name().c_str());
   }
 
   buffer_ = std::make_unique<ChannelBuffer>(n, nanosecondsOf(ros::Duration(staleAfter_)));
@@ -150,6 +190,7 @@ bool ImputerNode::initialize() {
   repairedMsg_.effort.assign(n, 0.0);
   repairedMsg_.observed.assign(n, false);
   repairedMsg_.imputed.assign(n, false);
+  repairedMsg_.std.assign(n, 0.0);
   repairedMsg_.model_id = modelId_;
   jointStateMsg_.name = joints_;
   jointStateMsg_.effort.assign(n, 0.0);
@@ -183,9 +224,13 @@ bool ImputerNode::initialize() {
 
   const std::string source =
       input_ == ActionSource::Float64Topics ? std::to_string(n) + " Float64 topics" : effortStateTopic_;
-  ROS_INFO("%s: repairing %zu joints (%s) from %s with model %s (method %s), rate %g Hz, stale_after %g s, "
-           "max_wait %g s, wait_window %g s", ns.c_str(), n, joined(joints_).c_str(), source.c_str(), modelFile_.c_str(),
-           repair_->imputer().name().c_str(), rate_, staleAfter_, maxWait_, waitWindow_);
+  const std::string gate = stdGate_.maxStd > 0.0 ? "max_std " + std::to_string(stdGate_.maxStd) + " (then " +
+                           (stdGate_.fallback == HighStdFallback::Zero ? "zero" : "hold") + ")"
+                           : imputer.givesStd() ? "std published, no max_std" : "no std (model gives none)";
+  ROS_INFO("%s: repairing %zu joints (%s) from %s with model %s (method %s), context_mode %s, %s, rate %g Hz, "
+           "stale_after %g s, max_wait %g s, wait_window %g s", ns.c_str(), n, joined(joints_).c_str(), source.c_str(),
+           modelFile_.c_str(), imputer.name().c_str(), toString(contextMode_), gate.c_str(), rate_, staleAfter_,
+           maxWait_, waitWindow_);
   return true;
 }
 
@@ -231,12 +276,15 @@ void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) 
     const bool ok = k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k]);
     return ok ? static_cast<float>(values[k]) : 0.0f;
   };
+  const ros::Time now = ros::Time::now();
+  if (contextMode_ == ContextMode::Delayed) lastArrivalWall_ = ros::WallTime::now();  // delayed rows go out now
   contextSeen_ = true;
-  Eigen::Ref<RowVectorF> context = repair_->context();
+  Eigen::Ref<RowVectorF> context = repair_->state();
   Eigen::Index column = 0;
   for (std::size_t i = 0; i < contextJoints_.size(); ++i)
     if (contextPositionUsed_[i]) context[column++] = field(msg->position, contextIndex[i]);
   for (std::size_t i = 0; i < contextJoints_.size(); ++i) context[column++] = field(msg->velocity, contextIndex[i]);
+  repair_->onState(nanosecondsOf(now));
 }
 
 void ImputerNode::onArrival(ros::Time now) {
@@ -250,6 +298,7 @@ void ImputerNode::onArrival(ros::Time now) {
 
 void ImputerNode::onAlarm() {
   const ros::Time now = ros::Time::now();
+  repair_->expire(nanosecondsOf(now));  // delayed rows whose s_{t+1} has not come within 1.5 / rate
   if (stepPending_) {
     if (now >= windowEnd_) tick(now);  // max_wait is over: the channels still missing are dropped
     return;
@@ -268,18 +317,31 @@ void ImputerNode::tick(ros::Time now) {
     state_[j] = buffer_->state(j, nanosecondsOf(now));
     observed_[j] = state_[j] == ChannelState::Fresh;
     values_[j] = buffer_->value(j);
+    missingTicks_[j] += observed_[j] ? 0 : 1;
   }
-  repair_->repair(values_, observed_);
-  const std::vector<double>& effort = repair_->effort();
+  ++ticks_;
+  repair_->onTick(values_, observed_, nanosecondsOf(now));
+  buffer_->clearArrivals();
+  stepPending_ = false;
+  watchdogDue_ = now + ros::Duration(1.5 / rate_);
+  alarm_->armAt(watchdogDue_);
+  logStateChanges();
+}
 
-  repairedMsg_.header.stamp = now;
-  jointStateMsg_.header.stamp = now;
+void ImputerNode::publishRepaired(TimeNs tick) {
+  const LiveRepair& repair = repair_->repair();
+  const std::vector<double>& effort = repair.effort();
+  const std::size_t n = joints_.size();
+  ros::Time stamp;
+  stamp.fromNSec(static_cast<std::uint64_t>(tick));
+  repairedMsg_.header.stamp = stamp;
+  jointStateMsg_.header.stamp = stamp;
   for (std::size_t j = 0; j < n; ++j) {
     repairedMsg_.effort[j] = effort[j];
-    repairedMsg_.observed[j] = observed_[j] != 0;
-    repairedMsg_.imputed[j] = repair_->imputed()[j] != 0;
+    repairedMsg_.observed[j] = repair.imputed()[j] == 0;
+    repairedMsg_.imputed[j] = repair.imputed()[j] != 0;
+    repairedMsg_.std[j] = repair.stdDev()[j];
     jointStateMsg_.effort[j] = effort[j];
-    missingTicks_[j] += observed_[j] ? 0 : 1;
   }
   repairedPub_.publish(repairedMsg_);
   jointStatePub_.publish(jointStateMsg_);
@@ -288,25 +350,24 @@ void ImputerNode::tick(ros::Time now) {
     commandPubs_[j].publish(commandMsg_);
   }
 
-  ++ticks_;
-  fallbackTicks_ += repair_->fallback() ? 1 : 0;
+  const std::uint8_t causes = repair.fallbackCauses();
+  fallbackTicks_ += causes ? 1 : 0;
+  highStdTicks_ += causes & kHighStd ? 1 : 0;
+  noTransitionTicks_ += causes & kNoTransition ? 1 : 0;
   const double latency = (ros::WallTime::now() - lastArrivalWall_).toSec();
   latencySum_ += latency;
   latencyMax_ = std::max(latencyMax_, latency);
   ++latencyCount_;
-  buffer_->clearArrivals();
-  stepPending_ = false;
-  watchdogDue_ = now + ros::Duration(1.5 / rate_);
-  alarm_->armAt(watchdogDue_);
-  logStateChanges();
+  logFallbackChange();
 }
 
 void ImputerNode::logStateChanges() {
   const std::string& ns = pnh_.getNamespace();
   if (!loggedNoContext_ && !contextSeen_ && contextDim() > 0) {
     loggedNoContext_ = true;
-    ROS_WARN("%s: no message on context_topic '%s' yet; the model repairs with a zero context until one arrives",
-             ns.c_str(), contextTopic_.c_str());
+    ROS_WARN("%s: no message on context_topic '%s' yet; until one arrives %s", ns.c_str(), contextTopic_.c_str(),
+             contextMode_ == ContextMode::Delayed ? "the missing channels hold their last value"
+                                                  : "the model repairs with a zero context");
   }
   bool changed = false;
   for (std::size_t j = 0; j < joints_.size() && !changed; ++j) changed = state_[j] != loggedState_[j];
@@ -325,14 +386,18 @@ void ImputerNode::logStateChanges() {
     if (!missing.empty()) ROS_WARN("%s: missing, now repaired: %s", ns.c_str(), joined(missing, ", ").c_str());
     if (!recovered.empty()) ROS_INFO("%s: observed again: %s", ns.c_str(), joined(recovered, ", ").c_str());
   }
-  if (repair_->fallback() != loggedFallback_) {
-    loggedFallback_ = repair_->fallback();
-    if (loggedFallback_) {
-      ROS_WARN("%s: missing set outside what model '%s' was trained for; holding the last value of the model's "
-               "missing inputs", ns.c_str(), repair_->imputer().name().c_str());
-    } else {
-      ROS_INFO("%s: the model covers the missing set again", ns.c_str());
-    }
+}
+
+void ImputerNode::logFallbackChange() {
+  const std::uint8_t causes = repair_->repair().fallbackCauses();
+  if (causes == loggedFallbackCauses_) return;
+  loggedFallbackCauses_ = causes;
+  const std::string& ns = pnh_.getNamespace();
+  if (causes) {
+    ROS_WARN("%s: fallback for model '%s': %s", ns.c_str(), repair_->repair().imputer().name().c_str(),
+             fallbackCauseText(causes).c_str());
+  } else {
+    ROS_INFO("%s: the model repairs every missing channel again", ns.c_str());
   }
 }
 
@@ -344,14 +409,17 @@ void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
   status.hardware_id = modelId_;
   std::size_t missingNow = 0;
   for (std::uint8_t o : observed_) missingNow += o ? 0 : 1;
-  status.level = ticks_ == 0 || missingNow > 0 || loggedFallback_ ? diagnostic_msgs::DiagnosticStatus::WARN
-                                                                  : diagnostic_msgs::DiagnosticStatus::OK;
+  status.level = ticks_ == 0 || missingNow > 0 || loggedFallbackCauses_ ? diagnostic_msgs::DiagnosticStatus::WARN
+                                                                        : diagnostic_msgs::DiagnosticStatus::OK;
   status.message = ticks_ == 0 ? "no tick yet"
-                   : loggedFallback_ ? "fallback: missing set outside the model's"
+                   : loggedFallbackCauses_ ? "fallback: " + fallbackCauseText(loggedFallbackCauses_)
                    : missingNow > 0 ? std::to_string(missingNow) + " channel(s) repaired"
                                     : "all channels observed";
   status.values.push_back(keyValue("ticks", static_cast<double>(ticks_)));
   status.values.push_back(keyValue("fallback ticks", static_cast<double>(fallbackTicks_)));
+  status.values.push_back(keyValue("fallback ticks max_std", static_cast<double>(highStdTicks_)));
+  status.values.push_back(keyValue("fallback ticks no transition", static_cast<double>(noTransitionTicks_)));
+  status.values.push_back(keyValue("context mode", toString(contextMode_)));
   status.values.push_back(keyValue("latency mean s", latencyCount_ ? latencySum_ / latencyCount_ : 0.0));
   status.values.push_back(keyValue("latency max s", latencyMax_));
   for (std::size_t j = 0; j < joints_.size(); ++j) {

@@ -69,6 +69,7 @@ bool RepairMonitor::initialize() {
   }
   const std::size_t n = joints_.size();
   truth_.assign(n, {});
+  truthNewest_.assign(n, 0);
   lastObserved_.assign(n, 0.0);
   perJoint_.assign(n, RepairErrors{});
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
@@ -84,8 +85,8 @@ bool RepairMonitor::initialize() {
 }
 
 void RepairMonitor::truthCallback(const ros::MessageEvent<const std_msgs::Float64>& event, std::size_t channel) {
-  truth_[channel][1] = truth_[channel][0];
-  truth_[channel][0] = {event.getMessage()->data, event.getReceiptTime()};
+  truthNewest_[channel] = (truthNewest_[channel] + 1) % kTruthHistory;
+  truth_[channel][truthNewest_[channel]] = {event.getMessage()->data, event.getReceiptTime()};
   scoreComplete(event.getReceiptTime());
 }
 
@@ -117,12 +118,15 @@ void RepairMonitor::score(const corimp::RepairedEffort& msg) {
   const ros::Time earliest = msg.header.stamp - ros::Duration(2.0 * matchWindow_);
   std::vector<double> truth(joints_.size());
   for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const TruthSample& sample = truth_[j][0].received <= deadline ? truth_[j][0] : truth_[j][1];
-    if (sample.received > deadline || sample.received < earliest) {
+    // the newest truth received by the deadline
+    const TruthSample* sample = &truth_[j][truthNewest_[j]];
+    for (std::size_t age = 1; age < kTruthHistory && sample->received > deadline; ++age)
+      sample = &truth_[j][(truthNewest_[j] + kTruthHistory - age) % kTruthHistory];
+    if (sample->received > deadline || sample->received < earliest) {
       ++unmatched_;
       return;
     }
-    truth[j] = sample.value;
+    truth[j] = sample->value;
   }
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const bool observed = msg.observed[j];

@@ -1,6 +1,7 @@
 // Node processes at start-up. Bad params fail at start: an unknown model file, an empty topic list,
 // joints that do not match the model (count or recorded names), a bad missing pattern, an unknown env,
-// a policy file that does not fit the env, a misspelt param, a value of the wrong type or an unknown mode. Each node process is started here with its params on the
+// a policy file that does not fit the env, a misspelt param, a value of the wrong type or an unknown mode,
+// a context_mode whose context width is not the model's, max_std for a model without standard deviations. Each node process is started here with its params on the
 // test's master and must print one FATAL line and exit non-zero. And sim_node drives the env with a
 // policy file (a small actor saved by the test) and exits 0 after `steps`.
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 
 #include <atomic>
 
+#include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/impute/mean_imputer.h"
 #include "corimp/rl/policy_file.h"
@@ -69,6 +71,21 @@ std::string meanModel() {
   imputer.fit(MatrixF::Zero(2, 3), ActionMask::Ones(2, 3), MatrixF(2, 0));
   const std::string path = (dir / "mean.h5").string();
   saveImputer(imputer, path, {{"joint_names", "j0,j1,j2"}});
+  return path;
+}
+
+// An untrained-quality corimp_ctx (one epoch) on 3 joints taking `columns` context columns.
+std::string contextModel(int columns) {
+  ImputerSettings options;
+  options.max_epochs = 1;
+  options.patience = 1;
+  options.context_hidden = 8;
+  ContextCorimpImputer imputer(contextCorimpConfig(options));
+  ActionMask mask = ActionMask::Ones(64, 3);
+  for (Eigen::Index i = 0; i < 64; i += 2) mask(i, 2) = 0;
+  imputer.fit(MatrixF::Random(64, 3) * 0.5f, mask, MatrixF::Random(64, columns));
+  const std::string path = (scratchDir() / ("ctx_" + std::to_string(columns) + ".h5")).string();
+  saveImputer(imputer, path, {{"context", columns == 6 ? "state" : "transition"}});
   return path;
 }
 
@@ -161,6 +178,63 @@ TEST(BadParams, ImputerNodeUnknownInputType) {
   ros::param::set("/bad_input/joints", kJoints);
   ros::param::set("/bad_input/input_type", std::string("udp"));
   expectFatal(CORIMP_IMPUTER_NODE, "bad_input", "param 'input_type' is 'udp', expected one of float64, joint_state");
+}
+
+TEST(BadParams, ImputerNodeUnknownContextMode) {
+  ros::param::set("/bad_mode/model_file", meanModel());
+  ros::param::set("/bad_mode/joints", kJoints);
+  ros::param::set("/bad_mode/effort_topics", kTopics);
+  ros::param::set("/bad_mode/context_mode", std::string("delay"));
+  expectFatal(CORIMP_IMPUTER_NODE, "bad_mode", "param 'context_mode' is 'delay', expected one of causal, delayed");
+}
+
+TEST(BadParams, ImputerNodeUnknownHighStdFallback) {
+  ros::param::set("/bad_fallback/model_file", meanModel());
+  ros::param::set("/bad_fallback/joints", kJoints);
+  ros::param::set("/bad_fallback/effort_topics", kTopics);
+  ros::param::set("/bad_fallback/high_std_fallback", std::string("nan"));
+  expectFatal(CORIMP_IMPUTER_NODE, "bad_fallback", "param 'high_std_fallback' is 'nan', expected one of hold, zero");
+}
+
+// The state from context_joints j0..j2 is 6 columns (positions, velocities); causal takes 6, delayed 12.
+void setContextParams(const std::string& node, const std::string& model, const std::string& mode) {
+  ros::param::set("/" + node + "/model_file", model);
+  ros::param::set("/" + node + "/joints", kJoints);
+  ros::param::set("/" + node + "/effort_topics", kTopics);
+  ros::param::set("/" + node + "/context_topic", std::string("joint_states"));
+  ros::param::set("/" + node + "/context_mode", mode);
+}
+
+TEST(BadParams, ImputerNodeDelayedModeWithAStateModel) {
+  setContextParams("delayed_state_model", contextModel(6), "delayed");
+  expectFatal(CORIMP_IMPUTER_NODE, "delayed_state_model", "That is a state model (s_t): set context_mode causal");
+}
+
+TEST(BadParams, ImputerNodeCausalModeWithATransitionModel) {
+  setContextParams("causal_transition_model", contextModel(12), "causal");
+  expectFatal(CORIMP_IMPUTER_NODE, "causal_transition_model", "That is a transition model (s_t, s_{t+1}): set "
+              "context_mode delayed");
+}
+
+TEST(BadParams, ImputerNodeDelayedModeWithAModelWithoutContext) {
+  setContextParams("delayed_mean_model", meanModel(), "delayed");
+  expectFatal(CORIMP_IMPUTER_NODE, "delayed_mean_model", "needs a model that sees the transition");
+}
+
+TEST(BadParams, ImputerNodeDelayedModeWithoutContextTopic) {
+  ros::param::set("/delayed_no_topic/model_file", meanModel());
+  ros::param::set("/delayed_no_topic/joints", kJoints);
+  ros::param::set("/delayed_no_topic/effort_topics", kTopics);
+  ros::param::set("/delayed_no_topic/context_mode", std::string("delayed"));
+  expectFatal(CORIMP_IMPUTER_NODE, "delayed_no_topic", "needs 'context_topic'");
+}
+
+TEST(BadParams, ImputerNodeMaxStdForAModelWithoutStd) {
+  ros::param::set("/max_std_mean/model_file", meanModel());
+  ros::param::set("/max_std_mean/joints", kJoints);
+  ros::param::set("/max_std_mean/effort_topics", kTopics);
+  ros::param::set("/max_std_mean/max_std", 0.1);
+  expectFatal(CORIMP_IMPUTER_NODE, "max_std_mean", "max_std is set, but model 'mean' gives no standard deviations");
 }
 
 TEST(BadParams, DropperUnknownParam) {

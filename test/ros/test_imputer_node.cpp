@@ -297,18 +297,23 @@ TEST(ImputerNode, CorimpUnknownMissingSetFallsBackToHoldLastValue) {
   EXPECT_FALSE(h.sawNaN());
 }
 
-// corimp_ctx on joints j0..j2 whose efforts follow the joint state: a_j = tanh(p_j + v_j - v_base / 2).
-// Its context is what the node builds from joint_states with context_joints [base, j0, j1, j2] and
-// context_exclude_positions [base]: positions of j0..j2, then velocities of base, j0..j2 (7 columns).
-std::string contextModel() {
+// corimp_ctx on joints j0..j2 whose efforts follow the joint state. Its context is what the node builds from
+// joint_states with context_joints [base, j0, j1, j2] and context_exclude_positions [base]: positions of j0..j2,
+// then velocities of base, j0..j2 (7 columns). state: a_j = tanh(p_j + v_j - v_base / 2) from s_t alone (context
+// 'state', for context_mode causal); transition: a_j = tanh(p'_j - p_j + v'_j) from (s_t, s_{t+1}) (14 columns,
+// context 'transition', for context_mode delayed).
+std::string contextModel(bool transition = false) {
   std::mt19937 rng(5);
   std::normal_distribution<float> normal(0.0f, 0.5f);
-  const Eigen::Index rows = 4000;
-  MatrixF actions(rows, 3), context(rows, 7);
+  const Eigen::Index rows = 4000, columns = transition ? 14 : 7;
+  MatrixF actions(rows, 3), context(rows, columns);
   ActionMask mask = ActionMask::Ones(rows, 3);
   for (Eigen::Index i = 0; i < rows; ++i) {
-    for (int k = 0; k < 7; ++k) context(i, k) = normal(rng);
-    for (int j = 0; j < 3; ++j) actions(i, j) = std::tanh(context(i, j) + context(i, 4 + j) - 0.5f * context(i, 3));
+    for (Eigen::Index k = 0; k < columns; ++k) context(i, k) = normal(rng);
+    for (int j = 0; j < 3; ++j) {
+      actions(i, j) = transition ? std::tanh(context(i, 7 + j) - context(i, j) + context(i, 11 + j))
+                                 : std::tanh(context(i, j) + context(i, 4 + j) - 0.5f * context(i, 3));
+    }
     if (i % 2 == 0) mask(i, 2) = 0;
   }
   actions = (mask.array() != 0).select(actions, 0.0f);
@@ -320,8 +325,8 @@ std::string contextModel() {
   options.patience = 10;
   ContextCorimpImputer imputer(contextCorimpConfig(options));
   imputer.fit(actions, mask, context);
-  const std::string path = scratchFile("corimp_ctx.h5");
-  saveImputer(imputer, path, {{"context", "state"}});
+  const std::string path = scratchFile(transition ? "corimp_ctx_transition.h5" : "corimp_ctx.h5");
+  saveImputer(imputer, path, {{"context", transition ? "transition" : "state"}});
   return path;
 }
 
@@ -361,6 +366,66 @@ TEST(ImputerNode, CorimpCtxRepairsFromTheJointStateContext) {
     repaired.push_back(msg.effort[2]);
   }
   EXPECT_GT(std::abs(repaired[0] - repaired[1]), 0.1) << "the repair ignores the context";
+  EXPECT_FALSE(h.sawNaN());
+}
+
+// The state row the node builds from a joint_states message with names j2, base, j0, j1 (see contextModel).
+RowVectorF stateRow(const std::vector<double>& p, const std::vector<double>& v) {
+  RowVectorF row(7);
+  row << float(p[2]), float(p[3]), float(p[0]), float(v[1]), float(v[2]), float(v[3]), float(v[0]);
+  return row;
+}
+
+TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {
+  const std::string model = contextModel(true);
+  Harness h("delayed_case", model, {"j0", "j1", "j2"}, "float64", [](ros::NodeHandle& pnh) {
+    contextParams(pnh);
+    pnh.setParam("context_mode", "delayed");
+  });
+  const std::unique_ptr<Imputer> reference = loadImputer(model);
+  const std::vector<std::string> names = {"j2", "base", "j0", "j1"};
+  const std::vector<std::vector<double>> positions = {{0.3, 99.0, -0.2, 0.4}, {-0.5, 99.0, 0.1, 0.6}, {0.2, 99.0, 0.5, -0.3}};
+  const std::vector<std::vector<double>> velocities = {{0.2, -0.4, 0.1, 0.3}, {-0.3, 0.5, -0.6, 0.2}, {0.6, 0.1, 0.2, -0.5}};
+  h.startUp({0.0, 0.0, 0.0});
+  // Step t: its state, then its efforts with j2 NaN. Nothing goes out until the next state.
+  advanceClock(0.01);
+  h.publishContext(names, positions[0], velocities[0]);
+  spinUntil([] { return false; }, 0.05);
+  const ros::Time tickTime = ros::Time::now();
+  h.publish({0.25, -0.5, kNaN}, {true, true, true});
+  spinUntil([] { return false; }, 0.1);
+  EXPECT_EQ(h.repairedCount(), 0u) << "published before s_{t+1} arrived";
+  // s_{t+1}: row t goes out, stamped with its tick, repaired from (s_t, s_{t+1}).
+  advanceClock(0.01);
+  h.publishContext(names, positions[1], velocities[1]);
+  const corimp::RepairedEffort& msg = h.next();
+  EXPECT_EQ(msg.header.stamp, tickTime);
+  RowVectorF context(14);
+  context << stateRow(positions[0], velocities[0]), stateRow(positions[1], velocities[1]);
+  RowVectorF row(3);
+  row << 0.25f, -0.5f, 0.0f;
+  RowMask observed(3);
+  observed << 1, 1, 0;
+  reference->imputeRow(row, observed, context);
+  EXPECT_NEAR(msg.effort[2], row[2], 1e-6);
+  EXPECT_EQ(msg.effort[0], 0.25);
+  EXPECT_EQ(msg.imputed, flags({0, 0, 1}));
+  EXPECT_EQ(msg.std, (std::vector<double>{0.0, 0.0, 0.0})) << "this model gives no standard deviations";
+  // Step t+1's efforts, then its s_{t+2} is lost: the watchdog (1.5 / rate after the tick) publishes the row
+  // with j2 held (0.25 / -0.5 observed, j2's last observed value 0.0 from the start-up step), a fallback.
+  spinUntil([] { return false; }, 0.05);
+  h.publish({0.3, 0.1, kNaN}, {true, true, true});
+  spinUntil([] { return false; }, 0.1);
+  advanceClock(0.016);
+  const corimp::RepairedEffort& held = h.next();
+  EXPECT_EQ(held.effort, (std::vector<double>{0.3, 0.1, 0.0}));
+  EXPECT_EQ(held.imputed, flags({0, 0, 1}));
+  EXPECT_TRUE(spinUntil([&] {
+    for (const auto& status : h.diagnostics())
+      for (const auto& kv : status.values)
+        if (kv.key == "fallback ticks no transition" && kv.value != "0") return true;
+    return false;
+  })) << "diagnostics do not count the row without a transition";
   EXPECT_FALSE(h.sawNaN());
 }
 

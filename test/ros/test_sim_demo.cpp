@@ -1,8 +1,12 @@
 // sim_demo chain end to end: after a warm-up and a few seconds of sim_node -> channel_dropper ->
-// imputer_node, the repaired efforts beat zero-fill on the dropped entries and observed efforts arrive
-// bit-exact.
+// imputer_node (in the context_mode the launch gives it), the repaired efforts beat zero-fill on the
+// dropped entries and observed efforts arrive bit-exact. Prints the repaired, zero-fill and hold-last
+// RMSE against the dropper's truth.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+
+#include <cstdio>
+#include <string>
 
 #include "corimp/ros/repair_monitor.h"
 
@@ -13,8 +17,10 @@ TEST(SimDemo, RepairedRmseBelowZeroFill) {
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
   double seconds = 6.0, warmup = 0.0;
+  std::string mode = "causal";
   pnh.param("seconds", seconds, seconds);
   pnh.param("warmup", warmup, warmup);
+  pnh.param("context_mode", mode, mode);
   // Scoring starts once the chain runs: until every node has connected, the imputer can be missing inputs
   // (corimp_ctx its state context) that it has in steady state.
   ros::WallDuration(warmup).sleep();
@@ -27,6 +33,10 @@ TEST(SimDemo, RepairedRmseBelowZeroFill) {
   }
   monitor.print();
   const RepairErrors& total = monitor.total();
+  std::printf("sim_demo: context_mode %s: repaired RMSE %.4f, zero-fill %.4f, hold-last %.4f over %llu imputed "
+              "entries (%llu ticks scored)\n", mode.c_str(), total.rmseModel(), total.rmseZero(), total.rmseHold(),
+              static_cast<unsigned long long>(total.imputed), static_cast<unsigned long long>(monitor.scoredTicks()));
+  std::fflush(stdout);
   // 20 Hz for ~5 s after start-up, 3 of 6 joints dropped on 30% of the steps.
   ASSERT_GT(monitor.scoredTicks(), 40u);
   ASSERT_GT(total.imputed, 20u);

@@ -3,6 +3,7 @@
 // method, dims that do not fit the env, a param of the wrong type or a misspelt one, a writer node
 // that exits without writing. A Ctrl-C (SIGINT) stops the agent between two steps with a checkpoint,
 // and resume continues from exactly that step; the imputer stops after its epoch and writes nothing.
+// corimp_ctx is fitted on the state or on the transition, the models of imputer_node's two context modes.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -157,6 +158,24 @@ TEST(TrainImputerNode, JointNamesThatDoNotFitTheDataset) {
   setImputerParams("imputer_joints");
   ros::param::set("/imputer_joints/joint_names", std::vector<std::string>{"thigh", "leg"});
   expectFatal(CORIMP_TRAIN_IMPUTER_NODE, "imputer_joints", "'joint_names' has 2 names");
+}
+
+// The two models imputer_node's context modes load: context state (causal) sees s, transition (delayed) (s, s').
+TEST(TrainImputerNode, FitsCorimpCtxOnTheStateOrOnTheTransition) {
+  const Eigen::Index stateDim = readDataset(gappyFile()).stateDim();
+  for (const std::string context : {"state", "transition"}) {
+    const std::string name = "imputer_ctx_" + context, ns = "/" + name + "/";
+    setImputerParams(name);
+    ros::param::set(ns + "method", std::string("corimp_ctx"));
+    ros::param::set(ns + "context", context);
+    ros::param::set(ns + "max_epochs", 2);
+    ros::param::set(ns + "context_hidden", 16);
+    test::NodeProcess node(CORIMP_TRAIN_IMPUTER_NODE, name, (scratch() / (name + ".log")).string());
+    ASSERT_EQ(node.wait(60.0), 0) << node.output();
+    const ModelState model = readModelFile((scratch() / (name + ".h5")).string());
+    EXPECT_EQ(model.attribute("context"), context);
+    EXPECT_EQ(model.number("context_dim"), static_cast<double>(context == "state" ? stateDim : 2 * stateDim));
+  }
 }
 
 /// \brief The progress messages of one job, collected by the test's spinner.

@@ -16,18 +16,19 @@
 #include "corimp/stream/channel_buffer.h"
 #include "corimp/stream/converter_config.h"
 #include "corimp/stream/joint_index.h"
-#include "corimp/stream/live_repair.h"
+#include "corimp/stream/state_context_repair.h"
 
 namespace corimp {
 
-/// \brief The live repair node: channel buffers -> LiveRepair -> RepairedEffort, JointState, Float64s.
+/// \brief The live repair node: channel buffers -> StateContextRepair -> RepairedEffort, JointState, Float64s.
 ///
 /// Inputs (param input_type): one std_msgs/Float64 topic per joint (ros_control's
 /// /<controller>/command), or the effort field of one sensor_msgs/JointState topic. A tick happens as
 /// soon as every live channel (one heard from within `wait_window`) has sent a new message (Float64),
 /// or on every JointState; if a channel is late, `max_wait` after the first arrival; and,
 /// when nothing arrives at all, once 1.5 / rate has passed since the last tick (only after the first
-/// input: before it, the node publishes nothing). See LiveRepair for what is published per channel.
+/// input: before it, the node publishes nothing). See LiveRepair for what is published per channel, and
+/// StateContextRepair for when (param context_mode: at the tick, or once the next state has arrived).
 ///
 /// The two deadlines are one PollAlarm, not ros::Timers: moving a one-shot ros::Timer at every step and
 /// polling a watchdog timer at 2 / rate cost roscpp's timer thread and the spinner several wake-ups and
@@ -44,9 +45,12 @@ class ImputerNode {
  private:
   /// \name Real-Time Safe Functions (for a model whose realTimeRow() is true)
   ///@{
-  /// Repairs the current channel values and publishes them. Allocation-free on our side; roscpp's
-  /// serialisation inside publish() allocates, and a log line on a state change does.
+  /// Hands the current channel values to the repair (which publishes them at once, or in delayed mode
+  /// when the next state arrives). Allocation-free on our side; roscpp's serialisation inside publish()
+  /// allocates, and a log line on a state change does.
   void tick(ros::Time now);
+  /// Publishes the row the repair has just made for the tick at `tick` (StateContextRepair's onRepaired).
+  void publishRepaired(TimeNs tick);
   ///@}
 
   /// every param (config/imputer.yaml), checked; throws Error naming the bad one
@@ -59,8 +63,10 @@ class ImputerNode {
   /// ticks if the max_wait window or the watchdog period is over
   void onAlarm();
   void publishDiagnostics(const ros::WallTimerEvent& event);
-  /// one log line per channel whose state changed, and when the fallback starts or stops
+  /// one log line per channel whose state changed
   void logStateChanges();
+  /// one log line when the fallback starts, stops or changes cause
+  void logFallbackChange();
   /// columns of the context row: positions of contextJoints_ less the excluded ones, then all their velocities
   std::size_t contextDim() const;
 
@@ -81,6 +87,8 @@ class ImputerNode {
   std::string repairedJointStateTopic_ = "repaired_joint_states";
   std::vector<std::string> outputCommandTopics_;
   std::string modelId_;
+  ContextMode contextMode_ = ContextMode::Causal;  ///< context_mode causal | delayed
+  StdGate stdGate_;                                ///< max_std, high_std_fallback
   double rate_ = 100.0;
   double staleAfter_ = 0.0;
   double maxWait_ = 0.0;
@@ -90,18 +98,18 @@ class ImputerNode {
 
   // ---- repair state ----
   std::unique_ptr<ChannelBuffer> buffer_;
-  std::unique_ptr<LiveRepair> repair_;
+  std::unique_ptr<StateContextRepair> repair_;
   std::vector<double> values_;
   std::vector<std::uint8_t> observed_;
   std::vector<ChannelState> state_;       ///< this tick's state per channel
   std::vector<ChannelState> loggedState_; ///< the state last logged per channel
-  bool loggedFallback_ = false;
+  std::uint8_t loggedFallbackCauses_ = 0;  ///< FallbackCause bits last logged
   bool contextSeen_ = false;              ///< a context message has arrived (until then the context is 0)
   bool loggedNoContext_ = false;
   bool stepPending_ = false;              ///< a message arrived since the last tick
   ros::Time windowEnd_;                   ///< when the pending step ticks without its late channels
   ros::Time watchdogDue_;                 ///< when the watchdog ticks if nothing arrives
-  ros::WallTime lastArrivalWall_;         ///< wall time the last input message was received (latency start)
+  ros::WallTime lastArrivalWall_;         ///< wall time the last input (delayed: state) message was received (latency start)
   JointIndex effortIndex_;                ///< `joints` in the effort JointState
   JointIndex contextIndex_;               ///< `context_joints` in the context JointState
 
@@ -118,7 +126,9 @@ class ImputerNode {
 
   // ---- statistics for /diagnostics (counters only, so tick() stays allocation-free) ----
   std::uint64_t ticks_ = 0;
-  std::uint64_t fallbackTicks_ = 0;
+  std::uint64_t fallbackTicks_ = 0;       ///< published rows with a fallback, of any cause
+  std::uint64_t highStdTicks_ = 0;        ///< ... for a standard deviation above max_std
+  std::uint64_t noTransitionTicks_ = 0;   ///< ... for want of (s_t, s_{t+1}) in delayed mode
   std::vector<std::uint64_t> missingTicks_;
   double latencySum_ = 0.0;               ///< seconds, since the last diagnostics message
   double latencyMax_ = 0.0;

@@ -35,7 +35,9 @@ struct RepairErrors {
 /// truth received (transport receipt time) no later than s + match_window, once a truth message received
 /// after s + match_window shows that step is complete. Two repaired messages less than match_window apart
 /// are two ticks of one step (a channel came after max_wait): the later one is scored, the earlier counted
-/// as a late tick. match_window must exceed the imputer's max_wait and stay below the step period.
+/// as a late tick. match_window must exceed the imputer's max_wait and stay below the step period. The
+/// truth of the last kTruthHistory steps is kept, so a message published a few periods after its stamp
+/// (imputer_node's context_mode delayed publishes one period late) is scored against its own step.
 class RepairMonitor {
  public:
   RepairMonitor(ros::NodeHandle nh, ros::NodeHandle pnh);
@@ -82,7 +84,10 @@ class RepairMonitor {
     double value = 0.0;
     ros::Time received;
   };
-  std::vector<std::array<TruthSample, 2>> truth_;  ///< per joint: [0] newest, [1] the one before
+  /// steps of truth kept per joint: the delayed mode's one period, plus slack for a loaded machine
+  static constexpr std::size_t kTruthHistory = 8;
+  std::vector<std::array<TruthSample, kTruthHistory>> truth_;  ///< per joint, a ring: newest at truthNewest_
+  std::vector<std::size_t> truthNewest_;
   std::vector<double> lastObserved_;               ///< per joint, for the hold-last baseline
   std::deque<corimp::RepairedEffort::ConstPtr> pending_;
   std::vector<RepairErrors> perJoint_;

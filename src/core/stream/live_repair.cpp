@@ -6,16 +6,42 @@
 
 namespace corimp {
 
-LiveRepair::LiveRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, std::size_t contextDim)
+std::string fallbackCauseText(std::uint8_t causes) {
+  static const std::pair<std::uint8_t, const char*> kTexts[] = {
+      {kUntrainedMissingSet, "missing set outside the model's (its missing inputs hold their last value)"},
+      {kModelFailed, "model failed (held last value)"},
+      {kHighStd, "standard deviation above max_std"},
+      {kNoTransition, "no state transition for the row (held last value)"},
+  };
+  std::string text;
+  for (const auto& [bit, description] : kTexts) {
+    if (!(causes & bit)) continue;
+    if (!text.empty()) text += "; ";
+    text += description;
+  }
+  return text;
+}
+
+LiveRepair::LiveRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, std::size_t contextDim,
+                       const StdGate& gate)
     : imputer_(std::move(imputer)),
       required_(imputer_->requiredObservedDims()),
+      withStd_(imputer_->givesStd()),
+      gate_(gate),
       row_(RowVectorF::Zero(static_cast<Eigen::Index>(channels))),
+      rowStd_(RowVectorF::Zero(static_cast<Eigen::Index>(channels))),
       modelMask_(RowMask::Ones(static_cast<Eigen::Index>(channels))),
       context_(RowVectorF::Zero(static_cast<Eigen::Index>(contextDim))),
       lastObserved_(channels, 0.0),
       effort_(channels, 0.0),
+      stdDev_(channels, 0.0),
       imputed_(channels, 0),
       held_(channels, 0) {
+  if (!(gate_.maxStd >= 0.0)) throw Error("max_std must not be negative (0 = off)");
+  if (gate_.maxStd > 0.0 && !withStd_) {
+    throw Error("max_std is set, but model '" + imputer_->name() +
+                "' gives no standard deviations (fit corimp_ctx with --uncertainty gaussian, or leave max_std at 0)");
+  }
   for (Eigen::Index d : required_) {
     if (d < 0 || d >= static_cast<Eigen::Index>(channels)) {
       throw Error(imputer_->name() + ": the model needs action dim " + std::to_string(d) + " observed, but only " +
@@ -26,17 +52,26 @@ LiveRepair::LiveRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, s
   // imputer's own dimension check (it throws on a mismatch) is what rejects a wrong channel count.
   for (Eigen::Index j = 0; j < modelMask_.size(); ++j) modelMask_[j] = 0;
   for (Eigen::Index d : required_) modelMask_[d] = 1;
-  imputer_->imputeRow(row_, modelMask_, context_);
+  runModel();
+}
+
+void LiveRepair::runModel() {
+  if (withStd_) {
+    imputer_->imputeRowWithStd(row_, modelMask_, context_, rowStd_);
+  } else {
+    imputer_->imputeRow(row_, modelMask_, context_);
+  }
 }
 
 void LiveRepair::repair(const std::vector<double>& values, const std::vector<std::uint8_t>& observed) {
   const std::size_t n = effort_.size();
   bool anyMissing = false;
-  fallback_ = false;
+  fallbackCauses_ = 0;
   for (std::size_t j = 0; j < n; ++j) {
     held_[j] = 0;
     imputed_[j] = observed[j] ? 0 : 1;
     modelMask_[j] = observed[j];
+    rowStd_[j] = 0.0f;
     if (observed[j]) {
       lastObserved_[j] = values[j];
       row_[j] = static_cast<float>(values[j]);
@@ -49,26 +84,57 @@ void LiveRepair::repair(const std::vector<double>& values, const std::vector<std
     row_[d] = static_cast<float>(lastObserved_[d]);
     modelMask_[d] = 1;
     held_[d] = 1;
-    fallback_ = true;
+    fallbackCauses_ |= kUntrainedMissingSet;
   }
   if (anyMissing) {
     try {
-      imputer_->imputeRow(row_, modelMask_, context_);
+      runModel();
     } catch (const std::exception&) {
       // Only a misbehaving model gets here; the failure is reported through fallback(), per tick.
       for (std::size_t j = 0; j < n; ++j) held_[j] = observed[j] ? 0 : 1;
-      fallback_ = true;
+      fallbackCauses_ |= kModelFailed;
     }
   }
   for (std::size_t j = 0; j < n; ++j) {
+    stdDev_[j] = 0.0;
     if (observed[j]) {
       effort_[j] = values[j];
-    } else if (held_[j] || !std::isfinite(row_[j])) {
-      effort_[j] = lastObserved_[j];
-      fallback_ = true;
+      continue;
+    }
+    const bool modelled = !held_[j];
+    if (modelled && (!std::isfinite(row_[j]) || !std::isfinite(rowStd_[j]))) {
+      fallbackCauses_ |= kModelFailed;
       held_[j] = 1;
+    }
+    if (held_[j]) {
+      effort_[j] = lastObserved_[j];
+      continue;
+    }
+    stdDev_[j] = rowStd_[j];
+    if (gate_.maxStd > 0.0 && stdDev_[j] > gate_.maxStd) {
+      effort_[j] = gate_.fallback == HighStdFallback::Zero ? 0.0 : lastObserved_[j];
+      held_[j] = 1;
+      fallbackCauses_ |= kHighStd;
     } else {
       effort_[j] = row_[j];
+    }
+  }
+}
+
+void LiveRepair::holdMissing(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
+                             std::uint8_t cause) {
+  const std::size_t n = effort_.size();
+  fallbackCauses_ = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    stdDev_[j] = 0.0;
+    imputed_[j] = observed[j] ? 0 : 1;
+    held_[j] = observed[j] ? 0 : 1;
+    if (observed[j]) {
+      lastObserved_[j] = values[j];
+      effort_[j] = values[j];
+    } else {
+      effort_[j] = lastObserved_[j];
+      fallbackCauses_ |= cause;
     }
   }
 }

@@ -1,0 +1,172 @@
+// The live repair's context modes without ROS. causal: a row is repaired at its tick with the latest
+// state. delayed: a row waits for the next state and is repaired with (s_t, s_{t+1}) when it arrives,
+// late ticks of one step wait with it, and a row without a transition (no fresh s_t, s_{t+1} lost or
+// late) is published with its missing channels held. The model echoes its context into the missing
+// channels, so each repaired value says which states the row was paired with. No tick allocates.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "allocation_counter.h"
+#include "corimp/stream/state_context_repair.h"
+#include "live_repair_fixtures.h"
+
+namespace corimp {
+namespace {
+
+const TimeNs kMs = 1000000;
+
+/// One StateContextRepair over 4 channels and a 2-column state, recording what it hands on.
+struct Recorder {
+  struct Output {
+    TimeNs tick;
+    std::vector<double> effort;
+    std::vector<std::uint8_t> held;
+    std::uint8_t causes;
+  };
+
+  explicit Recorder(ContextMode mode) {
+    StateContextRepair::Timing timing;
+    timing.stateFreshFor = 20 * kMs;
+    timing.maxRowWait = 75 * kMs;
+    repair = std::make_unique<StateContextRepair>(std::make_unique<test::ContextEchoImputer>(), 4, 2, mode, StdGate{},
+                                                  timing, [this](TimeNs tick) {
+                                                    const LiveRepair& r = repair->repair();
+                                                    outputs.push_back({tick, r.effort(), r.held(), r.fallbackCauses()});
+                                                  });
+  }
+  void state(float position, float velocity, TimeNs now) {
+    repair->state() << position, velocity;
+    repair->onState(now);
+  }
+
+  std::unique_ptr<StateContextRepair> repair;
+  std::vector<Output> outputs;
+};
+
+const std::vector<std::uint8_t> kLastTwoMissing = {1, 1, 0, 0};
+
+TEST(StateContextRepair, CausalRepairsAtTheTickWithTheLatestState) {
+  Recorder r(ContextMode::Causal);
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 5 * kMs);  // before any state: zeros
+  r.state(0.3f, -0.4f, 10 * kMs);
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs);
+  ASSERT_EQ(r.outputs.size(), 2u);
+  // context s_t: missing channels 2, 3 are past the 2 context columns: the echo's 0.5
+  EXPECT_EQ(r.outputs[1].tick, 12 * kMs);
+  EXPECT_EQ(r.outputs[1].effort, (std::vector<double>{0.1, 0.2, 0.5, 0.5}));
+  r.repair->onTick({0.1, 0.0, 0.0, 0.0}, {1, 0, 1, 1}, 13 * kMs);
+  EXPECT_EQ(r.outputs[2].effort[1], -0.4f) << "channel 1 echoes s_t's velocity";
+  EXPECT_EQ(r.repair->waiting(), 0u);
+}
+
+TEST(StateContextRepair, DelayedPairsTheRowWithTheNextStateAndKeepsItsTickTime) {
+  Recorder r(ContextMode::Delayed);
+  r.state(0.3f, -0.4f, 10 * kMs);                                       // s_t
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs);   // a_t, channels 2, 3 dropped
+  EXPECT_TRUE(r.outputs.empty()) << "published before s_{t+1}";
+  EXPECT_EQ(r.repair->waiting(), 1u);
+  r.state(0.6f, 0.8f, 60 * kMs);                                        // s_{t+1}
+  ASSERT_EQ(r.outputs.size(), 1u);
+  EXPECT_EQ(r.outputs[0].tick, 12 * kMs);
+  // context (s_t, s_{t+1}) = (0.3, -0.4, 0.6, 0.8): channels 2, 3 echo s_{t+1}
+  EXPECT_EQ(r.outputs[0].effort, (std::vector<double>{0.1, 0.2, 0.6f, 0.8f}));
+  EXPECT_EQ(r.outputs[0].causes, 0);
+  // and s_{t+1} is the next row's s_t
+  r.repair->onTick({0.0, 0.0, 0.0, 0.0}, {0, 0, 1, 1}, 62 * kMs);
+  r.state(0.9f, 1.0f, 110 * kMs);
+  ASSERT_EQ(r.outputs.size(), 2u);
+  EXPECT_EQ(r.outputs[1].effort, (std::vector<double>{0.6f, 0.8f, 0.0, 0.0}));
+}
+
+TEST(StateContextRepair, DelayedLateTicksOfOneStepWaitTogether) {
+  Recorder r(ContextMode::Delayed);
+  r.state(0.3f, -0.4f, 10 * kMs);
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs);
+  r.repair->onTick({0.1, 0.2, 0.7, 0.0}, {1, 1, 1, 0}, 25 * kMs);  // channel 2 came after max_wait
+  EXPECT_EQ(r.repair->waiting(), 2u);
+  r.state(0.6f, 0.8f, 60 * kMs);
+  ASSERT_EQ(r.outputs.size(), 2u);
+  EXPECT_EQ(r.outputs[0].tick, 12 * kMs);
+  EXPECT_EQ(r.outputs[1].tick, 25 * kMs);
+  EXPECT_EQ(r.outputs[1].effort, (std::vector<double>{0.1, 0.2, 0.7, 0.8f}));
+}
+
+TEST(StateContextRepair, DelayedRowWithoutATransitionHoldsItsMissingChannels) {
+  Recorder r(ContextMode::Delayed);
+  // No state yet: published at once, missing channels held (0.0 before any observation).
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 5 * kMs);
+  ASSERT_EQ(r.outputs.size(), 1u);
+  EXPECT_EQ(r.outputs[0].effort, (std::vector<double>{0.1, 0.2, 0.0, 0.0}));
+  EXPECT_EQ(r.outputs[0].causes, kNoTransition);
+  r.state(0.3f, -0.4f, 10 * kMs);
+  r.repair->onTick({0.1, 0.2, 0.3, 0.4}, {1, 1, 1, 1}, 12 * kMs);
+  // s_{t+1} is lost: the next tick's state is 50 ms old (not fresh), so the waiting row goes out held, then
+  // the new row too.
+  r.repair->onTick({0.5, 0.6, 0.0, 0.0}, kLastTwoMissing, 62 * kMs);
+  ASSERT_EQ(r.outputs.size(), 3u);
+  EXPECT_EQ(r.outputs[1].tick, 12 * kMs);
+  EXPECT_EQ(r.outputs[1].causes, 0) << "a complete row needs no transition";
+  EXPECT_EQ(r.outputs[2].tick, 62 * kMs);
+  EXPECT_EQ(r.outputs[2].effort, (std::vector<double>{0.5, 0.6, 0.3, 0.4}));
+  EXPECT_EQ(r.outputs[2].held, (std::vector<std::uint8_t>{0, 0, 1, 1}));
+  EXPECT_EQ(r.outputs[2].causes, kNoTransition);
+  EXPECT_EQ(r.repair->waiting(), 0u);
+}
+
+TEST(StateContextRepair, DelayedRowExpiresAfterMaxRowWait) {
+  Recorder r(ContextMode::Delayed);
+  r.state(0.3f, -0.4f, 10 * kMs);
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs);
+  r.repair->expire(86 * kMs);
+  EXPECT_TRUE(r.outputs.empty());
+  r.repair->expire(87 * kMs);  // 75 ms after the tick
+  ASSERT_EQ(r.outputs.size(), 1u);
+  EXPECT_EQ(r.outputs[0].tick, 12 * kMs);
+  EXPECT_EQ(r.outputs[0].causes, kNoTransition);
+  // a state arriving afterwards finds nothing waiting
+  r.state(0.6f, 0.8f, 100 * kMs);
+  EXPECT_EQ(r.outputs.size(), 1u);
+}
+
+TEST(StateContextRepair, DelayedQueueFullPublishesTheOldest) {
+  Recorder r(ContextMode::Delayed);
+  r.state(0.3f, -0.4f, 10 * kMs);
+  for (int k = 0; k < 5; ++k) r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, (11 + k) * kMs);
+  ASSERT_EQ(r.outputs.size(), 1u);
+  EXPECT_EQ(r.outputs[0].tick, 11 * kMs);
+  EXPECT_EQ(r.outputs[0].causes, kNoTransition);
+  r.state(0.6f, 0.8f, 60 * kMs);
+  ASSERT_EQ(r.outputs.size(), 5u);
+  for (std::size_t k = 1; k < 5; ++k) EXPECT_EQ(r.outputs[k].causes, 0);
+}
+
+TEST(StateContextRepair, TicksAllocateNothing) {
+  for (const ContextMode mode : {ContextMode::Causal, ContextMode::Delayed}) {
+    StateContextRepair::Timing timing{20 * kMs, 75 * kMs};
+    std::size_t repaired = 0;
+    StateContextRepair repair(std::make_unique<test::ContextEchoImputer>(std::vector<float>{0.1f, 0.2f, 0.3f, 0.4f}),
+                              4, 2, mode, StdGate{0.25, HighStdFallback::Zero}, timing,
+                              [&repaired](TimeNs) { ++repaired; });
+    const std::vector<double> values = {0.1, 0.2, 0.3, 0.4};
+    const std::vector<std::uint8_t> lateMask = {1, 1, 1, 0};
+    test::expectCounterSeesAllocations();
+    const long allocations = test::allocationsDuring([&] {
+      for (int step = 0; step < 300; ++step) {
+        const TimeNs t = step * 50 * kMs;
+        if (step % 7 != 3) {  // some states lost
+          repair.state() << 0.01f * step, -0.01f * step;
+          repair.onState(t);
+        }
+        repair.onTick(values, kLastTwoMissing, t + 2 * kMs);
+        if (step % 5 == 0) repair.onTick(values, lateMask, t + 15 * kMs);  // a late tick
+        repair.expire(t + 30 * kMs);
+      }
+    });
+    EXPECT_EQ(allocations, 0) << (mode == ContextMode::Causal ? "causal" : "delayed");
+    EXPECT_GT(repaired, 300u);
+  }
+}
+
+}  // namespace
+}  // namespace corimp
