@@ -387,8 +387,11 @@ TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {
   const std::vector<std::vector<double>> positions = {{0.3, 99.0, -0.2, 0.4}, {-0.5, 99.0, 0.1, 0.6}, {0.2, 99.0, 0.5, -0.3}};
   const std::vector<std::vector<double>> velocities = {{0.2, -0.4, 0.1, 0.3}, {-0.3, 0.5, -0.6, 0.2}, {0.6, 0.1, 0.2, -0.5}};
   h.startUp({0.0, 0.0, 0.0});
+  // Let the start-up's watchdog tick (no state yet: published at once, held) before the steps, so the steps'
+  // clock moves stay inside the next watchdog period.
+  advanceClock(0.02);
+  h.drain();
   // Step t: its state, then its efforts with j2 NaN. Nothing goes out until the next state.
-  advanceClock(0.01);
   h.publishContext(names, positions[0], velocities[0]);
   spinUntil([] { return false; }, 0.05);
   const ros::Time tickTime = ros::Time::now();
