@@ -35,7 +35,8 @@ drop_as: omit
 # paper's protocol), entry (each chosen dim independently) or burst (runs of mean length mean_burst steps);
 # dims = how many dims to choose from the seed, or dim_list = which; rate = fraction of steps dropped.
 # The mask is generateMask(spec, horizon, dims), the very mask corrupt_dataset would write for `horizon`
-# rows; step k uses row k mod horizon. Defaults: block, 0, [], 0.5, 10, 0, 1000000 if unspecified.
+# rows; step k uses row k mod horizon (horizon x joints at most 100000000: the mask is drawn at start).
+# Defaults: block, 0, [], 0.5, 10, 0, 1000000 if unspecified.
 pattern: block
 dims: 0
 dim_list: [3, 4, 5]

@@ -46,6 +46,12 @@ void ChannelDropper::loadParams(ParamReader& params) {
       throw Error("params 'output_topics' (" + std::to_string(outputTopics_.size()) + ") and 'truth_topics' (" +
                   std::to_string(truthTopics_.size()) + ") need one topic per joint (" + std::to_string(n) + ")");
   }
+  // The whole mask is drawn at start, horizon x joints bytes: beyond this the node would stall for
+  // seconds, or fail to allocate, before it relays anything (and the pattern repeats after horizon steps).
+  constexpr double kMaxMaskEntries = 1e8;
+  if (static_cast<double>(horizon_) * static_cast<double>(n) > kMaxMaskEntries)
+    throw Error("param 'horizon' is " + std::to_string(horizon_) + ": for " + std::to_string(n) +
+                " joints that is more than 100000000 mask entries, drawn at start");
   try {
     spec_.pattern = parseMissingPattern(pattern);
     mask_ = std::make_unique<MaskStream>(spec_, static_cast<int>(n), horizon_);

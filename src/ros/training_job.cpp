@@ -1,5 +1,7 @@
 #include "corimp/ros/training_job.h"
 
+#include "corimp/data/error.h"
+#include "corimp/data/text.h"
 #include "corimp/nn/kernel.h"
 
 #include <algorithm>
@@ -42,7 +44,12 @@ void TrainingJob::start(ParamReader& params) {
   params.read("progress_topic", topic);
   params.read("wait_for_data", waitForData_);
   params.read("wait_for_node", waitForNode_);
-  if (!waitForNode_.empty()) waitForNode_ = ros::names::resolve(waitForNode_);
+  if (!waitForNode_.empty()) {
+    std::string why;  // resolve() would throw ros::InvalidNameException, which names no param
+    if (!ros::names::validate(waitForNode_, why))
+      throw Error("param 'wait_for_node' is '" + oneLine(waitForNode_) + "', not a node name: " + why);
+    waitForNode_ = ros::names::resolve(waitForNode_);
+  }
   // Latched: a monitor started after the job still sees where it is.
   publisher_ = nh_.advertise<TrainingProgress>(topic, 100, /*latch=*/true);
   ROS_INFO("%s: %s", ns_.c_str(), nn::kernelSummary().c_str());  // throws on a bad CORIMP_KERNEL
@@ -69,7 +76,7 @@ void TrainingJob::finish(const std::string& event, const std::string& text) {
 }
 
 bool TrainingJob::fail(const std::string& text) {
-  ROS_FATAL("%s: %s", ns_.empty() ? ros::this_node::getName().c_str() : ns_.c_str(), text.c_str());
+  ROS_FATAL("%s: %s", ns_.empty() ? ros::this_node::getName().c_str() : ns_.c_str(), oneLine(text).c_str());
   finish("failed", text);
   return false;
 }

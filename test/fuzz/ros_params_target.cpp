@@ -91,10 +91,10 @@ const std::vector<NodeUnderTest>& nodes() {
   return all;
 }
 
-/// The line a node's initialize() prints for `text`; a FuzzFailure if there is none.
-std::string rejection(const std::string& node, const std::string& text) {
-  const std::string line = oneLine(text);  // as loadParamsOrFatal prints it
+/// "<node>: <line>" for the rejection's line; a FuzzFailure if it is empty or spans lines.
+std::string rejection(const std::string& node, const std::string& line) {
   if (line.empty()) throw FuzzFailure(node + " rejected the params without a message");
+  if (line.find('\n') != std::string::npos) throw FuzzFailure(node + " logged a FATAL over lines: " + oneLine(line));
   return node + ": " + line;
 }
 
@@ -119,7 +119,7 @@ void rosParamsTarget(const std::string& input, const std::string&) {
       if (fatal.lines.empty()) throw FuzzFailure(node.name + " returned false without a FATAL line");
       rejections.push_back(rejection(node.name, fatal.lines.back()));
     } catch (const Error& e) {
-      rejections.push_back(rejection(node.name, e.what()));
+      rejections.push_back(rejection(node.name, oneLine(e.what())));  // as loadParamsOrFatal prints it
     } catch (const FuzzFailure&) {
       throw;
     } catch (const std::bad_alloc&) {
