@@ -2,12 +2,24 @@
 // Small synthetic datasets and scratch paths for the unit tests.
 
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <string>
 
+#include "corimp/data/error.h"
 #include "corimp/data/transitions.h"
 
 namespace corimp::test {
+
+/// The message of the Error `call` throws; "" if it throws none.
+inline std::string errorOf(const std::function<void()>& call) {
+  try {
+    call();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 /// A fresh empty directory under the test's working directory.
 inline std::string scratchDir(const std::string& name) {

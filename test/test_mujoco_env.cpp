@@ -15,9 +15,12 @@
 #include "corimp/sim/locomotion_task.h"
 #include "corimp/sim/make_env.h"
 #include "corimp/sim/mujoco_env.h"
+#include "test_fixtures.h"
 
 namespace corimp {
 namespace {
+
+using test::errorOf;
 
 VectorF randomAction(std::mt19937_64& rng, int dim, float low = -1.0f, float high = 1.0f) {
   std::uniform_real_distribution<float> uniform(low, high);
@@ -39,15 +42,6 @@ double randomPolicyReturn(MujocoEnv& env, int episodes, std::uint64_t seed) {
     } while (!result.terminated && !result.truncated);
   }
   return total / episodes;
-}
-
-std::string errorOf(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(MujocoEnv, SizesMatchGym) {

@@ -3,32 +3,24 @@
 // same reader against a real parameter server.
 #include <gtest/gtest.h>
 
-#include <functional>
 #include <string>
 #include <vector>
 
 #include "corimp/data/error.h"
 #include "corimp/ros/param_reader.h"
+#include "test_fixtures.h"
 
 namespace corimp {
 namespace {
 
 using XmlRpc::XmlRpcValue;
+using test::errorOf;
 
 XmlRpcValue list(const std::vector<XmlRpcValue>& items) {
   XmlRpcValue array;
   array.setSize(static_cast<int>(items.size()));
   for (std::size_t i = 0; i < items.size(); ++i) array[static_cast<int>(i)] = items[i];
   return array;
-}
-
-std::string errorOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 TEST(ParamReader, ReadsTypedValuesAndKeepsTheDefaultsOfUnsetOnes) {

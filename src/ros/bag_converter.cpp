@@ -123,22 +123,18 @@ struct TopicHandler {
   TimeNs last_time = std::numeric_limits<TimeNs>::min();
   std::int64_t messages = 0;
 
-  static const char* typeName(Kind kind) {
+  /// Trait<M>::value() of the message type M of `kind` (its DataType or MD5Sum).
+  template <template <class> class Trait>
+  static const char* messageTrait(Kind kind) {
     switch (kind) {
-      case Kind::JointStates: return ros::message_traits::DataType<sensor_msgs::JointState>::value();
-      case Kind::Bool: return ros::message_traits::DataType<std_msgs::Bool>::value();
-      case Kind::StepOutcome: return ros::message_traits::DataType<corimp::StepOutcome>::value();
-      default: return ros::message_traits::DataType<std_msgs::Float64>::value();
+      case Kind::JointStates: return Trait<sensor_msgs::JointState>::value();
+      case Kind::Bool: return Trait<std_msgs::Bool>::value();
+      case Kind::StepOutcome: return Trait<corimp::StepOutcome>::value();
+      default: return Trait<std_msgs::Float64>::value();
     }
   }
-  static const char* md5(Kind kind) {
-    switch (kind) {
-      case Kind::JointStates: return ros::message_traits::MD5Sum<sensor_msgs::JointState>::value();
-      case Kind::Bool: return ros::message_traits::MD5Sum<std_msgs::Bool>::value();
-      case Kind::StepOutcome: return ros::message_traits::MD5Sum<corimp::StepOutcome>::value();
-      default: return ros::message_traits::MD5Sum<std_msgs::Float64>::value();
-    }
-  }
+  static const char* typeName(Kind kind) { return messageTrait<ros::message_traits::DataType>(kind); }
+  static const char* md5(Kind kind) { return messageTrait<ros::message_traits::MD5Sum>(kind); }
 };
 
 }  // namespace
