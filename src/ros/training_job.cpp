@@ -22,6 +22,13 @@ void onStopSignal(int signal) {
 // How long a writer node may take to register with the master after the launch started us both.
 const ros::WallDuration kWriterStartGrace(15.0);
 
+// resolve() and advertise() would throw a ros::InvalidNameException, which names no param.
+void requireRosName(const std::string& param, const std::string& name) {
+  std::string why;
+  if (!ros::names::validate(name, why))
+    throw Error("param '" + param + "' is '" + oneLine(name) + "', not a ROS name: " + oneLine(why));
+}
+
 bool nodeRunning(const std::string& name) {
   std::vector<std::string> nodes;
   if (!ros::master::getNodes(nodes)) return true;  // master unreachable: no evidence the writer is gone
@@ -44,12 +51,9 @@ void TrainingJob::start(ParamReader& params) {
   params.read("progress_topic", topic);
   params.read("wait_for_data", waitForData_);
   params.read("wait_for_node", waitForNode_);
-  if (!waitForNode_.empty()) {
-    std::string why;  // resolve() would throw ros::InvalidNameException, which names no param
-    if (!ros::names::validate(waitForNode_, why))
-      throw Error("param 'wait_for_node' is '" + oneLine(waitForNode_) + "', not a node name: " + why);
-    waitForNode_ = ros::names::resolve(waitForNode_);
-  }
+  requireRosName("progress_topic", topic);
+  requireRosName("wait_for_node", waitForNode_);
+  if (!waitForNode_.empty()) waitForNode_ = ros::names::resolve(waitForNode_);
   // Latched: a monitor started after the job still sees where it is.
   publisher_ = nh_.advertise<TrainingProgress>(topic, 100, /*latch=*/true);
   ROS_INFO("%s: %s", ns_.c_str(), nn::kernelSummary().c_str());  // throws on a bad CORIMP_KERNEL
