@@ -19,7 +19,7 @@ MUTATIONS_PER_TARGET = 150
 
 def fuzz(args, *flags):
     result = subprocess.run([os.path.join(args.bin, "fuzz_parsers"), *map(str, flags)], capture_output=True,
-                            text=True, timeout=600)
+                            text=True, errors="replace", timeout=600)  # a failure's message may quote raw bytes
     return result.returncode, result.stdout + result.stderr
 
 
