@@ -10,6 +10,8 @@
 #include <limits>
 
 #include "allocation_counter.h"
+#include "corimp/impute/context_corimp_imputer.h"
+#include "corimp/impute/imputer_factory.h"
 #include "corimp/missing/mask_generator.h"
 #include "corimp/stream/channel_buffer.h"
 #include "corimp/stream/live_repair.h"
@@ -143,6 +145,18 @@ TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
   gate.maxStd = 0.25;
   repairs.push_back(std::make_unique<LiveRepair>(
       std::make_unique<ContextEchoImputer>(std::vector<float>{0.1f, 0.2f, 0.3f, 0.4f}), 4, 2, gate));
+  // corimp_ctx with its sigma head, gated: the warm-up must size imputeRowWithStd's buffers too
+  ImputerSettings settings;
+  settings.uncertainty = "gaussian";
+  settings.max_epochs = 2;
+  settings.context_hidden = 16;
+  auto sigmaModel = std::make_unique<ContextCorimpImputer>(contextCorimpConfig(settings));
+  MatrixF actions = MatrixF::Random(256, 4) * 0.5f;
+  ActionMask mask = ActionMask::Ones(256, 4);
+  for (Eigen::Index i = 0; i < 256; i += 2) mask(i, i % 4) = 0;
+  sigmaModel->fit((mask.array() != 0).select(actions, 0.0f), mask, MatrixF::Random(256, 3));
+  gate.maxStd = 1e-6;  // every filled value falls back
+  repairs.push_back(std::make_unique<LiveRepair>(std::move(sigmaModel), 4, 3, gate));
   const std::vector<double> values = {0.3, -0.1, 0.2, 0.4};
   test::expectCounterSeesAllocations();
   // Every mask (the trained set, a fallback set, all missing, all observed), prepared before counting.

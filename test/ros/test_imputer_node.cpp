@@ -2,7 +2,9 @@
 // pass through bit-exact on all three outputs, a stale channel and a NaN one get the Mean model's value,
 // a joint absent from a JointState too, a missing set CORIMP was not trained for holds the last value,
 // ticks come from the max_wait window and the watchdog when inputs are late or stop (and not before the
-// first input), diagnostics are published, and nothing published is NaN.
+// first input), diagnostics are published, and nothing published is NaN. corimp_ctx repairs from the state
+// (context_mode causal) or, one step late, from the transition (delayed); a model with a sigma head publishes
+// its std, and max_std holds a channel less sure than that.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -301,8 +303,9 @@ TEST(ImputerNode, CorimpUnknownMissingSetFallsBackToHoldLastValue) {
 // joint_states with context_joints [base, j0, j1, j2] and context_exclude_positions [base]: positions of j0..j2,
 // then velocities of base, j0..j2 (7 columns). state: a_j = tanh(p_j + v_j - v_base / 2) from s_t alone (context
 // 'state', for context_mode causal); transition: a_j = tanh(p'_j - p_j + v'_j) from (s_t, s_{t+1}) (14 columns,
-// context 'transition', for context_mode delayed).
-std::string contextModel(bool transition = false) {
+// context 'transition', for context_mode delayed). `uncertainty` gaussian adds the sigma head (noise of std 0.05 on
+// the efforts gives it something to measure).
+std::string contextModel(bool transition = false, const std::string& uncertainty = "none") {
   std::mt19937 rng(5);
   std::normal_distribution<float> normal(0.0f, 0.5f);
   const Eigen::Index rows = 4000, columns = transition ? 14 : 7;
@@ -316,8 +319,10 @@ std::string contextModel(bool transition = false) {
     }
     if (i % 2 == 0) mask(i, 2) = 0;
   }
+  if (uncertainty != "none") actions += 0.05f * MatrixF::NullaryExpr(rows, 3, [&] { return normal(rng) * 2.0f; });
   actions = (mask.array() != 0).select(actions, 0.0f);
   ImputerSettings options;
+  options.uncertainty = uncertainty;
   options.seed = 2;
   options.context_hidden = 32;
   options.batch = 128;
@@ -325,7 +330,8 @@ std::string contextModel(bool transition = false) {
   options.patience = 10;
   ContextCorimpImputer imputer(contextCorimpConfig(options));
   imputer.fit(actions, mask, context);
-  const std::string path = scratchFile(transition ? "corimp_ctx_transition.h5" : "corimp_ctx.h5");
+  const std::string path =
+      scratchFile(std::string(transition ? "corimp_ctx_transition" : "corimp_ctx") + "_" + uncertainty + ".h5");
   saveImputer(imputer, path, {{"context", transition ? "transition" : "state"}});
   return path;
 }
@@ -430,6 +436,54 @@ TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {
     return false;
   })) << "diagnostics do not count the row without a transition";
   EXPECT_FALSE(h.sawNaN());
+}
+
+// A corimp_ctx with a sigma head: RepairedEffort.std holds its sigma on the filled channel and 0 on the observed
+// ones; a max_std below that sigma holds the channel's last observed value instead, a fallback.
+TEST(ImputerNode, PublishesTheModelsStdAndAppliesMaxStd) {
+  const std::string model = contextModel(false, "gaussian");
+  const std::unique_ptr<Imputer> reference = loadImputer(model);
+  ASSERT_TRUE(reference->givesStd());
+  const std::vector<std::string> names = {"j2", "base", "j0", "j1"};
+  const std::vector<double> p = {0.3, 99.0, -0.2, 0.4}, v = {0.2, -0.4, 0.1, 0.3};
+  RowVectorF row(3), sigma(3);
+  row << 0.25f, -0.5f, 0.0f;
+  RowMask observed(3);
+  observed << 1, 1, 0;
+  reference->imputeRowWithStd(row, observed, stateRow(p, v), sigma);
+  ASSERT_GT(sigma[2], 0.0f);
+  for (const bool gated : {false, true}) {
+    const std::string ns = gated ? "max_std_case" : "std_case";
+    Harness h(ns, model, {"j0", "j1", "j2"}, "float64", [&](ros::NodeHandle& pnh) {
+      contextParams(pnh);
+      if (gated) pnh.setParam("max_std", 0.5 * static_cast<double>(sigma[2]));  // default high_std_fallback: hold
+    });
+    h.startUp({0.0, 0.0, 0.0});
+    advanceClock(0.01);
+    h.publishContext(names, p, v);
+    spinUntil([] { return false; }, 0.05);
+    h.publish({0.1, 0.2, 0.4}, {true, true, true});  // j2's last observed value: 0.4
+    EXPECT_EQ(h.next().std, (std::vector<double>{0.0, 0.0, 0.0}));
+    advanceClock(0.01);
+    h.publish({0.25, -0.5, kNaN}, {true, true, true});
+    const corimp::RepairedEffort& msg = h.next();
+    EXPECT_EQ(msg.imputed, flags({0, 0, 1}));
+    EXPECT_EQ(msg.std[0], 0.0);
+    EXPECT_EQ(msg.std[1], 0.0);
+    EXPECT_NEAR(msg.std[2], sigma[2], 1e-6) << "the model's sigma, also where max_std replaced the value";
+    if (!gated) {
+      EXPECT_NEAR(msg.effort[2], row[2], 1e-6);
+      continue;
+    }
+    EXPECT_EQ(msg.effort[2], 0.4) << "held: its last observed value";
+    EXPECT_TRUE(spinUntil([&] {
+      for (const auto& status : h.diagnostics())
+        for (const auto& kv : status.values)
+          if (kv.key == "fallback ticks max_std" && kv.value != "0") return true;
+      return false;
+    })) << "diagnostics do not count the max_std fallback";
+    EXPECT_FALSE(h.sawNaN());
+  }
 }
 
 TEST(ImputerNode, ContextLayoutOtherThanTheModelsIsFatal) {
