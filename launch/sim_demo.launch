@@ -1,9 +1,9 @@
 <!-- The whole live repair chain without a robot:
        sim_node -> channel_dropper (drops per dropper.yaml, publishes truth) -> imputer_node -> repair_monitor
      roslaunch corimp sim_demo.launch model_file:=/path/to/model.h5 [policy:=/path/to/policy.h5] [monitor_output:=/tmp/monitor.json]
-     corimp_ctx, causal (fitted with impute_dataset --context state):
+     corimp_ctx, causal (fitted with impute_dataset context state):
        roslaunch corimp sim_demo.launch model_file:=ctx_state.h5 policy:=... context_topic:=joint_states
-     corimp_ctx, delayed (fitted with --context transition; each row goes out one step late, when s_{t+1} arrives):
+     corimp_ctx, delayed (fitted with context transition; each row goes out one step late, when s_{t+1} arrives):
        roslaunch corimp sim_demo.launch model_file:=ctx_transition.h5 policy:=... context_topic:=joint_states context_mode:=delayed
      scripts/sim_demo.sh trains a model on the actor's rollouts and runs this for a fixed time. -->
 <launch>
