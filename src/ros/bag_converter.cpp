@@ -123,22 +123,18 @@ struct TopicHandler {
   TimeNs last_time = std::numeric_limits<TimeNs>::min();
   std::int64_t messages = 0;
 
-  static const char* typeName(Kind kind) {
+  /// Trait<M>::value() of the message type M of `kind` (its DataType or MD5Sum).
+  template <template <class> class Trait>
+  static const char* messageTrait(Kind kind) {
     switch (kind) {
-      case Kind::JointStates: return ros::message_traits::DataType<sensor_msgs::JointState>::value();
-      case Kind::Bool: return ros::message_traits::DataType<std_msgs::Bool>::value();
-      case Kind::StepOutcome: return ros::message_traits::DataType<corimp::StepOutcome>::value();
-      default: return ros::message_traits::DataType<std_msgs::Float64>::value();
+      case Kind::JointStates: return Trait<sensor_msgs::JointState>::value();
+      case Kind::Bool: return Trait<std_msgs::Bool>::value();
+      case Kind::StepOutcome: return Trait<corimp::StepOutcome>::value();
+      default: return Trait<std_msgs::Float64>::value();
     }
   }
-  static const char* md5(Kind kind) {
-    switch (kind) {
-      case Kind::JointStates: return ros::message_traits::MD5Sum<sensor_msgs::JointState>::value();
-      case Kind::Bool: return ros::message_traits::MD5Sum<std_msgs::Bool>::value();
-      case Kind::StepOutcome: return ros::message_traits::MD5Sum<corimp::StepOutcome>::value();
-      default: return ros::message_traits::MD5Sum<std_msgs::Float64>::value();
-    }
-  }
+  static const char* typeName(Kind kind) { return messageTrait<ros::message_traits::DataType>(kind); }
+  static const char* md5(Kind kind) { return messageTrait<ros::message_traits::MD5Sum>(kind); }
 };
 
 }  // namespace
@@ -156,9 +152,7 @@ class BagConverter::Impl {
     checkTopics();
   }
 
-  ConversionReport convert(const std::string& output_path,
-                           const std::function<void(const ConversionProgress&)>& progress,
-                           const std::atomic<bool>* stop) {
+  ConversionReport convert(const std::string& output_path, const ProgressHooks<ConversionProgress>& progress) {
     const auto started = std::chrono::steady_clock::now();
     const auto [start, end] = timeWindow();
     std::set<std::string> topics;
@@ -200,15 +194,13 @@ class BagConverter::Impl {
       resampler.advance(message.time - 1 - delay, assembler);
       has_head[earliest] = readers_[earliest]->next(heads[earliest]);
       if ((++status.messages & 4095) != 0) continue;
-      if (stop && *stop)
+      if (progress.stopRequested())
         throw Error(output_path + ": interrupted after " + std::to_string(status.messages) + " messages; nothing written");
-      if (progress) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_report >= std::chrono::seconds(1)) {
-          last_report = now;
-          status.elapsed_seconds = std::chrono::duration<double>(now - started).count();
-          progress(status);
-        }
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_report >= std::chrono::seconds(1)) {
+        last_report = now;
+        status.elapsed_seconds = std::chrono::duration<double>(now - started).count();
+        progress.tell(status);
       }
     }
     if (status.messages == 0) throw empty_window();
@@ -495,9 +487,8 @@ BagConverter::BagConverter(ConverterConfig config, std::vector<std::string> bag_
 BagConverter::~BagConverter() = default;
 
 ConversionReport BagConverter::convert(const std::string& output_path,
-                                       const std::function<void(const ConversionProgress&)>& progress,
-                                       const std::atomic<bool>* stop) {
-  return impl_->convert(output_path, progress, stop);
+                                       const ProgressHooks<ConversionProgress>& progress) {
+  return impl_->convert(output_path, progress);
 }
 
 }  // namespace corimp
