@@ -70,8 +70,8 @@ void ImputerNode::loadParams(ParamReader& params) {
   contextMode_ = params.choice<ContextMode>("context_mode", "causal",
                                             {{"causal", ContextMode::Causal}, {"delayed", ContextMode::Delayed}});
   params.read("max_std", stdGate_.maxStd);
-  stdGate_.fallback = params.choice<HighStdFallback>("high_std_fallback", "hold",
-                                                     {{"hold", HighStdFallback::Hold}, {"zero", HighStdFallback::Zero}});
+  stdGate_.fallback = params.choice<HighStdFallback>(
+      "high_std_fallback", "hold", {{"hold", HighStdFallback::Hold}, {"zero", HighStdFallback::Zero}});
   params.rejectUnknown();
 
   if (modelFile_.empty()) throw Error("param 'model_file' is not set (a model written by impute_dataset --model-out)");

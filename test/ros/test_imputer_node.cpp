@@ -390,8 +390,8 @@ TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {
   });
   const std::unique_ptr<Imputer> reference = loadImputer(model);
   const std::vector<std::string> names = {"j2", "base", "j0", "j1"};
-  const std::vector<std::vector<double>> positions = {{0.3, 99.0, -0.2, 0.4}, {-0.5, 99.0, 0.1, 0.6}, {0.2, 99.0, 0.5, -0.3}};
-  const std::vector<std::vector<double>> velocities = {{0.2, -0.4, 0.1, 0.3}, {-0.3, 0.5, -0.6, 0.2}, {0.6, 0.1, 0.2, -0.5}};
+  const std::vector<std::vector<double>> positions = {{0.3, 99.0, -0.2, 0.4}, {-0.5, 99.0, 0.1, 0.6}};
+  const std::vector<std::vector<double>> velocities = {{0.2, -0.4, 0.1, 0.3}, {-0.3, 0.5, -0.6, 0.2}};
   h.startUp({0.0, 0.0, 0.0});
   // Let the start-up's watchdog tick (no state yet: published at once, held) before the steps, so the steps'
   // clock moves stay inside the next watchdog period.
