@@ -43,10 +43,11 @@ context_topic: ""
 # - delayed: the transition (s_t, s_{t+1}); the row waits for the next message on context_topic and is published
 #   when it arrives, one control period late, stamped with the tick's time. Model: --context transition (two state
 #   rows wide; the transition nearly fixes the action it came from). For logging and recording, not for a
-#   controller that needs the command now. A row without a transition is published with its missing channels
-#   holding their last value (a fallback, counted in /diagnostics): a tick whose latest state is older than
-#   stale_after (none yet, or s_t lost), every row still waiting then (its s_{t+1} lost), and a row still waiting
-#   1.5/rate after its tick. Needs context_topic.
+#   controller that needs the command now. s_t is the latest state if it is at most stale_after old at the tick,
+#   or else the next one if it comes within max_wait after the tick (a state overtaken by its efforts); s_{t+1} is
+#   the state after s_t. A row without them (a state lost, or later than that, or none yet) is published with its
+#   missing channels holding their last value (a fallback, counted in /diagnostics), at the latest 1.5/rate after
+#   its tick. Needs context_topic.
 # Defaults to causal if unspecified.
 context_mode: causal
 

@@ -1,7 +1,8 @@
 // The live repair's context modes without ROS. causal: a row is repaired at its tick with the latest
 // state. delayed: a row waits for the next state and is repaired with (s_t, s_{t+1}) when it arrives,
-// late ticks of one step wait with it, and a row without a transition (no fresh s_t, s_{t+1} lost or
-// late) is published with its missing channels held. The model echoes its context into the missing
+// late ticks of one step wait with it, a state just behind its efforts is still their s_t, and a row
+// without a transition (s_t or s_{t+1} lost or too late) is handed on with its missing channels held. The
+// model echoes its context into the missing
 // channels, so each repaired value says which states the row was paired with. No tick allocates.
 #include <gtest/gtest.h>
 
@@ -28,6 +29,7 @@ struct Recorder {
   explicit Recorder(ContextMode mode) {
     StateContextRepair::Timing timing;
     timing.stateFreshFor = 20 * kMs;
+    timing.lateStateWithin = 5 * kMs;
     timing.maxRowWait = 75 * kMs;
     repair = std::make_unique<StateContextRepair>(std::make_unique<test::ContextEchoImputer>(), 4, 2, mode, StdGate{},
                                                   timing, [this](TimeNs tick) {
@@ -92,26 +94,49 @@ TEST(StateContextRepair, DelayedLateTicksOfOneStepWaitTogether) {
   EXPECT_EQ(r.outputs[1].effort, (std::vector<double>{0.1, 0.2, 0.7, 0.8f}));
 }
 
+TEST(StateContextRepair, DelayedStateJustBehindItsEffortsIsStillTheirs) {
+  Recorder r(ContextMode::Delayed);
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs);  // no state yet
+  r.state(0.3f, -0.4f, 15 * kMs);                                      // 3 ms later: s_t
+  EXPECT_TRUE(r.outputs.empty());
+  r.state(0.6f, 0.8f, 62 * kMs);                                       // s_{t+1}
+  ASSERT_EQ(r.outputs.size(), 1u);
+  EXPECT_EQ(r.outputs[0].effort, (std::vector<double>{0.1, 0.2, 0.6f, 0.8f}));
+  EXPECT_EQ(r.outputs[0].causes, 0);
+  // The next step's state is late again; the row before it would still take it as s_{t+1}.
+  r.repair->onTick({0.0, 0.0, 0.0, 0.0}, {0, 0, 1, 1}, 112 * kMs);    // 62's state is 50 ms old: not fresh
+  r.state(0.9f, 1.0f, 114 * kMs);
+  r.state(1.1f, 1.2f, 164 * kMs);
+  ASSERT_EQ(r.outputs.size(), 2u);
+  EXPECT_EQ(r.outputs[1].tick, 112 * kMs);
+  EXPECT_EQ(r.outputs[1].effort, (std::vector<double>{0.9f, 1.0f, 0.0, 0.0})) << "s_t is the state at 114 ms";
+}
+
 TEST(StateContextRepair, DelayedRowWithoutATransitionHoldsItsMissingChannels) {
   Recorder r(ContextMode::Delayed);
-  // No state yet: published at once, missing channels held (0.0 before any observation).
-  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 5 * kMs);
-  ASSERT_EQ(r.outputs.size(), 1u);
-  EXPECT_EQ(r.outputs[0].effort, (std::vector<double>{0.1, 0.2, 0.0, 0.0}));
-  EXPECT_EQ(r.outputs[0].causes, kNoTransition);
   r.state(0.3f, -0.4f, 10 * kMs);
   r.repair->onTick({0.1, 0.2, 0.3, 0.4}, {1, 1, 1, 1}, 12 * kMs);
-  // s_{t+1} is lost: the next tick's state is 50 ms old (not fresh), so the waiting row goes out held, then
-  // the new row too.
+  // s_{t+1} (60 ms) is lost: the next tick's state is 50 ms old, so it waits for a late s_t...
   r.repair->onTick({0.5, 0.6, 0.0, 0.0}, kLastTwoMissing, 62 * kMs);
-  ASSERT_EQ(r.outputs.size(), 3u);
-  EXPECT_EQ(r.outputs[1].tick, 12 * kMs);
-  EXPECT_EQ(r.outputs[1].causes, 0) << "a complete row needs no transition";
-  EXPECT_EQ(r.outputs[2].tick, 62 * kMs);
-  EXPECT_EQ(r.outputs[2].effort, (std::vector<double>{0.5, 0.6, 0.3, 0.4}));
-  EXPECT_EQ(r.outputs[2].held, (std::vector<std::uint8_t>{0, 0, 1, 1}));
-  EXPECT_EQ(r.outputs[2].causes, kNoTransition);
+  EXPECT_TRUE(r.outputs.empty());
+  // ...and at 110 ms, 98 ms after the first tick (past maxRowWait) and 48 ms after the second (too late to be
+  // its s_t), neither has a transition: both go out with their missing channels held.
+  r.state(0.6f, 0.8f, 110 * kMs);
+  ASSERT_EQ(r.outputs.size(), 2u);
+  EXPECT_EQ(r.outputs[0].tick, 12 * kMs);
+  EXPECT_EQ(r.outputs[0].causes, 0) << "a complete row needs no transition";
+  EXPECT_EQ(r.outputs[1].tick, 62 * kMs);
+  EXPECT_EQ(r.outputs[1].effort, (std::vector<double>{0.5, 0.6, 0.3, 0.4}));
+  EXPECT_EQ(r.outputs[1].held, (std::vector<std::uint8_t>{0, 0, 1, 1}));
+  EXPECT_EQ(r.outputs[1].causes, kNoTransition);
   EXPECT_EQ(r.repair->waiting(), 0u);
+  // Before any state, a row waits too, and goes out held maxRowWait after its tick.
+  Recorder fresh(ContextMode::Delayed);
+  fresh.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 5 * kMs);
+  fresh.repair->expire(80 * kMs);
+  ASSERT_EQ(fresh.outputs.size(), 1u);
+  EXPECT_EQ(fresh.outputs[0].effort, (std::vector<double>{0.1, 0.2, 0.0, 0.0}));
+  EXPECT_EQ(fresh.outputs[0].causes, kNoTransition);
 }
 
 TEST(StateContextRepair, DelayedRowExpiresAfterMaxRowWait) {
@@ -143,7 +168,7 @@ TEST(StateContextRepair, DelayedQueueFullPublishesTheOldest) {
 
 TEST(StateContextRepair, TicksAllocateNothing) {
   for (const ContextMode mode : {ContextMode::Causal, ContextMode::Delayed}) {
-    StateContextRepair::Timing timing{20 * kMs, 75 * kMs};
+    StateContextRepair::Timing timing{20 * kMs, 5 * kMs, 75 * kMs};
     std::size_t repaired = 0;
     StateContextRepair repair(std::make_unique<test::ContextEchoImputer>(std::vector<float>{0.1f, 0.2f, 0.3f, 0.4f}),
                               4, 2, mode, StdGate{0.25, HighStdFallback::Zero}, timing,

@@ -159,8 +159,10 @@ bool ImputerNode::initialize() {
       return false;
     }
     StateContextRepair::Timing timing;
-    // s_t must be as fresh as an observed channel; a row waits for s_{t+1} as long as the watchdog for inputs.
+    // s_t must be as fresh as an observed channel, or as late as a late one; a row waits for s_{t+1} as long
+    // as the watchdog waits for inputs.
     timing.stateFreshFor = nanosecondsOf(ros::Duration(staleAfter_));
+    timing.lateStateWithin = nanosecondsOf(ros::Duration(maxWait_));
     timing.maxRowWait = nanosecondsOf(ros::Duration(1.5 / rate_));
     repair_ = std::make_unique<StateContextRepair>(loadImputer(modelFile_), n, stateColumns, contextMode_, stdGate_,
                                                    timing, [this](TimeNs tick) { publishRepaired(tick); });

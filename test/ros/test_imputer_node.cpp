@@ -393,13 +393,14 @@ TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {
   const std::vector<std::vector<double>> positions = {{0.3, 99.0, -0.2, 0.4}, {-0.5, 99.0, 0.1, 0.6}};
   const std::vector<std::vector<double>> velocities = {{0.2, -0.4, 0.1, 0.3}, {-0.3, 0.5, -0.6, 0.2}};
   h.startUp({0.0, 0.0, 0.0});
-  // Let the start-up's watchdog tick (no state yet: published at once, held) before the steps, so the steps'
-  // clock moves stay inside the next watchdog period.
+  // Let the start-up's rows (no state: held) go out and the watchdog tick, so the steps' clock moves stay inside
+  // the next watchdog period; step t's state comes later than max_wait after that tick, so it is not its s_t.
   advanceClock(0.02);
-  h.drain();
+  spinUntil([] { return false; }, 0.05);
+  advanceClock(0.005);
   // Step t: its state, then its efforts with j2 NaN. Nothing goes out until the next state.
   h.publishContext(names, positions[0], velocities[0]);
-  spinUntil([] { return false; }, 0.05);
+  h.drain();
   const ros::Time tickTime = ros::Time::now();
   h.publish({0.25, -0.5, kNaN}, {true, true, true});
   spinUntil([] { return false; }, 0.1);

@@ -27,20 +27,23 @@ enum class ContextMode : std::uint8_t {
 ///
 /// causal: the tick's row is repaired at once, the latest state as context (zeros until one arrives).
 ///
-/// delayed (the state of a step must arrive before its commands, as in causal mode):
-/// - a tick whose latest state arrived within `stateFreshFor` before it waits, with that state as s_t;
-///   several ticks of one step (a channel that came after max_wait) wait together;
-/// - the next state message is s_{t+1}: every waiting row is repaired with (s_t, s_{t+1}) at its arrival;
-/// - a tick without a fresh state (none yet, or the last one is old: s_t was lost) has no transition: its
-///   row, and any row still waiting (its s_{t+1} was lost), is published at once with every missing
-///   channel held (fallback kNoTransition);
-/// - so is a row still waiting `maxRowWait` after its tick (expire(), called by the caller's timer).
+/// delayed:
+/// - a tick's s_t is the latest state if it arrived within `stateFreshFor` before the tick, or else the next
+///   one if it arrives within `lateStateWithin` after it (a state overtaken by its step's efforts on another
+///   connection); several ticks of one step (a channel that came after max_wait) share it;
+/// - s_{t+1} is the state after s_t: when it arrives, every row waiting with s_t is repaired with
+///   (s_t, s_{t+1}) and handed on, and it becomes the s_t of the rows waiting for a late one;
+/// - a row whose s_t or s_{t+1} does not come (lost, or later than that) is handed on with every missing
+///   channel holding its last value (fallback kNoTransition) once that is clear: when a state arrives too
+///   late to be its s_t, or `maxRowWait` after its tick (at the next state, tick or expire(), which the
+///   caller's timer calls).
 class StateContextRepair {
  public:
   /// the delayed mode's time limits, in the caller's clock
   struct Timing {
-    TimeNs stateFreshFor = 0;  ///< a state older than this at a tick is not that tick's s_t
-    TimeNs maxRowWait = 0;     ///< a row waiting longer than this for s_{t+1} is published with the fallback
+    TimeNs stateFreshFor = 0;    ///< a state older than this at a tick is not that tick's s_t
+    TimeNs lateStateWithin = 0;  ///< a state this soon after a tick without a fresh one is its s_t
+    TimeNs maxRowWait = 0;       ///< a row waiting longer than this for s_{t+1} is handed on with the fallback
   };
 
   /// A LiveRepair of `imputer` for `channels` action dims whose context is `stateDim` columns (causal) or
@@ -72,12 +75,15 @@ class StateContextRepair {
     std::vector<double> values;
     std::vector<std::uint8_t> observed;
     TimeNs tick = 0;
+    bool hasState = false;  ///< its s_t has arrived (and is waitingState_); else the next state may be it
   };
   /// one tick of one step plus late ticks of it; more wait only if max_wait is far below the jitter
   static constexpr std::size_t kMaxWaiting = 4;
 
-  /// publishes the oldest waiting row with the fallback
+  /// hands on the oldest waiting row with the fallback
   void expireOldest();
+  /// the oldest waiting row
+  WaitingRow& oldest() { return rows_[first_]; }
 
   LiveRepair repair_;
   ContextMode mode_;
@@ -86,8 +92,9 @@ class StateContextRepair {
   RowVectorF state_;             ///< the latest state message
   TimeNs stateTime_ = 0;
   bool stateSeen_ = false;
-  RowVectorF waitingState_;      ///< s_t of the waiting rows (state_ moves on to s_{t+1})
-  std::array<WaitingRow, kMaxWaiting> rows_;  ///< ring, oldest at first_
+  RowVectorF waitingState_;      ///< s_t of the waiting rows that have one (state_ moves on to s_{t+1})
+  /// ring, oldest at first_; rows with s_t come before those still waiting for it, and all share the same s_t
+  std::array<WaitingRow, kMaxWaiting> rows_;
   std::size_t first_ = 0;
   std::size_t waiting_ = 0;
 };

@@ -27,19 +27,24 @@ StateContextRepair::StateContextRepair(std::unique_ptr<Imputer> imputer, std::si
 void StateContextRepair::onState(TimeNs now) {
   stateSeen_ = true;
   stateTime_ = now;
-  if (mode_ != ContextMode::Delayed || waiting_ == 0) return;
-  // Every waiting row shares s_t (a state arrival empties the queue), and this is the state after it.
+  if (mode_ != ContextMode::Delayed) return;
+  expire(now);  // a row past maxRowWait lost its s_{t+1}: this state is a later one
+  // This is s_{t+1} of the rows with s_t (they share it, and come first).
   const Eigen::Index s = state_.size();
   Eigen::Ref<RowVectorF> context = repair_.context();
   context.head(s) = waitingState_;
   context.tail(s) = state_;
-  while (waiting_ > 0) {
-    const WaitingRow& row = rows_[first_];
+  while (waiting_ > 0 && oldest().hasState) {
+    const WaitingRow& row = oldest();
     repair_.repair(row.values, row.observed);
     first_ = (first_ + 1) % kMaxWaiting;
     --waiting_;
     onRepaired_(row.tick);
   }
+  // And the s_t of the rows that had none, if it came soon enough after their tick.
+  while (waiting_ > 0 && now - oldest().tick > timing_.lateStateWithin) expireOldest();
+  for (std::size_t k = 0; k < waiting_; ++k) rows_[(first_ + k) % kMaxWaiting].hasState = true;
+  if (waiting_ > 0) waitingState_ = state_;
 }
 
 void StateContextRepair::onTick(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
@@ -50,29 +55,26 @@ void StateContextRepair::onTick(const std::vector<double>& values, const std::ve
     onRepaired_(now);
     return;
   }
-  const bool fresh = stateSeen_ && now - stateTime_ <= timing_.stateFreshFor;
-  if (!fresh) {
-    // No s_t for this tick, so the state that came after the waiting rows' s_t (if any) was lost too.
-    while (waiting_ > 0) expireOldest();
-    repair_.holdMissing(values, observed, kNoTransition);
-    onRepaired_(now);
-    return;
-  }
+  expire(now);
   if (waiting_ == kMaxWaiting) expireOldest();
-  if (waiting_ == 0) waitingState_ = state_;
+  // A fresh state is the s_t of every waiting row too: a state arriving after their tick would have
+  // completed them (or given them their s_t), so theirs is this one.
+  const bool fresh = stateSeen_ && now - stateTime_ <= timing_.stateFreshFor;
+  if (fresh) waitingState_ = state_;
   WaitingRow& row = rows_[(first_ + waiting_) % kMaxWaiting];
   row.values = values;  // same size: copies without allocating
   row.observed = observed;
   row.tick = now;
+  row.hasState = fresh;
   ++waiting_;
 }
 
 void StateContextRepair::expire(TimeNs now) {
-  while (waiting_ > 0 && now - rows_[first_].tick >= timing_.maxRowWait) expireOldest();
+  while (waiting_ > 0 && now - oldest().tick >= timing_.maxRowWait) expireOldest();
 }
 
 void StateContextRepair::expireOldest() {
-  const WaitingRow& row = rows_[first_];
+  const WaitingRow& row = oldest();
   repair_.holdMissing(row.values, row.observed, kNoTransition);
   first_ = (first_ + 1) % kMaxWaiting;
   --waiting_;
