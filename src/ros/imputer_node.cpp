@@ -70,8 +70,8 @@ void ImputerNode::loadParams(ParamReader& params) {
   contextMode_ = params.choice<ContextMode>("context_mode", "causal",
                                             {{"causal", ContextMode::Causal}, {"delayed", ContextMode::Delayed}});
   params.read("max_std", stdGate_.maxStd);
-  stdGate_.fallback = params.choice<HighStdFallback>("high_std_fallback", "hold",
-                                                     {{"hold", HighStdFallback::Hold}, {"zero", HighStdFallback::Zero}});
+  stdGate_.fallback = params.choice<HighStdFallback>(
+      "high_std_fallback", "hold", {{"hold", HighStdFallback::Hold}, {"zero", HighStdFallback::Zero}});
   params.rejectUnknown();
 
   if (modelFile_.empty()) throw Error("param 'model_file' is not set (a model written by impute_dataset --model-out)");
@@ -159,8 +159,10 @@ bool ImputerNode::initialize() {
       return false;
     }
     StateContextRepair::Timing timing;
-    // s_t must be as fresh as an observed channel; a row waits for s_{t+1} as long as the watchdog for inputs.
+    // s_t must be as fresh as an observed channel, or as late as a late one; a row waits for s_{t+1} as long
+    // as the watchdog waits for inputs.
     timing.stateFreshFor = nanosecondsOf(ros::Duration(staleAfter_));
+    timing.lateStateWithin = nanosecondsOf(ros::Duration(maxWait_));
     timing.maxRowWait = nanosecondsOf(ros::Duration(1.5 / rate_));
     repair_ = std::make_unique<StateContextRepair>(loadImputer(modelFile_), n, stateColumns, contextMode_, stdGate_,
                                                    timing, [this](TimeNs tick) { publishRepaired(tick); });
