@@ -12,7 +12,8 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # GCC 12 reports false maybe-uninitialized warnings inside Eigen's vectorised kernels.
 add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs sensor_msgs diagnostic_msgs message_generation)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs sensor_msgs diagnostic_msgs rosgraph_msgs
+             message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(CLI11 REQUIRED)
@@ -32,7 +33,7 @@ generate_messages(DEPENDENCIES std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES corimp_core corimp_sim
-  CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs diagnostic_msgs message_runtime
+  CATKIN_DEPENDS roscpp rosbag std_msgs sensor_msgs diagnostic_msgs rosgraph_msgs message_runtime
 )
 
 # ---- corimp_core: Eigen + HDF5 + BLAS + yaml-cpp only (no ROS, no MuJoCo) ---------------------
@@ -124,6 +125,7 @@ corimp_node(repair_monitor)
 corimp_node(train_agent_node)
 corimp_node(train_imputer_node)
 corimp_node(experiment_node)  # its steps are run_experiment processes
+corimp_node(fault_driver_node)  # the robot of the live fault campaign (test/ros/fault_campaign.test)
 add_dependencies(experiment_node run_experiment)
 
 if(CATKIN_ENABLE_TESTING)

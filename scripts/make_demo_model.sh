@@ -5,7 +5,8 @@
 # action_mode stochastic) -> corrupt_dataset (the dropper's spec: block on dims 3,4,5, rate 0.3) ->
 # impute_dataset --method M --model-out OUT_DIR/<name>_<M>.h5, name = "gait" or the policy file's stem, M =
 # DEMO_METHOD: corimp (default) or corimp_ctx (fitted on the state context imputer_node builds from sim_node's
-# joint_states, the env's observation). DEMO_STEPS rows (default 20000). HalfCheetah, as config/sim.yaml.
+# joint_states, the env's observation). DEMO_STEPS rows (default 20000). DEMO_CORRUPT: corrupt_dataset's missing
+# flags (default the dropper's). HalfCheetah, as config/sim.yaml.
 set -euo pipefail
 bin="$1"; out="$2"; actor="$3"; shift 3
 steps="${DEMO_STEPS:-20000}"
@@ -24,7 +25,8 @@ else
   "$bin/make_dataset" "$out/$name.hdf5" --env halfcheetah --quality expert --expert-policy "$actor" --size "$steps" \
     --seed 1 >/dev/null
 fi
-"$bin/corrupt_dataset" "$out/$name.hdf5" "$out/$name-missing.hdf5" --pattern block --dim-list 3,4,5 --rate 0.3 \
+# shellcheck disable=SC2086  # DEMO_CORRUPT is a list of flags
+"$bin/corrupt_dataset" "$out/$name.hdf5" "$out/$name-missing.hdf5" ${DEMO_CORRUPT:---pattern block --dim-list 3,4,5 --rate 0.3} \
   --seed 0 >/dev/null
 "$bin/impute_dataset" "$out/$name-missing.hdf5" "$out/$name-repaired.hdf5" --method "$method" --context "$context" \
   --truth "$out/$name.hdf5" --model-out "$out/${name}_$method.h5" "$@"

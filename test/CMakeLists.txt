@@ -29,6 +29,7 @@ corimp_pytest(check_tools_errors)
 # ---- stream (ROS-free: the converter's stages, staleness, masks, the live repair tick) ----
 corimp_gtest(test_stream       corimp_core)
 corimp_gtest(test_live_repair  corimp_core)
+corimp_gtest(test_fault_campaign_report  corimp_core)  # the live fault campaign's plan and scoring
 
 # ---- nn / corimp ----
 corimp_gtest(test_sgemm            corimp_core)
@@ -137,6 +138,28 @@ set_tests_properties(ros_sim_demo_ctx_model PROPERTIES FIXTURES_SETUP ctx_model
 string(REPLACE "/" "_" _corimp_ctx_test
        "sim_demo__model_file_${CORIMP_CTX_MODEL}__policy_${CORIMP_DEMO_POLICY}__context_topic_joint_states.test")
 set_tests_properties(_ctest_corimp_rostest_${_corimp_ctx_test} PROPERTIES FIXTURES_REQUIRED ctx_model)
+
+# ---- ros live fault campaign (the 60 s one: bench/fault_campaign.sh) ----
+# fault_campaign.test: imputer_node at 1 kHz under every fault fault_driver_node injects (the test starts,
+# kills and restarts it), on sim time from a looping bag, so the clock also jumps back. Model, rollout and
+# bag come from the offline tools in a fixture (about 10 s); the campaign's report: fault_campaign/report.md.
+add_executable(test_fault_campaign EXCLUDE_FROM_ALL ros/test_fault_campaign.cpp)
+target_link_libraries(test_fault_campaign corimp_ros GTest::gtest)
+target_compile_definitions(test_fault_campaign PRIVATE CORIMP_FAULT_DRIVER_NODE="$<TARGET_FILE:fault_driver_node>")
+add_dependencies(tests test_fault_campaign)
+add_dependencies(test_fault_campaign imputer_node fault_driver_node make_dataset corrupt_dataset impute_dataset)
+set(CORIMP_FAULT_DIR ${CMAKE_CURRENT_BINARY_DIR}/fault_campaign)
+add_test(NAME ros_fault_campaign_data
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_fault_campaign_data.sh ${CMAKE_BINARY_DIR}/bin ${CORIMP_FAULT_DIR})
+set_tests_properties(ros_fault_campaign_data PROPERTIES FIXTURES_SETUP fault_campaign_data)
+# rostest directly rather than add_rostest, for a short test name (rostest exits non-zero on a failure).
+add_test(NAME ros_fault_campaign
+         COMMAND ${CATKIN_ENV} ${CORIMP_PYTHON} /usr/bin/rostest --package=corimp --results-filename fault_campaign.xml
+                 --results-base-dir ${CATKIN_TEST_RESULTS_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/ros/fault_campaign.test
+                 model_file:=${CORIMP_FAULT_DIR}/halfcheetah-expert_corimp_ctx.h5
+                 dataset:=${CORIMP_FAULT_DIR}/campaign-rollout.hdf5 sim_time:=true
+                 clock_bag:=${CORIMP_FAULT_DIR}/clock.bag report:=${CORIMP_FAULT_DIR}/report)
+set_tests_properties(ros_fault_campaign PROPERTIES FIXTURES_REQUIRED fault_campaign_data TIMEOUT 120)
 
 # ---- ros training nodes ----
 # Node processes started by the test: bad params, Ctrl-C and resume.

@@ -1,0 +1,207 @@
+#include "corimp/ros/fault_driver.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "corimp/data/error.h"
+#include "corimp/data/hdf5_dataset.h"
+#include "corimp/data/text.h"
+#include "corimp/missing/step_tag.h"
+
+namespace corimp {
+
+FaultPlanConfig readFaultPlan(ParamReader& params, std::size_t channels) {
+  FaultPlanConfig plan;
+  plan.channels = channels;
+  params.read("seed", plan.seed);
+  params.read("steps", plan.steps);
+  std::vector<std::string> kinds;
+  for (const auto& choice : schedulableFaultKinds()) kinds.push_back(choice.first);
+  params.read("faults", kinds);
+  for (const std::string& name : kinds) {
+    const FaultKind* kind = findChoice(name, schedulableFaultKinds());
+    if (!kind) throw Error("param 'faults' has '" + name + "', expected some of " + choiceNames(schedulableFaultKinds()));
+    plan.kinds.push_back(*kind);
+  }
+  params.read("warmup", plan.warmup);
+  params.read("min_length", plan.min_length);
+  params.read("max_length", plan.max_length);
+  params.read("min_gap", plan.min_gap);
+  params.read("max_gap", plan.max_gap);
+  params.read("restart_min_down", plan.restart_min_down);
+  params.read("restart_max_down", plan.restart_max_down);
+  params.read("restart_gap", plan.restart_gap);
+  params.read("out_of_order_lag", plan.out_of_order_lag);
+  return plan;
+}
+
+FaultDriver::FaultDriver(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
+
+void FaultDriver::loadParams(ParamReader& params) {
+  params.read("dataset", datasetFile_);
+  params.read("joints", joints_);
+  params.read("effort_topics", effortTopics_);
+  params.read("context_topic", contextTopic_);
+  params.read("context_joints", contextJoints_);
+  params.read("context_exclude_positions", contextExcludePositions_);
+  params.read("sent_topic", sentTopic_);
+  params.read("rate", rate_);
+  double startTime = 0.0;  // seconds of the steady clock; an XmlRpc int cannot hold nanoseconds
+  params.read("start_time", startTime);
+  startNs_ = std::llround(startTime * 1e9);
+  params.read("storm_factor", stormFactor_);
+  const FaultPlanConfig plan = readFaultPlan(params, joints_.size());
+  params.rejectUnknown();
+
+  if (datasetFile_.empty()) throw Error("param 'dataset' is not set (a D4RL file whose actions and states to send)");
+  if (joints_.empty() || effortTopics_.size() != joints_.size())
+    throw Error("params 'joints' (" + std::to_string(joints_.size()) + ") and 'effort_topics' (" +
+                std::to_string(effortTopics_.size()) + ") need one topic per joint");
+  if (!(rate_ > 0.0) || stormFactor_ < 2) throw Error("param 'rate' must be positive and 'storm_factor' at least 2");
+  schedule_ = std::make_unique<FaultSchedule>(plan);
+  data_ = readDataset(datasetFile_);
+  if (data_.actionDim() != static_cast<Eigen::Index>(joints_.size()))
+    throw Error("dataset '" + datasetFile_ + "' has " + std::to_string(data_.actionDim()) + " action dims, 'joints' " +
+                std::to_string(joints_.size()) + " names");
+  // the context imputer_node builds: positions of context_joints less the excluded ones, then all velocities
+  int column = 0;
+  for (const std::string& joint : contextJoints_) {
+    const bool excluded =
+        std::find(contextExcludePositions_.begin(), contextExcludePositions_.end(), joint) != contextExcludePositions_.end();
+    positionColumn_.push_back(excluded ? -1 : column++);
+  }
+  if (!contextTopic_.empty() && data_.stateDim() != column + static_cast<Eigen::Index>(contextJoints_.size()))
+    throw Error("dataset '" + datasetFile_ + "' has " + std::to_string(data_.stateDim()) + " state columns, but " +
+                std::to_string(contextJoints_.size()) + " context_joints less " +
+                std::to_string(contextExcludePositions_.size()) + " excluded positions make " +
+                std::to_string(column + contextJoints_.size()));
+}
+
+bool FaultDriver::initialize() {
+  try {
+    ParamReader params(pnh_);
+    loadParams(params);
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", pnh_.getNamespace().c_str(), e.what());
+    return false;
+  }
+  periodNs_ = static_cast<std::int64_t>(std::llround(1e9 / rate_));
+  if (startNs_ == 0) startNs_ = steadyNanoseconds() + 1000000000;
+  for (const std::string& topic : effortTopics_) effortPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 100));
+  efforts_.resize(joints_.size());
+  if (!contextTopic_.empty()) statePub_ = nh_.advertise<sensor_msgs::JointState>(contextTopic_, 100);
+  sentPub_ = nh_.advertise<std_msgs::UInt64MultiArray>(sentTopic_, 100);
+  state_.name = contextJoints_;
+  state_.position.assign(contextJoints_.size(), 0.0);
+  state_.velocity.assign(contextJoints_.size(), 0.0);
+  stamps_.assign(static_cast<std::size_t>(schedule_->config().out_of_order_lag) + 1, ros::Time());
+  ROS_INFO("%s: %zu joints from %s at %g Hz, %lld steps, %zu faults (seed %llu)", pnh_.getNamespace().c_str(),
+           joints_.size(), datasetFile_.c_str(), rate_, static_cast<long long>(schedule_->config().steps),
+           schedule_->events().size(), static_cast<unsigned long long>(schedule_->config().seed));
+  return true;
+}
+
+void FaultDriver::sleepUntil(std::int64_t ns) const {
+  const timespec at{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) == EINTR) {
+  }
+}
+
+void FaultDriver::run() {
+  const std::int64_t steps = schedule_->config().steps;
+  std::int64_t step = std::max<std::int64_t>(0, (steadyNanoseconds() - startNs_) / periodNs_);
+  while (ros::ok() && step < steps) {
+    const std::int64_t dueNs = startNs_ + step * periodNs_;
+    sleepUntil(dueNs);
+    ros::spinOnce();  // /clock, under simulated time
+    publishStep(step);
+    if (const FaultEvent* event = schedule_->at(step); event && event->kind == FaultKind::Storm) storm(*event, dueNs);
+    const std::int64_t due = (steadyNanoseconds() - startNs_) / periodNs_;
+    const std::int64_t next = std::max(step + 1, due);
+    skipped_ += static_cast<std::uint64_t>(next - step - 1);
+    step = next;
+  }
+  flushSent();
+  ROS_INFO("%s: done at step %lld; %llu steps skipped (woke up too late)", pnh_.getNamespace().c_str(),
+           static_cast<long long>(step), static_cast<unsigned long long>(skipped_));
+}
+
+void FaultDriver::publishState(std::int64_t step, ros::Time stamp) {
+  const Eigen::Index row = static_cast<Eigen::Index>(step % data_.rows());
+  const Eigen::Index velocities = data_.stateDim() - static_cast<Eigen::Index>(contextJoints_.size());
+  for (std::size_t i = 0; i < contextJoints_.size(); ++i) {
+    state_.position[i] = positionColumn_[i] >= 0 ? data_.observations(row, positionColumn_[i]) : 0.0;
+    state_.velocity[i] = data_.observations(row, velocities + static_cast<Eigen::Index>(i));
+  }
+  state_.header.stamp = stamp;
+  statePub_.publish(state_);
+}
+
+void FaultDriver::publishStep(std::int64_t step) {
+  const FaultEvent* event = schedule_->at(step);
+  const FaultKind kind = event ? event->kind : FaultKind::None;
+  // The state first: the commands of a step are computed from it and must not reach the node before it.
+  if (statePub_ && kind != FaultKind::StatePause) {
+    const std::size_t ring = stamps_.size();
+    ros::Time stamp = ros::Time::now();
+    // duplicate stamps: every other step keeps the last stamp, and each state goes out twice
+    if (kind == FaultKind::DuplicateStamps && step % 2 == 1) stamp = stamps_[(step - 1) % ring];
+    stamps_[step % ring] = stamp;
+    publishState(step, stamp);
+    if (kind == FaultKind::DuplicateStamps) statePub_.publish(state_);
+    if (kind == FaultKind::OutOfOrderStamps) {
+      // after the current state, an older one with the stamp it had: the node must not go back to it
+      const std::int64_t old = std::max<std::int64_t>(0, step - schedule_->config().out_of_order_lag);
+      ros::Time oldStamp = stamps_[old % ring];
+      if (oldStamp.isZero() || oldStamp > stamp) oldStamp = stamp - ros::Duration(static_cast<double>(step - old) / rate_);
+      publishState(old, oldStamp);
+    }
+  }
+  const Eigen::Index row = static_cast<Eigen::Index>(step % data_.rows());
+  std::uint32_t finite = 0;
+  for (std::size_t j = 0; j < effortPubs_.size(); ++j) {
+    double value = withStepTag(static_cast<double>(data_.actions(row, static_cast<Eigen::Index>(j))), step);
+    if (event && event->hits(j)) {
+      if (kind == FaultKind::NanBurst) {
+        value = std::numeric_limits<double>::quiet_NaN();
+      } else if (kind == FaultKind::InfBurst) {
+        value = event->infSign[j] * std::numeric_limits<double>::infinity();
+      } else {
+        continue;  // dropped (DropOne, DropMany, and the witness channel of the other faults)
+      }
+    }
+    efforts_[j].data = value;
+    if (std::isfinite(value) && effortPubs_[j].getNumSubscribers() > 0) ++finite;
+    effortPubs_[j].publish(efforts_[j]);
+  }
+  logSent(step, finite);
+}
+
+void FaultDriver::storm(const FaultEvent& event, std::int64_t dueNs) {
+  for (int i = 1; i < stormFactor_ && ros::ok(); ++i) {
+    sleepUntil(dueNs + periodNs_ * i / stormFactor_);
+    if (event.stormChannel >= 0) {
+      effortPubs_[event.stormChannel].publish(efforts_[event.stormChannel]);
+    } else if (statePub_) {
+      statePub_.publish(state_);
+    }
+  }
+}
+
+void FaultDriver::logSent(std::int64_t step, std::uint32_t finite) {
+  sent_.data.push_back(static_cast<std::uint64_t>(step));
+  sent_.data.push_back(static_cast<std::uint64_t>(steadyNanoseconds()));
+  sent_.data.push_back(finite);
+  if (sent_.data.size() >= 30) flushSent();
+}
+
+void FaultDriver::flushSent() {
+  if (sent_.data.empty()) return;
+  sentPub_.publish(sent_);
+  sent_.data.clear();
+}
+
+}  // namespace corimp

@@ -1,0 +1,134 @@
+// The live fault campaign: imputer_node at 1 kHz (started by fault_campaign.test) while fault_driver_node,
+// started and SIGKILLed here, sends a rollout with every fault of its plan. Per fault kind: outputs lost,
+// NaN/inf published, latency, RMSE of the repair against zero-fill, recovery and what /diagnostics said
+// (metrics/fault_campaign_report.h says how each is counted). With sim_time:=true the whole system runs on
+// `rosbag play --loop --clock`, so sim time also jumps back at every loop of the bag.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <signal.h>
+#include <time.h>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include "corimp/data/hdf5_dataset.h"
+#include "corimp/ros/fault_campaign_scorer.h"
+#include "corimp/ros/fault_driver.h"
+#include "node_process.h"
+
+namespace corimp {
+namespace {
+
+void sleepUntilNs(std::int64_t ns) {
+  const timespec at{static_cast<time_t>(ns / 1000000000), static_cast<long>(ns % 1000000000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) == EINTR) {
+  }
+}
+
+std::string machine() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line, model = "?";
+  int avx512 = 0;
+  while (std::getline(cpuinfo, line)) {
+    if (model == "?" && line.rfind("model name", 0) == 0) model = line.substr(line.find(':') + 2);
+    if (line.rfind("flags", 0) == 0 && line.find(" avx512f") != std::string::npos) ++avx512;
+  }
+  double load[3] = {0, 0, 0};
+  getloadavg(load, 3);
+  char text[256];
+  std::snprintf(text, sizeof text, "%s, %ld cores (%d with avx512f), load average %.2f %.2f %.2f", model.c_str(),
+                sysconf(_SC_NPROCESSORS_ONLN), avx512, load[0], load[1], load[2]);
+  return text;
+}
+
+TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  double seconds = 12.0;
+  std::string report, imputer = "/imputer_node";
+  pnh.param("seconds", seconds, seconds);
+  pnh.param("report", report, report);  // writes <report>.md and <report>.json
+  pnh.param("imputer", imputer, imputer);
+  // The driver's params (config/fault_driver.yaml, loaded under /fault_driver by the .test) hold the plan.
+  const std::string driverName = "fault_driver";
+  ros::NodeHandle driverParams("/" + driverName);
+  double rate = 1000.0;
+  std::vector<std::string> joints;
+  std::string dataset;
+  driverParams.getParam("rate", rate);
+  ASSERT_TRUE(driverParams.getParam("joints", joints));
+  ASSERT_TRUE(driverParams.getParam("dataset", dataset));
+  const std::int64_t periodNs = std::llround(1e9 / rate);
+  const int steps = static_cast<int>(std::llround(seconds * rate));
+  // step 0 a few seconds from now: the driver's start and its connections come first
+  const std::int64_t startNs = steadyNanoseconds() + 4000000000;
+  driverParams.setParam("steps", steps);
+  driverParams.setParam("start_time", static_cast<double>(startNs) * 1e-9);
+  ParamReader planParams(driverParams);
+  const FaultSchedule schedule(readFaultPlan(planParams, joints.size()));
+  const Transitions data = readDataset(dataset);
+
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  FaultCampaignScorer scorer(nh, joints, "repaired_effort", "fault_campaign/sent", imputer + ": live repair");
+  const std::string log = std::string(std::getenv("ROS_LOG_DIR") ? std::getenv("ROS_LOG_DIR") : "/tmp") +
+                          "/fault_driver_" + std::to_string(getpid());
+  int restarts = 0;
+  auto driver = std::make_unique<test::NodeProcess>(CORIMP_FAULT_DRIVER_NODE, driverName, log + ".log");
+  ASSERT_TRUE(driver->started());
+  for (const FaultEvent& event : schedule.events()) {
+    if (event.kind != FaultKind::PublisherRestart) continue;
+    sleepUntilNs(startNs + event.begin * periodNs);
+    driver->signal(SIGKILL);
+    driver->wait(5.0);
+    sleepUntilNs(startNs + event.end * periodNs);
+    driver = std::make_unique<test::NodeProcess>(CORIMP_FAULT_DRIVER_NODE, driverName,
+                                                 log + "." + std::to_string(++restarts) + ".log");
+  }
+  sleepUntilNs(startNs + steps * periodNs + 500000000);
+  EXPECT_EQ(driver->wait(10.0), 0) << driver->output();
+  CampaignRecord record = scorer.finish();
+  spinner.stop();
+  ASSERT_EQ(scorer.error(), "");
+
+  record.schedule = &schedule;
+  record.truth = &data.actions;
+  record.startNs = startNs;
+  record.rate = rate;
+  std::uint64_t seqBackwards = 0;  // the node's seq restarts only if the node does
+  for (std::size_t i = 1; i < record.outputs.size(); ++i) seqBackwards += record.outputs[i].seq < record.outputs[i - 1].seq;
+  const std::vector<FaultRow> rows = reportFaultCampaign(record);
+  const std::string header = "imputer_node at " + std::to_string(static_cast<int>(rate)) + " Hz for " +
+                             std::to_string(seconds) + " s, " + (ros::Time::isSimTime() ? "sim time (rosbag play --loop --clock)" : "wall time") +
+                             ", seed " + std::to_string(schedule.config().seed) + "; " + machine() + "\n\n";
+  const std::string table = faultTableMarkdown(rows);
+  std::printf("\n%s%s\n", header.c_str(), table.c_str());
+  if (!report.empty()) {
+    std::ofstream(report + ".md") << header << table;
+    std::ofstream(report + ".json") << faultTableJson(rows) << "\n";
+  }
+
+  EXPECT_EQ(seqBackwards, 0u) << "imputer_node restarted";
+  ASSERT_GT(record.outputs.size(), static_cast<std::size_t>(steps / 2));
+  for (const FaultRow& row : rows) {
+    const std::string kind = toString(row.kind);
+    EXPECT_GT(row.outputs, 0u) << kind;
+    EXPECT_EQ(row.lostSteps, 0u) << kind << ": sent steps no output carried";
+    EXPECT_EQ(row.lostInTransport, 0u) << kind << ": outputs published but never received";
+    EXPECT_EQ(row.nonFinite, 0u) << kind << ": NaN/inf published";
+    EXPECT_EQ(row.passThroughErrors, 0u) << kind << ": observed values not passed through bit-exact";
+    if (row.kind == FaultKind::None) continue;
+    EXPECT_EQ(row.recovered, row.injected) << kind;
+    EXPECT_EQ(row.explained, row.injected) << kind << ": /diagnostics did not name every fault";
+  }
+}
+
+}  // namespace
+}  // namespace corimp
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_fault_campaign");
+  return RUN_ALL_TESTS();
+}
