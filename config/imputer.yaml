@@ -57,13 +57,16 @@ output_command_topics: [bthigh_effort_controller/command, bshin_effort_controlle
 # input ever arrives it publishes nothing. Defaults to 100 if unspecified.
 rate: 20.0
 
-# A channel is missing at a tick if its last message is older than this many seconds (or NaN/inf, or absent).
-# Keep it between max_wait and 1/rate: at a tick a dropped channel's last value is at least 1/rate old, an
-# arrived one at most max_wait. Defaults to 0.5/rate if unspecified.
+# A channel is missing at a tick if nothing arrived from it since the last tick and its last message is older
+# than this many seconds (or its value is NaN/inf, or it is absent). Keep it between max_wait and 1/rate: at a
+# tick a dropped channel's last value is at least 1/rate old. One that arrived since the last tick counts
+# however old (a sender preempted between two joints spreads a step over more than this). Defaults to
+# 0.5/rate if unspecified.
 stale_after: 0.04
 
-# Float64 input: after the first message of a step, wait at most this long (s) for the other live channels
-# before ticking without them (the latency of a step with a dropped channel). 10 ms tolerates a loaded
+# Float64 input: after the first message of a step, wait at most this long (s, wall clock, also under
+# use_sim_time: it is the transport's jitter) for the other live channels before ticking without them (the
+# latency of a step with a dropped channel). 10 ms tolerates a loaded
 # machine scheduling sim, dropper and imputer apart. Defaults to 0.25/rate if unspecified.
 max_wait: 0.01
 
@@ -72,11 +75,19 @@ max_wait: 0.01
 # comes back after a short drop-out is waited for again right away. Defaults to 3/rate if unspecified.
 wait_window: 0.15
 
-# Subscriber queue size; 1 keeps only the newest value. Defaults to 1 if unspecified.
-queue_size: 1
+# Subscriber queue size per input topic. 2 keeps a step that the next one follows closely: a sender catching
+# up after a late cycle sends two steps within microseconds, and a queue of 1 keeps only the second (0.5% of
+# the steps at 1 kHz in the fault campaign); more would let the node fall further behind. The context topic's
+# is at least 10: the node drops a context message stamped before the newest itself, which it can only do if
+# it sees both. Defaults to 2 if unspecified.
+queue_size: 2
 
 # Period (s, wall clock) of the /diagnostics status: ticks, fallback ticks, latency mean/max since the last
-# status, per-joint drop rate since start. Defaults to 1.0 if unspecified.
+# status, per-joint drop rate since start. Its message says what happened since the last status (WARN if
+# anything did): channels missing and why, ticks without input, a storm (a topic sending more than two
+# messages a tick: its messages then neither start nor end a step), a stale context, context messages stamped
+# before the newest (ignored) or alike, the clock going back (receipt times and deadlines start over).
+# Defaults to 1.0 if unspecified.
 diagnostics_period: 1.0
 
 # Written into RepairedEffort.model_id. Defaults to the model_file path if unspecified.

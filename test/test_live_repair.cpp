@@ -2,7 +2,7 @@
 // model's value, a missing set CORIMP was not trained for falls back to hold-last-value, no output is
 // ever NaN, and after the warm-up a tick allocates nothing (malloc is counted in this executable; every
 // method's row path is checked alone in test_imputer_rows).
-// Also the channel staleness rule and the dropper's mask stream.
+// Also the channel staleness rule, the per-period event counters of /diagnostics and the dropper's mask stream.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +13,7 @@
 #include "corimp/stream/channel_buffer.h"
 #include "corimp/stream/live_repair.h"
 #include "corimp/stream/mask_stream.h"
+#include "corimp/stream/repair_events.h"
 #include "live_repair_fixtures.h"
 
 namespace corimp {
@@ -107,17 +108,90 @@ TEST(ChannelBuffer, StatesFollowTheStalenessRule) {
   buffer.update(0, 1.5, t0);
   buffer.update(1, std::numeric_limits<double>::quiet_NaN(), t0);
   buffer.markAbsent(2, t0);
-  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.01)), ChannelState::Fresh);
-  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.0101)), ChannelState::Stale);
+  // arrived since the last tick: fresh however old (the node waited for it)
+  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.5)), ChannelState::Fresh);
   EXPECT_EQ(buffer.state(1, t0), ChannelState::NonFinite);
   EXPECT_EQ(buffer.state(2, t0), ChannelState::Absent);
   EXPECT_TRUE(buffer.arrived(0) && buffer.arrived(2));
   buffer.clearArrivals();
   EXPECT_FALSE(buffer.arrived(0));
+  // not since: fresh for stale_after
+  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.01)), ChannelState::Fresh);
+  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.0101)), ChannelState::Stale);
   EXPECT_TRUE(buffer.receivedWithin(0, t0 + nanoseconds(0.02), nanoseconds(0.03)));
   buffer.update(2, -0.5, t0 + nanoseconds(0.005));
   EXPECT_EQ(buffer.state(2, t0 + nanoseconds(0.01)), ChannelState::Fresh);
   EXPECT_EQ(buffer.value(2), -0.5);
+}
+
+TEST(ChannelBuffer, RepeatsAndAClockThatWentBack) {
+  ChannelBuffer buffer(2, nanoseconds(0.01));
+  const TimeNs t0 = nanoseconds(100.0);
+  buffer.update(0, 0.1, t0);
+  buffer.update(0, 0.2, t0);
+  buffer.update(1, 0.3, t0);
+  buffer.clearArrivals();
+  EXPECT_TRUE(buffer.repeated(0)) << "two messages in one step";
+  EXPECT_FALSE(buffer.repeated(1));
+  buffer.update(0, 0.4, t0);
+  buffer.clearArrivals();
+  EXPECT_FALSE(buffer.repeated(0)) << "back to one";
+  // The clock goes back 50 s: channel 1 (received "in the future") would look fresh for 50 s.
+  const TimeNs back = t0 - nanoseconds(50.0);
+  EXPECT_EQ(buffer.state(1, back), ChannelState::Fresh);
+  buffer.clockWentBack(back);
+  EXPECT_EQ(buffer.state(1, back), ChannelState::Stale) << "not fresh until it sends again";
+  EXPECT_TRUE(buffer.receivedWithin(1, back, nanoseconds(0.03))) << "but still waited for";
+  EXPECT_FALSE(buffer.receivedWithin(1, back + nanoseconds(0.03), nanoseconds(0.03))) << "for wait_window only";
+  buffer.update(1, 0.5, back);
+  EXPECT_EQ(buffer.state(1, back), ChannelState::Fresh);
+}
+
+TEST(RepairEvents, StampOrder) {
+  const TimeNs t = nanoseconds(100.0);
+  EXPECT_EQ(stampOrder(t, 0), StampOrder::InOrder);
+  EXPECT_EQ(stampOrder(0, t), StampOrder::InOrder) << "unstamped";
+  EXPECT_EQ(stampOrder(t + 1, t), StampOrder::InOrder);
+  EXPECT_EQ(stampOrder(t, t), StampOrder::Duplicate);
+  EXPECT_EQ(stampOrder(t - nanoseconds(0.02), t), StampOrder::OutOfOrder);
+  EXPECT_EQ(stampOrder(t - nanoseconds(4.0), t), StampOrder::ClockJump);
+}
+
+TEST(RepairEvents, ThePeriodInOneLineAllocationFree) {
+  const std::vector<std::string> joints = {"a", "b", "c"};
+  RepairEvents events(3);
+  const std::vector<ChannelState> fresh(3, ChannelState::Fresh);
+  const std::vector<ChannelState> broken = {ChannelState::Stale, ChannelState::NonFinite, ChannelState::Fresh};
+  bool warn = true;
+  events.tick(fresh, false, false, nanoseconds(0.0005));
+  EXPECT_EQ(events.describe(joints, "joint_states", nanoseconds(0.003), warn), "all channels observed");
+  EXPECT_FALSE(warn);
+  events.contextMessage(StampOrder::Duplicate);
+  EXPECT_EQ(events.describe(joints, "joint_states", nanoseconds(0.003), warn),
+            "all channels observed; context duplicate stamps: 1");
+  EXPECT_FALSE(warn) << "a sim clock coarser than the rate stamps states alike";
+
+  const long allocations = test::allocationsDuring([&] {
+    for (int i = 0; i < 10; ++i) {
+      events.tick(broken, i >= 8, false, nanoseconds(0.01));
+      for (int m = 0; m < 10; ++m) events.message(2);
+      events.contextMessage(StampOrder::OutOfOrder);
+    }
+    events.clockJumpedBack(nanoseconds(4.0));
+  });
+  EXPECT_EQ(allocations, 0);
+  const std::string line = events.describe(joints, "joint_states", nanoseconds(0.003), warn);
+  EXPECT_TRUE(warn);
+  for (const char* part : {"clock jumped back 4 s", "stale: a (10 of 11 ticks)", "NaN/inf: b (10 of 11 ticks)",
+                           "2 of 11 ticks without input", "storm: c 9.1 msgs/tick", "context stale 0.01 s",
+                           "context out of order: 10 ignored"})
+    EXPECT_NE(line.find(part), std::string::npos) << part << " not in: " << line;
+  EXPECT_NEAR(events.messagesPerTick(2), 100.0 / 11.0, 1e-12);
+  events.reset();
+  events.tick(fresh, false, false, -1);
+  EXPECT_EQ(events.describe(joints, "joint_states", nanoseconds(0.003), warn),
+            "context never received (1 of 1 ticks)");
+  EXPECT_EQ(events.describe(joints, "", nanoseconds(0.003), warn), "all channels observed") << "no context topic";
 }
 
 TEST(MaskStream, StepsAreTheRowsOfTheOfflineMask) {

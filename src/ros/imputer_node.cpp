@@ -146,6 +146,7 @@ bool ImputerNode::initialize() {
   state_.assign(n, ChannelState::NeverReceived);
   loggedState_.assign(n, ChannelState::NeverReceived);
   missingTicks_.assign(n, 0);
+  events_ = std::make_unique<RepairEvents>(n);
   repairedMsg_.name = joints_;
   repairedMsg_.effort.assign(n, 0.0);
   repairedMsg_.observed.assign(n, false);
@@ -177,7 +178,10 @@ bool ImputerNode::initialize() {
     subscribers_.push_back(nh_.subscribe(effortStateTopic_, queueSize_, &ImputerNode::effortStateCallback, this, hints));
   }
   if (!contextTopic_.empty()) {
-    subscribers_.push_back(nh_.subscribe(contextTopic_, queueSize_, &ImputerNode::contextCallback, this, hints));
+    // The stamp order check must see every message: in a queue of one, a late older state arriving right after
+    // the newest one would replace it unseen. Each message only refills the context row.
+    const int contextQueue = std::max(queueSize_, 10);
+    subscribers_.push_back(nh_.subscribe(contextTopic_, contextQueue, &ImputerNode::contextCallback, this, hints));
   }
   diagnosticsTimer_ = nh_.createWallTimer(ros::WallDuration(diagnosticsPeriod_), &ImputerNode::publishDiagnostics, this);
 
@@ -191,14 +195,29 @@ bool ImputerNode::initialize() {
 
 void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel) {
   const ros::Time now = ros::Time::now();
+  clockWentBack(now);
   lastArrivalWall_ = ros::WallTime::now();
+  // A storming channel's messages say nothing about where a step begins or ends: were they to open the
+  // max_wait window, or complete a step on their own, the node would tick several times a step.
+  const bool storming = buffer_->repeated(channel);
   buffer_->update(channel, msg->data, nanosecondsOf(now));
+  events_->message(channel);
+  if (storming) return;
   onArrival(now);
-  // Tick as soon as every live channel (one heard from within wait_window) has sent this step's value.
+  if (stepComplete(now)) tick(now);
+}
+
+bool ImputerNode::stepComplete(ros::Time now) const {
+  // every live channel (one heard from within wait_window) has sent this step's value
   const TimeNs live = nanosecondsOf(ros::Duration(waitWindow_));
   for (std::size_t j = 0; j < values_.size(); ++j)
-    if (!buffer_->arrived(j) && buffer_->receivedWithin(j, nanosecondsOf(now), live)) return;
-  tick(now);
+    if (!buffer_->arrived(j) && buffer_->receivedWithin(j, nanosecondsOf(now), live)) return false;
+  // and a live context its state: roscpp reads the sockets in fd order, not in the order they were sent, so
+  // a step's commands are often taken before the state sent ahead of them, and corimp_ctx repaired from the
+  // step before's state is worse than zero-fill
+  // (unless it storms: then the copies of one state stand for the next step's, and no wait would help)
+  const bool contextLive = contextDim() > 0 && contextSeen_ && now - contextReceived_ <= ros::Duration(waitWindow_);
+  return contextArrived_ || !contextLive || contextStorming_;
 }
 
 std::size_t ImputerNode::contextDim() const {
@@ -210,12 +229,14 @@ std::size_t ImputerNode::contextDim() const {
 
 void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg) {
   const ros::Time now = ros::Time::now();
+  clockWentBack(now);
   lastArrivalWall_ = ros::WallTime::now();
   const std::vector<int>& effortIndex = effortIndex_.of(msg->name);
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const int k = effortIndex[j];
     if (k >= 0 && static_cast<std::size_t>(k) < msg->effort.size()) {
       buffer_->update(j, msg->effort[k], nanosecondsOf(now));
+      events_->message(j);
     } else {
       buffer_->markAbsent(j, nanosecondsOf(now));
     }
@@ -225,6 +246,16 @@ void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& m
 }
 
 void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) {
+  const ros::Time now = ros::Time::now();
+  clockWentBack(now);
+  const StampOrder order = stampOrder(nanosecondsOf(msg->header.stamp), newestContextStamp_);
+  events_->contextMessage(order);
+  // an older state that arrived late would take the repair back to it
+  if (order == StampOrder::OutOfOrder) return;
+  if (!msg->header.stamp.isZero()) newestContextStamp_ = nanosecondsOf(msg->header.stamp);
+  contextReceived_ = now;
+  contextArrived_ = true;
+  ++contextSinceTick_;
   const std::vector<int>& contextIndex = contextIndex_.of(msg->name);
   // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) reads 0
   const auto field = [](const std::vector<double>& values, int k) {
@@ -237,32 +268,58 @@ void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) 
   for (std::size_t i = 0; i < contextJoints_.size(); ++i)
     if (contextPositionUsed_[i]) context[column++] = field(msg->position, contextIndex[i]);
   for (std::size_t i = 0; i < contextJoints_.size(); ++i) context[column++] = field(msg->velocity, contextIndex[i]);
+  // the commands of this step came first and waited for it
+  if (stepPending_ && input_ == ActionSource::Float64Topics && stepComplete(now)) tick(now);
 }
 
-void ImputerNode::onArrival(ros::Time now) {
+void ImputerNode::onArrival(ros::Time) {
   if (stepPending_) return;
   stepPending_ = true;
   if (input_ == ActionSource::Float64Topics) {
-    windowEnd_ = now + ros::Duration(maxWait_);
-    alarm_->armAt(windowEnd_);
+    // a wait on the transport: wall time, also under use_sim_time, where a deadline in ROS time could not
+    // end before the next /clock message (a whole step at a clock as fast as the rate)
+    windowEnd_ = ros::SteadyTime::now() + ros::WallDuration(maxWait_);
+    alarm_->armAfter(ros::WallDuration(maxWait_));
   }
 }
 
 void ImputerNode::onAlarm() {
   const ros::Time now = ros::Time::now();
+  if (clockWentBack(now)) return;  // the deadlines were moved to the new time
   if (stepPending_) {
-    if (now >= windowEnd_) tick(now);  // max_wait is over: the channels still missing are dropped
+    if (ros::SteadyTime::now() >= windowEnd_) tick(now);  // max_wait is over: the channels still missing are dropped
     return;
   }
   // Before the first input the node stays silent: the model's guess from all-held zeros is no command
   // to send a robot that has not been commanded yet.
   if (ticks_ > 0 && now >= watchdogDue_) {
     lastArrivalWall_ = ros::WallTime::now();
-    tick(now);
+    tick(now, true);
   }
 }
 
-void ImputerNode::tick(ros::Time now) {
+bool ImputerNode::clockWentBack(ros::Time now) {
+  if (lastNow_.isZero() || now >= lastNow_) {
+    lastNow_ = now;
+    return false;
+  }
+  // Every receipt time and the watchdog's deadline are now in the future: channels would stay fresh, and the
+  // watchdog silent, until the clock caught up (never, with a bag looping faster than that). The max_wait
+  // window runs on the steady clock.
+  const TimeNs by = nanosecondsOf(lastNow_) - nanosecondsOf(now);
+  lastNow_ = now;
+  events_->clockJumpedBack(by);
+  buffer_->clockWentBack(nanosecondsOf(now));
+  newestContextStamp_ = 0;
+  contextReceived_ = now;
+  watchdogDue_ = now + ros::Duration(1.5 / rate_);
+  alarm_->armAt(watchdogDue_);
+  ROS_WARN("%s: clock jumped back %.3f s; receipt times and deadlines start over", pnh_.getNamespace().c_str(),
+           static_cast<double>(by) * 1e-9);
+  return true;
+}
+
+void ImputerNode::tick(ros::Time now, bool withoutInput) {
   const std::size_t n = joints_.size();
   for (std::size_t j = 0; j < n; ++j) {
     state_[j] = buffer_->state(j, nanosecondsOf(now));
@@ -290,18 +347,29 @@ void ImputerNode::tick(ros::Time now) {
 
   ++ticks_;
   fallbackTicks_ += repair_->fallback() ? 1 : 0;
+  const bool context = contextDim() > 0 && contextSeen_;
+  events_->tick(state_, withoutInput, repair_->fallback(), context ? nanosecondsOf(now - contextReceived_) : -1);
   const double latency = (ros::WallTime::now() - lastArrivalWall_).toSec();
   latencySum_ += latency;
   latencyMax_ = std::max(latencyMax_, latency);
   ++latencyCount_;
   buffer_->clearArrivals();
+  contextStorming_ = contextSinceTick_ > 2;  // a state per step, and a repeat, are no storm
+  contextSinceTick_ = 0;
+  contextArrived_ = false;
   stepPending_ = false;
-  watchdogDue_ = now + ros::Duration(1.5 / rate_);
+  // Silent inputs get a repaired command every period; 1.5 after an input's tick leaves a late step room.
+  watchdogDue_ = now + ros::Duration((withoutInput ? 1.0 : 1.5) / rate_);
   alarm_->armAt(watchdogDue_);
   logStateChanges();
 }
 
 void ImputerNode::logStateChanges() {
+  // At most a line per diagnostics period, saying the changes since the last one: channels that flap (a
+  // loaded sender, a burst) would otherwise log a line per tick, each also published on /rosout. The
+  // changes in between are counted on /diagnostics.
+  const ros::WallTime now = ros::WallTime::now();
+  if (now < nextStateLog_) return;
   const std::string& ns = pnh_.getNamespace();
   if (!loggedNoContext_ && !contextSeen_ && contextDim() > 0) {
     loggedNoContext_ = true;
@@ -324,6 +392,7 @@ void ImputerNode::logStateChanges() {
     }
     if (!missing.empty()) ROS_WARN("%s: missing, now repaired: %s", ns.c_str(), joined(missing, ", ").c_str());
     if (!recovered.empty()) ROS_INFO("%s: observed again: %s", ns.c_str(), joined(recovered, ", ").c_str());
+    nextStateLog_ = now + ros::WallDuration(diagnosticsPeriod_);
   }
   if (repair_->fallback() != loggedFallback_) {
     loggedFallback_ = repair_->fallback();
@@ -333,6 +402,7 @@ void ImputerNode::logStateChanges() {
     } else {
       ROS_INFO("%s: the model covers the missing set again", ns.c_str());
     }
+    nextStateLog_ = now + ros::WallDuration(diagnosticsPeriod_);
   }
 }
 
@@ -342,24 +412,33 @@ void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
   diagnostic_msgs::DiagnosticStatus status;
   status.name = pnh_.getNamespace() + ": live repair";
   status.hardware_id = modelId_;
-  std::size_t missingNow = 0;
-  for (std::uint8_t o : observed_) missingNow += o ? 0 : 1;
-  status.level = ticks_ == 0 || missingNow > 0 || loggedFallback_ ? diagnostic_msgs::DiagnosticStatus::WARN
-                                                                  : diagnostic_msgs::DiagnosticStatus::OK;
-  status.message = ticks_ == 0 ? "no tick yet"
-                   : loggedFallback_ ? "fallback: missing set outside the model's"
-                   : missingNow > 0 ? std::to_string(missingNow) + " channel(s) repaired"
-                                    : "all channels observed";
+  // What happened since the last status, so a fault shorter than the period is still seen.
+  bool warn = false;
+  const std::string period = events_->describe(joints_, contextTopic_, nanosecondsOf(ros::Duration(waitWindow_)), warn);
+  const bool stalled = ticks_ > 0 && events_->ticks() == 0;
+  status.level = ticks_ == 0 || stalled || warn ? diagnostic_msgs::DiagnosticStatus::WARN
+                                                : diagnostic_msgs::DiagnosticStatus::OK;
+  status.message = ticks_ == 0 ? "no tick yet" : stalled ? "no tick this period" : period;
   status.values.push_back(keyValue("ticks", static_cast<double>(ticks_)));
   status.values.push_back(keyValue("fallback ticks", static_cast<double>(fallbackTicks_)));
   status.values.push_back(keyValue("latency mean s", latencyCount_ ? latencySum_ / latencyCount_ : 0.0));
   status.values.push_back(keyValue("latency max s", latencyMax_));
+  status.values.push_back(keyValue("ticks this period", static_cast<double>(events_->ticks())));
+  status.values.push_back(keyValue("ticks without input", static_cast<double>(events_->ticksWithoutInput())));
+  status.values.push_back(keyValue("clock jumps back", static_cast<double>(events_->clockJumps())));
+  if (contextDim() > 0) {
+    status.values.push_back(keyValue("context age max s", events_->contextAgeMax()));
+    status.values.push_back(keyValue("context out of order", static_cast<double>(events_->contextOutOfOrder())));
+    status.values.push_back(keyValue("context duplicate stamps", static_cast<double>(events_->contextDuplicates())));
+  }
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const double rate = ticks_ ? static_cast<double>(missingTicks_[j]) / ticks_ : 0.0;
     status.values.push_back(keyValue(joints_[j] + " drop rate", rate));
+    status.values.push_back(keyValue(joints_[j] + " msgs per tick", events_->messagesPerTick(j)));
   }
   latencySum_ = latencyMax_ = 0.0;
   latencyCount_ = 0;
+  events_->reset();
   array.status.push_back(status);
   diagnosticsPub_.publish(array);
 }

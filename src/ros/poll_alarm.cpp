@@ -5,8 +5,10 @@
 #include <ros/init.h>
 #include <ros/poll_manager.h>
 #include <sys/timerfd.h>
+#include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <boost/enable_shared_from_this.hpp>
 #include <boost/make_shared.hpp>
@@ -24,6 +26,7 @@ namespace corimp {
 /// could be reused and read by mistake) and the ring is emptied, under the mutex, when the alarm goes.
 struct PollAlarm::Shared : ros::CallbackInterface, boost::enable_shared_from_this<PollAlarm::Shared> {
   int fd = -1;
+  int steadyFd = -1;                ///< armAfter's, on CLOCK_MONOTONIC whatever ROS time is
   ros::CallbackQueueInterface* queue = nullptr;
   std::mutex mutex;
   std::function<void()> ring;       ///< empty once the alarm is destroyed
@@ -31,16 +34,22 @@ struct PollAlarm::Shared : ros::CallbackInterface, boost::enable_shared_from_thi
   bool simTime = false;
   /// armAt's time (never, until armed); under simulated time the poll compares against it
   std::atomic<std::int64_t> dueNs{std::numeric_limits<std::int64_t>::max()};
+  /// simulated time when armAt was called: a clock now before it went back, and the callee must hear of it
+  std::atomic<std::int64_t> armedNs{0};
 
   ~Shared() override {
     if (fd >= 0) close(fd);
+    if (steadyFd >= 0) close(steadyFd);
   }
 
-  // roscpp's network thread: the timerfd expired
-  void onReadable() {
+  // roscpp's network thread: a timerfd expired
+  void onReadable(int which) {
     std::uint64_t expirations = 0;
-    if (read(fd, &expirations, sizeof expirations) != sizeof expirations) return;  // spurious wake-up
-    if (simTime && static_cast<std::int64_t>(ros::Time::now().toNSec()) < dueNs.load()) return;
+    if (read(which, &expirations, sizeof expirations) != sizeof expirations) return;  // spurious wake-up
+    if (simTime && which == fd) {
+      const auto now = static_cast<std::int64_t>(ros::Time::now().toNSec());
+      if (now < dueNs.load() && now >= armedNs.load()) return;
+    }
     if (!queued.exchange(true)) queue->addCallback(shared_from_this(), reinterpret_cast<std::uint64_t>(this));
   }
 
@@ -57,7 +66,8 @@ PollAlarm::PollAlarm(std::function<void()> ring, ros::CallbackQueueInterface* qu
     : shared_(boost::make_shared<Shared>()), simTime_(!ros::Time::isSystemTime()) {
   // CLOCK_REALTIME is ros::Time::now()'s clock, so armAt can set absolute deadlines.
   shared_->fd = timerfd_create(simTime_ ? CLOCK_MONOTONIC : CLOCK_REALTIME, TFD_NONBLOCK | TFD_CLOEXEC);
-  if (shared_->fd < 0) throw Error(std::string("timerfd_create: ") + std::strerror(errno));
+  shared_->steadyFd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
+  if (shared_->fd < 0 || shared_->steadyFd < 0) throw Error(std::string("timerfd_create: ") + std::strerror(errno));
   shared_->queue = queue ? queue : ros::getGlobalCallbackQueue();
   shared_->ring = std::move(ring);
   shared_->simTime = simTime_;
@@ -66,8 +76,10 @@ PollAlarm::PollAlarm(std::function<void()> ring, ros::CallbackQueueInterface* qu
     timerfd_settime(shared_->fd, 0, &everyMillisecond, nullptr);
   }
   ros::PollSet& pollSet = ros::PollManager::instance()->getPollSet();
-  pollSet.addSocket(shared_->fd, [shared = shared_](int) { shared->onReadable(); });
-  pollSet.addEvents(shared_->fd, POLLIN);
+  for (int fd : {shared_->fd, shared_->steadyFd}) {
+    pollSet.addSocket(fd, [shared = shared_, fd](int) { shared->onReadable(fd); });
+    pollSet.addEvents(fd, POLLIN);
+  }
 }
 
 PollAlarm::~PollAlarm() {
@@ -77,17 +89,32 @@ PollAlarm::~PollAlarm() {
     shared_->ring = nullptr;
   }
   ros::PollManager::instance()->getPollSet().delSocket(shared_->fd);
+  ros::PollManager::instance()->getPollSet().delSocket(shared_->steadyFd);
   shared_->queue->removeByID(reinterpret_cast<std::uint64_t>(shared_.get()));
 }
 
 void PollAlarm::armAt(ros::Time when) {
   shared_->dueNs = static_cast<std::int64_t>(when.toNSec());
-  if (simTime_) return;  // the millisecond poll compares against dueNs
+  if (simTime_) {
+    shared_->armedNs = static_cast<std::int64_t>(ros::Time::now().toNSec());
+    return;  // the millisecond poll compares against dueNs
+  }
   itimerspec at{};
   at.it_value.tv_sec = when.sec;
   at.it_value.tv_nsec = when.nsec;
   if (when.isZero()) at.it_value.tv_nsec = 1;  // zero would disarm; any past time rings at once
   timerfd_settime(shared_->fd, TFD_TIMER_ABSTIME, &at, nullptr);
+}
+
+void PollAlarm::armAfter(ros::WallDuration delay) {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  const std::int64_t at = static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec +
+                          std::max<std::int64_t>(1, delay.toNSec());
+  itimerspec when{};
+  when.it_value.tv_sec = static_cast<time_t>(at / 1000000000);
+  when.it_value.tv_nsec = static_cast<long>(at % 1000000000);
+  timerfd_settime(shared_->steadyFd, TFD_TIMER_ABSTIME, &when, nullptr);
 }
 
 }  // namespace corimp

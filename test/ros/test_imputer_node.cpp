@@ -2,7 +2,8 @@
 // pass through bit-exact on all three outputs, a stale channel and a NaN one get the Mean model's value,
 // a joint absent from a JointState too, a missing set CORIMP was not trained for holds the last value,
 // ticks come from the max_wait window and the watchdog when inputs are late or stop (and not before the
-// first input), diagnostics are published, and nothing published is NaN.
+// first input), diagnostics are published, and nothing published is NaN. Found by the live fault campaign
+// (test/ros/fault_campaign.test): a clock that goes back, a storming channel, a late context message.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -124,10 +125,11 @@ class Harness {
     msg.effort = effort;
     stateInput_.publish(msg);
   }
+  /// `stamp`: the header stamp; zero = now
   void publishContext(const std::vector<std::string>& names, const std::vector<double>& position,
-                      const std::vector<double>& velocity) {
+                      const std::vector<double>& velocity, ros::Time stamp = ros::Time()) {
     sensor_msgs::JointState msg;
-    msg.header.stamp = ros::Time::now();
+    msg.header.stamp = stamp.isZero() ? ros::Time::now() : stamp;
     msg.name = names;
     msg.position = position;
     msg.velocity = velocity;
@@ -205,13 +207,13 @@ TEST(ImputerNode, Float64InputsStaleNaNAndWatchdog) {
   EXPECT_EQ(full.imputed, flags({0, 0, 0}));
   EXPECT_EQ(full.name, (std::vector<std::string>{"j0", "j1", "j2"}));
 
-  // j1's message is lost: no tick until max_wait has passed, then j1 is stale and gets its mean 0.5.
+  // j1's message is lost: the tick waits max_wait (of wall time: the transport's, whatever the sim clock
+  // does), then j1 is stale and gets its mean 0.5.
   advanceClock(0.01);
+  const ros::WallTime sent = ros::WallTime::now();
   h.publish({0.2, 0.0, 0.3}, {true, false, true});
-  spinUntil([] { return false; }, 0.05);
-  EXPECT_EQ(h.repairedCount(), 1u) << "ticked before max_wait";
-  advanceClock(0.003);
   const corimp::RepairedEffort& stale = h.next();
+  EXPECT_GE((ros::WallTime::now() - sent).toSec(), 0.0025) << "ticked before max_wait";
   EXPECT_EQ(stale.effort, (std::vector<double>{0.2, 0.5, 0.3}));
   EXPECT_EQ(stale.observed, flags({1, 0, 1}));
   EXPECT_EQ(stale.imputed, flags({0, 1, 0}));
@@ -361,6 +363,96 @@ TEST(ImputerNode, CorimpCtxRepairsFromTheJointStateContext) {
     repaired.push_back(msg.effort[2]);
   }
   EXPECT_GT(std::abs(repaired[0] - repaired[1]), 0.1) << "the repair ignores the context";
+  EXPECT_FALSE(h.sawNaN());
+}
+
+TEST(ImputerNode, ALateContextMessageStampedEarlierIsIgnored) {
+  const std::string model = contextModel();
+  Harness h("late_context_case", model, {"j0", "j1", "j2"}, "float64", contextParams);
+  const std::unique_ptr<Imputer> reference = loadImputer(model);
+  h.startUp({0.0, 0.0, 0.0});
+  advanceClock(0.01);
+  // The current state, then an older one (stamped 20 ms earlier) that arrives after it.
+  const std::vector<double> p = {0.3, 99.0, -0.2, 0.4}, v = {0.2, -0.4, 0.1, 0.3};  // names j2, base, j0, j1
+  h.publishContext({"j2", "base", "j0", "j1"}, p, v);
+  h.publishContext({"j2", "base", "j0", "j1"}, {-0.5, 99.0, 0.1, 0.6}, {-0.3, 0.5, -0.6, 0.2},
+                   ros::Time::now() - ros::Duration(0.02));
+  spinUntil([] { return false; }, 0.05);
+  h.publish({0.25, -0.5, kNaN}, {true, true, true});
+  const corimp::RepairedEffort& msg = h.next();
+  RowVectorF context(7);
+  context << float(p[2]), float(p[3]), float(p[0]), float(v[1]), float(v[2]), float(v[3]), float(v[0]);
+  RowVectorF row(3);
+  row << 0.25f, -0.5f, 0.0f;
+  RowMask observed(3);
+  observed << 1, 1, 0;
+  reference->imputeRow(row, observed, context);
+  EXPECT_NEAR(msg.effort[2], row[2], 1e-6) << "the repair used the late, older state";
+  EXPECT_TRUE(spinUntil([&] {
+    for (const auto& status : h.diagnostics())
+      if (status.message.find("context out of order: 1 ignored") != std::string::npos) return true;
+    return false;
+  })) << "diagnostics do not say the late state was ignored";
+}
+
+TEST(ImputerNode, AStormingChannelTicksOncePerStep) {
+  Harness h("storm_case", meanModel(), {"j0", "j1", "j2"}, "float64");
+  h.startUp({0.0, 0.0, 0.0});
+  // j0 sends five messages a step, after the others, 0.3 ms apart (within max_wait, far enough apart for its
+  // queue to keep them all); the first steps teach the node that it storms
+  const auto step = [&h](double value) {
+    advanceClock(0.01);
+    h.publish({0.0, value, -value}, {false, true, true});
+    for (int i = 0; i < 5; ++i) {
+      ros::WallDuration(0.0003).sleep();
+      ros::spinOnce();
+      h.publish({value, 0.0, 0.0}, {true, false, false});
+    }
+    spinUntil([] { return false; }, 0.05);  // a max_wait window opened, if any, is over
+  };
+  step(0.1);
+  step(0.2);
+  h.drain();
+  for (int k = 0; k < 5; ++k) step(0.1 * k);
+  EXPECT_EQ(h.repairedCount(), 5u) << "one output per step, whatever the storm";
+  EXPECT_TRUE(spinUntil([&] {
+    for (const auto& status : h.diagnostics())
+      if (status.message.find("storm: j0") != std::string::npos) return true;
+    return false;
+  })) << "diagnostics do not name the storm";
+  EXPECT_FALSE(h.sawNaN());
+}
+
+TEST(ImputerNode, AClockThatGoesBackStartsOver) {
+  Harness h("clock_case", meanModel(), {"j0", "j1", "j2"}, "float64");
+  const std::vector<bool> all = {true, true, true};
+  h.startUp({0.0, 0.0, 0.0});
+  advanceClock(0.01);
+  h.publish({0.1, 0.2, 0.3}, all);
+  EXPECT_EQ(h.next().observed, flags({1, 1, 1}));
+
+  // Sim time goes back 5 s (a bag looping) and j1 stops: its last message is now 5 s in the future, which
+  // must not make it look fresh (it would pass 0.2 through as observed until the clock caught up).
+  ros::Time::setNow(ros::Time::now() - ros::Duration(5.0));
+  h.publish({0.4, 0.0, 0.6}, {true, false, true});
+  const corimp::RepairedEffort& after = h.next();
+  EXPECT_EQ(after.effort, (std::vector<double>{0.4, 0.5, 0.6}));
+  EXPECT_EQ(after.observed, flags({1, 0, 1}));
+
+  // Back again while nothing arrives: the watchdog's deadline is in the future, and must still come.
+  ros::Time::setNow(ros::Time::now() - ros::Duration(5.0));
+  spinUntil([] { return false; }, 0.05);
+  advanceClock(0.016);
+  const corimp::RepairedEffort& silent = h.next();
+  EXPECT_EQ(silent.observed, flags({0, 0, 0}));
+  // and once a period from then on
+  advanceClock(0.0101);
+  EXPECT_EQ(h.next().observed, flags({0, 0, 0}));
+  EXPECT_TRUE(spinUntil([&] {
+    for (const auto& status : h.diagnostics())
+      if (status.message.find("clock jumped back 5 s") != std::string::npos && status.level != 0) return true;
+    return false;
+  })) << "diagnostics do not say the clock went back";
   EXPECT_FALSE(h.sawNaN());
 }
 

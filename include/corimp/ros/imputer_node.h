@@ -17,6 +17,7 @@
 #include "corimp/stream/converter_config.h"
 #include "corimp/stream/joint_index.h"
 #include "corimp/stream/live_repair.h"
+#include "corimp/stream/repair_events.h"
 
 namespace corimp {
 
@@ -25,9 +26,16 @@ namespace corimp {
 /// Inputs (param input_type): one std_msgs/Float64 topic per joint (ros_control's
 /// /<controller>/command), or the effort field of one sensor_msgs/JointState topic. A tick happens as
 /// soon as every live channel (one heard from within `wait_window`) has sent a new message (Float64),
-/// or on every JointState; if a channel is late, `max_wait` after the first arrival; and,
+/// and so has the context topic if it is live (its state explains the step's commands),
+/// or on every JointState; if a channel is late, `max_wait` (of wall time, also under use_sim_time) after the
+/// first arrival; and,
 /// when nothing arrives at all, once 1.5 / rate has passed since the last tick (only after the first
 /// input: before it, the node publishes nothing). See LiveRepair for what is published per channel.
+///
+/// A channel that sent more than one message in the last step (a storm) neither starts nor completes a step:
+/// its messages only update its value. A context JointState stamped before the newest one is ignored (an
+/// older state that arrived late). If ROS time goes back (a bag played with --loop under use_sim_time), the
+/// node forgets every receipt time and deadline it holds and starts over from the new time.
 ///
 /// The two deadlines are one PollAlarm, not ros::Timers: moving a one-shot ros::Timer at every step and
 /// polling a watchdog timer at 2 / rate cost roscpp's timer thread and the spinner several wake-ups and
@@ -45,8 +53,12 @@ class ImputerNode {
   /// \name Real-Time Safe Functions (for a model whose realTimeRow() is true)
   ///@{
   /// Repairs the current channel values and publishes them. Allocation-free on our side; roscpp's
-  /// serialisation inside publish() allocates, and a log line on a state change does.
-  void tick(ros::Time now);
+  /// serialisation inside publish() allocates, and a log line on a state change does. `withoutInput`: the
+  /// watchdog's tick; the next one then follows a period later (1.5 periods after an input's tick).
+  void tick(ros::Time now, bool withoutInput = false);
+  /// Whether ROS time went back since the last call; if it did, receipt times, deadlines and the context's
+  /// stamp order start over from `now` (and a warning says so). A log line is the only allocation.
+  bool clockWentBack(ros::Time now);
   ///@}
 
   /// every param (config/imputer.yaml), checked; throws Error naming the bad one
@@ -56,10 +68,13 @@ class ImputerNode {
   void contextCallback(const sensor_msgs::JointState::ConstPtr& msg);
   /// starts the max_wait window at the first message after a tick
   void onArrival(ros::Time now);
+  /// whether every live channel, and a live context, has sent this step's message (Float64 input)
+  bool stepComplete(ros::Time now) const;
   /// ticks if the max_wait window or the watchdog period is over
   void onAlarm();
   void publishDiagnostics(const ros::WallTimerEvent& event);
-  /// one log line per channel whose state changed, and when the fallback starts or stops
+  /// one log line per channel whose state changed, and when the fallback starts or stops (at most one a
+  /// diagnostics period)
   void logStateChanges();
   /// columns of the context row: positions of contextJoints_ less the excluded ones, then all their velocities
   std::size_t contextDim() const;
@@ -86,7 +101,7 @@ class ImputerNode {
   double maxWait_ = 0.0;
   double waitWindow_ = 0.0;
   double diagnosticsPeriod_ = 1.0;
-  int queueSize_ = 1;
+  int queueSize_ = 2;
 
   // ---- repair state ----
   std::unique_ptr<ChannelBuffer> buffer_;
@@ -96,12 +111,19 @@ class ImputerNode {
   std::vector<ChannelState> state_;       ///< this tick's state per channel
   std::vector<ChannelState> loggedState_; ///< the state last logged per channel
   bool loggedFallback_ = false;
+  ros::WallTime nextStateLog_;            ///< no state-change line before then
   bool contextSeen_ = false;              ///< a context message has arrived (until then the context is 0)
   bool loggedNoContext_ = false;
   bool stepPending_ = false;              ///< a message arrived since the last tick
-  ros::Time windowEnd_;                   ///< when the pending step ticks without its late channels
+  ros::SteadyTime windowEnd_;             ///< when the pending step ticks without its late channels
   ros::Time watchdogDue_;                 ///< when the watchdog ticks if nothing arrives
   ros::WallTime lastArrivalWall_;         ///< wall time the last input message was received (latency start)
+  ros::Time lastNow_;                     ///< the latest ros::Time::now() seen: an earlier one is a clock jump
+  ros::Time contextReceived_;             ///< when the last context message was taken
+  TimeNs newestContextStamp_ = 0;         ///< header stamp of the newest context message taken (0 = none)
+  bool contextArrived_ = false;           ///< a context message arrived since the last tick
+  int contextSinceTick_ = 0;              ///< context messages taken since the last tick
+  bool contextStorming_ = false;          ///< more than two between the last two ticks
   JointIndex effortIndex_;                ///< `joints` in the effort JointState
   JointIndex contextIndex_;               ///< `context_joints` in the context JointState
 
@@ -123,6 +145,7 @@ class ImputerNode {
   double latencySum_ = 0.0;               ///< seconds, since the last diagnostics message
   double latencyMax_ = 0.0;
   std::uint64_t latencyCount_ = 0;
+  std::unique_ptr<RepairEvents> events_;  ///< what happened since the last diagnostics status
 
   std::unique_ptr<PollAlarm> alarm_;      ///< last: destroyed first, so no ring reaches a half-destroyed node
 };

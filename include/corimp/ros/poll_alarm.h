@@ -11,7 +11,8 @@ namespace corimp {
 
 /// \brief Runs `ring` on a callback queue (the node's spinner) once ros::Time::now() reaches the time given
 /// to armAt() (under simulated time, /use_sim_time, within a millisecond: the sim clock is polled, as
-/// roscpp's own timers do). The callee checks what is due.
+/// roscpp's own timers do; it also rings if the sim clock went back past the time armAt() was called, which
+/// would otherwise put the deadline out of reach). The callee checks what is due.
 ///
 /// Why not a ros::Timer: moving one costs an allocation and wakes roscpp's timer thread, which then queues
 /// a callback for the spinner, every time. Here armAt() is one syscall that wakes nobody; only a deadline
@@ -30,6 +31,9 @@ class PollAlarm {
   ///@{
   /// ring at `when` (replacing the previous setting); a time already past rings at once
   void armAt(ros::Time when);
+  /// also ring once `delay` of the steady clock has passed (replacing the previous armAfter), whatever ROS
+  /// time does: for waits on the transport, which sim time neither speeds nor slows
+  void armAfter(ros::WallDuration delay);
   ///@}
 
  private:

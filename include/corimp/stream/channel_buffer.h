@@ -22,6 +22,9 @@ const char* toString(ChannelState state);
 
 /// \brief Latest value and receipt time per channel, with the staleness rule of the live repair node.
 ///
+/// A channel whose finite value arrived since the last tick (clearArrivals) is fresh, however long ago:
+/// the node waited for it, and a sender preempted between two joints spreads one step's messages over more
+/// than stale_after. Otherwise it is fresh while its last value is at most stale_after old.
 /// Every method is real-time safe: the vectors are sized once in the constructor.
 class ChannelBuffer {
  public:
@@ -43,8 +46,14 @@ class ChannelBuffer {
   bool receivedWithin(std::size_t channel, TimeNs now, TimeNs window) const;
   /// whether a message for `channel` arrived since the last clearArrivals()
   bool arrived(std::size_t channel) const { return arrived_[channel] != 0; }
+  /// whether `channel` sent more than one message between the last two clearArrivals(): a storm, whose
+  /// messages say nothing about where a step begins
+  bool repeated(std::size_t channel) const { return repeated_[channel] != 0; }
   /// forget which channels arrived (called at each tick)
   void clearArrivals();
+  /// The clock went back to `now`: a receipt time after it would keep its channel fresh until the clock
+  /// caught up. It becomes just older than stale_after: not fresh until the next message, still waited for.
+  void clockWentBack(TimeNs now);
   ///@}
 
  private:
@@ -52,7 +61,8 @@ class ChannelBuffer {
   std::vector<double> value_;
   std::vector<TimeNs> stamp_;             ///< receipt time of the last message (0 = never, as ros::Time::isZero)
   std::vector<std::uint8_t> absent_;      ///< 1 while the last JointState lacked the joint
-  std::vector<std::uint8_t> arrived_;     ///< 1 if a message arrived since clearArrivals()
+  std::vector<std::uint32_t> arrived_;    ///< messages since clearArrivals()
+  std::vector<std::uint8_t> repeated_;    ///< 1 if more than one arrived before the last clearArrivals()
 };
 
 }  // namespace corimp
