@@ -152,13 +152,16 @@ set(CORIMP_FAULT_DIR ${CMAKE_CURRENT_BINARY_DIR}/fault_campaign)
 add_test(NAME ros_fault_campaign_data
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_fault_campaign_data.sh ${CMAKE_BINARY_DIR}/bin ${CORIMP_FAULT_DIR})
 set_tests_properties(ros_fault_campaign_data PROPERTIES FIXTURES_SETUP fault_campaign_data)
-# rostest directly rather than add_rostest, for a short test name (rostest exits non-zero on a failure).
+# rostest directly rather than add_rostest, for a short test name (rostest exits non-zero on a failure). The
+# control path (node, clock, driver, scorer: about half a core) runs under SCHED_FIFO where permitted, so the
+# other tests of the suite do not decide a 1 kHz node's lost steps (ros/as_realtime.sh).
 add_test(NAME ros_fault_campaign
          COMMAND ${CATKIN_ENV} ${CORIMP_PYTHON} /usr/bin/rostest --package=corimp --results-filename fault_campaign.xml
                  --results-base-dir ${CATKIN_TEST_RESULTS_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/ros/fault_campaign.test
                  model_file:=${CORIMP_FAULT_DIR}/halfcheetah-expert_corimp_ctx.h5
                  dataset:=${CORIMP_FAULT_DIR}/campaign-rollout.hdf5 sim_time:=true
-                 clock_bag:=${CORIMP_FAULT_DIR}/clock.bag report:=${CORIMP_FAULT_DIR}/report)
+                 clock_bag:=${CORIMP_FAULT_DIR}/clock.bag report:=${CORIMP_FAULT_DIR}/report
+                 rt_prefix:=${CMAKE_CURRENT_SOURCE_DIR}/ros/as_realtime.sh)
 set_tests_properties(ros_fault_campaign PROPERTIES FIXTURES_REQUIRED fault_campaign_data TIMEOUT 120)
 
 # ---- ros training nodes ----

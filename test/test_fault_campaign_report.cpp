@@ -36,10 +36,17 @@ TEST(FaultSchedule, SameSeedSamePlanAndEveryKindInALongOne) {
     lastEnd = e.end;
     kinds.insert(e.kind);
     const long hit = std::count(e.channels.begin(), e.channels.end(), 1);
-    if (e.kind == FaultKind::DropMany) EXPECT_GE(hit, 2);
-    if (e.kind == FaultKind::PublisherRestart) EXPECT_EQ(hit, 0) << "a dead process drops everything anyway";
-    if (e.kind != FaultKind::PublisherRestart) EXPECT_GE(hit, 1) << toString(e.kind);
-    if (e.kind == FaultKind::Storm && e.stormChannel >= 0) EXPECT_FALSE(e.hits(e.stormChannel));
+    if (e.kind == FaultKind::DropMany) {
+      EXPECT_GE(hit, 2);
+    }
+    if (e.kind == FaultKind::PublisherRestart) {
+      EXPECT_EQ(hit, 0) << "a dead process drops everything anyway";
+    } else {
+      EXPECT_GE(hit, 1) << toString(e.kind);
+    }
+    if (e.kind == FaultKind::Storm && e.stormChannel >= 0) {
+      EXPECT_FALSE(e.hits(e.stormChannel));
+    }
     EXPECT_EQ(a.at(e.begin), &e);
     EXPECT_EQ(a.at(e.end - 1), &e);
     EXPECT_EQ(a.at(e.end), nullptr);
@@ -171,7 +178,9 @@ TEST(FaultCampaignReport, EachFailureCountsWhereItHappened) {
     if (row.kind == FaultKind::None) continue;
     EXPECT_EQ(row.recovered, row.injected - (hit ? 1 : 0));
     EXPECT_EQ(row.explained, row.injected - (hit ? 1 : 0));
-    if (hit) EXPECT_NEAR(row.maxGapMs, 2.0, 1e-9);
+    if (hit) {
+      EXPECT_NEAR(row.maxGapMs, 2.0, 1e-9);
+    }
   }
 }
 

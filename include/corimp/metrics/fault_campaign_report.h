@@ -67,7 +67,10 @@ struct FaultRow {
   FaultKind kind = FaultKind::None;
   std::uint64_t injected = 0;       ///< events (clock jumps observed)
   std::uint64_t sentSteps = 0;      ///< steps in its windows with a finite value sent to the node
-  std::uint64_t lostSteps = 0;      ///< of those, steps whose values no output carried
+  std::uint64_t lostSteps = 0;      ///< of those, steps whose values no output carried (but the merged ones)
+  /// steps no output carried that the driver, running late, sent less than a quarter period before the next:
+  /// per-joint Float64 commands carry no step, so two steps that close together are one to the node
+  std::uint64_t mergedSteps = 0;
   std::uint64_t lostInTransport = 0;  ///< outputs published but never received (header.seq gaps)
   std::uint64_t outputs = 0;
   std::uint64_t silentOutputs = 0;  ///< outputs without any observed channel (the watchdog's ticks)
@@ -81,6 +84,7 @@ struct FaultRow {
   std::uint64_t imputedEntries = 0;
   double sseRepaired = 0.0;         ///< Σ (output - truth)² over the entries not observed at their tick
   double sseZero = 0.0;             ///< Σ truth² over them: what zero-fill scores
+  double sseHold = 0.0;             ///< Σ (last observed value - truth)²: what holding the last command scores
   std::uint64_t recovered = 0;      ///< events after which the node recovered (recovered_run, and an OK status)
   double worstRecoveryMs = 0.0;     ///< longest fault end -> recovered
   std::uint64_t explained = 0;      ///< events whose window holds a status naming the fault (diagnosticsWord)
@@ -89,6 +93,7 @@ struct FaultRow {
   double percentileUs(double q) const;
   double rmseRepaired() const;
   double rmseZero() const;
+  double rmseHold() const;
 };
 
 /// the phrase imputer_node's /diagnostics uses for `event` (a clock jump: event == nullptr)

@@ -37,11 +37,14 @@ class StepRows {
       for (std::int64_t s = e.begin; s < windowEnd_.back(); ++s) event_[s] = static_cast<int>(i);
       eventRow_.push_back(rowOf(e.kind));
     }
-    if (!record.clockJumpsNs.empty()) {
+    // jumps before the first step the node cannot have seen (it reads the clock when a message comes)
+    for (std::int64_t ns : record.clockJumpsNs)
+      if (stepAt(ns) >= 0 && stepAt(ns) < steps_) jumpsNs_.push_back(ns);
+    if (!jumpsNs_.empty()) {
       jumpRow_ = rowOf(FaultKind::ClockJump);
-      for (std::int64_t ns : record.clockJumpsNs) {
+      for (std::int64_t ns : jumpsNs_) {
         ++rows[jumpRow_].injected;
-        const std::int64_t first = std::max<std::int64_t>(0, stepAt(ns));
+        const std::int64_t first = stepAt(ns);
         for (std::int64_t s = first; s < std::min(steps_, first + settings.clock_jump_window); ++s) jump_[s] = 1;
       }
     }
@@ -65,6 +68,8 @@ class StepRows {
   std::int64_t windowEnd(std::size_t event) const { return windowEnd_[event]; }
   int eventRow(std::size_t event) const { return eventRow_[event]; }
   int jumpRow() const { return jumpRow_; }
+  /// the clock jumps within the campaign
+  const std::vector<std::int64_t>& jumpsNs() const { return jumpsNs_; }
   std::int64_t steps() const { return steps_; }
 
  private:
@@ -74,6 +79,7 @@ class StepRows {
   std::vector<std::uint8_t> jump_;    ///< per step: 1 inside a clock jump's window
   std::vector<std::int64_t> windowEnd_;
   std::vector<int> eventRow_;
+  std::vector<std::int64_t> jumpsNs_;
   int noneRow_ = 0;
   int jumpRow_ = -1;
 };
@@ -104,6 +110,9 @@ double FaultRow::rmseRepaired() const {
 double FaultRow::rmseZero() const {
   return imputedEntries ? std::sqrt(sseZero / static_cast<double>(imputedEntries)) : std::nan("");
 }
+double FaultRow::rmseHold() const {
+  return imputedEntries ? std::sqrt(sseHold / static_cast<double>(imputedEntries)) : std::nan("");
+}
 
 const char* diagnosticsWord(const FaultEvent* event) {
   if (!event) return "clock jumped back";
@@ -112,7 +121,7 @@ const char* diagnosticsWord(const FaultEvent* event) {
     case FaultKind::DropMany: return "stale";
     case FaultKind::NanBurst:
     case FaultKind::InfBurst: return "NaN/inf";
-    case FaultKind::PublisherRestart: return "no publisher";
+    case FaultKind::PublisherRestart: return "without input";
     case FaultKind::StatePause: return "context stale";
     case FaultKind::Storm: return "storm";
     case FaultKind::OutOfOrderStamps: return "out of order";
@@ -132,6 +141,7 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
   // Which steps the outputs carried, which step each output answered first, and which steps came out whole.
   std::vector<std::uint8_t> answered(steps.steps(), 0), complete(steps.steps(), 0), seenNewest(steps.steps(), 0);
   std::vector<std::int64_t> firstAnswerNs(steps.steps(), kNever);
+  std::vector<double> lastObserved(n, 0.0);  // per channel, in order of receipt: the hold-last baseline
   const auto inside = [&](std::int64_t s) { return s >= 0 && s < steps.steps(); };
   for (std::size_t i = 0; i < record.outputs.size(); ++i) {
     const CampaignOutput& out = record.outputs[i];
@@ -142,8 +152,10 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
       oldest = std::min(oldest, tag);
       if (inside(tag)) answered[tag] = 1;
     }
-    // an output without an observed channel answers the step due when it arrived
+    // an output without an observed channel answers the step due when it arrived; the watchdog's ticks after
+    // the campaign's last step are no part of it
     const std::int64_t step = newest >= 0 ? newest : steps.stepAt(out.receivedNs);
+    if (newest < 0 && !inside(step)) continue;
     const bool whole = newest >= 0 && oldest == newest &&
                        std::count(out.tags.begin(), out.tags.end(), newest) == static_cast<long>(n);
     const bool repeat = inside(newest) && seenNewest[newest];
@@ -180,20 +192,26 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
           ++row.imputedEntries;
           row.sseRepaired += (value - t) * (value - t);
           row.sseZero += t * t;
+          row.sseHold += (lastObserved[j] - t) * (lastObserved[j] - t);
         }
       }
     });
+    for (std::size_t j = 0; j < n && j < out.tags.size(); ++j)
+      if (out.tags[j] >= 0 && std::isfinite(out.effort[j])) lastObserved[j] = out.effort[j];
   }
 
   // Every step the driver sent a finite value of must come out; its latency is to its first answer.
   std::vector<CampaignSentStep> sent = record.sent;
   std::sort(sent.begin(), sent.end(), [](const auto& a, const auto& b) { return a.step < b.step; });
-  for (const CampaignSentStep& s : sent) {
+  const auto quarterPeriodNs = static_cast<std::int64_t>(0.25e9 / record.rate);
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    const CampaignSentStep& s = sent[i];
     if (s.finite == 0 || !inside(s.step)) continue;
+    const bool merged = i + 1 < sent.size() && sent[i + 1].sentNs - s.sentNs < quarterPeriodNs;
     steps.forEach(s.step, [&](int r) {
       FaultRow& row = rows[r];
       ++row.sentSteps;
-      if (!answered[s.step]) ++row.lostSteps;
+      if (!answered[s.step]) ++(merged ? row.mergedSteps : row.lostSteps);
       if (firstAnswerNs[s.step] != kNever && firstAnswerNs[s.step] >= s.sentNs)
         row.latencyUs.push_back(static_cast<double>(firstAnswerNs[s.step] - s.sentNs) * 1e-3);
     });
@@ -248,28 +266,32 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
     const std::int64_t nextNs = i + 1 < events.size() ? steps.nsAt(static_cast<double>(events[i + 1].begin)) : kNever;
     recover(row, e.end, steps.nsAt(static_cast<double>(e.end)), nextNs);
   }
-  for (std::int64_t ns : record.clockJumpsNs) {
+  for (std::int64_t ns : steps.jumpsNs()) {
     FaultRow& row = rows[steps.jumpRow()];
     name(row, ns, ns + static_cast<std::int64_t>(settings.clock_jump_window / record.rate * 1e9) + lateNs,
          diagnosticsWord(nullptr));
-    recover(row, std::max<std::int64_t>(0, steps.stepAt(ns)), ns, kNever);
+    recover(row, steps.stepAt(ns), ns, kNever);
   }
   return rows;
 }
 
 std::string faultTableMarkdown(const std::vector<FaultRow>& rows) {
   std::string text =
-      "| fault | injected | sent steps | output lost (steps + transport) | NaN/inf published | p99 latency us (p50) "
-      "| max gap ms | RMSE repaired / zero-fill (entries) | recovered (worst ms) | diagnostics named it | what /diagnostics said |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "| fault | injected | sent steps | output lost (steps + transport) | merged (sender late) | NaN/inf published "
+      "| p99 latency us (p50) "
+      "| max gap ms | RMSE repaired / zero-fill / hold-last (entries) | recovered (worst ms) | diagnostics named it "
+      "| what /diagnostics said |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const FaultRow& r : rows) {
     const bool fault = r.kind != FaultKind::None;
     text += "| " + std::string(toString(r.kind)) + " | " + (fault ? std::to_string(r.injected) : "-") + " | " +
             std::to_string(r.sentSteps) + " | " + std::to_string(r.lostSteps + r.lostInTransport) + " (" +
             std::to_string(r.lostSteps) + " + " + std::to_string(r.lostInTransport) + ") | " +
+            std::to_string(r.mergedSteps) + " | " +
             std::to_string(r.nonFinite) + " | " + formatted("%.0f (%.0f)", r.percentileUs(0.99), r.percentileUs(0.5)) +
             " | " + formatted("%.1f", r.maxGapMs) + " | " +
-            (r.imputedEntries ? formatted("%.4f / %.4f", r.rmseRepaired(), r.rmseZero()) : std::string("-")) + " (" +
+            (r.imputedEntries ? formatted("%.3f / %.3f", r.rmseRepaired(), r.rmseZero()) + formatted(" / %.3f", r.rmseHold())
+                              : std::string("-")) + " (" +
             std::to_string(r.imputedEntries) + ") | " +
             (fault ? std::to_string(r.recovered) + "/" + std::to_string(r.injected) +
                          formatted(" (%.0f)", r.worstRecoveryMs)
@@ -292,13 +314,15 @@ std::string faultTableJson(const std::vector<FaultRow>& rows) {
   const auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   for (const FaultRow& r : rows) {
     json.push_back({{"fault", toString(r.kind)}, {"injected", r.injected}, {"sent_steps", r.sentSteps},
-                    {"lost_steps", r.lostSteps}, {"lost_in_transport", r.lostInTransport}, {"outputs", r.outputs},
+                    {"lost_steps", r.lostSteps}, {"lost_in_transport", r.lostInTransport},
+                    {"merged_steps", r.mergedSteps}, {"outputs", r.outputs},
                     {"silent_outputs", r.silentOutputs}, {"repeats", r.repeats}, {"mixed", r.mixed}, {"false_drops", r.falseDrops},
                     {"non_finite_published", r.nonFinite}, {"pass_through_errors", r.passThroughErrors},
                     {"latency_samples", r.latencyUs.size()}, {"latency_p50_us", number(r.percentileUs(0.5))},
                     {"latency_p99_us", number(r.percentileUs(0.99))}, {"latency_max_us", number(r.percentileUs(1.0))},
                     {"max_gap_ms", r.maxGapMs}, {"imputed_entries", r.imputedEntries},
                     {"rmse_repaired", number(r.rmseRepaired())}, {"rmse_zero_fill", number(r.rmseZero())},
+                    {"rmse_hold_last", number(r.rmseHold())},
                     {"recovered", r.recovered}, {"worst_recovery_ms", r.worstRecoveryMs},
                     {"diagnostics_named", r.explained}, {"diagnostics_example", r.example}});
   }
