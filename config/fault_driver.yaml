@@ -42,7 +42,7 @@ storm_factor: 10
 seed: 0
 # Campaign length; the campaign sets it from its `seconds`. Defaults to 0 (no plan: FATAL) if unspecified.
 steps: 0
-# Kinds drawn from, uniformly: drop_one, drop_many, nan_burst, inf_burst, publisher_restart, state_pause, storm,
+# Kinds drawn from, in rounds (each kind once per round, in a random order, so a short run sees every one): drop_one, drop_many, nan_burst, inf_burst, publisher_restart, state_pause, storm,
 # out_of_order_stamps, duplicate_stamps. Defaults to all of them if unspecified.
 faults: [drop_one, drop_many, nan_burst, inf_burst, publisher_restart, state_pause, storm, out_of_order_stamps,
          duplicate_stamps]

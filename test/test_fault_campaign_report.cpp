@@ -184,6 +184,24 @@ TEST(FaultCampaignReport, EachFailureCountsWhereItHappened) {
   }
 }
 
+TEST(FaultCampaignReport, StepsLostToALateSenderOrAStalledNodeAreCountedApart) {
+  PerfectNode node(6000);
+  const std::int64_t merged = 200, stalled = 500;  // in the warm-up: no fault
+  auto& outputs = node.record.outputs;
+  auto& sent = node.record.sent;
+  // the sender, late, sends step 200 10 us before step 201; the node sees one step
+  sent[merged].sentNs = sent[merged + 1].sentNs - 10000;
+  // the node publishes nothing for 4 ms: steps 500-502 are never answered
+  outputs.erase(outputs.begin() + stalled, outputs.begin() + stalled + 3);
+  outputs.erase(outputs.begin() + merged);
+  for (std::size_t i = 0; i < outputs.size(); ++i) outputs[i].seq = static_cast<std::uint32_t>(i);
+  const FaultRow& none = reportFaultCampaign(node.record)[0];
+  EXPECT_EQ(none.mergedSteps, 1u);
+  EXPECT_EQ(none.stalledSteps, 3u);
+  EXPECT_EQ(none.lostSteps, 0u);
+  EXPECT_EQ(none.lostInTransport, 0u);
+}
+
 TEST(FaultCampaignReport, ClockJumpsHaveTheirOwnRow) {
   PerfectNode node(30000);
   node.record.clockJumpsNs = {node.record.startNs + 5000000000LL, node.record.startNs + 9000000000LL};

@@ -17,6 +17,12 @@ FaultCampaignScorer::FaultCampaignScorer(ros::NodeHandle nh, std::vector<std::st
   if (ros::Time::isSimTime()) subscribers_.push_back(nh.subscribe("/clock", 10000, &FaultCampaignScorer::clockCallback, this));
 }
 
+void FaultCampaignScorer::reserve(std::size_t steps) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  record_.outputs.reserve(steps + steps / 2);  // watchdog ticks come on top of the steps
+  record_.sent.reserve(steps);
+}
+
 bool FaultCampaignScorer::connected() const {
   return subscribers_[0].getNumPublishers() > 0 && subscribers_[1].getNumPublishers() > 0;
 }

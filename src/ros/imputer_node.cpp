@@ -147,6 +147,7 @@ bool ImputerNode::initialize() {
   loggedState_.assign(n, ChannelState::NeverReceived);
   missingTicks_.assign(n, 0);
   events_ = std::make_unique<RepairEvents>(n);
+  lastContext_ = RowVectorF::Zero(static_cast<Eigen::Index>(contextDim()));
   repairedMsg_.name = joints_;
   repairedMsg_.effort.assign(n, 0.0);
   repairedMsg_.observed.assign(n, false);
@@ -254,8 +255,6 @@ void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) 
   if (order == StampOrder::OutOfOrder) return;
   if (!msg->header.stamp.isZero()) newestContextStamp_ = nanosecondsOf(msg->header.stamp);
   contextReceived_ = now;
-  contextArrived_ = true;
-  ++contextSinceTick_;
   const std::vector<int>& contextIndex = contextIndex_.of(msg->name);
   // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) reads 0
   const auto field = [](const std::vector<double>& values, int k) {
@@ -268,6 +267,14 @@ void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) 
   for (std::size_t i = 0; i < contextJoints_.size(); ++i)
     if (contextPositionUsed_[i]) context[column++] = field(msg->position, contextIndex[i]);
   for (std::size_t i = 0; i < contextJoints_.size(); ++i) context[column++] = field(msg->velocity, contextIndex[i]);
+  // A copy of the last state (same stamp, same values: a sender repeating itself, a storm) is no next step's
+  // state; arriving after this step's tick, it would let the next step tick before its own state. The same
+  // stamp on a new state (a sim clock coarser than the rate) is one.
+  const bool copy = order == StampOrder::Duplicate && context == lastContext_;
+  lastContext_ = context;
+  if (copy) return;
+  contextArrived_ = true;
+  ++contextSinceTick_;
   // the commands of this step came first and waited for it
   if (stepPending_ && input_ == ActionSource::Float64Topics && stepComplete(now)) tick(now);
 }

@@ -73,6 +73,7 @@ TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
   ros::AsyncSpinner spinner(1);
   spinner.start();
   FaultCampaignScorer scorer(nh, joints, "repaired_effort", "fault_campaign/sent", imputer + ": live repair");
+  scorer.reserve(static_cast<std::size_t>(steps));
   const std::string log = std::string(std::getenv("ROS_LOG_DIR") ? std::getenv("ROS_LOG_DIR") : "/tmp") +
                           "/fault_driver_" + std::to_string(getpid());
   int restarts = 0;

@@ -67,10 +67,13 @@ struct FaultRow {
   FaultKind kind = FaultKind::None;
   std::uint64_t injected = 0;       ///< events (clock jumps observed)
   std::uint64_t sentSteps = 0;      ///< steps in its windows with a finite value sent to the node
-  std::uint64_t lostSteps = 0;      ///< of those, steps whose values no output carried (but the merged ones)
+  std::uint64_t lostSteps = 0;      ///< of those, steps whose values no output carried (but merged and stalled ones)
   /// steps no output carried that the driver, running late, sent less than a quarter period before the next:
   /// per-joint Float64 commands carry no step, so two steps that close together are one to the node
   std::uint64_t mergedSteps = 0;
+  /// steps no output carried that came while the node published nothing for more than two periods (it was not
+  /// scheduled, or fell behind): its queues of two per topic then keep only the newest steps
+  std::uint64_t stalledSteps = 0;
   std::uint64_t lostInTransport = 0;  ///< outputs published but never received (header.seq gaps)
   std::uint64_t outputs = 0;
   std::uint64_t silentOutputs = 0;  ///< outputs without any observed channel (the watchdog's ticks)

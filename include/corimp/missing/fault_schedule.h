@@ -54,7 +54,7 @@ struct FaultPlanConfig {
   std::uint64_t seed = 0;
   std::int64_t steps = 0;           ///< campaign length; no event starts after steps - the longest gap
   std::size_t channels = 0;         ///< command channels
-  std::vector<FaultKind> kinds;     ///< drawn uniformly, one event after another
+  std::vector<FaultKind> kinds;     ///< in rounds: each kind once per round, in a random order
   std::int64_t warmup = 1000;       ///< clean steps before the first fault
   std::int64_t min_length = 20;     ///< fault length, uniform in [min_length, max_length]
   std::int64_t max_length = 200;

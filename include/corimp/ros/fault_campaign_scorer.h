@@ -26,6 +26,8 @@ class FaultCampaignScorer {
   FaultCampaignScorer(ros::NodeHandle nh, std::vector<std::string> joints, const std::string& repairedTopic,
                       const std::string& sentTopic, std::string statusName);
 
+  /// room for a campaign of `steps` steps, so that no callback stalls growing the record
+  void reserve(std::size_t steps);
   /// whether the node's output and the driver's log are connected
   bool connected() const;
   /// outputs received so far

@@ -122,8 +122,9 @@ class ImputerNode {
   ros::Time contextReceived_;             ///< when the last context message was taken
   TimeNs newestContextStamp_ = 0;         ///< header stamp of the newest context message taken (0 = none)
   bool contextArrived_ = false;           ///< a context message arrived since the last tick
-  int contextSinceTick_ = 0;              ///< context messages taken since the last tick
-  bool contextStorming_ = false;          ///< more than two between the last two ticks
+  int contextSinceTick_ = 0;              ///< context messages taken since the last tick (copies aside)
+  RowVectorF lastContext_;                ///< the context row of the last message taken, to tell a copy
+  bool contextStorming_ = false;          ///< more than two new states between the last two ticks
   JointIndex effortIndex_;                ///< `joints` in the effort JointState
   JointIndex contextIndex_;               ///< `context_joints` in the context JointState
 

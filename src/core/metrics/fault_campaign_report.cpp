@@ -204,14 +204,23 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
   std::vector<CampaignSentStep> sent = record.sent;
   std::sort(sent.begin(), sent.end(), [](const auto& a, const auto& b) { return a.step < b.step; });
   const auto quarterPeriodNs = static_cast<std::int64_t>(0.25e9 / record.rate);
+  const auto twoPeriodsNs = static_cast<std::int64_t>(2e9 / record.rate);
+  // whether the node published nothing for more than two periods around `ns`
+  const auto stalledAt = [&](std::int64_t ns) {
+    const auto after = std::upper_bound(record.outputs.begin(), record.outputs.end(), ns,
+                                        [](std::int64_t t, const CampaignOutput& o) { return t < o.receivedNs; });
+    if (after == record.outputs.begin() || after == record.outputs.end()) return true;
+    return after->receivedNs - (after - 1)->receivedNs > twoPeriodsNs;
+  };
   for (std::size_t i = 0; i < sent.size(); ++i) {
     const CampaignSentStep& s = sent[i];
     if (s.finite == 0 || !inside(s.step)) continue;
     const bool merged = i + 1 < sent.size() && sent[i + 1].sentNs - s.sentNs < quarterPeriodNs;
+    const bool stalled = !answered[s.step] && !merged && stalledAt(s.sentNs);
     steps.forEach(s.step, [&](int r) {
       FaultRow& row = rows[r];
       ++row.sentSteps;
-      if (!answered[s.step]) ++(merged ? row.mergedSteps : row.lostSteps);
+      if (!answered[s.step]) ++(merged ? row.mergedSteps : stalled ? row.stalledSteps : row.lostSteps);
       if (firstAnswerNs[s.step] != kNever && firstAnswerNs[s.step] >= s.sentNs)
         row.latencyUs.push_back(static_cast<double>(firstAnswerNs[s.step] - s.sentNs) * 1e-3);
     });
@@ -277,17 +286,18 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
 
 std::string faultTableMarkdown(const std::vector<FaultRow>& rows) {
   std::string text =
-      "| fault | injected | sent steps | output lost (steps + transport) | merged (sender late) | NaN/inf published "
+      "| fault | injected | sent steps | output lost: all (node running + stalled + merged + transport) | NaN/inf published "
       "| p99 latency us (p50) "
       "| max gap ms | RMSE repaired / zero-fill / hold-last (entries) | recovered (worst ms) | diagnostics named it "
       "| what /diagnostics said |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const FaultRow& r : rows) {
     const bool fault = r.kind != FaultKind::None;
     text += "| " + std::string(toString(r.kind)) + " | " + (fault ? std::to_string(r.injected) : "-") + " | " +
-            std::to_string(r.sentSteps) + " | " + std::to_string(r.lostSteps + r.lostInTransport) + " (" +
-            std::to_string(r.lostSteps) + " + " + std::to_string(r.lostInTransport) + ") | " +
-            std::to_string(r.mergedSteps) + " | " +
+            std::to_string(r.sentSteps) + " | " +
+            std::to_string(r.lostSteps + r.stalledSteps + r.mergedSteps + r.lostInTransport) + " (" +
+            std::to_string(r.lostSteps) + " + " + std::to_string(r.stalledSteps) + " + " +
+            std::to_string(r.mergedSteps) + " + " + std::to_string(r.lostInTransport) + ") | " +
             std::to_string(r.nonFinite) + " | " + formatted("%.0f (%.0f)", r.percentileUs(0.99), r.percentileUs(0.5)) +
             " | " + formatted("%.1f", r.maxGapMs) + " | " +
             (r.imputedEntries ? formatted("%.3f / %.3f", r.rmseRepaired(), r.rmseZero()) + formatted(" / %.3f", r.rmseHold())
@@ -315,7 +325,7 @@ std::string faultTableJson(const std::vector<FaultRow>& rows) {
   for (const FaultRow& r : rows) {
     json.push_back({{"fault", toString(r.kind)}, {"injected", r.injected}, {"sent_steps", r.sentSteps},
                     {"lost_steps", r.lostSteps}, {"lost_in_transport", r.lostInTransport},
-                    {"merged_steps", r.mergedSteps}, {"outputs", r.outputs},
+                    {"merged_steps", r.mergedSteps}, {"stalled_steps", r.stalledSteps}, {"outputs", r.outputs},
                     {"silent_outputs", r.silentOutputs}, {"repeats", r.repeats}, {"mixed", r.mixed}, {"false_drops", r.falseDrops},
                     {"non_finite_published", r.nonFinite}, {"pass_through_errors", r.passThroughErrors},
                     {"latency_samples", r.latencyUs.size()}, {"latency_p50_us", number(r.percentileUs(0.5))},

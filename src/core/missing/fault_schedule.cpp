@@ -72,9 +72,16 @@ FaultSchedule::FaultSchedule(const FaultPlanConfig& config) : config_(config) {
   std::mt19937_64 rng(config_.seed);
   const std::size_t n = config_.channels;
   std::int64_t step = config_.warmup;
+  std::vector<FaultKind> round;  // every kind once, in a random order, then the next round
   while (true) {
+    if (round.empty()) {
+      round = config_.kinds;
+      for (std::size_t k = round.size(); k > 1; --k)
+        std::swap(round[k - 1], round[uniform(rng, 0, static_cast<std::int64_t>(k) - 1)]);
+    }
     FaultEvent event;
-    event.kind = config_.kinds[uniform(rng, 0, static_cast<std::int64_t>(config_.kinds.size()) - 1)];
+    event.kind = round.back();
+    round.pop_back();
     const bool restart = event.kind == FaultKind::PublisherRestart;
     const std::int64_t length = restart ? uniform(rng, config_.restart_min_down, config_.restart_max_down)
                                         : uniform(rng, config_.min_length, config_.max_length);
