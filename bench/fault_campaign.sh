@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # The long live fault campaign (issue 18): imputer_node at 1 kHz for SECONDS (default 60) under every fault
-# of test/ros/fault_campaign.test, once on wall time and once on sim time from `rosbag play --loop --clock`
-# (the clock then jumps back every 4 s). Prints one table per clock (fault | injected | output lost | NaN/inf
-# published | p99 latency | RMSE repaired / zero-fill | recovered | what /diagnostics said) with the CPU and
-# the load average, and keeps them as BUILD_DIR/fault_campaign/report-{wall,sim}.{md,json}.
-#   bench/fault_campaign.sh [BUILD_DIR] [SECONDS]     (SEED=n picks another plan; CLOCKS="sim" one clock)
-# A 1 kHz node shares the cores with whatever else runs: the load average printed with each table says how
-# much, and latency and lost steps depend on it.
+# of test/ros/fault_campaign.test, on wall time and on sim time from `rosbag play --loop --clock` (the clock
+# then jumps back every 4 s), each with the control path (node, clock, driver, scorer) under SCHED_FIFO 20 as
+# a robot runs it, and under normal scheduling (what the machine's other load leaves it). Prints one table
+# per run with the CPU and the load average, and keeps them as BUILD_DIR/fault_campaign/report-<clock>-<sched>
+# .{md,json} (plus the raw record as CSV).
+#   bench/fault_campaign.sh [BUILD_DIR] [SECONDS]
+#   SEED=n another plan; CLOCKS="sim" or "wall"; SCHEDULING="realtime" or "normal"
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$(cd "${1:-$root/build}" && pwd)"
@@ -17,13 +17,17 @@ if [ ! -f "$work/clock.bag" ] || [ ! -f "$work/halfcheetah-expert_corimp_ctx.h5"
 fi
 status=0
 for clock in ${CLOCKS:-wall sim}; do
-  sim=false
-  [ "$clock" = sim ] && sim=true
-  "$build/devel/env.sh" /usr/bin/python3 /usr/bin/rostest --text "$root/test/ros/fault_campaign.test" \
-    model_file:="$work/halfcheetah-expert_corimp_ctx.h5" dataset:="$work/campaign-rollout.hdf5" \
-    clock_bag:="$work/clock.bag" sim_time:="$sim" seconds:="$seconds" seed:="${SEED:-0}" \
-    time_limit:="$((seconds + 90))" report:="$work/report-$clock" >"$work/rostest-$clock.log" 2>&1 || status=1
-  if [ -f "$work/report-$clock.md" ]; then cat "$work/report-$clock.md"; echo; fi
-  grep -E "Failure|FAILED|Expected|Which is|lost|recovered|named" "$work/rostest-$clock.log" | head -40 || true
+  for scheduling in ${SCHEDULING:-realtime normal}; do
+    sim=false prefix=""
+    [ "$clock" = sim ] && sim=true
+    [ "$scheduling" = realtime ] && prefix="$root/test/ros/as_realtime.sh"
+    report="$work/report-$clock-$scheduling"
+    "$build/devel/env.sh" /usr/bin/python3 /usr/bin/rostest --text "$root/test/ros/fault_campaign.test" \
+      model_file:="$work/halfcheetah-expert_corimp_ctx.h5" dataset:="$work/campaign-rollout.hdf5" \
+      clock_bag:="$work/clock.bag" sim_time:="$sim" seconds:="$seconds" seed:="${SEED:-0}" rt_prefix:="$prefix" \
+      time_limit:="$((seconds + 90))" report:="$report" >"$report.log" 2>&1 || status=1
+    if [ -f "$report.md" ]; then cat "$report.md"; echo; fi
+    grep -E "Failure|Which is|not real-time" -A2 "$report.log" | head -30 || true
+  done
 done
 exit "$status"
