@@ -7,7 +7,8 @@
 # DEMO_METHOD: corimp (default) or corimp_ctx, fitted on the context imputer_node builds from sim_node's
 # joint_states (the env's observation) in DEMO_CONTEXT: state (default; imputer_node's context_mode causal) or
 # transition (s, s'; context_mode delayed; the file is then <name>_corimp_ctx-transition.h5). DEMO_STEPS rows
-# (default 20000). HalfCheetah, as config/sim.yaml.
+# (default 20000). DEMO_CORRUPT: corrupt_dataset's missing
+# flags (default the dropper's). HalfCheetah, as config/sim.yaml.
 set -euo pipefail
 bin="$1"; out="$2"; actor="$3"; shift 3
 steps="${DEMO_STEPS:-20000}"
@@ -32,7 +33,8 @@ else
   "$bin/make_dataset" "$out/$name.hdf5" --env halfcheetah --quality expert --expert-policy "$actor" --size "$steps" \
     --seed 1 >/dev/null
 fi
-"$bin/corrupt_dataset" "$out/$name.hdf5" "$out/$name-missing.hdf5" --pattern block --dim-list 3,4,5 --rate 0.3 \
+# shellcheck disable=SC2086  # DEMO_CORRUPT is a list of flags
+"$bin/corrupt_dataset" "$out/$name.hdf5" "$out/$name-missing.hdf5" ${DEMO_CORRUPT:---pattern block --dim-list 3,4,5 --rate 0.3} \
   --seed 0 >/dev/null
 "$bin/impute_dataset" "$out/$name-missing.hdf5" "$out/$name-repaired.hdf5" --method "$method" --context "$context" \
   --truth "$out/$name.hdf5" --model-out "$out/${name}_$method$suffix.h5" "$@"

@@ -166,6 +166,21 @@ TEST(StateContextRepair, DelayedQueueFullPublishesTheOldest) {
   for (std::size_t k = 1; k < 5; ++k) EXPECT_EQ(r.outputs[k].causes, 0);
 }
 
+TEST(StateContextRepair, DelayedClockGoingBackHandsOnTheWaitingRows) {
+  Recorder r(ContextMode::Delayed);
+  r.state(0.3f, -0.4f, 5000 * kMs);
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 5002 * kMs);
+  // a looping bag: the time is back at 1 s, where the row would wait (and the state be fresh) for 4 s
+  r.repair->clockWentBack(1000 * kMs);
+  ASSERT_EQ(r.outputs.size(), 1u);
+  EXPECT_EQ(r.outputs[0].causes, kNoTransition);
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 1001 * kMs);
+  r.state(0.6f, 0.8f, 1003 * kMs);  // within lateStateWithin: its s_t, though the clock moved back past 5000
+  r.state(0.9f, 1.0f, 1013 * kMs);
+  ASSERT_EQ(r.outputs.size(), 2u);
+  EXPECT_EQ(r.outputs[1].causes, 0) << "the next state is the row's late s_t, the one after its s_{t+1}";
+}
+
 TEST(StateContextRepair, TicksAllocateNothing) {
   for (const ContextMode mode : {ContextMode::Causal, ContextMode::Delayed}) {
     StateContextRepair::Timing timing{20 * kMs, 5 * kMs, 75 * kMs};

@@ -67,6 +67,9 @@ class StateContextRepair {
   void onTick(const std::vector<double>& values, const std::vector<std::uint8_t>& observed, TimeNs now);
   /// publishes, with the fallback, the rows that have waited maxRowWait by `now`
   void expire(TimeNs now);
+  /// The caller's clock went back to `now`: the waiting rows are handed on with the fallback (their wait can no
+  /// longer be measured), and the latest state is no tick's fresh s_t any more.
+  void clockWentBack(TimeNs now);
   ///@}
 
  private:

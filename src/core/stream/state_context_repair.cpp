@@ -73,6 +73,11 @@ void StateContextRepair::expire(TimeNs now) {
   while (waiting_ > 0 && now - oldest().tick >= timing_.maxRowWait) expireOldest();
 }
 
+void StateContextRepair::clockWentBack(TimeNs now) {
+  while (waiting_ > 0) expireOldest();
+  stateTime_ = now - timing_.stateFreshFor - 1;
+}
+
 void StateContextRepair::expireOldest() {
   const WaitingRow& row = oldest();
   repair_.holdMissing(row.values, row.observed, kNoTransition);
