@@ -74,6 +74,9 @@ imputer_training:
   ensemble_members: 5
   # corimp_ctx: train on the observed entries of every row, not only on the complete ones. Defaults to false.
   partial_rows: false
+  # corimp_ctx with context transition: the network also sees s' - s, the change the action caused
+  # (ignored for other contexts). Defaults to true.
+  transition_deltas: true
 
   # gzip level of repaired_file, 0 = none. Defaults to 0 if unspecified.
   gzip: 0

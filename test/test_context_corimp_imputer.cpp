@@ -1,14 +1,17 @@
 // CORIMP with context: uses the state transition when the actions alone cannot tell, serves any
-// missing set with one model, and its real-time row path agrees with the batch path.
+// missing set with one model, and its real-time row path agrees with the batch path; with a transition
+// context, s' - s as well lets it read the step the action caused.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <random>
 
 #include "corimp/data/error.h"
+#include "corimp/data/model_file.h"
 #include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/imputer_factory.h"
+#include "corimp/impute/imputer_training.h"
 #include "corimp/metrics/rmse.h"
 #include "corimp/missing/mask_generator.h"
 #include "test_fixtures.h"
@@ -110,6 +113,69 @@ TEST(ContextCorimpImputer, ReloadsToIdenticalAnswersAndChecksTheContextWidth) {
   EXPECT_EQ(loaded->save().attributes, imputer->save().attributes) << "load restores every attribute save writes";
   EXPECT_THROW(loaded->impute(p.truth, mask, MatrixF::Zero(p.truth.rows(), 5)), Error);
   EXPECT_THROW(imputer->fit(p.truth, ActionMask::Ones(800, 4), p.context), Error) << "nothing missing";
+}
+
+/// A transition (s, s') whose step s' - s is what the action caused (s' = s + 0.05 a), against states spread
+/// 100x wider: standardised apart, s and s' each hide that step in their own scale.
+Problem transitionDeterminedActions(Eigen::Index rows) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> normal;
+  std::uniform_real_distribution<float> action(-1.0f, 1.0f);
+  Problem p{MatrixF(rows, 3), MatrixF(rows, 6)};
+  for (Eigen::Index i = 0; i < rows; ++i)
+    for (int j = 0; j < 3; ++j) {
+      p.truth(i, j) = action(rng);
+      p.context(i, j) = 5.0f * normal(rng);
+      p.context(i, 3 + j) = p.context(i, j) + 0.05f * p.truth(i, j);
+    }
+  return p;
+}
+
+TEST(ContextCorimpImputer, TransitionDeltasShowTheStepTheActionCaused) {
+  const Problem p = transitionDeterminedActions(4000);
+  MissingSpec spec;
+  spec.dim_list = {0, 1};
+  spec.rate = 0.5;
+  const ActionMask mask = generateMask(spec, p.truth.rows(), 3);
+  const MatrixF gappy = (mask.array() == 0).select(0.0f, p.truth);
+  double rmse[2];
+  for (const bool deltas : {false, true}) {
+    ContextCorimpConfig config = contextCorimpConfig(smallOptions());
+    config.transition_deltas = deltas;
+    ContextCorimpImputer imputer(config);
+    imputer.fit(gappy, mask, p.context);
+    rmse[deltas] = missingRmse(imputer.impute(gappy, mask, p.context), p.truth, mask).overall;
+    EXPECT_EQ(imputer.contextDim(), 6) << "the context callers give, whatever the network sees";
+  }
+  std::printf("rmse over missing entries: (s, s') %.4f, with s' - s %.4f\n", rmse[0], rmse[1]);
+  EXPECT_LT(rmse[1], 0.5 * rmse[0]);
+  EXPECT_LT(rmse[1], 0.1);
+
+  ContextCorimpConfig odd = contextCorimpConfig(smallOptions());
+  odd.transition_deltas = true;
+  EXPECT_THROW(ContextCorimpImputer(odd).fit(gappy, mask, p.context.leftCols(5)), Error) << "no (s, s') halves";
+}
+
+TEST(ContextCorimpImputer, AModelWithTransitionDeltasReloads) {
+  const std::string dir = test::scratchDir("context_corimp_deltas");
+  const Problem p = transitionDeterminedActions(800);
+  MissingSpec spec;
+  spec.dim_list = {0};
+  spec.rate = 0.4;
+  const ActionMask mask = generateMask(spec, p.truth.rows(), 3);
+  ImputerSettings options = settingsForContext(toolImputerSettings(), "transition");
+  options.context_hidden = 32;
+  options.max_epochs = 3;
+  auto imputer = makeImputer("corimp_ctx", options);
+  imputer->fit(p.truth, mask, p.context);
+  saveImputer(*imputer, dir + "/ctx.h5");
+  const ModelState state = readModelFile(dir + "/ctx.h5");
+  EXPECT_EQ(state.number("context_dim"), 6.0);
+  EXPECT_EQ(state.array("context_mean").cols(), 9) << "s, s' and s' - s";
+  auto loaded = loadImputer(dir + "/ctx.h5");
+  EXPECT_EQ(loaded->impute(p.truth, mask, p.context), imputer->impute(p.truth, mask, p.context));
+  EXPECT_EQ(loaded->save().attributes, imputer->save().attributes);
+  EXPECT_FALSE(settingsForContext(toolImputerSettings(), "state").transition_deltas) << "a state has no halves";
 }
 
 }  // namespace

@@ -90,7 +90,7 @@ bool ImputerTrainingNode::run() {
   try {
     start_ = ros::WallTime::now();
     job_.publish("started");
-    std::unique_ptr<Imputer> imputer = makeImputer(method_, settings_);
+    std::unique_ptr<Imputer> imputer = makeImputer(method_, settingsForContext(settings_, contextKind_));
     imputer->fit(dataset_.actions, dataset_.action_mask, context_, progress_);
     if (TrainingJob::stopRequested()) {
       const std::string text = "stopped at epoch " + std::to_string(job_.message().step) + "; nothing written";

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Fill missing actions of a dataset (action_mask kept) and report RMSE against ground truth",
                "impute_dataset"};
   std::string in, out, method_text, truth_path, model_in, model_out, model_dir, json_path, missing_as;
-  corimp::ImputerSettings settings;
+  corimp::ImputerSettings settings = corimp::toolImputerSettings();
   std::string context_kind;
   int gzip = 0;
   app.add_option("in", in, "dataset with missing actions (.hdf5)")->required();
@@ -111,10 +111,14 @@ int main(int argc, char** argv) {
   app.add_option("--model-dir", model_dir, "save every fitted imputer as DIR/<method>.h5")->excludes(load)->excludes(save);
   corimp::forEachImputerOption(settings, [&app](const corimp::ImputerOption& option, auto& field) {
     if (!option.flag) return;
-    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, bool>)
-      app.add_flag(option.flag, field, option.help);
-    else
-      app.add_option(option.flag, field, option.help)->capture_default_str();
+    // a switch that is off by default is a flag; one that is on takes a value (--transition-deltas false)
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, bool>) {
+      if (!field) {
+        app.add_flag(option.flag, field, option.help);
+        return;
+      }
+    }
+    app.add_option(option.flag, field, option.help)->capture_default_str();
   });
   app.add_option("--context", context_kind,
                  "what corimp_ctx sees besides the actions: transition (s, s'), state (s; what a live node has) "
@@ -154,7 +158,7 @@ int main(int argc, char** argv) {
       auto start = std::chrono::steady_clock::now();
       std::unique_ptr<corimp::Imputer> imputer;
       if (model_in.empty()) {
-        imputer = corimp::makeImputer(method, settings);
+        imputer = corimp::makeImputer(method, corimp::settingsForContext(settings, context_kind));
         const corimp::FitProgress progress = quiet ? corimp::FitProgress{} : progressPrinter(method, verbose);
         imputer->fit(data.actions, data.action_mask, context, progress);
       } else {

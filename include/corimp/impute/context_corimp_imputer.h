@@ -41,6 +41,10 @@ struct ContextCorimpConfig {
   /// Train on every row's observed entries (with more of them hidden at random as inputs), not on the
   /// complete rows only: at a drop rate of 0.9 the complete rows are a tenth of the data.
   bool partial_rows = false;
+  /// The context is a transition (s, s'), its two halves alike: the network also sees s' - s, standardised
+  /// like the other columns. The change a step's action caused is what pins the action down, and it is
+  /// small against the range of s and s' (walker2d-medium, 2 dims at rate 0.5: RMSE 0.114 -> 0.098 in PyTorch).
+  bool transition_deltas = false;
 };
 
 /// \brief How a ContextCorimpImputer fit went (losses and RMSE over the entries the masks hid).
@@ -88,7 +92,7 @@ class ContextCorimpImputer : public Imputer {
                         const Eigen::Ref<const RowVectorF>& context, Eigen::Ref<RowVectorF> std) const override;
 
   /// context columns the model was fitted with (0 = actions only)
-  Eigen::Index contextDim() const { return contextMean_.size(); }
+  Eigen::Index contextDim() const { return contextDim_; }
   const ContextCorimpReport& trainingReport() const { return report_; }
   /// The training report, with mask_patterns and context_columns as details.
   std::optional<FitReport> fitReport() const override;
@@ -105,6 +109,12 @@ class ContextCorimpImputer : public Imputer {
   int members() const { return config_.uncertainty == Uncertainty::Ensemble ? config_.ensemble_members : 1; }
   /// writes the network input of one row into `input` (1 x inputWidth)
   void encodeRow(const float* action, const std::uint8_t* mask, const float* context, float* input) const;
+  /// context columns the network sees: the context, then s' - s with transition_deltas
+  Eigen::Index featureDim() const { return contextMean_.size(); }
+  /// network inputs per row: [a * m, m, standardised features]
+  Eigen::Index inputWidth() const { return 2 * actionDim_ + featureDim(); }
+  /// feature `c` of a context row (no standardisation)
+  float feature(const float* context, Eigen::Index c) const;
   /// The networks' mean for each row of `input`, and their sigma into `std` when it is non-null (only
   /// with uncertainty); allocates nothing.
   void predict(const Eigen::Ref<const MatrixF>& input, Eigen::Ref<MatrixF> mean, Eigen::Ref<MatrixF>* std) const;
@@ -116,7 +126,8 @@ class ContextCorimpImputer : public Imputer {
 
   ContextCorimpConfig config_;
   Eigen::Index actionDim_ = 0;
-  RowVectorF contextMean_, contextStd_;  ///< standardisation of the context columns
+  Eigen::Index contextDim_ = 0;
+  RowVectorF contextMean_, contextStd_;  ///< standardisation of the features (featureDim columns)
   mutable std::vector<nn::Mlp> networks_;  // the mean (one per ensemble member); forward passes reuse
                                            // their buffers (not thread-safe)
   mutable std::optional<nn::Mlp> variance_;  ///< Uncertainty::Gaussian's log-variance network

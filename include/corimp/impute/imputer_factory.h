@@ -33,6 +33,9 @@ struct ImputerSettings {
   std::string uncertainty = "none";                                    ///< corimp_ctx: none, gaussian or ensemble
   int ensemble_members = ContextCorimpConfig{}.ensemble_members;       ///< corimp_ctx: networks of an ensemble
   bool partial_rows = ContextCorimpConfig{}.partial_rows;              ///< corimp_ctx: train on partial rows too
+  /// corimp_ctx: the context is a transition (s, s'), and the network also sees s' - s (on in the tools, which
+  /// turn it off for other contexts: toolImputerSettings, settingsForContext)
+  bool transition_deltas = ContextCorimpConfig{}.transition_deltas;
 };
 
 /// CORIMP's settings from `settings` (its dropout and Huber delta stay the paper's).

@@ -39,10 +39,10 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
         s.max_epochs);
   visit(O{"patience", "--patience", "CORIMP and corimp_ctx: early-stopping patience in epochs"}, s.patience);
   visit(O{"hidden", "--hidden", "CORIMP: hidden layer width"}, s.hidden);
-  visit(O{"lr", nullptr, "CORIMP: Adam learning rate"}, s.lr);
-  visit(O{"batch", nullptr, "CORIMP and corimp_ctx: minibatch rows"}, s.batch);
-  visit(O{"context_hidden", nullptr, "corimp_ctx: hidden layer width"}, s.context_hidden);
-  visit(O{"context_lr", nullptr, "corimp_ctx: Adam learning rate"}, s.context_lr);
+  visit(O{"lr", "--lr", "CORIMP: Adam learning rate"}, s.lr);
+  visit(O{"batch", "--batch", "CORIMP and corimp_ctx: minibatch rows"}, s.batch);
+  visit(O{"context_hidden", "--context-hidden", "corimp_ctx: hidden layer width"}, s.context_hidden);
+  visit(O{"context_lr", "--context-lr", "corimp_ctx: Adam learning rate"}, s.context_lr);
   visit(O{"uncertainty", "--uncertainty",
           "corimp_ctx: none, gaussian (a variance head: each filled entry's sigma, written as action_std) or "
           "ensemble (--ensemble-members such networks)"},
@@ -52,6 +52,9 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
   visit(O{"partial_rows", "--partial-rows",
           "corimp_ctx: train on the observed entries of every row, not only on the complete rows"},
         s.partial_rows);
+  visit(O{"transition_deltas", "--transition-deltas",
+          "corimp_ctx with --context transition: the network also sees s' - s (true or false)"},
+        s.transition_deltas);
 }
 
 /// The context kinds imputationContext accepts.
@@ -60,6 +63,13 @@ const std::vector<std::string>& imputationContextKinds();
 /// Per-row context for imputers that use it: "transition" (s, s'), "state" (s; what a live node has)
 /// or "none" (zero columns). Throws Error naming `kind` otherwise.
 MatrixF imputationContext(const Transitions& data, const std::string& kind);
+
+/// What impute_dataset and train_imputer_node start from: ImputerSettings' defaults (the paper's for
+/// CORIMP) with corimp_ctx's transition deltas on.
+ImputerSettings toolImputerSettings();
+
+/// `settings` for an imputer fitted on context `kind`: transition deltas only where there is a transition.
+ImputerSettings settingsForContext(ImputerSettings settings, const std::string& kind);
 
 /// The attributes saveImputer records with a model fitted on `source` with context `kind`.
 Metadata imputerProvenance(const std::string& source, const std::string& kind);

@@ -12,6 +12,7 @@
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/transitions.h"
 #include "corimp/impute/imputer_factory.h"
+#include "corimp/impute/imputer_training.h"
 #include "corimp/ros/training_job.h"
 
 namespace corimp {
@@ -51,7 +52,7 @@ class ImputerTrainingNode {
   std::string repairedFile_;
   std::string contextKind_ = "transition";
   std::vector<std::string> jointNames_;
-  ImputerSettings settings_;
+  ImputerSettings settings_ = toolImputerSettings();
   int gzip_ = 0;
 
   FitProgress progress_;  ///< publishes every epoch, stops on Ctrl-C

@@ -70,7 +70,7 @@ Uncertainty parseUncertainty(const std::string& name) {
 ContextCorimpImputer::ContextCorimpImputer(const ContextCorimpConfig& config) : config_(config) {}
 
 nn::Mlp ContextCorimpImputer::buildNetwork(std::uint64_t seed) const {
-  nn::Mlp net(2 * actionDim_ + contextDim(), seed);
+  nn::Mlp net(inputWidth(), seed);
   net.linear(config_.hidden).relu();
   net.linear(config_.hidden).relu();
   net.linear(actionDim_).clamp(config_.action_low, config_.action_high);
@@ -78,7 +78,7 @@ nn::Mlp ContextCorimpImputer::buildNetwork(std::uint64_t seed) const {
 }
 
 nn::Mlp ContextCorimpImputer::buildVarianceNetwork(std::uint64_t seed) const {
-  nn::Mlp net(2 * actionDim_ + contextDim(), seed);
+  nn::Mlp net(inputWidth(), seed);
   net.linear(config_.hidden).relu();
   net.linear(config_.hidden).relu();
   net.linear(actionDim_);  // log-variances, read through boundedLogVariance
@@ -96,8 +96,14 @@ void ContextCorimpImputer::encodeRow(const float* action, const std::uint8_t* ma
     input[j] = mask[j] ? action[j] : 0.0f;
     input[actionDim_ + j] = mask[j] ? 1.0f : 0.0f;
   }
-  for (Index k = 0; k < contextDim(); ++k)
-    input[2 * actionDim_ + k] = (context[k] - contextMean_[k]) / contextStd_[k];
+  for (Index k = 0; k < featureDim(); ++k)
+    input[2 * actionDim_ + k] = (feature(context, k) - contextMean_[k]) / contextStd_[k];
+}
+
+float ContextCorimpImputer::feature(const float* context, Index c) const {
+  if (c < contextDim_) return context[c];
+  const Index half = contextDim_ / 2, k = c - contextDim_;
+  return context[half + k] - context[k];  // s' - s
 }
 
 void ContextCorimpImputer::predict(const Eigen::Ref<const MatrixF>& input, Eigen::Ref<MatrixF> mean,
@@ -148,16 +154,22 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
       config_.partial_rows ? splitObservedRows(name(), mask, rng) : splitCompleteRows(name(), mask, rng);
   const TrainingMasks masks(sampler, config_.partial_rows, actionDim_);
 
-  // Standardise the context on the training rows (velocities and positions differ in scale by 10x).
-  const Index k = context.cols();
+  contextDim_ = context.cols();
+  if (config_.transition_deltas && (contextDim_ == 0 || contextDim_ % 2 != 0))
+    throw Error(name() + ": transition deltas need a transition context (s, s'), an even number of columns; got " +
+                std::to_string(contextDim_));
+  // Standardise the features on the training rows (velocities and positions differ in scale by 10x).
+  const Index k = contextDim_ + (config_.transition_deltas ? contextDim_ / 2 : 0);
   contextMean_ = RowVectorF::Zero(k);
   contextStd_ = RowVectorF::Ones(k);
   if (k > 0) {
     Eigen::Matrix<double, 1, Eigen::Dynamic> sum = Eigen::Matrix<double, 1, Eigen::Dynamic>::Zero(k), squares = sum;
     for (Index i : split.train) {
-      const auto row = context.row(i).cast<double>();
-      sum += row;
-      squares += row.cwiseProduct(row);
+      for (Index c = 0; c < k; ++c) {
+        const double value = feature(context.row(i).data(), c);
+        sum[c] += value;
+        squares[c] += value * value;
+      }
     }
     const double n = static_cast<double>(split.train.size());
     for (Index c = 0; c < k; ++c) {
@@ -167,9 +179,9 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     }
   }
 
-  const Index width = 2 * actionDim_ + k;
+  const Index width = inputWidth();
   const float* no_context = nullptr;
-  const auto contextOf = [&](Index i) { return k > 0 ? context.row(i).data() : no_context; };
+  const auto contextOf = [&](Index i) { return contextDim_ > 0 ? context.row(i).data() : no_context; };
   // Row r of `b` from data row i with fresh masks; the target holds only the entries the loss covers,
   // so a missing entry's stored value (whatever it is) is never read.
   std::vector<std::uint8_t> inputMask(static_cast<std::size_t>(actionDim_));
@@ -327,7 +339,7 @@ MatrixF ContextCorimpImputer::fill(const MatrixF& actions, const ActionMask& mas
   MatrixF out = actions;
   if (std) *std = MatrixF::Zero(actions.rows(), actions.cols());
   const Index batchRows = std::max(1, config_.training.batch);
-  MatrixF input(batchRows, 2 * actionDim_ + contextDim()), mean(batchRows, actionDim_), sigma(batchRows, actionDim_);
+  MatrixF input(batchRows, inputWidth()), mean(batchRows, actionDim_), sigma(batchRows, actionDim_);
   for (std::size_t start = 0; start < incomplete.size(); start += batchRows) {
     const Index rows = std::min<Index>(batchRows, static_cast<Index>(incomplete.size() - start));
     for (Index r = 0; r < rows; ++r) {
@@ -368,7 +380,7 @@ void ContextCorimpImputer::fillRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<
                 std::to_string(context.size()) + " context values, the model takes " + std::to_string(actionDim_) +
                 " and " + std::to_string(contextDim()));
   // no-ops after the first call
-  rowInput_.resize(1, 2 * actionDim_ + contextDim());
+  rowInput_.resize(1, inputWidth());
   rowMean_.resize(1, actionDim_);
   rowStd_.resize(1, actionDim_);
   encodeRow(row.data(), observed.data(), context.data(), rowInput_.data());
@@ -437,7 +449,7 @@ ModelState ContextCorimpImputer::save() const {
   ModelState state;
   for (std::size_t m = 0; m < networks_.size(); ++m) networks_[m].saveParameters(state, memberPrefix(m));
   if (variance_) variance_->saveParameters(state, "variance/");
-  if (contextDim() > 0) {
+  if (featureDim() > 0) {
     state.arrays["context_mean"] = contextMean_;
     state.arrays["context_std"] = contextStd_;
   }
@@ -457,6 +469,7 @@ ModelState ContextCorimpImputer::save() const {
     saveSetting(state, "variance_validation_nll", report_.variance_validation_nll);
   }
   if (config_.partial_rows) saveSetting(state, "partial_rows", true);
+  if (config_.transition_deltas) saveSetting(state, "transition_deltas", true);
   return state;
 }
 
@@ -466,10 +479,16 @@ void ContextCorimpImputer::load(const ModelState& state) {
   actionDim_ = static_cast<Index>(state.number("action_dim"));
   const Index k = static_cast<Index>(state.number("context_dim"));
   if (actionDim_ < 1 || k < 0) throw Error(name() + ": model has bad action_dim / context_dim attributes");
-  contextMean_ = k > 0 ? RowVectorF(state.array("context_mean").row(0)) : RowVectorF();
-  contextStd_ = k > 0 ? RowVectorF(state.array("context_std").row(0)) : RowVectorF();
-  if (contextMean_.size() != k || contextStd_.size() != k)
-    throw Error(name() + ": model context_mean / context_std do not have context_dim columns");
+  config_.transition_deltas = state.attributes.count("transition_deltas") > 0;
+  if (config_.transition_deltas && (k == 0 || k % 2 != 0))
+    throw Error(name() + ": model has transition_deltas but an odd or zero context_dim");
+  const Index features = k + (config_.transition_deltas ? k / 2 : 0);
+  contextMean_ = features > 0 ? RowVectorF(state.array("context_mean").row(0)) : RowVectorF();
+  contextStd_ = features > 0 ? RowVectorF(state.array("context_std").row(0)) : RowVectorF();
+  if (contextMean_.size() != features || contextStd_.size() != features)
+    throw Error(name() + ": model context_mean / context_std do not have " + std::to_string(features) +
+                " columns (context_dim" + (config_.transition_deltas ? " and its s' - s" : "") + ")");
+  contextDim_ = k;
   report_ = ContextCorimpReport{};
   forEachSavedSetting(*this, [&](const char* key, auto& field) { loadSetting(state, key, field, name()); });
   const auto uncertainty = state.attributes.find("uncertainty");

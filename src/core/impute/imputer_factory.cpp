@@ -39,6 +39,7 @@ ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings) {
   config.uncertainty = parseUncertainty(settings.uncertainty);
   config.ensemble_members = settings.ensemble_members;
   config.partial_rows = settings.partial_rows;
+  config.transition_deltas = settings.transition_deltas;
   return config;
 }
 

@@ -18,6 +18,17 @@ MatrixF imputationContext(const Transitions& data, const std::string& kind) {
   return transition;
 }
 
+ImputerSettings toolImputerSettings() {
+  ImputerSettings settings;
+  settings.transition_deltas = true;
+  return settings;
+}
+
+ImputerSettings settingsForContext(ImputerSettings settings, const std::string& kind) {
+  settings.transition_deltas = settings.transition_deltas && kind == "transition";
+  return settings;
+}
+
 Metadata imputerProvenance(const std::string& source, const std::string& kind) {
   return {{"trained_on", source}, {"context", kind}};
 }
