@@ -35,8 +35,7 @@ chain() {
     # corimp_ctx without sigma has the same mean bit for bit (its variance network trains after it):
     # ctx_sigma's RMSE is its RMSE too
     fit "$name" "$corrupted" "$data" ctx_sigma --method corimp_ctx --uncertainty gaussian
-    [ "$quality" = medium ] &&  # partial rows on the medium datasets only, for time
-      fit "$name" "$corrupted" "$data" ctx_sigma_partial --method corimp_ctx --uncertainty gaussian --partial-rows
+    fit "$name" "$corrupted" "$data" ctx_sigma_partial --method corimp_ctx --uncertainty gaussian --partial-rows
   done
 }
 

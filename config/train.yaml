@@ -58,15 +58,17 @@ imputer_training:
   max_epochs: 1000
   patience: 35
 
-  # corimp: hidden layer width (two layers), Adam learning rate and minibatch rows (corimp_ctx uses the batch
-  # too). Defaults to 1024, 0.0001 and 1024 if unspecified (the paper's).
+  # corimp: hidden layer width (two layers), Adam learning rate and minibatch rows. Defaults to 1024, 0.0001
+  # and 1024 if unspecified (the paper's).
   hidden: 1024
   lr: 0.0001
   batch: 1024
 
-  # corimp_ctx: hidden layer width and Adam learning rate. Defaults to 256 and 0.001 if unspecified.
+  # corimp_ctx: hidden layer width, Adam learning rate and minibatch rows. Defaults to 256, 0.001 and 256 if
+  # unspecified.
   context_hidden: 256
   context_lr: 0.001
+  context_batch: 256
   # corimp_ctx: whether each filled entry gets a standard deviation (written to repaired_file as
   # action_std, published by imputer_node): none, gaussian (a variance head) or ensemble (ensemble_members
   # networks with variance heads). Defaults to none and 5 if unspecified.

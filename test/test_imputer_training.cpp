@@ -55,6 +55,7 @@ TEST(EpochHook, SeesEveryEpochAndCanStopTraining) {
     options.hidden = 16;
     options.context_hidden = 16;
     options.batch = 128;
+    options.context_batch = 128;
     options.max_epochs = 100;
     options.patience = 100;
     FitProgress progress;

@@ -42,8 +42,8 @@ bool ImputerTrainingNode::loadParams(ParamReader& params) {
   missingAs_ = parseMissingAs(missingAs, "param 'missing_as'");
   const bool learned = method_ == "corimp" || method_ == "corimp_ctx";
   if (learned && (settings_.max_epochs < 1 || settings_.patience < 1 || settings_.hidden < 1 || settings_.batch < 1 ||
-                  settings_.context_hidden < 1))
-    return job_.fail("params max_epochs, patience, hidden, batch and context_hidden must be positive");
+                  settings_.context_hidden < 1 || settings_.context_batch < 1))
+    return job_.fail("params max_epochs, patience, hidden, batch, context_hidden and context_batch must be positive");
   job_.message().algorithm = method_;
   job_.message().total_steps = learned ? settings_.max_epochs : 1;
   progress_.report = [this](const EpochProgress& progress) { onEpoch(progress); };

@@ -327,7 +327,7 @@ std::string contextModel(bool transition = false, const std::string& uncertainty
   options.uncertainty = uncertainty;
   options.seed = 2;
   options.context_hidden = 32;
-  options.batch = 128;
+  options.context_batch = 128;
   options.max_epochs = 40;
   options.patience = 10;
   ContextCorimpImputer imputer(contextCorimpConfig(options));

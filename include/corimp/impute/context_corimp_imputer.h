@@ -35,7 +35,9 @@ struct ContextCorimpConfig {
   float action_low = -1.0f;   ///< outputs are clamped to [action_low, action_high]
   float action_high = 1.0f;
   int hidden = 256;           ///< width of each of the two hidden layers
-  EarlyStoppingConfig training{1e-3f};  ///< Adam 1e-3; CORIMP's batch, Huber, patience and epoch cap
+  /// Adam 1e-3 on batches of 256 (walker2d-medium, 2 dims at rate 0.5: RMSE 0.139 with CORIMP's 1024, 0.113
+  /// with 256: four times the updates per epoch); CORIMP's Huber, patience and epoch cap
+  EarlyStoppingConfig training{1e-3f, 256};
   Uncertainty uncertainty = Uncertainty::None;
   int ensemble_members = 5;   ///< networks of Uncertainty::Ensemble
   /// Train on every row's observed entries (with more of them hidden at random as inputs), not on the

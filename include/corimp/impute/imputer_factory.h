@@ -22,14 +22,15 @@ struct ImputerSettings {
   float action_high = 1.0f;   ///< upper bound of every action dim
   int knn_neighbors = 5;      ///< KNN: k
   int mice_rounds = 10;       ///< MICE: maximum rounds
-  // CORIMP and corimp_ctx train alike: these three serve both.
+  // CORIMP and corimp_ctx train alike: these two serve both.
   int max_epochs = EarlyStoppingConfig{}.max_epochs;
   int patience = EarlyStoppingConfig{}.patience;
-  int batch = EarlyStoppingConfig{}.batch;
   int hidden = CorimpConfig{}.hidden;                                  ///< CORIMP's hidden width
   float lr = CorimpConfig{}.training.learning_rate;                    ///< CORIMP's Adam learning rate
+  int batch = CorimpConfig{}.training.batch;                           ///< CORIMP's minibatch rows
   int context_hidden = ContextCorimpConfig{}.hidden;                   ///< corimp_ctx's hidden width
   float context_lr = ContextCorimpConfig{}.training.learning_rate;     ///< corimp_ctx's learning rate
+  int context_batch = ContextCorimpConfig{}.training.batch;            ///< corimp_ctx's minibatch rows
   std::string uncertainty = "none";                                    ///< corimp_ctx: none, gaussian or ensemble
   int ensemble_members = ContextCorimpConfig{}.ensemble_members;       ///< corimp_ctx: networks of an ensemble
   bool partial_rows = ContextCorimpConfig{}.partial_rows;              ///< corimp_ctx: train on partial rows too

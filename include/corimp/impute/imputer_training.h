@@ -40,9 +40,10 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
   visit(O{"patience", "--patience", "CORIMP and corimp_ctx: early-stopping patience in epochs"}, s.patience);
   visit(O{"hidden", "--hidden", "CORIMP: hidden layer width"}, s.hidden);
   visit(O{"lr", "--lr", "CORIMP: Adam learning rate"}, s.lr);
-  visit(O{"batch", "--batch", "CORIMP and corimp_ctx: minibatch rows"}, s.batch);
+  visit(O{"batch", "--batch", "CORIMP: minibatch rows"}, s.batch);
   visit(O{"context_hidden", "--context-hidden", "corimp_ctx: hidden layer width"}, s.context_hidden);
   visit(O{"context_lr", "--context-lr", "corimp_ctx: Adam learning rate"}, s.context_lr);
+  visit(O{"context_batch", "--context-batch", "corimp_ctx: minibatch rows"}, s.context_batch);
   visit(O{"uncertainty", "--uncertainty",
           "corimp_ctx: none, gaussian (a variance head: each filled entry's sigma, written as action_std) or "
           "ensemble (--ensemble-members such networks)"},

@@ -11,9 +11,9 @@ namespace corimp {
 
 namespace {
 
-/// The settings CORIMP and corimp_ctx share, with the method's own hidden width and learning rate.
+/// The settings CORIMP and corimp_ctx share, with the method's own hidden width, learning rate and batch.
 template <class Config>
-Config learnedImputerConfig(const ImputerSettings& settings, int hidden, float learning_rate) {
+Config learnedImputerConfig(const ImputerSettings& settings, int hidden, float learning_rate, int batch) {
   Config config;
   config.seed = settings.seed;
   config.action_low = settings.action_low;
@@ -21,7 +21,7 @@ Config learnedImputerConfig(const ImputerSettings& settings, int hidden, float l
   config.hidden = hidden;
   config.training = EarlyStoppingConfig{};
   config.training.learning_rate = learning_rate;
-  config.training.batch = settings.batch;
+  config.training.batch = batch;
   config.training.patience = settings.patience;
   config.training.max_epochs = settings.max_epochs;
   return config;
@@ -30,12 +30,13 @@ Config learnedImputerConfig(const ImputerSettings& settings, int hidden, float l
 }  // namespace
 
 CorimpConfig corimpConfig(const ImputerSettings& settings) {
-  return learnedImputerConfig<CorimpConfig>(settings, settings.hidden, settings.lr);
+  return learnedImputerConfig<CorimpConfig>(settings, settings.hidden, settings.lr, settings.batch);
 }
 
 ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings) {
   ContextCorimpConfig config =
-      learnedImputerConfig<ContextCorimpConfig>(settings, settings.context_hidden, settings.context_lr);
+      learnedImputerConfig<ContextCorimpConfig>(settings, settings.context_hidden, settings.context_lr,
+                                                settings.context_batch);
   config.uncertainty = parseUncertainty(settings.uncertainty);
   config.ensemble_members = settings.ensemble_members;
   config.partial_rows = settings.partial_rows;
