@@ -519,7 +519,12 @@ TEST(ImputerNode, ALateContextMessageStampedEarlierIsIgnored) {
 }
 
 TEST(ImputerNode, AStormingChannelTicksOncePerStep) {
-  Harness h("storm_case", meanModel(), {"j0", "j1", "j2"}, "float64");
+  // max_wait 6 ms (of the 10 ms period): a loaded machine delaying one of a step's messages past the default
+  // 2.5 ms would split that step in two, which is the delay's doing, not the storm's
+  Harness h("storm_case", meanModel(), {"j0", "j1", "j2"}, "float64", [](ros::NodeHandle& pnh) {
+    pnh.setParam("max_wait", 0.006);
+    pnh.setParam("stale_after", 0.008);
+  });
   h.startUp({0.0, 0.0, 0.0});
   // j0 sends five messages a step, after the others, 0.3 ms apart (within max_wait, far enough apart for its
   // queue to keep them all); the first steps teach the node that it storms
