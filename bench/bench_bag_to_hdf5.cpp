@@ -101,7 +101,8 @@ ChildRun runChild(const std::vector<std::string>& argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  run.cpu_seconds = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  run.cpu_seconds =
+      usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw corimp::Error(argv[0] + " failed");
   return run;
 }
@@ -137,43 +138,44 @@ int main(int argc, char** argv) {
     if (!keep_bag) std::filesystem::remove(bag);
   };
   try {
-  // msg/s per CPU-second (user + system) and per wall second; ratio = peer CPU time / ours.
-  std::printf("%8s %9s | %7s %7s %10s %10s %7s | %7s %7s %10s %10s %7s | %6s %6s\n", "bag MiB", "messages", "ours s",
-              "cpu s", "msg/cpu-s", "msg/wall-s", "MiB", "peer s", "cpu s", "msg/cpu-s", "msg/wall-s", "MiB", "cpu x",
-              "wall x");
-  std::fflush(stdout);
-  for (double size_mb : sizes_mb) {
-    const long messages = writeBag(bag, static_cast<std::uint64_t>(size_mb * 1024 * 1024));
-    const double actual_mib = std::filesystem::file_size(bag) / (1024.0 * 1024.0);
-    const ChildRun cpp = runChild({CORIMP_TOOL_DIR "/bag_to_hdf5", bag, "-o", ours, "--config", config_path, "-q"});
-    const ChildRun peer =
-        runChild({"/usr/bin/python3", CORIMP_BENCH_DIR "/peer_bag_to_hdf5.py", bag, "-o", theirs, "--joints",
-                  joint_list, "--rate", "100", "--stale-after", "0.01", "--gap", "0.05"});
-    const corimp::Transitions a = corimp::readDataset(ours), b = corimp::readDataset(theirs);
-    const bool equal = a.observations == b.observations && a.actions == b.actions &&
-                       a.action_mask == b.action_mask && a.timeouts == b.timeouts;
-    remove_data();
-    if (!equal) throw corimp::Error("outputs differ at bag size " + std::to_string(size_mb) + " MiB");
-    std::printf("%8.0f %9ld | %7.2f %7.2f %10.0f %10.0f %7.1f | %7.2f %7.2f %10.0f %10.0f %7.1f | %5.1fx %5.1fx\n",
-                actual_mib, messages, cpp.seconds, cpp.cpu_seconds, messages / cpp.cpu_seconds,
-                messages / cpp.seconds, cpp.peak_mib, peer.seconds, peer.cpu_seconds, messages / peer.cpu_seconds,
-                messages / peer.seconds, peer.peak_mib, peer.cpu_seconds / cpp.cpu_seconds, peer.seconds / cpp.seconds);
+    // msg/s per CPU-second (user + system) and per wall second; ratio = peer CPU time / ours.
+    std::printf("%8s %9s | %7s %7s %10s %10s %7s | %7s %7s %10s %10s %7s | %6s %6s\n", "bag MiB", "messages", "ours s",
+                "cpu s", "msg/cpu-s", "msg/wall-s", "MiB", "peer s", "cpu s", "msg/cpu-s", "msg/wall-s", "MiB", "cpu x",
+                "wall x");
     std::fflush(stdout);
-    results.push_back({{"bag_mib", actual_mib},
-                       {"messages", messages},
-                       {"rows", a.rows()},
-                       {"ours_seconds", cpp.seconds},
-                       {"ours_cpu_seconds", cpp.cpu_seconds},
-                       {"ours_messages_per_second", messages / cpp.seconds},
-                       {"ours_peak_mib", cpp.peak_mib},
-                       {"peer_seconds", peer.seconds},
-                       {"peer_cpu_seconds", peer.cpu_seconds},
-                       {"peer_messages_per_second", messages / peer.seconds},
-                       {"peer_peak_mib", peer.peak_mib},
-                       {"cpu_ratio", peer.cpu_seconds / cpp.cpu_seconds},
-                       {"wall_ratio", peer.seconds / cpp.seconds},
-                       {"outputs_equal", equal}});
-  }
+    for (double size_mb : sizes_mb) {
+      const long messages = writeBag(bag, static_cast<std::uint64_t>(size_mb * 1024 * 1024));
+      const double actual_mib = std::filesystem::file_size(bag) / (1024.0 * 1024.0);
+      const ChildRun cpp = runChild({CORIMP_TOOL_DIR "/bag_to_hdf5", bag, "-o", ours, "--config", config_path, "-q"});
+      const ChildRun peer =
+          runChild({"/usr/bin/python3", CORIMP_BENCH_DIR "/peer_bag_to_hdf5.py", bag, "-o", theirs, "--joints",
+                    joint_list, "--rate", "100", "--stale-after", "0.01", "--gap", "0.05"});
+      const corimp::Transitions a = corimp::readDataset(ours), b = corimp::readDataset(theirs);
+      const bool equal = a.observations == b.observations && a.actions == b.actions && a.action_mask == b.action_mask &&
+                         a.timeouts == b.timeouts;
+      remove_data();
+      if (!equal) throw corimp::Error("outputs differ at bag size " + std::to_string(size_mb) + " MiB");
+      std::printf("%8.0f %9ld | %7.2f %7.2f %10.0f %10.0f %7.1f | %7.2f %7.2f %10.0f %10.0f %7.1f | %5.1fx %5.1fx\n",
+                  actual_mib, messages, cpp.seconds, cpp.cpu_seconds, messages / cpp.cpu_seconds,
+                  messages / cpp.seconds, cpp.peak_mib, peer.seconds, peer.cpu_seconds, messages / peer.cpu_seconds,
+                  messages / peer.seconds, peer.peak_mib, peer.cpu_seconds / cpp.cpu_seconds,
+                  peer.seconds / cpp.seconds);
+      std::fflush(stdout);
+      results.push_back({{"bag_mib", actual_mib},
+                         {"messages", messages},
+                         {"rows", a.rows()},
+                         {"ours_seconds", cpp.seconds},
+                         {"ours_cpu_seconds", cpp.cpu_seconds},
+                         {"ours_messages_per_second", messages / cpp.seconds},
+                         {"ours_peak_mib", cpp.peak_mib},
+                         {"peer_seconds", peer.seconds},
+                         {"peer_cpu_seconds", peer.cpu_seconds},
+                         {"peer_messages_per_second", messages / peer.seconds},
+                         {"peer_peak_mib", peer.peak_mib},
+                         {"cpu_ratio", peer.cpu_seconds / cpp.cpu_seconds},
+                         {"wall_ratio", peer.seconds / cpp.seconds},
+                         {"outputs_equal", equal}});
+    }
   } catch (const std::exception& e) {
     remove_data();
     std::filesystem::remove(config_path);

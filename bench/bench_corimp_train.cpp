@@ -33,8 +33,7 @@ void makeActions(Eigen::Index rows, corimp::MatrixF& actions, corimp::ActionMask
 
 nlohmann::json runPeer(const std::string& script, Eigen::Index rows, int epochs) {
   return corimp::bench::runPeer("OPENBLAS_NUM_THREADS=2 /usr/bin/python3 " + script + " --rows " +
-                                std::to_string(rows) + " --epochs " + std::to_string(epochs) +
-                                " --torch-threads 1");
+                                std::to_string(rows) + " --epochs " + std::to_string(epochs) + " --torch-threads 1");
 }
 
 }  // namespace
@@ -70,11 +69,13 @@ int main(int argc, char** argv) {
     const double ourGflops = report.rows_per_second * flopsPerRow / 1e9;
 
     const char* coretype = std::getenv("OPENBLAS_CORETYPE");
-    std::printf("GEMM 1024^3, this process's threads: ours %.1f GFLOP/s, OpenBLAS %.1f GFLOP/s (OPENBLAS_CORETYPE=%s)\n",
-                gemm.ours, gemm.openblas, coretype != nullptr ? coretype : "unset");
-    std::printf("corimp  4->%d->%d->2 batch %d: %d train rows x %d epochs: %.0f rows/s, %.1f GFLOP/s (%.0f%% of our GEMM)\n",
-                hidden, hidden, options.batch, static_cast<int>(report.train_rows), report.epochs,
-                report.rows_per_second, ourGflops, 100.0 * ourGflops / gemm.ours);
+    std::printf(
+        "GEMM 1024^3, this process's threads: ours %.1f GFLOP/s, OpenBLAS %.1f GFLOP/s (OPENBLAS_CORETYPE=%s)\n",
+        gemm.ours, gemm.openblas, coretype != nullptr ? coretype : "unset");
+    std::printf(
+        "corimp  4->%d->%d->2 batch %d: %d train rows x %d epochs: %.0f rows/s, %.1f GFLOP/s (%.0f%% of our GEMM)\n",
+        hidden, hidden, options.batch, static_cast<int>(report.train_rows), report.epochs, report.rows_per_second,
+        ourGflops, 100.0 * ourGflops / gemm.ours);
     nlohmann::json result = {{"gemm_gflops", gemm.ours},
                              {"openblas_gemm_gflops", gemm.openblas},
                              {"train_rows", report.train_rows},

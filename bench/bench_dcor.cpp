@@ -30,8 +30,7 @@ int main(int argc, char** argv) {
   long rows = 1000000, peer_rows = 4000;
   std::string python = "/usr/bin/python3", json_path;
   app.add_option("--rows", rows, "rows of the full run")->default_val(1000000);
-  app.add_option("--peer-rows", peer_rows, "rows of the comparison with numpy's O(n^2) computation")
-      ->default_val(4000);
+  app.add_option("--peer-rows", peer_rows, "rows of the comparison with numpy's O(n^2) computation")->default_val(4000);
   app.add_option("--python", python, "python with numpy")->default_val("/usr/bin/python3");
   app.add_option("--json", json_path, "write the results as JSON");
   CLI11_PARSE(app, argc, argv);
@@ -84,8 +83,12 @@ int main(int argc, char** argv) {
               rows, big_seconds, 15, peer_seconds * double(rows) * rows / (double(peer_rows) * peer_rows),
               8.0 * rows * rows / 1e9);
   if (!json_path.empty())
-    std::ofstream(json_path) << nlohmann::json{{"peer_rows", peer_rows}, {"corimp_small_seconds", our_small},
-                                               {"numpy_small_seconds", peer_seconds}, {"max_abs_diff", max_diff},
-                                               {"rows", rows}, {"corimp_seconds", big_seconds}}
-                                    .dump(2);
+    std::ofstream(json_path) << nlohmann::json{
+        {"peer_rows", peer_rows},
+        {"corimp_small_seconds", our_small},
+        {"numpy_small_seconds", peer_seconds},
+        {"max_abs_diff", max_diff},
+        {"rows", rows},
+        {"corimp_seconds",
+         big_seconds}}.dump(2);
 }

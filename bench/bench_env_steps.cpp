@@ -48,13 +48,12 @@ corimp::MatrixF randomActions(int steps, int dim, std::uint64_t seed) {
 struct Rollout {
   std::vector<corimp::VectorD> start_qpos;  ///< state after each reset
   std::vector<corimp::VectorD> start_qvel;
-  std::vector<int> lengths;                 ///< steps of each episode
+  std::vector<int> lengths;  ///< steps of each episode
   corimp::VectorD final_qpos;
 };
 
 // Env steps/s through MujocoEnv::step(action, result), resetting whenever an episode ends.
-double envStepsPerSecond(corimp::MujocoEnv& env, const corimp::MatrixF& actions, std::uint64_t seed,
-                         Rollout& rollout) {
+double envStepsPerSecond(corimp::MujocoEnv& env, const corimp::MatrixF& actions, std::uint64_t seed, Rollout& rollout) {
   corimp::VectorF action(env.actionDim());
   corimp::StepResult result;
   const double start = threadSeconds();
@@ -77,8 +76,8 @@ double envStepsPerSecond(corimp::MujocoEnv& env, const corimp::MatrixF& actions,
 
 // The peer: a bare MuJoCo loop replaying the same episodes (same start states, ctrl and frame skip)
 // on a private copy of the model, without observation, reward or termination logic.
-double physicsStepsPerSecond(const corimp::MujocoEnv& env, const corimp::MatrixF& actions,
-                             const Rollout& rollout, bool& same_trajectory) {
+double physicsStepsPerSecond(const corimp::MujocoEnv& env, const corimp::MatrixF& actions, const Rollout& rollout,
+                             bool& same_trajectory) {
   mjModel* model = mj_copyModel(nullptr, &env.model());
   mjData* data = mj_makeData(model);
   const int frame_skip = env.task().frame_skip;
@@ -95,8 +94,7 @@ double physicsStepsPerSecond(const corimp::MujocoEnv& env, const corimp::MatrixF
     }
   }
   const double rate = t / (threadSeconds() - start);
-  same_trajectory = t == actions.rows() &&
-                    std::equal(data->qpos, data->qpos + model->nq, rollout.final_qpos.data());
+  same_trajectory = t == actions.rows() && std::equal(data->qpos, data->qpos + model->nq, rollout.final_qpos.data());
   mj_deleteData(data);
   mj_deleteModel(model);
   return rate;
@@ -167,8 +165,8 @@ int main(int argc, char** argv) {
       }
       const ReturnStats stats = randomPolicyReturns(*env, episodes, seed);
       const double reference = corimp::d4rlReference(name).random_return;
-      std::printf("%-12s %14.0f %16.0f %7.2f %13.1f (%6.1f) %12.2f %8.1f\n", name.c_str(), env_rate,
-                  physics_rate, env_rate / physics_rate, stats.mean, stats.std, reference, stats.mean_length);
+      std::printf("%-12s %14.0f %16.0f %7.2f %13.1f (%6.1f) %12.2f %8.1f\n", name.c_str(), env_rate, physics_rate,
+                  env_rate / physics_rate, stats.mean, stats.std, reference, stats.mean_length);
       results.push_back({{"env", name},
                          {"env_steps_per_s", env_rate},
                          {"mj_step_loop_steps_per_s", physics_rate},

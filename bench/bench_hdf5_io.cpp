@@ -28,8 +28,8 @@ corimp::Transitions halfcheetahShaped(Eigen::Index n) {
 }
 
 nlohmann::json runPeer(const std::string& python, const std::string& source, const std::string& path, int gzip) {
-  const std::string command = python + " " + CORIMP_BENCH_DIR "/peer_hdf5_h5py.py --source " + source +
-                              " --path " + path + " --gzip " + std::to_string(gzip);
+  const std::string command = python + " " + CORIMP_BENCH_DIR "/peer_hdf5_h5py.py --source " + source + " --path " +
+                              path + " --gzip " + std::to_string(gzip);
   return corimp::bench::runPeer(command);
 }
 
@@ -61,12 +61,14 @@ int main(int argc, char** argv) {
     const double read_seconds = corimp::bench::secondsSince(start);
     if (back.rows() != rows) return 1;
     const nlohmann::json peer = runPeer(python, source, theirs, gzip);
-    for (const auto& [op, mine, other] :
-         {std::tuple{"write", write_seconds, peer["write_seconds"].get<double>()},
-          std::tuple{"read", read_seconds, peer["read_seconds"].get<double>()}}) {
+    for (const auto& [op, mine, other] : {std::tuple{"write", write_seconds, peer["write_seconds"].get<double>()},
+                                          std::tuple{"read", read_seconds, peer["read_seconds"].get<double>()}}) {
       std::printf("%-6d %-6s %14.0f %14.0f %7.2fx\n", gzip, op, rows / mine, rows / other, other / mine);
-      results.push_back({{"gzip", gzip}, {"op", op}, {"corimp_rows_per_s", rows / mine},
-                         {"h5py_rows_per_s", rows / other}, {"ratio", other / mine}});
+      results.push_back({{"gzip", gzip},
+                         {"op", op},
+                         {"corimp_rows_per_s", rows / mine},
+                         {"h5py_rows_per_s", rows / other},
+                         {"ratio", other / mine}});
     }
     std::filesystem::remove(ours);
     std::filesystem::remove(theirs);

@@ -83,8 +83,8 @@ int main(int argc, char** argv) {
   corimp::ActionMask unusedMask;
   makeData(calls, dims, queries, unusedMask);
   nlohmann::json json = nlohmann::json::array();
-  std::printf("%-8s %7s %8s %10s %10s %10s %12s %12s %8s\n", "method", "missing", "build s", "row p50 us",
-              "row p99 us", "row max us", "impute p50", "impute p99", "speedup");
+  std::printf("%-8s %7s %8s %10s %10s %10s %12s %12s %8s\n", "method", "missing", "build s", "row p50 us", "row p99 us",
+              "row max us", "impute p50", "impute p99", "speedup");
   for (const std::string& method : methods) {
     corimp::ImputerSettings options;
     options.max_epochs = 1;  // the weights do not matter for the time
@@ -119,13 +119,21 @@ int main(int argc, char** argv) {
       });
       std::printf("%-8s %7zu %8.3f %10.1f %10.1f %10.1f %12.1f %12.1f %7.1fx\n", method.c_str(), missing, build,
                   fast.p50, fast.p99, fast.max, batch.p50, batch.p99, batch.p50 / fast.p50);
-      json.push_back({{"method", method}, {"fit_rows", rows}, {"dims", dims}, {"missing", missing},
-                      {"first_call_s", build}, {"row_p50_us", fast.p50}, {"row_p99_us", fast.p99},
-                      {"row_max_us", fast.max}, {"impute_p50_us", batch.p50}, {"impute_p99_us", batch.p99}});
+      json.push_back({{"method", method},
+                      {"fit_rows", rows},
+                      {"dims", dims},
+                      {"missing", missing},
+                      {"first_call_s", build},
+                      {"row_p50_us", fast.p50},
+                      {"row_p99_us", fast.p99},
+                      {"row_max_us", fast.max},
+                      {"impute_p50_us", batch.p50},
+                      {"impute_p99_us", batch.p99}});
     }
   }
-  std::printf("'build s' = the first imputeRow after fit (KNN: its trees, once per model). Missing dims are taken\n"
-              "from the last non-input dim down; impute() = the same row through the batch path.\n");
+  std::printf(
+      "'build s' = the first imputeRow after fit (KNN: its trees, once per model). Missing dims are taken\n"
+      "from the last non-input dim down; impute() = the same row through the batch path.\n");
   if (!json_path.empty()) std::ofstream(json_path) << json.dump(2) << "\n";
   return 0;
 }

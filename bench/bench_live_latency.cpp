@@ -79,10 +79,10 @@ struct Result {
   int channels = 0;
   std::size_t samples = 0;
   std::size_t sent = 0;
-  std::size_t extra = 0;  // outputs answering no step
-  double p50 = 0, p99 = 0, max = 0;  // microseconds
-  double cpu = 0;                    // percent of one core
-  double nodeMean = 0, nodeMax = 0;  // microseconds, the node's own receive -> publish
+  std::size_t extra = 0;                                   // outputs answering no step
+  double p50 = 0, p99 = 0, max = 0;                        // microseconds
+  double cpu = 0;                                          // percent of one core
+  double nodeMean = 0, nodeMax = 0;                        // microseconds, the node's own receive -> publish
   std::vector<std::pair<std::size_t, double>> samples_us;  // (step, latency) in order of arrival
 };
 
@@ -120,10 +120,10 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   const pid_t pid = spawn(command);
 
   std::mutex mutex;
-  std::vector<Clock::time_point> sentAt;  // per step, when its last input was published
-  std::vector<std::uint8_t> answered;     // per step, whether its first output has been timed
+  std::vector<Clock::time_point> sentAt;                  // per step, when its last input was published
+  std::vector<std::uint8_t> answered;                     // per step, whether its first output has been timed
   std::vector<std::pair<std::size_t, double>> latencies;  // (step, us)
-  std::size_t extra = 0;                  // outputs not answering a step (watchdog ticks, repeats)
+  std::size_t extra = 0;                                  // outputs not answering a step (watchdog ticks, repeats)
   double nodeMean = 0, nodeMax = 0;
   const auto record = [&](std::size_t step, bool fresh) {
     const auto now = Clock::now();
@@ -140,13 +140,17 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   // The step index travels in the value of channel 0, so each output is matched to its own step; an
   // output whose channel 0 was not observed (a watchdog tick) answers no step.
   if (relay) {
-    sub = nh.subscribe<std_msgs::Float64>(ns + "/out", 1000, [&](const std_msgs::Float64::ConstPtr& msg) {
-      record(static_cast<std::size_t>(msg->data), true);
-    }, ros::VoidConstPtr(), hints);
+    sub = nh.subscribe<std_msgs::Float64>(
+        ns + "/out", 1000,
+        [&](const std_msgs::Float64::ConstPtr& msg) { record(static_cast<std::size_t>(msg->data), true); },
+        ros::VoidConstPtr(), hints);
   } else {
-    sub = nh.subscribe<corimp::RepairedEffort>(ns + "/repaired", 1000, [&](const corimp::RepairedEffort::ConstPtr& msg) {
-      record(static_cast<std::size_t>(msg->effort[0] * 1e6 + 0.5), msg->observed[0] != 0);
-    }, ros::VoidConstPtr(), hints);
+    sub = nh.subscribe<corimp::RepairedEffort>(
+        ns + "/repaired", 1000,
+        [&](const corimp::RepairedEffort::ConstPtr& msg) {
+          record(static_cast<std::size_t>(msg->effort[0] * 1e6 + 0.5), msg->observed[0] != 0);
+        },
+        ros::VoidConstPtr(), hints);
   }
   ros::Subscriber diag = nh.subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10, [&](const auto& msg) {
     for (const auto& status : msg->status) {
@@ -280,11 +284,13 @@ int main(int argc, char** argv) {
   app.add_option("--rates", rates, "input rates in Hz")->delimiter(',')->default_str("100,1000");
   app.add_option("--channels", channelCounts, "channel counts")->delimiter(',')->default_str("6,12");
   app.add_option("--methods", methods, "models imputer_node loads (any impute_dataset method)")
-      ->delimiter(',')->default_str("corimp,zero");
+      ->delimiter(',')
+      ->default_str("corimp,zero");
   std::vector<std::string> contextModes = {"causal", "delayed"};
   app.add_option("--context-modes", contextModes,
                  "also corimp_ctx with a state topic in these context modes (causal, delayed; none = skip)")
-      ->delimiter(',')->default_str("causal,delayed")
+      ->delimiter(',')
+      ->default_str("causal,delayed")
       ->check(CLI::IsMember({"causal", "delayed", "none"}));
   std::string imputerNode = CORIMP_IMPUTER_NODE;
   app.add_option("--imputer-node", imputerNode, "imputer_node executable to measure (another build of it)")
@@ -293,7 +299,8 @@ int main(int argc, char** argv) {
   app.add_option("--fifo-priority", priority,
                  "run this bench and the measured processes under SCHED_FIFO at this priority (as a robot runs its "
                  "control path), so other load on the machine does not decide the tail; 0 = normal scheduling")
-      ->default_val(0)->check(CLI::Range(0, 99));
+      ->default_val(0)
+      ->check(CLI::Range(0, 99));
   CLI11_PARSE(app, argc, argv);
   corimp::bench::printMachine();
 
@@ -327,31 +334,32 @@ int main(int argc, char** argv) {
         const std::string name = "imputer_" + std::to_string(id++);
         const std::string model = writeModel(dir, method, channels, missing);
         // stale_after / max_wait as config/imputer.yaml's defaults for this rate
-        results.push_back(measure("imputer_node " + method, {imputerNode, "__name:=" + name,
-                                  "_model_file:=" + model}, name, rate, channels, missing, seconds, false));
+        results.push_back(measure("imputer_node " + method, {imputerNode, "__name:=" + name, "_model_file:=" + model},
+                                  name, rate, channels, missing, seconds, false));
       }
       for (const std::string& mode : contextModes) {
         if (mode == "none") continue;
         // the state is each joint's position and velocity: 2 x channels columns, twice that for the transition
         const int stateColumns = 2 * channels;
         const std::string name = "imputer_" + std::to_string(id++);
-        const std::string model = writeModel(dir, "corimp_ctx", channels, missing,
-                                             mode == "delayed" ? 2 * stateColumns : stateColumns);
-        results.push_back(measure("corimp_ctx " + mode, {imputerNode, "__name:=" + name, "_model_file:=" + model},
-                                  name, rate, channels, missing, seconds, false, mode));
+        const std::string model =
+            writeModel(dir, "corimp_ctx", channels, missing, mode == "delayed" ? 2 * stateColumns : stateColumns);
+        results.push_back(measure("corimp_ctx " + mode, {imputerNode, "__name:=" + name, "_model_file:=" + model}, name,
+                                  rate, channels, missing, seconds, false, mode));
       }
     }
     const std::string name = "relay_" + std::to_string(id++);
-    results.push_back(measure("topic_tools relay", {"/usr/lib/topic_tools/relay", "/" + name + "/in",
-                              "/" + name + "/out", "__name:=" + name}, name, rate, 1, 0, seconds, true));
+    results.push_back(measure(
+        "topic_tools relay", {"/usr/lib/topic_tools/relay", "/" + name + "/in", "/" + name + "/out", "__name:=" + name},
+        name, rate, 1, 0, seconds, true));
   }
   spinner.stop();
   ros::shutdown();
   stop(masterPid);
   std::filesystem::remove_all(dir);
 
-  std::printf("%-22s %7s %4s %11s %6s %9s %9s %9s %7s %10s %10s\n", "subject", "rate Hz", "ch", "answered",
-              "extra", "p50 us", "p99 us", "max us", "cpu %", "node mean", "node max");
+  std::printf("%-22s %7s %4s %11s %6s %9s %9s %9s %7s %10s %10s\n", "subject", "rate Hz", "ch", "answered", "extra",
+              "p50 us", "p99 us", "max us", "cpu %", "node mean", "node max");
   nlohmann::json json = nlohmann::json::array();
   for (std::size_t i = 0; i < results.size() && !samples_dir.empty(); ++i) {
     std::filesystem::create_directories(samples_dir);
@@ -363,21 +371,31 @@ int main(int argc, char** argv) {
   for (const Result& r : results) {
     std::printf("%-22s %7.0f %4d %5zu/%-5zu %6zu %9.1f %9.1f %9.1f %7.1f %10.1f %10.1f\n", r.subject.c_str(), r.rate,
                 r.channels, r.samples, r.sent, r.extra, r.p50, r.p99, r.max, r.cpu, r.nodeMean, r.nodeMax);
-    json.push_back({{"subject", r.subject}, {"rate_hz", r.rate}, {"channels", r.channels}, {"answered", r.samples},
-                    {"sent", r.sent}, {"extra_outputs", r.extra}, {"p50_us", r.p50}, {"p99_us", r.p99}, {"max_us", r.max}, {"cpu_percent", r.cpu},
-                    {"node_latency_mean_us", r.nodeMean}, {"node_latency_max_us", r.nodeMax},
+    json.push_back({{"subject", r.subject},
+                    {"rate_hz", r.rate},
+                    {"channels", r.channels},
+                    {"answered", r.samples},
+                    {"sent", r.sent},
+                    {"extra_outputs", r.extra},
+                    {"p50_us", r.p50},
+                    {"p99_us", r.p99},
+                    {"max_us", r.max},
+                    {"cpu_percent", r.cpu},
+                    {"node_latency_mean_us", r.nodeMean},
+                    {"node_latency_max_us", r.nodeMax},
                     {"fifo_priority", priority}});
   }
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
-  std::printf("p99 target at 1 kHz: < 1000 us. corimp_ctx delayed: from the publication of the next step's state\n"
-              "(which completes the row) to the row's arrival; the others from the step's last effort.\n"
-              "answered = steps whose first output arrived (latency samples);\n"
-              "extra = outputs answering no step (watchdog ticks when inputs were late). 'node' = imputer_node's own\n"
-              "receive -> publish, worst mean/max of its diagnostics windows. The relay peer forwards one channel\n"
-              "without TCP_NODELAY on its input. Load average at the end: %.2f on %ld cores; scheduling: %s.\n",
-              load[0], sysconf(_SC_NPROCESSORS_ONLN),
-              priority > 0 ? ("SCHED_FIFO " + std::to_string(priority)).c_str() : "normal");
+  std::printf(
+      "p99 target at 1 kHz: < 1000 us. corimp_ctx delayed: from the publication of the next step's state\n"
+      "(which completes the row) to the row's arrival; the others from the step's last effort.\n"
+      "answered = steps whose first output arrived (latency samples);\n"
+      "extra = outputs answering no step (watchdog ticks when inputs were late). 'node' = imputer_node's own\n"
+      "receive -> publish, worst mean/max of its diagnostics windows. The relay peer forwards one channel\n"
+      "without TCP_NODELAY on its input. Load average at the end: %.2f on %ld cores; scheduling: %s.\n",
+      load[0], sysconf(_SC_NPROCESSORS_ONLN),
+      priority > 0 ? ("SCHED_FIFO " + std::to_string(priority)).c_str() : "normal");
   if (!json_path.empty()) std::ofstream(json_path) << json.dump(2) << "\n";
   return 0;
 }

@@ -51,7 +51,7 @@ double td3bcFlops() {
   const LayerWork actor = work({kState, kHidden, kHidden, kAction}, false);
   const LayerWork critic = work({kState + kAction, kHidden, kHidden, 1}, false);
   const LayerWork criticInput = work({kState + kAction, kHidden, kHidden, 1}, true);
-  const double criticStep = actor.forward + 2 * critic.forward +              // targets
+  const double criticStep = actor.forward + 2 * critic.forward +                    // targets
                             2 * (critic.forward + critic.weights + critic.inputs);  // Q1, Q2 and gradients
   const double actorStep = actor.forward + critic.forward + criticInput.inputs + actor.weights + actor.inputs;
   return 2.0 * kBatch * (criticStep + actorStep / 2.0);
@@ -131,8 +131,9 @@ int main(int argc, char** argv) {
   app.add_option("--rounds", rounds, "timed rounds per configuration (the best is kept)")->capture_default_str();
   app.add_option("--peer-updates", peerUpdates, "updates per timed round on the PyTorch side")->capture_default_str();
   app.add_flag("--no-peer", skipPeer, "skip the PyTorch runs");
-  app.add_flag("--single-thread", singleThread,
-               "only one thread on each side (OpenBLAS 1; torch 1 + OpenBLAS 1): quick, and robust to load per CPU-second");
+  app.add_flag(
+      "--single-thread", singleThread,
+      "only one thread on each side (OpenBLAS 1; torch 1 + OpenBLAS 1): quick, and robust to load per CPU-second");
   app.add_option("--json", jsonPath, "also write the results as JSON here");
   CLI11_PARSE(app, argc, argv);
   corimp::bench::printMachine();
@@ -154,8 +155,10 @@ int main(int argc, char** argv) {
       result["gemm_gflops_threads" + std::to_string(threads)] = gemm;
       for (int algo = 0; algo < 2; ++algo) {
         std::unique_ptr<corimp::Agent> agent;
-        if (algo == 0) agent = std::make_unique<corimp::Td3Bc>(kState, kAction, kBatch, corimp::Td3BcConfig{}, 0);
-        else agent = std::make_unique<corimp::Iql>(kState, kAction, kBatch, corimp::IqlConfig{}, 0);
+        if (algo == 0)
+          agent = std::make_unique<corimp::Td3Bc>(kState, kAction, kBatch, corimp::Td3BcConfig{}, 0);
+        else
+          agent = std::make_unique<corimp::Iql>(kState, kAction, kBatch, corimp::IqlConfig{}, 0);
         const Rate measured = updateRate(*agent, buffer, updates, rounds);
         const double rate = measured.wall;
         const double gflops = rate * flops[algo] / 1e9;
@@ -178,10 +181,11 @@ int main(int argc, char** argv) {
       double peerBest[2] = {0.0, 0.0}, peerCpu[2] = {0.0, 0.0};
       std::string peerBestConfig[2];
       const std::vector<std::pair<int, int>> peerThreads =
-          singleThread ? std::vector<std::pair<int, int>>{{1, 1}} : std::vector<std::pair<int, int>>{{1, 2}, {2, 1}, {1, 1}};
+          singleThread ? std::vector<std::pair<int, int>>{{1, 1}}
+                       : std::vector<std::pair<int, int>>{{1, 2}, {2, 1}, {1, 1}};
       for (const auto& [torchThreads, blasThreads] : peerThreads) {
-        const nlohmann::json peer = runPeer(CORIMP_BENCH_DIR "/peer_offline_rl_torch.py", peerUpdates, torchThreads,
-                                            blasThreads);
+        const nlohmann::json peer =
+            runPeer(CORIMP_BENCH_DIR "/peer_offline_rl_torch.py", peerUpdates, torchThreads, blasThreads);
         const std::string config =
             "torch " + std::to_string(torchThreads) + " thread(s), OpenBLAS " + std::to_string(blasThreads);
         std::printf("pytorch %s (%s): td3bc %.0f updates/s, iql %.0f updates/s",
@@ -207,8 +211,7 @@ int main(int argc, char** argv) {
       }
       for (int algo = 0; algo < 2; ++algo) {
         std::printf("ratio corimp / pytorch %-5s: %.2fx (best of each side: %.0f vs %.0f updates/s, pytorch %s)\n",
-                    names[algo], ours[algo] / peerBest[algo], ours[algo], peerBest[algo],
-                    peerBestConfig[algo].c_str());
+                    names[algo], ours[algo] / peerBest[algo], ours[algo], peerBest[algo], peerBestConfig[algo].c_str());
         result[std::string("ratio_") + names[algo]] = ours[algo] / peerBest[algo];
         std::printf("ratio corimp / pytorch %-5s per CPU-second, one thread each: %.2fx (%.0f vs %.0f)\n", names[algo],
                     oursCpu[algo] / peerCpu[algo], oursCpu[algo], peerCpu[algo]);

@@ -65,7 +65,10 @@ int main(int argc, char** argv) {
   try {
     const char* coretype = std::getenv("OPENBLAS_CORETYPE");
     std::printf("SAC update, 17/6 dims, 256x256, batch 256; OPENBLAS_CORETYPE=%s\n", coretype ? coretype : "(unset)");
-    struct Peer { int torchThreads, blasThreads; double best = 0.0; };
+    struct Peer {
+      int torchThreads, blasThreads;
+      double best = 0.0;
+    };
     Peer peers[] = {{1, 2}, {1, 1}, {2, 1}};
     double ours[3] = {0.0, 0.0, 0.0};  // index = OpenBLAS threads
     for (int round = 0; round < rounds; ++round) {

@@ -27,7 +27,8 @@ using Gemm = void (*)(bool, bool, std::ptrdiff_t, std::ptrdiff_t, std::ptrdiff_t
                       const float*, std::ptrdiff_t, float, float*, std::ptrdiff_t);
 
 // Best-of-5 GFLOP/s, each sample repeating the product until ~0.1 s has passed.
-double rate(Gemm gemm, const Shape& s, const std::vector<float>& a, const std::vector<float>& b, std::vector<float>& c) {
+double rate(Gemm gemm, const Shape& s, const std::vector<float>& a, const std::vector<float>& b,
+            std::vector<float>& c) {
   const std::ptrdiff_t lda = s.transposeA ? s.m : s.k, ldb = s.transposeB ? s.k : s.n;
   const double flops = 2.0 * static_cast<double>(s.m) * static_cast<double>(s.n) * static_cast<double>(s.k);
   double best = 0.0;
@@ -76,23 +77,22 @@ int main(int argc, char** argv) {
   std::mt19937 rng(0);
   std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
   for (corimp::nn::KernelKind family : families)
-  for (int threads : {1, 2}) {
-    corimp::nn::useKernel(family);
-    openblas_set_num_threads(threads);
-    std::printf("\n%s, %d thread(s)   %-44s %8s %8s %6s\n", corimp::nn::kernelName(family), threads, "shape", "ours",
-                "OpenBLAS", "ratio");
-    for (const Shape& s : shapes) {
-      std::vector<float> a(static_cast<std::size_t>(s.m * s.k)), b(static_cast<std::size_t>(s.k * s.n)),
-          c(static_cast<std::size_t>(s.m * s.n));
-      for (float& x : a) x = uniform(rng);
-      for (float& x : b) x = uniform(rng);
-      const double ours = rate(corimp::nn::sgemm, s, a, b, c);
-      const double blas = rate(corimp::nn::sgemmBlas, s, a, b, c);
-      std::printf("%-4s %dx%dx%d %-44s %8.1f %8.1f %5.2fx\n", s.transposeA ? (s.transposeB ? "TT" : "TN")
-                                                                        : (s.transposeB ? "NT" : "NN"),
-                  static_cast<int>(s.m), static_cast<int>(s.n), static_cast<int>(s.k), s.what, ours, blas,
-                  ours / blas);
+    for (int threads : {1, 2}) {
+      corimp::nn::useKernel(family);
+      openblas_set_num_threads(threads);
+      std::printf("\n%s, %d thread(s)   %-44s %8s %8s %6s\n", corimp::nn::kernelName(family), threads, "shape", "ours",
+                  "OpenBLAS", "ratio");
+      for (const Shape& s : shapes) {
+        std::vector<float> a(static_cast<std::size_t>(s.m * s.k)), b(static_cast<std::size_t>(s.k * s.n)),
+            c(static_cast<std::size_t>(s.m * s.n));
+        for (float& x : a) x = uniform(rng);
+        for (float& x : b) x = uniform(rng);
+        const double ours = rate(corimp::nn::sgemm, s, a, b, c);
+        const double blas = rate(corimp::nn::sgemmBlas, s, a, b, c);
+        std::printf("%-4s %dx%dx%d %-44s %8.1f %8.1f %5.2fx\n",
+                    s.transposeA ? (s.transposeB ? "TT" : "TN") : (s.transposeB ? "NT" : "NN"), static_cast<int>(s.m),
+                    static_cast<int>(s.n), static_cast<int>(s.k), s.what, ours, blas, ours / blas);
+      }
     }
-  }
   return 0;
 }

@@ -47,7 +47,8 @@ inline void writeArrays(const std::string& path, const Arrays& arrays) {
     out.write(name.data(), static_cast<std::streamsize>(name.size()));
     word(static_cast<std::uint32_t>(values.rows()));
     word(static_cast<std::uint32_t>(values.cols()));
-    out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(float)));
+    out.write(reinterpret_cast<const char*>(values.data()),
+              static_cast<std::streamsize>(values.size() * sizeof(float)));
   }
   if (!out) throw Error(path + ": cannot write");
 }

@@ -96,7 +96,8 @@ class BagConverterTest : public ::testing::Test {
     writeBag(file, [](rosbag::Bag& bag) {
       const double times[] = {1.00, 1.07, 1.18, 1.31};
       for (int i = 0; i < 4; ++i)
-        bag.write("/joint_states", at(times[i]), jointState(times[i], {"a", "b"}, {1.0 + i, 10.0 + i}, {0.5 * i, -1.0 * i}));
+        bag.write("/joint_states", at(times[i]),
+                  jointState(times[i], {"a", "b"}, {1.0 + i, 10.0 + i}, {0.5 * i, -1.0 * i}));
       for (int i = 0; i < 4; ++i) bag.write("/a/command", at(1.0 + 0.1 * i), float64(0.25 * (i + 1)));
       bag.write("/b/command", at(1.00), float64(-1.0));
       bag.write("/b/command", at(1.30), float64(-4.0));
@@ -200,9 +201,9 @@ TEST_F(BagConverterTest, EpisodeEndTopicSplitsAndMarksTerminals) {
     fell.data = true;
     bag.write("/episode_end", at(1.25), fell);
   });
-  const Transitions t = convert(std::string(kBaseConfig) +
-                                    "actions: {source: joint_state_effort}\nepisodes: {end_topic: /episode_end}\n",
-                                {file});
+  const Transitions t =
+      convert(std::string(kBaseConfig) + "actions: {source: joint_state_effort}\nepisodes: {end_topic: /episode_end}\n",
+              {file});
   // Samples 1.0 1.1 1.2 | 1.3 1.4 1.5 -> rows (0,1) (1,2) terminal, (3,4) (4,5) timeout.
   ASSERT_EQ(t.rows(), 4);
   const float first[] = {0, 1, 3, 4};
@@ -233,7 +234,7 @@ TEST_F(BagConverterTest, JointStateGapEndsTheEpisodeAndDropsTheSamplesInIt) {
   const float first[] = {1.0f, 1.1f, 1.2f, 2.0f, 2.1f};
   for (int r = 0; r < 5; ++r) EXPECT_FLOAT_EQ(t.observations(r, 0), first[r]);
   EXPECT_FLOAT_EQ(t.next_observations(2, 0), 1.2f);  // sample 1.3 holds 1.2
-  EXPECT_EQ(t.action_mask(2, 0), 1);                  // the command of 1.2, at sample 1.2
+  EXPECT_EQ(t.action_mask(2, 0), 1);                 // the command of 1.2, at sample 1.2
   EXPECT_EQ(t.timeouts.cast<int>(), (Eigen::Matrix<int, 5, 1>() << 0, 0, 1, 0, 1).finished());
   EXPECT_EQ(report.dropped_samples, 6);
 }
@@ -246,9 +247,8 @@ TEST_F(BagConverterTest, FixedLengthMarksEveryLengthThRowAsTimeout) {
       bag.write("/joint_states", at(t), jointState(t, {"b", "a"}, {0, double(i)}, {0, 0}, {1, 2}));
     }
   });
-  const Transitions t = convert(std::string(kBaseConfig) +
-                                    "actions: {source: joint_state_effort}\nepisodes: {length: 2}\n",
-                                {file});
+  const Transitions t =
+      convert(std::string(kBaseConfig) + "actions: {source: joint_state_effort}\nepisodes: {length: 2}\n", {file});
   ASSERT_EQ(t.rows(), 6);
   EXPECT_EQ(t.timeouts.cast<int>(), (Eigen::Matrix<int, 6, 1>() << 0, 1, 0, 1, 0, 1).finished());
   // joint order comes from the config, not from the message
@@ -363,9 +363,9 @@ TEST_F(BagConverterTest, RewardTopicIsSampledAtTheNextState) {
       bag.write("/reward", at(t), float64(i + 0.5));
     }
   });
-  const Transitions t = convert(std::string(kBaseConfig) +
-                                    "actions: {source: joint_state_effort}\nrewards: {source: topic, topic: /reward}\n",
-                                {file});
+  const Transitions t = convert(
+      std::string(kBaseConfig) + "actions: {source: joint_state_effort}\nrewards: {source: topic, topic: /reward}\n",
+      {file});
   ASSERT_EQ(t.rows(), 2);
   EXPECT_EQ(t.rewards[0], 1.5f);
   EXPECT_EQ(t.rewards[1], 2.5f);
@@ -391,8 +391,8 @@ TEST_F(BagConverterTest, StepOutcomesGiveRewardsAndEpisodeEndsAndOnlyWholeEpisod
     state(1.3), state(1.4), outcome(1.4, 3, false, false), state(1.5), outcome(1.5, 4, true, true);   // B: time limit
     state(1.6), state(1.7), outcome(1.7, 5, false, false), outcome(1.8, 6, false, false);             // C
     state(1.9), outcome(1.9, 7, false, false), state(2.0), outcome(2.0, 8, false, true);
-    state(2.1), state(2.2), state(2.3), outcome(2.3, 10, true, false);                                // D
-    state(2.4), state(2.5), outcome(2.5, 11, true, false);                                            // E
+    state(2.1), state(2.2), state(2.3), outcome(2.3, 10, true, false);  // D
+    state(2.4), state(2.5), outcome(2.5, 11, true, false);              // E
   });
   ConversionReport report;
   const Transitions t = convert(R"(
@@ -404,7 +404,8 @@ actions: {source: joint_state_effort, effort_scale: [2, -4]}
 rewards: {source: outcome}
 episodes: {outcome_topic: /outcome, whole_only: true, gap: 0.05}
 output: {metadata: {env: hopper}}
-)", {file}, &report);
+)",
+                                {file}, &report);
   // A (1.0 1.1 | 1.1 1.2 terminal), B (1.3 1.4 | 1.4 1.5 timeout: a fall on the last step is a timeout), E (2.4 2.5)
   ASSERT_EQ(t.rows(), 5);
   const float first[] = {1.0f, 1.1f, 1.3f, 1.4f, 2.4f};
@@ -433,7 +434,7 @@ TEST_F(BagConverterTest, MetadataKeyOfTheConvertersOwn) {
 }
 
 TEST_F(BagConverterTest, GymRewardFunctionMatchesHalfCheetahsFormula) {
-  const std::vector<std::string> joints = {"rootx", "rootz", "rooty", "bthigh", "bshin",
+  const std::vector<std::string> joints = {"rootx", "rootz",  "rooty", "bthigh", "bshin",
                                            "bfoot", "fthigh", "fshin", "ffoot"};
   const std::string file = path("cheetah.bag");
   const double x[] = {0.0, 0.3, 0.5};
@@ -466,7 +467,9 @@ rewards: {source: function, function: halfcheetah}
 
 // ---- bad input ----
 
-TEST_F(BagConverterTest, MissingBag) { expectFailure(kBaseConfig, {path("absent.bag")}, "absent.bag: no such bag file"); }
+TEST_F(BagConverterTest, MissingBag) {
+  expectFailure(kBaseConfig, {path("absent.bag")}, "absent.bag: no such bag file");
+}
 
 TEST_F(BagConverterTest, UnindexedBagAsksForReindex) {
   const std::string file = irregularBag("unindexed.bag");

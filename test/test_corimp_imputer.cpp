@@ -33,8 +33,10 @@ Dataset correlatedActions(Eigen::Index rows, std::uint64_t seed) {
     data.truth.row(i) << a0, a1, 0.9f * std::sin(2.5f * a0) * std::cos(1.5f * a1) + noise(rng),
         std::tanh(2.0f * a0 * a1) + noise(rng);
     const float u = draw(rng);
-    if (u < 0.5f) data.mask.row(i).tail(2).setZero();
-    else if (u < 0.6f) data.mask(i, 3) = 0;
+    if (u < 0.5f)
+      data.mask.row(i).tail(2).setZero();
+    else if (u < 0.6f)
+      data.mask(i, 3) = 0;
   }
   data.actions = (data.mask.array() != 0).select(data.truth, 0.0f);
   return data;
@@ -164,8 +166,7 @@ TEST_F(CorimpFitted, RejectsDataTheModelCannotServe) {
 
 TEST(Corimp, RejectsUnusableFitData) {
   CorimpImputer imputer(corimpConfig(smallOptions()));
-  expectErrorMentioning([&] { imputer.impute(MatrixF::Zero(1, 2), ActionMask::Ones(1, 2), MatrixF()); },
-                        "not fitted");
+  expectErrorMentioning([&] { imputer.impute(MatrixF::Zero(1, 2), ActionMask::Ones(1, 2), MatrixF()); }, "not fitted");
   // dim 0 always observed, every row misses dim 1 or dim 2: no complete row
   ActionMask noComplete = ActionMask::Ones(20, 3);
   for (Eigen::Index i = 0; i < 20; ++i) noComplete(i, 1 + i % 2) = 0;

@@ -110,7 +110,10 @@ struct PerfectNode {
         out.effort.push_back(observed ? withStepTag(t, s) : t);
       }
       record.outputs.push_back(out);
-      if (!dead) record.sent.push_back({s, sentNs, static_cast<std::uint32_t>(6 - (e ? std::count(e->channels.begin(), e->channels.end(), 1) : 0))});
+      if (!dead)
+        record.sent.push_back(
+            {s, sentNs,
+             static_cast<std::uint32_t>(6 - (e ? std::count(e->channels.begin(), e->channels.end(), 1) : 0))});
       if (s % 10 == 5) {
         const std::string word = e ? diagnosticsWord(e) : "";
         record.statuses.push_back({out.receivedNs, e ? 1 : 0, e ? "something " + word : "all channels observed"});

@@ -110,17 +110,21 @@ std::string writeBareFile(const std::string& path, const MatrixF& observations, 
   H5::H5File file(path, H5F_ACC_TRUNC);
   const auto put = [&](const std::string& key, const MatrixF& m) {
     const hsize_t dims[2] = {hsize_t(m.rows()), hsize_t(m.cols())};
-    file.createDataSet(key, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims)).write(m.data(), H5::PredType::NATIVE_FLOAT);
+    file.createDataSet(key, H5::PredType::IEEE_F32LE, H5::DataSpace(2, dims))
+        .write(m.data(), H5::PredType::NATIVE_FLOAT);
   };
   put("observations", observations);
   put("actions", actions);
   const hsize_t n[1] = {hsize_t(observations.rows())};
   const std::vector<float> rewards(observations.rows(), 1.0f);
-  file.createDataSet("rewards", H5::PredType::IEEE_F32LE, H5::DataSpace(1, n)).write(rewards.data(), H5::PredType::NATIVE_FLOAT);
+  file.createDataSet("rewards", H5::PredType::IEEE_F32LE, H5::DataSpace(1, n))
+      .write(rewards.data(), H5::PredType::NATIVE_FLOAT);
   const std::vector<std::uint8_t> terminals(observations.rows(), 0);
-  file.createDataSet("terminals", H5::PredType::STD_U8LE, H5::DataSpace(1, n)).write(terminals.data(), H5::PredType::NATIVE_UINT8);
+  file.createDataSet("terminals", H5::PredType::STD_U8LE, H5::DataSpace(1, n))
+      .write(terminals.data(), H5::PredType::NATIVE_UINT8);
   if (!timeouts.empty())
-    file.createDataSet("timeouts", H5::PredType::STD_U8LE, H5::DataSpace(1, n)).write(timeouts.data(), H5::PredType::NATIVE_UINT8);
+    file.createDataSet("timeouts", H5::PredType::STD_U8LE, H5::DataSpace(1, n))
+        .write(timeouts.data(), H5::PredType::NATIVE_UINT8);
   return path;
 }
 
@@ -182,9 +186,7 @@ TEST(Hdf5Dataset, BadFilesGiveOneLineErrorsNamingTheProblem) {
     text << "not hdf5";
   }
   expectError(dir + "/text.hdf5", "not an HDF5 file");
-  {
-    H5::H5File file(dir + "/nokey.hdf5", H5F_ACC_TRUNC);
-  }
+  { H5::H5File file(dir + "/nokey.hdf5", H5F_ACC_TRUNC); }
   expectError(dir + "/nokey.hdf5", "missing key 'observations'");
   writeBareFile(dir + "/short.hdf5", MatrixF::Zero(4, 2), MatrixF::Zero(3, 2), {});
   expectError(dir + "/short.hdf5", "'actions' has 3 rows");
@@ -199,7 +201,8 @@ TEST(Hdf5Dataset, BadFilesGiveOneLineErrorsNamingTheProblem) {
     file.unlink("action_mask");
     const hsize_t dims[2] = {6, 3};
     const std::vector<std::uint8_t> ones(18, 1);
-    file.createDataSet("action_mask", H5::PredType::STD_U8LE, H5::DataSpace(2, dims)).write(ones.data(), H5::PredType::NATIVE_UINT8);
+    file.createDataSet("action_mask", H5::PredType::STD_U8LE, H5::DataSpace(2, dims))
+        .write(ones.data(), H5::PredType::NATIVE_UINT8);
   }
   expectError(dir + "/mask.hdf5", "'action_mask' has shape (6, 3), expected (6, 2)");
 }

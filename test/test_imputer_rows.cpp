@@ -34,11 +34,20 @@ Rows fitRows(Eigen::Index rows, Eigen::Index p, unsigned seed) {
     for (Eigen::Index j = 0; j < p; ++j)
       r.actions(i, j) = std::tanh(0.6f * r.context(i, j % 3) - 0.3f * r.context(i, (j + 1) % 3) + 0.2f * normal(rng));
     switch (missingSet(rng)) {
-      case 0: r.mask(i, 2) = 0; break;
-      case 1: r.mask.row(i).tail(p - 3).setZero(); break;
-      case 2: r.mask.row(i).tail(p - 2).setZero(); break;
-      case 3: r.mask(i, p - 1) = 0; break;
-      default: break;
+      case 0:
+        r.mask(i, 2) = 0;
+        break;
+      case 1:
+        r.mask.row(i).tail(p - 3).setZero();
+        break;
+      case 2:
+        r.mask.row(i).tail(p - 2).setZero();
+        break;
+      case 3:
+        r.mask(i, p - 1) = 0;
+        break;
+      default:
+        break;
     }
   }
   r.actions = (r.mask.array() != 0).select(r.actions, 0.0f);  // the project's convention for missing

@@ -98,8 +98,8 @@ TEST(ImputerUncertainty, SigmaGrowsWithTheMissingDimsAndIsCalibrated) {
   EXPECT_GT(sigma[4] / count[4], 2.0 * sigma[1] / count[1]);
 
   const CalibrationReport c = missingCalibration(filled, q.truth, queryMask, std);
-  std::printf("within 1 sigma %.3f, 2 sigma %.3f; rmse most certain %.4f, least %.4f\n", c.within_1std,
-              c.within_2std, c.rmse_most_certain, c.rmse_least_certain);
+  std::printf("within 1 sigma %.3f, 2 sigma %.3f; rmse most certain %.4f, least %.4f\n", c.within_1std, c.within_2std,
+              c.rmse_most_certain, c.rmse_least_certain);
   EXPECT_NEAR(c.within_1std, 0.683, 0.08);
   EXPECT_NEAR(c.within_2std, 0.954, 0.04);
   EXPECT_LT(c.rmse_most_certain, 0.5 * c.rmse_least_certain);

@@ -258,16 +258,15 @@ TEST(RepairEvents, ThePeriodInOneLineAllocationFree) {
   EXPECT_EQ(allocations, 0);
   const std::string line = events.describe(joints, "joint_states", nanoseconds(0.003), warn);
   EXPECT_TRUE(warn);
-  for (const char* part : {"clock jumped back 4 s", "stale: a (10 of 11 ticks)", "NaN/inf: b (10 of 11 ticks)",
-                           "2 of 11 ticks without input", "storm: c 9.1 msgs/tick", "context stale 0.01 s",
-                           "context out of order: 10 ignored",
-                           "fallback: standard deviation above max_std (1 of 11 ticks)"})
+  for (const char* part :
+       {"clock jumped back 4 s", "stale: a (10 of 11 ticks)", "NaN/inf: b (10 of 11 ticks)",
+        "2 of 11 ticks without input", "storm: c 9.1 msgs/tick", "context stale 0.01 s",
+        "context out of order: 10 ignored", "fallback: standard deviation above max_std (1 of 11 ticks)"})
     EXPECT_NE(line.find(part), std::string::npos) << part << " not in: " << line;
   EXPECT_NEAR(events.messagesPerTick(2), 100.0 / 11.0, 1e-12);
   events.reset();
   events.tick(fresh, false, -1);
-  EXPECT_EQ(events.describe(joints, "joint_states", nanoseconds(0.003), warn),
-            "context never received (1 of 1 ticks)");
+  EXPECT_EQ(events.describe(joints, "joint_states", nanoseconds(0.003), warn), "context never received (1 of 1 ticks)");
   EXPECT_EQ(events.describe(joints, "", nanoseconds(0.003), warn), "all channels observed") << "no context topic";
 }
 

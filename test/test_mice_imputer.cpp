@@ -22,7 +22,7 @@ TEST(MiceImputer, MatchesScikitLearnDocstringExample) {
   docstringFitData(fit_actions, fit_mask);
   MiceImputer mice;
   mice.fit(fit_actions, fit_mask, MatrixF());
-  EXPECT_EQ(mice.rounds(), 2);  // sklearn's n_iter_: the tolerance is reached in round 2
+  EXPECT_EQ(mice.rounds(), 2);  // sklearn's nIter_: the tolerance is reached in round 2
 
   MatrixF actions(3, 3);
   actions << 0, 2, 3, 4, 0, 6, 10, 0, 9;

@@ -171,8 +171,8 @@ TEST(MujocoEnv, RewardTermsRecomputedFromState) {
       const double x_after = env->qpos()[0];
       EXPECT_EQ(env->rootX(), x_after);
       const double action_sq = action.cast<double>().squaredNorm();
-      const double expected = (x_after - x_before) / env->dt() + task.healthy_reward -
-                              task.ctrl_cost_weight * action_sq;
+      const double expected =
+          (x_after - x_before) / env->dt() + task.healthy_reward - task.ctrl_cost_weight * action_sq;
       EXPECT_NEAR(result.reward, expected, 1e-9) << "step " << t;
       if (result.terminated) break;
     }
@@ -417,8 +417,8 @@ TEST(MujocoEnv, RandomPolicyReturnIsWhatTheEnvsProduce) {
   const double walker_return = randomPolicyReturn(*walker, 20, 100);
   EXPECT_GT(walker_return, -3.2);
   EXPECT_LT(walker_return, 7.0);
-  std::printf("random-policy return: halfcheetah %.1f, hopper %.1f, walker2d %.1f\n", cheetah_return,
-              hopper_return, walker_return);
+  std::printf("random-policy return: halfcheetah %.1f, hopper %.1f, walker2d %.1f\n", cheetah_return, hopper_return,
+              walker_return);
 }
 
 }  // namespace

@@ -266,8 +266,8 @@ TEST(NnLosses, HuberAndMseGradients) {
   MatrixF gradient(7, 3);
 
   huberLoss(prediction, target, delta, gradient);
-  expectGradientMatches(gradient, numericGradient(prediction, [&] { return double(huberLoss(prediction, target, delta)); }),
-                        "Huber");
+  expectGradientMatches(
+      gradient, numericGradient(prediction, [&] { return double(huberLoss(prediction, target, delta)); }), "Huber");
   mseLoss(prediction, target, gradient);
   expectGradientMatches(gradient, numericGradient(prediction, [&] { return double(mseLoss(prediction, target)); }),
                         "MSE");
@@ -288,7 +288,8 @@ Mlp smoothNetwork(std::uint64_t seed) {
 
 TEST(NnMlp, WholeNetworkParameterAndInputGradients) {
   Mlp net = smoothNetwork(9);
-  EXPECT_EQ(net.describe(), "Linear(4, 8)+Tanh -> Dropout(0.3) -> Linear(8, 6)+Tanh -> Linear(6, 3)+Tanh -> Linear(3, 2)");
+  EXPECT_EQ(net.describe(),
+            "Linear(4, 8)+Tanh -> Dropout(0.3) -> Linear(8, 6)+Tanh -> Linear(6, 3)+Tanh -> Linear(3, 2)");
   std::mt19937_64 rng(10);
   MatrixF input = uniformMatrix(5, 4, rng);
   const MatrixF projection = uniformMatrix(5, 2, rng);

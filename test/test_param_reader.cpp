@@ -13,8 +13,8 @@
 namespace corimp {
 namespace {
 
-using XmlRpc::XmlRpcValue;
 using test::errorOf;
+using XmlRpc::XmlRpcValue;
 
 XmlRpcValue list(const std::vector<XmlRpcValue>& items) {
   XmlRpcValue array;
@@ -82,7 +82,9 @@ TEST(ParamReader, NamesTheParamOfTheWrongTypeOrBeyondAnInt) {
   EXPECT_EQ(errorOf([&] { params.read("seed", seed); }), "param 'seed' is 1e+308, beyond the range of an integer");
   EXPECT_EQ(errorOf([&] { params.read("dims", dims); }), "param 'dims' is not a list of integers");
   EXPECT_EQ(errorOf([&] { params.read("steps", steps); }), "param 'steps' must not be negative, got -4");
-  EXPECT_EQ(errorOf([&] { params.choice<int>("mode", "slow", {{"slow", 0}, {"safe", 1}}); }),
+  EXPECT_EQ(errorOf([&] {
+              params.choice<int>("mode", "slow", {{"slow", 0}, {"safe", 1}});
+            }),
             "param 'mode' is 'fast', expected one of slow, safe");
 }
 

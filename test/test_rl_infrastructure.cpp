@@ -72,8 +72,8 @@ TEST(ReplayBuffer, FromDatasetDropsTimeLimitCutsLikeQlearningDataset) {
   data.next_observations = MatrixF::Random(5, 2);
   data.terminals = FlagVector::Zero(5);
   data.timeouts = FlagVector::Zero(5);
-  data.timeouts(1) = 1;                     // a time-limit cut: dropped
-  data.terminals(3) = data.timeouts(3) = 1; // a termination on the last step: kept, done
+  data.timeouts(1) = 1;                      // a time-limit cut: dropped
+  data.terminals(3) = data.timeouts(3) = 1;  // a termination on the last step: kept, done
   ReplayBuffer buffer(data, 1);
   EXPECT_EQ(buffer.size(), 4);
   TransitionBatch batch;
@@ -140,7 +140,8 @@ TEST(PolicyFile, RoundTripGivesTheSameActions) {
   EXPECT_EQ(loaded.info.hidden_sizes, "16,16");
   EXPECT_EQ(loaded.info.notes.at("eval_return_mean"), "10.5");
   const VectorF observation = VectorF::Random(5);
-  EXPECT_EQ(loaded.policy->act(observation, ActionMode::Deterministic), actor.act(observation, ActionMode::Deterministic));
+  EXPECT_EQ(loaded.policy->act(observation, ActionMode::Deterministic),
+            actor.act(observation, ActionMode::Deterministic));
   loaded.policy->seedNoise(3);
   actor.seedNoise(3);
   EXPECT_EQ(loaded.policy->act(observation, ActionMode::Stochastic), actor.act(observation, ActionMode::Stochastic));

@@ -91,8 +91,8 @@ TEST(Sac, LearnsPointMassFarBetterThanRandom) {
   EXPECT_EQ(sac.updates(), 4000 - 500 + 1);
 
   // The run left what later tools need: the curve, snapshots, the final actor and a checkpoint.
-  for (const char* file : {"curve.csv", "curve.json", "actor_final.h5", "actor_best.h5", "checkpoint.h5",
-                           "replay.h5", "snapshots/actor_000004000.h5"}) {
+  for (const char* file : {"curve.csv", "curve.json", "actor_final.h5", "actor_best.h5", "checkpoint.h5", "replay.h5",
+                           "snapshots/actor_000004000.h5"}) {
     EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(loop.out_dir) / file)) << file;
   }
   LoadedPolicy final = loadPolicyFile(loop.out_dir + "/actor_final.h5");

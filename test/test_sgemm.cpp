@@ -146,13 +146,11 @@ TEST_P(SgemmKernel, AgreesWithBlas) {
   Operands o = makeOperands(t, rng);
   std::vector<float> ours(o.c.size()), blas(o.c.size());
   sgemm(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, 0.0f, ours.data(), o.ldc);
-  sgemmBlas(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, 0.0f, blas.data(),
-            o.ldc);
+  sgemmBlas(t.transposeA, t.transposeB, t.m, t.n, t.k, o.a.data(), o.lda, o.b.data(), o.ldb, 0.0f, blas.data(), o.ldc);
   for (std::ptrdiff_t i = 0; i < t.m; ++i)
     for (std::ptrdiff_t j = 0; j < t.n; ++j)
       ASSERT_NEAR(ours[static_cast<std::size_t>(i * o.ldc + j)], blas[static_cast<std::size_t>(i * o.ldc + j)], 1e-4);
 }
-
 
 // c by `kernel` for the case, with fresh operands from `seed`.
 std::vector<float> productBy(KernelKind kernel, const Case& t, const Operands& o) {
@@ -168,12 +166,12 @@ std::vector<float> productBy(KernelKind kernel, const Case& t, const Operands& o
 // the RL critics (batch 256: 23 -> 256 -> 256 -> 1): forward x W^T, input gradient g W, weight
 // gradient g^T x, and the live repair's single row.
 const Case kNetworkShapes[] = {
-    {false, true, 1024, 1024, 4, 0.0f},    {false, true, 1024, 1024, 1024, 0.0f}, {false, true, 1024, 2, 1024, 0.0f},
-    {false, false, 1024, 1024, 2, 0.0f},   {false, false, 1024, 1024, 1024, 0.0f}, {true, false, 1024, 1024, 1024, 0.0f},
-    {true, false, 2, 1024, 1024, 0.0f},    {true, false, 1024, 4, 1024, 0.0f},    {false, true, 1, 1024, 1024, 0.0f},
-    {false, true, 256, 256, 23, 0.0f},     {false, true, 256, 256, 256, 0.0f},    {false, true, 256, 1, 256, 0.0f},
-    {false, false, 256, 256, 256, 0.0f},   {true, false, 256, 256, 256, 0.0f},    {true, false, 256, 23, 256, 0.0f},
-    {false, true, 256, 256, 256, 0.5f},    {false, false, 250, 100, 300, -2.0f},  // beta, and a partial last block
+    {false, true, 1024, 1024, 4, 0.0f},  {false, true, 1024, 1024, 1024, 0.0f},  {false, true, 1024, 2, 1024, 0.0f},
+    {false, false, 1024, 1024, 2, 0.0f}, {false, false, 1024, 1024, 1024, 0.0f}, {true, false, 1024, 1024, 1024, 0.0f},
+    {true, false, 2, 1024, 1024, 0.0f},  {true, false, 1024, 4, 1024, 0.0f},     {false, true, 1, 1024, 1024, 0.0f},
+    {false, true, 256, 256, 23, 0.0f},   {false, true, 256, 256, 256, 0.0f},     {false, true, 256, 1, 256, 0.0f},
+    {false, false, 256, 256, 256, 0.0f}, {true, false, 256, 256, 256, 0.0f},     {true, false, 256, 23, 256, 0.0f},
+    {false, true, 256, 256, 256, 0.5f},  {false, false, 250, 100, 300, -2.0f},  // beta, and a partial last block
 };
 
 TEST_P(SgemmKernel, AgreesWithThePlainKernelAndBlasOnTheNetworksShapes) {

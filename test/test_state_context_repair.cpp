@@ -64,11 +64,11 @@ TEST(StateContextRepair, CausalRepairsAtTheTickWithTheLatestState) {
 
 TEST(StateContextRepair, DelayedPairsTheRowWithTheNextStateAndKeepsItsTickTime) {
   Recorder r(ContextMode::Delayed);
-  r.state(0.3f, -0.4f, 10 * kMs);                                       // s_t
-  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs);   // a_t, channels 2, 3 dropped
+  r.state(0.3f, -0.4f, 10 * kMs);                                     // s_t
+  r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs);  // a_t, channels 2, 3 dropped
   EXPECT_TRUE(r.outputs.empty()) << "published before s_{t+1}";
   EXPECT_EQ(r.repair->waiting(), 1u);
-  r.state(0.6f, 0.8f, 60 * kMs);                                        // s_{t+1}
+  r.state(0.6f, 0.8f, 60 * kMs);  // s_{t+1}
   ASSERT_EQ(r.outputs.size(), 1u);
   EXPECT_EQ(r.outputs[0].tick, 12 * kMs);
   // context (s_t, s_{t+1}) = (0.3, -0.4, 0.6, 0.8): channels 2, 3 echo s_{t+1}
@@ -97,14 +97,14 @@ TEST(StateContextRepair, DelayedLateTicksOfOneStepWaitTogether) {
 TEST(StateContextRepair, DelayedStateJustBehindItsEffortsIsStillTheirs) {
   Recorder r(ContextMode::Delayed);
   r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs);  // no state yet
-  r.state(0.3f, -0.4f, 15 * kMs);                                      // 3 ms later: s_t
+  r.state(0.3f, -0.4f, 15 * kMs);                                     // 3 ms later: s_t
   EXPECT_TRUE(r.outputs.empty());
-  r.state(0.6f, 0.8f, 62 * kMs);                                       // s_{t+1}
+  r.state(0.6f, 0.8f, 62 * kMs);  // s_{t+1}
   ASSERT_EQ(r.outputs.size(), 1u);
   EXPECT_EQ(r.outputs[0].effort, (std::vector<double>{0.1, 0.2, 0.6f, 0.8f}));
   EXPECT_EQ(r.outputs[0].causes, 0);
   // The next step's state is late again; the row before it would still take it as s_{t+1}.
-  r.repair->onTick({0.0, 0.0, 0.0, 0.0}, {0, 0, 1, 1}, 112 * kMs);    // 62's state is 50 ms old: not fresh
+  r.repair->onTick({0.0, 0.0, 0.0, 0.0}, {0, 0, 1, 1}, 112 * kMs);  // 62's state is 50 ms old: not fresh
   r.state(0.9f, 1.0f, 114 * kMs);
   r.state(1.1f, 1.2f, 164 * kMs);
   ASSERT_EQ(r.outputs.size(), 2u);
@@ -185,8 +185,8 @@ TEST(StateContextRepair, TicksAllocateNothing) {
   for (const ContextMode mode : {ContextMode::Causal, ContextMode::Delayed}) {
     StateContextRepair::Timing timing{20 * kMs, 5 * kMs, 75 * kMs};
     std::size_t repaired = 0;
-    StateContextRepair repair(std::make_unique<test::ContextEchoImputer>(std::vector<float>{0.1f, 0.2f, 0.3f, 0.4f}),
-                              4, 2, mode, StdGate{0.25, HighStdFallback::Zero}, timing,
+    StateContextRepair repair(std::make_unique<test::ContextEchoImputer>(std::vector<float>{0.1f, 0.2f, 0.3f, 0.4f}), 4,
+                              2, mode, StdGate{0.25, HighStdFallback::Zero}, timing,
                               [&repaired](TimeNs) { ++repaired; });
     const std::vector<double> values = {0.1, 0.2, 0.3, 0.4};
     const std::vector<std::uint8_t> lateMask = {1, 1, 1, 0};

@@ -36,7 +36,7 @@ TEST(Resampler, HoldsTheLastValueAndMasksAStaleOptionalChannel) {
   Resampler resampler(tenMsGrid(), {ChannelRole::Required, ChannelRole::Optional});
   RecordingSink sink;
   for (int k = 0; k <= 5; ++k) resampler.push(0, k * 10 * kMs, k);  // observation every 10 ms from t = 0
-  resampler.push(1, 2 * kMs, 7.0);                                   // one action, then silence
+  resampler.push(1, 2 * kMs, 7.0);                                  // one action, then silence
   resampler.finish(sink);
   ASSERT_EQ(sink.samples.size(), 6u);
   for (int k = 0; k <= 5; ++k) {
@@ -113,12 +113,11 @@ TEST(TransitionAssembler, RowsPairConsecutiveSamplesAndTheSegmentEndMarksTheLast
   {
     DatasetWriter writer(path, 3, 2, {}, 2, 2);
     // the reward hook sees the row's samples and its masked actions
-    TransitionAssembler assembler(config, layout, writer,
-                                  [&](const GridSample& before, const GridSample& after, const float* actions,
-                                      const std::uint8_t* mask) {
-                                    return after.values[layout.position[0]] - before.values[layout.position[0]] +
-                                           (mask[1] ? 100.0 : actions[0]);
-                                  });
+    TransitionAssembler assembler(
+        config, layout, writer,
+        [&](const GridSample& before, const GridSample& after, const float* actions, const std::uint8_t* mask) {
+          return after.values[layout.position[0]] - before.values[layout.position[0]] + (mask[1] ? 100.0 : actions[0]);
+        });
     for (int k = 0; k < 3; ++k) assembler.sample(sampleAt(layout, k * 10 * kMs, k, 0.5 * k, 0.1 * k));
     assembler.endSegment(/*terminal=*/true, /*episode_end=*/true);
     assembler.flush();

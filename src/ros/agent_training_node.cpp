@@ -9,17 +9,15 @@
 
 namespace corimp {
 
-AgentTrainingNode::AgentTrainingNode(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), job_(nh, "agent") {}
+AgentTrainingNode::AgentTrainingNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh), job_(nh, "agent") {}
 
 // Every setting of forEachAgentTrainingOption under its param name; defaults are the settings
 // structs' own, so they are train_agent's too.
 bool AgentTrainingNode::loadParams(ParamReader& params) {
   AgentTrainingSettings& s = settings_;
   TrainingLoopConfig& loop = s.loop;
-  forEachAgentTrainingOption(s, [&params](const AgentTrainingOption& option, auto& field) {
-    params.read(option.param, field);
-  });
+  forEachAgentTrainingOption(
+      s, [&params](const AgentTrainingOption& option, auto& field) { params.read(option.param, field); });
   job_.start(params);
   params.rejectUnknown();
   loop.command = "train_agent_node " + params.summary();
@@ -105,13 +103,17 @@ bool AgentTrainingNode::run() {
       return true;
     }
     if (result.summary_json.is_object()) {
-      std::snprintf(text, sizeof text, "%ld steps, final score %.1f (mean of the last %zu evaluations), best %.1f at "
-                    "step %ld; %s/actor_final.h5 and summary.json written", long(summary.steps),
-                    result.summary_json["final_score"].get<double>(), result.summary_json["last_scores"].size(),
-                    summary.best_score, long(summary.best_step), dir.c_str());
+      std::snprintf(text, sizeof text,
+                    "%ld steps, final score %.1f (mean of the last %zu evaluations), best %.1f at "
+                    "step %ld; %s/actor_final.h5 and summary.json written",
+                    long(summary.steps), result.summary_json["final_score"].get<double>(),
+                    result.summary_json["last_scores"].size(), summary.best_score, long(summary.best_step),
+                    dir.c_str());
     } else {
-      std::snprintf(text, sizeof text, "%ld steps, last eval return %.1f, best %.1f at step %ld; %s/actor_final.h5 "
-                    "written", long(summary.steps), summary.last_evaluation.mean_return, summary.best_score,
+      std::snprintf(text, sizeof text,
+                    "%ld steps, last eval return %.1f, best %.1f at step %ld; %s/actor_final.h5 "
+                    "written",
+                    long(summary.steps), summary.last_evaluation.mean_return, summary.best_score,
                     long(summary.best_step), dir.c_str());
     }
     ROS_INFO("%s: %s", ns.c_str(), text);

@@ -44,12 +44,13 @@ StepReward gymReward(const ConverterConfig& config, const ChannelLayout& layout,
                 " actions, actions.joints lists " + std::to_string(config.action_joints.size()));
   // Gym v3 pays the alive bonus on every step of tasks that end on falling; none of ours pays it otherwise.
   if (task.healthy_reward != 0.0 && !task.terminate_when_unhealthy)
-    throw Error("rewards.function '" + config.reward_function + "': an alive bonus without termination needs "
+    throw Error("rewards.function '" + config.reward_function +
+                "': an alive bonus without termination needs "
                 "the task's health rule, which the converter does not evaluate");
   const auto root = std::find(config.joints.begin(), config.joints.end(), config.root_x_joint);
   const int root_channel = layout.position[root - config.joints.begin()];
-  return [task, root_channel, period_seconds](const GridSample& before, const GridSample& after,
-                                              const float* actions, const std::uint8_t* mask) {
+  return [task, root_channel, period_seconds](const GridSample& before, const GridSample& after, const float* actions,
+                                              const std::uint8_t* mask) {
     const double x_velocity = (after.values[root_channel] - before.values[root_channel]) / period_seconds;
     // healthy: the check above leaves only tasks whose bonus does not depend on it
     return stepReward(task, x_velocity, /*healthy=*/true, actions, mask);
@@ -114,12 +115,12 @@ struct TopicHandler {
   enum class Kind { JointStates, Float64, Bool, StepOutcome };
   Kind kind = Kind::Float64;
   std::string topic;
-  std::vector<int> float_channels;           ///< Float64, StepOutcome (its reward): every channel the value goes to
-  std::vector<int> position_channels;        ///< JointStates: per joint (empty: positions not read)
-  std::vector<int> velocity_channels;        ///< JointStates: per joint (empty: velocities not read)
-  std::vector<int> effort_channels;          ///< JointStates: per action joint (empty: efforts not read)
-  JointIndex position_index;                 ///< JointStates: the joints of position/velocity channels
-  JointIndex effort_index;                   ///< JointStates: the joints of effort channels
+  std::vector<int> float_channels;     ///< Float64, StepOutcome (its reward): every channel the value goes to
+  std::vector<int> position_channels;  ///< JointStates: per joint (empty: positions not read)
+  std::vector<int> velocity_channels;  ///< JointStates: per joint (empty: velocities not read)
+  std::vector<int> effort_channels;    ///< JointStates: per action joint (empty: efforts not read)
+  JointIndex position_index;           ///< JointStates: the joints of position/velocity channels
+  JointIndex effort_index;             ///< JointStates: the joints of effort channels
   TimeNs last_time = std::numeric_limits<TimeNs>::min();
   std::int64_t messages = 0;
 
@@ -127,10 +128,14 @@ struct TopicHandler {
   template <template <class> class Trait>
   static const char* messageTrait(Kind kind) {
     switch (kind) {
-      case Kind::JointStates: return Trait<sensor_msgs::JointState>::value();
-      case Kind::Bool: return Trait<std_msgs::Bool>::value();
-      case Kind::StepOutcome: return Trait<corimp::StepOutcome>::value();
-      default: return Trait<std_msgs::Float64>::value();
+      case Kind::JointStates:
+        return Trait<sensor_msgs::JointState>::value();
+      case Kind::Bool:
+        return Trait<std_msgs::Bool>::value();
+      case Kind::StepOutcome:
+        return Trait<corimp::StepOutcome>::value();
+      default:
+        return Trait<std_msgs::Float64>::value();
     }
   }
   static const char* typeName(Kind kind) { return messageTrait<ros::message_traits::DataType>(kind); }
@@ -142,7 +147,9 @@ struct TopicHandler {
 class BagConverter::Impl {
  public:
   Impl(ConverterConfig config, std::vector<std::string> bag_paths)
-      : config_(std::move(config)), paths_(std::move(bag_paths)), layout_(converterLayout(config_)),
+      : config_(std::move(config)),
+        paths_(std::move(bag_paths)),
+        layout_(converterLayout(config_)),
         reward_(config_.reward_source == RewardSource::Function
                     ? gymReward(config_, layout_, static_cast<double>(resamplerSettings(config_).period) * 1e-9)
                     : StepReward()) {
@@ -195,7 +202,8 @@ class BagConverter::Impl {
       has_head[earliest] = readers_[earliest]->next(heads[earliest]);
       if ((++status.messages & 4095) != 0) continue;
       if (progress.stopRequested())
-        throw Error(output_path + ": interrupted after " + std::to_string(status.messages) + " messages; nothing written");
+        throw Error(output_path + ": interrupted after " + std::to_string(status.messages) +
+                    " messages; nothing written");
       const auto now = std::chrono::steady_clock::now();
       if (now - last_report >= std::chrono::seconds(1)) {
         last_report = now;
@@ -304,22 +312,22 @@ class BagConverter::Impl {
   }
 
   void handle(const BagMessage& message, Resampler& resampler) {
-    TopicHandler*& cached = handler_of_connection_[message.connection];
+    TopicHandler*& cached = handlerOfConnection_[message.connection];
     if (cached == nullptr) cached = &handlers_.at(message.connection->topic);
     TopicHandler& handler = *cached;
     ++handler.messages;
     try {
       switch (handler.kind) {
         case TopicHandler::Kind::Float64:
-          deserialize(message, float_message_);
-          for (int channel : handler.float_channels) push(resampler, channel, message.time, float_message_.data);
+          deserialize(message, floatMessage_);
+          for (int channel : handler.float_channels) push(resampler, channel, message.time, floatMessage_.data);
           break;
         case TopicHandler::Kind::Bool:
-          deserialize(message, bool_message_);
-          resampler.endEpisode(message.time, bool_message_.data);
+          deserialize(message, boolMessage_);
+          resampler.endEpisode(message.time, boolMessage_.data);
           break;
         case TopicHandler::Kind::JointStates:
-          deserialize(message, joint_state_);
+          deserialize(message, jointState_);
           handleJointState(handler, message.time, resampler);
           break;
         case TopicHandler::Kind::StepOutcome:
@@ -343,9 +351,10 @@ class BagConverter::Impl {
       time = static_cast<TimeNs>(stamp.toNSec());
     }
     if (time < handler.last_time)
-      throw Error("topic '" + handler.topic + "': " + (config_.time_source == TimeSource::Header ? "header" : "record") +
-                  " stamps out of order (" + secondsText(time) + " s after " + secondsText(handler.last_time) +
-                  " s, record time " + secondsText(record_time) + " s); resampling needs each topic in time order" +
+      throw Error("topic '" + handler.topic +
+                  "': " + (config_.time_source == TimeSource::Header ? "header" : "record") + " stamps out of order (" +
+                  secondsText(time) + " s after " + secondsText(handler.last_time) + " s, record time " +
+                  secondsText(record_time) + " s); resampling needs each topic in time order" +
                   (config_.time_source == TimeSource::Header ? ", or convert with time_source: record" : ""));
     handler.last_time = time;
     return time;
@@ -355,18 +364,20 @@ class BagConverter::Impl {
     const TimeNs time = stampedTime(handler, outcome_.header.stamp, record_time);
     for (int channel : handler.float_channels) push(resampler, channel, time, outcome_.reward);
     // D4RL's rule: a step that reaches the time limit is a timeout, even if the robot also fell on it.
-    if (outcome_.terminated || outcome_.truncated) resampler.endEpisode(time, outcome_.terminated && !outcome_.truncated);
+    if (outcome_.terminated || outcome_.truncated)
+      resampler.endEpisode(time, outcome_.terminated && !outcome_.truncated);
   }
 
   void handleJointState(TopicHandler& handler, TimeNs record_time, Resampler& resampler) {
-    const sensor_msgs::JointState& state = joint_state_;
+    const sensor_msgs::JointState& state = jointState_;
     const TimeNs time = stampedTime(handler, state.header.stamp, record_time);
     const std::vector<int>& position_index = handler.position_index.of(state.name);
     const std::vector<int>& effort_index = handler.effort_index.of(state.name);
     const auto check_length = [&](const std::vector<double>& field, const char* field_name) {
       if (!field.empty() && field.size() != state.name.size())
-        throw Error("topic '" + handler.topic + "' at " + secondsText(time) + " s: " + std::to_string(state.name.size()) +
-                    " names but " + std::to_string(field.size()) + " " + field_name + " values");
+        throw Error("topic '" + handler.topic + "' at " + secondsText(time) +
+                    " s: " + std::to_string(state.name.size()) + " names but " + std::to_string(field.size()) + " " +
+                    field_name + " values");
     };
     check_length(state.position, "position");
     check_length(state.velocity, "velocity");
@@ -472,12 +483,12 @@ class BagConverter::Impl {
   StepReward reward_;  ///< rewards.source function; empty otherwise
   std::vector<std::unique_ptr<BagReader>> readers_;
   std::map<std::string, TopicHandler> handlers_;
-  std::unordered_map<const BagConnection*, TopicHandler*> handler_of_connection_;
+  std::unordered_map<const BagConnection*, TopicHandler*> handlerOfConnection_;
   std::vector<bool> pushed_;
   // reused for every message
-  sensor_msgs::JointState joint_state_;
-  std_msgs::Float64 float_message_;
-  std_msgs::Bool bool_message_;
+  sensor_msgs::JointState jointState_;
+  std_msgs::Float64 floatMessage_;
+  std_msgs::Bool boolMessage_;
   corimp::StepOutcome outcome_;
 };
 

@@ -79,7 +79,7 @@ struct BagReader::ViewCursor {
 BagReader::BagReader(const std::string& path) : path_(path) {
   if (!std::filesystem::exists(path)) throw Error(path + ": no such bag file");
   if (std::filesystem::is_directory(path)) throw Error(path + ": is a directory, expected a bag file");
-  file_size_ = std::filesystem::file_size(path);
+  fileSize_ = std::filesystem::file_size(path);
   file_ = std::fopen(path.c_str(), "rb");
   if (file_ == nullptr) throw Error(path + ": cannot open bag file");
   try {
@@ -108,11 +108,11 @@ void BagReader::readIndex() {
     std::uint8_t length[4];
     std::vector<std::uint8_t> header;
     // A length is checked against the file before it sizes a buffer: a corrupted one must not allocate 4 GiB.
-    if (std::fread(length, 1, 4, file_) != 4 || u32(length) > file_size_) fail(std::string("cannot read the ") + what);
+    if (std::fread(length, 1, 4, file_) != 4 || u32(length) > fileSize_) fail(std::string("cannot read the ") + what);
     header.resize(u32(length));
     if (std::fread(header.data(), 1, header.size(), file_) != header.size() ||
         !parseFields(header.data(), static_cast<std::uint32_t>(header.size()), fields) ||
-        std::fread(length, 1, 4, file_) != 4 || u32(length) > file_size_)
+        std::fread(length, 1, 4, file_) != 4 || u32(length) > fileSize_)
       fail(std::string("cannot read the ") + what);
     data.resize(u32(length));
     if (std::fread(data.data(), 1, data.size(), file_) != data.size()) fail(std::string("cannot read the ") + what);
@@ -129,7 +129,7 @@ void BagReader::readIndex() {
   };
 
   if (std::memcmp(magic, kMagic, sizeof magic) != 0) {
-    view_reason_ = "bag format " + std::string(magic + 9, 3) + " (streamed only for 2.0)";
+    viewReason_ = "bag format " + std::string(magic + 9, 3) + " (streamed only for 2.0)";
   } else {
     Fields fields;
     std::vector<std::uint8_t> data;
@@ -141,8 +141,8 @@ void BagReader::readIndex() {
     if (index_pos == 0)
       throw Error(path_ + ": bag is not indexed (a recording that was not closed?); run 'rosbag reindex " + path_ +
                   "' first");
-    if (index_pos >= file_size_) fail("the index is past the end of the file (" + std::to_string(file_size_) + " bytes)");
-    if (fields.count("encryptor") && !fields.at("encryptor").empty()) view_reason_ = "encrypted bag";
+    if (index_pos >= fileSize_) fail("the index is past the end of the file (" + std::to_string(fileSize_) + " bytes)");
+    if (fields.count("encryptor") && !fields.at("encryptor").empty()) viewReason_ = "encrypted bag";
     if (std::fseek(file_, static_cast<long>(index_pos), SEEK_SET) != 0) fail("cannot seek to the index");
     for (std::uint32_t i = 0; i < connection_count; ++i) {
       read_record(fields, data, "connection records");
@@ -157,8 +157,8 @@ void BagReader::readIndex() {
         fail("a connection header is malformed");
       connection.datatype = header["type"];
       connection.md5sum = header["md5sum"];
-      if (connection_index_.size() <= connection.id) connection_index_.resize(connection.id + 1, -1);
-      connection_index_[connection.id] = static_cast<int>(connections_.size());
+      if (connectionIndex_.size() <= connection.id) connectionIndex_.resize(connection.id + 1, -1);
+      connectionIndex_[connection.id] = static_cast<int>(connections_.size());
       connections_.push_back(std::move(connection));
     }
     for (std::uint32_t i = 0; i < chunk_count; ++i) {
@@ -172,18 +172,19 @@ void BagReader::readIndex() {
       chunks_.push_back(std::move(chunk));
     }
     std::sort(chunks_.begin(), chunks_.end(), [](const Chunk& a, const Chunk& b) { return a.position < b.position; });
-    for (const Chunk& chunk : chunks_) begin_time_ = std::min(begin_time_, chunk.start_time);
+    for (const Chunk& chunk : chunks_) beginTime_ = std::min(beginTime_, chunk.start_time);
     // Chunks in file order must also be in time order for a chunk-by-chunk read to be time-ordered.
     for (size_t i = 1; i < chunks_.size(); ++i)
-      if (chunks_[i].start_time < chunks_[i - 1].end_time) view_reason_ = "chunks overlap in time (written out of order)";
+      if (chunks_[i].start_time < chunks_[i - 1].end_time)
+        viewReason_ = "chunks overlap in time (written out of order)";
     // A bag is compressed one way throughout (rosbag record --bz2 / --lz4): the first chunk tells.
     if (!chunks_.empty()) {
       if (std::fseek(file_, static_cast<long>(chunks_.front().position), SEEK_SET) != 0) fail("cannot seek to a chunk");
       read_record(fields, data, "first chunk");
-      if (fields["compression"] == "bz2") view_reason_ = "bz2-compressed";
+      if (fields["compression"] == "bz2") viewReason_ = "bz2-compressed";
     }
   }
-  if (view_reason_.empty()) return;
+  if (viewReason_.empty()) return;
 
   // rosbag::View orders any bag through its per-message index.
   bag_ = std::make_unique<rosbag::Bag>();
@@ -196,11 +197,11 @@ void BagReader::readIndex() {
     fail("cannot read bag (" + std::string(e.what()) + ")");
   }
   connections_.clear();
-  connection_index_.clear();
+  connectionIndex_.clear();
   rosbag::View all(*bag_);
   for (const rosbag::ConnectionInfo* info : all.getConnections())
     connections_.push_back({info->id, info->topic, info->datatype, info->md5sum});
-  if (all.size() > 0) begin_time_ = static_cast<std::int64_t>(all.getBeginTime().toNSec());
+  if (all.size() > 0) beginTime_ = static_cast<std::int64_t>(all.getBeginTime().toNSec());
 }
 
 std::int64_t BagReader::select(const std::set<std::string>& topics, std::int64_t start, std::int64_t end) {
@@ -209,12 +210,12 @@ std::int64_t BagReader::select(const std::set<std::string>& topics, std::int64_t
   if (bag_) {
     const ros::Time from = ros::Time().fromNSec(static_cast<std::uint64_t>(std::max<std::int64_t>(start, 1)));
     const ros::Time to = end == INT64_MAX ? ros::TIME_MAX : ros::Time().fromNSec(static_cast<std::uint64_t>(end));
-    view_ = std::make_unique<rosbag::View>(*bag_, rosbag::TopicQuery(std::vector<std::string>(topics.begin(), topics.end())),
-                                           from, to);
+    view_ = std::make_unique<rosbag::View>(
+        *bag_, rosbag::TopicQuery(std::vector<std::string>(topics.begin(), topics.end())), from, to);
     cursor_ = std::make_unique<ViewCursor>(ViewCursor{view_->begin()});
     return view_->size();
   }
-  wanted_.assign(connection_index_.size(), false);
+  wanted_.assign(connectionIndex_.size(), false);
   for (const BagConnection& connection : connections_) wanted_[connection.id] = topics.count(connection.topic) > 0;
   std::int64_t total = 0;
   for (const Chunk& chunk : chunks_) {
@@ -227,12 +228,12 @@ std::int64_t BagReader::select(const std::set<std::string>& topics, std::int64_t
 
 bool BagReader::next(BagMessage& message) {
   if (bag_) return nextFromView(message);
-  while (next_entry_ == entries_.size())
+  while (nextEntry_ == entries_.size())
     if (!loadNextChunk()) return false;
-  const Entry& entry = entries_[next_entry_++];
+  const Entry& entry = entries_[nextEntry_++];
   message.time = entry.time;
-  message.connection = &connections_[connection_index_[entry.connection]];
-  message.data = chunk_data_.data() + entry.offset;
+  message.connection = &connections_[connectionIndex_[entry.connection]];
+  message.data = chunkData_.data() + entry.offset;
   message.size = entry.size;
   return true;
 }
@@ -241,13 +242,13 @@ bool BagReader::nextFromView(BagMessage& message) {
   try {
     if (cursor_->it == view_->end()) return false;
     const rosbag::MessageInstance& instance = *cursor_->it;
-    ViewBytes bytes{view_data_};
+    ViewBytes bytes{viewData_};
     instance.write(bytes);
     message.time = static_cast<std::int64_t>(instance.getTime().toNSec());
     const auto connection = std::find_if(connections_.begin(), connections_.end(),
                                          [&](const BagConnection& c) { return c.topic == instance.getTopic(); });
     message.connection = &*connection;
-    message.data = view_data_.data();
+    message.data = viewData_.data();
     message.size = bytes.size;
     ++cursor_->it;
     return true;
@@ -258,17 +259,17 @@ bool BagReader::nextFromView(BagMessage& message) {
 
 bool BagReader::loadNextChunk() {
   entries_.clear();
-  next_entry_ = 0;
-  for (; next_chunk_ < chunks_.size(); ++next_chunk_) {
-    const Chunk& chunk = chunks_[next_chunk_];
+  nextEntry_ = 0;
+  for (; nextChunk_ < chunks_.size(); ++nextChunk_) {
+    const Chunk& chunk = chunks_[nextChunk_];
     if (chunk.end_time < start_ || chunk.start_time > end_) continue;
     const bool has_wanted = std::any_of(chunk.counts.begin(), chunk.counts.end(), [&](const auto& count) {
       return count.first < wanted_.size() && wanted_[count.first];
     });
     if (has_wanted) break;
   }
-  if (next_chunk_ == chunks_.size()) return false;
-  const Chunk& chunk = chunks_[next_chunk_++];
+  if (nextChunk_ == chunks_.size()) return false;
+  const Chunk& chunk = chunks_[nextChunk_++];
 
   // the chunk record: header (op, compression, size), then the (compressed) records
   const std::string where = "chunk at byte " + std::to_string(chunk.position);
@@ -276,7 +277,7 @@ bool BagReader::loadNextChunk() {
   std::vector<std::uint8_t> header;
   Fields fields;
   if (std::fseek(file_, static_cast<long>(chunk.position), SEEK_SET) != 0 || std::fread(length, 1, 4, file_) != 4 ||
-      u32(length) > file_size_)
+      u32(length) > fileSize_)
     fail("cannot read the " + where);
   header.resize(u32(length));
   if (std::fread(header.data(), 1, header.size(), file_) != header.size() ||
@@ -287,32 +288,34 @@ bool BagReader::loadNextChunk() {
   const std::uint32_t stored = u32(length);
   std::uint32_t size = u32(reinterpret_cast<const std::uint8_t*>(fields["size"].data()));
   // lz4 expands at most 255-fold: a larger claimed size is a corrupted header, not a buffer to allocate
-  if (stored > file_size_ || size > 255ull * stored + 65536) fail("the " + where + " has an impossible size");
+  if (stored > fileSize_ || size > 255ull * stored + 65536) fail("the " + where + " has an impossible size");
   const std::string compression = fields["compression"];
   if (compression == "none") {
-    chunk_data_.resize(stored);
-    if (std::fread(chunk_data_.data(), 1, stored, file_) != stored) fail("cannot read the " + where);
+    chunkData_.resize(stored);
+    if (std::fread(chunkData_.data(), 1, stored, file_) != stored) fail("cannot read the " + where);
     size = stored;
   } else if (compression == "lz4") {
     compressed_.resize(stored);
-    chunk_data_.resize(size);
+    chunkData_.resize(size);
     if (std::fread(compressed_.data(), 1, stored, file_) != stored) fail("cannot read the " + where);
     unsigned int decompressed = size;
     if (roslz4_buffToBuffDecompress(reinterpret_cast<char*>(compressed_.data()), stored,
-                                    reinterpret_cast<char*>(chunk_data_.data()), &decompressed) != 0 ||
+                                    reinterpret_cast<char*>(chunkData_.data()), &decompressed) != 0 ||
         decompressed != size)
       fail("cannot decompress the lz4 " + where);
   } else {
-    throw Error(path_ + ": the " + where + " is '" + compression + "'-compressed unlike the first chunk; run "
-                "'rosbag compress --lz4 " + path_ + "' to make the compression uniform");
+    throw Error(path_ + ": the " + where + " is '" + compression +
+                "'-compressed unlike the first chunk; run "
+                "'rosbag compress --lz4 " +
+                path_ + "' to make the compression uniform");
   }
 
   // the records inside: message data (op 2, conn, time) and connection records, in write order
   for (std::uint32_t at = 0; at < size;) {
     if (size - at < 4) fail("the " + where + " ends inside a record");
-    const std::uint32_t header_length = u32(&chunk_data_[at]);
+    const std::uint32_t header_length = u32(&chunkData_[at]);
     if (header_length > size - at - 4) fail("the " + where + " ends inside a record");
-    const std::uint8_t* fields_start = &chunk_data_[at + 4];
+    const std::uint8_t* fields_start = &chunkData_[at + 4];
     std::uint8_t op = 0;
     std::uint32_t connection = 0;
     std::int64_t time = 0;
@@ -327,7 +330,7 @@ bool BagReader::loadNextChunk() {
     }
     const std::uint32_t data_at = at + 4 + header_length;
     if (size - data_at < 4) fail("the " + where + " ends inside a record");
-    const std::uint32_t data_length = u32(&chunk_data_[data_at]);
+    const std::uint32_t data_length = u32(&chunkData_[data_at]);
     if (data_length > size - data_at - 4) fail("the " + where + " ends inside a record");
     if (op == kOpMessageData && connection < wanted_.size() && wanted_[connection] && time >= start_ && time <= end_)
       entries_.push_back({time, connection, data_at + 4, data_length});

@@ -11,9 +11,9 @@ namespace corimp {
 ChannelDropper::ChannelDropper(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
 void ChannelDropper::loadParams(ParamReader& params) {
-  input_ = params.choice<ActionSource>("input_type", "float64",
-                                       {{"float64", ActionSource::Float64Topics},
-                                        {"joint_state", ActionSource::JointStateEffort}});
+  input_ = params.choice<ActionSource>(
+      "input_type", "float64",
+      {{"float64", ActionSource::Float64Topics}, {"joint_state", ActionSource::JointStateEffort}});
   params.read("joints", joints_);
   params.read("input_topics", inputTopics_);
   params.read("output_topics", outputTopics_);
@@ -83,8 +83,8 @@ bool ChannelDropper::initialize() {
   for (int d : spec_.chosenDims(static_cast<int>(n))) dropped.push_back(joints_[d]);
   ROS_INFO("%s: dropping %s of [%s] (pattern %s, rate %g, mean burst %g, seed %llu) as %s", pnh_.getNamespace().c_str(),
            input_ == ActionSource::Float64Topics ? "Float64 messages" : "JointState entries", joined(dropped).c_str(),
-           toString(spec_.pattern).c_str(), spec_.rate, spec_.mean_burst,
-           static_cast<unsigned long long>(spec_.seed), dropAsNan_ ? "NaN" : "omitted values");
+           toString(spec_.pattern).c_str(), spec_.rate, spec_.mean_burst, static_cast<unsigned long long>(spec_.seed),
+           dropAsNan_ ? "NaN" : "omitted values");
   return true;
 }
 

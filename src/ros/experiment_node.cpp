@@ -19,11 +19,11 @@ void ExperimentNode::loadParams(ParamReader& params) {
   params.read("resume", options_.resume);
   params.read("bin_dir", bin_dir);
   params.read("progress_topic", topic_);
-  params.read("progress_period", progress_period_);
+  params.read("progress_period", progressPeriod_);
   params.rejectUnknown();
   if (options_.config_path.empty()) throw Error(params.ns() + "/config: required (an experiment_*.yaml file)");
   if (options_.out_dir.empty()) throw Error(params.ns() + "/out_dir: required (the run folder)");
-  if (!(progress_period_ > 0)) throw Error(params.ns() + "/progress_period: must be positive");
+  if (!(progressPeriod_ > 0)) throw Error(params.ns() + "/progress_period: must be positive");
   if (!std::filesystem::exists(options_.config_path)) throw Error(options_.config_path + ": no such experiment file");
   options_.tools.bin_dir = bin_dir;
   options_.tools.scripts_dir = std::string(CORIMP_SOURCE_DIR) + "/scripts";
@@ -63,7 +63,7 @@ void ExperimentNode::publish(const experiment::Progress& progress, const std::st
   msg_.eta_seconds = progress.eta_seconds;
   msg_.done = progress.finished;
   publisher_.publish(msg_);
-  last_publish_ = ros::WallTime::now();
+  lastPublish_ = ros::WallTime::now();
 }
 
 bool ExperimentNode::run() {
@@ -78,10 +78,10 @@ bool ExperimentNode::run() {
         event = progress.event.rfind("plan:", 0) == 0 ? "started" : "step";
         ROS_INFO("%s", progress.event.c_str());
       } else if (progress.finished) {
-        event = TrainingJob::stopRequested() ? "interrupted"
+        event = TrainingJob::stopRequested()                  ? "interrupted"
                 : progress.cells_done == progress.cells_total ? "finished"
                                                               : "failed";
-      } else if ((ros::WallTime::now() - last_publish_).toSec() < progress_period_) {
+      } else if ((ros::WallTime::now() - lastPublish_).toSec() < progressPeriod_) {
         return;
       }
       publish(progress, event);
@@ -98,8 +98,9 @@ bool ExperimentNode::run() {
     return false;
   }
   ros::WallDuration(0.5).sleep();  // let subscribers receive the last message
-  if (code == 1) ROS_FATAL("%s: %s (see %s/results.csv)", pnh_.getNamespace().c_str(), "some cells failed",
-                           options_.out_dir.c_str());
+  if (code == 1)
+    ROS_FATAL("%s: %s (see %s/results.csv)", pnh_.getNamespace().c_str(), "some cells failed",
+              options_.out_dir.c_str());
   return code != 1;
 }
 

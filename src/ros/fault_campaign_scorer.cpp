@@ -14,7 +14,8 @@ FaultCampaignScorer::FaultCampaignScorer(ros::NodeHandle nh, std::vector<std::st
   subscribers_.push_back(nh.subscribe(repairedTopic, 100000, &FaultCampaignScorer::repairedCallback, this, hints));
   subscribers_.push_back(nh.subscribe(sentTopic, 10000, &FaultCampaignScorer::sentCallback, this, hints));
   subscribers_.push_back(nh.subscribe("/diagnostics", 1000, &FaultCampaignScorer::diagnosticsCallback, this));
-  if (ros::Time::isSimTime()) subscribers_.push_back(nh.subscribe("/clock", 10000, &FaultCampaignScorer::clockCallback, this));
+  if (ros::Time::isSimTime())
+    subscribers_.push_back(nh.subscribe("/clock", 10000, &FaultCampaignScorer::clockCallback, this));
 }
 
 void FaultCampaignScorer::reserve(std::size_t steps) {

@@ -23,7 +23,8 @@ FaultPlanConfig readFaultPlan(ParamReader& params, std::size_t channels) {
   params.read("faults", kinds);
   for (const std::string& name : kinds) {
     const FaultKind* kind = findChoice(name, schedulableFaultKinds());
-    if (!kind) throw Error("param 'faults' has '" + name + "', expected some of " + choiceNames(schedulableFaultKinds()));
+    if (!kind)
+      throw Error("param 'faults' has '" + name + "', expected some of " + choiceNames(schedulableFaultKinds()));
     plan.kinds.push_back(*kind);
   }
   params.read("warmup", plan.warmup);
@@ -69,8 +70,8 @@ void FaultDriver::loadParams(ParamReader& params) {
   // the context imputer_node builds: positions of context_joints less the excluded ones, then all velocities
   int column = 0;
   for (const std::string& joint : contextJoints_) {
-    const bool excluded =
-        std::find(contextExcludePositions_.begin(), contextExcludePositions_.end(), joint) != contextExcludePositions_.end();
+    const bool excluded = std::find(contextExcludePositions_.begin(), contextExcludePositions_.end(), joint) !=
+                          contextExcludePositions_.end();
     positionColumn_.push_back(excluded ? -1 : column++);
   }
   if (!contextTopic_.empty() && data_.stateDim() != column + static_cast<Eigen::Index>(contextJoints_.size()))
@@ -156,7 +157,8 @@ void FaultDriver::publishStep(std::int64_t step) {
       // after the current state, an older one with the stamp it had: the node must not go back to it
       const std::int64_t old = std::max<std::int64_t>(0, step - schedule_->config().out_of_order_lag);
       ros::Time oldStamp = stamps_[old % ring];
-      if (oldStamp.isZero() || oldStamp > stamp) oldStamp = stamp - ros::Duration(static_cast<double>(step - old) / rate_);
+      if (oldStamp.isZero() || oldStamp > stamp)
+        oldStamp = stamp - ros::Duration(static_cast<double>(step - old) / rate_);
       publishState(old, oldStamp);
     }
   }

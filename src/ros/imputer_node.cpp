@@ -43,9 +43,9 @@ ImputerNode::ImputerNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh
 void ImputerNode::loadParams(ParamReader& params) {
   params.read("model_file", modelFile_);
   params.read("joints", joints_);
-  input_ = params.choice<ActionSource>("input_type", "float64",
-                                       {{"float64", ActionSource::Float64Topics},
-                                        {"joint_state", ActionSource::JointStateEffort}});
+  input_ = params.choice<ActionSource>(
+      "input_type", "float64",
+      {{"float64", ActionSource::Float64Topics}, {"joint_state", ActionSource::JointStateEffort}});
   params.read("effort_topics", effortTopics_);
   params.read("effort_state_topic", effortStateTopic_);
   params.read("context_topic", contextTopic_);
@@ -90,8 +90,9 @@ void ImputerNode::loadParams(ParamReader& params) {
     contextPositionUsed_[found - contextJoints_.begin()] = 0;
   }
   if (contextMode_ == ContextMode::Delayed && contextTopic_.empty())
-    throw Error("param 'context_mode' is 'delayed', which needs 'context_topic' (the JointState topic whose next "
-                "message completes each row's transition)");
+    throw Error(
+        "param 'context_mode' is 'delayed', which needs 'context_topic' (the JointState topic whose next "
+        "message completes each row's transition)");
   if (!(stdGate_.maxStd >= 0.0))
     throw Error("param 'max_std' is " + std::to_string(stdGate_.maxStd) + ", expected >= 0 (0 = off)");
   if (outputCommandTopics_.empty())
@@ -102,9 +103,10 @@ void ImputerNode::loadParams(ParamReader& params) {
   if (!(rate_ > 0.0) || !(staleAfter_ > 0.0) || !(maxWait_ >= 0.0) || !(waitWindow_ >= 0.0) ||
       !(diagnosticsPeriod_ > 0.0) || queueSize_ < 1) {
     char text[512];
-    std::snprintf(text, sizeof text, "params rate (%g), stale_after (%g), diagnostics_period (%g) and queue_size (%d) "
-                  "must be positive, max_wait (%g) and wait_window (%g) non-negative", rate_, staleAfter_,
-                  diagnosticsPeriod_, queueSize_, maxWait_, waitWindow_);
+    std::snprintf(text, sizeof text,
+                  "params rate (%g), stale_after (%g), diagnostics_period (%g) and queue_size (%d) "
+                  "must be positive, max_wait (%g) and wait_window (%g) non-negative",
+                  rate_, staleAfter_, diagnosticsPeriod_, queueSize_, maxWait_, waitWindow_);
     throw Error(text);
   }
   effortIndex_ = JointIndex(joints_);
@@ -136,9 +138,10 @@ bool ImputerNode::initialize() {
     const auto kind = state.attributes.find("context");
     const std::string kindText = kind == state.attributes.end() ? "?" : kind->second;
     if (delayed && !state.attributes.count("context_dim")) {
-      ROS_FATAL("%s: context_mode 'delayed' needs a model that sees the transition (s_t, s_{t+1}), corimp_ctx fitted "
-                "with --context transition; model %s (method %s) takes no context", ns.c_str(), modelFile_.c_str(),
-                state.attributes.count("method") ? state.attribute("method").c_str() : "?");
+      ROS_FATAL(
+          "%s: context_mode 'delayed' needs a model that sees the transition (s_t, s_{t+1}), corimp_ctx fitted "
+          "with --context transition; model %s (method %s) takes no context",
+          ns.c_str(), modelFile_.c_str(), state.attributes.count("method") ? state.attribute("method").c_str() : "?");
       return false;
     }
     if (state.attributes.count("context_dim") && state.number("context_dim") != static_cast<double>(modelColumns)) {
@@ -151,11 +154,12 @@ bool ImputerNode::initialize() {
               : "Fit the model on observations of that layout (impute_dataset --context state for context_mode causal, "
                 "--context transition for delayed, on a bag_to_hdf5 dataset with the same joints), or set the params "
                 "to match";
-      ROS_FATAL("%s: model %s takes %g context columns (context '%s'), but context_mode '%s' gives it %zu: %s%zu state "
-                "columns from context_topic '%s', the positions of context_joints (%s) less context_exclude_positions, "
-                "then their velocities. %s", ns.c_str(), modelFile_.c_str(), columns, kindText.c_str(),
-                toString(contextMode_), modelColumns, delayed ? "twice " : "", stateColumns, contextTopic_.c_str(),
-                joined(contextJoints_).c_str(), hint.c_str());
+      ROS_FATAL(
+          "%s: model %s takes %g context columns (context '%s'), but context_mode '%s' gives it %zu: %s%zu state "
+          "columns from context_topic '%s', the positions of context_joints (%s) less context_exclude_positions, "
+          "then their velocities. %s",
+          ns.c_str(), modelFile_.c_str(), columns, kindText.c_str(), toString(contextMode_), modelColumns,
+          delayed ? "twice " : "", stateColumns, contextTopic_.c_str(), joined(contextJoints_).c_str(), hint.c_str());
       return false;
     }
     StateContextRepair::Timing timing;
@@ -195,7 +199,8 @@ bool ImputerNode::initialize() {
 
   repairedPub_ = nh_.advertise<corimp::RepairedEffort>(repairedTopic_, 10);
   jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(repairedJointStateTopic_, 10);
-  for (const std::string& topic : outputCommandTopics_) commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
+  for (const std::string& topic : outputCommandTopics_)
+    commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
   diagnosticsPub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
 
   try {
@@ -213,7 +218,8 @@ bool ImputerNode::initialize() {
           ros::VoidConstPtr(), hints));
     }
   } else {
-    subscribers_.push_back(nh_.subscribe(effortStateTopic_, queueSize_, &ImputerNode::effortStateCallback, this, hints));
+    subscribers_.push_back(
+        nh_.subscribe(effortStateTopic_, queueSize_, &ImputerNode::effortStateCallback, this, hints));
   }
   if (!contextTopic_.empty()) {
     // The stamp order check must see every message: in a queue of one, a late older state arriving right after
@@ -221,17 +227,21 @@ bool ImputerNode::initialize() {
     const int contextQueue = std::max(queueSize_, 10);
     subscribers_.push_back(nh_.subscribe(contextTopic_, contextQueue, &ImputerNode::contextCallback, this, hints));
   }
-  diagnosticsTimer_ = nh_.createWallTimer(ros::WallDuration(diagnosticsPeriod_), &ImputerNode::publishDiagnostics, this);
+  diagnosticsTimer_ =
+      nh_.createWallTimer(ros::WallDuration(diagnosticsPeriod_), &ImputerNode::publishDiagnostics, this);
 
   const std::string source =
       input_ == ActionSource::Float64Topics ? std::to_string(n) + " Float64 topics" : effortStateTopic_;
-  const std::string gate = stdGate_.maxStd > 0.0 ? "max_std " + std::to_string(stdGate_.maxStd) + " (then " +
-                           (stdGate_.fallback == HighStdFallback::Zero ? "zero" : "hold") + ")"
-                           : imputer.givesStd() ? "std published, no max_std" : "no std (model gives none)";
-  ROS_INFO("%s: repairing %zu joints (%s) from %s with model %s (method %s), context_mode %s, %s, rate %g Hz, "
-           "stale_after %g s, max_wait %g s, wait_window %g s", ns.c_str(), n, joined(joints_).c_str(), source.c_str(),
-           modelFile_.c_str(), imputer.name().c_str(), toString(contextMode_), gate.c_str(), rate_, staleAfter_,
-           maxWait_, waitWindow_);
+  const std::string gate = stdGate_.maxStd > 0.0
+                               ? "max_std " + std::to_string(stdGate_.maxStd) + " (then " +
+                                     (stdGate_.fallback == HighStdFallback::Zero ? "zero" : "hold") + ")"
+                           : imputer.givesStd() ? "std published, no max_std"
+                                                : "no std (model gives none)";
+  ROS_INFO(
+      "%s: repairing %zu joints (%s) from %s with model %s (method %s), context_mode %s, %s, rate %g Hz, "
+      "stale_after %g s, max_wait %g s, wait_window %g s",
+      ns.c_str(), n, joined(joints_).c_str(), source.c_str(), modelFile_.c_str(), imputer.name().c_str(),
+      toString(contextMode_), gate.c_str(), rate_, staleAfter_, maxWait_, waitWindow_);
   return true;
 }
 
@@ -335,7 +345,7 @@ void ImputerNode::onArrival(ros::Time) {
 
 void ImputerNode::onAlarm() {
   const ros::Time now = ros::Time::now();
-  if (clockWentBack(now)) return;  // the deadlines were moved to the new time
+  if (clockWentBack(now)) return;       // the deadlines were moved to the new time
   repair_->expire(nanosecondsOf(now));  // delayed rows whose s_{t+1} has not come within 1.5 / rate
   if (stepPending_) {
     if (ros::SteadyTime::now() >= windowEnd_) tick(now);  // max_wait is over: the channels still missing are dropped
@@ -484,8 +494,8 @@ void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
   bool warn = false;
   const std::string period = events_->describe(joints_, contextTopic_, nanosecondsOf(ros::Duration(waitWindow_)), warn);
   const bool stalled = ticks_ > 0 && events_->ticks() == 0;
-  status.level = ticks_ == 0 || stalled || warn ? diagnostic_msgs::DiagnosticStatus::WARN
-                                                : diagnostic_msgs::DiagnosticStatus::OK;
+  status.level =
+      ticks_ == 0 || stalled || warn ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
   status.message = ticks_ == 0 ? "no tick yet" : stalled ? "no tick this period" : period;
   status.values.push_back(keyValue("ticks", static_cast<double>(ticks_)));
   status.values.push_back(keyValue("fallback ticks", static_cast<double>(fallbackTicks_)));

@@ -23,9 +23,8 @@ bool ImputerTrainingNode::loadParams(ParamReader& params) {
   params.read("repaired_file", repairedFile_);
   params.read("context", contextKind_);
   params.read("joint_names", jointNames_);
-  forEachImputerOption(settings_, [&params](const ImputerOption& option, auto& field) {
-    params.read(option.param, field);
-  });
+  forEachImputerOption(settings_,
+                       [&params](const ImputerOption& option, auto& field) { params.read(option.param, field); });
   params.read("gzip", gzip_);
   job_.start(params);
   params.rejectUnknown();
@@ -58,8 +57,8 @@ bool ImputerTrainingNode::initialize() {
     if (!job_.waitForFile("data", data_)) return false;
     dataset_ = readDataset(data_, missingAs_);
     if (!jointNames_.empty() && static_cast<Eigen::Index>(jointNames_.size()) != dataset_.actionDim())
-      return job_.fail("param 'joint_names' has " + std::to_string(jointNames_.size()) + " names, " + data_ +
-                       " has " + std::to_string(dataset_.actionDim()) + " action dims");
+      return job_.fail("param 'joint_names' has " + std::to_string(jointNames_.size()) + " names, " + data_ + " has " +
+                       std::to_string(dataset_.actionDim()) + " action dims");
     context_ = imputationContext(dataset_, contextKind_);
   } catch (const std::exception& e) {
     return job_.fail(e.what());

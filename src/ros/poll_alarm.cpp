@@ -26,7 +26,7 @@ namespace corimp {
 /// could be reused and read by mistake) and the ring is emptied, under the mutex, when the alarm goes.
 struct PollAlarm::Shared : ros::CallbackInterface, boost::enable_shared_from_this<PollAlarm::Shared> {
   int fd = -1;
-  int steadyFd = -1;                ///< armAfter's, on CLOCK_MONOTONIC whatever ROS time is
+  int steadyFd = -1;  ///< armAfter's, on CLOCK_MONOTONIC whatever ROS time is
   ros::CallbackQueueInterface* queue = nullptr;
   std::mutex mutex;
   std::function<void()> ring;       ///< empty once the alarm is destroyed
@@ -109,8 +109,8 @@ void PollAlarm::armAt(ros::Time when) {
 void PollAlarm::armAfter(ros::WallDuration delay) {
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
-  const std::int64_t at = static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec +
-                          std::max<std::int64_t>(1, delay.toNSec());
+  const std::int64_t at =
+      static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec + std::max<std::int64_t>(1, delay.toNSec());
   itimerspec when{};
   when.it_value.tv_sec = static_cast<time_t>(at / 1000000000);
   when.it_value.tv_nsec = static_cast<long>(at % 1000000000);

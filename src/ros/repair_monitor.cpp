@@ -29,9 +29,9 @@ void add(RepairErrors& errors, bool observed, double repaired, double truth, dou
 }
 
 nlohmann::json toJson(const RepairErrors& e) {
-  return {{"imputed", e.imputed},           {"rmse_model", e.rmseModel()}, {"rmse_zero", e.rmseZero()},
-          {"rmse_hold", e.rmseHold()},      {"observed", e.observed},
-          {"observed_max_abs_error", e.observed_max_abs_error}};
+  return {{"imputed", e.imputed},      {"rmse_model", e.rmseModel()},
+          {"rmse_zero", e.rmseZero()}, {"rmse_hold", e.rmseHold()},
+          {"observed", e.observed},    {"observed_max_abs_error", e.observed_max_abs_error}};
 }
 
 }  // namespace
@@ -55,8 +55,10 @@ void RepairMonitor::loadParams(ParamReader& params) {
     for (const std::string& joint : joints_) truthTopics_.push_back("truth/" + joint + "/command");
   if (truthTopics_.size() != joints_.size() || !(printPeriod_ > 0.0) || !(matchWindow_ > 0.0)) {
     char text[256];
-    std::snprintf(text, sizeof text, "param 'truth_topics' has %zu topics for %zu joints; print_period %g and "
-                  "match_window %g must be positive", truthTopics_.size(), joints_.size(), printPeriod_, matchWindow_);
+    std::snprintf(text, sizeof text,
+                  "param 'truth_topics' has %zu topics for %zu joints; print_period %g and "
+                  "match_window %g must be positive",
+                  truthTopics_.size(), joints_.size(), printPeriod_, matchWindow_);
     throw Error(text);
   }
 }
@@ -164,8 +166,10 @@ void RepairMonitor::writeOutput() const {
   const bool json = outputFile_.size() >= 5 && outputFile_.compare(outputFile_.size() - 5, 5, ".json") == 0;
   try {
     if (json) {
-      nlohmann::json doc = {{"ticks", ticks_},         {"late_ticks", lateTicks_},
-                            {"unmatched", unmatched_}, {"all", toJson(total_)},
+      nlohmann::json doc = {{"ticks", ticks_},
+                            {"late_ticks", lateTicks_},
+                            {"unmatched", unmatched_},
+                            {"all", toJson(total_)},
                             {"joints", nlohmann::json::object()}};
       for (std::size_t j = 0; j < joints_.size(); ++j) doc["joints"][joints_[j]] = toJson(perJoint_[j]);
       writeJsonFile(outputFile_, doc);

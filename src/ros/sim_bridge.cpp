@@ -20,8 +20,9 @@ SimBridge::SimBridge(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
 void SimBridge::loadParams(ParamReader& params) {
   params.read("env", envName_);
   params.read("policy", policy_);
-  mode_ = params.choice<ActionMode>("action_mode", "stochastic",
-                                    {{"stochastic", ActionMode::Stochastic}, {"deterministic", ActionMode::Deterministic}});
+  mode_ =
+      params.choice<ActionMode>("action_mode", "stochastic",
+                                {{"stochastic", ActionMode::Stochastic}, {"deterministic", ActionMode::Deterministic}});
   params.read("seed", seed_);
   params.read("real_time_factor", realTimeFactor_);
   params.read("publish_clock", publishClock_);
@@ -41,9 +42,10 @@ void SimBridge::loadParams(ParamReader& params) {
   if (realTimeFactor_ < 0.0 || steps_ < 0 || episodes_ < 0 || gait_.noise < 0.0 || waitForSubscribers_ < 0.0 ||
       linger_ < 0.0 || queueSize_ < 0) {
     char text[512];
-    std::snprintf(text, sizeof text, "params real_time_factor (%g), steps (%d), episodes (%d), gait_noise (%g), "
-                  "wait_for_subscribers (%g), linger (%g) and queue_size (%d) must not be negative", realTimeFactor_,
-                  steps_, episodes_, gait_.noise, waitForSubscribers_, linger_, queueSize_);
+    std::snprintf(text, sizeof text,
+                  "params real_time_factor (%g), steps (%d), episodes (%d), gait_noise (%g), "
+                  "wait_for_subscribers (%g), linger (%g) and queue_size (%d) must not be negative",
+                  realTimeFactor_, steps_, episodes_, gait_.noise, waitForSubscribers_, linger_, queueSize_);
     throw Error(text);
   }
 }
@@ -98,7 +100,9 @@ bool SimBridge::initialize() {
   const bool scripted = policy_ == "scripted";
   ROS_INFO("%s: %s (%s) at %g Hz x %g real time, policy %s (%s), seed %llu", ns.c_str(), envName_.c_str(),
            joined(joints_).c_str(), 1.0 / env_->dt(), realTimeFactor_, policy_.c_str(),
-           scripted ? "built-in gait" : mode_ == ActionMode::Stochastic ? "stochastic" : "deterministic",
+           scripted                          ? "built-in gait"
+           : mode_ == ActionMode::Stochastic ? "stochastic"
+                                             : "deterministic",
            static_cast<unsigned long long>(seed_));
   return true;
 }
@@ -159,9 +163,10 @@ void SimBridge::publishTick(std::int64_t tick, const VectorF* action) {
     const JointLayout& joint = layout_[s];
     jointStateMsg_.position[s] = qpos[joint.qpos_index];
     jointStateMsg_.velocity[s] = qvel[joint.qvel_index];
-    jointStateMsg_.effort[s] = joint.actuator < 0 || !action
-                                   ? 0.0
-                                   : joint.gear * std::clamp(static_cast<double>((*action)[joint.actuator]), -limit, limit);
+    jointStateMsg_.effort[s] =
+        joint.actuator < 0 || !action
+            ? 0.0
+            : joint.gear * std::clamp(static_cast<double>((*action)[joint.actuator]), -limit, limit);
   }
   jointStatePub_.publish(jointStateMsg_);
   if (!action) return;

@@ -32,7 +32,8 @@ std::uint64_t episodeResetSeed(std::uint64_t seed, std::int64_t episode) {
 RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOptions& options, DatasetWriter& writer,
                                const ProgressHooks<RolloutProgress>& progress) {
   if (options.rows < 1) throw Error("collectRollouts: rows must be positive, got " + std::to_string(options.rows));
-  if (policy != nullptr && (policy->observationDim() != env.observationDim() || policy->actionDim() != env.actionDim())) {
+  if (policy != nullptr &&
+      (policy->observationDim() != env.observationDim() || policy->actionDim() != env.actionDim())) {
     throw Error("collectRollouts: policy dims " + std::to_string(policy->observationDim()) + "/" +
                 std::to_string(policy->actionDim()) + " do not match env " + env.name());
   }
@@ -67,7 +68,8 @@ RolloutSummary collectRollouts(MujocoEnv& env, Policy* policy, const RolloutOpti
     if (policy != nullptr) {
       action = &policy->act(observation, ActionMode::Stochastic);
     } else {
-      for (int j = 0; j < env.actionDim(); ++j) randomAction(j) = std::uniform_real_distribution<float>(low(j), high(j))(actionRng);
+      for (int j = 0; j < env.actionDim(); ++j)
+        randomAction(j) = std::uniform_real_distribution<float>(low(j), high(j))(actionRng);
     }
     chunk.qpos.row(filled) = env.qpos().cast<float>().transpose();
     chunk.qvel.row(filled) = env.qvel().cast<float>().transpose();

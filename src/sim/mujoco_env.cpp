@@ -27,10 +27,10 @@ mjModel* loadModel(const LocomotionTask& task) {
     throw Error(where + " loads with a warning: " + oneLine(error));
   }
   if (model->nq != task.nq || model->nv != task.nv || model->nu != task.nu) {
-    const std::string found = "nq=" + std::to_string(model->nq) + " nv=" + std::to_string(model->nv) +
-                              " nu=" + std::to_string(model->nu);
-    const std::string expected = "nq=" + std::to_string(task.nq) + " nv=" + std::to_string(task.nv) +
-                                 " nu=" + std::to_string(task.nu);
+    const std::string found =
+        "nq=" + std::to_string(model->nq) + " nv=" + std::to_string(model->nv) + " nu=" + std::to_string(model->nu);
+    const std::string expected =
+        "nq=" + std::to_string(task.nq) + " nv=" + std::to_string(task.nv) + " nu=" + std::to_string(task.nu);
     mj_deleteModel(model);
     throw Error(where + " has " + found + ", expected " + expected + " for " + task.name);
   }
@@ -87,8 +87,8 @@ VectorF MujocoEnv::reset(std::uint64_t seed) {
     data_->qvel[i] = task_.gaussian_qvel_noise ? scale * normal(rng_) : uniform(rng_);
   }
   mj_forward(model_.get(), data_.get());
-  elapsed_steps_ = 0;
-  episode_running_ = true;
+  elapsedSteps_ = 0;
+  episodeRunning_ = true;
   VectorF observation;
   observe(observation);
   return observation;
@@ -101,7 +101,7 @@ StepResult MujocoEnv::step(const VectorF& action) {
 }
 
 void MujocoEnv::step(const VectorF& action, StepResult& result) {
-  if (!episode_running_) {
+  if (!episodeRunning_) {
     throw Error(task_.name + ": step() needs a running episode; call reset() first (also after it ends)");
   }
   if (action.size() != model_->nu) {
@@ -123,9 +123,9 @@ void MujocoEnv::step(const VectorF& action, StepResult& result) {
   const bool is_healthy = healthy();
   result.reward = stepReward(task_, x_velocity, is_healthy, action.data());
   result.terminated = task_.terminate_when_unhealthy && !is_healthy;
-  ++elapsed_steps_;
-  result.truncated = elapsed_steps_ >= task_.max_episode_steps;
-  episode_running_ = !(result.terminated || result.truncated);
+  ++elapsedSteps_;
+  result.truncated = elapsedSteps_ >= task_.max_episode_steps;
+  episodeRunning_ = !(result.terminated || result.truncated);
   observe(result.observation);
 }
 
@@ -191,7 +191,8 @@ std::vector<JointLayout> MujocoEnv::joints() const {
 
 std::vector<std::string> MujocoEnv::actuatedJoints() const {
   std::vector<std::string> names;
-  for (int i = 0; i < model_->nu; ++i) names.push_back(mj_id2name(model_.get(), mjOBJ_JOINT, model_->actuator_trnid[2 * i]));
+  for (int i = 0; i < model_->nu; ++i)
+    names.push_back(mj_id2name(model_.get(), mjOBJ_JOINT, model_->actuator_trnid[2 * i]));
   return names;
 }
 

@@ -8,7 +8,11 @@
 namespace corimp {
 
 ScriptedGait::ScriptedGait(int observationDim, int actionDim, double dt, GaitSettings settings, std::uint64_t seed)
-    : observationDim_(observationDim), dt_(dt), settings_(settings), rng_(seed), noise_(0.0, settings.noise),
+    : observationDim_(observationDim),
+      dt_(dt),
+      settings_(settings),
+      rng_(seed),
+      noise_(0.0, settings.noise),
       action_(VectorF::Zero(actionDim)) {
   if (!(settings.noise >= 0.0)) throw Error("gait noise must not be negative, got " + std::to_string(settings.noise));
 }

@@ -47,13 +47,14 @@ int main(int argc, char** argv) {
       throw;
     }
     end_progress_line();
-    std::printf("%s: %lld rows, %lld episodes from %lld messages in %.2f s (%.0f msgs/s); dropped samples %lld, "
-                "stale action entries %lld, missing rewards %lld, late messages %lld, discarded episodes %lld (%lld rows)\n",
-                output.c_str(), static_cast<long long>(report.rows), static_cast<long long>(report.episodes),
-                static_cast<long long>(report.messages), report.seconds, report.messages / report.seconds,
-                static_cast<long long>(report.dropped_samples), static_cast<long long>(report.stale_action_entries),
-                static_cast<long long>(report.missing_rewards), static_cast<long long>(report.late_messages),
-                static_cast<long long>(report.discarded_episodes), static_cast<long long>(report.discarded_rows));
+    std::printf(
+        "%s: %lld rows, %lld episodes from %lld messages in %.2f s (%.0f msgs/s); dropped samples %lld, "
+        "stale action entries %lld, missing rewards %lld, late messages %lld, discarded episodes %lld (%lld rows)\n",
+        output.c_str(), static_cast<long long>(report.rows), static_cast<long long>(report.episodes),
+        static_cast<long long>(report.messages), report.seconds, report.messages / report.seconds,
+        static_cast<long long>(report.dropped_samples), static_cast<long long>(report.stale_action_entries),
+        static_cast<long long>(report.missing_rewards), static_cast<long long>(report.late_messages),
+        static_cast<long long>(report.discarded_episodes), static_cast<long long>(report.discarded_rows));
     if (!json_path.empty()) {
       nlohmann::json json = {{"output", output},
                              {"rows", report.rows},

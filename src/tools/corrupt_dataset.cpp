@@ -6,8 +6,7 @@
 #include "tool_support.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Drop action channels from a dataset: missing entries become 0.0 with action_mask 0",
-               "corrupt_dataset"};
+  CLI::App app{"Drop action channels from a dataset: missing entries become 0.0 with action_mask 0", "corrupt_dataset"};
   std::string in, out, pattern = "block", missing_as, json_path;
   corimp::MissingSpec spec;
   int gzip = 0;
@@ -35,11 +34,13 @@ int main(int argc, char** argv) {
     corimp::writeDataset(out, data, {gzip, 0});
     const long after = static_cast<long>((data.action_mask.array() == 0).count());
     const double fraction = static_cast<double>(after) / static_cast<double>(data.actions.size());
-    std::printf("%s -> %s: %s, %ld missing entries (%.2f%% of all), %ld were missing before\n", in.c_str(),
-                out.c_str(), data.metadata["missing_spec"].c_str(), after, 100.0 * fraction, before);
+    std::printf("%s -> %s: %s, %ld missing entries (%.2f%% of all), %ld were missing before\n", in.c_str(), out.c_str(),
+                data.metadata["missing_spec"].c_str(), after, 100.0 * fraction, before);
     if (!json_path.empty())
-      corimp::writeJsonFile(json_path, {{"in", in}, {"out", out},
+      corimp::writeJsonFile(json_path, {{"in", in},
+                                        {"out", out},
                                         {"spec", nlohmann::json::parse(data.metadata["missing_spec"])},
-                                        {"missing_entries", after}, {"missing_before", before}});
+                                        {"missing_entries", after},
+                                        {"missing_before", before}});
   });
 }

@@ -8,8 +8,7 @@
 #include "tool_support.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Distance correlation between the action dimensions of a dataset (complete rows only)",
-               "dcor_matrix"};
+  CLI::App app{"Distance correlation between the action dimensions of a dataset (complete rows only)", "dcor_matrix"};
   std::string path, csv_path, json_path, missing_as, key = "actions";
   long max_rows = 0;
   app.add_option("file", path, "dataset (.hdf5)")->required();

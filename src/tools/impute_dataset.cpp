@@ -57,15 +57,22 @@ nlohmann::json reportFit(const std::string& method, const corimp::FitReport& r) 
     std::snprintf(number, sizeof number, "%g", value);
     details += ", " + name + " " + number;
   }
-  std::printf("         %s: %d epochs (best %d, ended by %s), validation loss %.6f, test-split rmse %.5f, "
-              "%ld/%ld/%ld train/val/test rows, %.0f rows/s%s\n",
-              method.c_str(), r.epochs, r.best_epoch, r.stopReason().c_str(), r.best_validation_loss, r.test_rmse,
-              long(r.train_rows), long(r.validation_rows), long(r.test_rows), r.rows_per_second, details.c_str());
-  nlohmann::json json = {{"epochs", r.epochs}, {"best_epoch", r.best_epoch}, {"stopped_early", r.stopped_early},
-                         {"stop_reason", r.stopReason()}, {"best_validation_loss", r.best_validation_loss},
-                         {"test_rmse", r.test_rmse}, {"train_rows", r.train_rows},
-                         {"validation_rows", r.validation_rows}, {"test_rows", r.test_rows},
-                         {"train_seconds", r.train_seconds}, {"rows_per_second", r.rows_per_second}};
+  std::printf(
+      "         %s: %d epochs (best %d, ended by %s), validation loss %.6f, test-split rmse %.5f, "
+      "%ld/%ld/%ld train/val/test rows, %.0f rows/s%s\n",
+      method.c_str(), r.epochs, r.best_epoch, r.stopReason().c_str(), r.best_validation_loss, r.test_rmse,
+      long(r.train_rows), long(r.validation_rows), long(r.test_rows), r.rows_per_second, details.c_str());
+  nlohmann::json json = {{"epochs", r.epochs},
+                         {"best_epoch", r.best_epoch},
+                         {"stopped_early", r.stopped_early},
+                         {"stop_reason", r.stopReason()},
+                         {"best_validation_loss", r.best_validation_loss},
+                         {"test_rmse", r.test_rmse},
+                         {"train_rows", r.train_rows},
+                         {"validation_rows", r.validation_rows},
+                         {"test_rows", r.test_rows},
+                         {"train_seconds", r.train_seconds},
+                         {"rows_per_second", r.rows_per_second}};
   for (const auto& [name, value] : r.details) json[name] = value;
   return json;
 }
@@ -74,11 +81,15 @@ nlohmann::json reportFit(const std::string& method, const corimp::FitReport& r) 
 nlohmann::json reportCalibration(const corimp::Transitions& repaired, const corimp::Transitions& truth) {
   const corimp::CalibrationReport c =
       corimp::missingCalibration(repaired.actions, truth.actions, repaired.action_mask, repaired.action_std);
-  std::printf("           sigma: %.1f%% of missing entries within 1 sigma, %.1f%% within 2 (a calibrated Gaussian: "
-              "68.3%%, 95.4%%); rmse of the 10%% most certain %.5f, of the 10%% least certain %.5f; mean sigma %.5f\n",
-              100 * c.within_1std, 100 * c.within_2std, c.rmse_most_certain, c.rmse_least_certain, c.mean_std);
-  return {{"entries", c.entries}, {"within_1std", c.within_1std}, {"within_2std", c.within_2std},
-          {"rmse_most_certain", c.rmse_most_certain}, {"rmse_least_certain", c.rmse_least_certain},
+  std::printf(
+      "           sigma: %.1f%% of missing entries within 1 sigma, %.1f%% within 2 (a calibrated Gaussian: "
+      "68.3%%, 95.4%%); rmse of the 10%% most certain %.5f, of the 10%% least certain %.5f; mean sigma %.5f\n",
+      100 * c.within_1std, 100 * c.within_2std, c.rmse_most_certain, c.rmse_least_certain, c.mean_std);
+  return {{"entries", c.entries},
+          {"within_1std", c.within_1std},
+          {"within_2std", c.within_2std},
+          {"rmse_most_certain", c.rmse_most_certain},
+          {"rmse_least_certain", c.rmse_least_certain},
           {"mean_std", c.mean_std}};
 }
 
@@ -108,7 +119,9 @@ int main(int argc, char** argv) {
   app.add_option("--truth", truth_path, "complete dataset to measure RMSE over the missing entries against");
   auto* load = app.add_option("--model", model_in, "use this saved imputer instead of fitting one");
   auto* save = app.add_option("--model-out", model_out, "save the fitted imputer to this file")->excludes(load);
-  app.add_option("--model-dir", model_dir, "save every fitted imputer as DIR/<method>.h5")->excludes(load)->excludes(save);
+  app.add_option("--model-dir", model_dir, "save every fitted imputer as DIR/<method>.h5")
+      ->excludes(load)
+      ->excludes(save);
   corimp::forEachImputerOption(settings, [&app](const corimp::ImputerOption& option, auto& field) {
     if (!option.flag) return;
     // a switch that is off by default is a flag; one that is on takes a value (--transition-deltas false)
@@ -133,7 +146,8 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "also write the RMSE table as JSON to this file");
   corimp::tools::addMissingAsFlag(app, missing_as);
   return corimp::tools::runTool(app, argc, argv, [&] {
-    const std::vector<std::string> methods = model_in.empty() ? parseMethods(method_text) : std::vector<std::string>{""};
+    const std::vector<std::string> methods =
+        model_in.empty() ? parseMethods(method_text) : std::vector<std::string>{""};
     if (methods.empty()) throw corimp::Error("--method: no method given");
     if (!model_out.empty() && methods.size() > 1) throw corimp::Error("--model-out needs a single --method");
     for (const std::string& method : methods)
@@ -173,22 +187,28 @@ int main(int argc, char** argv) {
       if (!model_out.empty()) corimp::saveImputer(*imputer, model_out, provenance);
       if (!model_dir.empty()) corimp::saveImputer(*imputer, model_dir + "/" + imputer->name() + ".h5", provenance);
 
-      nlohmann::json row = {{"method", imputer->name()}, {"fit_seconds", fit_seconds},
-                            {"impute_seconds", impute_seconds}, {"missing_entries", missing}, {"context", context_kind}};
+      nlohmann::json row = {{"method", imputer->name()},
+                            {"fit_seconds", fit_seconds},
+                            {"impute_seconds", impute_seconds},
+                            {"missing_entries", missing},
+                            {"context", context_kind}};
       std::string per_dim;
       if (!truth_path.empty()) {
         const corimp::RmseReport rmse = corimp::missingRmse(repaired.actions, truth.actions, data.action_mask);
         row["rmse"] = rmse.overall;
         row["rmse_per_dim"] = nlohmann::json::array();
         for (size_t j = 0; j < rmse.per_dim.size(); ++j) {
-          row["rmse_per_dim"].push_back(std::isnan(rmse.per_dim[j]) ? nlohmann::json() : nlohmann::json(rmse.per_dim[j]));
-          if (rmse.missing[j] > 0) per_dim += " " + std::to_string(j) + ":" + std::to_string(rmse.per_dim[j]).substr(0, 6);
+          row["rmse_per_dim"].push_back(std::isnan(rmse.per_dim[j]) ? nlohmann::json()
+                                                                    : nlohmann::json(rmse.per_dim[j]));
+          if (rmse.missing[j] > 0)
+            per_dim += " " + std::to_string(j) + ":" + std::to_string(rmse.per_dim[j]).substr(0, 6);
         }
-        std::printf("%-10s %10.5f %9.3f %9.3f %s\n", imputer->name().c_str(), rmse.overall, fit_seconds,
-                    impute_seconds, per_dim.c_str());
+        std::printf("%-10s %10.5f %9.3f %9.3f %s\n", imputer->name().c_str(), rmse.overall, fit_seconds, impute_seconds,
+                    per_dim.c_str());
         if (repaired.action_std.size() > 0) row["calibration"] = reportCalibration(repaired, truth);
       } else {
-        std::printf("%-10s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds, impute_seconds);
+        std::printf("%-10s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds,
+                    impute_seconds);
       }
       if (const std::optional<corimp::FitReport> fit = imputer->fitReport())
         row[imputer->name()] = reportFit(imputer->name(), *fit);

@@ -106,9 +106,12 @@ int main(int argc, char** argv) {
       metadata[key + "algorithm"] = policy ? policies[p].info.algorithm : "random";
       if (policy) metadata[key + "policy_training_step"] = std::to_string(policies[p].info.training_step);
       returns.insert(returns.end(), summary.episode_returns.begin(), summary.episode_returns.end());
-      partsJson.push_back({{"quality", parts[p].quality}, {"policy", metadata[key + "policy"]},
-                           {"rows", summary.rows}, {"episodes", summary.episode_returns.size()},
-                           {"terminals", summary.terminals}, {"timeouts", summary.timeouts}});
+      partsJson.push_back({{"quality", parts[p].quality},
+                           {"policy", metadata[key + "policy"]},
+                           {"rows", summary.rows},
+                           {"episodes", summary.episode_returns.size()},
+                           {"terminals", summary.terminals},
+                           {"timeouts", summary.timeouts}});
     }
     writer.finish(metadata);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -116,15 +119,22 @@ int main(int argc, char** argv) {
     for (double r : returns) mean += r;
     mean = returns.empty() ? NAN : mean / returns.size();
     const double normalized = returns.empty() ? NAN : corimp::d4rlNormalizedScore(envName, mean);
-    std::printf("%s: %s-%s, %ld rows in %.1f s (%.0f rows/s), %zu complete episodes, mean return %.1f "
-                "(normalised %.1f)\n",
-                out.c_str(), envName.c_str(), quality.c_str(), long(total), seconds, total / seconds, returns.size(),
-                mean, normalized);
+    std::printf(
+        "%s: %s-%s, %ld rows in %.1f s (%.0f rows/s), %zu complete episodes, mean return %.1f "
+        "(normalised %.1f)\n",
+        out.c_str(), envName.c_str(), quality.c_str(), long(total), seconds, total / seconds, returns.size(), mean,
+        normalized);
     if (!jsonPath.empty()) {
-      corimp::writeJsonFile(jsonPath, {{"file", out}, {"env", envName}, {"quality", quality}, {"rows", total},
-                                       {"seconds", seconds}, {"episodes", returns.size()},
-                                       {"mean_return", mean}, {"mean_normalized", normalized},
-                                       {"parts", partsJson}, {"metadata", metadata}});
+      corimp::writeJsonFile(jsonPath, {{"file", out},
+                                       {"env", envName},
+                                       {"quality", quality},
+                                       {"rows", total},
+                                       {"seconds", seconds},
+                                       {"episodes", returns.size()},
+                                       {"mean_return", mean},
+                                       {"mean_normalized", normalized},
+                                       {"parts", partsJson},
+                                       {"metadata", metadata}});
     }
   });
 }

@@ -16,12 +16,14 @@ int main(int argc, char** argv) {
   corimp::experiment::RunnerOptions options;
   std::string step;
   bool quiet = false, dry_run = false;
-  app.add_option("--config", options.config_path, "experiment file (config/experiment_*.yaml)")->check(CLI::ExistingFile);
+  app.add_option("--config", options.config_path, "experiment file (config/experiment_*.yaml)")
+      ->check(CLI::ExistingFile);
   app.add_option("--out", options.out_dir, "run folder: plan, cached data, agent runs, results.csv")->required();
   app.add_option("--backend", options.backend, "local (this machine) or slurm (sbatch --array)")
       ->check(CLI::IsMember({"local", "slurm"}))
       ->default_val("local");
-  app.add_option("--jobs", options.jobs, "local: steps run at once (default: one per core)")->check(CLI::NonNegativeNumber);
+  app.add_option("--jobs", options.jobs, "local: steps run at once (default: one per core)")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--resume", options.resume, "continue the run in --out: finished steps are kept, failed ones retried");
   app.add_flag("--quiet", quiet, "no progress lines on stderr");
   app.add_flag("--dry-run", dry_run, "check the config, print what would run, write nothing");

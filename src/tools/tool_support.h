@@ -72,9 +72,7 @@ class ProgressPace {
     return true;
   }
   /// seconds since construction
-  double elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 
  private:
   double period_;

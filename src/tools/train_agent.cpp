@@ -27,9 +27,8 @@ class SettingFlags {
     groups_["td3bc"] = app.add_option_group("td3bc", "TD3+BC (--algo td3bc) hyper-parameters");
     groups_["iql"] = app.add_option_group("iql", "IQL (--algo iql) hyper-parameters");
     groups_["offline"] = app.add_option_group("offline", "offline algorithms (--algo td3bc | iql)");
-    corimp::forEachAgentTrainingOption(settings, [this](const corimp::AgentTrainingOption& option, auto& field) {
-      add(option, field);
-    });
+    corimp::forEachAgentTrainingOption(
+        settings, [this](const corimp::AgentTrainingOption& option, auto& field) { add(option, field); });
     app.get_option("--algo")->check(CLI::IsMember(corimp::agentAlgorithms()));
     app.get_option("--missing-as")->check(CLI::IsMember({"none", "nan", "zero"}));
   }
@@ -48,7 +47,9 @@ class SettingFlags {
     CLI::App& group = *groups_.at(option.group);
     if constexpr (std::is_same_v<T, bool>) {
       if (option.kind == Flag::Negated) {
-        group.add_flag_callback(option.flag, [&field] { field = false; }, option.help)
+        group
+            .add_flag_callback(
+                option.flag, [&field] { field = false; }, option.help)
             ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
       } else {
         group.add_flag(option.flag, field, option.help);
@@ -84,8 +85,7 @@ std::string commandLine(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Train an RL agent; writes the learning curve, checkpoints and actor snapshots to --out",
-               "train_agent"};
+  CLI::App app{"Train an RL agent; writes the learning curve, checkpoints and actor snapshots to --out", "train_agent"};
   corimp::AgentTrainingSettings settings;
   corimp::TrainingLoopConfig& loop = settings.loop;
   SettingFlags flags(app, settings);

@@ -212,8 +212,8 @@ class Mutator {
 
   void mutate(std::string& bytes) {
     if (text_ && pick(2) == 0) return mutateText(bytes);
-    static const std::int64_t kInts[] = {0, 1, -1, 255, 65535, 0x7fffffff, -0x80000000LL, 0x100000000LL,
-                                         0x7fffffffffffffffLL, 1LL << 40};
+    static const std::int64_t kInts[] = {
+        0, 1, -1, 255, 65535, 0x7fffffff, -0x80000000LL, 0x100000000LL, 0x7fffffffffffffffLL, 1LL << 40};
     static const float kFloats[] = {NAN, INFINITY, -INFINITY, 1e30f, -1e30f, 0.0f};
     switch (pick(8)) {
       case 0:
@@ -254,8 +254,9 @@ class Mutator {
     std::istringstream in(text);
     for (std::string line; std::getline(in, line);) lines.push_back(line);
     if (lines.empty()) lines.push_back("");
-    static const char* kValues[] = {"-1", "0", "1e308", "nan", "-.inf", "99999999999999999999", "\"\"", "[]", "{}",
-                                    "~", "[1, 2", "1..0", "0.5.5", "true", "-0"};
+    static const char* kValues[] = {"-1",    "0",    "1e308", "nan", "-.inf", "99999999999999999999",
+                                    "\"\"",  "[]",   "{}",    "~",   "[1, 2", "1..0",
+                                    "0.5.5", "true", "-0"};
     const std::size_t at = pick(lines.size());
     std::string& line = lines[at];
     switch (pick(5)) {
@@ -274,7 +275,8 @@ class Mutator {
         std::istringstream other(corpus_[pick(corpus_.size())]);
         std::vector<std::string> other_lines;
         for (std::string l; std::getline(other, l);) other_lines.push_back(l);
-        if (!other_lines.empty()) lines.insert(lines.begin() + static_cast<long>(at), other_lines[pick(other_lines.size())]);
+        if (!other_lines.empty())
+          lines.insert(lines.begin() + static_cast<long>(at), other_lines[pick(other_lines.size())]);
         break;
       }
       default:

@@ -162,7 +162,7 @@ void checkpointTarget(const std::string& input, const std::string& scratch) {
   settings.iql_scale_rewards = false;  // the dataset is one episode
   TrainingLoopConfig& loop = settings.loop;
   loop.total_steps = 60;  // the corpus checkpoints are at step 40
-  if (algo == "iql") {      // its cosine schedule fixes the run's length
+  if (algo == "iql") {    // its cosine schedule fixes the run's length
     const double planned = state.attributes.count("iql/max_steps") ? state.number("iql/max_steps") : 60.0;
     if (planned >= 1 && planned <= 1000) loop.total_steps = static_cast<std::int64_t>(planned);
   }

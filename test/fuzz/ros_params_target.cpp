@@ -125,8 +125,8 @@ void rosParamsTarget(const std::string& input, const std::string&) {
     } catch (const std::bad_alloc&) {
       throw;
     } catch (const std::exception& e) {
-      throw FuzzFailure(node.name + " rejected the params with a " + typeid(e).name() + ", not a corimp::Error: " +
-                        oneLine(e.what()));
+      throw FuzzFailure(node.name + " rejected the params with a " + typeid(e).name() +
+                        ", not a corimp::Error: " + oneLine(e.what()));
     }
   }
   if (!accepted) throw Error("no node takes these params (" + joined(rejections, " | ") + ")");

@@ -1,9 +1,9 @@
 // Node processes at start-up. Bad params fail at start: an unknown model file, an empty topic list,
 // joints that do not match the model (count or recorded names), a bad missing pattern, an unknown env,
 // a policy file that does not fit the env, a misspelt param, a value of the wrong type or an unknown mode,
-// a context_mode whose context width is not the model's, max_std for a model without standard deviations. Each node process is started here with its params on the
-// test's master and must print one FATAL line and exit non-zero. And sim_node drives the env with a
-// policy file (a small actor saved by the test) and exits 0 after `steps`.
+// a context_mode whose context width is not the model's, max_std for a model without standard deviations. Each node
+// process is started here with its params on the test's master and must print one FATAL line and exit non-zero. And
+// sim_node drives the env with a policy file (a small actor saved by the test) and exits 0 after `steps`.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sys/wait.h>
@@ -212,7 +212,8 @@ TEST(BadParams, ImputerNodeDelayedModeWithAStateModel) {
 
 TEST(BadParams, ImputerNodeCausalModeWithATransitionModel) {
   setContextParams("causal_transition_model", contextModel(12), "causal");
-  expectFatal(CORIMP_IMPUTER_NODE, "causal_transition_model", "That is a transition model (s_t, s_{t+1}): set "
+  expectFatal(CORIMP_IMPUTER_NODE, "causal_transition_model",
+              "That is a transition model (s_t, s_{t+1}): set "
               "context_mode delayed");
 }
 

@@ -110,8 +110,8 @@ TEST(BagSim, RecordedSimConvertsToItsOwnRollout) {
       convert(parseConverterConfig(std::string(kConfig) + "actions: {source: joint_state_effort}\n", "effort config"),
               dir + "/effort.hdf5");
   // the shipped template, which is written for these bags
-  const Transitions commands = convert(loadConverterConfig(CORIMP_SOURCE_DIR "/config/converter.yaml"),
-                                       dir + "/commands.hdf5");
+  const Transitions commands =
+      convert(loadConverterConfig(CORIMP_SOURCE_DIR "/config/converter.yaml"), dir + "/commands.hdf5");
   const Rollout rollout = rollOut(400);
   const std::vector<int> recorded = recordedSteps(0.05);
   ASSERT_FALSE(recorded.empty());
@@ -150,10 +150,12 @@ TEST(BagSim, RecordedSimConvertsToItsOwnRollout) {
   }
   const Eigen::Index observed = commands.rows() * commands.actionDim() - missing_commands;
   EXPECT_LT(missing_commands, 20 * commands.actionDim());  // the recorder's first second at most
-  EXPECT_GE(exact_commands, observed / 2);  // how many come one step early depends on the load
-  std::printf("bag_sim: %ld rows from step %d, %zu joint states recorded; commands: %ld exact, %ld one or two "
-              "steps ahead, %ld missing\n", long(effort.rows()), k0, recorded.size(), long(exact_commands),
-              long(observed - exact_commands), long(missing_commands));
+  EXPECT_GE(exact_commands, observed / 2);                 // how many come one step early depends on the load
+  std::printf(
+      "bag_sim: %ld rows from step %d, %zu joint states recorded; commands: %ld exact, %ld one or two "
+      "steps ahead, %ld missing\n",
+      long(effort.rows()), k0, recorded.size(), long(exact_commands), long(observed - exact_commands),
+      long(missing_commands));
 }
 
 }  // namespace

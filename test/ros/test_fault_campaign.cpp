@@ -99,7 +99,8 @@ TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
   record.startNs = startNs;
   record.rate = rate;
   std::uint64_t seqBackwards = 0;  // the node's seq restarts only if the node does
-  for (std::size_t i = 1; i < record.outputs.size(); ++i) seqBackwards += record.outputs[i].seq < record.outputs[i - 1].seq;
+  for (std::size_t i = 1; i < record.outputs.size(); ++i)
+    seqBackwards += record.outputs[i].seq < record.outputs[i - 1].seq;
   const std::vector<FaultRow> rows = reportFaultCampaign(record);
   // The node, the clock and this test (the driver too) run as the .test's rt_prefix says.
   const bool realtime = sched_getscheduler(0) == SCHED_FIFO;
@@ -129,7 +130,8 @@ TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
     for (const CampaignSentStep& s : record.sent) sent << s.step << "," << s.sentNs << "," << s.finite << "\n";
     std::ofstream statuses(report + "-statuses.csv");
     statuses << "received_ns,level,message\n";
-    for (const CampaignStatus& s : record.statuses) statuses << s.receivedNs << "," << s.level << ",\"" << s.message << "\"\n";
+    for (const CampaignStatus& s : record.statuses)
+      statuses << s.receivedNs << "," << s.level << ",\"" << s.message << "\"\n";
     std::ofstream(report + "-start.txt") << "start_ns " << startNs << "\nrate " << rate << "\n";
   }
 

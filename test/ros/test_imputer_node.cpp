@@ -91,11 +91,11 @@ class Harness {
     }));
     commands_.resize(joints.size());
     for (std::size_t j = 0; j < joints.size(); ++j) {
-      subs_.push_back(nh_.subscribe<std_msgs::Float64>("repaired/" + joints[j] + "/command", 100,
-                                                       [this, j](const auto& msg) {
-                                                         commands_[j].push_back(msg->data);
-                                                         nan_ = nan_ || !std::isfinite(msg->data);
-                                                       }));
+      subs_.push_back(
+          nh_.subscribe<std_msgs::Float64>("repaired/" + joints[j] + "/command", 100, [this, j](const auto& msg) {
+            commands_[j].push_back(msg->data);
+            nan_ = nan_ || !std::isfinite(msg->data);
+          }));
     }
     subs_.push_back(nh_.subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10, [this](const auto& msg) {
       for (const auto& status : msg->status)

@@ -33,9 +33,11 @@ TEST(SimDemo, RepairedRmseBelowZeroFill) {
   }
   monitor.print();
   const RepairErrors& total = monitor.total();
-  std::printf("sim_demo: context_mode %s: repaired RMSE %.4f, zero-fill %.4f, hold-last %.4f over %llu imputed "
-              "entries (%llu ticks scored)\n", mode.c_str(), total.rmseModel(), total.rmseZero(), total.rmseHold(),
-              static_cast<unsigned long long>(total.imputed), static_cast<unsigned long long>(monitor.scoredTicks()));
+  std::printf(
+      "sim_demo: context_mode %s: repaired RMSE %.4f, zero-fill %.4f, hold-last %.4f over %llu imputed "
+      "entries (%llu ticks scored)\n",
+      mode.c_str(), total.rmseModel(), total.rmseZero(), total.rmseHold(),
+      static_cast<unsigned long long>(total.imputed), static_cast<unsigned long long>(monitor.scoredTicks()));
   std::fflush(stdout);
   // 20 Hz for ~5 s after start-up, 3 of 6 joints dropped on 30% of the steps.
   ASSERT_GT(monitor.scoredTicks(), 40u);

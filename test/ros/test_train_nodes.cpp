@@ -260,8 +260,9 @@ TEST(TrainAgentNode, CtrlCWritesACheckpointThatResumeContinues) {
   const TrainingProgress last = log.last();
   EXPECT_EQ(last.event, "finished") << last.message;
   EXPECT_EQ(last.step, stoppedAt + 50);
-  EXPECT_NE(node.output().find("resumed " + (dir / "checkpoint.h5").string() + " at step " +
-                               std::to_string(stoppedAt)), std::string::npos) << node.output();
+  EXPECT_NE(node.output().find("resumed " + (dir / "checkpoint.h5").string() + " at step " + std::to_string(stoppedAt)),
+            std::string::npos)
+      << node.output();
   EXPECT_TRUE(fs::exists(dir / "actor_final.h5"));
   EXPECT_TRUE(fs::exists(dir / "summary.json"));
   // The curve holds the evaluations from before the interruption and after it, in order.

@@ -1,7 +1,8 @@
 #pragma once
 // D4RL-layout HDF5 files: `observations`, `actions`, `rewards`, `terminals`, `timeouts`,
 // `next_observations`, optional `infos/qpos`, `infos/qvel`, plus corimp's `action_mask`, optional
-// `action_std` (a repaired entry's standard deviation) and the attributes of the `metadata` group. Files load in h5py exactly like D4RL's, and D4RL's load here.
+// `action_std` (a repaired entry's standard deviation) and the attributes of the `metadata` group. Files load in h5py
+// exactly like D4RL's, and D4RL's load here.
 
 #include <H5Cpp.h>
 
@@ -42,10 +43,10 @@ Transitions readDataset(const std::string& path, MissingAs missing_as = MissingA
 
 /// \brief Storage options of the writer.
 struct DatasetWriteOptions {
-  int gzip_level = 0;       ///< 0 = no compression, 1..9 = gzip level (D4RL used gzip)
-  hsize_t chunk_rows = 0;   ///< rows per HDF5 chunk; 0 = about 1 MiB per chunk
+  int gzip_level = 0;                ///< 0 = no compression, 1..9 = gzip level (D4RL used gzip)
+  hsize_t chunk_rows = 0;            ///< rows per HDF5 chunk; 0 = about 1 MiB per chunk
   bool keep_imputed_values = false;  ///< write actions where the mask is 0 as given (a repaired dataset)
-  bool action_std = false;  ///< write an `action_std` column (0 where the mask is 1, whatever is given)
+  bool action_std = false;           ///< write an `action_std` column (0 where the mask is 1, whatever is given)
 };
 
 /// \brief Writes a D4RL-layout file of unknown length by appending rows; the file appears only on finish().

@@ -14,8 +14,8 @@ namespace corimp {
 /// \brief The keys of one YAML map, read into typed values; unknown or repeated keys are errors.
 class YamlReader {
  public:
-  /// `what` names the kind of file in errors, with its article ("a converter", "an experiment"); `prefix` is the path of
-  /// this map's keys ("grids[0].").
+  /// `what` names the kind of file in errors, with its article ("a converter", "an experiment"); `prefix` is the path
+  /// of this map's keys ("grids[0].").
   YamlReader(YAML::Node node, std::string source, std::string what, std::string prefix = "");
 
   /// Parses `text` as YAML; a syntax error is an Error naming `source` and the line.

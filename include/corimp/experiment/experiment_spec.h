@@ -75,9 +75,9 @@ struct SlurmSettings {
 
 struct ExperimentSpec {
   std::string name;
-  std::string source;            ///< the file it came from
-  std::string yaml_text;         ///< its text, copied into the run folder
-  int threads_per_job = 1;       ///< GEMM threads of each cell process
+  std::string source;       ///< the file it came from
+  std::string yaml_text;    ///< its text, copied into the run folder
+  int threads_per_job = 1;  ///< GEMM threads of each cell process
   ImputerSettings imputer;
   AgentSettings agent;
   SlurmSettings slurm;
@@ -93,8 +93,7 @@ const std::vector<std::string>& knownMethods();
 
 /// Parses and checks an experiment file. Any unknown key, unknown env / quality / method / agent /
 /// pattern, rate outside [0, 1] or more dims than an env can drop is one Error naming the key.
-ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::string& source,
-                                   const EnvActionDims& envs);
+ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::string& source, const EnvActionDims& envs);
 ExperimentSpec loadExperimentSpec(const std::string& path, const EnvActionDims& envs);
 
 }  // namespace corimp::experiment

@@ -15,7 +15,7 @@ class LocalBackend : public Backend {
  private:
   std::string runner_;
   int jobs_;
-  int threads_per_job_;
+  int threadsPerJob_;
 };
 
 }  // namespace corimp::experiment

@@ -38,7 +38,7 @@ struct Cell {
   std::string method;
   std::string agent;  ///< empty: RMSE only
   unsigned seed = 0;
-  int steps = 0;      ///< agent updates
+  int steps = 0;                      ///< agent updates
   std::vector<std::string> step_ids;  ///< every step the cell needs, in order
   std::string dataset_file, corrupted_file, corrupt_json, imputed_file, impute_json, agent_dir;
 };
@@ -55,9 +55,9 @@ struct Plan {
 
 /// Where the tools are.
 struct ToolPaths {
-  std::string bin_dir;      ///< make_dataset, corrupt_dataset, impute_dataset, train_agent
-  std::string scripts_dir;  ///< record_sim_dataset.py
-  std::string policies_dir; ///< <env>-<quality>.h5 for ros datasets
+  std::string bin_dir;       ///< make_dataset, corrupt_dataset, impute_dataset, train_agent
+  std::string scripts_dir;   ///< record_sim_dataset.py
+  std::string policies_dir;  ///< <env>-<quality>.h5 for ros datasets
 };
 
 /// Every cell and step of `spec`, with their files under `out_dir` (cache/ for data, runs/ for agents).

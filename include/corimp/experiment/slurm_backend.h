@@ -29,7 +29,7 @@ class SlurmBackend : public Backend {
  private:
   std::string runner_;
   SlurmSettings settings_;
-  int threads_per_job_;
+  int threadsPerJob_;
 };
 
 }  // namespace corimp::experiment

@@ -31,9 +31,9 @@ StepStatus readStepStatus(const Plan& plan, const Step& step);
 void clearStepStatus(const Plan& plan, const Step& step);
 
 /// Runs the step's tool to the end and writes its status. Outputs (and a training's checkpoint) left by an
-/// earlier run of the step with other settings are removed first, so a changed YAML never resumes them. SIGINT / SIGTERM are passed on to the tool as
-/// SIGINT (a training then writes its checkpoint) and no status is written: the step stays pending.
-/// Returns the tool's exit code (130 when interrupted).
+/// earlier run of the step with other settings are removed first, so a changed YAML never resumes them. SIGINT /
+/// SIGTERM are passed on to the tool as SIGINT (a training then writes its checkpoint) and no status is written: the
+/// step stays pending. Returns the tool's exit code (130 when interrupted).
 int runStep(const Plan& plan, const Step& step);
 
 }  // namespace corimp::experiment

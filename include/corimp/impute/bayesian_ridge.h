@@ -10,11 +10,11 @@ namespace corimp {
 /// \brief What a least-squares fit needs from the samples: count, means, centred cross products.
 struct LinearMoments {
   double count = 0.0;
-  VectorD x_mean;        ///< per input feature
+  VectorD x_mean;  ///< per input feature
   double y_mean = 0.0;
-  Eigen::MatrixXd xx;    ///< sum over samples of (x - x_mean)(x - x_mean)^T
-  VectorD xy;            ///< sum of (x - x_mean)(y - y_mean)
-  double yy = 0.0;       ///< sum of (y - y_mean)^2
+  Eigen::MatrixXd xx;  ///< sum over samples of (x - x_mean)(x - x_mean)^T
+  VectorD xy;          ///< sum of (x - x_mean)(y - y_mean)
+  double yy = 0.0;     ///< sum of (y - y_mean)^2
 
   /// Moments of the rows of `x` (n x p) with targets `y` (n).
   static LinearMoments fromSamples(const Eigen::MatrixXd& x, const VectorD& y);
@@ -26,7 +26,7 @@ struct BayesianRidgeOptions {
   double tol = 1e-3;      ///< stop when sum |coef change| < tol
   double alpha_1 = 1e-6;  ///< Gamma prior on the noise precision alpha: shape, rate
   double alpha_2 = 1e-6;
-  double lambda_1 = 1e-6; ///< Gamma prior on the weight precision lambda: shape, rate
+  double lambda_1 = 1e-6;  ///< Gamma prior on the weight precision lambda: shape, rate
   double lambda_2 = 1e-6;
 };
 

@@ -31,15 +31,15 @@ Uncertainty parseUncertainty(const std::string& name);
 
 /// \brief corimp_ctx's settings: CORIMP's training, but a narrower network and a faster learning rate.
 struct ContextCorimpConfig {
-  std::uint64_t seed = 0;     ///< split, weight init, mask draws and shuffles
-  float action_low = -1.0f;   ///< outputs are clamped to [action_low, action_high]
+  std::uint64_t seed = 0;    ///< split, weight init, mask draws and shuffles
+  float action_low = -1.0f;  ///< outputs are clamped to [action_low, action_high]
   float action_high = 1.0f;
-  int hidden = 256;           ///< width of each of the two hidden layers
+  int hidden = 256;  ///< width of each of the two hidden layers
   /// Adam 1e-3 on batches of 256 (walker2d-medium, 2 dims at rate 0.5: RMSE 0.139 with CORIMP's 1024, 0.113
   /// with 256: four times the updates per epoch); CORIMP's Huber, patience and epoch cap
   EarlyStoppingConfig training{1e-3f, 256};
   Uncertainty uncertainty = Uncertainty::None;
-  int ensemble_members = 5;   ///< networks of Uncertainty::Ensemble
+  int ensemble_members = 5;  ///< networks of Uncertainty::Ensemble
   /// Train on every row's observed entries (with more of them hidden at random as inputs), not on the
   /// complete rows only: at a drop rate of 0.9 the complete rows are a tenth of the data.
   bool partial_rows = false;
@@ -72,8 +72,8 @@ struct ContextCorimpReport : FitReport {
 /// Gaussian uncertainty trains the mean network exactly as without, then a variance network of the same
 /// shape on its residuals (the mean held fixed: trained together, the likelihood pulls the mean towards
 /// the easy rows, and on halfcheetah the RMSE doubled). Either kind of sigma is then rescaled once on the
-/// validation split (ContextCorimpReport::std_scale) to a Gaussian's coverage. With partial_rows every row with an observed entry
-/// trains.
+/// validation split (ContextCorimpReport::std_scale) to a Gaussian's coverage. With partial_rows every row with an
+/// observed entry trains.
 class ContextCorimpImputer : public Imputer {
  public:
   explicit ContextCorimpImputer(const ContextCorimpConfig& config = {});
@@ -129,10 +129,10 @@ class ContextCorimpImputer : public Imputer {
   ContextCorimpConfig config_;
   Eigen::Index actionDim_ = 0;
   Eigen::Index contextDim_ = 0;
-  RowVectorF contextMean_, contextStd_;  ///< standardisation of the features (featureDim columns)
-  mutable std::vector<nn::Mlp> networks_;  // the mean (one per ensemble member); forward passes reuse
-                                           // their buffers (not thread-safe)
-  mutable std::optional<nn::Mlp> variance_;  ///< Uncertainty::Gaussian's log-variance network
+  RowVectorF contextMean_, contextStd_;          ///< standardisation of the features (featureDim columns)
+  mutable std::vector<nn::Mlp> networks_;        // the mean (one per ensemble member); forward passes reuse
+                                                 // their buffers (not thread-safe)
+  mutable std::optional<nn::Mlp> variance_;      ///< Uncertainty::Gaussian's log-variance network
   mutable MatrixF rowInput_, rowMean_, rowStd_;  ///< imputeRow's buffers, sized once
   ContextCorimpReport report_;
 };

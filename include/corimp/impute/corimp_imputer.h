@@ -14,10 +14,10 @@ namespace corimp {
 
 /// \brief CORIMP's settings; the defaults are the paper's (section 4) but for the epoch cap.
 struct CorimpConfig {
-  std::uint64_t seed = 0;       ///< split, weight init, dropout masks and shuffles
-  float action_low = -1.0f;     ///< lower bound of every action dim (outputs are clamped to it)
-  float action_high = 1.0f;     ///< upper bound of every action dim
-  int hidden = 1024;            ///< width of each of the two hidden layers
+  std::uint64_t seed = 0;    ///< split, weight init, dropout masks and shuffles
+  float action_low = -1.0f;  ///< lower bound of every action dim (outputs are clamped to it)
+  float action_high = 1.0f;  ///< upper bound of every action dim
+  int hidden = 1024;         ///< width of each of the two hidden layers
   float dropout = 0.1f;
   EarlyStoppingConfig training;  ///< Adam 1e-4, batch 1024, Huber delta 1, patience 35
 };

@@ -19,8 +19,8 @@ struct EarlyStoppingConfig {
   float learning_rate = 1e-4f;  ///< Adam's (first, so `EarlyStoppingConfig{1e-3f}` changes only it)
   int batch = 1024;             ///< minibatch rows; an epoch's last batch may be shorter
   float huber_delta = 1.0f;
-  int patience = 35;            ///< epochs without validation improvement before stopping
-  int max_epochs = 1000;        ///< ours, not the paper's (which stops on its patience only)
+  int patience = 35;      ///< epochs without validation improvement before stopping
+  int max_epochs = 1000;  ///< ours, not the paper's (which stops on its patience only)
 };
 
 /// \brief The imputer's side of training: its batches and its validation loss.
@@ -41,7 +41,7 @@ struct EarlyStoppingTask {
 /// `method` if the configuration is unusable or no epoch had a finite validation loss (the "best"
 /// weights would then be untrained).
 FitReport trainWithEarlyStopping(const std::string& method, const EarlyStoppingConfig& config,
-                                 const EarlyStoppingTask& task, nn::Mlp& net, nn::Mlp& scratch,
-                                 std::mt19937_64& rng, const FitProgress& progress);
+                                 const EarlyStoppingTask& task, nn::Mlp& net, nn::Mlp& scratch, std::mt19937_64& rng,
+                                 const FitProgress& progress);
 
 }  // namespace corimp

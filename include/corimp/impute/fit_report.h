@@ -13,15 +13,15 @@ namespace corimp {
 
 /// \brief One finished training epoch of a learned imputer (corimp, corimp_ctx).
 struct EpochProgress {
-  int epoch = 0;                      ///< 1-based
-  int max_epochs = 0;                 ///< the cap; early stopping may end training sooner
-  int patience = 0;                   ///< early stopping ends training at best_epoch + patience
-  double train_loss = 0.0;            ///< mean loss over the epoch's training batches
+  int epoch = 0;            ///< 1-based
+  int max_epochs = 0;       ///< the cap; early stopping may end training sooner
+  int patience = 0;         ///< early stopping ends training at best_epoch + patience
+  double train_loss = 0.0;  ///< mean loss over the epoch's training batches
   double validation_loss = 0.0;
   double best_validation_loss = 0.0;  ///< of the weights kept so far
   int best_epoch = 0;
-  double rows_per_second = 0.0;       ///< training rows through forward, backward and Adam this epoch
-  double seconds = 0.0;               ///< since training started, validation included
+  double rows_per_second = 0.0;  ///< training rows through forward, backward and Adam this epoch
+  double seconds = 0.0;          ///< since training started, validation included
 };
 
 /// What Imputer::fit reports to and polls: a stop keeps the best weights so far, as early stopping does.
@@ -38,8 +38,8 @@ struct FitReport {
   Eigen::Index train_rows = 0;
   Eigen::Index validation_rows = 0;
   Eigen::Index test_rows = 0;
-  double train_seconds = 0.0;         ///< time in training batches (forward, backward, Adam)
-  double rows_per_second = 0.0;       ///< training rows processed per train_seconds
+  double train_seconds = 0.0;    ///< time in training batches (forward, backward, Adam)
+  double rows_per_second = 0.0;  ///< training rows processed per train_seconds
   /// The method's own numbers beyond these (corimp_ctx: its missing sets and context columns).
   std::vector<std::pair<std::string, double>> details;
 

@@ -29,8 +29,7 @@ class Imputer {
   /// Learn from `actions` where `mask` is 1; missing entries of `actions` are ignored. Imputers that
   /// train in epochs (corimp, corimp_ctx) tell `progress` about every epoch and, when its stop says so,
   /// end there with the best weights so far; the others fit in one pass and ignore it.
-  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
-           const FitProgress& progress = {}) {
+  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const FitProgress& progress = {}) {
     learn(actions, mask, context, progress);
   }
 

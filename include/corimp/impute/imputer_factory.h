@@ -18,22 +18,22 @@ namespace corimp {
 /// methods' own (the paper's).
 struct ImputerSettings {
   std::uint64_t seed = 0;
-  float action_low = -1.0f;   ///< lower bound of every action dim (learned imputers clamp to it)
-  float action_high = 1.0f;   ///< upper bound of every action dim
-  int knn_neighbors = 5;      ///< KNN: k
-  int mice_rounds = 10;       ///< MICE: maximum rounds
+  float action_low = -1.0f;  ///< lower bound of every action dim (learned imputers clamp to it)
+  float action_high = 1.0f;  ///< upper bound of every action dim
+  int knn_neighbors = 5;     ///< KNN: k
+  int mice_rounds = 10;      ///< MICE: maximum rounds
   // CORIMP and corimp_ctx train alike: these two serve both.
   int max_epochs = EarlyStoppingConfig{}.max_epochs;
   int patience = EarlyStoppingConfig{}.patience;
-  int hidden = CorimpConfig{}.hidden;                                  ///< CORIMP's hidden width
-  float lr = CorimpConfig{}.training.learning_rate;                    ///< CORIMP's Adam learning rate
-  int batch = CorimpConfig{}.training.batch;                           ///< CORIMP's minibatch rows
-  int context_hidden = ContextCorimpConfig{}.hidden;                   ///< corimp_ctx's hidden width
-  float context_lr = ContextCorimpConfig{}.training.learning_rate;     ///< corimp_ctx's learning rate
-  int context_batch = ContextCorimpConfig{}.training.batch;            ///< corimp_ctx's minibatch rows
-  std::string uncertainty = "none";                                    ///< corimp_ctx: none, gaussian or ensemble
-  int ensemble_members = ContextCorimpConfig{}.ensemble_members;       ///< corimp_ctx: networks of an ensemble
-  bool partial_rows = ContextCorimpConfig{}.partial_rows;              ///< corimp_ctx: train on partial rows too
+  int hidden = CorimpConfig{}.hidden;                               ///< CORIMP's hidden width
+  float lr = CorimpConfig{}.training.learning_rate;                 ///< CORIMP's Adam learning rate
+  int batch = CorimpConfig{}.training.batch;                        ///< CORIMP's minibatch rows
+  int context_hidden = ContextCorimpConfig{}.hidden;                ///< corimp_ctx's hidden width
+  float context_lr = ContextCorimpConfig{}.training.learning_rate;  ///< corimp_ctx's learning rate
+  int context_batch = ContextCorimpConfig{}.training.batch;         ///< corimp_ctx's minibatch rows
+  std::string uncertainty = "none";                                 ///< corimp_ctx: none, gaussian or ensemble
+  int ensemble_members = ContextCorimpConfig{}.ensemble_members;    ///< corimp_ctx: networks of an ensemble
+  bool partial_rows = ContextCorimpConfig{}.partial_rows;           ///< corimp_ctx: train on partial rows too
   /// corimp_ctx: the context is a transition (s, s'), and the network also sees s' - s (on in the tools, which
   /// turn it off for other contexts: toolImputerSettings, settingsForContext)
   bool transition_deltas = ContextCorimpConfig{}.transition_deltas;

@@ -53,11 +53,11 @@ class KnnImputer : public Imputer {
   void setFitData(MatrixF actions, ActionMask mask, const std::string& source);
 
   int neighbors_;
-  MatrixF fit_actions_;
-  ActionMask fit_mask_;
-  VectorD column_means_;                  ///< fallback when no donor shares a coordinate
-  std::vector<MaskPattern> fit_patterns_; ///< donor rows grouped by pattern
-  mutable std::unique_ptr<KnnRowSearch> row_search_;  ///< imputeRow's trees, built at its first call
+  MatrixF fitActions_;
+  ActionMask fitMask_;
+  VectorD columnMeans_;                              ///< fallback when no donor shares a coordinate
+  std::vector<MaskPattern> fitPatterns_;             ///< donor rows grouped by pattern
+  mutable std::unique_ptr<KnnRowSearch> rowSearch_;  ///< imputeRow's trees, built at its first call
 };
 
 }  // namespace corimp

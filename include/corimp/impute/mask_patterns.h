@@ -12,8 +12,8 @@ namespace corimp {
 
 /// \brief One missingness pattern: which columns are observed, and the rows that have exactly it.
 struct MaskPattern {
-  std::uint64_t observed = 0;       ///< bit j set = column j observed
-  std::vector<Eigen::Index> rows;   ///< ascending row indices
+  std::uint64_t observed = 0;      ///< bit j set = column j observed
+  std::vector<Eigen::Index> rows;  ///< ascending row indices
 
   bool observes(Eigen::Index column) const { return (observed >> column) & 1u; }
 };
@@ -24,8 +24,7 @@ std::vector<MaskPattern> groupByMaskPattern(const ActionMask& mask, const std::s
 
 /// Throws Error naming `source` unless `actions` and `mask` have the same shape with `columns` columns
 /// and every observed entry is finite.
-void checkImputeInput(const MatrixF& actions, const ActionMask& mask, Eigen::Index columns,
-                      const std::string& source);
+void checkImputeInput(const MatrixF& actions, const ActionMask& mask, Eigen::Index columns, const std::string& source);
 
 /// checkImputeInput for the one row of Imputer::imputeRow, which also rejects mask entries other than
 /// 0/1 (groupByMaskPattern's error in impute()). Allocates only to throw.

@@ -36,7 +36,7 @@ class MiceImputer : public Imputer {
                  const Eigen::Ref<const RowVectorF>& context) const override;
   bool realTimeRow() const override { return true; }
 
-  /// Rounds run by fit (sklearn's n_iter_); fewer than max_iter when the tolerance was reached.
+  /// Rounds run by fit (sklearn's nIter_); fewer than max_iter when the tolerance was reached.
   int rounds() const { return rounds_; }
 
   /// \brief One learned step: `feature` := intercept + coef . (all other features, ascending index).
@@ -49,7 +49,7 @@ class MiceImputer : public Imputer {
 
  private:
   void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const FitProgress&) override;
-  int max_iter_;
+  int maxIter_;
   double tol_;
   VectorD means_;  ///< initial imputation; empty until fitted
   std::vector<Step> sequence_;

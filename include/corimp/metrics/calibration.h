@@ -9,9 +9,9 @@ namespace corimp {
 
 /// \brief How well `std` describes the error of the imputed entries (mask 0).
 struct CalibrationReport {
-  long entries = 0;               ///< missing entries measured
-  double within_1std = 0.0;       ///< share with |imputed - truth| <= sigma (a calibrated Gaussian: 0.683)
-  double within_2std = 0.0;       ///< share with |imputed - truth| <= 2 sigma (0.954)
+  long entries = 0;                 ///< missing entries measured
+  double within_1std = 0.0;         ///< share with |imputed - truth| <= sigma (a calibrated Gaussian: 0.683)
+  double within_2std = 0.0;         ///< share with |imputed - truth| <= 2 sigma (0.954)
   double rmse_most_certain = 0.0;   ///< RMSE of the 10% of entries with the smallest sigma
   double rmse_least_certain = 0.0;  ///< RMSE of the 10% with the largest sigma
   double mean_std = 0.0;            ///< mean sigma over the entries

@@ -52,18 +52,18 @@ struct FaultEvent {
 /// \brief How a schedule is drawn. Lengths in control steps.
 struct FaultPlanConfig {
   std::uint64_t seed = 0;
-  std::int64_t steps = 0;           ///< campaign length; no event starts after steps - the longest gap
-  std::size_t channels = 0;         ///< command channels
-  std::vector<FaultKind> kinds;     ///< in rounds: each kind once per round, in a random order
-  std::int64_t warmup = 1000;       ///< clean steps before the first fault
-  std::int64_t min_length = 20;     ///< fault length, uniform in [min_length, max_length]
+  std::int64_t steps = 0;        ///< campaign length; no event starts after steps - the longest gap
+  std::size_t channels = 0;      ///< command channels
+  std::vector<FaultKind> kinds;  ///< in rounds: each kind once per round, in a random order
+  std::int64_t warmup = 1000;    ///< clean steps before the first fault
+  std::int64_t min_length = 20;  ///< fault length, uniform in [min_length, max_length]
   std::int64_t max_length = 200;
-  std::int64_t min_gap = 300;       ///< clean steps after a fault, uniform in [min_gap, max_gap]
+  std::int64_t min_gap = 300;  ///< clean steps after a fault, uniform in [min_gap, max_gap]
   std::int64_t max_gap = 600;
   std::int64_t restart_min_down = 200;  ///< PublisherRestart: time the process stays dead
   std::int64_t restart_max_down = 500;
-  std::int64_t restart_gap = 2500;  ///< clean steps after a restart: a new process takes a while to connect
-  std::int64_t out_of_order_lag = 20;   ///< OutOfOrderStamps: how many steps old the re-sent state is
+  std::int64_t restart_gap = 2500;     ///< clean steps after a restart: a new process takes a while to connect
+  std::int64_t out_of_order_lag = 20;  ///< OutOfOrderStamps: how many steps old the re-sent state is
 
   /// Throws Error naming the bad field.
   void validate() const;

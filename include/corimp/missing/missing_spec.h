@@ -21,10 +21,10 @@ std::string toString(MissingPattern pattern);
 /// \brief A reproducible recipe for a missing-data mask; stored in the dataset's metadata.
 struct MissingSpec {
   MissingPattern pattern = MissingPattern::Block;
-  int dim_count = 0;           ///< c: how many dims to drop, chosen once from `seed` (used if dim_list is empty)
-  std::vector<int> dim_list;   ///< the dims to drop, given explicitly
-  double rate = 0.5;           ///< p: probability a chosen entry is missing (the long-run fraction for bursts)
-  double mean_burst = 10.0;    ///< burst pattern: mean length of a drop-out, in rows
+  int dim_count = 0;          ///< c: how many dims to drop, chosen once from `seed` (used if dim_list is empty)
+  std::vector<int> dim_list;  ///< the dims to drop, given explicitly
+  double rate = 0.5;          ///< p: probability a chosen entry is missing (the long-run fraction for bursts)
+  double mean_burst = 10.0;   ///< burst pattern: mean length of a drop-out, in rows
   std::uint64_t seed = 0;
 
   /// Throws Error unless the spec is usable for `action_dim` action dims.

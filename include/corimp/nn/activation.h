@@ -29,8 +29,8 @@ class ActivationLayer : public Layer {
   std::string describe() const override { return activationName(activation_); }
   Eigen::Index outputDim(Eigen::Index inputDim) const override { return inputDim; }
   void forward(const ConstMatrixRef& input, MatrixRef output, Mode mode) override;
-  void backward(const ConstMatrixRef& input, const ConstMatrixRef& output, MatrixRef gradOutput,
-                MatrixRef* gradInput, bool parameterGradients) override;
+  void backward(const ConstMatrixRef& input, const ConstMatrixRef& output, MatrixRef gradOutput, MatrixRef* gradInput,
+                bool parameterGradients) override;
 
  private:
   Activation activation_;

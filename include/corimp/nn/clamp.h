@@ -16,8 +16,8 @@ class Clamp : public Layer {
   std::string describe() const override;
   Eigen::Index outputDim(Eigen::Index inputDim) const override { return inputDim; }
   void forward(const ConstMatrixRef& input, MatrixRef output, Mode mode) override;
-  void backward(const ConstMatrixRef& input, const ConstMatrixRef& output, MatrixRef gradOutput,
-                MatrixRef* gradInput, bool parameterGradients) override;
+  void backward(const ConstMatrixRef& input, const ConstMatrixRef& output, MatrixRef gradOutput, MatrixRef* gradInput,
+                bool parameterGradients) override;
 
  private:
   float low_;

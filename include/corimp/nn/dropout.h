@@ -48,8 +48,8 @@ class Dropout : public Layer {
   std::string describe() const override;
   Eigen::Index outputDim(Eigen::Index inputDim) const override { return inputDim; }
   void forward(const ConstMatrixRef& input, MatrixRef output, Mode mode) override;
-  void backward(const ConstMatrixRef& input, const ConstMatrixRef& output, MatrixRef gradOutput,
-                MatrixRef* gradInput, bool parameterGradients) override;
+  void backward(const ConstMatrixRef& input, const ConstMatrixRef& output, MatrixRef gradOutput, MatrixRef* gradInput,
+                bool parameterGradients) override;
 
  private:
   DropoutMask mask_;

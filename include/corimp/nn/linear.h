@@ -37,8 +37,8 @@ class Linear : public Layer {
   std::string describe() const override;
   Eigen::Index outputDim(Eigen::Index inputDim) const override;
   void forward(const ConstMatrixRef& input, MatrixRef output, Mode mode) override;
-  void backward(const ConstMatrixRef& input, const ConstMatrixRef& output, MatrixRef gradOutput,
-                MatrixRef* gradInput, bool parameterGradients) override;
+  void backward(const ConstMatrixRef& input, const ConstMatrixRef& output, MatrixRef gradOutput, MatrixRef* gradInput,
+                bool parameterGradients) override;
   std::vector<Parameter*> parameters() override { return {&weight_, &bias_}; }
 
  private:

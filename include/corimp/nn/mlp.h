@@ -19,8 +19,8 @@ enum class Gradients { Parameters, Input, ParametersAndInput };
 
 /// \brief Layers applied in order, built fluently: Mlp(4, seed).linear(64).relu().linear(2).
 ///
-/// A ReLU/Tanh added directly after a Linear is fused into it, and so is a dropout after a Linear+ReLU. Buffers grow to the largest batch
-/// seen and are reused, so forward/backward do not allocate afterwards; gradient buffers exist only
+/// A ReLU/Tanh added directly after a Linear is fused into it, and so is a dropout after a Linear+ReLU. Buffers grow to
+/// the largest batch seen and are reused, so forward/backward do not allocate afterwards; gradient buffers exist only
 /// once backward is used. Not thread-safe.
 class Mlp {
  public:
@@ -77,18 +77,18 @@ class Mlp {
   Eigen::Index inputDim_;
   std::mt19937_64 rng_;
   std::vector<std::unique_ptr<Layer>> layers_;
-  std::vector<Eigen::Index> widths_;      ///< widths_[0] = input, widths_[i + 1] = output of layer i
+  std::vector<Eigen::Index> widths_;  ///< widths_[0] = input, widths_[i + 1] = output of layer i
   std::vector<Parameter*> parameters_;
-  std::vector<Layer*> parameterLayers_;   ///< layers with parameters, in the order named layer<k>
+  std::vector<Layer*> parameterLayers_;  ///< layers with parameters, in the order named layer<k>
 
-  Eigen::Index rows_ = 0;                 ///< batch size of the last forward
-  Eigen::Index capacity_ = 0;             ///< rows input_ and outputs_ can hold
-  Eigen::Index gradientCapacity_ = 0;     ///< rows gradients_ and inputGradient_ can hold
-  MatrixF input_;                         ///< copy of the last forward's input (backward needs it)
-  std::vector<MatrixF> outputs_;          ///< outputs_[i] = output of layer i
-  std::vector<MatrixF> gradients_;        ///< gradients_[i] = dLoss/d(output of layer i)
+  Eigen::Index rows_ = 0;              ///< batch size of the last forward
+  Eigen::Index capacity_ = 0;          ///< rows input_ and outputs_ can hold
+  Eigen::Index gradientCapacity_ = 0;  ///< rows gradients_ and inputGradient_ can hold
+  MatrixF input_;                      ///< copy of the last forward's input (backward needs it)
+  std::vector<MatrixF> outputs_;       ///< outputs_[i] = output of layer i
+  std::vector<MatrixF> gradients_;     ///< gradients_[i] = dLoss/d(output of layer i)
   MatrixF inputGradient_;
-  Eigen::Index inputGradientRows_ = 0;    ///< rows of inputGradient_ the last backward filled (0 = none)
+  Eigen::Index inputGradientRows_ = 0;  ///< rows of inputGradient_ the last backward filled (0 = none)
 };
 
 }  // namespace corimp::nn

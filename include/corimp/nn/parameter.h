@@ -11,7 +11,7 @@ namespace corimp::nn {
 struct Parameter {
   std::string name;  ///< role inside its layer: "weight" or "bias"
   MatrixF value;
-  MatrixF grad;      ///< overwritten (not accumulated) by every backward pass that computes it
+  MatrixF grad;  ///< overwritten (not accumulated) by every backward pass that computes it
 };
 
 }  // namespace corimp::nn

@@ -22,8 +22,7 @@ void sgemm(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n,
            std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc);
 
 /// The same product by cblas_sgemm (the reference the tests and benches compare against).
-void sgemmBlas(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k,
-               const float* a, std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c,
-               std::ptrdiff_t ldc);
+void sgemmBlas(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, const float* a,
+               std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc);
 
 }  // namespace corimp::nn

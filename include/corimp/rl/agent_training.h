@@ -24,18 +24,18 @@ namespace corimp {
 
 /// \brief Every setting of a run; defaults are train_agent's (each algorithm's paper defaults).
 struct AgentTrainingSettings {
-  std::string algo;                       ///< sac (online) | td3bc | iql (offline, from `data`)
-  TrainingLoopConfig loop;                ///< loop.env_name names the env; batch_size is set from the algorithm's
+  std::string algo;         ///< sac (online) | td3bc | iql (offline, from `data`)
+  TrainingLoopConfig loop;  ///< loop.env_name names the env; batch_size is set from the algorithm's
   // ---- offline (td3bc, iql) ----
-  std::string data;                       ///< D4RL-format HDF5 file: raw, corrupted or repaired
-  std::string missing_as = "none";        ///< how a file without action_mask marks missing actions
-  bool drop_incomplete_actions = false;   ///< the "discard" baseline
+  std::string data;                      ///< D4RL-format HDF5 file: raw, corrupted or repaired
+  std::string missing_as = "none";       ///< how a file without action_mask marks missing actions
+  bool drop_incomplete_actions = false;  ///< the "discard" baseline
   bool normalize_states = true;
   Td3BcConfig td3bc;
   int td3bc_batch = 256;
-  IqlConfig iql;                          ///< iql.max_steps is set to loop.total_steps
+  IqlConfig iql;  ///< iql.max_steps is set to loop.total_steps
   int iql_batch = 256;
-  bool iql_scale_rewards = true;          ///< r * 1000 / (max - min episode return)
+  bool iql_scale_rewards = true;  ///< r * 1000 / (max - min episode return)
   // ---- online (sac) ----
   SacConfig sac;
   std::int64_t replay_size = 1000000;
@@ -82,8 +82,7 @@ void forEachAgentTrainingOption(AgentTrainingSettings& settings, Visit&& visit) 
           "continue from DIR/checkpoint.h5 (and DIR/replay.h5) if present; IQL only with the --steps it started "
           "with, which its cosine learning-rate schedule spans"},
         loop.resume);
-  visit(O{"replay_checkpoint", "--no-replay-checkpoint", "", "do not write DIR/replay.h5 at checkpoints",
-          F::Negated},
+  visit(O{"replay_checkpoint", "--no-replay-checkpoint", "", "do not write DIR/replay.h5 at checkpoints", F::Negated},
         loop.save_replay);
   // SAC (defaults: rlkit examples/sac.py)
   visit(O{"sac_hidden", "--sac-hidden", "sac", "hidden layer widths of policy and Q networks"}, s.sac.hidden_sizes);
@@ -100,8 +99,7 @@ void forEachAgentTrainingOption(AgentTrainingSettings& settings, Visit&& visit) 
   visit(O{"td3bc_tau", "--td3bc-tau", "td3bc", "target Polyak rate"}, s.td3bc.tau);
   visit(O{"td3bc_policy_noise", "--td3bc-policy-noise", "td3bc", "target-policy noise std"}, s.td3bc.policy_noise);
   visit(O{"td3bc_noise_clip", "--td3bc-noise-clip", "td3bc", "target-policy noise clip"}, s.td3bc.noise_clip);
-  visit(O{"td3bc_policy_freq", "--td3bc-policy-freq", "td3bc", "critic updates per actor update"},
-        s.td3bc.policy_freq);
+  visit(O{"td3bc_policy_freq", "--td3bc-policy-freq", "td3bc", "critic updates per actor update"}, s.td3bc.policy_freq);
   visit(O{"td3bc_batch", "--td3bc-batch", "td3bc", "minibatch size"}, s.td3bc_batch);
   // IQL (defaults: the paper's locomotion settings, CORL's iql.py)
   visit(O{"iql_expectile", "--iql-expectile", "iql", "expectile tau of the V loss"}, s.iql.expectile);

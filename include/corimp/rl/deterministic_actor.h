@@ -39,7 +39,7 @@ class DeterministicActor : public Policy {
  private:
   std::vector<int> hiddenSizes_;
   nn::Mlp network_;
-  MatrixF row_;     ///< 1 x S input of act()
+  MatrixF row_;  ///< 1 x S input of act()
   VectorF action_;
 };
 

@@ -10,10 +10,10 @@ namespace corimp {
 
 /// \brief What one environment step returns.
 struct StepResult {
-  VectorF observation;     ///< observation after the step
+  VectorF observation;  ///< observation after the step
   double reward = 0.0;
-  bool terminated = false; ///< the episode ended by the task's rules (not by the time limit)
-  bool truncated = false;  ///< the episode hit the time limit
+  bool terminated = false;  ///< the episode ended by the task's rules (not by the time limit)
+  bool truncated = false;   ///< the episode hit the time limit
 };
 
 /// \brief A seeded, deterministic episodic environment with a box action space.

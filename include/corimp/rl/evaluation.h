@@ -14,12 +14,12 @@ namespace corimp {
 
 /// \brief Returns of the evaluation episodes and their summary.
 struct EvaluationResult {
-  std::vector<double> returns;    ///< one per episode
-  std::vector<int> lengths;       ///< steps per episode
+  std::vector<double> returns;  ///< one per episode
+  std::vector<int> lengths;     ///< steps per episode
   double mean_return = 0.0;
-  double std_return = 0.0;        ///< population std (numpy's default), as TD3_BC/CORL report
-  bool has_normalized = false;    ///< the env is a D4RL task, so the normalised scores are set
-  double mean_normalized = 0.0;   ///< 100 · (R − random) / (expert − random), averaged over episodes
+  double std_return = 0.0;       ///< population std (numpy's default), as TD3_BC/CORL report
+  bool has_normalized = false;   ///< the env is a D4RL task, so the normalised scores are set
+  double mean_normalized = 0.0;  ///< 100 · (R − random) / (expert − random), averaged over episodes
   double std_normalized = 0.0;
 
   nlohmann::json toJson() const;

@@ -18,18 +18,18 @@ namespace corimp {
 
 /// \brief IQL hyper-parameters; the defaults are the paper's (and CORL's) locomotion settings.
 struct IqlConfig {
-  float expectile = 0.7f;        ///< τ of the asymmetric L2 loss of V (CORL's iql_tau)
-  float beta = 3.0f;             ///< inverse temperature of the advantage weights
-  float exp_adv_max = 100.0f;    ///< exp(β·A) is clipped here
-  float actor_lr = 3e-4f;        ///< cosine-decayed to 0 over max_steps
+  float expectile = 0.7f;      ///< τ of the asymmetric L2 loss of V (CORL's iql_tau)
+  float beta = 3.0f;           ///< inverse temperature of the advantage weights
+  float exp_adv_max = 100.0f;  ///< exp(β·A) is clipped here
+  float actor_lr = 3e-4f;      ///< cosine-decayed to 0 over max_steps
   float critic_lr = 3e-4f;
   float value_lr = 3e-4f;
-  float discount = 0.99f;        ///< γ
-  float tau = 0.005f;            ///< Polyak rate of the target Q
-  int hidden = 256;              ///< width of the two hidden layers of every network
+  float discount = 0.99f;            ///< γ
+  float tau = 0.005f;                ///< Polyak rate of the target Q
+  int hidden = 256;                  ///< width of the two hidden layers of every network
   bool deterministic_actor = false;  ///< CORL's DeterministicPolicy instead of its GaussianPolicy
   std::int64_t max_steps = 1000000;  ///< length of the actor's cosine learning-rate schedule
-  float log_std_min = -20.0f;    ///< the Gaussian actor's log σ is clamped to [min, max]
+  float log_std_min = -20.0f;        ///< the Gaussian actor's log σ is clamped to [min, max]
   float log_std_max = 2.0f;
 };
 
@@ -102,7 +102,7 @@ class Iql : public Agent {
   int actionDim_;
   DeterministicActor actor_;  ///< the deterministic policy, or the Gaussian's mean tanh(MLP(s))
   NormalizingPolicy policy_;  ///< actor_ behind the dataset's state normalisation
-  nn::Parameter logStd_;  ///< state-independent log σ of the Gaussian actor (1 x A, starts at 0)
+  nn::Parameter logStd_;      ///< state-independent log σ of the Gaussian actor (1 x A, starts at 0)
   nn::Mlp q1_, q2_, q1Target_, q2Target_;
   nn::Mlp value_;
   nn::Adam actorOptimizer_;
@@ -112,11 +112,11 @@ class Iql : public Agent {
   IqlLosses last_;
 
   // Preallocated per-update buffers (batch rows).
-  MatrixF stateAction_;  ///< [s, a]
-  MatrixF nextValue_;    ///< V(s') before this update's V step
-  MatrixF advantage_;    ///< min(Q1', Q2')(s, a) - V(s), V before its step
-  MatrixF target_;       ///< r + γ (1 - d) V(s')
-  MatrixF weights_;      ///< min(exp(β A), exp_adv_max)
+  MatrixF stateAction_;      ///< [s, a]
+  MatrixF nextValue_;        ///< V(s') before this update's V step
+  MatrixF advantage_;        ///< min(Q1', Q2')(s, a) - V(s), V before its step
+  MatrixF target_;           ///< r + γ (1 - d) V(s')
+  MatrixF weights_;          ///< min(exp(β A), exp_adv_max)
   MatrixF inverseVariance_;  ///< 1 / σ² of the Gaussian actor (1 x A)
 };
 

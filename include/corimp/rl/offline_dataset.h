@@ -23,8 +23,8 @@ struct OfflineDataOptions {
 
 /// \brief A prepared dataset and what was done to it.
 struct OfflineData {
-  Transitions transitions;         ///< rows to train on, states normalised, rewards scaled
-  StateNormalizer normalizer;      ///< empty when states are not normalised; evaluation applies it
+  Transitions transitions;     ///< rows to train on, states normalised, rewards scaled
+  StateNormalizer normalizer;  ///< empty when states are not normalised; evaluation applies it
   float reward_scale = 1.0f;
   Eigen::Index rows_read = 0;
   Eigen::Index rows_incomplete_dropped = 0;  ///< rows dropped for a missing action

@@ -15,17 +15,17 @@ namespace corimp {
 
 /// \brief Where a policy came from; written as root attributes of the file.
 struct PolicyInfo {
-  std::string algorithm;            ///< "sac", "td3bc", "iql"
-  std::string env;                  ///< task it was trained on, e.g. "hopper"
-  std::int64_t training_step = 0;   ///< env steps (online) or updates (offline) when saved
-  std::string source;               ///< free text: command, run directory, dataset
-  StateNormalizer normalizer;       ///< applied to env observations before the actor; empty = none
-  Metadata notes;                   ///< more provenance (e.g. eval scores), attributes "note/<key>"
+  std::string algorithm;           ///< "sac", "td3bc", "iql"
+  std::string env;                 ///< task it was trained on, e.g. "hopper"
+  std::int64_t training_step = 0;  ///< env steps (online) or updates (offline) when saved
+  std::string source;              ///< free text: command, run directory, dataset
+  StateNormalizer normalizer;      ///< applied to env observations before the actor; empty = none
+  Metadata notes;                  ///< more provenance (e.g. eval scores), attributes "note/<key>"
   // filled by loadPolicyFile from the actor:
   int observation_dim = 0;
   int action_dim = 0;
-  std::string hidden_sizes;         ///< e.g. "256,256"
-  std::string policy_class;         ///< e.g. "tanh_gaussian"
+  std::string hidden_sizes;  ///< e.g. "256,256"
+  std::string policy_class;  ///< e.g. "tanh_gaussian"
 };
 
 /// Writes the actor of `policy` with `info` atomically to `path`.
@@ -33,7 +33,7 @@ void savePolicyFile(const std::string& path, const Policy& policy, const PolicyI
 
 /// \brief A policy read back from a file, with its provenance.
 struct LoadedPolicy {
-  std::unique_ptr<Policy> policy;   ///< normalises observations itself when info.normalizer is set
+  std::unique_ptr<Policy> policy;  ///< normalises observations itself when info.normalizer is set
   PolicyInfo info;
 };
 

@@ -28,13 +28,13 @@ struct SacConfig {
   float discount = 0.99f;                   ///< γ
   float soft_target_tau = 5e-3f;            ///< τ
   int target_update_period = 1;
-  float policy_lr = 3e-4f;                  ///< also the α learning rate, as rlkit
+  float policy_lr = 3e-4f;  ///< also the α learning rate, as rlkit
   float qf_lr = 3e-4f;
   float reward_scale = 1.0f;
   bool use_automatic_entropy_tuning = true;
-  float target_entropy = 0.0f;              ///< used only if target_entropy_set; default -|A|
+  float target_entropy = 0.0f;  ///< used only if target_entropy_set; default -|A|
   bool target_entropy_set = false;
-  int batch_size = 256;                     ///< read by the training loop
+  int batch_size = 256;  ///< read by the training loop
 };
 
 /// \brief What the last update measured.
@@ -99,8 +99,8 @@ class Sac : public Agent {
 
   // per-update buffers, sized by the first batch
   MatrixF noise_, nextNoise_;
-  MatrixF stateAction_;     ///< [s, a] or [s, ã]
-  MatrixF nextStateAction_; ///< [s', ã']
+  MatrixF stateAction_;      ///< [s, a] or [s, ã]
+  MatrixF nextStateAction_;  ///< [s', ã']
   MatrixF q1Gradient_, q2Gradient_, actionGradient_;
   VectorF qTarget_;
 };

@@ -69,9 +69,9 @@ class TanhGaussianActor : public Policy {
 
  private:
   std::vector<int> hiddenSizes_;
-  nn::Mlp trunk_;    ///< hidden layers with ReLU
-  nn::Mlp mean_;     ///< rlkit last_fc
-  nn::Mlp logStd_;   ///< rlkit last_fc_log_std
+  nn::Mlp trunk_;   ///< hidden layers with ReLU
+  nn::Mlp mean_;    ///< rlkit last_fc
+  nn::Mlp logStd_;  ///< rlkit last_fc_log_std
 
   // last batch (grown to the largest batch seen)
   MatrixF means_, rawLogStds_, logStds_, stds_, noise_, preTanh_, actions_;

@@ -18,15 +18,15 @@ namespace corimp {
 
 /// \brief TD3+BC hyper-parameters; the defaults are the paper's for every D4RL locomotion dataset.
 struct Td3BcConfig {
-  float alpha = 2.5f;          ///< weight of the RL term against behaviour cloning
+  float alpha = 2.5f;  ///< weight of the RL term against behaviour cloning
   float actor_lr = 3e-4f;
   float critic_lr = 3e-4f;
-  float discount = 0.99f;      ///< γ
-  float tau = 0.005f;          ///< Polyak rate of the target networks
-  float policy_noise = 0.2f;   ///< std of the target-policy smoothing noise
-  float noise_clip = 0.5f;     ///< that noise is clipped to ±noise_clip
-  int policy_freq = 2;         ///< one actor (and target) update per policy_freq critic updates
-  int hidden = 256;            ///< width of the two hidden layers of every network
+  float discount = 0.99f;     ///< γ
+  float tau = 0.005f;         ///< Polyak rate of the target networks
+  float policy_noise = 0.2f;  ///< std of the target-policy smoothing noise
+  float noise_clip = 0.5f;    ///< that noise is clipped to ±noise_clip
+  int policy_freq = 2;        ///< one actor (and target) update per policy_freq critic updates
+  int hidden = 256;           ///< width of the two hidden layers of every network
 };
 
 /// \brief What one update measured (actor values are those of the last actor step).
@@ -102,11 +102,11 @@ class Td3Bc : public Agent {
   Td3BcLosses last_;
 
   // Preallocated per-update buffers (batch rows).
-  MatrixF noise_;              ///< N(0, 1) target-policy noise
-  MatrixF stateAction_;        ///< [s, a]
-  MatrixF nextStateAction_;    ///< [s', ã'] with the smoothed target action
-  MatrixF stateActorAction_;   ///< [s, π(s)]
-  MatrixF target_;             ///< y = r + γ (1 - d) min(Q1', Q2')
+  MatrixF noise_;             ///< N(0, 1) target-policy noise
+  MatrixF stateAction_;       ///< [s, a]
+  MatrixF nextStateAction_;   ///< [s', ã'] with the smoothed target action
+  MatrixF stateActorAction_;  ///< [s, π(s)]
+  MatrixF target_;            ///< y = r + γ (1 - d) min(Q1', Q2')
 };
 
 }  // namespace corimp

@@ -37,7 +37,7 @@ class TrainingLog {
 
   std::string csvPath_, jsonPath_, label_;
   std::int64_t totalSteps_;
-  std::vector<std::string> columns_;        ///< "step" first
+  std::vector<std::string> columns_;  ///< "step" first
   std::vector<std::vector<double>> rows_;
   std::chrono::steady_clock::time_point start_, lastProgress_;
   std::int64_t startStep_ = 0;

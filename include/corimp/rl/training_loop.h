@@ -39,30 +39,30 @@ struct TrainingLoopProgress {
   Event event = Event::Progress;
   std::int64_t step = 0;
   std::int64_t total_steps = 0;
-  double steps_per_second = 0.0;        ///< since this process started (or resumed) the run
+  double steps_per_second = 0.0;                        ///< since this process started (or resumed) the run
   std::vector<std::pair<std::string, double>> metrics;  ///< the agent's last update (losses, ...)
   const EvaluationResult* evaluation = nullptr;         ///< the latest evaluation; null before the first
   std::int64_t evaluation_step = -1;
-  double best_score = 0.0;              ///< as TrainingSummary::best_score; best_step -1 before the first
+  double best_score = 0.0;  ///< as TrainingSummary::best_score; best_step -1 before the first
   std::int64_t best_step = -1;
 };
 
 /// \brief Settings of a training run; online defaults are rlkit's examples/sac.py.
 struct TrainingLoopConfig {
-  std::int64_t total_steps = 1000000;   ///< env steps (online) or updates (offline) to reach
-  std::int64_t warmup_steps = 1000;     ///< online: random actions before, and buffer size needed for, updates
+  std::int64_t total_steps = 1000000;  ///< env steps (online) or updates (offline) to reach
+  std::int64_t warmup_steps = 1000;    ///< online: random actions before, and buffer size needed for, updates
   int batch_size = 256;
   std::int64_t eval_every = 5000;
   int eval_episodes = 10;
   std::int64_t checkpoint_every = 25000;
   std::uint64_t seed = 0;
   std::string out_dir;
-  std::string env_name;                 ///< recorded in policy files
-  std::string command;                  ///< the command line, recorded in policy files
-  bool save_replay = true;              ///< online: checkpoint the replay buffer as replay.h5
-  bool resume = false;                  ///< continue from out_dir/checkpoint.h5 if it exists
-  double progress_seconds = 10.0;       ///< seconds between progress lines
-  bool print_progress = true;           ///< progress lines on stderr (train_agent --quiet turns them off)
+  std::string env_name;            ///< recorded in policy files
+  std::string command;             ///< the command line, recorded in policy files
+  bool save_replay = true;         ///< online: checkpoint the replay buffer as replay.h5
+  bool resume = false;             ///< continue from out_dir/checkpoint.h5 if it exists
+  double progress_seconds = 10.0;  ///< seconds between progress lines
+  bool print_progress = true;      ///< progress lines on stderr (train_agent --quiet turns them off)
   /// optional: told every event; stop polled before every step (true = stop and checkpoint)
   ProgressHooks<TrainingLoopProgress> progress;
 };
@@ -71,10 +71,10 @@ struct TrainingLoopConfig {
 struct TrainingSummary {
   std::int64_t steps = 0;
   EvaluationResult last_evaluation;
-  double best_score = 0.0;              ///< best mean normalised score (mean return if the env is no D4RL task)
+  double best_score = 0.0;  ///< best mean normalised score (mean return if the env is no D4RL task)
   std::int64_t best_step = -1;
-  bool stopped = false;                 ///< progress.stop ended the run before total_steps
-  double wall_seconds = 0.0;            ///< training time, summed over the segments of a resumed run
+  bool stopped = false;       ///< progress.stop ended the run before total_steps
+  double wall_seconds = 0.0;  ///< training time, summed over the segments of a resumed run
 };
 
 /// Throws Error naming the setting if a step count, the episode count or the batch size is not

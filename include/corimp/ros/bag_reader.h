@@ -49,10 +49,10 @@ class BagReader {
   const std::string& path() const { return path_; }
   const std::vector<BagConnection>& connections() const { return connections_; }
   /// record time of the first message (ns); INT64_MAX for an empty bag
-  std::int64_t beginTime() const { return begin_time_; }
+  std::int64_t beginTime() const { return beginTime_; }
   /// true if the bag is read through rosbag::View (its index in memory), and why
-  bool usesRosbagView() const { return !view_reason_.empty(); }
-  const std::string& viewReason() const { return view_reason_; }
+  bool usesRosbagView() const { return !viewReason_.empty(); }
+  const std::string& viewReason() const { return viewReason_; }
 
   /// Restricts next() to `topics` with record times in [start, end]; returns how many messages that
   /// is at most (the chunks' counts). Call once, before next().
@@ -69,7 +69,7 @@ class BagReader {
   struct Entry {
     std::int64_t time;
     std::uint32_t connection;
-    std::uint32_t offset;  ///< of the data in chunk_data_
+    std::uint32_t offset;  ///< of the data in chunkData_
     std::uint32_t size;
   };
 
@@ -80,25 +80,25 @@ class BagReader {
 
   std::string path_;
   std::FILE* file_ = nullptr;
-  std::uint64_t file_size_ = 0;
+  std::uint64_t fileSize_ = 0;
   std::vector<BagConnection> connections_;
-  std::vector<int> connection_index_;  ///< connection id -> index in connections_, -1 if unknown
+  std::vector<int> connectionIndex_;  ///< connection id -> index in connections_, -1 if unknown
   std::vector<Chunk> chunks_;
-  std::int64_t begin_time_ = INT64_MAX;
+  std::int64_t beginTime_ = INT64_MAX;
 
   std::vector<bool> wanted_;  ///< by connection id
   std::int64_t start_ = 0, end_ = INT64_MAX;
-  size_t next_chunk_ = 0;
-  std::vector<std::uint8_t> compressed_, chunk_data_;
+  size_t nextChunk_ = 0;
+  std::vector<std::uint8_t> compressed_, chunkData_;
   std::vector<Entry> entries_;
-  size_t next_entry_ = 0;
+  size_t nextEntry_ = 0;
 
-  std::string view_reason_;
+  std::string viewReason_;
   std::unique_ptr<rosbag::Bag> bag_;
   std::unique_ptr<rosbag::View> view_;
   struct ViewCursor;
   std::unique_ptr<ViewCursor> cursor_;
-  std::vector<std::uint8_t> view_data_;
+  std::vector<std::uint8_t> viewData_;
 };
 
 }  // namespace corimp

@@ -56,7 +56,7 @@ class ChannelDropper {
   // ---- ROS communication ----
   std::vector<ros::Subscriber> subscribers_;
   std::vector<ros::Publisher> outputPubs_, truthPubs_;
-  sensor_msgs::JointState relayed_;   ///< reused for the JointState relay
+  sensor_msgs::JointState relayed_;  ///< reused for the JointState relay
 };
 
 }  // namespace corimp

@@ -33,11 +33,11 @@ class ExperimentNode {
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
   experiment::RunnerOptions options_;
-  double progress_period_ = 10.0;
+  double progressPeriod_ = 10.0;
   std::string topic_ = "experiment_progress";
   ros::Publisher publisher_;
   ExperimentProgress msg_;
-  ros::WallTime last_publish_;
+  ros::WallTime lastPublish_;
   std::unique_ptr<experiment::ExperimentRunner> runner_;
 };
 

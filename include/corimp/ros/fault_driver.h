@@ -79,7 +79,7 @@ class FaultDriver {
   std::vector<std_msgs::Float64> efforts_;  ///< this step's command per channel (kept for a storm)
   sensor_msgs::JointState state_;
   std_msgs::UInt64MultiArray sent_;
-  std::vector<ros::Time> stamps_;           ///< the stamp each recent step's state went out with (a ring)
+  std::vector<ros::Time> stamps_;  ///< the stamp each recent step's state went out with (a ring)
   std::uint64_t skipped_ = 0;
 };
 

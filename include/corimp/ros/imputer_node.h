@@ -118,25 +118,25 @@ class ImputerNode {
   std::unique_ptr<StateContextRepair> repair_;
   std::vector<double> values_;
   std::vector<std::uint8_t> observed_;
-  std::vector<ChannelState> state_;       ///< this tick's state per channel
-  std::vector<ChannelState> loggedState_; ///< the state last logged per channel
+  std::vector<ChannelState> state_;        ///< this tick's state per channel
+  std::vector<ChannelState> loggedState_;  ///< the state last logged per channel
   std::uint8_t loggedFallbackCauses_ = 0;  ///< FallbackCause bits last logged
-  ros::WallTime nextStateLog_;            ///< no state-change line before then
-  bool contextSeen_ = false;              ///< a context message has arrived (until then the context is 0)
+  ros::WallTime nextStateLog_;             ///< no state-change line before then
+  bool contextSeen_ = false;               ///< a context message has arrived (until then the context is 0)
   bool loggedNoContext_ = false;
-  bool stepPending_ = false;              ///< a message arrived since the last tick
-  ros::SteadyTime windowEnd_;             ///< when the pending step ticks without its late channels
-  ros::Time watchdogDue_;                 ///< when the watchdog ticks if nothing arrives
-  ros::WallTime lastArrivalWall_;         ///< wall time the last input (delayed: state) message was received (latency start)
-  ros::Time lastNow_;                     ///< the latest ros::Time::now() seen: an earlier one is a clock jump
-  ros::Time contextReceived_;             ///< when the last context message was taken
-  TimeNs newestContextStamp_ = 0;         ///< header stamp of the newest context message taken (0 = none)
-  bool contextArrived_ = false;           ///< a context message arrived since the last tick
-  int contextSinceTick_ = 0;              ///< context messages taken since the last tick (copies aside)
-  RowVectorF lastContext_;                ///< the context row of the last message taken, to tell a copy
-  bool contextStorming_ = false;          ///< more than two new states between the last two ticks
-  JointIndex effortIndex_;                ///< `joints` in the effort JointState
-  JointIndex contextIndex_;               ///< `context_joints` in the context JointState
+  bool stepPending_ = false;       ///< a message arrived since the last tick
+  ros::SteadyTime windowEnd_;      ///< when the pending step ticks without its late channels
+  ros::Time watchdogDue_;          ///< when the watchdog ticks if nothing arrives
+  ros::WallTime lastArrivalWall_;  ///< wall time the last input (delayed: state) message was received (latency start)
+  ros::Time lastNow_;              ///< the latest ros::Time::now() seen: an earlier one is a clock jump
+  ros::Time contextReceived_;      ///< when the last context message was taken
+  TimeNs newestContextStamp_ = 0;  ///< header stamp of the newest context message taken (0 = none)
+  bool contextArrived_ = false;    ///< a context message arrived since the last tick
+  int contextSinceTick_ = 0;       ///< context messages taken since the last tick (copies aside)
+  RowVectorF lastContext_;         ///< the context row of the last message taken, to tell a copy
+  bool contextStorming_ = false;   ///< more than two new states between the last two ticks
+  JointIndex effortIndex_;         ///< `joints` in the effort JointState
+  JointIndex contextIndex_;        ///< `context_joints` in the context JointState
 
   // ---- ROS communication ----
   std::vector<ros::Subscriber> subscribers_;
@@ -145,22 +145,22 @@ class ImputerNode {
   std::vector<ros::Publisher> commandPubs_;
   ros::Publisher diagnosticsPub_;
   ros::WallTimer diagnosticsTimer_;
-  corimp::RepairedEffort repairedMsg_;    ///< preallocated outputs, refilled in place each tick
+  corimp::RepairedEffort repairedMsg_;  ///< preallocated outputs, refilled in place each tick
   sensor_msgs::JointState jointStateMsg_;
   std_msgs::Float64 commandMsg_;
 
   // ---- statistics for /diagnostics (counters only, so tick() stays allocation-free) ----
   std::uint64_t ticks_ = 0;
-  std::uint64_t fallbackTicks_ = 0;       ///< published rows with a fallback, of any cause
-  std::uint64_t highStdTicks_ = 0;        ///< ... for a standard deviation above max_std
-  std::uint64_t noTransitionTicks_ = 0;   ///< ... for want of (s_t, s_{t+1}) in delayed mode
+  std::uint64_t fallbackTicks_ = 0;      ///< published rows with a fallback, of any cause
+  std::uint64_t highStdTicks_ = 0;       ///< ... for a standard deviation above max_std
+  std::uint64_t noTransitionTicks_ = 0;  ///< ... for want of (s_t, s_{t+1}) in delayed mode
   std::vector<std::uint64_t> missingTicks_;
-  double latencySum_ = 0.0;               ///< seconds, since the last diagnostics message
+  double latencySum_ = 0.0;  ///< seconds, since the last diagnostics message
   double latencyMax_ = 0.0;
   std::uint64_t latencyCount_ = 0;
   std::unique_ptr<RepairEvents> events_;  ///< what happened since the last diagnostics status
 
-  std::unique_ptr<PollAlarm> alarm_;      ///< last: destroyed first, so no ring reaches a half-destroyed node
+  std::unique_ptr<PollAlarm> alarm_;  ///< last: destroyed first, so no ring reaches a half-destroyed node
 };
 
 }  // namespace corimp

@@ -76,9 +76,9 @@ class SimBridge {
   GaitSettings gait_;
 
   std::unique_ptr<MujocoEnv> env_;
-  std::unique_ptr<Policy> actor_;     ///< the loaded policy file or the scripted gait
-  std::vector<std::string> joints_;   ///< the actuated joints, in action order
-  std::vector<JointLayout> layout_;   ///< per JointState entry: where its state is, what drives it
+  std::unique_ptr<Policy> actor_;    ///< the loaded policy file or the scripted gait
+  std::vector<std::string> joints_;  ///< the actuated joints, in action order
+  std::vector<JointLayout> layout_;  ///< per JointState entry: where its state is, what drives it
 
   // ---- ROS communication ----
   ros::Publisher clockPub_;

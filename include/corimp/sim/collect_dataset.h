@@ -15,8 +15,8 @@ namespace corimp {
 /// \brief How many rows to collect and from which seed.
 struct RolloutOptions {
   std::int64_t rows = 1000000;
-  std::uint64_t seed = 0;          ///< env resets, policy noise and random actions all derive from it
-  int max_episode_steps = 1000;    ///< D4RL's max_path
+  std::uint64_t seed = 0;        ///< env resets, policy noise and random actions all derive from it
+  int max_episode_steps = 1000;  ///< D4RL's max_path
 };
 
 /// \brief Where a collection is, as its progress hooks see it (every 1000 rows).
@@ -29,8 +29,8 @@ struct RolloutProgress {
 struct RolloutSummary {
   std::int64_t rows = 0;
   std::int64_t terminals = 0;
-  std::int64_t timeouts = 0;               ///< including the cut of the last, unfinished episode
-  std::vector<double> episode_returns;     ///< returns of the episodes that ended by termination or time limit
+  std::int64_t timeouts = 0;            ///< including the cut of the last, unfinished episode
+  std::vector<double> episode_returns;  ///< returns of the episodes that ended by termination or time limit
 };
 
 /// The seed of the policy's action noise in a collection seeded with `seed`. sim_node seeds its policy and

@@ -10,12 +10,12 @@ namespace corimp {
 
 /// \brief Model, observation, reward, termination and reset rules of one Gym locomotion task.
 struct LocomotionTask {
-  std::string name;        ///< "halfcheetah", "hopper" or "walker2d"
-  std::string model_path;  ///< MJCF file
-  int nq = 0;              ///< generalised positions the model must have (checked at load)
-  int nv = 0;              ///< generalised velocities the model must have
-  int nu = 0;              ///< actuators the model must have
-  int frame_skip = 1;      ///< physics steps per action; dt = timestep · frame_skip
+  std::string name;              ///< "halfcheetah", "hopper" or "walker2d"
+  std::string model_path;        ///< MJCF file
+  int nq = 0;                    ///< generalised positions the model must have (checked at load)
+  int nv = 0;                    ///< generalised velocities the model must have
+  int nu = 0;                    ///< actuators the model must have
+  int frame_skip = 1;            ///< physics steps per action; dt = timestep · frame_skip
   int max_episode_steps = 1000;  ///< Gym's TimeLimit: the step that reaches it is truncated
   double action_limit = 1.0;     ///< every actuator's ctrlrange is ±this (checked at load): actions are clipped to it
 

@@ -69,7 +69,7 @@ class MujocoEnv : public Env {
   /// seconds of simulated time per step: timestep · frame_skip
   double dt() const { return model_->opt.timestep * task_.frame_skip; }
   /// steps taken since the last reset
-  int elapsedSteps() const { return elapsed_steps_; }
+  int elapsedSteps() const { return elapsedSteps_; }
   /// MuJoCo warnings (instability, contact overflow, ...) raised since the last reset
   int warningCount() const;
   const LocomotionTask& task() const { return task_; }
@@ -87,8 +87,8 @@ class MujocoEnv : public Env {
   ModelPtr model_;
   DataPtr data_;
   std::mt19937_64 rng_;
-  int elapsed_steps_ = 0;
-  bool episode_running_ = false;  ///< reset() was called and the episode has not ended since
+  int elapsedSteps_ = 0;
+  bool episodeRunning_ = false;  ///< reset() was called and the episode has not ended since
 };
 
 }  // namespace corimp

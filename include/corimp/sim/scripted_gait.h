@@ -13,7 +13,7 @@ namespace corimp {
 struct GaitSettings {
   double frequency = 1.5;  ///< Hz of sim time
   double amplitude = 0.8;
-  double noise = 0.05;     ///< std of the per-step action noise
+  double noise = 0.05;  ///< std of the per-step action noise
 };
 
 /// \brief a_j(t) = clip(amplitude · sin(2π · frequency · t + 2π · j / A) + noise, -1, 1), noise ~ N(0, noise²).

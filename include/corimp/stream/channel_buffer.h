@@ -10,11 +10,11 @@ namespace corimp {
 
 /// \brief Why a channel is (not) observed at a tick; logged once when it changes.
 enum class ChannelState : std::uint8_t {
-  Fresh,         ///< a finite value arrived within stale_after
-  NeverReceived, ///< nothing has arrived yet
-  Stale,         ///< the last value is older than stale_after
-  NonFinite,     ///< the last value was NaN or inf
-  Absent,        ///< the last JointState did not carry this joint (or had no effort for it)
+  Fresh,          ///< a finite value arrived within stale_after
+  NeverReceived,  ///< nothing has arrived yet
+  Stale,          ///< the last value is older than stale_after
+  NonFinite,      ///< the last value was NaN or inf
+  Absent,         ///< the last JointState did not carry this joint (or had no effort for it)
 };
 
 /// "fresh", "never received", "stale", "NaN/inf", "absent from JointState"
@@ -59,10 +59,10 @@ class ChannelBuffer {
  private:
   TimeNs staleAfter_;
   std::vector<double> value_;
-  std::vector<TimeNs> stamp_;             ///< receipt time of the last message (0 = never, as ros::Time::isZero)
-  std::vector<std::uint8_t> absent_;      ///< 1 while the last JointState lacked the joint
-  std::vector<std::uint32_t> arrived_;    ///< messages since clearArrivals()
-  std::vector<std::uint8_t> repeated_;    ///< 1 if more than one arrived before the last clearArrivals()
+  std::vector<TimeNs> stamp_;           ///< receipt time of the last message (0 = never, as ros::Time::isZero)
+  std::vector<std::uint8_t> absent_;    ///< 1 while the last JointState lacked the joint
+  std::vector<std::uint32_t> arrived_;  ///< messages since clearArrivals()
+  std::vector<std::uint8_t> repeated_;  ///< 1 if more than one arrived before the last clearArrivals()
 };
 
 }  // namespace corimp

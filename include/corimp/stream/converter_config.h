@@ -38,15 +38,15 @@ struct ConverterConfig {
   double rate = 100.0;              ///< output samples per second
   Interpolation interpolation = Interpolation::ZeroOrderHold;
   TimeSource time_source = TimeSource::Header;
-  double max_delay = 0.1;    ///< how far a header stamp may lag its record time (the reorder window)
-  double stale_after = 0.05; ///< an action or reward channel older than this at a sample is missing
+  double max_delay = 0.1;        ///< how far a header stamp may lag its record time (the reorder window)
+  double stale_after = 0.05;     ///< an action or reward channel older than this at a sample is missing
   double window_start = 0.0;     ///< seconds after the start of the earliest bag
   double window_duration = 0.0;  ///< seconds; 0 = to the end of the bags
 
   std::string joint_states_topic = "/joint_states";
   bool use_positions = true;
   bool use_velocities = true;
-  std::vector<std::string> exclude_positions;  ///< joints whose position is left out of observations
+  std::vector<std::string> exclude_positions;         ///< joints whose position is left out of observations
   std::vector<std::string> extra_observation_topics;  ///< std_msgs/Float64 topics appended to observations
   double velocity_clip = 0.0;  ///< observations clip velocities to ±this (Gym's Hopper, Walker2d: 10); 0 = none
 
@@ -58,14 +58,14 @@ struct ConverterConfig {
 
   RewardSource reward_source = RewardSource::None;
   std::string reward_topic;
-  std::string reward_function;            ///< "halfcheetah", "hopper" or "walker2d"
-  std::string root_x_joint = "rootx";     ///< the joint whose velocity the forward reward pays for
+  std::string reward_function;         ///< "halfcheetah", "hopper" or "walker2d"
+  std::string root_x_joint = "rootx";  ///< the joint whose velocity the forward reward pays for
 
-  std::string episode_end_topic;  ///< std_msgs/Bool: true = terminal, false = timeout; "" = none
+  std::string episode_end_topic;      ///< std_msgs/Bool: true = terminal, false = timeout; "" = none
   std::string episode_outcome_topic;  ///< corimp/StepOutcome: header-stamped rewards and episode ends; "" = none
-  double episode_gap = 0.5;       ///< a joint-state gap longer than this ends the episode
-  std::int64_t episode_length = 0;  ///< rows per episode (timeouts); 0 = no limit
-  bool episode_whole_only = false;  ///< keep only episodes recorded whole (needs an episode-end topic)
+  double episode_gap = 0.5;           ///< a joint-state gap longer than this ends the episode
+  std::int64_t episode_length = 0;    ///< rows per episode (timeouts); 0 = no limit
+  bool episode_whole_only = false;    ///< keep only episodes recorded whole (needs an episode-end topic)
 
   int gzip_level = 0;
   std::int64_t chunk_rows = 0;

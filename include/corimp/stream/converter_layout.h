@@ -12,12 +12,12 @@ namespace corimp {
 
 /// \brief Which resampler channel holds which quantity.
 struct ChannelLayout {
-  std::vector<int> position;  ///< per joint; empty if positions are not read
-  std::vector<int> velocity;  ///< per joint; empty if velocities are not read
-  std::vector<int> extra;     ///< per extra observation topic
-  std::vector<int> action;    ///< per action joint
-  int reward = -1;            ///< the reward topic's channel
-  std::vector<int> observation;  ///< the observation columns in order
+  std::vector<int> position;              ///< per joint; empty if positions are not read
+  std::vector<int> velocity;              ///< per joint; empty if velocities are not read
+  std::vector<int> extra;                 ///< per extra observation topic
+  std::vector<int> action;                ///< per action joint
+  int reward = -1;                        ///< the reward topic's channel
+  std::vector<int> observation;           ///< the observation columns in order
   std::vector<double> observation_limit;  ///< per observation column: clipped to ±this (infinity: not clipped)
   std::vector<ChannelRole> roles;
   std::vector<std::string> names;  ///< per channel, for messages and metadata

@@ -66,8 +66,7 @@ class LiveRepair {
   void repair(const std::vector<double>& values, const std::vector<std::uint8_t>& observed);
   /// Repairs one row without the model: every missing channel holds its last observed value, and the
   /// repair is a fallback for `cause` (a FallbackCause): for a row the model cannot be given its context.
-  void holdMissing(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
-                   std::uint8_t cause);
+  void holdMissing(const std::vector<double>& values, const std::vector<std::uint8_t>& observed, std::uint8_t cause);
   /// where the caller writes the context row before repair()
   Eigen::Ref<RowVectorF> context() { return context_; }
   /// the repaired row of the last repair()
@@ -93,11 +92,11 @@ class LiveRepair {
   std::vector<Eigen::Index> required_;  ///< dims the model needs observed (filled by hold-last when missing)
   bool withStd_;                        ///< the model gives standard deviations
   StdGate gate_;
-  RowVectorF row_;                      ///< the model's input/output row
-  RowVectorF rowStd_;                   ///< the model's standard deviations of row_
-  RowMask modelMask_;                   ///< the mask the model sees (held dims count as observed)
+  RowVectorF row_;     ///< the model's input/output row
+  RowVectorF rowStd_;  ///< the model's standard deviations of row_
+  RowMask modelMask_;  ///< the mask the model sees (held dims count as observed)
   RowVectorF context_;
-  std::vector<double> lastObserved_;    ///< hold-last-value per channel, 0.0 until the first observation
+  std::vector<double> lastObserved_;  ///< hold-last-value per channel, 0.0 until the first observation
   std::vector<double> effort_;
   std::vector<double> stdDev_;
   std::vector<std::uint8_t> imputed_;

@@ -66,19 +66,19 @@ class RepairEvents {
   double messagesPerTick(std::size_t channel) const;
 
  private:
-  std::vector<std::uint64_t> missing_;     ///< per channel: ticks it was missing
-  std::vector<ChannelState> missingWhy_;   ///< per channel: why, at the last of them
-  std::vector<std::uint64_t> messages_;    ///< per channel: messages
+  std::vector<std::uint64_t> missing_;    ///< per channel: ticks it was missing
+  std::vector<ChannelState> missingWhy_;  ///< per channel: why, at the last of them
+  std::vector<std::uint64_t> messages_;   ///< per channel: messages
   std::uint64_t ticks_ = 0;
   std::uint64_t ticksWithoutInput_ = 0;
   std::uint64_t fallbackTicks_ = 0;
-  std::uint8_t fallbackCauses_ = 0;        ///< every cause seen this period
+  std::uint8_t fallbackCauses_ = 0;  ///< every cause seen this period
   std::uint64_t contextMessages_ = 0;
   std::uint64_t contextOutOfOrder_ = 0;
   std::uint64_t contextDuplicates_ = 0;
   std::uint64_t contextMissingTicks_ = 0;  ///< ticks without any context yet
   std::uint64_t clockJumps_ = 0;
-  TimeNs clockJumpBy_ = 0;                 ///< the largest jump
+  TimeNs clockJumpBy_ = 0;  ///< the largest jump
   TimeNs contextAgeMax_ = -1;
 };
 

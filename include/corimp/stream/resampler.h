@@ -69,11 +69,11 @@ class Resampler {
   void finish(SampleSink& sink);
 
   /// grid points lost because a required channel was absent or older than `gap`
-  std::int64_t droppedSamples() const { return dropped_samples_; }
+  std::int64_t droppedSamples() const { return droppedSamples_; }
   /// grid points at which `channel` was missing (optional channels)
   std::int64_t missingSamples(int channel) const { return missing_[channel]; }
   /// messages that arrived after grid points past their time had been sampled (reorder window too small)
-  std::int64_t lateMessages() const { return late_messages_; }
+  std::int64_t lateMessages() const { return lateMessages_; }
   /// grid points sampled
   std::int64_t samples() const { return samples_; }
 
@@ -101,17 +101,17 @@ class Resampler {
   ResamplerSettings settings_;
   std::vector<ChannelRole> roles_;
   std::vector<std::deque<Point>> channels_;
-  std::deque<EpisodeEnd> episode_ends_;
+  std::deque<EpisodeEnd> episodeEnds_;
   TimeNs boundary_ = INT64_MIN;  ///< messages at or before the last applied episode end are ignored
-  bool grid_started_ = false;
+  bool gridStarted_ = false;
   TimeNs t0_ = 0;
-  std::int64_t next_k_ = 0;
-  TimeNs last_sampled_ = INT64_MIN;
-  bool segment_open_ = false;
+  std::int64_t nextK_ = 0;
+  TimeNs lastSampled_ = INT64_MIN;
+  bool segmentOpen_ = false;
   GridSample sample_;
   std::vector<std::int64_t> missing_;
-  std::int64_t dropped_samples_ = 0;
-  std::int64_t late_messages_ = 0;
+  std::int64_t droppedSamples_ = 0;
+  std::int64_t lateMessages_ = 0;
   std::int64_t samples_ = 0;
 };
 

@@ -92,10 +92,10 @@ class StateContextRepair {
   ContextMode mode_;
   Timing timing_;
   std::function<void(TimeNs)> onRepaired_;
-  RowVectorF state_;             ///< the latest state message
+  RowVectorF state_;  ///< the latest state message
   TimeNs stateTime_ = 0;
   bool stateSeen_ = false;
-  RowVectorF waitingState_;      ///< s_t of the waiting rows that have one (state_ moves on to s_{t+1})
+  RowVectorF waitingState_;  ///< s_t of the waiting rows that have one (state_ moves on to s_{t+1})
   /// ring, oldest at first_; rows with s_t come before those still waiting for it, and all share the same s_t
   std::array<WaitingRow, kMaxWaiting> rows_;
   std::size_t first_ = 0;

@@ -36,11 +36,11 @@ class TransitionAssembler : public SampleSink {
 
   std::int64_t rows() const { return rows_; }
   std::int64_t episodes() const { return episodes_; }
-  std::int64_t missingRewards() const { return missing_rewards_; }
-  std::int64_t discardedEpisodes() const { return discarded_episodes_; }
-  std::int64_t discardedRows() const { return discarded_rows_; }
+  std::int64_t missingRewards() const { return missingRewards_; }
+  std::int64_t discardedEpisodes() const { return discardedEpisodes_; }
+  std::int64_t discardedRows() const { return discardedRows_; }
   /// action entries written as missing, per action joint
-  const std::vector<std::int64_t>& staleEntries() const { return stale_entries_; }
+  const std::vector<std::int64_t>& staleEntries() const { return staleEntries_; }
 
  private:
   static constexpr Eigen::Index kBlockRows = 4096;
@@ -56,22 +56,22 @@ class TransitionAssembler : public SampleSink {
   DatasetWriter& writer_;
   StepReward reward_;
   TransitionsShape shape_;
-  std::int64_t episode_length_;
-  bool whole_only_;
-  bool segment_starts_episode_ = true;  ///< the open segment began at the data's start or an episode end
-  bool segment_incomplete_ = false;     ///< one of its rows has a stale action entry or a missing reward
-  std::int64_t discarded_episodes_ = 0;
-  std::int64_t discarded_rows_ = 0;
+  std::int64_t episodeLength_;
+  bool wholeOnly_;
+  bool segmentStartsEpisode_ = true;  ///< the open segment began at the data's start or an episode end
+  bool segmentIncomplete_ = false;    ///< one of its rows has a stale action entry or a missing reward
+  std::int64_t discardedEpisodes_ = 0;
+  std::int64_t discardedRows_ = 0;
   Transitions block_;
-  Eigen::Index block_rows_ = 0;
+  Eigen::Index blockRows_ = 0;
   GridSample previous_;
-  bool have_previous_ = false;
-  std::int64_t segment_rows_ = 0;
-  std::int64_t episode_rows_ = 0;
+  bool havePrevious_ = false;
+  std::int64_t segmentRows_ = 0;
+  std::int64_t episodeRows_ = 0;
   std::int64_t rows_ = 0;
   std::int64_t episodes_ = 0;
-  std::int64_t missing_rewards_ = 0;
-  std::vector<std::int64_t> stale_entries_;
+  std::int64_t missingRewards_ = 0;
+  std::vector<std::int64_t> staleEntries_;
 };
 
 }  // namespace corimp

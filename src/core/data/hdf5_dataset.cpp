@@ -111,7 +111,8 @@ Transitions readDataset(const std::string& path, MissingAs missing_as, DatasetRe
       data.action_mask = maskFromValues(data.actions, missing_as);
       if (missing_as == MissingAs::Nan) data.actions = (data.action_mask.array() == 0).select(0.0f, data.actions);
       if (missing_as == MissingAs::None && data.actions.hasNaN())
-        throw Error(path + ": 'actions' holds NaN and the file has no 'action_mask'; if NaN marks missing entries, "
+        throw Error(path +
+                    ": 'actions' holds NaN and the file has no 'action_mask'; if NaN marks missing entries, "
                     "read it with --missing-as nan");
     }
     if (hdf5::exists(file, "infos/qpos")) data.qpos = readTable(file, "infos/qpos", path);
@@ -166,7 +167,7 @@ class DatasetWriter::Impl {
     hdf5::quietErrors();
     if (state_dim <= 0 || action_dim <= 0) throw Error(path + ": state and action dims must be positive");
     const Eigen::Index widest = std::max({state_dim, action_dim, qpos_dim, qvel_dim});
-    chunk_rows_ = options_.chunk_rows > 0 ? options_.chunk_rows : autoChunkRows(widest);
+    chunkRows_ = options_.chunk_rows > 0 ? options_.chunk_rows : autoChunkRows(widest);
     try {
       file_ = H5::H5File(output_.tempPath(), H5F_ACC_TRUNC);
       observations_ = makeColumn("observations", state_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
@@ -174,9 +175,9 @@ class DatasetWriter::Impl {
       rewards_ = makeColumn("rewards", 0, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
       terminals_ = makeColumn("terminals", 0, hdf5::boolType(), hdf5::boolType());
       timeouts_ = makeColumn("timeouts", 0, hdf5::boolType(), hdf5::boolType());
-      next_observations_ =
+      nextObservations_ =
           makeColumn("next_observations", state_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
-      action_mask_ = makeColumn("action_mask", action_dim, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8);
+      actionMask_ = makeColumn("action_mask", action_dim, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8);
       if (qpos_dim > 0) {
         hdf5::createGroup(file_, "infos");
         qpos_ = makeColumn("infos/qpos", qpos_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
@@ -186,11 +187,11 @@ class DatasetWriter::Impl {
         qvel_ = makeColumn("infos/qvel", qvel_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
       }
       if (options_.action_std)
-        action_std_ = makeColumn("action_std", action_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
+        actionStd_ = makeColumn("action_std", action_dim, H5::PredType::IEEE_F32LE, H5::PredType::NATIVE_FLOAT);
     } catch (const H5::Exception& e) {
       throw Error(path + ": cannot create dataset file (" + e.getDetailMsg() + ")");
     }
-    pending_ = emptyTransitions(static_cast<Eigen::Index>(chunk_rows_),
+    pending_ = emptyTransitions(static_cast<Eigen::Index>(chunkRows_),
                                 {state_dim, action_dim, qpos_dim, qvel_dim, options_.action_std});
   }
 
@@ -201,21 +202,21 @@ class DatasetWriter::Impl {
     const Eigen::Index n = rows.rows();
     Eigen::Index offset = 0;
     while (offset < n) {
-      const Eigen::Index whole = (n - offset) / chunk_rows_ * chunk_rows_;
-      if (pending_rows_ == 0 && whole > 0) {  // aligned: write straight from the caller's arrays
+      const Eigen::Index whole = (n - offset) / chunkRows_ * chunkRows_;
+      if (pendingRows_ == 0 && whole > 0) {  // aligned: write straight from the caller's arrays
         writeBlock(rows, offset, whole);
         offset += whole;
         continue;
       }
-      const Eigen::Index take = std::min<Eigen::Index>(chunk_rows_ - pending_rows_, n - offset);
-      copyTransitionRows(rows, offset, take, pending_, pending_rows_);
-      pending_rows_ += take;
+      const Eigen::Index take = std::min<Eigen::Index>(chunkRows_ - pendingRows_, n - offset);
+      copyTransitionRows(rows, offset, take, pending_, pendingRows_);
+      pendingRows_ += take;
       offset += take;
-      if (pending_rows_ == static_cast<Eigen::Index>(chunk_rows_)) flushPending();
+      if (pendingRows_ == static_cast<Eigen::Index>(chunkRows_)) flushPending();
     }
   }
 
-  Eigen::Index rows() const { return written_ + pending_rows_; }
+  Eigen::Index rows() const { return written_ + pendingRows_; }
 
   void finish(const Metadata& metadata) {
     if (finished_) throw Error(path_ + ": finish called twice");
@@ -226,8 +227,8 @@ class DatasetWriter::Impl {
       group.close();
       // HDF5 keeps a file open (and unflushed) while any of its datasets is: close them all first, so
       // the file is complete on disk before the rename shows it to readers.
-      for (Column* column : {&observations_, &actions_, &rewards_, &terminals_, &timeouts_, &next_observations_,
-                             &action_mask_, &qpos_, &qvel_, &action_std_}) {
+      for (Column* column : {&observations_, &actions_, &rewards_, &terminals_, &timeouts_, &nextObservations_,
+                             &actionMask_, &qpos_, &qvel_, &actionStd_}) {
         column->dataset.close();
       }
       file_.close();
@@ -248,7 +249,7 @@ class DatasetWriter::Impl {
     const int rank = column.two_d ? 2 : 1;
     const hsize_t dims[2] = {0, column.cols};
     const hsize_t max_dims[2] = {H5S_UNLIMITED, column.cols};
-    const hsize_t chunk[2] = {chunk_rows_, column.cols};
+    const hsize_t chunk[2] = {chunkRows_, column.cols};
     H5::DSetCreatPropList properties = hdf5::untimedDatasetProperties();
     properties.setChunk(rank, chunk);
     if (options_.gzip_level > 0) properties.setDeflate(options_.gzip_level);
@@ -271,9 +272,9 @@ class DatasetWriter::Impl {
   }
 
   void flushPending() {
-    if (pending_rows_ == 0) return;
-    writeBlock(pending_, 0, pending_rows_);
-    pending_rows_ = 0;
+    if (pendingRows_ == 0) return;
+    writeBlock(pending_, 0, pendingRows_);
+    pendingRows_ = 0;
   }
 
   void writeBlock(const Transitions& rows, Eigen::Index first, Eigen::Index count) {
@@ -290,14 +291,14 @@ class DatasetWriter::Impl {
       rewards_.write(rows.rewards.data() + first, at, n);
       terminals_.write(rows.terminals.data() + first, at, n);
       timeouts_.write(rows.timeouts.data() + first, at, n);
-      next_observations_.write(rows.next_observations.row(first).data(), at, n);
-      action_mask_.write(rows.action_mask.row(first).data(), at, n);
+      nextObservations_.write(rows.next_observations.row(first).data(), at, n);
+      actionMask_.write(rows.action_mask.row(first).data(), at, n);
       if (rows.qpos.cols() > 0) qpos_.write(rows.qpos.row(first).data(), at, n);
       if (rows.qvel.cols() > 0) qvel_.write(rows.qvel.row(first).data(), at, n);
       if (rows.action_std.cols() > 0) {
         const MatrixF std = (rows.action_mask.middleRows(first, count).array() != 0)
                                 .select(0.0f, rows.action_std.middleRows(first, count));
-        action_std_.write(std.data(), at, n);
+        actionStd_.write(std.data(), at, n);
       }
     } catch (const H5::Exception& e) {
       hdf5::abandon(file_);
@@ -310,11 +311,11 @@ class DatasetWriter::Impl {
   AtomicFile output_;
   DatasetWriteOptions options_;
   H5::H5File file_;
-  Column observations_, actions_, rewards_, terminals_, timeouts_, next_observations_, action_mask_, qpos_, qvel_,
-      action_std_;
-  hsize_t chunk_rows_ = 0;
+  Column observations_, actions_, rewards_, terminals_, timeouts_, nextObservations_, actionMask_, qpos_, qvel_,
+      actionStd_;
+  hsize_t chunkRows_ = 0;
   Transitions pending_;  ///< rows waiting to fill a chunk
-  Eigen::Index pending_rows_ = 0;
+  Eigen::Index pendingRows_ = 0;
   Eigen::Index written_ = 0;
   bool finished_ = false;
 };

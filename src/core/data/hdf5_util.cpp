@@ -88,8 +88,7 @@ static void checkClaimedSize(const H5::H5File& file, const std::vector<hsize_t>&
 MatrixF readFloatMatrix(const H5::H5File& file, const std::string& key, const std::string& source) {
   const H5::DataSet dataset = openDataset(file, key, source);
   const H5T_class_t cls = dataset.getTypeClass();
-  if (cls != H5T_FLOAT && cls != H5T_INTEGER)
-    throw Error(source + ": '" + key + "' is not numeric, expected float32");
+  if (cls != H5T_FLOAT && cls != H5T_INTEGER) throw Error(source + ": '" + key + "' is not numeric, expected float32");
   const std::vector<hsize_t> dims = shape(file, key, source);
   checkClaimedSize(file, dims, sizeof(float), source, key);
   const auto [rows, cols] = matrixShape(dims, source, key);
@@ -103,8 +102,9 @@ FlagVector readFlags(const H5::H5File& file, const std::string& key, const std::
   const std::vector<hsize_t> dims = shape(file, key, source);
   checkClaimedSize(file, dims, 1, source, key);
   const auto [rows, cols] = matrixShape(dims, source, key);
-  if (cols != 1) throw Error(source + ": '" + key + "' has shape (" + std::to_string(rows) + ", " +
-                             std::to_string(cols) + "), expected (N,)");
+  if (cols != 1)
+    throw Error(source + ": '" + key + "' has shape (" + std::to_string(rows) + ", " + std::to_string(cols) +
+                "), expected (N,)");
   FlagVector flags(rows);
   if (rows == 0) return flags;
   const H5::DataType type = dataset.getDataType();

@@ -34,16 +34,17 @@ void Transitions::validate(const std::string& source) const {
   requireRows(source, "timeouts", timeouts.rows(), n);
   requireRows(source, "next_observations", next_observations.rows(), n);
   if (next_observations.cols() != stateDim())
-    throw Error(source + ": 'next_observations' has shape " + shapeText(next_observations.rows(), next_observations.cols()) +
-                ", expected " + shapeText(n, stateDim()));
+    throw Error(source + ": 'next_observations' has shape " +
+                shapeText(next_observations.rows(), next_observations.cols()) + ", expected " +
+                shapeText(n, stateDim()));
   if (action_mask.rows() != n || action_mask.cols() != actionDim())
     throw Error(source + ": 'action_mask' has shape " + shapeText(action_mask.rows(), action_mask.cols()) +
                 ", expected " + shapeText(n, actionDim()) + " like 'actions'");
   if (qpos.size() > 0) requireRows(source, "infos/qpos", qpos.rows(), n);
   if (qvel.size() > 0) requireRows(source, "infos/qvel", qvel.rows(), n);
   if (action_std.size() > 0 && (action_std.rows() != n || action_std.cols() != actionDim()))
-    throw Error(source + ": 'action_std' has shape " + shapeText(action_std.rows(), action_std.cols()) +
-                ", expected " + shapeText(n, actionDim()) + " like 'actions'");
+    throw Error(source + ": 'action_std' has shape " + shapeText(action_std.rows(), action_std.cols()) + ", expected " +
+                shapeText(n, actionDim()) + " like 'actions'");
   if ((action_mask.array() > 1).any()) throw Error(source + ": 'action_mask' holds values other than 0 and 1");
   requireFinite(source, "observations", observations);
   requireFinite(source, "next_observations", next_observations);

@@ -88,7 +88,7 @@ class StepClock {
 class Monitor : public RunMonitor {
  public:
   Monitor(const Plan& plan, const nlohmann::json& run_info, int slots, const ProgressHooks<Progress>& hooks)
-      : plan_(plan), run_info_(run_info), slots_(std::max(1, slots)), hooks_(hooks), start_(Clock::now()) {
+      : plan_(plan), runInfo_(run_info), slots_(std::max(1, slots)), hooks_(hooks), start_(Clock::now()) {
     for (const Step& step : plan.steps) {
       const StepStatus status = readStepStatus(plan, step);
       if (status.state == StepState::Done) {
@@ -113,12 +113,12 @@ class Monitor : public RunMonitor {
     } else {
       event << "stopped " << step.id;
     }
-    writeResults(plan_, run_info_);
+    writeResults(plan_, runInfo_);
     send(event.str());
   }
 
   void tick() override {
-    if (Clock::now() - last_report_ >= std::chrono::seconds(10)) send("");
+    if (Clock::now() - lastReport_ >= std::chrono::seconds(10)) send("");
   }
 
   bool stopRequested() const override { return hooks_.stopRequested(); }
@@ -162,17 +162,17 @@ class Monitor : public RunMonitor {
   }
 
   void send(const std::string& event) {
-    last_report_ = Clock::now();
+    lastReport_ = Clock::now();
     hooks_.tell(progress(event));
   }
 
   const Plan& plan_;
-  const nlohmann::json& run_info_;
+  const nlohmann::json& runInfo_;
   int slots_;
   const ProgressHooks<Progress>& hooks_;
   StepClock clock_;
   Clock::time_point start_;
-  Clock::time_point last_report_ = Clock::now();
+  Clock::time_point lastReport_ = Clock::now();
   std::set<std::string> done_, failed_;
   std::map<std::string, Clock::time_point> running_;
 };
@@ -208,14 +208,15 @@ int ExperimentRunner::run(const ProgressHooks<Progress>& progress) {
   writeFileAtomically(out + "/config.yaml", spec_.yaml_text);
   writePlan(plan_, out + "/plan.json");
 
-  nlohmann::json run_info = {{"experiment", spec_.name}, {"config", options_.config_path},
-                             {"backend", options_.backend}, {"jobs", options_.jobs},
-                             {"threads_per_job", spec_.threads_per_job}, {"machine", cpuModel()}};
+  nlohmann::json run_info = {
+      {"experiment", spec_.name}, {"config", options_.config_path},           {"backend", options_.backend},
+      {"jobs", options_.jobs},    {"threads_per_job", spec_.threads_per_job}, {"machine", cpuModel()}};
   addCommit(options_.source_dir, run_info);
   run_info["versions"] = nlohmann::json::object();
   for (const char* tool : {"make_dataset", "corrupt_dataset", "impute_dataset", "train_agent"}) {
     const CommandOutput version = runCommand({options_.tools.bin_dir + "/" + tool, "--version"});
-    if (version.exit_code != 0) throw Error(options_.tools.bin_dir + "/" + tool + " --version failed: " + version.output);
+    if (version.exit_code != 0)
+      throw Error(options_.tools.bin_dir + "/" + tool + " --version failed: " + version.output);
     run_info["versions"][tool] = firstLine(version.output);
   }
   run_info["version"] = run_info["versions"]["train_agent"];
@@ -252,16 +253,16 @@ int ExperimentRunner::run(const ProgressHooks<Progress>& progress) {
                   progress);
   writeResults(plan_, run_info);
   progress.tell(monitor.progress("plan: " + std::to_string(plan_.cells.size()) + " cells, " +
-                          std::to_string(plan_.steps.size()) + " steps, " + std::to_string(pending.size()) +
-                          " to run on " + backend->name() + " (" + out + ")"));
+                                 std::to_string(plan_.steps.size()) + " steps, " + std::to_string(pending.size()) +
+                                 " to run on " + backend->name() + " (" + out + ")"));
   backend->run(plan_, pending, monitor);
 
   run_info["wall_seconds"] = earlier_seconds + std::chrono::duration<double>(Clock::now() - start).count();
   writeResults(plan_, run_info);
   Progress last = monitor.progress("");
   last.finished = true;
-  last.event = progress.stopRequested() ? "stopped: run again with --resume to continue"
-                                        : "finished: " + out + "/results.csv";
+  last.event =
+      progress.stopRequested() ? "stopped: run again with --resume to continue" : "finished: " + out + "/results.csv";
   progress.tell(last);
   if (progress.stopRequested()) return 130;
   return last.cells_done == last.cells_total ? 0 : 1;

@@ -83,8 +83,8 @@ std::map<std::string, std::vector<DimsChoice>> readDims(YamlReader& grid, const 
         std::set<int> distinct(choice.list.begin(), choice.list.end());
         for (const int dim : choice.list)
           if (dim < 0 || dim >= available || distinct.size() != choice.list.size())
-            throw grid.error("dims", "lists dims that are not distinct dims 0.." + std::to_string(available - 1) +
-                                         " of " + env);
+            throw grid.error(
+                "dims", "lists dims that are not distinct dims 0.." + std::to_string(available - 1) + " of " + env);
         choices[env].push_back(choice);
       }
     }
@@ -146,13 +146,12 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
 }  // namespace
 
 const std::vector<std::string>& knownMethods() {
-  static const std::vector<std::string> methods = {"oracle", "zero", "mean", "mice", "knn",
-                                                   "corimp", "corimp_ctx", "discard"};
+  static const std::vector<std::string> methods = {"oracle", "zero",   "mean",       "mice",
+                                                   "knn",    "corimp", "corimp_ctx", "discard"};
   return methods;
 }
 
-ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::string& source,
-                                   const EnvActionDims& envs) {
+ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::string& source, const EnvActionDims& envs) {
   ExperimentSpec spec;
   spec.source = source;
   spec.yaml_text = yaml_text;
@@ -172,8 +171,8 @@ ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::stri
   imputer.read("partial_rows", spec.imputer.partial_rows);
   imputer.rejectUnknownKeys();
   if (!contains(uncertaintyNames(), spec.imputer.uncertainty))
-    throw imputer.error("uncertainty", "is '" + spec.imputer.uncertainty + "', expected " +
-                                           joined(uncertaintyNames(), ", "));
+    throw imputer.error("uncertainty",
+                        "is '" + spec.imputer.uncertainty + "', expected " + joined(uncertaintyNames(), ", "));
   if (!contains(kContexts, spec.imputer.context))
     throw imputer.error("context", "is '" + spec.imputer.context + "', expected " + joined(kContexts, ", "));
 
@@ -202,7 +201,8 @@ ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::stri
     throw top.error("grids", "must list at least one grid (envs, qualities, dims, rates, methods, ...)");
   std::set<std::string> names;
   for (std::size_t i = 0; i < grids.size(); ++i) {
-    spec.grids.push_back(readGrid(YamlReader(grids[i], source, "a grid", "grids[" + std::to_string(i) + "]."), envs, i));
+    spec.grids.push_back(
+        readGrid(YamlReader(grids[i], source, "a grid", "grids[" + std::to_string(i) + "]."), envs, i));
     if (!names.insert(spec.grids.back().name).second)
       throw top.error("grids", "has two grids named '" + spec.grids.back().name + "'");
   }

@@ -17,15 +17,15 @@
 namespace corimp::experiment {
 
 LocalBackend::LocalBackend(std::string runner, int jobs, int threads_per_job)
-    : runner_(std::move(runner)), jobs_(std::max(1, jobs)), threads_per_job_(std::max(1, threads_per_job)) {}
+    : runner_(std::move(runner)), jobs_(std::max(1, jobs)), threadsPerJob_(std::max(1, threads_per_job)) {}
 
 void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending, RunMonitor& monitor) {
   // failed: failed, or will never run because a dependency failed
   auto [waiting, done, failed] = startingSets(plan, pending);
   std::map<pid_t, const Step*> running;
   SpawnOptions options;
-  options.env = {{"OMP_NUM_THREADS", std::to_string(threads_per_job_)},
-                 {"OPENBLAS_NUM_THREADS", std::to_string(threads_per_job_)}};
+  options.env = {{"OMP_NUM_THREADS", std::to_string(threadsPerJob_)},
+                 {"OPENBLAS_NUM_THREADS", std::to_string(threadsPerJob_)}};
   options.die_with_parent = true;  // a killed runner takes its steps with it (they keep their checkpoints)
   bool stopping = false;
   auto last_tick = std::chrono::steady_clock::now();

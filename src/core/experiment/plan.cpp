@@ -25,7 +25,7 @@ class PlanBuilder {
 
   void addCell(const GridSpec& grid, Cell cell) {
     cell.dataset_name = datasetName(cell, grid.dataset);
-    if (!cell_ids_.insert(cellId(cell)).second) return;  // the same cell from an earlier grid
+    if (!cellIds_.insert(cellId(cell)).second) return;  // the same cell from an earlier grid
     cell.id = cellId(cell);
     cell.grid = grid.name;
     cell.steps = cell.agent.empty() ? 0 : spec_.agent.steps;
@@ -57,21 +57,21 @@ class PlanBuilder {
   static std::string datasetName(const Cell& cell, const DatasetSource& source) {
     const std::string base = cell.env + "-" + cell.quality;
     if (source.kind == "file") return base + "-file-" + std::filesystem::path(source.path).stem().string();
-    if (source.kind == "ros") return base + "-ros-e" + std::to_string(source.episodes) + "-s" + std::to_string(source.seed);
+    if (source.kind == "ros")
+      return base + "-ros-e" + std::to_string(source.episodes) + "-s" + std::to_string(source.seed);
     return base + "-n" + std::to_string(source.size) + "-s" + std::to_string(source.seed);
   }
 
   std::string corruptionName(const Cell& cell) const {
-    std::string name = cell.dataset_name + "-" + dimsTag(cell.dims) + "-p" + formatRate(cell.rate) + "-" +
-                       cell.pattern;
+    std::string name = cell.dataset_name + "-" + dimsTag(cell.dims) + "-p" + formatRate(cell.rate) + "-" + cell.pattern;
     if (cell.pattern == "burst") name += "-b" + formatRate(cell.mean_burst);
     return name + "-s" + std::to_string(cell.seed);
   }
 
   static std::string cellId(const Cell& cell) {
     const std::string dims = cell.dims.list.empty() ? "c" + std::to_string(cell.dims.count) : dimsTag(cell.dims);
-    return cell.dataset_name + "-" + dims + "-p" + formatRate(cell.rate) + "-" + cell.pattern + "-" +
-           cell.method + "-" + (cell.agent.empty() ? "rmse" : cell.agent) + "-s" + std::to_string(cell.seed);
+    return cell.dataset_name + "-" + dims + "-p" + formatRate(cell.rate) + "-" + cell.pattern + "-" + cell.method +
+           "-" + (cell.agent.empty() ? "rmse" : cell.agent) + "-s" + std::to_string(cell.seed);
   }
 
   std::string datasetStep(const GridSpec& grid, Cell& cell) {
@@ -86,14 +86,33 @@ class PlanBuilder {
       step.argv = {tools_.bin_dir + "/dataset_info", cell.dataset_file};
     } else if (grid.dataset.kind == "ros") {
       // sim_node -> rosbag record -> bag_to_hdf5, with the build's nodes (BUILD_DIR: the bin folder's parent)
-      step.argv = {"/usr/bin/env", "BUILD_DIR=" + std::filesystem::path(tools_.bin_dir).parent_path().string(),
-                   "/usr/bin/python3", tools_.scripts_dir + "/record_sim_dataset.py", "--env", cell.env, "--policy",
-                   tools_.policies_dir + "/" + cell.env + "-" + cell.quality + ".h5", "--episodes",
-                   std::to_string(grid.dataset.episodes), "--seed", std::to_string(grid.dataset.seed),
-                   "--real-time-factor", formatRate(grid.dataset.real_time_factor), "--out", cell.dataset_file};
+      step.argv = {"/usr/bin/env",
+                   "BUILD_DIR=" + std::filesystem::path(tools_.bin_dir).parent_path().string(),
+                   "/usr/bin/python3",
+                   tools_.scripts_dir + "/record_sim_dataset.py",
+                   "--env",
+                   cell.env,
+                   "--policy",
+                   tools_.policies_dir + "/" + cell.env + "-" + cell.quality + ".h5",
+                   "--episodes",
+                   std::to_string(grid.dataset.episodes),
+                   "--seed",
+                   std::to_string(grid.dataset.seed),
+                   "--real-time-factor",
+                   formatRate(grid.dataset.real_time_factor),
+                   "--out",
+                   cell.dataset_file};
     } else {
-      step.argv = {tools_.bin_dir + "/make_dataset", "--env", cell.env, "--quality", cell.quality, "--size",
-                   std::to_string(grid.dataset.size), "--seed", std::to_string(grid.dataset.seed), cell.dataset_file};
+      step.argv = {tools_.bin_dir + "/make_dataset",
+                   "--env",
+                   cell.env,
+                   "--quality",
+                   cell.quality,
+                   "--size",
+                   std::to_string(grid.dataset.size),
+                   "--seed",
+                   std::to_string(grid.dataset.seed),
+                   cell.dataset_file};
     }
     step.outputs = {cell.dataset_file};
     step.priority = 4;  // datasets and corruptions first: every longer step waits on them
@@ -132,11 +151,30 @@ class PlanBuilder {
     step.id = "impute-" + name;
     step.kind = "impute";
     step.method = cell.method;
-    step.argv = {tools_.bin_dir + "/impute_dataset", cell.corrupted_file, cell.imputed_file, "--method", cell.method,
-                 "--truth", cell.dataset_file, "--seed", std::to_string(cell.seed), "--json", cell.impute_json,
-                 "--quiet", "--max-epochs", std::to_string(fit.max_epochs), "--patience", std::to_string(fit.patience),
-                 "--hidden", std::to_string(fit.hidden), "--knn-neighbors", std::to_string(fit.knn_neighbors),
-                 "--mice-rounds", std::to_string(fit.mice_rounds), "--context", fit.context};
+    step.argv = {tools_.bin_dir + "/impute_dataset",
+                 cell.corrupted_file,
+                 cell.imputed_file,
+                 "--method",
+                 cell.method,
+                 "--truth",
+                 cell.dataset_file,
+                 "--seed",
+                 std::to_string(cell.seed),
+                 "--json",
+                 cell.impute_json,
+                 "--quiet",
+                 "--max-epochs",
+                 std::to_string(fit.max_epochs),
+                 "--patience",
+                 std::to_string(fit.patience),
+                 "--hidden",
+                 std::to_string(fit.hidden),
+                 "--knn-neighbors",
+                 std::to_string(fit.knn_neighbors),
+                 "--mice-rounds",
+                 std::to_string(fit.mice_rounds),
+                 "--context",
+                 fit.context};
     if (cell.method == "corimp_ctx") {  // the flags only corimp_ctx takes
       step.argv.insert(step.argv.end(), {"--uncertainty", fit.uncertainty});
       if (fit.partial_rows) step.argv.push_back("--partial-rows");
@@ -158,10 +196,25 @@ class PlanBuilder {
     step.id = "train-" + name;
     step.kind = "train";
     step.method = cell.method;
-    step.argv = {tools_.bin_dir + "/train_agent", "--algo", cell.agent, "--data", data, "--env", cell.env,
-                 "--steps", std::to_string(agent.steps), "--seed", std::to_string(cell.seed), "--out", cell.agent_dir,
-                 "--eval-every", std::to_string(agent.eval_every), "--eval-episodes",
-                 std::to_string(agent.eval_episodes), "--checkpoint-every", std::to_string(agent.checkpoint_every),
+    step.argv = {tools_.bin_dir + "/train_agent",
+                 "--algo",
+                 cell.agent,
+                 "--data",
+                 data,
+                 "--env",
+                 cell.env,
+                 "--steps",
+                 std::to_string(agent.steps),
+                 "--seed",
+                 std::to_string(cell.seed),
+                 "--out",
+                 cell.agent_dir,
+                 "--eval-every",
+                 std::to_string(agent.eval_every),
+                 "--eval-episodes",
+                 std::to_string(agent.eval_episodes),
+                 "--checkpoint-every",
+                 std::to_string(agent.checkpoint_every),
                  "--resume"};  // an interrupted training continues from its checkpoint
     if (cell.method == "discard") step.argv.push_back("--drop-incomplete-actions");
     step.outputs = {cell.agent_dir + "/summary.json"};
@@ -173,8 +226,8 @@ class PlanBuilder {
   std::string add(Step step, const Cell& cell) {
     step.cost_class = step.kind + "/" + step.method + "/" + cell.dataset_name;
     const std::string id = step.id;
-    if (!step_index_.count(id)) {
-      step_index_[id] = plan_.steps.size();
+    if (!stepIndex_.count(id)) {
+      stepIndex_[id] = plan_.steps.size();
       plan_.steps.push_back(std::move(step));
     }
     return id;
@@ -184,8 +237,8 @@ class PlanBuilder {
   std::string out_;
   ToolPaths tools_;
   Plan plan_;
-  std::map<std::string, std::size_t> step_index_;
-  std::set<std::string> cell_ids_;
+  std::map<std::string, std::size_t> stepIndex_;
+  std::set<std::string> cellIds_;
 };
 
 }  // namespace
@@ -241,8 +294,8 @@ Plan makePlan(const ExperimentSpec& spec, const std::string& out_dir, const Tool
 }
 
 void writePlan(const Plan& plan, const std::string& path) {
-  const nlohmann::json json = {{"name", plan.name}, {"out_dir", plan.out_dir}, {"steps", plan.steps},
-                               {"cells", plan.cells}};
+  const nlohmann::json json = {
+      {"name", plan.name}, {"out_dir", plan.out_dir}, {"steps", plan.steps}, {"cells", plan.cells}};
   writeJsonFile(path, json, 1);
 }
 

@@ -96,11 +96,11 @@ std::string csvField(const nlohmann::json& value) {
 
 const std::vector<std::string>& resultColumns() {
   static const std::vector<std::string> columns = {
-      "cell",          "grid",           "env",          "quality",       "dataset",     "dataset_size", "dim_count",
-      "dims",          "rate",           "pattern",      "method",        "agent",       "seed",
-      "steps",         "status",         "error",        "rmse",          "rmse_per_dim", "missing_entries",
-      "impute_seconds", "final_score",   "best_score",   "train_hours",   "dataset_file", "corrupted_file",
-      "imputed_file",  "agent_dir",      "commit",       "version"};
+      "cell",       "grid",        "env",          "quality",        "dataset",         "dataset_size",   "dim_count",
+      "dims",       "rate",        "pattern",      "method",         "agent",           "seed",           "steps",
+      "status",     "error",       "rmse",         "rmse_per_dim",   "missing_entries", "impute_seconds", "final_score",
+      "best_score", "train_hours", "dataset_file", "corrupted_file", "imputed_file",    "agent_dir",      "commit",
+      "version"};
   return columns;
 }
 
@@ -109,14 +109,24 @@ nlohmann::json collectResults(const Plan& plan, const nlohmann::json& run_info) 
   for (const Step& step : plan.steps) statuses[step.id] = {&step, readStepStatus(plan, step)};
   nlohmann::json rows = nlohmann::json::array();
   for (const Cell& cell : plan.cells) {
-    nlohmann::json row = {{"cell", cell.id},       {"grid", cell.grid},     {"env", cell.env},
-                          {"quality", cell.quality}, {"dataset", cell.dataset_kind == "ros" ? "rosbag" : cell.dataset_kind},
+    nlohmann::json row = {{"cell", cell.id},
+                          {"grid", cell.grid},
+                          {"env", cell.env},
+                          {"quality", cell.quality},
+                          {"dataset", cell.dataset_kind == "ros" ? "rosbag" : cell.dataset_kind},
                           {"dataset_size", cell.dataset_size},
-                          {"dim_count", cell.dims.count}, {"rate", cell.rate}, {"pattern", cell.pattern},
-                          {"method", cell.method}, {"agent", cell.agent},   {"seed", cell.seed},
-                          {"steps", cell.steps},   {"dataset_file", cell.dataset_file},
-                          {"corrupted_file", cell.corrupted_file}, {"imputed_file", cell.imputed_file},
-                          {"agent_dir", cell.agent_dir}, {"commit", run_info.value("commit", "")},
+                          {"dim_count", cell.dims.count},
+                          {"rate", cell.rate},
+                          {"pattern", cell.pattern},
+                          {"method", cell.method},
+                          {"agent", cell.agent},
+                          {"seed", cell.seed},
+                          {"steps", cell.steps},
+                          {"dataset_file", cell.dataset_file},
+                          {"corrupted_file", cell.corrupted_file},
+                          {"imputed_file", cell.imputed_file},
+                          {"agent_dir", cell.agent_dir},
+                          {"commit", run_info.value("commit", "")},
                           {"version", run_info.value("version", "")}};
     addStatus(statuses, cell, row);
     addRepair(cell, row);

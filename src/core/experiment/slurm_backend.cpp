@@ -117,10 +117,13 @@ struct Queued {
 
 class SlurmRun {
  public:
-  SlurmRun(const std::string& runner, const SlurmSettings& settings, int threads, const Plan& plan,
-           RunMonitor& monitor)
-      : runner_(runner), settings_(settings), threads_(threads), plan_(plan), monitor_(monitor),
-        slurm_dir_(plan.out_dir + "/slurm") {}
+  SlurmRun(const std::string& runner, const SlurmSettings& settings, int threads, const Plan& plan, RunMonitor& monitor)
+      : runner_(runner),
+        settings_(settings),
+        threads_(threads),
+        plan_(plan),
+        monitor_(monitor),
+        slurmDir_(plan.out_dir + "/slurm") {}
 
   void run(const std::vector<std::string>& pending) {
     StepSets sets = startingSets(plan_, pending);
@@ -131,7 +134,7 @@ class SlurmRun {
     if (!monitor_.stopRequested()) submitReady();
     for (;;) {
       if (!stopping_ && monitor_.stopRequested()) beginStop();
-      if (stopping_ && !killed_ && !tasks_.empty() && secondsSince(stop_started_) > kStopGraceSeconds) {
+      if (stopping_ && !killed_ && !tasks_.empty() && secondsSince(stopStarted_) > kStopGraceSeconds) {
         scancel({});  // SIGTERM now, SIGKILL after the cluster's KillWait
         killed_ = true;
       }
@@ -156,7 +159,8 @@ class SlurmRun {
   void submitReady() {
     std::vector<const Step*> ready = readySteps(plan_, waiting_, done_, failed_);
     if (settings_.max_parallel > 0) {  // at most max_parallel tasks queued at once, over all our arrays
-      const std::size_t room = static_cast<std::size_t>(std::max(0, settings_.max_parallel - static_cast<int>(tasks_.size())));
+      const std::size_t room =
+          static_cast<std::size_t>(std::max(0, settings_.max_parallel - static_cast<int>(tasks_.size())));
       if (ready.size() > room) ready.resize(room);
     }
     for (std::size_t first = 0; first < ready.size(); first += kMaxArrayTasks) {
@@ -168,13 +172,13 @@ class SlurmRun {
 
   /// One `sbatch --array` job: task i runs `runner --out DIR --run-step <the i-th id of its list>`.
   void submit(const std::vector<const Step*>& steps) {
-    std::filesystem::create_directories(slurm_dir_);  // the --output folder must exist before sbatch
+    std::filesystem::create_directories(slurmDir_);  // the --output folder must exist before sbatch
     std::string name;
     for (int n = 0;; ++n) {  // a fresh name, also across invocations of the same run
       name = "array-" + std::to_string(n);
-      if (!std::filesystem::exists(slurm_dir_ + "/" + name + ".steps")) break;
+      if (!std::filesystem::exists(slurmDir_ + "/" + name + ".steps")) break;
     }
-    const std::string base = slurm_dir_ + "/" + name;
+    const std::string base = slurmDir_ + "/" + name;
     {
       std::ofstream list(base + ".steps");
       for (const Step* step : steps) list << step->id << "\n";
@@ -259,16 +263,16 @@ class SlurmRun {
   void pollQueue() {
     std::map<std::string, Queued> queue;
     if (!queued(queue)) {
-      if (!queue_failing_) {
-        queue_failing_ = true;
-        queue_failing_since_ = Clock::now();
-      } else if (secondsSince(queue_failing_since_) > kQueueOutageSeconds) {
+      if (!queueFailing_) {
+        queueFailing_ = true;
+        queueFailingSince_ = Clock::now();
+      } else if (secondsSince(queueFailingSince_) > kQueueOutageSeconds) {
         throw Error("squeue has failed for " + std::to_string(static_cast<int>(kQueueOutageSeconds)) +
                     " s: cannot follow the run's Slurm jobs (" + joined(arrays()) + ")");
       }
       return;
     }
-    queue_failing_ = false;
+    queueFailing_ = false;
 
     std::vector<std::string> finished, hopeless;
     for (auto& [name, task] : tasks_) {
@@ -352,7 +356,7 @@ class SlurmRun {
   /// passes it on to the tool: a training writes its checkpoint) and end by themselves.
   void beginStop() {
     stopping_ = true;
-    stop_started_ = Clock::now();
+    stopStarted_ = Clock::now();
     waiting_.clear();
     if (tasks_.empty()) return;
     scancel({"--state=PENDING"});
@@ -372,24 +376,24 @@ class SlurmRun {
   const int threads_;
   const Plan& plan_;
   RunMonitor& monitor_;
-  const std::string slurm_dir_;
+  const std::string slurmDir_;
   std::set<std::string> waiting_, done_, failed_;  // failed: failed, or will never run because a dependency failed
   std::map<std::string, Task> tasks_;              // submitted and not yet seen to end, by "<array>_<index>"
   std::map<std::string, int> attempts_;            // failed attempts so far, by step id
-  bool stopping_ = false, killed_ = false, queue_failing_ = false;
-  Clock::time_point stop_started_, queue_failing_since_;
+  bool stopping_ = false, killed_ = false, queueFailing_ = false;
+  Clock::time_point stopStarted_, queueFailingSince_;
 };
 
 }  // namespace
 
 SlurmBackend::SlurmBackend(std::string runner, SlurmSettings settings, int threads_per_job)
-    : runner_(std::move(runner)), settings_(std::move(settings)), threads_per_job_(std::max(1, threads_per_job)) {}
+    : runner_(std::move(runner)), settings_(std::move(settings)), threadsPerJob_(std::max(1, threads_per_job)) {}
 
 void SlurmBackend::run(const Plan& plan, const std::vector<std::string>& pending, RunMonitor& monitor) {
   if (plan.out_dir.empty() || plan.out_dir[0] != '/')
     throw Error("--backend slurm: the run folder must be an absolute path on the cluster's shared filesystem, got '" +
                 plan.out_dir + "'");
-  SlurmRun(runner_, settings_, threads_per_job_, plan, monitor).run(pending);
+  SlurmRun(runner_, settings_, threadsPerJob_, plan, monitor).run(pending);
 }
 
 }  // namespace corimp::experiment

@@ -137,7 +137,7 @@ int runStep(const Plan& plan, const Step& step) {
   if (g_interrupted) return 130;
 
   nlohmann::json status = {{"exit_code", exit_code}, {"seconds", seconds}, {"cpu_seconds", cpu_seconds},
-                           {"host", hostName()}, {"error", ""}, {"settings", settingsOf(step)}};
+                           {"host", hostName()},     {"error", ""},        {"settings", settingsOf(step)}};
   if (exit_code != 0) {
     status["error"] = failureLine(log_path);
   } else {

@@ -12,8 +12,8 @@ namespace {
 
 /// Shuffles `rows` and splits them 70/15/15 like torch.utils.data.random_split.
 /// `none` and `few` say what the rows are, for the errors when there are none or too few.
-CompleteRowSplit splitRows(const std::string& method, const char* none, const char* few,
-                           std::vector<Eigen::Index> rows, std::mt19937_64& rng) {
+CompleteRowSplit splitRows(const std::string& method, const char* none, const char* few, std::vector<Eigen::Index> rows,
+                           std::mt19937_64& rng) {
   if (rows.empty()) throw Error(method + ": the data has no " + none + " to train on");
   if (rows.size() < 7)
     throw Error(method + ": " + std::to_string(rows.size()) + " " + few +

@@ -30,7 +30,8 @@ double coverageMatchingScale(std::vector<double> standardised) {
   const double n = static_cast<double>(standardised.size());
   const auto within = [&](double bound) {
     return static_cast<double>(std::upper_bound(standardised.begin(), standardised.end(), bound) -
-                               standardised.begin()) / n;
+                               standardised.begin()) /
+           n;
   };
   double best = 1.0, bestError = std::numeric_limits<double>::infinity();
   for (int k = 0; k <= 400; ++k) {
@@ -271,13 +272,13 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
         const Index rows = std::min(batchRows, validation.input.rows() - start);
         const auto input = validation.input.middleRows(start, rows);
         const auto r = residualOf(input, validation.target.middleRows(start, rows), rows);
-        loss += rows * varianceNll(net.forward(input, nn::Mode::Eval), r, validation.loss.middleRows(start, rows),
-                                   nullptr);
+        loss +=
+            rows * varianceNll(net.forward(input, nn::Mode::Eval), r, validation.loss.middleRows(start, rows), nullptr);
       }
       return loss / static_cast<double>(validation.input.rows());
     };
-    const FitReport fit = trainWithEarlyStopping(name() + " variance", config_.training, task, net, varianceScratch,
-                                                 rng, progress);
+    const FitReport fit =
+        trainWithEarlyStopping(name() + " variance", config_.training, task, net, varianceScratch, rng, progress);
     report_.variance_epochs = fit.epochs;
     report_.variance_validation_nll = fit.best_validation_loss;
     report_.train_seconds += fit.train_seconds;
@@ -285,8 +286,9 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
   }
   if (networks_.size() > 1) {
     report_.best_validation_loss = validationLoss();
-    report_.rows_per_second =
-        report_.train_seconds > 0.0 ? static_cast<double>(report_.epochs) * split.train.size() / report_.train_seconds : 0.0;
+    report_.rows_per_second = report_.train_seconds > 0.0
+                                  ? static_cast<double>(report_.epochs) * split.train.size() / report_.train_seconds
+                                  : 0.0;
   }
   report_.validation_rows = static_cast<Index>(split.validation.size());
   report_.test_rows = static_cast<Index>(split.test.size());
@@ -305,9 +307,8 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
   };
   if (uncertain) {
     std::vector<double> standardised;  // |residual| / sigma
-    visitHidden(validation, [&](double residual, double s) {
-      standardised.push_back(std::abs(residual) / std::max(s, 1e-12));
-    });
+    visitHidden(validation,
+                [&](double residual, double s) { standardised.push_back(std::abs(residual) / std::max(s, 1e-12)); });
     report_.std_scale = coverageMatchingScale(std::move(standardised));
   }
   double squared = 0;
@@ -376,9 +377,9 @@ void ContextCorimpImputer::fillRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<
   requireFitted();
   if (row.size() != actionDim_ || observed.size() != actionDim_ || context.size() != contextDim() ||
       (std && (*std).size() != actionDim_))
-    throw Error(name() + ": a row of " + std::to_string(row.size()) + " actions and " +
-                std::to_string(context.size()) + " context values, the model takes " + std::to_string(actionDim_) +
-                " and " + std::to_string(contextDim()));
+    throw Error(name() + ": a row of " + std::to_string(row.size()) + " actions and " + std::to_string(context.size()) +
+                " context values, the model takes " + std::to_string(actionDim_) + " and " +
+                std::to_string(contextDim()));
   // no-ops after the first call
   rowInput_.resize(1, inputWidth());
   rowMean_.resize(1, actionDim_);

@@ -33,8 +33,8 @@ std::vector<Index> dimsAttribute(const ModelState& state, const std::string& nam
                   "', expected comma-separated dim indices");
     }
     if (dims.back() < 0 || dims.back() >= actionDim) {
-      throw Error("corimp: model attribute '" + name + "' names dim " + std::to_string(dims.back()) +
-                  " outside 0.." + std::to_string(actionDim - 1));
+      throw Error("corimp: model attribute '" + name + "' names dim " + std::to_string(dims.back()) + " outside 0.." +
+                  std::to_string(actionDim - 1));
     }
   }
   if (dims.empty()) throw Error("corimp: model attribute '" + name + "' lists no dims");
@@ -78,8 +78,7 @@ MatrixF CorimpImputer::predict(const MatrixF& inputs) const {
   return outputs;
 }
 
-void CorimpImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF&,
-                          const FitProgress& progress) {
+void CorimpImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF&, const FitProgress& progress) {
   requireMaskShape(name(), actions, mask);
   if (config_.training.batch < 1 || config_.hidden < 1 || config_.training.max_epochs < 1) {
     throw Error("corimp: batch, hidden and max_epochs must be positive");

@@ -19,8 +19,8 @@ double secondsSince(Clock::time_point start) { return std::chrono::duration<doub
 }  // namespace
 
 FitReport trainWithEarlyStopping(const std::string& method, const EarlyStoppingConfig& config,
-                                 const EarlyStoppingTask& task, nn::Mlp& net, nn::Mlp& scratch,
-                                 std::mt19937_64& rng, const FitProgress& progress) {
+                                 const EarlyStoppingTask& task, nn::Mlp& net, nn::Mlp& scratch, std::mt19937_64& rng,
+                                 const FitProgress& progress) {
   if (config.batch < 1 || config.max_epochs < 1) throw Error(method + ": batch and max_epochs must be positive");
   nn::AdamOptions adamOptions;
   adamOptions.learning_rate = config.learning_rate;
@@ -80,9 +80,8 @@ FitReport trainWithEarlyStopping(const std::string& method, const EarlyStoppingC
                 " epochs (last: " + std::to_string(validationLoss) + "), so there are no trained weights to keep; " +
                 "check the actions for huge or infinite values, or lower the learning rate");
   net.copyParametersFrom(best);
-  report.rows_per_second = report.train_seconds > 0.0
-                               ? static_cast<double>(report.epochs) * task.train_rows / report.train_seconds
-                               : 0.0;
+  report.rows_per_second =
+      report.train_seconds > 0.0 ? static_cast<double>(report.epochs) * task.train_rows / report.train_seconds : 0.0;
   return report;
 }
 

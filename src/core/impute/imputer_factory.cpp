@@ -34,9 +34,8 @@ CorimpConfig corimpConfig(const ImputerSettings& settings) {
 }
 
 ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings) {
-  ContextCorimpConfig config =
-      learnedImputerConfig<ContextCorimpConfig>(settings, settings.context_hidden, settings.context_lr,
-                                                settings.context_batch);
+  ContextCorimpConfig config = learnedImputerConfig<ContextCorimpConfig>(settings, settings.context_hidden,
+                                                                         settings.context_lr, settings.context_batch);
   config.uncertainty = parseUncertainty(settings.uncertainty);
   config.ensemble_members = settings.ensemble_members;
   config.partial_rows = settings.partial_rows;

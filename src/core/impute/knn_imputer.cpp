@@ -23,13 +23,13 @@ class DonorGroup {
   DonorGroup(const MatrixF& fit_actions, const MaskPattern& donors, std::uint64_t shared, Index receivers)
       : observed_(donors.observed), rows_(donors.rows) {
     for (Index c = 0; c < fit_actions.cols(); ++c) {
-      if ((shared >> c) & 1u) shared_columns_.push_back(c);
+      if ((shared >> c) & 1u) sharedColumns_.push_back(c);
     }
-    scale_ = static_cast<double>(fit_actions.cols()) / static_cast<double>(shared_columns_.size());
-    const std::size_t dims = shared_columns_.size();
+    scale_ = static_cast<double>(fit_actions.cols()) / static_cast<double>(sharedColumns_.size());
+    const std::size_t dims = sharedColumns_.size();
     points_.resize(rows_.size() * dims);
     for (std::size_t i = 0; i < rows_.size(); ++i) {
-      for (std::size_t d = 0; d < dims; ++d) points_[i * dims + d] = fit_actions(rows_[i], shared_columns_[d]);
+      for (std::size_t d = 0; d < dims; ++d) points_[i * dims + d] = fit_actions(rows_[i], sharedColumns_[d]);
     }
     // A tree costs about log2(n) point visits per donor to build; scanning costs one per receiver.
     const double tree_worth = 4.0 * std::log2(static_cast<double>(rows_.size()) + 2.0);
@@ -44,9 +44,9 @@ class DonorGroup {
 
   /// Appends this group's `k` nearest donors to the receiver row `receiver` (full width) to `out`.
   void nearest(const float* receiver, int k, int group, std::vector<KnnCandidate>& out) const {
-    const std::size_t dims = shared_columns_.size();
+    const std::size_t dims = sharedColumns_.size();
     double query[64];
-    for (std::size_t d = 0; d < dims; ++d) query[d] = receiver[shared_columns_[d]];
+    for (std::size_t d = 0; d < dims; ++d) query[d] = receiver[sharedColumns_[d]];
     const std::size_t wanted = std::min<std::size_t>(static_cast<std::size_t>(k), rows_.size());
     std::uint32_t found_index[64];
     double found_distance[64];
@@ -69,16 +69,18 @@ class DonorGroup {
 
   // nanoflann dataset adaptor interface
   std::size_t kdtree_get_point_count() const { return rows_.size(); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const { return points_[i * shared_columns_.size() + d]; }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const { return points_[i * sharedColumns_.size() + d]; }
   template <class BoundingBox>
-  bool kdtree_get_bbox(BoundingBox&) const { return false; }
+  bool kdtree_get_bbox(BoundingBox&) const {
+    return false;
+  }
 
  private:
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, DonorGroup>, DonorGroup, -1,
                                                    std::uint32_t>;
   std::uint64_t observed_;
   const std::vector<Index>& rows_;
-  std::vector<Index> shared_columns_;
+  std::vector<Index> sharedColumns_;
   double scale_ = 1.0;  ///< nan_euclidean's p / n_present, squared distances
   std::vector<double> points_;
   std::unique_ptr<Tree> tree_;
@@ -108,11 +110,11 @@ void KnnImputer::setFitData(MatrixF actions, ActionMask mask, const std::string&
     if (observed == 0) throw Error(source + ": action column " + std::to_string(c) + " has no observed value");
     means[c] /= static_cast<double>(observed);
   }
-  fit_actions_ = std::move(actions);
-  fit_mask_ = std::move(mask);
-  column_means_ = means;
-  fit_patterns_ = std::move(patterns);
-  row_search_.reset();
+  fitActions_ = std::move(actions);
+  fitMask_ = std::move(mask);
+  columnMeans_ = means;
+  fitPatterns_ = std::move(patterns);
+  rowSearch_.reset();
 }
 
 void KnnImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF&, const FitProgress&) {
@@ -120,8 +122,8 @@ void KnnImputer::learn(const MatrixF& actions, const ActionMask& mask, const Mat
 }
 
 MatrixF KnnImputer::impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& /*context*/) const {
-  if (column_means_.size() == 0) throw Error("knn impute: the imputer is not fitted");
-  const Index p = column_means_.size();
+  if (columnMeans_.size() == 0) throw Error("knn impute: the imputer is not fitted");
+  const Index p = columnMeans_.size();
   checkImputeInput(actions, mask, p, "knn impute");
   const std::uint64_t all_columns = p == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << p) - 1;
   MatrixF imputed = actions;
@@ -132,11 +134,11 @@ MatrixF KnnImputer::impute(const MatrixF& actions, const ActionMask& mask, const
     if (missing == 0) continue;
     // Donor patterns that observe one of the missing columns and share a coordinate (else NaN distance).
     std::vector<std::unique_ptr<DonorGroup>> groups;
-    for (const MaskPattern& donor_pattern : fit_patterns_) {
+    for (const MaskPattern& donor_pattern : fitPatterns_) {
       const std::uint64_t shared = donor_pattern.observed & receivers.observed;
       if ((donor_pattern.observed & missing) == 0 || shared == 0) continue;
-      groups.push_back(std::make_unique<DonorGroup>(fit_actions_, donor_pattern, shared,
-                                                    static_cast<Index>(receivers.rows.size())));
+      groups.push_back(
+          std::make_unique<DonorGroup>(fitActions_, donor_pattern, shared, static_cast<Index>(receivers.rows.size())));
     }
     for (const Index r : receivers.rows) {
       candidates.clear();
@@ -144,7 +146,7 @@ MatrixF KnnImputer::impute(const MatrixF& actions, const ActionMask& mask, const
         groups[g]->nearest(&actions(r, 0), neighbors_, static_cast<int>(g), candidates);
       }
       const auto observes = [&groups](int group, Index c) { return groups[group]->observes(c); };
-      fillFromCandidates(missing, neighbors_, candidates, observes, fit_actions_, column_means_, donors, &imputed(r, 0));
+      fillFromCandidates(missing, neighbors_, candidates, observes, fitActions_, columnMeans_, donors, &imputed(r, 0));
     }
   }
   return imputed;
@@ -152,21 +154,21 @@ MatrixF KnnImputer::impute(const MatrixF& actions, const ActionMask& mask, const
 
 void KnnImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
                            const Eigen::Ref<const RowVectorF>& /*context*/) const {
-  if (column_means_.size() == 0) throw Error("knn impute: the imputer is not fitted");
-  checkImputeRow(row, observed, column_means_.size(), "knn impute");
+  if (columnMeans_.size() == 0) throw Error("knn impute: the imputer is not fitted");
+  checkImputeRow(row, observed, columnMeans_.size(), "knn impute");
   std::uint64_t bits = 0;
   for (Index c = 0; c < row.size(); ++c) bits |= std::uint64_t{observed[c]} << c;
-  if (!row_search_) row_search_ = std::make_unique<KnnRowSearch>(fit_actions_, fit_patterns_, neighbors_);
-  row_search_->impute(row.data(), bits, fit_actions_, column_means_);
+  if (!rowSearch_) rowSearch_ = std::make_unique<KnnRowSearch>(fitActions_, fitPatterns_, neighbors_);
+  rowSearch_->impute(row.data(), bits, fitActions_, columnMeans_);
 }
 
 ModelState KnnImputer::save() const {
-  if (column_means_.size() == 0) throw Error("knn save: the imputer is not fitted");
+  if (columnMeans_.size() == 0) throw Error("knn save: the imputer is not fitted");
   ModelState state;
   state.attributes["method"] = name();
   state.attributes["neighbors"] = std::to_string(neighbors_);
-  state.arrays["fit_actions"] = fit_actions_;
-  state.arrays["fit_mask"] = fit_mask_.cast<float>();
+  state.arrays["fit_actions"] = fitActions_;
+  state.arrays["fit_mask"] = fitMask_.cast<float>();
   return state;
 }
 

@@ -90,18 +90,20 @@ class MaskedDonorTree {
   std::size_t kdtree_get_point_count() const { return rows_.size(); }
   double kdtree_get_pt(std::size_t i, std::size_t d) const { return points_[i * columns_.size() + d]; }
   template <class BoundingBox>
-  bool kdtree_get_bbox(BoundingBox&) const { return false; }
+  bool kdtree_get_bbox(BoundingBox&) const {
+    return false;
+  }
   bool active(std::size_t d) const { return active_[d] != 0; }
 
  private:
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<MaskedL2<MaskedDonorTree>, MaskedDonorTree, -1, std::uint32_t>;
   std::uint64_t observed_;
-  std::vector<Eigen::Index> rows_;      ///< fit row of each point
-  Eigen::Index columnCount_;            ///< p, all action columns
-  std::vector<Eigen::Index> columns_;   ///< the observed columns, ascending: the tree's dimensions
-  std::vector<float> points_;           ///< rows_ x columns_, as in the fit data (read as double)
-  std::vector<std::uint8_t> active_;    ///< per dimension: shared with the current query
-  Tree::distance_vector_t bounds_;      ///< the search's per-dimension bounds, reused
+  std::vector<Eigen::Index> rows_;     ///< fit row of each point
+  Eigen::Index columnCount_;           ///< p, all action columns
+  std::vector<Eigen::Index> columns_;  ///< the observed columns, ascending: the tree's dimensions
+  std::vector<float> points_;          ///< rows_ x columns_, as in the fit data (read as double)
+  std::vector<std::uint8_t> active_;   ///< per dimension: shared with the current query
+  Tree::distance_vector_t bounds_;     ///< the search's per-dimension bounds, reused
   std::unique_ptr<Tree> tree_;
 };
 
@@ -116,8 +118,7 @@ KnnRowSearch::KnnRowSearch(const MatrixF& fit_actions, const std::vector<MaskPat
 
 KnnRowSearch::~KnnRowSearch() = default;
 
-void KnnRowSearch::impute(float* row, std::uint64_t observed, const MatrixF& fit_actions,
-                          const VectorD& column_means) {
+void KnnRowSearch::impute(float* row, std::uint64_t observed, const MatrixF& fit_actions, const VectorD& column_means) {
   const Eigen::Index p = fit_actions.cols();
   const std::uint64_t allColumns = p == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << p) - 1;
   const std::uint64_t missing = allColumns & ~observed;

@@ -30,12 +30,10 @@ std::vector<MaskPattern> groupByMaskPattern(const ActionMask& mask, const std::s
   return patterns;
 }
 
-void checkImputeInput(const MatrixF& actions, const ActionMask& mask, Eigen::Index columns,
-                      const std::string& source) {
+void checkImputeInput(const MatrixF& actions, const ActionMask& mask, Eigen::Index columns, const std::string& source) {
   if (actions.rows() != mask.rows() || actions.cols() != mask.cols()) {
-    throw Error(source + ": actions are " + std::to_string(actions.rows()) + "x" +
-                std::to_string(actions.cols()) + " but the mask is " + std::to_string(mask.rows()) + "x" +
-                std::to_string(mask.cols()));
+    throw Error(source + ": actions are " + std::to_string(actions.rows()) + "x" + std::to_string(actions.cols()) +
+                " but the mask is " + std::to_string(mask.rows()) + "x" + std::to_string(mask.cols()));
   }
   if (actions.cols() != columns) {
     throw Error(source + ": actions have " + std::to_string(actions.cols()) + " columns, the fitted model " +
@@ -44,8 +42,7 @@ void checkImputeInput(const MatrixF& actions, const ActionMask& mask, Eigen::Ind
   for (Eigen::Index r = 0; r < actions.rows(); ++r) {
     for (Eigen::Index c = 0; c < actions.cols(); ++c) {
       if (mask(r, c) && !std::isfinite(actions(r, c))) {
-        throw Error(source + ": observed action (" + std::to_string(r) + ", " + std::to_string(c) +
-                    ") is not finite");
+        throw Error(source + ": observed action (" + std::to_string(r) + ", " + std::to_string(c) + ") is not finite");
       }
     }
   }

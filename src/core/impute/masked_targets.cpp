@@ -40,8 +40,8 @@ const std::uint8_t* MaskSampler::draw(std::mt19937_64& rng) const {
   return patterns_[std::min<std::size_t>(it - cumulative_.begin(), patterns_.size() - 1)].data();
 }
 
-void TrainingMasks::draw(const std::uint8_t* observed, std::mt19937_64& rng, std::uint8_t* input,
-                         std::uint8_t* loss, bool heldOut) const {
+void TrainingMasks::draw(const std::uint8_t* observed, std::mt19937_64& rng, std::uint8_t* input, std::uint8_t* loss,
+                         bool heldOut) const {
   if (!partialRows_) {  // a complete row: the drawn missing set is both what is hidden and what is asked
     const std::uint8_t* m = sampler_.draw(rng);
     for (Index j = 0; j < actionDim_; ++j) {

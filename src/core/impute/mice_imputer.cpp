@@ -139,7 +139,7 @@ Eigen::MatrixXd loadDoubles(const ModelState& state, const std::string& name, In
 
 }  // namespace
 
-MiceImputer::MiceImputer(int max_iter, double tol) : max_iter_(max_iter), tol_(tol) {
+MiceImputer::MiceImputer(int max_iter, double tol) : maxIter_(max_iter), tol_(tol) {
   if (max_iter < 0) throw Error("mice: max_iter must be >= 0, got " + std::to_string(max_iter));
   if (!(tol >= 0.0)) throw Error("mice: tol must be >= 0, got " + std::to_string(tol));
 }
@@ -165,7 +165,7 @@ void MiceImputer::learn(const MatrixF& actions, const ActionMask& mask, const Ma
   means_ = means;
   sequence_.clear();
   rounds_ = 0;
-  if (max_iter_ == 0 || p == 1) return;  // sklearn: initial imputation only
+  if (maxIter_ == 0 || p == 1) return;  // sklearn: initial imputation only
 
   std::vector<PatternBlock> blocks = meanFilledBlocks(actions, mask, means_, "mice fit");
   std::vector<ShiftedMoments> sums;
@@ -179,7 +179,7 @@ void MiceImputer::learn(const MatrixF& actions, const ActionMask& mask, const Ma
   const double normalized_tol = tol_ * max_abs_observed;
   std::vector<Eigen::VectorXd> row_change(blocks.size());
   Eigen::VectorXd prediction;
-  for (int round = 1; round <= max_iter_; ++round) {
+  for (int round = 1; round <= maxIter_; ++round) {
     for (std::size_t b = 0; b < blocks.size(); ++b) row_change[b].setZero(blocks[b].values.rows());
     for (const Index feature : order) {
       BayesianRidge regression;
@@ -249,7 +249,7 @@ ModelState MiceImputer::save() const {
   const Index steps = static_cast<Index>(sequence_.size());
   ModelState state;
   state.attributes["method"] = name();
-  state.attributes["max_iter"] = std::to_string(max_iter_);
+  state.attributes["max_iter"] = std::to_string(maxIter_);
   state.attributes["rounds"] = std::to_string(rounds_);
   storeDoubles(state, "means", means_.transpose());
   MatrixF features(steps, 1);
@@ -282,8 +282,8 @@ void MiceImputer::load(const ModelState& state) {
       throw Error("mice model: step_feature[" + std::to_string(s) + "] = " + std::to_string(feature) +
                   " is not a column index below " + std::to_string(p));
     }
-    sequence.push_back(Step{static_cast<Index>(feature), coefficients.row(s).head(p - 1).transpose(),
-                            coefficients(s, p - 1)});
+    sequence.push_back(
+        Step{static_cast<Index>(feature), coefficients.row(s).head(p - 1).transpose(), coefficients(s, p - 1)});
   }
   int max_iter = 0;
   int rounds = 0;
@@ -293,7 +293,7 @@ void MiceImputer::load(const ModelState& state) {
   } catch (const std::logic_error&) {
     throw Error("mice model: attributes 'max_iter' and 'rounds' must be integers");
   }
-  max_iter_ = max_iter;
+  maxIter_ = max_iter;
   rounds_ = rounds;
   means_ = means;
   sequence_ = std::move(sequence);

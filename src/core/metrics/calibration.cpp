@@ -45,8 +45,7 @@ CalibrationReport missingCalibration(const MatrixF& imputed, const MatrixF& trut
   report.within_1std = within1 / n;
   report.within_2std = within2 / n;
   report.mean_std = stdSum / n;
-  std::stable_sort(entries.begin(), entries.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   const std::size_t tenth = std::max<std::size_t>(1, entries.size() / 10);
   report.rmse_most_certain = rmseOf(entries, 0, tenth);
   report.rmse_least_certain = rmseOf(entries, entries.size() - tenth, entries.size());

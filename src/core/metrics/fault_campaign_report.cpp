@@ -57,7 +57,9 @@ class StepRows {
   std::int64_t stepAt(std::int64_t ns) const {
     return static_cast<std::int64_t>(std::floor(static_cast<double>(ns - record_.startNs) * record_.rate * 1e-9));
   }
-  std::int64_t nsAt(double step) const { return record_.startNs + static_cast<std::int64_t>(step / record_.rate * 1e9); }
+  std::int64_t nsAt(double step) const {
+    return record_.startNs + static_cast<std::int64_t>(step / record_.rate * 1e9);
+  }
   /// calls f(row index) for each row `step` counts in
   template <class F>
   void forEach(std::int64_t step, F&& f) const {
@@ -75,8 +77,8 @@ class StepRows {
  private:
   const CampaignRecord& record_;
   std::int64_t steps_;
-  std::vector<int> event_;            ///< per step: the event whose window holds it, or -1
-  std::vector<std::uint8_t> jump_;    ///< per step: 1 inside a clock jump's window
+  std::vector<int> event_;          ///< per step: the event whose window holds it, or -1
+  std::vector<std::uint8_t> jump_;  ///< per step: 1 inside a clock jump's window
   std::vector<std::int64_t> windowEnd_;
   std::vector<int> eventRow_;
   std::vector<std::int64_t> jumpsNs_;
@@ -118,15 +120,23 @@ const char* diagnosticsWord(const FaultEvent* event) {
   if (!event) return "clock jumped back";
   switch (event->kind) {
     case FaultKind::DropOne:
-    case FaultKind::DropMany: return "stale";
+    case FaultKind::DropMany:
+      return "stale";
     case FaultKind::NanBurst:
-    case FaultKind::InfBurst: return "NaN/inf";
-    case FaultKind::PublisherRestart: return "without input";
-    case FaultKind::StatePause: return "context stale";
-    case FaultKind::Storm: return "storm";
-    case FaultKind::OutOfOrderStamps: return "out of order";
-    case FaultKind::DuplicateStamps: return "duplicate stamp";
-    default: return "";
+    case FaultKind::InfBurst:
+      return "NaN/inf";
+    case FaultKind::PublisherRestart:
+      return "without input";
+    case FaultKind::StatePause:
+      return "context stale";
+    case FaultKind::Storm:
+      return "storm";
+    case FaultKind::OutOfOrderStamps:
+      return "out of order";
+    case FaultKind::DuplicateStamps:
+      return "duplicate stamp";
+    default:
+      return "";
   }
 }
 
@@ -156,14 +166,15 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
     // the campaign's last step are no part of it
     const std::int64_t step = newest >= 0 ? newest : steps.stepAt(out.receivedNs);
     if (newest < 0 && !inside(step)) continue;
-    const bool whole = newest >= 0 && oldest == newest &&
-                       std::count(out.tags.begin(), out.tags.end(), newest) == static_cast<long>(n);
+    const bool whole =
+        newest >= 0 && oldest == newest && std::count(out.tags.begin(), out.tags.end(), newest) == static_cast<long>(n);
     const bool repeat = inside(newest) && seenNewest[newest];
     // channels the driver sent finite at the output's step, which the output still repaired
     std::uint64_t falseDrops = 0;
     if (newest >= 0) {
       const FaultEvent* event = record.schedule->at(newest);
-      for (std::size_t j = 0; j < n && j < out.tags.size(); ++j) falseDrops += out.tags[j] < 0 && !(event && event->hits(j));
+      for (std::size_t j = 0; j < n && j < out.tags.size(); ++j)
+        falseDrops += out.tags[j] < 0 && !(event && event->hits(j));
     }
     if (inside(newest)) {
       seenNewest[newest] = 1;
@@ -286,7 +297,8 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
 
 std::string faultTableMarkdown(const std::vector<FaultRow>& rows) {
   std::string text =
-      "| fault | injected | sent steps | output lost: all (node running + stalled + merged + transport) | NaN/inf published "
+      "| fault | injected | sent steps | output lost: all (node running + stalled + merged + transport) | NaN/inf "
+      "published "
       "| p99 latency us (p50) "
       "| max gap ms | RMSE repaired / zero-fill / hold-last (entries) | recovered (worst ms) | diagnostics named it "
       "| what /diagnostics said |\n"
@@ -300,17 +312,19 @@ std::string faultTableMarkdown(const std::vector<FaultRow>& rows) {
             std::to_string(r.mergedSteps) + " + " + std::to_string(r.lostInTransport) + ") | " +
             std::to_string(r.nonFinite) + " | " + formatted("%.0f (%.0f)", r.percentileUs(0.99), r.percentileUs(0.5)) +
             " | " + formatted("%.1f", r.maxGapMs) + " | " +
-            (r.imputedEntries ? formatted("%.3f / %.3f", r.rmseRepaired(), r.rmseZero()) + formatted(" / %.3f", r.rmseHold())
-                              : std::string("-")) + " (" +
-            std::to_string(r.imputedEntries) + ") | " +
+            (r.imputedEntries
+                 ? formatted("%.3f / %.3f", r.rmseRepaired(), r.rmseZero()) + formatted(" / %.3f", r.rmseHold())
+                 : std::string("-")) +
+            " (" + std::to_string(r.imputedEntries) + ") | " +
             (fault ? std::to_string(r.recovered) + "/" + std::to_string(r.injected) +
                          formatted(" (%.0f)", r.worstRecoveryMs)
                    : std::string("-")) +
             " | " + (fault ? std::to_string(r.explained) + "/" + std::to_string(r.injected) : std::string("-")) +
             " | " + (r.example.empty() ? std::string("-") : r.example) + " |\n";
   }
-  text += "\n| fault | outputs | without an observed channel (watchdog) | repeats | mixed steps | false drops "
-          "| pass-through errors |\n|---|---|---|---|---|---|---|\n";
+  text +=
+      "\n| fault | outputs | without an observed channel (watchdog) | repeats | mixed steps | false drops "
+      "| pass-through errors |\n|---|---|---|---|---|---|---|\n";
   for (const FaultRow& r : rows) {
     text += "| " + std::string(toString(r.kind)) + " | " + std::to_string(r.outputs) + " | " +
             std::to_string(r.silentOutputs) + " | " + std::to_string(r.repeats) + " | " + std::to_string(r.mixed) +
@@ -323,18 +337,33 @@ std::string faultTableJson(const std::vector<FaultRow>& rows) {
   nlohmann::json json = nlohmann::json::array();
   const auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   for (const FaultRow& r : rows) {
-    json.push_back({{"fault", toString(r.kind)}, {"injected", r.injected}, {"sent_steps", r.sentSteps},
-                    {"lost_steps", r.lostSteps}, {"lost_in_transport", r.lostInTransport},
-                    {"merged_steps", r.mergedSteps}, {"stalled_steps", r.stalledSteps}, {"outputs", r.outputs},
-                    {"silent_outputs", r.silentOutputs}, {"repeats", r.repeats}, {"mixed", r.mixed}, {"false_drops", r.falseDrops},
-                    {"non_finite_published", r.nonFinite}, {"pass_through_errors", r.passThroughErrors},
-                    {"latency_samples", r.latencyUs.size()}, {"latency_p50_us", number(r.percentileUs(0.5))},
-                    {"latency_p99_us", number(r.percentileUs(0.99))}, {"latency_max_us", number(r.percentileUs(1.0))},
-                    {"max_gap_ms", r.maxGapMs}, {"imputed_entries", r.imputedEntries},
-                    {"rmse_repaired", number(r.rmseRepaired())}, {"rmse_zero_fill", number(r.rmseZero())},
+    json.push_back({{"fault", toString(r.kind)},
+                    {"injected", r.injected},
+                    {"sent_steps", r.sentSteps},
+                    {"lost_steps", r.lostSteps},
+                    {"lost_in_transport", r.lostInTransport},
+                    {"merged_steps", r.mergedSteps},
+                    {"stalled_steps", r.stalledSteps},
+                    {"outputs", r.outputs},
+                    {"silent_outputs", r.silentOutputs},
+                    {"repeats", r.repeats},
+                    {"mixed", r.mixed},
+                    {"false_drops", r.falseDrops},
+                    {"non_finite_published", r.nonFinite},
+                    {"pass_through_errors", r.passThroughErrors},
+                    {"latency_samples", r.latencyUs.size()},
+                    {"latency_p50_us", number(r.percentileUs(0.5))},
+                    {"latency_p99_us", number(r.percentileUs(0.99))},
+                    {"latency_max_us", number(r.percentileUs(1.0))},
+                    {"max_gap_ms", r.maxGapMs},
+                    {"imputed_entries", r.imputedEntries},
+                    {"rmse_repaired", number(r.rmseRepaired())},
+                    {"rmse_zero_fill", number(r.rmseZero())},
                     {"rmse_hold_last", number(r.rmseHold())},
-                    {"recovered", r.recovered}, {"worst_recovery_ms", r.worstRecoveryMs},
-                    {"diagnostics_named", r.explained}, {"diagnostics_example", r.example}});
+                    {"recovered", r.recovered},
+                    {"worst_recovery_ms", r.worstRecoveryMs},
+                    {"diagnostics_named", r.explained},
+                    {"diagnostics_example", r.example}});
   }
   return json.dump(2);
 }

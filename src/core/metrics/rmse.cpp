@@ -28,8 +28,8 @@ RmseReport missingRmse(const MatrixF& imputed, const MatrixF& truth, const Actio
   long count = 0;
   report.per_dim.resize(dims);
   for (Eigen::Index j = 0; j < dims; ++j) {
-    report.per_dim[j] = report.missing[j] > 0 ? std::sqrt(squared[j] / report.missing[j])
-                                              : std::numeric_limits<double>::quiet_NaN();
+    report.per_dim[j] =
+        report.missing[j] > 0 ? std::sqrt(squared[j] / report.missing[j]) : std::numeric_limits<double>::quiet_NaN();
     total += squared[j];
     count += report.missing[j];
   }

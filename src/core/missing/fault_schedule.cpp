@@ -18,7 +18,8 @@ std::int64_t uniform(std::mt19937_64& rng, std::int64_t low, std::int64_t high) 
 std::vector<std::uint8_t> pickChannels(std::mt19937_64& rng, std::size_t channels, std::size_t count) {
   std::vector<std::size_t> order(channels);
   for (std::size_t j = 0; j < channels; ++j) order[j] = j;
-  for (std::size_t j = channels; j > 1; --j) std::swap(order[j - 1], order[uniform(rng, 0, static_cast<std::int64_t>(j) - 1)]);
+  for (std::size_t j = channels; j > 1; --j)
+    std::swap(order[j - 1], order[uniform(rng, 0, static_cast<std::int64_t>(j) - 1)]);
   std::vector<std::uint8_t> mask(channels, 0);
   for (std::size_t j = 0; j < count; ++j) mask[order[j]] = 1;
   return mask;
@@ -28,17 +29,28 @@ std::vector<std::uint8_t> pickChannels(std::mt19937_64& rng, std::size_t channel
 
 const char* toString(FaultKind kind) {
   switch (kind) {
-    case FaultKind::None: return "none";
-    case FaultKind::DropOne: return "drop_one";
-    case FaultKind::DropMany: return "drop_many";
-    case FaultKind::NanBurst: return "nan_burst";
-    case FaultKind::InfBurst: return "inf_burst";
-    case FaultKind::PublisherRestart: return "publisher_restart";
-    case FaultKind::StatePause: return "state_pause";
-    case FaultKind::Storm: return "storm";
-    case FaultKind::OutOfOrderStamps: return "out_of_order_stamps";
-    case FaultKind::DuplicateStamps: return "duplicate_stamps";
-    case FaultKind::ClockJump: return "clock_jump";
+    case FaultKind::None:
+      return "none";
+    case FaultKind::DropOne:
+      return "drop_one";
+    case FaultKind::DropMany:
+      return "drop_many";
+    case FaultKind::NanBurst:
+      return "nan_burst";
+    case FaultKind::InfBurst:
+      return "inf_burst";
+    case FaultKind::PublisherRestart:
+      return "publisher_restart";
+    case FaultKind::StatePause:
+      return "state_pause";
+    case FaultKind::Storm:
+      return "storm";
+    case FaultKind::OutOfOrderStamps:
+      return "out_of_order_stamps";
+    case FaultKind::DuplicateStamps:
+      return "duplicate_stamps";
+    case FaultKind::ClockJump:
+      return "clock_jump";
   }
   return "?";
 }
@@ -99,8 +111,8 @@ FaultSchedule::FaultSchedule(const FaultPlanConfig& config) : config_(config) {
       case FaultKind::NanBurst:
       case FaultKind::InfBurst:
         // DropMany: 2..n (all of them sometimes); the bursts: 1..n
-        event.channels = pickChannels(rng, n, uniform(rng, event.kind == FaultKind::DropMany ? 2 : 1,
-                                                      static_cast<std::int64_t>(n)));
+        event.channels =
+            pickChannels(rng, n, uniform(rng, event.kind == FaultKind::DropMany ? 2 : 1, static_cast<std::int64_t>(n)));
         for (auto& sign : event.infSign) sign = uniform(rng, 0, 1) ? 1 : -1;
         break;
       case FaultKind::Storm:

@@ -18,9 +18,12 @@ MissingPattern parseMissingPattern(const std::string& text) {
 
 std::string toString(MissingPattern pattern) {
   switch (pattern) {
-    case MissingPattern::Block: return "block";
-    case MissingPattern::Entry: return "entry";
-    case MissingPattern::Burst: return "burst";
+    case MissingPattern::Block:
+      return "block";
+    case MissingPattern::Entry:
+      return "entry";
+    case MissingPattern::Burst:
+      return "burst";
   }
   return "unknown";
 }
@@ -66,8 +69,8 @@ std::vector<int> MissingSpec::chosenDims(int action_dim) const {
 }
 
 std::string MissingSpec::toJson(int action_dim) const {
-  nlohmann::json json = {{"pattern", toString(pattern)}, {"dims", chosenDims(action_dim)},
-                         {"rate", rate},                 {"seed", seed}};
+  nlohmann::json json = {
+      {"pattern", toString(pattern)}, {"dims", chosenDims(action_dim)}, {"rate", rate}, {"seed", seed}};
   if (dim_list.empty()) json["dim_count"] = dim_count;
   if (pattern == MissingPattern::Burst) json["mean_burst"] = mean_burst;
   return json.dump();

@@ -23,8 +23,8 @@ void Adam::step() {
   const double correction2 = 1.0 - std::pow(static_cast<double>(options_.beta2), static_cast<double>(steps_));
   const float stepSize = static_cast<float>(options_.learning_rate / correction1);
   const float correction2Sqrt = static_cast<float>(std::sqrt(correction2));
-  const AdamStep scalars{options_.beta1,          options_.beta2,   stepSize,
-                         correction2Sqrt,          options_.epsilon, options_.weight_decay};
+  const AdamStep scalars{options_.beta1,  options_.beta2,   stepSize,
+                         correction2Sqrt, options_.epsilon, options_.weight_decay};
   const auto update = kernels().adam;
   for (std::size_t i = 0; i < parameters_.size(); ++i) {
     Parameter& parameter = *parameters_[i];

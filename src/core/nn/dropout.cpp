@@ -50,8 +50,7 @@ void Dropout::forward(const ConstMatrixRef& input, MatrixRef output, Mode mode) 
   mask_.advance(static_cast<std::uint64_t>(input.size()));
 }
 
-void Dropout::backward(const ConstMatrixRef&, const ConstMatrixRef&, MatrixRef gradOutput, MatrixRef* gradInput,
-                       bool) {
+void Dropout::backward(const ConstMatrixRef&, const ConstMatrixRef&, MatrixRef gradOutput, MatrixRef* gradInput, bool) {
   if (gradInput == nullptr) return;
   if (!lastForwardTrained_) {
     *gradInput = gradOutput;

@@ -47,8 +47,8 @@ std::vector<std::string> supportedNames() {
 
 KernelKind requireSupported(KernelKind kind, const std::string& origin) {
   if (!cpuSupports(kind)) {
-    throw Error(origin + ": this CPU cannot run the " + kernelName(kind) + " kernel (it runs: " +
-                joined(supportedNames(), ", ") + ")");
+    throw Error(origin + ": this CPU cannot run the " + kernelName(kind) +
+                " kernel (it runs: " + joined(supportedNames(), ", ") + ")");
   }
   return kind;
 }
@@ -78,8 +78,8 @@ bool cpuSupports(KernelKind kind) {
   __builtin_cpu_init();
   switch (kind) {
     case KernelKind::Avx512:
-      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx2") &&
-             __builtin_cpu_supports("fma");
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+             __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
     case KernelKind::Avx2:
       return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
     case KernelKind::Generic:

@@ -38,7 +38,8 @@ void addBiasAndActivateRows(Activation activation, const MatrixF& bias, MatrixRe
     return;
   }
   const auto pass = activation == Activation::Relu ? kernels().addBiasRelu : kernels().addBias;
-  for (std::ptrdiff_t r = begin; r < end; ++r) pass(values.data() + r * values.outerStride(), bias.data(), values.cols());
+  for (std::ptrdiff_t r = begin; r < end; ++r)
+    pass(values.data() + r * values.outerStride(), bias.data(), values.cols());
 }
 
 // grad <- derivative(output, grad) for columns [begin, end), in place, and their column sums (the bias
@@ -69,8 +70,7 @@ void backpropagateColumns(Activation activation, float keepScale, const ConstMat
 
 Linear::Linear(Eigen::Index inputDim, Eigen::Index outputDim, std::mt19937_64& rng) {
   if (inputDim < 1 || outputDim < 1) {
-    throw Error("Linear: dims must be positive, got " + std::to_string(inputDim) + " -> " +
-                std::to_string(outputDim));
+    throw Error("Linear: dims must be positive, got " + std::to_string(inputDim) + " -> " + std::to_string(outputDim));
   }
   // torch.nn.Linear.reset_parameters: kaiming_uniform(a = sqrt(5)) gives the same bound as the bias.
   const float bound = 1.0f / std::sqrt(static_cast<float>(inputDim));
@@ -90,7 +90,8 @@ Eigen::Index Linear::outputDim(Eigen::Index inputDim) const {
 }
 
 void Linear::fuseDropout(float probability, std::uint64_t seed) {
-  if (activation_ != Activation::Relu) throw Error("Linear::fuseDropout: needs a fused ReLU, the layer has " + describe());
+  if (activation_ != Activation::Relu)
+    throw Error("Linear::fuseDropout: needs a fused ReLU, the layer has " + describe());
   dropout_.emplace(probability, seed);
 }
 

@@ -12,9 +12,8 @@
 
 namespace corimp::nn {
 
-void sgemmBlas(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k,
-               const float* a, std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c,
-               std::ptrdiff_t ldc) {
+void sgemmBlas(bool transposeA, bool transposeB, std::ptrdiff_t m, std::ptrdiff_t n, std::ptrdiff_t k, const float* a,
+               std::ptrdiff_t lda, const float* b, std::ptrdiff_t ldb, float beta, float* c, std::ptrdiff_t ldc) {
   cblas_sgemm(CblasRowMajor, transposeA ? CblasTrans : CblasNoTrans, transposeB ? CblasTrans : CblasNoTrans,
               static_cast<blasint>(m), static_cast<blasint>(n), static_cast<blasint>(k), 1.0f, a,
               static_cast<blasint>(lda), b, static_cast<blasint>(ldb), beta, c, static_cast<blasint>(ldc));
@@ -112,8 +111,7 @@ void runBlocks(const GemmKernel& g, const Operand& a, const Operand& b, std::ptr
     const std::ptrdiff_t slivers = (nc + g.nr - 1) / g.nr;
     const auto packSliver = [&](std::ptrdiff_t s) {
       for (std::ptrdiff_t pc = 0; pc < k; pc += g.kc) {
-        g.packB(b.data, b.ld, b.transposed, pc, std::min(g.kc, k - pc), jc, nc, s, s + 1,
-                panelB + pc * slivers * g.nr);
+        g.packB(b.data, b.ld, b.transposed, pc, std::min(g.kc, k - pc), jc, nc, s, s + 1, panelB + pc * slivers * g.nr);
       }
     };
     const auto multiplyBlock = [&](std::ptrdiff_t ic) {
@@ -126,7 +124,7 @@ void runBlocks(const GemmKernel& g, const Operand& a, const Operand& b, std::ptr
     }
 #pragma omp for schedule(dynamic, 2)
     for (std::ptrdiff_t s = 0; s < slivers; ++s) packSliver(s);
-    // (implicit barrier: the panel is complete)
+      // (implicit barrier: the panel is complete)
 #pragma omp for schedule(dynamic, 1)
     for (std::ptrdiff_t ic = 0; ic < m; ic += mc) multiplyBlock(ic);
     // (implicit barrier: nobody multiplies with the panel any more)

@@ -40,7 +40,8 @@ nlohmann::json finalScore(const std::string& curvePath) {
   const std::vector<double> lastFive(scores.end() - std::min<std::ptrdiff_t>(5, scores.size()), scores.end());
   double sum = 0.0;
   for (const double score : lastFive) sum += score;
-  return {{"final_score", sum / static_cast<double>(lastFive.size())}, {"last_scores", lastFive},
+  return {{"final_score", sum / static_cast<double>(lastFive.size())},
+          {"last_scores", lastFive},
           {"evaluations", scores.size()}};
 }
 
@@ -58,7 +59,9 @@ AgentTraining::AgentTraining(AgentTrainingSettings settings, Env& evalEnv, Env* 
   if (std::find(names.begin(), names.end(), algo) == names.end())
     throw Error("algorithm '" + algo + "': expected sac, td3bc or iql");
   TrainingLoopConfig& loop = settings_.loop;
-  loop.batch_size = algo == "sac" ? settings_.sac.batch_size : algo == "td3bc" ? settings_.td3bc_batch : settings_.iql_batch;
+  loop.batch_size = algo == "sac"     ? settings_.sac.batch_size
+                    : algo == "td3bc" ? settings_.td3bc_batch
+                                      : settings_.iql_batch;
   checkTrainingLoopConfig(loop);
   const int observationDim = evalEnv_.observationDim(), actionDim = evalEnv_.actionDim();
   if (algo == "sac") {

@@ -21,8 +21,11 @@ void meanAndStd(const std::vector<double>& values, double& mean, double& std) {
 }  // namespace
 
 nlohmann::json EvaluationResult::toJson() const {
-  nlohmann::json json = {{"episodes", returns.size()}, {"returns", returns},        {"lengths", lengths},
-                         {"mean_return", mean_return}, {"std_return", std_return}};
+  nlohmann::json json = {{"episodes", returns.size()},
+                         {"returns", returns},
+                         {"lengths", lengths},
+                         {"mean_return", mean_return},
+                         {"std_return", std_return}};
   if (has_normalized) {
     json["mean_normalized"] = mean_normalized;
     json["std_normalized"] = std_normalized;

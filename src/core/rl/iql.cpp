@@ -80,7 +80,9 @@ void Iql::update(const TransitionBatch& batch) {
 }
 
 std::vector<std::pair<std::string, double>> Iql::lastMetrics() const {
-  return {{"value_loss", last_.value_loss}, {"q_loss", last_.q_loss}, {"actor_loss", last_.actor_loss},
+  return {{"value_loss", last_.value_loss},
+          {"q_loss", last_.q_loss},
+          {"actor_loss", last_.actor_loss},
           {"actor_lr", last_.actor_lr}};
 }
 

@@ -68,8 +68,8 @@ OfflineData prepareOfflineData(const Transitions& data, const DatasetReadReport&
     }
   }
   if (kept.empty()) {
-    throw Error(source + ": no rows left to train on (" + std::to_string(prepared.rows_incomplete_dropped) +
-                " of " + std::to_string(data.rows()) + " have a missing action)");
+    throw Error(source + ": no rows left to train on (" + std::to_string(prepared.rows_incomplete_dropped) + " of " +
+                std::to_string(data.rows()) + " have a missing action)");
   }
   prepared.transitions = selectRows(data, kept);
   Transitions& out = prepared.transitions;

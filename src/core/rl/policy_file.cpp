@@ -47,8 +47,7 @@ LoadedPolicy loadPolicyFile(const std::string& path) {
     info.algorithm = state.attributes.count("algorithm") ? state.attribute("algorithm") : "";
     info.env = state.attributes.count("env") ? state.attribute("env") : "";
     info.source = state.attributes.count("source") ? state.attribute("source") : "";
-    info.training_step =
-        state.attributes.count("training_step") ? std::stoll(state.attribute("training_step")) : 0;
+    info.training_step = state.attributes.count("training_step") ? std::stoll(state.attribute("training_step")) : 0;
     info.normalizer = StateNormalizer::load(state);
     for (const auto& [key, value] : state.attributes) {
       if (key.compare(0, 5, "note/") == 0) info.notes[key.substr(5)] = value;

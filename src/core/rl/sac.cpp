@@ -34,11 +34,15 @@ Sac::Sac(int observationDim, int actionDim, SacConfig config, std::uint64_t seed
       actionDim_(actionDim),
       targetEntropy_(config_.target_entropy_set ? config_.target_entropy : -static_cast<float>(actionDim)),
       actor_(observationDim, actionDim, config_.hidden_sizes, seed),
-      qf1_(1, 0), qf2_(1, 0), targetQf1_(1, 0), targetQf2_(1, 0),
+      qf1_(1, 0),
+      qf2_(1, 0),
+      targetQf1_(1, 0),
+      targetQf2_(1, 0),
       logAlpha_{"log_alpha", MatrixF::Zero(1, 1), MatrixF::Zero(1, 1)},
       alphaOptimizer_({&logAlpha_}, adamWithRate(config_.policy_lr)),
       policyOptimizer_(actor_.parameters(), adamWithRate(config_.policy_lr)),
-      qf1Optimizer_({}, {}), qf2Optimizer_({}, {}),
+      qf1Optimizer_({}, {}),
+      qf2Optimizer_({}, {}),
       rng_(seed + 17) {
   std::mt19937_64 initRng(seed + 5);
   qf1_ = makeQNetwork(observationDim + actionDim, config_.hidden_sizes, initRng);
@@ -170,9 +174,8 @@ void Sac::qLosses(const TransitionBatch& batch, const MatrixF& nextNoise, float 
 }
 
 std::vector<std::pair<std::string, double>> Sac::lastMetrics() const {
-  return {{"qf1_loss", metrics_.qf1_loss},       {"qf2_loss", metrics_.qf2_loss},
-          {"policy_loss", metrics_.policy_loss}, {"alpha_loss", metrics_.alpha_loss},
-          {"alpha", metrics_.alpha},             {"mean_q", metrics_.mean_q},
+  return {{"qf1_loss", metrics_.qf1_loss},      {"qf2_loss", metrics_.qf2_loss}, {"policy_loss", metrics_.policy_loss},
+          {"alpha_loss", metrics_.alpha_loss},  {"alpha", metrics_.alpha},       {"mean_q", metrics_.mean_q},
           {"mean_log_pi", metrics_.mean_log_pi}};
 }
 

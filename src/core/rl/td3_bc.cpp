@@ -51,8 +51,8 @@ Td3Bc::Td3Bc(int stateDim, int actionDim, int batchSize, Td3BcConfig config, std
       stateActorAction_(batchSize, stateDim + actionDim),
       target_(batchSize, 1) {
   if (stateDim < 1 || actionDim < 1 || batchSize < 1) {
-    throw Error("Td3Bc: state dim, action dim and batch size must be positive, got " + std::to_string(stateDim) +
-                ", " + std::to_string(actionDim) + ", " + std::to_string(batchSize));
+    throw Error("Td3Bc: state dim, action dim and batch size must be positive, got " + std::to_string(stateDim) + ", " +
+                std::to_string(actionDim) + ", " + std::to_string(batchSize));
   }
   if (config.policy_freq < 1) throw Error("Td3Bc: policy_freq must be >= 1, got " + std::to_string(config.policy_freq));
   // every target starts as a copy of its network
@@ -90,20 +90,19 @@ std::vector<std::pair<std::string, double>> Td3Bc::lastMetrics() const {
 void Td3Bc::criticStep(const TransitionBatch& batch, const MatrixF& noise, Td3BcLosses& losses) {
   const float c = config_.noise_clip;
   nextStateAction_.leftCols(stateDim_) = batch.next_states;
-  nextStateAction_.rightCols(actionDim_) =
-      (actorTarget_.forward(batch.next_states, nn::Mode::Eval).array() +
-       (noise.array() * config_.policy_noise).cwiseMax(-c).cwiseMin(c))
-          .cwiseMax(-1.0f)
-          .cwiseMin(1.0f)
-          .matrix();
+  nextStateAction_.rightCols(actionDim_) = (actorTarget_.forward(batch.next_states, nn::Mode::Eval).array() +
+                                            (noise.array() * config_.policy_noise).cwiseMax(-c).cwiseMin(c))
+                                               .cwiseMax(-1.0f)
+                                               .cwiseMin(1.0f)
+                                               .matrix();
   // The two critics (and their targets) are independent until the optimiser step: one per core when
   // there are two (nn::runPair), with the same bits as one after the other.
   nn::Mlp* const targets[2] = {&critic1Target_, &critic2Target_};
   std::optional<Eigen::Map<const MatrixF>> qNext[2];
   nn::runPair([&](int i) { qNext[i].emplace(targets[i]->forward(nextStateAction_, nn::Mode::Eval)); });
-  target_ = (batch.rewards.array() +
-             config_.discount * (1.0f - batch.dones.array()) * qNext[0]->cwiseMin(*qNext[1]).array())
-                .matrix();
+  target_ =
+      (batch.rewards.array() + config_.discount * (1.0f - batch.dones.array()) * qNext[0]->cwiseMin(*qNext[1]).array())
+          .matrix();
 
   stateAction_.leftCols(stateDim_) = batch.states;
   stateAction_.rightCols(actionDim_) = batch.actions;

@@ -48,8 +48,9 @@ TrainingLog::TrainingLog(std::string csvPath, std::string jsonPath, std::string 
   std::vector<std::vector<double>> rows;
   while (std::getline(in, line)) {
     const std::vector<std::string> fields = splitCsv(line);
-    if (fields.size() != columns_.size()) throw Error(csvPath_ + ": row with " + std::to_string(fields.size()) +
-                                                      " fields, header has " + std::to_string(columns_.size()));
+    if (fields.size() != columns_.size())
+      throw Error(csvPath_ + ": row with " + std::to_string(fields.size()) + " fields, header has " +
+                  std::to_string(columns_.size()));
     std::vector<double> row;
     for (const std::string& field : fields) row.push_back(std::stod(field));
     rows.push_back(row);
@@ -107,7 +108,8 @@ void TrainingLog::write() const {
   nlohmann::json json = nlohmann::json::array();
   for (const auto& row : rows_) {
     nlohmann::json entry;
-    for (std::size_t c = 0; c < row.size(); ++c) entry[columns_[c]] = std::isfinite(row[c]) ? nlohmann::json(row[c]) : nlohmann::json();
+    for (std::size_t c = 0; c < row.size(); ++c)
+      entry[columns_[c]] = std::isfinite(row[c]) ? nlohmann::json(row[c]) : nlohmann::json();
     json.push_back(entry);
   }
   writeJsonFile(jsonPath_, {{"label", label_}, {"total_steps", totalSteps_}, {"rows", json}}, 1);

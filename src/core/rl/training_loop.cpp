@@ -72,7 +72,8 @@ class Run {
       }
       if (state_.step % config_.eval_every == 0) evaluate();
       if (state_.step % config_.checkpoint_every == 0) checkpoint();
-      if (log_->progress(state_.step, status(), config_.progress_seconds)) report(TrainingLoopProgress::Event::Progress);
+      if (log_->progress(state_.step, status(), config_.progress_seconds))
+        report(TrainingLoopProgress::Event::Progress);
     }
     if (state_.step % config_.eval_every != 0 || summary_.last_evaluation.returns.empty()) evaluate();
     checkpoint();
@@ -133,8 +134,10 @@ class Run {
       ++state_.episode_steps;
     }
     if (replayed) return;
-    std::fprintf(stderr, "resume: could not replay the %ld steps of the episode in progress from the replay "
-                 "buffer; a new episode starts (not bit-identical to an uninterrupted run)\n", long(steps));
+    std::fprintf(stderr,
+                 "resume: could not replay the %ld steps of the episode in progress from the replay "
+                 "buffer; a new episode starts (not bit-identical to an uninterrupted run)\n",
+                 long(steps));
     startEpisode();
   }
 
@@ -303,8 +306,10 @@ class Run {
     if (!transitions) return;
     const auto saved = transitions->attributes.find("loop/step");
     if (saved != transitions->attributes.end() && saved->second != step)
-      std::fprintf(stderr, "resume: %s holds the replay buffer of step %s, the checkpoint is of step %s (not "
-                   "bit-identical to an uninterrupted run)\n", replay.c_str(), saved->second.c_str(), step.c_str());
+      std::fprintf(stderr,
+                   "resume: %s holds the replay buffer of step %s, the checkpoint is of step %s (not "
+                   "bit-identical to an uninterrupted run)\n",
+                   replay.c_str(), saved->second.c_str(), step.c_str());
     buffer_.load(*transitions);
   }
 
@@ -333,8 +338,8 @@ class Run {
   TransitionBatch batch_;
   VectorF observation_, randomAction_;
   double episodeReturn_ = 0.0;
-  bool resumed_ = false;  ///< restored from a checkpoint
-  std::int64_t restoredUpdates_ = -1;  ///< the agent's updates when restored
+  bool resumed_ = false;                                         ///< restored from a checkpoint
+  std::int64_t restoredUpdates_ = -1;                            ///< the agent's updates when restored
   std::vector<std::pair<std::string, double>> restoredMetrics_;  ///< its last losses, as the checkpoint kept them
   std::int64_t lastEvaluationStep_ = -1;  ///< step of summary_.last_evaluation; -1 before the first
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();

@@ -7,11 +7,16 @@ namespace corimp {
 
 const char* toString(ChannelState state) {
   switch (state) {
-    case ChannelState::Fresh: return "fresh";
-    case ChannelState::NeverReceived: return "never received";
-    case ChannelState::Stale: return "stale";
-    case ChannelState::NonFinite: return "NaN/inf";
-    case ChannelState::Absent: return "absent from JointState";
+    case ChannelState::Fresh:
+      return "fresh";
+    case ChannelState::NeverReceived:
+      return "never received";
+    case ChannelState::Stale:
+      return "stale";
+    case ChannelState::NonFinite:
+      return "NaN/inf";
+    case ChannelState::Absent:
+      return "absent from JointState";
   }
   return "?";
 }

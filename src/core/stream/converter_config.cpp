@@ -112,10 +112,11 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   config.action_source = parseChoice<ActionSource>(
       actions, "source", action_source,
       {{"float64", ActionSource::Float64Topics}, {"joint_state_effort", ActionSource::JointStateEffort}});
-  config.reward_source = parseChoice<RewardSource>(
-      rewards, "source", reward_source,
-      {{"none", RewardSource::None}, {"topic", RewardSource::Topic}, {"function", RewardSource::Function},
-       {"outcome", RewardSource::Outcome}});
+  config.reward_source = parseChoice<RewardSource>(rewards, "source", reward_source,
+                                                   {{"none", RewardSource::None},
+                                                    {"topic", RewardSource::Topic},
+                                                    {"function", RewardSource::Function},
+                                                    {"outcome", RewardSource::Outcome}});
 
   if (config.joints.empty()) throw top.error("joints", "must list the joint names (the observation order)");
   const auto is_joint = [&](const std::string& name) {
@@ -124,10 +125,12 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   if (std::set<std::string>(config.joints.begin(), config.joints.end()).size() != config.joints.size())
     throw top.error("joints", "names a joint twice");
   if (!config.use_positions && !config.use_velocities && config.extra_observation_topics.empty())
-    throw observations.error("positions", "and 'velocities' are both off and no extra_topics are given: "
-                                          "observations would be empty");
+    throw observations.error("positions",
+                             "and 'velocities' are both off and no extra_topics are given: "
+                             "observations would be empty");
   for (const std::string& name : config.exclude_positions)
-    if (!is_joint(name)) throw observations.error("exclude_positions", "names '" + name + "', which is not in 'joints'");
+    if (!is_joint(name))
+      throw observations.error("exclude_positions", "names '" + name + "', which is not in 'joints'");
   requirePositive(top, "rate", config.rate);
   requirePositive(top, "stale_after", config.stale_after);
   requirePositive(episodes, "gap", config.episode_gap);
@@ -170,7 +173,8 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   if (config.reward_source == RewardSource::Function) {
     if (!is_joint(config.root_x_joint))
       throw rewards.error("root_x_joint", "is '" + config.root_x_joint + "', which is not in 'joints'");
-    if (!config.use_positions) throw rewards.error("function", "needs observations.positions: true (it differentiates root x)");
+    if (!config.use_positions)
+      throw rewards.error("function", "needs observations.positions: true (it differentiates root x)");
   }
   return config;
 }
@@ -183,9 +187,7 @@ ConverterConfig loadConverterConfig(const std::string& path) {
   return parseConverterConfig(text.str(), path);
 }
 
-const char* toString(Interpolation interpolation) {
-  return interpolation == Interpolation::Linear ? "linear" : "zoh";
-}
+const char* toString(Interpolation interpolation) { return interpolation == Interpolation::Linear ? "linear" : "zoh"; }
 
 const char* toString(TimeSource time_source) { return time_source == TimeSource::Record ? "record" : "header"; }
 

@@ -32,7 +32,8 @@ ChannelLayout converterLayout(const ConverterConfig& config) {
   const double unclipped = std::numeric_limits<double>::infinity();
   layout.observation_limit.assign(layout.observation.size(), unclipped);
   layout.observation.insert(layout.observation.end(), layout.velocity.begin(), layout.velocity.end());
-  layout.observation_limit.resize(layout.observation.size(), config.velocity_clip > 0.0 ? config.velocity_clip : unclipped);
+  layout.observation_limit.resize(layout.observation.size(),
+                                  config.velocity_clip > 0.0 ? config.velocity_clip : unclipped);
   layout.observation.insert(layout.observation.end(), layout.extra.begin(), layout.extra.end());
   layout.observation_limit.resize(layout.observation.size(), unclipped);
   return layout;

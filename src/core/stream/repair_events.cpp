@@ -83,7 +83,8 @@ std::string RepairEvents::describe(const std::vector<std::string>& joints, const
                     (clockJumps_ > 1 ? " (" + std::to_string(clockJumps_) + " times)" : std::string()) +
                     ", receipt times reset");
   // missing channels, grouped by why
-  for (ChannelState why : {ChannelState::Stale, ChannelState::NonFinite, ChannelState::Absent, ChannelState::NeverReceived}) {
+  for (ChannelState why :
+       {ChannelState::Stale, ChannelState::NonFinite, ChannelState::Absent, ChannelState::NeverReceived}) {
     std::string channels;
     for (std::size_t j = 0; j < missing_.size(); ++j) {
       if (!missing_[j] || missingWhy_[j] != why) continue;
@@ -106,12 +107,14 @@ std::string RepairEvents::describe(const std::vector<std::string>& joints, const
       std::snprintf(text, sizeof text, "storm: %s %.1f msgs/tick", contextTopic.c_str(), contextPerTick);
       items.push_back(text);
     }
-    if (contextMissingTicks_) items.push_back("context never received (" + std::to_string(contextMissingTicks_) + perTicks + ")");
+    if (contextMissingTicks_)
+      items.push_back("context never received (" + std::to_string(contextMissingTicks_) + perTicks + ")");
     if (contextAgeMax_ > staleContext) items.push_back("context stale " + seconds(contextAgeMax_) + " at worst");
     if (contextOutOfOrder_) items.push_back("context out of order: " + std::to_string(contextOutOfOrder_) + " ignored");
   }
   if (fallbackTicks_)
-    items.push_back("fallback: " + fallbackCauseText(fallbackCauses_) + " (" + std::to_string(fallbackTicks_) + perTicks + ")");
+    items.push_back("fallback: " + fallbackCauseText(fallbackCauses_) + " (" + std::to_string(fallbackTicks_) +
+                    perTicks + ")");
   warn = !items.empty();
   if (contextDuplicates_) items.push_back("context duplicate stamps: " + std::to_string(contextDuplicates_));
   if (!warn) items.insert(items.begin(), "all channels observed");

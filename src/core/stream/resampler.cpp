@@ -24,10 +24,10 @@ Resampler::Resampler(ResamplerSettings settings, std::vector<ChannelRole> roles)
 
 void Resampler::push(int channel, TimeNs time, double value) {
   if (time <= boundary_) {  // recorded before an episode end already applied: belongs to the old episode
-    ++late_messages_;
+    ++lateMessages_;
     return;
   }
-  if (time <= last_sampled_) ++late_messages_;
+  if (time <= lastSampled_) ++lateMessages_;
   std::deque<Point>& points = channels_[channel];
   if (!points.empty() && time < points.back().time)
     throw Error("resampler: channel " + std::to_string(channel) + " goes back in time");
@@ -38,16 +38,16 @@ void Resampler::push(int channel, TimeNs time, double value) {
 }
 
 void Resampler::endEpisode(TimeNs time, bool terminal) {
-  if (time <= last_sampled_) ++late_messages_;
-  episode_ends_.push_back({time, terminal});
+  if (time <= lastSampled_) ++lateMessages_;
+  episodeEnds_.push_back({time, terminal});
 }
 
 void Resampler::advance(TimeNs horizon, SampleSink& sink) {
-  if (!grid_started_ && !startGrid()) {
+  if (!gridStarted_ && !startGrid()) {
     // Nothing can be sampled yet; keep only what a grid starting after `horizon` could use.
-    while (!episode_ends_.empty() && episode_ends_.front().time <= horizon) {
-      applyEpisodeEnd(episode_ends_.front(), sink);
-      episode_ends_.pop_front();
+    while (!episodeEnds_.empty() && episodeEnds_.front().time <= horizon) {
+      applyEpisodeEnd(episodeEnds_.front(), sink);
+      episodeEnds_.pop_front();
     }
     for (std::deque<Point>& points : channels_)
       while (points.size() >= 2 && points[1].time <= horizon) points.pop_front();
@@ -59,7 +59,7 @@ void Resampler::advance(TimeNs horizon, SampleSink& sink) {
 }
 
 void Resampler::finish(SampleSink& sink) {
-  if (grid_started_ || startGrid()) {
+  if (gridStarted_ || startGrid()) {
     // The data ends where the first required channel ends: nothing is extrapolated past it.
     TimeNs end = kNever;
     for (size_t c = 0; c < channels_.size(); ++c)
@@ -68,9 +68,9 @@ void Resampler::finish(SampleSink& sink) {
     emitUpTo(end, sink);
   }
   // an end not yet applied is at the last sample: the data ends with its episode
-  const bool episode_end = !episode_ends_.empty();
-  closeSegment(episode_end && episode_ends_.front().terminal, episode_end, sink);
-  episode_ends_.clear();
+  const bool episode_end = !episodeEnds_.empty();
+  closeSegment(episode_end && episodeEnds_.front().terminal, episode_end, sink);
+  episodeEnds_.clear();
 }
 
 std::int64_t Resampler::gridIndexAtOrAfter(TimeNs time) const {
@@ -87,40 +87,40 @@ bool Resampler::startGrid() {
       start = std::max(start, channels_[c].front().time);
     }
     // An episode end before the start removes what was recorded before it; look again.
-    if (!episode_ends_.empty() && episode_ends_.front().time < start) {
-      boundary_ = std::max(boundary_, episode_ends_.front().time);
+    if (!episodeEnds_.empty() && episodeEnds_.front().time < start) {
+      boundary_ = std::max(boundary_, episodeEnds_.front().time);
       for (std::deque<Point>& points : channels_)
         while (!points.empty() && points.front().time <= boundary_) points.pop_front();
-      episode_ends_.pop_front();
+      episodeEnds_.pop_front();
       continue;
     }
     t0_ = start;
-    next_k_ = 0;
-    grid_started_ = true;
+    nextK_ = 0;
+    gridStarted_ = true;
     return true;
   }
 }
 
 void Resampler::emitUpTo(TimeNs limit, SampleSink& sink) {
-  for (TimeNs t = gridTime(next_k_); t <= limit; t = gridTime(next_k_)) {
-    while (!episode_ends_.empty() && episode_ends_.front().time < t) {
-      applyEpisodeEnd(episode_ends_.front(), sink);
-      episode_ends_.pop_front();
+  for (TimeNs t = gridTime(nextK_); t <= limit; t = gridTime(nextK_)) {
+    while (!episodeEnds_.empty() && episodeEnds_.front().time < t) {
+      applyEpisodeEnd(episodeEnds_.front(), sink);
+      episodeEnds_.pop_front();
     }
     TimeNs retry_at = kNever;
     if (sampleAt(t, retry_at)) {
-      segment_open_ = true;
+      segmentOpen_ = true;
       sink.sample(sample_);
       ++samples_;
-      last_sampled_ = t;
-      ++next_k_;
+      lastSampled_ = t;
+      ++nextK_;
     } else {
       // A required channel is absent until retry_at at the earliest: skip the grid points before it.
       closeSegment(false, false, sink);
       const std::int64_t resume = gridIndexAtOrAfter(retry_at == kNever ? limit + 1 : retry_at);
-      const std::int64_t next = std::max(next_k_ + 1, resume);
-      dropped_samples_ += next - next_k_;
-      next_k_ = next;
+      const std::int64_t next = std::max(nextK_ + 1, resume);
+      droppedSamples_ += next - nextK_;
+      nextK_ = next;
     }
     // Grid points only move forward: keep the last message at or before t and everything after it.
     for (std::deque<Point>& points : channels_)
@@ -176,8 +176,8 @@ bool Resampler::sampleAt(TimeNs t, TimeNs& retry_at) {
 }
 
 void Resampler::closeSegment(bool terminal, bool episode_end, SampleSink& sink) {
-  if (!segment_open_) return;
-  segment_open_ = false;
+  if (!segmentOpen_) return;
+  segmentOpen_ = false;
   sink.endSegment(terminal, episode_end);
 }
 

@@ -14,43 +14,47 @@ TransitionsShape shapeOf(const ChannelLayout& layout) {
 
 TransitionAssembler::TransitionAssembler(const ConverterConfig& config, const ChannelLayout& layout,
                                          DatasetWriter& writer, StepReward reward)
-    : layout_(layout), writer_(writer), reward_(std::move(reward)), shape_(shapeOf(layout)),
-      episode_length_(config.episode_length), whole_only_(config.episode_whole_only),
-      stale_entries_(layout.action.size(), 0) {
+    : layout_(layout),
+      writer_(writer),
+      reward_(std::move(reward)),
+      shape_(shapeOf(layout)),
+      episodeLength_(config.episode_length),
+      wholeOnly_(config.episode_whole_only),
+      staleEntries_(layout.action.size(), 0) {
   block_ = emptyTransitions(kBlockRows, shape_);
 }
 
 void TransitionAssembler::sample(const GridSample& sample) {
-  if (have_previous_) addRow(previous_, sample);
+  if (havePrevious_) addRow(previous_, sample);
   previous_ = sample;
-  have_previous_ = true;
+  havePrevious_ = true;
 }
 
 void TransitionAssembler::endSegment(bool terminal, bool episode_end) {
   // Whole: from the data's start or an episode end to the next episode end, every sample and row complete.
-  const bool whole = segment_starts_episode_ && episode_end && !segment_incomplete_;
-  if (whole_only_ && !whole) {
-    if (segment_rows_ > 0) ++discarded_episodes_;
-    discarded_rows_ += segment_rows_;
-    block_rows_ -= static_cast<Eigen::Index>(segment_rows_);
-  } else if (segment_rows_ > 0) {
-    const Eigen::Index last = block_rows_ - 1;
+  const bool whole = segmentStartsEpisode_ && episode_end && !segmentIncomplete_;
+  if (wholeOnly_ && !whole) {
+    if (segmentRows_ > 0) ++discardedEpisodes_;
+    discardedRows_ += segmentRows_;
+    blockRows_ -= static_cast<Eigen::Index>(segmentRows_);
+  } else if (segmentRows_ > 0) {
+    const Eigen::Index last = blockRows_ - 1;
     block_.terminals[last] = terminal ? 1 : 0;
     block_.timeouts[last] = terminal ? 0 : 1;
   }
-  segment_starts_episode_ = episode_end;
-  segment_incomplete_ = false;
-  segment_rows_ = 0;
-  episode_rows_ = 0;
-  have_previous_ = false;
+  segmentStartsEpisode_ = episode_end;
+  segmentIncomplete_ = false;
+  segmentRows_ = 0;
+  episodeRows_ = 0;
+  havePrevious_ = false;
 }
 
 void TransitionAssembler::flush() {
-  if (block_rows_ == 0) return;
-  if (block_rows_ < block_.rows()) block_ = copyRows(block_, 0, block_rows_, block_rows_);
+  if (blockRows_ == 0) return;
+  if (blockRows_ < block_.rows()) block_ = copyRows(block_, 0, blockRows_, blockRows_);
   append(block_);
   block_ = emptyTransitions(kBlockRows, shape_);
-  block_rows_ = 0;
+  blockRows_ = 0;
 }
 
 Transitions TransitionAssembler::copyRows(const Transitions& from, Eigen::Index begin, Eigen::Index rows,
@@ -61,11 +65,11 @@ Transitions TransitionAssembler::copyRows(const Transitions& from, Eigen::Index 
 }
 
 void TransitionAssembler::makeRoom() {
-  const Eigen::Index held = whole_only_ ? static_cast<Eigen::Index>(segment_rows_) : 0;
-  const Eigen::Index final_rows = block_rows_ - held;
+  const Eigen::Index held = wholeOnly_ ? static_cast<Eigen::Index>(segmentRows_) : 0;
+  const Eigen::Index final_rows = blockRows_ - held;
   if (final_rows > 0) append(held == 0 ? block_ : copyRows(block_, 0, final_rows, final_rows));
   block_ = copyRows(block_, final_rows, held, std::max(kBlockRows, 2 * held));
-  block_rows_ = held;
+  blockRows_ = held;
 }
 
 void TransitionAssembler::append(const Transitions& rows) {
@@ -75,8 +79,8 @@ void TransitionAssembler::append(const Transitions& rows) {
 }
 
 void TransitionAssembler::addRow(const GridSample& before, const GridSample& after) {
-  if (block_rows_ == block_.rows()) makeRoom();
-  const Eigen::Index r = block_rows_++;
+  if (blockRows_ == block_.rows()) makeRoom();
+  const Eigen::Index r = blockRows_++;
   for (size_t c = 0; c < layout_.observation.size(); ++c) {
     // clipped in double before the cast, as MujocoEnv::observe clips qvel
     const double limit = layout_.observation_limit[c];
@@ -89,8 +93,8 @@ void TransitionAssembler::addRow(const GridSample& before, const GridSample& aft
     block_.action_mask(r, j) = before.valid[channel];
     block_.actions(r, j) = before.valid[channel] ? static_cast<float>(before.values[channel]) : 0.0f;
     if (!before.valid[channel]) {
-      ++stale_entries_[j];
-      segment_incomplete_ = true;
+      ++staleEntries_[j];
+      segmentIncomplete_ = true;
     }
   }
   double reward = 0.0;
@@ -98,8 +102,8 @@ void TransitionAssembler::addRow(const GridSample& before, const GridSample& aft
     // A reward is published once the step it rewards is done: sampled at the row's next state.
     reward = after.values[layout_.reward];
     if (!after.valid[layout_.reward]) {
-      ++missing_rewards_;
-      segment_incomplete_ = true;
+      ++missingRewards_;
+      segmentIncomplete_ = true;
     }
   } else if (reward_) {
     reward = reward_(before, after, &block_.actions(r, 0), &block_.action_mask(r, 0));
@@ -111,10 +115,10 @@ void TransitionAssembler::addRow(const GridSample& before, const GridSample& aft
     block_.qpos(r, j) = static_cast<float>(before.values[layout_.position[j]]);
   for (size_t j = 0; j < layout_.velocity.size(); ++j)
     block_.qvel(r, j) = static_cast<float>(before.values[layout_.velocity[j]]);
-  ++segment_rows_;
-  if (episode_length_ > 0 && ++episode_rows_ == episode_length_) {
+  ++segmentRows_;
+  if (episodeLength_ > 0 && ++episodeRows_ == episodeLength_) {
     block_.timeouts[r] = 1;
-    episode_rows_ = 0;
+    episodeRows_ = 0;
   }
 }
 

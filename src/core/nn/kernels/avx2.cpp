@@ -36,8 +36,8 @@ inline void transpose8x8(__m256 r[8]) {
 
 // The transposed B operand (a layer's weights in the forward pass): 8 source rows x 8 values at a time
 // through registers; partial slivers take the portable loop.
-void packB(const float* b, Index ldb, bool transposed, Index k0, Index kc, Index j0, Index nc, Index first,
-           Index last, float* out) {
+void packB(const float* b, Index ldb, bool transposed, Index k0, Index kc, Index j0, Index nc, Index first, Index last,
+           float* out) {
   for (Index s = first; s < last; ++s) {
     const Index j = j0 + s * kNr;
     if (!transposed || j0 + nc - j < kNr) {
@@ -105,8 +105,8 @@ void micro(Index kc, const float* __restrict ap, const float* __restrict bp, flo
 
 }  // namespace
 
-const Kernels kAvx2Kernels = familyTable(KernelKind::Avx2, "AVX2+FMA GEMM, 6x16 register tile",
-                                         {kMr, kNr, 256, 16 * kMr, packAPortable<kMr>, packB, micro},
-                                         thinProductPortable<8, 2, 4>);
+const Kernels kAvx2Kernels =
+    familyTable(KernelKind::Avx2, "AVX2+FMA GEMM, 6x16 register tile",
+                {kMr, kNr, 256, 16 * kMr, packAPortable<kMr>, packB, micro}, thinProductPortable<8, 2, 4>);
 
 }  // namespace corimp::nn

@@ -42,8 +42,9 @@ inline void transpose16x16(__m512 r[16]) {
 }
 
 inline __mmask16 firstLanes(Index count) {
-  return count >= 16 ? static_cast<__mmask16>(0xFFFF)
-                     : count <= 0 ? static_cast<__mmask16>(0) : static_cast<__mmask16>((1u << count) - 1u);
+  return count >= 16  ? static_cast<__mmask16>(0xFFFF)
+         : count <= 0 ? static_cast<__mmask16>(0)
+                      : static_cast<__mmask16>((1u << count) - 1u);
 }
 
 // dst[p * stride + q] = src[q * ld + p] for p < count and q < width (<= 16), zero for q >= rows: a
@@ -62,8 +63,8 @@ void transposeInto(const float* src, Index ld, Index rows, Index count, float* d
   }
 }
 
-void packB(const float* b, Index ldb, bool transposed, Index k0, Index kc, Index j0, Index nc, Index first,
-           Index last, float* out) {
+void packB(const float* b, Index ldb, bool transposed, Index k0, Index kc, Index j0, Index nc, Index first, Index last,
+           float* out) {
   for (Index s = first; s < last; ++s) {
     float* dst = out + s * kc * kNr;
     const Index j = j0 + s * kNr;
@@ -131,8 +132,8 @@ void micro(Index kc, const float* __restrict ap, const float* __restrict bp, flo
 
 }  // namespace
 
-const Kernels kAvx512Kernels = familyTable(KernelKind::Avx512, "AVX-512F GEMM, 12x32 register tile",
-                                         {kMr, kNr, 256, 8 * kMr, packA, packB, micro},
-                                         thinProductPortable<16, 4, 4>);
+const Kernels kAvx512Kernels =
+    familyTable(KernelKind::Avx512, "AVX-512F GEMM, 12x32 register tile", {kMr, kNr, 256, 8 * kMr, packA, packB, micro},
+                thinProductPortable<16, 4, 4>);
 
 }  // namespace corimp::nn

@@ -29,8 +29,8 @@ void micro(Index kc, const float* __restrict ap, const float* __restrict bp, flo
 
 }  // namespace
 
-const Kernels kGenericKernels = familyTable(KernelKind::Generic, "portable C++ GEMM, 4x8 register tile",
-                                         {kMr, kNr, 256, 24 * kMr, packAPortable<kMr>, packBPortable<kNr>, micro},
-                                         thinProductPortable<4, 2, 4>);
+const Kernels kGenericKernels =
+    familyTable(KernelKind::Generic, "portable C++ GEMM, 4x8 register tile",
+                {kMr, kNr, 256, 24 * kMr, packAPortable<kMr>, packBPortable<kNr>, micro}, thinProductPortable<4, 2, 4>);
 
 }  // namespace corimp::nn

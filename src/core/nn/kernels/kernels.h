@@ -32,8 +32,8 @@ struct GemmKernel {
   void (*packB)(const float* b, std::ptrdiff_t ldb, bool transposed, std::ptrdiff_t k0, std::ptrdiff_t kc,
                 std::ptrdiff_t j0, std::ptrdiff_t nc, std::ptrdiff_t first, std::ptrdiff_t last, float* out);
   /// c[0:rows, 0:cols] = beta * c + (A sliver)(B sliver); rows <= MR, cols <= NR; beta 0 never reads c.
-  void (*micro)(std::ptrdiff_t kc, const float* ap, const float* bp, float* c, std::ptrdiff_t ldc,
-                std::ptrdiff_t rows, std::ptrdiff_t cols, float beta);
+  void (*micro)(std::ptrdiff_t kc, const float* ap, const float* bp, float* c, std::ptrdiff_t ldc, std::ptrdiff_t rows,
+                std::ptrdiff_t cols, float beta);
 };
 
 /// The scalars of one Adam step (torch.optim.Adam's single-tensor formula; see adam.cpp).
@@ -54,8 +54,8 @@ struct Kernels {
 
   // Element-wise passes over one row of n values; every entry is computed on its own, so any split
   // of a matrix over threads gives the same bits.
-  void (*addBias)(float* row, const float* bias, std::ptrdiff_t n);                        ///< row += bias
-  void (*addBiasRelu)(float* row, const float* bias, std::ptrdiff_t n);                    ///< max(row + bias, 0)
+  void (*addBias)(float* row, const float* bias, std::ptrdiff_t n);                             ///< row += bias
+  void (*addBiasRelu)(float* row, const float* bias, std::ptrdiff_t n);                         ///< max(row + bias, 0)
   void (*addBiasReluKeep)(float* row, const float* bias, const float* keep, std::ptrdiff_t n);  ///< ... * keep
   /// g = y > 0 ? g * keepScale : 0, then biasGrad += g when biasGrad is not null.
   void (*reluBackward)(const float* y, float* g, std::ptrdiff_t n, float keepScale, float* biasGrad);

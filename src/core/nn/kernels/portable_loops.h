@@ -177,8 +177,8 @@ void dotBlock(const float* const* rows, const float* const* cols, Index k, float
 
 // c[i0 .. i0+R)[j0 .. j0+C) = beta c + the dot products, with the rows of A and B given.
 template <Index L, Index R, Index C>
-void dotTile(const float* a, Index lda, const float* b, Index ldb, Index k, float beta, float* c, Index ldc,
-             Index i0, Index j0) {
+void dotTile(const float* a, Index lda, const float* b, Index ldb, Index k, float beta, float* c, Index ldc, Index i0,
+             Index j0) {
   const float* rows[R];
   const float* cols[C];
   for (Index r = 0; r < R; ++r) rows[r] = a + (i0 + r) * lda;
