@@ -128,8 +128,10 @@ add_test(NAME ros_sim_demo_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo
 set_tests_properties(ros_sim_demo_model PROPERTIES FIXTURES_SETUP gait_model ENVIRONMENT "DEMO_STEPS=10000")
 # add_rostest names the test after the file and its ARGS ('/' -> '_'), as rostest-extras.cmake does.
 string(REPLACE "/" "_" _corimp_model_arg "${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5")
+# The sim demos and the fault campaign run alone (RUN_SERIAL): their scorers pair messages by arrival time, and
+# under ctest -j2 another test could delay one process of the chain by a whole step.
 set_tests_properties(_ctest_corimp_rostest_sim_demo__model_file_${_corimp_model_arg}.test
-                     PROPERTIES FIXTURES_REQUIRED gait_model)
+                     PROPERTIES FIXTURES_REQUIRED gait_model RUN_SERIAL TRUE)
 # The chain with a SAC policy and corimp_ctx fed from joint_states: the state must reach imputer_node before
 # the commands it explains (one step stale, corimp_ctx does worse than zero-fill). add_rostest names a test (and
 # a file) after all its args, so they are kept short: the policy by its name in policies/.
@@ -143,7 +145,7 @@ set_tests_properties(ros_sim_demo_ctx_model PROPERTIES FIXTURES_SETUP ctx_model
                      ENVIRONMENT "DEMO_STEPS=20000;DEMO_METHOD=corimp_ctx")
 string(REPLACE "/" "_" _corimp_ctx_test
        "sim_demo__model_file_${CORIMP_CTX_MODEL}__policy_file_halfcheetah-expert.h5__context_topic_joint_states.test")
-set_tests_properties(_ctest_corimp_rostest_${_corimp_ctx_test} PROPERTIES FIXTURES_REQUIRED ctx_model)
+set_tests_properties(_ctest_corimp_rostest_${_corimp_ctx_test} PROPERTIES FIXTURES_REQUIRED ctx_model RUN_SERIAL TRUE)
 # The same chain in context_mode delayed: corimp_ctx fitted on the transition (s, s') of the same rollouts, each row
 # published when sim_node's next joint_states arrives.
 set(CORIMP_CTX_TRANSITION_MODEL ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_tr/halfcheetah-expert_corimp_ctx-transition.h5)
@@ -155,7 +157,8 @@ set_tests_properties(ros_sim_demo_ctx_transition_model PROPERTIES FIXTURES_SETUP
                      ENVIRONMENT "DEMO_STEPS=20000;DEMO_METHOD=corimp_ctx;DEMO_CONTEXT=transition")
 string(REPLACE "/" "_" _corimp_delayed_test "sim_demo__model_file_${CORIMP_CTX_TRANSITION_MODEL}__policy_file_\
 halfcheetah-expert.h5__context_topic_joint_states__context_mode_delayed.test")
-set_tests_properties(_ctest_corimp_rostest_${_corimp_delayed_test} PROPERTIES FIXTURES_REQUIRED ctx_transition_model)
+set_tests_properties(_ctest_corimp_rostest_${_corimp_delayed_test} PROPERTIES FIXTURES_REQUIRED ctx_transition_model
+                     RUN_SERIAL TRUE)
 
 # ---- ros live fault campaign (the 60 s one: bench/fault_campaign.sh) ----
 # fault_campaign.test: imputer_node at 1 kHz under every fault fault_driver_node injects (the test starts,
@@ -180,7 +183,7 @@ add_test(NAME ros_fault_campaign
                  dataset:=${CORIMP_FAULT_DIR}/campaign-rollout.hdf5 sim_time:=true
                  clock_bag:=${CORIMP_FAULT_DIR}/clock.bag report:=${CORIMP_FAULT_DIR}/report
                  rt_prefix:=${CMAKE_CURRENT_SOURCE_DIR}/ros/as_realtime.sh)
-set_tests_properties(ros_fault_campaign PROPERTIES FIXTURES_REQUIRED fault_campaign_data TIMEOUT 120)
+set_tests_properties(ros_fault_campaign PROPERTIES FIXTURES_REQUIRED fault_campaign_data TIMEOUT 120 RUN_SERIAL TRUE)
 
 # ---- ros training nodes ----
 # Node processes started by the test: bad params, Ctrl-C and resume.

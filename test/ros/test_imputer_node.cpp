@@ -174,6 +174,23 @@ class Harness {
   std::size_t repairedCount() const { return repaired_.size(); }
   bool sawNaN() const { return nan_; }
   const std::vector<diagnostic_msgs::DiagnosticStatus>& diagnostics() const { return diagnostics_; }
+  /// spins until a /diagnostics status counts a non-zero `key`
+  bool awaitNonZero(const std::string& key) const {
+    return spinUntil([&] {
+      for (const auto& status : diagnostics_)
+        for (const auto& kv : status.values)
+          if (kv.key == key && kv.value != "0") return true;
+      return false;
+    });
+  }
+  /// spins until a /diagnostics status message says `text` (at WARN or worse if `warning`)
+  bool awaitMessage(const std::string& text, bool warning = false) const {
+    return spinUntil([&] {
+      for (const auto& status : diagnostics_)
+        if (status.message.find(text) != std::string::npos && (!warning || status.level != 0)) return true;
+      return false;
+    });
+  }
 
  private:
   ros::NodeHandle nh_;
@@ -292,12 +309,7 @@ TEST(ImputerNode, CorimpUnknownMissingSetFallsBackToHoldLastValue) {
   EXPECT_EQ(fallback.effort[3], 0.1);
   EXPECT_EQ(fallback.observed, flags({0, 1, 0, 1}));
   EXPECT_EQ(fallback.imputed, flags({1, 0, 1, 0}));
-  EXPECT_TRUE(spinUntil([&] {
-    for (const auto& status : h.diagnostics())
-      for (const auto& kv : status.values)
-        if (kv.key == "fallback ticks" && kv.value != "0") return true;
-    return false;
-  })) << "diagnostics do not count the fallback";
+  EXPECT_TRUE(h.awaitNonZero("fallback ticks")) << "diagnostics do not count the fallback";
   EXPECT_FALSE(h.sawNaN());
 }
 
@@ -432,12 +444,8 @@ TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {
   const corimp::RepairedEffort& held = h.next();
   EXPECT_EQ(held.effort, (std::vector<double>{0.3, 0.1, 0.0}));
   EXPECT_EQ(held.imputed, flags({0, 0, 1}));
-  EXPECT_TRUE(spinUntil([&] {
-    for (const auto& status : h.diagnostics())
-      for (const auto& kv : status.values)
-        if (kv.key == "fallback ticks no transition" && kv.value != "0") return true;
-    return false;
-  })) << "diagnostics do not count the row without a transition";
+  EXPECT_TRUE(h.awaitNonZero("fallback ticks no transition"))
+      << "diagnostics do not count the row without a transition";
   EXPECT_FALSE(h.sawNaN());
 }
 
@@ -479,12 +487,7 @@ TEST(ImputerNode, PublishesTheModelsStdAndAppliesMaxStd) {
       continue;
     }
     EXPECT_EQ(msg.effort[2], 0.4) << "held: its last observed value";
-    EXPECT_TRUE(spinUntil([&] {
-      for (const auto& status : h.diagnostics())
-        for (const auto& kv : status.values)
-          if (kv.key == "fallback ticks max_std" && kv.value != "0") return true;
-      return false;
-    })) << "diagnostics do not count the max_std fallback";
+    EXPECT_TRUE(h.awaitNonZero("fallback ticks max_std")) << "diagnostics do not count the max_std fallback";
     EXPECT_FALSE(h.sawNaN());
   }
 }
@@ -511,11 +514,7 @@ TEST(ImputerNode, ALateContextMessageStampedEarlierIsIgnored) {
   observed << 1, 1, 0;
   reference->imputeRow(row, observed, context);
   EXPECT_NEAR(msg.effort[2], row[2], 1e-6) << "the repair used the late, older state";
-  EXPECT_TRUE(spinUntil([&] {
-    for (const auto& status : h.diagnostics())
-      if (status.message.find("context out of order: 1 ignored") != std::string::npos) return true;
-    return false;
-  })) << "diagnostics do not say the late state was ignored";
+  EXPECT_TRUE(h.awaitMessage("context out of order: 1 ignored")) << "diagnostics do not say the late state was ignored";
 }
 
 TEST(ImputerNode, AStormingChannelTicksOncePerStep) {
@@ -543,11 +542,7 @@ TEST(ImputerNode, AStormingChannelTicksOncePerStep) {
   h.drain();
   for (int k = 0; k < 5; ++k) step(0.1 * k);
   EXPECT_EQ(h.repairedCount(), 5u) << "one output per step, whatever the storm";
-  EXPECT_TRUE(spinUntil([&] {
-    for (const auto& status : h.diagnostics())
-      if (status.message.find("storm: j0") != std::string::npos) return true;
-    return false;
-  })) << "diagnostics do not name the storm";
+  EXPECT_TRUE(h.awaitMessage("storm: j0")) << "diagnostics do not name the storm";
   EXPECT_FALSE(h.sawNaN());
 }
 
@@ -576,11 +571,7 @@ TEST(ImputerNode, AClockThatGoesBackStartsOver) {
   // and once a period from then on
   advanceClock(0.0101);
   EXPECT_EQ(h.next().observed, flags({0, 0, 0}));
-  EXPECT_TRUE(spinUntil([&] {
-    for (const auto& status : h.diagnostics())
-      if (status.message.find("clock jumped back 5 s") != std::string::npos && status.level != 0) return true;
-    return false;
-  })) << "diagnostics do not say the clock went back";
+  EXPECT_TRUE(h.awaitMessage("clock jumped back 5 s", true)) << "diagnostics do not say the clock went back";
   EXPECT_FALSE(h.sawNaN());
 }
 
