@@ -74,6 +74,9 @@ imputer_training:
   # networks with variance heads). Defaults to none and 5 if unspecified.
   uncertainty: none
   ensemble_members: 5
+  # corimp_ctx (uncertainty none or gaussian): mean networks from different seeds whose mean fills the entries
+  # (with gaussian, the variance network learns that mean's errors). Defaults to 1 if unspecified.
+  mean_networks: 1
   # corimp_ctx: train on the observed entries of every row, not only on the complete ones. Defaults to false.
   partial_rows: false
   # corimp_ctx with context transition: the network also sees s' - s, the change the action caused

@@ -9,6 +9,7 @@
 
 #include "allocation_counter.h"
 #include "corimp/data/error.h"
+#include "corimp/data/model_file.h"
 #include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/impute/mean_imputer.h"
@@ -151,14 +152,19 @@ TEST(ImputerUncertainty, ModelFilesWithSigmaRoundTripAndTheRowPathAgreesWithoutA
   const Problem p = sharedLatent(1200);
   const ActionMask mask = entryMask(p.truth.rows(), 0.4, 5);
   const MatrixF gappy = hidden(p.truth, mask, 0.0f);
-  for (const char* uncertainty : {"gaussian", "ensemble"}) {
+  // a variance network over one mean network, an ensemble's spread, a variance network over 3 mean networks
+  const std::vector<std::pair<const char*, int>> kinds = {{"gaussian", 1}, {"ensemble", 1}, {"gaussian", 3}};
+  for (const auto& [uncertainty, meanNetworks] : kinds) {
     ImputerSettings settings = smallSettings(uncertainty, false);
     settings.max_epochs = 3;
     settings.ensemble_members = 3;
+    settings.mean_networks = meanNetworks;
     auto imputer = makeImputer("corimp_ctx", settings);
     imputer->fit(gappy, mask, p.context);
-    saveImputer(*imputer, dir + "/" + uncertainty + ".h5");
-    auto loaded = loadImputer(dir + "/" + uncertainty + ".h5");
+    const std::string file = dir + "/" + uncertainty + std::to_string(meanNetworks) + ".h5";
+    saveImputer(*imputer, file);
+    EXPECT_EQ(readModelFile(file).number("members"), std::string(uncertainty) == "ensemble" ? 3.0 : meanNetworks);
+    auto loaded = loadImputer(file);
     ASSERT_TRUE(loaded->givesStd()) << uncertainty;
     MatrixF std, loadedStd;
     const MatrixF filled = imputer->imputeWithStd(gappy, mask, p.context, std);
@@ -185,6 +191,18 @@ TEST(ImputerUncertainty, ModelFilesWithSigmaRoundTripAndTheRowPathAgreesWithoutA
     }
     EXPECT_EQ(test::allocationsDuring(repairRows), 0) << uncertainty;
   }
+  // two mean networks without sigma: their mean, and a file that keeps both
+  ImputerSettings twoMeans = smallSettings("none", false);
+  twoMeans.max_epochs = 3;
+  twoMeans.mean_networks = 2;
+  auto averaged = makeImputer("corimp_ctx", twoMeans);
+  averaged->fit(gappy, mask, p.context);
+  saveImputer(*averaged, dir + "/two_means.h5");
+  EXPECT_EQ(loadImputer(dir + "/two_means.h5")->impute(gappy, mask, p.context),
+            averaged->impute(gappy, mask, p.context));
+  twoMeans.mean_networks = 0;
+  EXPECT_THROW(makeImputer("corimp_ctx", twoMeans)->fit(gappy, mask, p.context), Error);
+
   auto plain = makeImputer("corimp_ctx", smallSettings("none", false));
   EXPECT_FALSE(plain->givesStd());
   MatrixF std;

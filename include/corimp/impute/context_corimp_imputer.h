@@ -40,6 +40,9 @@ struct ContextCorimpConfig {
   EarlyStoppingConfig training{1e-3f, 256};
   Uncertainty uncertainty = Uncertainty::None;
   int ensemble_members = 5;  ///< networks of Uncertainty::Ensemble
+  /// Without Uncertainty::Ensemble: mean networks from different seeds whose mean fills the entries (a deep
+  /// ensemble's mean); with Uncertainty::Gaussian the variance network learns the errors of that mean.
+  int mean_networks = 1;
   /// Train on every row's observed entries (with more of them hidden at random as inputs), not on the
   /// complete rows only: at a drop rate of 0.9 the complete rows are a tenth of the data.
   bool partial_rows = false;
@@ -108,7 +111,9 @@ class ContextCorimpImputer : public Imputer {
   static void forEachSavedSetting(Self& self, Visit&& visit);
   nn::Mlp buildNetwork(std::uint64_t seed) const;
   nn::Mlp buildVarianceNetwork(std::uint64_t seed) const;
-  int members() const { return config_.uncertainty == Uncertainty::Ensemble ? config_.ensemble_members : 1; }
+  int members() const {
+    return config_.uncertainty == Uncertainty::Ensemble ? config_.ensemble_members : config_.mean_networks;
+  }
   /// writes the network input of one row into `input` (1 x inputWidth)
   void encodeRow(const float* action, const std::uint8_t* mask, const float* context, float* input) const;
   /// context columns the network sees: the context, then s' - s with transition_deltas

@@ -33,6 +33,7 @@ struct ImputerSettings {
   int context_batch = ContextCorimpConfig{}.training.batch;         ///< corimp_ctx's minibatch rows
   std::string uncertainty = "none";                                 ///< corimp_ctx: none, gaussian or ensemble
   int ensemble_members = ContextCorimpConfig{}.ensemble_members;    ///< corimp_ctx: networks of an ensemble
+  int mean_networks = ContextCorimpConfig{}.mean_networks;          ///< corimp_ctx: mean networks averaged
   bool partial_rows = ContextCorimpConfig{}.partial_rows;           ///< corimp_ctx: train on partial rows too
   /// corimp_ctx: the context is a transition (s, s'), and the network also sees s' - s (on in the tools, which
   /// turn it off for other contexts: toolImputerSettings, settingsForContext)

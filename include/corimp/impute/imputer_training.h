@@ -50,6 +50,10 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
         s.uncertainty);
   visit(O{"ensemble_members", "--ensemble-members", "corimp_ctx: networks of --uncertainty ensemble"},
         s.ensemble_members);
+  visit(O{"mean_networks", "--mean-networks",
+          "corimp_ctx (not --uncertainty ensemble): mean networks from different seeds whose mean fills the entries; "
+          "with --uncertainty gaussian the variance network learns that mean's errors"},
+        s.mean_networks);
   visit(O{"partial_rows", "--partial-rows",
           "corimp_ctx: train on the observed entries of every row, not only on the complete rows"},
         s.partial_rows);

@@ -19,6 +19,8 @@ using Index = Eigen::Index;
 /// The smallest sigma an ensemble reports: where every member clamps to an action bound their spread is
 /// exactly 0, and a 0 would make the calibration scale (and the claimed certainty) unbounded.
 constexpr float kMinEnsembleStd = 1e-3f;
+/// networks a model file may hold (a bound for corrupted files, far above any useful ensemble)
+constexpr int kMaxMembers = 64;
 
 /// The factor c for sigma that brings the shares of `standardised` (|residual| / sigma) within c and 2c
 /// nearest to a Gaussian's 68.3% and 95.4% (least squares over a log grid from 0.05 to 20). The errors of
@@ -147,6 +149,9 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
   if (!context.allFinite()) throw Error(name() + ": context holds NaN or inf");
   if (config_.uncertainty == Uncertainty::Ensemble && config_.ensemble_members < 2)
     throw Error(name() + ": an ensemble needs at least 2 members, got " + std::to_string(config_.ensemble_members));
+  if (config_.mean_networks < 1 || config_.mean_networks > kMaxMembers)
+    throw Error(name() + ": mean_networks must be 1 to " + std::to_string(kMaxMembers) + ", got " +
+                std::to_string(config_.mean_networks));
   actionDim_ = actions.cols();
   const MaskSampler sampler(mask);
   if (sampler.empty()) throw Error(name() + ": no action entry is missing, so there is nothing to learn");
@@ -248,13 +253,14 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
   networks_ = std::move(trained);
 
   if (config_.uncertainty == Uncertainty::Gaussian && !report_.stop_requested) {
-    // The variance network learns the size of the (fixed) mean network's errors on fresh masks.
+    // The variance network learns the size of the (fixed) mean's errors on fresh masks.
     nn::Mlp& net = variance_.emplace(buildVarianceNetwork(rng()));
     nn::Mlp varianceScratch = buildVarianceNetwork(0);
-    MatrixF residual(batchRows, actionDim_);
+    MatrixF residual(batchRows, actionDim_), fixedMean(batchRows, actionDim_);
     const auto residualOf = [&](const Eigen::Ref<const MatrixF>& input, const Eigen::Ref<const MatrixF>& target,
                                 Index rows) {
-      residual.topRows(rows) = target - networks_.front().forward(input, nn::Mode::Eval);
+      predict(input, fixedMean.topRows(rows), nullptr);  // the mean of every mean network
+      residual.topRows(rows) = target - fixedMean.topRows(rows);
       return residual.topRows(rows);
     };
     EarlyStoppingTask task;
@@ -459,10 +465,10 @@ ModelState ContextCorimpImputer::save() const {
   state.setNumber("action_dim", static_cast<double>(actionDim_));
   state.setNumber("context_dim", static_cast<double>(contextDim()));
   forEachSavedSetting(*this, [&state](const char* key, const auto& field) { saveSetting(state, key, field); });
-  // Written only with uncertainty, so the files of mean-only models stay as they were.
+  // Written only with uncertainty or several mean networks, so the files of the others stay as they were.
+  if (givesStd() || networks_.size() > 1) saveSetting(state, "members", static_cast<int>(networks_.size()));
   if (givesStd()) {
     state.attributes["uncertainty"] = uncertaintyNames()[static_cast<std::size_t>(config_.uncertainty)];
-    saveSetting(state, "members", static_cast<int>(networks_.size()));
     saveSetting(state, "std_scale", report_.std_scale);
     saveSetting(state, "test_within_1std", report_.test_within_1std);
     saveSetting(state, "test_within_2std", report_.test_within_2std);
@@ -495,25 +501,30 @@ void ContextCorimpImputer::load(const ModelState& state) {
   const auto uncertainty = state.attributes.find("uncertainty");
   config_.uncertainty = Uncertainty::None;
   int members = 1;
+  if (state.attributes.count("members")) loadSetting(state, "members", members, name());
+  if (members < 1 || members > kMaxMembers)
+    throw Error(name() + ": model has " + std::to_string(members) + " mean networks, expected 1 to " +
+                std::to_string(kMaxMembers));
   if (uncertainty != state.attributes.end()) {
     try {
       config_.uncertainty = parseUncertainty(uncertainty->second);
     } catch (const Error& e) {
       throw Error(name() + ": model attribute " + e.what());
     }
-    loadSetting(state, "members", members, name());
     loadSetting(state, "std_scale", report_.std_scale, name());
     loadSetting(state, "test_within_1std", report_.test_within_1std, name());
     loadSetting(state, "test_within_2std", report_.test_within_2std, name());
     loadSetting(state, "variance_epochs", report_.variance_epochs, name());
     loadSetting(state, "variance_validation_nll", report_.variance_validation_nll, name());
-    if (members < 1 || members > 64 || (config_.uncertainty != Uncertainty::Ensemble && members != 1))
-      throw Error(name() + ": model has " + std::to_string(members) + " members for uncertainty '" +
-                  uncertainty->second + "'");
+    if (config_.uncertainty == Uncertainty::Ensemble && members < 2)
+      throw Error(name() + ": model has " + std::to_string(members) + " member for uncertainty 'ensemble'");
     if (!std::isfinite(report_.std_scale) || report_.std_scale <= 0.0)
       throw Error(name() + ": model std_scale is not a positive number");
-    config_.ensemble_members = members;
   }
+  if (config_.uncertainty == Uncertainty::Ensemble)
+    config_.ensemble_members = members;
+  else
+    config_.mean_networks = members;
   config_.partial_rows = state.attributes.count("partial_rows") > 0;
   std::vector<nn::Mlp> networks;
   for (int m = 0; m < members; ++m) {

@@ -38,6 +38,7 @@ ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings) {
                                                                          settings.context_lr, settings.context_batch);
   config.uncertainty = parseUncertainty(settings.uncertainty);
   config.ensemble_members = settings.ensemble_members;
+  config.mean_networks = settings.mean_networks;
   config.partial_rows = settings.partial_rows;
   config.transition_deltas = settings.transition_deltas;
   return config;
