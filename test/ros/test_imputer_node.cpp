@@ -356,6 +356,23 @@ void contextParams(ros::NodeHandle& pnh) {
   pnh.setParam("context_exclude_positions", std::vector<std::string>{"base"});
 }
 
+// The state row the node builds from a joint_states message with names j2, base, j0, j1 (see contextModel).
+RowVectorF stateRow(const std::vector<double>& p, const std::vector<double>& v) {
+  RowVectorF row(7);
+  row << float(p[2]), float(p[3]), float(p[0]), float(v[1]), float(v[2]), float(v[3]), float(v[0]);
+  return row;
+}
+
+// What `model` fills j2 with, given `context`, in the step the context tests send: j0 0.25 and j1 -0.5 observed.
+float modelJ2(const Imputer& model, const RowVectorF& context) {
+  RowVectorF row(3);
+  row << 0.25f, -0.5f, 0.0f;
+  RowMask observed(3);
+  observed << 1, 1, 0;
+  model.imputeRow(row, observed, context);
+  return row[2];
+}
+
 TEST(ImputerNode, CorimpCtxRepairsFromTheJointStateContext) {
   const std::string model = contextModel();
   Harness h("context_case", model, {"j0", "j1", "j2"}, "float64", contextParams);
@@ -374,26 +391,12 @@ TEST(ImputerNode, CorimpCtxRepairsFromTheJointStateContext) {
     spinUntil([] { return false; }, 0.05);  // another connection than the efforts': let it arrive first
     h.publish({0.25, -0.5, kNaN}, {true, true, true});
     const corimp::RepairedEffort& msg = h.next();
-    RowVectorF context(7);
-    context << float(p[2]), float(p[3]), float(p[0]), float(v[1]), float(v[2]), float(v[3]), float(v[0]);
-    RowVectorF row(3);
-    row << 0.25f, -0.5f, 0.0f;
-    RowMask observed(3);
-    observed << 1, 1, 0;
-    reference->imputeRow(row, observed, context);
-    EXPECT_NEAR(msg.effort[2], row[2], 1e-6) << "context " << c;
+    EXPECT_NEAR(msg.effort[2], modelJ2(*reference, stateRow(p, v)), 1e-6) << "context " << c;
     EXPECT_EQ(msg.imputed, flags({0, 0, 1}));
     repaired.push_back(msg.effort[2]);
   }
   EXPECT_GT(std::abs(repaired[0] - repaired[1]), 0.1) << "the repair ignores the context";
   EXPECT_FALSE(h.sawNaN());
-}
-
-// The state row the node builds from a joint_states message with names j2, base, j0, j1 (see contextModel).
-RowVectorF stateRow(const std::vector<double>& p, const std::vector<double>& v) {
-  RowVectorF row(7);
-  row << float(p[2]), float(p[3]), float(p[0]), float(v[1]), float(v[2]), float(v[3]), float(v[0]);
-  return row;
 }
 
 TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {
@@ -426,12 +429,7 @@ TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {
   EXPECT_EQ(msg.header.stamp, tickTime);
   RowVectorF context(14);
   context << stateRow(positions[0], velocities[0]), stateRow(positions[1], velocities[1]);
-  RowVectorF row(3);
-  row << 0.25f, -0.5f, 0.0f;
-  RowMask observed(3);
-  observed << 1, 1, 0;
-  reference->imputeRow(row, observed, context);
-  EXPECT_NEAR(msg.effort[2], row[2], 1e-6);
+  EXPECT_NEAR(msg.effort[2], modelJ2(*reference, context), 1e-6);
   EXPECT_EQ(msg.effort[0], 0.25);
   EXPECT_EQ(msg.imputed, flags({0, 0, 1}));
   EXPECT_EQ(msg.std, (std::vector<double>{0.0, 0.0, 0.0})) << "this model gives no standard deviations";
@@ -506,14 +504,7 @@ TEST(ImputerNode, ALateContextMessageStampedEarlierIsIgnored) {
   spinUntil([] { return false; }, 0.05);
   h.publish({0.25, -0.5, kNaN}, {true, true, true});
   const corimp::RepairedEffort& msg = h.next();
-  RowVectorF context(7);
-  context << float(p[2]), float(p[3]), float(p[0]), float(v[1]), float(v[2]), float(v[3]), float(v[0]);
-  RowVectorF row(3);
-  row << 0.25f, -0.5f, 0.0f;
-  RowMask observed(3);
-  observed << 1, 1, 0;
-  reference->imputeRow(row, observed, context);
-  EXPECT_NEAR(msg.effort[2], row[2], 1e-6) << "the repair used the late, older state";
+  EXPECT_NEAR(msg.effort[2], modelJ2(*reference, stateRow(p, v)), 1e-6) << "the repair used the late, older state";
   EXPECT_TRUE(h.awaitMessage("context out of order: 1 ignored")) << "diagnostics do not say the late state was ignored";
 }
 
