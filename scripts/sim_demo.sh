@@ -8,7 +8,8 @@
 # s_t, published at once) or delayed (the transition (s_t, s_{t+1}), published one step late).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${BUILD_DIR:-$root/build}"
+# absolute: roslaunch starts the nodes in ~/.ros, where a relative model path would name nothing
+build="$(realpath -m "${BUILD_DIR:-$root/build}")"
 seconds="${1:-30}"
 policy="${DEMO_POLICY:-$root/policies/halfcheetah-expert.h5}"
 method="${DEMO_METHOD:-corimp_ctx}"
@@ -42,6 +43,7 @@ export ROS_IP="${ROS_IP:-127.0.0.1}"
 # A private master port, so the demo never joins another roscore on this machine.
 port=$((11400 + RANDOM % 500))
 log="$work/$method$suffix-sim_demo.log"
+rm -f "$work/$method$suffix-monitor.json"  # an earlier run's numbers are not this run's
 set +e
 ROS_MASTER_URI="http://127.0.0.1:$port" timeout -s INT "$seconds" "$build/devel/env.sh" roslaunch -p "$port" corimp \
   sim_demo.launch model_file:="$model" policy:="$policy" context_topic:="$context_topic" \
@@ -50,4 +52,9 @@ ROS_MASTER_URI="http://127.0.0.1:$port" timeout -s INT "$seconds" "$build/devel/
 set -e
 # The monitor prints a final table on shutdown: show the last one.
 awk '/^repair_monitor: /{table=""} {if (/^repair_monitor: / || /^(joint|all|bthigh|bshin|bfoot|fthigh|fshin|ffoot) /) table=table $0 "\n"} END{printf "%s", table}' "$log"
+if grep -q "REQUIRED process .* has died" "$log"; then
+  grep -m1 "FATAL" "$log" >&2 || true
+  echo "sim_demo: a node of the chain died; full log in $log" >&2
+  exit 1
+fi
 echo "sim_demo: monitor JSON in $work/$method$suffix-monitor.json, full log in $log"
