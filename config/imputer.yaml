@@ -97,18 +97,21 @@ max_wait: 0.01
 # comes back after a short drop-out is waited for again right away. Defaults to 3/rate if unspecified.
 wait_window: 0.15
 
-# Subscriber queue size per input topic. 2 keeps a step that the next one follows closely: a sender catching
-# up after a late cycle sends two steps within microseconds, and a queue of 1 keeps only the second (0.5% of
-# the steps at 1 kHz in the fault campaign); more would let the node fall further behind. The context topic's
-# is at least 10: the node drops a context message stamped before the newest itself, which it can only do if
-# it sees both. Defaults to 2 if unspecified.
-queue_size: 2
+# Subscriber queue size per input topic, and the node's own queue of values per channel that no tick has taken
+# yet (each tick takes one per channel). A sender catching up after a late cycle sends two steps within
+# microseconds, and a node descheduled for a few periods finds several waiting: with 4, it ticks each of them
+# in order (1 would keep only the newest: 0.5% of the steps lost at 1 kHz in the fault campaign). More lets
+# the node replay a longer backlog, later. The context topic's is at least 10: the node drops a context
+# message stamped before the newest itself, which it can only do if it sees both. Defaults to 4 if
+# unspecified.
+queue_size: 4
 
 # Period (s, wall clock) of the /diagnostics status: ticks, fallback ticks, latency mean/max since the last
 # status, per-joint drop rate since start. Its message says what happened since the last status (WARN if
 # anything did): channels missing and why, ticks without input, a storm (a topic sending more than two
-# messages a tick: its messages then neither start nor end a step), a stale context, context messages stamped
-# before the newest (ignored) or alike, the clock going back (receipt times and deadlines start over).
+# messages a tick: only its newest value counts, and its repeats complete no step), a stale context, context
+# messages stamped before the newest (ignored) or alike, the clock going back (receipt times and deadlines start
+# over).
 # Defaults to 1.0 if unspecified.
 diagnostics_period: 1.0
 

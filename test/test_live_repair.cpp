@@ -179,47 +179,140 @@ TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
 TEST(ChannelBuffer, StatesFollowTheStalenessRule) {
   ChannelBuffer buffer(3, nanoseconds(0.01));
   const TimeNs t0 = nanoseconds(100.0);
-  EXPECT_EQ(buffer.state(0, t0), ChannelState::NeverReceived);
-  buffer.update(0, 1.5, t0);
+  buffer.take(t0);
+  EXPECT_EQ(buffer.state(0), ChannelState::NeverReceived);
+  EXPECT_EQ(buffer.update(0, 1.5, t0), Arrival::Step);
   buffer.update(1, std::numeric_limits<double>::quiet_NaN(), t0);
   buffer.markAbsent(2, t0);
-  // arrived since the last tick: fresh however old (the node waited for it)
-  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.5)), ChannelState::Fresh);
-  EXPECT_EQ(buffer.state(1, t0), ChannelState::NonFinite);
-  EXPECT_EQ(buffer.state(2, t0), ChannelState::Absent);
-  EXPECT_TRUE(buffer.arrived(0) && buffer.arrived(2));
-  buffer.clearArrivals();
-  EXPECT_FALSE(buffer.arrived(0));
-  // not since: fresh for stale_after
-  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.01)), ChannelState::Fresh);
-  EXPECT_EQ(buffer.state(0, t0 + nanoseconds(0.0101)), ChannelState::Stale);
+  EXPECT_TRUE(buffer.ready(0) && buffer.ready(1) && !buffer.ready(2));
+  // taken from the queue: fresh however old (the node waited for it)
+  buffer.take(t0 + nanoseconds(0.5));
+  EXPECT_EQ(buffer.state(0), ChannelState::Fresh);
+  EXPECT_EQ(buffer.value(0), 1.5);
+  EXPECT_EQ(buffer.state(1), ChannelState::NonFinite);
+  EXPECT_EQ(buffer.state(2), ChannelState::Absent);
+  EXPECT_FALSE(buffer.ready(0));
+  // nothing taken: fresh for stale_after
+  buffer.take(t0 + nanoseconds(0.01));
+  EXPECT_EQ(buffer.state(0), ChannelState::Fresh);
+  buffer.take(t0 + nanoseconds(0.0101));
+  EXPECT_EQ(buffer.state(0), ChannelState::Stale);
   EXPECT_TRUE(buffer.receivedWithin(0, t0 + nanoseconds(0.02), nanoseconds(0.03)));
   buffer.update(2, -0.5, t0 + nanoseconds(0.005));
-  EXPECT_EQ(buffer.state(2, t0 + nanoseconds(0.01)), ChannelState::Fresh);
+  buffer.take(t0 + nanoseconds(0.01));
+  EXPECT_EQ(buffer.state(2), ChannelState::Fresh);
   EXPECT_EQ(buffer.value(2), -0.5);
 }
 
-TEST(ChannelBuffer, RepeatsAndAClockThatWentBack) {
+TEST(ChannelBuffer, TwoStepsThatArriveTogetherAreTwoTicks) {
+  // roscpp hands each topic's queue over in socket order: both steps of channel 0, then both of channel 1
+  ChannelBuffer buffer(2, nanoseconds(0.01), 4);
+  const TimeNs t0 = nanoseconds(100.0);
+  buffer.update(0, 1.0, t0);
+  buffer.update(0, 2.0, t0);
+  EXPECT_FALSE(buffer.ready(1));
+  buffer.update(1, 10.0, t0);
+  ASSERT_TRUE(buffer.ready(0) && buffer.ready(1));
+  buffer.take(t0);
+  EXPECT_EQ(buffer.value(0), 1.0);
+  EXPECT_EQ(buffer.value(1), 10.0);
+  EXPECT_TRUE(buffer.ready(0) && !buffer.ready(1)) << "step 2 of channel 0 waits for channel 1's";
+  EXPECT_FALSE(buffer.storming(0)) << "its second message is queued, no storm";
+  EXPECT_TRUE(buffer.anyQueued());
+  EXPECT_EQ(buffer.update(1, 20.0, t0), Arrival::Step);
+  buffer.take(t0);
+  EXPECT_EQ(buffer.value(0), 2.0);
+  EXPECT_EQ(buffer.value(1), 20.0);
+  EXPECT_FALSE(buffer.anyQueued());
+  // A full queue drops its oldest value.
+  for (int k = 0; k < 6; ++k) buffer.update(0, 30.0 + k, t0);
+  EXPECT_EQ(buffer.overflows(0), 2u);
+  buffer.take(t0);
+  EXPECT_EQ(buffer.value(0), 32.0);
+}
+
+TEST(ChannelBuffer, CopiesStormsAndLateValues) {
+  ChannelBuffer buffer(2, nanoseconds(0.01), 4, nanoseconds(0.0025));
+  const TimeNs t0 = nanoseconds(100.0);
+  buffer.update(0, 1.0, t0);
+  buffer.update(1, 5.0, t0);
+  buffer.take(t0);
+  // A constant command: its repeat is ready but queues nothing; NaN repeated is a copy too.
+  EXPECT_EQ(buffer.update(0, 1.0, t0 + nanoseconds(0.01)), Arrival::Copy);
+  EXPECT_TRUE(buffer.ready(0));
+  EXPECT_FALSE(buffer.anyQueued());
+  buffer.update(1, 6.0, t0 + nanoseconds(0.01));
+  buffer.take(t0 + nanoseconds(0.05));
+  EXPECT_EQ(buffer.state(0), ChannelState::Fresh) << "a copy since the last tick counts as its value";
+  EXPECT_EQ(buffer.value(0), 1.0);
+  // A storm: channel 0 repeats itself three times in a step; then it is always ready (its messages neither
+  // begin nor complete a step), and of its values only the newest counts.
+  for (int k = 0; k < 3; ++k) buffer.update(0, 1.0, t0 + nanoseconds(0.02));
+  buffer.update(1, 7.0, t0 + nanoseconds(0.02));
+  buffer.take(t0 + nanoseconds(0.02));
+  EXPECT_TRUE(buffer.storming(0));
+  EXPECT_FALSE(buffer.storming(1));
+  EXPECT_TRUE(buffer.ready(0));
+  EXPECT_EQ(buffer.update(0, 1.0, t0 + nanoseconds(0.03)), Arrival::Copy);
+  buffer.update(0, 2.0, t0 + nanoseconds(0.03));
+  buffer.update(0, 3.0, t0 + nanoseconds(0.03));
+  buffer.update(1, 8.0, t0 + nanoseconds(0.03));
+  buffer.take(t0 + nanoseconds(0.03));
+  EXPECT_EQ(buffer.value(0), 3.0);
+  EXPECT_FALSE(buffer.anyQueued());
+  buffer.update(0, 4.0, t0 + nanoseconds(0.04));
+  buffer.update(1, 9.0, t0 + nanoseconds(0.04));
+  buffer.take(t0 + nanoseconds(0.04));
+  EXPECT_FALSE(buffer.storming(0)) << "one message a step again";
+  // Channel 1 misses a tick (max_wait); its value for it arrives after the tick, before the next step begins:
+  // late, so it is not queued (else channel 1 would lag a step behind from then on).
+  buffer.update(0, 5.0, t0 + nanoseconds(0.05));
+  buffer.take(t0 + nanoseconds(0.0525), true);
+  EXPECT_EQ(buffer.state(1), ChannelState::Stale);
+  EXPECT_EQ(buffer.update(1, 10.0, t0 + nanoseconds(0.053)), Arrival::Late);
+  EXPECT_FALSE(buffer.ready(1));
+  buffer.update(0, 6.0, t0 + nanoseconds(0.06));
+  EXPECT_EQ(buffer.update(1, 11.0, t0 + nanoseconds(0.06)), Arrival::Step);
+  buffer.take(t0 + nanoseconds(0.06));
+  EXPECT_EQ(buffer.value(0), 6.0);
+  EXPECT_EQ(buffer.value(1), 11.0) << "in step with channel 0";
+  EXPECT_FALSE(buffer.anyQueued());
+  // Later than lateWithin, it is queued, and counts for the next step: channel 1 gives 12 for channel 0's 13,
+  // and 14 stays queued. At the next step, channel 1 holds more than channel 0, the oldest over stale_after
+  // old: it lags, and 14 goes.
+  buffer.update(0, 7.0, t0 + nanoseconds(0.07));
+  buffer.take(t0 + nanoseconds(0.0725), true);
+  EXPECT_EQ(buffer.update(1, 12.0, t0 + nanoseconds(0.076)), Arrival::Step);
+  buffer.update(0, 13.0, t0 + nanoseconds(0.08));
+  buffer.take(t0 + nanoseconds(0.08));
+  EXPECT_EQ(buffer.value(1), 12.0);
+  buffer.update(1, 14.0, t0 + nanoseconds(0.081));
+  buffer.update(0, 15.0, t0 + nanoseconds(0.09));
+  buffer.update(1, 16.0, t0 + nanoseconds(0.09));
+  buffer.take(t0 + nanoseconds(0.092));
+  EXPECT_EQ(buffer.lagDrops(1), 1u);
+  EXPECT_EQ(buffer.value(0), 15.0);
+  EXPECT_EQ(buffer.value(1), 16.0) << "in step again";
+  EXPECT_FALSE(buffer.anyQueued());
+}
+
+TEST(ChannelBuffer, AClockThatWentBack) {
   ChannelBuffer buffer(2, nanoseconds(0.01));
   const TimeNs t0 = nanoseconds(100.0);
-  buffer.update(0, 0.1, t0);
-  buffer.update(0, 0.2, t0);
   buffer.update(1, 0.3, t0);
-  buffer.clearArrivals();
-  EXPECT_TRUE(buffer.repeated(0)) << "two messages in one step";
-  EXPECT_FALSE(buffer.repeated(1));
-  buffer.update(0, 0.4, t0);
-  buffer.clearArrivals();
-  EXPECT_FALSE(buffer.repeated(0)) << "back to one";
+  buffer.take(t0);
   // The clock goes back 50 s: channel 1 (received "in the future") would look fresh for 50 s.
   const TimeNs back = t0 - nanoseconds(50.0);
-  EXPECT_EQ(buffer.state(1, back), ChannelState::Fresh);
+  buffer.take(back);
+  EXPECT_EQ(buffer.state(1), ChannelState::Fresh);
   buffer.clockWentBack(back);
-  EXPECT_EQ(buffer.state(1, back), ChannelState::Stale) << "not fresh until it sends again";
+  buffer.take(back);
+  EXPECT_EQ(buffer.state(1), ChannelState::Stale) << "not fresh until it sends again";
   EXPECT_TRUE(buffer.receivedWithin(1, back, nanoseconds(0.03))) << "but still waited for";
   EXPECT_FALSE(buffer.receivedWithin(1, back + nanoseconds(0.03), nanoseconds(0.03))) << "for wait_window only";
   buffer.update(1, 0.5, back);
-  EXPECT_EQ(buffer.state(1, back), ChannelState::Fresh);
+  buffer.take(back);
+  EXPECT_EQ(buffer.state(1), ChannelState::Fresh);
 }
 
 TEST(RepairEvents, StampOrder) {

@@ -180,7 +180,9 @@ bool ImputerNode::initialize() {
              ns.c_str(), imputer.name().c_str());
   }
 
-  buffer_ = std::make_unique<ChannelBuffer>(n, nanosecondsOf(ros::Duration(staleAfter_)));
+  buffer_ =
+      std::make_unique<ChannelBuffer>(n, nanosecondsOf(ros::Duration(staleAfter_)),
+                                      static_cast<std::size_t>(queueSize_), nanosecondsOf(ros::Duration(maxWait_)));
   values_.assign(n, 0.0);
   observed_.assign(n, 0);
   state_.assign(n, ChannelState::NeverReceived);
@@ -249,27 +251,39 @@ void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::si
   const ros::Time now = ros::Time::now();
   clockWentBack(now);
   lastArrivalWall_ = ros::WallTime::now();
-  // A storming channel's messages say nothing about where a step begins or ends: were they to open the
-  // max_wait window, or complete a step on their own, the node would tick several times a step.
-  const bool storming = buffer_->repeated(channel);
-  buffer_->update(channel, msg->data, nanosecondsOf(now));
+  const Arrival arrival = buffer_->update(channel, msg->data, nanosecondsOf(now));
   events_->message(channel);
-  if (storming) return;
+  fprintf(stderr, "DBG %s ch%zu %g arrival %d t=%.6f\n", pnh_.getNamespace().c_str(), channel, msg->data, int(arrival),
+          now.toSec());
+  // A late value belongs to the tick that went out without it. A storming channel's messages say nothing about
+  // where a step begins or ends: were they to open the max_wait window, or complete a step on their own, the
+  // node would tick several times a step.
+  if (arrival == Arrival::Late || buffer_->storming(channel)) return;
   onArrival(now);
-  if (stepComplete(now)) tick(now);
+  tickCompleteSteps(now);
+}
+
+void ImputerNode::tickCompleteSteps(ros::Time now) {
+  // a sender catching up delivers two steps at once: both are ticked, in order
+  while (stepComplete(now)) tick(now);
+  if (buffer_->anyQueued()) onArrival(now);  // the next step has begun
 }
 
 bool ImputerNode::stepComplete(ros::Time now) const {
   // every live channel (one heard from within wait_window) has sent this step's value
   const TimeNs live = nanosecondsOf(ros::Duration(waitWindow_));
-  for (std::size_t j = 0; j < values_.size(); ++j)
-    if (!buffer_->arrived(j) && buffer_->receivedWithin(j, nanosecondsOf(now), live)) return false;
+  bool any = false;
+  for (std::size_t j = 0; j < values_.size(); ++j) {
+    if (!buffer_->ready(j) && buffer_->receivedWithin(j, nanosecondsOf(now), live)) return false;
+    any = any || buffer_->ready(j);
+  }
+  if (!any) return false;
   // and a live context its state: roscpp reads the sockets in fd order, not in the order they were sent, so
   // a step's commands are often taken before the state sent ahead of them, and corimp_ctx repaired from the
   // step before's state is worse than zero-fill
   // (unless it storms: then the copies of one state stand for the next step's, and no wait would help)
   const bool contextLive = contextDim() > 0 && contextSeen_ && now - contextReceived_ <= ros::Duration(waitWindow_);
-  return contextArrived_ || !contextLive || contextStorming_;
+  return contextPending_ > 0 || !contextLive || contextStorming_;
 }
 
 std::size_t ImputerNode::contextDim() const {
@@ -326,10 +340,10 @@ void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) 
   lastContext_ = context;
   if (copy) return;
   repair_->onState(nanosecondsOf(now));
-  contextArrived_ = true;
+  contextPending_ = std::min(contextPending_ + 1, queueSize_);
   ++contextSinceTick_;
   // the commands of this step came first and waited for it
-  if (stepPending_ && input_ == ActionSource::Float64Topics && stepComplete(now)) tick(now);
+  if (stepPending_ && input_ == ActionSource::Float64Topics) tickCompleteSteps(now);
 }
 
 void ImputerNode::onArrival(ros::Time) {
@@ -348,7 +362,9 @@ void ImputerNode::onAlarm() {
   if (clockWentBack(now)) return;       // the deadlines were moved to the new time
   repair_->expire(nanosecondsOf(now));  // delayed rows whose s_{t+1} has not come within 1.5 / rate
   if (stepPending_) {
-    if (ros::SteadyTime::now() >= windowEnd_) tick(now);  // max_wait is over: the channels still missing are dropped
+    if (ros::SteadyTime::now() < windowEnd_) return;
+    tick(now, false, true);  // max_wait is over: the channels still missing are dropped
+    if (input_ == ActionSource::Float64Topics) tickCompleteSteps(now);  // steps queued behind the late one
     return;
   }
   // Before the first input the node stays silent: the model's guess from all-held zeros is no command
@@ -381,10 +397,13 @@ bool ImputerNode::clockWentBack(ros::Time now) {
   return true;
 }
 
-void ImputerNode::tick(ros::Time now, bool withoutInput) {
+void ImputerNode::tick(ros::Time now, bool withoutInput, bool maxWaitOver) {
   const std::size_t n = joints_.size();
+  buffer_->take(nanosecondsOf(now), maxWaitOver);
+  fprintf(stderr, "DBG tick %d %d v %g %g %g\n", int(withoutInput), int(maxWaitOver), buffer_->value(0),
+          buffer_->value(1), buffer_->size() > 2 ? buffer_->value(2) : 0.0);
   for (std::size_t j = 0; j < n; ++j) {
-    state_[j] = buffer_->state(j, nanosecondsOf(now));
+    state_[j] = buffer_->state(j);
     observed_[j] = state_[j] == ChannelState::Fresh;
     values_[j] = buffer_->value(j);
     missingTicks_[j] += observed_[j] ? 0 : 1;
@@ -393,10 +412,10 @@ void ImputerNode::tick(ros::Time now, bool withoutInput) {
   const bool context = contextDim() > 0 && contextSeen_;
   events_->tick(state_, withoutInput, context ? nanosecondsOf(now - contextReceived_) : -1);
   repair_->onTick(values_, observed_, nanosecondsOf(now));
-  buffer_->clearArrivals();
-  contextStorming_ = contextSinceTick_ > 2;  // a state per step, and a repeat, are no storm
+  // the tick takes one state; a state per step, a repeat, and one queued for the next step are no storm
+  contextPending_ = std::max(contextPending_ - 1, 0);
+  if (contextSinceTick_ > 0 || withoutInput) contextStorming_ = contextSinceTick_ > 2 + contextPending_;
   contextSinceTick_ = 0;
-  contextArrived_ = false;
   stepPending_ = false;
   // Silent inputs get a repaired command every period; 1.5 after an input's tick leaves a late step room.
   watchdogDue_ = now + ros::Duration((withoutInput ? 1.0 : 1.5) / rate_);

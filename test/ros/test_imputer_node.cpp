@@ -172,6 +172,7 @@ class Harness {
     for (auto& c : commands_) c.clear();
   }
   std::size_t repairedCount() const { return repaired_.size(); }
+  const std::vector<corimp::RepairedEffort>& repaired() const { return repaired_; }
   bool sawNaN() const { return nan_; }
   const std::vector<diagnostic_msgs::DiagnosticStatus>& diagnostics() const { return diagnostics_; }
   /// spins until a /diagnostics status counts a non-zero `key`
@@ -535,6 +536,31 @@ TEST(ImputerNode, AStormingChannelTicksOncePerStep) {
   EXPECT_EQ(h.repairedCount(), 5u) << "one output per step, whatever the storm";
   EXPECT_TRUE(h.awaitMessage("storm: j0")) << "diagnostics do not name the storm";
   EXPECT_FALSE(h.sawNaN());
+}
+
+TEST(ImputerNode, TwoStepsThatArriveTogetherAreTwoOutputs) {
+  // A sender catching up sends two steps at once, and roscpp hands each topic's queue over whole: both values
+  // of j0, then both of j1, then j2's. Each step is one output, in order, every channel observed.
+  Harness h("merged_case", meanModel(), {"j0", "j1", "j2"}, "float64");
+  h.startUp({0.0, 0.0, 0.0});
+  const std::vector<bool> one = {true, false, false}, two = {false, true, false}, three = {false, false, true};
+  for (int k = 0; k < 3; ++k) {
+    advanceClock(0.01);
+    const double a = 0.1 * (k + 1), b = 10.0 + a;
+    for (const auto& channel : {one, two, three}) {
+      h.publish({a, a + 1, a + 2}, channel);
+      h.publish({b, b + 1, b + 2}, channel);
+    }
+    ASSERT_TRUE(spinUntil([&] { return h.repairedCount() >= 2u * (k + 1); })) << "a step was lost";
+    const corimp::RepairedEffort& first = h.repaired()[2 * k];
+    EXPECT_EQ(first.effort, (std::vector<double>{a, a + 1, a + 2})) << "step " << k;
+    EXPECT_EQ(first.observed, flags({1, 1, 1}));
+    const corimp::RepairedEffort& second = h.repaired()[2 * k + 1];
+    EXPECT_EQ(second.effort, (std::vector<double>{b, b + 1, b + 2})) << "step " << k;
+    EXPECT_EQ(second.observed, flags({1, 1, 1}));
+  }
+  spinUntil([] { return false; }, 0.05);
+  EXPECT_EQ(h.repairedCount(), 6u) << "a step ticked twice";
 }
 
 TEST(ImputerNode, AClockThatGoesBackStartsOver) {

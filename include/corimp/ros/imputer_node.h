@@ -33,10 +33,13 @@ namespace corimp {
 /// input: before it, the node publishes nothing). See LiveRepair for what is published per channel, and
 /// StateContextRepair for when (param context_mode: at the tick, or once the next state has arrived).
 ///
-/// A channel that sent more than one message in the last step (a storm) neither starts nor completes a step:
-/// its messages only update its value. A context JointState stamped before the newest one is ignored (an
-/// older state that arrived late). If ROS time goes back (a bag played with --loop under use_sim_time), the
-/// node forgets every receipt time and deadline it holds and starts over from the new time.
+/// Each channel's values wait in a FIFO of queue_size (ChannelBuffer), and a tick takes one of each: two steps
+/// that arrive together (a sender catching up) are two ticks, in order. A channel sending more messages than
+/// steps (a storm) keeps only its newest value, and its messages neither begin nor complete a step. A channel's
+/// value that comes after the tick that went out without it is its value from then on, not the next step's. A context
+/// JointState stamped before the newest one is ignored (an older state that arrived late). If ROS time goes back (a bag
+/// played with --loop under use_sim_time), the node forgets every receipt time and deadline it holds and starts over
+/// from the new time.
 ///
 /// The two deadlines are one PollAlarm, not ros::Timers: moving a one-shot ros::Timer at every step and
 /// polling a watchdog timer at 2 / rate cost roscpp's timer thread and the spinner several wake-ups and
@@ -60,8 +63,9 @@ class ImputerNode {
   /// Hands the current channel values to the repair (which publishes them at once, or in delayed mode
   /// when the next state arrives). Allocation-free on our side; roscpp's serialisation inside publish()
   /// allocates, and a log line on a state change does. `withoutInput`: the watchdog's tick; the next one then
-  /// follows a period later (1.5 periods after an input's tick).
-  void tick(ros::Time now, bool withoutInput = false);
+  /// follows a period later (1.5 periods after an input's tick). `maxWaitOver`: the step goes out without its
+  /// late channels.
+  void tick(ros::Time now, bool withoutInput = false, bool maxWaitOver = false);
   /// Publishes the row the repair has just made for the tick at `tick` (StateContextRepair's onRepaired).
   void publishRepaired(TimeNs tick);
   /// Whether ROS time went back since the last call; if it did, receipt times, deadlines and the context's
@@ -77,6 +81,9 @@ class ImputerNode {
   void onArrival(ros::Time now);
   /// whether every live channel, and a live context, has sent this step's message (Float64 input)
   bool stepComplete(ros::Time now) const;
+  /// ticks while every live channel (and a live context) has a value queued; opens the next step's max_wait
+  /// window if a value is left
+  void tickCompleteSteps(ros::Time now);
   /// ticks if the max_wait window or the watchdog period is over
   void onAlarm();
   void publishDiagnostics(const ros::WallTimerEvent& event);
@@ -111,7 +118,7 @@ class ImputerNode {
   double maxWait_ = 0.0;
   double waitWindow_ = 0.0;
   double diagnosticsPeriod_ = 1.0;
-  int queueSize_ = 2;
+  int queueSize_ = 4;
 
   // ---- repair state ----
   std::unique_ptr<ChannelBuffer> buffer_;
@@ -131,7 +138,7 @@ class ImputerNode {
   ros::Time lastNow_;              ///< the latest ros::Time::now() seen: an earlier one is a clock jump
   ros::Time contextReceived_;      ///< when the last context message was taken
   TimeNs newestContextStamp_ = 0;  ///< header stamp of the newest context message taken (0 = none)
-  bool contextArrived_ = false;    ///< a context message arrived since the last tick
+  int contextPending_ = 0;         ///< context messages no tick has taken yet (at most queue_size)
   int contextSinceTick_ = 0;       ///< context messages taken since the last tick (copies aside)
   RowVectorF lastContext_;         ///< the context row of the last message taken, to tell a copy
   bool contextStorming_ = false;   ///< more than two new states between the last two ticks
