@@ -66,10 +66,13 @@ MatrixF hidden(const MatrixF& truth, const ActionMask& mask, float fill) {
   return (mask.array() == 0).select(fill, truth);
 }
 
-TEST(ImputerUncertainty, SigmaGrowsWithTheMissingDimsAndIsCalibrated) {
+/// Fits corimp_ctx with `settings` on partial rows of the shared-latent problem and checks its sigma on fresh
+/// rows: its mean per number of missing dims is within 15% of the error there, it grows with them (strictly
+/// from dim to dim if `strictlyGrowing`), it is calibrated, and it ranks the entries by their error.
+void expectSigmaThatMeansWhatItSays(const ImputerSettings& settings, bool strictlyGrowing) {
   const Problem p = sharedLatent(8000);
   const ActionMask mask = entryMask(p.truth.rows(), 0.4, 1);
-  auto imputer = makeImputer("corimp_ctx", smallSettings("gaussian", true));
+  auto imputer = makeImputer("corimp_ctx", settings);
   imputer->fit(hidden(p.truth, mask, 0.0f), mask, p.context);
   ASSERT_TRUE(imputer->givesStd());
 
@@ -95,7 +98,10 @@ TEST(ImputerUncertainty, SigmaGrowsWithTheMissingDimsAndIsCalibrated) {
   for (int m = 1; m <= 4; ++m)
     std::printf("%d missing: mean sigma %.4f, rmse %.4f (%ld entries)\n", m, sigma[m] / count[m],
                 std::sqrt(squared[m] / count[m]), count[m]);
-  for (int m = 2; m <= 4; ++m) EXPECT_GT(sigma[m] / count[m], sigma[m - 1] / count[m - 1]) << m << " missing dims";
+  for (int m = 1; m <= 4; ++m)
+    EXPECT_NEAR(sigma[m] / count[m], std::sqrt(squared[m] / count[m]), 0.15 * std::sqrt(squared[m] / count[m]));
+  for (int m = 2; m <= 4 && strictlyGrowing; ++m)
+    EXPECT_GT(sigma[m] / count[m], sigma[m - 1] / count[m - 1]) << m << " missing dims";
   EXPECT_GT(sigma[4] / count[4], 2.0 * sigma[1] / count[1]);
 
   const CalibrationReport c = missingCalibration(filled, q.truth, queryMask, std);
@@ -104,6 +110,18 @@ TEST(ImputerUncertainty, SigmaGrowsWithTheMissingDimsAndIsCalibrated) {
   EXPECT_NEAR(c.within_1std, 0.683, 0.08);
   EXPECT_NEAR(c.within_2std, 0.954, 0.04);
   EXPECT_LT(c.rmse_most_certain, 0.5 * c.rmse_least_certain);
+}
+
+TEST(ImputerUncertainty, SigmaGrowsWithTheMissingDimsAndIsCalibrated) {
+  expectSigmaThatMeansWhatItSays(smallSettings("gaussian", true), true);
+}
+
+TEST(ImputerUncertainty, ThreeCrossFittedMeanNetworksUnderAVarianceNetworkToo) {
+  // Each mean network leaves out a third of the training rows, and the variance network learns each row's
+  // error from the network that never saw it.
+  ImputerSettings settings = smallSettings("gaussian", true);
+  settings.mean_networks = 3;
+  expectSigmaThatMeansWhatItSays(settings, false);  // the true error falls from 1 to 2 missing dims here
 }
 
 TEST(ImputerUncertainty, AMissingEntrysStoredValueNeverReachesTheFit) {

@@ -253,8 +253,6 @@ void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::si
   lastArrivalWall_ = ros::WallTime::now();
   const Arrival arrival = buffer_->update(channel, msg->data, nanosecondsOf(now));
   events_->message(channel);
-  fprintf(stderr, "DBG %s ch%zu %g arrival %d t=%.6f\n", pnh_.getNamespace().c_str(), channel, msg->data, int(arrival),
-          now.toSec());
   // A late value belongs to the tick that went out without it. A storming channel's messages say nothing about
   // where a step begins or ends: were they to open the max_wait window, or complete a step on their own, the
   // node would tick several times a step.
@@ -264,7 +262,8 @@ void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::si
 }
 
 void ImputerNode::tickCompleteSteps(ros::Time now) {
-  // a sender catching up delivers two steps at once: both are ticked, in order
+  // a sender catching up delivers two steps at once: both are ticked, in order (each tick takes a value of
+  // every channel that has one, so at most queue_size of them)
   while (stepComplete(now)) tick(now);
   if (buffer_->anyQueued()) onArrival(now);  // the next step has begun
 }
@@ -275,9 +274,9 @@ bool ImputerNode::stepComplete(ros::Time now) const {
   bool any = false;
   for (std::size_t j = 0; j < values_.size(); ++j) {
     if (!buffer_->ready(j) && buffer_->receivedWithin(j, nanosecondsOf(now), live)) return false;
-    any = any || buffer_->ready(j);
+    any = any || buffer_->hasValue(j);
   }
-  if (!any) return false;
+  if (!any) return false;  // storming channels alone make no step
   // and a live context its state: roscpp reads the sockets in fd order, not in the order they were sent, so
   // a step's commands are often taken before the state sent ahead of them, and corimp_ctx repaired from the
   // step before's state is worse than zero-fill
@@ -400,8 +399,6 @@ bool ImputerNode::clockWentBack(ros::Time now) {
 void ImputerNode::tick(ros::Time now, bool withoutInput, bool maxWaitOver) {
   const std::size_t n = joints_.size();
   buffer_->take(nanosecondsOf(now), maxWaitOver);
-  fprintf(stderr, "DBG tick %d %d v %g %g %g\n", int(withoutInput), int(maxWaitOver), buffer_->value(0),
-          buffer_->value(1), buffer_->size() > 2 ? buffer_->value(2) : 0.0);
   for (std::size_t j = 0; j < n; ++j) {
     state_[j] = buffer_->state(j);
     observed_[j] = state_[j] == ChannelState::Fresh;

@@ -71,6 +71,8 @@ class ChannelBuffer {
   bool ready(std::size_t channel) const {
     return queued_[channel] > 0 || copied_[channel] != 0 || storming_[channel] != 0;
   }
+  /// whether `channel` has a value for the next tick: a queued one, or a copy since the last tick
+  bool hasValue(std::size_t channel) const { return queued_[channel] > 0 || copied_[channel] != 0; }
   /// whether any channel has a value queued (a step has begun)
   bool anyQueued() const;
   /// A tick at `now`: each channel takes its oldest queued value, and its state() and value() are set.

@@ -223,6 +223,19 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     return loss / static_cast<double>(validation.input.rows());
   };
 
+  // Several mean networks under a variance network are cross-fitted: network k leaves out fold k of the training
+  // rows (position mod K), so every training row has a residual from a network that never saw it. The mean of K
+  // networks fits its own training rows far closer than new ones, and a variance network learning those residuals
+  // learns errors too small and too even (walker2d-medium: 73% / 88% within 1 / 2 sigma).
+  const int folds = config_.uncertainty == Uncertainty::Gaussian ? config_.mean_networks : 1;
+  const auto foldOf = [&](std::size_t position) {
+    return static_cast<int>(position % static_cast<std::size_t>(folds));
+  };
+  std::vector<std::vector<Index>> memberRows(static_cast<std::size_t>(members()));
+  for (int member = 0; member < members(); ++member)
+    for (std::size_t r = 0; r < split.train.size(); ++r)
+      if (folds == 1 || foldOf(r) != member) memberRows[member].push_back(split.train[r]);
+
   // Mean networks train one after another, each alone in networks_ (so early stopping watches its own).
   report_ = ContextCorimpReport{};
   variance_.reset();
@@ -231,10 +244,11 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
   for (int member = 0; member < members() && !report_.stop_requested; ++member) {
     networks_.clear();
     nn::Mlp& net = networks_.emplace_back(buildNetwork(rng()));
+    const std::vector<Index>& rowsOfMember = memberRows[member];
     EarlyStoppingTask task;
-    task.train_rows = static_cast<Index>(split.train.size());
+    task.train_rows = static_cast<Index>(rowsOfMember.size());
     task.train_batch = [&](const Index* order, Index rows) {
-      for (Index r = 0; r < rows; ++r) encodeTrainingRow(split.train[order[r]], batch, r, false);  // fresh masks
+      for (Index r = 0; r < rows; ++r) encodeTrainingRow(rowsOfMember[order[r]], batch, r, false);  // fresh masks
       const auto prediction = net.forward(batch.input.topRows(rows), nn::Mode::Train);
       Eigen::Ref<MatrixF> gradient = net.outputGradient();
       return maskedHuber(prediction, batch.target.topRows(rows), batch.loss.topRows(rows), delta, &gradient);
@@ -253,10 +267,21 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
   networks_ = std::move(trained);
 
   if (config_.uncertainty == Uncertainty::Gaussian && !report_.stop_requested) {
-    // The variance network learns the size of the (fixed) mean's errors on fresh masks.
+    // The variance network learns the size of the (fixed) mean's errors on fresh masks; cross-fitted, of each
+    // row's error from the network that left it out.
     nn::Mlp& net = variance_.emplace(buildVarianceNetwork(rng()));
     nn::Mlp varianceScratch = buildVarianceNetwork(0);
     MatrixF residual(batchRows, actionDim_), fixedMean(batchRows, actionDim_);
+    std::vector<int> batchFolds(static_cast<std::size_t>(batchRows), 0);
+    const auto outOfFoldResidual = [&](const Eigen::Ref<const MatrixF>& input, const Eigen::Ref<const MatrixF>& target,
+                                       Index rows) {
+      for (int k = 0; k < folds; ++k) {
+        const auto out = networks_[static_cast<std::size_t>(k)].forward(input, nn::Mode::Eval);
+        for (Index r = 0; r < rows; ++r)
+          if (batchFolds[static_cast<std::size_t>(r)] == k) residual.row(r) = target.row(r) - out.row(r);
+      }
+      return residual.topRows(rows);
+    };
     const auto residualOf = [&](const Eigen::Ref<const MatrixF>& input, const Eigen::Ref<const MatrixF>& target,
                                 Index rows) {
       predict(input, fixedMean.topRows(rows), nullptr);  // the mean of every mean network
@@ -266,8 +291,12 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     EarlyStoppingTask task;
     task.train_rows = static_cast<Index>(split.train.size());
     task.train_batch = [&](const Index* order, Index rows) {
-      for (Index r = 0; r < rows; ++r) encodeTrainingRow(split.train[order[r]], batch, r, false);
-      const auto r = residualOf(batch.input.topRows(rows), batch.target.topRows(rows), rows);
+      for (Index r = 0; r < rows; ++r) {
+        encodeTrainingRow(split.train[order[r]], batch, r, false);
+        batchFolds[static_cast<std::size_t>(r)] = foldOf(static_cast<std::size_t>(order[r]));
+      }
+      const auto r = folds > 1 ? outOfFoldResidual(batch.input.topRows(rows), batch.target.topRows(rows), rows)
+                               : residualOf(batch.input.topRows(rows), batch.target.topRows(rows), rows);
       const auto logVariance = net.forward(batch.input.topRows(rows), nn::Mode::Train);
       Eigen::Ref<MatrixF> gradient = net.outputGradient();
       return varianceNll(logVariance, r, batch.loss.topRows(rows), &gradient);
