@@ -22,6 +22,7 @@ for clock in ${CLOCKS:-wall sim}; do
     [ "$clock" = sim ] && sim=true
     [ "$scheduling" = realtime ] && prefix="$root/test/ros/as_realtime.sh"
     report="$work/report-$clock-$scheduling"
+    rm -f "$report".* "$report"-*  # a run that fails must not show an earlier run's table
     "$build/devel/env.sh" /usr/bin/python3 /usr/bin/rostest --text "$root/test/ros/fault_campaign.test" \
       model_file:="$work/halfcheetah-expert_corimp_ctx.h5" dataset:="$work/campaign-rollout.hdf5" \
       clock_bag:="$work/clock.bag" sim_time:="$sim" seconds:="$seconds" seed:="${SEED:-0}" rt_prefix:="$prefix" \

@@ -51,6 +51,16 @@ context_topic: ""
 # Defaults to causal if unspecified.
 context_mode: causal
 
+# causal mode: a tick whose latest state on context_topic is older than max_context_age (s, ROS time) is not repaired
+# from that state (the robot has moved on: in the live fault campaign, repairs from a paused or lost state were worse
+# than zero-fill). Its missing channels get stale_context_fallback instead — zero (0.0), hold (their last observed
+# value), or model (the repair from the old state all the same) — and the tick counts as a fallback ("fallback
+# ticks stale context" in /diagnostics). 0 = any age. Before the first state the model repairs with a zero context.
+# The delayed mode has its own rule (a row without a transition holds). Defaults to wait_window and zero if
+# unspecified.
+max_context_age: 0.15
+stale_context_fallback: zero
+
 # Models that give each filled entry a standard deviation (corimp_ctx fitted with --uncertainty gaussian) publish it
 # in RepairedEffort.std. A filled entry whose standard deviation (action units) exceeds max_std is replaced by the
 # high_std_fallback value — hold (its last observed value) or zero (0.0) — and counts as a fallback (its imputed

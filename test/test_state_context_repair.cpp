@@ -26,8 +26,10 @@ struct Recorder {
     std::uint8_t causes;
   };
 
-  explicit Recorder(ContextMode mode) {
+  explicit Recorder(ContextMode mode, StaleContextFallback staleFallback = StaleContextFallback::Model) {
     StateContextRepair::Timing timing;
+    timing.maxStateAge = 30 * kMs;
+    timing.staleFallback = staleFallback;
     timing.stateFreshFor = 20 * kMs;
     timing.lateStateWithin = 5 * kMs;
     timing.maxRowWait = 75 * kMs;
@@ -60,6 +62,29 @@ TEST(StateContextRepair, CausalRepairsAtTheTickWithTheLatestState) {
   r.repair->onTick({0.1, 0.0, 0.0, 0.0}, {1, 0, 1, 1}, 13 * kMs);
   EXPECT_EQ(r.outputs[2].effort[1], -0.4f) << "channel 1 echoes s_t's velocity";
   EXPECT_EQ(r.repair->waiting(), 0u);
+}
+
+TEST(StateContextRepair, CausalRowsWhoseStateIsTooOldGetTheStaleContextFallback) {
+  for (const auto fallback : {StaleContextFallback::Zero, StaleContextFallback::Hold, StaleContextFallback::Model}) {
+    Recorder r(ContextMode::Causal, fallback);
+    r.repair->onTick({0.1, 0.2, 0.7, 0.8}, {1, 1, 1, 1}, 5 * kMs);  // every channel observed: the values to hold
+    r.state(0.3f, -0.4f, 10 * kMs);
+    r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 40 * kMs);  // 30 ms old: still repaired from it
+    r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 41 * kMs);  // 31 ms: too old
+    ASSERT_EQ(r.outputs.size(), 3u);
+    EXPECT_EQ(r.outputs[1].effort, (std::vector<double>{0.1, 0.2, 0.5, 0.5}));
+    EXPECT_EQ(r.outputs[1].causes, 0);
+    const std::vector<double> expected = fallback == StaleContextFallback::Zero ? std::vector<double>{0.1, 0.2, 0, 0}
+                                         : fallback == StaleContextFallback::Hold
+                                             ? std::vector<double>{0.1, 0.2, 0.7, 0.8}
+                                             : r.outputs[1].effort;
+    EXPECT_EQ(r.outputs[2].effort, expected);
+    EXPECT_EQ(r.outputs[2].causes, fallback == StaleContextFallback::Model ? 0 : kStaleContext);
+    // a new state: repaired from it again
+    r.state(0.3f, -0.4f, 42 * kMs);
+    r.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 43 * kMs);
+    EXPECT_EQ(r.outputs[3].causes, 0);
+  }
 }
 
 TEST(StateContextRepair, DelayedPairsTheRowWithTheNextStateAndKeepsItsTickTime) {

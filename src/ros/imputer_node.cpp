@@ -69,6 +69,12 @@ void ImputerNode::loadParams(ParamReader& params) {
   params.read("model_id", modelId_);
   contextMode_ = params.choice<ContextMode>("context_mode", "causal",
                                             {{"causal", ContextMode::Causal}, {"delayed", ContextMode::Delayed}});
+  maxContextAge_ = waitWindow_;
+  params.read("max_context_age", maxContextAge_);
+  staleContextFallback_ = params.choice<StaleContextFallback>("stale_context_fallback", "zero",
+                                                              {{"zero", StaleContextFallback::Zero},
+                                                               {"hold", StaleContextFallback::Hold},
+                                                               {"model", StaleContextFallback::Model}});
   params.read("max_std", stdGate_.maxStd);
   stdGate_.fallback = params.choice<HighStdFallback>(
       "high_std_fallback", "hold", {{"hold", HighStdFallback::Hold}, {"zero", HighStdFallback::Zero}});
@@ -93,6 +99,8 @@ void ImputerNode::loadParams(ParamReader& params) {
     throw Error(
         "param 'context_mode' is 'delayed', which needs 'context_topic' (the JointState topic whose next "
         "message completes each row's transition)");
+  if (!(maxContextAge_ >= 0.0))
+    throw Error("param 'max_context_age' is " + std::to_string(maxContextAge_) + ", expected >= 0 (0 = any age)");
   if (!(stdGate_.maxStd >= 0.0))
     throw Error("param 'max_std' is " + std::to_string(stdGate_.maxStd) + ", expected >= 0 (0 = off)");
   if (outputCommandTopics_.empty())
@@ -168,6 +176,8 @@ bool ImputerNode::initialize() {
     timing.stateFreshFor = nanosecondsOf(ros::Duration(staleAfter_));
     timing.lateStateWithin = nanosecondsOf(ros::Duration(maxWait_));
     timing.maxRowWait = nanosecondsOf(ros::Duration(1.5 / rate_));
+    timing.maxStateAge = nanosecondsOf(ros::Duration(maxContextAge_));
+    timing.staleFallback = staleContextFallback_;
     repair_ = std::make_unique<StateContextRepair>(loadImputer(modelFile_), n, stateColumns, contextMode_, stdGate_,
                                                    timing, [this](TimeNs tick) { publishRepaired(tick); });
   } catch (const std::exception& e) {
@@ -446,6 +456,7 @@ void ImputerNode::publishRepaired(TimeNs tick) {
   fallbackTicks_ += causes ? 1 : 0;
   highStdTicks_ += causes & kHighStd ? 1 : 0;
   noTransitionTicks_ += causes & kNoTransition ? 1 : 0;
+  staleContextTicks_ += causes & kStaleContext ? 1 : 0;
   events_->repaired(causes);
   const double latency = (ros::WallTime::now() - lastArrivalWall_).toSec();
   latencySum_ += latency;
@@ -517,6 +528,7 @@ void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
   status.values.push_back(keyValue("fallback ticks", static_cast<double>(fallbackTicks_)));
   status.values.push_back(keyValue("fallback ticks max_std", static_cast<double>(highStdTicks_)));
   status.values.push_back(keyValue("fallback ticks no transition", static_cast<double>(noTransitionTicks_)));
+  status.values.push_back(keyValue("fallback ticks stale context", static_cast<double>(staleContextTicks_)));
   status.values.push_back(keyValue("context mode", toString(contextMode_)));
   status.values.push_back(keyValue("latency mean s", latencyCount_ ? latencySum_ / latencyCount_ : 0.0));
   status.values.push_back(keyValue("latency max s", latencyMax_));

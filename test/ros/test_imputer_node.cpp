@@ -4,7 +4,8 @@
 // ticks come from the max_wait window and the watchdog when inputs are late or stop (and not before the
 // first input), diagnostics are published, and nothing published is NaN. corimp_ctx repairs from the state
 // (context_mode causal) or, one step late, from the transition (delayed); a model with a sigma head publishes
-// its std, and max_std holds a channel less sure than that. Found by the live fault campaign
+// its std, and max_std holds a channel less sure than that; a state older than max_context_age is not repaired
+// from. Found by the live fault campaign
 // (test/ros/fault_campaign.test): a clock that goes back, a storming channel, a late context message.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -376,7 +377,10 @@ float modelJ2(const Imputer& model, const RowVectorF& context) {
 
 TEST(ImputerNode, CorimpCtxRepairsFromTheJointStateContext) {
   const std::string model = contextModel();
-  Harness h("context_case", model, {"j0", "j1", "j2"}, "float64", contextParams);
+  Harness h("context_case", model, {"j0", "j1", "j2"}, "float64", [](ros::NodeHandle& pnh) {
+    contextParams(pnh);
+    pnh.setParam("max_context_age", 0.015);
+  });
   const std::unique_ptr<Imputer> reference = loadImputer(model);
   h.startUp({0.0, 0.0, 0.0});
   // Two joint states (names in another order) and for each a step with j2 dropped: the node's value must
@@ -397,6 +401,15 @@ TEST(ImputerNode, CorimpCtxRepairsFromTheJointStateContext) {
     repaired.push_back(msg.effort[2]);
   }
   EXPECT_GT(std::abs(repaired[0] - repaired[1]), 0.1) << "the repair ignores the context";
+  // The state stops: once it is older than max_context_age, j2 gets stale_context_fallback's 0.0 rather than a
+  // repair from a state the robot has left (the efforts still within wait_window, so each is waited for).
+  advanceClock(0.02);
+  h.drain();  // the watchdog's ticks
+  h.publish({0.25, -0.5, kNaN}, {true, true, true});
+  const corimp::RepairedEffort& stale = h.next();
+  EXPECT_EQ(stale.effort, (std::vector<double>{0.25, -0.5, 0.0}));
+  EXPECT_EQ(stale.imputed, flags({0, 0, 1}));
+  EXPECT_TRUE(h.awaitNonZero("fallback ticks stale context"));
   EXPECT_FALSE(h.sawNaN());
 }
 

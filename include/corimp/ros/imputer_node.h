@@ -113,6 +113,8 @@ class ImputerNode {
   std::string modelId_;
   ContextMode contextMode_ = ContextMode::Causal;  ///< context_mode causal | delayed
   StdGate stdGate_;                                ///< max_std, high_std_fallback
+  double maxContextAge_ = 0.0;                     ///< causal: a state older than this (s) is not repaired from
+  StaleContextFallback staleContextFallback_ = StaleContextFallback::Zero;  ///< ... what such a row gets instead
   double rate_ = 100.0;
   double staleAfter_ = 0.0;
   double maxWait_ = 0.0;
@@ -161,6 +163,7 @@ class ImputerNode {
   std::uint64_t fallbackTicks_ = 0;      ///< published rows with a fallback, of any cause
   std::uint64_t highStdTicks_ = 0;       ///< ... for a standard deviation above max_std
   std::uint64_t noTransitionTicks_ = 0;  ///< ... for want of (s_t, s_{t+1}) in delayed mode
+  std::uint64_t staleContextTicks_ = 0;  ///< ... for a state older than max_context_age in causal mode
   std::vector<std::uint64_t> missingTicks_;
   double latencySum_ = 0.0;  ///< seconds, since the last diagnostics message
   double latencyMax_ = 0.0;

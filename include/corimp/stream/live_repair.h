@@ -29,6 +29,7 @@ enum FallbackCause : std::uint8_t {
   kModelFailed = 2,          ///< the model threw or gave a non-finite value or standard deviation
   kHighStd = 4,              ///< a filled entry's standard deviation exceeded StdGate::maxStd
   kNoTransition = 8,         ///< delayed context mode: no state pair (s_t, s_{t+1}) for the row (StateContextRepair)
+  kStaleContext = 16,        ///< causal context mode: the latest state is too old to repair from (StateContextRepair)
 };
 
 /// "missing set outside the model's, model failed, ..." for a log line or a diagnostics message
@@ -64,9 +65,10 @@ class LiveRepair {
   ///@{
   /// Repairs one row: `values[j]` is used where `observed[j]` is 1 and ignored elsewhere.
   void repair(const std::vector<double>& values, const std::vector<std::uint8_t>& observed);
-  /// Repairs one row without the model: every missing channel holds its last observed value, and the
-  /// repair is a fallback for `cause` (a FallbackCause): for a row the model cannot be given its context.
-  void holdMissing(const std::vector<double>& values, const std::vector<std::uint8_t>& observed, std::uint8_t cause);
+  /// Repairs one row without the model: every missing channel holds its last observed value (0.0 with `zero`),
+  /// and the repair is a fallback for `cause` (a FallbackCause): for a row the model cannot be given its context.
+  void holdMissing(const std::vector<double>& values, const std::vector<std::uint8_t>& observed, std::uint8_t cause,
+                   bool zero = false);
   /// where the caller writes the context row before repair()
   Eigen::Ref<RowVectorF> context() { return context_; }
   /// the repaired row of the last repair()

@@ -19,13 +19,23 @@ enum class ContextMode : std::uint8_t {
   Delayed,  ///< (s_t, s_{t+1}); the row is published when s_{t+1} arrives, one control period late
 };
 
+/// \brief What a causal row whose latest state is older than Timing::maxStateAge gets instead of the model's
+/// repair from that state (which, the robot having moved on, is worse than zero-fill in the fault campaign).
+enum class StaleContextFallback : std::uint8_t {
+  Model,  ///< the model's repair all the same
+  Hold,   ///< every missing channel holds its last observed value
+  Zero,   ///< every missing channel is 0.0
+};
+
 /// \brief LiveRepair fed with the robot's state as its context, in either ContextMode.
 ///
 /// The caller writes each state message into state() and calls onState(), and gives every tick's inputs
 /// to onTick(). Each repaired row is handed to `onRepaired(tick time)` while repair() holds its results,
 /// in tick order.
 ///
-/// causal: the tick's row is repaired at once, the latest state as context (zeros until one arrives).
+/// causal: the tick's row is repaired at once, the latest state as context (zeros until one arrives); if that
+/// state is older than `maxStateAge`, the missing channels get the StaleContextFallback instead (fallback
+/// kStaleContext).
 ///
 /// delayed:
 /// - a tick's s_t is the latest state if it arrived within `stateFreshFor` before the tick, or else the next
@@ -44,6 +54,8 @@ class StateContextRepair {
     TimeNs stateFreshFor = 0;    ///< a state older than this at a tick is not that tick's s_t
     TimeNs lateStateWithin = 0;  ///< a state this soon after a tick without a fresh one is its s_t
     TimeNs maxRowWait = 0;       ///< a row waiting longer than this for s_{t+1} is handed on with the fallback
+    TimeNs maxStateAge = 0;      ///< causal: a state older than this is not repaired from (0 = any age)
+    StaleContextFallback staleFallback = StaleContextFallback::Model;  ///< causal: what such a row gets
   };
 
   /// A LiveRepair of `imputer` for `channels` action dims whose context is `stateDim` columns (causal) or

@@ -12,6 +12,7 @@ std::string fallbackCauseText(std::uint8_t causes) {
       {kModelFailed, "model failed (held last value)"},
       {kHighStd, "standard deviation above max_std"},
       {kNoTransition, "no state transition for the row (held last value)"},
+      {kStaleContext, "state context older than max_context_age (stale_context_fallback)"},
   };
   std::string text;
   for (const auto& [bit, description] : kTexts) {
@@ -122,7 +123,7 @@ void LiveRepair::repair(const std::vector<double>& values, const std::vector<std
 }
 
 void LiveRepair::holdMissing(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
-                             std::uint8_t cause) {
+                             std::uint8_t cause, bool zero) {
   const std::size_t n = effort_.size();
   fallbackCauses_ = 0;
   for (std::size_t j = 0; j < n; ++j) {
@@ -133,7 +134,7 @@ void LiveRepair::holdMissing(const std::vector<double>& values, const std::vecto
       lastObserved_[j] = values[j];
       effort_[j] = values[j];
     } else {
-      effort_[j] = lastObserved_[j];
+      effort_[j] = zero ? 0.0 : lastObserved_[j];
       fallbackCauses_ |= cause;
     }
   }

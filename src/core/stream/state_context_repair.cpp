@@ -50,8 +50,14 @@ void StateContextRepair::onState(TimeNs now) {
 void StateContextRepair::onTick(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
                                 TimeNs now) {
   if (mode_ == ContextMode::Causal) {
-    repair_.context() = state_;
-    repair_.repair(values, observed);
+    const bool stale = stateSeen_ && timing_.maxStateAge > 0 && now - stateTime_ > timing_.maxStateAge &&
+                       timing_.staleFallback != StaleContextFallback::Model;
+    if (stale) {
+      repair_.holdMissing(values, observed, kStaleContext, timing_.staleFallback == StaleContextFallback::Zero);
+    } else {
+      repair_.context() = state_;
+      repair_.repair(values, observed);
+    }
     onRepaired_(now);
     return;
   }
