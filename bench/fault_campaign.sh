@@ -6,7 +6,8 @@
 # per run with the CPU and the load average, and keeps them as BUILD_DIR/fault_campaign/report-<clock>-<sched>
 # .{md,json} (plus the raw record as CSV).
 #   bench/fault_campaign.sh [BUILD_DIR] [SECONDS]
-#   SEED=n another plan; CLOCKS="sim" or "wall"; SCHEDULING="realtime" or "normal"
+#   SEED=n another plan; CLOCKS="sim" or "wall"; SCHEDULING="realtime" or "normal"; QUEUE_SIZE=n imputer_node's
+#   queue_size (default config/imputer.yaml's 4)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$(cd "${1:-$root/build}" && pwd)"
@@ -26,6 +27,7 @@ for clock in ${CLOCKS:-wall sim}; do
     "$build/devel/env.sh" /usr/bin/python3 /usr/bin/rostest --text "$root/test/ros/fault_campaign.test" \
       model_file:="$work/halfcheetah-expert_corimp_ctx.h5" dataset:="$work/campaign-rollout.hdf5" \
       clock_bag:="$work/clock.bag" sim_time:="$sim" seconds:="$seconds" seed:="${SEED:-0}" rt_prefix:="$prefix" \
+      queue_size:="${QUEUE_SIZE:-4}" \
       time_limit:="$((seconds + 90))" report:="$report" >"$report.log" 2>&1 || status=1
     if [ -f "$report.md" ]; then cat "$report.md"; echo; fi
     grep -E "Failure|Which is|not real-time" -A2 "$report.log" | head -30 || true

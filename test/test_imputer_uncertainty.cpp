@@ -116,9 +116,9 @@ TEST(ImputerUncertainty, SigmaGrowsWithTheMissingDimsAndIsCalibrated) {
   expectSigmaThatMeansWhatItSays(smallSettings("gaussian", true), true);
 }
 
-TEST(ImputerUncertainty, ThreeCrossFittedMeanNetworksUnderAVarianceNetworkToo) {
-  // Each mean network leaves out a third of the training rows, and the variance network learns each row's
-  // error from the network that never saw it.
+TEST(ImputerUncertainty, ThreeMeanNetworksUnderACrossFittedVarianceNetworkToo) {
+  // Two more networks fit half the training rows each, and the variance network learns each row's error from
+  // the one that never saw it.
   ImputerSettings settings = smallSettings("gaussian", true);
   settings.mean_networks = 3;
   expectSigmaThatMeansWhatItSays(settings, false);  // the true error falls from 1 to 2 missing dims here

@@ -139,18 +139,18 @@ TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
   ASSERT_GT(record.outputs.size(), static_cast<std::size_t>(steps / 2));
   // Whatever the load: no NaN, observed values bit-exact, nothing lost on the wire, every fault named.
   // Without real-time scheduling, lost steps and recovery (a run of whole steps, an OK status) say how busy
-  // the machine was: reported, not judged. With it, every fault recovers, and steps lost while the node ran
-  // stay rare: the suite's other tests still delay the node's loopback delivery now and then (a few in
-  // 10,000 steps under ctest -j2; none in a quiet machine's 60 s runs, bench/fault_campaign.sh).
+  // the machine was: reported, not judged. With it, every fault recovers, and lost steps (the node running,
+  // stalled, or two steps merged) stay rare: none in a quiet machine's 60 s runs (bench/fault_campaign.sh), but
+  // a loaded CI machine may still stall the node for longer than its queues hold.
   if (!realtime) std::printf("not real-time (no CAP_SYS_NICE?): lost steps and recovery are reported only\n");
   std::uint64_t lost = 0, sent = 0;
   for (const FaultRow& row : rows) {
     if (row.kind == FaultKind::ClockJump) continue;  // its steps are in the other rows too
-    lost += row.lostSteps;
+    lost += row.lostSteps + row.stalledSteps + row.mergedSteps;
     sent += row.sentSteps;
   }
   if (realtime) {
-    EXPECT_LE(lost, sent / 1000) << "steps lost while the node ran, of " << sent << " sent";
+    EXPECT_LE(lost, sent / 1000) << "steps lost, of " << sent << " sent";
   }
   for (const FaultRow& row : rows) {
     const std::string kind = toString(row.kind);

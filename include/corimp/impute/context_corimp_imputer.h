@@ -41,8 +41,8 @@ struct ContextCorimpConfig {
   Uncertainty uncertainty = Uncertainty::None;
   int ensemble_members = 5;  ///< networks of Uncertainty::Ensemble
   /// Without Uncertainty::Ensemble: mean networks from different seeds whose mean fills the entries (a deep
-  /// ensemble's mean). With Uncertainty::Gaussian they are cross-fitted: network k leaves out every K-th training
-  /// row from the k-th, and the variance network learns each row's error from the network that never saw it.
+  /// ensemble's mean). With Uncertainty::Gaussian, two more networks each fit half the training rows, and the
+  /// variance network learns each row's error from the one that never saw it (cross-fitted residuals).
   int mean_networks = 1;
   /// Train on every row's observed entries (with more of them hidden at random as inputs), not on the
   /// complete rows only: at a drop rate of 0.9 the complete rows are a tenth of the data.

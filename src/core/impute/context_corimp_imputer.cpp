@@ -21,6 +21,9 @@ using Index = Eigen::Index;
 constexpr float kMinEnsembleStd = 1e-3f;
 /// networks a model file may hold (a bound for corrupted files, far above any useful ensemble)
 constexpr int kMaxMembers = 64;
+/// folds of the cross-fitted variance targets under several mean networks: two networks on half the rows each
+/// cost about as much as one more mean network
+constexpr int kVarianceFolds = 2;
 
 /// The factor c for sigma that brings the shares of `standardised` (|residual| / sigma) within c and 2c
 /// nearest to a Gaussian's 68.3% and 95.4% (least squares over a log grid from 0.05 to 20). The errors of
@@ -223,46 +226,54 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     return loss / static_cast<double>(validation.input.rows());
   };
 
-  // Several mean networks under a variance network are cross-fitted: network k leaves out fold k of the training
-  // rows (position mod K), so every training row has a residual from a network that never saw it. The mean of K
-  // networks fits its own training rows far closer than new ones, and a variance network learning those residuals
-  // learns errors too small and too even (walker2d-medium: 73% / 88% within 1 / 2 sigma).
-  const int folds = config_.uncertainty == Uncertainty::Gaussian ? config_.mean_networks : 1;
-  const auto foldOf = [&](std::size_t position) {
-    return static_cast<int>(position % static_cast<std::size_t>(folds));
-  };
-  std::vector<std::vector<Index>> memberRows(static_cast<std::size_t>(members()));
-  for (int member = 0; member < members(); ++member)
-    for (std::size_t r = 0; r < split.train.size(); ++r)
-      if (folds == 1 || foldOf(r) != member) memberRows[member].push_back(split.train[r]);
-
-  // Mean networks train one after another, each alone in networks_ (so early stopping watches its own).
+  // Mean networks train one after another, each alone in networks_ (so early stopping watches its own) on `rows`.
   report_ = ContextCorimpReport{};
   variance_.reset();
-  FitReport& common = report_;  // the part every learned imputer reports
-  std::vector<nn::Mlp> trained;
-  for (int member = 0; member < members() && !report_.stop_requested; ++member) {
+  const auto fitMeanNetwork = [&](const std::vector<Index>& trainRows) {
     networks_.clear();
     nn::Mlp& net = networks_.emplace_back(buildNetwork(rng()));
-    const std::vector<Index>& rowsOfMember = memberRows[member];
     EarlyStoppingTask task;
-    task.train_rows = static_cast<Index>(rowsOfMember.size());
+    task.train_rows = static_cast<Index>(trainRows.size());
     task.train_batch = [&](const Index* order, Index rows) {
-      for (Index r = 0; r < rows; ++r) encodeTrainingRow(rowsOfMember[order[r]], batch, r, false);  // fresh masks
+      for (Index r = 0; r < rows; ++r) encodeTrainingRow(trainRows[order[r]], batch, r, false);  // fresh masks
       const auto prediction = net.forward(batch.input.topRows(rows), nn::Mode::Train);
       Eigen::Ref<MatrixF> gradient = net.outputGradient();
       return maskedHuber(prediction, batch.target.topRows(rows), batch.loss.topRows(rows), delta, &gradient);
     };
     task.validation_loss = validationLoss;
     const FitReport fit = trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
-    trained.push_back(std::move(net));
-    if (member == 0) {
-      common = fit;
-    } else {
-      report_.epochs += fit.epochs;
-      report_.train_seconds += fit.train_seconds;
-      report_.stop_requested = fit.stop_requested;  // the members trained so far are the ensemble
-    }
+    report_.epochs += fit.epochs;
+    report_.train_seconds += fit.train_seconds;
+    report_.stop_requested = fit.stop_requested;
+    return fit;
+  };
+  FitReport& common = report_;  // the part every learned imputer reports
+  std::vector<nn::Mlp> trained;
+  for (int member = 0; member < members() && !report_.stop_requested; ++member) {
+    const int epochsBefore = report_.epochs;
+    const double secondsBefore = report_.train_seconds;
+    const FitReport fit = fitMeanNetwork(split.train);
+    trained.push_back(std::move(networks_.front()));
+    if (member == 0) common = fit;  // the first network's epochs and losses; the others add their epochs and time
+    report_.epochs = epochsBefore + fit.epochs;
+    report_.train_seconds = secondsBefore + fit.train_seconds;
+    report_.stop_requested = fit.stop_requested;  // the members trained so far are the mean
+  }
+
+  // Under several mean networks, the variance network learns cross-fitted errors: kVarianceFolds more networks
+  // each leave out one fold of the training rows (position mod kVarianceFolds), and each row's error is the one of
+  // the network that never saw it. The mean of several networks fits its own training rows far closer than new
+  // ones, and a variance network learning those residuals learns errors too small and too even (walker2d-medium:
+  // 73% / 88% within 1 / 2 sigma). Their mean alone fills the entries; the fold networks are dropped.
+  const bool crossFitted = config_.uncertainty == Uncertainty::Gaussian && trained.size() > 1;
+  std::vector<nn::Mlp> foldNetworks;
+  const auto foldOf = [](Index position) { return static_cast<int>(position % kVarianceFolds); };
+  for (int fold = 0; crossFitted && fold < kVarianceFolds && !report_.stop_requested; ++fold) {
+    std::vector<Index> rows;
+    for (std::size_t r = 0; r < split.train.size(); ++r)
+      if (foldOf(static_cast<Index>(r)) != fold) rows.push_back(split.train[r]);
+    fitMeanNetwork(rows);
+    foldNetworks.push_back(std::move(networks_.front()));
   }
   networks_ = std::move(trained);
 
@@ -275,8 +286,8 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     std::vector<int> batchFolds(static_cast<std::size_t>(batchRows), 0);
     const auto outOfFoldResidual = [&](const Eigen::Ref<const MatrixF>& input, const Eigen::Ref<const MatrixF>& target,
                                        Index rows) {
-      for (int k = 0; k < folds; ++k) {
-        const auto out = networks_[static_cast<std::size_t>(k)].forward(input, nn::Mode::Eval);
+      for (int k = 0; k < kVarianceFolds; ++k) {
+        const auto out = foldNetworks[static_cast<std::size_t>(k)].forward(input, nn::Mode::Eval);
         for (Index r = 0; r < rows; ++r)
           if (batchFolds[static_cast<std::size_t>(r)] == k) residual.row(r) = target.row(r) - out.row(r);
       }
@@ -293,10 +304,10 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     task.train_batch = [&](const Index* order, Index rows) {
       for (Index r = 0; r < rows; ++r) {
         encodeTrainingRow(split.train[order[r]], batch, r, false);
-        batchFolds[static_cast<std::size_t>(r)] = foldOf(static_cast<std::size_t>(order[r]));
+        batchFolds[static_cast<std::size_t>(r)] = foldOf(order[r]);
       }
-      const auto r = folds > 1 ? outOfFoldResidual(batch.input.topRows(rows), batch.target.topRows(rows), rows)
-                               : residualOf(batch.input.topRows(rows), batch.target.topRows(rows), rows);
+      const auto r = crossFitted ? outOfFoldResidual(batch.input.topRows(rows), batch.target.topRows(rows), rows)
+                                 : residualOf(batch.input.topRows(rows), batch.target.topRows(rows), rows);
       const auto logVariance = net.forward(batch.input.topRows(rows), nn::Mode::Train);
       Eigen::Ref<MatrixF> gradient = net.outputGradient();
       return varianceNll(logVariance, r, batch.loss.topRows(rows), &gradient);
