@@ -119,9 +119,9 @@ queue_size: 4
 # Period (s, wall clock) of the /diagnostics status: ticks, fallback ticks, latency mean/max since the last
 # status, per-joint drop rate since start. Its message says what happened since the last status (WARN if
 # anything did): channels missing and why, ticks without input, a storm (a topic sending more than two
-# messages a tick: only its newest value counts, and its repeats complete no step), a stale context, context
-# messages stamped before the newest (ignored) or alike, the clock going back (receipt times and deadlines start
-# over).
+# messages a tick: only its newest value counts, and its messages neither begin nor complete a step), a stale
+# context, context messages stamped before the newest (ignored) or alike, the clock going back (receipt times
+# and deadlines start over).
 # Defaults to 1.0 if unspecified.
 diagnostics_period: 1.0
 
