@@ -25,7 +25,7 @@ const char* toString(ChannelState state);
 enum class Arrival : std::uint8_t {
   Step,  ///< a value for a tick to come: queued
   /// the channel's newest value again, bit for bit (a constant command, or a storm's repeat): it refreshes the
-  /// receipt time, and the channel counts as ready (unless it storms), but nothing is queued
+  /// receipt time, and the channel counts as ready for the next tick, but nothing is queued
   Copy,
   /// a value for the tick just taken without it (it came after max_wait): the channel's value from now on,
   /// but not queued, or the channel would lag a step behind the others from then on

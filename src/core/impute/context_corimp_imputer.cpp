@@ -241,23 +241,22 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
       return maskedHuber(prediction, batch.target.topRows(rows), batch.loss.topRows(rows), delta, &gradient);
     };
     task.validation_loss = validationLoss;
-    const FitReport fit = trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
+    return trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
+  };
+  FitReport& common = report_;                     // the part every learned imputer reports: the first network's fit
+  const auto addFit = [&](const FitReport& fit) {  // a later network's epochs and time
     report_.epochs += fit.epochs;
     report_.train_seconds += fit.train_seconds;
-    report_.stop_requested = fit.stop_requested;
-    return fit;
+    report_.stop_requested = fit.stop_requested;  // the members trained so far are the mean
   };
-  FitReport& common = report_;  // the part every learned imputer reports
   std::vector<nn::Mlp> trained;
   for (int member = 0; member < members() && !report_.stop_requested; ++member) {
-    const int epochsBefore = report_.epochs;
-    const double secondsBefore = report_.train_seconds;
     const FitReport fit = fitMeanNetwork(split.train);
     trained.push_back(std::move(networks_.front()));
-    if (member == 0) common = fit;  // the first network's epochs and losses; the others add their epochs and time
-    report_.epochs = epochsBefore + fit.epochs;
-    report_.train_seconds = secondsBefore + fit.train_seconds;
-    report_.stop_requested = fit.stop_requested;  // the members trained so far are the mean
+    if (member == 0)
+      common = fit;
+    else
+      addFit(fit);
   }
 
   // Under several mean networks, the variance network learns cross-fitted errors: kVarianceFolds more networks
@@ -272,7 +271,7 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     std::vector<Index> rows;
     for (std::size_t r = 0; r < split.train.size(); ++r)
       if (foldOf(static_cast<Index>(r)) != fold) rows.push_back(split.train[r]);
-    fitMeanNetwork(rows);
+    addFit(fitMeanNetwork(rows));
     foldNetworks.push_back(std::move(networks_.front()));
   }
   networks_ = std::move(trained);
