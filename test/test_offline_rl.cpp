@@ -163,14 +163,15 @@ TEST(OfflineDataset, NormalisesStatesAndScalesRewardsByTheEpisodeReturnRange) {
   EXPECT_THROW(episodeReturnRewardScale(one, "one.hdf5"), Error);
 }
 
-// Checkpoint, restore into a fresh agent, and both continue identically.
+// Checkpoint after `updatesBefore` updates, restore into a fresh agent, and both continue identically: the
+// same weights and the same reported losses.
 template <class Learner, class Config>
-void expectCheckpointResumesExactly(const Config& config) {
+void expectCheckpointResumesExactly(const Config& config, int updatesBefore = 3) {
   const Transitions data = scriptedDataset(4);
   ReplayBuffer buffer(data, 3);
   TransitionBatch batch;
   Learner original(2, 2, 64, config, 1);
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < updatesBefore; ++i) {
     buffer.sample(64, batch);
     original.update(batch);
   }
@@ -178,10 +179,11 @@ void expectCheckpointResumesExactly(const Config& config) {
   original.saveCheckpoint(state);
   Learner restored(2, 2, 64, config, 99);
   restored.loadCheckpoint(state);
-  EXPECT_EQ(restored.updates(), 3);
+  EXPECT_EQ(restored.updates(), updatesBefore);
   buffer.sample(64, batch);
   original.update(batch);
   restored.update(batch);
+  EXPECT_EQ(restored.lastMetrics(), original.lastMetrics());
   ModelState a, b;
   original.saveNetworks(a);
   restored.saveNetworks(b);
@@ -192,6 +194,8 @@ TEST(OfflineLearners, CheckpointsResumeExactly) {
   Td3BcConfig td3;
   td3.hidden = 32;
   expectCheckpointResumesExactly<Td3Bc>(td3);
+  // the update after the checkpoint has no actor step (policy_freq 2): its actor loss is the checkpoint's
+  expectCheckpointResumesExactly<Td3Bc>(td3, 2);
   IqlConfig iql;
   iql.hidden = 32;
   expectCheckpointResumesExactly<Iql>(iql);

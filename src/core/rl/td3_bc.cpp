@@ -171,6 +171,9 @@ void Td3Bc::saveCheckpoint(ModelState& state) const {
   std::ostringstream rng;
   rng << rng_ << ' ' << normal_;
   state.attributes["td3bc/noise_rng"] = rng.str();
+  // the last actor step's losses: a resumed run whose remaining updates hold no actor step reports them too
+  state.setNumber("td3bc/last_actor_loss", last_.actor_loss);
+  state.setNumber("td3bc/last_lambda", last_.lambda);
 }
 
 void Td3Bc::loadCheckpoint(const ModelState& state) {
@@ -181,6 +184,10 @@ void Td3Bc::loadCheckpoint(const ModelState& state) {
   std::istringstream rng(state.attribute("td3bc/noise_rng"));
   rng >> rng_ >> normal_;
   if (!rng) throw Error("model: attribute 'td3bc/noise_rng' is not a saved random state");
+  if (state.attributes.count("td3bc/last_actor_loss")) {  // checkpoints from before they were kept start at 0
+    last_.actor_loss = static_cast<float>(state.number("td3bc/last_actor_loss"));
+    last_.lambda = static_cast<float>(state.number("td3bc/last_lambda"));
+  }
 }
 
 }  // namespace corimp
