@@ -42,9 +42,11 @@ imputer_training:
   # Seed of every random choice (70/15/15 split, initialisation, shuffles). Defaults to 0 if unspecified.
   seed: 0
 
-  # Action bounds imputed values are clamped to. Defaults to -1.0 and 1.0 if unspecified (D4RL's locomotion).
-  action_low: -1.0
-  action_high: 1.0
+  # Action bounds learned imputers clamp filled values to, for every dim. .nan: the dataset's own (its metadata
+  # action_low / action_high, e.g. a converter's effort limits, or [-1, 1] for our envs' datasets; none for a
+  # robot log without them). Bounds the observed actions leave are an error. Defaults to .nan if unspecified.
+  action_low: .nan
+  action_high: .nan
 
   # KNN: neighbours k. MICE: rounds. Defaults to 5 and 10 if unspecified (scikit-learn's). A KNN donor that
   # shares no observed dim with the row never counts (scikit-learn >= 1.6; the 1.2 release averages such

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""CORIMP's training loop against PyTorch: the paper's loop written plainly in torch (Linear-ReLU x2,
-output clamped to the action range, Adam, Huber loss, minibatches in a shuffled order with a short last
+"""CORIMP's training loop against PyTorch: the paper's loop written plainly in torch (Linear-ReLU x2 on
+inputs and targets standardised per dim over the training rows, no bounds given so no clamp, Adam, Huber loss, minibatches in a shuffled order with a short last
 batch, validation loss after every epoch, early stopping with patience, best weights restored), run from
 corimp's initial weights, split and per-epoch shuffles, must give corimp's epoch losses (train and
 validation, relative 1e-4), the epoch it keeps and the restored weights (within 1e-4).
@@ -40,7 +40,12 @@ def torch_fit(ours, actions):
     inputs = [j for j in range(DIMS) if j not in MISSING]
     train = ours["split/train"].astype(int).ravel()
     validation = ours["split/validation"].astype(int).ravel()
-    x, y = torch.from_numpy(actions[:, inputs]), torch.from_numpy(actions[:, list(MISSING)])
+    def standardised(columns):  # per dim over the training rows (population std), as corimp does
+        values = actions[:, columns].astype(np.float64)
+        mean, std = values[train].mean(axis=0), values[train].std(axis=0)
+        return torch.from_numpy(((values - mean) / std).astype(np.float32))
+
+    x, y = standardised(inputs), standardised(list(MISSING))
     train_x, train_y, val_x, val_y = x[train], y[train], x[validation], y[validation]
     layer_names = sorted({n.split("/")[1] for n in ours if n.startswith("init/")}, key=lambda n: int(n[5:]))
     linears = []
@@ -54,7 +59,7 @@ def torch_fit(ours, actions):
     net = torch.nn.Sequential(linears[0], torch.nn.ReLU(), linears[1], torch.nn.ReLU(), linears[2])
 
     def forward(inp):
-        return torch.clamp(net(inp), -1.0, 1.0)
+        return net(inp)
 
     adam = torch.optim.Adam(net.parameters(), lr=SETTINGS["lr"])
     huber = torch.nn.HuberLoss(delta=1.0)

@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     corimp::nn::Mlp initial(inputs, networkSeed);
     initial.linear(config.hidden).relu().dropout(0.0f);
     initial.linear(config.hidden).relu().dropout(0.0f);
-    initial.linear(mask.cols() - inputs).clamp(config.action_low, config.action_high);
+    initial.linear(mask.cols() - inputs);  // standardised outputs; no bounds are set, so nothing is clamped
     corimp::ModelState initialState;
     initial.saveParameters(initialState);
     for (const auto& [name, values] : initialState.arrays) out["init/" + name] = values;

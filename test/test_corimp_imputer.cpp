@@ -50,6 +50,7 @@ ImputerSettings smallOptions() {
   options.lr = 3e-3f;
   options.patience = 8;
   options.max_epochs = 400;
+  options.bounds = {{-1.0f}, {1.0f}, "the fixture's action range"};
   return options;
 }
 

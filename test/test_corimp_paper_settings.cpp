@@ -39,8 +39,7 @@ TEST(CorimpPaperSettings, DefaultsAreThePapers) {
   EXPECT_FLOAT_EQ(defaults.training.huber_delta, 1.0f);
   EXPECT_EQ(defaults.training.patience, 35);
   EXPECT_EQ(defaults.training.max_epochs, 1000) << "ours, not the paper's (README, impute_dataset --help)";
-  EXPECT_FLOAT_EQ(defaults.action_low, -1.0f);
-  EXPECT_FLOAT_EQ(defaults.action_high, 1.0f);
+  EXPECT_FALSE(defaults.bounds.known()) << "the clamp bounds come from the data (datasetActionBounds), never a default";
 
   // 70/15/15 of the complete rows.
   ActionMask mask = ActionMask::Ones(200, 4);
@@ -58,12 +57,14 @@ TEST(CorimpPaperSettings, DefaultsAreThePapers) {
   blockData(40, actions, mask);
   ImputerSettings options;
   options.max_epochs = 1;
+  options.bounds = {{-1.0f}, {1.0f}, "a D4RL env's action space"};
   const auto imputer = makeImputer("corimp", options);
   imputer->fit(actions, mask, MatrixF(40, 0));
   const ModelState saved = imputer->save();
   EXPECT_EQ(saved.attribute("architecture"),
-            "Linear(2, 1024)+ReLU+Dropout(0.1) -> Linear(1024, 1024)+ReLU+Dropout(0.1) -> Linear(1024, 2) -> "
-            "Clamp(-1, 1)");
+            "Linear(2, 1024)+ReLU+Dropout(0.1) -> Linear(1024, 1024)+ReLU+Dropout(0.1) -> Linear(1024, 2)");
+  EXPECT_EQ(saved.attribute("action_low"), "-1") << "the paper's clamp, applied in action units";
+  EXPECT_EQ(saved.attribute("action_high"), "1");
   EXPECT_EQ(saved.number("hidden"), 1024);
   EXPECT_FLOAT_EQ(static_cast<float>(saved.number("learning_rate")), 1e-4f);
   EXPECT_EQ(saved.number("batch"), 1024);

@@ -100,8 +100,11 @@ void expectSigmaThatMeansWhatItSays(const ImputerSettings& settings, bool strict
                 std::sqrt(squared[m] / count[m]), count[m]);
   for (int m = 1; m <= 4; ++m)
     EXPECT_NEAR(sigma[m] / count[m], std::sqrt(squared[m] / count[m]), 0.15 * std::sqrt(squared[m] / count[m]));
+  // The true error grows little from 1 to 2 missing dims (0.055 -> 0.056: the noise of 0.05 dominates), so a
+  // step may dip within the 15% calibration tolerance; over two steps sigma must grow.
   for (int m = 2; m <= 4 && strictlyGrowing; ++m)
-    EXPECT_GT(sigma[m] / count[m], sigma[m - 1] / count[m - 1]) << m << " missing dims";
+    EXPECT_GT(sigma[m] / count[m], 0.95 * sigma[m - 1] / count[m - 1]) << m << " missing dims";
+  if (strictlyGrowing) EXPECT_GT(sigma[3] / count[3], sigma[1] / count[1]);
   EXPECT_GT(sigma[4] / count[4], 2.0 * sigma[1] / count[1]);
 
   const CalibrationReport c = missingCalibration(filled, q.truth, queryMask, std);

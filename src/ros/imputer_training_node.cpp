@@ -89,8 +89,10 @@ bool ImputerTrainingNode::run() {
   try {
     start_ = ros::WallTime::now();
     job_.publish("started");
-    std::unique_ptr<Imputer> imputer = makeImputer(method_, settingsForContext(settings_, contextKind_));
-    imputer->fit(dataset_.actions, dataset_.action_mask, context_, progress_);
+    ImputerSettings settings = settingsForContext(settings_, contextKind_);
+    settings.bounds = datasetActionBounds(dataset_, settings.action_low, settings.action_high);
+    std::unique_ptr<Imputer> imputer = makeImputer(method_, settings);
+    imputer->fit(dataset_.actions, dataset_.action_mask, context_, episodesOf(dataset_), progress_);
     if (TrainingJob::stopRequested()) {
       const std::string text = "stopped at epoch " + std::to_string(job_.message().step) + "; nothing written";
       ROS_INFO("%s: %s", ns.c_str(), text.c_str());

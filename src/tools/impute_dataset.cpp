@@ -164,9 +164,13 @@ int main(int argc, char** argv) {
                             std::to_string(data.actions.rows()) + " x " + std::to_string(data.actions.cols()));
     }
     const corimp::MatrixF context = corimp::imputationContext(data, context_kind);
+    const corimp::Episodes episodes = corimp::episodesOf(data);
+    settings.bounds = corimp::datasetActionBounds(data, settings.action_low, settings.action_high);
     const long missing = static_cast<long>((data.action_mask.array() == 0).count());
-    std::printf("%s: %ld rows, %ld missing action entries\n", in.c_str(), long(data.rows()), missing);
-    std::printf("%-10s %10s %9s %9s  %s\n", "method", "rmse", "fit s", "impute s", "rmse per missing dim");
+    std::printf("%s: %ld rows in %zu episodes, %ld missing action entries; action bounds %s\n", in.c_str(),
+                long(data.rows()), episodes.starts.size(), missing,
+                settings.bounds.known() ? settings.bounds.source.c_str() : "unknown (nothing is clamped)");
+    std::printf("%-11s %10s %9s %9s  %s\n", "method", "rmse", "fit s", "impute s", "rmse per missing dim");
     nlohmann::json results = nlohmann::json::array();
     for (const std::string& method : methods) {
       auto start = std::chrono::steady_clock::now();
@@ -174,28 +178,31 @@ int main(int argc, char** argv) {
       if (model_in.empty()) {
         imputer = corimp::makeImputer(method, corimp::settingsForContext(settings, context_kind));
         const corimp::FitProgress progress = quiet ? corimp::FitProgress{} : progressPrinter(method, verbose);
-        imputer->fit(data.actions, data.action_mask, context, progress);
+        imputer->fit(data.actions, data.action_mask, context, episodes, progress);
       } else {
         imputer = corimp::loadImputer(model_in);
       }
       const double fit_seconds = secondsSince(start);
       start = std::chrono::steady_clock::now();
-      const corimp::Transitions repaired = corimp::repairedDataset(data, *imputer, context, in);
+      corimp::RepairFallback fallback;
+      const corimp::Transitions repaired = corimp::repairedDataset(data, *imputer, context, in, &fallback);
       const double impute_seconds = secondsSince(start);
       corimp::writeDataset(outputPath(out, imputer->name(), methods.size() > 1), repaired, {gzip, 0});
       const corimp::Metadata provenance = corimp::imputerProvenance(in, context_kind);
       if (!model_out.empty()) corimp::saveImputer(*imputer, model_out, provenance);
       if (!model_dir.empty()) corimp::saveImputer(*imputer, model_dir + "/" + imputer->name() + ".h5", provenance);
 
-      nlohmann::json row = {{"method", imputer->name()},
-                            {"fit_seconds", fit_seconds},
-                            {"impute_seconds", impute_seconds},
-                            {"missing_entries", missing},
-                            {"context", context_kind}};
+      nlohmann::json row = {{"method", imputer->name()},         {"fit_seconds", fit_seconds},
+                            {"impute_seconds", impute_seconds},  {"missing_entries", missing},
+                            {"context", context_kind},           {"fallback_rows", fallback.rows},
+                            {"fallback_method", fallback.method}};
       std::string per_dim;
       if (!truth_path.empty()) {
-        const corimp::RmseReport rmse = corimp::missingRmse(repaired.actions, truth.actions, data.action_mask);
+        const corimp::RmseReport rmse =
+            corimp::missingRmse(repaired.actions, truth.actions, data.action_mask, truth.action_mask);
         row["rmse"] = rmse.overall;
+        row["unknown_truth_entries"] = rmse.unknown_truth;
+        row["rmse_missing_per_dim"] = rmse.missing;
         row["rmse_per_dim"] = nlohmann::json::array();
         for (size_t j = 0; j < rmse.per_dim.size(); ++j) {
           row["rmse_per_dim"].push_back(std::isnan(rmse.per_dim[j]) ? nlohmann::json()
@@ -203,13 +210,19 @@ int main(int argc, char** argv) {
           if (rmse.missing[j] > 0)
             per_dim += " " + std::to_string(j) + ":" + std::to_string(rmse.per_dim[j]).substr(0, 6);
         }
-        std::printf("%-10s %10.5f %9.3f %9.3f %s\n", imputer->name().c_str(), rmse.overall, fit_seconds, impute_seconds,
+        std::printf("%-11s %10.5f %9.3f %9.3f %s\n", imputer->name().c_str(), rmse.overall, fit_seconds, impute_seconds,
                     per_dim.c_str());
+        if (rmse.unknown_truth > 0)
+          std::printf("            left out %ld missing entries whose truth is unknown (missing in %s too)\n",
+                      rmse.unknown_truth, truth_path.c_str());
         if (repaired.action_std.size() > 0) row["calibration"] = reportCalibration(repaired, truth);
       } else {
-        std::printf("%-10s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds,
+        std::printf("%-11s %10s %9.3f %9.3f  (no --truth)\n", imputer->name().c_str(), "-", fit_seconds,
                     impute_seconds);
       }
+      if (fallback.rows > 0)
+        std::printf("            %s cannot fill %ld rows (an input dim missing): filled by %s\n",
+                    imputer->name().c_str(), fallback.rows, fallback.method.c_str());
       if (const std::optional<corimp::FitReport> fit = imputer->fitReport())
         row[imputer->name()] = reportFit(imputer->name(), *fit);
       results.push_back(row);

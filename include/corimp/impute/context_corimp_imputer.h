@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "corimp/impute/action_bounds.h"
 #include "corimp/impute/early_stopping.h"
 #include "corimp/impute/imputer.h"
 #include "corimp/nn/mlp.h"
@@ -31,10 +32,9 @@ Uncertainty parseUncertainty(const std::string& name);
 
 /// \brief corimp_ctx's settings: CORIMP's training, but a narrower network and a faster learning rate.
 struct ContextCorimpConfig {
-  std::uint64_t seed = 0;    ///< split, weight init, mask draws and shuffles
-  float action_low = -1.0f;  ///< outputs are clamped to [action_low, action_high]
-  float action_high = 1.0f;
-  int hidden = 256;  ///< width of each of the two hidden layers
+  std::uint64_t seed = 0;  ///< split, weight init, mask draws and shuffles
+  ActionBounds bounds;     ///< outputs are clamped to these; unknown = no clamp (datasetActionBounds)
+  int hidden = 256;        ///< width of each of the two hidden layers
   /// Adam 1e-3 on batches of 256 (walker2d-medium, 2 dims at rate 0.5: RMSE 0.139 with CORIMP's 1024, 0.113
   /// with 256: four times the updates per epoch); CORIMP's Huber, patience and epoch cap
   EarlyStoppingConfig training{1e-3f, 256};
@@ -124,18 +124,23 @@ class ContextCorimpImputer : public Imputer {
   /// feature `c` of a context row (no standardisation)
   float feature(const float* context, Eigen::Index c) const;
   /// The networks' mean for each row of `input`, and their sigma into `std` when it is non-null (only
-  /// with uncertainty); allocates nothing.
+  /// with uncertainty), both standardised; allocates nothing.
   void predict(const Eigen::Ref<const MatrixF>& input, Eigen::Ref<MatrixF> mean, Eigen::Ref<MatrixF>* std) const;
   /// impute()'s work: every incomplete row through predict, sigma into `std` when it is non-null.
   MatrixF fill(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, MatrixF* std) const;
   void fillRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
                const Eigen::Ref<const RowVectorF>& context, Eigen::Ref<RowVectorF>* std) const;
   void requireFitted() const;
+  /// entry `j` of a standardised mean (and sigma) in action units, the mean clamped to the bounds
+  float toAction(Eigen::Index j, float standardised) const {
+    return config_.bounds.clamp(j, actionMean_[j] + actionStd_[j] * standardised);
+  }
 
   ContextCorimpConfig config_;
   Eigen::Index actionDim_ = 0;
   Eigen::Index contextDim_ = 0;
   RowVectorF contextMean_, contextStd_;          ///< standardisation of the features (featureDim columns)
+  RowVectorF actionMean_, actionStd_;            ///< standardisation of the actions (inputs and targets)
   mutable std::vector<nn::Mlp> networks_;        // the mean (one per ensemble member); forward passes reuse
                                                  // their buffers (not thread-safe)
   mutable std::optional<nn::Mlp> variance_;      ///< Uncertainty::Gaussian's log-variance network

@@ -8,6 +8,7 @@
 
 #include "corimp/data/matrix.h"
 #include "corimp/data/model_file.h"
+#include "corimp/impute/episodes.h"
 #include "corimp/impute/fit_report.h"
 
 namespace corimp {
@@ -30,11 +31,28 @@ class Imputer {
   /// train in epochs (corimp, corimp_ctx) tell `progress` about every epoch and, when its stop says so,
   /// end there with the best weights so far; the others fit in one pass and ignore it.
   void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const FitProgress& progress = {}) {
-    learn(actions, mask, context, progress);
+    learnEpisodes(actions, mask, context, Episodes{}, progress);
+  }
+  /// fit() on rows in time order, split into `episodes` (imputers that ignore time ignore them).
+  void fit(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const Episodes& episodes,
+           const FitProgress& progress = {}) {
+    learnEpisodes(actions, mask, context, episodes, progress);
   }
 
   /// Return `actions` with every entry where `mask` is 0 filled in.
   virtual MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const = 0;
+  /// impute() on rows in time order, split into `episodes`; imputers that ignore time call impute().
+  virtual MatrixF imputeEpisodes(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+                                 const Episodes&) const {
+    return impute(actions, mask, context);
+  }
+
+  /// Whether impute() can fill a row observed where `observed` is 1. CORIMP cannot
+  /// fill a row that misses one of its input dims; a caller leaves such rows to a fallback (fillableRows).
+  virtual bool fillsRow(const Eigen::Ref<const RowMask>& observed) const {
+    (void)observed;
+    return true;
+  }
 
   /// The fitted parameters, with attribute "method" = name(), to be written by writeModelFile.
   virtual ModelState save() const = 0;
@@ -81,6 +99,11 @@ class Imputer {
   /// What fit() does (fit itself is not virtual, so its default progress argument is stated once).
   virtual void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
                      const FitProgress& progress) = 0;
+  /// What fit() with episodes does; imputers that use time override it, the others learn() alone.
+  virtual void learnEpisodes(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const Episodes&,
+                             const FitProgress& progress) {
+    learn(actions, mask, context, progress);
+  }
 };
 
 }  // namespace corimp

@@ -2,11 +2,13 @@
 // Builds imputers by method name and restores saved ones, so tools and nodes never name a class.
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "corimp/data/transitions.h"
+#include "corimp/impute/action_bounds.h"
 #include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/imputer.h"
@@ -18,10 +20,15 @@ namespace corimp {
 /// methods' own (the paper's).
 struct ImputerSettings {
   std::uint64_t seed = 0;
-  float action_low = -1.0f;  ///< lower bound of every action dim (learned imputers clamp to it)
-  float action_high = 1.0f;  ///< upper bound of every action dim
-  int knn_neighbors = 5;     ///< KNN: k
-  int mice_rounds = 10;      ///< MICE: maximum rounds
+  /// lower / upper bound of every action dim, learned imputers clamp to them; NaN = the dataset's own
+  /// (datasetActionBounds: its metadata, or its env's action space; none for a robot log without limits)
+  float action_low = std::numeric_limits<float>::quiet_NaN();
+  float action_high = std::numeric_limits<float>::quiet_NaN();
+  /// the bounds resolved for the data at hand (datasetActionBounds); when unknown, action_low / action_high
+  /// for every dim if they are finite
+  ActionBounds bounds;
+  int knn_neighbors = 5;  ///< KNN: k
+  int mice_rounds = 10;   ///< MICE: maximum rounds
   // CORIMP and corimp_ctx train alike: these two serve both.
   int max_epochs = EarlyStoppingConfig{}.max_epochs;
   int patience = EarlyStoppingConfig{}.patience;

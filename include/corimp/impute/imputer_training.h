@@ -27,8 +27,12 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
   using O = ImputerOption;
   ImputerSettings& s = settings;
   visit(O{"seed", "--seed", "seed of every random choice (splits, init, shuffles)"}, s.seed);
-  visit(O{"action_low", "--action-low", "lower action bound imputed values are clamped to"}, s.action_low);
-  visit(O{"action_high", "--action-high", "upper action bound"}, s.action_high);
+  visit(O{"action_low", "--action-low",
+          "lower bound of every action dim, learned imputers clamp to it (default nan: the dataset's own, from its "
+          "metadata action_low / action_high or its env's action space; none for a log without them)"},
+        s.action_low);
+  visit(O{"action_high", "--action-high", "upper bound of every action dim (default nan: the dataset's own)"},
+        s.action_high);
   visit(O{"knn_neighbors", "--knn-neighbors",
           "KNN: k; a donor sharing no observed dim with the row never counts (scikit-learn >= 1.6; "
           "1.2 averages such donors in when fewer than k others exist)"},
@@ -79,10 +83,18 @@ ImputerSettings settingsForContext(ImputerSettings settings, const std::string& 
 /// The attributes saveImputer records with a model fitted on `source` with context `kind`.
 Metadata imputerProvenance(const std::string& source, const std::string& kind);
 
-/// `data` with its missing actions filled by `imputer` (fitted, given `context`); the mask is kept,
-/// since it still says which entries were measured, and metadata records the imputer and `source`.
-/// An imputer with uncertainty also gives action_std; any other leaves none.
+/// \brief What repairedDataset left to its fallback.
+struct RepairFallback {
+  std::string method;  ///< the fallback's name ("interpolate")
+  long rows = 0;       ///< incomplete rows the imputer cannot fill (Imputer::fillsRow), filled by the fallback
+};
+
+/// `data` with its missing actions filled by `imputer` (fitted, given `context`, on rows in time order split
+/// into `data`'s episodes); the mask is kept, since it still says which entries were measured, and metadata
+/// records the imputer and `source`. An imputer with uncertainty also gives action_std; any other leaves none.
+/// Rows the imputer cannot fill (CORIMP's, where one of its input dims is missing, as in a log's own gaps) are
+/// filled by linear interpolation in time, counted in `fallback` and in the metadata (imputed_fallback).
 Transitions repairedDataset(const Transitions& data, const Imputer& imputer, const MatrixF& context,
-                            const std::string& source);
+                            const std::string& source, RepairFallback* fallback = nullptr);
 
 }  // namespace corimp

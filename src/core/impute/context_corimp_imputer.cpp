@@ -79,7 +79,7 @@ nn::Mlp ContextCorimpImputer::buildNetwork(std::uint64_t seed) const {
   nn::Mlp net(inputWidth(), seed);
   net.linear(config_.hidden).relu();
   net.linear(config_.hidden).relu();
-  net.linear(actionDim_).clamp(config_.action_low, config_.action_high);
+  net.linear(actionDim_);  // standardised actions; toAction turns them into action units and clamps
   return net;
 }
 
@@ -97,9 +97,9 @@ void ContextCorimpImputer::requireFitted() const {
 
 void ContextCorimpImputer::encodeRow(const float* action, const std::uint8_t* mask, const float* context,
                                      float* input) const {
-  // [a * m, m, (c - mean) / std]: a hidden entry reads 0 with mask bit 0, never the stale value.
+  // [a * m, m, (c - mean) / std], a standardised: a hidden entry reads 0 with mask bit 0, never the stale value.
   for (Index j = 0; j < actionDim_; ++j) {
-    input[j] = mask[j] ? action[j] : 0.0f;
+    input[j] = mask[j] ? (action[j] - actionMean_[j]) / actionStd_[j] : 0.0f;
     input[actionDim_ + j] = mask[j] ? 1.0f : 0.0f;
   }
   for (Index k = 0; k < featureDim(); ++k)
@@ -156,6 +156,8 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     throw Error(name() + ": mean_networks must be 1 to " + std::to_string(kMaxMembers) + ", got " +
                 std::to_string(config_.mean_networks));
   actionDim_ = actions.cols();
+  config_.bounds.requireDims(actionDim_, name());
+  requireObservedWithin(config_.bounds, actions, mask, name());
   const MaskSampler sampler(mask);
   if (sampler.empty()) throw Error(name() + ": no action entry is missing, so there is nothing to learn");
   std::mt19937_64 rng(config_.seed);
@@ -188,6 +190,25 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
     }
   }
 
+  // Standardise the actions on the training rows' observed entries (a robot's torques span tens of Nm).
+  actionMean_ = RowVectorF::Zero(actionDim_);
+  actionStd_ = RowVectorF::Ones(actionDim_);
+  for (Index j = 0; j < actionDim_; ++j) {
+    double sum = 0, squares = 0, n = 0;
+    for (Index i : split.train)
+      if (mask(i, j)) {
+        sum += actions(i, j);
+        ++n;
+      }
+    if (n == 0) continue;
+    const double m = sum / n;
+    for (Index i : split.train)
+      if (mask(i, j)) squares += (actions(i, j) - m) * (actions(i, j) - m);
+    const double sd = std::sqrt(squares / n);
+    actionMean_[j] = static_cast<float>(m);
+    actionStd_[j] = sd > 1e-8 * std::max(1.0, std::abs(m)) ? static_cast<float>(sd) : 1.0f;
+  }
+
   const Index width = inputWidth();
   const float* no_context = nullptr;
   const auto contextOf = [&](Index i) { return contextDim_ > 0 ? context.row(i).data() : no_context; };
@@ -196,7 +217,8 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
   std::vector<std::uint8_t> inputMask(static_cast<std::size_t>(actionDim_));
   const auto encodeTrainingRow = [&](Index i, Batch& b, Index r, bool heldOut) {
     masks.draw(mask.row(i).data(), rng, inputMask.data(), b.loss.row(r).data(), heldOut);
-    for (Index j = 0; j < actionDim_; ++j) b.target(r, j) = b.loss(r, j) ? actions(i, j) : 0.0f;
+    for (Index j = 0; j < actionDim_; ++j)
+      b.target(r, j) = b.loss(r, j) ? (actions(i, j) - actionMean_[j]) / actionStd_[j] : 0.0f;
     encodeRow(actions.row(i).data(), inputMask.data(), contextOf(i), b.input.row(r).data());
   };
   // Validation and test rows get one fixed draw of masks, so their losses compare across epochs.
@@ -347,19 +369,20 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
       predict(b.input.middleRows(start, rows), mean.topRows(rows), uncertain ? &sigmaRows : nullptr);
       for (Index r = 0; r < rows; ++r)
         for (Index j = 0; j < actionDim_; ++j)
-          if (b.loss(start + r, j)) visit(mean(r, j) - b.target(start + r, j), uncertain ? sigma(r, j) : 0.0f);
+          if (b.loss(start + r, j)) visit(mean(r, j) - b.target(start + r, j), uncertain ? sigma(r, j) : 0.0f, j);
     }
   };
   if (uncertain) {
     std::vector<double> standardised;  // |residual| / sigma
-    visitHidden(validation,
-                [&](double residual, double s) { standardised.push_back(std::abs(residual) / std::max(s, 1e-12)); });
+    visitHidden(validation, [&](double residual, double s, Index) {
+      standardised.push_back(std::abs(residual) / std::max(s, 1e-12));
+    });
     report_.std_scale = coverageMatchingScale(std::move(standardised));
   }
   double squared = 0;
   long hidden = 0, within1 = 0, within2 = 0;
-  visitHidden(test, [&](double residual, double s) {
-    squared += residual * residual;
+  visitHidden(test, [&](double residual, double s, Index j) {
+    squared += residual * residual * actionStd_[j] * actionStd_[j];  // in action units
     ++hidden;
     within1 += std::abs(residual) <= s;
     within2 += std::abs(residual) <= 2 * s;
@@ -399,8 +422,8 @@ MatrixF ContextCorimpImputer::fill(const MatrixF& actions, const ActionMask& mas
       const Index i = incomplete[start + r];
       for (Index j = 0; j < actionDim_; ++j)
         if (mask(i, j) == 0) {
-          out(i, j) = mean(r, j);
-          if (std) (*std)(i, j) = sigma(r, j);
+          out(i, j) = toAction(j, mean(r, j));
+          if (std) (*std)(i, j) = actionStd_[j] * sigma(r, j);
         }
     }
   }
@@ -433,8 +456,8 @@ void ContextCorimpImputer::fillRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<
   Eigen::Ref<MatrixF> sigma = rowStd_;
   predict(rowInput_, rowMean_, std ? &sigma : nullptr);
   for (Index j = 0; j < actionDim_; ++j) {
-    if (!observed[j]) row[j] = rowMean_(0, j);
-    if (std) (*std)[j] = observed[j] ? 0.0f : rowStd_(0, j);
+    if (!observed[j]) row[j] = toAction(j, rowMean_(0, j));
+    if (std) (*std)[j] = observed[j] ? 0.0f : actionStd_[j] * rowStd_(0, j);
   }
 }
 
@@ -469,8 +492,6 @@ void ContextCorimpImputer::forEachSavedSetting(Self& self, Visit&& visit) {
   auto& report = self.report_;
   visit("seed", config.seed);
   visit("hidden", config.hidden);
-  visit("action_low", config.action_low);
-  visit("action_high", config.action_high);
   visit("learning_rate", training.learning_rate);
   visit("batch", training.batch);
   visit("huber_delta", training.huber_delta);
@@ -499,6 +520,9 @@ ModelState ContextCorimpImputer::save() const {
     state.arrays["context_mean"] = contextMean_;
     state.arrays["context_std"] = contextStd_;
   }
+  state.arrays["action_mean"] = actionMean_;
+  state.arrays["action_std"] = actionStd_;
+  saveBounds(state, config_.bounds);
   state.attributes["method"] = name();
   state.attributes["architecture"] = networks_.front().describe();
   state.setNumber("action_dim", static_cast<double>(actionDim_));
@@ -535,6 +559,18 @@ void ContextCorimpImputer::load(const ModelState& state) {
     throw Error(name() + ": model context_mean / context_std do not have " + std::to_string(features) +
                 " columns (context_dim" + (config_.transition_deltas ? " and its s' - s" : "") + ")");
   contextDim_ = k;
+  for (const char* key : {"action_mean", "action_std"})
+    if (!state.arrays.count(key))
+      throw Error(name() + ": model has no '" + key +
+                  "' array (a model from before the fit standardised the actions: fit it again)");
+  actionMean_ = state.array("action_mean").row(0);
+  actionStd_ = state.array("action_std").row(0);
+  if (state.array("action_mean").rows() != 1 || actionMean_.size() != actionDim_ || actionStd_.size() != actionDim_ ||
+      (actionStd_.array() <= 0).any())
+    throw Error(name() + ": model action_mean / action_std must be one row of " + std::to_string(actionDim_) +
+                " values (std positive)");
+  config_.bounds = loadBounds(state, name());
+  config_.bounds.requireDims(actionDim_, name());
   report_ = ContextCorimpReport{};
   forEachSavedSetting(*this, [&](const char* key, auto& field) { loadSetting(state, key, field, name()); });
   const auto uncertainty = state.attributes.find("uncertainty");

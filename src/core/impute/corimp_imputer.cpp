@@ -41,14 +41,35 @@ std::vector<Index> dimsAttribute(const ModelState& state, const std::string& nam
   return dims;
 }
 
-// rows x dims of `actions`
-MatrixF gather(const MatrixF& actions, const std::vector<Index>& rows, const std::vector<Index>& dims) {
+// rows x dims of `actions`, standardised with `mean` and `std` (one per dim)
+MatrixF gather(const MatrixF& actions, const std::vector<Index>& rows, const std::vector<Index>& dims,
+               const RowVectorF& mean, const RowVectorF& std) {
   MatrixF out(static_cast<Index>(rows.size()), static_cast<Index>(dims.size()));
   for (Index r = 0; r < out.rows(); ++r) {
-    for (Index c = 0; c < out.cols(); ++c) out(r, c) = actions(rows[r], dims[c]);
+    for (Index c = 0; c < out.cols(); ++c) out(r, c) = (actions(rows[r], dims[c]) - mean[c]) / std[c];
   }
   return out;
 }
+
+// Mean and standard deviation of `actions`' columns `dims` over `rows` (a constant column gets std 1).
+void columnStats(const MatrixF& actions, const std::vector<Index>& rows, const std::vector<Index>& dims,
+                 RowVectorF& mean, RowVectorF& std) {
+  const Index n = static_cast<Index>(dims.size());
+  mean.resize(n);
+  std.resize(n);
+  for (Index c = 0; c < n; ++c) {
+    double sum = 0, squares = 0;
+    for (Index i : rows) sum += actions(i, dims[c]);
+    const double m = sum / static_cast<double>(rows.size());
+    for (Index i : rows) squares += (actions(i, dims[c]) - m) * (actions(i, dims[c]) - m);
+    const double s = std::sqrt(squares / static_cast<double>(rows.size()));
+    mean[c] = static_cast<float>(m);
+    std[c] = s > 1e-8 * std::max(1.0, std::abs(m)) ? static_cast<float>(s) : 1.0f;
+  }
+}
+
+// Whether row `row` has an observed entry: a row with none does not make its dims "sometimes missing".
+bool anyObserved(const ActionMask& mask, Index row) { return (mask.row(row).array() != 0).any(); }
 
 }  // namespace
 
@@ -58,13 +79,21 @@ nn::Mlp CorimpImputer::buildNetwork(std::uint64_t seed) const {
   nn::Mlp net(static_cast<Index>(inputDims_.size()), seed);
   net.linear(config_.hidden).relu().dropout(config_.dropout);
   net.linear(config_.hidden).relu().dropout(config_.dropout);
-  net.linear(static_cast<Index>(outputDims_.size())).clamp(config_.action_low, config_.action_high);
+  net.linear(static_cast<Index>(outputDims_.size()));  // standardised; toAction clamps in action units
   return net;
 }
 
 const nn::Mlp& CorimpImputer::fittedNetwork() const {
   if (!network_) throw Error("corimp: the imputer is not fitted (call fit or load first)");
   return *network_;
+}
+
+float CorimpImputer::toAction(Index c, float standardised) const {
+  return config_.bounds.clamp(outputDims_[static_cast<std::size_t>(c)], outputMean_[c] + outputStd_[c] * standardised);
+}
+
+bool CorimpImputer::fillsRow(const Eigen::Ref<const RowMask>& observed) const {
+  return std::all_of(inputDims_.begin(), inputDims_.end(), [&](Index d) { return observed[d] != 0; });
 }
 
 MatrixF CorimpImputer::predict(const MatrixF& inputs) const {
@@ -83,12 +112,17 @@ void CorimpImputer::learn(const MatrixF& actions, const ActionMask& mask, const 
   if (config_.training.batch < 1 || config_.hidden < 1 || config_.training.max_epochs < 1) {
     throw Error("corimp: batch, hidden and max_epochs must be positive");
   }
-  // Eqs. (6), (7): a dim is missing if any row misses it, available if no row does.
+  config_.bounds.requireDims(actions.cols(), name());
+  requireObservedWithin(config_.bounds, actions, mask, name());
+  // Eqs. (6), (7): a dim is missing if any row misses it, available if no row does. A row with nothing
+  // observed (a real log's own gap) says nothing about which dims drop; a fallback fills it.
   actionDim_ = actions.cols();
   inputDims_.clear();
   outputDims_.clear();
   for (Index j = 0; j < actionDim_; ++j) {
-    ((mask.col(j).array() == 0).any() ? outputDims_ : inputDims_).push_back(j);
+    bool missing = false;
+    for (Index i = 0; i < actions.rows() && !missing; ++i) missing = mask(i, j) == 0 && anyObserved(mask, i);
+    (missing ? outputDims_ : inputDims_).push_back(j);
   }
   if (outputDims_.empty()) throw Error("corimp: no action dim has a missing entry, so there is nothing to learn");
   if (inputDims_.empty()) {
@@ -97,9 +131,16 @@ void CorimpImputer::learn(const MatrixF& actions, const ActionMask& mask, const 
   // Eq. (5): only complete rows train the model, split 70/15/15 at random.
   std::mt19937_64 rng(config_.seed);
   const CompleteRowSplit split = splitCompleteRows(name(), mask, rng);
-  const MatrixF trainX = gather(actions, split.train, inputDims_), trainY = gather(actions, split.train, outputDims_);
-  const MatrixF validationX = gather(actions, split.validation, inputDims_);
-  const MatrixF validationY = gather(actions, split.validation, outputDims_);
+  columnStats(actions, split.train, inputDims_, inputMean_, inputStd_);
+  columnStats(actions, split.train, outputDims_, outputMean_, outputStd_);
+  const auto inputs = [&](const std::vector<Index>& rows) {
+    return gather(actions, rows, inputDims_, inputMean_, inputStd_);
+  };
+  const auto targets = [&](const std::vector<Index>& rows) {
+    return gather(actions, rows, outputDims_, outputMean_, outputStd_);
+  };
+  const MatrixF trainX = inputs(split.train), trainY = targets(split.train);
+  const MatrixF validationX = inputs(split.validation), validationY = targets(split.validation);
 
   nn::Mlp& net = network_.emplace(buildNetwork(rng()));
   nn::Mlp scratch = buildNetwork(0);
@@ -119,8 +160,15 @@ void CorimpImputer::learn(const MatrixF& actions, const ActionMask& mask, const 
   report_ = trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
   report_.validation_rows = static_cast<Index>(split.validation.size());
   report_.test_rows = static_cast<Index>(split.test.size());
-  const MatrixF testError = predict(gather(actions, split.test, inputDims_)) - gather(actions, split.test, outputDims_);
-  report_.test_rmse = std::sqrt(testError.array().square().cast<double>().mean());
+  // in action units, as impute() fills them
+  const MatrixF testPrediction = predict(inputs(split.test));
+  double squared = 0;
+  for (Index r = 0; r < testPrediction.rows(); ++r)
+    for (Index c = 0; c < testPrediction.cols(); ++c) {
+      const double error = toAction(c, testPrediction(r, c)) - actions(split.test[r], outputDims_[c]);
+      squared += error * error;
+    }
+  report_.test_rmse = testPrediction.size() > 0 ? std::sqrt(squared / static_cast<double>(testPrediction.size())) : 0;
 }
 
 MatrixF CorimpImputer::impute(const MatrixF& actions, const ActionMask& mask, const MatrixF&) const {
@@ -140,10 +188,11 @@ MatrixF CorimpImputer::impute(const MatrixF& actions, const ActionMask& mask, co
     incomplete.push_back(i);
   }
   MatrixF out = actions;
-  const MatrixF predictions = predict(gather(actions, incomplete, inputDims_));
+  const MatrixF predictions = predict(gather(actions, incomplete, inputDims_, inputMean_, inputStd_));
   for (std::size_t r = 0; r < incomplete.size(); ++r) {
     for (std::size_t c = 0; c < outputDims_.size(); ++c) {
-      if (mask(incomplete[r], outputDims_[c]) == 0) out(incomplete[r], outputDims_[c]) = predictions(r, c);
+      if (mask(incomplete[r], outputDims_[c]) == 0)
+        out(incomplete[r], outputDims_[c]) = toAction(static_cast<Index>(c), predictions(r, static_cast<Index>(c)));
     }
   }
   return out;
@@ -162,11 +211,13 @@ void CorimpImputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const
       throw Error("corimp: the row misses action dim " + std::to_string(inputDims_[c]) +
                   ", which the model takes as input (inputs: " + joinDims(inputDims_) + ")");
     }
-    rowInput_(0, static_cast<Index>(c)) = row[inputDims_[c]];
+    const Index k = static_cast<Index>(c);
+    rowInput_(0, k) = (row[inputDims_[c]] - inputMean_[k]) / inputStd_[k];
   }
   const auto prediction = network_->forward(rowInput_, nn::Mode::Eval);
   for (std::size_t c = 0; c < outputDims_.size(); ++c)
-    if (!observed[outputDims_[c]]) row[outputDims_[c]] = prediction(0, static_cast<Index>(c));
+    if (!observed[outputDims_[c]])
+      row[outputDims_[c]] = toAction(static_cast<Index>(c), prediction(0, static_cast<Index>(c)));
 }
 
 template <class Self, class Visit>
@@ -174,8 +225,6 @@ void CorimpImputer::forEachSavedSetting(Self& self, Visit&& visit) {
   auto& config = self.config_;
   auto& training = config.training;
   auto& report = self.report_;
-  visit("action_low", config.action_low);
-  visit("action_high", config.action_high);
   visit("hidden", config.hidden);
   visit("dropout", config.dropout);
   visit("learning_rate", training.learning_rate);
@@ -202,6 +251,11 @@ ModelState CorimpImputer::save() const {
   state.attributes["action_dim"] = std::to_string(actionDim_);
   state.attributes["input_dims"] = joinDims(inputDims_);
   state.attributes["output_dims"] = joinDims(outputDims_);
+  state.arrays["input_mean"] = inputMean_;
+  state.arrays["input_std"] = inputStd_;
+  state.arrays["output_mean"] = outputMean_;
+  state.arrays["output_std"] = outputStd_;
+  saveBounds(state, config_.bounds);
   forEachSavedSetting(*this, [&state](const char* key, const auto& field) { saveSetting(state, key, field); });
   return state;
 }
@@ -221,6 +275,23 @@ void CorimpImputer::load(const ModelState& state) {
     throw Error("corimp: model input_dims (" + joinDims(inputDims_) + ") and output_dims (" + joinDims(outputDims_) +
                 ") must split the " + std::to_string(actionDim_) + " action dims");
   }
+  const auto standardisation = [&](const char* key, std::size_t dims) {
+    if (!state.arrays.count(key))
+      throw Error(std::string("corimp: model has no '") + key +
+                  "' array (a model from before the fit standardised its dims: fit it again)");
+    const MatrixF& values = state.array(key);
+    if (values.rows() != 1 || values.cols() != static_cast<Index>(dims) ||
+        (std::string(key).find("std") != std::string::npos && (values.array() <= 0).any()))
+      throw Error(std::string("corimp: model array '") + key + "' must be one row of " + std::to_string(dims) +
+                  " values (positive for a std)");
+    return RowVectorF(values.row(0));
+  };
+  inputMean_ = standardisation("input_mean", inputDims_.size());
+  inputStd_ = standardisation("input_std", inputDims_.size());
+  outputMean_ = standardisation("output_mean", outputDims_.size());
+  outputStd_ = standardisation("output_std", outputDims_.size());
+  config_.bounds = loadBounds(state, name());
+  config_.bounds.requireDims(actionDim_, name());
   report_ = CorimpTrainingReport{};
   forEachSavedSetting(*this, [&](const char* key, auto& field) { loadSetting(state, key, field, name()); });
   nn::Mlp net = buildNetwork(0);

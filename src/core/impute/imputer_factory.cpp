@@ -1,10 +1,13 @@
 #include "corimp/impute/imputer_factory.h"
 
+#include <cmath>
+
 #include "corimp/data/error.h"
 #include "corimp/data/text.h"
 #include "corimp/impute/knn_imputer.h"
 #include "corimp/impute/mean_imputer.h"
 #include "corimp/impute/mice_imputer.h"
+#include "corimp/impute/time_baseline_imputer.h"
 #include "corimp/impute/zero_imputer.h"
 
 namespace corimp {
@@ -16,8 +19,9 @@ template <class Config>
 Config learnedImputerConfig(const ImputerSettings& settings, int hidden, float learning_rate, int batch) {
   Config config;
   config.seed = settings.seed;
-  config.action_low = settings.action_low;
-  config.action_high = settings.action_high;
+  config.bounds = settings.bounds;
+  if (!config.bounds.known() && std::isfinite(settings.action_low) && std::isfinite(settings.action_high))
+    config.bounds = {{settings.action_low}, {settings.action_high}, "action_low/action_high"};
   config.hidden = hidden;
   config.training = EarlyStoppingConfig{};
   config.training.learning_rate = learning_rate;
@@ -44,11 +48,15 @@ ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings) {
   return config;
 }
 
-std::vector<std::string> imputerMethods() { return {"zero", "mean", "mice", "knn", "corimp", "corimp_ctx"}; }
+std::vector<std::string> imputerMethods() {
+  return {"zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx"};
+}
 
 std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerSettings& settings) {
   if (method == "zero") return std::make_unique<ZeroImputer>();
   if (method == "mean") return std::make_unique<MeanImputer>();
+  if (method == "hold_last") return std::make_unique<TimeBaselineImputer>(TimeBaselineImputer::Kind::HoldLast);
+  if (method == "interpolate") return std::make_unique<TimeBaselineImputer>(TimeBaselineImputer::Kind::Interpolate);
   if (method == "mice") return std::make_unique<MiceImputer>(settings.mice_rounds);
   if (method == "knn") return std::make_unique<KnnImputer>(settings.knn_neighbors);
   if (method == "corimp") return std::make_unique<CorimpImputer>(corimpConfig(settings));

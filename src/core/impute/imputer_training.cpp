@@ -1,6 +1,7 @@
 #include "corimp/impute/imputer_training.h"
 
 #include "corimp/data/error.h"
+#include "corimp/impute/time_baseline_imputer.h"
 
 namespace corimp {
 
@@ -34,14 +35,32 @@ Metadata imputerProvenance(const std::string& source, const std::string& kind) {
 }
 
 Transitions repairedDataset(const Transitions& data, const Imputer& imputer, const MatrixF& context,
-                            const std::string& source) {
+                            const std::string& source, RepairFallback* fallback) {
+  const Episodes episodes = episodesOf(data);
+  // The rows the imputer cannot fill are shown to it as complete, and filled by the fallback instead.
+  ActionMask mask = data.action_mask;
+  std::vector<Eigen::Index> leftOver;
+  for (Eigen::Index i = 0; i < data.rows(); ++i)
+    if ((mask.row(i).array() == 0).any() && !imputer.fillsRow(mask.row(i))) {
+      leftOver.push_back(i);
+      mask.row(i).setOnes();
+    }
   Transitions repaired = data;
   // A new repair's sigma replaces an earlier one's; without uncertainty, none describes the new values.
   repaired.action_std.resize(0, 0);
   if (imputer.givesStd())
-    repaired.actions = imputer.imputeWithStd(data.actions, data.action_mask, context, repaired.action_std);
+    repaired.actions = imputer.imputeWithStd(data.actions, mask, context, repaired.action_std);
   else
-    repaired.actions = imputer.impute(data.actions, data.action_mask, context);
+    repaired.actions = imputer.imputeEpisodes(data.actions, mask, context, episodes);
+  TimeBaselineImputer interpolation(TimeBaselineImputer::Kind::Interpolate);
+  if (!leftOver.empty()) {
+    interpolation.fit(data.actions, data.action_mask, context, episodes);
+    const MatrixF filled = interpolation.imputeEpisodes(data.actions, data.action_mask, context, episodes);
+    for (Eigen::Index i : leftOver) repaired.actions.row(i) = filled.row(i);
+    repaired.metadata["imputed_fallback"] =
+        std::to_string(leftOver.size()) + " rows " + imputer.name() + " cannot fill, by " + interpolation.name();
+  }
+  if (fallback) *fallback = {interpolation.name(), static_cast<long>(leftOver.size())};
   repaired.metadata["imputed_by"] = imputer.name();
   repaired.metadata["imputed_from"] = source;
   return repaired;
