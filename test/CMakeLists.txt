@@ -22,6 +22,7 @@ corimp_gtest(test_hdf5_dataset     corimp_core)
 corimp_gtest(test_missing          corimp_core)
 corimp_gtest(test_metrics          corimp_core)
 corimp_gtest(test_simple_imputers  corimp_core)
+corimp_gtest(test_imputer_units_and_time corimp_core)
 corimp_gtest(test_context_corimp_imputer  corimp_core)
 # the house style: every C++ file passes .clang-format
 add_test(NAME check_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)

@@ -12,6 +12,7 @@
 #include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/corimp_imputer.h"
 #include "corimp/impute/imputer.h"
+#include "corimp/impute/sequence_corimp_imputer.h"
 
 namespace corimp {
 
@@ -45,12 +46,17 @@ struct ImputerSettings {
   /// corimp_ctx: the context is a transition (s, s'), and the network also sees s' - s (on in the tools, which
   /// turn it off for other contexts: toolImputerSettings, settingsForContext)
   bool transition_deltas = ContextCorimpConfig{}.transition_deltas;
+  /// corimp_seq: the neighbours in time it may read: both (offline), past (a live causal node) or next_step
+  /// (a live delayed node)
+  std::string time_view = "both";
 };
 
 /// CORIMP's settings from `settings` (its dropout and Huber delta stay the paper's).
 CorimpConfig corimpConfig(const ImputerSettings& settings);
 /// corimp_ctx's settings from `settings`.
 ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings);
+/// corimp_seq's settings from `settings` (corimp_ctx's width, learning rate and batch).
+SequenceCorimpConfig sequenceCorimpConfig(const ImputerSettings& settings);
 
 /// The method names makeImputer accepts, in the order the RMSE table prints them.
 std::vector<std::string> imputerMethods();

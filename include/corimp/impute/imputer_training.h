@@ -64,6 +64,10 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
   visit(O{"transition_deltas", "--transition-deltas",
           "corimp_ctx with --context transition: the network also sees s' - s (true or false)"},
         s.transition_deltas);
+  visit(O{"time_view", "--time-view",
+          "corimp_seq: the neighbours in time it reads: both (offline), past (for a live node in causal mode) or "
+          "next_step (delayed mode)"},
+        s.time_view);
 }
 
 /// The context kinds imputationContext accepts.

@@ -48,8 +48,15 @@ ContextCorimpConfig contextCorimpConfig(const ImputerSettings& settings) {
   return config;
 }
 
+SequenceCorimpConfig sequenceCorimpConfig(const ImputerSettings& settings) {
+  SequenceCorimpConfig config = learnedImputerConfig<SequenceCorimpConfig>(settings, settings.context_hidden,
+                                                                           settings.context_lr, settings.context_batch);
+  config.view = parseTimeView(settings.time_view);
+  return config;
+}
+
 std::vector<std::string> imputerMethods() {
-  return {"zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx"};
+  return {"zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "corimp_seq"};
 }
 
 std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerSettings& settings) {
@@ -61,6 +68,7 @@ std::unique_ptr<Imputer> makeImputer(const std::string& method, const ImputerSet
   if (method == "knn") return std::make_unique<KnnImputer>(settings.knn_neighbors);
   if (method == "corimp") return std::make_unique<CorimpImputer>(corimpConfig(settings));
   if (method == "corimp_ctx") return std::make_unique<ContextCorimpImputer>(contextCorimpConfig(settings));
+  if (method == "corimp_seq") return std::make_unique<SequenceCorimpImputer>(sequenceCorimpConfig(settings));
   throw Error("unknown imputation method '" + method + "' (valid: " + joined(imputerMethods(), ", ") + ")");
 }
 

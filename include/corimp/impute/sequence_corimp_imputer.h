@@ -1,0 +1,108 @@
+#pragma once
+// corimp_seq: a learned repair that uses time. On a real robot's log the efforts are smooth at the
+// robot's rate, so interpolating a dropped channel between its observed neighbours is already close;
+// what interpolation cannot know is how the torque moved inside the gap. That the other joints'
+// torques and the state tell: their own deviation from a straight line over the same gap, and how the
+// state moved around the step. corimp_seq learns that correction on top of interpolation (or hold-last,
+// live), for every missing entry, from the data's observed entries with gaps drawn like the data's own.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "corimp/impute/action_bounds.h"
+#include "corimp/impute/early_stopping.h"
+#include "corimp/impute/imputer.h"
+#include "corimp/nn/mlp.h"
+
+namespace corimp {
+
+/// \brief Which neighbours in time a repair may read: offline both, live causal the past only, live
+/// delayed the past and the next step.
+enum class TimeView { Both, Past, NextStep };
+/// "both", "past", "next_step", in enum order.
+const std::vector<std::string>& timeViewNames();
+/// Throws Error listing the names if `name` is none of them.
+TimeView parseTimeView(const std::string& name);
+
+/// \brief corimp_seq's settings: corimp_ctx's network and training.
+struct SequenceCorimpConfig {
+  std::uint64_t seed = 0;  ///< split, weight init, gap and mask draws, shuffles
+  ActionBounds bounds;     ///< outputs are clamped to these; unknown = no clamp
+  int hidden = 256;        ///< width of each of the two hidden layers
+  EarlyStoppingConfig training{1e-3f, 256};
+  TimeView view = TimeView::Both;
+};
+
+/// \brief Per missing entry (row i, dim j): the base is j's linear interpolation between its observed
+/// neighbours in the episode (hold-last with TimeView::Past; the column mean with no neighbour), and an
+/// MLP predicts the entry's deviation from it, in units of the dim's one-step change, from: which dim,
+/// every observed dim's deviation from its own line over j's gap, the context's deviation from its line
+/// over the gap, the gap's length on both sides and j's values there. Only deviations: on the Franka logs
+/// (1,464 rows) the raw values, the raw state and the state's one-step changes around i made the network
+/// fit its training entries and nothing else (RMSE 0.139 -> 0.160 Nm with them; docs/results/real).
+///
+/// fit(): every observed entry of the 70% training rows is a target, with a gap around it drawn from the
+/// lengths of the data's own runs of missing entries and the row's other dims hidden like a missing set of
+/// the data; Adam, Huber loss, early stopping on the validation rows' entries, best weights restored.
+/// Rows are steps in time order; episodes (fit and imputeEpisodes) are never crossed.
+class SequenceCorimpImputer : public Imputer {
+ public:
+  explicit SequenceCorimpImputer(const SequenceCorimpConfig& config = {});
+
+  std::string name() const override { return "corimp_seq"; }
+  MatrixF impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const override;
+  MatrixF imputeEpisodes(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+                         const Episodes& episodes) const override;
+  ModelState save() const override;
+  void load(const ModelState& state) override;
+
+  /// \name Real-Time Safe Functions
+  ///@{
+  /// Fills the missing entries of the last row of a window of recent rows (oldest first, one episode; a
+  /// live node's history) from that row and the rows before it. Needs TimeView::Past, or NextStep when
+  /// the window's last row is the one after the step to repair (then `row` = window rows - 2). Allocates
+  /// nothing after its first call.
+  void imputeInWindow(Eigen::Ref<MatrixF> actions, const Eigen::Ref<const ActionMask>& mask,
+                      const Eigen::Ref<const MatrixF>& context, Eigen::Index row) const;
+  ///@}
+
+  TimeView view() const { return config_.view; }
+  Eigen::Index contextDim() const { return contextDim_; }
+  Eigen::Index actionDim() const { return actionDim_; }
+  std::optional<FitReport> fitReport() const override { return report_; }
+
+ private:
+  void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
+             const FitProgress& progress) override;
+  void learnEpisodes(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const Episodes& episodes,
+                     const FitProgress& progress) override;
+  nn::Mlp buildNetwork(std::uint64_t seed) const;
+  void requireFitted() const;
+  Eigen::Index inputWidth() const;
+
+  /// \brief Where entry (i, j) sits in time: its episode's rows and j's observed neighbours (-1: none).
+  struct EntryPlace {
+    Eigen::Index begin, end, row, dim, previous, next;
+  };
+  /// Writes entry `at`'s network input into `input` and returns its base; `rowMask` says which dims are
+  /// observed at the entry's row (rows around it read `mask`).
+  float encode(const Eigen::Ref<const MatrixF>& actions, const Eigen::Ref<const ActionMask>& mask,
+               const Eigen::Ref<const MatrixF>& context, const std::uint8_t* rowMask, const EntryPlace& at,
+               float* input) const;
+  /// the filled value of entry `at` from its base and the network's output
+  float toAction(const EntryPlace& at, float base, float output) const {
+    return config_.bounds.clamp(at.dim, base + stepStd_[at.dim] * output);
+  }
+
+  SequenceCorimpConfig config_;
+  Eigen::Index actionDim_ = 0, contextDim_ = 0;
+  RowVectorF actionMean_, actionStd_, stepStd_;  ///< per action dim; stepStd_: of one-step changes
+  RowVectorF contextStepStd_;                    ///< per context column, of one-step changes
+  mutable std::optional<nn::Mlp> network_;       // forward passes reuse its buffers (not thread-safe)
+  mutable MatrixF rowInput_;                     ///< imputeInWindow's inputs, sized once
+  FitReport report_;
+};
+
+}  // namespace corimp
