@@ -29,9 +29,12 @@ effort_state_topic: effort_states
 
 # Optional state context for models that take one (corimp_ctx; the others ignore it): a JointState topic (e.g.
 # joint_states). A state row is bag_to_hdf5's observation layout: the positions of context_joints less
-# context_exclude_positions, then the velocities of all context_joints (a missing joint or NaN reads 0). The
-# state of a step must arrive before its efforts (sim_node publishes it before the commands; a controller reads
-# its state before it commands). Empty = none. Defaults to "" if unspecified.
+# context_exclude_positions, then the velocities of all context_joints (a joint or value a message lacks, or NaN,
+# keeps its last value, as in bag_to_hdf5; 0 before any). The state of a step must arrive before its efforts
+# (sim_node publishes it before the commands; a controller reads its state before it commands). With input_type
+# joint_state, context_topic may be effort_state_topic itself (a robot's joint_states: position, velocity and
+# effort in one message): each message's own positions and velocities are then its step's state, read before its
+# efforts. Empty = none. Defaults to "" if unspecified.
 context_topic: ""
 
 # What a corimp_ctx model sees of the state, and when a tick's repaired row goes out. The model must have been
@@ -41,7 +44,7 @@ context_topic: ""
 # - causal: the latest state s_t when the tick's efforts are complete; published at once. Model: --context state
 #   (one state row wide). The state says little about the action chosen in it (sim demo: RMSE 0.27 vs zero-fill 0.75).
 # - delayed: the transition (s_t, s_{t+1}); the row waits for the next message on context_topic and is published
-#   when it arrives, one control period late, stamped with the tick's time. Model: --context transition (two state
+#   when it arrives, one control period late, stamped as its tick (see repaired_topic). Model: --context transition (two state
 #   rows wide; the transition nearly fixes the action it came from). For logging and recording, not for a
 #   controller that needs the command now. s_t is the latest state if it is at most stale_after old at the tick,
 #   or else the next one if it comes within max_wait after the tick (a state overtaken by its efforts); s_{t+1} is
@@ -77,7 +80,10 @@ context_exclude_positions: [rootx]
 
 # Outputs: corimp/RepairedEffort (values + observed/imputed flags + std + model id), a sensor_msgs/JointState with
 # the repaired efforts, and one std_msgs/Float64 per joint, so the node can sit in front of effort
-# controllers unchanged. Defaults: repaired_effort, repaired_joint_states, repaired/<joint>/command.
+# controllers unchanged. The first two carry the header stamp of the input step they repair (input_type
+# joint_state: the input JointState's stamp, so a replay is matched to its source by stamp, on sim time or not;
+# float64, which has none, and a tick without input: the tick's ROS time).
+# Defaults: repaired_effort, repaired_joint_states, repaired/<joint>/command.
 repaired_topic: repaired_effort
 repaired_joint_state_topic: repaired_joint_states
 output_command_topics: [bthigh_effort_controller/command, bshin_effort_controller/command,

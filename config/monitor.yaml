@@ -6,8 +6,17 @@
 # with a warning). Required.
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 
-# One std_msgs/Float64 truth topic per joint, in the order of `joints`: channel_dropper's truth_topics.
-# Defaults to truth/<joint>/command if unspecified.
+# Where the truth comes from: "float64" (channel_dropper's per-joint truth topics; no stamp, so a repaired message
+# is paired with the truth received within match_window of its stamp) or "joint_state" (channel_dropper's truth
+# JointState; a repaired message is paired with the truth of the same header stamp, which imputer_node copies
+# from the input it repairs: exact, on sim time or not). Defaults to float64 if unspecified.
+truth_type: float64
+
+# truth_type joint_state: channel_dropper's truth_state_topic. Defaults to truth/effort_states if unspecified.
+truth_state_topic: truth/effort_states
+
+# truth_type float64: one std_msgs/Float64 truth topic per joint, in the order of `joints`: channel_dropper's
+# truth_topics. Defaults to truth/<joint>/command if unspecified.
 truth_topics: [truth/bthigh_effort_controller/command, truth/bshin_effort_controller/command,
                truth/bfoot_effort_controller/command, truth/fthigh_effort_controller/command,
                truth/fshin_effort_controller/command, truth/ffoot_effort_controller/command]
@@ -19,7 +28,7 @@ repaired_topic: repaired_effort
 # file's `print_period` arg overrides it. Defaults to 5.0 if unspecified.
 print_period: 5.0
 
-# Seconds that pair a repaired message with the truth of its step: the newest truth received no later than
+# truth_type float64: seconds that pair a repaired message with the truth of its step: the newest truth received no later than
 # the message's stamp + match_window. Must lie between imputer_node's max_wait and the step period minus
 # max_wait (HalfCheetah at 20 Hz, max_wait 0.01: between 0.01 and 0.04). Defaults to 0.02 if unspecified.
 match_window: 0.02

@@ -185,6 +185,41 @@ add_test(NAME ros_fault_campaign
                  rt_prefix:=${CMAKE_CURRENT_SOURCE_DIR}/ros/as_realtime.sh)
 set_tests_properties(ros_fault_campaign PROPERTIES FIXTURES_REQUIRED fault_campaign_data TIMEOUT 120 RUN_SERIAL TRUE)
 
+# ---- ros real robot replay ----
+# real_replay.test: a Franka Panda bag of ../shared/data/real (beside the project, as in CI) played at its own
+# rate through launch/real_replay.launch, in both context modes, each with corimp_ctx fitted on the other four
+# Franka bags in a fixture (scripts/make_real_model.sh: bag_to_hdf5, corrupt_dataset, impute_dataset; a few
+# seconds). About 20 s each (the bag is 13.4 s); RUN_SERIAL, since a step the chain falls behind on is a lost one.
+# max_rmse: the regression bound on the dropped channels' repaired RMSE (Nm), the measured value with margin
+# (docs/results/real/live.md).
+add_executable(test_real_replay EXCLUDE_FROM_ALL ros/test_real_replay.cpp)
+target_link_libraries(test_real_replay corimp_ros GTest::gtest)
+add_dependencies(tests test_real_replay)
+add_dependencies(test_real_replay channel_dropper_node imputer_node bag_to_hdf5 corrupt_dataset impute_dataset)
+set(CORIMP_REAL_BAG ${PROJECT_SOURCE_DIR}/../shared/data/real/franka_panda_gpmpc_pih_1.bag)
+set(CORIMP_REAL_DIR ${CMAKE_CURRENT_BINARY_DIR}/real_replay)
+foreach(_corimp_mode causal delayed)
+  if(_corimp_mode STREQUAL causal)
+    set(_corimp_context state)
+    set(_corimp_bound 3.0)
+  else()
+    set(_corimp_context transition)
+    set(_corimp_bound 3.0)
+  endif()
+  add_test(NAME ros_real_replay_model_${_corimp_context}
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_real_model.sh ${CMAKE_BINARY_DIR}/bin
+                   ${CORIMP_REAL_DIR}/${_corimp_context} ${CORIMP_REAL_BAG} ${_corimp_context} --pattern block --dim-list 1,3 --rate 0.3 --seed 0 -- --seed 0)
+  set_tests_properties(ros_real_replay_model_${_corimp_context} PROPERTIES FIXTURES_SETUP real_model_${_corimp_context})
+  add_test(NAME ros_real_replay_${_corimp_mode}
+           COMMAND ${CATKIN_ENV} ${CORIMP_PYTHON} /usr/bin/rostest --package=corimp
+                   --results-filename real_replay_${_corimp_mode}.xml --results-base-dir ${CATKIN_TEST_RESULTS_DIR}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/ros/real_replay.test bag:=${CORIMP_REAL_BAG}
+                   model_file:=${CORIMP_REAL_DIR}/${_corimp_context}/model-${_corimp_context}.h5 context_mode:=${_corimp_mode}
+                   max_rmse:=${_corimp_bound})
+  set_tests_properties(ros_real_replay_${_corimp_mode} PROPERTIES FIXTURES_REQUIRED real_model_${_corimp_context}
+                       TIMEOUT 90 RUN_SERIAL TRUE)
+endforeach()
+
 # ---- ros training nodes ----
 # Node processes started by the test: bad params, Ctrl-C and resume.
 add_rostest_gtest(test_train_nodes ros/train_nodes.test ros/test_train_nodes.cpp)

@@ -106,6 +106,24 @@ TEST(StateContextRepair, DelayedPairsTheRowWithTheNextStateAndKeepsItsTickTime) 
   EXPECT_EQ(r.outputs[1].effort, (std::vector<double>{0.6f, 0.8f, 0.0, 0.0}));
 }
 
+TEST(StateContextRepair, RowsCarryTheStampTheirTickWasGiven) {
+  // an input's own stamp (a JointState's header, the sender's clock) goes out with its row; timing stays on `now`
+  Recorder causal(ContextMode::Causal);
+  causal.state(0.3f, -0.4f, 10 * kMs);
+  causal.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs, 3 * kMs);
+  ASSERT_EQ(causal.outputs.size(), 1u);
+  EXPECT_EQ(causal.outputs[0].tick, 3 * kMs);
+  Recorder delayed(ContextMode::Delayed);
+  delayed.state(0.3f, -0.4f, 10 * kMs);
+  delayed.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 12 * kMs, 4 * kMs);
+  delayed.repair->onTick({0.1, 0.2, 0.0, 0.0}, kLastTwoMissing, 46 * kMs, 5 * kMs);  // its s_t is 36 ms old
+  delayed.state(0.6f, 0.8f, 47 * kMs);
+  delayed.repair->expire(200 * kMs);
+  ASSERT_EQ(delayed.outputs.size(), 2u);
+  EXPECT_EQ(delayed.outputs[0].tick, 4 * kMs);
+  EXPECT_EQ(delayed.outputs[1].tick, 5 * kMs) << "a row handed on with the fallback keeps its stamp too";
+}
+
 TEST(StateContextRepair, DelayedLateTicksOfOneStepWaitTogether) {
   Recorder r(ContextMode::Delayed);
   r.state(0.3f, -0.4f, 10 * kMs);

@@ -179,7 +179,7 @@ bool ImputerNode::initialize() {
     timing.maxStateAge = nanosecondsOf(ros::Duration(maxContextAge_));
     timing.staleFallback = staleContextFallback_;
     repair_ = std::make_unique<StateContextRepair>(loadImputer(modelFile_), n, stateColumns, contextMode_, stdGate_,
-                                                   timing, [this](TimeNs tick) { publishRepaired(tick); });
+                                                   timing, [this](TimeNs stamp) { publishRepaired(stamp); });
   } catch (const std::exception& e) {
     ROS_FATAL("%s: cannot use model file '%s' for %zu joints: %s", ns.c_str(), modelFile_.c_str(), n, e.what());
     return false;
@@ -233,7 +233,7 @@ bool ImputerNode::initialize() {
     subscribers_.push_back(
         nh_.subscribe(effortStateTopic_, queueSize_, &ImputerNode::effortStateCallback, this, hints));
   }
-  if (!contextTopic_.empty()) {
+  if (!contextTopic_.empty() && !contextFromEffortMessage()) {
     // The stamp order check must see every message: in a queue of one, a late older state arriving right after
     // the newest one would replace it unseen. Each message only refills the context row.
     const int contextQueue = std::max(queueSize_, 10);
@@ -305,6 +305,9 @@ std::size_t ImputerNode::contextDim() const {
 void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg) {
   const ros::Time now = ros::Time::now();
   clockWentBack(now);
+  // The step's own state first, from the same message: a second subscription to the topic would be called after
+  // this one, and the tick would see the state of the message before (causal: s_{t-1}; delayed: (s_{t-1}, s_t)).
+  if (contextFromEffortMessage()) contextCallback(msg);
   lastArrivalWall_ = ros::WallTime::now();
   const std::vector<int>& effortIndex = effortIndex_.of(msg->name);
   for (std::size_t j = 0; j < joints_.size(); ++j) {
@@ -317,7 +320,12 @@ void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& m
     }
   }
   onArrival(now);
-  tick(now);
+  // derived data carries the stamp of what it was derived from, so a replay can be matched to its source
+  tick(now, false, false, msg->header.stamp.isZero() ? StateContextRepair::kStampIsTick : nanosecondsOf(msg->header.stamp));
+}
+
+bool ImputerNode::contextFromEffortMessage() const {
+  return input_ == ActionSource::JointStateEffort && !contextTopic_.empty() && contextTopic_ == effortStateTopic_;
 }
 
 void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) {
@@ -330,18 +338,19 @@ void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) 
   if (!msg->header.stamp.isZero()) newestContextStamp_ = nanosecondsOf(msg->header.stamp);
   contextReceived_ = now;
   const std::vector<int>& contextIndex = contextIndex_.of(msg->name);
-  // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) reads 0
-  const auto field = [](const std::vector<double>& values, int k) {
-    const bool ok = k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k]);
-    return ok ? static_cast<float>(values[k]) : 0.0f;
+  // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) keeps its last value, as the
+  // converter keeps it (0 before any): a joint a dropper left out of its message has not gone to 0
+  const auto field = [](const std::vector<double>& values, int k, float& column) {
+    if (k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k]))
+      column = static_cast<float>(values[k]);
   };
   if (contextMode_ == ContextMode::Delayed) lastArrivalWall_ = ros::WallTime::now();  // delayed rows go out now
   contextSeen_ = true;
   Eigen::Ref<RowVectorF> context = repair_->state();
   Eigen::Index column = 0;
   for (std::size_t i = 0; i < contextJoints_.size(); ++i)
-    if (contextPositionUsed_[i]) context[column++] = field(msg->position, contextIndex[i]);
-  for (std::size_t i = 0; i < contextJoints_.size(); ++i) context[column++] = field(msg->velocity, contextIndex[i]);
+    if (contextPositionUsed_[i]) field(msg->position, contextIndex[i], context[column++]);
+  for (std::size_t i = 0; i < contextJoints_.size(); ++i) field(msg->velocity, contextIndex[i], context[column++]);
   // A copy of the last state (same stamp, same values: a sender repeating itself, a storm) is no next step's
   // state; arriving after this step's tick, it would let the next step tick before its own state. The same
   // stamp on a new state (a sim clock coarser than the rate) is one.
@@ -406,7 +415,7 @@ bool ImputerNode::clockWentBack(ros::Time now) {
   return true;
 }
 
-void ImputerNode::tick(ros::Time now, bool withoutInput, bool maxWaitOver) {
+void ImputerNode::tick(ros::Time now, bool withoutInput, bool maxWaitOver, TimeNs stamp) {
   const std::size_t n = joints_.size();
   buffer_->take(nanosecondsOf(now), maxWaitOver);
   for (std::size_t j = 0; j < n; ++j) {
@@ -418,7 +427,7 @@ void ImputerNode::tick(ros::Time now, bool withoutInput, bool maxWaitOver) {
   ++ticks_;
   const bool context = contextDim() > 0 && contextSeen_;
   events_->tick(state_, withoutInput, context ? nanosecondsOf(now - contextReceived_) : -1);
-  repair_->onTick(values_, observed_, nanosecondsOf(now));
+  repair_->onTick(values_, observed_, nanosecondsOf(now), stamp);
   // the tick takes one state; a state per step, a repeat, and one queued for the next step are no storm
   contextPending_ = std::max(contextPending_ - 1, 0);
   if (contextSinceTick_ > 0 || withoutInput) contextStorming_ = contextSinceTick_ > 2 + contextPending_;
@@ -430,14 +439,12 @@ void ImputerNode::tick(ros::Time now, bool withoutInput, bool maxWaitOver) {
   logStateChanges();
 }
 
-void ImputerNode::publishRepaired(TimeNs tick) {
+void ImputerNode::publishRepaired(TimeNs stamp) {
   const LiveRepair& repair = repair_->repair();
   const std::vector<double>& effort = repair.effort();
   const std::size_t n = joints_.size();
-  ros::Time stamp;
-  stamp.fromNSec(static_cast<std::uint64_t>(tick));
-  repairedMsg_.header.stamp = stamp;
-  jointStateMsg_.header.stamp = stamp;
+  repairedMsg_.header.stamp.fromNSec(static_cast<std::uint64_t>(stamp));
+  jointStateMsg_.header.stamp = repairedMsg_.header.stamp;
   for (std::size_t j = 0; j < n; ++j) {
     repairedMsg_.effort[j] = effort[j];
     repairedMsg_.observed[j] = repair.imputed()[j] == 0;

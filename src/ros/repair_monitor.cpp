@@ -16,7 +16,16 @@ namespace {
 
 double rmse(double sse, std::uint64_t count) { return count ? std::sqrt(sse / static_cast<double>(count)) : 0.0; }
 
-void add(RepairErrors& errors, bool observed, double repaired, double truth, double held) {
+void addEntry(RepairErrors& errors, bool observed, double repaired, double truth, const double* held) {
+  errors.truth_sum += truth;
+  errors.truth_sum_squares += truth * truth;
+  if (!std::isfinite(repaired)) ++errors.nonfinite;
+  // Before a channel's first observed value hold-last has nothing to hold: such an entry is counted, not scored
+  // (a replay starting with a dropped step would give hold-last the whole torque as its error).
+  if (!observed && !held) {
+    ++errors.before_first_observed;
+    return;
+  }
   if (observed) {
     ++errors.observed;
     errors.observed_max_abs_error = std::max(errors.observed_max_abs_error, std::abs(repaired - truth));
@@ -25,13 +34,19 @@ void add(RepairErrors& errors, bool observed, double repaired, double truth, dou
   ++errors.imputed;
   errors.sse_model += (repaired - truth) * (repaired - truth);
   errors.sse_zero += truth * truth;
-  errors.sse_hold += (held - truth) * (held - truth);
+  errors.sse_hold += (*held - truth) * (*held - truth);
 }
 
 nlohmann::json toJson(const RepairErrors& e) {
-  return {{"imputed", e.imputed},      {"rmse_model", e.rmseModel()},
-          {"rmse_zero", e.rmseZero()}, {"rmse_hold", e.rmseHold()},
-          {"observed", e.observed},    {"observed_max_abs_error", e.observed_max_abs_error}};
+  return {{"imputed", e.imputed},
+          {"rmse_model", e.rmseModel()},
+          {"rmse_zero", e.rmseZero()},
+          {"rmse_hold", e.rmseHold()},
+          {"observed", e.observed},
+          {"observed_max_abs_error", e.observed_max_abs_error},
+          {"nonfinite", e.nonfinite},
+          {"before_first_observed", e.before_first_observed},
+          {"truth_std", e.truthStd()}};
 }
 
 }  // namespace
@@ -39,18 +54,30 @@ nlohmann::json toJson(const RepairErrors& e) {
 double RepairErrors::rmseModel() const { return rmse(sse_model, imputed); }
 double RepairErrors::rmseZero() const { return rmse(sse_zero, imputed); }
 double RepairErrors::rmseHold() const { return rmse(sse_hold, imputed); }
+double RepairErrors::truthStd() const {
+  const std::uint64_t n = imputed + before_first_observed + observed;
+  if (n == 0) return 0.0;
+  const double mean = truth_sum / static_cast<double>(n);
+  return std::sqrt(std::max(0.0, truth_sum_squares / static_cast<double>(n) - mean * mean));
+}
 
 RepairMonitor::RepairMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
 void RepairMonitor::loadParams(ParamReader& params) {
   params.read("joints", joints_);
+  truthByStamp_ =
+      params.choice<bool>("truth_type", "float64", {{"float64", false}, {"joint_state", true}});
   params.read("truth_topics", truthTopics_);
+  params.read("truth_state_topic", truthStateTopic_);
   params.read("repaired_topic", repairedTopic_);
   params.read("print_period", printPeriod_);
   params.read("match_window", matchWindow_);
   params.read("output_file", outputFile_);
   params.rejectUnknown();
   if (joints_.empty()) throw Error("param 'joints' is empty; list the joints in the imputer's order");
+  if (truthByStamp_ && truthStateTopic_.empty())
+    throw Error("param 'truth_state_topic' is empty (truth_type joint_state needs the dropper's truth JointState)");
+  truthIndex_ = JointIndex(joints_);
   if (truthTopics_.empty())
     for (const std::string& joint : joints_) truthTopics_.push_back("truth/" + joint + "/command");
   if (truthTopics_.size() != joints_.size() || !(printPeriod_ > 0.0) || !(matchWindow_ > 0.0)) {
@@ -69,15 +96,23 @@ bool RepairMonitor::initialize() {
   truth_.assign(n, {});
   truthNewest_.assign(n, 0);
   lastObserved_.assign(n, 0.0);
+  everObserved_.assign(n, 0);
   perJoint_.assign(n, RepairErrors{});
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
-  for (std::size_t j = 0; j < n; ++j) {
-    subscribers_.push_back(nh_.subscribe<std_msgs::Float64>(
-        truthTopics_[j], 10,
-        [this, j](const ros::MessageEvent<const std_msgs::Float64>& event) { truthCallback(event, j); },
-        ros::VoidConstPtr(), hints));
+  if (truthByStamp_) {
+    // a queue as long as the history: a replay's burst of steps must not lose a truth its repair will ask for
+    subscribers_.push_back(
+        nh_.subscribe(truthStateTopic_, kStampHistory, &RepairMonitor::truthStateCallback, this, hints));
+  } else {
+    for (std::size_t j = 0; j < n; ++j) {
+      subscribers_.push_back(nh_.subscribe<std_msgs::Float64>(
+          truthTopics_[j], 10,
+          [this, j](const ros::MessageEvent<const std_msgs::Float64>& event) { truthCallback(event, j); },
+          ros::VoidConstPtr(), hints));
+    }
   }
-  subscribers_.push_back(nh_.subscribe(repairedTopic_, 10, &RepairMonitor::repairedCallback, this, hints));
+  subscribers_.push_back(nh_.subscribe(repairedTopic_, truthByStamp_ ? kStampHistory : 10,
+                                       &RepairMonitor::repairedCallback, this, hints));
   printTimer_ = nh_.createWallTimer(ros::WallDuration(printPeriod_), &RepairMonitor::printTable, this);
   return true;
 }
@@ -88,10 +123,55 @@ void RepairMonitor::truthCallback(const ros::MessageEvent<const std_msgs::Float6
   scoreComplete(event.getReceiptTime());
 }
 
+void RepairMonitor::truthStateCallback(const sensor_msgs::JointState::ConstPtr& msg) {
+  if (stampedTruth_.size() == kStampHistory) {
+    unansweredDropped_ += stampedTruth_.front().answered == 0 ? 1 : 0;
+    stampedTruth_.pop_front();
+  }
+  StampedTruth truth{msg->header.stamp, std::vector<double>(joints_.size(), std::nan("")), 0};
+  const std::vector<int>& index = truthIndex_.of(msg->name);
+  for (std::size_t j = 0; j < joints_.size(); ++j)
+    if (index[j] >= 0 && static_cast<std::size_t>(index[j]) < msg->effort.size()) truth.effort[j] = msg->effort[index[j]];
+  stampedTruth_.push_back(std::move(truth));
+  // the repairs that came before their truth
+  for (std::size_t k = awaitingTruth_.size(); k-- > 0;) {
+    if (!scoreByStamp(*awaitingTruth_[k])) continue;
+    awaitingTruth_.erase(awaitingTruth_.begin() + static_cast<std::ptrdiff_t>(k));
+  }
+}
+
+bool RepairMonitor::scoreByStamp(const corimp::RepairedEffort& msg) {
+  for (auto truth = stampedTruth_.rbegin(); truth != stampedTruth_.rend(); ++truth) {
+    if (truth->stamp != msg.header.stamp) continue;
+    if (truth->answered++ > 0) {
+      ++duplicateStamps_;
+      return true;
+    }
+    add(msg, truth->effort);
+    return true;
+  }
+  return false;
+}
+
+std::uint64_t RepairMonitor::unanswered() const {
+  std::uint64_t count = unansweredDropped_;
+  for (const StampedTruth& truth : stampedTruth_) count += truth.answered == 0 ? 1 : 0;
+  return count;
+}
+
 void RepairMonitor::repairedCallback(const corimp::RepairedEffort::ConstPtr& msg) {
   if (msg->name != joints_) {
     ROS_WARN_ONCE("%s: RepairedEffort joints differ from param 'joints'; ignoring those messages",
                   pnh_.getNamespace().c_str());
+    return;
+  }
+  if (truthByStamp_) {
+    if (scoreByStamp(*msg)) return;
+    awaitingTruth_.push_back(msg);
+    if (awaitingTruth_.size() > kStampHistory) {
+      ++unmatched_;
+      awaitingTruth_.pop_front();
+    }
     return;
   }
   const ros::Duration window(matchWindow_);
@@ -126,11 +206,17 @@ void RepairMonitor::score(const corimp::RepairedEffort& msg) {
     }
     truth[j] = sample->value;
   }
+  add(msg, truth);
+}
+
+void RepairMonitor::add(const corimp::RepairedEffort& msg, const std::vector<double>& truth) {
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     const bool observed = msg.observed[j];
-    add(perJoint_[j], observed, msg.effort[j], truth[j], lastObserved_[j]);
-    add(total_, observed, msg.effort[j], truth[j], lastObserved_[j]);
+    const double* held = everObserved_[j] ? &lastObserved_[j] : nullptr;
+    addEntry(perJoint_[j], observed, msg.effort[j], truth[j], held);
+    addEntry(total_, observed, msg.effort[j], truth[j], held);
     if (observed) lastObserved_[j] = msg.effort[j];
+    everObserved_[j] = everObserved_[j] || observed;
   }
   ++ticks_;
 }
@@ -155,9 +241,16 @@ std::string RepairMonitor::table() const {
 void RepairMonitor::printTable(const ros::WallTimerEvent&) { print(); }
 
 void RepairMonitor::print() const {
-  std::printf("repair_monitor: %llu ticks scored, %llu late ticks ignored, %llu unmatched\n%s",
-              static_cast<unsigned long long>(ticks_), static_cast<unsigned long long>(lateTicks_),
-              static_cast<unsigned long long>(unmatched_), table().c_str());
+  if (truthByStamp_) {
+    std::printf("repair_monitor: %llu ticks scored by stamp, %llu duplicate stamps, %llu unmatched, %llu unanswered\n%s",
+                static_cast<unsigned long long>(ticks_), static_cast<unsigned long long>(duplicateStamps_),
+                static_cast<unsigned long long>(unmatched_ + awaitingTruth_.size()),
+                static_cast<unsigned long long>(unanswered()), table().c_str());
+  } else {
+    std::printf("repair_monitor: %llu ticks scored, %llu late ticks ignored, %llu unmatched\n%s",
+                static_cast<unsigned long long>(ticks_), static_cast<unsigned long long>(lateTicks_),
+                static_cast<unsigned long long>(unmatched_), table().c_str());
+  }
   std::fflush(stdout);
 }
 
@@ -168,7 +261,10 @@ void RepairMonitor::writeOutput() const {
     if (json) {
       nlohmann::json doc = {{"ticks", ticks_},
                             {"late_ticks", lateTicks_},
-                            {"unmatched", unmatched_},
+                            {"unmatched", unmatched_ + awaitingTruth_.size()},
+                            {"matched_by", truthByStamp_ ? "stamp" : "receipt time"},
+                            {"duplicate_stamps", duplicateStamps_},
+                            {"unanswered", unanswered()},
                             {"all", toJson(total_)},
                             {"joints", nlohmann::json::object()}};
       for (std::size_t j = 0; j < joints_.size(); ++j) doc["joints"][joints_[j]] = toJson(perJoint_[j]);
@@ -176,10 +272,10 @@ void RepairMonitor::writeOutput() const {
       return;
     }
     std::ostringstream out;
-    out << "joint,imputed,rmse_model,rmse_zero,rmse_hold,observed,observed_max_abs_error\n";
+    out << "joint,imputed,rmse_model,rmse_zero,rmse_hold,observed,observed_max_abs_error,nonfinite,truth_std\n";
     const auto row = [&](const std::string& name, const RepairErrors& e) {
       out << name << "," << e.imputed << "," << e.rmseModel() << "," << e.rmseZero() << "," << e.rmseHold() << ","
-          << e.observed << "," << e.observed_max_abs_error << "\n";
+          << e.observed << "," << e.observed_max_abs_error << "," << e.nonfinite << "," << e.truthStd() << "\n";
     };
     for (std::size_t j = 0; j < joints_.size(); ++j) row(joints_[j], perJoint_[j]);
     row("all", total_);

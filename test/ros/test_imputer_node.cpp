@@ -121,9 +121,11 @@ class Harness {
       inputs_[j].publish(msg);
     }
   }
-  void publishState(const std::vector<std::string>& names, const std::vector<double>& effort) {
+  /// `stamp`: the header stamp; zero = now
+  void publishState(const std::vector<std::string>& names, const std::vector<double>& effort,
+                    ros::Time stamp = ros::Time()) {
     sensor_msgs::JointState msg;
-    msg.header.stamp = ros::Time::now();
+    msg.header.stamp = stamp.isZero() ? ros::Time::now() : stamp;
     msg.name = names;
     msg.effort = effort;
     stateInput_.publish(msg);
@@ -174,6 +176,7 @@ class Harness {
   }
   std::size_t repairedCount() const { return repaired_.size(); }
   const std::vector<corimp::RepairedEffort>& repaired() const { return repaired_; }
+  const std::vector<sensor_msgs::JointState>& jointStates() const { return jointStates_; }
   bool sawNaN() const { return nan_; }
   const std::vector<diagnostic_msgs::DiagnosticStatus>& diagnostics() const { return diagnostics_; }
   /// spins until a /diagnostics status counts a non-zero `key`
@@ -271,8 +274,12 @@ TEST(ImputerNode, JointStateInputAbsentJoint) {
   EXPECT_EQ(h.repairedCount(), 0u);
   // Names in another order, j1 absent: j0 and j2 pass through by name, j1 gets its mean.
   advanceClock(0.01);
-  h.publishState({"j2", "other", "j0"}, {-0.3, 9.0, 0.1});
+  // stamped by its sender's clock, here 3 s behind ours: the repair carries that stamp, not the tick's time
+  const ros::Time sent = ros::Time::now() - ros::Duration(3.0);
+  h.publishState({"j2", "other", "j0"}, {-0.3, 9.0, 0.1}, sent);
   const corimp::RepairedEffort& absent = h.next();
+  EXPECT_EQ(absent.header.stamp, sent);
+  EXPECT_EQ(h.jointStates().back().header.stamp, sent);
   EXPECT_EQ(absent.effort, (std::vector<double>{0.1, 0.5, -0.3}));
   EXPECT_EQ(absent.observed, flags({1, 0, 1}));
   EXPECT_EQ(absent.imputed, flags({0, 1, 0}));

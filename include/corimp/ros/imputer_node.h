@@ -31,7 +31,11 @@ namespace corimp {
 /// first arrival; and,
 /// when nothing arrives at all, once 1.5 / rate has passed since the last tick (only after the first
 /// input: before it, the node publishes nothing). See LiveRepair for what is published per channel, and
-/// StateContextRepair for when (param context_mode: at the tick, or once the next state has arrived).
+/// StateContextRepair for when (param context_mode: at the tick, or once the next state has arrived). A repaired
+/// message carries the header stamp of the input JointState it repairs (ROS's rule for derived data: a replay,
+/// on sim time or not, is matched to its source by stamp); a Float64 step, which has none, and a watchdog tick
+/// carry the tick's time. With context_topic equal to effort_state_topic the context is each message's own
+/// positions and velocities, read before its efforts.
 ///
 /// Each channel's values wait in a FIFO of queue_size (ChannelBuffer), and a tick takes one of each: two steps
 /// that arrive together (a sender catching up) are two ticks, in order. A channel sending more messages than
@@ -64,10 +68,12 @@ class ImputerNode {
   /// when the next state arrives). Allocation-free on our side; roscpp's serialisation inside publish()
   /// allocates, and a log line on a state change does. `withoutInput`: the watchdog's tick; the next one then
   /// follows a period later (1.5 periods after an input's tick). `maxWaitOver`: the step goes out without its
-  /// late channels.
-  void tick(ros::Time now, bool withoutInput = false, bool maxWaitOver = false);
-  /// Publishes the row the repair has just made for the tick at `tick` (StateContextRepair's onRepaired).
-  void publishRepaired(TimeNs tick);
+  /// late channels. `stamp`: the repaired messages' stamp, the input JointState's (kStampIsTick: the tick time, as
+  /// for Float64 inputs, which carry none).
+  void tick(ros::Time now, bool withoutInput = false, bool maxWaitOver = false,
+            TimeNs stamp = StateContextRepair::kStampIsTick);
+  /// Publishes the row the repair has just made, stamped `stamp` (StateContextRepair's onRepaired).
+  void publishRepaired(TimeNs stamp);
   /// Whether ROS time went back since the last call; if it did, receipt times, deadlines and the context's
   /// stamp order start over from `now`, rows waiting for their next state go out held (and a warning says so).
   /// A log line is the only allocation.
@@ -77,6 +83,8 @@ class ImputerNode {
   void effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
   void effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg);
   void contextCallback(const sensor_msgs::JointState::ConstPtr& msg);
+  /// context_topic is effort_state_topic: each message's positions and velocities are its own step's context
+  bool contextFromEffortMessage() const;
   /// starts the max_wait window at the first message after a tick
   void onArrival(ros::Time now);
   /// whether every live channel, and a live context, has sent this step's message (Float64 input)

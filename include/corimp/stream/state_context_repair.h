@@ -30,8 +30,9 @@ enum class StaleContextFallback : std::uint8_t {
 /// \brief LiveRepair fed with the robot's state as its context, in either ContextMode.
 ///
 /// The caller writes each state message into state() and calls onState(), and gives every tick's inputs
-/// to onTick(). Each repaired row is handed to `onRepaired(tick time)` while repair() holds its results,
-/// in tick order.
+/// to onTick(). Each repaired row is handed to `onRepaired(stamp)` while repair() holds its results, in tick
+/// order; the stamp is the one its tick was given (the input step's own stamp, which derived data carries by ROS
+/// convention), by default the tick time.
 ///
 /// causal: the tick's row is repaired at once, the latest state as context (zeros until one arrives); if that
 /// state is older than `maxStateAge`, the missing channels get the StaleContextFallback instead (fallback
@@ -61,7 +62,10 @@ class StateContextRepair {
   /// A LiveRepair of `imputer` for `channels` action dims whose context is `stateDim` columns (causal) or
   /// 2 x `stateDim` (delayed: s_t then s_{t+1}). Throws Error as LiveRepair does.
   StateContextRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, std::size_t stateDim, ContextMode mode,
-                     const StdGate& gate, const Timing& timing, std::function<void(TimeNs tick)> onRepaired);
+                     const StdGate& gate, const Timing& timing, std::function<void(TimeNs stamp)> onRepaired);
+
+  /// onTick's stamp when the row is to carry its tick time (an input without a stamp of its own)
+  static constexpr TimeNs kStampIsTick = -1;
 
   ContextMode mode() const { return mode_; }
   /// the repair of the row last handed to onRepaired
@@ -75,8 +79,10 @@ class StateContextRepair {
   Eigen::Ref<RowVectorF> state() { return state_; }
   /// a state message has been written into state() at `now`
   void onState(TimeNs now);
-  /// a tick at `now` with these inputs (as LiveRepair::repair takes them)
-  void onTick(const std::vector<double>& values, const std::vector<std::uint8_t>& observed, TimeNs now);
+  /// a tick at `now` with these inputs (as LiveRepair::repair takes them); its row is handed on with `stamp`
+  /// (kStampIsTick: `now`). Every timing rule runs on `now`: a stamp is the sender's clock, not the receipt time.
+  void onTick(const std::vector<double>& values, const std::vector<std::uint8_t>& observed, TimeNs now,
+              TimeNs stamp = kStampIsTick);
   /// publishes, with the fallback, the rows that have waited maxRowWait by `now`
   void expire(TimeNs now);
   /// The caller's clock went back to `now`: the waiting rows are handed on with the fallback (their wait can no
@@ -90,6 +96,7 @@ class StateContextRepair {
     std::vector<double> values;
     std::vector<std::uint8_t> observed;
     TimeNs tick = 0;
+    TimeNs stamp = 0;  ///< what onRepaired is given
     bool hasState = false;  ///< its s_t has arrived (and is waitingState_); else the next state may be it
   };
   /// one tick of one step plus late ticks of it; more wait only if max_wait is far below the jitter

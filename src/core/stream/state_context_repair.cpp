@@ -11,7 +11,7 @@ std::size_t modelContextDim(std::size_t stateDim, ContextMode mode) {
 
 StateContextRepair::StateContextRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, std::size_t stateDim,
                                        ContextMode mode, const StdGate& gate, const Timing& timing,
-                                       std::function<void(TimeNs tick)> onRepaired)
+                                       std::function<void(TimeNs stamp)> onRepaired)
     : repair_(std::move(imputer), channels, modelContextDim(stateDim, mode), gate),
       mode_(mode),
       timing_(timing),
@@ -39,7 +39,7 @@ void StateContextRepair::onState(TimeNs now) {
     repair_.repair(row.values, row.observed);
     first_ = (first_ + 1) % kMaxWaiting;
     --waiting_;
-    onRepaired_(row.tick);
+    onRepaired_(row.stamp);
   }
   // And the s_t of the rows that had none, if it came soon enough after their tick.
   while (waiting_ > 0 && now - oldest().tick > timing_.lateStateWithin) expireOldest();
@@ -48,7 +48,8 @@ void StateContextRepair::onState(TimeNs now) {
 }
 
 void StateContextRepair::onTick(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
-                                TimeNs now) {
+                                TimeNs now, TimeNs stamp) {
+  if (stamp == kStampIsTick) stamp = now;
   if (mode_ == ContextMode::Causal) {
     const bool stale = stateSeen_ && timing_.maxStateAge > 0 && now - stateTime_ > timing_.maxStateAge &&
                        timing_.staleFallback != StaleContextFallback::Model;
@@ -58,7 +59,7 @@ void StateContextRepair::onTick(const std::vector<double>& values, const std::ve
       repair_.context() = state_;
       repair_.repair(values, observed);
     }
-    onRepaired_(now);
+    onRepaired_(stamp);
     return;
   }
   expire(now);
@@ -71,6 +72,7 @@ void StateContextRepair::onTick(const std::vector<double>& values, const std::ve
   row.values = values;  // same size: copies without allocating
   row.observed = observed;
   row.tick = now;
+  row.stamp = stamp;
   row.hasState = fresh;
   ++waiting_;
 }
@@ -89,7 +91,7 @@ void StateContextRepair::expireOldest() {
   repair_.holdMissing(row.values, row.observed, kNoTransition);
   first_ = (first_ + 1) % kMaxWaiting;
   --waiting_;
-  onRepaired_(row.tick);
+  onRepaired_(row.stamp);
 }
 
 }  // namespace corimp

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# real_replay.sh [BAG]: a real robot live through the repair chain. Fits corimp_ctx on the other Franka Panda bags
+# (scripts/make_real_model.sh, cached in the build dir), then for each context mode plays BAG (default
+# franka_panda_gpmpc_pih_1.bag of ../shared/data/real) under a private master through launch/real_replay.launch
+# (rosbag play -> channel_dropper -> imputer_node -> repair_monitor) and prints, per dropped channel, the RMSE of
+# the repaired torques against the truth (Nm, and as a share of the channel's std over the replay) next to
+# zero-fill and hold-last (the channel's last observed value), and the same model's RMSE offline on the same bag.
+# Environment: REPLAY_DIMS (0-based dims, default 1,3), REPLAY_PATTERN (block | entry | burst, default block),
+# REPLAY_RATE (0.3), REPLAY_MEAN_BURST (burst: mean run in rows, 10), REPLAY_SEED (0), REPLAY_MODES ("causal
+# delayed"), REPLAY_SIM_TIME (false; true plays the bag's clock under use_sim_time), REPLAY_JSON (the table as
+# JSON; default in the work dir).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="$(realpath -m "${BUILD_DIR:-$root/build}")"
+bag="$(realpath -m "$root/../shared/data/real/$(basename "${1:-franka_panda_gpmpc_pih_1.bag}")")"
+dims="${REPLAY_DIMS:-1,3}"
+pattern="${REPLAY_PATTERN:-block}"
+rate="${REPLAY_RATE:-0.3}"
+burst="${REPLAY_MEAN_BURST:-10}"
+seed="${REPLAY_SEED:-0}"
+modes="${REPLAY_MODES:-causal delayed}"
+sim_time="${REPLAY_SIM_TIME:-false}"
+py=/usr/bin/python3
+[ -f "$bag" ] || { echo "real_replay: no bag $bag (the real bags live in ../shared/data/real)" >&2; exit 1; }
+BUILD_DIR="$build" "$root/scripts/build.sh" bag_to_hdf5 corrupt_dataset impute_dataset channel_dropper_node \
+  imputer_node repair_monitor >/dev/null
+spec="$pattern-d${dims//,/_}-r$rate$([ "$pattern" != burst ] || echo "-b$burst")-s$seed"
+work="$build/real_replay/$(basename "$bag" .bag)/$spec"
+json="${REPLAY_JSON:-$work/real_replay.json}"
+missing=(--pattern "$pattern" --dim-list "$dims" --rate "$rate" --mean-burst "$burst" --seed "$seed")
+export ROS_IP="${ROS_IP:-127.0.0.1}"
+# the bag's length: the chain runs for it, plus rosbag play's delay and a second for the last rows
+duration="$("$build/devel/env.sh" rosbag info --yaml --key duration "$bag")"
+delay=2
+seconds="$($py -c "import math; print(math.ceil($delay + $duration + 3))")"
+results=()
+for mode in $modes; do
+  case "$mode" in
+    causal) context=state ;;
+    delayed) context=transition ;;
+    *) echo "real_replay: mode '$mode' is not causal or delayed" >&2; exit 1 ;;
+  esac
+  model="$work/model-$context.h5"
+  if [ ! -f "$model" ]; then
+    echo "real_replay: fitting corimp_ctx (context $context) on the other Franka bags into $work"
+    "$root/scripts/make_real_model.sh" "$build/bin" "$work" "$bag" "$context" "${missing[@]}" -- --seed 0
+  fi
+  # the same model offline on the same bag and mask: what the live chain should reproduce
+  "$build/bin/corrupt_dataset" "$work/replay.hdf5" "$work/replay-missing.hdf5" "${missing[@]}" >/dev/null
+  "$build/bin/impute_dataset" "$work/replay-missing.hdf5" "$work/replay-offline-$context.hdf5" --model "$model" \
+    --context "$context" --truth "$work/replay.hdf5" --json "$work/offline-$context.json" --quiet >/dev/null
+  echo "real_replay: $(basename "$bag") -> dropper ($spec) -> imputer (corimp_ctx, context_mode $mode) -> monitor, $seconds s"
+  port=$((11400 + RANDOM % 500))  # a private master: never another roscore of this machine
+  log="$work/$mode.log"
+  rm -f "$work/monitor-$mode.json"
+  set +e
+  ROS_MASTER_URI="http://127.0.0.1:$port" timeout -s INT "$seconds" "$build/devel/env.sh" roslaunch -p "$port" \
+    corimp real_replay.launch bag:="$bag" model_file:="$model" context_mode:="$mode" pattern:="$pattern" \
+    dim_list:="[$dims]" drop_rate:="$rate" mean_burst:="$burst" seed:="$seed" delay:="$delay" sim_time:="$sim_time" \
+    monitor_output:="$work/monitor-$mode.json" print_period:="$seconds" >"$log" 2>&1
+  set -e
+  if grep -q "REQUIRED process .* has died" "$log" || [ ! -f "$work/monitor-$mode.json" ]; then
+    grep -m1 "FATAL" "$log" >&2 || true
+    echo "real_replay: the chain failed; full log in $log" >&2
+    exit 1
+  fi
+  results+=("$mode=$work/monitor-$mode.json=$work/offline-$context.json")
+done
+"$py" "$root/scripts/real_replay_table.py" --bag "$(basename "$bag")" --spec "$spec" --dims "$dims" \
+  --out "$json" "${results[@]}"
+echo "real_replay: JSON in $json, logs in $work"

@@ -1,0 +1,116 @@
+// A real robot's bag live through the chain (launch/real_replay.launch: rosbag play -> channel_dropper ->
+// imputer_node): every message of the bag gets exactly one repaired output carrying its stamp, nothing published is
+// NaN, observed torques pass through bit for bit, and the repaired RMSE on the dropped channels beats zero-fill and
+// stays below a bound measured on this bag (docs/results/real/live.md). A RepairMonitor inside the test pairs the
+// repairs with the dropper's truth by stamp.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+
+#include "corimp/ros/repair_monitor.h"
+
+namespace corimp {
+namespace {
+
+TEST(RealReplay, EveryStepRepairedOnceByStampAndBetterThanZeroFill) {
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  std::string bagPath, topic = "/franka_state_controller/joint_states", mode = "causal";
+  double maxRmse = 0.0, seconds = 40.0;
+  ASSERT_TRUE(pnh.getParam("bag", bagPath));
+  ASSERT_TRUE(pnh.getParam("max_rmse", maxRmse));
+  pnh.param("topic", topic, topic);
+  pnh.param("context_mode", mode, mode);
+  pnh.param("seconds", seconds, seconds);
+
+  // the steps of the bag, by stamp
+  std::map<ros::Time, int> repairsOf;
+  {
+    rosbag::Bag bag(bagPath);
+    rosbag::View view(bag, rosbag::TopicQuery(topic));
+    for (const rosbag::MessageInstance& m : view) repairsOf[m.instantiate<sensor_msgs::JointState>()->header.stamp] = 0;
+  }
+  ASSERT_GT(repairsOf.size(), 100u);
+
+  // A message whose stamp is no bag step's is a tick without input (the watchdog's, stamped with its time): once
+  // the bag has ended, every 1 / rate by design (a dead link still gets commands), but none while it plays.
+  std::uint64_t foreign = 0, nonfinite = 0, jointStates = 0, answeredSteps = 0;
+  ros::Subscriber repaired = nh.subscribe<corimp::RepairedEffort>("repaired_effort", 1000, [&](const auto& msg) {
+    const auto step = repairsOf.find(msg->header.stamp);
+    if (step == repairsOf.end()) {
+      foreign += answeredSteps < repairsOf.size() ? 1 : 0;
+    } else {
+      answeredSteps += step->second++ == 0 ? 1 : 0;
+    }
+    for (double e : msg->effort) nonfinite += std::isfinite(e) ? 0 : 1;
+  });
+  ros::Subscriber repairedStates =
+      nh.subscribe<sensor_msgs::JointState>("repaired_joint_states", 1000, [&](const auto& msg) {
+        jointStates += repairsOf.count(msg->header.stamp);
+        for (double e : msg->effort) nonfinite += std::isfinite(e) ? 0 : 1;
+      });
+  RepairMonitor monitor(nh, ros::NodeHandle(pnh, "monitor"));  // its params: config/franka_monitor.yaml
+  ASSERT_TRUE(monitor.initialize());
+
+  // until every step is answered (delayed: the last row goes out when its s_{t+1} is overdue) or time is up
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::ok() && ros::WallTime::now() < end && answeredSteps < repairsOf.size()) {
+    ros::spinOnce();
+    ros::WallDuration(0.001).sleep();
+  }
+  ros::WallTime settle = ros::WallTime::now() + ros::WallDuration(0.5);  // a duplicate would come now
+  while (ros::ok() && ros::WallTime::now() < settle) {
+    ros::spinOnce();
+    ros::WallDuration(0.001).sleep();
+  }
+  monitor.print();
+
+  std::uint64_t missing = 0, repeated = 0;
+  for (const auto& step : repairsOf) {
+    missing += step.second == 0 ? 1 : 0;
+    repeated += step.second > 1 ? 1 : 0;
+  }
+  EXPECT_EQ(missing, 0u) << "bag steps without a repaired message of their stamp";
+  EXPECT_EQ(repeated, 0u) << "bag steps repaired more than once";
+  EXPECT_EQ(foreign, 0u) << "ticks without input (stamped with no bag step's stamp) while the bag played";
+  EXPECT_EQ(jointStates, repairsOf.size()) << "repaired_joint_states: one per step";
+  EXPECT_EQ(nonfinite, 0u) << "NaN or inf published";
+  EXPECT_EQ(monitor.scoredTicks(), repairsOf.size()) << "steps the monitor paired with their truth by stamp";
+
+  // the dropped channels' errors (the joints the model filled) and the pass-through of the others
+  RepairErrors dropped;
+  const std::vector<RepairErrors>& joints = monitor.perJoint();
+  for (const RepairErrors& e : joints) {
+    if (e.imputed == 0) continue;
+    dropped.imputed += e.imputed;
+    dropped.sse_model += e.sse_model;
+    dropped.sse_zero += e.sse_zero;
+    dropped.sse_hold += e.sse_hold;
+  }
+  const RepairErrors& total = monitor.total();
+  std::printf("real_replay: context_mode %s: repaired RMSE %.4f Nm, hold-last %.4f, zero-fill %.4f over %llu dropped "
+              "entries; bound %.3f\n",
+              mode.c_str(), dropped.rmseModel(), dropped.rmseHold(), dropped.rmseZero(),
+              static_cast<unsigned long long>(dropped.imputed), maxRmse);
+  std::fflush(stdout);
+  ASSERT_GT(dropped.imputed, 50u);
+  EXPECT_GT(total.observed, 1000u);
+  EXPECT_EQ(total.observed_max_abs_error, 0.0) << "observed torques must pass through bit for bit";
+  EXPECT_LT(dropped.rmseModel(), dropped.rmseZero());
+  EXPECT_LT(dropped.rmseModel(), maxRmse) << "the measured regression bound";
+}
+
+}  // namespace
+}  // namespace corimp
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_real_replay");
+  return RUN_ALL_TESTS();
+}
