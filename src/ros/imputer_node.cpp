@@ -321,7 +321,8 @@ void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& m
   }
   onArrival(now);
   // derived data carries the stamp of what it was derived from, so a replay can be matched to its source
-  tick(now, false, false, msg->header.stamp.isZero() ? StateContextRepair::kStampIsTick : nanosecondsOf(msg->header.stamp));
+  tick(now, false, false,
+       msg->header.stamp.isZero() ? StateContextRepair::kStampIsTick : nanosecondsOf(msg->header.stamp));
 }
 
 bool ImputerNode::contextFromEffortMessage() const {

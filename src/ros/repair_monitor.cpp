@@ -38,14 +38,10 @@ void addEntry(RepairErrors& errors, bool observed, double repaired, double truth
 }
 
 nlohmann::json toJson(const RepairErrors& e) {
-  return {{"imputed", e.imputed},
-          {"rmse_model", e.rmseModel()},
-          {"rmse_zero", e.rmseZero()},
-          {"rmse_hold", e.rmseHold()},
-          {"observed", e.observed},
-          {"observed_max_abs_error", e.observed_max_abs_error},
-          {"nonfinite", e.nonfinite},
-          {"before_first_observed", e.before_first_observed},
+  return {{"imputed", e.imputed},      {"rmse_model", e.rmseModel()},
+          {"rmse_zero", e.rmseZero()}, {"rmse_hold", e.rmseHold()},
+          {"observed", e.observed},    {"observed_max_abs_error", e.observed_max_abs_error},
+          {"nonfinite", e.nonfinite},  {"before_first_observed", e.before_first_observed},
           {"truth_std", e.truthStd()}};
 }
 
@@ -65,8 +61,7 @@ RepairMonitor::RepairMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh),
 
 void RepairMonitor::loadParams(ParamReader& params) {
   params.read("joints", joints_);
-  truthByStamp_ =
-      params.choice<bool>("truth_type", "float64", {{"float64", false}, {"joint_state", true}});
+  truthByStamp_ = params.choice<bool>("truth_type", "float64", {{"float64", false}, {"joint_state", true}});
   params.read("truth_topics", truthTopics_);
   params.read("truth_state_topic", truthStateTopic_);
   params.read("repaired_topic", repairedTopic_);
@@ -111,8 +106,8 @@ bool RepairMonitor::initialize() {
           ros::VoidConstPtr(), hints));
     }
   }
-  subscribers_.push_back(nh_.subscribe(repairedTopic_, truthByStamp_ ? kStampHistory : 10,
-                                       &RepairMonitor::repairedCallback, this, hints));
+  subscribers_.push_back(
+      nh_.subscribe(repairedTopic_, truthByStamp_ ? kStampHistory : 10, &RepairMonitor::repairedCallback, this, hints));
   printTimer_ = nh_.createWallTimer(ros::WallDuration(printPeriod_), &RepairMonitor::printTable, this);
   return true;
 }
@@ -131,7 +126,8 @@ void RepairMonitor::truthStateCallback(const sensor_msgs::JointState::ConstPtr& 
   StampedTruth truth{msg->header.stamp, std::vector<double>(joints_.size(), std::nan("")), 0};
   const std::vector<int>& index = truthIndex_.of(msg->name);
   for (std::size_t j = 0; j < joints_.size(); ++j)
-    if (index[j] >= 0 && static_cast<std::size_t>(index[j]) < msg->effort.size()) truth.effort[j] = msg->effort[index[j]];
+    if (index[j] >= 0 && static_cast<std::size_t>(index[j]) < msg->effort.size())
+      truth.effort[j] = msg->effort[index[j]];
   stampedTruth_.push_back(std::move(truth));
   // the repairs that came before their truth
   for (std::size_t k = awaitingTruth_.size(); k-- > 0;) {
@@ -242,10 +238,11 @@ void RepairMonitor::printTable(const ros::WallTimerEvent&) { print(); }
 
 void RepairMonitor::print() const {
   if (truthByStamp_) {
-    std::printf("repair_monitor: %llu ticks scored by stamp, %llu duplicate stamps, %llu unmatched, %llu unanswered\n%s",
-                static_cast<unsigned long long>(ticks_), static_cast<unsigned long long>(duplicateStamps_),
-                static_cast<unsigned long long>(unmatched_ + awaitingTruth_.size()),
-                static_cast<unsigned long long>(unanswered()), table().c_str());
+    std::printf(
+        "repair_monitor: %llu ticks scored by stamp, %llu duplicate stamps, %llu unmatched, %llu unanswered\n%s",
+        static_cast<unsigned long long>(ticks_), static_cast<unsigned long long>(duplicateStamps_),
+        static_cast<unsigned long long>(unmatched_ + awaitingTruth_.size()),
+        static_cast<unsigned long long>(unanswered()), table().c_str());
   } else {
     std::printf("repair_monitor: %llu ticks scored, %llu late ticks ignored, %llu unmatched\n%s",
                 static_cast<unsigned long long>(ticks_), static_cast<unsigned long long>(lateTicks_),

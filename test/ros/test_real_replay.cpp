@@ -94,10 +94,11 @@ TEST(RealReplay, EveryStepRepairedOnceByStampAndBetterThanZeroFill) {
     dropped.sse_hold += e.sse_hold;
   }
   const RepairErrors& total = monitor.total();
-  std::printf("real_replay: context_mode %s: repaired RMSE %.4f Nm, hold-last %.4f, zero-fill %.4f over %llu dropped "
-              "entries; bound %.3f\n",
-              mode.c_str(), dropped.rmseModel(), dropped.rmseHold(), dropped.rmseZero(),
-              static_cast<unsigned long long>(dropped.imputed), maxRmse);
+  std::printf(
+      "real_replay: context_mode %s: repaired RMSE %.4f Nm, hold-last %.4f, zero-fill %.4f over %llu dropped "
+      "entries; bound %.3f\n",
+      mode.c_str(), dropped.rmseModel(), dropped.rmseHold(), dropped.rmseZero(),
+      static_cast<unsigned long long>(dropped.imputed), maxRmse);
   std::fflush(stdout);
   ASSERT_GT(dropped.imputed, 50u);
   EXPECT_GT(total.observed, 1000u);

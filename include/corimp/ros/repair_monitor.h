@@ -18,10 +18,10 @@ namespace corimp {
 
 /// \brief Running error sums of one joint (or of all joints) over the entries the imputer filled.
 struct RepairErrors {
-  std::uint64_t imputed = 0;  ///< entries the imputer filled (channel missing at that tick), scored
+  std::uint64_t imputed = 0;                ///< entries the imputer filled (channel missing at that tick), scored
   std::uint64_t before_first_observed = 0;  ///< ... before the channel's first observed value: not scored
-  double sse_model = 0.0;     ///< Σ (repaired − truth)² over them
-  double sse_zero = 0.0;      ///< Σ truth² over them: what zero-fill (the paper's missing = 0.0) scores
+  double sse_model = 0.0;                   ///< Σ (repaired − truth)² over them
+  double sse_zero = 0.0;                    ///< Σ truth² over them: what zero-fill (the paper's missing = 0.0) scores
   double sse_hold = 0.0;  ///< Σ (last observed value − truth)²: what a controller holding its last command scores
   std::uint64_t observed = 0;           ///< entries that arrived and were passed through
   double observed_max_abs_error = 0.0;  ///< max |repaired − truth| over them (0 = bit-exact pass-through)
@@ -118,7 +118,7 @@ class RepairMonitor {
   static constexpr std::size_t kTruthHistory = 8;
   std::vector<std::array<TruthSample, kTruthHistory>> truth_;  ///< per joint, a ring: newest at truthNewest_
   std::vector<std::size_t> truthNewest_;
-  std::vector<double> lastObserved_;  ///< per joint, for the hold-last baseline
+  std::vector<double> lastObserved_;        ///< per joint, for the hold-last baseline
   std::vector<std::uint8_t> everObserved_;  ///< per joint: lastObserved_ holds a value
   std::deque<corimp::RepairedEffort::ConstPtr> pending_;
   std::vector<RepairErrors> perJoint_;

@@ -96,7 +96,7 @@ class StateContextRepair {
     std::vector<double> values;
     std::vector<std::uint8_t> observed;
     TimeNs tick = 0;
-    TimeNs stamp = 0;  ///< what onRepaired is given
+    TimeNs stamp = 0;       ///< what onRepaired is given
     bool hasState = false;  ///< its s_t has arrived (and is waitingState_); else the next state may be it
   };
   /// one tick of one step plus late ticks of it; more wait only if max_wait is far below the jitter
