@@ -158,6 +158,14 @@ TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
   sigmaModel->fit((mask.array() != 0).select(actions, 0.0f), mask, MatrixF::Random(256, 3));
   gate.maxStd = 1e-6;  // every filled value falls back
   repairs.push_back(std::make_unique<LiveRepair>(std::move(sigmaModel), 4, 3, gate));
+  // corimp_seq for a causal node: its window of recent rows moves without allocating once full
+  ImputerSettings causal;
+  causal.time_view = "past";
+  causal.max_epochs = 2;
+  causal.context_hidden = 16;
+  auto seqModel = makeImputer("corimp_seq", causal);
+  seqModel->fit((mask.array() != 0).select(actions, 0.0f), mask, MatrixF::Random(256, 3));
+  repairs.push_back(std::make_unique<LiveRepair>(std::move(seqModel), 4, 3));
   const std::vector<double> values = {0.3, -0.1, 0.2, 0.4};
   test::expectCounterSeesAllocations();
   // Every mask (the trained set, a fallback set, all missing, all observed), prepared before counting.
@@ -173,6 +181,44 @@ TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
       for (int tick = 0; tick < 1000; ++tick) repair->repair(row, masks[tick % masks.size()]);
     });
     EXPECT_EQ(allocations, 0) << repair->imputer().name();
+  }
+}
+
+TEST(LiveRepair, CorimpSeqRepairsEachTickFromTheRowsBeforeItAsOffline) {
+  // A smooth walk on 3 channels, channel 1 a mix of the others, dropped at random; the state is the walk.
+  const Eigen::Index rows = 400;
+  MatrixF actions(rows, 3), state(rows, 2);
+  float z0 = 0, z1 = 0;
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    z0 += 0.1f * std::sin(0.05f * i);
+    z1 += 0.1f * std::cos(0.03f * i);
+    actions.row(i) << z0, z0 - 0.5f * z1, z1;
+    state.row(i) << z0, z1;
+  }
+  ActionMask mask = ActionMask::Ones(rows, 3);
+  for (Eigen::Index i = 5; i < rows; ++i)
+    if ((i * 7) % 5 < 2) mask(i, 1) = 0;
+  const MatrixF gappy = (mask.array() != 0).select(actions, 0.0f);
+  ImputerSettings causal;
+  causal.time_view = "past";
+  causal.max_epochs = 20;
+  causal.context_hidden = 16;
+  auto model = makeImputer("corimp_seq", causal);
+  model->fit(gappy, mask, state);
+  const MatrixF offline = model->imputeEpisodes(gappy, mask, state, Episodes{});
+  LiveRepair repair(std::move(model), 3, 2);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    std::vector<double> values(3);
+    std::vector<std::uint8_t> observed(3);
+    for (Eigen::Index j = 0; j < 3; ++j) {
+      values[j] = mask(i, j) ? actions(i, j) : std::nan("");
+      observed[j] = mask(i, j);
+    }
+    repair.context() = state.row(i);
+    repair.repair(values, observed);
+    ASSERT_FALSE(repair.fallback()) << "tick " << i;
+    EXPECT_FLOAT_EQ(static_cast<float>(repair.effort()[1]), offline(i, 1)) << "tick " << i;
+    if (observed[0]) EXPECT_EQ(repair.effort()[0], values[0]);
   }
 }
 

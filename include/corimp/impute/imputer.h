@@ -69,8 +69,19 @@ class Imputer {
                          const Eigen::Ref<const RowVectorF>& context) const;
   ///@}
 
-  /// Whether imputeRow allocates nothing after its first call.
+  /// Whether imputeRow (or imputeInWindow, for imputers with windowRows()) allocates nothing after its first call.
   virtual bool realTimeRow() const { return false; }
+
+  /// \name Imputers that repair a row from the rows before it (corimp_seq fitted for a live node)
+  ///@{
+  /// Rows of recent history imputeInWindow reads; a live repair keeps that many and calls it instead of
+  /// imputeRow. 0: the imputer repairs rows alone.
+  virtual Eigen::Index windowRows() const { return 0; }
+  /// Fills the missing entries of row `row` of a window of recent rows (oldest first, one episode) from it and
+  /// the rows before it. Real-time safe like imputeRow when realTimeRow() is true. This default throws Error.
+  virtual void imputeInWindow(Eigen::Ref<MatrixF> actions, const Eigen::Ref<const ActionMask>& mask,
+                              const Eigen::Ref<const MatrixF>& context, Eigen::Index row) const;
+  ///@}
 
   /// \name Uncertainty (when givesStd() is true)
   ///@{

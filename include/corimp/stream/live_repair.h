@@ -49,6 +49,9 @@ std::string fallbackCauseText(std::uint8_t causes);
 /// - a standard deviation above the gate's maxStd: the gate's fallback value (hold-last or 0.0), held = true,
 ///   and a fallback; stdDev() keeps the model's value, which says why.
 /// Nothing written to effort() or stdDev() is ever NaN or inf.
+///
+/// An imputer that repairs a row from the rows before it (windowRows() > 0: corimp_seq fitted with
+/// --time-view past) gets a window of the last rows (observed values, mask, context) instead of the row alone.
 class LiveRepair {
  public:
   /// Takes a fitted imputer for `channels` action dims and `contextDim` context columns, and runs one
@@ -89,6 +92,8 @@ class LiveRepair {
  private:
   /// the model's pass over row_, with standard deviations when the model gives them
   void runModel();
+  /// appends row_, modelMask_ and context_ to the window (the oldest row leaves once it is full)
+  void pushWindowRow();
 
   std::unique_ptr<Imputer> imputer_;
   std::vector<Eigen::Index> required_;  ///< dims the model needs observed (filled by hold-last when missing)
@@ -104,6 +109,10 @@ class LiveRepair {
   std::vector<std::uint8_t> imputed_;
   std::vector<std::uint8_t> held_;
   std::uint8_t fallbackCauses_ = 0;
+  // The recent rows of a window imputer, oldest first; windowFilled_ of them hold rows.
+  MatrixF windowActions_, windowContext_;
+  ActionMask windowMask_;
+  Eigen::Index windowFilled_ = 0;
 };
 
 }  // namespace corimp

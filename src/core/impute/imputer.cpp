@@ -20,4 +20,9 @@ void Imputer::imputeRowWithStd(Eigen::Ref<RowVectorF>, const Eigen::Ref<const Ro
   throw Error(name() + ": this imputer gives no standard deviations (only corimp_ctx fitted with --uncertainty does)");
 }
 
+void Imputer::imputeInWindow(Eigen::Ref<MatrixF>, const Eigen::Ref<const ActionMask>&, const Eigen::Ref<const MatrixF>&,
+                             Eigen::Index) const {
+  throw Error(name() + ": this imputer repairs rows alone (imputeRow), not from a window of rows");
+}
+
 }  // namespace corimp

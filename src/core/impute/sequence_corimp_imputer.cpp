@@ -328,7 +328,8 @@ void SequenceCorimpImputer::imputeInWindow(Eigen::Ref<MatrixF> actions, const Ei
     throw Error(name() + ": a window of " + std::to_string(actions.cols()) + " actions and " +
                 std::to_string(context.cols()) + " context values per row, the model takes " +
                 std::to_string(actionDim_) + " and " + std::to_string(contextDim_));
-  if (config_.view == TimeView::Both) throw Error(name() + ": a model fitted with time view 'both' needs the future");
+  if (config_.view == TimeView::Both)
+    throw Error(name() + ": a model fitted with time view 'both' needs the future; fit with --time-view past");
   rowInput_.resize(actionDim_, inputWidth());  // no-op after the first call
   rowInput_.setZero();
   EntryPlace places[64];
@@ -345,6 +346,15 @@ void SequenceCorimpImputer::imputeInWindow(Eigen::Ref<MatrixF> actions, const Ei
   if (count == 0) return;
   const auto output = network_->forward(rowInput_, nn::Mode::Eval);
   for (Index e = 0; e < count; ++e) actions(row, places[e].dim) = toAction(places[e], bases[e], output(e, 0));
+}
+
+void SequenceCorimpImputer::imputeRow(Eigen::Ref<RowVectorF>, const Eigen::Ref<const RowMask>&,
+                                      const Eigen::Ref<const RowVectorF>&) const {
+  throw Error(name() + " (time view '" + timeViewNames()[static_cast<std::size_t>(config_.view)] +
+              "') repairs a row from its neighbours in time, not alone" +
+              (config_.view == TimeView::Past
+                   ? std::string(" (imputeInWindow)")
+                   : std::string("; a live node needs a model fitted with --time-view past")));
 }
 
 ModelState SequenceCorimpImputer::save() const {

@@ -53,11 +53,39 @@ LiveRepair::LiveRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, s
   // imputer's own dimension check (it throws on a mismatch) is what rejects a wrong channel count.
   for (Eigen::Index j = 0; j < modelMask_.size(); ++j) modelMask_[j] = 0;
   for (Eigen::Index d : required_) modelMask_[d] = 1;
+  const Eigen::Index window = imputer_->windowRows();
+  windowActions_ = MatrixF::Zero(window, static_cast<Eigen::Index>(channels));
+  windowMask_ = ActionMask::Zero(window, static_cast<Eigen::Index>(channels));
+  windowContext_ = MatrixF::Zero(window, static_cast<Eigen::Index>(contextDim));
+  if (window > 0) pushWindowRow();
   runModel();
+  windowFilled_ = 0;  // the warm-up row is no history
+}
+
+void LiveRepair::pushWindowRow() {
+  const Eigen::Index last = windowActions_.rows() - 1;
+  if (windowFilled_ == windowActions_.rows()) {  // full: every row moves up one (a few hundred floats, no allocation)
+    for (Eigen::Index r = 0; r < last; ++r) {
+      windowActions_.row(r) = windowActions_.row(r + 1);
+      windowMask_.row(r) = windowMask_.row(r + 1);
+      windowContext_.row(r) = windowContext_.row(r + 1);
+    }
+  } else {
+    ++windowFilled_;
+  }
+  const Eigen::Index at = windowFilled_ - 1;
+  windowActions_.row(at) = row_;
+  windowMask_.row(at) = modelMask_;
+  windowContext_.row(at) = context_;
 }
 
 void LiveRepair::runModel() {
-  if (withStd_) {
+  if (windowFilled_ > 0) {
+    const Eigen::Index rows = windowFilled_;
+    imputer_->imputeInWindow(windowActions_.topRows(rows), windowMask_.topRows(rows), windowContext_.topRows(rows),
+                             rows - 1);
+    row_ = windowActions_.row(rows - 1);
+  } else if (withStd_) {
     imputer_->imputeRowWithStd(row_, modelMask_, context_, rowStd_);
   } else {
     imputer_->imputeRow(row_, modelMask_, context_);
@@ -87,6 +115,7 @@ void LiveRepair::repair(const std::vector<double>& values, const std::vector<std
     held_[d] = 1;
     fallbackCauses_ |= kUntrainedMissingSet;
   }
+  if (windowActions_.rows() > 0) pushWindowRow();
   if (anyMissing) {
     try {
       runModel();
@@ -133,11 +162,14 @@ void LiveRepair::holdMissing(const std::vector<double>& values, const std::vecto
     if (observed[j]) {
       lastObserved_[j] = values[j];
       effort_[j] = values[j];
+      row_[j] = static_cast<float>(values[j]);
     } else {
       effort_[j] = zero ? 0.0 : lastObserved_[j];
       fallbackCauses_ |= cause;
     }
+    modelMask_[j] = observed[j];
   }
+  if (windowActions_.rows() > 0) pushWindowRow();  // the row is history for the ticks after it
 }
 
 }  // namespace corimp
