@@ -62,7 +62,8 @@ slurm:
 #   rates      missing rates p in [0, 1]: a chosen dim of a row is missing with probability p.
 #   patterns   block (the paper's: a row loses all its chosen dims), entry or burst. Defaults to [block].
 #   mean_burst burst pattern: mean drop-out length in rows. Defaults to 10.
-#   methods    oracle (the complete data), zero, mean, mice (the paper's LR), knn, corimp (the paper's),
+#   methods    oracle (the complete data), zero, mean, hold_last, interpolate (in time, within episodes), mice
+#              (the paper's LR), knn, corimp (the paper's), corimp_seq (ours: interpolation plus a learned correction),
 #              corimp_ctx (ours), discard (rows with a missing action dropped).
 #   agents     td3bc, iql; [] = RMSE-only cells (no training; oracle and discard then mean nothing).
 #   seeds      seeds of the dims drawn, the mask, the imputer and the agent. Defaults to [0].

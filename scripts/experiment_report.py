@@ -30,12 +30,16 @@ COLUMNS = ("cell,grid,env,quality,dataset,dim_count,dims,rate,pattern,method,age
            "corrupted_file,imputed_file,agent_dir,commit,version").split(",")
 NUMBERS = {"dim_count": int, "seed": int, "steps": int, "missing_entries": int, "rate": float, "rmse": float,
            "impute_seconds": float, "final_score": float, "best_score": float, "train_hours": float}
-METHODS = ["oracle", "zero", "mean", "mice", "knn", "corimp", "corimp_ctx", "discard"]
-IMPUTERS = ["zero", "mean", "mice", "knn", "corimp", "corimp_ctx"]  # what competes for bold: not oracle or discard
-LABEL = {"oracle": "Oracle", "zero": "Zero", "mean": "Mean", "mice": "LR", "knn": "KNN", "corimp": "CORIMP",
-         "corimp_ctx": "CORIMP-ctx", "discard": "Discard"}
-COLOR = {"oracle": "black", "zero": "tab:blue", "mean": "tab:green", "mice": "tab:purple", "knn": "tab:orange",
-         "corimp": "tab:red", "corimp_ctx": "tab:brown", "discard": "tab:gray"}
+METHODS = ["oracle", "zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "corimp_seq",
+           "discard"]
+# what competes for bold: not oracle or discard
+IMPUTERS = ["zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "corimp_seq"]
+LABEL = {"oracle": "Oracle", "zero": "Zero", "mean": "Mean", "hold_last": "Hold-last", "interpolate": "Interp.",
+         "mice": "LR", "knn": "KNN", "corimp": "CORIMP", "corimp_ctx": "CORIMP-ctx", "corimp_seq": "CORIMP-seq",
+         "discard": "Discard"}
+COLOR = {"oracle": "black", "zero": "tab:blue", "mean": "tab:green", "hold_last": "tab:olive", "interpolate": "tab:cyan",
+         "mice": "tab:purple", "knn": "tab:orange", "corimp": "tab:red", "corimp_ctx": "tab:brown",
+         "corimp_seq": "tab:pink", "discard": "tab:gray"}
 ENVS = ["halfcheetah", "walker2d", "hopper"]  # the paper's row order
 QUALITIES = ["medium", "medium-expert", "expert", "random"]
 D4RL_ROWS = 1000000  # rows per policy of D4RL's datasets (medium-expert: two such halves)

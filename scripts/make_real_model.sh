@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # make_real_model.sh BIN_DIR OUT_DIR REPLAY_BAG CONTEXT [corrupt_dataset missing flags...] -- [impute_dataset flags...]:
-# fits the corimp_ctx model that launch/real_replay.launch repairs REPLAY_BAG with, on the OTHER Franka Panda bags
+# fits the model (method REAL_METHOD, default corimp_ctx) that launch/real_replay.launch repairs REPLAY_BAG with, on the OTHER Franka Panda bags
 # of ../shared/data/real (franka_panda_gpmpc_pih_*.bag, every one but REPLAY_BAG): bag_to_hdf5 (config
 # CONVERTER_CONFIG, default config/converter_franka.yaml if present, else test/data/converter_franka.yaml) ->
 # corrupt_dataset with the replay's missing flags (the missing sets the model trains for) -> impute_dataset
-# --method corimp_ctx --context CONTEXT (state: context_mode causal; transition: delayed) --model-out
-# OUT_DIR/model-CONTEXT.h5. Also converts REPLAY_BAG (OUT_DIR/replay.hdf5), for the offline check of the same model.
+# --method REAL_METHOD --context CONTEXT (state: context_mode causal; transition: delayed) --model-out
+# OUT_DIR/model-REAL_METHOD-CONTEXT.h5. Also converts REPLAY_BAG (OUT_DIR/replay.hdf5), for the offline check of the same model.
 # Writes into OUT_DIR only; the bags and everything made from them stay out of the repository.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,7 +24,8 @@ mkdir -p "$out"
 "$bin/bag_to_hdf5" "${train[@]}" -o "$out/train.hdf5" --config "$config" --quiet >/dev/null
 "$bin/bag_to_hdf5" "$bags_dir/$replay" -o "$out/replay.hdf5" --config "$config" --quiet >/dev/null
 "$bin/corrupt_dataset" "$out/train.hdf5" "$out/train-missing.hdf5" "${corrupt[@]}" >/dev/null
-# --action-low/high: the torques in Nm (the Franka's are within +-100 here), not the [-1, 1] of Gym's actions
-"$bin/impute_dataset" "$out/train-missing.hdf5" "$out/train-repaired-$context.hdf5" --method corimp_ctx \
-  --context "$context" --truth "$out/train.hdf5" --action-low -100 --action-high 100 \
-  --model-out "$out/model-$context.h5" --quiet "$@" >"$out/fit-$context.txt"
+method="${REAL_METHOD:-corimp_ctx}"
+# the torques stay in Nm: the imputers standardise them, and clamp only to limits the converter config gives
+"$bin/impute_dataset" "$out/train-missing.hdf5" "$out/train-repaired-$method-$context.hdf5" --method "$method" \
+  --context "$context" --truth "$out/train.hdf5" --model-out "$out/model-$method-$context.h5" --quiet "$@" \
+  >"$out/fit-$method-$context.txt"

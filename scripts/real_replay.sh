@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# real_replay.sh [BAG]: a real robot live through the repair chain. Fits corimp_ctx on the other Franka Panda bags
+# real_replay.sh [BAG]: a real robot live through the repair chain. Fits the models on the other Franka Panda bags
 # (scripts/make_real_model.sh, cached in the build dir), then for each context mode plays BAG (default
 # franka_panda_gpmpc_pih_1.bag of ../shared/data/real) under a private master through launch/real_replay.launch
 # (rosbag play -> channel_dropper -> imputer_node -> repair_monitor) and prints, per dropped channel, the RMSE of
@@ -7,7 +7,8 @@
 # zero-fill and hold-last (the channel's last observed value), and the same model's RMSE offline on the same bag.
 # Environment: REPLAY_DIMS (0-based dims, default 1,3), REPLAY_PATTERN (block | entry | burst, default block),
 # REPLAY_RATE (0.3), REPLAY_MEAN_BURST (burst: mean run in rows, 10), REPLAY_SEED (0), REPLAY_MODES ("causal
-# delayed"), REPLAY_SIM_TIME (false; true plays the bag's clock under use_sim_time), REPLAY_JSON (the table as
+# delayed"), REPLAY_CAUSAL_METHOD (corimp_seq, fitted with --time-view past; or corimp_ctx), REPLAY_DELAYED_METHOD
+# (corimp_ctx, the transition model), REPLAY_SIM_TIME (false; true plays the bag's clock under use_sim_time), REPLAY_JSON (the table as
 # JSON; default in the work dir).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -35,21 +36,24 @@ delay=2
 seconds="$($py -c "import math; print(math.ceil($delay + $duration + 3))")"
 results=()
 for mode in $modes; do
+  fit=(--seed 0)
   case "$mode" in
-    causal) context=state ;;
-    delayed) context=transition ;;
+    causal) context=state method="${REPLAY_CAUSAL_METHOD:-corimp_seq}"; fit+=(--time-view past) ;;
+    delayed) context=transition method="${REPLAY_DELAYED_METHOD:-corimp_ctx}" ;;
     *) echo "real_replay: mode '$mode' is not causal or delayed" >&2; exit 1 ;;
   esac
-  model="$work/model-$context.h5"
+  [ "$method" = corimp_seq ] || fit=(--seed 0)
+  model="$work/model-$method-$context.h5"
   if [ ! -f "$model" ]; then
-    echo "real_replay: fitting corimp_ctx (context $context) on the other Franka bags into $work"
-    "$root/scripts/make_real_model.sh" "$build/bin" "$work" "$bag" "$context" "${missing[@]}" -- --seed 0
+    echo "real_replay: fitting $method (context $context) on the other Franka bags into $work"
+    REAL_METHOD="$method" "$root/scripts/make_real_model.sh" "$build/bin" "$work" "$bag" "$context" "${missing[@]}" \
+      -- "${fit[@]}"
   fi
   # the same model offline on the same bag and mask: what the live chain should reproduce
   "$build/bin/corrupt_dataset" "$work/replay.hdf5" "$work/replay-missing.hdf5" "${missing[@]}" >/dev/null
   "$build/bin/impute_dataset" "$work/replay-missing.hdf5" "$work/replay-offline-$context.hdf5" --model "$model" \
     --context "$context" --truth "$work/replay.hdf5" --json "$work/offline-$context.json" --quiet >/dev/null
-  echo "real_replay: $(basename "$bag") -> dropper ($spec) -> imputer (corimp_ctx, context_mode $mode) -> monitor, $seconds s"
+  echo "real_replay: $(basename "$bag") -> dropper ($spec) -> imputer ($method, context_mode $mode) -> monitor, $seconds s"
   port=$((11400 + RANDOM % 500))  # a private master: never another roscore of this machine
   log="$work/$mode.log"
   rm -f "$work/monitor-$mode.json"
