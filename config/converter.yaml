@@ -1,7 +1,10 @@
 # bag_to_hdf5: how rosbag topics become a D4RL-layout dataset (observations, actions, rewards,
 # terminals, timeouts, next_observations, action_mask, infos/qpos, infos/qvel, metadata).
 #   bag_to_hdf5 a.bag b.bag -o out.hdf5 --config config/converter.yaml
-# All bags given are read together in record-time order. Unknown keys are an error.
+# All bags given are read together in record-time order. Bags that overlap in record time, or follow each other
+# within episodes.gap (one bag of states and one of commands, rosbag record --split parts), are one recording; each
+# recording gets a grid of its own (t0 anew) and ends its last episode with a timeout, so the time between two
+# recordings is neither sampled nor counted as dropped samples (metadata: recordings). Unknown keys are an error.
 # This template converts the bags of launch/record_sim.launch (sim_node's HalfCheetah, config/sim.yaml) the way a
 # robot's bags are converted: resampled, actions from the command topics (record time). For a dataset equal to
 # what the env gives (make_dataset's), config/converter_sim_<env>.yaml read everything from header stamps.
@@ -9,9 +12,21 @@
 # Joint names, in the order of the observation columns and of infos/qpos, infos/qvel. Required.
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 
+# A sensor_msgs/JointState without names (some drivers publish bare arrays) is read by index: its position and
+# velocity fields hold `joints` in order, its effort field `actions.joints` in order, and a field of another
+# length is an error. Messages with names are still read by name. false: a nameless JointState is an error.
+# Defaults to false if unspecified.
+joints_by_index: false
+
 # Output samples per second: every stream is resampled onto t0 + k / rate, t0 being the first time
 # all observation channels have a value. Defaults to 100 if unspecified.
 rate: 20.0
+
+# Where the grid falls between t0 and t0 + 1 / rate, as a fraction of the period: the samples are
+# t0 + (k + phase) / rate. For a topic published at `rate` with jitter, 0.5 samples mid-way between its messages,
+# so that with zoh each row is one message (never one held twice because the next came a little late).
+# Defaults to 0 if unspecified.
+phase: 0.0
 
 # zoh: the last message at or before the sample time. linear: interpolated between the messages
 # around it, if they are at most stale_after apart (otherwise held). Defaults to zoh if unspecified.
@@ -75,6 +90,11 @@ actions:
   # source: joint_state_effort: action = effort / effort_scale, one per action joint (sim_node's efforts are
   # gear * action: the actuators' gears give the normalised actions back). Defaults to [] (no scaling) if unspecified.
   effort_scale: []
+  # The largest |effort| of each action joint (its torque limit, in the effort's units): written to the output's
+  # metadata as action_low and action_high (comma-separated, one per action dim, -limit and +limit, divided by
+  # |effort_scale|), the bounds the imputers clamp repaired actions to. [] writes neither.
+  # Defaults to [] if unspecified.
+  effort_limits: []
 
 rewards:
   # none: every reward is 0; topic: a std_msgs/Float64 topic, sampled at the row's next state (a

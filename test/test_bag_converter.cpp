@@ -1,8 +1,8 @@
 // Bags written here with the rosbag C++ API convert to hand-computed arrays: ZOH and linear
 // resampling, header vs record time, stale and NaN commands masked, episode ends by topic, gap and
-// length, several bags in time order, Gym rewards, sim_node's step outcomes with whole episodes only;
-// and bad input fails with one clear message and
-// leaves no file behind.
+// length, several bags in time order (and bags recorded apart as episodes of their own), nameless
+// JointStates by index, a grid phase, effort limits as action bounds, Gym rewards, sim_node's step outcomes
+// with whole episodes only; and bad input fails with one clear message and leaves no file behind.
 #include <corimp/StepOutcome.h>
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
@@ -77,6 +77,7 @@ class BagConverterTest : public ::testing::Test {
 
   /// The conversion fails with a message containing `fragment`, and leaves only the bags behind.
   void expectFailure(const std::string& yaml, const std::vector<std::string>& bags, const std::string& fragment) {
+    fs::remove(path("out.hdf5"));  // a conversion that succeeded before this one
     try {
       BagConverter converter(parseConverterConfig(yaml, "test config"), bags);
       converter.convert(path("out.hdf5"));
@@ -463,6 +464,160 @@ rewards: {source: function, function: halfcheetah}
   // forward velocity - 0.1 |clip(a, -1, 1)|^2 (the 2.0 is clipped to 1)
   EXPECT_FLOAT_EQ(t.rewards[0], float(0.3 / 0.05 - 0.1 * (0.25 + 0.25 + 1.0)));
   EXPECT_FLOAT_EQ(t.rewards[1], float(0.2 / 0.05 - 0.1 * 1.0));
+}
+
+TEST_F(BagConverterTest, NamelessJointStatesAreReadByIndex) {
+  // As ur6dof's /joint_state: no names, no velocities; positions and efforts in a fixed order.
+  const std::string file = path("nameless.bag");
+  writeBag(file, [](rosbag::Bag& bag) {
+    for (int i = 0; i < 4; ++i) {
+      const double t = 1.0 + 0.1 * i;
+      bag.write("/joint_state", at(t), jointState(t, {}, {1.0 + i, 10.0 + i}, {}, {-1.0 * i, 0.5 * i}));
+    }
+  });
+  const std::string config = std::string(kBaseConfig) +
+                             "joints_by_index: true\nobservations: {joint_states_topic: /joint_state, velocities: "
+                             "false}\nactions: {source: joint_state_effort}\n";
+  ConversionReport report;
+  const Transitions t = convert(config, {file}, &report);
+  ASSERT_EQ(t.rows(), 3);
+  ASSERT_EQ(t.stateDim(), 2);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_EQ(t.observations(r, 0), 1.0f + r);
+    EXPECT_EQ(t.observations(r, 1), 10.0f + r);
+    EXPECT_EQ(t.next_observations(r, 1), 11.0f + r);
+    EXPECT_EQ(t.actions(r, 0), -1.0f * r);
+    EXPECT_EQ(t.actions(r, 1), 0.5f * r);
+  }
+  EXPECT_EQ(report.stale_action_entries, 0);
+  EXPECT_EQ(t.metadata.at("joints_by_index"), "true");
+  // the same bag without the key, with velocities, or with a joint too many: one line saying what to set
+  expectFailure(std::string(kBaseConfig) +
+                    "observations: {joint_states_topic: /joint_state, velocities: false}\n"
+                    "actions: {source: joint_state_effort}\n",
+                {file},
+                "topic '/joint_state' at 1.000000 s: a JointState without names (2 position values); set "
+                "joints_by_index: true with joints (and actions.joints) in the order of its fields");
+  expectFailure(std::string(kBaseConfig) +
+                    "joints_by_index: true\nobservations: {joint_states_topic: /joint_state}\n"
+                    "actions: {source: joint_state_effort}\n",
+                {file}, "an empty velocity field; set observations.velocities: false");
+  expectFailure(
+      "joints: [a, b, c]\njoints_by_index: true\nobservations: {joint_states_topic: /joint_state, velocities: false}\n"
+      "actions: {source: joint_state_effort, joints: [a, b]}\n",
+      {file},
+      "a JointState without names has 2 position values but joints lists 3 (joints_by_index reads them in order)");
+  expectFailure(std::string(kBaseConfig) +
+                    "joints_by_index: true\nobservations: {joint_states_topic: /joint_state, velocities: false}\n"
+                    "actions: {source: joint_state_effort, joints: [a]}\n",
+                {file}, "2 effort values but actions.joints lists 1");
+}
+
+TEST_F(BagConverterTest, NamedJointStateWithoutVelocitiesAsksToTurnThemOff) {
+  const std::string file = path("no_velocity.bag");
+  writeBag(file, [](rosbag::Bag& bag) {
+    for (int i = 0; i < 3; ++i) {
+      const double t = 1.0 + 0.1 * i;
+      bag.write("/joint_states", at(t), jointState(t, {"a", "b"}, {1.0 * i, 0}, {}, {1, 2}));
+    }
+  });
+  expectFailure(std::string(kBaseConfig) + "actions: {source: joint_state_effort}\n", {file},
+                "topic '/joint_states' at 1.000000 s: the JointState has positions but an empty velocity field; set "
+                "observations.velocities: false");
+  const Transitions t = convert(
+      std::string(kBaseConfig) + "observations: {velocities: false}\nactions: {source: joint_state_effort}\n", {file});
+  EXPECT_EQ(t.rows(), 2);
+}
+
+TEST_F(BagConverterTest, PhaseSamplesMidwayBetweenJitteredMessages) {
+  // 10 Hz with ±2 ms of jitter: on the grid of the first message, 1.1 still holds it (1.101 comes later).
+  const std::string file = path("jitter.bag");
+  const double times[] = {1.000, 1.101, 1.199, 1.302};
+  writeBag(file, [&](rosbag::Bag& bag) {
+    for (int i = 0; i < 4; ++i)
+      bag.write("/joint_states", at(times[i]), jointState(times[i], {"a", "b"}, {double(i), 0}, {0, 0}, {1.0 * i, 0}));
+  });
+  const std::string config = std::string(kBaseConfig) + "actions: {source: joint_state_effort}\n";
+  const Transitions on_message = convert(config, {file});
+  ASSERT_EQ(on_message.rows(), 3);
+  EXPECT_EQ(on_message.observations(1, 0), 0.0f);  // the first message again
+  // phase 0.5: samples at 1.05, 1.15, 1.25 take one message each (1.35 is past the last message)
+  const Transitions midway = convert(config + "phase: 0.5\n", {file});
+  ASSERT_EQ(midway.rows(), 2);
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_EQ(midway.observations(r, 0), float(r));
+    EXPECT_EQ(midway.next_observations(r, 0), float(r + 1));
+    EXPECT_EQ(midway.actions(r, 0), float(r));
+  }
+  expectFailure(config + "phase: 1\n", {file}, "test config: 'phase' must be in [0, 1)");
+}
+
+TEST_F(BagConverterTest, BagsRecordedApartAreEpisodesOfTheirOwnOnGridsOfTheirOwn) {
+  // Two recordings 100 s apart, the second 50 ms off the first one's grid; a third bag continues the second
+  // 0.1 s after it ends (rosbag record --split): within episodes.gap, so the same recording.
+  const auto states = [&](const std::string& name, double first, int count, double value) {
+    writeBag(path(name), [&](rosbag::Bag& bag) {
+      for (int i = 0; i < count; ++i) {
+        const double t = first + 0.1 * i;
+        bag.write("/joint_states", at(t), jointState(t, {"a", "b"}, {value + i, 0}, {0, 0}, {value - i, 0}));
+      }
+    });
+    return path(name);
+  };
+  const std::string first = states("first.bag", 1.0, 4, 0.0);
+  const std::string second = states("second.bag", 101.05, 4, 100.0);
+  const std::string split = states("split.bag", 101.45, 2, 104.0);
+  const std::string config = std::string(kBaseConfig) + "actions: {source: joint_state_effort}\n";
+  ConversionReport report;
+  const Transitions t = convert(config, {second, split, first}, &report);
+  // first: samples 1.0 .. 1.3 -> 3 rows; second + split: 101.05 .. 101.55 -> 5 rows
+  ASSERT_EQ(t.rows(), 8);
+  const float expected[] = {0, 1, 2, 100, 101, 102, 103, 104};
+  for (int r = 0; r < 8; ++r) {
+    EXPECT_EQ(t.observations(r, 0), expected[r]) << r;
+    EXPECT_EQ(t.next_observations(r, 0), expected[r] + 1) << r;
+  }
+  EXPECT_EQ(t.timeouts.cast<int>(), (Eigen::Matrix<int, 8, 1>() << 0, 0, 1, 0, 0, 0, 0, 1).finished());
+  EXPECT_EQ(t.terminals.cast<int>().sum(), 0);
+  EXPECT_EQ(report.recordings, 2);
+  EXPECT_EQ(report.episodes, 2);
+  EXPECT_EQ(report.dropped_samples, 0);
+  EXPECT_EQ(report.stale_action_entries, 0);
+  EXPECT_EQ(t.metadata.at("recordings"), "2");
+  EXPECT_EQ(t.metadata.at("dropped_samples"), "0");
+  // each alone: the same rows
+  const Transitions alone = convert(config, {first});
+  ASSERT_EQ(alone.rows(), 3);
+  EXPECT_EQ(alone.observations, t.observations.topRows(3));
+  EXPECT_EQ(alone.metadata.at("recordings"), "1");
+}
+
+TEST_F(BagConverterTest, EffortLimitsBecomeTheActionBoundsInTheMetadata) {
+  const std::string file = irregularBag("limits.bag");
+  const Transitions t = convert(std::string(kBaseConfig) + "actions: {effort_limits: [87, 12.5]}\n", {file});
+  EXPECT_EQ(t.metadata.at("action_low"), "-87,-12.5");
+  EXPECT_EQ(t.metadata.at("action_high"), "87,12.5");
+  // effort_scale divides them, as it divides the efforts
+  const std::string scaled = path("scaled.bag");
+  writeBag(scaled, [](rosbag::Bag& bag) {
+    for (double t : {1.0, 1.1}) bag.write("/joint_states", at(t), jointState(t, {"a", "b"}, {0, 0}, {0, 0}, {87, -12}));
+  });
+  const Transitions s = convert(std::string(kBaseConfig) +
+                                    "actions: {source: joint_state_effort, effort_scale: [2, -4], "
+                                    "effort_limits: [87, 12]}\n",
+                                {scaled});
+  EXPECT_EQ(s.metadata.at("action_low"), "-43.5,-3");
+  EXPECT_EQ(s.metadata.at("action_high"), "43.5,3");
+  EXPECT_EQ(s.actions(0, 0), 43.5f);
+  EXPECT_EQ(s.actions(0, 1), 3.0f);
+  EXPECT_EQ(convert(kBaseConfig, {file}).metadata.count("action_low"), 0u);
+  expectFailure(std::string(kBaseConfig) + "actions: {effort_limits: [87]}\n", {file},
+                "test config: 'actions.effort_limits' lists 1 limits for 2 action joints");
+  expectFailure(std::string(kBaseConfig) + "actions: {effort_limits: [87, 0]}\n", {file},
+                "'actions.effort_limits' must be positive and finite");
+  expectFailure(
+      std::string(kBaseConfig) + "actions: {effort_limits: [87, 12]}\noutput: {metadata: {action_low: '-1,-1'}}\n",
+      {file}, "output.metadata: 'action_low' is written by the converter itself from actions.effort_limits");
 }
 
 // ---- bad input ----

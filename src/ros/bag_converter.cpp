@@ -7,12 +7,15 @@
 #include <std_msgs/Float64.h>
 
 #include <algorithm>
+#include <array>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <set>
 #include <unordered_map>
 
@@ -23,6 +26,7 @@
 #include "corimp/sim/locomotion_task.h"
 #include "corimp/stream/converter_layout.h"
 #include "corimp/stream/joint_index.h"
+#include "corimp/stream/recordings.h"
 #include "corimp/stream/resampler.h"
 #include "corimp/stream/transition_assembler.h"
 
@@ -33,6 +37,23 @@ std::string secondsText(TimeNs ns) {
   char text[32];
   std::snprintf(text, sizeof text, "%.6f", static_cast<double>(ns) * 1e-9);
   return text;
+}
+
+/// "0, 1, ..., n - 1": a nameless JointState's fields, read by index (joints_by_index)
+std::vector<int> firstIndices(size_t n) {
+  std::vector<int> indices(n);
+  std::iota(indices.begin(), indices.end(), 0);
+  return indices;
+}
+
+/// `values` as comma-separated floats ("-87,-12.5"), each the shortest text that reads back the same double
+std::string floatsText(const std::vector<double>& values) {
+  std::vector<std::string> texts;
+  for (double value : values) {
+    char text[32];
+    texts.emplace_back(text, std::to_chars(text, text + sizeof text, value).ptr);
+  }
+  return joined(texts);
 }
 
 /// rewards.source function: Gym's locomotion reward of the task, recomputed from the resampled stream — the
@@ -121,6 +142,8 @@ struct TopicHandler {
   std::vector<int> effort_channels;    ///< JointStates: per action joint (empty: efforts not read)
   JointIndex position_index;           ///< JointStates: the joints of position/velocity channels
   JointIndex effort_index;             ///< JointStates: the joints of effort channels
+  std::vector<int> position_order;     ///< JointStates without names (joints_by_index): the fields' order
+  std::vector<int> effort_order;       ///< likewise for the effort channels
   TimeNs last_time = std::numeric_limits<TimeNs>::min();
   std::int64_t messages = 0;
 
@@ -157,6 +180,7 @@ class BagConverter::Impl {
     for (const std::string& path : paths_) readers_.push_back(std::make_unique<BagReader>(path));
     buildHandlers();
     checkTopics();
+    findRecordings();
   }
 
   ConversionReport convert(const std::string& output_path, const ProgressHooks<ConversionProgress>& progress) {
@@ -183,6 +207,14 @@ class BagConverter::Impl {
     Resampler resampler(resamplerSettings(config_), layout_.roles);
     TransitionAssembler assembler(config_, layout_, writer, reward_);
     pushed_.assign(layout_.roles.size(), false);
+    int recording = -1;
+    std::int64_t recordings = 0, dropped_samples = 0, late_messages = 0;
+    // Each recording has a grid (and episodes) of its own: the time between two is neither sampled nor lost.
+    const auto end_recording = [&] {
+      resampler.finish(assembler);
+      dropped_samples += resampler.droppedSamples();
+      late_messages += resampler.lateMessages();
+    };
 
     const TimeNs delay = config_.time_source == TimeSource::Header ? nanoseconds(config_.max_delay) : 0;
     auto last_report = started;
@@ -196,6 +228,16 @@ class BagConverter::Impl {
         if (has_head[b] && (earliest < 0 || heads[b].time < heads[earliest].time)) earliest = static_cast<int>(b);
       if (earliest < 0) break;
       const BagMessage& message = heads[earliest];
+      if (recordingOfBag_[earliest] != recording) {
+        if (recording >= 0) {
+          end_recording();
+          resampler = Resampler(resamplerSettings(config_), layout_.roles);
+          assembler.startRecording();
+          for (auto& [topic, handler] : handlers_) handler.last_time = std::numeric_limits<TimeNs>::min();
+        }
+        recording = recordingOfBag_[earliest];
+        ++recordings;
+      }
       handle(message, resampler);
       // Everything up to the record time has been read; header stamps may still lag by max_delay.
       resampler.advance(message.time - 1 - delay, assembler);
@@ -212,7 +254,7 @@ class BagConverter::Impl {
       }
     }
     if (status.messages == 0) throw empty_window();
-    resampler.finish(assembler);
+    end_recording();
     assembler.flush();
     if (assembler.rows() == 0) throw Error(joined(paths_, ", ") + ": no transitions: " + whyNoRows());
 
@@ -220,10 +262,11 @@ class BagConverter::Impl {
     report.messages = status.messages;
     report.rows = assembler.rows();
     report.episodes = assembler.episodes();
-    report.dropped_samples = resampler.droppedSamples();
+    report.recordings = recordings;
+    report.dropped_samples = dropped_samples;
     for (std::int64_t count : assembler.staleEntries()) report.stale_action_entries += count;
     report.missing_rewards = assembler.missingRewards();
-    report.late_messages = resampler.lateMessages();
+    report.late_messages = late_messages;
     report.discarded_episodes = assembler.discardedEpisodes();
     report.discarded_rows = assembler.discardedRows();
     report.metadata = provenance(report, assembler, start, end);
@@ -251,6 +294,7 @@ class BagConverter::Impl {
     states.position_channels = layout_.position;
     states.velocity_channels = layout_.velocity;
     states.position_index = JointIndex(config_.joints);
+    states.position_order = firstIndices(config_.joints.size());
     for (size_t i = 0; i < config_.extra_observation_topics.size(); ++i)
       handlerFor(config_.extra_observation_topics[i], Kind::Float64).float_channels.push_back(layout_.extra[i]);
     if (config_.action_source == ActionSource::Float64Topics) {
@@ -260,6 +304,7 @@ class BagConverter::Impl {
       TopicHandler& efforts = handlerFor(config_.action_joint_state_topic, Kind::JointStates);
       efforts.effort_channels = layout_.action;
       efforts.effort_index = JointIndex(config_.action_joints);
+      efforts.effort_order = firstIndices(config_.action_joints.size());
     }
     if (config_.reward_source == RewardSource::Topic)
       handlerFor(config_.reward_topic, Kind::Float64).float_channels.push_back(layout_.reward);
@@ -294,6 +339,20 @@ class BagConverter::Impl {
         throw Error(joined(paths_, ", ") + ": topic '" + topic + "' (" + TopicHandler::typeName(handler.kind) +
                     ") is not in the bag; it has " +
                     (present.empty() ? std::string("no topics") : joined({present.begin(), present.end()}, ", ")));
+  }
+
+  /// Bags that overlap in record time, or follow each other within episodes.gap, are one recording.
+  void findRecordings() {
+    std::vector<RecordSpan> spans;
+    std::vector<size_t> holding;  // the bags with messages (an empty one joins recording 0: it sends nothing)
+    for (size_t b = 0; b < readers_.size(); ++b)
+      if (readers_[b]->beginTime() <= readers_[b]->endTime()) {
+        spans.push_back({readers_[b]->beginTime(), readers_[b]->endTime()});
+        holding.push_back(b);
+      }
+    const std::vector<int> recording = recordingOfEachBag(spans, nanoseconds(config_.episode_gap));
+    recordingOfBag_.assign(readers_.size(), 0);
+    for (size_t i = 0; i < holding.size(); ++i) recordingOfBag_[holding[i]] = recording[i];
   }
 
   std::pair<TimeNs, TimeNs> timeWindow() const {
@@ -371,19 +430,42 @@ class BagConverter::Impl {
   void handleJointState(TopicHandler& handler, TimeNs record_time, Resampler& resampler) {
     const sensor_msgs::JointState& state = jointState_;
     const TimeNs time = stampedTime(handler, state.header.stamp, record_time);
-    const std::vector<int>& position_index = handler.position_index.of(state.name);
-    const std::vector<int>& effort_index = handler.effort_index.of(state.name);
-    const auto check_length = [&](const std::vector<double>& field, const char* field_name) {
-      if (!field.empty() && field.size() != state.name.size())
-        throw Error("topic '" + handler.topic + "' at " + secondsText(time) +
-                    " s: " + std::to_string(state.name.size()) + " names but " + std::to_string(field.size()) + " " +
+    const std::string where = "topic '" + handler.topic + "' at " + secondsText(time) + " s: ";
+    // Named joints are found by name; a message without names holds them in the config's order.
+    const bool by_index = state.name.empty();
+    if (by_index && !config_.joints_by_index)
+      for (const auto& [field, field_name] : jointFields(state))
+        if (!field->empty())
+          throw Error(
+              where + "a JointState without names (" + std::to_string(field->size()) + " " + field_name +
+              " values); set joints_by_index: true with joints (and actions.joints) in the order of its fields");
+    const std::vector<int>& position_index = by_index ? handler.position_order : handler.position_index.of(state.name);
+    const std::vector<int>& effort_index = by_index ? handler.effort_order : handler.effort_index.of(state.name);
+    const auto check_length = [&](const std::vector<double>& field, const char* field_name, bool read, size_t joints,
+                                  const char* joints_key) {
+      if (field.empty()) return;
+      if (!by_index && field.size() != state.name.size())
+        throw Error(where + std::to_string(state.name.size()) + " names but " + std::to_string(field.size()) + " " +
                     field_name + " values");
+      if (by_index && read && field.size() != joints)
+        throw Error(where + "a JointState without names has " + std::to_string(field.size()) + " " + field_name +
+                    " values but " + joints_key + " lists " + std::to_string(joints) +
+                    " (joints_by_index reads them in order): list one joint per value");
     };
-    check_length(state.position, "position");
-    check_length(state.velocity, "velocity");
-    check_length(state.effort, "effort");
+    const bool observed = !handler.position_channels.empty() || !handler.velocity_channels.empty();
+    check_length(state.position, "position", observed, config_.joints.size(), "joints");
+    check_length(state.velocity, "velocity", observed, config_.joints.size(), "joints");
+    check_length(state.effort, "effort", !handler.effort_channels.empty(), config_.action_joints.size(),
+                 "actions.joints");
     // An absent joint or an empty field leaves an observation held (other publishers may share the
-    // topic) but makes an effort missing right away, as the live imputer treats it.
+    // topic) but makes an effort missing right away, as the live imputer treats it. A message that
+    // carries an observed joint without its velocity, though, says the robot publishes none.
+    const bool carries_joint =
+        std::any_of(position_index.begin(), position_index.end(), [](int at) { return at >= 0; });
+    if (carries_joint && !handler.velocity_channels.empty() && state.velocity.empty() && !state.position.empty())
+      throw Error(where +
+                  "the JointState has positions but an empty velocity field; set observations.velocities: "
+                  "false to convert without velocities");
     for (size_t j = 0; j < position_index.size(); ++j) {
       const int at = position_index[j];
       if (at < 0) continue;
@@ -398,6 +480,12 @@ class BagConverter::Impl {
       push(resampler, handler.effort_channels[j], time,
            config_.effort_scale.empty() ? effort : effort / config_.effort_scale[j]);
     }
+  }
+
+  /// a JointState's value fields with their names, for messages
+  static std::array<std::pair<const std::vector<double>*, const char*>, 3> jointFields(
+      const sensor_msgs::JointState& state) {
+    return {{{&state.position, "position"}, {&state.velocity, "velocity"}, {&state.effort, "effort"}}};
   }
 
   void push(Resampler& resampler, int channel, TimeNs time, double value) {
@@ -434,6 +522,8 @@ class BagConverter::Impl {
     for (const auto& [topic, handler] : handlers_) counts.push_back(topic + ":" + std::to_string(handler.messages));
     m["messages_per_topic"] = joined(counts);
     m["rate"] = std::to_string(config_.rate);
+    m["phase"] = std::to_string(config_.phase);
+    m["joints_by_index"] = config_.joints_by_index ? "true" : "false";
     m["interpolation"] = toString(config_.interpolation);
     m["time_source"] = config_.time_source == TimeSource::Header
                            ? "header (sensor_msgs/JointState and corimp/StepOutcome header.stamp; std_msgs/Float64 "
@@ -460,6 +550,7 @@ class BagConverter::Impl {
     m["messages"] = std::to_string(report.messages);
     m["rows"] = std::to_string(report.rows);
     m["episodes"] = std::to_string(report.episodes);
+    m["recordings"] = std::to_string(report.recordings);
     m["dropped_samples"] = std::to_string(report.dropped_samples);
     m["stale_action_entries"] = std::to_string(report.stale_action_entries);
     std::vector<std::string> per_joint;
@@ -471,9 +562,23 @@ class BagConverter::Impl {
     m["discarded_episodes"] = std::to_string(report.discarded_episodes);
     m["discarded_rows"] = std::to_string(report.discarded_rows);
     m["converter_config"] = config_.yaml_text;
+    if (!config_.effort_limits.empty()) {
+      // the bounds of the action columns: ±limit in the effort's units, which effort_scale divides
+      std::vector<double> low, high;
+      for (size_t j = 0; j < config_.effort_limits.size(); ++j) {
+        const double bound =
+            config_.effort_limits[j] / (config_.effort_scale.empty() ? 1.0 : std::abs(config_.effort_scale[j]));
+        low.push_back(-bound);
+        high.push_back(bound);
+      }
+      m["action_low"] = floatsText(low);
+      m["action_high"] = floatsText(high);
+    }
     for (const auto& [key, value] : config_.metadata)
       if (!m.emplace(key, value).second)
-        throw Error("output.metadata: '" + key + "' is written by the converter itself; choose another key");
+        throw Error("output.metadata: '" + key + "' is written by the converter itself" +
+                    (key == "action_low" || key == "action_high" ? std::string(" from actions.effort_limits; give one")
+                                                                 : std::string("; choose another key")));
     return m;
   }
 
@@ -482,6 +587,7 @@ class BagConverter::Impl {
   ChannelLayout layout_;
   StepReward reward_;  ///< rewards.source function; empty otherwise
   std::vector<std::unique_ptr<BagReader>> readers_;
+  std::vector<int> recordingOfBag_;  ///< per bag, its recording (time order)
   std::map<std::string, TopicHandler> handlers_;
   std::unordered_map<const BagConnection*, TopicHandler*> handlerOfConnection_;
   std::vector<bool> pushed_;

@@ -172,7 +172,10 @@ void BagReader::readIndex() {
       chunks_.push_back(std::move(chunk));
     }
     std::sort(chunks_.begin(), chunks_.end(), [](const Chunk& a, const Chunk& b) { return a.position < b.position; });
-    for (const Chunk& chunk : chunks_) beginTime_ = std::min(beginTime_, chunk.start_time);
+    for (const Chunk& chunk : chunks_) {
+      beginTime_ = std::min(beginTime_, chunk.start_time);
+      endTime_ = std::max(endTime_, chunk.end_time);
+    }
     // Chunks in file order must also be in time order for a chunk-by-chunk read to be time-ordered.
     for (size_t i = 1; i < chunks_.size(); ++i)
       if (chunks_[i].start_time < chunks_[i - 1].end_time)
@@ -201,7 +204,10 @@ void BagReader::readIndex() {
   rosbag::View all(*bag_);
   for (const rosbag::ConnectionInfo* info : all.getConnections())
     connections_.push_back({info->id, info->topic, info->datatype, info->md5sum});
-  if (all.size() > 0) beginTime_ = static_cast<std::int64_t>(all.getBeginTime().toNSec());
+  if (all.size() > 0) {
+    beginTime_ = static_cast<std::int64_t>(all.getBeginTime().toNSec());
+    endTime_ = static_cast<std::int64_t>(all.getEndTime().toNSec());
+  }
 }
 
 std::int64_t BagReader::select(const std::set<std::string>& topics, std::int64_t start, std::int64_t end) {

@@ -48,18 +48,21 @@ int main(int argc, char** argv) {
     }
     end_progress_line();
     std::printf(
-        "%s: %lld rows, %lld episodes from %lld messages in %.2f s (%.0f msgs/s); dropped samples %lld, "
+        "%s: %lld rows, %lld episodes from %lld messages of %lld recordings in %.2f s (%.0f msgs/s); dropped "
+        "samples %lld, "
         "stale action entries %lld, missing rewards %lld, late messages %lld, discarded episodes %lld (%lld rows)\n",
         output.c_str(), static_cast<long long>(report.rows), static_cast<long long>(report.episodes),
-        static_cast<long long>(report.messages), report.seconds, report.messages / report.seconds,
-        static_cast<long long>(report.dropped_samples), static_cast<long long>(report.stale_action_entries),
-        static_cast<long long>(report.missing_rewards), static_cast<long long>(report.late_messages),
-        static_cast<long long>(report.discarded_episodes), static_cast<long long>(report.discarded_rows));
+        static_cast<long long>(report.messages), static_cast<long long>(report.recordings), report.seconds,
+        report.messages / report.seconds, static_cast<long long>(report.dropped_samples),
+        static_cast<long long>(report.stale_action_entries), static_cast<long long>(report.missing_rewards),
+        static_cast<long long>(report.late_messages), static_cast<long long>(report.discarded_episodes),
+        static_cast<long long>(report.discarded_rows));
     if (!json_path.empty()) {
       nlohmann::json json = {{"output", output},
                              {"rows", report.rows},
                              {"episodes", report.episodes},
                              {"messages", report.messages},
+                             {"recordings", report.recordings},
                              {"seconds", report.seconds},
                              {"messages_per_second", report.messages / report.seconds},
                              {"dropped_samples", report.dropped_samples},

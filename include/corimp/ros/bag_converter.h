@@ -27,6 +27,7 @@ struct ConversionReport {
   std::int64_t messages = 0;
   std::int64_t rows = 0;
   std::int64_t episodes = 0;
+  std::int64_t recordings = 0;            ///< bags recorded together count once; each starts new episodes
   std::int64_t dropped_samples = 0;       ///< grid points without a fresh observation
   std::int64_t stale_action_entries = 0;  ///< action entries written as missing (mask 0)
   std::int64_t missing_rewards = 0;       ///< rows whose reward topic was stale (reward 0)

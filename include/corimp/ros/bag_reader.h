@@ -50,6 +50,8 @@ class BagReader {
   const std::vector<BagConnection>& connections() const { return connections_; }
   /// record time of the first message (ns); INT64_MAX for an empty bag
   std::int64_t beginTime() const { return beginTime_; }
+  /// record time of the last message (ns); INT64_MIN for an empty bag
+  std::int64_t endTime() const { return endTime_; }
   /// true if the bag is read through rosbag::View (its index in memory), and why
   bool usesRosbagView() const { return !viewReason_.empty(); }
   const std::string& viewReason() const { return viewReason_; }
@@ -85,6 +87,7 @@ class BagReader {
   std::vector<int> connectionIndex_;  ///< connection id -> index in connections_, -1 if unknown
   std::vector<Chunk> chunks_;
   std::int64_t beginTime_ = INT64_MAX;
+  std::int64_t endTime_ = INT64_MIN;
 
   std::vector<bool> wanted_;  ///< by connection id
   std::int64_t start_ = 0, end_ = INT64_MAX;

@@ -35,7 +35,9 @@ enum class RewardSource {
 /// \brief The converter's whole configuration, as loaded from YAML (times in seconds).
 struct ConverterConfig {
   std::vector<std::string> joints;  ///< joint order of observations and infos/qpos, infos/qvel
+  bool joints_by_index = false;     ///< a JointState without names holds `joints` / `action_joints` in order
   double rate = 100.0;              ///< output samples per second
+  double phase = 0.0;               ///< the grid is t0 + (k + phase) / rate: 0.5 samples between regular messages
   Interpolation interpolation = Interpolation::ZeroOrderHold;
   TimeSource time_source = TimeSource::Header;
   double max_delay = 0.1;        ///< how far a header stamp may lag its record time (the reorder window)
@@ -55,6 +57,7 @@ struct ConverterConfig {
   std::vector<std::string> action_topics;  ///< one per action joint (Float64Topics)
   std::string action_joint_state_topic;    ///< JointStateEffort source (default: joint_states_topic)
   std::vector<double> effort_scale;        ///< JointStateEffort: action = effort / scale, per action joint
+  std::vector<double> effort_limits;       ///< per action joint, |effort| <= limit: metadata action_low, action_high
 
   RewardSource reward_source = RewardSource::None;
   std::string reward_topic;

@@ -26,6 +26,7 @@ enum class ChannelRole {
 /// \brief Grid and staleness parameters of a Resampler.
 struct ResamplerSettings {
   TimeNs period = 10'000'000;
+  TimeNs offset = 0;  ///< the first grid point's delay after t0 (less than a period)
   Interpolation interpolation = Interpolation::ZeroOrderHold;
   TimeNs stale_after = 50'000'000;  ///< optional channels; also the longest span linear interpolation bridges
   TimeNs gap = 100'000'000;         ///< required channels
@@ -51,7 +52,7 @@ class SampleSink {
 
 /// \brief Streams messages of N channels in, grid samples out.
 ///
-/// The grid is t0 + k·period, t0 being the first time every required channel has a value. A grid
+/// The grid is t0 + offset + k·period, t0 being the first time every required channel has a value. A grid
 /// point is sampled once the caller promises no more messages up to it (advance). Each channel keeps
 /// only the messages the next grid points can still use, so memory does not grow with the stream.
 class Resampler {

@@ -31,6 +31,8 @@ class TransitionAssembler : public SampleSink {
 
   void sample(const GridSample& sample) override;
   void endSegment(bool terminal, bool episode_end) override;
+  /// the next samples come from another recording: its first segment starts an episode, as the data's first does
+  void startRecording() { segmentStartsEpisode_ = true; }
   /// appends the rows still held
   void flush();
 

@@ -52,7 +52,9 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   YamlReader top(YamlReader::load(yaml_text, source), source, "a converter");
   std::string interpolation = "zoh", time_source = "header";
   top.read("joints", config.joints);
+  top.read("joints_by_index", config.joints_by_index);
   top.read("rate", config.rate);
+  top.read("phase", config.phase);
   top.read("interpolation", interpolation);
   top.read("time_source", time_source);
   top.read("max_delay", config.max_delay);
@@ -80,6 +82,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   actions.read("topics", config.action_topics);
   actions.read("joint_state_topic", config.action_joint_state_topic);
   actions.read("effort_scale", config.effort_scale);
+  actions.read("effort_limits", config.effort_limits);
   actions.rejectUnknownKeys();
 
   YamlReader rewards = top.section("rewards");
@@ -133,6 +136,9 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
       throw observations.error("exclude_positions", "names '" + name + "', which is not in 'joints'");
   requirePositive(top, "rate", config.rate);
   requirePositive(top, "stale_after", config.stale_after);
+  if (!(config.phase >= 0.0 && config.phase < 1.0))
+    throw top.error("phase",
+                    "must be in [0, 1) (a fraction of the sample period), got " + std::to_string(config.phase));
   requirePositive(episodes, "gap", config.episode_gap);
   requireNonNegative(top, "max_delay", config.max_delay);
   requireNonNegative(observations, "velocity_clip", config.velocity_clip);
@@ -160,6 +166,13 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
     requireOnePerJoint(actions, "effort_scale", config.effort_scale.size(), "scales", config.action_joints);
     for (double scale : config.effort_scale)
       if (!(scale != 0.0 && std::isfinite(scale))) throw actions.error("effort_scale", "must be finite and non-zero");
+  }
+  if (!config.effort_limits.empty()) {
+    requireOnePerJoint(actions, "effort_limits", config.effort_limits.size(), "limits", config.action_joints);
+    for (double limit : config.effort_limits)
+      if (!(limit > 0.0 && std::isfinite(limit)))
+        throw actions.error("effort_limits",
+                            "must be positive and finite (|effort| <= limit), got " + std::to_string(limit));
   }
   if (config.reward_source == RewardSource::Topic && config.reward_topic.empty())
     throw rewards.error("topic", "must be given with source: topic");

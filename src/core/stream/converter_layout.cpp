@@ -42,6 +42,7 @@ ChannelLayout converterLayout(const ConverterConfig& config) {
 ResamplerSettings resamplerSettings(const ConverterConfig& config) {
   ResamplerSettings settings;
   settings.period = nanoseconds(1.0 / config.rate);
+  settings.offset = std::min(nanoseconds(config.phase / config.rate), settings.period - 1);
   settings.interpolation = config.interpolation;
   settings.stale_after = nanoseconds(config.stale_after);
   settings.gap = nanoseconds(config.episode_gap);

@@ -16,6 +16,8 @@ constexpr TimeNs kNever = std::numeric_limits<TimeNs>::max();
 Resampler::Resampler(ResamplerSettings settings, std::vector<ChannelRole> roles)
     : settings_(settings), roles_(std::move(roles)), channels_(roles_.size()), missing_(roles_.size(), 0) {
   if (settings_.period <= 0) throw Error("resampler: the sample period must be positive");
+  if (settings_.offset < 0 || settings_.offset >= settings_.period)
+    throw Error("resampler: the grid offset must be in [0, period)");
   if (std::find(roles_.begin(), roles_.end(), ChannelRole::Required) == roles_.end())
     throw Error("resampler: at least one channel must be required (the observations)");
   sample_.values.resize(roles_.size());
@@ -86,6 +88,7 @@ bool Resampler::startGrid() {
       if (channels_[c].empty()) return false;
       start = std::max(start, channels_[c].front().time);
     }
+    start += settings_.offset;
     // An episode end before the start removes what was recorded before it; look again.
     if (!episodeEnds_.empty() && episodeEnds_.front().time < start) {
       boundary_ = std::max(boundary_, episodeEnds_.front().time);
