@@ -10,11 +10,11 @@ function(corimp_gtest name)
   target_compile_definitions(${name} PRIVATE CORIMP_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endfunction()
 
-# corimp_pytest(<name>): test/<name>.py run with Debian's python, given the tool directory.
+# corimp_pytest(<name> [args...]): test/<name>.py run with Debian's python, given the tool directory; exit 77 skips.
 function(corimp_pytest name)
   add_test(NAME ${name} COMMAND ${CORIMP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py
-           --bin ${CMAKE_BINARY_DIR}/bin --work ${CMAKE_CURRENT_BINARY_DIR}/${name}_work)
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+           --bin ${CMAKE_BINARY_DIR}/bin --work ${CMAKE_CURRENT_BINARY_DIR}/${name}_work ${ARGN})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" SKIP_RETURN_CODE 77)
 endfunction()
 
 # ---- data / missing / metrics / simple imputers ----
@@ -211,6 +211,8 @@ corimp_gtest(test_bag_converter  corimp_ros)
 corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors
 # record_sim.launch (sim_node + rosbag record) -> bag_to_hdf5: each kept episode is make_dataset's, bit for bit
 corimp_pytest(check_ros_dataset)
+# the real robot bags beside the project (../shared/data/real, read in place): exact counts against python rosbag
+corimp_pytest(check_real_bags --real ${CMAKE_CURRENT_SOURCE_DIR}/../../shared/data/real)
 # bag_sim.test: `rosbag record` of sim_node (launch/record_sim.launch), converted and compared with the
 # sim's own rollout. The bag path is a launch arg, which add_rostest_gtest cannot pass.
 add_executable(test_bag_sim EXCLUDE_FROM_ALL ros/test_bag_sim.cpp)
