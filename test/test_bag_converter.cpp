@@ -651,7 +651,14 @@ TEST_F(BagConverterTest, TruncatedBagAsksForReindex) {
 TEST_F(BagConverterTest, ConfiguredTopicAbsentFromTheBag) {
   const std::string file = irregularBag("topics.bag");
   expectFailure(std::string(kBaseConfig) + "rewards: {source: topic, topic: /reward}\n", {file},
-                "topic '/reward' (std_msgs/Float64) is not in the bag; it has /a/command, /b/command, /joint_states");
+                "topic '/reward' (std_msgs/Float64) is not in the bag; it has /a/command, /b/command, /joint_states; "
+                "fix rewards.topic");
+}
+
+TEST_F(BagConverterTest, AJointTheTopicDoesNotNameSaysWhatItNames) {
+  expectFailure("joints: [a, c]\nrate: 10\nactions: {source: joint_state_effort}\n", {irregularBag("names.bag")},
+                "no transitions: 'position:c' never arrived: /joint_states does not name 'c' (its last message names "
+                "a,b); list those in joints");
 }
 
 TEST_F(BagConverterTest, TypeMismatch) {

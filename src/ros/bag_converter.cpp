@@ -136,6 +136,7 @@ struct TopicHandler {
   enum class Kind { JointStates, Float64, Bool, StepOutcome };
   Kind kind = Kind::Float64;
   std::string topic;
+  std::string key;                     ///< the config key that names the topic (the first, if several do)
   std::vector<int> float_channels;     ///< Float64, StepOutcome (its reward): every channel the value goes to
   std::vector<int> position_channels;  ///< JointStates: per joint (empty: positions not read)
   std::vector<int> velocity_channels;  ///< JointStates: per joint (empty: velocities not read)
@@ -276,41 +277,46 @@ class BagConverter::Impl {
   }
 
  private:
-  TopicHandler& handlerFor(const std::string& topic, TopicHandler::Kind kind) {
+  TopicHandler& handlerFor(const std::string& topic, TopicHandler::Kind kind, const std::string& key) {
     TopicHandler& handler = handlers_[topic];
     if (handler.topic.empty()) {
       handler.topic = topic;
+      handler.key = key;
       handler.kind = kind;
     } else if (handler.kind != kind) {
-      throw Error("topic '" + topic + "' is configured both as " + TopicHandler::typeName(handler.kind) + " and " +
-                  TopicHandler::typeName(kind));
+      throw Error("topic '" + topic + "' is configured both as " + TopicHandler::typeName(handler.kind) + " (" +
+                  handler.key + ") and " + TopicHandler::typeName(kind) + " (" + key +
+                  "); give one of them another topic");
     }
     return handler;
   }
 
   void buildHandlers() {
     using Kind = TopicHandler::Kind;
-    TopicHandler& states = handlerFor(config_.joint_states_topic, Kind::JointStates);
+    TopicHandler& states = handlerFor(config_.joint_states_topic, Kind::JointStates, "observations.joint_states_topic");
     states.position_channels = layout_.position;
     states.velocity_channels = layout_.velocity;
     states.position_index = JointIndex(config_.joints);
     states.position_order = firstIndices(config_.joints.size());
     for (size_t i = 0; i < config_.extra_observation_topics.size(); ++i)
-      handlerFor(config_.extra_observation_topics[i], Kind::Float64).float_channels.push_back(layout_.extra[i]);
+      handlerFor(config_.extra_observation_topics[i], Kind::Float64, "observations.extra_topics")
+          .float_channels.push_back(layout_.extra[i]);
     if (config_.action_source == ActionSource::Float64Topics) {
       for (size_t j = 0; j < config_.action_topics.size(); ++j)
-        handlerFor(config_.action_topics[j], Kind::Float64).float_channels.push_back(layout_.action[j]);
+        handlerFor(config_.action_topics[j], Kind::Float64, "actions.topics (or actions.topic_pattern)")
+            .float_channels.push_back(layout_.action[j]);
     } else {
-      TopicHandler& efforts = handlerFor(config_.action_joint_state_topic, Kind::JointStates);
+      TopicHandler& efforts =
+          handlerFor(config_.action_joint_state_topic, Kind::JointStates, "actions.joint_state_topic");
       efforts.effort_channels = layout_.action;
       efforts.effort_index = JointIndex(config_.action_joints);
       efforts.effort_order = firstIndices(config_.action_joints.size());
     }
     if (config_.reward_source == RewardSource::Topic)
-      handlerFor(config_.reward_topic, Kind::Float64).float_channels.push_back(layout_.reward);
-    if (!config_.episode_end_topic.empty()) handlerFor(config_.episode_end_topic, Kind::Bool);
+      handlerFor(config_.reward_topic, Kind::Float64, "rewards.topic").float_channels.push_back(layout_.reward);
+    if (!config_.episode_end_topic.empty()) handlerFor(config_.episode_end_topic, Kind::Bool, "episodes.end_topic");
     if (!config_.episode_outcome_topic.empty()) {
-      TopicHandler& outcomes = handlerFor(config_.episode_outcome_topic, Kind::StepOutcome);
+      TopicHandler& outcomes = handlerFor(config_.episode_outcome_topic, Kind::StepOutcome, "episodes.outcome_topic");
       if (config_.reward_source == RewardSource::Outcome) outcomes.float_channels.push_back(layout_.reward);
     }
   }
@@ -327,7 +333,7 @@ class BagConverter::Impl {
         const std::string expected = TopicHandler::typeName(handler.kind);
         if (connection.datatype != expected)
           throw Error(reader->path() + ": topic '" + connection.topic + "' is " + connection.datatype + ", expected " +
-                      expected);
+                      expected + " for " + handler.key);
         if (connection.md5sum != TopicHandler::md5(handler.kind))
           throw Error(reader->path() + ": topic '" + connection.topic + "' has " + expected + " md5sum " +
                       connection.md5sum + ", expected " + TopicHandler::md5(handler.kind) +
@@ -338,7 +344,8 @@ class BagConverter::Impl {
       if (!present.count(topic))
         throw Error(joined(paths_, ", ") + ": topic '" + topic + "' (" + TopicHandler::typeName(handler.kind) +
                     ") is not in the bag; it has " +
-                    (present.empty() ? std::string("no topics") : joined({present.begin(), present.end()}, ", ")));
+                    (present.empty() ? std::string("no topics") : joined({present.begin(), present.end()}, ", ")) +
+                    "; fix " + handler.key);
   }
 
   /// Bags that overlap in record time, or follow each other within episodes.gap, are one recording.
@@ -494,12 +501,30 @@ class BagConverter::Impl {
   }
 
   std::string whyNoRows() const {
-    for (size_t c = 0; c < layout_.roles.size(); ++c)
-      if (layout_.roles[c] == ChannelRole::Required && !pushed_[c])
-        return "'" + layout_.names[c] + "' never arrived (joint not in " + config_.joint_states_topic +
-               ", empty field, or topic without messages in the window)";
+    const TopicHandler& states = handlers_.at(config_.joint_states_topic);
+    const std::vector<std::string>& names = states.position_index.names();
+    for (size_t c = 0; c < layout_.roles.size(); ++c) {
+      if (layout_.roles[c] != ChannelRole::Required || pushed_[c]) continue;
+      const std::string what = "'" + layout_.names[c] + "' never arrived: ";
+      const auto joint_of = [&](const std::vector<int>& channels) {
+        const auto found = std::find(channels.begin(), channels.end(), static_cast<int>(c));
+        return found == channels.end() ? std::string() : config_.joints[found - channels.begin()];
+      };
+      const std::string joint = joint_of(layout_.position) + joint_of(layout_.velocity);
+      if (joint.empty())
+        return what + "the topic has no messages in the time window; fix observations.extra_topics or window";
+      if (states.messages == 0)
+        return what + config_.joint_states_topic +
+               " has no messages in the time window; fix observations.joint_states_topic or window";
+      if (std::find(names.begin(), names.end(), joint) == names.end() && !names.empty())
+        return what + config_.joint_states_topic + " does not name '" + joint + "' (its last message names " +
+               joined(names) + "); list those in joints";
+      return what + "its " + (joint_of(layout_.position).empty() ? "velocity" : "position") + " field is empty; set " +
+             (joint_of(layout_.position).empty() ? "observations.velocities" : "observations.positions") + ": false";
+    }
     return "the observations are never complete for two consecutive samples (rate " + std::to_string(config_.rate) +
-           " Hz, episodes.gap " + std::to_string(config_.episode_gap) + " s)";
+           " Hz, episodes.gap " + std::to_string(config_.episode_gap) +
+           " s); raise episodes.gap above the joint states' period or lower rate";
   }
 
   Metadata provenance(const ConversionReport& report, const TransitionAssembler& assembler, TimeNs start,

@@ -21,6 +21,8 @@ class JointIndex {
   ///@}
 
   const std::vector<std::string>& wanted() const { return wanted_; }
+  /// the names of the last call (for messages)
+  const std::vector<std::string>& names() const { return names_; }
 
  private:
   std::vector<std::string> wanted_;
