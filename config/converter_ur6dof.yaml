@@ -14,7 +14,9 @@ joints_by_index: true
 rate: 49.5
 phase: 0.5
 interpolation: zoh
-# header.stamp: the arm's clock, 362 s ahead of the recorder's (both only within this bag).
+# header.stamp: the arm's clock, more regular than the recorder's (5 held twice and 5 skipped on record time) but
+# 362 s ahead of it, so no sample is final before the bag ends and the whole bag is held in memory until then (a
+# few MB here); for long bags of this arm, time_source: record streams instead.
 time_source: header
 
 stale_after: 0.03

@@ -592,6 +592,33 @@ TEST_F(BagConverterTest, BagsRecordedApartAreEpisodesOfTheirOwnOnGridsOfTheirOwn
   EXPECT_EQ(alone.metadata.at("recordings"), "1");
 }
 
+TEST_F(BagConverterTest, WholeEpisodesOnlyCountsARecordingsStartAsAnEpisodeStart) {
+  // Two recordings, each an episode that ends on /episode_end, then a tail the data's end cuts.
+  const auto recording = [&](const std::string& name, double first) {
+    writeBag(path(name), [&](rosbag::Bag& bag) {
+      for (int i = 0; i < 6; ++i) {
+        const double t = first + 0.1 * i;
+        bag.write("/joint_states", at(t), jointState(t, {"a", "b"}, {first + i, 0}, {0, 0}, {1, 2}));
+      }
+      std_msgs::Bool fell;
+      fell.data = true;
+      bag.write("/episode_end", at(first + 0.25), fell);
+    });
+    return path(name);
+  };
+  ConversionReport report;
+  const Transitions t = convert(std::string(kBaseConfig) +
+                                    "actions: {source: joint_state_effort}\n"
+                                    "episodes: {end_topic: /episode_end, whole_only: true}\n",
+                                {recording("one.bag", 1.0), recording("two.bag", 51.0)}, &report);
+  ASSERT_EQ(t.rows(), 4);
+  const float first[] = {1, 2, 51, 52};
+  for (int r = 0; r < 4; ++r) EXPECT_EQ(t.observations(r, 0), first[r]);
+  EXPECT_EQ(t.terminals.cast<int>(), (Eigen::Vector4i() << 0, 1, 0, 1).finished());
+  EXPECT_EQ(report.discarded_episodes, 2);  // the tails
+  EXPECT_EQ(report.recordings, 2);
+}
+
 TEST_F(BagConverterTest, EffortLimitsBecomeTheActionBoundsInTheMetadata) {
   const std::string file = irregularBag("limits.bag");
   const Transitions t = convert(std::string(kBaseConfig) + "actions: {effort_limits: [87, 12.5]}\n", {file});
