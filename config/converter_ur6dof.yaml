@@ -15,8 +15,8 @@ rate: 49.5
 phase: 0.5
 interpolation: zoh
 # header.stamp: the arm's clock, more regular than the recorder's (5 held twice and 5 skipped on record time) but
-# 362 s ahead of it, so no sample is final before the bag ends and the whole bag is held in memory until then (a
-# few MB here); for long bags of this arm, time_source: record streams instead.
+# 362 s ahead of it, so no sample is final before the bag ends and the whole bag is held in memory until then (about
+# 0.3 MB here); for long bags of this arm, time_source: record streams instead.
 time_source: header
 
 stale_after: 0.03
