@@ -2,7 +2,7 @@
 # make_real_model.sh BIN_DIR OUT_DIR REPLAY_BAG CONTEXT [corrupt_dataset missing flags...] -- [impute_dataset flags...]:
 # fits the model (method REAL_METHOD, default corimp_ctx) that launch/real_replay.launch repairs REPLAY_BAG with, on the OTHER Franka Panda bags
 # of ../shared/data/real (franka_panda_gpmpc_pih_*.bag, every one but REPLAY_BAG): bag_to_hdf5 (config
-# CONVERTER_CONFIG, default config/converter_franka.yaml if present, else test/data/converter_franka.yaml) ->
+# CONVERTER_CONFIG, default config/converter_franka.yaml) ->
 # corrupt_dataset with the replay's missing flags (the missing sets the model trains for) -> impute_dataset
 # --method REAL_METHOD --context CONTEXT (state: context_mode causal; transition: delayed) --model-out
 # OUT_DIR/model-REAL_METHOD-CONTEXT.h5. Also converts REPLAY_BAG (OUT_DIR/replay.hdf5), for the offline check of the same model.
@@ -14,7 +14,7 @@ corrupt=(); while [ $# -gt 0 ] && [ "$1" != -- ]; do corrupt+=("$1"); shift; don
 [ $# -gt 0 ] && shift  # the --
 bags_dir="$root/../shared/data/real"
 config="${CONVERTER_CONFIG:-$root/config/converter_franka.yaml}"
-[ -f "$config" ] || config="$root/test/data/converter_franka.yaml"
+
 case "$context" in state | transition) ;; *) echo "make_real_model: CONTEXT '$context' is not state or transition" >&2; exit 1 ;; esac
 [ -f "$bags_dir/$replay" ] || { echo "make_real_model: no bag $bags_dir/$replay" >&2; exit 1; }
 train=()

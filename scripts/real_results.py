@@ -35,12 +35,6 @@ def run(*args):
     return done.stdout
 
 
-def episodes(terminals, timeouts):
-    ends = np.flatnonzero(np.logical_or(terminals, timeouts))
-    starts = np.concatenate([[0], ends + 1])
-    return [(int(b), int(e)) for b, e in zip(starts, list(ends + 1) + [len(terminals)]) if b < e]
-
-
 def score(truth, gappy_mask, repaired, bounds):
     """Per bag: RMSE over dropped entries whose truth is known, in Nm and as a share of each channel's std."""
     rows = []
@@ -68,15 +62,23 @@ def main():
     work.mkdir(parents=True, exist_ok=True)
     out.mkdir(parents=True, exist_ok=True)
     bags = [ROOT.parent / "shared" / "data" / "real" / f"franka_panda_gpmpc_{b}.bag" for b in BAGS]
+    config = ROOT / "config" / "converter_franka.yaml"
     data = work / "franka.hdf5"
-    run(bindir / "bag_to_hdf5", *bags, "-o", data, "--config", ROOT / "config" / "converter_franka.yaml", "--quiet")
+    run(bindir / "bag_to_hdf5", *bags, "-o", data, "--config", config, "--quiet")
+    # Each bag is a recording of its own, so its rows are the ones it gives alone (pih_3 also has a gap of its own,
+    # an episode end inside the bag).
+    bounds, start = [], 0
+    for bag in bags:
+        run(bindir / "bag_to_hdf5", bag, "-o", work / "one.hdf5", "--config", config, "--quiet")
+        with h5py.File(work / "one.hdf5", "r") as f:
+            bounds.append((start, start + f["actions"].shape[0]))
+        start = bounds[-1][1]
     with h5py.File(data, "r") as f:
         truth = {"actions": f["actions"][:], "mask": f["action_mask"][:] if "action_mask" in f else None}
-        bounds = episodes(f["terminals"][:], f["timeouts"][:])
     if truth["mask"] is None:
         truth["mask"] = np.ones_like(truth["actions"], dtype=np.uint8)
-    if len(bounds) != len(BAGS):
-        sys.exit(f"real_results: {data} has {len(bounds)} episodes, expected one per bag ({len(BAGS)})")
+    if start != truth["actions"].shape[0]:
+        sys.exit(f"real_results: the bags alone give {start} rows, together {truth['actions'].shape[0]}")
     table = []
     for pattern, rate, dims in SETTINGS:
         for seed in map(int, args.seeds.split(",")):
@@ -108,7 +110,7 @@ def write_markdown(table, path):
              "RMSE over the dropped entries, Nm, mean ± std over seeds "
              f"{sorted({r['seed'] for r in table})} (the seed draws the mask and the fits); in brackets the RMSE "
              "as a share of each channel's std in that bag. The five bags converted together "
-             "(`config/converter_franka.yaml`, one episode per bag), every method fitted on the corrupted file "
+             "(`config/converter_franka.yaml`: 1,403 rows, an episode per bag and one more at pih_3's own gap), every method fitted on the corrupted file "
              "itself (`impute_dataset --method ... --context state`). Bold: the best mean of the row.", ""]
     for pattern, rate, dims in SETTINGS:
         rows = [r for r in table if (r["pattern"], r["rate"], r["dims"]) == (pattern, rate, dims)]
