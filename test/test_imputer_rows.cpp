@@ -134,6 +134,8 @@ TEST(ImputerRows, EveryMethodMatchesBatchImputeAndAllocatesNothing) {
   const Rows fit = fitRows(3000, 5, 1);
   for (const std::string& method : imputerMethods()) {
     const std::unique_ptr<Imputer> imputer = reloaded(method, fit);
+    // hold_last, interpolate and corimp_seq fill from the rows around: test_imputer_units_and_time, test_live_repair
+    if (imputer->usesTime()) continue;
     expectRowPathMatchesBatch(*imputer, everyMissingSet(5, imputer->requiredObservedDims(), 2));
   }
 }

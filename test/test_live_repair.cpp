@@ -166,6 +166,9 @@ TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
   auto seqModel = makeImputer("corimp_seq", causal);
   seqModel->fit((mask.array() != 0).select(actions, 0.0f), mask, MatrixF::Random(256, 3));
   repairs.push_back(std::make_unique<LiveRepair>(std::move(seqModel), 4, 3));
+  auto holdModel = makeImputer("hold_last");  // hold-last through the same window
+  holdModel->fit((mask.array() != 0).select(actions, 0.0f), mask, MatrixF());
+  repairs.push_back(std::make_unique<LiveRepair>(std::move(holdModel), 4));
   const std::vector<double> values = {0.3, -0.1, 0.2, 0.4};
   test::expectCounterSeesAllocations();
   // Every mask (the trained set, a fallback set, all missing, all observed), prepared before counting.
@@ -219,6 +222,25 @@ TEST(LiveRepair, CorimpSeqRepairsEachTickFromTheRowsBeforeItAsOffline) {
     ASSERT_FALSE(repair.fallback()) << "tick " << i;
     EXPECT_FLOAT_EQ(static_cast<float>(repair.effort()[1]), offline(i, 1)) << "tick " << i;
     if (observed[0]) EXPECT_EQ(repair.effort()[0], values[0]);
+  }
+}
+
+TEST(LiveRepair, AnImputerThatNeedsTheFutureIsRefusedWithWhatToDo) {
+  MatrixF actions = MatrixF::Random(64, 2);
+  ActionMask mask = ActionMask::Ones(64, 2);
+  mask(3, 1) = 0;
+  for (const char* method : {"interpolate", "corimp_seq"}) {  // corimp_seq fitted offline (time view both)
+    ImputerSettings settings;
+    settings.max_epochs = 1;
+    settings.context_hidden = 8;
+    auto model = makeImputer(method, settings);
+    model->fit(actions, mask, MatrixF(64, 0));
+    try {
+      LiveRepair repair(std::move(model), 2);
+      ADD_FAILURE() << method << " was taken for a live repair";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("neighbours in time"), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -72,10 +72,14 @@ class Imputer {
   /// Whether imputeRow (or imputeInWindow, for imputers with windowRows()) allocates nothing after its first call.
   virtual bool realTimeRow() const { return false; }
 
-  /// \name Imputers that repair a row from the rows before it (corimp_seq fitted for a live node)
+  /// \name Imputers that use time (hold_last, interpolate, corimp_seq)
   ///@{
+  /// Whether entries are filled from their neighbours in time: such an imputer needs rows in time order
+  /// (imputeEpisodes, or a live window), and imputeRow alone is an Error.
+  virtual bool usesTime() const { return false; }
   /// Rows of recent history imputeInWindow reads; a live repair keeps that many and calls it instead of
-  /// imputeRow. 0: the imputer repairs rows alone.
+  /// imputeRow. 0: no live path for an imputer that uses time (interpolate needs the future), none needed for
+  /// the others.
   virtual Eigen::Index windowRows() const { return 0; }
   /// Fills the missing entries of row `row` of a window of recent rows (oldest first, one episode) from it and
   /// the rows before it. Real-time safe like imputeRow when realTimeRow() is true. This default throws Error.

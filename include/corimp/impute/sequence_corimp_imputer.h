@@ -61,6 +61,7 @@ class SequenceCorimpImputer : public Imputer {
   /// \name Real-Time Safe Functions
   ///@{
   /// A live node's history: kWindowRows rows with TimeView::Past (a causal node), 0 otherwise (no live path).
+  bool usesTime() const override { return true; }
   Eigen::Index windowRows() const override { return config_.view == TimeView::Past ? kWindowRows : 0; }
   bool realTimeRow() const override { return windowRows() > 0; }
   /// Fills the missing entries of row `row` of a window of recent rows (oldest first, one episode; a live
@@ -68,9 +69,6 @@ class SequenceCorimpImputer : public Imputer {
   /// after its first call.
   void imputeInWindow(Eigen::Ref<MatrixF> actions, const Eigen::Ref<const ActionMask>& mask,
                       const Eigen::Ref<const MatrixF>& context, Eigen::Index row) const override;
-  /// A row alone has no neighbours in time: Error, saying to use the window path (a live repair does).
-  void imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMask>& observed,
-                 const Eigen::Ref<const RowVectorF>& context) const override;
   ///@}
   /// history a live repair keeps: 64 steps (2 s at a Franka's 30 Hz); an older last value is no neighbour
   static constexpr Eigen::Index kWindowRows = 64;

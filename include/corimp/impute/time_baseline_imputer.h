@@ -22,6 +22,15 @@ class TimeBaselineImputer : public Imputer {
   ModelState save() const override;
   void load(const ModelState& state) override;
 
+  bool usesTime() const override { return true; }
+  /// hold_last live: the last observed value among a window of recent rows; interpolate has no live path.
+  Eigen::Index windowRows() const override { return kind_ == Kind::HoldLast ? kWindowRows : 0; }
+  bool realTimeRow() const override { return windowRows() > 0; }
+  void imputeInWindow(Eigen::Ref<MatrixF> actions, const Eigen::Ref<const ActionMask>& mask,
+                      const Eigen::Ref<const MatrixF>& context, Eigen::Index row) const override;
+  /// rows a live hold_last looks back: 64 steps; an older value falls back to the mean
+  static constexpr Eigen::Index kWindowRows = 64;
+
  private:
   void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const FitProgress&) override;
   Kind kind_;

@@ -146,8 +146,9 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
 }  // namespace
 
 const std::vector<std::string>& knownMethods() {
-  static const std::vector<std::string> methods = {"oracle", "zero",   "mean",       "hold_last",  "interpolate", "mice",
-                                                   "knn",    "corimp", "corimp_ctx", "corimp_seq", "discard"};
+  static const std::vector<std::string> methods = {"oracle",      "zero",       "mean",   "hold_last",
+                                                   "interpolate", "mice",       "knn",    "corimp",
+                                                   "corimp_ctx",  "corimp_seq", "discard"};
   return methods;
 }
 

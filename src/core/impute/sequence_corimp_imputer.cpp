@@ -348,15 +348,6 @@ void SequenceCorimpImputer::imputeInWindow(Eigen::Ref<MatrixF> actions, const Ei
   for (Index e = 0; e < count; ++e) actions(row, places[e].dim) = toAction(places[e], bases[e], output(e, 0));
 }
 
-void SequenceCorimpImputer::imputeRow(Eigen::Ref<RowVectorF>, const Eigen::Ref<const RowMask>&,
-                                      const Eigen::Ref<const RowVectorF>&) const {
-  throw Error(name() + " (time view '" + timeViewNames()[static_cast<std::size_t>(config_.view)] +
-              "') repairs a row from its neighbours in time, not alone" +
-              (config_.view == TimeView::Past
-                   ? std::string(" (imputeInWindow)")
-                   : std::string("; a live node needs a model fitted with --time-view past")));
-}
-
 ModelState SequenceCorimpImputer::save() const {
   requireFitted();
   ModelState state;

@@ -38,6 +38,21 @@ MatrixF TimeBaselineImputer::imputeEpisodes(const MatrixF& actions, const Action
   return out;
 }
 
+void TimeBaselineImputer::imputeInWindow(Eigen::Ref<MatrixF> actions, const Eigen::Ref<const ActionMask>& mask,
+                                         const Eigen::Ref<const MatrixF>&, Eigen::Index row) const {
+  if (means_.size() == 0) throw Error(name() + ": the imputer is not fitted (call fit or load first)");
+  if (windowRows() == 0) throw Error(name() + " needs the next observed value: it has no live path");
+  if (actions.cols() != means_.size() || mask.cols() != means_.size() || row < 0 || row >= actions.rows())
+    throw Error(name() + ": a window of " + std::to_string(actions.cols()) + " dims, the model was fitted on " +
+                std::to_string(means_.size()));
+  for (Eigen::Index j = 0; j < actions.cols(); ++j) {
+    if (mask(row, j)) continue;
+    Eigen::Index last = row - 1;
+    while (last >= 0 && !mask(last, j)) --last;
+    actions(row, j) = last >= 0 ? actions(last, j) : means_[j];
+  }
+}
+
 ModelState TimeBaselineImputer::save() const { return ModelState{{{"means", MatrixF(means_)}}, {{"method", name()}}}; }
 
 void TimeBaselineImputer::load(const ModelState& state) {
