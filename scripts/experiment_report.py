@@ -293,8 +293,9 @@ def aggregates_json(rows):
 
 # ---- figures ----
 
-def save(figure, path):
-    figure.tight_layout()
+def save(figure, path, tight=True):
+    if tight:
+        figure.tight_layout()
     temporary = path + ".tmp"  # renamed at the end: a failed run leaves no half-written PNG
     figure.savefig(temporary, dpi=110, format="png")
     plt.close(figure)
@@ -303,10 +304,10 @@ def save(figure, path):
 
 def placeholder(path, title, message, drawn):
     """A figure with nothing to draw: an image saying why, and `drawn` (what report.json records) says it too."""
-    figure, axes = plt.subplots(figsize=(6, 2.5))
+    figure, axes = plt.subplots(figsize=(8, 3))
     axes.axis("off")
-    axes.text(0.5, 0.5, f"{title}\n\n{message}", ha="center", va="center", wrap=True)
-    save(figure, path)
+    axes.text(0.5, 0.5, f"{title}\n\n{message}", ha="center", va="center", wrap=True, fontsize=9)
+    save(figure, path, tight=False)  # one text: nothing to lay out, and a long reason must not warn
     drawn["placeholder"] = message
     return message + " (placeholder image)"
 

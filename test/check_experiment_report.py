@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
-"""scripts/experiment_report.py on a small synthetic run: the tables' mean ± std over seeds, the best
-imputer in bold, Rel. % against the oracle, the paper's numbers next to ours, the missing cells listed,
-every figure written (Fig. 5 through the real dcor_matrix, Fig. 9 from tiny HDF5 files); a two-cell smoke
-run still gives every file; a missing or malformed results.csv is one line on stderr and exit 1."""
+"""scripts/experiment_report.py on small synthetic runs: the tables' mean ± std and seed count over seeds,
+the best imputer in bold, Rel. % against the oracle, the paper's numbers next to ours, the missing cells
+listed; on a table of several seeds and dataset sizes (200k-row cells among them) every figure draws
+exactly the points / bars / boxes / panels of the cells it is about (report.json, counted by hand below:
+a blank or wrongly filtered figure fails); the IQM, its bootstrap interval and percent of oracle against
+numpy / scipy; shards merged and a cell that differs between folders named; a two-cell smoke run still
+gives every file; a missing or malformed results.csv is one line on stderr and exit 1."""
 import argparse
 import csv
 import json
@@ -15,12 +18,22 @@ import h5py
 import numpy as np
 
 SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "experiment_report.py")
-COLUMNS = ("cell,grid,env,quality,dataset,dim_count,dims,rate,pattern,method,agent,seed,steps,status,error,rmse,"
-           "rmse_per_dim,missing_entries,impute_seconds,final_score,best_score,train_hours,dataset_file,"
+COLUMNS = ("cell,grid,env,quality,dataset,dataset_size,dim_count,dims,rate,pattern,method,agent,seed,steps,status,"
+           "error,rmse,rmse_per_dim,missing_entries,impute_seconds,final_score,best_score,train_hours,dataset_file,"
            "corrupted_file,imputed_file,agent_dir,commit,version").split(",")
 FIGURES = ["fig2_score_vs_rate.png", "fig5_dcor.png", "fig6_score_vs_rate_dims.png", "fig7_rmse_box.png",
            "fig8_bars.png", "fig9_pca.png"]
 PNG = b"\x89PNG\r\n\x1a\n"
+
+
+class CheckFailed(Exception):
+    pass
+
+
+def check(condition, message):
+    """assert that PYTHONOPTIMIZE cannot strip"""
+    if not condition:
+        raise CheckFailed(message)
 
 
 def write_dataset(path, act_dim, n=400, episode=100, seed=0):
@@ -56,9 +69,9 @@ def write_imputed(path, truth, dims, rate, fill, seed=0):
 
 
 def cell(name, env, method, agent="td3bc", seed=0, dims=(0, 3), rate=0.7, status="done", error="", score=None,
-         rmse=None, quality="medium", dataset_file="", imputed_file=""):
+         rmse=None, quality="medium", dataset_file="", imputed_file="", size=1000000):
     oracle = method == "oracle"
-    return {"cell": name, "grid": "g", "env": env, "quality": quality, "dataset": "make_dataset",
+    return {"cell": name, "grid": "g", "env": env, "quality": quality, "dataset": "make_dataset", "dataset_size": size,
             "dim_count": "" if oracle else len(dims), "dims": "" if oracle else ";".join(map(str, dims)),
             "rate": "" if oracle else rate, "pattern": "block", "method": method, "agent": agent, "seed": seed,
             "steps": 1000 if agent else "", "status": status, "error": error,
@@ -69,21 +82,26 @@ def cell(name, env, method, agent="td3bc", seed=0, dims=(0, 3), rate=0.7, status
             "commit": "abc123", "version": "0.1"}
 
 
-def write_run(run, rows):
+def write_run(run, rows, exact=None):
+    """results.csv rounds numbers to 8 digits, as run_experiment's does; results.json keeps `exact` (cell ->
+    {column: value}) over them."""
     os.makedirs(run, exist_ok=True)
+    rounded = [{k: f"{v:.8g}" if isinstance(v, float) else v for k, v in row.items()} for row in rows]
     with open(os.path.join(run, "results.csv"), "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
         writer.writeheader()
-        writer.writerows(rows)
+        writer.writerows(rounded)
+    cells = [{**row, **(exact or {}).get(row["cell"], {})} for row in rows]
     with open(os.path.join(run, "results.json"), "w") as f:
         json.dump({"experiment": "synthetic", "commit": "abc123", "versions": {}, "wall_seconds": 7200,
-                   "cells": []}, f)
+                   "cells": cells}, f)
 
 
-def report(run, *extra, expect_ok=True):
-    result = subprocess.run(["/usr/bin/python3", SCRIPT, run, *extra], capture_output=True, text=True)
-    if expect_ok:
-        assert result.returncode == 0, f"exit {result.returncode}\n{result.stdout}\n{result.stderr}"
+def report(*runs_and_flags, expect=0):
+    result = subprocess.run(["/usr/bin/python3", SCRIPT, *runs_and_flags], capture_output=True, text=True)
+    if expect is not None:
+        check(result.returncode == expect, f"exit {result.returncode}, expected {expect}\n{result.stdout}\n"
+              f"{result.stderr}")
     return result
 
 
@@ -91,12 +109,12 @@ def table_row(text, table, start):
     """The line of `table`'s markdown that starts with `start`."""
     section = text.split(f"### Table {table}:")[1].split("###")[0]
     line = next((l for l in section.splitlines() if l.startswith(start)), None)
-    assert line, f"Table {table}: no row '{start}' in\n{section}"
+    check(line, f"Table {table}: no row '{start}' in\n{section}")
     return [c.strip() for c in line.strip("|").split("|")]
 
 
 def pm(values):
-    return f"{np.mean(values):.2f} ± {np.std(values):.2f}"
+    return f"{np.mean(values):.2f} ± {np.std(values):.2f} (n={len(values)})"
 
 
 def check_full(args, w):
@@ -143,56 +161,206 @@ def check_full(args, w):
     row = table_row(text, 1, "| halfcheetah-medium | 0.7")
     head = table_row(text, 1, "| Dataset")
     col = dict(zip(head, row))
-    assert col["Oracle"] == f"{pm(scores['oracle'])} (48.30)", col
-    assert col["Zero"] == f"{pm(scores['zero'])} (6.78)", col
-    assert col["KNN"] == f"{pm(scores['knn'])} (43.89)", col
-    assert col["CORIMP"] == f"{pm(scores['corimp'])} (45.02)", col
-    assert col["CORIMP-ctx"] == f"**{pm(scores['corimp_ctx'])}**", col  # best of the imputers; no paper number
-    assert "LR" not in col and "Mean" not in col, f"methods without a scored cell get no column: {head}"
+    check(col["Oracle"] == f"{pm(scores['oracle'])} [48.30]", col)
+    check(col["Zero"] == f"{pm(scores['zero'])} [6.78]", col)
+    check(col["KNN"] == f"{pm(scores['knn'])} [43.89]", col)
+    check(col["CORIMP"] == f"{pm(scores['corimp'])} [45.02]", col)
+    check(col["CORIMP-ctx"] == f"**{pm(scores['corimp_ctx'])}**", col)  # best of the imputers; no paper number
+    check("LR" not in col and "Mean" not in col, f"methods without a scored cell get no column: {head}")
     oracle = np.mean(scores["oracle"])
-    assert col["Rel. % CORIMP"] == f"{100 * np.mean(scores['corimp']) / oracle:.2f}% (93.21%)", col
-    assert col["Rel. % CORIMP-ctx"] == f"{100 * np.mean(scores['corimp_ctx']) / oracle:.2f}%", col
+    check(col["Rel. % CORIMP"] == f"{100 * np.mean(scores['corimp']) / oracle:.2f}% [93.21%]", col)
+    check(col["Rel. % CORIMP-ctx"] == f"{100 * np.mean(scores['corimp_ctx']) / oracle:.2f}%", col)
     print("ok   Table 1 row:", " | ".join(row))
     # Table 2 (IQL) holds its own oracle; Table 3 (rate 0.5) the 3-dim row with Table 3's paper number.
     col2 = dict(zip(table_row(text, 2, "| Dataset"), table_row(text, 2, "| halfcheetah-medium | 0.7")))
     # one seed: the mean alone (no spread to show)
-    assert col2["Oracle"] == "47.00 (48.30)" and col2["CORIMP"] == "**44.00** (45.17)", col2
-    assert col2["Rel. % CORIMP"] == f"{100 * 44 / 47:.2f}% (93.52%)", col2
+    check(col2["Oracle"] == "47.00 (one seed) [48.30]" and col2["CORIMP"] == "**44.00 (one seed)** [45.17]", col2)
+    check(col2["Rel. % CORIMP"] == f"{100 * 44 / 47:.2f}% [93.52%]", col2)
     col3 = dict(zip(table_row(text, 3, "| Dataset"), table_row(text, 3, "| halfcheetah-medium | 3")))
-    assert col3["Zero"] == "**12.00 ± 2.00** (17.02)" and col3["Oracle"] == f"{pm(scores['oracle'])} (48.30)", col3
-    assert "No scored cells of this table" in text.split("### Table 4:")[1].split("###")[0]
+    check(col3["Zero"] == "**12.00 ± 2.00 (n=2)** [17.02]" and col3["Oracle"] == f"{pm(scores['oracle'])} [48.30]",
+          col3)
+    check("No scored cells of this table" in text.split("### Table 4:")[1].split("###")[0], "Table 4 is not empty")
     bag = dict(zip(table_row(text, 1, "| Dataset"), table_row(text, 1, "| walker2d-medium (rosbag) | 0.7")))
-    assert bag["CORIMP"] == "**20.00**" and bag["Oracle"] == "–", bag
+    check(bag["CORIMP"] == "**20.00 (one seed)**" and bag["Oracle"] == "–", bag)
     burst = text.split("### Table 1 (burst masking):")[1].split("###")[0]
-    assert "| halfcheetah-medium | 0.7 | 48.00 ± 1.63 | **30.00** | 62.50% |" in burst, burst
+    check("| halfcheetah-medium | 0.7 | 48.00 ± 1.63 (n=3) | **30.00 (one seed)** | 62.50% |" in burst, burst)
     print("ok   Tables 2-3: IQL oracle and rate-0.5 dims rows with the paper's numbers; Table 4 says it is empty")
 
     # Missing cells: listed with their error, and named under the tables they belong to.
     missing = text.split("## Missing cells")[1]
-    assert re.search(r"\| `hc-mice-s0` \| failed \|.*\| mice: singular matrix \|", missing), missing
-    assert "| `hc-mean-s0` | pending |" in missing, missing
-    assert "`hc-mice-s0` (failed)" in text.split("### Table 1:")[1].split("###")[0]
+    check(re.search(r"\| `hc-mice-s0` \| failed \|.*\| mice: singular matrix \|", missing), missing)
+    check("| `hc-mean-s0` | pending |" in missing, missing)
+    check("`hc-mice-s0` (failed)" in text.split("### Table 1:")[1].split("###")[0], "Table 1 misses hc-mice-s0")
     print("ok   missing cells listed with their errors")
 
     with open(os.path.join(out, "headline.md")) as f:
         headline = f.read()
     line = next(l for l in headline.splitlines() if l.startswith("| halfcheetah-medium"))
-    assert f"{pm(scores['corimp'])} (45.02)" in line and "– (40.93)" in line, line  # LR: paper only
+    check(f"{pm(scores['corimp'])} [45.02]" in line and "– [40.93]" in line, line)  # LR: paper only
     print("ok   headline:", line)
 
     for name in FIGURES:
         with open(os.path.join(out, name), "rb") as f:
-            assert f.read(8) == PNG, name
-        assert f"![{name}]({name})" in text, name
+            check(f.read(8) == PNG, name)
+        check(f"![{name}]({name})" in text, name)
     dcor = np.loadtxt(os.path.join(out, "dcor_hopper-medium.hdf5.csv"), delimiter=",")
-    assert dcor.shape == (3, 3) and np.allclose(np.diag(dcor), 1.0), dcor
+    check(dcor.shape == (3, 3) and np.allclose(np.diag(dcor), 1.0), dcor)
     fig5 = text.split("## Fig. 5")[1].split("## ")[0]
-    assert "skipped" not in fig5, f"all three medium files exist: {fig5}"
+    check("skipped" not in fig5, f"all three medium files exist: {fig5}")
     fig9 = text.split("## Fig. 9")[1].split("## ")[0]
-    assert "placeholder" not in fig9 and "rows 0–99 of seed 0" in fig9, fig9
+    check("placeholder" not in fig9 and "of walker2d-medium, seed 0" in fig9, fig9)
     print("ok   every figure written; dcor_matrix ran on the three medium files; Fig. 9 from the imputed files")
     return result
 
+
+def drawn(out):
+    with open(os.path.join(out, "report.json")) as f:
+        return json.load(f)["figures"]
+
+
+def expect_drawn(figures, name, **counts):
+    got = {k: v for k, v in figures[name].items() if k != "placeholder"}
+    check(figures[name]["placeholder"] is None, f"{name} is a placeholder: {figures[name]['placeholder']}")
+    check(got == counts, f"{name} drew {got}, expected {counts}")
+    print(f"ok   {name}: {counts}")
+
+
+def check_figures(args, w):
+    """Several seeds and dataset sizes (200k, 1M, 50k rows; walker2d-medium at two sizes): every figure draws
+    exactly the cells it is about. The counts are worked out by hand in the comments."""
+    cheetah, _ = write_dataset(w("fig-halfcheetah.hdf5"), 6)
+    hopper, _ = write_dataset(w("fig-hopper.hdf5"), 3, seed=1)
+    walker, truth = write_dataset(w("fig-walker.hdf5"), 6, seed=2)
+    rows = []
+
+    def add(prefix, env, method, seeds, size, file, agent="td3bc", dims=(1, 2), rate=0.7, base=30.0, **extra):
+        for seed in seeds:
+            rows.append(cell(f"{prefix}-{method}-{agent or 'rmse'}-d{len(dims)}-p{rate}-s{seed}", env, method,
+                             agent=agent, seed=seed, dims=dims, rate=rate, size=size, dataset_file=file,
+                             score=None if not agent else base + seed, rmse=None if method == "oracle" else
+                             0.1 + 0.01 * seed + 0.001 * len(dims), **extra))
+
+    # halfcheetah-medium, 200k rows (the label bug's cells), TD3+BC, 3 seeds
+    add("hc", "halfcheetah", "oracle", range(3), 200000, cheetah, base=40.0)
+    for method in ("zero", "corimp", "corimp_ctx"):
+        for rate in (0.3, 0.7):
+            add("hc", "halfcheetah", method, range(3), 200000, cheetah, rate=rate)
+        if method != "corimp_ctx":
+            add("hc", "halfcheetah", method, range(3), 200000, cheetah, dims=(1, 2, 3))
+    add("hc", "halfcheetah", "knn", range(3), 200000, cheetah)
+    # walker2d-medium, D4RL's size: TD3+BC 2 seeds; IQL one seed
+    add("wk", "walker2d", "oracle", range(2), 1000000, walker, base=60.0)
+    add("wk", "walker2d", "zero", range(2), 1000000, walker, base=10.0)
+    add("wk", "walker2d", "corimp", range(2), 1000000, walker, base=50.0)
+    add("wk", "walker2d", "oracle", [0], 1000000, walker, agent="iql", base=70.0)
+    add("wk", "walker2d", "corimp", [0], 1000000, walker, agent="iql", base=55.0)
+    # hopper-medium, 50k rows: 2 dims / rate 0.7 and rate 0.5 over 1 and 2 dims, 3 seeds
+    add("hop", "hopper", "oracle", range(3), 50000, hopper, base=45.0)
+    add("hop", "hopper", "zero", range(3), 50000, hopper, dims=(1, 2))
+    for dims in ((1,), (1, 2)):
+        add("hop", "hopper", "zero", range(3), 50000, hopper, dims=dims, rate=0.5)
+    # walker2d-medium, 200k rows: RMSE-only repairs with their files (Fig. 9), 2 seeds
+    for method, fill in (("zero", lambda v: 0.0), ("mean", lambda v: 0.1), ("corimp", lambda v: v * 0.9)):
+        for seed in range(2):
+            path = write_imputed(w(f"fig-walker-{method}-s{seed}.hdf5"), truth, [1, 2], 0.7, fill, seed=seed)
+            add("wk200", "walker2d", method, [seed], 200000, walker, agent="", imputed_file=path)
+    run = w("figures")
+    write_run(run, rows)
+    report(run, "--bin", args.bin)
+    out = os.path.join(run, "report")
+    with open(os.path.join(out, "report.md")) as f:
+        text = f.read()
+    for name in FIGURES:  # each figure's section: its note says what it drew, not why it could not
+        section = text.split(f"![{name}]({name})")[1].split("\n## ")[0]
+        check("placeholder" not in section, f"{name}: {section.strip()}")
+    # the 200k-row row holds the paper's numbers (same dataset name, rate, dims)
+    col = dict(zip(table_row(text, 1, "| Dataset"), table_row(text, 1, "| halfcheetah-medium (200,000 rows) | 0.7")))
+    check(col["Oracle"] == "41.00 ± 0.82 (n=3) [48.30]" and col["KNN"] == "31.00 ± 0.82 (n=3) [43.89]", col)
+    figures = drawn(out)
+    # Fig. 2: 2 dims: 3 methods x 2 rates; 3 dims: Zero and CORIMP at 0.7. One oracle line per panel. The paper:
+    # Table 1's five rates of Zero and CORIMP (none for CORIMP-ctx), Table 3's md=3 row of both.
+    expect_drawn(figures, "fig2_score_vs_rate.png", points=8, oracle_lines=2, paper_points=12)
+    expect_drawn(figures, "fig5_dcor.png", matrices=3)
+    # Fig. 6: TD3+BC vs rate at 2 dims: halfcheetah Zero and CORIMP at 0.3, 0.7 (4), walker2d both at 0.7 (2),
+    # hopper Zero at 0.5 and 0.7 (2), Table 1's Zero at five rates for each of the three (15); TD3+BC vs dims at
+    # rate 0.5: hopper Zero at 1 and 2 dims, Table 3's two hopper rows; IQL vs rate: walker2d CORIMP (1), no Zero
+    # so no paper curve.
+    expect_drawn(figures, "fig6_score_vs_rate_dims.png", points=11, paper_points=17, panels=3)
+    # Fig. 7, panels (dataset, dims): hc/2 (Zero, CORIMP, CORIMP-ctx at two rates, KNN at one: 7 boxes of 3),
+    # hc/3 (2 boxes of 3), walker 1M/2 (2 boxes of 2; IQL's CORIMP seed 0 is the same repair), hopper/2 at 0.7,
+    # hopper/1 and hopper/2 at 0.5 (1 box of 3 each: hopper/2 is one panel of two rates), walker 200k/2 (3 of 2):
+    # 6 panels.
+    expect_drawn(figures, "fig7_rmse_box.png", boxes=17, dots=46, panels=6)
+    # Fig. 8 at 2 dims / 0.7: TD3+BC oracle x 3 datasets, hc Zero, CORIMP, CORIMP-ctx, KNN, walker Zero,
+    # CORIMP, hopper Zero (10 bars, all with error bars, 8 + 12 + 4 + 3 seed dots); IQL walker oracle and
+    # CORIMP, one seed each (no error bars). Diamonds: Table 1 oracle x 3, hc Zero, CORIMP, KNN, walker
+    # Zero, CORIMP, hopper Zero; Table 2 walker oracle and CORIMP.
+    expect_drawn(figures, "fig8_bars.png", bars=12, error_bars=10, seed_dots=29, paper_markers=11)
+    # Fig. 9: walker2d-medium (200k rows), seed 0: Zero, Mean, CORIMP, 60 rows each
+    expect_drawn(figures, "fig9_pca.png", panels=3, points=180)
+    return run
+
+
+def check_aggregates(args, w):
+    """Five seeds, by hand: IQM of [1, 2, 3, 4, 100] is mean(2, 3, 4) = 3; the oracle's [40 .. 48] has IQM 44;
+    the intervals as numpy / scipy compute the percentile bootstrap; the same report twice is the same."""
+    from scipy.stats import trim_mean
+    zero, oracle = [1.0, 2.0, 3.0, 4.0, 100.0], [40.0, 42.0, 44.0, 46.0, 48.0]
+    rows = [cell(f"o{s}", "hopper", "oracle", seed=s, score=v) for s, v in enumerate(oracle)]
+    rows += [cell(f"z{s}", "hopper", "zero", seed=s, score=v, rmse=0.5) for s, v in enumerate(zero)]
+    rows += [cell("c0", "hopper", "corimp", seed=0, score=30.0, rmse=0.2)]
+    run = w("aggregates")
+    write_run(run, rows)
+    report(run, "--bin", args.bin)
+    with open(os.path.join(run, "report", "report.json")) as f:
+        first = json.load(f)["aggregates"]
+    report(run, "--bin", args.bin)
+    with open(os.path.join(run, "report", "report.json")) as f:
+        check(json.load(f)["aggregates"] == first, "two reports of one run differ: the bootstrap is not seeded")
+    by = {r["method"]: r for r in first}
+    rng = np.random.default_rng(0)
+    iqm_of = lambda v: trim_mean(np.asarray(v)[rng.integers(0, 5, (2000, 5))], 0.25, axis=1)
+    z, o = iqm_of(zero), iqm_of(oracle)
+    near = lambda a, b: np.allclose(a, b, rtol=0, atol=1e-9)
+    check(by["zero"]["n"] == 5 and near(by["zero"]["mean"], 22.0) and near(by["zero"]["std"], np.std(zero)), by)
+    check(near(by["zero"]["iqm"], 3.0) and near(by["oracle"]["iqm"], 44.0), by)
+    check(near(by["zero"]["iqm_ci95"], np.percentile(z, [2.5, 97.5])), (by["zero"], np.percentile(z, [2.5, 97.5])))
+    check(near(by["zero"]["percent_of_oracle"], 100 * 3 / 44), by["zero"])
+    check(near(by["zero"]["percent_of_oracle_ci95"], np.percentile(100 * z / o, [2.5, 97.5])), by["zero"])
+    check(by["corimp"]["n"] == 1 and by["corimp"]["iqm_ci95"] == [30.0, 30.0], by["corimp"])
+    with open(os.path.join(run, "report", "report.md")) as f:
+        text = f.read().split("## Aggregates over seeds")[1]
+    line = next((l for l in text.splitlines() if "| CORIMP |" in l), "")
+    check("1 (one seed)" in line and "30.00 [30.00, 30.00]" in line and "68.2%" in line, line)
+    print(f"ok   aggregates: IQM 3 of {zero}, {by['zero']['percent_of_oracle']:.2f}% of oracle "
+          f"[{by['zero']['percent_of_oracle_ci95'][0]:.2f}, {by['zero']['percent_of_oracle_ci95'][1]:.2f}]")
+
+
+def check_shards(args, w):
+    """Seeds 0-1 in one folder, seed 2 and a copy of seed 1 in another: merged; a copy whose score differs in
+    the last bit (the CSVs' 8 digits agree, results.json's doubles do not) is named, and the exit code is 1."""
+    make = lambda seed, score: [cell(f"hop-oracle-s{seed}", "hopper", "oracle", seed=seed, score=40.0 + seed),
+                                cell(f"hop-zero-s{seed}", "hopper", "zero", seed=seed, score=score, rmse=0.5)]
+    first, second, third = w("shard-a"), w("shard-b"), w("shard-c")
+    write_run(first, make(0, 10.0) + make(1, 11.0))
+    write_run(second, make(1, 11.0) + make(2, 12.0) + [cell("hop-mean-s2", "hopper", "mean", seed=2,
+                                                          status="failed", error="x")])
+    out = w("shards-report")
+    report(first, second, "--out", out, "--bin", args.bin)
+    with open(os.path.join(out, "report.md")) as f:
+        text = f.read()
+    col = dict(zip(table_row(text, 1, "| Dataset"), table_row(text, 1, "| hopper-medium | 0.7")))
+    check(col["Zero"] == "**11.00 ± 0.82 (n=3)** [9.45]" and col["Oracle"] == "41.00 ± 0.82 (n=3) [57.20]", col)
+    check("Every cell held by two folders agrees." in text, text.split("## Shards")[1][:600])
+    off = np.nextafter(11.0, 12.0)
+    write_run(third, make(1, off), exact={"hop-zero-s1": {"final_score": off}})
+    result = report(first, third, "--out", out, "--bin", args.bin, expect=1)
+    with open(os.path.join(out, "report.md")) as f:
+        text = f.read()
+    check(re.search(r"\| `hop-zero-s1` \| final_score \| 11\.0 \| 11\.000000000000002 \|", text),
+          text.split("## Shards")[1][:800])
+    check("hop-zero-s1" in result.stderr and len(result.stderr.strip().splitlines()) == 1, result.stderr)
+    print("ok   shards: two folders merged (3 seeds); a cell differing in its last bit named:", result.stderr.strip())
 
 def check_smoke(w):
     """Two cells, one done without an agent, one failed: every file still appears, each figure says why."""
@@ -202,29 +370,29 @@ def check_smoke(w):
     report(run, "--bin", w("no-bin"))
     out = os.path.join(run, "report")
     for name in FIGURES + ["report.md", "headline.md"]:
-        assert os.path.getsize(os.path.join(out, name)) > 0, name
+        check(os.path.getsize(os.path.join(out, name)) > 0, name)
     with open(os.path.join(out, "report.md")) as f:
         text = f.read()
-    assert text.count("placeholder image") >= 4 and "corimp: no complete rows" in text, text
-    assert "gone.hdf5: no such file" in text.split("## Fig. 5")[1], text
+    check(text.count("placeholder image") >= 4 and "corimp: no complete rows" in text, text)
+    check("gone.hdf5: no such file" in text.split("## Fig. 5")[1], text)
     print("ok   two-cell smoke run: report.md, headline.md and all six figures")
 
 
 def check_errors(w):
-    result = report(w("nowhere"), expect_ok=False)
+    result = report(w("nowhere"), expect=1)
     lines = result.stderr.strip().splitlines()
-    assert result.returncode == 1 and len(lines) == 1 and "results.csv: no such file" in lines[0], result
+    check(result.returncode == 1 and len(lines) == 1 and "results.csv: no such file" in lines[0], result)
     bad = w("bad")
     os.makedirs(bad)
     with open(os.path.join(bad, "results.csv"), "w") as f:
         f.write(",".join(c for c in COLUMNS if c != "rmse") + "\n")
-    result = report(bad, expect_ok=False)
+    result = report(bad, expect=1)
     lines = result.stderr.strip().splitlines()
-    assert result.returncode == 1 and len(lines) == 1 and "no column 'rmse'" in lines[0], result
+    check(result.returncode == 1 and len(lines) == 1 and "no column 'rmse'" in lines[0], result)
     write_run(bad, [cell("x", "hopper", "zero", rate="seven")])
-    result = report(bad, expect_ok=False)
+    result = report(bad, expect=1)
     lines = result.stderr.strip().splitlines()
-    assert result.returncode == 1 and len(lines) == 1 and "line 2: column 'rate'" in lines[0], result
+    check(result.returncode == 1 and len(lines) == 1 and "line 2: column 'rate'" in lines[0], result)
     print("ok   errors:", lines[0])
 
 
@@ -240,8 +408,8 @@ def check_paper_numbers():
             rows = [r for r in table["rows"] if r["dataset"] == dataset]
             for method in ("zero", "mean", "mice", "knn", "corimp"):
                 mean = np.mean([r[method][0] for r in rows])
-                assert (number, dataset, method) in inconsistent or abs(mean - average[method]) < 0.011, \
-                    (number, dataset, method, mean, average[method])
+                check((number, dataset, method) in inconsistent or abs(mean - average[method]) < 0.011,
+                      (number, dataset, method, mean, average[method]))
                 count += len(rows)
     print(f"ok   paper_results.json: {count} cells agree with the paper's Average rows")
 
@@ -255,6 +423,9 @@ def main():
     os.makedirs(args.work)
     w = lambda name: os.path.join(args.work, name)
     check_paper_numbers()
+    check_figures(args, w)
+    check_aggregates(args, w)
+    check_shards(args, w)
     check_full(args, w)
     check_smoke(w)
     check_errors(w)
