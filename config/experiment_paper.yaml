@@ -1,5 +1,5 @@
 # The paper's full protocol (CORIMP, Tables 1-4 and Figs. 2, 6-8), plus ours (corimp_ctx) and the discard
-# baseline: 2,304 cells, 2,052 trainings of 1M updates (the oracle serves every rate), roughly 2,000 core-hours
+# baseline: 2,352 cells, 2,088 trainings of 1M updates (the oracle serves every rate), roughly 2,000 core-hours
 # at ~300 updates/s per core plus evaluations, so it is
 # meant for a Slurm cluster:
 #   build/bin/run_experiment --config config/experiment_paper.yaml --out /shared/corimp-paper --backend slurm
@@ -57,8 +57,15 @@ slurm:
 #              ros (sim_node recorded with rosbag, converted by bag_to_hdf5; episodes of at most 1000 steps);
 #              seed of the rollouts (fixed across cell seeds, as D4RL's files are). Defaults to make_dataset,
 #              1000000 rows, seed 0.
-#   dims       missing dims per cell: a count (drawn from the cell's seed, the paper's protocol), a list of
-#              dims ([0, 3]), or "1..C-1" (every count from 1 to the env's action dims - 1).
+#   dims       missing dims per cell: a count, a list of dims ([[0, 3]]: an entry that is a list; [1, 2] means
+#              the counts 1 and 2), or "1..C-1" (every count from 1 to the env's action dims - 1). A count's dims
+#              are drawn once per env from dims_seed and are the same for every seed (the paper's protocol: "selected
+#              once and fixed"; envs with as many action dims drop the same ones, and the c dims of a count are the
+#              first c of the next count's draw); the cell ids and results name the dims themselves.
+#   dims_seed  the seed a count's dims are drawn from (corrupt_dataset --dims C --seed dims_seed would drop the same
+#              dims). Defaults to 0.
+#   dims_per_seed  true: each cell's seed draws its own dims instead (the choice of dims then adds to the spread over
+#              seeds). Defaults to false.
 #   rates      missing rates p in [0, 1]: a chosen dim of a row is missing with probability p.
 #   patterns   block (the paper's: a row loses all its chosen dims), entry or burst. Defaults to [block].
 #   mean_burst burst pattern: mean drop-out length in rows. Defaults to 10.
@@ -66,7 +73,8 @@ slurm:
 #              (the paper's LR), knn, corimp (the paper's), corimp_seq (ours: interpolation plus a learned correction),
 #              corimp_ctx (ours), discard (rows with a missing action dropped).
 #   agents     td3bc, iql; [] = RMSE-only cells (no training; oracle and discard then mean nothing).
-#   seeds      seeds of the dims drawn, the mask, the imputer and the agent. Defaults to [0].
+#   seeds      seeds of the mask, the imputer and the agent (and of the dims with dims_per_seed). Defaults to [0].
+#              run_experiment --seeds 3,4 runs only those of them (a shard: experiment_report.py merges the folders).
 grids:
   # Tables 1 (TD3+BC) and 2 (IQL), Figs. 2, 6 and 8: 2 dims over the missing rates.
   - name: rates
@@ -86,4 +94,15 @@ grids:
     rates: [0.5]
     methods: [oracle, zero, mean, mice, knn, corimp, corimp_ctx, discard]
     agents: [td3bc, iql]
+    seeds: [0, 1, 2]
+
+  # Fig. 2: TD3+BC on halfcheetah-medium with 3 dims over the rates (2 dims: the rates grid; rate 0.5 at 3 dims
+  # is the dims grid's).
+  - name: fig2
+    envs: [halfcheetah]
+    qualities: [medium]
+    dims: [3]
+    rates: [0.1, 0.3, 0.5, 0.7, 0.9]
+    methods: [oracle, zero, corimp, corimp_ctx]
+    agents: [td3bc]
     seeds: [0, 1, 2]

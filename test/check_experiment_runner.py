@@ -196,11 +196,22 @@ def check_bad_configs(args, w):
 
 def check_dry_run(args, w):
     out = w("paper")
-    result = runner(args, "--config", os.path.join(ROOT, "config", "experiment_paper.yaml"), "--out", out, "--dry-run")
-    # 3 envs x 2 qualities; 2 dims x 5 rates and rate 0.5 x 1..C-1 dims (one shared); 8 methods, 2 agents, 3 seeds
-    assert "paper: 2304 cells" in result.stdout and "2052 train" in result.stdout, result.stdout
-    assert not os.path.exists(out), "--dry-run wrote the run folder"
-    print("--dry-run on the paper preset: 2304 cells, 2052 trainings, nothing written: ok")
+    paper = os.path.join(ROOT, "config", "experiment_paper.yaml")
+    result = runner(args, "--config", paper, "--out", out, "--dry-run")
+    # 3 envs x 2 qualities; 2 dims x 5 rates and rate 0.5 x 1..C-1 dims (one shared); 8 methods, 2 agents, 3 seeds:
+    # 2304 cells, 2052 trainings. Fig. 2: halfcheetah-medium, 3 dims x 5 rates x 4 methods x TD3+BC x 3 seeds, rate
+    # 0.5 the dims grid's: 48 cells more, 36 trainings (its oracle is the dims grid's).
+    if "paper: 2352 cells" not in result.stdout or "2088 train" not in result.stdout:
+        raise SystemExit(f"--dry-run on the paper preset: {result.stdout}")
+    if os.path.exists(out):
+        raise SystemExit("--dry-run wrote the run folder")
+    shard = runner(args, "--config", paper, "--out", out, "--dry-run", "--seeds", "1")
+    if "paper: 784 cells" not in shard.stdout:  # every grid has seeds 0, 1, 2: a third of the cells
+        raise SystemExit(f"--dry-run --seeds 1 on the paper preset: {shard.stdout}")
+    bad = runner(args, "--config", paper, "--out", out, "--dry-run", "--seeds", "1,9", expect=1)
+    if len(bad.stderr.strip().splitlines()) != 1 or "seed 9 is in no grid" not in bad.stderr:
+        raise SystemExit(f"--seeds 1,9: {bad.stderr!r}")
+    print("--dry-run on the paper preset: 2352 cells, 2088 trainings, 784 cells of --seeds 1, nothing written: ok")
 
 
 def main():

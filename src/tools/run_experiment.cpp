@@ -24,6 +24,9 @@ int main(int argc, char** argv) {
       ->default_val("local");
   app.add_option("--jobs", options.jobs, "local: steps run at once (default: one per core)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--seeds", options.seeds,
+                 "run only these of the grids' seeds, e.g. 3,4 (a shard; experiment_report.py merges the folders)")
+      ->delimiter(',');
   app.add_flag("--resume", options.resume, "continue the run in --out: finished steps are kept, failed ones retried");
   app.add_flag("--quiet", quiet, "no progress lines on stderr");
   app.add_flag("--dry-run", dry_run, "check the config, print what would run, write nothing");

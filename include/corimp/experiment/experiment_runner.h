@@ -3,6 +3,7 @@
 // folder, plan the cells, run the pending steps on a backend with progress, and write the results table.
 
 #include <string>
+#include <vector>
 
 #include "corimp/data/progress_hooks.h"
 #include "corimp/experiment/experiment_spec.h"
@@ -16,6 +17,7 @@ struct RunnerOptions {
   std::string backend = "local";  ///< local | slurm
   int jobs = 0;                   ///< local: steps at once; 0 = one per core
   bool resume = false;            ///< continue the run in out_dir (finished steps are kept)
+  std::vector<unsigned> seeds;    ///< only these of the grids' seeds (a shard); empty = every seed
   ToolPaths tools;
   std::string runner_path;  ///< the run_experiment executable, which runs each step
   std::string source_dir;   ///< the package's source tree, for the commit in the results
@@ -42,7 +44,7 @@ class ExperimentRunner {
   int run(const ProgressHooks<Progress>& progress);
 
   const Plan& plan() const { return plan_; }
-  /// "paper: 2304 cells, 3066 steps, 3066 to run (6 dataset, 144 corrupt, 864 impute, 2052 train of 1000000 updates)"
+  /// "paper: 2352 cells, 3150 steps, 3150 to run (6 dataset, 156 corrupt, 900 impute, 2088 train of 1000000 updates)"
   std::string describePlan() const;
   /// "cells 5/24 done, 0 failed · steps 20/71 done, 2 running · 12 min elapsed, ETA 45 min"
   static std::string describe(const Progress& progress);

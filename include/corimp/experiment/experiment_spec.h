@@ -8,10 +8,11 @@
 
 namespace corimp::experiment {
 
-/// Which action dims a cell drops: a count drawn from the cell's seed (the paper's protocol), or a list.
+/// Which action dims a cell drops: a list (given, or drawn once from the grid's dims_seed: the paper's
+/// protocol), or a count drawn from each cell's seed (dims_per_seed).
 struct DimsChoice {
   int count = 0;          ///< number of dims dropped
-  std::vector<int> list;  ///< the dims themselves; empty = draw `count` of them from the seed
+  std::vector<int> list;  ///< the dims themselves; empty = draw `count` of them from the cell's seed
 };
 
 /// Where a grid's datasets come from.
@@ -31,8 +32,11 @@ struct GridSpec {
   std::vector<std::string> envs;
   std::vector<std::string> qualities;
   DatasetSource dataset;
-  /// per env: the dims choices (a "1..C-1" entry expands to counts 1 .. actionDim - 1)
+  /// per env: the dims choices (a "1..C-1" entry expands to counts 1 .. actionDim - 1), counts resolved to
+  /// lists from dims_seed unless dims_per_seed
   std::map<std::string, std::vector<DimsChoice>> dims;
+  bool dims_per_seed = false;  ///< each cell's seed draws its dims (mixes the choice of dims into the spread)
+  unsigned dims_seed = 0;      ///< the seed every count's dims are drawn from, once per env
   std::vector<double> rates;
   std::vector<std::string> patterns;
   double mean_burst = 10.0;
@@ -95,5 +99,9 @@ const std::vector<std::string>& knownMethods();
 /// pattern, rate outside [0, 1] or more dims than an env can drop is one Error naming the key.
 ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::string& source, const EnvActionDims& envs);
 ExperimentSpec loadExperimentSpec(const std::string& path, const EnvActionDims& envs);
+
+/// Keeps only `seeds` of every grid (a shard of the experiment: run_experiment --seeds 3,4); a grid holding
+/// none of them is dropped. Error naming the seed if one is in no grid.
+void keepSeeds(ExperimentSpec& spec, const std::vector<unsigned>& seeds);
 
 }  // namespace corimp::experiment

@@ -194,6 +194,7 @@ ExperimentRunner::ExperimentRunner(RunnerOptions options) : options_(std::move(o
   if (options_.backend != "local" && options_.backend != "slurm")
     throw Error("--backend: '" + options_.backend + "' is not a backend (local or slurm)");
   spec_ = loadExperimentSpec(options_.config_path, options_.envs);
+  if (!options_.seeds.empty()) keepSeeds(spec_, options_.seeds);
   if (options_.jobs <= 0) options_.jobs = std::max(1u, std::thread::hardware_concurrency() / spec_.threads_per_job);
   const std::string out = std::filesystem::absolute(options_.out_dir).lexically_normal().string();
   options_.out_dir = out.size() > 1 && out.back() == '/' ? out.substr(0, out.size() - 1) : out;

@@ -9,6 +9,7 @@
 #include "corimp/data/text.h"
 #include "corimp/data/yaml_reader.h"
 #include "corimp/impute/context_corimp_imputer.h"
+#include "corimp/missing/missing_spec.h"
 
 namespace corimp::experiment {
 namespace {
@@ -47,9 +48,12 @@ void readPositive(YamlReader& reader, const std::string& key, T& value) {
   requirePositive(reader, key, static_cast<double>(value));
 }
 
-/// `dims` entries: a count (2), a list of dims ([0, 3]) or "1..C-1" (every count an env allows).
+/// `dims` entries: a count (2), a list of dims ([0, 3]) or "1..C-1" (every count an env allows). A count is
+/// pinned to the dims corrupt_dataset would draw for it from `dims_seed` (the paper: chosen once, fixed for
+/// every seed) unless `dims_per_seed` leaves the draw to each cell's seed.
 std::map<std::string, std::vector<DimsChoice>> readDims(YamlReader& grid, const std::vector<std::string>& envs,
-                                                        const EnvActionDims& action_dims) {
+                                                        const EnvActionDims& action_dims, bool dims_per_seed,
+                                                        unsigned dims_seed) {
   const YAML::Node node = grid.node("dims");
   if (!node || !node.IsSequence() || node.size() == 0)
     throw grid.error("dims", "must list dim counts (2), dim lists ([0, 3]) or \"1..C-1\"");
@@ -86,6 +90,12 @@ std::map<std::string, std::vector<DimsChoice>> readDims(YamlReader& grid, const 
             throw grid.error(
                 "dims", "lists dims that are not distinct dims 0.." + std::to_string(available - 1) + " of " + env);
         choices[env].push_back(choice);
+        if (choice.list.empty() && !dims_per_seed) {
+          MissingSpec draw;  // the draw of corrupt_dataset --dims C --seed dims_seed, made once here
+          draw.dim_count = choice.count;
+          draw.seed = dims_seed;
+          choices[env].back().list = draw.chosenDims(available);
+        }
       }
     }
   }
@@ -123,7 +133,11 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
         throw grid.error("qualities", "has '" + quality + "': a ros dataset records one policy (medium or expert)");
   }
 
-  spec.dims = readDims(grid, spec.envs, action_dims);
+  grid.read("dims_per_seed", spec.dims_per_seed);
+  if (spec.dims_per_seed && grid.has("dims_seed"))
+    throw grid.error("dims_seed", "means nothing with dims_per_seed: true (each cell's seed draws its dims)");
+  grid.read("dims_seed", spec.dims_seed);
+  spec.dims = readDims(grid, spec.envs, action_dims, spec.dims_per_seed, spec.dims_seed);
   grid.read("rates", spec.rates);
   if (spec.rates.empty()) throw grid.error("rates", "must list at least one missing rate");
   for (const double rate : spec.rates)
@@ -146,8 +160,9 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
 }  // namespace
 
 const std::vector<std::string>& knownMethods() {
-  static const std::vector<std::string> methods = {"oracle", "zero",   "mean",       "hold_last",  "interpolate", "mice",
-                                                   "knn",    "corimp", "corimp_ctx", "corimp_seq", "discard"};
+  static const std::vector<std::string> methods = {"oracle",      "zero",       "mean",   "hold_last",
+                                                   "interpolate", "mice",       "knn",    "corimp",
+                                                   "corimp_ctx",  "corimp_seq", "discard"};
   return methods;
 }
 
@@ -208,6 +223,28 @@ ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::stri
   }
   top.rejectUnknownKeys();
   return spec;
+}
+
+void keepSeeds(ExperimentSpec& spec, const std::vector<unsigned>& seeds) {
+  std::set<unsigned> held;
+  for (const GridSpec& grid : spec.grids) held.insert(grid.seeds.begin(), grid.seeds.end());
+  for (const unsigned seed : seeds)
+    if (!held.count(seed)) {
+      std::vector<std::string> names;
+      for (const unsigned s : held) names.push_back(std::to_string(s));
+      throw Error("--seeds: seed " + std::to_string(seed) + " is in no grid of " + spec.source +
+                  " (its seeds: " + joined(names, ", ") + ")");
+    }
+  std::vector<GridSpec> kept;
+  for (GridSpec grid : spec.grids) {
+    std::vector<unsigned> shard;
+    for (const unsigned seed : grid.seeds)
+      if (std::find(seeds.begin(), seeds.end(), seed) != seeds.end()) shard.push_back(seed);
+    if (shard.empty()) continue;
+    grid.seeds = shard;
+    kept.push_back(std::move(grid));
+  }
+  spec.grids = std::move(kept);
 }
 
 ExperimentSpec loadExperimentSpec(const std::string& path, const EnvActionDims& envs) {
