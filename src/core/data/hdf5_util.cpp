@@ -174,6 +174,28 @@ H5::DSetCreatPropList untimedDatasetProperties() {
   return properties;
 }
 
+void writeArray(H5::H5File& file, const std::string& key, const void* data, const std::vector<hsize_t>& dims,
+                const H5::DataType& file_type, const H5::DataType& memory_type) {
+  const H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
+  H5::DataSet dataset = file.createDataSet(key, file_type, space, untimedDatasetProperties());
+  if (space.getSimpleExtentNpoints() > 0) dataset.write(data, memory_type);
+}
+
+void writeInt64Attribute(H5::H5Object& object, const std::string& name, long long value) {
+  H5::Attribute attribute = object.createAttribute(name, H5::PredType::STD_I64LE, H5::DataSpace(H5S_SCALAR));
+  attribute.write(H5::PredType::NATIVE_LLONG, &value);
+}
+
+long long readInt64Attribute(const H5::H5Object& object, const std::string& name, const std::string& source) {
+  if (!object.attrExists(name)) throw Error(source + ": missing attribute '" + name + "'");
+  const H5::Attribute attribute = object.openAttribute(name);
+  if (attribute.getTypeClass() != H5T_INTEGER || attribute.getSpace().getSimpleExtentNpoints() != 1)
+    throw Error(source + ": attribute '" + name + "' is not an integer");
+  long long value = 0;
+  attribute.read(H5::PredType::NATIVE_LLONG, &value);
+  return value;
+}
+
 void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value) {
   H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
   type.setCset(H5T_CSET_UTF8);

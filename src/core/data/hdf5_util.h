@@ -41,6 +41,14 @@ H5::Group createGroup(H5::H5File& file, const std::string& key);
 /// Dataset creation properties without modification times (see createGroup).
 H5::DSetCreatPropList untimedDatasetProperties();
 
+/// Writes a whole contiguous dataset `key` of shape `dims` (1-D or 2-D) from `data`, untimed (see createGroup).
+void writeArray(H5::H5File& file, const std::string& key, const void* data, const std::vector<hsize_t>& dims,
+                const H5::DataType& file_type, const H5::DataType& memory_type);
+
+/// Writes / reads a scalar 64-bit integer attribute (what h5py writes for a Python int).
+void writeInt64Attribute(H5::H5Object& object, const std::string& name, long long value);
+long long readInt64Attribute(const H5::H5Object& object, const std::string& name, const std::string& source);
+
 /// Writes / reads a variable-length UTF-8 string attribute (what h5py writes for a Python str).
 void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value);
 std::string readStringAttribute(const H5::Attribute& attribute);
