@@ -100,6 +100,7 @@ corimp_tool(dataset_info     corimp_core)
 corimp_tool(corrupt_dataset  corimp_core)
 corimp_tool(impute_dataset   corimp_core)
 corimp_tool(dcor_matrix      corimp_core)
+corimp_tool(dataset_convert  corimp_core)
 corimp_tool(gait_dataset     corimp_sim)
 # ---- ros bags ----
 corimp_tool(bag_to_hdf5      corimp_ros)

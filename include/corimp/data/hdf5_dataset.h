@@ -34,7 +34,8 @@ struct DatasetReadReport {
   bool had_timeouts = false;
 };
 
-/// Reads a D4RL-layout file and validates it (shapes agree, no NaN in observations or rewards).
+/// Reads a D4RL-layout file and validates it (shapes agree, no NaN in observations or rewards). A directory
+/// is read as a Minari dataset (readMinariDataset, corimp/data/minari_dataset.h), so every tool takes both.
 /// Without `action_mask`, `missing_as` decides the mask; missing entries are returned as 0.0.
 /// Without `next_observations`, row i gets observations[i+1] except at timeouts and the last row,
 /// whose next state is unknown (they keep observations[i]; D4RL drops those transitions).

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 
 #include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "action_mask_rules.h"
+#include "corimp/data/minari_dataset.h"
 #include "hdf5_util.h"
 
 namespace corimp {
@@ -27,17 +30,6 @@ namespace {
 MatrixF readTable(const H5::H5File& file, const std::string& key, const std::string& path) {
   if (hdf5::shape(file, key, path).size() != 2) throw Error(path + ": '" + key + "' must be 2-D (N x dim)");
   return hdf5::readFloatMatrix(file, key, path);
-}
-
-ActionMask maskFromValues(MatrixF& actions, MissingAs missing_as) {
-  ActionMask mask = ActionMask::Ones(actions.rows(), actions.cols());
-  if (missing_as == MissingAs::None) return mask;
-  for (Eigen::Index i = 0; i < actions.rows(); ++i)
-    for (Eigen::Index j = 0; j < actions.cols(); ++j) {
-      const float value = actions(i, j);
-      if (missing_as == MissingAs::Nan ? std::isnan(value) : value == 0.0f) mask(i, j) = 0;
-    }
-  return mask;
 }
 
 MatrixF deriveNextObservations(const MatrixF& observations, const FlagVector& timeouts) {
@@ -72,6 +64,7 @@ Metadata readMetadata(const H5::H5File& file) {
 }  // namespace
 
 Transitions readDataset(const std::string& path, MissingAs missing_as, DatasetReadReport* report) {
+  if (std::filesystem::is_directory(path)) return readMinariDataset(path, missing_as, report);
   const H5::H5File file = hdf5::openForReading(path);
   DatasetReadReport found;
   Transitions data;
@@ -101,20 +94,8 @@ Transitions readDataset(const std::string& path, MissingAs missing_as, DatasetRe
 
     data.metadata = readMetadata(file);
     found.had_mask = hdf5::exists(file, "action_mask");
-    if (found.had_mask) {
-      data.action_mask = hdf5::readMask(file, "action_mask", path);
-      const bool same_shape =
-          data.action_mask.rows() == data.actions.rows() && data.action_mask.cols() == data.actions.cols();
-      if (same_shape && !holdsImputedValues(data.metadata))
-        data.actions = (data.action_mask.array() == 0).select(0.0f, data.actions);
-    } else {
-      data.action_mask = maskFromValues(data.actions, missing_as);
-      if (missing_as == MissingAs::Nan) data.actions = (data.action_mask.array() == 0).select(0.0f, data.actions);
-      if (missing_as == MissingAs::None && data.actions.hasNaN())
-        throw Error(path +
-                    ": 'actions' holds NaN and the file has no 'action_mask'; if NaN marks missing entries, "
-                    "read it with --missing-as nan");
-    }
+    if (found.had_mask) data.action_mask = hdf5::readMask(file, "action_mask", path);
+    settleActionMask(data, found.had_mask, missing_as, path);
     if (hdf5::exists(file, "infos/qpos")) data.qpos = readTable(file, "infos/qpos", path);
     if (hdf5::exists(file, "infos/qvel")) data.qvel = readTable(file, "infos/qvel", path);
     if (hdf5::exists(file, "action_std")) data.action_std = readTable(file, "action_std", path);
