@@ -28,6 +28,7 @@ corimp_gtest(test_context_corimp_imputer  corimp_core)
 add_test(NAME check_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
 corimp_pytest(check_h5py_roundtrip)
 corimp_pytest(check_tools_errors)
+corimp_pytest(check_minari)  # Minari both ways, against a transcription of Minari 0.5's reader
 
 # ---- stream (ROS-free: the converter's stages, staleness, masks, the live repair tick) ----
 corimp_gtest(test_stream       corimp_core)
