@@ -84,6 +84,9 @@ imputer_training:
   # corimp_ctx with context transition: the network also sees s' - s, the change the action caused
   # (ignored for other contexts). Defaults to true.
   transition_deltas: true
+  # corimp_seq: the neighbours in time it reads: both (offline), past (for imputer_node in context_mode causal:
+  # the last observed value and the rows before) or next_step (the next step too). Defaults to both.
+  time_view: both
 
   # gzip level of repaired_file, 0 = none. Defaults to 0 if unspecified.
   gzip: 0

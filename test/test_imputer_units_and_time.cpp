@@ -204,6 +204,23 @@ TEST(RepairFallback, RowsCorimpCannotFillGoToInterpolationAndAreCounted) {
   EXPECT_TRUE(repaired.actions.allFinite());
 }
 
+TEST(RepairFallback, EveryMethodRepairsALogWithGapsOfItsOwn) {
+  // A real log's own gaps: rows where every channel is stale. No method may fail on them (impute_dataset --method all).
+  Log log = smoothLog(600);
+  ActionMask mask = blockMask(600, {1, 2}, 0.3, 8);
+  for (Eigen::Index i = 300; i < 312; ++i) mask.row(i).setZero();
+  log.data.actions = hidden(log.data.actions, mask);
+  log.data.action_mask = mask;
+  for (const std::string& method : imputerMethods()) {
+    SCOPED_TRACE(method);
+    auto imputer = makeImputer(method, small());
+    imputer->fit(log.data.actions, mask, log.data.observations, log.episodes);
+    const Transitions repaired = repairedDataset(log.data, *imputer, log.data.observations, "test");
+    EXPECT_TRUE(repaired.actions.allFinite());
+    if (method != "zero") EXPECT_NE(repaired.actions.row(305).cwiseAbs().maxCoeff(), 0.0f) << "a gap row left at 0.0";
+  }
+}
+
 TEST(MissingRmse, LeavesOutEntriesWhoseTruthIsUnknown) {
   MatrixF truth(3, 2), imputed(3, 2);
   truth << 1, 2, 0, 4, 5, 6;  // (1, 0) was itself missing in the truth file, stored as 0.0
