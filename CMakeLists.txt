@@ -20,6 +20,10 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(yaml-cpp REQUIRED)
+# ROS 2 bags without ROS 2 (src/core/bag2/): sqlite3 storage, MCAP chunks compressed with zstd or lz4
+find_package(SQLite3 REQUIRED)
+find_library(ZSTD_LIBRARY zstd REQUIRED)
+find_library(LZ4_LIBRARY lz4 REQUIRED)
 set(OpenGL_GL_PREFERENCE GLVND)  # silences CMP0072 from Debian's mujoco config
 find_package(mujoco REQUIRED)
 # OpenBLAS directly (not the libblas.so alternative) so cblas_sgemm is always the optimised one.
@@ -53,7 +57,7 @@ add_library(corimp_core ${CORE_SOURCES} $<TARGET_OBJECTS:corimp_kernels>)
 target_include_directories(corimp_core PUBLIC include ${HDF5_INCLUDE_DIRS} ${OPENBLAS_INCLUDE_DIR})
 target_link_libraries(corimp_core PUBLIC Eigen3::Eigen ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES}
                       ${OPENBLAS_LIBRARY} nanoflann::nanoflann nlohmann_json::nlohmann_json yaml-cpp)
-target_link_libraries(corimp_core PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(corimp_core PRIVATE OpenMP::OpenMP_CXX SQLite::SQLite3 ${ZSTD_LIBRARY} ${LZ4_LIBRARY})
 # OpenMP is for our own GEMM and element-wise passes (nn/); Eigen's products stay on the calling thread,
 # as they do in every target built without OpenMP (nn/sgemm.cpp uses them for the thin shapes).
 target_compile_definitions(corimp_core PRIVATE EIGEN_DONT_PARALLELIZE)

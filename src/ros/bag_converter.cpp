@@ -19,6 +19,9 @@
 #include <set>
 #include <unordered_map>
 
+#include "corimp/bag2/cdr_reader.h"
+#include "corimp/bag2/ros2_messages.h"
+#include "corimp/bag2/rosbag2_folder.h"
 #include "corimp/data/error.h"
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/text.h"
@@ -163,6 +166,12 @@ struct TopicHandler {
     }
   }
   static const char* typeName(Kind kind) { return messageTrait<ros::message_traits::DataType>(kind); }
+  /// the type's ROS 2 name: "sensor_msgs/msg/JointState" for "sensor_msgs/JointState"
+  static std::string ros2TypeName(Kind kind) {
+    const std::string name = typeName(kind);
+    const size_t slash = name.find('/');
+    return name.substr(0, slash) + "/msg" + name.substr(slash);
+  }
   static const char* md5(Kind kind) { return messageTrait<ros::message_traits::MD5Sum>(kind); }
 };
 
@@ -178,7 +187,14 @@ class BagConverter::Impl {
                     ? gymReward(config_, layout_, static_cast<double>(resamplerSettings(config_).period) * 1e-9)
                     : StepReward()) {
     if (paths_.empty()) throw Error("no bag given");
-    for (const std::string& path : paths_) readers_.push_back(std::make_unique<BagReader>(path));
+    // a rosbag2 folder gives a reader per storage file (several for a split bag), merged in time like ROS 1 bags
+    for (const std::string& path : paths_) {
+      if (!bag2::isRosbag2(path)) {
+        readers_.push_back(std::make_unique<BagReader>(path));
+        continue;
+      }
+      for (auto& source : bag2::openRosbag2(path)) readers_.push_back(std::move(source));
+    }
     buildHandlers();
     checkTopics();
     findRecordings();
@@ -330,6 +346,10 @@ class BagConverter::Impl {
         const auto found = handlers_.find(connection.topic);
         if (found == handlers_.end()) continue;
         const TopicHandler& handler = found->second;
+        if (connection.encoding != "ros1") {
+          checkRos2Topic(*reader, connection, handler);
+          continue;
+        }
         const std::string expected = TopicHandler::typeName(handler.kind);
         if (connection.datatype != expected)
           throw Error(reader->path() + ": topic '" + connection.topic + "' is " + connection.datatype + ", expected " +
@@ -346,6 +366,21 @@ class BagConverter::Impl {
                     ") is not in the bag; it has " +
                     (present.empty() ? std::string("no topics") : joined({present.begin(), present.end()}, ", ")) +
                     "; fix " + handler.key);
+  }
+
+  /// A ROS 2 topic must be CDR of the type's ROS 2 name; a type the converter has no CDR decoder for is refused.
+  static void checkRos2Topic(const MessageSource& reader, const BagConnection& connection,
+                             const TopicHandler& handler) {
+    const std::string expected = TopicHandler::ros2TypeName(handler.kind);
+    if (connection.encoding != "cdr")
+      throw Error(reader.path() + ": topic '" + connection.topic + "' is serialised as '" + connection.encoding +
+                  "', expected cdr");
+    if (connection.datatype != expected)
+      throw Error(reader.path() + ": topic '" + connection.topic + "' is " + connection.datatype + ", expected " +
+                  expected + " for " + handler.key);
+    if (handler.kind == TopicHandler::Kind::StepOutcome)
+      throw Error(reader.path() + ": topic '" + connection.topic + "' (" + expected + " for " + handler.key +
+                  "): ROS 2 bags are read for sensor_msgs/msg/JointState, std_msgs/msg/Float64 and Bool only");
   }
 
   /// Bags that overlap in record time, or follow each other within episodes.gap, are one recording.
@@ -382,6 +417,7 @@ class BagConverter::Impl {
     if (cached == nullptr) cached = &handlers_.at(message.connection->topic);
     TopicHandler& handler = *cached;
     ++handler.messages;
+    if (message.connection->encoding == "cdr") return handleCdr(handler, message, resampler);
     try {
       switch (handler.kind) {
         case TopicHandler::Kind::Float64:
@@ -405,6 +441,48 @@ class BagConverter::Impl {
       throw Error("topic '" + handler.topic + "': the message recorded at " + secondsText(message.time) +
                   " s is shorter than a " + TopicHandler::typeName(handler.kind) + " (corrupt bag?)");
     }
+  }
+
+  /// A ROS 2 message: decoded from CDR into the ROS 1 message's fields, then handled as a ROS 1 one.
+  void handleCdr(TopicHandler& handler, const BagMessage& message, Resampler& resampler) {
+    try {
+      switch (handler.kind) {
+        case TopicHandler::Kind::Float64: {
+          const double value = bag2::decodeFloat64(message.data, message.size);
+          for (int channel : handler.float_channels) push(resampler, channel, message.time, value);
+          break;
+        }
+        case TopicHandler::Kind::Bool:
+          resampler.endEpisode(message.time, bag2::decodeBool(message.data, message.size));
+          break;
+        case TopicHandler::Kind::JointStates:
+          bag2::decodeJointState(message.data, message.size, ros2JointState_);
+          copyJointState(handler, message.time);
+          handleJointState(handler, message.time, resampler);
+          break;
+        case TopicHandler::Kind::StepOutcome:
+          break;  // refused by checkTopics
+      }
+    } catch (const bag2::CdrError& e) {
+      throw Error("topic '" + handler.topic + "': the message recorded at " + secondsText(message.time) +
+                  " s is not a CDR " + TopicHandler::ros2TypeName(handler.kind) + " (" + e.what() + "; corrupt bag?)");
+    }
+  }
+
+  /// ros2JointState_ into jointState_ (assign reuses their storage)
+  void copyJointState(const TopicHandler& handler, TimeNs record_time) {
+    const bag2::Ros2Time& stamp = ros2JointState_.stamp;
+    if (stamp.sec < 0 || stamp.nanosec >= 1'000'000'000u)
+      throw Error("topic '" + handler.topic + "': the message recorded at " + secondsText(record_time) +
+                  " s has header.stamp " + std::to_string(stamp.sec) + " s " + std::to_string(stamp.nanosec) +
+                  " ns, expected a time after 1970 with nanosec below 1e9");
+    jointState_.header.stamp = ros::Time(static_cast<std::uint32_t>(stamp.sec), stamp.nanosec);
+    jointState_.header.frame_id.assign(ros2JointState_.frame_id);
+    jointState_.name.resize(ros2JointState_.name.size());
+    for (size_t i = 0; i < ros2JointState_.name.size(); ++i) jointState_.name[i].assign(ros2JointState_.name[i]);
+    jointState_.position.assign(ros2JointState_.position.begin(), ros2JointState_.position.end());
+    jointState_.velocity.assign(ros2JointState_.velocity.begin(), ros2JointState_.velocity.end());
+    jointState_.effort.assign(ros2JointState_.effort.begin(), ros2JointState_.effort.end());
   }
 
   /// the time a stamped message is placed at (header or record time), checked to be in order on its topic
@@ -536,7 +614,7 @@ class BagConverter::Impl {
     m["bags"] = joined(names);
     std::vector<std::string> via_view;
     for (const auto& reader : readers_)
-      if (reader->usesRosbagView())
+      if (!reader->viewReason().empty())
         via_view.push_back(std::filesystem::path(reader->path()).filename().string() + " (" + reader->viewReason() +
                            ")");
     m["bags_read_via_rosbag_view"] = via_view.empty() ? "none (all streamed chunk by chunk)" : joined(via_view, "; ");
@@ -611,7 +689,7 @@ class BagConverter::Impl {
   std::vector<std::string> paths_;
   ChannelLayout layout_;
   StepReward reward_;  ///< rewards.source function; empty otherwise
-  std::vector<std::unique_ptr<BagReader>> readers_;
+  std::vector<std::unique_ptr<MessageSource>> readers_;  ///< per storage file: ROS 1 bags, ROS 2 MCAP / sqlite3
   std::vector<int> recordingOfBag_;  ///< per bag, its recording (time order)
   std::map<std::string, TopicHandler> handlers_;
   std::unordered_map<const BagConnection*, TopicHandler*> handlerOfConnection_;
@@ -621,6 +699,7 @@ class BagConverter::Impl {
   std_msgs::Float64 floatMessage_;
   std_msgs::Bool boolMessage_;
   corimp::StepOutcome outcome_;
+  bag2::Ros2JointState ros2JointState_;
 };
 
 BagConverter::BagConverter(ConverterConfig config, std::vector<std::string> bag_paths)

@@ -1,6 +1,7 @@
 #pragma once
 // rosbag -> D4RL HDF5 in one streaming pass: joint states, effort commands, rewards and episode ends
-// read from all bags merged in record-time order (BagReader, one bag chunk in memory at a time),
+// read from all bags merged in record-time order (BagReader for ROS 1 bags, corimp/bag2 for rosbag2 folders
+// of MCAP or sqlite3 files: one chunk or row in memory at a time),
 // resampled to a fixed rate, appended to a DatasetWriter chunk by chunk. Memory does not grow with
 // the bags; the output appears only when done.
 
@@ -41,7 +42,7 @@ struct ConversionReport {
 /// \brief Converts a set of bags with one configuration; throws Error naming the bag, topic or key.
 class BagConverter {
  public:
-  /// Opens every bag and checks that the configured topics exist with the expected types.
+  /// Opens every bag (a ROS 1 .bag, a rosbag2 folder, or one .mcap / .db3 file) and checks that the configured topics exist with the expected types.
   BagConverter(ConverterConfig config, std::vector<std::string> bag_paths);
   ~BagConverter();
   BagConverter(const BagConverter&) = delete;

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "corimp/stream/message_source.h"
+
 namespace rosbag {
 class Bag;
 class View;
@@ -20,24 +22,8 @@ class MessageInstance;
 
 namespace corimp {
 
-/// \brief One topic's connection in a bag.
-struct BagConnection {
-  std::uint32_t id = 0;
-  std::string topic;
-  std::string datatype;
-  std::string md5sum;
-};
-
-/// \brief One message; `data` (its serialised bytes) is valid until the next BagReader::next().
-struct BagMessage {
-  std::int64_t time = 0;  ///< record time, ns
-  const BagConnection* connection = nullptr;
-  const std::uint8_t* data = nullptr;
-  std::uint32_t size = 0;
-};
-
 /// \brief Streams the messages of selected topics of one bag in record-time order.
-class BagReader {
+class BagReader : public MessageSource {
  public:
   /// Reads the bag's header and index section; throws Error naming the file (and `rosbag reindex`
   /// for a bag that was not closed or is truncated).
@@ -46,21 +32,16 @@ class BagReader {
   BagReader(const BagReader&) = delete;
   BagReader& operator=(const BagReader&) = delete;
 
-  const std::string& path() const { return path_; }
-  const std::vector<BagConnection>& connections() const { return connections_; }
-  /// record time of the first message (ns); INT64_MAX for an empty bag
-  std::int64_t beginTime() const { return beginTime_; }
-  /// record time of the last message (ns); INT64_MIN for an empty bag
-  std::int64_t endTime() const { return endTime_; }
-  /// true if the bag is read through rosbag::View (its index in memory), and why
-  bool usesRosbagView() const { return !viewReason_.empty(); }
-  const std::string& viewReason() const { return viewReason_; }
+  const std::string& path() const override { return path_; }
+  const std::vector<BagConnection>& connections() const override { return connections_; }
+  std::int64_t beginTime() const override { return beginTime_; }
+  std::int64_t endTime() const override { return endTime_; }
+  /// non-empty if the bag is read through rosbag::View (its index in memory): why
+  std::string viewReason() const override { return viewReason_; }
 
-  /// Restricts next() to `topics` with record times in [start, end]; returns how many messages that
-  /// is at most (the chunks' counts). Call once, before next().
-  std::int64_t select(const std::set<std::string>& topics, std::int64_t start, std::int64_t end);
-  /// the next selected message in time order; false at the end
-  bool next(BagMessage& message);
+  /// at most: the chunks' counts
+  std::int64_t select(const std::set<std::string>& topics, std::int64_t start, std::int64_t end) override;
+  bool next(BagMessage& message) override;
 
  private:
   struct Chunk {

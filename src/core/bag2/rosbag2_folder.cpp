@@ -1,0 +1,63 @@
+#include "corimp/bag2/rosbag2_folder.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+
+#include "corimp/bag2/mcap_reader.h"
+#include "corimp/bag2/sqlite_bag_reader.h"
+#include "corimp/data/error.h"
+
+namespace corimp::bag2 {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::unique_ptr<MessageSource> openStorageFile(const std::string& path) {
+  const std::string extension = fs::path(path).extension().string();
+  if (extension == ".mcap") return std::make_unique<McapReader>(path);
+  if (extension == ".db3") return std::make_unique<SqliteBagReader>(path);
+  throw Error(path + ": a rosbag2 storage file must be .mcap or .db3");
+}
+
+}  // namespace
+
+bool isRosbag2(const std::string& path) {
+  const std::string extension = fs::path(path).extension().string();
+  return fs::is_directory(path) || extension == ".mcap" || extension == ".db3";
+}
+
+std::vector<std::unique_ptr<MessageSource>> openRosbag2(const std::string& path) {
+  std::vector<std::unique_ptr<MessageSource>> sources;
+  if (!fs::is_directory(path)) {
+    sources.push_back(openStorageFile(path));
+    return sources;
+  }
+  const std::string metadata_path = (fs::path(path) / "metadata.yaml").string();
+  if (!fs::exists(metadata_path))
+    throw Error(path + ": a folder without metadata.yaml, expected a rosbag2 bag (or give its .mcap / .db3 files)");
+  std::vector<std::string> files;
+  try {
+    const YAML::Node info = YAML::LoadFile(metadata_path)["rosbag2_bagfile_information"];
+    if (!info.IsMap()) throw Error(metadata_path + ": no rosbag2_bagfile_information map, expected rosbag2 metadata");
+    // compression_mode file or message: the storage (or each message) is zstd-compressed as a whole
+    const std::string mode = info["compression_mode"] ? info["compression_mode"].as<std::string>() : "";
+    if (!mode.empty() && mode != "none" && mode != "NONE")
+      throw Error(metadata_path + ": compression_mode '" + mode +
+                  "' (rosbag2 compression) is not read; decompress with 'ros2 bag convert' or record MCAP with "
+                  "chunk compression");
+    const YAML::Node paths = info["relative_file_paths"];
+    if (!paths.IsSequence() || paths.size() == 0)
+      throw Error(metadata_path + ": relative_file_paths is not a list of storage files");
+    for (const YAML::Node& file : paths) files.push_back((fs::path(path) / file.as<std::string>()).string());
+  } catch (const YAML::Exception& e) {
+    throw Error(metadata_path + ": not valid rosbag2 metadata (" + e.msg + ")");
+  }
+  for (const std::string& file : files) {
+    if (!fs::exists(file)) throw Error(metadata_path + ": relative_file_paths names " + file + ", which is missing");
+    sources.push_back(openStorageFile(file));
+  }
+  return sources;
+}
+
+}  // namespace corimp::bag2
