@@ -250,6 +250,12 @@ corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with
 corimp_pytest(check_ros_dataset)
 # the real robot bags beside the project (../shared/data/real, read in place): exact counts against python rosbag
 corimp_pytest(check_real_bags --real ${CMAKE_CURRENT_SOURCE_DIR}/../../shared/data/real)
+# ROS 2 bags without ROS 2 (../shared/data/ros2, read in place): every message of every fixture against python's
+# sqlite3 and a plain reading of the MCAP records; the sqlite3/MCAP twins convert alike; zstd, lz4, split, no summary
+add_executable(ros2_bag_dump ros2_bag_dump.cpp)
+target_link_libraries(ros2_bag_dump PRIVATE corimp_core)
+set_target_properties(ros2_bag_dump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_pytest(check_ros2_bags --ros2 ${CMAKE_CURRENT_SOURCE_DIR}/../../shared/data/ros2)
 # bag_sim.test: `rosbag record` of sim_node (launch/record_sim.launch), converted and compared with the
 # sim's own rollout. The bag path is a launch arg, which add_rostest_gtest cannot pass.
 add_executable(test_bag_sim EXCLUDE_FROM_ALL ros/test_bag_sim.cpp)
