@@ -27,8 +27,8 @@ nlohmann::json decoded(const std::string& type, const corimp::BagMessage& m) {
   if (type == "sensor_msgs/msg/JointState") {
     Ros2JointState s;
     decodeJointState(m.data, m.size, s);
-    return {{"sec", s.stamp.sec}, {"nanosec", s.stamp.nanosec}, {"frame_id", s.frame_id}, {"name", s.name},
-            {"position", s.position}, {"velocity", s.velocity}, {"effort", s.effort}};
+    return {{"sec", s.stamp.sec},     {"nanosec", s.stamp.nanosec}, {"frame_id", s.frame_id}, {"name", s.name},
+            {"position", s.position}, {"velocity", s.velocity},     {"effort", s.effort}};
   }
   if (type == "std_msgs/msg/Float64") return {{"data", decodeFloat64(m.data, m.size)}};
   if (type == "std_msgs/msg/Bool") return {{"data", decodeBool(m.data, m.size)}};
@@ -36,7 +36,8 @@ nlohmann::json decoded(const std::string& type, const corimp::BagMessage& m) {
     Ros2Float64MultiArray a;
     decodeFloat64MultiArray(m.data, m.size, a);
     nlohmann::json dims = nlohmann::json::array();
-    for (const Ros2ArrayDimension& d : a.dim) dims.push_back({{"label", d.label}, {"size", d.size}, {"stride", d.stride}});
+    for (const Ros2ArrayDimension& d : a.dim)
+      dims.push_back({{"label", d.label}, {"size", d.size}, {"stride", d.stride}});
     return {{"dim", dims}, {"data_offset", a.data_offset}, {"data", a.data}};
   }
   return nullptr;

@@ -688,9 +688,9 @@ class BagConverter::Impl {
   ConverterConfig config_;
   std::vector<std::string> paths_;
   ChannelLayout layout_;
-  StepReward reward_;  ///< rewards.source function; empty otherwise
+  StepReward reward_;                                    ///< rewards.source function; empty otherwise
   std::vector<std::unique_ptr<MessageSource>> readers_;  ///< per storage file: ROS 1 bags, ROS 2 MCAP / sqlite3
-  std::vector<int> recordingOfBag_;  ///< per bag, its recording (time order)
+  std::vector<int> recordingOfBag_;                      ///< per bag, its recording (time order)
   std::map<std::string, TopicHandler> handlers_;
   std::unordered_map<const BagConnection*, TopicHandler*> handlerOfConnection_;
   std::vector<bool> pushed_;

@@ -7,6 +7,8 @@
 #include <random>
 #include <set>
 
+#include "corimp/bag2/cdr_reader.h"
+#include "corimp/bag2/ros2_messages.h"
 #include "corimp/data/error.h"
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/model_file.h"
@@ -143,6 +145,30 @@ void bagTarget(const std::string& input, const std::string& scratch) {
   checkDataset(readDataset(output), scratch);
 }
 
+/// A CDR payload decoded as each ROS 2 type the converter reads: accepted by some, the others reject it.
+void cdrTarget(const std::string& input, const std::string&) {
+  std::ifstream file(input, std::ios::binary);
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const auto size = static_cast<std::uint32_t>(bytes.size());
+  bool accepted = false;
+  const auto attempt = [&](const auto& decode) {
+    try {
+      decode();
+      accepted = true;
+    } catch (const bag2::CdrError&) {
+    }
+  };
+  bag2::Ros2JointState state;
+  bag2::Ros2Float64MultiArray array;
+  attempt([&] { bag2::decodeJointState(bytes.data(), size, state); });
+  attempt([&] { bag2::decodeFloat64MultiArray(bytes.data(), size, array); });
+  attempt([&] { bag2::decodeFloat64(bytes.data(), size); });
+  attempt([&] { bag2::decodeBool(bytes.data(), size); });
+  if (state.name.size() > size || array.data.size() > size)
+    throw FuzzFailure("decoded more elements than the payload has bytes");
+  if (!accepted) throw Error(input + ": no ROS 2 type decodes it");
+}
+
 /// The resume path of train_agent: the bytes as DIR/checkpoint.h5 of a run continued for a few steps on
 /// a small hopper dataset. The algorithm is the one whose state the checkpoint holds.
 void checkpointTarget(const std::string& input, const std::string& scratch) {
@@ -205,6 +231,9 @@ const std::vector<FuzzTarget>& fuzzTargets() {
       {"experiment_yaml", ".yaml", experimentTarget},
       {"converter_yaml", ".yaml", converterConfigTarget},
       {"bag", ".bag", bagTarget},
+      {"mcap", ".mcap", bagTarget},  // ROS 2 bags: the same recordings as MCAP and sqlite3 files (make_corpus.py)
+      {"db3", ".db3", bagTarget},
+      {"cdr", ".cdr", cdrTarget},
       {"checkpoint", ".h5", checkpointTarget},
       {"ros_params", ".yaml", rosParamsTarget},
   };

@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
 """Writes the fuzz corpus: real files of every kind the parsers read, made by our own tools (datasets,
 imputer models, policies), by h5py (a D4RL-style file without our mask), by python rosbag (bags) and
-taken from config/ (YAML; the node params also with what the launch files add to them).
+taken from config/ (YAML; the node params also with what the launch files add to them); ROS 2 bags (MCAP with and
+without a summary, a zstd chunk, sqlite3) and CDR payloads written here, from the same recordings as the bags.
 Usage: make_corpus.py --bin BUILD/bin --out DIR  ->  DIR/<target>/..."""
 import argparse
 import json
 import os
 import shutil
+import sqlite3
+import struct
 import subprocess
+import zlib
 
 import genpy
 import h5py
@@ -81,6 +85,127 @@ def bags(out):
                     bag.write(f"/sim/{joint}_effort_controller/command", Float64(np.sin(2 * t + j)), stamp(t + 0.001))
 
 
+def recording(seconds, drop_every):
+    """(topic, type, time ns, CDR payload) of the halfcheetah recording bags() writes, in time order"""
+    messages = []
+    for i in range(int(seconds * 100)):
+        t = 1.0 + i * 0.01
+        ns = int(round(t * 1e9))
+        names = ["rootx", "rootz", "rooty"] + CHEETAH_JOINTS
+        position = [0.01 * i] + [np.sin(t + j) for j in range(8)]
+        velocity = [np.cos(t + j) for j in range(9)]
+        messages.append(("/joint_states", "sensor_msgs/msg/JointState", ns,
+                         cdr_joint_state(ns // 10**9, ns % 10**9, names, position, velocity, [0.0] * 9)))
+        for j, joint in enumerate(CHEETAH_JOINTS):
+            if not (drop_every and (i + j) % drop_every == 0):
+                messages.append((f"/sim/{joint}_effort_controller/command", "std_msgs/msg/Float64", ns + 10**6,
+                                 b"\x00\x01\x00\x00" + struct.pack("<d", np.sin(2 * t + j))))
+    return sorted(messages, key=lambda m: m[2])
+
+
+def cdr_joint_state(sec, nanosec, names, position, velocity, effort):
+    """sensor_msgs/msg/JointState as XCDR1 little-endian (alignment counted after the 4-byte header)"""
+    body = bytearray(struct.pack("<iI", sec, nanosec))
+
+    def pad(n):
+        body.extend(b"\x00" * ((n - len(body) % n) % n))
+
+    def text(value):
+        pad(4)
+        body.extend(struct.pack("<I", len(value) + 1) + value.encode() + b"\x00")
+
+    text("")
+    pad(4)
+    body.extend(struct.pack("<I", len(names)))
+    for name in names:
+        text(name)
+    for field in [position, velocity, effort]:
+        pad(4)
+        body.extend(struct.pack("<I", len(field)))
+        if field:
+            pad(8)
+            body.extend(struct.pack(f"<{len(field)}d", *field))
+    return b"\x00\x01\x00\x00" + bytes(body)
+
+
+def mcap_record(op, content):
+    return bytes([op]) + struct.pack("<Q", len(content)) + content
+
+
+def mcap_string(value):
+    return struct.pack("<I", len(value)) + value.encode()
+
+
+def write_mcap(path, messages, summary=True, compression=""):
+    """one chunk of every Schema, Channel and Message record (foxglove/mcap spec), then the summary's Schema,
+    Channel and Chunk Index records, or none (a reader must scan)"""
+    topics = sorted({(topic, msgtype) for topic, msgtype, _, _ in messages})
+    schemas = {msgtype: i + 1 for i, msgtype in enumerate(sorted({t for _, t in topics}))}
+    channels = {topic: i for i, (topic, _) in enumerate(topics)}
+    definitions = b""
+    for msgtype, id_ in schemas.items():
+        definitions += mcap_record(0x03, struct.pack("<H", id_) + mcap_string(msgtype) + mcap_string("ros2msg") +
+                                   struct.pack("<I", 0))
+    for topic, msgtype in topics:
+        definitions += mcap_record(0x04, struct.pack("<HH", channels[topic], schemas[msgtype]) + mcap_string(topic) +
+                                   mcap_string("cdr") + struct.pack("<I", 0))
+    records = definitions + b"".join(
+        mcap_record(0x05, struct.pack("<HIQQ", channels[topic], n, ns, ns) + data)
+        for n, (topic, _, ns, data) in enumerate(messages))
+    stored = records if compression == "" else subprocess.run(["zstd", "-c"], input=records, capture_output=True,
+                                                              check=True).stdout
+    start, end = messages[0][2], messages[-1][2]
+    header = mcap_record(0x01, mcap_string("ros2") + mcap_string("corimp make_corpus.py"))
+    chunk_at = 8 + len(header)
+    chunk = mcap_record(0x06, struct.pack("<QQQI", start, end, len(records), zlib.crc32(records)) +
+                        mcap_string(compression) + struct.pack("<Q", len(stored)) + stored)
+    data = b"\x89MCAP0\r\n" + header + chunk + mcap_record(0x0F, struct.pack("<I", 0))
+    summary_start = 0
+    if summary:
+        summary_start = len(data)
+        index = mcap_record(0x08, struct.pack("<QQQQ", start, end, chunk_at, len(chunk)) + struct.pack("<I", 0) +
+                            struct.pack("<Q", 0) + mcap_string(compression) + struct.pack("<QQ", len(stored),
+                                                                                          len(records)))
+        data += definitions + index
+    data += mcap_record(0x02, struct.pack("<QQI", summary_start, 0, 0)) + b"\x89MCAP0\r\n"
+    with open(path, "wb") as f:
+        f.write(data)
+
+
+def write_db3(path, messages):
+    """rosbag2's sqlite3 schema (topics, messages)"""
+    db = sqlite3.connect(path)
+    db.execute("CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
+               "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL)")
+    db.execute("CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp INTEGER NOT NULL, "
+               "data BLOB NOT NULL)")
+    db.execute("CREATE INDEX timestamp_idx ON messages (timestamp ASC)")
+    topics = sorted({(topic, msgtype) for topic, msgtype, _, _ in messages})
+    ids = {topic: i + 1 for i, (topic, _) in enumerate(topics)}
+    db.executemany("INSERT INTO topics VALUES (?, ?, ?, 'cdr', '')", [(ids[t], t, m) for t, m in topics])
+    db.executemany("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)",
+                   [(ids[t], ns, data) for t, _, ns, data in messages])
+    db.commit()
+    db.close()
+
+
+def ros2_bags(out):
+    """the recordings of bags() as ROS 2 bags, and their payloads alone"""
+    clean, dropouts = recording(1.0, 0), recording(0.5, 7)
+    write_mcap(os.path.join(out, "mcap", "clean.mcap"), clean)
+    write_mcap(os.path.join(out, "mcap", "dropouts_zstd.mcap"), dropouts, compression="zstd")
+    write_mcap(os.path.join(out, "mcap", "no_summary.mcap"), dropouts, summary=False)
+    write_db3(os.path.join(out, "db3", "clean.db3"), clean)
+    write_db3(os.path.join(out, "db3", "dropouts.db3"), dropouts)
+    for name, data in [("joint_state.cdr", clean[0][3]), ("float64.cdr", clean[1][3]),
+                       ("bool.cdr", b"\x00\x01\x00\x00\x01"),
+                       ("float64_multi_array.cdr", b"\x00\x01\x00\x00" + struct.pack("<I", 1) +
+                        struct.pack("<I", 2) + b"x\x00" + b"\x00\x00" + struct.pack("<III", 3, 3, 0) +
+                        struct.pack("<I", 3) + b"\x00" * 4 + struct.pack("<3d", 1.5, -2.0, 3.25))]:
+        with open(os.path.join(out, "cdr", name), "wb") as f:
+            f.write(data)
+
+
 def yaml_files(out):
     for name in sorted(os.listdir(os.path.join(ROOT, "config"))):
         if name.startswith("experiment_") and name != "experiment_node.yaml":  # that one holds node params
@@ -131,13 +256,15 @@ def make_corpus(bin_dir, out):
     shutil.rmtree(out, ignore_errors=True)
     work = out + "-work"
     shutil.rmtree(work, ignore_errors=True)
-    targets = ["dataset", "model", "policy", "experiment_yaml", "converter_yaml", "bag", "checkpoint", "ros_params"]
+    targets = ["dataset", "model", "policy", "experiment_yaml", "converter_yaml", "bag", "mcap", "db3", "cdr", "checkpoint",
+               "ros_params"]
     for target in targets:
         os.makedirs(os.path.join(out, target))
     os.makedirs(work)
     data = datasets_and_models(bin_dir, work, out)
     policies_and_checkpoints(bin_dir, data, work, out)
     bags(out)
+    ros2_bags(out)
     yaml_files(out)
     node_params(out)
     shutil.rmtree(work)

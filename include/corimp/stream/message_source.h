@@ -15,8 +15,8 @@ namespace corimp {
 struct BagConnection {
   std::uint32_t id = 0;
   std::string topic;
-  std::string datatype;          ///< "sensor_msgs/JointState" (ROS 1), "sensor_msgs/msg/JointState" (ROS 2)
-  std::string md5sum;            ///< ROS 1 only: the message definition's checksum
+  std::string datatype;           ///< "sensor_msgs/JointState" (ROS 1), "sensor_msgs/msg/JointState" (ROS 2)
+  std::string md5sum;             ///< ROS 1 only: the message definition's checksum
   std::string encoding = "ros1";  ///< how `data` is serialised: "ros1" or "cdr"
 };
 

@@ -32,7 +32,7 @@ void lz4(const std::uint8_t* data, std::uint64_t size, std::uint64_t expected, s
   LZ4F_dctx* raw = nullptr;
   if (LZ4F_isError(LZ4F_createDecompressionContext(&raw, LZ4F_VERSION))) throw Error("lz4: no decompression context");
   const std::unique_ptr<LZ4F_dctx, decltype(&LZ4F_freeDecompressionContext)> context(raw,
-                                                                                      LZ4F_freeDecompressionContext);
+                                                                                     LZ4F_freeDecompressionContext);
   out.resize(expected);
   std::uint64_t in_at = 0, out_at = 0;
   size_t hint = 1;

@@ -16,10 +16,10 @@ namespace {
 constexpr std::uint8_t kMagic[8] = {0x89, 'M', 'C', 'A', 'P', 0x30, '\r', '\n'};
 constexpr std::uint8_t kOpHeader = 0x01, kOpFooter = 0x02, kOpSchema = 0x03, kOpChannel = 0x04, kOpMessage = 0x05,
                        kOpChunk = 0x06, kOpMessageIndex = 0x07, kOpChunkIndex = 0x08, kOpDataEnd = 0x0F;
-constexpr std::uint64_t kRecordHead = 9;                    ///< opcode and length
+constexpr std::uint64_t kRecordHead = 9;                        ///< opcode and length
 constexpr std::uint64_t kFooterSize = kRecordHead + 8 + 8 + 4;  ///< summary_start, summary_offset_start, crc
-constexpr std::uint64_t kMessageHead = 2 + 4 + 8 + 8;       ///< channel, sequence, log_time, publish_time
-constexpr std::uint64_t kMaxChunk = 1ull << 32;              ///< message offsets in a chunk are 32-bit here
+constexpr std::uint64_t kMessageHead = 2 + 4 + 8 + 8;           ///< channel, sequence, log_time, publish_time
+constexpr std::uint64_t kMaxChunk = 1ull << 32;                 ///< message offsets in a chunk are 32-bit here
 
 /// CRC-32 (ISO-HDLC, zlib's): what MCAP's crc fields hold.
 std::uint32_t crc32(const std::uint8_t* data, std::uint64_t size) {
@@ -74,7 +74,9 @@ std::uint64_t u64(const std::uint8_t* p) {
 }
 
 /// a log time as the converter's signed ns (times beyond 2262 are corrupt, not late)
-std::int64_t logTime(std::uint64_t t) { return t > static_cast<std::uint64_t>(INT64_MAX) ? INT64_MAX : std::int64_t(t); }
+std::int64_t logTime(std::uint64_t t) {
+  return t > static_cast<std::uint64_t>(INT64_MAX) ? INT64_MAX : std::int64_t(t);
+}
 
 }  // namespace
 
@@ -85,7 +87,8 @@ McapReader::McapReader(const std::string& path) : path_(path) {
   if (file_ == nullptr) throw Error(path + ": cannot open MCAP file");
   try {
     std::vector<std::uint8_t> bytes;
-    if (fileSize_ < 2 * sizeof kMagic) throw Error(path_ + ": not an MCAP file (" + std::to_string(fileSize_) + " bytes)");
+    if (fileSize_ < 2 * sizeof kMagic)
+      throw Error(path_ + ": not an MCAP file (" + std::to_string(fileSize_) + " bytes)");
     readAt(0, sizeof kMagic + kRecordHead, bytes);
     if (std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
       throw Error(path_ + ": not an MCAP file (no MCAP magic at the start)");
@@ -124,8 +127,8 @@ void McapReader::fail(const std::string& what) const {
 void McapReader::readAt(std::uint64_t offset, std::uint64_t size, std::vector<std::uint8_t>& out) const {
   // A size is checked against the file before it sizes a buffer: a corrupted one must not allocate 4 GiB.
   if (offset > fileSize_ || size > fileSize_ - offset)
-    fail("a record at byte " + std::to_string(offset) + " runs past the end of the file (" +
-         std::to_string(fileSize_) + " bytes)");
+    fail("a record at byte " + std::to_string(offset) + " runs past the end of the file (" + std::to_string(fileSize_) +
+         " bytes)");
   out.resize(size);
   if (fseeko(file_, static_cast<off_t>(offset), SEEK_SET) != 0 || std::fread(out.data(), 1, size, file_) != size)
     fail("cannot read " + std::to_string(size) + " bytes at byte " + std::to_string(offset));
@@ -148,7 +151,7 @@ void McapReader::addChannel(const std::uint8_t* content, std::uint64_t length) {
   connection.id = id;
   connection.topic = f.string();
   connection.encoding = f.string();
-  f.skipBytes32();  // metadata
+  f.skipBytes32();                                                                // metadata
   if (id < connectionOfChannel_.size() && connectionOfChannel_[id] >= 0) return;  // summary and data both hold it
   for (const auto& [known, name] : schemas_)
     if (known == schema && schema != 0) connection.datatype = name;
@@ -405,9 +408,9 @@ bool McapReader::next(BagMessage& message) {
     if (best != nullptr && best->entries[best->next].time < span.start) break;
     if (span.end < start_ || span.start > end_) continue;
     const bool holds_wanted = !span.counted || std::any_of(span.counts.begin(), span.counts.end(), [&](const auto& c) {
-                                return c.first < connectionOfChannel_.size() && connectionOfChannel_[c.first] >= 0 &&
-                                       wanted_[connectionOfChannel_[c.first]];
-                              });
+      return c.first < connectionOfChannel_.size() && connectionOfChannel_[c.first] >= 0 &&
+             wanted_[connectionOfChannel_[c.first]];
+    });
     if (!holds_wanted) continue;
     std::unique_ptr<Loaded> loaded;
     if (spare_.empty()) {
