@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> bags;
   std::string output, config_path, json_path;
   bool quiet = false;
-  app.add_option("bags", bags, "bag files, converted together in record-time order")->required();
+  app.add_option("bags", bags, "ROS 1 bags, rosbag2 folders or .mcap / .db3 files, converted together in time order")
+      ->required();
   app.add_option("-o,--output", output, "dataset to write (.hdf5); appears only when complete")->required();
   app.add_option("--config", config_path, "converter config (see config/converter.yaml)")->required();
   app.add_option("--json", json_path, "also write the conversion report as JSON to this file");
