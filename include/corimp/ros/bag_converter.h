@@ -42,7 +42,8 @@ struct ConversionReport {
 /// \brief Converts a set of bags with one configuration; throws Error naming the bag, topic or key.
 class BagConverter {
  public:
-  /// Opens every bag (a ROS 1 .bag, a rosbag2 folder, or one .mcap / .db3 file) and checks that the configured topics exist with the expected types.
+  /// Opens every bag (a ROS 1 .bag, a rosbag2 folder, or one .mcap / .db3 file) and checks that the configured topics
+  /// exist with the expected types.
   BagConverter(ConverterConfig config, std::vector<std::string> bag_paths);
   ~BagConverter();
   BagConverter(const BagConverter&) = delete;
