@@ -75,7 +75,7 @@ grids:
     dims: [2]
     rates: [0.1, 0.3, 0.5, 0.7, 0.9]
     patterns: [block]
-    methods: [zero, mean, hold_last, interpolate, mice, knn, corimp, corimp_ctx, corimp_seq]
+    methods: [zero, mean, hold_last, interpolate, mice, knn, corimp, corimp_ctx]
     agents: []
     seeds: [0]
 
