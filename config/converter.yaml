@@ -75,7 +75,11 @@ observations:
 actions:
   # float64: one std_msgs/Float64 effort command topic per joint (ros_control's /<controller>/command);
   # joint_state_effort: the effort field of a sensor_msgs/JointState topic, where an absent joint or
-  # an empty effort field is missing at once. Defaults to float64 if unspecified.
+  # an empty effort field is missing at once; float64_multi_array: one std_msgs/Float64MultiArray group command
+  # topic (ros_control's JointGroupEffortController), a message per step for every action joint at its record
+  # time, in the order of actions.joints or labelled (one dimension of size 1 per value, labelled with its joint,
+  # as imputer_node reads it): a NaN value, or a joint a shorter array or the labels leave out, is missing at
+  # once; a longer array or a label that is no action joint is an error. Defaults to float64 if unspecified.
   source: float64
   # Actuated joints, in the order of the action columns. Defaults to joints if unspecified.
   joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
@@ -87,6 +91,8 @@ actions:
   # JointState topic whose effort field holds the actions (source: joint_state_effort).
   # Defaults to observations.joint_states_topic if unspecified.
   joint_state_topic: ""
+  # The std_msgs/Float64MultiArray topic (source: float64_multi_array, which needs it). Defaults to "" if unspecified.
+  array_topic: ""
   # source: joint_state_effort: action = effort / effort_scale, one per action joint (sim_node's efforts are
   # gear * action: the actuators' gears give the normalised actions back). Defaults to [] (no scaling) if unspecified.
   effort_scale: []

@@ -34,6 +34,7 @@ corimp_pytest(check_minari)  # Minari both ways, against a transcription of Mina
 corimp_gtest(test_stream       corimp_core)
 corimp_gtest(test_live_repair  corimp_core)
 corimp_gtest(test_state_context_repair  corimp_core)  # context_mode causal / delayed: pairing rows with s_{t+1}
+corimp_gtest(test_group_command  corimp_core)  # Float64MultiArray group commands in joint order, bad ones refused
 corimp_gtest(test_fault_campaign_report  corimp_core)  # the live fault campaign's plan and scoring
 
 # ---- nn / corimp ----
@@ -252,6 +253,7 @@ set_tests_properties(_ctest_corimp_rostest_train_launch__work_${_corimp_train_ar
 
 # ---- ros bags ----
 corimp_gtest(test_bag_converter  corimp_ros)
+corimp_gtest(test_bag_group_command  corimp_ros)  # actions from Float64MultiArray group commands, ROS 1 and 2
 corimp_pytest(check_bag_python)  # bags written by python rosbag, read back with h5py; CLI errors
 # record_sim.launch (sim_node + rosbag record) -> bag_to_hdf5: each kept episode is make_dataset's, bit for bit
 corimp_pytest(check_ros_dataset)

@@ -5,6 +5,7 @@
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/Float64.h>
+#include <std_msgs/Float64MultiArray.h>
 
 #include <algorithm>
 #include <array>
@@ -28,6 +29,7 @@
 #include "corimp/ros/bag_reader.h"
 #include "corimp/sim/locomotion_task.h"
 #include "corimp/stream/converter_layout.h"
+#include "corimp/stream/group_command.h"
 #include "corimp/stream/joint_index.h"
 #include "corimp/stream/recordings.h"
 #include "corimp/stream/resampler.h"
@@ -121,6 +123,15 @@ void checkLengths(const BagMessage& message, const sensor_msgs::JointState&) {
   walk.doubles();  // velocity
   walk.doubles();  // effort
 }
+void checkLengths(const BagMessage& message, const std_msgs::Float64MultiArray&) {
+  LengthWalk walk(message);
+  for (std::uint32_t n = walk.length(); n > 0; --n) {  // layout.dim: label, size, stride
+    walk.string();
+    walk.skip(8);
+  }
+  walk.skip(4);    // data_offset
+  walk.doubles();  // data
+}
 void checkLengths(const BagMessage& message, const corimp::StepOutcome&) { LengthWalk(message).header(); }
 template <class Message>
 void checkLengths(const BagMessage&, const Message&) {}  // std_msgs Float64 and Bool: fixed size
@@ -136,18 +147,19 @@ void deserialize(const BagMessage& bag_message, Message& message) {
 
 /// \brief How one configured topic's messages feed the resampler.
 struct TopicHandler {
-  enum class Kind { JointStates, Float64, Bool, StepOutcome };
+  enum class Kind { JointStates, Float64, Bool, StepOutcome, GroupCommand };
   Kind kind = Kind::Float64;
   std::string topic;
-  std::string key;                     ///< the config key that names the topic (the first, if several do)
-  std::vector<int> float_channels;     ///< Float64, StepOutcome (its reward): every channel the value goes to
-  std::vector<int> position_channels;  ///< JointStates: per joint (empty: positions not read)
-  std::vector<int> velocity_channels;  ///< JointStates: per joint (empty: velocities not read)
-  std::vector<int> effort_channels;    ///< JointStates: per action joint (empty: efforts not read)
-  JointIndex position_index;           ///< JointStates: the joints of position/velocity channels
-  JointIndex effort_index;             ///< JointStates: the joints of effort channels
-  std::vector<int> position_order;     ///< JointStates without names (joints_by_index): the fields' order
-  std::vector<int> effort_order;       ///< likewise for the effort channels
+  std::string key;                      ///< the config key that names the topic (the first, if several do)
+  std::vector<int> float_channels;      ///< Float64, StepOutcome (its reward): every channel the value goes to
+  std::vector<int> position_channels;   ///< JointStates: per joint (empty: positions not read)
+  std::vector<int> velocity_channels;   ///< JointStates: per joint (empty: velocities not read)
+  std::vector<int> effort_channels;     ///< JointStates: per action joint (empty: efforts not read)
+  JointIndex position_index;            ///< JointStates: the joints of position/velocity channels
+  JointIndex effort_index;              ///< JointStates: the joints of effort channels
+  std::vector<int> position_order;      ///< JointStates without names (joints_by_index): the fields' order
+  std::vector<int> effort_order;        ///< likewise for the effort channels
+  std::shared_ptr<GroupCommand> group;  ///< GroupCommand: the array's entries per action joint (to effort_channels)
   TimeNs last_time = std::numeric_limits<TimeNs>::min();
   std::int64_t messages = 0;
 
@@ -161,6 +173,8 @@ struct TopicHandler {
         return Trait<std_msgs::Bool>::value();
       case Kind::StepOutcome:
         return Trait<corimp::StepOutcome>::value();
+      case Kind::GroupCommand:
+        return Trait<std_msgs::Float64MultiArray>::value();
       default:
         return Trait<std_msgs::Float64>::value();
     }
@@ -321,6 +335,10 @@ class BagConverter::Impl {
       for (size_t j = 0; j < config_.action_topics.size(); ++j)
         handlerFor(config_.action_topics[j], Kind::Float64, "actions.topics (or actions.topic_pattern)")
             .float_channels.push_back(layout_.action[j]);
+    } else if (config_.action_source == ActionSource::Float64MultiArray) {
+      TopicHandler& group = handlerFor(config_.action_array_topic, Kind::GroupCommand, "actions.array_topic");
+      group.effort_channels = layout_.action;
+      group.group = std::make_shared<GroupCommand>(config_.action_joints);
     } else {
       TopicHandler& efforts =
           handlerFor(config_.action_joint_state_topic, Kind::JointStates, "actions.joint_state_topic");
@@ -380,7 +398,8 @@ class BagConverter::Impl {
                   expected + " for " + handler.key);
     if (handler.kind == TopicHandler::Kind::StepOutcome)
       throw Error(reader.path() + ": topic '" + connection.topic + "' (" + expected + " for " + handler.key +
-                  "): ROS 2 bags are read for sensor_msgs/msg/JointState, std_msgs/msg/Float64 and Bool only");
+                  "): ROS 2 bags are read for sensor_msgs/msg/JointState, std_msgs/msg/Float64, Float64MultiArray and "
+                  "Bool only");
   }
 
   /// Bags that overlap in record time, or follow each other within episodes.gap, are one recording.
@@ -436,6 +455,11 @@ class BagConverter::Impl {
           deserialize(message, outcome_);
           handleOutcome(handler, message.time, resampler);
           break;
+        case TopicHandler::Kind::GroupCommand:
+          deserialize(message, arrayMessage_);
+          handleGroupCommand(handler, message.time, arrayMessage_.layout.dim, arrayMessage_.layout.data_offset,
+                             arrayMessage_.data, resampler);
+          break;
       }
     } catch (const ros::serialization::StreamOverrunException&) {
       throw Error("topic '" + handler.topic + "': the message recorded at " + secondsText(message.time) +
@@ -459,6 +483,10 @@ class BagConverter::Impl {
           bag2::decodeJointState(message.data, message.size, ros2JointState_);
           copyJointState(handler, message.time);
           handleJointState(handler, message.time, resampler);
+          break;
+        case TopicHandler::Kind::GroupCommand:
+          bag2::decodeFloat64MultiArray(message.data, message.size, ros2Array_);
+          handleGroupCommand(handler, message.time, ros2Array_.dim, ros2Array_.data_offset, ros2Array_.data, resampler);
           break;
         case TopicHandler::Kind::StepOutcome:
           break;  // refused by checkTopics
@@ -567,6 +595,22 @@ class BagConverter::Impl {
     }
   }
 
+  /// A group command is every action joint's effort at its record time (it has no header); an entry it does not
+  /// carry, or carries as NaN, is missing at once, as an absent joint of a JointState.
+  template <class Dimensions>
+  void handleGroupCommand(TopicHandler& handler, TimeNs time, const Dimensions& dim, std::uint32_t data_offset,
+                          const std::vector<double>& data, Resampler& resampler) {
+    try {
+      handler.group->read(dim, data_offset, data);
+    } catch (const Error& e) {
+      throw Error("topic '" + handler.topic + "': the Float64MultiArray recorded at " + secondsText(time) +
+                  " s: " + e.what() + " (" + handler.key + ", actions.joints)");
+    }
+    const std::vector<double>& values = handler.group->values();
+    for (size_t j = 0; j < handler.effort_channels.size(); ++j)
+      push(resampler, handler.effort_channels[j], time, values[j]);
+  }
+
   /// a JointState's value fields with their names, for messages
   static std::array<std::pair<const std::vector<double>*, const char*>, 3> jointFields(
       const sensor_msgs::JointState& state) {
@@ -642,6 +686,8 @@ class BagConverter::Impl {
     m["action_joints"] = joined(config_.action_joints);
     m["action_source"] = config_.action_source == ActionSource::Float64Topics
                              ? "float64: " + joined(config_.action_topics)
+                         : config_.action_source == ActionSource::Float64MultiArray
+                             ? "float64_multi_array: " + config_.action_array_topic
                              : "joint_state_effort: " + config_.action_joint_state_topic;
     m["reward_source"] = config_.reward_source == RewardSource::Topic      ? "topic: " + config_.reward_topic
                          : config_.reward_source == RewardSource::Function ? "function: " + config_.reward_function
@@ -697,9 +743,11 @@ class BagConverter::Impl {
   // reused for every message
   sensor_msgs::JointState jointState_;
   std_msgs::Float64 floatMessage_;
+  std_msgs::Float64MultiArray arrayMessage_;
   std_msgs::Bool boolMessage_;
   corimp::StepOutcome outcome_;
   bag2::Ros2JointState ros2JointState_;
+  bag2::Ros2Float64MultiArray ros2Array_;
 };
 
 BagConverter::BagConverter(ConverterConfig config, std::vector<std::string> bag_paths)

@@ -22,6 +22,9 @@ enum class TimeSource {
 enum class ActionSource {
   Float64Topics,     ///< one std_msgs/Float64 topic per joint (ros_control's /<controller>/command)
   JointStateEffort,  ///< the `effort` field of a sensor_msgs/JointState topic
+  /// one std_msgs/Float64MultiArray topic, a message per step for every joint (ros_control's
+  /// JointGroupEffortController), read by GroupCommand
+  Float64MultiArray,
 };
 
 /// \brief Where the rewards come from.
@@ -56,6 +59,7 @@ struct ConverterConfig {
   std::vector<std::string> action_joints;  ///< actuated joints in action order (default: joints)
   std::vector<std::string> action_topics;  ///< one per action joint (Float64Topics)
   std::string action_joint_state_topic;    ///< JointStateEffort source (default: joint_states_topic)
+  std::string action_array_topic;          ///< Float64MultiArray source (required with it)
   std::vector<double> effort_scale;        ///< JointStateEffort: action = effort / scale, per action joint
   std::vector<double> effort_limits;       ///< per action joint, |effort| <= limit: metadata action_low, action_high
 

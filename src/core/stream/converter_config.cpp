@@ -81,6 +81,7 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
   actions.read("topic_pattern", topic_pattern);
   actions.read("topics", config.action_topics);
   actions.read("joint_state_topic", config.action_joint_state_topic);
+  actions.read("array_topic", config.action_array_topic);
   actions.read("effort_scale", config.effort_scale);
   actions.read("effort_limits", config.effort_limits);
   actions.rejectUnknownKeys();
@@ -112,9 +113,10 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
       top, "interpolation", interpolation, {{"zoh", Interpolation::ZeroOrderHold}, {"linear", Interpolation::Linear}});
   config.time_source = parseChoice<TimeSource>(top, "time_source", time_source,
                                                {{"header", TimeSource::Header}, {"record", TimeSource::Record}});
-  config.action_source = parseChoice<ActionSource>(
-      actions, "source", action_source,
-      {{"float64", ActionSource::Float64Topics}, {"joint_state_effort", ActionSource::JointStateEffort}});
+  config.action_source = parseChoice<ActionSource>(actions, "source", action_source,
+                                                   {{"float64", ActionSource::Float64Topics},
+                                                    {"joint_state_effort", ActionSource::JointStateEffort},
+                                                    {"float64_multi_array", ActionSource::Float64MultiArray}});
   config.reward_source = parseChoice<RewardSource>(rewards, "source", reward_source,
                                                    {{"none", RewardSource::None},
                                                     {"topic", RewardSource::Topic},
@@ -156,10 +158,17 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
     requireOnePerJoint(actions, "topics", config.action_topics.size(), "topics", config.action_joints);
   } else {
     if (!config.action_topics.empty())
-      throw actions.error("topics", "is only used with source: float64 (the effort comes from joint_state_topic)");
+      throw actions.error("topics", config.action_source == ActionSource::JointStateEffort
+                                        ? "is only used with source: float64 (the effort comes from joint_state_topic)"
+                                        : "is only used with source: float64 (the efforts come from array_topic)");
     config.action_topics.clear();
-    if (config.action_joint_state_topic.empty()) config.action_joint_state_topic = config.joint_states_topic;
   }
+  if (config.action_source == ActionSource::JointStateEffort && config.action_joint_state_topic.empty())
+    config.action_joint_state_topic = config.joint_states_topic;
+  if (config.action_source == ActionSource::Float64MultiArray && config.action_array_topic.empty())
+    throw actions.error("array_topic", "must be given with source: float64_multi_array (the group command topic)");
+  if (config.action_source != ActionSource::Float64MultiArray && !config.action_array_topic.empty())
+    throw actions.error("array_topic", "is only used with source: float64_multi_array");
   if (!config.effort_scale.empty()) {
     if (config.action_source != ActionSource::JointStateEffort)
       throw actions.error("effort_scale", "is only used with source: joint_state_effort");
