@@ -6,7 +6,9 @@
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 
 # "float64": one std_msgs/Float64 topic per joint (channel j's k-th message is step k of channel j);
-# "joint_state": one sensor_msgs/JointState per step. Defaults to float64 if unspecified.
+# "float64_multi_array": one std_msgs/Float64MultiArray group command per step (read as imputer_node reads it,
+# config/imputer.yaml effort_array_topic; a malformed one is not relayed, with an error line at most once a
+# second); "joint_state": one sensor_msgs/JointState per step. Defaults to float64 if unspecified.
 input_type: float64
 
 # float64: input, relayed and ground-truth topics, one per joint. input_topics is required; output_topics
@@ -26,6 +28,14 @@ truth_topics: [truth/bthigh_effort_controller/command, truth/bshin_effort_contro
 input_state_topic: effort_states
 output_state_topic: dropped/effort_states
 truth_state_topic: truth/effort_states
+
+# float64_multi_array: input, relayed and ground-truth group command topics. A step without a drop is relayed as it
+# came; one with drops goes out in the order of `joints` with NaN for the dropped values (drop_as nan), or labelled
+# with only the kept joints, one dimension of size 1 each (drop_as omit). Defaults to effort_controller/command,
+# dropped/effort_controller/command and truth/effort_controller/command if unspecified.
+input_array_topic: effort_controller/command
+output_array_topic: dropped/effort_controller/command
+truth_array_topic: truth/effort_controller/command
 
 # How a dropped value goes out: "omit" (Float64: not sent, so it goes stale; JointState: the joint is left
 # out) or "nan" (sent as NaN). Defaults to omit if unspecified.

@@ -14,8 +14,9 @@
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 
 # Where the efforts come from: "float64" (one std_msgs/Float64 topic per joint, as ros_control's
-# /<controller>/command) or "joint_state" (the effort field of one sensor_msgs/JointState topic, by joint name).
-# Defaults to float64 if unspecified.
+# /<controller>/command), "float64_multi_array" (one std_msgs/Float64MultiArray per step for every joint, as
+# ros_control's JointGroupEffortController takes) or "joint_state" (the effort field of one sensor_msgs/JointState
+# topic, by joint name). Defaults to float64 if unspecified.
 input_type: float64
 
 # input_type float64: one input topic per joint, in the order of `joints`. Required for float64 (empty = FATAL).
@@ -26,6 +27,15 @@ effort_topics: [input/bthigh_effort_controller/command, input/bshin_effort_contr
 # input_type joint_state: the JointState topic whose effort field is read. A joint missing from a message (or
 # without an effort entry) is missing for that tick. Defaults to effort_states if unspecified.
 effort_state_topic: effort_states
+
+# input_type float64_multi_array: the group command topic. A message holds the joints in the order of `joints`
+# (layout.dim empty, or one dimension describing the array), or labelled: one dimension of size 1 per value, its
+# label the joint's name (what channel_dropper_node writes when it omits values). A NaN/inf value, a joint past the
+# end of a shorter array, or one no label names is missing for that step. A message longer than `joints`, or
+# labelling a joint not in it, is dropped with an error line (at most one a diagnostics_period) and counted as
+# "bad group commands" on /diagnostics. Each message is a step (it waits only for a live context's state, up to
+# max_wait). Defaults to effort_controller/command if unspecified.
+effort_array_topic: effort_controller/command
 
 # Optional state context for models that take one (corimp_ctx; the others ignore it): a JointState topic (e.g.
 # joint_states). A state row is bag_to_hdf5's observation layout: the positions of context_joints less
@@ -79,16 +89,18 @@ context_joints: [rootx, rootz, rooty, bthigh, bshin, bfoot, fthigh, fshin, ffoot
 context_exclude_positions: [rootx]
 
 # Outputs: corimp/RepairedEffort (values + observed/imputed flags + std + model id), a sensor_msgs/JointState with
-# the repaired efforts, and one std_msgs/Float64 per joint, so the node can sit in front of effort
-# controllers unchanged. The first two carry the header stamp of the input step they repair (input_type
+# the repaired efforts, one std_msgs/Float64 per joint and one std_msgs/Float64MultiArray of every joint in the
+# order of `joints` (no layout), so the node can sit in front of effort or group effort controllers unchanged. The first two carry the header stamp of the input step they repair (input_type
 # joint_state: the input JointState's stamp, so a replay is matched to its source by stamp, on sim time or not;
 # float64, which has none, and a tick without input: the tick's ROS time).
-# Defaults: repaired_effort, repaired_joint_states, repaired/<joint>/command.
+# Defaults: repaired_effort, repaired_joint_states, repaired/<joint>/command,
+# repaired/effort_controller/command.
 repaired_topic: repaired_effort
 repaired_joint_state_topic: repaired_joint_states
 output_command_topics: [bthigh_effort_controller/command, bshin_effort_controller/command,
                         bfoot_effort_controller/command, fthigh_effort_controller/command,
                         fshin_effort_controller/command, ffoot_effort_controller/command]
+output_array_topic: repaired/effort_controller/command
 
 # Control rate the inputs arrive at, in Hz (HalfCheetah: 20). If nothing arrives for 1.5/rate the node ticks
 # on its own (every channel then stale), so a dead link still yields repaired commands; before the first

@@ -111,6 +111,8 @@ find_package(rostest REQUIRED)
 # Node tests under rostest (it starts its own master); Debian's catkin adds no gtest_main, so each has a main().
 add_rostest_gtest(test_imputer_node ros/imputer_node.test ros/test_imputer_node.cpp)
 target_link_libraries(test_imputer_node corimp_ros GTest::gtest)
+add_rostest_gtest(test_group_command_node ros/group_command.test ros/test_group_command_node.cpp)
+target_link_libraries(test_group_command_node corimp_ros GTest::gtest)
 add_rostest_gtest(test_bad_params ros/bad_params.test ros/test_bad_params.cpp)
 target_link_libraries(test_bad_params corimp_ros GTest::gtest)
 target_compile_definitions(test_bad_params PRIVATE CORIMP_IMPUTER_NODE="$<TARGET_FILE:imputer_node>"

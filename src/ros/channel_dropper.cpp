@@ -11,9 +11,10 @@ namespace corimp {
 ChannelDropper::ChannelDropper(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
 void ChannelDropper::loadParams(ParamReader& params) {
-  input_ = params.choice<ActionSource>(
-      "input_type", "float64",
-      {{"float64", ActionSource::Float64Topics}, {"joint_state", ActionSource::JointStateEffort}});
+  input_ = params.choice<ActionSource>("input_type", "float64",
+                                       {{"float64", ActionSource::Float64Topics},
+                                        {"float64_multi_array", ActionSource::Float64MultiArray},
+                                        {"joint_state", ActionSource::JointStateEffort}});
   params.read("joints", joints_);
   params.read("input_topics", inputTopics_);
   params.read("output_topics", outputTopics_);
@@ -21,6 +22,9 @@ void ChannelDropper::loadParams(ParamReader& params) {
   params.read("input_state_topic", inputStateTopic_);
   params.read("output_state_topic", outputStateTopic_);
   params.read("truth_state_topic", truthStateTopic_);
+  params.read("input_array_topic", inputArrayTopic_);
+  params.read("output_array_topic", outputArrayTopic_);
+  params.read("truth_array_topic", truthArrayTopic_);
   dropAsNan_ = params.choice<bool>("drop_as", "omit", {{"omit", false}, {"nan", true}});
   std::string pattern = toString(spec_.pattern);
   params.read("pattern", pattern);
@@ -46,6 +50,10 @@ void ChannelDropper::loadParams(ParamReader& params) {
       throw Error("params 'output_topics' (" + std::to_string(outputTopics_.size()) + ") and 'truth_topics' (" +
                   std::to_string(truthTopics_.size()) + ") need one topic per joint (" + std::to_string(n) + ")");
   }
+  if (input_ == ActionSource::Float64MultiArray &&
+      (inputArrayTopic_.empty() || outputArrayTopic_.empty() || truthArrayTopic_.empty()))
+    throw Error("params 'input_array_topic', 'output_array_topic' and 'truth_array_topic' must name topics");
+  groupCommand_ = std::make_unique<GroupCommand>(joints_);
   // The whole mask is drawn at start, horizon x joints bytes: beyond this the node would stall for
   // seconds, or fail to allocate, before it relays anything (and the pattern repeats after horizon steps).
   constexpr double kMaxMaskEntries = 1e8;
@@ -73,6 +81,11 @@ bool ChannelDropper::initialize() {
           inputTopics_[j], 10, [this, j](const std_msgs::Float64::ConstPtr& msg) { effortCallback(msg, j); },
           ros::VoidConstPtr(), hints));
     }
+  } else if (input_ == ActionSource::Float64MultiArray) {
+    steps_.assign(1, 0);
+    outputPubs_.push_back(nh_.advertise<std_msgs::Float64MultiArray>(outputArrayTopic_, 10));
+    truthPubs_.push_back(nh_.advertise<std_msgs::Float64MultiArray>(truthArrayTopic_, 10));
+    subscribers_.push_back(nh_.subscribe(inputArrayTopic_, 10, &ChannelDropper::groupCommandCallback, this, hints));
   } else {
     steps_.assign(1, 0);
     outputPubs_.push_back(nh_.advertise<sensor_msgs::JointState>(outputStateTopic_, 10));
@@ -82,9 +95,11 @@ bool ChannelDropper::initialize() {
   std::vector<std::string> dropped;
   for (int d : spec_.chosenDims(static_cast<int>(n))) dropped.push_back(joints_[d]);
   ROS_INFO("%s: dropping %s of [%s] (pattern %s, rate %g, mean burst %g, seed %llu) as %s", pnh_.getNamespace().c_str(),
-           input_ == ActionSource::Float64Topics ? "Float64 messages" : "JointState entries", joined(dropped).c_str(),
-           toString(spec_.pattern).c_str(), spec_.rate, spec_.mean_burst, static_cast<unsigned long long>(spec_.seed),
-           dropAsNan_ ? "NaN" : "omitted values");
+           input_ == ActionSource::Float64Topics       ? "Float64 messages"
+           : input_ == ActionSource::Float64MultiArray ? "Float64MultiArray entries"
+                                                       : "JointState entries",
+           joined(dropped).c_str(), toString(spec_.pattern).c_str(), spec_.rate, spec_.mean_burst,
+           static_cast<unsigned long long>(spec_.seed), dropAsNan_ ? "NaN" : "omitted values");
   return true;
 }
 
@@ -122,6 +137,54 @@ void ChannelDropper::stateCallback(const sensor_msgs::JointState::ConstPtr& msg)
       relayed_.effort.push_back(kept ? msg->effort[k] : std::numeric_limits<double>::quiet_NaN());
   }
   outputPubs_[0].publish(relayed_);
+}
+
+}  // namespace corimp
+
+namespace corimp {
+
+void ChannelDropper::groupCommandCallback(const std_msgs::Float64MultiArray::ConstPtr& msg) {
+  truthPubs_[0].publish(*msg);
+  try {
+    groupCommand_->read(msg->layout.dim, msg->layout.data_offset, msg->data);
+  } catch (const Error& e) {
+    // the imputer would drop it too; one line a second, not one per step
+    const ros::WallTime now = ros::WallTime::now();
+    if (now >= nextBadGroupLog_) {
+      nextBadGroupLog_ = now + ros::WallDuration(1.0);
+      ROS_ERROR("%s: not relaying a Float64MultiArray on '%s': %s", pnh_.getNamespace().c_str(),
+                inputArrayTopic_.c_str(), e.what());
+    }
+    return;
+  }
+  const std::uint64_t step = steps_[0]++;
+  const std::vector<double>& values = groupCommand_->values();
+  const std::vector<std::uint8_t>& present = groupCommand_->present();
+  bool dropped = false;
+  for (std::size_t j = 0; j < joints_.size() && !dropped; ++j)
+    dropped = present[j] && !mask_->kept(step, static_cast<int>(j));
+  if (!dropped) {
+    outputPubs_[0].publish(*msg);
+    return;
+  }
+  // nan: every joint in order, NaN where dropped or not sent; omit: one labelled entry per kept joint
+  relayedArray_.layout.dim.clear();
+  relayedArray_.layout.data_offset = 0;
+  relayedArray_.data.clear();
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const bool kept = present[j] && mask_->kept(step, static_cast<int>(j));
+    if (dropAsNan_) {
+      relayedArray_.data.push_back(kept ? values[j] : std::numeric_limits<double>::quiet_NaN());
+    } else if (kept) {
+      std_msgs::MultiArrayDimension dim;
+      dim.label = joints_[j];
+      dim.size = 1;
+      dim.stride = 1;
+      relayedArray_.layout.dim.push_back(dim);
+      relayedArray_.data.push_back(values[j]);
+    }
+  }
+  outputPubs_[0].publish(relayedArray_);
 }
 
 }  // namespace corimp

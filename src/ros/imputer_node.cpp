@@ -43,10 +43,12 @@ ImputerNode::ImputerNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh
 void ImputerNode::loadParams(ParamReader& params) {
   params.read("model_file", modelFile_);
   params.read("joints", joints_);
-  input_ = params.choice<ActionSource>(
-      "input_type", "float64",
-      {{"float64", ActionSource::Float64Topics}, {"joint_state", ActionSource::JointStateEffort}});
+  input_ = params.choice<ActionSource>("input_type", "float64",
+                                       {{"float64", ActionSource::Float64Topics},
+                                        {"float64_multi_array", ActionSource::Float64MultiArray},
+                                        {"joint_state", ActionSource::JointStateEffort}});
   params.read("effort_topics", effortTopics_);
+  params.read("effort_array_topic", effortArrayTopic_);
   params.read("effort_state_topic", effortStateTopic_);
   params.read("context_topic", contextTopic_);
   contextJoints_ = joints_;
@@ -55,6 +57,7 @@ void ImputerNode::loadParams(ParamReader& params) {
   params.read("repaired_topic", repairedTopic_);
   params.read("repaired_joint_state_topic", repairedJointStateTopic_);
   params.read("output_command_topics", outputCommandTopics_);
+  params.read("output_array_topic", outputArrayTopic_);
   params.read("rate", rate_);
   // the timing defaults scale with the rate
   staleAfter_ = 0.5 / rate_;
@@ -87,6 +90,10 @@ void ImputerNode::loadParams(ParamReader& params) {
                 std::to_string(joints_.size()) + " names; give one Float64 topic per joint");
   if (input_ == ActionSource::JointStateEffort && effortStateTopic_.empty())
     throw Error("param 'effort_state_topic' is empty (input_type joint_state needs a JointState topic)");
+  if (input_ == ActionSource::Float64MultiArray && effortArrayTopic_.empty())
+    throw Error("param 'effort_array_topic' is empty (input_type float64_multi_array needs a Float64MultiArray topic)");
+  if (outputArrayTopic_.empty())
+    throw Error("param 'output_array_topic' is empty; name the topic of the repaired group command");
   contextPositionUsed_.assign(contextJoints_.size(), 1);
   for (const std::string& name : contextExcludePositions_) {
     const auto found = std::find(contextJoints_.begin(), contextJoints_.end(), name);
@@ -119,6 +126,7 @@ void ImputerNode::loadParams(ParamReader& params) {
   }
   effortIndex_ = JointIndex(joints_);
   contextIndex_ = JointIndex(contextJoints_);
+  groupCommand_ = std::make_unique<GroupCommand>(joints_);
 }
 
 bool ImputerNode::initialize() {
@@ -208,11 +216,13 @@ bool ImputerNode::initialize() {
   repairedMsg_.model_id = modelId_;
   jointStateMsg_.name = joints_;
   jointStateMsg_.effort.assign(n, 0.0);
+  arrayMsg_.data.assign(n, 0.0);
 
   repairedPub_ = nh_.advertise<corimp::RepairedEffort>(repairedTopic_, 10);
   jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(repairedJointStateTopic_, 10);
   for (const std::string& topic : outputCommandTopics_)
     commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
+  arrayPub_ = nh_.advertise<std_msgs::Float64MultiArray>(outputArrayTopic_, 10);
   diagnosticsPub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
 
   try {
@@ -229,6 +239,9 @@ bool ImputerNode::initialize() {
           effortTopics_[j], queueSize_, [this, j](const std_msgs::Float64::ConstPtr& msg) { effortCallback(msg, j); },
           ros::VoidConstPtr(), hints));
     }
+  } else if (input_ == ActionSource::Float64MultiArray) {
+    subscribers_.push_back(
+        nh_.subscribe(effortArrayTopic_, queueSize_, &ImputerNode::groupCommandCallback, this, hints));
   } else {
     subscribers_.push_back(
         nh_.subscribe(effortStateTopic_, queueSize_, &ImputerNode::effortStateCallback, this, hints));
@@ -242,8 +255,9 @@ bool ImputerNode::initialize() {
   diagnosticsTimer_ =
       nh_.createWallTimer(ros::WallDuration(diagnosticsPeriod_), &ImputerNode::publishDiagnostics, this);
 
-  const std::string source =
-      input_ == ActionSource::Float64Topics ? std::to_string(n) + " Float64 topics" : effortStateTopic_;
+  const std::string source = input_ == ActionSource::Float64Topics       ? std::to_string(n) + " Float64 topics"
+                             : input_ == ActionSource::Float64MultiArray ? "Float64MultiArray " + effortArrayTopic_
+                                                                         : effortStateTopic_;
   const std::string gate = stdGate_.maxStd > 0.0
                                ? "max_std " + std::to_string(stdGate_.maxStd) + " (then " +
                                      (stdGate_.fallback == HighStdFallback::Zero ? "zero" : "hold") + ")"
@@ -275,18 +289,22 @@ void ImputerNode::tickCompleteSteps(ros::Time now) {
   // a sender catching up delivers two steps at once: both are ticked, in order (each tick takes a value of
   // every channel that has one, so at most queue_size of them)
   while (stepComplete(now)) tick(now);
-  if (buffer_->anyQueued()) onArrival(now);  // the next step has begun
+  if (buffer_->anyQueued() || groupCommandsPending_ > 0) onArrival(now);  // the next step has begun
 }
 
 bool ImputerNode::stepComplete(ros::Time now) const {
-  // every live channel (one heard from within wait_window) has sent this step's value
-  const TimeNs live = nanosecondsOf(ros::Duration(waitWindow_));
-  bool any = false;
-  for (std::size_t j = 0; j < values_.size(); ++j) {
-    if (!buffer_->ready(j) && buffer_->receivedWithin(j, nanosecondsOf(now), live)) return false;
-    any = any || buffer_->hasValue(j);
+  if (input_ == ActionSource::Float64MultiArray) {
+    if (groupCommandsPending_ == 0) return false;  // a group command is its whole step
+  } else {
+    // every live channel (one heard from within wait_window) has sent this step's value
+    const TimeNs live = nanosecondsOf(ros::Duration(waitWindow_));
+    bool any = false;
+    for (std::size_t j = 0; j < values_.size(); ++j) {
+      if (!buffer_->ready(j) && buffer_->receivedWithin(j, nanosecondsOf(now), live)) return false;
+      any = any || buffer_->hasValue(j);
+    }
+    if (!any) return false;  // storming channels alone make no step
   }
-  if (!any) return false;  // storming channels alone make no step
   // and a live context its state: roscpp reads the sockets in fd order, not in the order they were sent, so
   // a step's commands are often taken before the state sent ahead of them, and corimp_ctx repaired from the
   // step before's state is worse than zero-fill
@@ -323,6 +341,38 @@ void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& m
   // derived data carries the stamp of what it was derived from, so a replay can be matched to its source
   tick(now, false, false,
        msg->header.stamp.isZero() ? StateContextRepair::kStampIsTick : nanosecondsOf(msg->header.stamp));
+}
+
+void ImputerNode::groupCommandCallback(const std_msgs::Float64MultiArray::ConstPtr& msg) {
+  const ros::Time now = ros::Time::now();
+  clockWentBack(now);
+  try {
+    groupCommand_->read(msg->layout.dim, msg->layout.data_offset, msg->data);
+  } catch (const Error& e) {
+    // A sender that gets it wrong gets it wrong every step: one line a diagnostics period, not one per message.
+    ++badGroupCommands_;
+    const ros::WallTime wall = ros::WallTime::now();
+    if (wall >= nextBadGroupLog_) {
+      nextBadGroupLog_ = wall + ros::WallDuration(diagnosticsPeriod_);
+      ROS_ERROR("%s: dropped a Float64MultiArray on '%s' (%llu so far): %s", pnh_.getNamespace().c_str(),
+                effortArrayTopic_.c_str(), static_cast<unsigned long long>(badGroupCommands_), e.what());
+    }
+    return;
+  }
+  lastArrivalWall_ = ros::WallTime::now();
+  const std::vector<double>& values = groupCommand_->values();
+  const std::vector<std::uint8_t>& present = groupCommand_->present();
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    if (present[j]) {
+      buffer_->update(j, values[j], nanosecondsOf(now));
+      events_->message(j);
+    } else {
+      buffer_->markAbsent(j, nanosecondsOf(now));
+    }
+  }
+  groupCommandsPending_ = std::min(groupCommandsPending_ + 1, queueSize_);
+  onArrival(now);
+  tickCompleteSteps(now);
 }
 
 bool ImputerNode::contextFromEffortMessage() const {
@@ -362,13 +412,13 @@ void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) 
   contextPending_ = std::min(contextPending_ + 1, queueSize_);
   ++contextSinceTick_;
   // the commands of this step came first and waited for it
-  if (stepPending_ && input_ == ActionSource::Float64Topics) tickCompleteSteps(now);
+  if (stepPending_ && stepsWaitForContext()) tickCompleteSteps(now);
 }
 
 void ImputerNode::onArrival(ros::Time) {
   if (stepPending_) return;
   stepPending_ = true;
-  if (input_ == ActionSource::Float64Topics) {
+  if (stepsWaitForContext()) {
     // a wait on the transport: wall time, also under use_sim_time, where a deadline in ROS time could not
     // end before the next /clock message (a whole step at a clock as fast as the rate)
     windowEnd_ = ros::SteadyTime::now() + ros::WallDuration(maxWait_);
@@ -382,8 +432,8 @@ void ImputerNode::onAlarm() {
   repair_->expire(nanosecondsOf(now));  // delayed rows whose s_{t+1} has not come within 1.5 / rate
   if (stepPending_) {
     if (ros::SteadyTime::now() < windowEnd_) return;
-    tick(now, false, true);  // max_wait is over: the channels still missing are dropped
-    if (input_ == ActionSource::Float64Topics) tickCompleteSteps(now);  // steps queued behind the late one
+    tick(now, false, true);                             // max_wait is over: the channels still missing are dropped
+    if (stepsWaitForContext()) tickCompleteSteps(now);  // steps queued behind the late one
     return;
   }
   // Before the first input the node stays silent: the model's guess from all-held zeros is no command
@@ -431,6 +481,7 @@ void ImputerNode::tick(ros::Time now, bool withoutInput, bool maxWaitOver, TimeN
   repair_->onTick(values_, observed_, nanosecondsOf(now), stamp);
   // the tick takes one state; a state per step, a repeat, and one queued for the next step are no storm
   contextPending_ = std::max(contextPending_ - 1, 0);
+  groupCommandsPending_ = std::max(groupCommandsPending_ - 1, 0);
   if (contextSinceTick_ > 0 || withoutInput) contextStorming_ = contextSinceTick_ > 2 + contextPending_;
   contextSinceTick_ = 0;
   stepPending_ = false;
@@ -452,9 +503,11 @@ void ImputerNode::publishRepaired(TimeNs stamp) {
     repairedMsg_.imputed[j] = repair.imputed()[j] != 0;
     repairedMsg_.std[j] = repair.stdDev()[j];
     jointStateMsg_.effort[j] = effort[j];
+    arrayMsg_.data[j] = effort[j];
   }
   repairedPub_.publish(repairedMsg_);
   jointStatePub_.publish(jointStateMsg_);
+  arrayPub_.publish(arrayMsg_);
   for (std::size_t j = 0; j < n; ++j) {
     commandMsg_.data = effort[j];
     commandPubs_[j].publish(commandMsg_);
@@ -543,6 +596,8 @@ void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
   status.values.push_back(keyValue("ticks this period", static_cast<double>(events_->ticks())));
   status.values.push_back(keyValue("ticks without input", static_cast<double>(events_->ticksWithoutInput())));
   status.values.push_back(keyValue("clock jumps back", static_cast<double>(events_->clockJumps())));
+  if (input_ == ActionSource::Float64MultiArray)
+    status.values.push_back(keyValue("bad group commands", static_cast<double>(badGroupCommands_)));
   if (contextDim() > 0) {
     status.values.push_back(keyValue("context age max s", events_->contextAgeMax()));
     status.values.push_back(keyValue("context out of order", static_cast<double>(events_->contextOutOfOrder())));

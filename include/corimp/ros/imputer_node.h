@@ -5,6 +5,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64.h>
+#include <std_msgs/Float64MultiArray.h>
 
 #include <memory>
 #include <string>
@@ -15,6 +16,7 @@
 #include "corimp/ros/poll_alarm.h"
 #include "corimp/stream/channel_buffer.h"
 #include "corimp/stream/converter_config.h"
+#include "corimp/stream/group_command.h"
 #include "corimp/stream/joint_index.h"
 #include "corimp/stream/state_context_repair.h"
 #include "corimp/stream/repair_events.h"
@@ -24,7 +26,11 @@ namespace corimp {
 /// \brief The live repair node: channel buffers -> StateContextRepair -> RepairedEffort, JointState, Float64s.
 ///
 /// Inputs (param input_type): one std_msgs/Float64 topic per joint (ros_control's
-/// /<controller>/command), or the effort field of one sensor_msgs/JointState topic. A tick happens as
+/// /<controller>/command), one std_msgs/Float64MultiArray group command per step (JointGroupEffortController's,
+/// read by GroupCommand: NaN or an entry it lacks is missing), or the effort field of one sensor_msgs/JointState
+/// topic. A group command is a whole step: it waits only for a live context's state (as Float64 steps do, up to
+/// max_wait); a bad one (longer than `joints`, a label that is no joint) is dropped with an error line
+/// at most once a diagnostics period and counted on /diagnostics. A tick happens as
 /// soon as every live channel (one heard from within `wait_window`) has sent a new message (Float64),
 /// and so has the context topic if it is live (its state explains the step's commands),
 /// or on every JointState; if a channel is late, `max_wait` (of wall time, also under use_sim_time) after the
@@ -82,6 +88,9 @@ class ImputerNode {
 
   void effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel);
   void effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg);
+  void groupCommandCallback(const std_msgs::Float64MultiArray::ConstPtr& msg);
+  /// whether a step begins with a message and may wait for its context (Float64 and group command inputs)
+  bool stepsWaitForContext() const { return input_ != ActionSource::JointStateEffort; }
   void contextCallback(const sensor_msgs::JointState::ConstPtr& msg);
   /// context_topic is effort_state_topic: each message's positions and velocities are its own step's context
   bool contextFromEffortMessage() const;
@@ -108,8 +117,9 @@ class ImputerNode {
   // ---- params (loadParams) ----
   std::string modelFile_;
   std::vector<std::string> joints_;
-  ActionSource input_ = ActionSource::Float64Topics;  ///< input_type float64 | joint_state
+  ActionSource input_ = ActionSource::Float64Topics;  ///< input_type float64 | float64_multi_array | joint_state
   std::vector<std::string> effortTopics_;
+  std::string effortArrayTopic_ = "effort_controller/command";
   std::string effortStateTopic_ = "effort_states";
   std::string contextTopic_;
   std::vector<std::string> contextJoints_;
@@ -118,6 +128,7 @@ class ImputerNode {
   std::string repairedTopic_ = "repaired_effort";
   std::string repairedJointStateTopic_ = "repaired_joint_states";
   std::vector<std::string> outputCommandTopics_;
+  std::string outputArrayTopic_ = "repaired/effort_controller/command";
   std::string modelId_;
   ContextMode contextMode_ = ContextMode::Causal;  ///< context_mode causal | delayed
   StdGate stdGate_;                                ///< max_std, high_std_fallback
@@ -154,17 +165,23 @@ class ImputerNode {
   bool contextStorming_ = false;   ///< more than two new states between the last two ticks
   JointIndex effortIndex_;         ///< `joints` in the effort JointState
   JointIndex contextIndex_;        ///< `context_joints` in the context JointState
+  std::unique_ptr<GroupCommand> groupCommand_;  ///< float64_multi_array: the message's entries per joint
+  int groupCommandsPending_ = 0;                ///< group commands no tick has taken yet (at most queue_size)
+  std::uint64_t badGroupCommands_ = 0;          ///< group commands dropped as malformed, since the start
+  ros::WallTime nextBadGroupLog_;               ///< no bad-command line before then
 
   // ---- ROS communication ----
   std::vector<ros::Subscriber> subscribers_;
   ros::Publisher repairedPub_;
   ros::Publisher jointStatePub_;
   std::vector<ros::Publisher> commandPubs_;
+  ros::Publisher arrayPub_;
   ros::Publisher diagnosticsPub_;
   ros::WallTimer diagnosticsTimer_;
   corimp::RepairedEffort repairedMsg_;  ///< preallocated outputs, refilled in place each tick
   sensor_msgs::JointState jointStateMsg_;
   std_msgs::Float64 commandMsg_;
+  std_msgs::Float64MultiArray arrayMsg_;  ///< every joint's repaired effort, in `joints` order, no layout
 
   // ---- statistics for /diagnostics (counters only, so tick() stays allocation-free) ----
   std::uint64_t ticks_ = 0;
