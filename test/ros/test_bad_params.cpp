@@ -177,7 +177,8 @@ TEST(BadParams, ImputerNodeUnknownInputType) {
   ros::param::set("/bad_input/model_file", meanModel());
   ros::param::set("/bad_input/joints", kJoints);
   ros::param::set("/bad_input/input_type", std::string("udp"));
-  expectFatal(CORIMP_IMPUTER_NODE, "bad_input", "param 'input_type' is 'udp', expected one of float64, joint_state");
+  expectFatal(CORIMP_IMPUTER_NODE, "bad_input",
+              "param 'input_type' is 'udp', expected one of float64, float64_multi_array, joint_state");
 }
 
 TEST(BadParams, ImputerNodeUnknownContextMode) {
