@@ -8,12 +8,16 @@
 // --fifo-priority runs everything under SCHED_FIFO, so a loaded machine's other work does not set the tail.
 // --context-modes adds corimp_ctx fed a JointState state before each step's efforts: causal (latency from
 // the step's last effort, as above) and delayed (each row goes out when the next step's state arrives, so
-// its latency runs from that state's publication).
+// its latency runs from that state's publication). --inputs float64_multi_array measures the same models fed one
+// std_msgs/Float64MultiArray group command per step instead of a Float64 per channel; every row also gives the
+// RMSE of the repaired (NaN) entries against the values a full step would have carried, which must not depend on
+// the input type.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <ros/ros.h>
 #include <sched.h>
 #include <signal.h>
 #include <std_msgs/Float64.h>
+#include <std_msgs/Float64MultiArray.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -83,6 +87,7 @@ struct Result {
   double p50 = 0, p99 = 0, max = 0;                        // microseconds
   double cpu = 0;                                          // percent of one core
   double nodeMean = 0, nodeMax = 0;                        // microseconds, the node's own receive -> publish
+  double rmse = 0;                                         // of the repaired entries, over the answered steps
   std::vector<std::pair<std::size_t, double>> samples_us;  // (step, latency) in order of arrival
 };
 
@@ -93,11 +98,15 @@ double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
-/// One measurement: `channels` Float64 inputs at `rate` for `seconds` into a freshly started process;
-/// with a `contextMode` (causal | delayed), each step's JointState state first.
+/// channel j's value in every step but channel 0's (which carries the step): what a repaired entry is scored on
+double sentValue(std::size_t channel) { return 0.1 * static_cast<double>(channel); }
+
+/// One measurement: `channels` Float64 inputs (or with `array`, one Float64MultiArray of them) at `rate` for
+/// `seconds` into a freshly started process; with a `contextMode` (causal | delayed), each step's JointState state
+/// first.
 Result measure(const std::string& subject, const std::vector<std::string>& command, const std::string& name,
-               double rate, int channels, int missing, double seconds, bool relay,
-               const std::string& contextMode = "") {
+               double rate, int channels, int missing, double seconds, bool relay, const std::string& contextMode = "",
+               bool array = false) {
   ros::NodeHandle nh;
   const std::string ns = "/" + name;
   std::vector<ros::Publisher> inputs;
@@ -111,6 +120,10 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   ros::param::set(ns + "/rate", rate);
   ros::param::set(ns + "/diagnostics_period", 0.5);
   ros::param::set(ns + "/repaired_topic", ns + "/repaired");
+  if (array) {
+    ros::param::set(ns + "/input_type", std::string("float64_multi_array"));
+    ros::param::set(ns + "/effort_array_topic", ns + "/in_array");
+  }
   const bool withState = !contextMode.empty();
   const bool delayed = contextMode == "delayed";
   if (withState) {
@@ -125,7 +138,9 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   std::vector<std::pair<std::size_t, double>> latencies;  // (step, us)
   std::size_t extra = 0;                                  // outputs not answering a step (watchdog ticks, repeats)
   double nodeMean = 0, nodeMax = 0;
-  const auto record = [&](std::size_t step, bool fresh) {
+  double squaredError = 0;  // of the repaired entries of answered steps
+  std::size_t repairedEntries = 0;
+  const auto record = [&](std::size_t step, bool fresh, const corimp::RepairedEffort* repaired) {
     const auto now = Clock::now();
     std::lock_guard<std::mutex> lock(mutex);
     if (!fresh || step >= sentAt.size() || answered[step] || sentAt[step] == Clock::time_point::max()) {
@@ -134,6 +149,12 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
     }
     answered[step] = 1;
     latencies.emplace_back(step, std::chrono::duration<double, std::micro>(now - sentAt[step]).count());
+    for (std::size_t j = 0; repaired && j < repaired->effort.size(); ++j) {
+      if (!repaired->imputed[j]) continue;
+      const double error = repaired->effort[j] - sentValue(j);
+      squaredError += error * error;
+      ++repairedEntries;
+    }
   };
   ros::Subscriber sub;
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
@@ -142,13 +163,13 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   if (relay) {
     sub = nh.subscribe<std_msgs::Float64>(
         ns + "/out", 1000,
-        [&](const std_msgs::Float64::ConstPtr& msg) { record(static_cast<std::size_t>(msg->data), true); },
+        [&](const std_msgs::Float64::ConstPtr& msg) { record(static_cast<std::size_t>(msg->data), true, nullptr); },
         ros::VoidConstPtr(), hints);
   } else {
     sub = nh.subscribe<corimp::RepairedEffort>(
         ns + "/repaired", 1000,
         [&](const corimp::RepairedEffort::ConstPtr& msg) {
-          record(static_cast<std::size_t>(msg->effort[0] * 1e6 + 0.5), msg->observed[0] != 0);
+          record(static_cast<std::size_t>(msg->effort[0] * 1e6 + 0.5), msg->observed[0] != 0, msg.get());
         },
         ros::VoidConstPtr(), hints);
   }
@@ -162,8 +183,14 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
       }
     }
   });
-  for (int j = 0; j < (relay ? 1 : channels); ++j)
+  for (int j = 0; j < (relay ? 1 : array ? 0 : channels); ++j)
     inputs.push_back(nh.advertise<std_msgs::Float64>(relay ? ns + "/in" : topics[j], 1000));
+  ros::Publisher arrayPub;
+  std_msgs::Float64MultiArray group;
+  if (array) {
+    arrayPub = nh.advertise<std_msgs::Float64MultiArray>(ns + "/in_array", 1000);
+    group.data.assign(static_cast<std::size_t>(channels), 0.0);
+  }
   ros::Publisher statePub;
   sensor_msgs::JointState state;
   if (withState) {
@@ -175,7 +202,8 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   // Wait for the connections both ways, then a second of warm-up that is not recorded.
   const auto ready = Clock::now() + std::chrono::seconds(20);
   while (Clock::now() < ready) {
-    bool ok = sub.getNumPublishers() > 0 && (!withState || statePub.getNumSubscribers() > 0);
+    bool ok = sub.getNumPublishers() > 0 && (!withState || statePub.getNumSubscribers() > 0) &&
+              (!array || arrayPub.getNumSubscribers() > 0);
     for (const auto& pub : inputs) ok = ok && pub.getNumSubscribers() > 0;
     if (ok) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -197,6 +225,8 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
       std::lock_guard<std::mutex> lock(mutex);
       latencies.clear();
       extra = 0;
+      squaredError = 0;
+      repairedEntries = 0;
     }
     std::this_thread::sleep_until(due);
     due += period;
@@ -212,11 +242,22 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
       }
       statePub.publish(state);
     }
-    for (std::size_t j = 0; j < inputs.size(); ++j) {
-      // channel 0 carries the step (x 1e-6 stays inside the action range); the last `missing` are NaN
+    // channel 0 carries the step (x 1e-6 stays inside the action range); the last `missing` are NaN
+    const auto value = [&](std::size_t j) {
       const bool nan = static_cast<int>(j) >= channels - missing && !relay;
-      msg.data = j == 0 ? static_cast<double>(step) * (relay ? 1.0 : 1e-6)
-                        : (nan ? std::numeric_limits<double>::quiet_NaN() : 0.1 * static_cast<double>(j));
+      return j == 0 ? static_cast<double>(step) * (relay ? 1.0 : 1e-6)
+                    : (nan ? std::numeric_limits<double>::quiet_NaN() : sentValue(j));
+    };
+    if (array) {
+      for (std::size_t j = 0; j < group.data.size(); ++j) group.data[j] = value(j);
+      if (!delayed) {
+        std::lock_guard<std::mutex> lock(mutex);
+        sentAt[step] = Clock::now();
+      }
+      arrayPub.publish(group);
+    }
+    for (std::size_t j = 0; j < inputs.size(); ++j) {
+      msg.data = value(j);
       if (j + 1 == inputs.size() && !delayed) {
         std::lock_guard<std::mutex> lock(mutex);
         sentAt[step] = Clock::now();
@@ -244,6 +285,7 @@ Result measure(const std::string& subject, const std::vector<std::string>& comma
   r.cpu = 100.0 * cpu / seconds;
   r.nodeMean = nodeMean;
   r.nodeMax = nodeMax;
+  r.rmse = repairedEntries ? std::sqrt(squaredError / static_cast<double>(repairedEntries)) : std::nan("");
   return r;
 }
 
@@ -286,6 +328,12 @@ int main(int argc, char** argv) {
   app.add_option("--methods", methods, "models imputer_node loads (any impute_dataset method)")
       ->delimiter(',')
       ->default_str("corimp,zero");
+  std::vector<std::string> inputTypes = {"float64", "float64_multi_array"};
+  app.add_option("--inputs", inputTypes,
+                 "input types of the method rows: a Float64 per channel, one Float64MultiArray per step")
+      ->delimiter(',')
+      ->default_str("float64,float64_multi_array")
+      ->check(CLI::IsMember({"float64", "float64_multi_array"}));
   std::vector<std::string> contextModes = {"causal", "delayed"};
   app.add_option("--context-modes", contextModes,
                  "also corimp_ctx with a state topic in these context modes (causal, delayed; none = skip)")
@@ -331,11 +379,15 @@ int main(int argc, char** argv) {
     for (int channels : channelCounts) {
       const int missing = channels / 3;
       for (const std::string& method : methods) {
-        const std::string name = "imputer_" + std::to_string(id++);
         const std::string model = writeModel(dir, method, channels, missing);
-        // stale_after / max_wait as config/imputer.yaml's defaults for this rate
-        results.push_back(measure("imputer_node " + method, {imputerNode, "__name:=" + name, "_model_file:=" + model},
-                                  name, rate, channels, missing, seconds, false));
+        for (const std::string& input : inputTypes) {
+          const std::string name = "imputer_" + std::to_string(id++);
+          const bool array = input == "float64_multi_array";
+          // stale_after / max_wait as config/imputer.yaml's defaults for this rate
+          results.push_back(measure((array ? "array " : "imputer_node ") + method,
+                                    {imputerNode, "__name:=" + name, "_model_file:=" + model}, name, rate, channels,
+                                    missing, seconds, false, "", array));
+        }
       }
       for (const std::string& mode : contextModes) {
         if (mode == "none") continue;
@@ -358,8 +410,8 @@ int main(int argc, char** argv) {
   stop(masterPid);
   std::filesystem::remove_all(dir);
 
-  std::printf("%-22s %7s %4s %11s %6s %9s %9s %9s %7s %10s %10s\n", "subject", "rate Hz", "ch", "answered", "extra",
-              "p50 us", "p99 us", "max us", "cpu %", "node mean", "node max");
+  std::printf("%-22s %7s %4s %11s %6s %9s %9s %9s %7s %10s %10s %9s\n", "subject", "rate Hz", "ch", "answered", "extra",
+              "p50 us", "p99 us", "max us", "cpu %", "node mean", "node max", "rmse");
   nlohmann::json json = nlohmann::json::array();
   for (std::size_t i = 0; i < results.size() && !samples_dir.empty(); ++i) {
     std::filesystem::create_directories(samples_dir);
@@ -369,8 +421,9 @@ int main(int argc, char** argv) {
     for (const auto& [step, us] : results[i].samples_us) csv << step << "," << us << "\n";
   }
   for (const Result& r : results) {
-    std::printf("%-22s %7.0f %4d %5zu/%-5zu %6zu %9.1f %9.1f %9.1f %7.1f %10.1f %10.1f\n", r.subject.c_str(), r.rate,
-                r.channels, r.samples, r.sent, r.extra, r.p50, r.p99, r.max, r.cpu, r.nodeMean, r.nodeMax);
+    std::printf("%-22s %7.0f %4d %5zu/%-5zu %6zu %9.1f %9.1f %9.1f %7.1f %10.1f %10.1f %9.5f\n", r.subject.c_str(),
+                r.rate, r.channels, r.samples, r.sent, r.extra, r.p50, r.p99, r.max, r.cpu, r.nodeMean, r.nodeMax,
+                r.rmse);
     json.push_back({{"subject", r.subject},
                     {"rate_hz", r.rate},
                     {"channels", r.channels},
@@ -383,13 +436,15 @@ int main(int argc, char** argv) {
                     {"cpu_percent", r.cpu},
                     {"node_latency_mean_us", r.nodeMean},
                     {"node_latency_max_us", r.nodeMax},
+                    {"rmse", r.rmse},
                     {"fifo_priority", priority}});
   }
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
   std::printf(
       "p99 target at 1 kHz: < 1000 us. corimp_ctx delayed: from the publication of the next step's state\n"
-      "(which completes the row) to the row's arrival; the others from the step's last effort.\n"
+      "(which completes the row) to the row's arrival; the others from the step's last effort ('array': the\n"
+      "step's one Float64MultiArray). rmse: the repaired entries against the values a full step carries.\n"
       "answered = steps whose first output arrived (latency samples);\n"
       "extra = outputs answering no step (watchdog ticks when inputs were late). 'node' = imputer_node's own\n"
       "receive -> publish, worst mean/max of its diagnostics windows. The relay peer forwards one channel\n"
