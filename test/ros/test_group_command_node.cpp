@@ -3,9 +3,10 @@
 // (omitted as labelled entries, or sent as NaN) comes out of the imputer with every kept value bit-exact and every
 // dropped one the Mean model's, once per step, on the repaired Float64MultiArray as on RepairedEffort; a shorter or
 // labelled array marks the joints it lacks missing; a longer one, or one labelling an unknown joint, is dropped and
-// counted on /diagnostics, and the node goes on.
+// counted on /diagnostics, and the node goes on; with a live context a step waits for its state, up to max_wait.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64MultiArray.h>
 
 #include <cmath>
@@ -59,11 +60,12 @@ std_msgs::Float64MultiArray groupCommand(std::vector<double> data, std::vector<s
   return msg;
 }
 
-/// An ImputerNode reading group commands in namespace `ns` (from `input`), with a ChannelDropper in front of it when
-/// `dropAs` is given, and recorders of the repaired outputs.
+/// An ImputerNode reading group commands in namespace `ns`, with a ChannelDropper in front of it when `dropAs` is
+/// given, and recorders of the repaired outputs. `maxWait` > 0: a context topic joint_states (which the Mean model
+/// ignores, but a step still waits for its state) and that max_wait.
 class Harness {
  public:
-  Harness(const std::string& ns, const std::string& dropAs = "")
+  Harness(const std::string& ns, const std::string& dropAs = "", double maxWait = 0.0)
       : nh_(ns), pnh_(ns + "/imputer"), dropperPnh_(ns + "/dropper") {
     const std::string input = dropAs.empty() ? "group/in" : "group/dropped";
     if (!dropAs.empty()) {
@@ -87,11 +89,13 @@ class Harness {
     pnh_.setParam("effort_array_topic", input);
     pnh_.setParam("rate", 100.0);
     pnh_.setParam("stale_after", 0.005);
-    pnh_.setParam("max_wait", 0.0025);
+    pnh_.setParam("max_wait", maxWait > 0.0 ? maxWait : 0.0025);
     pnh_.setParam("diagnostics_period", 0.2);
+    if (maxWait > 0.0) pnh_.setParam("context_topic", "joint_states");
     node_ = std::make_unique<ImputerNode>(nh_, pnh_);
     EXPECT_TRUE(node_->initialize());
     input_ = nh_.advertise<std_msgs::Float64MultiArray>("group/in", 10);
+    context_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
     subs_.push_back(nh_.subscribe<corimp::RepairedEffort>("repaired_effort", 100, [this](const auto& msg) {
       repaired_.push_back(*msg);
       for (double e : msg->effort) nan_ = nan_ || !std::isfinite(e);
@@ -105,14 +109,22 @@ class Harness {
       for (const auto& status : msg->status)
         if (status.name == pnh_.getNamespace() + ": live repair") diagnostics_.push_back(status);
     }));
-    EXPECT_TRUE(spinUntil([this] {
-      bool ready = input_.getNumSubscribers() > 0;
+    EXPECT_TRUE(spinUntil([this, maxWait] {
+      bool ready = input_.getNumSubscribers() > 0 && (maxWait == 0.0 || context_.getNumSubscribers() > 0);
       for (const auto& sub : subs_) ready = ready && sub.getNumPublishers() > 0;
       return ready;
     }));
   }
 
   void publish(const std_msgs::Float64MultiArray& msg) { input_.publish(msg); }
+  void publishState() {
+    sensor_msgs::JointState msg;
+    msg.header.stamp = ros::Time::now();
+    msg.name = kJoints;
+    msg.position = {0.1, 0.2, 0.3};
+    msg.velocity = {0.0, 0.0, 0.0};
+    context_.publish(msg);
+  }
 
   /// waits for the next repaired message and its Float64MultiArray copy; returns it
   const corimp::RepairedEffort& next() {
@@ -142,7 +154,7 @@ class Harness {
   ros::NodeHandle nh_, pnh_, dropperPnh_;
   std::unique_ptr<ChannelDropper> dropper_;
   std::unique_ptr<ImputerNode> node_;
-  ros::Publisher input_;
+  ros::Publisher input_, context_;
   std::vector<ros::Subscriber> subs_;
   std::vector<corimp::RepairedEffort> repaired_;
   std::vector<std_msgs::Float64MultiArray> arrays_;
@@ -221,6 +233,28 @@ TEST(GroupCommandNode, BadArraysAreDroppedAndCounted) {
   advanceClock(0.005);
   h.publish(groupCommand({0.4, 0.5, 0.6}));
   EXPECT_EQ(h.next().effort, (std::vector<double>{0.4, 0.5, 0.6}));
+}
+
+TEST(GroupCommandNode, AStepWaitsForALiveContextsStateUpToMaxWait) {
+  Harness h("context", "", 0.3);
+  advanceClock(0.01);
+  h.publishState();
+  spinUntil([] { return false; }, 0.05);
+  h.publish(groupCommand({0.1, 0.2, 0.3}));
+  h.next();
+  // the context is live now: the next step's command waits for its state, sent after it
+  advanceClock(0.01);
+  h.publish(groupCommand({0.4, 0.5, 0.6}));
+  spinUntil([] { return false; }, 0.1);
+  EXPECT_EQ(h.repairedCount(), 1u) << "ticked before its state";
+  h.publishState();
+  EXPECT_EQ(h.next().effort, (std::vector<double>{0.4, 0.5, 0.6}));
+  // a state that never comes: the step goes out once max_wait (0.3 s of wall time) is over
+  advanceClock(0.01);
+  const ros::WallTime sent = ros::WallTime::now();
+  h.publish(groupCommand({0.7, 0.8, 0.9}));
+  EXPECT_EQ(h.next().effort, (std::vector<double>{0.7, 0.8, 0.9}));
+  EXPECT_GE((ros::WallTime::now() - sent).toSec(), 0.3);
 }
 
 }  // namespace
