@@ -138,11 +138,26 @@ observations: {joint_states_topic: /joint_states}
 actions: {source: float64, topic_pattern: "/sim/{joint}_effort_controller/command"}
 )";
 
-void bagTarget(const std::string& input, const std::string& scratch) {
+/// ... and for the group command bag: the efforts as one std_msgs/Float64MultiArray per step.
+const char* kGroupBagConfig = R"(
+joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
+rate: 20.0
+time_source: header
+stale_after: 0.075
+observations: {joint_states_topic: /joint_states}
+actions: {source: float64_multi_array, array_topic: /effort_controller/command}
+)";
+
+void convertBag(const char* config, const std::string& input, const std::string& scratch) {
   const std::string output = scratch + "/converted.h5";
-  BagConverter converter(parseConverterConfig(kBagConfig, "fuzz bag config"), {input});
+  BagConverter converter(parseConverterConfig(config, "fuzz bag config"), {input});
   converter.convert(output);
   checkDataset(readDataset(output), scratch);
+}
+
+void bagTarget(const std::string& input, const std::string& scratch) { convertBag(kBagConfig, input, scratch); }
+void groupBagTarget(const std::string& input, const std::string& scratch) {
+  convertBag(kGroupBagConfig, input, scratch);
 }
 
 /// A CDR payload decoded as each ROS 2 type the converter reads: accepted by some, the others reject it.
@@ -231,6 +246,7 @@ const std::vector<FuzzTarget>& fuzzTargets() {
       {"experiment_yaml", ".yaml", experimentTarget},
       {"converter_yaml", ".yaml", converterConfigTarget},
       {"bag", ".bag", bagTarget},
+      {"group_bag", ".bag", groupBagTarget},  // Float64MultiArray group commands (GroupCommand, its length walk)
       {"mcap", ".mcap", bagTarget},  // ROS 2 bags: the same recordings as MCAP and sqlite3 files (make_corpus.py)
       {"db3", ".db3", bagTarget},
       {"cdr", ".cdr", cdrTarget},

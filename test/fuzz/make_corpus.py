@@ -2,7 +2,8 @@
 """Writes the fuzz corpus: real files of every kind the parsers read, made by our own tools (datasets,
 imputer models, policies), by h5py (a D4RL-style file without our mask), by python rosbag (bags) and
 taken from config/ (YAML; the node params also with what the launch files add to them); ROS 2 bags (MCAP with and
-without a summary, a zstd chunk, sqlite3) and CDR payloads written here, from the same recordings as the bags.
+without a summary, a zstd chunk, sqlite3) and CDR payloads written here, from the same recordings as the bags; a bag
+of Float64MultiArray group commands (python rosbag).
 Usage: make_corpus.py --bin BUILD/bin --out DIR  ->  DIR/<target>/..."""
 import argparse
 import json
@@ -18,7 +19,7 @@ import h5py
 import numpy as np
 import rosbag
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CHEETAH_JOINTS = ["bthigh", "bshin", "bfoot", "fthigh", "fshin", "ffoot"]
@@ -83,6 +84,33 @@ def bags(out):
                     if drop_every and (i + j) % drop_every == 0:
                         continue
                     bag.write(f"/sim/{joint}_effort_controller/command", Float64(np.sin(2 * t + j)), stamp(t + 0.001))
+
+
+def group_bags(out):
+    """The same joint states with the efforts as one Float64MultiArray group command per step: in joint order, with a
+    NaN, shorter, or labelled (one size-1 dimension per value, some joints left out) as the dropper sends them."""
+    with rosbag.Bag(os.path.join(out, "group_bag", "group.bag"), "w", chunk_threshold=4096) as bag:
+        for i in range(150):
+            t = 1.0 + i * 0.01
+            state = JointState()
+            state.header.stamp = stamp(t)
+            state.name = ["rootx", "rootz", "rooty"] + CHEETAH_JOINTS
+            state.position = [0.01 * i] + [np.sin(t + j) for j in range(8)]
+            state.velocity = [np.cos(t + j) for j in range(9)]
+            bag.write("/joint_states", state, stamp(t))
+            efforts = [np.sin(2 * t + j) for j in range(6)]
+            command = Float64MultiArray()
+            if i % 7 == 3:
+                efforts[i % 6] = float("nan")
+            if i % 11 == 5:
+                efforts = efforts[:4]
+            if i % 5 == 2:
+                kept = [j for j in range(6) if (i + j) % 3]
+                command.layout.dim = [MultiArrayDimension(CHEETAH_JOINTS[j], 1, 1) for j in kept]
+                efforts = [efforts[j] for j in kept if j < len(efforts)]
+                command.layout.dim = command.layout.dim[:len(efforts)]
+            command.data = efforts
+            bag.write("/effort_controller/command", command, stamp(t + 0.001))
 
 
 def recording(seconds, drop_every):
@@ -256,14 +284,15 @@ def make_corpus(bin_dir, out):
     shutil.rmtree(out, ignore_errors=True)
     work = out + "-work"
     shutil.rmtree(work, ignore_errors=True)
-    targets = ["dataset", "model", "policy", "experiment_yaml", "converter_yaml", "bag", "mcap", "db3", "cdr", "checkpoint",
-               "ros_params"]
+    targets = ["dataset", "model", "policy", "experiment_yaml", "converter_yaml", "bag", "group_bag", "mcap", "db3", "cdr",
+               "checkpoint", "ros_params"]
     for target in targets:
         os.makedirs(os.path.join(out, target))
     os.makedirs(work)
     data = datasets_and_models(bin_dir, work, out)
     policies_and_checkpoints(bin_dir, data, work, out)
     bags(out)
+    group_bags(out)
     ros2_bags(out)
     yaml_files(out)
     node_params(out)
