@@ -78,7 +78,10 @@ TEST(RealReplay, EveryStepRepairedOnceByStampAndBetterThanZeroFill) {
   }
   EXPECT_EQ(missing, 0u) << "bag steps without a repaired message of their stamp";
   EXPECT_EQ(repeated, 0u) << "bag steps repaired more than once";
-  EXPECT_EQ(foreign, 0u) << "ticks without input (stamped with no bag step's stamp) while the bag played";
+  // A watchdog tick (1.5 periods, 51 ms, without input) is the node's answer to a late step; rosbag play on a loaded
+  // 2-core machine is now and then that late (2 such ticks seen in one suite run of 394 steps, none in others).
+  EXPECT_LE(foreign, repairsOf.size() / 100)
+      << "ticks without input (stamped with no bag step's stamp) while the bag played";
   EXPECT_EQ(jointStates, repairsOf.size()) << "repaired_joint_states: one per step";
   EXPECT_EQ(nonfinite, 0u) << "NaN or inf published";
   EXPECT_EQ(monitor.scoredTicks(), repairsOf.size()) << "steps the monitor paired with their truth by stamp";

@@ -181,9 +181,7 @@ class Run {
         {"eval_normalized_mean", eval.has_normalized ? eval.mean_normalized : NAN},
         {"eval_normalized_std", eval.has_normalized ? eval.std_normalized : NAN},
         {"train_episode_return", state_.last_train_return}};
-    // A run resumed at its last step evaluates it again before any update: its losses are the checkpoint's.
-    const bool updated = agent_.updates() != restoredUpdates_ || restoredMetrics_.empty();
-    for (const auto& metric : updated ? agent_.lastMetrics() : restoredMetrics_) row.push_back(metric);
+    for (const auto& metric : lastMetrics()) row.push_back(metric);
     log_->record(state_.step, row);
     char name[64];
     std::snprintf(name, sizeof name, "actor_%09ld.h5", long(state_.step));
@@ -214,6 +212,13 @@ class Run {
     savePolicyFile(path.string(), agent_.policy(), info);
   }
 
+  /// The agent's last losses; a run resumed at its last step, before any update, reports the checkpoint's (in
+  /// its evaluation row and its final checkpoint), which the agent alone may not know (TD3+BC's critic loss).
+  std::vector<std::pair<std::string, double>> lastMetrics() const {
+    const bool updated = agent_.updates() != restoredUpdates_ || restoredMetrics_.empty();
+    return updated ? agent_.lastMetrics() : restoredMetrics_;
+  }
+
   /// checkpoint.h5 and (online) replay.h5, a pair from the same step whenever the process dies: the new
   /// replay is written as replay.h5.new and takes replay.h5's name only once the checkpoint it belongs
   /// with is in place (restore() finishes that rename after a kill between the two).
@@ -228,7 +233,7 @@ class Run {
     state.attributes["loop/env"] = config_.env_name;
     state.attributes["loop/seed"] = std::to_string(config_.seed);
     state.attributes["loop/command"] = config_.command;
-    for (const auto& [name, value] : agent_.lastMetrics()) state.setNumber("loop/metric/" + name, value);
+    for (const auto& [name, value] : lastMetrics()) state.setNumber("loop/metric/" + name, value);
     const bool replay = trainEnv_ != nullptr && config_.save_replay;
     if (trainEnv_ != nullptr) {
       state.attributes["loop/episode_steps"] = std::to_string(state_.episode_steps);
