@@ -81,6 +81,8 @@ class Imputer {
   /// imputeRow. 0: no live path for an imputer that uses time (interpolate needs the future), none needed for
   /// the others.
   virtual Eigen::Index windowRows() const { return 0; }
+  /// Why an imputer that uses time has no window, for the error a live repair gives (e.g. what to fit instead).
+  virtual std::string noWindowReason() const { return "it has no live path"; }
   /// Fills the missing entries of row `row` of a window of recent rows (oldest first, one episode) from it and
   /// the rows before it. Real-time safe like imputeRow when realTimeRow() is true. This default throws Error.
   virtual void imputeInWindow(Eigen::Ref<MatrixF> actions, const Eigen::Ref<const ActionMask>& mask,

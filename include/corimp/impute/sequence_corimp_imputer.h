@@ -64,6 +64,7 @@ class SequenceCorimpImputer : public Imputer {
   bool usesTime() const override { return true; }
   Eigen::Index windowRows() const override { return config_.view == TimeView::Past ? kWindowRows : 0; }
   bool realTimeRow() const override { return windowRows() > 0; }
+  std::string noWindowReason() const override { return "for a live node fit it with --time-view past"; }
   /// Fills the missing entries of row `row` of a window of recent rows (oldest first, one episode; a live
   /// node's history) from it and the rows before it (and with NextStep the one after it). Allocates nothing
   /// after its first call.

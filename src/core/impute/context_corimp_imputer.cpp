@@ -4,11 +4,13 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <tuple>
 
 #include "corimp/data/error.h"
 #include "corimp/impute/complete_row_split.h"
 #include "corimp/impute/mask_checks.h"
 #include "masked_targets.h"
+#include "mean_and_std.h"
 #include "saved_settings.h"
 
 namespace corimp {
@@ -191,23 +193,13 @@ void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask,
   }
 
   // Standardise the actions on the training rows' observed entries (a robot's torques span tens of Nm).
-  actionMean_ = RowVectorF::Zero(actionDim_);
-  actionStd_ = RowVectorF::Ones(actionDim_);
-  for (Index j = 0; j < actionDim_; ++j) {
-    double sum = 0, squares = 0, n = 0;
-    for (Index i : split.train)
-      if (mask(i, j)) {
-        sum += actions(i, j);
-        ++n;
-      }
-    if (n == 0) continue;
-    const double m = sum / n;
-    for (Index i : split.train)
-      if (mask(i, j)) squares += (actions(i, j) - m) * (actions(i, j) - m);
-    const double sd = std::sqrt(squares / n);
-    actionMean_[j] = static_cast<float>(m);
-    actionStd_[j] = sd > 1e-8 * std::max(1.0, std::abs(m)) ? static_cast<float>(sd) : 1.0f;
-  }
+  actionMean_.resize(actionDim_);
+  actionStd_.resize(actionDim_);
+  for (Index j = 0; j < actionDim_; ++j)
+    std::tie(actionMean_[j], actionStd_[j]) = meanAndStd([&](auto&& add) {
+      for (Index i : split.train)
+        if (mask(i, j)) add(actions(i, j));
+    });
 
   const Index width = inputWidth();
   const float* no_context = nullptr;

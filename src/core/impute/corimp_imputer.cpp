@@ -4,11 +4,13 @@
 #include <cmath>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include "corimp/data/error.h"
 #include "corimp/impute/complete_row_split.h"
 #include "corimp/impute/mask_checks.h"
 #include "corimp/nn/loss.h"
+#include "mean_and_std.h"
 #include "saved_settings.h"
 
 namespace corimp {
@@ -51,21 +53,16 @@ MatrixF gather(const MatrixF& actions, const std::vector<Index>& rows, const std
   return out;
 }
 
-// Mean and standard deviation of `actions`' columns `dims` over `rows` (a constant column gets std 1).
+// Mean and standard deviation of `actions`' columns `dims` over `rows` (meanAndStd's).
 void columnStats(const MatrixF& actions, const std::vector<Index>& rows, const std::vector<Index>& dims,
                  RowVectorF& mean, RowVectorF& std) {
   const Index n = static_cast<Index>(dims.size());
   mean.resize(n);
   std.resize(n);
-  for (Index c = 0; c < n; ++c) {
-    double sum = 0, squares = 0;
-    for (Index i : rows) sum += actions(i, dims[c]);
-    const double m = sum / static_cast<double>(rows.size());
-    for (Index i : rows) squares += (actions(i, dims[c]) - m) * (actions(i, dims[c]) - m);
-    const double s = std::sqrt(squares / static_cast<double>(rows.size()));
-    mean[c] = static_cast<float>(m);
-    std[c] = s > 1e-8 * std::max(1.0, std::abs(m)) ? static_cast<float>(s) : 1.0f;
-  }
+  for (Index c = 0; c < n; ++c)
+    std::tie(mean[c], std[c]) = meanAndStd([&](auto&& add) {
+      for (Index i : rows) add(actions(i, dims[c]));
+    });
 }
 
 // Whether row `row` has an observed entry: a row with none does not make its dims "sometimes missing".

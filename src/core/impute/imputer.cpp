@@ -8,10 +8,7 @@ void Imputer::imputeRow(Eigen::Ref<RowVectorF> row, const Eigen::Ref<const RowMa
                         const Eigen::Ref<const RowVectorF>& context) const {
   if (usesTime())
     throw Error(name() + " fills an entry from its neighbours in time, not from its row alone" +
-                (windowRows() > 0
-                     ? std::string(" (imputeInWindow)")
-                     : std::string(name() == "corimp_seq" ? "; for a live node fit it with --time-view past"
-                                                          : "; it has no live path")));
+                (windowRows() > 0 ? std::string(" (imputeInWindow)") : "; " + noWindowReason()));
   const MatrixF actions = row;
   const ActionMask mask = observed;
   row = impute(actions, mask, MatrixF(context)).row(0);

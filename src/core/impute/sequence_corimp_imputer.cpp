@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "corimp/data/error.h"
 #include "corimp/impute/complete_row_split.h"
@@ -10,6 +11,7 @@
 #include "corimp/impute/time_neighbours.h"
 #include "corimp/nn/loss.h"
 #include "masked_targets.h"
+#include "mean_and_std.h"
 #include "saved_settings.h"
 
 namespace corimp {
@@ -40,20 +42,6 @@ float between(const Eigen::Ref<const MatrixF>& values, Index c, Index i, Index p
   if (n < 0) return values(p, c);
   const double w = static_cast<double>(i - p) / static_cast<double>(n - p);
   return static_cast<float>((1.0 - w) * values(p, c) + w * values(n, c));
-}
-
-/// Mean and standard deviation (1 for a constant column) of the values `visit` hands to its callback.
-template <class Visit>
-std::pair<float, float> statsOf(Visit&& visit) {
-  double sum = 0, squares = 0, n = 0;
-  visit([&](double v) {
-    sum += v;
-    squares += v * v;
-    ++n;
-  });
-  if (n == 0) return {0.0f, 1.0f};
-  const double mean = sum / n, sd = std::sqrt(std::max(squares / n - mean * mean, 0.0));
-  return {static_cast<float>(mean), sd > 1e-8 * std::max(1.0, std::abs(mean)) ? static_cast<float>(sd) : 1.0f};
 }
 
 /// \brief The lengths of the data's runs of missing entries per dim (within episodes), to draw training
@@ -181,11 +169,11 @@ void SequenceCorimpImputer::learnEpisodes(const MatrixF& actions, const ActionMa
       for (Index i = begin + 1; i < end; ++i) each(i);
   };
   for (Index j = 0; j < actionDim_; ++j) {
-    std::tie(actionMean_[j], actionStd_[j]) = statsOf([&](auto&& add) {
+    std::tie(actionMean_[j], actionStd_[j]) = meanAndStd([&](auto&& add) {
       for (Index i : split.train)
         if (mask(i, j)) add(actions(i, j));
     });
-    stepStd_[j] = statsOf([&](auto&& add) {
+    stepStd_[j] = meanAndStd([&](auto&& add) {
                     steps([&](Index i) {
                       if (mask(i, j) && mask(i - 1, j)) add(actions(i, j) - actions(i - 1, j));
                     });
@@ -193,7 +181,7 @@ void SequenceCorimpImputer::learnEpisodes(const MatrixF& actions, const ActionMa
   }
   for (Index c = 0; c < contextDim_; ++c) {
     contextStepStd_[c] =
-        statsOf([&](auto&& add) { steps([&](Index i) { add(context(i, c) - context(i - 1, c)); }); }).second;
+        meanAndStd([&](auto&& add) { steps([&](Index i) { add(context(i, c) - context(i - 1, c)); }); }).second;
   }
 
   // Targets: every observed entry of a split's rows.
