@@ -53,9 +53,9 @@ grids:
     dims: [2]
     rates: [0.7]
     patterns: [block]
-    methods: [oracle, zero, mean, mice, knn, corimp, corimp_ctx, discard]
+    methods: [oracle, zero, mean, hold_last, interpolate, mice, knn, corimp, corimp_ctx, discard]
     agents: [td3bc]
-    seeds: [0]
+    seeds: [0, 1, 2, 3, 4]
 
   - name: iql
     envs: [halfcheetah, hopper, walker2d]
@@ -66,7 +66,7 @@ grids:
     patterns: [block]
     methods: [oracle, zero, corimp, corimp_ctx]
     agents: [iql]
-    seeds: [0]
+    seeds: [0, 1, 2, 3, 4]
 
   - name: fig7
     envs: [halfcheetah, hopper, walker2d]
@@ -77,7 +77,7 @@ grids:
     patterns: [block]
     methods: [zero, mean, hold_last, interpolate, mice, knn, corimp, corimp_ctx]
     agents: []
-    seeds: [0]
+    seeds: [0, 1, 2, 3, 4]
 
   - name: ros
     envs: [hopper]
@@ -89,7 +89,7 @@ grids:
     patterns: [block]
     methods: [oracle, corimp_ctx]
     agents: [td3bc]
-    seeds: [0]
+    seeds: [0, 1, 2, 3, 4]
 
   - name: ros_twin
     envs: [hopper]
@@ -101,4 +101,4 @@ grids:
     patterns: [block]
     methods: [oracle]
     agents: [td3bc]
-    seeds: [0]
+    seeds: [0, 1, 2, 3, 4]
