@@ -19,6 +19,7 @@ endfunction()
 
 # ---- data / missing / metrics / simple imputers ----
 corimp_gtest(test_hdf5_dataset     corimp_core)
+corimp_gtest(test_read_watchdog    corimp_core)
 corimp_gtest(test_missing          corimp_core)
 corimp_gtest(test_metrics          corimp_core)
 corimp_gtest(test_simple_imputers  corimp_core)

@@ -32,9 +32,11 @@
 #include <sstream>
 
 #include "corimp/data/error.h"
+#include "corimp/data/read_watchdog.h"
 #include "fuzz_targets.h"
 
 namespace fs = std::filesystem;
+using corimp::ReadWatchdog;
 using corimp::fuzz::FuzzTarget;
 
 namespace {
@@ -101,6 +103,12 @@ void onFatalSignal(int sig) {
   action.sa_handler = onFatalSignal;
   action.sa_flags = SA_RESETHAND;
   for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGALRM}) sigaction(sig, &action, nullptr);
+  // A read our watchdog finds stuck is its one line, a rejection; it must fire before the hang alarm.
+  ReadWatchdog::setStuckHandler([](const char* line) {
+    if (write(g_message_fd, line, std::strlen(line)) < 0) _exit(31);
+    _exit(10);
+  });
+  setenv("CORIMP_READ_TIMEOUT", std::to_string(std::max(1, limits.timeout_seconds / 2)).c_str(), 1);
   alarm(static_cast<unsigned>(limits.timeout_seconds));
   const int null = open("/dev/null", O_WRONLY);
   dup2(null, STDOUT_FILENO);

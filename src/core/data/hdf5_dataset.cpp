@@ -7,6 +7,7 @@
 
 #include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "corimp/data/read_watchdog.h"
 #include "action_mask_rules.h"
 #include "corimp/data/minari_dataset.h"
 #include "hdf5_util.h"
@@ -65,6 +66,7 @@ Metadata readMetadata(const H5::H5File& file) {
 
 Transitions readDataset(const std::string& path, MissingAs missing_as, DatasetReadReport* report) {
   if (std::filesystem::is_directory(path)) return readMinariDataset(path, missing_as, report);
+  const ReadWatchdog watchdog(path);  // metadata strings live in the global heap, where a corrupted file hangs
   const H5::H5File file = hdf5::openForReading(path);
   DatasetReadReport found;
   Transitions data;
@@ -204,7 +206,8 @@ class DatasetWriter::Impl {
     try {
       flushPending();
       H5::Group group = hdf5::createGroup(file_, "metadata");
-      for (const auto& [key, value] : metadata) hdf5::writeStringAttribute(group, key, value);
+      for (const auto& [key, value] : metadata)
+        hdf5::writeStringAttribute(group, key, value, hdf5::StringStorage::Variable);
       group.close();
       // HDF5 keeps a file open (and unflushed) while any of its datasets is: close them all first, so
       // the file is complete on disk before the rename shows it to readers.

@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
@@ -196,9 +197,13 @@ long long readInt64Attribute(const H5::H5Object& object, const std::string& name
   return value;
 }
 
-void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value) {
-  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value,
+                          StringStorage storage) {
+  // A fixed-length string lives in the attribute itself; a variable-length one in the file's global heap.
+  H5::StrType type(H5::PredType::C_S1,
+                   storage == StringStorage::Fixed ? std::max<std::size_t>(1, value.size()) : H5T_VARIABLE);
   type.setCset(H5T_CSET_UTF8);
+  if (storage == StringStorage::Fixed) type.setStrpad(H5T_STR_NULLPAD);
   H5::Attribute attribute = object.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
   attribute.write(type, value);
 }

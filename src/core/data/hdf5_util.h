@@ -49,8 +49,14 @@ void writeArray(H5::H5File& file, const std::string& key, const void* data, cons
 void writeInt64Attribute(H5::H5Object& object, const std::string& name, long long value);
 long long readInt64Attribute(const H5::H5Object& object, const std::string& name, const std::string& source);
 
-/// Writes / reads a variable-length UTF-8 string attribute (what h5py writes for a Python str).
-void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value);
+/// Where a string attribute's bytes live. Variable: the file's global heap, what h5py writes for a Python str
+/// and reads back as str (dataset metadata, which researchers read with h5py). Fixed: in the attribute itself
+/// (model files): a damaged global heap makes Debian's libhdf5 1.10 loop for good in H5HG_read.
+enum class StringStorage { Variable, Fixed };
+
+/// Writes / reads a UTF-8 string attribute; reading takes either storage (and numbers, as text).
+void writeStringAttribute(H5::H5Object& object, const std::string& name, const std::string& value,
+                          StringStorage storage);
 std::string readStringAttribute(const H5::Attribute& attribute);
 
 /// Silences HDF5's own error printing once per process; our messages replace it.

@@ -7,6 +7,7 @@
 #include "action_mask_rules.h"
 #include "corimp/data/error.h"
 #include "corimp/data/minari_dataset.h"
+#include "corimp/data/read_watchdog.h"
 #include "hdf5_util.h"
 #include "minari_spaces.h"
 
@@ -144,6 +145,7 @@ Transitions readMinariDataset(const std::string& path, MissingAs missing_as, Dat
   const fs::path data_dir = dataDirectory(path);
   const nlohmann::json json = readMetadata(data_dir / "metadata.json");
   const std::string source = (data_dir / "main_data.hdf5").string();
+  const ReadWatchdog watchdog(source);  // see readDataset
   const H5::H5File file = hdf5::openForReading(source);
   const long long episodes = json["total_episodes"].get<long long>();
   const long long total_steps = json["total_steps"].get<long long>();

@@ -4,6 +4,7 @@
 
 #include "corimp/data/atomic_file.h"
 #include "corimp/data/error.h"
+#include "corimp/data/read_watchdog.h"
 #include "hdf5_util.h"
 
 namespace corimp {
@@ -63,7 +64,8 @@ void writeModelFile(const std::string& path, const ModelState& state) {
       dataset.close();
     }
     H5::Group root = file.openGroup("/");
-    for (const auto& [name, value] : state.attributes) hdf5::writeStringAttribute(root, name, value);
+    for (const auto& [name, value] : state.attributes)
+      hdf5::writeStringAttribute(root, name, value, hdf5::StringStorage::Fixed);
     root.close();
     file.close();
   } catch (const H5::Exception& e) {
@@ -74,6 +76,7 @@ void writeModelFile(const std::string& path, const ModelState& state) {
 }
 
 ModelState readModelFile(const std::string& path) {
+  const ReadWatchdog watchdog(path);  // a corrupted file (older models' string attributes) can hang libhdf5
   const H5::H5File file = hdf5::openForReading(path);
   ModelState state;
   try {
