@@ -104,6 +104,7 @@ class ContextCorimpImputer : public Imputer {
   std::optional<FitReport> fitReport() const override;
 
  private:
+  friend class ContextCorimpFit;  // the fit's steps (src/core/impute/context_corimp_fit.h)
   void learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
              const FitProgress& progress) override;
   /// Calls visit(attribute name, field) for every option and report field the model file keeps

@@ -2,15 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <random>
-#include <tuple>
 
+#include "context_corimp_fit.h"
 #include "corimp/data/error.h"
-#include "corimp/impute/complete_row_split.h"
 #include "corimp/impute/mask_checks.h"
-#include "masked_targets.h"
-#include "mean_and_std.h"
+#include "corimp/nn/loss.h"
 #include "saved_settings.h"
 
 namespace corimp {
@@ -21,46 +17,6 @@ using Index = Eigen::Index;
 /// The smallest sigma an ensemble reports: where every member clamps to an action bound their spread is
 /// exactly 0, and a 0 would make the calibration scale (and the claimed certainty) unbounded.
 constexpr float kMinEnsembleStd = 1e-3f;
-/// networks a model file may hold (a bound for corrupted files, far above any useful ensemble)
-constexpr int kMaxMembers = 64;
-/// folds of the cross-fitted variance targets under several mean networks: two networks on half the rows each
-/// cost about as much as one more mean network
-constexpr int kVarianceFolds = 2;
-
-/// The factor c for sigma that brings the shares of `standardised` (|residual| / sigma) within c and 2c
-/// nearest to a Gaussian's 68.3% and 95.4% (least squares over a log grid from 0.05 to 20). The errors of
-/// a learned imputer are heavier-tailed than a Gaussian: the maximum-likelihood scale (unit variance)
-/// then puts 80%+ of them within 1 sigma, so coverage is what the scale is fitted to.
-double coverageMatchingScale(std::vector<double> standardised) {
-  if (standardised.empty()) return 1.0;
-  std::sort(standardised.begin(), standardised.end());
-  const double n = static_cast<double>(standardised.size());
-  const auto within = [&](double bound) {
-    return static_cast<double>(std::upper_bound(standardised.begin(), standardised.end(), bound) -
-                               standardised.begin()) /
-           n;
-  };
-  double best = 1.0, bestError = std::numeric_limits<double>::infinity();
-  for (int k = 0; k <= 400; ++k) {
-    const double c = 0.05 * std::pow(400.0, k / 400.0);
-    const double e1 = within(c) - 0.6827, e2 = within(2 * c) - 0.9545;
-    if (e1 * e1 + e2 * e2 < bestError) {
-      bestError = e1 * e1 + e2 * e2;
-      best = c;
-    }
-  }
-  return best;
-}
-
-/// A batch of network inputs, targets (0 outside the loss mask) and the entries the loss covers.
-struct Batch {
-  MatrixF input, target;
-  ActionMask loss;
-
-  Batch(Index rows, Index width, Index actionDim)
-      : input(rows, width), target(rows, actionDim), loss(rows, actionDim) {}
-};
-
 }  // namespace
 
 const std::vector<std::string>& uncertaintyNames() {
@@ -140,250 +96,14 @@ void ContextCorimpImputer::predict(const Eigen::Ref<const MatrixF>& input, Eigen
   if (variance_) {
     const auto logVariance = variance_->forward(input, nn::Mode::Eval);
     for (Index i = 0; i < input.rows(); ++i)
-      for (Index j = 0; j < actionDim_; ++j) (*std)(i, j) = std::exp(0.5f * boundedLogVariance(logVariance(i, j)));
+      for (Index j = 0; j < actionDim_; ++j) (*std)(i, j) = std::exp(0.5f * nn::boundedLogVariance(logVariance(i, j)));
   }
   *std *= static_cast<float>(report_.std_scale);
 }
 
 void ContextCorimpImputer::learn(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
                                  const FitProgress& progress) {
-  requireMaskShape(name(), actions, mask);
-  if (context.cols() > 0 && context.rows() != actions.rows())
-    throw Error(name() + ": context has " + std::to_string(context.rows()) + " rows, actions have " +
-                std::to_string(actions.rows()));
-  if (!context.allFinite()) throw Error(name() + ": context holds NaN or inf");
-  if (config_.uncertainty == Uncertainty::Ensemble && config_.ensemble_members < 2)
-    throw Error(name() + ": an ensemble needs at least 2 members, got " + std::to_string(config_.ensemble_members));
-  if (config_.mean_networks < 1 || config_.mean_networks > kMaxMembers)
-    throw Error(name() + ": mean_networks must be 1 to " + std::to_string(kMaxMembers) + ", got " +
-                std::to_string(config_.mean_networks));
-  actionDim_ = actions.cols();
-  config_.bounds.requireDims(actionDim_, name());
-  requireObservedWithin(config_.bounds, actions, mask, name());
-  const MaskSampler sampler(mask);
-  if (sampler.empty()) throw Error(name() + ": no action entry is missing, so there is nothing to learn");
-  std::mt19937_64 rng(config_.seed);
-  const CompleteRowSplit split =
-      config_.partial_rows ? splitObservedRows(name(), mask, rng) : splitCompleteRows(name(), mask, rng);
-  const TrainingMasks masks(sampler, config_.partial_rows, actionDim_);
-
-  contextDim_ = context.cols();
-  if (config_.transition_deltas && (contextDim_ == 0 || contextDim_ % 2 != 0))
-    throw Error(name() + ": transition deltas need a transition context (s, s'), an even number of columns; got " +
-                std::to_string(contextDim_));
-  // Standardise the features on the training rows (velocities and positions differ in scale by 10x).
-  const Index k = contextDim_ + (config_.transition_deltas ? contextDim_ / 2 : 0);
-  contextMean_ = RowVectorF::Zero(k);
-  contextStd_ = RowVectorF::Ones(k);
-  if (k > 0) {
-    Eigen::Matrix<double, 1, Eigen::Dynamic> sum = Eigen::Matrix<double, 1, Eigen::Dynamic>::Zero(k), squares = sum;
-    for (Index i : split.train) {
-      for (Index c = 0; c < k; ++c) {
-        const double value = feature(context.row(i).data(), c);
-        sum[c] += value;
-        squares[c] += value * value;
-      }
-    }
-    const double n = static_cast<double>(split.train.size());
-    for (Index c = 0; c < k; ++c) {
-      const double mean = sum[c] / n;
-      contextMean_[c] = static_cast<float>(mean);
-      contextStd_[c] = static_cast<float>(std::sqrt(std::max(squares[c] / n - mean * mean, 0.0)) + 1e-3);
-    }
-  }
-
-  // Standardise the actions on the training rows' observed entries (a robot's torques span tens of Nm).
-  actionMean_.resize(actionDim_);
-  actionStd_.resize(actionDim_);
-  for (Index j = 0; j < actionDim_; ++j)
-    std::tie(actionMean_[j], actionStd_[j]) = meanAndStd([&](auto&& add) {
-      for (Index i : split.train)
-        if (mask(i, j)) add(actions(i, j));
-    });
-
-  const Index width = inputWidth();
-  const float* no_context = nullptr;
-  const auto contextOf = [&](Index i) { return contextDim_ > 0 ? context.row(i).data() : no_context; };
-  // Row r of `b` from data row i with fresh masks; the target holds only the entries the loss covers,
-  // so a missing entry's stored value (whatever it is) is never read.
-  std::vector<std::uint8_t> inputMask(static_cast<std::size_t>(actionDim_));
-  const auto encodeTrainingRow = [&](Index i, Batch& b, Index r, bool heldOut) {
-    masks.draw(mask.row(i).data(), rng, inputMask.data(), b.loss.row(r).data(), heldOut);
-    for (Index j = 0; j < actionDim_; ++j)
-      b.target(r, j) = b.loss(r, j) ? (actions(i, j) - actionMean_[j]) / actionStd_[j] : 0.0f;
-    encodeRow(actions.row(i).data(), inputMask.data(), contextOf(i), b.input.row(r).data());
-  };
-  // Validation and test rows get one fixed draw of masks, so their losses compare across epochs.
-  const auto fixedBatch = [&](const std::vector<Index>& rows) {
-    Batch b(static_cast<Index>(rows.size()), width, actionDim_);
-    for (std::size_t r = 0; r < rows.size(); ++r) encodeTrainingRow(rows[r], b, static_cast<Index>(r), true);
-    return b;
-  };
-  const Batch validation = fixedBatch(split.validation);
-  const Batch test = fixedBatch(split.test);
-
-  nn::Mlp scratch = buildNetwork(0);
-  const float delta = config_.training.huber_delta;
-  const bool uncertain = config_.uncertainty != Uncertainty::None;
-  const Index batchRows = std::max(1, config_.training.batch);
-  Batch batch(batchRows, width, actionDim_);
-  MatrixF mean(batchRows, actionDim_), sigma(batchRows, actionDim_);
-  // The validation Huber loss of networks_' mean: what early stopping watches.
-  const auto validationLoss = [&] {
-    double loss = 0;
-    for (Index start = 0; start < validation.input.rows(); start += batchRows) {
-      const Index rows = std::min(batchRows, validation.input.rows() - start);
-      predict(validation.input.middleRows(start, rows), mean.topRows(rows), nullptr);
-      loss += rows * maskedHuber(mean.topRows(rows), validation.target.middleRows(start, rows),
-                                 validation.loss.middleRows(start, rows), delta, nullptr);
-    }
-    return loss / static_cast<double>(validation.input.rows());
-  };
-
-  // Mean networks train one after another, each alone in networks_ (so early stopping watches its own) on `rows`.
-  report_ = ContextCorimpReport{};
-  variance_.reset();
-  const auto fitMeanNetwork = [&](const std::vector<Index>& trainRows) {
-    networks_.clear();
-    nn::Mlp& net = networks_.emplace_back(buildNetwork(rng()));
-    EarlyStoppingTask task;
-    task.train_rows = static_cast<Index>(trainRows.size());
-    task.train_batch = [&](const Index* order, Index rows) {
-      for (Index r = 0; r < rows; ++r) encodeTrainingRow(trainRows[order[r]], batch, r, false);  // fresh masks
-      const auto prediction = net.forward(batch.input.topRows(rows), nn::Mode::Train);
-      Eigen::Ref<MatrixF> gradient = net.outputGradient();
-      return maskedHuber(prediction, batch.target.topRows(rows), batch.loss.topRows(rows), delta, &gradient);
-    };
-    task.validation_loss = validationLoss;
-    return trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
-  };
-  FitReport& common = report_;                     // the part every learned imputer reports: the first network's fit
-  const auto addFit = [&](const FitReport& fit) {  // a later network's epochs and time
-    report_.epochs += fit.epochs;
-    report_.train_seconds += fit.train_seconds;
-    report_.stop_requested = fit.stop_requested;  // the members trained so far are the mean
-  };
-  std::vector<nn::Mlp> trained;
-  for (int member = 0; member < members() && !report_.stop_requested; ++member) {
-    const FitReport fit = fitMeanNetwork(split.train);
-    trained.push_back(std::move(networks_.front()));
-    if (member == 0)
-      common = fit;
-    else
-      addFit(fit);
-  }
-
-  // Under several mean networks, the variance network learns cross-fitted errors: kVarianceFolds more networks
-  // each leave out one fold of the training rows (position mod kVarianceFolds), and each row's error is the one of
-  // the network that never saw it. The mean of several networks fits its own training rows far closer than new
-  // ones, and a variance network learning those residuals learns errors too small and too even (walker2d-medium:
-  // 73% / 88% within 1 / 2 sigma). Their mean alone fills the entries; the fold networks are dropped.
-  const bool crossFitted = config_.uncertainty == Uncertainty::Gaussian && trained.size() > 1;
-  std::vector<nn::Mlp> foldNetworks;
-  const auto foldOf = [](Index position) { return static_cast<int>(position % kVarianceFolds); };
-  for (int fold = 0; crossFitted && fold < kVarianceFolds && !report_.stop_requested; ++fold) {
-    std::vector<Index> rows;
-    for (std::size_t r = 0; r < split.train.size(); ++r)
-      if (foldOf(static_cast<Index>(r)) != fold) rows.push_back(split.train[r]);
-    addFit(fitMeanNetwork(rows));
-    foldNetworks.push_back(std::move(networks_.front()));
-  }
-  networks_ = std::move(trained);
-
-  if (config_.uncertainty == Uncertainty::Gaussian && !report_.stop_requested) {
-    // The variance network learns the size of the (fixed) mean's errors on fresh masks; cross-fitted, of each
-    // row's error from the network that left it out.
-    nn::Mlp& net = variance_.emplace(buildVarianceNetwork(rng()));
-    nn::Mlp varianceScratch = buildVarianceNetwork(0);
-    MatrixF residual(batchRows, actionDim_), fixedMean(batchRows, actionDim_);
-    std::vector<int> batchFolds(static_cast<std::size_t>(batchRows), 0);
-    const auto outOfFoldResidual = [&](const Eigen::Ref<const MatrixF>& input, const Eigen::Ref<const MatrixF>& target,
-                                       Index rows) {
-      for (int k = 0; k < kVarianceFolds; ++k) {
-        const auto out = foldNetworks[static_cast<std::size_t>(k)].forward(input, nn::Mode::Eval);
-        for (Index r = 0; r < rows; ++r)
-          if (batchFolds[static_cast<std::size_t>(r)] == k) residual.row(r) = target.row(r) - out.row(r);
-      }
-      return residual.topRows(rows);
-    };
-    const auto residualOf = [&](const Eigen::Ref<const MatrixF>& input, const Eigen::Ref<const MatrixF>& target,
-                                Index rows) {
-      predict(input, fixedMean.topRows(rows), nullptr);  // the mean of every mean network
-      residual.topRows(rows) = target - fixedMean.topRows(rows);
-      return residual.topRows(rows);
-    };
-    EarlyStoppingTask task;
-    task.train_rows = static_cast<Index>(split.train.size());
-    task.train_batch = [&](const Index* order, Index rows) {
-      for (Index r = 0; r < rows; ++r) {
-        encodeTrainingRow(split.train[order[r]], batch, r, false);
-        batchFolds[static_cast<std::size_t>(r)] = foldOf(order[r]);
-      }
-      const auto r = crossFitted ? outOfFoldResidual(batch.input.topRows(rows), batch.target.topRows(rows), rows)
-                                 : residualOf(batch.input.topRows(rows), batch.target.topRows(rows), rows);
-      const auto logVariance = net.forward(batch.input.topRows(rows), nn::Mode::Train);
-      Eigen::Ref<MatrixF> gradient = net.outputGradient();
-      return varianceNll(logVariance, r, batch.loss.topRows(rows), &gradient);
-    };
-    task.validation_loss = [&] {
-      double loss = 0;
-      for (Index start = 0; start < validation.input.rows(); start += batchRows) {
-        const Index rows = std::min(batchRows, validation.input.rows() - start);
-        const auto input = validation.input.middleRows(start, rows);
-        const auto r = residualOf(input, validation.target.middleRows(start, rows), rows);
-        loss +=
-            rows * varianceNll(net.forward(input, nn::Mode::Eval), r, validation.loss.middleRows(start, rows), nullptr);
-      }
-      return loss / static_cast<double>(validation.input.rows());
-    };
-    const FitReport fit =
-        trainWithEarlyStopping(name() + " variance", config_.training, task, net, varianceScratch, rng, progress);
-    report_.variance_epochs = fit.epochs;
-    report_.variance_validation_nll = fit.best_validation_loss;
-    report_.train_seconds += fit.train_seconds;
-    report_.stop_requested = fit.stop_requested;
-  }
-  if (networks_.size() > 1) {
-    report_.best_validation_loss = validationLoss();
-    report_.rows_per_second = report_.train_seconds > 0.0
-                                  ? static_cast<double>(report_.epochs) * split.train.size() / report_.train_seconds
-                                  : 0.0;
-  }
-  report_.validation_rows = static_cast<Index>(split.validation.size());
-  report_.test_rows = static_cast<Index>(split.test.size());
-  report_.mask_patterns = sampler.size();
-
-  // Calibrate sigma on the validation split: the scale that gives its standardised residuals unit variance.
-  const auto visitHidden = [&](const Batch& b, auto&& visit) {
-    for (Index start = 0; start < b.input.rows(); start += batchRows) {
-      const Index rows = std::min(batchRows, b.input.rows() - start);
-      Eigen::Ref<MatrixF> sigmaRows = sigma.topRows(rows);
-      predict(b.input.middleRows(start, rows), mean.topRows(rows), uncertain ? &sigmaRows : nullptr);
-      for (Index r = 0; r < rows; ++r)
-        for (Index j = 0; j < actionDim_; ++j)
-          if (b.loss(start + r, j)) visit(mean(r, j) - b.target(start + r, j), uncertain ? sigma(r, j) : 0.0f, j);
-    }
-  };
-  if (uncertain) {
-    std::vector<double> standardised;  // |residual| / sigma
-    visitHidden(validation, [&](double residual, double s, Index) {
-      standardised.push_back(std::abs(residual) / std::max(s, 1e-12));
-    });
-    report_.std_scale = coverageMatchingScale(std::move(standardised));
-  }
-  double squared = 0;
-  long hidden = 0, within1 = 0, within2 = 0;
-  visitHidden(test, [&](double residual, double s, Index j) {
-    squared += residual * residual * actionStd_[j] * actionStd_[j];  // in action units
-    ++hidden;
-    within1 += std::abs(residual) <= s;
-    within2 += std::abs(residual) <= 2 * s;
-  });
-  report_.test_rmse = hidden > 0 ? std::sqrt(squared / hidden) : 0.0;
-  if (uncertain && hidden > 0) {
-    report_.test_within_1std = static_cast<double>(within1) / hidden;
-    report_.test_within_2std = static_cast<double>(within2) / hidden;
-  }
+  ContextCorimpFit(*this, actions, mask, context, progress).run();  // context_corimp_fit.h: the steps
 }
 
 MatrixF ContextCorimpImputer::fill(const MatrixF& actions, const ActionMask& mask, const MatrixF& context,
@@ -569,9 +289,9 @@ void ContextCorimpImputer::load(const ModelState& state) {
   config_.uncertainty = Uncertainty::None;
   int members = 1;
   if (state.attributes.count("members")) loadSetting(state, "members", members, name());
-  if (members < 1 || members > kMaxMembers)
+  if (members < 1 || members > kMaxContextMembers)
     throw Error(name() + ": model has " + std::to_string(members) + " mean networks, expected 1 to " +
-                std::to_string(kMaxMembers));
+                std::to_string(kMaxContextMembers));
   if (uncertainty != state.attributes.end()) {
     try {
       config_.uncertainty = parseUncertainty(uncertainty->second);

@@ -11,13 +11,6 @@ using Index = Eigen::Index;
 
 double uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
-long entriesIn(const Eigen::Ref<const ActionMask>& loss, Index cols) {
-  long count = 0;
-  for (Index i = 0; i < loss.rows(); ++i)
-    for (Index j = 0; j < cols; ++j) count += loss(i, j) != 0;
-  return count;
-}
-
 }  // namespace
 
 MaskSampler::MaskSampler(const ActionMask& mask) {
@@ -57,47 +50,6 @@ void TrainingMasks::draw(const std::uint8_t* observed, std::mt19937_64& rng, std
     input[j] = observed[j] && shown ? 1 : 0;
     loss[j] = observed[j] && !shown ? 1 : 0;
   }
-}
-
-double maskedHuber(const Eigen::Ref<const MatrixF>& prediction, const Eigen::Ref<const MatrixF>& target,
-                   const Eigen::Ref<const ActionMask>& loss, float delta, Eigen::Ref<MatrixF>* gradient) {
-  const Index cols = target.cols();
-  const long counted = entriesIn(loss, cols);
-  const float scale = counted > 0 ? 1.0f / static_cast<float>(counted) : 0.0f;
-  double sum = 0;
-  for (Index i = 0; i < target.rows(); ++i)
-    for (Index j = 0; j < cols; ++j) {
-      float g = 0.0f;
-      if (loss(i, j)) {
-        const float d = prediction(i, j) - target(i, j);
-        const float a = std::abs(d);
-        sum += a <= delta ? 0.5 * d * d : delta * (a - 0.5 * delta);
-        g = (a <= delta ? d : (d > 0 ? delta : -delta)) * scale;
-      }
-      if (gradient) (*gradient)(i, j) = g;
-    }
-  return counted > 0 ? sum / counted : 0.0;
-}
-
-double varianceNll(const Eigen::Ref<const MatrixF>& logVariance, const Eigen::Ref<const MatrixF>& residual,
-                   const Eigen::Ref<const ActionMask>& loss, Eigen::Ref<MatrixF>* gradient) {
-  const Index cols = residual.cols();
-  const long counted = entriesIn(loss, cols);
-  const float scale = counted > 0 ? 1.0f / static_cast<float>(counted) : 0.0f;
-  double sum = 0;
-  for (Index i = 0; i < residual.rows(); ++i)
-    for (Index j = 0; j < cols; ++j) {
-      float g = 0.0f;
-      if (loss(i, j)) {
-        const float raw = logVariance(i, j);
-        const float s = boundedLogVariance(raw);
-        const float standardisedSquare = residual(i, j) * residual(i, j) * std::exp(-s);
-        sum += 0.5 * (s + standardisedSquare);
-        if (raw == s) g = 0.5f * (1.0f - standardisedSquare) * scale;
-      }
-      if (gradient) (*gradient)(i, j) = g;
-    }
-  return counted > 0 ? sum / counted : 0.0;
 }
 
 }  // namespace corimp

@@ -51,22 +51,4 @@ class TrainingMasks {
   Eigen::Index actionDim_;
 };
 
-/// Huber(delta) averaged over the entries where `loss` is 1; writes dLoss/dPrediction (0 elsewhere) into
-/// `gradient` when it is non-null. `prediction` may be wider than `target`: only its first columns count.
-double maskedHuber(const Eigen::Ref<const MatrixF>& prediction, const Eigen::Ref<const MatrixF>& target,
-                   const Eigen::Ref<const ActionMask>& loss, float delta, Eigen::Ref<MatrixF>* gradient);
-
-/// log-variance bounds of the variance network: sigma from 4.5e-5 to 7.4 action units, so exp() never
-/// overflows; the gradient passes only inside them, as torch.clamp's does.
-constexpr float kMinLogVariance = -20.0f, kMaxLogVariance = 4.0f;
-inline float boundedLogVariance(float raw) {
-  return raw < kMinLogVariance ? kMinLogVariance : raw > kMaxLogVariance ? kMaxLogVariance : raw;
-}
-
-/// The Gaussian negative log-likelihood 0.5 (s + r^2 e^-s) of the residuals `residual` (of the fixed mean
-/// network) under log-variances s = `logVariance`, averaged over the entries where `loss` is 1; writes
-/// dLoss/ds (0 elsewhere) into `gradient` when it is non-null.
-double varianceNll(const Eigen::Ref<const MatrixF>& logVariance, const Eigen::Ref<const MatrixF>& residual,
-                   const Eigen::Ref<const ActionMask>& loss, Eigen::Ref<MatrixF>* gradient);
-
 }  // namespace corimp
