@@ -87,6 +87,12 @@ high_std_fallback: hold
 context_joints: [rootx, rootz, rooty, bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 # context_joints whose position is left out (Gym leaves out the root x position). Defaults to [] if unspecified.
 context_exclude_positions: [rootx]
+# The state row's velocities are clipped to +-this (Gym's Hopper and Walker2d clip at 10, bag_to_hdf5's
+# observations.velocity_clip). A model records the layout of the states it was fitted on (make_dataset's env, a
+# converted bag's config): unset, the node takes the model's clip; the joints, excluded positions and clip must
+# then be the model's, or the node stops with a FATAL line naming the first column that differs.
+# Defaults to the model's (none for a model that records no layout) if unspecified.
+# context_velocity_clip: 10.0
 
 # Outputs: corimp/RepairedEffort (values + observed/imputed flags + std + model id), a sensor_msgs/JointState with
 # the repaired efforts, one std_msgs/Float64 per joint and one std_msgs/Float64MultiArray of every joint in the

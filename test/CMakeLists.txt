@@ -70,6 +70,7 @@ corimp_pytest(check_knn_nan_donors)  # where KNN (scikit-learn 1.6 rule) and the
 
 # ---- sim ----
 corimp_gtest(test_mujoco_env   corimp_sim)
+corimp_gtest(test_state_layout corimp_sim)  # one observation layout: sim, converter, node and model files
 corimp_gtest(test_d4rl_score   corimp_sim)
 corimp_gtest(test_gym_golden   corimp_sim)  # MujocoEnv against rollouts of Gym's own XML (test/data/gym_golden)
 # gym_golden_rollout: raw MuJoCo + Gym's rules, writes those rollouts (not a test: see the README there).

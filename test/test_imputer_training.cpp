@@ -43,7 +43,11 @@ TEST(RepairedDataset, FillsTheMissingEntriesAndKeepsTheMask) {
   EXPECT_EQ(repaired.metadata.at("imputed_from"), "gappy.hdf5");
   EXPECT_NE(repaired.actions(0, 2), 0.0f) << "row 0 misses a2: it holds the column mean now";
   EXPECT_EQ(repaired.actions(1, 2), data.actions(1, 2)) << "observed entries pass through";
-  EXPECT_EQ(imputerProvenance("gappy.hdf5", "none"), (Metadata{{"trained_on", "gappy.hdf5"}, {"context", "none"}}));
+  const Metadata withLayout = {{"state_layout", "{...}"}};
+  EXPECT_EQ(imputerProvenance("gappy.hdf5", "none", withLayout),
+            (Metadata{{"trained_on", "gappy.hdf5"}, {"context", "none"}}));  // a model that sees no state
+  EXPECT_EQ(imputerProvenance("gappy.hdf5", "state", withLayout),
+            (Metadata{{"trained_on", "gappy.hdf5"}, {"context", "state"}, {"state_layout", "{...}"}}));
 }
 
 // Both learned imputers report epochs 1, 2, ... and stop when the hook says so.

@@ -711,6 +711,7 @@ class BagConverter::Impl {
     m["discarded_episodes"] = std::to_string(report.discarded_episodes);
     m["discarded_rows"] = std::to_string(report.discarded_rows);
     m["converter_config"] = config_.yaml_text;
+    m["state_layout"] = layout_.state.toText();
     if (!config_.effort_limits.empty()) {
       // the bounds of the action columns: ±limit in the effort's units, which effort_scale divides
       std::vector<double> low, high;

@@ -46,8 +46,12 @@ void FaultDriver::loadParams(ParamReader& params) {
   params.read("joints", joints_);
   params.read("effort_topics", effortTopics_);
   params.read("context_topic", contextTopic_);
-  params.read("context_joints", contextJoints_);
-  params.read("context_exclude_positions", contextExcludePositions_);
+  std::vector<std::string> contextJoints, contextExcluded;
+  params.read("context_joints", contextJoints);
+  params.read("context_exclude_positions", contextExcluded);
+  // the states were clipped (or not) when the dataset was made: sent as they are
+  contextLayout_ = makeStateLayout(contextJoints, contextExcluded, std::numeric_limits<double>::infinity(),
+                                   "params context_joints / context_exclude_positions");
   params.read("sent_topic", sentTopic_);
   params.read("rate", rate_);
   double startTime = 0.0;  // seconds of the steady clock; an XmlRpc int cannot hold nanoseconds
@@ -67,18 +71,14 @@ void FaultDriver::loadParams(ParamReader& params) {
   if (data_.actionDim() != static_cast<Eigen::Index>(joints_.size()))
     throw Error("dataset '" + datasetFile_ + "' has " + std::to_string(data_.actionDim()) + " action dims, 'joints' " +
                 std::to_string(joints_.size()) + " names");
-  // the context imputer_node builds: positions of context_joints less the excluded ones, then all velocities
-  int column = 0;
-  for (const std::string& joint : contextJoints_) {
-    const bool excluded = std::find(contextExcludePositions_.begin(), contextExcludePositions_.end(), joint) !=
-                          contextExcludePositions_.end();
-    positionColumn_.push_back(excluded ? -1 : column++);
-  }
-  if (!contextTopic_.empty() && data_.stateDim() != column + static_cast<Eigen::Index>(contextJoints_.size()))
+  // the context imputer_node builds (StateLayout): positions of context_joints less the excluded ones, velocities
+  positionColumn_ = contextLayout_.positionColumns();
+  velocityColumn_ = contextLayout_.velocityColumns();
+  if (!contextTopic_.empty() && data_.stateDim() != contextLayout_.width())
     throw Error("dataset '" + datasetFile_ + "' has " + std::to_string(data_.stateDim()) + " state columns, but " +
-                std::to_string(contextJoints_.size()) + " context_joints less " +
-                std::to_string(contextExcludePositions_.size()) + " excluded positions make " +
-                std::to_string(column + contextJoints_.size()));
+                std::to_string(contextLayout_.joints.size()) + " context_joints less " +
+                std::to_string(contextLayout_.excluded_positions.size()) + " excluded positions make " +
+                std::to_string(contextLayout_.width()));
 }
 
 bool FaultDriver::initialize() {
@@ -95,9 +95,9 @@ bool FaultDriver::initialize() {
   efforts_.resize(joints_.size());
   if (!contextTopic_.empty()) statePub_ = nh_.advertise<sensor_msgs::JointState>(contextTopic_, 100);
   sentPub_ = nh_.advertise<std_msgs::UInt64MultiArray>(sentTopic_, 100);
-  state_.name = contextJoints_;
-  state_.position.assign(contextJoints_.size(), 0.0);
-  state_.velocity.assign(contextJoints_.size(), 0.0);
+  state_.name = contextLayout_.joints;
+  state_.position.assign(contextLayout_.joints.size(), 0.0);
+  state_.velocity.assign(contextLayout_.joints.size(), 0.0);
   stamps_.assign(static_cast<std::size_t>(schedule_->config().out_of_order_lag) + 1, ros::Time());
   ROS_INFO("%s: %zu joints from %s at %g Hz, %lld steps, %zu faults (seed %llu)", pnh_.getNamespace().c_str(),
            joints_.size(), datasetFile_.c_str(), rate_, static_cast<long long>(schedule_->config().steps),
@@ -132,10 +132,9 @@ void FaultDriver::run() {
 
 void FaultDriver::publishState(std::int64_t step, ros::Time stamp) {
   const Eigen::Index row = static_cast<Eigen::Index>(step % data_.rows());
-  const Eigen::Index velocities = data_.stateDim() - static_cast<Eigen::Index>(contextJoints_.size());
-  for (std::size_t i = 0; i < contextJoints_.size(); ++i) {
+  for (std::size_t i = 0; i < contextLayout_.joints.size(); ++i) {
     state_.position[i] = positionColumn_[i] >= 0 ? data_.observations(row, positionColumn_[i]) : 0.0;
-    state_.velocity[i] = data_.observations(row, velocities + static_cast<Eigen::Index>(i));
+    state_.velocity[i] = data_.observations(row, velocityColumn_[i]);
   }
   state_.header.stamp = stamp;
   statePub_.publish(state_);

@@ -51,9 +51,10 @@ void ImputerNode::loadParams(ParamReader& params) {
   params.read("effort_array_topic", effortArrayTopic_);
   params.read("effort_state_topic", effortStateTopic_);
   params.read("context_topic", contextTopic_);
-  contextJoints_ = joints_;
-  params.read("context_joints", contextJoints_);
-  params.read("context_exclude_positions", contextExcludePositions_);
+  std::vector<std::string> contextJoints = joints_, contextExcluded;
+  params.read("context_joints", contextJoints);
+  params.read("context_exclude_positions", contextExcluded);
+  params.read("context_velocity_clip", contextVelocityClip_);
   params.read("repaired_topic", repairedTopic_);
   params.read("repaired_joint_state_topic", repairedJointStateTopic_);
   params.read("output_command_topics", outputCommandTopics_);
@@ -94,14 +95,17 @@ void ImputerNode::loadParams(ParamReader& params) {
     throw Error("param 'effort_array_topic' is empty (input_type float64_multi_array needs a Float64MultiArray topic)");
   if (outputArrayTopic_.empty())
     throw Error("param 'output_array_topic' is empty; name the topic of the repaired group command");
-  contextPositionUsed_.assign(contextJoints_.size(), 1);
-  for (const std::string& name : contextExcludePositions_) {
-    const auto found = std::find(contextJoints_.begin(), contextJoints_.end(), name);
-    if (found == contextJoints_.end())
+  for (const std::string& name : contextExcluded)
+    if (std::find(contextJoints.begin(), contextJoints.end(), name) == contextJoints.end())
       throw Error("param 'context_exclude_positions' names '" + name + "', which is not in 'context_joints' (" +
-                  joined(contextJoints_) + ")");
-    contextPositionUsed_[found - contextJoints_.begin()] = 0;
-  }
+                  joined(contextJoints) + ")");
+  if (!std::isnan(contextVelocityClip_) && !(contextVelocityClip_ > 0.0))
+    throw Error("param 'context_velocity_clip' is " + std::to_string(contextVelocityClip_) +
+                ", expected > 0 (unset: the model's, or none)");
+  // the clip stays open until the model is read (unset: the model's)
+  contextLayout_ = makeStateLayout(contextJoints, contextExcluded, std::numeric_limits<double>::infinity(), "context");
+  contextPosition_.assign(contextJoints.size(), 0.0);
+  contextVelocity_.assign(contextJoints.size(), 0.0);
   if (contextMode_ == ContextMode::Delayed && contextTopic_.empty())
     throw Error(
         "param 'context_mode' is 'delayed', which needs 'context_topic' (the JointState topic whose next "
@@ -125,7 +129,7 @@ void ImputerNode::loadParams(ParamReader& params) {
     throw Error(text);
   }
   effortIndex_ = JointIndex(joints_);
-  contextIndex_ = JointIndex(contextJoints_);
+  contextIndex_ = JointIndex(contextLayout_.joints);
   groupCommand_ = std::make_unique<GroupCommand>(joints_);
 }
 
@@ -146,6 +150,7 @@ bool ImputerNode::initialize() {
                 joined(joints_).c_str(), modelFile_.c_str(), names->second.c_str());
       return false;
     }
+    if (!contextLayoutMatches(state)) return false;
     // A model that takes context (corimp_ctx) must have been fitted on the columns this node builds: the
     // state s_t (causal), or s_t then s_{t+1} (delayed).
     const std::size_t stateColumns = contextDim();
@@ -175,7 +180,8 @@ bool ImputerNode::initialize() {
           "columns from context_topic '%s', the positions of context_joints (%s) less context_exclude_positions, "
           "then their velocities. %s",
           ns.c_str(), modelFile_.c_str(), columns, kindText.c_str(), toString(contextMode_), modelColumns,
-          delayed ? "twice " : "", stateColumns, contextTopic_.c_str(), joined(contextJoints_).c_str(), hint.c_str());
+          delayed ? "twice " : "", stateColumns, contextTopic_.c_str(), joined(contextLayout_.joints).c_str(),
+          hint.c_str());
       return false;
     }
     StateContextRepair::Timing timing;
@@ -314,10 +320,28 @@ bool ImputerNode::stepComplete(ros::Time now) const {
 }
 
 std::size_t ImputerNode::contextDim() const {
-  if (contextTopic_.empty()) return 0;
-  std::size_t positions = 0;
-  for (std::uint8_t used : contextPositionUsed_) positions += used;
-  return positions + contextJoints_.size();
+  return contextTopic_.empty() ? 0 : static_cast<std::size_t>(contextLayout_.width());
+}
+
+bool ImputerNode::contextLayoutMatches(const ModelState& model) {
+  const auto recorded = model.attributes.find("state_layout");
+  const StateLayout* fitted = nullptr;
+  StateLayout modelLayout;
+  if (recorded != model.attributes.end() && !contextTopic_.empty()) {
+    modelLayout = parseStateLayout(recorded->second, modelFile_);
+    fitted = &modelLayout;
+  }
+  contextLayout_.velocity_clip = !std::isnan(contextVelocityClip_) ? contextVelocityClip_
+                                 : fitted                          ? fitted->velocity_clip
+                                                                   : std::numeric_limits<double>::infinity();
+  if (!fitted) return true;
+  const std::string difference = firstDifference(*fitted, "model " + modelFile_ + "'s states", contextLayout_,
+                                                 "this node's (params context_joints, "
+                                                 "context_exclude_positions, context_velocity_clip)");
+  if (difference.empty()) return true;
+  ROS_FATAL("%s: the model was fitted on states laid out otherwise than this node lays out context_topic '%s': %s",
+            pnh_.getNamespace().c_str(), contextTopic_.c_str(), difference.c_str());
+  return false;
 }
 
 void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg) {
@@ -391,17 +415,17 @@ void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) 
   const std::vector<int>& contextIndex = contextIndex_.of(msg->name);
   // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) keeps its last value, as the
   // converter keeps it (0 before any): a joint a dropper left out of its message has not gone to 0
-  const auto field = [](const std::vector<double>& values, int k, float& column) {
-    if (k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k]))
-      column = static_cast<float>(values[k]);
+  const auto field = [](const std::vector<double>& values, int k, double& last) {
+    if (k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k])) last = values[k];
   };
   if (contextMode_ == ContextMode::Delayed) lastArrivalWall_ = ros::WallTime::now();  // delayed rows go out now
   contextSeen_ = true;
+  for (std::size_t i = 0; i < contextPosition_.size(); ++i) {
+    field(msg->position, contextIndex[i], contextPosition_[i]);
+    field(msg->velocity, contextIndex[i], contextVelocity_[i]);
+  }
   Eigen::Ref<RowVectorF> context = repair_->state();
-  Eigen::Index column = 0;
-  for (std::size_t i = 0; i < contextJoints_.size(); ++i)
-    if (contextPositionUsed_[i]) field(msg->position, contextIndex[i], context[column++]);
-  for (std::size_t i = 0; i < contextJoints_.size(); ++i) field(msg->velocity, contextIndex[i], context[column++]);
+  contextLayout_.encode(contextPosition_.data(), contextVelocity_.data(), context.data());
   // A copy of the last state (same stamp, same values: a sender repeating itself, a storm) is no next step's
   // state; arriving after this step's tick, it would let the next step tick before its own state. The same
   // stamp on a new state (a sim clock coarser than the rate) is one.

@@ -104,7 +104,7 @@ bool ImputerTrainingNode::run() {
       const std::filesystem::path parent = std::filesystem::path(file).parent_path();
       if (!file.empty() && !parent.empty()) std::filesystem::create_directories(parent);
     }
-    Metadata provenance = imputerProvenance(data_, contextKind_);
+    Metadata provenance = imputerProvenance(data_, contextKind_, dataset_.metadata);
     if (!jointNames_.empty()) provenance["joint_names"] = joined(jointNames_);  // imputer_node checks them
     saveImputer(*imputer, modelFile_, provenance);
     std::string text = "model " + modelFile_;

@@ -59,7 +59,19 @@ mjData* makeData(const mjModel* model, const std::string& path) {
 MujocoEnv::MujocoEnv(LocomotionTask task)
     : task_(std::move(task)),
       model_(loadModel(task_), mj_deleteModel),
-      data_(makeData(model_.get(), task_.model_path), mj_deleteData) {}
+      data_(makeData(model_.get(), task_.model_path), mj_deleteData) {
+  std::vector<std::string> names;
+  bool inOrder = true;  // joint j is qpos[j] and qvel[j]
+  for (const JointLayout& joint : joints()) {
+    inOrder = inOrder && joint.qpos_index == static_cast<int>(names.size()) && joint.qvel_index == joint.qpos_index;
+    names.push_back(joint.name);
+  }
+  if (!inOrder || static_cast<int>(names.size()) != model_->nq || model_->nq != model_->nv)
+    throw Error(task_.model_path + ": " + std::to_string(names.size()) + " hinge and slide joints for nq " +
+                std::to_string(model_->nq) + " / nv " + std::to_string(model_->nv) +
+                "; the observation layout needs one degree of freedom per joint");
+  layout_ = makeStateLayout(names, {names.front()}, task_.qvel_clip, task_.name);
+}
 
 int MujocoEnv::observationDim() const { return (model_->nq - 1) + model_->nv; }
 
@@ -131,12 +143,7 @@ void MujocoEnv::step(const VectorF& action, StepResult& result) {
 
 void MujocoEnv::observe(VectorF& out) const {
   out.resize(observationDim());
-  const int positions = model_->nq - 1;  // qpos[0] (root x) is left out, as in Gym
-  for (int i = 0; i < positions; ++i) out[i] = static_cast<float>(data_->qpos[i + 1]);
-  const double clip = task_.qvel_clip;
-  for (int i = 0; i < model_->nv; ++i) {
-    out[positions + i] = static_cast<float>(std::clamp(data_->qvel[i], -clip, clip));
-  }
+  layout_.encode(data_->qpos, data_->qvel, out.data());
 }
 
 void MujocoEnv::setState(const VectorD& qpos, const VectorD& qvel) {

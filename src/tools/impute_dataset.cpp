@@ -188,7 +188,7 @@ int main(int argc, char** argv) {
       const corimp::Transitions repaired = corimp::repairedDataset(data, *imputer, context, in, &fallback);
       const double impute_seconds = secondsSince(start);
       corimp::writeDataset(outputPath(out, imputer->name(), methods.size() > 1), repaired, {gzip, 0});
-      const corimp::Metadata provenance = corimp::imputerProvenance(in, context_kind);
+      const corimp::Metadata provenance = corimp::imputerProvenance(in, context_kind, data.metadata);
       if (!model_out.empty()) corimp::saveImputer(*imputer, model_out, provenance);
       if (!model_dir.empty()) corimp::saveImputer(*imputer, model_dir + "/" + imputer->name() + ".h5", provenance);
 

@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
                                  {"seed", std::to_string(seed)},
                                  {"size", std::to_string(size)},
                                  {"max_episode_steps", "1000"},
+                                 {"state_layout", env->stateLayout().toText()},
                                  {"generator", "corimp make_dataset (D4RL collect_data.py rules, sampled actions)"}};
     corimp::tools::installStopHandlers();
     const auto start = std::chrono::steady_clock::now();

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -17,6 +18,8 @@
 #include <random>
 
 #include "../live_repair_fixtures.h"
+#include "corimp/data/model_file.h"
+#include "corimp/data/state_layout.h"
 #include "corimp/impute/context_corimp_imputer.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/ros/imputer_node.h"
@@ -418,6 +421,54 @@ TEST(ImputerNode, CorimpCtxRepairsFromTheJointStateContext) {
   EXPECT_EQ(stale.imputed, flags({0, 0, 1}));
   EXPECT_TRUE(h.awaitNonZero("fallback ticks stale context"));
   EXPECT_FALSE(h.sawNaN());
+}
+
+// `model` with the state layout it records set to contextParams' joints, `excluded` positions and `clip`.
+std::string withStateLayout(const std::string& model, const std::vector<std::string>& excluded, double clip,
+                            const std::string& name) {
+  ModelState state = readModelFile(model);
+  state.attributes["state_layout"] = makeStateLayout({"base", "j0", "j1", "j2"}, excluded, clip, "test").toText();
+  const std::string path = scratchFile(name);
+  writeModelFile(path, state);
+  return path;
+}
+
+// A model records the layout of the states it was fitted on (make_dataset's env, a converted bag's config): the
+// node takes its velocity clip (param context_velocity_clip unset) and clips the state row as the dataset's rows
+// were, so the live repair is the offline one for the same step, velocities beyond the clip included.
+TEST(ImputerNode, TheModelsStateLayoutClipsTheLiveStateAsTheDatasetWas) {
+  const std::string model = withStateLayout(contextModel(), {"base"}, 0.35, "corimp_ctx_clipped.h5");
+  Harness h("layout_case", model, {"j0", "j1", "j2"}, "float64", contextParams);
+  const std::unique_ptr<Imputer> reference = loadImputer(model);
+  h.startUp({0.0, 0.0, 0.0});
+  const std::vector<double> p = {0.3, 99.0, -0.2, 0.4}, v = {0.2, -0.9, 0.1, 1.4};  // names j2, base, j0, j1
+  std::vector<double> clipped;
+  for (double x : v) clipped.push_back(std::clamp(x, -0.35, 0.35));
+  advanceClock(0.01);
+  h.publishContext({"j2", "base", "j0", "j1"}, p, v);
+  spinUntil([] { return false; }, 0.05);
+  h.publish({0.25, -0.5, kNaN}, {true, true, true});
+  const corimp::RepairedEffort& msg = h.next();
+  const float offline = modelJ2(*reference, stateRow(p, clipped));
+  EXPECT_NEAR(msg.effort[2], offline, 1e-6);
+  EXPECT_GT(std::abs(offline - modelJ2(*reference, stateRow(p, v))), 1e-3) << "the clip changes nothing here";
+}
+
+// A model whose states were laid out otherwise is refused at start, though its width is the node's (7 columns):
+// another joint's position left out, or another velocity clip.
+TEST(ImputerNode, AModelFittedOnStatesLaidOutOtherwiseIsRefused) {
+  const std::string fitted = contextModel();
+  ros::NodeHandle nh("refused_layout"), pnh("refused_layout/imputer");
+  pnh.setParam("joints", std::vector<std::string>{"j0", "j1", "j2"});
+  pnh.setParam("effort_topics", std::vector<std::string>{"in/j0", "in/j1", "in/j2"});
+  contextParams(pnh);
+  pnh.setParam("model_file", withStateLayout(fitted, {"j0"}, 10.0, "corimp_ctx_j0_excluded.h5"));
+  EXPECT_FALSE(ImputerNode(nh, pnh).initialize());  // column 0: 'position:base' in the model, 'position:j0' here
+  pnh.setParam("model_file", withStateLayout(fitted, {"base"}, 10.0, "corimp_ctx_clip10.h5"));
+  pnh.setParam("context_velocity_clip", 0.5);
+  EXPECT_FALSE(ImputerNode(nh, pnh).initialize());  // clipped at 10 in the model, at 0.5 here
+  pnh.setParam("context_velocity_clip", 10.0);
+  EXPECT_TRUE(ImputerNode(nh, pnh).initialize());
 }
 
 TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {

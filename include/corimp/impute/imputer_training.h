@@ -84,8 +84,9 @@ ImputerSettings toolImputerSettings();
 /// `settings` for an imputer fitted on context `kind`: transition deltas only where there is a transition.
 ImputerSettings settingsForContext(ImputerSettings settings, const std::string& kind);
 
-/// The attributes saveImputer records with a model fitted on `source` with context `kind`.
-Metadata imputerProvenance(const std::string& source, const std::string& kind);
+/// The attributes saveImputer records with a model fitted on `source` with context `kind`; a model that sees
+/// the states also keeps their layout (`data`'s metadata state_layout), which a live node checks its own against.
+Metadata imputerProvenance(const std::string& source, const std::string& kind, const Metadata& data);
 
 /// \brief What repairedDataset left to its fallback.
 struct RepairFallback {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "corimp/data/state_layout.h"
 #include "corimp/data/transitions.h"
 #include "corimp/metrics/fault_campaign_report.h"
 #include "corimp/missing/fault_schedule.h"
@@ -59,8 +60,7 @@ class FaultDriver {
   std::vector<std::string> joints_;
   std::vector<std::string> effortTopics_;
   std::string contextTopic_ = "joint_states";
-  std::vector<std::string> contextJoints_;
-  std::vector<std::string> contextExcludePositions_;
+  StateLayout contextLayout_;  ///< context_joints, context_exclude_positions: the dataset's state columns
   std::string sentTopic_ = "fault_campaign/sent";
   double rate_ = 1000.0;
   std::int64_t startNs_ = 0;  ///< steady ns of step 0 (param start_time, seconds)
@@ -69,7 +69,7 @@ class FaultDriver {
   // ---- plan and data ----
   std::unique_ptr<FaultSchedule> schedule_;
   Transitions data_;
-  std::vector<int> positionColumn_;  ///< per context joint: its observation column, or -1 if excluded
+  std::vector<int> positionColumn_, velocityColumn_;  ///< per context joint: its observation column, or -1
   std::int64_t periodNs_ = 0;
 
   // ---- ROS communication ----

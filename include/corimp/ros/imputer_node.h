@@ -7,10 +7,13 @@
 #include <std_msgs/Float64.h>
 #include <std_msgs/Float64MultiArray.h>
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "corimp/data/model_file.h"
+#include "corimp/data/state_layout.h"
 #include "corimp/RepairedEffort.h"
 #include "corimp/ros/param_reader.h"
 #include "corimp/ros/poll_alarm.h"
@@ -108,8 +111,11 @@ class ImputerNode {
   void logStateChanges();
   /// one log line when the fallback starts, stops or changes cause
   void logFallbackChange();
-  /// columns of the context row: positions of contextJoints_ less the excluded ones, then all their velocities
+  /// columns of the context row: contextLayout_'s (0 without context_topic)
   std::size_t contextDim() const;
+  /// A model that records the state layout it was fitted on must have ours (context_velocity_clip, unset,
+  /// takes the model's); false after a FATAL line naming the first differing column.
+  bool contextLayoutMatches(const ModelState& model);
 
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
@@ -122,9 +128,10 @@ class ImputerNode {
   std::string effortArrayTopic_ = "effort_controller/command";
   std::string effortStateTopic_ = "effort_states";
   std::string contextTopic_;
-  std::vector<std::string> contextJoints_;
-  std::vector<std::string> contextExcludePositions_;
-  std::vector<std::uint8_t> contextPositionUsed_;  ///< per context joint: 0 if its position is excluded
+  /// context_joints, context_exclude_positions, context_velocity_clip: how a JointState becomes the state row
+  StateLayout contextLayout_;
+  double contextVelocityClip_ = std::numeric_limits<double>::quiet_NaN();  ///< NaN: the model's
+  std::vector<double> contextPosition_, contextVelocity_;  ///< per context joint, the last finite value (0 before)
   std::string repairedTopic_ = "repaired_effort";
   std::string repairedJointStateTopic_ = "repaired_joint_states";
   std::vector<std::string> outputCommandTopics_;

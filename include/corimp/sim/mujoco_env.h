@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "corimp/data/state_layout.h"
 #include "corimp/rl/env.h"
 #include "corimp/sim/locomotion_task.h"
 
@@ -78,6 +79,9 @@ class MujocoEnv : public Env {
   std::vector<JointLayout> joints() const;
   /// the joint each action dim drives, in action order
   std::vector<std::string> actuatedJoints() const;
+  /// the observation's layout: every joint's position but the root's x (Gym leaves qpos[0] out), then every
+  /// joint's velocity clipped to the task's qvel_clip
+  const StateLayout& stateLayout() const { return layout_; }
 
  private:
   using ModelPtr = std::unique_ptr<mjModel, void (*)(mjModel*)>;
@@ -87,6 +91,7 @@ class MujocoEnv : public Env {
   ModelPtr model_;
   DataPtr data_;
   std::mt19937_64 rng_;
+  StateLayout layout_;  ///< joint j is qpos[j] and qvel[j] (every joint has one degree of freedom)
   int elapsedSteps_ = 0;
   bool episodeRunning_ = false;  ///< reset() was called and the episode has not ended since
 };

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "corimp/data/state_layout.h"
 #include "corimp/stream/converter_config.h"
 #include "corimp/stream/resampler.h"
 
@@ -17,7 +18,8 @@ struct ChannelLayout {
   std::vector<int> extra;                 ///< per extra observation topic
   std::vector<int> action;                ///< per action joint
   int reward = -1;                        ///< the reward topic's channel
-  std::vector<int> observation;           ///< the observation columns in order
+  StateLayout state;                      ///< the observation columns' layout
+  std::vector<int> observation;           ///< the observation columns in order (channels)
   std::vector<double> observation_limit;  ///< per observation column: clipped to ±this (infinity: not clipped)
   std::vector<ChannelRole> roles;
   std::vector<std::string> names;  ///< per channel, for messages and metadata
@@ -25,6 +27,9 @@ struct ChannelLayout {
   /// appends a channel; returns its index
   int add(ChannelRole role, std::string name);
 };
+
+/// The observation columns `config` asks for (observations.exclude_positions, velocity_clip, extra topics).
+StateLayout converterStateLayout(const ConverterConfig& config);
 
 /// The channels of `config`: positions and velocities of `joints`, extra topics, actions, reward.
 ChannelLayout converterLayout(const ConverterConfig& config);

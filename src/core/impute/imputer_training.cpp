@@ -30,8 +30,11 @@ ImputerSettings settingsForContext(ImputerSettings settings, const std::string& 
   return settings;
 }
 
-Metadata imputerProvenance(const std::string& source, const std::string& kind) {
-  return {{"trained_on", source}, {"context", kind}};
+Metadata imputerProvenance(const std::string& source, const std::string& kind, const Metadata& data) {
+  Metadata provenance = {{"trained_on", source}, {"context", kind}};
+  const auto layout = data.find("state_layout");
+  if (kind != "none" && layout != data.end()) provenance["state_layout"] = layout->second;
+  return provenance;
 }
 
 Transitions repairedDataset(const Transitions& data, const Imputer& imputer, const MatrixF& context,

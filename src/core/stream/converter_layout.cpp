@@ -11,6 +11,15 @@ int ChannelLayout::add(ChannelRole role, std::string name) {
   return static_cast<int>(roles.size()) - 1;
 }
 
+StateLayout converterStateLayout(const ConverterConfig& config) {
+  const double clip = config.velocity_clip > 0.0 ? config.velocity_clip : std::numeric_limits<double>::infinity();
+  StateLayout state = makeStateLayout(config.joints, config.exclude_positions, clip, "observations");
+  state.positions = config.use_positions;
+  state.velocities = config.use_velocities;
+  for (const std::string& topic : config.extra_observation_topics) state.extra.push_back("topic:" + topic);
+  return state;
+}
+
 ChannelLayout converterLayout(const ConverterConfig& config) {
   ChannelLayout layout;
   for (const std::string& joint : config.joints) {
@@ -24,18 +33,14 @@ ChannelLayout converterLayout(const ConverterConfig& config) {
   if (config.reward_source == RewardSource::Topic || config.reward_source == RewardSource::Outcome)
     layout.reward = layout.add(ChannelRole::Optional, "reward");
 
-  for (size_t j = 0; j < layout.position.size(); ++j) {
-    const auto& excluded = config.exclude_positions;
-    if (std::find(excluded.begin(), excluded.end(), config.joints[j]) == excluded.end())
-      layout.observation.push_back(layout.position[j]);
+  // the observation columns in the state layout's order, each from the channel of its name
+  layout.state = converterStateLayout(config);
+  const std::vector<std::string> columns = layout.state.columnNames();
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const auto channel = std::find(layout.names.begin(), layout.names.end(), columns[c]);
+    layout.observation.push_back(static_cast<int>(channel - layout.names.begin()));
+    layout.observation_limit.push_back(layout.state.columnLimit(static_cast<Eigen::Index>(c)));
   }
-  const double unclipped = std::numeric_limits<double>::infinity();
-  layout.observation_limit.assign(layout.observation.size(), unclipped);
-  layout.observation.insert(layout.observation.end(), layout.velocity.begin(), layout.velocity.end());
-  layout.observation_limit.resize(layout.observation.size(),
-                                  config.velocity_clip > 0.0 ? config.velocity_clip : unclipped);
-  layout.observation.insert(layout.observation.end(), layout.extra.begin(), layout.extra.end());
-  layout.observation_limit.resize(layout.observation.size(), unclipped);
   return layout;
 }
 
