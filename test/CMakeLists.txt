@@ -26,6 +26,9 @@ corimp_gtest(test_imputer_units_and_time corimp_core)
 corimp_gtest(test_context_corimp_imputer  corimp_core)
 # the house style: every C++ file passes .clang-format
 add_test(NAME check_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
+# the python checks' verdicts survive python -O: no bare assert in test/'s python
+add_test(NAME check_no_bare_assert COMMAND ${CORIMP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_no_bare_assert.py)
+set_tests_properties(check_no_bare_assert PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 corimp_pytest(check_h5py_roundtrip)
 corimp_pytest(check_tools_errors)
 corimp_pytest(check_minari)  # Minari both ways, against a transcription of Minari 0.5's reader
@@ -283,6 +286,7 @@ corimp_pytest(check_kernel_choice)  # --version names the kernel; CORIMP_KERNEL 
 add_test(NAME kernel_objects_are_self_contained
          COMMAND ${CORIMP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_kernel_objects.py
                  --work ${CMAKE_CURRENT_BINARY_DIR}/check_kernel_objects_work $<TARGET_OBJECTS:corimp_kernels>)
+set_tests_properties(kernel_objects_are_self_contained PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 # The same binaries on emulated CPUs without AVX-512 (Haswell) and without AVX (Nehalem): qemu-user
 # has no AVX-512, so any AVX-512 instruction outside the avx512 family would be a SIGILL.
 add_test(NAME check_older_cpus

@@ -4,7 +4,6 @@
 2. a longer stream with jitter, command dropouts, a NaN command and a joint-state gap, split over two
    bags given in the wrong order: bit-identical to bench/peer_bag_to_hdf5.py (python rosbag + h5py);
 3. bad input through the CLI: one line on stderr naming the problem, non-zero exit, nothing left behind."""
-import argparse
 import os
 import shutil
 import subprocess
@@ -16,6 +15,9 @@ import numpy as np
 import rosbag
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+
+import check_lib
+from check_lib import check, parse_arguments, path_in, tool
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PEER = os.path.join(HERE, "..", "bench", "peer_bag_to_hdf5.py")
@@ -47,7 +49,7 @@ def config(path, text):
 
 
 def run(args, *command):
-    return subprocess.run([os.path.join(args.bin, "bag_to_hdf5"), *command], capture_output=True, text=True)
+    return tool(args.bin, "bag_to_hdf5", *command, expect=None)
 
 
 def load(path):
@@ -66,22 +68,22 @@ def hand_computed(args, w):
     base = "joints: [j]\nrate: 20\nstale_after: 0.1\n"
     out = w("burst.hdf5")
     result = run(args, bag_path, "-o", out, "--config", config(w("linear.yaml"), base + "interpolation: linear\n"))
-    assert result.returncode == 0, result.stderr
+    check(result.returncode == 0, result.stderr)
     data, meta = load(out)
     # samples 1.0 1.05 1.1 1.15 1.2 -> positions 0 .5 1 1.5 2 (stamps), commands 0 .5 1 1.5 (record time)
-    assert np.array_equal(data["observations"][:, 0], [0, 0.5, 1, 1.5]), data["observations"]
-    assert np.array_equal(data["next_observations"][:, 0], [0.5, 1, 1.5, 2]), data["next_observations"]
-    assert np.array_equal(data["actions"][:, 0], [0, 0.5, 1, 1.5]), data["actions"]
-    assert np.array_equal(data["timeouts"], [0, 0, 0, 1])
-    assert meta["interpolation"] == "linear" and meta["time_source"].startswith("header")
+    check(np.array_equal(data["observations"][:, 0], [0, 0.5, 1, 1.5]), data["observations"])
+    check(np.array_equal(data["next_observations"][:, 0], [0.5, 1, 1.5, 2]), data["next_observations"])
+    check(np.array_equal(data["actions"][:, 0], [0, 0.5, 1, 1.5]), data["actions"])
+    check(np.array_equal(data["timeouts"], [0, 0, 0, 1]), data["timeouts"])
+    check(meta["interpolation"] == "linear" and meta["time_source"].startswith("header"), meta)
 
     result = run(args, bag_path, "-o", out, "--config", config(w("record.yaml"), base + "time_source: record\n"))
-    assert result.returncode == 0, result.stderr
+    check(result.returncode == 0, result.stderr)
     data, meta = load(out)
     # record time, ZOH: the message stamped 1.1 arrives at 1.15
-    assert np.array_equal(data["observations"][:, 0], [0, 0, 0, 1]), data["observations"]
-    assert np.array_equal(data["next_observations"][:, 0], [0, 0, 1, 2]), data["next_observations"]
-    assert meta["time_source"] == "record"
+    check(np.array_equal(data["observations"][:, 0], [0, 0, 0, 1]), data["observations"])
+    check(np.array_equal(data["next_observations"][:, 0], [0, 0, 1, 2]), data["next_observations"])
+    check(meta["time_source"] == "record", meta)
 
 
 def stream_bags(w):
@@ -115,41 +117,35 @@ def matches_python_peer(args, w):
     cfg = config(w("stream.yaml"), f"joints: [{', '.join(joints)}]\nrate: 50\ntime_source: record\n"
                                    "stale_after: 0.03\nepisodes: {gap: 0.1}\n")
     result = run(args, *bags, "-o", ours, "--config", cfg, "--quiet")
-    assert result.returncode == 0, result.stderr
+    check(result.returncode == 0, result.stderr)
     peer = subprocess.run([sys.executable, PEER, *bags, "-o", theirs, "--joints", ",".join(joints), "--rate", "50",
                            "--stale-after", "0.03", "--gap", "0.1"], capture_output=True, text=True)
-    assert peer.returncode == 0, peer.stderr
+    check(peer.returncode == 0, peer.stderr)
     a, meta = load(ours)
     b, _ = load(theirs)
     for key in KEYS:
-        assert a[key].shape == b[key].shape, f"{key}: {a[key].shape} vs {b[key].shape}"
-        assert np.array_equal(a[key].astype(np.float64), b[key].astype(np.float64)), f"{key} differs"
+        check(a[key].shape == b[key].shape, f"{key}: {a[key].shape} vs {b[key].shape}")
+        check(np.array_equal(a[key].astype(np.float64), b[key].astype(np.float64)), f"{key} differs")
     n = len(a["rewards"])
-    assert 900 < n < 1000, n  # 20 s at 50 Hz less the gap
-    assert a["timeouts"].sum() == 2  # the gap and the end
+    check(900 < n < 1000, n)  # 20 s at 50 Hz less the gap
+    check(a["timeouts"].sum() == 2, f"{a['timeouts'].sum()} timeouts, expected 2")  # the gap and the end
     missing = (a["action_mask"] == 0).sum(axis=0)
-    assert missing[0] >= 1 and missing[1] >= 10 and missing[2] > 0, missing
-    assert int(meta["stale_action_entries"]) == missing.sum()
-    assert meta["bags"] == "stream_b.bag,stream_a.bag"
+    check(missing[0] >= 1 and missing[1] >= 10 and missing[2] > 0, missing)
+    check(int(meta["stale_action_entries"]) == missing.sum(), (meta["stale_action_entries"], missing))
+    check(meta["bags"] == "stream_b.bag,stream_a.bag", meta["bags"])
     print(f"python peer agrees on {n} rows; missing per joint {missing.tolist()}")
     return bags, cfg
 
 
 def expect_failure(args, fragment, *command):
-    output = command[command.index("-o") + 1]
-    result = run(args, *command)
-    where = " ".join(command)
-    assert result.returncode != 0, f"{where}: exit 0, expected an error"
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, f"{where}: expected one line on stderr, got {lines}"
-    assert fragment in lines[0], f"{where}: '{fragment}' not in: {lines[0]}"
-    leftovers = [p for p in os.listdir(os.path.dirname(output)) if p.startswith(os.path.basename(output))]
-    assert not leftovers, f"{where}: left {leftovers} behind"
+    """bag_to_hdf5 refuses in one line and leaves nothing named as its -o output"""
+    check_lib.expect_failure(args.bin, fragment, "bag_to_hdf5", *command, output=command[command.index("-o") + 1])
 
 
 def bad_input(args, w, bags, cfg):
     result = run(args, "--help")
-    assert result.returncode == 0 and "Usage" in result.stdout
+    check(result.returncode == 0 and "Usage" in result.stdout,
+          f"bag_to_hdf5 --help: exit {result.returncode}\n{result.stdout}")
     out = w("bad.hdf5")
     good = bags[1]
     expect_failure(args, "absent.bag: no such bag file", w("absent.bag"), "-o", out, "--config", cfg)
@@ -196,13 +192,8 @@ def bad_input(args, w, bags, cfg):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
-    w = lambda name: os.path.join(args.work, name)
+    args = parse_arguments()
+    w = path_in(args.work)
     hand_computed(args, w)
     bags, cfg = matches_python_peer(args, w)
     bad_input(args, w, bags, cfg)

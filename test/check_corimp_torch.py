@@ -8,14 +8,13 @@ validation, relative 1e-4), the epoch it keeps and the restored weights (within 
 Dropout is 0, the only departure from the paper's network, because torch cannot replay our dropout draws.
 The sizes are small (hidden 64, batch 64) so that an epoch has several batches and the run stops early on
 its patience, keeping an epoch before the last. The C++ side is bin/corimp_torch_fit."""
-import pathlib
 import sys
 
 import numpy as np
 import torch
 
-sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from torch_exchange import run_cpp_side, setup  # noqa: E402
+from check_lib import Checklist
+from torch_exchange import run_cpp_side, setup
 
 TOLERANCE = 1e-4
 ROWS, DIMS, MISSING = 600, 6, (1, 4)
@@ -94,33 +93,24 @@ def main():
     ours = run_cpp_side(bin_dir, "corimp_torch_fit", work, inputs)
     train_losses, val_losses, best_epoch, best_state, layer_names = torch_fit(ours, actions)
 
-    failures = 0
+    check = Checklist()
     mine_train, mine_val = ours["train_loss"].ravel(), ours["validation_loss"].ravel()
     epochs = len(val_losses)
     print(f"torch: {epochs} epochs, kept epoch {best_epoch}; corimp: {mine_val.size} epochs, "
           f"kept epoch {int(ours['best_epoch'][0, 0])}")
-    if mine_val.size != epochs or int(ours["best_epoch"][0, 0]) != best_epoch:
-        print("FAIL corimp ran or kept other epochs than torch")
-        failures += 1
-    else:
+    if check(mine_val.size == epochs and int(ours["best_epoch"][0, 0]) == best_epoch,
+             "corimp ran and kept the epochs torch did", show=False):
         for label, mine, theirs in (("train", mine_train, train_losses), ("validation", mine_val, val_losses)):
             error = float(np.max(np.abs(mine - theirs) / np.maximum(np.abs(theirs), 1e-12)))
-            ok = error <= TOLERANCE
-            failures += not ok
-            print(f"{'ok  ' if ok else 'FAIL'} {label} loss of every epoch: max relative |corimp - torch| = "
+            check(error <= TOLERANCE, f"{label} loss of every epoch: max relative |corimp - torch| = "
                   f"{error:.2e} (epoch 1 {theirs[0]:.6f}, last {theirs[-1]:.6f})")
     parameters = [(f"best/{name}/{kind}") for name in layer_names for kind in ("weight", "bias")]
     for name, expected in zip(parameters, best_state):
         expected = expected.numpy().reshape(ours[name].shape)
         error = float(np.max(np.abs(ours[name] - expected)))
-        ok = error <= TOLERANCE
-        failures += not ok
-        print(f"{'ok  ' if ok else 'FAIL'} restored {name:22s} max |corimp - torch| = {error:.2e}")
-    if not 1 < best_epoch < epochs:
-        print("FAIL the fixture no longer stops early on a kept epoch before the last")
-        failures += 1
-    print("all checks passed" if failures == 0 else f"{failures} checks failed")
-    return 1 if failures else 0
+        check(error <= TOLERANCE, f"restored {name:22s} max |corimp - torch| = {error:.2e}")
+    check(1 < best_epoch < epochs, "the fixture stops early on a kept epoch before the last")
+    return check.exit_code()
 
 
 if __name__ == "__main__":

@@ -6,16 +6,16 @@ exactly the points / bars / boxes / panels of the cells it is about (report.json
 a blank or wrongly filtered figure fails); the IQM, its bootstrap interval and percent of oracle against
 numpy / scipy; shards merged and a cell that differs between folders named; a two-cell smoke run still
 gives every file; a missing or malformed results.csv is one line on stderr and exit 1."""
-import argparse
 import csv
 import json
 import os
 import re
-import shutil
-import subprocess
 
 import h5py
 import numpy as np
+
+import check_lib
+from check_lib import PYTHON, check, parse_arguments, path_in
 
 SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "experiment_report.py")
 COLUMNS = ("cell,grid,env,quality,dataset,dataset_size,dim_count,dims,rate,pattern,method,agent,seed,steps,status,"
@@ -24,16 +24,6 @@ COLUMNS = ("cell,grid,env,quality,dataset,dataset_size,dim_count,dims,rate,patte
 FIGURES = ["fig2_score_vs_rate.png", "fig5_dcor.png", "fig6_score_vs_rate_dims.png", "fig7_rmse_box.png",
            "fig8_bars.png", "fig9_pca.png"]
 PNG = b"\x89PNG\r\n\x1a\n"
-
-
-class CheckFailed(Exception):
-    pass
-
-
-def check(condition, message):
-    """assert that PYTHONOPTIMIZE cannot strip"""
-    if not condition:
-        raise CheckFailed(message)
 
 
 def write_dataset(path, act_dim, n=400, episode=100, seed=0):
@@ -98,11 +88,7 @@ def write_run(run, rows, exact=None):
 
 
 def report(*runs_and_flags, expect=0):
-    result = subprocess.run(["/usr/bin/python3", SCRIPT, *runs_and_flags], capture_output=True, text=True)
-    if expect is not None:
-        check(result.returncode == expect, f"exit {result.returncode}, expected {expect}\n{result.stdout}\n"
-              f"{result.stderr}")
-    return result
+    return check_lib.run([PYTHON, SCRIPT, *runs_and_flags], expect)
 
 
 def table_row(text, table, start):
@@ -415,13 +401,8 @@ def check_paper_numbers():
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
-    w = lambda name: os.path.join(args.work, name)
+    args = parse_arguments()
+    w = path_in(args.work)
     check_paper_numbers()
     check_figures(args, w)
     check_aggregates(args, w)

@@ -5,15 +5,14 @@ SIGKILL to the runner while a cell trains, then --resume, gives the table of an 
 whose dataset path is bad is reported failed while the others finish; --dry-run counts the paper
 preset's cells and writes nothing; and every bad config (unknown key,
 env or method, rate outside [0, 1], too many dims) is one line naming the key, before anything is written."""
-import argparse
 import csv
 import glob
 import os
-import shutil
 import signal
 import subprocess
-import sys
 import time
+
+from check_lib import PYTHON, check, parse_arguments, path_in, run, tool
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -24,11 +23,7 @@ COMPARED = ["cell", "env", "quality", "dim_count", "dims", "rate", "pattern", "m
 
 
 def runner(args, *flags, expect=0):
-    result = subprocess.run([os.path.join(args.bin, "run_experiment"), *map(str, flags)],
-                            capture_output=True, text=True, timeout=600)
-    assert result.returncode == expect, \
-        f"run_experiment {' '.join(map(str, flags))}: exit {result.returncode}, expected {expect}\n{result.stderr}"
-    return result
+    return tool(args.bin, "run_experiment", *flags, expect=expect, timeout=600)
 
 
 def table(out):
@@ -71,28 +66,27 @@ def check_smoke_and_rerun(args, w):
     out = w("smoke")
     runner(args, "--config", SMOKE, "--out", out)
     rows = table(out)
-    assert [r["method"] for r in rows] == ["oracle", "corimp"], rows
-    assert all(r["status"] == "done" for r in rows), rows
+    check([r["method"] for r in rows] == ["oracle", "corimp"], rows)
+    check(all(r["status"] == "done" for r in rows), rows)
     corimp = rows[1]
-    assert float(corimp["rmse"]) > 0 and len(corimp["dims"].split(";")) == 2, corimp
-    assert all(r["final_score"] and r["best_score"] and float(r["train_hours"]) > 0 for r in rows), rows
-    assert rows[0]["commit"] and rows[0]["version"].startswith("corimp "), rows[0]
+    check(float(corimp["rmse"]) > 0 and len(corimp["dims"].split(";")) == 2, corimp)
+    check(all(r["final_score"] and r["best_score"] and float(r["train_hours"]) > 0 for r in rows), rows)
+    check(rows[0]["commit"] and rows[0]["version"].startswith("corimp "), rows[0])
 
     report = os.path.join(out, "report")
-    subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "experiment_report.py"), out, "--out", report,
-                    "--bin", args.bin], check=True, capture_output=True)
+    run([PYTHON, os.path.join(ROOT, "scripts", "experiment_report.py"), out, "--out", report, "--bin", args.bin])
     for name in ["report.md", "headline.md", "fig2_score_vs_rate.png", "fig5_dcor.png", "fig6_score_vs_rate_dims.png",
                  "fig7_rmse_box.png", "fig8_bars.png", "fig9_pca.png"]:
-        assert os.path.getsize(os.path.join(report, name)) > 0, name
+        check(os.path.getsize(os.path.join(report, name)) > 0, name)
 
     # Again: refused without --resume; with it nothing runs and the table stays.
     again = runner(args, "--config", SMOKE, "--out", out, expect=1)
-    assert "--resume" in again.stderr and len(again.stderr.strip().splitlines()) == 1, again.stderr
+    check("--resume" in again.stderr and len(again.stderr.strip().splitlines()) == 1, again.stderr)
     logs = {p: os.path.getmtime(p) for p in glob.glob(os.path.join(out, "steps", "*", "log.txt"))}
     resumed = runner(args, "--config", SMOKE, "--out", out, "--resume")
-    assert "0 to run" in resumed.stderr, resumed.stderr
-    assert logs == {p: os.path.getmtime(p) for p in logs}, "a finished step ran again"
-    assert compared(table(out)) == compared(rows)
+    check("0 to run" in resumed.stderr, resumed.stderr)
+    check(logs == {p: os.path.getmtime(p) for p in logs}, "a finished step ran again")
+    check(compared(table(out)) == compared(rows), "--resume changed the table")
     print("smoke: table, report figures, re-run skips finished steps: ok")
     return rows
 
@@ -110,20 +104,20 @@ def check_kill_and_resume(args, w):
         curves = glob.glob(os.path.join(out, "runs", "*", "curve.csv"))
         if any(sum(1 for _ in open(c)) >= 3 for c in curves):
             break
-        assert process.poll() is None, "the run ended before it could be killed"
+        check(process.poll() is None, "the run ended before it could be killed")
         time.sleep(0.05)
     os.kill(process.pid, signal.SIGKILL)
     process.wait()
     deadline = time.time() + 60
     while processes_using(out) and time.time() < deadline:
         time.sleep(0.1)  # its steps notice the runner died, checkpoint and stop
-    assert not processes_using(out), "steps of a killed runner kept running"
+    check(not processes_using(out), "steps of a killed runner kept running")
 
     runner(args, "--config", config, "--out", out, "--resume")
     logs = "".join(open(p).read() for p in glob.glob(os.path.join(out, "steps", "train-*", "log.txt")))
-    assert "resumed" in logs, "no training resumed from its checkpoint"
-    assert compared(table(out)) == compared(table(reference)), \
-        f"killed + resumed:\n{compared(table(out))}\nuninterrupted:\n{compared(table(reference))}"
+    check("resumed" in logs, "no training resumed from its checkpoint")
+    check(compared(table(out)) == compared(table(reference)),
+          f"killed + resumed:\n{compared(table(out))}\nuninterrupted:\n{compared(table(reference))}")
     print("SIGKILL mid-training, then --resume: the uninterrupted table: ok")
     return config, reference
 
@@ -137,13 +131,13 @@ def check_changed_settings(args, w, config, reference):
     data_logs = {**logs("dataset-*"), **logs("corrupt-*"), **logs("impute-*")}
     train_logs = logs("train-*")
     resumed = runner(args, "--config", config, "--out", out, "--resume")
-    assert f"{len(train_logs)} to run" in resumed.stderr, resumed.stderr
-    assert data_logs == {**logs("dataset-*"), **logs("corrupt-*"), **logs("impute-*")}, "a data step ran again"
-    assert all(os.path.getmtime(p) > t for p, t in train_logs.items()), "a training was kept"
+    check(f"{len(train_logs)} to run" in resumed.stderr, resumed.stderr)
+    check(data_logs == {**logs("dataset-*"), **logs("corrupt-*"), **logs("impute-*")}, "a data step ran again")
+    check(all(os.path.getmtime(p) > t for p, t in train_logs.items()), "a training was kept")
     trained = "".join(open(p).read() for p in train_logs)
-    assert "resumed" not in trained, "a training resumed a checkpoint made with other settings"
-    assert compared(table(out)) == compared(table(reference)), \
-        f"resumed with new settings:\n{compared(table(out))}\nfresh run:\n{compared(table(reference))}"
+    check("resumed" not in trained, "a training resumed a checkpoint made with other settings")
+    check(compared(table(out)) == compared(table(reference)),
+          f"resumed with new settings:\n{compared(table(out))}\nfresh run:\n{compared(table(reference))}")
     print("changed YAML, then --resume: the changed steps are made again, the table is a fresh run's: ok")
 
 
@@ -162,9 +156,9 @@ def check_failing_cell(args, w):
     out = w("failing")
     result = runner(args, "--config", config, "--out", out, expect=1)
     rows = {r["grid"]: r for r in table(out)}
-    assert rows["broken"]["status"] == "failed" and "no-such-dataset.hdf5" in rows["broken"]["error"], rows["broken"]
-    assert rows["smoke"]["status"] == "done", rows["smoke"]
-    assert "FAILED" in result.stderr, result.stderr
+    check(rows["broken"]["status"] == "failed" and "no-such-dataset.hdf5" in rows["broken"]["error"], rows["broken"])
+    check(rows["smoke"]["status"] == "done", rows["smoke"])
+    check("FAILED" in result.stderr, result.stderr)
     print("a cell with a bad dataset path fails, the others finish: ok")
 
 
@@ -182,15 +176,15 @@ def check_bad_configs(args, w):
     ]
     for prefix, change, expected in cases:
         text = prefix + (good.replace(change[0], change[1]) if change else good)
-        assert not change or change[0] in good, change
+        check(not change or change[0] in good, change)
         path = os.path.join(args.work, "bad.yaml")
         with open(path, "w") as f:
             f.write(text)
         out = w("bad-run")
         result = runner(args, "--config", path, "--out", out, expect=1)
         lines = result.stderr.strip().splitlines()
-        assert len(lines) == 1 and expected in lines[0], f"expected one line with {expected!r}, got {result.stderr!r}"
-        assert not os.path.exists(out), f"a bad config left {out}"
+        check(len(lines) == 1 and expected in lines[0], f"expected one line with {expected!r}, got {result.stderr!r}")
+        check(not os.path.exists(out), f"a bad config left {out}")
     print(f"{len(cases)} bad configs: one line naming the key, nothing written: ok")
 
 
@@ -201,27 +195,21 @@ def check_dry_run(args, w):
     # 3 envs x 2 qualities; 2 dims x 5 rates and rate 0.5 x 1..C-1 dims (one shared); 8 methods, 2 agents, 3 seeds:
     # 2304 cells, 2052 trainings. Fig. 2: halfcheetah-medium, 3 dims x 5 rates x 4 methods x TD3+BC x 3 seeds, rate
     # 0.5 the dims grid's: 48 cells more, 36 trainings (its oracle is the dims grid's).
-    if "paper: 2352 cells" not in result.stdout or "2088 train" not in result.stdout:
-        raise SystemExit(f"--dry-run on the paper preset: {result.stdout}")
-    if os.path.exists(out):
-        raise SystemExit("--dry-run wrote the run folder")
+    check("paper: 2352 cells" in result.stdout and "2088 train" in result.stdout,
+          f"--dry-run on the paper preset: {result.stdout}")
+    check(not os.path.exists(out), "--dry-run wrote the run folder")
     shard = runner(args, "--config", paper, "--out", out, "--dry-run", "--seeds", "1")
-    if "paper: 784 cells" not in shard.stdout:  # every grid has seeds 0, 1, 2: a third of the cells
-        raise SystemExit(f"--dry-run --seeds 1 on the paper preset: {shard.stdout}")
+    # every grid has seeds 0, 1, 2: a third of the cells
+    check("paper: 784 cells" in shard.stdout, f"--dry-run --seeds 1 on the paper preset: {shard.stdout}")
     bad = runner(args, "--config", paper, "--out", out, "--dry-run", "--seeds", "1,9", expect=1)
-    if len(bad.stderr.strip().splitlines()) != 1 or "seed 9 is in no grid" not in bad.stderr:
-        raise SystemExit(f"--seeds 1,9: {bad.stderr!r}")
+    check(len(bad.stderr.strip().splitlines()) == 1 and "seed 9 is in no grid" in bad.stderr,
+          f"--seeds 1,9: {bad.stderr!r}")
     print("--dry-run on the paper preset: 2352 cells, 2088 trainings, 784 cells of --seeds 1, nothing written: ok")
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
-    w = lambda name: os.path.join(args.work, name)
+    args = parse_arguments()
+    w = path_in(args.work)
     check_bad_configs(args, w)
     check_dry_run(args, w)
     check_smoke_and_rerun(args, w)
@@ -231,4 +219,4 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()

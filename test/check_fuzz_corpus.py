@@ -4,10 +4,11 @@ input that ever failed (test/fuzz/regressions/<target>/, so fixed bugs stay fixe
 parser target of fuzz_parsers, then a short seeded mutation run per target. Any crash, hang, allocation
 beyond the cap, unclear error, NaN in an output or file left behind fails the test.
 The long campaign is bench/fuzz_all.sh MINUTES."""
-import argparse
 import os
 import subprocess
 import sys
+
+from check_lib import check, parse_arguments
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "fuzz"))
@@ -24,14 +25,11 @@ def fuzz(args, *flags):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
+    args = parse_arguments()
     corpus = os.path.join(args.work, "corpus")
     make_corpus(args.bin, corpus)
     code, targets = fuzz(args, "list")
-    assert code == 0, targets
+    check(code == 0, targets)
     failed = []
     for target in targets.split():
         inputs = [os.path.join(corpus, target)]
@@ -46,7 +44,7 @@ def main():
         print(output.strip())
         if code != 0:
             failed.append(f"mutations {target}")
-    assert not failed, f"failures in: {', '.join(failed)}"
+    check(not failed, f"failures in: {', '.join(failed)}")
     print("fuzz corpus, regressions and seeded mutations: ok")
 
 

@@ -3,7 +3,6 @@
 one the CPU has is the default; CORIMP_KERNEL forces each family the CPU has (and the numbers it gives
 are the same within float tolerance); a family the CPU lacks, or an unknown name, is a one-line error
 and exit 1 before any work."""
-import argparse
 import json
 import os
 import pathlib
@@ -11,15 +10,11 @@ import re
 import subprocess
 import sys
 
+from check_lib import Checklist, parse_arguments
+
 TOOLS = ["dataset_info", "corrupt_dataset", "impute_dataset", "dcor_matrix", "gait_dataset", "bag_to_hdf5",
          "train_agent", "evaluate_policy", "make_dataset"]
-failures = []
-
-
-def check(condition, message):
-    print(("ok   " if condition else "FAIL ") + message)
-    if not condition:
-        failures.append(message)
+check = Checklist()
 
 
 def cpu_kernels():
@@ -45,11 +40,8 @@ def run(binary, *args, kernel=None):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", type=pathlib.Path, required=True)
-    parser.add_argument("--work", type=pathlib.Path, required=True)
-    args = parser.parse_args()
-    args.work.mkdir(parents=True, exist_ok=True)
+    args = parse_arguments()
+    args.bin, args.work = pathlib.Path(args.bin), pathlib.Path(args.work)
     have = cpu_kernels()
     print("this CPU runs:", ", ".join(have))
     for kernel in ["generic", "avx2", "avx512"]:
@@ -97,11 +89,7 @@ def main():
                   all(abs(a - b) <= 1e-3 * max(1.0, abs(b)) for a, b in zip(values, base)),
                   f"{kernel} gives generic's RMSE within 1e-3: {values} vs {base}")
 
-    if failures:
-        print(f"{len(failures)} check(s) failed")
-        return 1
-    print("all kernel-choice checks passed")
-    return 0
+    return check.exit_code("all kernel-choice checks passed")
 
 
 if __name__ == "__main__":

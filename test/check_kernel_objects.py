@@ -8,6 +8,8 @@ import pathlib
 import subprocess
 import sys
 
+from check_lib import Checklist, empty_folder
+
 MERGEABLE = set("WwVvu")  # nm: weak function / object, GNU unique
 
 
@@ -27,30 +29,22 @@ def main():
     parser.add_argument("objects", nargs="+", help="object files ($<TARGET_OBJECTS> may pass them ;-joined)")
     args = parser.parse_args()
     args.objects = [pathlib.Path(p) for arg in args.objects for p in arg.split(";") if p]
-    args.work.mkdir(parents=True, exist_ok=True)
-    failed = False
+    empty_folder(args.work)
+    check = Checklist()
 
     # The check itself must see what it guards against: an inline function with external linkage.
     probe = args.work / "probe.cpp"
     probe.write_text("template <class T> T twice(T x) { return x + x; }\ntemplate float twice<float>(float);\n")
     subprocess.run(["g++", "-O3", "-mavx512f", "-c", str(probe), "-o", str(args.work / "probe.o")], check=True)
-    if not mergeable_symbols(args.work / "probe.o"):
-        print("FAIL the check finds no weak symbol in a probe that has one (a template instance)")
-        failed = True
-    else:
-        print("ok   the check finds the probe's weak template instance")
+    check(mergeable_symbols(args.work / "probe.o"), "the check finds the probe's weak symbol (a template instance)")
 
     names = {obj.name for obj in args.objects}
     for family in ["generic.cpp.o", "avx2.cpp.o", "avx512.cpp.o"]:
-        if family not in names:
-            print(f"FAIL no object {family} among {sorted(names)}")
-            failed = True
+        check(family in names, f"an object {family} among {sorted(names)}", show=False)
     for obj in args.objects:
         found = mergeable_symbols(obj)
-        print(("FAIL " if found else "ok   ") + f"{obj.name}: {len(found)} mergeable symbols" +
-              (": " + "; ".join(found[:5]) if found else ""))
-        failed |= bool(found)
-    return 1 if failed else 0
+        check(not found, f"{obj.name}: {len(found)} mergeable symbols" + (": " + "; ".join(found[:5]) if found else ""))
+    return check.exit_code()
 
 
 if __name__ == "__main__":

@@ -11,7 +11,6 @@ leaves the previous checkpoint, curve and outputs as they were.
 
 ctest runs one kill per tool (small sizes, about a minute); bench/kill9_campaign.sh runs --kills 20 and
 prints the table."""
-import argparse
 import csv
 import glob
 import json
@@ -26,6 +25,9 @@ import time
 
 import h5py
 import numpy as np
+
+import check_lib
+from check_lib import argument_parser, check, parse_arguments, run
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -263,10 +265,10 @@ def make_jobs(args, inputs):
 
 def make_inputs(args, work):
     inputs = {"clean": os.path.join(work, "clean.hdf5"), "gappy": os.path.join(work, "gappy.hdf5")}
-    subprocess.run([os.path.join(args.bin, "make_dataset"), "--env", "hopper", "--quality", "medium", "--size",
-                    "3000", "--seed", "1", inputs["clean"]], check=True, capture_output=True)
-    subprocess.run([os.path.join(args.bin, "corrupt_dataset"), inputs["clean"], inputs["gappy"], "--dims", "1",
-                    "--rate", "0.5", "--seed", "2"], check=True, capture_output=True)
+    check_lib.tool(args.bin, "make_dataset", "--env", "hopper", "--quality", "medium", "--size", 3000, "--seed", 1,
+                   inputs["clean"])
+    check_lib.tool(args.bin, "corrupt_dataset", inputs["clean"], inputs["gappy"], "--dims", 1, "--rate", 0.5,
+                   "--seed", 2)
     inputs["bag"], inputs["bag_config"] = write_bag(work)
     return inputs
 
@@ -367,7 +369,7 @@ def campaign(args, job, work, kills, rng):
     log_path = os.path.join(work, slug + ".log")
     with open(log_path, "w") as log:
         started = time.time()
-        assert run_to_end(job.argv(reference, False), log) == 0, f"{job.name}: reference failed, see {log_path}"
+        check(run_to_end(job.argv(reference, False), log) == 0, f"{job.name}: reference failed, see {log_path}")
         duration = time.time() - started
         chain = 0
         while tally.kills < kills:
@@ -383,7 +385,7 @@ def campaign(args, job, work, kills, rng):
                 else:
                     killed, in_write, code = False, False, run_to_end(job.argv(dest, resume), log)
                 if not killed:
-                    assert code == 0, f"{job.name}: exit {code} after {chain_kills} kills, see {log_path}"
+                    check(code == 0, f"{job.name}: exit {code} after {chain_kills} kills, see {log_path}")
                     break
                 tally.kills += 1
                 tally.in_write += in_write
@@ -410,18 +412,19 @@ def check_replay_pairing(args, work):
         dest = os.path.join(work, "replay_pairing")
         shutil.rmtree(dest, ignore_errors=True)
         command = lambda steps, resume: sac_train(lambda *a: make_train(args, *a), steps)(dest, resume)
-        subprocess.run(command(150, False), check=True, capture_output=True)
+        run(command(150, False))
         pending = os.path.join(dest, "replay.h5.new")
         if case == "of the checkpoint's step":
             os.rename(os.path.join(dest, "replay.h5"), pending)
         else:
             shutil.copy(os.path.join(reference, "replay.h5"), pending)  # step 300's
-        resumed = subprocess.run(command(300, True), capture_output=True, text=True)
-        assert resumed.returncode == 0 and "at step 150" in resumed.stderr, resumed.stderr
-        assert "not bit-identical" not in resumed.stderr, resumed.stderr
-        assert not os.path.exists(pending) and os.path.exists(os.path.join(dest, "replay.h5"))
+        resumed = run(command(300, True))
+        check("at step 150" in resumed.stderr, resumed.stderr)
+        check("not bit-identical" not in resumed.stderr, resumed.stderr)
+        check(not os.path.exists(pending) and os.path.exists(os.path.join(dest, "replay.h5")),
+              f"replay.h5.new {case}: not renamed to replay.h5")
         difference = same_tree(dest, reference)
-        assert difference is None, f"replay.h5.new {case}: {difference}"
+        check(difference is None, f"replay.h5.new {case}: {difference}")
     print("sac: a replay.h5.new of the checkpoint's step is taken, one of another step dropped; both resume to "
           "the uninterrupted run's bits: ok")
 
@@ -470,9 +473,9 @@ class FullDisk:
 def one_error_line(result, tool, path):
     """The failed run's stderr holds one error line, its last, naming the tool and `path`."""
     errors = [line for line in result.stderr.splitlines() if "error" in line.lower()]
-    assert result.returncode == 1, f"{tool}: exit {result.returncode} on a full disk\n{result.stderr}"
-    assert len(errors) == 1 and result.stderr.strip().splitlines()[-1] == errors[0], result.stderr
-    assert errors[0].startswith(f"{tool}: error: ") and path in errors[0], errors[0]
+    check(result.returncode == 1, f"{tool}: exit {result.returncode} on a full disk\n{result.stderr}")
+    check(len(errors) == 1 and result.stderr.strip().splitlines()[-1] == errors[0], result.stderr)
+    check(errors[0].startswith(f"{tool}: error: ") and path in errors[0], errors[0])
     return errors[0]
 
 
@@ -487,7 +490,7 @@ def check_full_disk(args, work, inputs):
                  inputs["gappy"], "--seed", "3", "--eval-every", "10", "--eval-episodes", "1", "--checkpoint-every",
                  "10", "--td3bc-batch", "64", "--out", run_dir]
         first = disk.run(train + ["--steps", "20"])
-        assert first.returncode == 0, first.stderr
+        check(first.returncode == 0, first.stderr)
         kept = ["checkpoint.h5", "actor_final.h5"]  # actor_best.h5 may take a better step-30 actor
         before = {n: open(os.path.join(run_dir, n), "rb").read() for n in kept + ["curve.csv"]}
         errors = []
@@ -496,14 +499,15 @@ def check_full_disk(args, work, inputs):
             disk.fill(leave)
             failed = disk.run(train + ["--steps", "40", "--resume"])
             errors.append(one_error_line(failed, "train_agent", run_dir))
-            assert not temp_files(run_dir), f"temporary files left: {temp_files(run_dir)}"
+            check(not temp_files(run_dir), f"temporary files left: {temp_files(run_dir)}")
             for name in kept:
                 with open(os.path.join(run_dir, name), "rb") as f:
-                    assert f.read() == before[name], f"{name} changed by the run that failed on a full disk"
+                    check(f.read() == before[name], f"{name} changed by the run that failed on a full disk")
             with open(os.path.join(run_dir, "curve.csv"), "rb") as f:
                 curve = f.read()
-            assert curve.startswith(before["curve.csv"]) and check_valid(args, os.path.join(run_dir, "curve.csv")) \
-                is None, f"curve.csv damaged by the run that failed on a full disk:\n{curve}"
+            whole = check_valid(args, os.path.join(run_dir, "curve.csv")) is None
+            check(curve.startswith(before["curve.csv"]) and whole,
+                  f"curve.csv damaged by the run that failed on a full disk:\n{curve}")
         for name in os.listdir(disk.path):
             if name.startswith("filler"):
                 os.remove(os.path.join(disk.path, name))
@@ -512,13 +516,13 @@ def check_full_disk(args, work, inputs):
         made = disk.run([os.path.join(args.bin, "make_dataset"), "--env", "hopper", "--quality", "medium", "--size",
                          "20000", "--seed", "5", out])
         errors.append(one_error_line(made, "make_dataset", out))
-        assert not [n for n in os.listdir(disk.path) if n.startswith("big.hdf5")], os.listdir(disk.path)
+        check(not [n for n in os.listdir(disk.path) if n.startswith("big.hdf5")], os.listdir(disk.path))
         for name in os.listdir(disk.path):
             if name.startswith("filler"):
                 os.remove(os.path.join(disk.path, name))
         disk.limit = None
         resumed = disk.run(train + ["--steps", "40", "--resume"])
-        assert resumed.returncode == 0 and "at step 20" in resumed.stderr, resumed.stderr
+        check(resumed.returncode == 0 and "at step 20" in resumed.stderr, resumed.stderr)
         print(f"full disk ({disk.how}): one line each ({' | '.join(errors)}); the step-20 checkpoint, actors and "
               "curve intact, nothing temporary left, resumed from step 20 once there was room: ok")
     finally:
@@ -529,16 +533,12 @@ def check_full_disk(args, work, inputs):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
+    parser = argument_parser(__doc__)
     parser.add_argument("--kills", type=int, default=1, help="SIGKILLs per tool (ctest: 1; the campaign: 20)")
     parser.add_argument("--only", default="", help="comma list of job names to run (default: all)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the kill times")
     parser.add_argument("--no-full-disk", action="store_true")
-    args = parser.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
+    args = parse_arguments(parser)
     rng = random.Random(args.seed)
     inputs = make_inputs(args, args.work)
     jobs = make_jobs(args, inputs)

@@ -9,15 +9,15 @@ asserts that against KNNImputer() with its defaults). On entry masks they differ
 script predicts: a missing (row, column) with at least one finite-distance donor, fewer than k of them,
 and some NaN-distance donors besides. Everywhere else corimp equals KNNImputer() with its defaults; at
 those entries it equals the newer rule (KNNImputer with weights giving NaN distances weight 0)."""
-import argparse
 import os
-import subprocess
 import sys
 
 import h5py
 import numpy as np
 import sklearn
 from sklearn.impute import KNNImputer
+
+from check_lib import Checklist, argument_parser, parse_arguments, tool
 
 TOLERANCE = 1e-5
 K = 5
@@ -42,18 +42,13 @@ def corimp_knn(args, actions, mask):
     with h5py.File(path_in, "w") as f:
         f["fit_actions"] = f["actions"] = actions
         f["fit_mask"] = f["mask"] = mask
-    subprocess.run([os.path.join(args.bin, "imputer_check_runner"), "--method", "knn", "--input", path_in,
-                    "--output", path_out], check=True)
+    tool(args.bin, "imputer_check_runner", "--method", "knn", "--input", path_in, "--output", path_out)
     with h5py.File(path_out, "r") as f:
         return f["imputed"][()].astype(np.float64)
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    os.makedirs(args.work, exist_ok=True)
+    args = parse_arguments(argument_parser(__doc__))
     rng = np.random.default_rng(29135)
 
     # Few rows and many holes, so that some receivers have fewer than k finite-distance donors (and
@@ -75,24 +70,19 @@ def main():
     print(f"corimp differs from KNNImputer() at {len(differs)} entries; max |corimp - newer rule| = "
           f"{float(np.max(np.abs(ours - newer))):.2e}")
 
-    failures = 0
-    if float(np.max(np.abs(ours - newer))) > TOLERANCE:
-        print("FAIL corimp does not follow the rule that NaN-distance donors never count")
-        failures += 1
+    check = Checklist()
+    check(float(np.max(np.abs(ours - newer))) <= TOLERANCE, "corimp follows the rule that NaN-distance donors never "
+          "count", show=False)
     old_rule = tuple(int(p) for p in sklearn.__version__.split(".")[:2]) < (1, 6)
     expected = predicted if old_rule else set()
-    if differs != expected:
-        print(f"FAIL corimp and KNNImputer() differ at {sorted(differs - expected)} unexpectedly and agree at "
-              f"{sorted(expected - differs)} where scikit-learn {sklearn.__version__} should differ")
-        failures += 1
+    check(differs == expected, f"corimp and KNNImputer() differ at {sorted(differs - expected)} unexpectedly and "
+          f"agree at {sorted(expected - differs)} where scikit-learn {sklearn.__version__} should differ", show=False)
     full = sum(int((observed[observed[:, j], :] & observed[i]).any(axis=1).sum()) >= K
                for i, j in zip(*np.nonzero(~observed)))
     print(f"{full} missing entries have at least {K} finite-distance donors")
-    if (old_rule and len(predicted) < 5) or full < 10:
-        print("FAIL the fixture no longer has both kinds of entries")
-        failures += 1
-    print("ok" if failures == 0 else f"{failures} checks failed")
-    return 1 if failures else 0
+    check(not (old_rule and len(predicted) < 5) and full >= 10, "the fixture has both kinds of entries",
+          show=False)
+    return check.exit_code("ok")
 
 
 if __name__ == "__main__":

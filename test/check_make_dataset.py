@@ -2,7 +2,6 @@
 """End to end: train_agent makes a tiny SAC policy, make_dataset rolls it (and random actions) out,
 and the files must load in h5py with D4RL's keys, dtypes and episode bookkeeping; the same seed must
 give the same arrays and metadata; evaluate_policy and dataset_info report on them; bad input gives one-line errors."""
-import argparse
 import json
 import pathlib
 import subprocess
@@ -11,17 +10,13 @@ import sys
 import h5py
 import numpy as np
 
+from check_lib import Checklist, parse_arguments
+
 D4RL_KEYS = {"observations": np.float32, "actions": np.float32, "rewards": np.float32, "terminals": np.bool_,
              "timeouts": np.bool_, "next_observations": np.float32, "infos/qpos": np.float32,
              "infos/qvel": np.float32}
 DIMS = {"hopper": (11, 3, 6, 6), "halfcheetah": (17, 6, 9, 9), "walker2d": (17, 6, 9, 9)}
-failures = []
-
-
-def check(condition, message):
-    print(("ok   " if condition else "FAIL ") + message)
-    if not condition:
-        failures.append(message)
+check = Checklist()
 
 
 def run(binary, *args, expect_ok=True):
@@ -75,12 +70,8 @@ def same_content(a, b):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
+    args = parse_arguments()
     bin_dir, work = pathlib.Path(args.bin), pathlib.Path(args.work)
-    work.mkdir(parents=True, exist_ok=True)
     train, make, evaluate, info = (bin_dir / n for n in ("train_agent", "make_dataset", "evaluate_policy",
                                                          "dataset_info"))
 
@@ -147,8 +138,7 @@ def main():
               f"{command[0].name} bad input -> {lines[-1] if lines else '(no message)'}")
     check(not (work / "bad.hdf5").exists(), "no output file left by a failed make_dataset")
 
-    print(f"{len(failures)} failure(s)")
-    return 1 if failures else 0
+    return check.exit_code()
 
 
 if __name__ == "__main__":

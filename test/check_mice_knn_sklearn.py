@@ -12,9 +12,7 @@ rule (#29135) that they never count. With independent masking the reference ther
 callable giving NaN distances weight 0, which is that rule; check_knn_nan_donors.py shows where the two
 differ.
 """
-import argparse
 import os
-import subprocess
 import sys
 import warnings
 
@@ -23,6 +21,8 @@ import numpy as np
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.experimental import enable_iterative_imputer  # noqa: F401
 from sklearn.impute import IterativeImputer, KNNImputer
+
+from check_lib import Checklist, argument_parser, parse_arguments, run
 
 TOLERANCE = 1e-4
 
@@ -78,7 +78,6 @@ def sklearn_reference(method, fit_actions, fit_mask, actions, mask, block):
 
 
 def run_corimp(args, method, name, fit_actions, fit_mask, actions, mask, reload):
-    os.makedirs(args.work, exist_ok=True)
     input_path = os.path.join(args.work, f"{name}_{method}_in.h5")
     output_path = os.path.join(args.work, f"{name}_{method}_out.h5")
     with h5py.File(input_path, "w") as f:
@@ -90,60 +89,53 @@ def run_corimp(args, method, name, fit_actions, fit_mask, actions, mask, reload)
                "--input", input_path, "--output", output_path]
     if reload:
         command += ["--reload-via", os.path.join(args.work, f"{name}_{method}_model.h5")]
-    subprocess.run(command, check=True)
+    run(command)
     with h5py.File(output_path, "r") as f:
         rounds = int(f.attrs["rounds"]) if "rounds" in f.attrs else None
         return f["imputed"][()], rounds
 
 
-def check(args, name, fit_actions, fit_mask, actions=None, mask=None, reload=False, block=False):
+def compare(check, args, name, fit_actions, fit_mask, actions=None, mask=None, reload=False, block=False):
     """`block`: every mask is a block mask, so KNN is compared with KNNImputer() as it comes."""
     if actions is None:
         actions, mask = fit_actions, fit_mask
-    failures = 0
     for method in ("mice", "knn"):
         expected, sklearn_note = sklearn_reference(method, fit_actions, fit_mask, actions, mask, block)
         got, rounds = run_corimp(args, method, name, fit_actions, fit_mask, actions, mask, reload)
         diff = float(np.max(np.abs(got.astype(np.float64) - expected)))
         observed_exact = bool(np.array_equal(got[mask == 1], actions[mask == 1]))
-        ok = diff < TOLERANCE and observed_exact and (method == "knn" or rounds == sklearn_note)
-        failures += not ok
         detail = f"rounds={rounds} sklearn_rounds={sklearn_note}" if method == "mice" else sklearn_note
-        print(f"{'ok  ' if ok else 'FAIL'} {name:28s} {method:4s} rows={actions.shape[0]:5d} "
-              f"missing={int((mask == 0).sum()):5d} max|diff|={diff:.2e} observed_exact={observed_exact} {detail}")
-    return failures
+        check(diff < TOLERANCE and observed_exact and (method == "knn" or rounds == sklearn_note),
+              f"{name:28s} {method:4s} rows={actions.shape[0]:5d} missing={int((mask == 0).sum()):5d} "
+              f"max|diff|={diff:.2e} observed_exact={observed_exact} {detail}")
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
+    args = parse_arguments(argument_parser(__doc__))
     rng = np.random.default_rng(20240)
 
-    failures = 0
+    check = Checklist()
     actions = correlated_actions(rng, 800, 6)
-    failures += check(args, "paper_block_c2_p0.5", actions, block_mask(rng, 800, 6, 2, 0.5), block=True)
+    compare(check, args, "paper_block_c2_p0.5", actions, block_mask(rng, 800, 6, 2, 0.5), block=True)
     actions = correlated_actions(rng, 600, 6)
-    failures += check(args, "paper_block_c3_p0.3", actions, block_mask(rng, 600, 6, 3, 0.3), block=True)
+    compare(check, args, "paper_block_c3_p0.3", actions, block_mask(rng, 600, 6, 3, 0.3), block=True)
     actions = correlated_actions(rng, 500, 6)
-    failures += check(args, "entry_p0.3", actions, entry_mask(rng, 500, 6, 0.3))
+    compare(check, args, "entry_p0.3", actions, entry_mask(rng, 500, 6, 0.3))
 
     actions = correlated_actions(rng, 400, 3)
-    failures += check(args, "entry_p0.5_3dims", actions, entry_mask(rng, 400, 3, 0.5))
+    compare(check, args, "entry_p0.5_3dims", actions, entry_mask(rng, 400, 3, 0.5))
     # Few rows, many holes: some receivers have fewer than k finite-distance donors (the #29135 case).
     actions = correlated_actions(rng, 12, 3)
-    failures += check(args, "entry_p0.6_12rows", actions, entry_mask(rng, 12, 3, 0.6))
+    compare(check, args, "entry_p0.6_12rows", actions, entry_mask(rng, 12, 3, 0.6))
 
     fit_actions = correlated_actions(rng, 700, 6)
     fit_mask = block_mask(rng, 700, 6, 2, 0.5)
     new_actions = correlated_actions(rng, 300, 6)
-    failures += check(args, "transform_block_to_entry", fit_actions, fit_mask,
-                      new_actions, entry_mask(rng, 300, 6, 0.25), reload=False)
-    failures += check(args, "transform_reloaded_model", fit_actions, fit_mask,
-                      new_actions, block_mask(rng, 300, 6, 2, 0.5), reload=True, block=True)
-    print("all checks passed" if failures == 0 else f"{failures} checks failed")
-    return 1 if failures else 0
+    compare(check, args, "transform_block_to_entry", fit_actions, fit_mask,
+            new_actions, entry_mask(rng, 300, 6, 0.25), reload=False)
+    compare(check, args, "transform_reloaded_model", fit_actions, fit_mask,
+            new_actions, block_mask(rng, 300, 6, 2, 0.5), reload=True, block=True)
+    return check.exit_code()
 
 
 if __name__ == "__main__":

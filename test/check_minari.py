@@ -15,15 +15,15 @@ source; Minari -> ours gives the source back bit for bit; every dataset-reading 
 directory, also one written the way Minari's own writer does; bad input is one line, a non-zero exit and no
 dataset left behind.
 """
-import argparse
 import json
 import os
 import shutil
-import subprocess
-import sys
 
 import h5py
 import numpy as np
+
+import check_lib
+from check_lib import check, parse_arguments, path_in, tool
 
 # minari/__init__.py, Minari 0.5.1
 SUPPORTED_DATASET_VERSIONS = {"0.4.0", "0.4.1", "0.4.2", "0.4.3", "0.5.0", "0.5.1"}
@@ -32,11 +32,6 @@ ENV_SPEC_FIELDS = {"id", "entry_point", "reward_threshold", "nondeterministic", 
                    "disable_env_checker", "kwargs", "additional_wrappers", "vector_entry_point"}
 D4RL_COLUMNS = ["observations", "actions", "rewards", "terminals", "timeouts", "next_observations", "action_mask",
                 "action_std", "infos/qpos", "infos/qvel"]
-
-
-def check(condition, message):
-    if not condition:
-        sys.exit("FAIL: " + message)
 
 
 class Box:
@@ -100,7 +95,7 @@ class MinariReader:
             elif isinstance(value, h5py.Dataset):
                 result[key] = value[()]
             else:
-                sys.exit("FAIL: Infos are in an unsupported format")
+                raise check_lib.CheckFailed("Infos are in an unsupported format")
         return result
 
     def get_episodes(self, episode_indices):
@@ -127,13 +122,6 @@ class MinariReader:
         return (returns - ref_min) / (ref_max - ref_min)
 
 
-def run(args, *command, ok=True):
-    result = subprocess.run([os.path.join(args.bin, command[0]), *command[1:]], capture_output=True, text=True)
-    if ok and result.returncode != 0:
-        sys.exit(f"FAIL: {' '.join(command)} exited {result.returncode}: {result.stderr.strip()}")
-    return result
-
-
 def read_columns(path):
     with h5py.File(path, "r") as f:
         columns = {key: f[key][()] for key in D4RL_COLUMNS if key in f}
@@ -148,7 +136,7 @@ def same_bits(a, b):
 
 def check_export(args, source, root, dataset_id, env, action_low, action_high):
     """The Minari export of `source` loads with MinariReader and holds exactly the source's data."""
-    run(args, "dataset_convert", source, root, "--to", "minari", "--dataset-id", dataset_id)
+    tool(args.bin, "dataset_convert", source, root, "--to", "minari", "--dataset-id", dataset_id)
     data_path = os.path.join(root, dataset_id, "data")
     reader = MinariReader(data_path)
     columns, metadata = read_columns(source)
@@ -209,7 +197,7 @@ def check_export(args, source, root, dataset_id, env, action_low, action_high):
         check(reader.env_spec["id"] == gym_id, f"env_spec id {reader.env_spec['id']}, expected {gym_id}")
         # Minari's normalised score over the episodes is dataset_info's D4RL-normalised mean (over 100).
         info_json = os.path.join(args.work, "info.json")
-        run(args, "dataset_info", source, "--json", info_json)
+        tool(args.bin, "dataset_info", source, "--json", info_json)
         with open(info_json) as f:
             ours = json.load(f)["return_normalized_mean"]
         minari_score = 100 * float(np.mean(reader.get_normalized_score(np.array(returns))))
@@ -221,7 +209,7 @@ def check_export(args, source, root, dataset_id, env, action_low, action_high):
 
     # Back to ours: bit for bit every column and the metadata.
     back = os.path.join(args.work, os.path.basename(source) + ".back.hdf5")
-    run(args, "dataset_convert", os.path.join(root, dataset_id), back, "--to", "d4rl")
+    tool(args.bin, "dataset_convert", os.path.join(root, dataset_id), back, "--to", "d4rl")
     back_columns, back_metadata = read_columns(back)
     check(set(back_columns) == set(columns), f"columns {sorted(back_columns)} vs {sorted(columns)}")
     for key, values in columns.items():
@@ -293,34 +281,27 @@ def write_foreign(data_path, rng):
 
 
 def expect_failure(args, fragment, *command, leftovers_in=None):
-    result = run(args, *command, ok=False)
+    """check_lib's, and nothing at all left in the folder `leftovers_in`"""
+    check_lib.expect_failure(args.bin, fragment, *command)
     where = " ".join(command)
-    check(result.returncode != 0, f"{where}: exit 0, expected an error")
-    lines = result.stderr.strip().splitlines()
-    check(len(lines) == 1, f"{where}: expected one line on stderr, got {lines}")
-    check(fragment in lines[0], f"{where}: '{fragment}' not in: {lines[0]}")
     if leftovers_in is not None:
         entries = os.listdir(leftovers_in) if os.path.isdir(leftovers_in) else []
         check(not entries, f"{where}: left {entries} in {leftovers_in}")
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
-    w = lambda *names: os.path.join(args.work, *names)
+    args = parse_arguments()
+    w = path_in(args.work)
     rng = np.random.default_rng(0)
     root = w("minari_root")
     os.makedirs(root)
 
     # 1. make_dataset's hopper (terminals and timeouts), corrupted: env spec, ref scores, [-1, 1] actions.
     made = w("hopper-medium.hdf5")
-    run(args, "make_dataset", "--env", "hopper", "--quality", "medium", "--size", "2000", "--seed", "0", "--quiet", made)
+    tool(args.bin, "make_dataset", "--env", "hopper", "--quality", "medium", "--size", "2000", "--seed", "0", "--quiet",
+         made)
     gappy = w("hopper-gappy.hdf5")
-    run(args, "corrupt_dataset", made, gappy, "--dims", "1", "--rate", "0.4", "--pattern", "burst", "--seed", "1")
+    tool(args.bin, "corrupt_dataset", made, gappy, "--dims", "1", "--rate", "0.4", "--pattern", "burst", "--seed", "1")
     hopper_path = check_export(args, gappy, root, "corimp/hopper/medium-v0", "hopper", -1.0, 1.0)
     # 2. A repaired file: imputed values kept, action_std, qpos/qvel, odd bounds written as Python writes them.
     repaired = write_repaired(w("repaired.hdf5"), rng)
@@ -333,17 +314,17 @@ def main():
     check(action_space == expected, f"action_space {action_space}, Minari writes {expected}")
 
     # 3. Every dataset-reading tool takes a Minari directory (ours, and one laid out by Minari's writer).
-    info = run(args, "dataset_info", os.path.join(root, "corimp/hopper/medium-v0")).stdout
+    info = tool(args.bin, "dataset_info", os.path.join(root, "corimp/hopper/medium-v0")).stdout
     check("rows 2000" in info and "action mask: from file" in info, f"dataset_info on Minari: {info}")
-    run(args, "corrupt_dataset", hopper_path, w("from-minari.hdf5"), "--dims", "1", "--rate", "0.2")
-    run(args, "impute_dataset", hopper_path, w("imputed.hdf5"), "--method", "mean")
-    run(args, "dcor_matrix", hopper_path)
+    tool(args.bin, "corrupt_dataset", hopper_path, w("from-minari.hdf5"), "--dims", "1", "--rate", "0.2")
+    tool(args.bin, "impute_dataset", hopper_path, w("imputed.hdf5"), "--method", "mean")
+    tool(args.bin, "dcor_matrix", hopper_path)
     foreign = w("foreign_root", "mujoco", "halfcheetah", "simple-v0")
     lengths = write_foreign(os.path.join(foreign, "data"), rng)
-    info = run(args, "dataset_info", foreign).stdout
+    info = tool(args.bin, "dataset_info", foreign).stdout
     check(f"rows {sum(lengths)}" in info and f"episodes {len(lengths)}" in info, f"foreign dataset_info: {info}")
     check("env = halfcheetah" in info and "D4RL-normalised" in info, f"foreign env not recognised: {info}")
-    run(args, "dataset_convert", foreign, w("foreign.hdf5"), "--to", "d4rl")
+    tool(args.bin, "dataset_convert", foreign, w("foreign.hdf5"), "--to", "d4rl")
     with h5py.File(w("foreign.hdf5"), "r") as f, h5py.File(os.path.join(foreign, "data", "main_data.hdf5"), "r") as m:
         obs = np.concatenate([m[f"episode_{i}/observations"][:-1] for i in range(len(lengths))]).astype(np.float32)
         check(np.array_equal(f["observations"][()], obs), "foreign observations")
@@ -354,9 +335,7 @@ def main():
     # 4. scripts/export_minari.sh on a tiny size: nine datasets, each loads, medium-expert holds both halves.
     exported = w("export_root")
     script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "export_minari.sh")
-    result = subprocess.run(["bash", script, exported, "150", "0"], capture_output=True, text=True,
-                            env={**os.environ, "BIN": args.bin})
-    check(result.returncode == 0, f"export_minari.sh: {result.stderr.strip()}")
+    check_lib.run(["bash", script, exported, 150, 0], env={**os.environ, "BIN": args.bin})
     for env in ("halfcheetah", "hopper", "walker2d"):
         for quality, rows in (("medium", 150), ("medium-expert", 300), ("expert", 150)):
             reader = MinariReader(os.path.join(exported, "corimp", env, f"{quality}-v0", "data"))

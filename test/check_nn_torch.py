@@ -2,14 +2,13 @@
 """corimp::nn against PyTorch: three Adam steps (with and without weight decay) and two full training
 steps (forward, Huber or MSE loss, backward, Adam) of a fixed Linear-ReLU-Linear-Tanh-Linear-Clamp
 network must give torch's numbers within 1e-5. The C++ side is bin/nn_torch_step."""
-import pathlib
 import sys
 
 import numpy as np
 import torch
 
-sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from torch_exchange import run_cpp_side, setup  # noqa: E402
+from check_lib import Checklist
+from torch_exchange import run_cpp_side, setup
 
 TOLERANCE = 1e-5
 
@@ -67,26 +66,21 @@ def main():
                 expected[prefix + f"updated/layer{k}/weight"] = layer.weight.detach().numpy().copy()
                 expected[prefix + f"updated/layer{k}/bias"] = layer.bias.detach().numpy().copy()
 
-    failures = 0
+    check = Checklist()
     for name, value in expected.items():
         value = np.atleast_2d(np.asarray(value, dtype=np.float32))
         if name not in ours:
-            print(f"FAIL {name}: not written by nn_torch_step")
-            failures += 1
+            check.fail(f"{name}: not written by nn_torch_step")
             continue
         mine = ours[name].reshape(value.shape)
         error = float(np.max(np.abs(mine - value)))
-        ok = error <= TOLERANCE
-        failures += not ok
-        print(f"{'ok  ' if ok else 'FAIL'} {name:32s} max |corimp - torch| = {error:.2e}")
+        check(error <= TOLERANCE, f"{name:32s} max |corimp - torch| = {error:.2e}")
     clamped = float(np.mean(np.abs(expected["huber/step0/output"]) >= high))
     huber_linear = float(np.mean(np.abs(expected["huber/step0/output"] - y.numpy()) > 1.0))
     print(f"clamped outputs {clamped:.2f}, Huber entries in the linear regime {huber_linear:.2f}")
-    if clamped == 0.0 or huber_linear == 0.0:
-        print("FAIL the fixture no longer exercises the clamp and both Huber branches")
-        failures += 1
-    print(f"{len(expected) - failures}/{len(expected)} arrays match torch within {TOLERANCE}")
-    return 1 if failures else 0
+    check(clamped > 0.0 and huber_linear > 0.0, "the fixture exercises the clamp and both Huber branches")
+    print(f"{len(expected) - len(check.failed)}/{len(expected)} arrays match torch within {TOLERANCE}")
+    return check.exit_code()
 
 
 if __name__ == "__main__":

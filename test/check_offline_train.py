@@ -5,11 +5,9 @@ must be built) scores exactly as the run's last evaluation did; --resume continu
 (IQL only with the --steps its cosine schedule was made for); the discard baseline drops incomplete
 rows. Bad input — dims that do not match the env, an empty dataset, NaN rewards, nothing left after
 discarding — gives one clear line on stderr and a non-zero exit."""
-import argparse
 import csv
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -18,6 +16,9 @@ import time
 
 import h5py
 import numpy as np
+
+import check_lib
+from check_lib import CheckFailed, check, parse_arguments, path_in, tool
 
 OBS, ACT = 11, 3  # hopper
 
@@ -46,21 +47,12 @@ def write(path, n=600, obs_dim=OBS, act_dim=ACT, nan_reward=False, all_incomplet
 
 
 def run(args, *command, expect_ok=True):
-    result = subprocess.run([os.path.join(args.bin, command[0]), *command[1:]], capture_output=True, text=True)
-    where = " ".join(command)
-    if expect_ok:
-        assert result.returncode == 0, f"{where}: exit {result.returncode}\n{result.stdout}\n{result.stderr}"
-    return result
+    return tool(args.bin, *command, expect=0 if expect_ok else None)
 
 
 def expect_failure(args, fragment, *command):
-    result = run(args, *command, expect_ok=False)
-    where = " ".join(command)
-    assert result.returncode != 0, f"{where}: exit 0, expected an error"
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, f"{where}: expected one line on stderr, got {lines}"
-    assert fragment in lines[0], f"{where}: '{fragment}' not in: {lines[0]}"
-    print(f"ok   {command[2]} {os.path.basename(command[4])}: {lines[0]}")
+    line = check_lib.expect_failure(args.bin, fragment, *command)
+    print(f"ok   {command[2]} {os.path.basename(command[4])}: {line}")
 
 
 def train(args, algo, data, out, steps, *extra, expect_ok=True):
@@ -70,13 +62,8 @@ def train(args, algo, data, out, steps, *extra, expect_ok=True):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
-    w = lambda name: os.path.join(args.work, name)
+    args = parse_arguments()
+    w = path_in(args.work)
 
     data = write(w("hopper.hdf5"))
     for algo, extra in (("td3bc", []), ("iql", ["--iql-deterministic"])):
@@ -84,31 +71,31 @@ def main():
         train(args, algo, data, out, 100, *extra)
         with open(os.path.join(out, "curve.csv"), newline="") as f:
             rows = list(csv.DictReader(f))
-        assert [int(float(r["step"])) for r in rows] == [25, 50, 75, 100], rows
+        check([int(float(r["step"])) for r in rows] == [25, 50, 75, 100], rows)
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
         last_five = [float(r["eval_normalized_mean"]) for r in rows][-5:]
-        assert abs(summary["final_score"] - sum(last_five) / len(last_five)) < 1e-6, summary
-        assert summary["algorithm"] == algo and summary["steps"] == 100, summary
-        assert summary["dataset"]["transitions"] == 600 - 6, summary  # the six timeouts are dropped
+        check(abs(summary["final_score"] - sum(last_five) / len(last_five)) < 1e-6, summary)
+        check(summary["algorithm"] == algo and summary["steps"] == 100, summary)
+        check(summary["dataset"]["transitions"] == 600 - 6, summary)  # the six timeouts are dropped
         if algo == "iql":
             # the actor's cosine schedule was made for 100 steps: stretching it mid-run is refused
             refused = train(args, algo, data, out, 125, *extra, "--resume", expect_ok=False)
             errors = [line for line in refused.stderr.splitlines() if "error" in line]
-            assert refused.returncode != 0 and len(errors) == 1, refused.stderr
-            assert "schedule spans 100 steps, this run asks for 125" in errors[0], errors
+            check(refused.returncode != 0 and len(errors) == 1, refused.stderr)
+            check("schedule spans 100 steps, this run asks for 125" in errors[0], errors)
             resumed_to = "resume to 125 refused (cosine schedule of 100)"
         else:
             resumed = train(args, algo, data, out, 125, *extra, "--resume")
-            assert "resumed" in resumed.stderr, resumed.stderr
+            check("resumed" in resumed.stderr, resumed.stderr)
             with open(os.path.join(out, "curve.csv"), newline="") as f:
                 steps = [int(float(r["step"])) for r in csv.DictReader(f)]
-            assert steps == [25, 50, 75, 100, 125], steps
+            check(steps == [25, 50, 75, 100, 125], steps)
             resumed_to = "resumed to 125"
         actor = os.path.join(out, "actor_final.h5")
         with h5py.File(actor, "r") as f:
-            assert f.attrs["policy_class"] in (b"deterministic_tanh", "deterministic_tanh"), dict(f.attrs)
-            assert f["state_mean"].shape == (1, OBS), list(f)
+            check(f.attrs["policy_class"] in (b"deterministic_tanh", "deterministic_tanh"), dict(f.attrs))
+            check(f["state_mean"].shape == (1, OBS), list(f))
         # evaluate_policy on the final actor, with the run's seed and episodes, is the run's last evaluation
         # (which the curve keeps to 6 significant digits)
         with open(os.path.join(out, "curve.json")) as f:
@@ -117,10 +104,10 @@ def main():
             "--json", os.path.join(out, "evaluated.json"))
         with open(os.path.join(out, "evaluated.json")) as f:
             scored = json.load(f)
-        assert scored["episodes"] == 2 and len(scored["returns"]) == 2, scored
-        assert abs(scored["mean_return"] - sum(scored["returns"]) / 2) < 1e-9, scored
+        check(scored["episodes"] == 2 and len(scored["returns"]) == 2, scored)
+        check(abs(scored["mean_return"] - sum(scored["returns"]) / 2) < 1e-9, scored)
         for mine, logged in (("mean_return", "eval_return_mean"), ("mean_normalized", "eval_normalized_mean")):
-            assert abs(scored[mine] - last[logged]) <= 1e-5 * max(1.0, abs(last[logged])), (mine, scored, last)
+            check(abs(scored[mine] - last[logged]) <= 1e-5 * max(1.0, abs(last[logged])), (mine, scored, last))
         print(f"ok   {algo}: 100 steps, {resumed_to}, final score {summary['final_score']:.2f}; evaluate_policy "
               f"on actor_final gives the run's last evaluation, return {scored['mean_return']:.3f}")
 
@@ -143,25 +130,25 @@ def main():
     if not started.wait(timeout=60):
         process.kill()
         reader.join()
-        raise AssertionError(f"interrupted train_agent: no 'starting' line in 60 s\n{''.join(stderr_lines)}")
+        raise CheckFailed(f"interrupted train_agent: no 'starting' line in 60 s\n{''.join(stderr_lines)}")
     time.sleep(1.0)  # some updates, so the stop comes between two of them
     process.send_signal(signal.SIGINT)
     process.wait(timeout=60)
     reader.join()
     stdout, stderr = process.stdout.read(), "".join(stderr_lines)
-    assert process.returncode == 0, f"interrupted train_agent: exit {process.returncode}\n{stdout}\n{stderr}"
-    assert "stopped at step" in stdout, stdout
+    check(process.returncode == 0, f"interrupted train_agent: exit {process.returncode}\n{stdout}\n{stderr}")
+    check("stopped at step" in stdout, stdout)
     stopped_at = int(stdout.split("stopped at step ")[1].split()[0].rstrip(","))
-    assert stopped_at > 0 and os.path.exists(os.path.join(out, "checkpoint.h5")), stdout
+    check(stopped_at > 0 and os.path.exists(os.path.join(out, "checkpoint.h5")), stdout)
     resumed = run(args, "train_agent", "--algo", "td3bc", "--data", data, "--env", "hopper", "--steps",
                   str(stopped_at + 10), "--eval-every", "1000000", "--eval-episodes", "1", "--out", out, "--resume")
-    assert f"at step {stopped_at}" in resumed.stderr, resumed.stderr
+    check(f"at step {stopped_at}" in resumed.stderr, resumed.stderr)
     print(f"ok   SIGINT: stopped at step {stopped_at} with a checkpoint; --resume continued to {stopped_at + 10}")
 
     train(args, "td3bc", data, w("run_discard"), 25, "--drop-incomplete-actions")
     with open(os.path.join(w("run_discard"), "summary.json")) as f:
         summary = json.load(f)
-    assert summary["dataset"]["rows_incomplete_dropped"] == 200, summary  # every third row lacks action 1
+    check(summary["dataset"]["rows_incomplete_dropped"] == 200, summary)  # every third row lacks action 1
     print(f"ok   --drop-incomplete-actions: {summary['dataset']['rows_incomplete_dropped']} rows dropped")
 
     cheetah = write(w("cheetah_shaped.hdf5"), obs_dim=17, act_dim=6)

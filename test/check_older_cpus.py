@@ -5,22 +5,17 @@ single AVX-512 instruction outside the avx512 family (a stray -march=native, or 
 of an inline function) would kill the process with SIGILL. On each CPU the widest family it has is
 chosen, the families it lacks are refused by name, the GEMM tests pass for the families it has and
 report the others as not run, and a tool pipeline (MuJoCo rollout, corruption, CORIMP fit) runs."""
-import argparse
 import json
 import os
 import pathlib
 import subprocess
 import sys
 
+from check_lib import Checklist, argument_parser, parse_arguments
+
 CPUS = {"Haswell": ("avx2", ["avx512"]), "Nehalem": ("generic", ["avx2", "avx512"])}
 SGEMM_FILTER = "*EdgeShapes*:*HonoursBeta*:*TwoThreadsGiveTheSameBitsAsOne/*:*AgreesWithBlas/*"
-failures = []
-
-
-def check(condition, message):
-    print(("ok   " if condition else "FAIL ") + message)
-    if not condition:
-        failures.append(message)
+check = Checklist()
 
 
 def emulated(cpu, *command, kernel=None):
@@ -39,12 +34,10 @@ def emulated(cpu, *command, kernel=None):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", type=pathlib.Path, required=True)
-    parser.add_argument("--work", type=pathlib.Path, required=True)
+    parser = argument_parser()
     parser.add_argument("--test-sgemm", type=pathlib.Path, required=True)
-    args = parser.parse_args()
-    args.work.mkdir(parents=True, exist_ok=True)
+    args = parse_arguments(parser)
+    args.bin, args.work = pathlib.Path(args.bin), pathlib.Path(args.work)
 
     for cpu, (widest, lacking) in CPUS.items():
         result = emulated(cpu, args.bin / "dataset_info", "--version")
@@ -82,11 +75,7 @@ def main():
             report = json.loads((args.work / f"{cpu}.json").read_text())
             check("corimp" in json.dumps(report), f"-cpu {cpu}: impute_dataset reports its RMSE")
 
-    if failures:
-        print(f"{len(failures)} check(s) failed")
-        return 1
-    print("all emulated-CPU checks passed")
-    return 0
+    return check.exit_code("all emulated-CPU checks passed")
 
 
 if __name__ == "__main__":

@@ -3,32 +3,22 @@
 expert (file, selection entry, curve) alone, scores every in-range snapshot with --medium-episodes stochastic
 episodes, picks the nearest, checks it on its dataset, records candidates / rescore / dataset, and fails with
 one line when no candidate's dataset is within --tolerance; --keep-expert and --keep-medium exclude each other."""
-import argparse
 import csv
 import json
-import os
 import pathlib
 import shutil
 import subprocess
 import sys
 
+from check_lib import Checklist, parse_arguments
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-failures = []
-
-
-def check(condition, message):
-    print(("ok   " if condition else "FAIL ") + message)
-    if not condition:
-        failures.append(message)
+check = Checklist()
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
+    args = parse_arguments()
     work = pathlib.Path(args.work)
-    shutil.rmtree(work, ignore_errors=True)
     run = work / "runs" / "sac-hopper-t"
     (run / "snapshots").mkdir(parents=True)
     policies = work / "policies"
@@ -80,10 +70,8 @@ def main():
     result = subprocess.run(script + ["--keep-expert", "--keep-medium"], capture_output=True, text=True)
     check(result.returncode != 0 and "not allowed with" in result.stderr, "--keep-expert excludes --keep-medium")
 
-    if failures:
-        raise SystemExit(f"{len(failures)} check(s) failed")
-    print("all checks passed")
+    return check.exit_code()
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

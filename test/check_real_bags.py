@@ -9,17 +9,16 @@ ur6dof bag (nameless JointStates read by index), cross-checked with python rosba
 3. the effort limits are the file's action_low / action_high;
 4. the rewardless dataset goes through dataset_info, corrupt_dataset and impute_dataset.
 Skipped (exit 77) if the bags are not there."""
-import argparse
-import glob
 import json
 import os
 import shutil
-import subprocess
 import sys
 
 import h5py
 import numpy as np
 import rosbag
+
+from check_lib import argument_parser, check, parse_arguments, path_in, tool
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, "..")
@@ -62,9 +61,7 @@ def grid_rows(stamps, rate, phase, gap):
 
 def convert(args, bags, config, out):
     report = out + ".json"
-    result = subprocess.run([os.path.join(args.bin, "bag_to_hdf5"), *bags, "-o", out, "--config", config,
-                             "--json", report, "--quiet"], capture_output=True, text=True)
-    assert result.returncode == 0, result.stderr
+    tool(args.bin, "bag_to_hdf5", *bags, "-o", out, "--config", config, "--json", report, "--quiet")
     with open(report) as f:
         return json.load(f)
 
@@ -90,18 +87,20 @@ def expected_rows(recordings, rate, phase, gap, observe, act):
 
 def check_dataset(out, report, recordings, messages, rows, episodes, dropped, config):
     data, meta = load(out)
-    assert report["messages"] == messages, (out, report["messages"], messages)
-    assert report["rows"] == rows and len(data["rewards"]) == rows, (out, report["rows"], rows)
-    assert report["episodes"] == episodes and int(meta["episodes"]) == episodes, (out, report["episodes"], episodes)
-    assert data["timeouts"].sum() == episodes and data["terminals"].sum() == 0
-    assert report["recordings"] == len(recordings) and int(meta["recordings"]) == len(recordings)
-    assert report["dropped_samples"] == dropped and int(meta["dropped_samples"]) == dropped, report["dropped_samples"]
-    assert report["stale_action_entries"] == 0 and data["action_mask"].all()
-    assert not data["rewards"].any() and meta["reward_source"] == "none"
+    check(report["messages"] == messages, (out, report["messages"], messages))
+    check(report["rows"] == rows and len(data["rewards"]) == rows, (out, report["rows"], rows))
+    check(report["episodes"] == episodes and int(meta["episodes"]) == episodes, (out, report["episodes"], episodes))
+    check(data["timeouts"].sum() == episodes and data["terminals"].sum() == 0,
+          (out, data["timeouts"].sum(), data["terminals"].sum(), episodes))
+    check(report["recordings"] == len(recordings) and int(meta["recordings"]) == len(recordings),
+          (out, report["recordings"], meta["recordings"], len(recordings)))
+    check(report["dropped_samples"] == dropped and int(meta["dropped_samples"]) == dropped, report["dropped_samples"])
+    check(report["stale_action_entries"] == 0 and data["action_mask"].all(), (out, report["stale_action_entries"]))
+    check(not data["rewards"].any() and meta["reward_source"] == "none", (out, meta["reward_source"]))
     obs, nxt, actions, timeouts = expected_rows(recordings, **config)
-    assert len(obs) == rows, (out, len(obs), rows)
+    check(len(obs) == rows, (out, len(obs), rows))
     for key, want in [("observations", obs), ("next_observations", nxt), ("actions", actions), ("timeouts", timeouts)]:
-        assert np.array_equal(data[key], want), f"{out}: {key} is not the messages'"
+        check(np.array_equal(data[key], want), f"{out}: {key} is not the messages'")
     return data, meta
 
 
@@ -112,12 +111,12 @@ def franka(args, w, real):
     for name, (messages, rows, episodes) in FRANKA.items():
         bag = os.path.join(real, name)
         recordings[name] = read_topic(bag, FRANKA_TOPIC)
-        assert len(recordings[name][0]) == messages, (name, len(recordings[name][0]))
+        check(len(recordings[name][0]) == messages, (name, len(recordings[name][0])))
         out = w(name.replace(".bag", ".hdf5"))
         report = convert(args, [bag], config, out)
         data, _ = check_dataset(out, report, [recordings[name]], messages, rows, episodes, episodes - 1, grid)
         # one row per message: no row holds the state of the row before it
-        assert (np.abs(np.diff(data["observations"], axis=0)).max(axis=1) > 0).all(), name
+        check((np.abs(np.diff(data["observations"], axis=0)).max(axis=1) > 0).all(), name)
         print(f"{name}: {messages} messages -> {rows} rows, {episodes} episode(s)")
 
     out = w("franka.hdf5")
@@ -125,9 +124,10 @@ def franka(args, w, real):
     report = convert(args, bags[::-1], config, out)  # the converter orders them by time
     messages, rows, episodes = (sum(v[i] for v in FRANKA.values()) for i in range(3))
     data, meta = check_dataset(out, report, list(recordings.values()), messages, rows, episodes, 1, grid)
-    assert meta["action_low"] == "-87,-87,-87,-87,-12,-12,-12", meta["action_low"]
-    assert meta["action_high"] == "87,87,87,87,12,12,12", meta["action_high"]
-    assert np.all(np.abs(data["actions"]) <= np.array([87, 87, 87, 87, 12, 12, 12]))
+    check(meta["action_low"] == "-87,-87,-87,-87,-12,-12,-12", meta["action_low"])
+    check(meta["action_high"] == "87,87,87,87,12,12,12", meta["action_high"])
+    check(np.all(np.abs(data["actions"]) <= np.array([87, 87, 87, 87, 12, 12, 12])),
+          "an action beyond the Franka's effort limits")
     print(f"five Franka bags: {messages} messages -> {rows} rows, {episodes} episodes, {len(FRANKA)} recordings, "
           f"dropped samples {report['dropped_samples']}")
     return out
@@ -136,12 +136,13 @@ def franka(args, w, real):
 def ur6dof(args, w, real):
     name, messages, rows, episodes = UR6DOF
     recording = read_topic(os.path.join(real, name), UR_TOPIC)
-    assert len(recording[0]) == messages and recording[2].size == 0, "the bag's /joint_state has velocities now?"
+    check(len(recording[0]) == messages and recording[2].size == 0, "the bag's /joint_state has velocities now?")
     out = w("ur6dof.hdf5")
     report = convert(args, [os.path.join(real, name)], os.path.join(ROOT, "config", "converter_ur6dof.yaml"), out)
     grid = dict(rate=49.5, phase=0.5, gap=0.05, observe=lambda p, v: p, act=lambda e: e)
     data, meta = check_dataset(out, report, [recording], messages, rows, episodes, 0, grid)
-    assert meta["joints_by_index"] == "true" and data["observations"].shape[1] == 6
+    check(meta["joints_by_index"] == "true" and data["observations"].shape[1] == 6,
+          (meta["joints_by_index"], data["observations"].shape))
     print(f"{name}: {messages} messages -> {rows} rows, {episodes} episode")
 
 
@@ -151,25 +152,21 @@ def repair(args, w, dataset):
                     ["corrupt_dataset", dataset, w("gappy.hdf5"), "--dims", "2", "--rate", "0.3", "--pattern",
                      "burst", "--seed", "1"],
                     ["impute_dataset", w("gappy.hdf5"), w("repaired.hdf5"), "--method", "mean", "--truth", dataset]]:
-        result = subprocess.run([os.path.join(args.bin, command[0]), *command[1:]], capture_output=True, text=True)
-        assert result.returncode == 0, f"{' '.join(command)}: {result.stderr}"
+        tool(args.bin, *command)
     data, _ = load(w("repaired.hdf5"))
-    assert len(data["rewards"]) == sum(v[1] for v in FRANKA.values()) and not data["rewards"].any()
+    check(len(data["rewards"]) == sum(v[1] for v in FRANKA.values()) and not data["rewards"].any(),
+          len(data["rewards"]))
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
+    parser = argument_parser()
     parser.add_argument("--real", default=os.path.join(ROOT, "..", "shared", "data", "real"))
-    args = parser.parse_args()
+    args = parse_arguments(parser)
     missing = [n for n in [*FRANKA, UR6DOF[0]] if not os.path.exists(os.path.join(args.real, n))]
     if missing:
         print(f"check_real_bags: skipped, {args.real} lacks {', '.join(missing)}")
         sys.exit(77)
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
-    w = lambda name: os.path.join(args.work, name)
+    w = path_in(args.work)
     repair(args, w, franka(args, w, args.real))
     ur6dof(args, w, args.real)
     shutil.rmtree(args.work)

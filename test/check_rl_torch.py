@@ -13,17 +13,15 @@ a gradient off by a factor would still give the right parameters.
   schedule one step longer than the run, so every update runs at a different actor learning rate.
 The C++ side is bin/rl_torch_step; arrays travel as torch_exchange.py writes them."""
 import copy
-import math
-import pathlib
 import sys
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 
-sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from torch_exchange import run_cpp_side, setup  # noqa: E402
-from torch_models import two_hidden_mlp  # noqa: E402
+from check_lib import Checklist
+from torch_exchange import run_cpp_side, setup
+from torch_models import two_hidden_mlp
 
 TOLERANCE = 1e-4
 STATE, ACTION, BATCH, HIDDEN = 17, 6, 256, 256
@@ -241,40 +239,33 @@ def main():
     arrays["updates"] = UPDATES
     ours = run_cpp_side(bin_dir, "rl_torch_step", work, arrays)
 
-    failures, checked, worst, scales = 0, 0, {}, gradient_scales(expected)
+    check, checked, worst, scales = Checklist(), 0, {}, gradient_scales(expected)
     for name, value in expected.items():
         if name.endswith(("clipped_weights", "min_weight")):
             continue
         value = np.atleast_2d(np.asarray(value, dtype=np.float32))
         checked += 1
         if name not in ours:
-            print(f"FAIL {name}: not written by rl_torch_step")
-            failures += 1
+            check.fail(f"{name}: not written by rl_torch_step")
             continue
         error = difference(name, ours[name].reshape(value.shape), value, scales)
-        ok = error <= TOLERANCE
-        failures += not ok
         kind = "gradient" if "/grad/" in name else "loss" if value.size == 1 else "parameter"
         worst[kind] = max(worst.get(kind, 0.0), error)
-        if not ok or (kind == "loss" and name.split("/")[1] in ("step1", f"step{UPDATES}")):
-            print(f"{'ok  ' if ok else 'FAIL'} {name:44s} |corimp - torch| = {error:.2e}" +
-                  (f" (torch {float(value.flat[0]):.6g})" if value.size == 1 else ""))
+        check(error <= TOLERANCE, f"{name:44s} |corimp - torch| = {error:.2e}" +
+              (f" (torch {float(value.flat[0]):.6g})" if value.size == 1 else ""),
+              show=kind == "loss" and name.split("/")[1] in ("step1", f"step{UPDATES}"))
     print("largest difference per kind (gradients relative to their network's max |g|):",
           {k: f"{v:.1e}" for k, v in worst.items()})
     gradients = sum("/grad/" in n for n in expected)
     print(f"gradients compared: {gradients} tensors over {UPDATES} updates")
     for tag, share in bc_share.items():
         print(f"{tag}: the behaviour-cloning term is at least {share:.2f} of the actor gradient's norm")
-    if not 0.2 < bc_share["td3bc_bc"] < 0.8:
-        print("FAIL td3bc_bc no longer mixes the BC and Q terms in its actor gradient")
-        failures += 1
+    check(0.2 < bc_share["td3bc_bc"] < 0.8, "td3bc_bc mixes the BC and Q terms in its actor gradient")
     clipped, smallest = expected["iql/clipped_weights"], expected["iql/min_weight"]
     print(f"IQL advantage weights in the last update: {clipped:.2f} clipped at 100, smallest {smallest:.2f}")
-    if not 0.05 < clipped < 0.95:
-        print("FAIL the fixture no longer exercises both sides of the advantage-weight clip")
-        failures += 1
-    print(f"{checked - failures}/{checked} arrays match torch within {TOLERANCE}")
-    return 1 if failures else 0
+    check(0.05 < clipped < 0.95, "the fixture exercises both sides of the advantage-weight clip")
+    print(f"{checked - len(check.failed)}/{checked} arrays match torch within {TOLERANCE}")
+    return check.exit_code()
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@
    to the same dataset bit for bit, and so do the lz4 copy and a split of the sqlite3 bag into two files;
 4. truncated and corrupted copies give one line on stderr, a non-zero exit and no output file.
 The copies are made in --work. Skipped (exit 77) if the fixtures are not there."""
-import argparse
 import json
 import os
 import shutil
@@ -21,7 +20,8 @@ import sys
 import zlib
 
 import h5py
-import numpy as np
+
+from check_lib import argument_parser, check, parse_arguments, refusal, tool
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MAGIC = b"\x89MCAP0\r\n"
@@ -34,15 +34,6 @@ COUNTS = {"rosbags-rs/test_bag_sqlite3/test_bag_sqlite3.db3": 188, "rosbags-rs/t
           "rosbag2/mcap/wbag/wbag_3.mcap": 1240, "rosbag2/mcap/wbag/wbag_4.mcap": 1108}
 FOLDERS = ["rosbags-rs/test_bag_sqlite3", "rosbags-rs/test_bag_mcap", "rosbag2/sqlite3/cdr_test",
            "rosbag2/mcap/cdr_test", "rosbag2/mcap/convert_a", "rosbag2/mcap/wbag"]
-
-
-class CheckFailed(Exception):
-    pass
-
-
-def check(condition, what):
-    if not condition:
-        raise CheckFailed(what)
 
 
 # ---- a plain reading of MCAP records (foxglove/mcap website/docs/spec/index.md) ----
@@ -192,7 +183,7 @@ def decode(msgtype, data):
 
 
 def run(bin_dir, name, *args):
-    return subprocess.run([os.path.join(bin_dir, name), *map(str, args)], capture_output=True, text=True, timeout=300)
+    return tool(bin_dir, name, *args, expect=None, timeout=300)
 
 
 def dump(bin_dir, path):
@@ -318,29 +309,22 @@ def refused(bin_dir, bag, work, expect):
     """bag_to_hdf5 on a damaged bag: one line naming the file and `expect`, non-zero exit, no output"""
     output = os.path.join(work, "refused.hdf5")
     config = os.path.join(HERE, "data", "converter_ros2_rosbags_rs.yaml")
-    result = run(bin_dir, "bag_to_hdf5", bag, "-o", output, "--config", config, "--quiet")
-    lines = result.stderr.strip().splitlines()
-    check(result.returncode != 0, f"{bag}: accepted")
-    check(len(lines) == 1 and expect in lines[0] and os.path.basename(bag) in lines[0],
-          f"{bag}: stderr {result.stderr!r}, expected one line with '{expect}'")
+    line = refusal(run(bin_dir, "bag_to_hdf5", bag, "-o", output, "--config", config, "--quiet"), expect, bag)
+    check(os.path.basename(bag) in line, f"{bag}: the error does not name the file: {line}")
     left = [f for f in os.listdir(work) if f.startswith("refused")]
     check(not left, f"{bag}: left {left}")
-    return lines[0]
+    return line
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
+    parser = argument_parser()
     parser.add_argument("--ros2", required=True)
-    args = parser.parse_args()
+    args = parse_arguments(parser)
     if not os.path.isdir(args.ros2):
         print(f"skipped: no ROS 2 fixtures at {args.ros2}")
         sys.exit(77)
     for command in ["zstd", "lz4"]:
         check(shutil.which(command), f"the {command} command is missing (scripts/apt-packages.txt)")
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
     fixture = lambda relative: os.path.join(args.ros2, relative)  # noqa: E731
 
     # 1. every fixture file, and each folder as a whole (metadata.yaml, the split bag's five files)
@@ -409,8 +393,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except CheckFailed as e:
-        print(f"FAILED: {e}")
-        sys.exit(1)
+    main()

@@ -6,7 +6,6 @@ same state (sim_node seeds resets and policy noise as make_dataset does). That c
 without root x, clipped qvel), the actions (efforts / gear), the env's rewards, terminals at falls, timeouts at
 1000 steps, next_observations at episode ends (each episode's final state) and infos/qpos, infos/qvel. A bad
 request fails with one line and leaves no file."""
-import argparse
 import os
 import pathlib
 import subprocess
@@ -15,16 +14,12 @@ import sys
 import h5py
 import numpy as np
 
+from check_lib import Checklist, parse_arguments
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 KEYS = ("observations", "actions", "rewards", "terminals", "timeouts", "next_observations", "infos/qpos",
         "infos/qvel", "action_mask")
-failures = []
-
-
-def check(condition, message):
-    print(("ok   " if condition else "FAIL ") + message)
-    if not condition:
-        failures.append(message)
+check = Checklist()
 
 
 def episodes(f):
@@ -33,15 +28,11 @@ def episodes(f):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True, type=pathlib.Path)
-    parser.add_argument("--work", required=True, type=pathlib.Path)
-    args = parser.parse_args()
-    args.work.mkdir(parents=True, exist_ok=True)
+    args = parse_arguments()
+    args.bin, args.work = pathlib.Path(args.bin), pathlib.Path(args.work)
     build = args.bin.resolve().parent
     env = dict(os.environ, BUILD_DIR=str(build))
     ros = args.work / "hopper-ros.hdf5"
-    ros.unlink(missing_ok=True)
     # Real time: on a loaded machine rosbag record loses messages at higher speeds (and those episodes are left out).
     record = [sys.executable, str(ROOT / "scripts" / "record_sim_dataset.py"), "--env", "hopper", "--policy",
               str(ROOT / "policies" / "hopper-medium.h5"), "--seed", "3", "--real-time-factor", "1"]
@@ -49,8 +40,8 @@ def main():
                             env=env, capture_output=True, text=True)
     print(result.stdout.strip(), result.stderr.strip())
     check(result.returncode == 0 and ros.exists(), "record_sim_dataset.py recorded and converted 3 episodes")
-    if failures:
-        return 1
+    if check.failed:
+        return check.exit_code()
 
     with h5py.File(ros, "r") as f:
         kept = episodes(f)
@@ -90,8 +81,7 @@ def main():
         result = subprocess.run(record + extra + ["--out", str(bad)], env=env, capture_output=True, text=True)
         check(result.returncode == 1 and len(result.stderr.strip().splitlines()) == 1 and not bad.exists(),
               f"{what}: one line ({result.stderr.strip()}), exit 1, no file")
-    print(f"{len(failures)} failures" if failures else "all checks passed")
-    return 1 if failures else 0
+    return check.exit_code()
 
 
 if __name__ == "__main__":

@@ -3,13 +3,9 @@
 of the last five evaluations) and training time, sums the segments of a curve whose wall time restarted
 at a resume, and names the published score of a *-medium run; plot_learning_curves.py draws a PNG.
 A missing run directory is one line on stderr and a non-zero exit."""
-import argparse
 import csv
 import json
 import os
-import shutil
-import subprocess
-import sys
 
 import matplotlib
 import numpy as np
@@ -17,36 +13,27 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.image  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from check_lib import PYTHON, check, parse_arguments, path_in, run  # noqa: E402
 from check_offline_train import train, write  # noqa: E402
 
 SCRIPTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts")
 
 
 def script(name, *args, expect_ok=True):
-    result = subprocess.run(["/usr/bin/python3", os.path.join(SCRIPTS, name), *map(str, args)],
-                            capture_output=True, text=True)
-    if expect_ok:
-        assert result.returncode == 0, f"{name}: exit {result.returncode}\n{result.stdout}\n{result.stderr}"
-    return result
+    return run([PYTHON, os.path.join(SCRIPTS, name), *args], expect=0 if expect_ok else None)
 
 
-def write_curve(run, rows):
-    os.makedirs(run)
-    with open(os.path.join(run, "curve.csv"), "w", newline="") as f:
+def write_curve(folder, rows):
+    os.makedirs(folder)
+    with open(os.path.join(folder, "curve.csv"), "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["step", "wall_seconds", "eval_normalized_mean", "eval_normalized_std"])
         writer.writerows(rows)
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
-    shutil.rmtree(args.work, ignore_errors=True)
-    os.makedirs(args.work)
-    w = lambda name: os.path.join(args.work, name)
+    args = parse_arguments()
+    w = path_in(args.work)
 
     # A real run, stopped and resumed: its wall time keeps counting across the resume.
     data = write(w("hopper.hdf5"))
@@ -56,7 +43,7 @@ def main():
     with open(os.path.join(real, "curve.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     walls = [float(r["wall_seconds"]) for r in rows]
-    assert walls == sorted(walls) and walls[0] > 0, f"wall_seconds must grow across the resume: {walls}"
+    check(walls == sorted(walls) and walls[0] > 0, f"wall_seconds must grow across the resume: {walls}")
 
     # Written by an older binary: wall time restarted at the resume after step 20 (10 + 20 + 15 s).
     old = w("iql-walker2d-medium-s0")
@@ -66,37 +53,37 @@ def main():
     with open(w("summary.json")) as f:
         lines = json.load(f)
     scores = [float(r["eval_normalized_mean"]) for r in rows]
-    assert lines[0]["steps"] == 150 and lines[0]["evaluations"] == 6, lines[0]
-    assert abs(lines[0]["final_score"] - sum(scores[-5:]) / 5) < 1e-9, lines[0]
+    check(lines[0]["steps"] == 150 and lines[0]["evaluations"] == 6, lines[0])
+    check(abs(lines[0]["final_score"] - sum(scores[-5:]) / 5) < 1e-9, lines[0])
     # The last-five window of train_agent itself (summary.json, from curve.csv's 6 digits), over six
     # evaluations: it must leave the first one out, and the script must give the same number.
     with open(os.path.join(real, "summary.json")) as f:
         cpp = json.load(f)
-    assert cpp["evaluations"] == 6 and len(cpp["last_scores"]) == 5, cpp
-    assert np.allclose(cpp["last_scores"], scores[-5:], rtol=1e-5, atol=0), (cpp, scores)
-    assert abs(cpp["final_score"] - sum(scores[-5:]) / 5) < 1e-5, (cpp, scores)
-    assert abs(sum(scores[-5:]) / 5 - sum(scores) / 6) > 1e-4, f"six scores alike, the window is untested: {scores}"
-    assert abs(lines[0]["final_score"] - cpp["final_score"]) < 1e-9, (lines[0], cpp)
+    check(cpp["evaluations"] == 6 and len(cpp["last_scores"]) == 5, cpp)
+    check(np.allclose(cpp["last_scores"], scores[-5:], rtol=1e-5, atol=0), (cpp, scores))
+    check(abs(cpp["final_score"] - sum(scores[-5:]) / 5) < 1e-5, (cpp, scores))
+    check(abs(sum(scores[-5:]) / 5 - sum(scores) / 6) > 1e-4, f"six scores alike, the window is untested: {scores}")
+    check(abs(lines[0]["final_score"] - cpp["final_score"]) < 1e-9, (lines[0], cpp))
     print(f"ok   last five of six evaluations: train_agent {cpp['final_score']:.6f}, "
           f"summarize_runs {lines[0]['final_score']:.6f}, all six {sum(scores) / 6:.6f}")
-    assert abs(lines[0]["wall_seconds"] - walls[-1]) < 1e-9 and lines[0]["published"] is None, lines[0]
-    assert lines[1] == {"run": "iql-walker2d-medium-s0", "steps": 60, "evaluations": 6,
-                        "final_score": (60 + 70 + 65 + 40 + 45) / 5, "best_score": 70.0, "best_step": 30,
-                        "wall_seconds": 30.0, "published": 78.3}, lines[1]
+    check(abs(lines[0]["wall_seconds"] - walls[-1]) < 1e-9 and lines[0]["published"] is None, lines[0])
+    check(lines[1] == {"run": "iql-walker2d-medium-s0", "steps": 60, "evaluations": 6,
+                       "final_score": (60 + 70 + 65 + 40 + 45) / 5, "best_score": 70.0, "best_step": 30,
+                       "wall_seconds": 30.0, "published": 78.3}, lines[1])
     print("ok   summarize_runs:", lines[1])
 
     script("plot_learning_curves.py", real, old, "--out", w("curves.png"))
     height, width, _ = matplotlib.image.imread(w("curves.png")).shape
-    assert height > 100 and width > 100, (height, width)
+    check(height > 100 and width > 100, (height, width))
     print(f"ok   plot_learning_curves: {width}x{height} PNG")
 
     for name in ("summarize_runs.py", "plot_learning_curves.py"):
         extra = ["--out", w("never.png")] if name.startswith("plot") else []
         result = script(name, w("no-such-run"), *extra, expect_ok=False)
         lines = result.stderr.strip().splitlines()
-        assert result.returncode != 0 and len(lines) == 1 and "no such file" in lines[0], (result.returncode, lines)
+        check(result.returncode != 0 and len(lines) == 1 and "no such file" in lines[0], (result.returncode, lines))
         print(f"ok   {name} on a missing run: {lines[0]}")
-    assert not os.path.exists(w("never.png"))
+    check(not os.path.exists(w("never.png")), "plot_learning_curves.py wrote a PNG for a missing run")
 
 
 if __name__ == "__main__":

@@ -4,15 +4,14 @@ alpha, policy, qf1, qf2 Adam steps, then Polyak targets) from identical networks
 noise must give the same losses, gradients and updated parameters within 1e-5 (gradients relative
 to max(1, |g|)). Some log-std head outputs start above the clamp so its zero-gradient branch is
 exercised. The C++ side is bin/sac_torch_step."""
-import pathlib
 import sys
 
 import numpy as np
 import torch
 
-sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from torch_exchange import run_cpp_side, setup  # noqa: E402
-from torch_models import LOG_STD_MAX, TanhGaussianActor, mlp  # noqa: E402
+from check_lib import Checklist
+from torch_exchange import run_cpp_side, setup
+from torch_models import LOG_STD_MAX, TanhGaussianActor, mlp
 
 TOLERANCE = 1e-5
 S, A, H, B = 5, 3, 32, 64
@@ -119,30 +118,25 @@ def main():
         export_all(actor, qfs, log_alpha, prefix + "updated/", expected)
 
     clamped = float((actor.log_std(actor.trunk(obs)) > LOG_STD_MAX).float().mean())
-    failures = 0
+    check = Checklist()
     worst = {}
     for name, value in expected.items():
         value = np.atleast_2d(np.asarray(value, dtype=np.float32))
         if name not in ours:
-            print(f"FAIL {name}: not written by sac_torch_step")
-            failures += 1
+            check.fail(f"{name}: not written by sac_torch_step")
             continue
         mine = ours[name].reshape(value.shape)
         scale = np.maximum(1.0, np.abs(value))
         error = float(np.max(np.abs(mine - value) / scale))
-        ok = error <= TOLERANCE
-        failures += not ok
         kind = name.split("/")[1] if "/" in name else name
         worst[kind] = max(worst.get(kind, 0.0), error)
-        if not ok or not name.startswith("step1/updated/"):
-            print(f"{'ok  ' if ok else 'FAIL'} {name:44s} max |corimp - torch| = {error:.2e}")
+        check(error <= TOLERANCE, f"{name:44s} max |corimp - torch| = {error:.2e}",
+              show=not name.startswith("step1/updated/"))
     print("worst per kind:", {k: f"{v:.1e}" for k, v in worst.items()})
     print(f"log-std head outputs above the clamp: {clamped:.2f}")
-    if clamped == 0.0:
-        print("FAIL the fixture no longer exercises the log-std clamp")
-        failures += 1
-    print(f"{len(expected) - failures}/{len(expected)} arrays match torch within {TOLERANCE}")
-    return 1 if failures else 0
+    check(clamped > 0.0, "the fixture exercises the log-std clamp")
+    print(f"{len(expected) - len(check.failed)}/{len(expected)} arrays match torch within {TOLERANCE}")
+    return check.exit_code()
 
 
 if __name__ == "__main__":

@@ -5,17 +5,15 @@ brings up slurmctld + slurmd with the node idle and prints the clients' environm
 task that exits non-zero leaves no status file and shows as F in `squeue -t all`; a second cluster runs
 beside the first on other ports; `stop` leaves no slurmctld, slurmd or slurmstepd of it.
 Slurm that cannot start is a failure, not a skip."""
-import argparse
 import os
 import re
-import shutil
 import subprocess
-import sys
 import time
 
+import slurm_cluster
+from check_lib import PYTHON, CheckFailed, check, empty_folder, parse_arguments, run
+
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-import slurm_cluster  # noqa: E402
 
 FIXTURE = os.path.join(HERE, "slurm_cluster.py")
 TASK = """#!/bin/bash
@@ -30,12 +28,7 @@ echo 0 > "$SHARED/status_$SLURM_ARRAY_TASK_ID"
 
 
 def fixture(command, directory, expect_ok=True):
-    result = subprocess.run(["/usr/bin/python3", FIXTURE, command, directory], capture_output=True, text=True,
-                            timeout=120)
-    if expect_ok:
-        assert result.returncode == 0, f"slurm_cluster.py {command}: exit {result.returncode}\n" \
-                                       f"{result.stdout}\n{result.stderr}"
-    return result
+    return run([PYTHON, FIXTURE, command, directory], expect=0 if expect_ok else None, timeout=120)
 
 
 def submit(env, shared, script, tasks, fail_task=""):
@@ -44,9 +37,9 @@ def submit(env, shared, script, tasks, fail_task=""):
          "--export=ALL", "--cpus-per-task=1", "--mem=64M", "--time=00:02:00", "--job-name=corimp-check", script],
         env=dict(env, SHARED=shared, CELL_TAG="tag42", FAIL_TASK=fail_task), capture_output=True, text=True,
         timeout=30)
-    assert result.returncode == 0, f"sbatch: exit {result.returncode}: {result.stderr}"
+    check(result.returncode == 0, f"sbatch: exit {result.returncode}: {result.stderr}")
     job = result.stdout.strip()
-    assert re.fullmatch(r"\d+", job), f"sbatch --parsable printed {result.stdout!r}, expected a job id"
+    check(re.fullmatch(r"\d+", job), f"sbatch --parsable printed {result.stdout!r}, expected a job id")
     return job
 
 
@@ -57,23 +50,23 @@ def wait(env, job, timeout=45.0):
     while time.monotonic() < deadline:
         out = subprocess.run(["squeue", "-h", "-j", job, "-o", "%i %t"], env=env, capture_output=True, text=True,
                              timeout=15)
-        assert out.returncode == 0, f"squeue: exit {out.returncode}: {out.stderr}"
+        check(out.returncode == 0, f"squeue: exit {out.returncode}: {out.stderr}")
         lines = out.stdout.split("\n")
         lines = [line for line in lines if line.strip()]
         if not lines:
             return seen
         for line in lines:
             task, state = line.split()
-            assert task.startswith(f"{job}_"), f"squeue -j {job} printed {line!r}"
+            check(task.startswith(f"{job}_"), f"squeue -j {job} printed {line!r}")
             seen.add(state)
         time.sleep(0.2)
-    raise AssertionError(f"job {job} still queued after {timeout:.0f} s")
+    raise CheckFailed(f"job {job} still queued after {timeout:.0f} s")
 
 
 def final_states(env, job):
     out = subprocess.run(["squeue", "-h", "-j", job, "-t", "all", "-o", "%i %t"], env=env, capture_output=True,
                          text=True, timeout=15)
-    assert out.returncode == 0, out.stderr
+    check(out.returncode == 0, out.stderr)
     return dict(line.split() for line in out.stdout.splitlines() if line.strip())
 
 
@@ -95,17 +88,14 @@ def daemons_of(directory):
 
 
 def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True)  # unused: the slurm backend's own test will run the runner
-    parser.add_argument("--work", required=True)
-    args = parser.parse_args()
+    args = parse_arguments(empty_work=False)  # --bin unused: the slurm backend's own test runs the runner
     work = os.path.abspath(args.work)
     cluster_dir = os.path.join(work, "cluster")
     second_dir = os.path.join(work, "second")
     for d in (cluster_dir, second_dir):  # a cluster of an aborted earlier run
         slurm_cluster.SlurmCluster(d).stop()
-    shutil.rmtree(work, ignore_errors=True)
     shared = os.path.join(work, "shared")
+    empty_folder(work)
     os.makedirs(shared)
     script = os.path.join(work, "task.sh")
     with open(script, "w") as f:
@@ -115,28 +105,28 @@ def main():
     t0 = time.monotonic()
     started = fixture("start", cluster_dir)
     conf = os.path.join(cluster_dir, "slurm.conf")
-    assert started.stdout.strip().splitlines()[-1] == f"export SLURM_CONF={conf}", started.stdout
+    check(started.stdout.strip().splitlines()[-1] == f"export SLURM_CONF={conf}", started.stdout)
     print(f"ok   start: node idle after {time.monotonic() - t0:.1f} s; {started.stdout.strip()}")
     env = dict(os.environ, SLURM_CONF=conf)
     try:
         status = fixture("status", cluster_dir)
-        assert "node_state: idle" in status.stdout, status.stdout
+        check("node_state: idle" in status.stdout, status.stdout)
 
         # Four cells, all succeed: every result and status file is there once the job left the queue.
         t0 = time.monotonic()
         job = submit(env, shared, script, 4)
         seen = wait(env, job)
         elapsed = time.monotonic() - t0
-        assert seen <= {"PD", "R", "CG"}, seen
+        check(seen <= {"PD", "R", "CG"}, seen)
         for task in range(4):
             with open(os.path.join(shared, f"result_{task}.txt")) as f:
                 fields = dict(item.split("=", 1) for item in f.read().split())
-            assert fields["task"] == str(task) and fields["array"] == job, fields
-            assert fields["cwd"] == shared and fields["cell"] == "tag42", fields  # --chdir, --export=ALL
-            assert os.path.exists(os.path.join(shared, f"status_{task}")), f"task {task}: no status file"
-            assert os.path.exists(os.path.join(shared, f"{job}_{task}.out")), f"task {task}: no --output file"
+            check(fields["task"] == str(task) and fields["array"] == job, fields)
+            check(fields["cwd"] == shared and fields["cell"] == "tag42", fields)  # --chdir, --export=ALL
+            check(os.path.exists(os.path.join(shared, f"status_{task}")), f"task {task}: no status file")
+            check(os.path.exists(os.path.join(shared, f"{job}_{task}.out")), f"task {task}: no --output file")
         states = final_states(env, job)
-        assert states == {f"{job}_{t}": "CD" for t in range(4)}, states
+        check(states == {f"{job}_{t}": "CD" for t in range(4)}, states)
         print(f"ok   4-task array {job}: 4 result files in {elapsed:.1f} s, states seen {sorted(seen)}, then CD")
 
         # A cell that exits non-zero: its status file is missing, and squeue -t all says F.
@@ -144,31 +134,32 @@ def main():
             os.remove(os.path.join(shared, name))
         job = submit(env, shared, script, 2, fail_task="1")
         wait(env, job)
-        assert os.path.exists(os.path.join(shared, "status_0"))
-        assert not os.path.exists(os.path.join(shared, "status_1")), "the failed task wrote its status file"
-        assert os.path.exists(os.path.join(shared, "result_1.txt")), "the failed task did not run"
+        check(os.path.exists(os.path.join(shared, "status_0")), "the task that succeeded wrote no status file")
+        check(not os.path.exists(os.path.join(shared, "status_1")), "the failed task wrote its status file")
+        check(os.path.exists(os.path.join(shared, "result_1.txt")), "the failed task did not run")
         states = final_states(env, job)
-        assert states == {f"{job}_0": "CD", f"{job}_1": "F"}, states
+        check(states == {f"{job}_0": "CD", f"{job}_1": "F"}, states)
         print(f"ok   array {job}: the task that exited 3 has no status file and state F")
 
         # A second cluster beside the first: other ports, its own jobs.
         with slurm_cluster.SlurmCluster(second_dir) as second:
             ports = [re.search(rf"^{k}=(\d+)$", open(c).read(), re.M).group(1)
                      for c in (conf, second.conf) for k in ("SlurmctldPort", "SlurmdPort")]
-            assert len(set(ports)) == 4, ports
-            assert second.node_state() == "idle" and fixture("status", cluster_dir).returncode == 0
+            check(len(set(ports)) == 4, ports)
+            check(second.node_state() == "idle" and fixture("status", cluster_dir).returncode == 0,
+                  "the second cluster's node is not idle, or the first stopped answering")
             queued = subprocess.run(["squeue", "-h", "-o", "%i"], env=second.env, capture_output=True,
                                     text=True, timeout=15)
-            assert queued.returncode == 0 and queued.stdout.strip() == "", queued
-        assert not daemons_of(second_dir), daemons_of(second_dir)
+            check(queued.returncode == 0 and queued.stdout.strip() == "", queued)
+        check(not daemons_of(second_dir), daemons_of(second_dir))
         print(f"ok   a second cluster ran beside the first (ports {ports}) and stopped")
     finally:
         t0 = time.monotonic()
         fixture("stop", cluster_dir)
     left = daemons_of(cluster_dir)
-    assert not left, f"still running after stop: {left}"
+    check(not left, f"still running after stop: {left}")
     status = fixture("status", cluster_dir, expect_ok=False)
-    assert status.returncode != 0, status.stdout
+    check(status.returncode != 0, status.stdout)
     print(f"ok   stop: slurmctld and slurmd gone in {time.monotonic() - t0:.1f} s (munged left running)")
 
 

@@ -2,13 +2,14 @@
 with their C++ side (bin/<name>_torch_step), which reads named float32 matrices from one binary file
 and writes its results to another:
     u32 count, then per array: u32 name length, name bytes, u32 rows, u32 cols, rows*cols float32."""
-import argparse
 import pathlib
 import struct
 import subprocess
 
 import numpy as np
 import torch
+
+from check_lib import parse_arguments
 
 
 def write_arrays(path, arrays):
@@ -38,16 +39,12 @@ def read_arrays(path):
 
 
 def setup():
-    """Parses --bin and --work, creates the work folder, seeds torch and pins it to one thread."""
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--bin", required=True, help="folder with the C++ side")
-    parser.add_argument("--work", required=True, help="scratch folder for the exchanged files")
-    args = parser.parse_args()
-    work = pathlib.Path(args.work)
-    work.mkdir(parents=True, exist_ok=True)
+    """Parses --bin (the folder with the C++ side) and --work (for the exchanged files), seeds torch and pins it to
+    one thread."""
+    args = parse_arguments()
     torch.manual_seed(0)
     torch.set_num_threads(1)
-    return pathlib.Path(args.bin), work
+    return pathlib.Path(args.bin), pathlib.Path(args.work)
 
 
 def run_cpp_side(bin_dir, program, work, inputs):
