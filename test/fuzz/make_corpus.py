@@ -284,8 +284,9 @@ def make_corpus(bin_dir, out):
     shutil.rmtree(out, ignore_errors=True)
     work = out + "-work"
     shutil.rmtree(work, ignore_errors=True)
-    targets = ["dataset", "model", "policy", "experiment_yaml", "converter_yaml", "bag", "group_bag", "mcap", "db3", "cdr",
-               "checkpoint", "ros_params"]
+    # a folder per target fuzz_parsers has (fuzz_targets.cpp's table): the writers below fill them
+    targets = subprocess.run([os.path.join(bin_dir, "fuzz_parsers"), "list"], check=True, capture_output=True,
+                             text=True).stdout.split()
     for target in targets:
         os.makedirs(os.path.join(out, target))
     os.makedirs(work)
