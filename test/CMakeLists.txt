@@ -17,6 +17,47 @@ function(corimp_pytest name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" SKIP_RETURN_CODE 77)
 endfunction()
 
+# corimp_test_tool(<name> <libraries...>): test/<name>.cpp built into bin/ beside the tools, for a python check to run.
+function(corimp_test_tool name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endfunction()
+
+# corimp_rostest_executable(<name> <targets...>): test/ros/<name>.cpp, built by `make tests` after the nodes and tools
+# its .test file starts, for a .test that takes launch args (which add_rostest_gtest cannot pass).
+function(corimp_rostest_executable name)
+  add_executable(${name} EXCLUDE_FROM_ALL ros/${name}.cpp)
+  target_link_libraries(${name} corimp_ros GTest::gtest)
+  add_dependencies(tests ${name})
+  add_dependencies(${name} ${ARGN})
+endfunction()
+
+# corimp_rostest(<file.test> ARGS <launch args...> DEPENDENCIES <targets...> [PROPERTIES <ctest properties...>]):
+# add_rostest, then the properties on the ctest test it made, whose name it derives from the file and its ARGS as
+# rostest-extras.cmake does: _ctest_<project>_rostest_<file stem>__<arg with := as _>...<ext>, every '/' as '_'.
+function(corimp_rostest file)
+  cmake_parse_arguments(_rostest "" "" "ARGS;DEPENDENCIES;PROPERTIES" ${ARGN})
+  add_rostest(${file} ARGS ${_rostest_ARGS} DEPENDENCIES ${_rostest_DEPENDENCIES})
+  get_filename_component(_name ${file} NAME_WE)
+  get_filename_component(_extension ${file} EXT)
+  foreach(_arg ${_rostest_ARGS})
+    string(REPLACE ":=" "_" _arg "${_arg}")
+    string(APPEND _name "__${_arg}")
+  endforeach()
+  string(REPLACE "/" "_" _name "${_name}${_extension}")
+  if(_rostest_PROPERTIES)
+    set_tests_properties(_ctest_${PROJECT_NAME}_rostest_${_name} PROPERTIES ${_rostest_PROPERTIES})
+  endif()
+endfunction()
+
+# corimp_emptied_dir_fixture(<fixture> <dir>): a ctest fixture (test ros_<fixture>) that removes <dir>, so no earlier
+# run's files are there when the tests requiring <fixture> start.
+function(corimp_emptied_dir_fixture fixture dir)
+  add_test(NAME ros_${fixture} COMMAND ${CMAKE_COMMAND} -E remove_directory ${dir})
+  set_tests_properties(ros_${fixture} PROPERTIES FIXTURES_SETUP ${fixture})
+endfunction()
+
 # ---- data / missing / metrics / simple imputers ----
 corimp_gtest(test_hdf5_dataset     corimp_core)
 corimp_gtest(test_missing          corimp_core)
@@ -46,15 +87,11 @@ corimp_gtest(test_nn_layers        corimp_core)
 corimp_gtest(test_corimp_imputer   corimp_core)
 corimp_gtest(test_imputer_training corimp_core)
 # nn_torch_step: the C++ side of check_nn_torch.py (Adam and training steps compared with PyTorch).
-add_executable(nn_torch_step nn_torch_step.cpp)
-target_link_libraries(nn_torch_step PRIVATE corimp_core)
-set_target_properties(nn_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_test_tool(nn_torch_step corimp_core)
 corimp_pytest(check_nn_torch)
 corimp_gtest(test_corimp_paper_settings corimp_core)  # the paper's defaults; no untrained net on NaN losses
 # corimp_torch_fit: the C++ side of check_corimp_torch.py (CORIMP's training loop replayed in PyTorch).
-add_executable(corimp_torch_fit corimp_torch_fit.cpp)
-target_link_libraries(corimp_torch_fit PRIVATE corimp_core)
-set_target_properties(corimp_torch_fit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_test_tool(corimp_torch_fit corimp_core)
 corimp_pytest(check_corimp_torch)
 
 # ---- mice / knn ----
@@ -64,9 +101,7 @@ corimp_gtest(test_knn_imputer      corimp_core)
 corimp_gtest(test_imputer_rows     corimp_core)  # every method's imputeRow: batch values, no allocation
 corimp_gtest(test_imputer_uncertainty  corimp_core)  # corimp_ctx's sigma, partial rows, any mask
 # imputer_check_runner: fits/imputes arrays written by check_mice_knn_sklearn.py (scikit-learn side).
-add_executable(imputer_check_runner imputer_check_runner.cpp)
-target_link_libraries(imputer_check_runner PRIVATE corimp_core CLI11::CLI11)
-set_target_properties(imputer_check_runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_test_tool(imputer_check_runner corimp_core CLI11::CLI11)
 corimp_pytest(check_mice_knn_sklearn)
 corimp_pytest(check_knn_nan_donors)  # where KNN (scikit-learn 1.6 rule) and the installed 1.2 differ
 
@@ -75,26 +110,20 @@ corimp_gtest(test_mujoco_env   corimp_sim)
 corimp_gtest(test_d4rl_score   corimp_sim)
 corimp_gtest(test_gym_golden   corimp_sim)  # MujocoEnv against rollouts of Gym's own XML (test/data/gym_golden)
 # gym_golden_rollout: raw MuJoCo + Gym's rules, writes those rollouts (not a test: see the README there).
-add_executable(gym_golden_rollout gym_golden_rollout.cpp)
-target_link_libraries(gym_golden_rollout PRIVATE mujoco::mujoco)
-set_target_properties(gym_golden_rollout PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_test_tool(gym_golden_rollout mujoco::mujoco)
 
 # ---- rl / sac ----
 corimp_gtest(test_rl_infrastructure  corimp_core)
 corimp_gtest(test_sac                corimp_core)
 # sac_torch_step: the C++ side of check_sac_torch.py (one SAC update compared with PyTorch).
-add_executable(sac_torch_step sac_torch_step.cpp)
-target_link_libraries(sac_torch_step PRIVATE corimp_core)
-set_target_properties(sac_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_test_tool(sac_torch_step corimp_core)
 corimp_pytest(check_sac_torch)
 corimp_pytest(check_make_dataset)  # train_agent, make_dataset, evaluate_policy, dataset_info end to end
 corimp_pytest(check_pick_policies)  # scripts/pick_policies.py --keep-expert on a fake run of the committed policies
 
 # ---- rl / offline ----
 # rl_torch_step: the C++ side of check_rl_torch.py (TD3+BC and IQL updates compared with PyTorch).
-add_executable(rl_torch_step rl_torch_step.cpp)
-target_link_libraries(rl_torch_step PRIVATE corimp_core)
-set_target_properties(rl_torch_step PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_test_tool(rl_torch_step corimp_core)
 corimp_pytest(check_rl_torch)
 corimp_gtest(test_offline_rl  corimp_core)
 corimp_gtest(test_agent_training  corimp_sim)  # the run train_agent and train_agent_node share
@@ -124,59 +153,46 @@ target_compile_definitions(test_bad_params PRIVATE CORIMP_IMPUTER_NODE="$<TARGET
 add_dependencies(test_bad_params imputer_node channel_dropper_node sim_node repair_monitor)
 # sim_demo.test needs the model as a launch arg, which add_rostest_gtest cannot pass: the same steps by hand.
 # The model comes from the offline tools (scripts/make_demo_model.sh) in a ctest fixture that runs first.
-add_executable(test_sim_demo EXCLUDE_FROM_ALL ros/test_sim_demo.cpp)
-target_link_libraries(test_sim_demo corimp_ros GTest::gtest)
-add_dependencies(tests test_sim_demo)
-add_dependencies(test_sim_demo sim_node channel_dropper_node imputer_node gait_dataset make_dataset corrupt_dataset
-                 impute_dataset)
+corimp_rostest_executable(test_sim_demo sim_node channel_dropper_node imputer_node gait_dataset make_dataset
+                          corrupt_dataset impute_dataset)
+# The sim demos and the fault campaign run alone (RUN_SERIAL): their scorers pair messages by arrival time, and
+# under ctest -j2 another test could delay one process of the chain by a whole step.
 set(CORIMP_GAIT_MODEL_DIR ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_model)
-add_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5 DEPENDENCIES test_sim_demo)
+corimp_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5 DEPENDENCIES test_sim_demo
+               PROPERTIES FIXTURES_REQUIRED gait_model RUN_SERIAL TRUE)
 add_test(NAME ros_sim_demo_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh ${CMAKE_BINARY_DIR}/bin
          ${CORIMP_GAIT_MODEL_DIR} scripted --hidden 64 --patience 10 --max-epochs 150)
 set_tests_properties(ros_sim_demo_model PROPERTIES FIXTURES_SETUP gait_model ENVIRONMENT "DEMO_STEPS=10000")
-# add_rostest names the test after the file and its ARGS ('/' -> '_'), as rostest-extras.cmake does.
-string(REPLACE "/" "_" _corimp_model_arg "${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5")
-# The sim demos and the fault campaign run alone (RUN_SERIAL): their scorers pair messages by arrival time, and
-# under ctest -j2 another test could delay one process of the chain by a whole step.
-set_tests_properties(_ctest_corimp_rostest_sim_demo__model_file_${_corimp_model_arg}.test
-                     PROPERTIES FIXTURES_REQUIRED gait_model RUN_SERIAL TRUE)
 # The chain with a SAC policy and corimp_ctx fed from joint_states: the state must reach imputer_node before
 # the commands it explains (one step stale, corimp_ctx does worse than zero-fill). add_rostest names a test (and
 # a file) after all its args, so they are kept short: the policy by its name in policies/.
 set(CORIMP_DEMO_POLICY ${PROJECT_SOURCE_DIR}/policies/halfcheetah-expert.h5)
 set(CORIMP_CTX_MODEL ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_ctx_model/halfcheetah-expert_corimp_ctx.h5)
-add_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_MODEL} policy_file:=halfcheetah-expert.h5
-            context_topic:=joint_states DEPENDENCIES test_sim_demo)
+corimp_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_MODEL} policy_file:=halfcheetah-expert.h5
+               context_topic:=joint_states DEPENDENCIES test_sim_demo
+               PROPERTIES FIXTURES_REQUIRED ctx_model RUN_SERIAL TRUE)
 add_test(NAME ros_sim_demo_ctx_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh ${CMAKE_BINARY_DIR}/bin
          ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_ctx_model ${CORIMP_DEMO_POLICY} --patience 15 --max-epochs 150)
 set_tests_properties(ros_sim_demo_ctx_model PROPERTIES FIXTURES_SETUP ctx_model
                      ENVIRONMENT "DEMO_STEPS=20000;DEMO_METHOD=corimp_ctx")
-string(REPLACE "/" "_" _corimp_ctx_test
-       "sim_demo__model_file_${CORIMP_CTX_MODEL}__policy_file_halfcheetah-expert.h5__context_topic_joint_states.test")
-set_tests_properties(_ctest_corimp_rostest_${_corimp_ctx_test} PROPERTIES FIXTURES_REQUIRED ctx_model RUN_SERIAL TRUE)
 # The same chain in context_mode delayed: corimp_ctx fitted on the transition (s, s') of the same rollouts, each row
 # published when sim_node's next joint_states arrives.
 set(CORIMP_CTX_TRANSITION_MODEL ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_tr/halfcheetah-expert_corimp_ctx-transition.h5)
-add_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_TRANSITION_MODEL} policy_file:=halfcheetah-expert.h5
-            context_topic:=joint_states context_mode:=delayed DEPENDENCIES test_sim_demo)
+corimp_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_TRANSITION_MODEL} policy_file:=halfcheetah-expert.h5
+               context_topic:=joint_states context_mode:=delayed DEPENDENCIES test_sim_demo
+               PROPERTIES FIXTURES_REQUIRED ctx_transition_model RUN_SERIAL TRUE)
 add_test(NAME ros_sim_demo_ctx_transition_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh
          ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_tr ${CORIMP_DEMO_POLICY} --patience 15 --max-epochs 150)
 set_tests_properties(ros_sim_demo_ctx_transition_model PROPERTIES FIXTURES_SETUP ctx_transition_model
                      ENVIRONMENT "DEMO_STEPS=20000;DEMO_METHOD=corimp_ctx;DEMO_CONTEXT=transition")
-string(REPLACE "/" "_" _corimp_delayed_test "sim_demo__model_file_${CORIMP_CTX_TRANSITION_MODEL}__policy_file_\
-halfcheetah-expert.h5__context_topic_joint_states__context_mode_delayed.test")
-set_tests_properties(_ctest_corimp_rostest_${_corimp_delayed_test} PROPERTIES FIXTURES_REQUIRED ctx_transition_model
-                     RUN_SERIAL TRUE)
 
 # ---- ros live fault campaign (the 60 s one: bench/fault_campaign.sh) ----
 # fault_campaign.test: imputer_node at 1 kHz under every fault fault_driver_node injects (the test starts,
 # kills and restarts it), on sim time from a looping bag, so the clock also jumps back. Model, rollout and
 # bag come from the offline tools in a fixture (about 10 s); the campaign's report: fault_campaign/report.md.
-add_executable(test_fault_campaign EXCLUDE_FROM_ALL ros/test_fault_campaign.cpp)
-target_link_libraries(test_fault_campaign corimp_ros GTest::gtest)
+corimp_rostest_executable(test_fault_campaign imputer_node fault_driver_node make_dataset corrupt_dataset
+                          impute_dataset)
 target_compile_definitions(test_fault_campaign PRIVATE CORIMP_FAULT_DRIVER_NODE="$<TARGET_FILE:fault_driver_node>")
-add_dependencies(tests test_fault_campaign)
-add_dependencies(test_fault_campaign imputer_node fault_driver_node make_dataset corrupt_dataset impute_dataset)
 set(CORIMP_FAULT_DIR ${CMAKE_CURRENT_BINARY_DIR}/fault_campaign)
 add_test(NAME ros_fault_campaign_data
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_fault_campaign_data.sh ${CMAKE_BINARY_DIR}/bin ${CORIMP_FAULT_DIR})
@@ -201,10 +217,8 @@ set_tests_properties(ros_fault_campaign PROPERTIES FIXTURES_REQUIRED fault_campa
 # seconds). About 20 s each (the bag is 13.4 s); RUN_SERIAL, since a step the chain falls behind on is a lost one.
 # max_rmse: the regression bound on the dropped channels' repaired RMSE (Nm), the measured value with margin
 # (docs/results/real/live.md).
-add_executable(test_real_replay EXCLUDE_FROM_ALL ros/test_real_replay.cpp)
-target_link_libraries(test_real_replay corimp_ros GTest::gtest)
-add_dependencies(tests test_real_replay)
-add_dependencies(test_real_replay channel_dropper_node imputer_node bag_to_hdf5 corrupt_dataset impute_dataset)
+corimp_rostest_executable(test_real_replay channel_dropper_node imputer_node bag_to_hdf5 corrupt_dataset
+                          impute_dataset)
 set(CORIMP_REAL_BAG ${PROJECT_SOURCE_DIR}/../shared/data/real/franka_panda_gpmpc_pih_1.bag)
 set(CORIMP_REAL_DIR ${CMAKE_CURRENT_BINARY_DIR}/real_replay)
 foreach(_corimp_mode causal delayed)
@@ -244,17 +258,11 @@ target_compile_definitions(test_train_nodes PRIVATE CORIMP_TRAIN_AGENT_NODE="$<T
 add_dependencies(test_train_nodes train_agent_node train_imputer_node)
 # train_launch.test runs launch/train.launch in a scratch directory (a launch arg, which add_rostest_gtest
 # cannot pass), emptied first so no earlier run's dataset starts the jobs before the test listens.
-add_executable(test_train_launch EXCLUDE_FROM_ALL ros/test_train_launch.cpp)
-target_link_libraries(test_train_launch corimp_ros GTest::gtest)
-add_dependencies(tests test_train_launch)
-add_dependencies(test_train_launch train_agent_node train_imputer_node)
+corimp_rostest_executable(test_train_launch train_agent_node train_imputer_node)
 set(CORIMP_TRAIN_LAUNCH_DIR ${CMAKE_CURRENT_BINARY_DIR}/train_launch)
-add_rostest(ros/train_launch.test ARGS work:=${CORIMP_TRAIN_LAUNCH_DIR} DEPENDENCIES test_train_launch)
-add_test(NAME ros_train_launch_scratch COMMAND ${CMAKE_COMMAND} -E remove_directory ${CORIMP_TRAIN_LAUNCH_DIR})
-set_tests_properties(ros_train_launch_scratch PROPERTIES FIXTURES_SETUP train_launch_scratch)
-string(REPLACE "/" "_" _corimp_train_arg "${CORIMP_TRAIN_LAUNCH_DIR}")
-set_tests_properties(_ctest_corimp_rostest_train_launch__work_${_corimp_train_arg}.test
-                     PROPERTIES FIXTURES_REQUIRED train_launch_scratch)
+corimp_rostest(ros/train_launch.test ARGS work:=${CORIMP_TRAIN_LAUNCH_DIR} DEPENDENCIES test_train_launch
+               PROPERTIES FIXTURES_REQUIRED train_launch_scratch)
+corimp_emptied_dir_fixture(train_launch_scratch ${CORIMP_TRAIN_LAUNCH_DIR})
 
 # ---- ros bags ----
 corimp_gtest(test_bag_converter  corimp_ros)
@@ -266,19 +274,14 @@ corimp_pytest(check_ros_dataset)
 corimp_pytest(check_real_bags --real ${CMAKE_CURRENT_SOURCE_DIR}/../../shared/data/real)
 # ROS 2 bags without ROS 2 (../shared/data/ros2, read in place): every message of every fixture against python's
 # sqlite3 and a plain reading of the MCAP records; the sqlite3/MCAP twins convert alike; zstd, lz4, split, no summary
-add_executable(ros2_bag_dump ros2_bag_dump.cpp)
-target_link_libraries(ros2_bag_dump PRIVATE corimp_core)
-set_target_properties(ros2_bag_dump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+corimp_test_tool(ros2_bag_dump corimp_core)
 corimp_pytest(check_ros2_bags --ros2 ${CMAKE_CURRENT_SOURCE_DIR}/../../shared/data/ros2)
 # bag_sim.test: `rosbag record` of sim_node (launch/record_sim.launch), converted and compared with the
 # sim's own rollout. The bag path is a launch arg, which add_rostest_gtest cannot pass.
-add_executable(test_bag_sim EXCLUDE_FROM_ALL ros/test_bag_sim.cpp)
-target_link_libraries(test_bag_sim corimp_ros GTest::gtest)
+corimp_rostest_executable(test_bag_sim sim_node)
 target_compile_definitions(test_bag_sim PRIVATE CORIMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(tests test_bag_sim)
-add_dependencies(test_bag_sim sim_node)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bag_sim)
-add_rostest(ros/bag_sim.test ARGS bag:=${CMAKE_CURRENT_BINARY_DIR}/bag_sim/sim.bag DEPENDENCIES test_bag_sim)
+corimp_rostest(ros/bag_sim.test ARGS bag:=${CMAKE_CURRENT_BINARY_DIR}/bag_sim/sim.bag DEPENDENCIES test_bag_sim)
 
 # ---- kernel families (nn/kernels) ----
 corimp_pytest(check_kernel_choice)  # --version names the kernel; CORIMP_KERNEL forces or refuses one
@@ -310,17 +313,11 @@ corimp_pytest(check_experiment_slurm)
 set_tests_properties(check_experiment_runner check_experiment_slurm PROPERTIES TIMEOUT 600)
 # experiment.launch (experiment_node) on the smoke preset, in a scratch directory emptied first: a run
 # folder that holds a run is refused without resume.
-add_executable(test_experiment_node EXCLUDE_FROM_ALL ros/test_experiment_node.cpp)
-target_link_libraries(test_experiment_node corimp_ros GTest::gtest)
-add_dependencies(tests test_experiment_node)
-add_dependencies(test_experiment_node experiment_node run_experiment)
+corimp_rostest_executable(test_experiment_node experiment_node run_experiment)
 set(CORIMP_EXPERIMENT_LAUNCH_DIR ${CMAKE_CURRENT_BINARY_DIR}/experiment_launch)
-add_rostest(ros/experiment_node.test ARGS work:=${CORIMP_EXPERIMENT_LAUNCH_DIR} DEPENDENCIES test_experiment_node)
-add_test(NAME ros_experiment_launch_scratch COMMAND ${CMAKE_COMMAND} -E remove_directory ${CORIMP_EXPERIMENT_LAUNCH_DIR})
-set_tests_properties(ros_experiment_launch_scratch PROPERTIES FIXTURES_SETUP experiment_launch_scratch)
-string(REPLACE "/" "_" _corimp_experiment_arg "${CORIMP_EXPERIMENT_LAUNCH_DIR}")
-set_tests_properties(_ctest_corimp_rostest_experiment_node__work_${_corimp_experiment_arg}.test
-                     PROPERTIES FIXTURES_REQUIRED experiment_launch_scratch)
+corimp_rostest(ros/experiment_node.test ARGS work:=${CORIMP_EXPERIMENT_LAUNCH_DIR} DEPENDENCIES test_experiment_node
+               PROPERTIES FIXTURES_REQUIRED experiment_launch_scratch)
+corimp_emptied_dir_fixture(experiment_launch_scratch ${CORIMP_EXPERIMENT_LAUNCH_DIR})
 
 # ---- fuzzing: every parser fed real files and their mutations (the long campaign: bench/fuzz_all.sh) ----
 add_executable(fuzz_parsers fuzz/fuzz_parsers.cpp fuzz/fuzz_targets.cpp fuzz/ros_params_target.cpp fuzz/rosparam_yaml.cpp)
