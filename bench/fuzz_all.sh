@@ -6,13 +6,14 @@
 # fixed, so they stay fixed.
 #   [JOBS=N] bench/fuzz_all.sh MINUTES [OUT]      (BUILD_DIR as for scripts/build.sh; needs the tools built)
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source-path=SCRIPTDIR source=../scripts/lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../scripts/lib.sh"
 minutes="${1:?usage: bench/fuzz_all.sh MINUTES [OUT]}"
 out="${2:-$root/runs/fuzz}"
-bin="${BUILD_DIR:-$root/build}/bin"
+bin="$build/bin"
 [ -x "$bin/fuzz_parsers" ] || { echo "fuzz_all.sh: $bin/fuzz_parsers not built (scripts/build.sh all)" >&2; exit 1; }
 mkdir -p "$out"
-/usr/bin/python3 "$root/test/fuzz/make_corpus.py" --bin "$bin" --out "$out/corpus"
+"$py" "$root/test/fuzz/make_corpus.py" --bin "$bin" --out "$out/corpus"
 seconds=$((minutes * 60))
 jobs="${JOBS:-$(nproc)}"
 # what the numbers ran on: the inputs a target gets through depend on the CPU and on what else runs

@@ -8,8 +8,9 @@
 # Re-running skips every output that exists. CORIMP is capped at 100 epochs (the paper stops on a
 # patience of 35 only); corimp_ctx runs to its patience.
 set -euo pipefail
-root="$(cd "$(dirname "$0")/.." && pwd)"
-bin="$root/${BUILD_DIR:-build}/bin"
+# shellcheck source-path=SCRIPTDIR source=../scripts/lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../scripts/lib.sh"
+bin="$build/bin"
 out="${1:-$root/runs/uncertainty}"
 lanes="${2:-2}"
 mkdir -p "$out"/{data,corrupted,imputed}
@@ -29,7 +30,7 @@ chain() {
     local pattern=$1 dims=$2 rate=$3 name="$env-$quality-$1-$2-$3"
     local corrupted="$out/corrupted/$name.hdf5"
     local dimflags=(--dims "$dims")
-    [ "$dims" = all ] && dimflags=(--dims "$(/usr/bin/python3 -c "import h5py; print(h5py.File('$data')['actions'].shape[1])")")
+    [ "$dims" = all ] && dimflags=(--dims "$("$py" -c "import h5py; print(h5py.File('$data')['actions'].shape[1])")")
     [ -f "$corrupted" ] || "$bin/corrupt_dataset" "$data" "$corrupted" "${dimflags[@]}" --rate "$rate" --pattern "$pattern" --seed 0 >/dev/null
     fit "$name" "$corrupted" "$data" corimp --method corimp --max-epochs 100
     # corimp_ctx without sigma has the same mean bit for bit (its variance network trains after it):
@@ -52,7 +53,7 @@ fit() {
 }
 
 export -f chain fit
-export out bin
+export out bin py
 printf "%s\n" "halfcheetah medium" "hopper medium" "walker2d medium" "halfcheetah medium-expert" "hopper medium-expert" \
   "walker2d medium-expert" | xargs -P "$lanes" -L 1 bash -c 'chain "$0" "$1"'
-echo "uncertainty_campaign: done; /usr/bin/python3 $root/bench/uncertainty_table.py $out" >&2
+echo "uncertainty_campaign: done; $py $root/bench/uncertainty_table.py $out" >&2

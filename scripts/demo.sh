@@ -5,8 +5,8 @@
 # the live ROS demo (sim -> channel dropper -> imputer_node -> monitor) with its RMSE table, and the smoke
 # experiment (what the repair is worth to TD3+BC, scored in MuJoCo).
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${BUILD_DIR:-$root/build}"
+# shellcheck source-path=SCRIPTDIR source=lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 work="${DEMO_DIR:-$root/runs/demo}"
 rows="${DEMO_ROWS:-100000}"
 epochs="${DEMO_EPOCHS:-100}"  # CORIMP's epoch cap; the paper's other settings (2x1024, patience 35) stay
@@ -14,8 +14,7 @@ epochs="${DEMO_EPOCHS:-100}"  # CORIMP's epoch cap; the paper's other settings (
 mkdir -p "$build" "$work"
 # Only what the demo runs (step 5's sim_demo.sh builds its nodes itself); the benches and test helpers
 # belong to the test command.
-BUILD_DIR="$build" "$root/scripts/build.sh" make_dataset dataset_info corrupt_dataset dcor_matrix impute_dataset \
-  train_agent run_experiment
+build_targets make_dataset dataset_info corrupt_dataset dcor_matrix impute_dataset train_agent run_experiment
 bin="$build/bin"
 
 echo "== 1. a D4RL-style dataset from the medium SAC policy ($rows rows)"

@@ -9,11 +9,12 @@
 # FAULT_TRAIN_STEPS rows of training data (default 20000), at most FAULT_MAX_EPOCHS epochs (default 80).
 set -euo pipefail
 bin="$1"; out="$2"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source-path=SCRIPTDIR source=lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 policy="$root/policies/halfcheetah-expert.h5"
 mkdir -p "$out"
 DEMO_METHOD=corimp_ctx DEMO_STEPS="${FAULT_TRAIN_STEPS:-20000}" DEMO_CORRUPT="--pattern entry --dims 6 --rate 0.2" \
   "$root/scripts/make_demo_model.sh" "$bin" "$out" "$policy" --patience 15 --max-epochs "${FAULT_MAX_EPOCHS:-80}"
 "$bin/make_dataset" "$out/campaign-rollout.hdf5" --env halfcheetah --quality expert --expert-policy "$policy" \
   --size 10000 --seed 7 --quiet >/dev/null
-/usr/bin/python3 "$root/test/ros/make_clock_bag.py" "$out/clock.bag" --seconds 4
+"$py" "$root/test/ros/make_clock_bag.py" "$out/clock.bag" --seconds 4

@@ -8,7 +8,8 @@
 # OUT_DIR/model-REAL_METHOD-CONTEXT.h5. Also converts REPLAY_BAG (OUT_DIR/replay.hdf5), for the offline check of the same model.
 # Writes into OUT_DIR only; the bags and everything made from them stay out of the repository.
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# shellcheck source-path=SCRIPTDIR source=lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 bin="$1"; out="$2"; replay="$(basename "$3")"; context="$4"; shift 4
 corrupt=(); while [ $# -gt 0 ] && [ "$1" != -- ]; do corrupt+=("$1"); shift; done
 [ $# -gt 0 ] && shift  # the --

@@ -11,8 +11,8 @@
 # (corimp_ctx, the transition model), REPLAY_SIM_TIME (false; true plays the bag's clock under use_sim_time), REPLAY_JSON (the table as
 # JSON; default in the work dir).
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="$(realpath -m "${BUILD_DIR:-$root/build}")"
+# shellcheck source-path=SCRIPTDIR source=lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 bag="$(realpath -m "$root/../shared/data/real/$(basename "${1:-franka_panda_gpmpc_pih_1.bag}")")"
 dims="${REPLAY_DIMS:-1,3}"
 pattern="${REPLAY_PATTERN:-block}"
@@ -21,15 +21,12 @@ burst="${REPLAY_MEAN_BURST:-10}"
 seed="${REPLAY_SEED:-0}"
 modes="${REPLAY_MODES:-causal delayed}"
 sim_time="${REPLAY_SIM_TIME:-false}"
-py=/usr/bin/python3
 [ -f "$bag" ] || { echo "real_replay: no bag $bag (the real bags live in ../shared/data/real)" >&2; exit 1; }
-BUILD_DIR="$build" "$root/scripts/build.sh" bag_to_hdf5 corrupt_dataset impute_dataset channel_dropper_node \
-  imputer_node repair_monitor >/dev/null
+build_targets bag_to_hdf5 corrupt_dataset impute_dataset channel_dropper_node imputer_node repair_monitor >/dev/null
 spec="$pattern-d${dims//,/_}-r$rate$([ "$pattern" != burst ] || echo "-b$burst")-s$seed"
 work="$build/real_replay/$(basename "$bag" .bag)/$spec"
 json="${REPLAY_JSON:-$work/real_replay.json}"
 missing=(--pattern "$pattern" --dim-list "$dims" --rate "$rate" --mean-burst "$burst" --seed "$seed")
-export ROS_IP="${ROS_IP:-127.0.0.1}"
 # the bag's length: the chain runs for it, plus rosbag play's delay and a second for the last rows
 duration="$("$build/devel/env.sh" rosbag info --yaml --key duration "$bag")"
 delay=2
@@ -54,15 +51,11 @@ for mode in $modes; do
   "$build/bin/impute_dataset" "$work/replay-missing.hdf5" "$work/replay-offline-$context.hdf5" --model "$model" \
     --context "$context" --truth "$work/replay.hdf5" --json "$work/offline-$context.json" --quiet >/dev/null
   echo "real_replay: $(basename "$bag") -> dropper ($spec) -> imputer ($method, context_mode $mode) -> monitor, $seconds s"
-  port=$((11400 + RANDOM % 500))  # a private master: never another roscore of this machine
   log="$work/$mode.log"
   rm -f "$work/monitor-$mode.json"
-  set +e
-  ROS_MASTER_URI="http://127.0.0.1:$port" timeout -s INT "$seconds" "$build/devel/env.sh" roslaunch -p "$port" \
-    corimp real_replay.launch bag:="$bag" model_file:="$model" context_mode:="$mode" pattern:="$pattern" \
-    dim_list:="[$dims]" drop_rate:="$rate" mean_burst:="$burst" seed:="$seed" delay:="$delay" sim_time:="$sim_time" \
-    monitor_output:="$work/monitor-$mode.json" print_period:="$seconds" >"$log" 2>&1
-  set -e
+  roslaunch_private "$seconds" "$log" corimp real_replay.launch bag:="$bag" model_file:="$model" context_mode:="$mode" \
+    pattern:="$pattern" dim_list:="[$dims]" drop_rate:="$rate" mean_burst:="$burst" seed:="$seed" delay:="$delay" \
+    sim_time:="$sim_time" monitor_output:="$work/monitor-$mode.json" print_period:="$seconds"
   if grep -q "REQUIRED process .* has died" "$log" || [ ! -f "$work/monitor-$mode.json" ]; then
     grep -m1 "FATAL" "$log" >&2 || true
     echo "real_replay: the chain failed; full log in $log" >&2

@@ -2,8 +2,9 @@
 # Installs every Debian package corimp needs (the list is scripts/apt-packages.txt) and nothing else.
 # Idempotent: apt is only called when something is missing. Run as root on Debian 12.
 set -euo pipefail
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-mapfile -t packages < <(grep -v -e '^#' -e '^[[:space:]]*$' "$here/apt-packages.txt")
+# shellcheck source-path=SCRIPTDIR source=lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+mapfile -t packages < <(grep -v -e '^#' -e '^[[:space:]]*$' "$root/scripts/apt-packages.txt")
 
 missing=()
 for p in "${packages[@]}"; do

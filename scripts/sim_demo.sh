@@ -7,9 +7,8 @@
 # joint_states) or corimp (the paper's). DEMO_CONTEXT_MODE (corimp_ctx): causal (default: the model sees the state
 # s_t, published at once) or delayed (the transition (s_t, s_{t+1}), published one step late).
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-# absolute: roslaunch starts the nodes in ~/.ros, where a relative model path would name nothing
-build="$(realpath -m "${BUILD_DIR:-$root/build}")"
+# shellcheck source-path=SCRIPTDIR source=lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 seconds="${1:-30}"
 policy="${DEMO_POLICY:-$root/policies/halfcheetah-expert.h5}"
 method="${DEMO_METHOD:-corimp_ctx}"
@@ -22,8 +21,8 @@ case "$mode" in
   *) echo "sim_demo: DEMO_CONTEXT_MODE '$mode' is not causal or delayed" >&2; exit 1 ;;
 esac
 [ "$method" = corimp_ctx ] || [ "$mode" = causal ] || { echo "sim_demo: context_mode delayed needs corimp_ctx" >&2; exit 1; }
-BUILD_DIR="$build" "$root/scripts/build.sh" gait_dataset make_dataset corrupt_dataset impute_dataset sim_node \
-  channel_dropper_node imputer_node repair_monitor >/dev/null
+build_targets gait_dataset make_dataset corrupt_dataset impute_dataset sim_node channel_dropper_node imputer_node \
+  repair_monitor >/dev/null
 if [ "$policy" = scripted ]; then
   work="$build/sim_demo/scripted"
   model="$work/gait_$method$suffix.h5"
@@ -39,17 +38,11 @@ if [ ! -f "$model" ]; then
   DEMO_METHOD="$method" DEMO_CONTEXT="$context" "$root/scripts/make_demo_model.sh" "$build/bin" "$work" "$policy" --hidden 256 --patience 15 --max-epochs 300
 fi
 echo "sim_demo: running sim ($policy) -> dropper -> imputer ($method, context_mode $mode) -> monitor for $seconds s"
-export ROS_IP="${ROS_IP:-127.0.0.1}"
-# A private master port, so the demo never joins another roscore on this machine.
-port=$((11400 + RANDOM % 500))
 log="$work/$method$suffix-sim_demo.log"
 rm -f "$work/$method$suffix-monitor.json"  # an earlier run's numbers are not this run's
-set +e
-ROS_MASTER_URI="http://127.0.0.1:$port" timeout -s INT "$seconds" "$build/devel/env.sh" roslaunch -p "$port" corimp \
-  sim_demo.launch model_file:="$model" policy:="$policy" context_topic:="$context_topic" \
-  context_mode:="$mode" monitor_output:="$work/$method$suffix-monitor.json" \
-  print_period:=$((seconds > 10 ? 10 : seconds)) >"$log" 2>&1
-set -e
+roslaunch_private "$seconds" "$log" corimp sim_demo.launch model_file:="$model" policy:="$policy" \
+  context_topic:="$context_topic" context_mode:="$mode" monitor_output:="$work/$method$suffix-monitor.json" \
+  print_period:=$((seconds > 10 ? 10 : seconds))
 # The monitor prints a final table on shutdown: show the last one.
 awk '/^repair_monitor: /{table=""} {if (/^repair_monitor: / || /^(joint|all|bthigh|bshin|bfoot|fthigh|fshin|ffoot) /) table=table $0 "\n"} END{printf "%s", table}' "$log"
 if grep -q "REQUIRED process .* has died" "$log"; then

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The README's test command: installs dependencies, builds everything, runs every test with ctest.
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${BUILD_DIR:-$root/build}"
+# shellcheck source-path=SCRIPTDIR source=lib.sh
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 "$root/scripts/setup.sh"
 mkdir -p "$build"
-BUILD_DIR="$build" "$root/scripts/build.sh" all tests
+build_targets all tests
 cd "$build"
 ctest --output-on-failure --timeout 600 "$@"
