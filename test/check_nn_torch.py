@@ -8,7 +8,7 @@ import numpy as np
 import torch
 
 from check_lib import Checklist
-from torch_exchange import run_cpp_side, setup
+from torch_exchange import paired_arrays, run_cpp_side, setup
 
 TOLERANCE = 1e-5
 
@@ -67,12 +67,7 @@ def main():
                 expected[prefix + f"updated/layer{k}/bias"] = layer.bias.detach().numpy().copy()
 
     check = Checklist()
-    for name, value in expected.items():
-        value = np.atleast_2d(np.asarray(value, dtype=np.float32))
-        if name not in ours:
-            check.fail(f"{name}: not written by nn_torch_step")
-            continue
-        mine = ours[name].reshape(value.shape)
+    for name, mine, value in paired_arrays(expected, ours, "nn_torch_step", check):
         error = float(np.max(np.abs(mine - value)))
         check(error <= TOLERANCE, f"{name:32s} max |corimp - torch| = {error:.2e}")
     clamped = float(np.mean(np.abs(expected["huber/step0/output"]) >= high))

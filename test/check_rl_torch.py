@@ -20,7 +20,7 @@ import torch
 import torch.nn.functional as F
 
 from check_lib import Checklist
-from torch_exchange import run_cpp_side, setup
+from torch_exchange import paired_arrays, run_cpp_side, setup
 from torch_models import two_hidden_mlp
 
 TOLERANCE = 1e-4
@@ -239,16 +239,12 @@ def main():
     arrays["updates"] = UPDATES
     ours = run_cpp_side(bin_dir, "rl_torch_step", work, arrays)
 
-    check, checked, worst, scales = Checklist(), 0, {}, gradient_scales(expected)
-    for name, value in expected.items():
-        if name.endswith(("clipped_weights", "min_weight")):
-            continue
-        value = np.atleast_2d(np.asarray(value, dtype=np.float32))
-        checked += 1
-        if name not in ours:
-            check.fail(f"{name}: not written by rl_torch_step")
-            continue
-        error = difference(name, ours[name].reshape(value.shape), value, scales)
+    check, worst, scales = Checklist(), {}, gradient_scales(expected)
+    # the fixture's statistics are not arrays of the C++ side
+    compared = {name: value for name, value in expected.items() if not name.endswith(("clipped_weights", "min_weight"))}
+    checked = len(compared)
+    for name, mine, value in paired_arrays(compared, ours, "rl_torch_step", check):
+        error = difference(name, mine, value, scales)
         kind = "gradient" if "/grad/" in name else "loss" if value.size == 1 else "parameter"
         worst[kind] = max(worst.get(kind, 0.0), error)
         check(error <= TOLERANCE, f"{name:44s} |corimp - torch| = {error:.2e}" +

@@ -10,7 +10,7 @@ import numpy as np
 import torch
 
 from check_lib import Checklist
-from torch_exchange import run_cpp_side, setup
+from torch_exchange import paired_arrays, run_cpp_side, setup
 from torch_models import LOG_STD_MAX, TanhGaussianActor, mlp
 
 TOLERANCE = 1e-5
@@ -120,12 +120,7 @@ def main():
     clamped = float((actor.log_std(actor.trunk(obs)) > LOG_STD_MAX).float().mean())
     check = Checklist()
     worst = {}
-    for name, value in expected.items():
-        value = np.atleast_2d(np.asarray(value, dtype=np.float32))
-        if name not in ours:
-            check.fail(f"{name}: not written by sac_torch_step")
-            continue
-        mine = ours[name].reshape(value.shape)
+    for name, mine, value in paired_arrays(expected, ours, "sac_torch_step", check):
         scale = np.maximum(1.0, np.abs(value))
         error = float(np.max(np.abs(mine - value) / scale))
         kind = name.split("/")[1] if "/" in name else name

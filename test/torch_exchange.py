@@ -47,6 +47,17 @@ def setup():
     return pathlib.Path(args.bin), pathlib.Path(args.work)
 
 
+def paired_arrays(expected, ours, program, check):
+    """(name, the C++ side's array, torch's) for every expected array, as float32 matrices of the expected shape; an
+    array `program` did not write is a failed verdict of the Checklist `check`."""
+    for name, value in expected.items():
+        value = np.atleast_2d(np.asarray(value, dtype=np.float32))
+        if name not in ours:
+            check.fail(f"{name}: not written by {program}")
+            continue
+        yield name, ours[name].reshape(value.shape), value
+
+
 def run_cpp_side(bin_dir, program, work, inputs):
     """Writes `inputs`, runs bin_dir/program on them and returns the arrays it wrote."""
     write_arrays(work / "inputs.bin", inputs)
