@@ -1,7 +1,10 @@
 # The quick experiment: what repairing dropped action channels is worth to TD3+BC and IQL, and how well
-# each imputer repairs, at the scale a 2-core machine of either CPU kind affords in under two hours.
-#   build/bin/run_experiment --config config/experiment_quick.yaml --out runs/quick
-#   scripts/experiment_report.py runs/quick --out runs/quick/report
+# each imputer repairs, at the scale a 2-core machine of either CPU kind affords in under two hours per seed.
+# Five seeds, run as one shard per seed (one folder each; the report merges them):
+#   build/bin/run_experiment --config config/experiment_quick.yaml --out runs/quick-s0 --seeds 0
+#   build/bin/run_experiment --config config/experiment_quick.yaml --out runs/quick-s1 --seeds 1   # ... to 4
+#   scripts/experiment_report.py runs/quick-s0 runs/quick-s1 ... --out runs/quick-report
+# The times below are of one seed.
 # Measured on an AMD EPYC Zen 5 (AVX-512 kernel, 2 cores, 2 jobs of 1 thread): 43 min while other builds shared
 # the cores; its steps used 3,450 CPU-seconds, ~29 min on two idle cores. Estimated for an AVX2-only Zen 2 from
 # the benches (RL updates ~4-5x slower there, CORIMP fits ~2.5x): ~1 h 50 min. docs/results/quick/README.md.

@@ -37,5 +37,5 @@ echo "== 6. what repair is worth to offline RL: the smoke experiment (oracle and
 rm -rf "$work/experiment"
 "$bin/run_experiment" --config "$root/config/experiment_smoke.yaml" --out "$work/experiment" --quiet
 cut -d, -f3,11,12,15,17,21 "$work/experiment/results.csv" | tr , "\t"   # env, method, agent, status, rmse, score
-echo "   the full grids: config/experiment_quick.yaml (about 1.5 h), config/experiment_paper.yaml (a cluster)"
+echo "   the full grids: config/experiment_quick.yaml (one seed --seeds 0: about 1.5 h), config/experiment_paper.yaml (a cluster)"
 echo "demo outputs in $work"

@@ -2,11 +2,12 @@
 """Bad input to every tool: a clear one-line error naming the problem, a non-zero exit, and no
 output file (nor temporary file) left behind. Also: every tool answers --help."""
 import os
+import time
 
 import h5py
 import numpy as np
 
-from check_lib import check, expect_failure, parse_arguments, path_in, run, tool
+from check_lib import check, expect_failure, parse_arguments, path_in, refusal, run, tool
 
 TOOLS = ["dataset_info", "corrupt_dataset", "impute_dataset", "dcor_matrix"]
 
@@ -68,6 +69,17 @@ def main():
     before = open(out, "rb").read()
     expect_failure(args.bin, "holds NaN", "corrupt_dataset", w("nan.hdf5"), out, "--dims", "1")
     check(open(out, "rb").read() == before, "a failed run changed the existing output")
+    # A model file that once hung impute_dataset for good inside libhdf5 (H5HG_read) is one line and exit 1 once
+    # the read watchdog's time is up (CORIMP_READ_TIMEOUT, here 1 s), with nothing written.
+    hang = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fuzz", "regressions", "model",
+                        "hang_global_heap.h5")
+    stuck_out = w("stuck.hdf5")
+    start = time.monotonic()
+    stuck = tool(args.bin, "impute_dataset", good, stuck_out, "--model", hang, expect=None, timeout=120,
+                 env={**os.environ, "CORIMP_READ_TIMEOUT": "1"})
+    refusal(stuck, "hang_global_heap.h5: reading it did not finish in 1 s", "impute_dataset --model (a hanging file)")
+    check(time.monotonic() - start < 60, "the watchdog took a minute")
+    check(not [e for e in os.listdir(args.work) if e.startswith("stuck.hdf5")], "a stuck read left an output")
     print("tool errors: all one-line, non-zero, nothing left behind")
 
     # A learned imputer's fit shows progress on stderr by default (epoch, losses, when early stopping
