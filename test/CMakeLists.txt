@@ -73,6 +73,7 @@ add_test(NAME check_no_bare_assert COMMAND ${CORIMP_PYTHON} ${CMAKE_CURRENT_SOUR
 set_tests_properties(check_no_bare_assert PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 corimp_pytest(check_h5py_roundtrip)
 corimp_pytest(check_tools_errors)
+corimp_pytest(check_readme_promises)  # Ctrl-C, sigma, action_std, --missing-as, thread counts: as the README says
 corimp_pytest(check_minari)  # Minari both ways, against a transcription of Minari 0.5's reader
 
 # ---- stream (ROS-free: the converter's stages, staleness, masks, the live repair tick) ----
@@ -151,8 +152,11 @@ add_rostest_gtest(test_bad_params ros/bad_params.test ros/test_bad_params.cpp)
 target_link_libraries(test_bad_params corimp_ros GTest::gtest)
 target_compile_definitions(test_bad_params PRIVATE CORIMP_IMPUTER_NODE="$<TARGET_FILE:imputer_node>"
                            CORIMP_DROPPER_NODE="$<TARGET_FILE:channel_dropper_node>" CORIMP_SIM_NODE="$<TARGET_FILE:sim_node>"
-                           CORIMP_MONITOR_NODE="$<TARGET_FILE:repair_monitor>")
-add_dependencies(test_bad_params imputer_node channel_dropper_node sim_node repair_monitor)
+                           CORIMP_MONITOR_NODE="$<TARGET_FILE:repair_monitor>"
+                           CORIMP_TRAIN_IMPUTER_NODE="$<TARGET_FILE:train_imputer_node>"
+                           CORIMP_EXPERIMENT_NODE="$<TARGET_FILE:experiment_node>")
+add_dependencies(test_bad_params imputer_node channel_dropper_node sim_node repair_monitor train_imputer_node
+                 experiment_node)
 # sim_demo.test needs the model as a launch arg, which add_rostest_gtest cannot pass: the same steps by hand.
 # The model comes from the offline tools (scripts/make_demo_model.sh) in a ctest fixture that runs first.
 corimp_rostest_executable(test_sim_demo sim_node channel_dropper_node imputer_node gait_dataset make_dataset

@@ -257,6 +257,19 @@ TEST(BadParams, MonitorUnknownParam) {
   expectFatal(CORIMP_MONITOR_NODE, "typo_monitor", "param 'match_windows' is not a setting of this node");
 }
 
+// The README's promise for every node: a misspelt param is a FATAL line naming it (the training nodes too).
+TEST(BadParams, TrainImputerNodeUnknownParam) {
+  ros::param::set("/typo_train_imputer/data", "some.hdf5");
+  ros::param::set("/typo_train_imputer/max_epoch", 3);
+  expectFatal(CORIMP_TRAIN_IMPUTER_NODE, "typo_train_imputer", "param 'max_epoch' is not a setting of this node");
+}
+
+TEST(BadParams, ExperimentNodeUnknownParam) {
+  ros::param::set("/typo_experiment/config", "some.yaml");
+  ros::param::set("/typo_experiment/out_dirs", "runs/x");
+  expectFatal(CORIMP_EXPERIMENT_NODE, "typo_experiment", "param 'out_dirs' is not a setting of this node");
+}
+
 TEST(BadParams, MonitorWithoutJoints) {
   ros::param::set("/no_joints_monitor/print_period", 1.0);
   expectFatal(CORIMP_MONITOR_NODE, "no_joints_monitor", "param 'joints' is empty");
