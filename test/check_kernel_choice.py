@@ -10,6 +10,9 @@ import re
 import subprocess
 import sys
 
+import h5py
+import numpy as np
+
 from check_lib import Checklist, parse_arguments
 
 TOOLS = ["dataset_info", "corrupt_dataset", "impute_dataset", "dcor_matrix", "gait_dataset", "bag_to_hdf5",
@@ -88,6 +91,31 @@ def main():
             check(len(values) == len(base) and len(base) > 0 and
                   all(abs(a - b) <= 1e-3 * max(1.0, abs(b)) for a, b in zip(values, base)),
                   f"{kernel} gives generic's RMSE within 1e-3: {values} vs {base}")
+
+    # Inference alone, every repaired entry: one model (fitted under generic) fills the gaps under every family.
+    # The families differ only in the order of each dot product's float additions, whose error is at most
+    # n * 2^-24 of the sum of |terms| for n terms (Higham's gamma_n); over three layers of fan-in <= 64 and inputs
+    # and weights of order one that bounds an output's difference by 3 * 64 * 2^-24 * 16 (a margin of 16 for the
+    # sums of |terms| beyond 1): 1.1e-4 of the output's scale.
+    model = args.work / "generic-model.h5"
+    run(args.bin / "impute_dataset", gappy, args.work / "fitted.hdf5", "--method", "corimp", "--hidden", "64",
+        "--max-epochs", "5", "--model-out", model, kernel="generic")
+    repaired = {}
+    for kernel in have:
+        out = args.work / f"inferred-{kernel}.hdf5"
+        result = run(args.bin / "impute_dataset", gappy, out, "--model", model, kernel=kernel)
+        check(result.returncode == 0, f"impute_dataset --model runs under {kernel}: {result.stderr.strip()[-200:]}")
+        if result.returncode == 0:
+            with h5py.File(out) as f:
+                repaired[kernel] = (f["actions"][:].astype(np.float64), f["action_mask"][:] == 0)
+    if "generic" in repaired:
+        base, missing = repaired["generic"]
+        tolerance = 3 * 64 * 2.0 ** -24 * 16 * max(1.0, float(np.abs(base[missing]).max()))
+        for kernel, (values, _) in repaired.items():
+            worst = float(np.abs(values[missing] - base[missing]).max())
+            check(worst <= tolerance and np.array_equal(values[~missing], base[~missing]),
+                  f"{kernel}: every one of {int(missing.sum())} filled entries within {tolerance:.2g} of generic's "
+                  f"(worst {worst:.2g}), observed ones the same")
 
     return check.exit_code("all kernel-choice checks passed")
 
