@@ -17,7 +17,10 @@ name: paper
 # fastest for our network sizes (bench/RESULTS.md). Defaults to 1 if unspecified.
 threads_per_job: 1
 
-# impute_dataset's settings for every repair (the paper's CORIMP and our defaults).
+# impute_dataset's settings for every repair (the paper's CORIMP and our defaults). Every option of impute_dataset
+# can be set here under its param name (config/train.yaml lists them: lr, batch, context_hidden, context_lr,
+# context_batch, ensemble_members, mean_networks, transition_deltas, time_view, action_low, action_high, ...);
+# the plan passes every one to each repair, spelt as the tool takes it (one table: forEachImputerOption).
 imputer:
   max_epochs: 1000     # CORIMP / corimp_ctx epoch cap besides early stopping (ours). Defaults to 1000.
   patience: 35         # early-stopping patience in epochs (the paper's). Defaults to 35.

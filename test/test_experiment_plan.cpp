@@ -102,5 +102,34 @@ TEST(ExperimentPlan, KeepSeedsLeavesAShard) {
   }
 }
 
+// Every impute_dataset option can be set from an experiment, under its param name, and reaches the repair's
+// command spelt as the tool takes it (forEachImputerOption: one table for the flags, the node's params and this).
+TEST(ExperimentPlan, EveryImputerOptionReachesTheRepairsCommand) {
+  const ExperimentSpec experiment = parseExperimentSpec(
+      "name: t\nimputer:\n  context_hidden: 32\n  context_lr: 0.0005\n  mean_networks: 3\n  partial_rows: false\n"
+      "  transition_deltas: false\n  time_view: past\n  action_low: -2\n  action_high: 2\n  uncertainty: none\n"
+      "grids:\n  - envs: [hopper]\n    qualities: [medium]\n    rates: [0.5]\n    dims: [1]\n"
+      "    methods: [corimp_ctx]\n    agents: []\n",
+      "test.yaml", kEnvs);
+  const Plan plan = makePlan(experiment, "/run", {"/bin", "/scripts", "/policies"});
+  const std::vector<std::string>& argv = plan.step(plan.cells.at(0).step_ids.back()).argv;
+  const auto value = [&](const std::string& flag) {
+    const auto it = std::find(argv.begin(), argv.end(), flag);
+    return it == argv.end() || it + 1 == argv.end() ? std::string("<absent>") : *(it + 1);
+  };
+  EXPECT_EQ(value("--context-hidden"), "32");
+  EXPECT_EQ(value("--context-lr"), "0.000500000024");  // the float's exact value
+  EXPECT_EQ(value("--mean-networks"), "3");
+  EXPECT_EQ(value("--transition-deltas"), "false");
+  EXPECT_EQ(value("--time-view"), "past");
+  EXPECT_EQ(value("--action-low"), "-2");
+  EXPECT_EQ(value("--uncertainty"), "none");
+  EXPECT_EQ(value("--hidden"), "1024");                                  // unset: the tool's default, said out loud
+  EXPECT_EQ(std::count(argv.begin(), argv.end(), "--partial-rows"), 0);  // a bare flag, off
+  EXPECT_EQ(std::count(argv.begin(), argv.end(), "--seed"), 1);          // the cell's, not the table's
+  EXPECT_THROW(parseExperimentSpec("name: t\nimputer:\n  time_view: sideways\ngrids: []\n", "t.yaml", kEnvs), Error);
+  EXPECT_THROW(parseExperimentSpec("name: t\nimputer:\n  context_batch: 0\ngrids: []\n", "t.yaml", kEnvs), Error);
+}
+
 }  // namespace
 }  // namespace corimp::experiment

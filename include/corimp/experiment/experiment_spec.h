@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "corimp/impute/imputer_training.h"
+
 namespace corimp::experiment {
 
 /// Which action dims a cell drops: a list (given, or drawn once from the grid's dims_seed: the paper's
@@ -45,16 +47,11 @@ struct GridSpec {
   std::vector<unsigned> seeds;
 };
 
-/// Settings of the imputers (impute_dataset's flags).
-struct ImputerSettings {
-  int max_epochs = 1000;
-  int patience = 35;
-  int hidden = 1024;
-  int knn_neighbors = 5;
-  int mice_rounds = 10;
-  std::string context = "transition";
-  std::string uncertainty = "gaussian";  ///< corimp_ctx's sigma: none, gaussian or ensemble
-  bool partial_rows = true;              ///< corimp_ctx trains on partial rows too
+/// Settings of the repairs: impute_dataset's own options (forEachImputerOption; the YAML keys are their param
+/// names), from the experiment's defaults (experimentImputerSettings), and the context corimp_ctx sees.
+struct ExperimentImputerSettings {
+  ImputerSettings options = experimentImputerSettings();
+  std::string context = "transition";  ///< impute_dataset --context: transition, state or none
 };
 
 /// Settings of the agents (train_agent's flags).
@@ -82,7 +79,7 @@ struct ExperimentSpec {
   std::string source;       ///< the file it came from
   std::string yaml_text;    ///< its text, copied into the run folder
   int threads_per_job = 1;  ///< GEMM threads of each cell process
-  ImputerSettings imputer;
+  ExperimentImputerSettings imputer;
   AgentSettings agent;
   SlurmSettings slurm;
   std::vector<GridSpec> grids;

@@ -70,6 +70,12 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
         s.time_view);
 }
 
+/// The impute_dataset flags that give `settings` (every option that has a flag, but the seed; a NaN bound is the
+/// tool's default, "the data's own", and left out), spelt as the tool takes them: a switch off by default in
+/// toolImputerSettings is a bare flag, any other option takes its value. The experiment's plan builds each
+/// repair's command from it, so a renamed or added flag reaches every plan.
+std::vector<std::string> imputerFlags(const ImputerSettings& settings);
+
 /// The context kinds imputationContext accepts.
 const std::vector<std::string>& imputationContextKinds();
 
@@ -80,6 +86,10 @@ MatrixF imputationContext(const Transitions& data, const std::string& kind);
 /// What impute_dataset and train_imputer_node start from: ImputerSettings' defaults (the paper's for
 /// CORIMP) with corimp_ctx's transition deltas on.
 ImputerSettings toolImputerSettings();
+
+/// What an experiment's repairs start from: toolImputerSettings with corimp_ctx's sigma (gaussian) and its
+/// training on partial rows, as the presets use them.
+ImputerSettings experimentImputerSettings();
 
 /// `settings` for an imputer fitted on context `kind`: transition deltas only where there is a transition.
 ImputerSettings settingsForContext(ImputerSettings settings, const std::string& kind);

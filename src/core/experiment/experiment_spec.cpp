@@ -4,11 +4,14 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "corimp/data/error.h"
 #include "corimp/data/text.h"
 #include "corimp/data/yaml_reader.h"
 #include "corimp/impute/context_corimp_imputer.h"
+#include "corimp/impute/imputer_training.h"
+#include "corimp/impute/sequence_corimp_imputer.h"
 #include "corimp/missing/missing_spec.h"
 
 namespace corimp::experiment {
@@ -157,6 +160,26 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
   return spec;
 }
 
+/// The `imputer:` section: impute_dataset's options under their param names (one table, forEachImputerOption, for
+/// the tool's flags, the node's params and this), and the context; a bad value is an error naming its key.
+void readImputerSettings(YamlReader& section, ExperimentImputerSettings& settings) {
+  forEachImputerOption(settings.options, [&](const ImputerOption& option, auto& field) {
+    if (std::string(option.param) == "seed") return;  // each cell's own
+    section.read(option.param, field);
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, int>) requirePositive(section, option.param, field);
+  });
+  section.read("context", settings.context);
+  section.rejectUnknownKeys();
+  const ImputerSettings& options = settings.options;
+  if (!contains(uncertaintyNames(), options.uncertainty))
+    throw section.error("uncertainty",
+                        "is '" + options.uncertainty + "', expected " + joined(uncertaintyNames(), ", "));
+  if (!contains(kContexts, settings.context))
+    throw section.error("context", "is '" + settings.context + "', expected " + joined(kContexts, ", "));
+  if (!contains(timeViewNames(), options.time_view))
+    throw section.error("time_view", "is '" + options.time_view + "', expected " + joined(timeViewNames(), ", "));
+}
+
 }  // namespace
 
 const std::vector<std::string>& knownMethods() {
@@ -176,20 +199,7 @@ ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::stri
   readPositive(top, "threads_per_job", spec.threads_per_job);
 
   YamlReader imputer = top.section("imputer");
-  readPositive(imputer, "max_epochs", spec.imputer.max_epochs);
-  readPositive(imputer, "patience", spec.imputer.patience);
-  readPositive(imputer, "hidden", spec.imputer.hidden);
-  readPositive(imputer, "knn_neighbors", spec.imputer.knn_neighbors);
-  readPositive(imputer, "mice_rounds", spec.imputer.mice_rounds);
-  imputer.read("context", spec.imputer.context);
-  imputer.read("uncertainty", spec.imputer.uncertainty);
-  imputer.read("partial_rows", spec.imputer.partial_rows);
-  imputer.rejectUnknownKeys();
-  if (!contains(uncertaintyNames(), spec.imputer.uncertainty))
-    throw imputer.error("uncertainty",
-                        "is '" + spec.imputer.uncertainty + "', expected " + joined(uncertaintyNames(), ", "));
-  if (!contains(kContexts, spec.imputer.context))
-    throw imputer.error("context", "is '" + spec.imputer.context + "', expected " + joined(kContexts, ", "));
+  readImputerSettings(imputer, spec.imputer);
 
   YamlReader agent = top.section("agent");
   readPositive(agent, "steps", spec.agent.steps);

@@ -9,6 +9,7 @@
 
 #include "corimp/data/error.h"
 #include "corimp/data/json_file.h"
+#include "corimp/impute/imputer_training.h"
 #include "corimp/data/text.h"
 
 namespace corimp::experiment {
@@ -146,7 +147,6 @@ class PlanBuilder {
     const std::string name = corruptionName(cell) + "-" + cell.method;
     cell.imputed_file = out_ + "/cache/imputed/" + name + ".hdf5";
     cell.impute_json = out_ + "/cache/imputed/" + name + ".json";
-    const ImputerSettings& fit = spec_.imputer;
     Step step;
     step.id = "impute-" + name;
     step.kind = "impute";
@@ -163,22 +163,11 @@ class PlanBuilder {
                  "--json",
                  cell.impute_json,
                  "--quiet",
-                 "--max-epochs",
-                 std::to_string(fit.max_epochs),
-                 "--patience",
-                 std::to_string(fit.patience),
-                 "--hidden",
-                 std::to_string(fit.hidden),
-                 "--knn-neighbors",
-                 std::to_string(fit.knn_neighbors),
-                 "--mice-rounds",
-                 std::to_string(fit.mice_rounds),
                  "--context",
-                 fit.context};
-    if (cell.method == "corimp_ctx") {  // the flags only corimp_ctx takes
-      step.argv.insert(step.argv.end(), {"--uncertainty", fit.uncertainty});
-      if (fit.partial_rows) step.argv.push_back("--partial-rows");
-    }
+                 spec_.imputer.context};
+    const std::vector<std::string> options =
+        imputerFlags(spec_.imputer.options);  // every option, as the tool spells it
+    step.argv.insert(step.argv.end(), options.begin(), options.end());
     step.outputs = {cell.imputed_file, cell.impute_json};
     step.deps = {"corrupt-" + corruptionName(cell)};
     step.priority = cell.agent.empty() ? 1 : 2;  // repairs that trainings wait for first

@@ -1,5 +1,9 @@
 #include "corimp/impute/imputer_training.h"
 
+#include <cmath>
+#include <cstdio>
+#include <type_traits>
+
 #include "corimp/data/error.h"
 #include "corimp/impute/time_baseline_imputer.h"
 
@@ -22,6 +26,53 @@ MatrixF imputationContext(const Transitions& data, const std::string& kind) {
 ImputerSettings toolImputerSettings() {
   ImputerSettings settings;
   settings.transition_deltas = true;
+  return settings;
+}
+
+namespace {
+
+template <class T>
+std::string optionText(const T& value) {
+  if constexpr (std::is_same_v<T, std::string>) {
+    return value;
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return value ? "true" : "false";
+  } else if constexpr (std::is_floating_point_v<T>) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", static_cast<double>(value));  // round-trips a float exactly
+    return text;
+  } else {
+    return std::to_string(value);
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> imputerFlags(const ImputerSettings& settings) {
+  ImputerSettings tool = toolImputerSettings(), wanted = settings;
+  std::vector<std::string> defaults, argv;
+  forEachImputerOption(tool, [&](const ImputerOption&, auto& field) { defaults.push_back(optionText(field)); });
+  std::size_t k = 0;
+  forEachImputerOption(wanted, [&](const ImputerOption& option, auto& field) {
+    const std::string& fallback = defaults[k++];
+    using T = std::decay_t<decltype(field)>;
+    if (!option.flag || std::string(option.param) == "seed") return;
+    if constexpr (std::is_floating_point_v<T>)
+      if (std::isnan(field)) return;
+    if constexpr (std::is_same_v<T, bool>)
+      if (fallback == "false") {  // a bare flag (impute_dataset's registration)
+        if (field) argv.push_back(option.flag);
+        return;
+      }
+    argv.insert(argv.end(), {option.flag, optionText(field)});
+  });
+  return argv;
+}
+
+ImputerSettings experimentImputerSettings() {
+  ImputerSettings settings = toolImputerSettings();
+  settings.uncertainty = "gaussian";
+  settings.partial_rows = true;
   return settings;
 }
 
