@@ -4,10 +4,14 @@ hopper-medium policy, sampled actions) with rosbag record and converts the bag w
 keeps must be, array for array and bit for bit, the episode of make_dataset with the same seed that starts in the
 same state (sim_node seeds resets and policy noise as make_dataset does). That covers the observations (qpos
 without root x, clipped qvel), the actions (efforts / gear), the env's rewards, terminals at falls, timeouts at
-1000 steps, next_observations at episode ends (each episode's final state) and infos/qpos, infos/qvel. A bad
-request fails with one line and leaves no file."""
+1000 steps, next_observations at episode ends (each episode's final state) and infos/qpos, infos/qvel. The same
+messages in a ROS 2 bag (a rosbag2 sqlite3 file written here, CDR as rclcpp serialises it: sensor_msgs/msg/JointState
+and corimp/msg/StepOutcome) convert to the same dataset bit for bit. A bad request fails with one line and leaves
+no file."""
 import os
 import pathlib
+import sqlite3
+import struct
 import subprocess
 import sys
 
@@ -25,6 +29,95 @@ check = Checklist()
 def episodes(f):
     ends = np.flatnonzero(f["terminals"][:] | f["timeouts"][:])
     return list(zip(np.concatenate([[0], ends[:-1] + 1]), ends + 1))
+
+
+class Cdr:
+    """XCDR1 little endian, as rclcpp writes a message: a 4-byte encapsulation header, then each field aligned to
+    its size, counted from the end of the header."""
+
+    def __init__(self):
+        self.body = bytearray()
+
+    def align(self, size):
+        self.body += b"\0" * (-len(self.body) % size)
+
+    def put(self, fmt, *values):
+        self.align(struct.calcsize(fmt[-1]))
+        self.body += struct.pack("<" + fmt, *values)
+
+    def string(self, text):
+        data = text.encode() + b"\0"
+        self.put("I", len(data))
+        self.body += data
+
+    def header(self, stamp, frame_id):
+        self.put("i", stamp.secs)
+        self.put("I", stamp.nsecs)
+        self.string(frame_id)
+
+    def doubles(self, values):
+        self.put("I", len(values))
+        if values:
+            self.put(f"{len(values)}d", *values)
+
+    def bytes(self):
+        return b"\0\x01\0\0" + bytes(self.body)
+
+
+def cdr_of(msg):
+    out = Cdr()
+    out.header(msg.header.stamp, msg.header.frame_id)
+    if msg._type == "sensor_msgs/JointState":
+        out.put("I", len(msg.name))
+        for name in msg.name:
+            out.string(name)
+        for values in (msg.position, msg.velocity, msg.effort):
+            out.doubles(list(values))
+    else:  # corimp/StepOutcome
+        out.put("d", msg.reward)
+        out.put("B", msg.terminated)
+        out.put("B", msg.truncated)
+    return out.bytes()
+
+
+def ros2_copy(bag_path, db3_path):
+    """the ROS 1 bag's messages, record times and all, as a rosbag2 sqlite3 file (its schema, read by ros2 bag)"""
+    import rosbag
+    db = sqlite3.connect(db3_path)
+    db.execute("CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
+               "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL)")
+    db.execute("CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp INTEGER NOT NULL, "
+               "data BLOB NOT NULL)")
+    topics = {}
+    with rosbag.Bag(str(bag_path)) as bag:
+        for topic, msg, time in bag.read_messages():
+            if topic not in topics:
+                topics[topic] = len(topics) + 1
+                package, name = msg._type.split("/")
+                db.execute("INSERT INTO topics VALUES (?, ?, ?, 'cdr', '')", (topics[topic], topic,
+                                                                              f"{package}/msg/{name}"))
+            db.execute("INSERT INTO messages(topic_id, timestamp, data) VALUES (?, ?, ?)",
+                       (topics[topic], time.to_nsec(), cdr_of(msg)))
+    db.commit()
+    db.close()
+    return len(topics)
+
+
+def same_through_ros2(args, ros):
+    bag = args.work / "bags" / "hopper-sim.bag"
+    db3 = args.work / "hopper-sim.db3"
+    topics = ros2_copy(bag, db3)
+    converted = args.work / "hopper-ros2.hdf5"
+    result = subprocess.run([str(args.bin / "bag_to_hdf5"), str(db3), "-o", str(converted), "--config",
+                             str(ROOT / "config" / "converter_sim_hopper.yaml"), "--quiet"],
+                            capture_output=True, text=True)
+    check(result.returncode == 0, f"bag_to_hdf5 of the ROS 2 copy ({topics} topics): {result.stderr.strip()}")
+    if result.returncode != 0:
+        return
+    with h5py.File(ros, "r") as f, h5py.File(converted, "r") as g:
+        for key in KEYS:
+            check(f[key].dtype == g[key].dtype and f[key][()].tobytes() == g[key][()].tobytes(),
+                  f"the ROS 2 bag of the same messages: {key} bit for bit the ROS 1 bag's")
 
 
 def main():
@@ -73,6 +166,8 @@ def main():
                 check(f["terminals"][b - 1] != f["timeouts"][b - 1], f"episode {number} ends by {end}")
                 # the medium policy's returns: D4RL's hopper-medium episodes score about 1000-3200
                 check(500 < ret < 3500, f"episode {number}: return {ret:.1f} is a medium policy's")
+
+    same_through_ros2(args, ros)
 
     # bad input: one line, exit 1, nothing written
     bad = args.work / "never.hdf5"

@@ -396,10 +396,6 @@ class BagConverter::Impl {
     if (connection.datatype != expected)
       throw Error(reader.path() + ": topic '" + connection.topic + "' is " + connection.datatype + ", expected " +
                   expected + " for " + handler.key);
-    if (handler.kind == TopicHandler::Kind::StepOutcome)
-      throw Error(reader.path() + ": topic '" + connection.topic + "' (" + expected + " for " + handler.key +
-                  "): ROS 2 bags are read for sensor_msgs/msg/JointState, std_msgs/msg/Float64, Float64MultiArray and "
-                  "Bool only");
   }
 
   /// Bags that overlap in record time, or follow each other within episodes.gap, are one recording.
@@ -489,7 +485,13 @@ class BagConverter::Impl {
           handleGroupCommand(handler, message.time, ros2Array_.dim, ros2Array_.data_offset, ros2Array_.data, resampler);
           break;
         case TopicHandler::Kind::StepOutcome:
-          break;  // refused by checkTopics
+          bag2::decodeStepOutcome(message.data, message.size, ros2Outcome_);
+          outcome_.header.stamp = rosTime(handler, ros2Outcome_.stamp, message.time);
+          outcome_.reward = ros2Outcome_.reward;
+          outcome_.terminated = ros2Outcome_.terminated;
+          outcome_.truncated = ros2Outcome_.truncated;
+          handleOutcome(handler, message.time, resampler);
+          break;
       }
     } catch (const bag2::CdrError& e) {
       throw Error("topic '" + handler.topic + "': the message recorded at " + secondsText(message.time) +
@@ -497,14 +499,18 @@ class BagConverter::Impl {
     }
   }
 
-  /// ros2JointState_ into jointState_ (assign reuses their storage)
-  void copyJointState(const TopicHandler& handler, TimeNs record_time) {
-    const bag2::Ros2Time& stamp = ros2JointState_.stamp;
+  /// a ROS 2 header stamp as ROS 1's, refused if ROS 1's time cannot hold it
+  static ros::Time rosTime(const TopicHandler& handler, const bag2::Ros2Time& stamp, TimeNs record_time) {
     if (stamp.sec < 0 || stamp.nanosec >= 1'000'000'000u)
       throw Error("topic '" + handler.topic + "': the message recorded at " + secondsText(record_time) +
                   " s has header.stamp " + std::to_string(stamp.sec) + " s " + std::to_string(stamp.nanosec) +
                   " ns, expected a time after 1970 with nanosec below 1e9");
-    jointState_.header.stamp = ros::Time(static_cast<std::uint32_t>(stamp.sec), stamp.nanosec);
+    return ros::Time(static_cast<std::uint32_t>(stamp.sec), stamp.nanosec);
+  }
+
+  /// ros2JointState_ into jointState_ (assign reuses their storage)
+  void copyJointState(const TopicHandler& handler, TimeNs record_time) {
+    jointState_.header.stamp = rosTime(handler, ros2JointState_.stamp, record_time);
     jointState_.header.frame_id.assign(ros2JointState_.frame_id);
     jointState_.name.resize(ros2JointState_.name.size());
     for (size_t i = 0; i < ros2JointState_.name.size(); ++i) jointState_.name[i].assign(ros2JointState_.name[i]);
@@ -749,6 +755,7 @@ class BagConverter::Impl {
   corimp::StepOutcome outcome_;
   bag2::Ros2JointState ros2JointState_;
   bag2::Ros2Float64MultiArray ros2Array_;
+  bag2::Ros2StepOutcome ros2Outcome_;
 };
 
 BagConverter::BagConverter(ConverterConfig config, std::vector<std::string> bag_paths)

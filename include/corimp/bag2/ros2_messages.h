@@ -37,10 +37,19 @@ struct Ros2Float64MultiArray {
   std::vector<double> data;
 };
 
+/// \brief corimp/msg/StepOutcome (msg/StepOutcome.msg): what sim_node's env returned for one step
+struct Ros2StepOutcome {
+  Ros2Time stamp;
+  std::string frame_id;
+  double reward = 0.0;
+  bool terminated = false, truncated = false;
+};
+
 // Each throws CdrError (cdr_reader.h) saying what is wrong with the payload.
 void decodeJointState(const std::uint8_t* data, std::uint32_t size, Ros2JointState& out);
 double decodeFloat64(const std::uint8_t* data, std::uint32_t size);
 bool decodeBool(const std::uint8_t* data, std::uint32_t size);
 void decodeFloat64MultiArray(const std::uint8_t* data, std::uint32_t size, Ros2Float64MultiArray& out);
+void decodeStepOutcome(const std::uint8_t* data, std::uint32_t size, Ros2StepOutcome& out);
 
 }  // namespace corimp::bag2

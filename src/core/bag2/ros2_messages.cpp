@@ -33,4 +33,14 @@ void decodeFloat64MultiArray(const std::uint8_t* data, std::uint32_t size, Ros2F
   in.doubles(out.data);
 }
 
+void decodeStepOutcome(const std::uint8_t* data, std::uint32_t size, Ros2StepOutcome& out) {
+  CdrReader in(data, size);
+  out.stamp.sec = in.i32();
+  out.stamp.nanosec = in.u32();
+  in.string(out.frame_id);
+  out.reward = in.f64();
+  out.terminated = in.u8() != 0;
+  out.truncated = in.u8() != 0;
+}
+
 }  // namespace corimp::bag2
