@@ -17,6 +17,7 @@ import sqlite3
 import struct
 import subprocess
 import sys
+import tempfile
 import zlib
 
 import h5py
@@ -275,6 +276,46 @@ def split_sqlite(source_folder, target_folder):
                 "  compression_mode: ''\n  relative_file_paths:\n" + "".join(f"  - {n}\n" for n in names))
 
 
+def rosbag2_metadata(folder, mode, files):
+    with open(os.path.join(folder, "metadata.yaml"), "w") as f:
+        f.write(f"rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n"
+                f"  compression_format: zstd\n  compression_mode: {mode}\n  relative_file_paths:\n" +
+                "".join(f"  - {n}\n" for n in files))
+
+
+def file_compressed(source_folder, target_folder):
+    """`ros2 bag record --compression-mode file`: each storage file zstd-compressed whole, <name>.db3.zstd"""
+    os.makedirs(target_folder)
+    db3 = [f for f in os.listdir(source_folder) if f.endswith(".db3")][0]
+    subprocess.run(["zstd", "-q", os.path.join(source_folder, db3), "-o",
+                    os.path.join(target_folder, db3 + ".zstd")], check=True)
+    rosbag2_metadata(target_folder, "FILE", [db3 + ".zstd"])
+
+
+def message_compressed(source_folder, target_folder):
+    """`--compression-mode message`: each message's CDR payload a zstd frame (zstd's, with its content size)"""
+    os.makedirs(target_folder)
+    db3 = [f for f in os.listdir(source_folder) if f.endswith(".db3")][0]
+    target = os.path.join(target_folder, db3)
+    shutil.copy(os.path.join(source_folder, db3), target)
+    os.chmod(target, 0o644)
+    db = sqlite3.connect(target)
+    rows = db.execute("SELECT id, data FROM messages").fetchall()
+    payloads = os.path.join(target_folder, "payloads")
+    os.makedirs(payloads)
+    for row_id, data in rows:
+        with open(os.path.join(payloads, str(row_id)), "wb") as f:
+            f.write(data)
+    subprocess.run(["zstd", "-q", "--rm", *[os.path.join(payloads, str(r)) for r, _ in rows]], check=True)
+    for row_id, _ in rows:
+        with open(os.path.join(payloads, f"{row_id}.zst"), "rb") as f:
+            db.execute("UPDATE messages SET data = ? WHERE id = ?", (f.read(), row_id))
+    db.commit()
+    db.close()
+    shutil.rmtree(payloads)
+    rosbag2_metadata(target_folder, "MESSAGE", [db3])
+
+
 def convert(bin_dir, bag, output):
     config = os.path.join(HERE, "data", "converter_ros2_rosbags_rs.yaml")
     result = run(bin_dir, "bag_to_hdf5", bag, "-o", output, "--config", config, "--quiet")
@@ -357,12 +398,18 @@ def main():
     print(convert(args.bin, fixture("rosbags-rs/test_bag_sqlite3"), reference).strip())
     split = os.path.join(args.work, "split_bag")
     split_sqlite(fixture("rosbags-rs/test_bag_sqlite3"), split)
+    whole, each = os.path.join(args.work, "file_compressed"), os.path.join(args.work, "message_compressed")
+    file_compressed(fixture("rosbags-rs/test_bag_sqlite3"), whole)
+    message_compressed(fixture("rosbags-rs/test_bag_sqlite3"), each)
     for what, bag in [("mcap", fixture("rosbags-rs/test_bag_mcap")), ("lz4 mcap", os.path.join(args.work, "lz4.mcap")),
-                      ("split sqlite3", split), ("the .db3 alone", fixture(COUNTS and list(COUNTS)[0]))]:
+                      ("split sqlite3", split), ("the .db3 alone", fixture(COUNTS and list(COUNTS)[0])),
+                      ("rosbag2 file compression", whole), ("rosbag2 message compression", each)]:
         output = os.path.join(args.work, what.replace(" ", "_").replace(".", "") + ".hdf5")
         convert(args.bin, bag, output)
         rows = same_dataset(reference, output, what)
         print(f"{what}: the same dataset as sqlite3 bit for bit ({rows} rows)")
+    temporary = [f for f in os.listdir(tempfile.gettempdir()) if f.startswith("corimp-") and f.endswith(".db3")]
+    check(not temporary, f"file compression left its decompressed copies: {temporary}")
 
     # 4. damaged copies
     with open(twin, "rb") as f:
@@ -383,7 +430,9 @@ def main():
                "bad_lz4.mcap": (flipped("lz4.mcap", 0.5), "lz4"),
                "truncated.db3": (db3[:len(db3) // 2], "truncated"),
                "garbage.db3": (db3[:4096] + bytes(range(256)) * ((len(db3) - 4096) // 256), "corrupt"),
-               "not_a_bag.mcap": (b"hello" * 10, "not an MCAP file")}
+               "not_a_bag.mcap": (b"hello" * 10, "not an MCAP file"),
+               "truncated.db3.zstd": (subprocess.run(["zstd", "-c", "-q", fixture(list(COUNTS)[0])], check=True,
+                                                     capture_output=True).stdout[:2000], "truncated")}
     for name, (data, expect) in damaged.items():
         path = os.path.join(args.work, name)
         with open(path, "wb") as f:

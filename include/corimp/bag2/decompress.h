@@ -12,4 +12,10 @@ namespace corimp::bag2 {
 void decompress(const std::string& compression, const std::uint8_t* data, std::uint64_t size, std::uint64_t expected,
                 std::vector<std::uint8_t>& out);
 
+/// The uncompressed size a zstd frame's header gives; throws Error if it gives none or is no frame.
+std::uint64_t zstdContentSize(const std::uint8_t* data, std::uint64_t size);
+
+/// Decompresses the zstd file `from` (one or more frames) into `to`, streaming; throws Error naming `from`.
+void decompressZstdFile(const std::string& from, const std::string& to);
+
 }  // namespace corimp::bag2

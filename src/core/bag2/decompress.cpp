@@ -3,6 +3,7 @@
 #include <lz4frame.h>
 #include <zstd.h>
 
+#include <fstream>
 #include <memory>
 
 #include "corimp/data/error.h"
@@ -49,6 +50,36 @@ void lz4(const std::uint8_t* data, std::uint64_t size, std::uint64_t expected, s
 }
 
 }  // namespace
+
+std::uint64_t zstdContentSize(const std::uint8_t* data, std::uint64_t size) {
+  const unsigned long long content = ZSTD_getFrameContentSize(data, size);
+  if (content == ZSTD_CONTENTSIZE_ERROR) throw Error("not a zstd frame");
+  if (content == ZSTD_CONTENTSIZE_UNKNOWN) throw Error("a zstd frame that does not say its size");
+  return content;
+}
+
+void decompressZstdFile(const std::string& from, const std::string& to) {
+  std::ifstream in(from, std::ios::binary);
+  std::ofstream out(to, std::ios::binary | std::ios::trunc);
+  if (!in) throw Error(from + ": cannot read");
+  if (!out) throw Error(to + ": cannot write the decompressed copy of " + from);
+  const std::unique_ptr<ZSTD_DStream, decltype(&ZSTD_freeDStream)> stream(ZSTD_createDStream(), ZSTD_freeDStream);
+  std::vector<char> input(ZSTD_DStreamInSize()), output(ZSTD_DStreamOutSize());
+  size_t pending = 0;  // 0 once a frame is complete
+  bool any = false;
+  while (in.read(input.data(), static_cast<std::streamsize>(input.size())) || in.gcount() > 0) {
+    ZSTD_inBuffer chunk{input.data(), static_cast<size_t>(in.gcount()), 0};
+    any = true;
+    while (chunk.pos < chunk.size) {
+      ZSTD_outBuffer buffer{output.data(), output.size(), 0};
+      pending = ZSTD_decompressStream(stream.get(), &buffer, &chunk);
+      if (ZSTD_isError(pending)) throw Error(from + ": zstd: " + ZSTD_getErrorName(pending));
+      out.write(output.data(), static_cast<std::streamsize>(buffer.pos));
+    }
+  }
+  if (!any || pending != 0) throw Error(from + ": the zstd file ends inside a frame (truncated?)");
+  if (!out.flush()) throw Error(to + ": cannot write the decompressed copy of " + from);
+}
 
 void decompress(const std::string& compression, const std::uint8_t* data, std::uint64_t size, std::uint64_t expected,
                 std::vector<std::uint8_t>& out) {
