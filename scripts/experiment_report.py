@@ -15,6 +15,7 @@ dataset name, rate and dims. Every table and figure shows only what the run hold
 misses; a figure with nothing to show is still written, saying why. Fig. 5 runs BIN/dcor_matrix on the
 datasets."""
 import argparse
+import csv
 import json
 import os
 import subprocess
@@ -545,6 +546,64 @@ def fig8(cells, paper, path, drawn):
            "paper's (Table 1 / Table 2, mr = 0.7) where the dataset name is the paper's"
 
 
+def read_curve(agent_dir):
+    """(updates, normalised score) of each evaluation of a training's curve.csv, or None without one."""
+    path = os.path.join(agent_dir, "curve.csv") if agent_dir else ""
+    if not path or not os.path.exists(path):
+        return None
+    with open(path, newline="") as f:
+        return [(int(row["updates"]), float(row["eval_normalized_mean"])) for row in csv.DictReader(f)]
+
+
+def fig10(cells, path, drawn, curves_csv):
+    """Learning curves at 2 dims / rate 0.7 (and the oracle): the normalised score of each evaluation against the
+    updates, per agent and dataset, the mean over seeds with a band of ± one std; every curve to `curves_csv`."""
+    series = defaultdict(dict)  # (agent, label, method) -> {seed: [(updates, score)]}
+    for c in cells:
+        if c["scored"] and (c["method"] == "oracle" or (c["dim_count"] == 2 and c["rate"] == 0.7 and
+                                                        c["pattern"] == "block")):
+            curve = read_curve(c["agent_dir"])
+            if curve:
+                series[(c["agent"], c["label"], c["method"])][c["seed"]] = curve
+    with open(curves_csv, "w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(["agent", "dataset", "method", "seed", "updates", "normalized_score"])
+        for (agent, label, method), seeds in sorted(series.items()):
+            for seed, curve in sorted(seeds.items()):
+                out.writerows([agent, label, method, seed, u, f"{v:.6g}"] for u, v in curve)
+    panels = sorted({(a, l) for a, l, _ in series}, key=lambda p: (list(AGENT_NAME).index(p[0]), p[1]))
+    if not panels:
+        return placeholder(path, "Learning curves", "no training in this run left a curve.csv", drawn)
+    columns = min(len(panels), 4)
+    rows = (len(panels) + columns - 1) // columns
+    figure, grid = plt.subplots(rows, columns, figsize=(4.2 * columns, 3.2 * rows), squeeze=False)
+    for axes, (agent, label) in zip(grid.flat, panels):
+        for method in METHODS:
+            seeds = series.get((agent, label, method))
+            if not seeds:
+                continue
+            length = min(len(curve) for curve in seeds.values())  # an unfinished seed shortens the mean
+            updates = [u for u, _ in next(iter(seeds.values()))[:length]]
+            scores = np.array([[v for _, v in curve[:length]] for curve in seeds.values()])
+            mean, std = scores.mean(axis=0), scores.std(axis=0)
+            axes.plot(updates, mean, color=COLOR[method], lw=1.4, label=f"{LABEL[method]} (n={len(seeds)})")
+            drawn["lines"] += 1
+            drawn["points"] += length
+            if len(seeds) > 1:
+                axes.fill_between(updates, mean - std, mean + std, color=COLOR[method], alpha=0.15, lw=0)
+                drawn["bands"] += 1
+        axes.set(title=f"{AGENT_NAME[agent]}, {label}", xlabel="updates", ylabel="normalised score")
+        axes.title.set_fontsize(8)
+        axes.grid(alpha=0.3)
+        axes.legend(fontsize=6, ncol=2)
+        drawn["panels"] += 1
+    for axes in list(grid.flat)[len(panels):]:
+        axes.set_visible(False)
+    save(figure, path)
+    return "mean over seeds of each evaluation's normalised score (10 episodes), band ± one std where there are " \
+           "several seeds; 2 missing dims at rate 0.7 and the oracle; every curve is in curves.csv"
+
+
 def read_actions(path):
     with h5py.File(path, "r") as f:
         mask = f["action_mask"][:] if "action_mask" in f else None
@@ -737,7 +796,10 @@ def main():
                ("Fig. 8: scores at 2 dims / rate 0.7", "fig8_bars.png", lambda p, d: fig8(cells, paper, p, d),
                 lambda c: c["agent"] and (at_07(c) or c["method"] == "oracle")),
                ("Fig. 9: PCA of imputed walker2d-medium actions, 2 dims / rate 0.7", "fig9_pca.png",
-                lambda p, d: fig9(cells, p, d), lambda c: c["name"] == "walker2d-medium" and at_07(c))]
+                lambda p, d: fig9(cells, p, d), lambda c: c["name"] == "walker2d-medium" and at_07(c)),
+               ("Fig. 10: learning curves at 2 dims / rate 0.7", "fig10_learning_curves.png",
+                lambda p, d: fig10(cells, p, d, os.path.join(out, "curves.csv")),
+                lambda c: c["agent"] and (at_07(c) or c["method"] == "oracle"))]
     plotted = {}
     for title, file, draw, wanted in figures:
         drawn = defaultdict(int)

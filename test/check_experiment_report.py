@@ -22,7 +22,7 @@ COLUMNS = ("cell,grid,env,quality,dataset,dataset_size,dim_count,dims,rate,patte
            "error,rmse,rmse_per_dim,missing_entries,impute_seconds,final_score,best_score,train_hours,dataset_file,"
            "corrupted_file,imputed_file,agent_dir,commit,version").split(",")
 FIGURES = ["fig2_score_vs_rate.png", "fig5_dcor.png", "fig6_score_vs_rate_dims.png", "fig7_rmse_box.png",
-           "fig8_bars.png", "fig9_pca.png"]
+           "fig8_bars.png", "fig9_pca.png", "fig10_learning_curves.png"]
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
@@ -250,6 +250,16 @@ def check_figures(args, w):
         for seed in range(2):
             path = write_imputed(w(f"fig-walker-{method}-s{seed}.hdf5"), truth, [1, 2], 0.7, fill, seed=seed)
             add("wk200", "walker2d", method, [seed], 200000, walker, agent="", imputed_file=path)
+    # Learning curves (curve.csv, as train_agent writes it) for the hc oracle and Zero at 0.7 (3 seeds each) and
+    # walker2d's IQL oracle (one seed): 4 evaluations each.
+    for row in rows:
+        if (row["cell"].startswith("hc-oracle-td3bc") or row["cell"].startswith("hc-zero-td3bc-d2-p0.7") or
+                row["cell"].startswith("wk-oracle-iql")):
+            row["agent_dir"] = w(f"agent-{row['cell']}")
+            os.makedirs(row["agent_dir"], exist_ok=True)
+            with open(os.path.join(row["agent_dir"], "curve.csv"), "w") as f:
+                f.write("step,updates,eval_normalized_mean\n" +
+                        "".join(f"{u},{u},{row['final_score'] * u / 1000}\n" for u in (250, 500, 750, 1000)))
     run = w("figures")
     write_run(run, rows)
     report(run, "--bin", args.bin)
@@ -284,6 +294,12 @@ def check_figures(args, w):
     expect_drawn(figures, "fig8_bars.png", bars=12, error_bars=10, seed_dots=29, paper_markers=11)
     # Fig. 9: walker2d-medium (200k rows), seed 0: Zero, Mean, CORIMP, 60 rows each
     expect_drawn(figures, "fig9_pca.png", panels=3, points=180)
+    # Fig. 10: TD3+BC halfcheetah (oracle and Zero, 3 seeds: two lines with bands) and IQL walker2d (the oracle's
+    # one seed: a line, no band), 4 evaluations each; curves.csv holds every seed's: 7 curves of 4 rows.
+    expect_drawn(figures, "fig10_learning_curves.png", panels=2, lines=3, bands=2, points=12)
+    with open(os.path.join(out, "curves.csv")) as f:
+        curves = list(csv.DictReader(f))
+    check(len(curves) == 28 and curves[0]["updates"] == "250", f"curves.csv: {len(curves)} rows, {curves[:1]}")
     return run
 
 
