@@ -10,8 +10,6 @@ and corimp/msg/StepOutcome) convert to the same dataset bit for bit. A bad reque
 no file."""
 import os
 import pathlib
-import sqlite3
-import struct
 import subprocess
 import sys
 
@@ -19,6 +17,7 @@ import h5py
 import numpy as np
 
 from check_lib import Checklist, parse_arguments
+from rosbag2_writer import cdr_joint_state, cdr_step_outcome, write_db3
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 KEYS = ("observations", "actions", "rewards", "terminals", "timeouts", "next_observations", "infos/qpos",
@@ -31,76 +30,23 @@ def episodes(f):
     return list(zip(np.concatenate([[0], ends[:-1] + 1]), ends + 1))
 
 
-class Cdr:
-    """XCDR1 little endian, as rclcpp writes a message: a 4-byte encapsulation header, then each field aligned to
-    its size, counted from the end of the header."""
-
-    def __init__(self):
-        self.body = bytearray()
-
-    def align(self, size):
-        self.body += b"\0" * (-len(self.body) % size)
-
-    def put(self, fmt, *values):
-        self.align(struct.calcsize(fmt[-1]))
-        self.body += struct.pack("<" + fmt, *values)
-
-    def string(self, text):
-        data = text.encode() + b"\0"
-        self.put("I", len(data))
-        self.body += data
-
-    def header(self, stamp, frame_id):
-        self.put("i", stamp.secs)
-        self.put("I", stamp.nsecs)
-        self.string(frame_id)
-
-    def doubles(self, values):
-        self.put("I", len(values))
-        if values:
-            self.put(f"{len(values)}d", *values)
-
-    def bytes(self):
-        return b"\0\x01\0\0" + bytes(self.body)
-
-
-def cdr_of(msg):
-    out = Cdr()
-    out.header(msg.header.stamp, msg.header.frame_id)
-    if msg._type == "sensor_msgs/JointState":
-        out.put("I", len(msg.name))
-        for name in msg.name:
-            out.string(name)
-        for values in (msg.position, msg.velocity, msg.effort):
-            out.doubles(list(values))
-    else:  # corimp/StepOutcome
-        out.put("d", msg.reward)
-        out.put("B", msg.terminated)
-        out.put("B", msg.truncated)
-    return out.bytes()
-
-
 def ros2_copy(bag_path, db3_path):
-    """the ROS 1 bag's messages, record times and all, as a rosbag2 sqlite3 file (its schema, read by ros2 bag)"""
+    """the ROS 1 bag's messages, record times and all, as a rosbag2 sqlite3 file"""
     import rosbag
-    db = sqlite3.connect(db3_path)
-    db.execute("CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
-               "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL)")
-    db.execute("CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp INTEGER NOT NULL, "
-               "data BLOB NOT NULL)")
-    topics = {}
+    messages = []
     with rosbag.Bag(str(bag_path)) as bag:
         for topic, msg, time in bag.read_messages():
-            if topic not in topics:
-                topics[topic] = len(topics) + 1
-                package, name = msg._type.split("/")
-                db.execute("INSERT INTO topics VALUES (?, ?, ?, 'cdr', '')", (topics[topic], topic,
-                                                                              f"{package}/msg/{name}"))
-            db.execute("INSERT INTO messages(topic_id, timestamp, data) VALUES (?, ?, ?)",
-                       (topics[topic], time.to_nsec(), cdr_of(msg)))
-    db.commit()
-    db.close()
-    return len(topics)
+            stamp = msg.header.stamp
+            if msg._type == "sensor_msgs/JointState":
+                data = cdr_joint_state(stamp.secs, stamp.nsecs, msg.name, msg.position, msg.velocity, msg.effort,
+                                       msg.header.frame_id)
+            else:
+                data = cdr_step_outcome(stamp.secs, stamp.nsecs, msg.reward, msg.terminated, msg.truncated,
+                                        msg.header.frame_id)
+            package, name = msg._type.split("/")
+            messages.append((topic, f"{package}/msg/{name}", time.to_nsec(), data))
+    write_db3(str(db3_path), messages)
+    return len({m[0] for m in messages})
 
 
 def same_through_ros2(args, ros):

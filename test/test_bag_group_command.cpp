@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "group_command_message.h"
 #include "corimp/data/error.h"
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/ros/bag_converter.h"
@@ -22,18 +23,7 @@ namespace fs = std::filesystem;
 
 ros::Time at(int centiseconds) { return ros::Time(centiseconds / 100, (centiseconds % 100) * 10'000'000u); }
 
-std_msgs::Float64MultiArray groupCommand(std::vector<double> data, std::vector<std::string> labels = {}) {
-  std_msgs::Float64MultiArray message;
-  for (const std::string& label : labels) {
-    std_msgs::MultiArrayDimension dim;
-    dim.label = label;
-    dim.size = 1;
-    dim.stride = 1;
-    message.layout.dim.push_back(dim);
-  }
-  message.data = std::move(data);
-  return message;
-}
+using test::groupCommand;
 
 /// Joints a, b, c at 10 Hz; the group command on /effort_controller/command, on record time.
 const char* kConfig = R"(

@@ -9,9 +9,9 @@ import argparse
 import json
 import os
 import shutil
-import sqlite3
 import struct
 import subprocess
+import sys
 import zlib
 
 import genpy
@@ -20,6 +20,9 @@ import numpy as np
 import rosbag
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from rosbag2_writer import cdr_joint_state, write_db3  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CHEETAH_JOINTS = ["bthigh", "bshin", "bfoot", "fthigh", "fshin", "ffoot"]
@@ -131,31 +134,6 @@ def recording(seconds, drop_every):
     return sorted(messages, key=lambda m: m[2])
 
 
-def cdr_joint_state(sec, nanosec, names, position, velocity, effort):
-    """sensor_msgs/msg/JointState as XCDR1 little-endian (alignment counted after the 4-byte header)"""
-    body = bytearray(struct.pack("<iI", sec, nanosec))
-
-    def pad(n):
-        body.extend(b"\x00" * ((n - len(body) % n) % n))
-
-    def text(value):
-        pad(4)
-        body.extend(struct.pack("<I", len(value) + 1) + value.encode() + b"\x00")
-
-    text("")
-    pad(4)
-    body.extend(struct.pack("<I", len(names)))
-    for name in names:
-        text(name)
-    for field in [position, velocity, effort]:
-        pad(4)
-        body.extend(struct.pack("<I", len(field)))
-        if field:
-            pad(8)
-            body.extend(struct.pack(f"<{len(field)}d", *field))
-    return b"\x00\x01\x00\x00" + bytes(body)
-
-
 def mcap_record(op, content):
     return bytes([op]) + struct.pack("<Q", len(content)) + content
 
@@ -198,23 +176,6 @@ def write_mcap(path, messages, summary=True, compression=""):
     data += mcap_record(0x02, struct.pack("<QQI", summary_start, 0, 0)) + b"\x89MCAP0\r\n"
     with open(path, "wb") as f:
         f.write(data)
-
-
-def write_db3(path, messages):
-    """rosbag2's sqlite3 schema (topics, messages)"""
-    db = sqlite3.connect(path)
-    db.execute("CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
-               "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL)")
-    db.execute("CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp INTEGER NOT NULL, "
-               "data BLOB NOT NULL)")
-    db.execute("CREATE INDEX timestamp_idx ON messages (timestamp ASC)")
-    topics = sorted({(topic, msgtype) for topic, msgtype, _, _ in messages})
-    ids = {topic: i + 1 for i, (topic, _) in enumerate(topics)}
-    db.executemany("INSERT INTO topics VALUES (?, ?, ?, 'cdr', '')", [(ids[t], t, m) for t, m in topics])
-    db.executemany("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)",
-                   [(ids[t], ns, data) for t, _, ns, data in messages])
-    db.commit()
-    db.close()
 
 
 def ros2_bags(out):

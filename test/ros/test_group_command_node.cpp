@@ -14,7 +14,8 @@
 #include <functional>
 #include <limits>
 
-#include "../live_repair_fixtures.h"
+#include "../group_command_message.h"
+#include "node_test_support.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/ros/channel_dropper.h"
 #include "corimp/ros/imputer_node.h"
@@ -27,38 +28,11 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const std::vector<std::string> kJoints = {"j0", "j1", "j2"};
 const std::vector<double> kMeans = {0.5, 0.5, -0.25};  // test::threeChannelMean()
 
-std::string meanModel() {
-  const auto dir = std::filesystem::temp_directory_path() / ("corimp_test_group_command_" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / "mean.h5").string();
-  saveImputer(*test::threeChannelMean(), path, {{"joint_names", "j0,j1,j2"}});
-  return path;
-}
+std::string meanModel() { return test::meanModelFile("test_group_command"); }
+using test::advanceClock;
+using test::spinUntil;
 
-bool spinUntil(const std::function<bool()>& done, double seconds = 3.0) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    ros::spinOnce();
-    if (done()) return true;
-    ros::WallDuration(0.0005).sleep();
-  }
-  return false;
-}
-
-void advanceClock(double seconds) { ros::Time::setNow(ros::Time::now() + ros::Duration(seconds)); }
-
-std_msgs::Float64MultiArray groupCommand(std::vector<double> data, std::vector<std::string> labels = {}) {
-  std_msgs::Float64MultiArray msg;
-  for (const std::string& label : labels) {
-    std_msgs::MultiArrayDimension dim;
-    dim.label = label;
-    dim.size = 1;
-    dim.stride = 1;
-    msg.layout.dim.push_back(dim);
-  }
-  msg.data = std::move(data);
-  return msg;
-}
+using test::groupCommand;
 
 /// An ImputerNode reading group commands in namespace `ns`, with a ChannelDropper in front of it when `dropAs` is
 /// given, and recorders of the repaired outputs. `maxWait` > 0: a context topic joint_states (which the Mean model

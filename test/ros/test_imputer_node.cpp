@@ -17,7 +17,7 @@
 #include <limits>
 #include <random>
 
-#include "../live_repair_fixtures.h"
+#include "node_test_support.h"
 #include "corimp/data/model_file.h"
 #include "corimp/data/state_layout.h"
 #include "corimp/impute/context_corimp_imputer.h"
@@ -29,18 +29,10 @@ namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string scratchFile(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("corimp_test_imputer_node_" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
-
-// The mean model with means 0.5, 0.5, -0.25, for joints j0..j2.
-std::string meanModel() {
-  const std::string path = scratchFile("mean.h5");
-  saveImputer(*test::threeChannelMean(), path, {{"joint_names", "j0,j1,j2"}});
-  return path;
-}
+std::string scratchFile(const std::string& name) { return test::scratchFile("test_imputer_node", name); }
+std::string meanModel() { return test::meanModelFile("test_imputer_node"); }
+using test::advanceClock;
+using test::spinUntil;
 
 // CORIMP on a0, a1 free, a2 = (a0 + a1) / 2, a3 = (a0 - a1) / 2; trained missing set {2, 3}.
 std::string linearCorimpModel() {
@@ -48,18 +40,6 @@ std::string linearCorimpModel() {
   saveImputer(*test::linearCorimp(), path);
   return path;
 }
-
-bool spinUntil(const std::function<bool()>& done, double seconds = 3.0) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::WallTime::now() < end) {
-    ros::spinOnce();
-    if (done()) return true;
-    ros::WallDuration(0.0005).sleep();
-  }
-  return false;
-}
-
-void advanceClock(double seconds) { ros::Time::setNow(ros::Time::now() + ros::Duration(seconds)); }
 
 /// One ImputerNode under test in namespace `ns`, with publishers for its inputs and recorders of its outputs.
 class Harness {
