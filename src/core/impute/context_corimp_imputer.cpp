@@ -265,22 +265,16 @@ void ContextCorimpImputer::load(const ModelState& state) {
   if (config_.transition_deltas && (k == 0 || k % 2 != 0))
     throw Error(name() + ": model has transition_deltas but an odd or zero context_dim");
   const Index features = k + (config_.transition_deltas ? k / 2 : 0);
-  contextMean_ = features > 0 ? RowVectorF(state.array("context_mean").row(0)) : RowVectorF();
-  contextStd_ = features > 0 ? RowVectorF(state.array("context_std").row(0)) : RowVectorF();
-  if (contextMean_.size() != features || contextStd_.size() != features)
-    throw Error(name() + ": model context_mean / context_std do not have " + std::to_string(features) +
-                " columns (context_dim" + (config_.transition_deltas ? " and its s' - s" : "") + ")");
+  // context_dim columns, and their s' - s with transition_deltas
+  contextMean_ = features > 0 ? loadRow(state, "context_mean", features, false, name()) : RowVectorF();
+  contextStd_ = features > 0 ? loadRow(state, "context_std", features, true, name()) : RowVectorF();
   contextDim_ = k;
   for (const char* key : {"action_mean", "action_std"})
     if (!state.arrays.count(key))
       throw Error(name() + ": model has no '" + key +
                   "' array (a model from before the fit standardised the actions: fit it again)");
-  actionMean_ = state.array("action_mean").row(0);
-  actionStd_ = state.array("action_std").row(0);
-  if (state.array("action_mean").rows() != 1 || actionMean_.size() != actionDim_ || actionStd_.size() != actionDim_ ||
-      (actionStd_.array() <= 0).any())
-    throw Error(name() + ": model action_mean / action_std must be one row of " + std::to_string(actionDim_) +
-                " values (std positive)");
+  actionMean_ = loadRow(state, "action_mean", actionDim_, false, name());
+  actionStd_ = loadRow(state, "action_std", actionDim_, true, name());
   config_.bounds = loadBounds(state, name());
   config_.bounds.requireDims(actionDim_, name());
   report_ = ContextCorimpReport{};

@@ -276,12 +276,7 @@ void CorimpImputer::load(const ModelState& state) {
     if (!state.arrays.count(key))
       throw Error(std::string("corimp: model has no '") + key +
                   "' array (a model from before the fit standardised its dims: fit it again)");
-    const MatrixF& values = state.array(key);
-    if (values.rows() != 1 || values.cols() != static_cast<Index>(dims) ||
-        (std::string(key).find("std") != std::string::npos && (values.array() <= 0).any()))
-      throw Error(std::string("corimp: model array '") + key + "' must be one row of " + std::to_string(dims) +
-                  " values (positive for a std)");
-    return RowVectorF(values.row(0));
+    return loadRow(state, key, static_cast<Index>(dims), std::string(key).find("std") != std::string::npos, name());
   };
   inputMean_ = standardisation("input_mean", inputDims_.size());
   inputStd_ = standardisation("input_std", inputDims_.size());

@@ -44,4 +44,15 @@ void loadSetting(const ModelState& state, const std::string& name, T& value, con
   }
 }
 
+/// Array `key` of a model file that must be one row of `size` values (all positive if `positive`, as a std); throws
+/// Error naming `owner` before any element is touched (a corrupted file's array can have any shape, 0 rows too).
+inline RowVectorF loadRow(const ModelState& state, const std::string& key, Eigen::Index size, bool positive,
+                          const std::string& owner) {
+  const MatrixF& values = state.array(key);
+  if (values.rows() != 1 || values.cols() != size || (positive && (values.array() <= 0).any()))
+    throw Error(owner + ": model array '" + key + "' must be one row of " + std::to_string(size) + " values" +
+                (positive ? " (positive)" : ""));
+  return RowVectorF(values.row(0));
+}
+
 }  // namespace corimp

@@ -377,11 +377,7 @@ void SequenceCorimpImputer::load(const ModelState& state) {
     throw Error(name() + ": model attribute " + e.what());
   }
   const auto row = [&](const char* key, Index size, bool positive) {
-    const MatrixF& values = state.array(key);
-    if (values.rows() != 1 || values.cols() != size || (positive && (values.array() <= 0).any()))
-      throw Error(name() + ": model array '" + key + "' must be one row of " + std::to_string(size) + " values" +
-                  (positive ? " (positive)" : ""));
-    return RowVectorF(values.row(0));
+    return loadRow(state, key, size, positive, name());
   };
   actionMean_ = row("action_mean", a, false);
   actionStd_ = row("action_std", a, true);
