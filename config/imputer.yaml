@@ -34,7 +34,8 @@ effort_state_topic: effort_states
 # end of a shorter array, or one no label names is missing for that step. A message longer than `joints`, or
 # labelling a joint not in it, is dropped with an error line (at most one a diagnostics_period) and counted as
 # "bad group commands" on /diagnostics. Each message is a step (it waits only for a live context's state, up to
-# max_wait). Defaults to effort_controller/command if unspecified.
+# max_wait), except a copy of the last one (the same values and missing joints) within half a control period: a
+# sender repeating itself, counted as "repeated group commands". Defaults to effort_controller/command if unspecified.
 effort_array_topic: effort_controller/command
 
 # Optional state context for models that take one (corimp_ctx; the others ignore it): a JointState topic (e.g.

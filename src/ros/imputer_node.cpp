@@ -383,9 +383,22 @@ void ImputerNode::groupCommandCallback(const std_msgs::Float64MultiArray::ConstP
     }
     return;
   }
-  lastArrivalWall_ = ros::WallTime::now();
   const std::vector<double>& values = groupCommand_->values();
   const std::vector<std::uint8_t>& present = groupCommand_->present();
+  // A copy of the last array within half a control period (a sender repeating itself, a storm) is no new step, as a
+  // storming Float64 channel's messages are none: each copy would tick the node once. The same values a period later
+  // are a step that holds its command.
+  bool copy = now - lastGroupCommand_ < ros::Duration(0.5 / rate_) && present == lastGroupPresent_;
+  const auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };  // NaN: missing
+  for (std::size_t j = 0; copy && j < values.size(); ++j) copy = !present[j] || same(values[j], lastGroupValues_[j]);
+  lastGroupCommand_ = now;
+  lastGroupValues_.assign(values.begin(), values.end());  // sized once: no allocation after the first array
+  lastGroupPresent_.assign(present.begin(), present.end());
+  if (copy) {
+    ++repeatedGroupCommands_;
+    return;
+  }
+  lastArrivalWall_ = ros::WallTime::now();
   for (std::size_t j = 0; j < joints_.size(); ++j) {
     if (present[j]) {
       buffer_->update(j, values[j], nanosecondsOf(now));
@@ -620,8 +633,10 @@ void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
   status.values.push_back(keyValue("ticks this period", static_cast<double>(events_->ticks())));
   status.values.push_back(keyValue("ticks without input", static_cast<double>(events_->ticksWithoutInput())));
   status.values.push_back(keyValue("clock jumps back", static_cast<double>(events_->clockJumps())));
-  if (input_ == ActionSource::Float64MultiArray)
+  if (input_ == ActionSource::Float64MultiArray) {
     status.values.push_back(keyValue("bad group commands", static_cast<double>(badGroupCommands_)));
+    status.values.push_back(keyValue("repeated group commands", static_cast<double>(repeatedGroupCommands_)));
+  }
   if (contextDim() > 0) {
     status.values.push_back(keyValue("context age max s", events_->contextAgeMax()));
     status.values.push_back(keyValue("context out of order", static_cast<double>(events_->contextOutOfOrder())));

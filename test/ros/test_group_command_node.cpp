@@ -169,6 +169,21 @@ void expectStreamRepaired(const std::string& dropAs) {
 TEST(GroupCommandNode, AStreamThroughTheDropperOmittingIsRepaired) { expectStreamRepaired("omit"); }
 TEST(GroupCommandNode, AStreamThroughTheDropperSendingNaNIsRepaired) { expectStreamRepaired("nan"); }
 
+// The same rules as per-joint topics: a sender repeating its array within a step (a storm of copies; three, within
+// the subscription's queue_size of 4) makes one step, not one per copy, and the copies are counted.
+TEST(GroupCommandNode, CopiesOfAnArrayWithinAStepAreOneStep) {
+  Harness h("copies");
+  advanceClock(0.01);
+  for (int copy = 0; copy < 3; ++copy) h.publish(groupCommand({0.3, kNaN, 0.1}));
+  EXPECT_EQ(h.next().effort, (std::vector<double>{0.3, kMeans[1], 0.1}));
+  spinUntil([] { return false; }, 0.05);
+  EXPECT_EQ(h.repairedCount(), 1u) << "a copy within half a period is no step";
+  EXPECT_TRUE(h.awaitValue("repeated group commands", "2"));
+  advanceClock(0.01);
+  h.publish(groupCommand({0.4, 0.2, 0.1}));  // the next step
+  EXPECT_EQ(h.next().effort, (std::vector<double>{0.4, 0.2, 0.1}));
+}
+
 TEST(GroupCommandNode, ShorterAndLabelledArraysMarkTheJointsTheyLackMissing) {
   Harness h("layouts");
   advanceClock(0.01);

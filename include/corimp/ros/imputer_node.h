@@ -175,7 +175,11 @@ class ImputerNode {
   std::unique_ptr<GroupCommand> groupCommand_;  ///< float64_multi_array: the message's entries per joint
   int groupCommandsPending_ = 0;                ///< group commands no tick has taken yet (at most queue_size)
   std::uint64_t badGroupCommands_ = 0;          ///< group commands dropped as malformed, since the start
-  ros::WallTime nextBadGroupLog_;               ///< no bad-command line before then
+  std::uint64_t repeatedGroupCommands_ = 0;     ///< copies of the last array within half a period, since the start
+  ros::Time lastGroupCommand_;                  ///< when the last well-formed group command arrived
+  std::vector<double> lastGroupValues_;         ///< its values and which joints it held, to tell a copy
+  std::vector<std::uint8_t> lastGroupPresent_;
+  ros::WallTime nextBadGroupLog_;  ///< no bad-command line before then
 
   // ---- ROS communication ----
   std::vector<ros::Subscriber> subscribers_;
