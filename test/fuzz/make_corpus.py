@@ -70,6 +70,12 @@ def stamp(seconds):
     return genpy.Time.from_sec(seconds)
 
 
+def cheetah_state(i, t):
+    """names, positions and velocities of the halfcheetah joint state at step i (time t) every recording here sends"""
+    names = ["rootx", "rootz", "rooty"] + CHEETAH_JOINTS
+    return names, [0.01 * i] + [np.sin(t + j) for j in range(8)], [np.cos(t + j) for j in range(9)]
+
+
 def bags(out):
     """Halfcheetah joint states and effort commands at 100 Hz, as sim_node publishes them."""
     for name, seconds, drop_every in [("clean.bag", 2.0, 0), ("dropouts.bag", 1.5, 7)]:
@@ -78,9 +84,7 @@ def bags(out):
                 t = 1.0 + i * 0.01
                 state = JointState()
                 state.header.stamp = stamp(t)
-                state.name = ["rootx", "rootz", "rooty"] + CHEETAH_JOINTS
-                state.position = [0.01 * i] + [np.sin(t + j) for j in range(8)]
-                state.velocity = [np.cos(t + j) for j in range(9)]
+                state.name, state.position, state.velocity = cheetah_state(i, t)
                 state.effort = [0.0] * 9
                 bag.write("/joint_states", state, stamp(t))
                 for j, joint in enumerate(CHEETAH_JOINTS):
@@ -97,9 +101,7 @@ def group_bags(out):
             t = 1.0 + i * 0.01
             state = JointState()
             state.header.stamp = stamp(t)
-            state.name = ["rootx", "rootz", "rooty"] + CHEETAH_JOINTS
-            state.position = [0.01 * i] + [np.sin(t + j) for j in range(8)]
-            state.velocity = [np.cos(t + j) for j in range(9)]
+            state.name, state.position, state.velocity = cheetah_state(i, t)
             bag.write("/joint_states", state, stamp(t))
             efforts = [np.sin(2 * t + j) for j in range(6)]
             command = Float64MultiArray()
@@ -122,9 +124,7 @@ def recording(seconds, drop_every):
     for i in range(int(seconds * 100)):
         t = 1.0 + i * 0.01
         ns = int(round(t * 1e9))
-        names = ["rootx", "rootz", "rooty"] + CHEETAH_JOINTS
-        position = [0.01 * i] + [np.sin(t + j) for j in range(8)]
-        velocity = [np.cos(t + j) for j in range(9)]
+        names, position, velocity = cheetah_state(i, t)
         messages.append(("/joint_states", "sensor_msgs/msg/JointState", ns,
                          cdr_joint_state(ns // 10**9, ns % 10**9, names, position, velocity, [0.0] * 9)))
         for j, joint in enumerate(CHEETAH_JOINTS):
