@@ -27,6 +27,11 @@ TEST(StateLayout, ColumnsArePositionsLessExcludedThenVelocities) {
   EXPECT_EQ(layout.velocityColumns(), (std::vector<int>{2, 3, 4}));
   EXPECT_EQ(layout.columnLimit(1), kInf);
   EXPECT_EQ(layout.columnLimit(2), 10.0);
+  StateLayout converted = hopperLike();  // the converter's switches and extra topics
+  converted.velocities = false;
+  converted.extra = {"topic:/force"};
+  EXPECT_EQ(converted.width(), static_cast<Eigen::Index>(converted.columnNames().size()));
+  EXPECT_EQ(converted.width(), 3);
 }
 
 TEST(StateLayout, EncodeClipsOnlyVelocities) {

@@ -44,7 +44,13 @@ std::vector<int> StateLayout::velocityColumns() const {
   return columns;
 }
 
-Eigen::Index StateLayout::width() const { return static_cast<Eigen::Index>(columnNames().size()); }
+// Counted, not built from columnNames(): the live node asks for it on every step, where nothing may allocate.
+Eigen::Index StateLayout::width() const {
+  std::size_t positioned = 0;
+  if (positions)
+    for (const std::string& joint : joints) positioned += excluded(*this, joint) ? 0 : 1;
+  return static_cast<Eigen::Index>(positioned + (velocities ? joints.size() : 0) + extra.size());
+}
 
 std::vector<std::string> StateLayout::columnNames() const {
   std::vector<std::string> names;
