@@ -207,7 +207,9 @@ TEST(FaultCampaignReport, StepsLostToALateSenderOrAStalledNodeAreCountedApart) {
 
 TEST(FaultCampaignReport, ClockJumpsHaveTheirOwnRow) {
   PerfectNode node(30000);
-  node.record.clockJumpsNs = {node.record.startNs + 5000000000LL, node.record.startNs + 9000000000LL};
+  // the third jump's window (clock_jump_window, 300 steps) would end after the campaign's: not scored
+  node.record.clockJumpsNs = {node.record.startNs + 5000000000LL, node.record.startNs + 9000000000LL,
+                              node.record.startNs + 29800000000LL};
   node.record.statuses.push_back({node.record.startNs + 5050000000LL, 1, "clock jumped back 4 s"});
   const std::vector<FaultRow> rows = reportFaultCampaign(node.record);
   ASSERT_EQ(rows.back().kind, FaultKind::ClockJump);

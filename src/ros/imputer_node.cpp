@@ -204,16 +204,19 @@ bool ImputerNode::initialize() {
              ns.c_str(), imputer.name().c_str());
   }
 
-  buffer_ =
-      std::make_unique<ChannelBuffer>(n, nanosecondsOf(ros::Duration(staleAfter_)),
-                                      static_cast<std::size_t>(queueSize_), nanosecondsOf(ros::Duration(maxWait_)));
-  values_.assign(n, 0.0);
-  observed_.assign(n, 0);
-  state_.assign(n, ChannelState::NeverReceived);
+  StepRules rules;
+  rules.input = input_;
+  rules.channels = n;
+  rules.contextDim = contextDim();
+  rules.rate = rate_;
+  rules.staleAfter = nanosecondsOf(ros::Duration(staleAfter_));
+  rules.maxWait = nanosecondsOf(ros::Duration(maxWait_));
+  rules.waitWindow = nanosecondsOf(ros::Duration(waitWindow_));
+  rules.queueSize = static_cast<std::size_t>(queueSize_);
+  assembler_ = std::make_unique<StepAssembler>(rules, *repair_);
+  effortValues_.assign(n, 0.0);
+  effortPresent_.assign(n, 0);
   loggedState_.assign(n, ChannelState::NeverReceived);
-  missingTicks_.assign(n, 0);
-  events_ = std::make_unique<RepairEvents>(n);
-  lastContext_ = RowVectorF::Zero(static_cast<Eigen::Index>(contextDim()));
   repairedMsg_.name = joints_;
   repairedMsg_.effort.assign(n, 0.0);
   repairedMsg_.observed.assign(n, false);
@@ -277,46 +280,90 @@ bool ImputerNode::initialize() {
   return true;
 }
 
-void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel) {
-  const ros::Time now = ros::Time::now();
-  clockWentBack(now);
-  lastArrivalWall_ = ros::WallTime::now();
-  const Arrival arrival = buffer_->update(channel, msg->data, nanosecondsOf(now));
-  events_->message(channel);
-  // A late value belongs to the tick that went out without it. A storming channel's messages say nothing about
-  // where a step begins or ends: were they to open the max_wait window, or complete a step on their own, the
-  // node would tick several times a step.
-  if (arrival == Arrival::Late || buffer_->storming(channel)) return;
-  onArrival(now);
-  tickCompleteSteps(now);
+StreamTime ImputerNode::streamNow() {
+  return {nanosecondsOf(ros::Time::now()), static_cast<TimeNs>(ros::SteadyTime::now().toNSec())};
 }
 
-void ImputerNode::tickCompleteSteps(ros::Time now) {
-  // a sender catching up delivers two steps at once: both are ticked, in order (each tick takes a value of
-  // every channel that has one, so at most queue_size of them)
-  while (stepComplete(now)) tick(now);
-  if (buffer_->anyQueued() || groupCommandsPending_ > 0) onArrival(now);  // the next step has begun
-}
-
-bool ImputerNode::stepComplete(ros::Time now) const {
-  if (input_ == ActionSource::Float64MultiArray) {
-    if (groupCommandsPending_ == 0) return false;  // a group command is its whole step
-  } else {
-    // every live channel (one heard from within wait_window) has sent this step's value
-    const TimeNs live = nanosecondsOf(ros::Duration(waitWindow_));
-    bool any = false;
-    for (std::size_t j = 0; j < values_.size(); ++j) {
-      if (!buffer_->ready(j) && buffer_->receivedWithin(j, nanosecondsOf(now), live)) return false;
-      any = any || buffer_->hasValue(j);
-    }
-    if (!any) return false;  // storming channels alone make no step
+void ImputerNode::follow(StreamTime now, const StepWakeups& wakeups) {
+  if (wakeups.clockWentBackBy > 0)
+    ROS_WARN("%s: clock jumped back %.3f s; receipt times and deadlines start over", pnh_.getNamespace().c_str(),
+             static_cast<double>(wakeups.clockWentBackBy) * 1e-9);
+  if (wakeups.watchdogAt != StepWakeups::kUnchanged) {
+    ros::Time at;
+    alarm_->armAt(at.fromNSec(static_cast<std::uint64_t>(wakeups.watchdogAt)));
   }
-  // and a live context its state: roscpp reads the sockets in fd order, not in the order they were sent, so
-  // a step's commands are often taken before the state sent ahead of them, and corimp_ctx repaired from the
-  // step before's state is worse than zero-fill
-  // (unless it storms: then the copies of one state stand for the next step's, and no wait would help)
-  const bool contextLive = contextDim() > 0 && contextSeen_ && now - contextReceived_ <= ros::Duration(waitWindow_);
-  return contextPending_ > 0 || !contextLive || contextStorming_;
+  if (wakeups.windowEndsAt != StepWakeups::kUnchanged) {
+    ros::WallDuration after;
+    alarm_->armAfter(after.fromNSec(wakeups.windowEndsAt - now.steady));
+  }
+  if (wakeups.ticks > 0) logStateChanges();
+}
+
+void ImputerNode::effortCallback(const std_msgs::Float64::ConstPtr& msg, std::size_t channel) {
+  const StreamTime now = streamNow();
+  follow(now, assembler_->onEffort(now, channel, msg->data));
+}
+
+void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg) {
+  const StreamTime now = streamNow();
+  // The step's own state first, from the same message: a second subscription to the topic would be called after
+  // this one, and the tick would see the state of the message before (causal: s_{t-1}; delayed: (s_{t-1}, s_t)).
+  if (contextFromEffortMessage()) takeContext(now, *msg);
+  const std::vector<int>& effortIndex = effortIndex_.of(msg->name);
+  for (std::size_t j = 0; j < joints_.size(); ++j) {
+    const int k = effortIndex[j];
+    effortPresent_[j] = k >= 0 && static_cast<std::size_t>(k) < msg->effort.size();
+    effortValues_[j] = effortPresent_[j] ? msg->effort[k] : 0.0;
+  }
+  // derived data carries the stamp of what it was derived from, so a replay can be matched to its source
+  const TimeNs stamp = msg->header.stamp.isZero() ? StateContextRepair::kStampIsTick : nanosecondsOf(msg->header.stamp);
+  follow(now, assembler_->onJointState(now, effortValues_, effortPresent_, stamp));
+}
+
+void ImputerNode::groupCommandCallback(const std_msgs::Float64MultiArray::ConstPtr& msg) {
+  const StreamTime now = streamNow();
+  try {
+    groupCommand_->read(msg->layout.dim, msg->layout.data_offset, msg->data);
+  } catch (const Error& e) {
+    // A sender that gets it wrong gets it wrong every step: one line a diagnostics period, not one per message.
+    ++badGroupCommands_;
+    const ros::WallTime wall = ros::WallTime::now();
+    if (wall >= nextBadGroupLog_) {
+      nextBadGroupLog_ = wall + ros::WallDuration(diagnosticsPeriod_);
+      ROS_ERROR("%s: dropped a Float64MultiArray on '%s' (%llu so far): %s", pnh_.getNamespace().c_str(),
+                effortArrayTopic_.c_str(), static_cast<unsigned long long>(badGroupCommands_), e.what());
+    }
+    return;
+  }
+  follow(now, assembler_->onGroupCommand(now, groupCommand_->values(), groupCommand_->present()));
+}
+
+bool ImputerNode::contextFromEffortMessage() const {
+  return input_ == ActionSource::JointStateEffort && !contextTopic_.empty() && contextTopic_ == effortStateTopic_;
+}
+
+void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) { takeContext(streamNow(), *msg); }
+
+void ImputerNode::takeContext(StreamTime now, const sensor_msgs::JointState& msg) {
+  // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) keeps its last value, as the
+  // converter keeps it (0 before any): a joint a dropper left out of its message has not gone to 0
+  const auto writeRow = [this, &msg](Eigen::Ref<RowVectorF> row) {
+    const std::vector<int>& contextIndex = contextIndex_.of(msg.name);
+    const auto field = [](const std::vector<double>& values, int k, double& last) {
+      if (k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k])) last = values[k];
+    };
+    for (std::size_t i = 0; i < contextPosition_.size(); ++i) {
+      field(msg.position, contextIndex[i], contextPosition_[i]);
+      field(msg.velocity, contextIndex[i], contextVelocity_[i]);
+    }
+    contextLayout_.encode(contextPosition_.data(), contextVelocity_.data(), row.data());
+  };
+  follow(now, assembler_->onState(now, nanosecondsOf(msg.header.stamp), writeRow));
+}
+
+void ImputerNode::onAlarm() {
+  const StreamTime now = streamNow();
+  follow(now, assembler_->onDeadline(now));
 }
 
 std::size_t ImputerNode::contextDim() const {
@@ -342,190 +389,6 @@ bool ImputerNode::contextLayoutMatches(const ModelState& model) {
   ROS_FATAL("%s: the model was fitted on states laid out otherwise than this node lays out context_topic '%s': %s",
             pnh_.getNamespace().c_str(), contextTopic_.c_str(), difference.c_str());
   return false;
-}
-
-void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg) {
-  const ros::Time now = ros::Time::now();
-  clockWentBack(now);
-  // The step's own state first, from the same message: a second subscription to the topic would be called after
-  // this one, and the tick would see the state of the message before (causal: s_{t-1}; delayed: (s_{t-1}, s_t)).
-  if (contextFromEffortMessage()) contextCallback(msg);
-  lastArrivalWall_ = ros::WallTime::now();
-  const std::vector<int>& effortIndex = effortIndex_.of(msg->name);
-  for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const int k = effortIndex[j];
-    if (k >= 0 && static_cast<std::size_t>(k) < msg->effort.size()) {
-      buffer_->update(j, msg->effort[k], nanosecondsOf(now));
-      events_->message(j);
-    } else {
-      buffer_->markAbsent(j, nanosecondsOf(now));
-    }
-  }
-  onArrival(now);
-  // derived data carries the stamp of what it was derived from, so a replay can be matched to its source
-  tick(now, false, false,
-       msg->header.stamp.isZero() ? StateContextRepair::kStampIsTick : nanosecondsOf(msg->header.stamp));
-}
-
-void ImputerNode::groupCommandCallback(const std_msgs::Float64MultiArray::ConstPtr& msg) {
-  const ros::Time now = ros::Time::now();
-  clockWentBack(now);
-  try {
-    groupCommand_->read(msg->layout.dim, msg->layout.data_offset, msg->data);
-  } catch (const Error& e) {
-    // A sender that gets it wrong gets it wrong every step: one line a diagnostics period, not one per message.
-    ++badGroupCommands_;
-    const ros::WallTime wall = ros::WallTime::now();
-    if (wall >= nextBadGroupLog_) {
-      nextBadGroupLog_ = wall + ros::WallDuration(diagnosticsPeriod_);
-      ROS_ERROR("%s: dropped a Float64MultiArray on '%s' (%llu so far): %s", pnh_.getNamespace().c_str(),
-                effortArrayTopic_.c_str(), static_cast<unsigned long long>(badGroupCommands_), e.what());
-    }
-    return;
-  }
-  const std::vector<double>& values = groupCommand_->values();
-  const std::vector<std::uint8_t>& present = groupCommand_->present();
-  // A copy of the last array within half a control period (a sender repeating itself, a storm) is no new step, as a
-  // storming Float64 channel's messages are none: each copy would tick the node once. The same values a period later
-  // are a step that holds its command.
-  bool copy = now - lastGroupCommand_ < ros::Duration(0.5 / rate_) && present == lastGroupPresent_;
-  const auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };  // NaN: missing
-  for (std::size_t j = 0; copy && j < values.size(); ++j) copy = !present[j] || same(values[j], lastGroupValues_[j]);
-  lastGroupCommand_ = now;
-  lastGroupValues_.assign(values.begin(), values.end());  // sized once: no allocation after the first array
-  lastGroupPresent_.assign(present.begin(), present.end());
-  if (copy) {
-    ++repeatedGroupCommands_;
-    return;
-  }
-  lastArrivalWall_ = ros::WallTime::now();
-  for (std::size_t j = 0; j < joints_.size(); ++j) {
-    if (present[j]) {
-      buffer_->update(j, values[j], nanosecondsOf(now));
-      events_->message(j);
-    } else {
-      buffer_->markAbsent(j, nanosecondsOf(now));
-    }
-  }
-  groupCommandsPending_ = std::min(groupCommandsPending_ + 1, queueSize_);
-  onArrival(now);
-  tickCompleteSteps(now);
-}
-
-bool ImputerNode::contextFromEffortMessage() const {
-  return input_ == ActionSource::JointStateEffort && !contextTopic_.empty() && contextTopic_ == effortStateTopic_;
-}
-
-void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) {
-  const ros::Time now = ros::Time::now();
-  clockWentBack(now);
-  const StampOrder order = stampOrder(nanosecondsOf(msg->header.stamp), newestContextStamp_);
-  events_->contextMessage(order);
-  // an older state that arrived late would take the repair back to it
-  if (order == StampOrder::OutOfOrder) return;
-  if (!msg->header.stamp.isZero()) newestContextStamp_ = nanosecondsOf(msg->header.stamp);
-  contextReceived_ = now;
-  const std::vector<int>& contextIndex = contextIndex_.of(msg->name);
-  // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) keeps its last value, as the
-  // converter keeps it (0 before any): a joint a dropper left out of its message has not gone to 0
-  const auto field = [](const std::vector<double>& values, int k, double& last) {
-    if (k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k])) last = values[k];
-  };
-  if (contextMode_ == ContextMode::Delayed) lastArrivalWall_ = ros::WallTime::now();  // delayed rows go out now
-  contextSeen_ = true;
-  for (std::size_t i = 0; i < contextPosition_.size(); ++i) {
-    field(msg->position, contextIndex[i], contextPosition_[i]);
-    field(msg->velocity, contextIndex[i], contextVelocity_[i]);
-  }
-  Eigen::Ref<RowVectorF> context = repair_->state();
-  contextLayout_.encode(contextPosition_.data(), contextVelocity_.data(), context.data());
-  // A copy of the last state (same stamp, same values: a sender repeating itself, a storm) is no next step's
-  // state; arriving after this step's tick, it would let the next step tick before its own state. The same
-  // stamp on a new state (a sim clock coarser than the rate) is one.
-  const bool copy = order == StampOrder::Duplicate && context == lastContext_;
-  lastContext_ = context;
-  if (copy) return;
-  repair_->onState(nanosecondsOf(now));
-  contextPending_ = std::min(contextPending_ + 1, queueSize_);
-  ++contextSinceTick_;
-  // the commands of this step came first and waited for it
-  if (stepPending_ && stepsWaitForContext()) tickCompleteSteps(now);
-}
-
-void ImputerNode::onArrival(ros::Time) {
-  if (stepPending_) return;
-  stepPending_ = true;
-  if (stepsWaitForContext()) {
-    // a wait on the transport: wall time, also under use_sim_time, where a deadline in ROS time could not
-    // end before the next /clock message (a whole step at a clock as fast as the rate)
-    windowEnd_ = ros::SteadyTime::now() + ros::WallDuration(maxWait_);
-    alarm_->armAfter(ros::WallDuration(maxWait_));
-  }
-}
-
-void ImputerNode::onAlarm() {
-  const ros::Time now = ros::Time::now();
-  if (clockWentBack(now)) return;       // the deadlines were moved to the new time
-  repair_->expire(nanosecondsOf(now));  // delayed rows whose s_{t+1} has not come within 1.5 / rate
-  if (stepPending_) {
-    if (ros::SteadyTime::now() < windowEnd_) return;
-    tick(now, false, true);                             // max_wait is over: the channels still missing are dropped
-    if (stepsWaitForContext()) tickCompleteSteps(now);  // steps queued behind the late one
-    return;
-  }
-  // Before the first input the node stays silent: the model's guess from all-held zeros is no command
-  // to send a robot that has not been commanded yet.
-  if (ticks_ > 0 && now >= watchdogDue_) {
-    lastArrivalWall_ = ros::WallTime::now();
-    tick(now, true);
-  }
-}
-
-bool ImputerNode::clockWentBack(ros::Time now) {
-  if (lastNow_.isZero() || now >= lastNow_) {
-    lastNow_ = now;
-    return false;
-  }
-  // Every receipt time and the watchdog's deadline are now in the future: channels would stay fresh, and the
-  // watchdog silent, until the clock caught up (never, with a bag looping faster than that). The max_wait
-  // window runs on the steady clock.
-  const TimeNs by = nanosecondsOf(lastNow_) - nanosecondsOf(now);
-  lastNow_ = now;
-  events_->clockJumpedBack(by);
-  buffer_->clockWentBack(nanosecondsOf(now));
-  repair_->clockWentBack(nanosecondsOf(now));
-  newestContextStamp_ = 0;
-  contextReceived_ = now;
-  watchdogDue_ = now + ros::Duration(1.5 / rate_);
-  alarm_->armAt(watchdogDue_);
-  ROS_WARN("%s: clock jumped back %.3f s; receipt times and deadlines start over", pnh_.getNamespace().c_str(),
-           static_cast<double>(by) * 1e-9);
-  return true;
-}
-
-void ImputerNode::tick(ros::Time now, bool withoutInput, bool maxWaitOver, TimeNs stamp) {
-  const std::size_t n = joints_.size();
-  buffer_->take(nanosecondsOf(now), maxWaitOver);
-  for (std::size_t j = 0; j < n; ++j) {
-    state_[j] = buffer_->state(j);
-    observed_[j] = state_[j] == ChannelState::Fresh;
-    values_[j] = buffer_->value(j);
-    missingTicks_[j] += observed_[j] ? 0 : 1;
-  }
-  ++ticks_;
-  const bool context = contextDim() > 0 && contextSeen_;
-  events_->tick(state_, withoutInput, context ? nanosecondsOf(now - contextReceived_) : -1);
-  repair_->onTick(values_, observed_, nanosecondsOf(now), stamp);
-  // the tick takes one state; a state per step, a repeat, and one queued for the next step are no storm
-  contextPending_ = std::max(contextPending_ - 1, 0);
-  groupCommandsPending_ = std::max(groupCommandsPending_ - 1, 0);
-  if (contextSinceTick_ > 0 || withoutInput) contextStorming_ = contextSinceTick_ > 2 + contextPending_;
-  contextSinceTick_ = 0;
-  stepPending_ = false;
-  // Silent inputs get a repaired command every period; 1.5 after an input's tick leaves a late step room.
-  watchdogDue_ = now + ros::Duration((withoutInput ? 1.0 : 1.5) / rate_);
-  alarm_->armAt(watchdogDue_);
-  logStateChanges();
 }
 
 void ImputerNode::publishRepaired(TimeNs stamp) {
@@ -555,8 +418,8 @@ void ImputerNode::publishRepaired(TimeNs stamp) {
   highStdTicks_ += causes & kHighStd ? 1 : 0;
   noTransitionTicks_ += causes & kNoTransition ? 1 : 0;
   staleContextTicks_ += causes & kStaleContext ? 1 : 0;
-  events_->repaired(causes);
-  const double latency = (ros::WallTime::now() - lastArrivalWall_).toSec();
+  assembler_->events().repaired(causes);
+  const double latency = static_cast<double>(streamNow().steady - assembler_->lastArrival()) * 1e-9;
   latencySum_ += latency;
   latencyMax_ = std::max(latencyMax_, latency);
   ++latencyCount_;
@@ -570,25 +433,27 @@ void ImputerNode::logStateChanges() {
   const ros::WallTime now = ros::WallTime::now();
   if (now < nextStateLog_) return;
   const std::string& ns = pnh_.getNamespace();
-  if (!loggedNoContext_ && !contextSeen_ && contextDim() > 0) {
+  if (!loggedNoContext_ && !assembler_->contextSeen() && contextDim() > 0) {
     loggedNoContext_ = true;
     ROS_WARN("%s: no message on context_topic '%s' yet; until one arrives %s", ns.c_str(), contextTopic_.c_str(),
              contextMode_ == ContextMode::Delayed ? "the missing channels hold their last value"
                                                   : "the model repairs with a zero context");
   }
+  const ChannelBuffer& buffer = assembler_->buffer();
   bool changed = false;
-  for (std::size_t j = 0; j < joints_.size() && !changed; ++j) changed = state_[j] != loggedState_[j];
+  for (std::size_t j = 0; j < joints_.size() && !changed; ++j) changed = buffer.state(j) != loggedState_[j];
   if (changed) {
     // One line per tick that changed something; building it allocates, which only state changes pay for.
     std::vector<std::string> missing, recovered;
     for (std::size_t j = 0; j < joints_.size(); ++j) {
-      if (state_[j] == loggedState_[j]) continue;
-      if (state_[j] == ChannelState::Fresh) {
+      const ChannelState state = buffer.state(j);
+      if (state == loggedState_[j]) continue;
+      if (state == ChannelState::Fresh) {
         recovered.push_back(joints_[j]);
-      } else if (state_[j] != ChannelState::NeverReceived) {
-        missing.push_back(joints_[j] + " (" + toString(state_[j]) + ")");
+      } else if (state != ChannelState::NeverReceived) {
+        missing.push_back(joints_[j] + " (" + toString(state) + ")");
       }
-      loggedState_[j] = state_[j];
+      loggedState_[j] = state;
     }
     if (!missing.empty()) ROS_WARN("%s: missing, now repaired: %s", ns.c_str(), joined(missing, ", ").c_str());
     if (!recovered.empty()) ROS_INFO("%s: observed again: %s", ns.c_str(), joined(recovered, ", ").c_str());
@@ -615,14 +480,16 @@ void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
   diagnostic_msgs::DiagnosticStatus status;
   status.name = pnh_.getNamespace() + ": live repair";
   status.hardware_id = modelId_;
+  RepairEvents& events = assembler_->events();
+  const std::uint64_t ticks = assembler_->ticks();
   // What happened since the last status, so a fault shorter than the period is still seen.
   bool warn = false;
-  const std::string period = events_->describe(joints_, contextTopic_, nanosecondsOf(ros::Duration(waitWindow_)), warn);
-  const bool stalled = ticks_ > 0 && events_->ticks() == 0;
+  const std::string period = events.describe(joints_, contextTopic_, nanosecondsOf(ros::Duration(waitWindow_)), warn);
+  const bool stalled = ticks > 0 && events.ticks() == 0;
   status.level =
-      ticks_ == 0 || stalled || warn ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
-  status.message = ticks_ == 0 ? "no tick yet" : stalled ? "no tick this period" : period;
-  status.values.push_back(keyValue("ticks", static_cast<double>(ticks_)));
+      ticks == 0 || stalled || warn ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
+  status.message = ticks == 0 ? "no tick yet" : stalled ? "no tick this period" : period;
+  status.values.push_back(keyValue("ticks", static_cast<double>(ticks)));
   status.values.push_back(keyValue("fallback ticks", static_cast<double>(fallbackTicks_)));
   status.values.push_back(keyValue("fallback ticks max_std", static_cast<double>(highStdTicks_)));
   status.values.push_back(keyValue("fallback ticks no transition", static_cast<double>(noTransitionTicks_)));
@@ -630,26 +497,27 @@ void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
   status.values.push_back(keyValue("context mode", toString(contextMode_)));
   status.values.push_back(keyValue("latency mean s", latencyCount_ ? latencySum_ / latencyCount_ : 0.0));
   status.values.push_back(keyValue("latency max s", latencyMax_));
-  status.values.push_back(keyValue("ticks this period", static_cast<double>(events_->ticks())));
-  status.values.push_back(keyValue("ticks without input", static_cast<double>(events_->ticksWithoutInput())));
-  status.values.push_back(keyValue("clock jumps back", static_cast<double>(events_->clockJumps())));
+  status.values.push_back(keyValue("ticks this period", static_cast<double>(events.ticks())));
+  status.values.push_back(keyValue("ticks without input", static_cast<double>(events.ticksWithoutInput())));
+  status.values.push_back(keyValue("clock jumps back", static_cast<double>(events.clockJumps())));
   if (input_ == ActionSource::Float64MultiArray) {
     status.values.push_back(keyValue("bad group commands", static_cast<double>(badGroupCommands_)));
-    status.values.push_back(keyValue("repeated group commands", static_cast<double>(repeatedGroupCommands_)));
+    status.values.push_back(
+        keyValue("repeated group commands", static_cast<double>(assembler_->repeatedGroupCommands())));
   }
   if (contextDim() > 0) {
-    status.values.push_back(keyValue("context age max s", events_->contextAgeMax()));
-    status.values.push_back(keyValue("context out of order", static_cast<double>(events_->contextOutOfOrder())));
-    status.values.push_back(keyValue("context duplicate stamps", static_cast<double>(events_->contextDuplicates())));
+    status.values.push_back(keyValue("context age max s", events.contextAgeMax()));
+    status.values.push_back(keyValue("context out of order", static_cast<double>(events.contextOutOfOrder())));
+    status.values.push_back(keyValue("context duplicate stamps", static_cast<double>(events.contextDuplicates())));
   }
   for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const double rate = ticks_ ? static_cast<double>(missingTicks_[j]) / ticks_ : 0.0;
+    const double rate = ticks ? static_cast<double>(assembler_->missingTicks(j)) / ticks : 0.0;
     status.values.push_back(keyValue(joints_[j] + " drop rate", rate));
-    status.values.push_back(keyValue(joints_[j] + " msgs per tick", events_->messagesPerTick(j)));
+    status.values.push_back(keyValue(joints_[j] + " msgs per tick", events.messagesPerTick(j)));
   }
   latencySum_ = latencyMax_ = 0.0;
   latencyCount_ = 0;
-  events_->reset();
+  events.reset();
   array.status.push_back(status);
   diagnosticsPub_.publish(array);
 }

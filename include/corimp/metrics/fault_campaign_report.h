@@ -56,8 +56,9 @@ struct CampaignRecord {
 
 /// \brief How the report cuts the record into fault windows and judges recovery. Lengths in steps.
 struct CampaignReportSettings {
-  std::int64_t tail = 100;               ///< a fault's window runs on this long after it ends (its aftermath)
-  std::int64_t clock_jump_window = 300;  ///< steps after a clock jump that form its window
+  std::int64_t tail = 100;  ///< a fault's window runs on this long after it ends (its aftermath)
+  std::int64_t clock_jump_window =
+      300;                          ///< steps after a clock jump that form its window (one the end cuts is not scored)
   std::int64_t recovered_run = 20;  ///< recovery: this many sent steps in a row answered with every channel observed
   double recovery_deadline = 3.0;   ///< seconds after a fault's end (or a clock jump) by which it must recover
 };

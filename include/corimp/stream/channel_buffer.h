@@ -41,9 +41,10 @@ enum class Arrival : std::uint8_t {
 /// merged into one. The rules that keep channels in step:
 /// - a value bit-identical to the channel's newest one is a Copy;
 /// - a channel that sent more than one message per tick it took (a storm: more arrivals than the ticks it was
-///   queued for) keeps only its newest queued value, and is always ready: its newest value stands for each step;
+///   queued for) keeps only its newest queued value, and is always ready: its newest value stands for each step,
+///   and begins none (anyQueued() ignores it);
 /// - a value arriving at most `lateWithin` after a tick that went out without it once max_wait was over, before
-///   any channel's value for the next tick, is Late;
+///   any channel's value for the next tick, is Late (and no arrival for the storm rule: it is the last tick's);
 /// - a channel holding more values than any other, the oldest older than stale_after, lags (a value that came
 ///   later than that, queued for the step after its own): a tick drops that oldest value (lagDrops());
 /// - a full queue drops its oldest value (overflows() counts them).
@@ -73,7 +74,8 @@ class ChannelBuffer {
   }
   /// whether `channel` has a value for the next tick: a queued one, or a copy since the last tick
   bool hasValue(std::size_t channel) const { return queued_[channel] > 0 || copied_[channel] != 0; }
-  /// whether any channel has a value queued (a step has begun)
+  /// whether a channel that does not storm has a value queued (a step has begun; a storm's newest value stands
+  /// for every step, and begins none)
   bool anyQueued() const;
   /// A tick at `now`: each channel takes its oldest queued value, and its state() and value() are set.
   /// `maxWaitOver`: the tick goes out because max_wait is over, without the channels that have not sent.

@@ -37,9 +37,11 @@ class StepRows {
       for (std::int64_t s = e.begin; s < windowEnd_.back(); ++s) event_[s] = static_cast<int>(i);
       eventRow_.push_back(rowOf(e.kind));
     }
-    // jumps before the first step the node cannot have seen (it reads the clock when a message comes)
+    // Jumps before the first step the node cannot have seen (it reads the clock when a message comes). A jump
+    // whose window the campaign's end cuts short is not scored: the bag's loops fall anywhere in the campaign,
+    // and one in its last moments leaves the node no time to be named or to show a recovery.
     for (std::int64_t ns : record.clockJumpsNs)
-      if (stepAt(ns) >= 0 && stepAt(ns) < steps_) jumpsNs_.push_back(ns);
+      if (stepAt(ns) >= 0 && stepAt(ns) + settings.clock_jump_window <= steps_) jumpsNs_.push_back(ns);
     if (!jumpsNs_.empty()) {
       jumpRow_ = rowOf(FaultKind::ClockJump);
       for (std::int64_t ns : jumpsNs_) {

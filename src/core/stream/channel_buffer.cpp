@@ -59,16 +59,16 @@ Arrival ChannelBuffer::update(std::size_t channel, double value, TimeNs now) {
   const bool first = stamp_[channel] == 0;
   stamp_[channel] = now;
   absent_[channel] = 0;
-  ++arrived_[channel];
   if (missed_[channel] && queued_[channel] == 0 && !stepBegun_ && !first && now - lastTake_ <= lateWithin_) {
     value_[channel] = value;
-    return Arrival::Late;
+    return Arrival::Late;  // the last take's message: no arrival since it (or a late channel would storm)
   }
+  ++arrived_[channel];
   if (!first && sameBits(value, newest(channel))) {
     copied_[channel] = 1;
     return Arrival::Copy;
   }
-  stepBegun_ = true;
+  stepBegun_ = stepBegun_ || !storming_[channel];  // a storm's messages begin no step
   if (storming_[channel] && queued_[channel] > 0) {
     slot(channel, queued_[channel] - 1) = {value, now};  // a storm's values stand for one step: the newest counts
     return Arrival::Step;
@@ -88,7 +88,9 @@ void ChannelBuffer::markAbsent(std::size_t channel, TimeNs now) {
 }
 
 bool ChannelBuffer::anyQueued() const {
-  return std::any_of(queued_.begin(), queued_.end(), [](std::size_t q) { return q > 0; });
+  for (std::size_t c = 0; c < queued_.size(); ++c)
+    if (queued_[c] > 0 && !storming_[c]) return true;
+  return false;
 }
 
 void ChannelBuffer::take(TimeNs now, bool maxWaitOver) {
