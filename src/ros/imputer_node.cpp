@@ -9,9 +9,9 @@
 #include <diagnostic_msgs/KeyValue.h>
 
 #include "corimp/data/error.h"
-#include "corimp/data/model_file.h"
 #include "corimp/data/text.h"
 #include "corimp/impute/imputer_factory.h"
+#include "corimp/stream/live_model_check.h"
 #include "corimp/nn/kernel.h"
 
 namespace corimp {
@@ -142,48 +142,8 @@ bool ImputerNode::initialize() {
   openblas_set_num_threads(1);
   try {
     ROS_INFO("%s: %s", ns.c_str(), nn::kernelSummary().c_str());  // throws on a bad CORIMP_KERNEL
-    // A model may record the joints it was trained on; if it does, they must be ours, in our order.
-    const ModelState state = readModelFile(modelFile_);
-    const auto names = state.attributes.find("joint_names");
-    if (names != state.attributes.end() && names->second != joined(joints_)) {
-      ROS_FATAL("%s: param 'joints' (%s) does not match the joints of model %s (%s)", ns.c_str(),
-                joined(joints_).c_str(), modelFile_.c_str(), names->second.c_str());
-      return false;
-    }
-    if (!contextLayoutMatches(state)) return false;
-    // A model that takes context (corimp_ctx) must have been fitted on the columns this node builds: the
-    // state s_t (causal), or s_t then s_{t+1} (delayed).
-    const std::size_t stateColumns = contextDim();
-    const bool delayed = contextMode_ == ContextMode::Delayed;
-    const std::size_t modelColumns = delayed ? 2 * stateColumns : stateColumns;
-    const auto kind = state.attributes.find("context");
-    const std::string kindText = kind == state.attributes.end() ? "?" : kind->second;
-    if (delayed && !state.attributes.count("context_dim")) {
-      ROS_FATAL(
-          "%s: context_mode 'delayed' needs a model that sees the transition (s_t, s_{t+1}), corimp_ctx fitted "
-          "with --context transition; model %s (method %s) takes no context",
-          ns.c_str(), modelFile_.c_str(), state.attributes.count("method") ? state.attribute("method").c_str() : "?");
-      return false;
-    }
-    if (state.attributes.count("context_dim") && state.number("context_dim") != static_cast<double>(modelColumns)) {
-      const double columns = state.number("context_dim");
-      const std::string hint =
-          !delayed && stateColumns > 0 && columns == 2.0 * stateColumns
-              ? "That is a transition model (s_t, s_{t+1}): set context_mode delayed"
-          : delayed && columns == static_cast<double>(stateColumns)
-              ? "That is a state model (s_t): set context_mode causal, or fit with --context transition"
-              : "Fit the model on observations of that layout (impute_dataset --context state for context_mode causal, "
-                "--context transition for delayed, on a bag_to_hdf5 dataset with the same joints), or set the params "
-                "to match";
-      ROS_FATAL(
-          "%s: model %s takes %g context columns (context '%s'), but context_mode '%s' gives it %zu: %s%zu state "
-          "columns from context_topic '%s', the positions of context_joints (%s) less context_exclude_positions, "
-          "then their velocities. %s",
-          ns.c_str(), modelFile_.c_str(), columns, kindText.c_str(), toString(contextMode_), modelColumns,
-          delayed ? "twice " : "", stateColumns, contextTopic_.c_str(), joined(contextLayout_.joints).c_str(),
-          hint.c_str());
-      return false;
-    }
+    LiveModelInputs inputs{modelFile_, joints_, contextTopic_, contextLayout_, contextVelocityClip_, contextMode_};
+    contextLayout_ = checkLiveModel(readModelFile(modelFile_), inputs);
     StateContextRepair::Timing timing;
     // s_t must be as fresh as an observed channel, or as late as a late one; a row waits for s_{t+1} as long
     // as the watchdog waits for inputs.
@@ -192,7 +152,7 @@ bool ImputerNode::initialize() {
     timing.maxRowWait = nanosecondsOf(ros::Duration(1.5 / rate_));
     timing.maxStateAge = nanosecondsOf(ros::Duration(maxContextAge_));
     timing.staleFallback = staleContextFallback_;
-    repair_ = std::make_unique<StateContextRepair>(loadImputer(modelFile_), n, stateColumns, contextMode_, stdGate_,
+    repair_ = std::make_unique<StateContextRepair>(loadImputer(modelFile_), n, contextDim(), contextMode_, stdGate_,
                                                    timing, [this](TimeNs stamp) { publishRepaired(stamp); });
   } catch (const std::exception& e) {
     ROS_FATAL("%s: cannot use model file '%s' for %zu joints: %s", ns.c_str(), modelFile_.c_str(), n, e.what());
@@ -368,27 +328,6 @@ void ImputerNode::onAlarm() {
 
 std::size_t ImputerNode::contextDim() const {
   return contextTopic_.empty() ? 0 : static_cast<std::size_t>(contextLayout_.width());
-}
-
-bool ImputerNode::contextLayoutMatches(const ModelState& model) {
-  const auto recorded = model.attributes.find("state_layout");
-  const StateLayout* fitted = nullptr;
-  StateLayout modelLayout;
-  if (recorded != model.attributes.end() && !contextTopic_.empty()) {
-    modelLayout = parseStateLayout(recorded->second, modelFile_);
-    fitted = &modelLayout;
-  }
-  contextLayout_.velocity_clip = !std::isnan(contextVelocityClip_) ? contextVelocityClip_
-                                 : fitted                          ? fitted->velocity_clip
-                                                                   : std::numeric_limits<double>::infinity();
-  if (!fitted) return true;
-  const std::string difference = firstDifference(*fitted, "model " + modelFile_ + "'s states", contextLayout_,
-                                                 "this node's (params context_joints, "
-                                                 "context_exclude_positions, context_velocity_clip)");
-  if (difference.empty()) return true;
-  ROS_FATAL("%s: the model was fitted on states laid out otherwise than this node lays out context_topic '%s': %s",
-            pnh_.getNamespace().c_str(), contextTopic_.c_str(), difference.c_str());
-  return false;
 }
 
 void ImputerNode::publishRepaired(TimeNs stamp) {

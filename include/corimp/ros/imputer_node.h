@@ -12,7 +12,6 @@
 #include <string>
 #include <vector>
 
-#include "corimp/data/model_file.h"
 #include "corimp/data/state_layout.h"
 #include "corimp/RepairedEffort.h"
 #include "corimp/ros/param_reader.h"
@@ -82,9 +81,6 @@ class ImputerNode {
   void logFallbackChange();
   /// columns of the context row: contextLayout_'s (0 without context_topic)
   std::size_t contextDim() const;
-  /// A model that records the state layout it was fitted on must have ours (context_velocity_clip, unset,
-  /// takes the model's); false after a FATAL line naming the first differing column.
-  bool contextLayoutMatches(const ModelState& model);
 
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;

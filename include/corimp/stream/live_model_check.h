@@ -1,0 +1,35 @@
+#pragma once
+// Whether a model file fits the live node that is to run it: its joints, and the state rows the node builds
+// from its context topic (their columns and layout, s_t or the transition). One line says what does not fit.
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "corimp/data/model_file.h"
+#include "corimp/data/state_layout.h"
+#include "corimp/stream/state_context_repair.h"
+
+namespace corimp {
+
+/// \brief What the live node gives a model (imputer_node's params).
+struct LiveModelInputs {
+  std::string modelFile;            ///< named in the messages
+  std::vector<std::string> joints;  ///< the effort channels, in the node's order
+  std::string contextTopic;         ///< empty: the node gives no context
+  StateLayout layout;               ///< how the node lays out a state (context_joints, context_exclude_positions)
+  double velocityClip = std::numeric_limits<double>::quiet_NaN();  ///< context_velocity_clip; NaN: the model's
+  ContextMode mode = ContextMode::Causal;
+};
+
+/// The state layout the node is to use (`inputs.layout` with its velocity clip: context_velocity_clip if set,
+/// else the one the model was fitted with, else none) if `model` fits; else throws Error, one line saying how
+/// it does not and what to change:
+/// - a model that records its joints (attribute joint_names) must have the node's, in its order;
+/// - a model that records its state layout must have the node's, column for column (the first differing
+///   column is named);
+/// - a model that takes context (attribute context_dim) must take as many columns as the node gives: the state
+///   s_t (causal), or s_t then s_{t+1} (delayed); delayed needs such a model.
+StateLayout checkLiveModel(const ModelState& model, const LiveModelInputs& inputs);
+
+}  // namespace corimp
