@@ -62,6 +62,9 @@ context_topic: ""
 #   the state after s_t. A row without them (a state lost, or later than that, or none yet) is published with its
 #   missing channels holding their last value (a fallback, counted in /diagnostics), at the latest 1.5/rate after
 #   its tick. Needs context_topic.
+#   With corimp_seq fitted with --time-view next_step (one state row wide, like causal) the row waits instead for the
+#   next tick, and the model also reads that step's efforts and state; a row whose next tick has not come 1.5/rate
+#   after its own is repaired from the past alone.
 # Defaults to causal if unspecified.
 context_mode: causal
 

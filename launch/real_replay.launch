@@ -1,8 +1,8 @@
 <!-- A real robot's recorded joint_states replayed live through the repair chain:
        rosbag play -> channel_dropper (drops torques, publishes truth) -> imputer_node -> repair_monitor
      roslaunch corimp real_replay.launch bag:=/path/franka_panda_gpmpc_pih_1.bag model_file:=/path/ctx_state.h5
-     delayed (a model fitted with impute_dataset context transition):
-       roslaunch corimp real_replay.launch bag:=... model_file:=ctx_transition.h5 context_mode:=delayed
+     delayed (corimp_seq fitted with time view next_step, or corimp_ctx with context transition):
+       roslaunch corimp real_replay.launch bag:=... model_file:=seq_next_step.h5 context_mode:=delayed
      The configs are the Franka Panda's (config/franka_*.yaml). The repaired messages carry their input's stamp,
      and the monitor pairs them with the truth by stamp, so sim_time:=true (rosbag play clock) scores alike.
      scripts/real_replay.sh fits the models on the other bags and prints the RMSE table. -->
@@ -10,9 +10,12 @@
   <arg name="bag" doc="a bag with the robot's joint_states (the Franka's: /franka_state_controller/joint_states)"/>
   <arg name="model_file" doc="imputer model fitted on the robot's other bags (bag_to_hdf5 + impute_dataset)"/>
   <arg name="context_mode" default="causal"
-       doc="causal (a --context state model) | delayed (a --context transition model, rows one step late)"/>
+       doc="causal (a --context state model) | delayed (corimp_seq with --time-view next_step, or a --context transition model; rows one step late)"/>
   <arg name="topic" default="/franka_state_controller/joint_states" doc="the replayed JointState topic"/>
   <arg name="dropper_config" default="$(find corimp)/config/franka_dropper.yaml"/>
+  <arg name="horizon" default="1000000"
+       doc="steps of the dropper's mask; the converted bag's rows give its steps the drops corrupt_dataset gives the rows
+            (a burst mask draws one dim's steps after the other's, so another horizon drops other steps of the second)"/>
   <arg name="imputer_config" default="$(find corimp)/config/franka_imputer.yaml"/>
   <arg name="monitor_config" default="$(find corimp)/config/franka_monitor.yaml"/>
   <!-- the missing spec (config/dropper.yaml's keys): which dims, how -->
@@ -43,6 +46,7 @@
     <param name="rate" value="$(arg drop_rate)"/>
     <param name="mean_burst" value="$(arg mean_burst)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="horizon" value="$(arg horizon)"/>
   </node>
 
   <node pkg="corimp" type="imputer_node" name="imputer_node" output="screen" required="true" clear_params="true">

@@ -8,7 +8,7 @@
 # Environment: REPLAY_DIMS (0-based dims, default 1,3), REPLAY_PATTERN (block | entry | burst, default block),
 # REPLAY_RATE (0.3), REPLAY_MEAN_BURST (burst: mean run in rows, 10), REPLAY_SEED (0), REPLAY_MODES ("causal
 # delayed"), REPLAY_CAUSAL_METHOD (corimp_seq, fitted with --time-view past; or corimp_ctx), REPLAY_DELAYED_METHOD
-# (corimp_ctx, the transition model), REPLAY_SIM_TIME (false; true plays the bag's clock under use_sim_time), REPLAY_JSON (the table as
+# (corimp_seq, fitted with --time-view next_step; or corimp_ctx, the transition model), REPLAY_SIM_TIME (false; true plays the bag's clock under use_sim_time), REPLAY_JSON (the table as
 # JSON; default in the work dir).
 set -euo pipefail
 # shellcheck source-path=SCRIPTDIR source=lib.sh
@@ -33,27 +33,34 @@ delay=2
 seconds="$($py -c "import math; print(math.ceil($delay + $duration + 3))")"
 results=()
 for mode in $modes; do
-  fit=(--seed 0)
+  # corimp_seq reads the past (causal) or the past and the next step (delayed), its context the state at each step;
+  # corimp_ctx in delayed mode sees the transition (s_t, s_{t+1})
   case "$mode" in
-    causal) context=state method="${REPLAY_CAUSAL_METHOD:-corimp_seq}"; fit+=(--time-view past) ;;
-    delayed) context=transition method="${REPLAY_DELAYED_METHOD:-corimp_ctx}" ;;
+    causal) method="${REPLAY_CAUSAL_METHOD:-corimp_seq}" view=past ;;
+    delayed) method="${REPLAY_DELAYED_METHOD:-corimp_seq}" view=next_step ;;
     *) echo "real_replay: mode '$mode' is not causal or delayed" >&2; exit 1 ;;
   esac
-  [ "$method" = corimp_seq ] || fit=(--seed 0)
-  model="$work/model-$method-$context.h5"
+  fit=(--seed 0)
+  context=state
+  if [ "$method" = corimp_seq ]; then fit+=(--time-view "$view"); elif [ "$mode" = delayed ]; then context=transition; fi
+  dir="$work/$mode"
+  model="$dir/model-$method-$context.h5"
   if [ ! -f "$model" ]; then
-    echo "real_replay: fitting $method (context $context) on the other Franka bags into $work"
-    REAL_METHOD="$method" "$root/scripts/make_real_model.sh" "$build/bin" "$work" "$bag" "$context" "${missing[@]}" \
+    echo "real_replay: fitting $method (context $context) on the other Franka bags into $dir"
+    REAL_METHOD="$method" "$root/scripts/make_real_model.sh" "$build/bin" "$dir" "$bag" "$context" "${missing[@]}" \
       -- "${fit[@]}"
   fi
   # the same model offline on the same bag and mask: what the live chain should reproduce
-  "$build/bin/corrupt_dataset" "$work/replay.hdf5" "$work/replay-missing.hdf5" "${missing[@]}" >/dev/null
-  "$build/bin/impute_dataset" "$work/replay-missing.hdf5" "$work/replay-offline-$context.hdf5" --model "$model" \
-    --context "$context" --truth "$work/replay.hdf5" --json "$work/offline-$context.json" --quiet >/dev/null
+  "$build/bin/corrupt_dataset" "$dir/replay.hdf5" "$dir/replay-missing.hdf5" "${missing[@]}" >/dev/null
+  "$build/bin/impute_dataset" "$dir/replay-missing.hdf5" "$dir/replay-offline.hdf5" --model "$model" \
+    --context "$context" --truth "$dir/replay.hdf5" --json "$dir/offline.json" --quiet >/dev/null
   echo "real_replay: $(basename "$bag") -> dropper ($spec) -> imputer ($method, context_mode $mode) -> monitor, $seconds s"
   log="$work/$mode.log"
   rm -f "$work/monitor-$mode.json"
+  # the dropper's mask over as many steps as the offline rows: the same drops (a burst mask depends on its length)
+  rows="$("$py" -c "import h5py, sys; print(h5py.File(sys.argv[1], 'r')['actions'].shape[0])" "$dir/replay.hdf5")"
   roslaunch_private "$seconds" "$log" corimp real_replay.launch bag:="$bag" model_file:="$model" context_mode:="$mode" \
+    horizon:="$rows" \
     pattern:="$pattern" dim_list:="[$dims]" drop_rate:="$rate" mean_burst:="$burst" seed:="$seed" delay:="$delay" \
     sim_time:="$sim_time" monitor_output:="$work/monitor-$mode.json" print_period:="$seconds"
   if grep -q "REQUIRED process .* has died" "$log" || [ ! -f "$work/monitor-$mode.json" ]; then
@@ -61,7 +68,7 @@ for mode in $modes; do
     echo "real_replay: the chain failed; full log in $log" >&2
     exit 1
   fi
-  results+=("$mode=$work/monitor-$mode.json=$work/offline-$context.json")
+  results+=("$mode=$work/monitor-$mode.json=$dir/offline.json")
 done
 "$py" "$root/scripts/real_replay_table.py" --bag "$(basename "$bag")" --spec "$spec" --dims "$dims" \
   --out "$json" "${results[@]}"

@@ -219,41 +219,37 @@ set_tests_properties(ros_fault_campaign PROPERTIES FIXTURES_REQUIRED fault_campa
 
 # ---- ros real robot replay ----
 # real_replay.test: a Franka Panda bag of ../shared/data/real (beside the project, as in CI) played at its own
-# rate through launch/real_replay.launch, in both context modes — causal with corimp_seq (--time-view past: the
-# node's window of recent rows), delayed with corimp_ctx (the transition) — each fitted on the other four
-# Franka bags in a fixture (scripts/make_real_model.sh: bag_to_hdf5, corrupt_dataset, impute_dataset; a few
-# seconds). About 20 s each (the bag is 13.4 s); RUN_SERIAL, since a step the chain falls behind on is a lost one.
-# max_rmse: the regression bound on the dropped channels' repaired RMSE (Nm), the measured value with margin
-# (docs/results/real/live.md).
+# rate through launch/real_replay.launch, in both context modes with corimp_seq — causal fitted with --time-view
+# past (the node's window of recent rows), delayed with --time-view next_step (each row held back for the step
+# after it) — each fitted on the other four Franka bags in a fixture (scripts/make_real_model.sh: bag_to_hdf5,
+# corrupt_dataset, impute_dataset; a few seconds). About 20 s each (the bag is 13.4 s); RUN_SERIAL, since a step
+# the chain falls behind on is a lost one. max_rmse: the regression bound on the dropped channels' repaired RMSE
+# (Nm), the measured value with margin (docs/results/real/live.md).
 corimp_rostest_executable(test_real_replay channel_dropper_node imputer_node bag_to_hdf5 corrupt_dataset
                           impute_dataset)
 set(CORIMP_REAL_BAG ${PROJECT_SOURCE_DIR}/../shared/data/real/franka_panda_gpmpc_pih_1.bag)
 set(CORIMP_REAL_DIR ${CMAKE_CURRENT_BINARY_DIR}/real_replay)
 foreach(_corimp_mode causal delayed)
   if(_corimp_mode STREQUAL causal)
-    set(_corimp_context state)
-    set(_corimp_method corimp_seq)
-    set(_corimp_fit --time-view past)
+    set(_corimp_view past)
     set(_corimp_bound 0.5)  # measured 0.228 (0.281 and 0.158 Nm on the two joints)
   else()
-    set(_corimp_context transition)
-    set(_corimp_method corimp_ctx)
-    set(_corimp_fit)
-    set(_corimp_bound 3.0)  # measured 2.43
+    set(_corimp_view next_step)
+    set(_corimp_bound 0.4)  # measured 0.192 (0.238 and 0.124 Nm)
   endif()
-  add_test(NAME ros_real_replay_model_${_corimp_context}
-           COMMAND env REAL_METHOD=${_corimp_method} ${PROJECT_SOURCE_DIR}/scripts/make_real_model.sh
-                   ${CMAKE_BINARY_DIR}/bin ${CORIMP_REAL_DIR}/${_corimp_context} ${CORIMP_REAL_BAG} ${_corimp_context}
-                   --pattern block --dim-list 1,3 --rate 0.3 --seed 0 -- --seed 0 ${_corimp_fit})
-  set_tests_properties(ros_real_replay_model_${_corimp_context} PROPERTIES FIXTURES_SETUP real_model_${_corimp_context})
+  add_test(NAME ros_real_replay_model_${_corimp_mode}
+           COMMAND env REAL_METHOD=corimp_seq ${PROJECT_SOURCE_DIR}/scripts/make_real_model.sh
+                   ${CMAKE_BINARY_DIR}/bin ${CORIMP_REAL_DIR}/${_corimp_mode} ${CORIMP_REAL_BAG} state
+                   --pattern block --dim-list 1,3 --rate 0.3 --seed 0 -- --seed 0 --time-view ${_corimp_view})
+  set_tests_properties(ros_real_replay_model_${_corimp_mode} PROPERTIES FIXTURES_SETUP real_model_${_corimp_mode})
   add_test(NAME ros_real_replay_${_corimp_mode}
            COMMAND ${CATKIN_ENV} ${CORIMP_PYTHON} /usr/bin/rostest --package=corimp
                    --results-filename real_replay_${_corimp_mode}.xml --results-base-dir ${CATKIN_TEST_RESULTS_DIR}
                    ${CMAKE_CURRENT_SOURCE_DIR}/ros/real_replay.test bag:=${CORIMP_REAL_BAG}
-                   model_file:=${CORIMP_REAL_DIR}/${_corimp_context}/model-${_corimp_method}-${_corimp_context}.h5
+                   model_file:=${CORIMP_REAL_DIR}/${_corimp_mode}/model-corimp_seq-state.h5
                    context_mode:=${_corimp_mode}
                    max_rmse:=${_corimp_bound})
-  set_tests_properties(ros_real_replay_${_corimp_mode} PROPERTIES FIXTURES_REQUIRED real_model_${_corimp_context}
+  set_tests_properties(ros_real_replay_${_corimp_mode} PROPERTIES FIXTURES_REQUIRED real_model_${_corimp_mode}
                        TIMEOUT 90 RUN_SERIAL TRUE)
 endforeach()
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The README's promises about the tools' output files, each checked at the level a user meets it:
-- Ctrl-C on make_dataset leaves no output (not even a temporary file);
+- Ctrl-C on make_dataset and on bag_to_hdf5 leaves no output (not even a temporary file);
 - `--uncertainty gaussian` leaves corimp_ctx's repaired values bit for bit those without sigma, and adds action_std;
 - a repair without sigma drops action_std, a tool that rewrites a file (corrupt_dataset) keeps it;
 - `--missing-as` decides how a file without action_mask marks its gaps: without it a NaN is refused with a line
@@ -52,6 +52,44 @@ def ctrl_c_leaves_nothing(args, w):
     check(process.returncode != 0, "make_dataset exited 0 after Ctrl-C")
     check(not files_starting(args.work, "interrupted.hdf5"), f"Ctrl-C left {files_starting(args.work, 'interrupted')}")
     print(f"Ctrl-C on make_dataset: exit {process.returncode}, no output: ok ({stderr.strip().splitlines()[-1]})")
+
+
+def long_joint_state_bag(path, messages=60000):
+    """A Franka-shaped joint_states log of `messages` steps at 29.4 Hz (33 min), written by ROS's own rosbag."""
+    import genpy  # only here: the other checks need no ROS python
+    import rosbag
+    from sensor_msgs.msg import JointState
+    state = JointState()
+    state.name = [f"panda_joint{j}" for j in range(1, 8)]
+    with rosbag.Bag(path, "w") as bag:
+        for k in range(messages):
+            stamp = genpy.Time(1000) + genpy.Duration.from_sec(k * 0.034)
+            state.header.stamp = stamp
+            state.position = [0.01 * (k % 100)] * 7
+            state.velocity = [0.0] * 7
+            state.effort = [float(k % 13)] * 7
+            bag.write("/franka_state_controller/joint_states", state, stamp)
+    return path
+
+
+def ctrl_c_on_bag_to_hdf5_leaves_nothing(args, w):
+    bag = long_joint_state_bag(w("long.bag"))
+    out = w("interrupted-bag.hdf5")
+    config = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "config", "converter_franka.yaml")
+    command = [os.path.join(args.bin, "bag_to_hdf5"), bag, "-o", out, "--config", config]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # the Ctrl-C once the conversion is writing (its temporary file is there), whatever the machine's speed
+    deadline = time.time() + 30
+    while not files_starting(args.work, "interrupted-bag") and process.poll() is None and time.time() < deadline:
+        time.sleep(0.005)
+    if process.poll() is not None:  # (not a check() message: an f-string would wait for the process first)
+        check(False, f"bag_to_hdf5 ended before the Ctrl-C: {process.communicate()}")
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    check(process.returncode != 0, "bag_to_hdf5 exited 0 after Ctrl-C")
+    left = files_starting(args.work, "interrupted-bag")
+    check(not left, f"Ctrl-C left {left}")
+    print(f"Ctrl-C on bag_to_hdf5: exit {process.returncode}, no output: ok ({stderr.strip().splitlines()[-1]})")
 
 
 def sigma_changes_no_value(args, w, corrupted):
@@ -116,6 +154,7 @@ def main():
     tool(args.bin, "corrupt_dataset", clean, corrupted, "--dims", "1", "--rate", "0.4", "--pattern", "entry",
          "--seed", "0")
     ctrl_c_leaves_nothing(args, w)
+    ctrl_c_on_bag_to_hdf5_leaves_nothing(args, w)
     sigma_changes_no_value(args, w, corrupted)
     missing_as_through_a_tool(args, w)
     same_bits_for_any_thread_count(args, w, corrupted)

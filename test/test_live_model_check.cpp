@@ -85,5 +85,18 @@ TEST(LiveModelCheck, TheContextColumnsMustBeTheModeOnes) {
   EXPECT_EQ(refusal(mean, nodeInputs()), "") << "a model without context in causal mode";
 }
 
+TEST(LiveModelCheck, CorimpSeqRunsInTheModeItsTimeViewIsFor) {
+  ModelState past = contextModel(10.0), nextStep = contextModel(10.0);
+  past.attributes["method"] = nextStep.attributes["method"] = "corimp_seq";
+  past.attributes["time_view"] = "past";
+  nextStep.attributes["time_view"] = "next_step";  // its context is s_t at each step: 7 columns in delayed mode too
+  EXPECT_EQ(refusal(past, nodeInputs()), "");
+  EXPECT_EQ(refusal(nextStep, nodeInputs(ContextMode::Delayed)), "");
+  EXPECT_NE(refusal(nextStep, nodeInputs()).find("set context_mode delayed, or fit with --time-view past"),
+            std::string::npos);
+  EXPECT_NE(refusal(past, nodeInputs(ContextMode::Delayed)).find("--time-view next_step for delayed"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace corimp

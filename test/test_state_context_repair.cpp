@@ -6,9 +6,11 @@
 // channels, so each repaired value says which states the row was paired with. No tick allocates.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "allocation_counter.h"
+#include "corimp/data/error.h"
 #include "corimp/stream/state_context_repair.h"
 #include "live_repair_fixtures.h"
 
@@ -222,6 +224,105 @@ TEST(StateContextRepair, DelayedClockGoingBackHandsOnTheWaitingRows) {
   r.state(0.9f, 1.0f, 1013 * kMs);
   ASSERT_EQ(r.outputs.size(), 2u);
   EXPECT_EQ(r.outputs[1].causes, 0) << "the next state is the row's late s_t, the one after its s_{t+1}";
+}
+
+/// a smooth walk on 3 channels, channel 1 a mix of the others, dropped in short runs; the state is the walk
+struct Walk {
+  explicit Walk(Eigen::Index rows) : actions(rows, 3), state(rows, 2), mask(ActionMask::Ones(rows, 3)) {
+    float z0 = 0, z1 = 0;
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      z0 += 0.1f * std::sin(0.05f * i);
+      z1 += 0.1f * std::cos(0.03f * i);
+      actions.row(i) << z0, z0 - 0.5f * z1, z1;
+      state.row(i) << z0, z1;
+      if (i >= 5 && (i * 7) % 5 < 2) mask(i, 1) = 0;
+    }
+    gappy = (mask.array() != 0).select(actions, 0.0f);
+  }
+  std::vector<double> values(Eigen::Index i) const {
+    std::vector<double> v(3);
+    for (Eigen::Index j = 0; j < 3; ++j) v[j] = mask(i, j) ? actions(i, j) : std::nan("");
+    return v;
+  }
+  std::vector<std::uint8_t> observed(Eigen::Index i) const {
+    std::vector<std::uint8_t> o(3);
+    for (Eigen::Index j = 0; j < 3; ++j) o[j] = mask(i, j);
+    return o;
+  }
+  MatrixF actions, state, gappy;
+  ActionMask mask;
+};
+
+TEST(StateContextRepair, DelayedCorimpSeqRepairsEachRowWithTheStepAfterItAsOffline) {
+  const Eigen::Index rows = 300;
+  const Walk walk(rows);
+  ImputerSettings nextStep;
+  nextStep.time_view = "next_step";
+  nextStep.max_epochs = 20;
+  nextStep.context_hidden = 16;
+  auto model = makeImputer("corimp_seq", nextStep);
+  model->fit(walk.gappy, walk.mask, walk.state);
+  const MatrixF offline = model->imputeEpisodes(walk.gappy, walk.mask, walk.state, Episodes{});
+  StateContextRepair::Timing timing{20 * kMs, 5 * kMs, 15 * kMs};
+  std::vector<TimeNs> stamps;
+  std::vector<double> repaired;
+  StateContextRepair* live = nullptr;
+  StateContextRepair repair(std::move(model), 3, 2, ContextMode::Delayed, StdGate{}, timing, [&](TimeNs stamp) {
+    stamps.push_back(stamp);
+    repaired.push_back(live->repair().effort()[1]);
+  });
+  live = &repair;
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const TimeNs t = (100 + 10 * i) * kMs;  // 100 Hz
+    repair.state() = walk.state.row(i);
+    repair.onState(t);
+    repair.onTick(walk.values(i), walk.observed(i), t + kMs, 5000 + i);
+    ASSERT_EQ(stamps.size(), static_cast<std::size_t>(i)) << "a row went out before its next step came";
+    ASSERT_EQ(repair.waiting(), 1u);
+  }
+  repair.expire((100 + 10 * rows + 20) * kMs);  // the last row's next step never comes: the past alone
+  ASSERT_EQ(stamps.size(), static_cast<std::size_t>(rows));
+  std::size_t dropped = 0;
+  for (Eigen::Index i = 0; i < rows - 1; ++i) {
+    EXPECT_EQ(stamps[i], 5000 + i);
+    if (walk.mask(i, 1)) continue;
+    ++dropped;
+    EXPECT_FLOAT_EQ(static_cast<float>(repaired[i]), offline(i, 1)) << "row " << i;
+  }
+  EXPECT_GT(dropped, 50u);
+}
+
+TEST(StateContextRepair, DelayedNextStepTicksAllocateNothing) {
+  const Walk walk(64);
+  ImputerSettings settings;
+  settings.time_view = "next_step";
+  settings.max_epochs = 1;
+  settings.context_hidden = 8;
+  auto model = makeImputer("corimp_seq", settings);
+  model->fit(walk.gappy, walk.mask, walk.state);
+  EXPECT_EQ(model->windowLookahead(), 1);
+  std::size_t repaired = 0;
+  StateContextRepair repair(std::move(model), 3, 2, ContextMode::Delayed, StdGate{},
+                            StateContextRepair::Timing{20 * kMs, 5 * kMs, 15 * kMs},
+                            [&repaired](TimeNs) { ++repaired; });
+  std::vector<std::vector<double>> values;
+  std::vector<std::vector<std::uint8_t>> observed;
+  for (Eigen::Index i = 0; i < 64; ++i) {
+    values.push_back(walk.values(i));
+    observed.push_back(walk.observed(i));
+  }
+  test::expectCounterSeesAllocations();
+  const long allocations = test::allocationsDuring([&] {
+    for (int step = 0; step < 300; ++step) {  // past the window's 64 rows
+      const TimeNs t = step * 10 * kMs;
+      repair.state() = walk.state.row(step % 64);
+      repair.onState(t);
+      repair.onTick(values[step % 64], observed[step % 64], t + kMs);
+      if (step % 9 == 0) repair.expire(t + 30 * kMs);  // a next step that does not come
+    }
+  });
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(repaired, 290u);
 }
 
 TEST(StateContextRepair, TicksAllocateNothing) {

@@ -81,10 +81,14 @@ class Imputer {
   /// imputeRow. 0: no live path for an imputer that uses time (interpolate needs the future), none needed for
   /// the others.
   virtual Eigen::Index windowRows() const { return 0; }
+  /// Rows after the repaired one that imputeInWindow also reads: a live repair holds each row back that many
+  /// steps (context_mode delayed). 0: the past only.
+  virtual Eigen::Index windowLookahead() const { return 0; }
   /// Why an imputer that uses time has no window, for the error a live repair gives (e.g. what to fit instead).
   virtual std::string noWindowReason() const { return "it has no live path"; }
   /// Fills the missing entries of row `row` of a window of recent rows (oldest first, one episode) from it and
-  /// the rows before it. Real-time safe like imputeRow when realTimeRow() is true. This default throws Error.
+  /// the rows before it (and the windowLookahead() rows after it, when the window has them). Real-time safe like
+  /// imputeRow when realTimeRow() is true. This default throws Error.
   virtual void imputeInWindow(Eigen::Ref<MatrixF> actions, const Eigen::Ref<const ActionMask>& mask,
                               const Eigen::Ref<const MatrixF>& context, Eigen::Index row) const;
   ///@}

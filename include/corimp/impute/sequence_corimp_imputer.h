@@ -60,11 +60,15 @@ class SequenceCorimpImputer : public Imputer {
 
   /// \name Real-Time Safe Functions
   ///@{
-  /// A live node's history: kWindowRows rows with TimeView::Past (a causal node), 0 otherwise (no live path).
+  /// A live node's history: kWindowRows rows with TimeView::Past (a causal node) and NextStep (a delayed node,
+  /// which also gives the step after the row), 0 with Both (no live path: it reads the whole gap's future).
   bool usesTime() const override { return true; }
-  Eigen::Index windowRows() const override { return config_.view == TimeView::Past ? kWindowRows : 0; }
+  Eigen::Index windowRows() const override { return config_.view == TimeView::Both ? 0 : kWindowRows; }
+  Eigen::Index windowLookahead() const override { return config_.view == TimeView::NextStep ? 1 : 0; }
   bool realTimeRow() const override { return windowRows() > 0; }
-  std::string noWindowReason() const override { return "for a live node fit it with --time-view past"; }
+  std::string noWindowReason() const override {
+    return "for a live node fit it with --time-view past (context_mode causal) or next_step (delayed)";
+  }
   /// Fills the missing entries of row `row` of a window of recent rows (oldest first, one episode; a live
   /// node's history) from it and the rows before it (and with NextStep the one after it). Allocates nothing
   /// after its first call.

@@ -29,7 +29,9 @@ struct LiveModelInputs {
 /// - a model that records its state layout must have the node's, column for column (the first differing
 ///   column is named);
 /// - a model that takes context (attribute context_dim) must take as many columns as the node gives: the state
-///   s_t (causal), or s_t then s_{t+1} (delayed); delayed needs such a model.
+///   s_t (causal), or s_t then s_{t+1} (delayed); delayed needs such a model;
+/// - corimp_seq fitted with --time-view past runs causal only, with --time-view next_step delayed only (its
+///   context is then the state at each step, s_t).
 StateLayout checkLiveModel(const ModelState& model, const LiveModelInputs& inputs);
 
 }  // namespace corimp

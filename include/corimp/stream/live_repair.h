@@ -68,6 +68,12 @@ class LiveRepair {
   ///@{
   /// Repairs one row: `values[j]` is used where `observed[j]` is 1 and ignored elsewhere.
   void repair(const std::vector<double>& values, const std::vector<std::uint8_t>& observed);
+  /// repair(), the window's model also seeing the next step's inputs (`nextValues`, `nextObserved`, its context
+  /// `nextContext`): for a model with windowLookahead() 1, whose rows a delayed node holds back a step. The next
+  /// step is no history yet: its own repair() comes later.
+  void repairWithNext(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
+                      const std::vector<double>& nextValues, const std::vector<std::uint8_t>& nextObserved,
+                      const Eigen::Ref<const RowVectorF>& nextContext);
   /// Repairs one row without the model: every missing channel holds its last observed value (0.0 with `zero`),
   /// and the repair is a fallback for `cause` (a FallbackCause): for a row the model cannot be given its context.
   void holdMissing(const std::vector<double>& values, const std::vector<std::uint8_t>& observed, std::uint8_t cause,
@@ -90,8 +96,19 @@ class LiveRepair {
   ///@}
 
  private:
-  /// the model's pass over row_, with standard deviations when the model gives them
-  void runModel();
+  /// the model's pass over row_, with standard deviations when the model gives them; `withNext`: the window's
+  /// row after the last one holds the next step (windowLookahead())
+  void runModel(bool withNext = false);
+  /// the next step's inputs (repairWithNext)
+  struct NextStep {
+    const std::vector<double>& values;
+    const std::vector<std::uint8_t>& observed;
+    const Eigen::Ref<const RowVectorF>& context;
+  };
+  /// repair() and repairWithNext(): `next`, if any, goes into the window's spare row after the row
+  void repairRow(const std::vector<double>& values, const std::vector<std::uint8_t>& observed, const NextStep* next);
+  /// writes `next` into the window's spare row after the last one
+  void putNextRow(const NextStep& next);
   /// appends row_, modelMask_ and context_ to the window (the oldest row leaves once it is full)
   void pushWindowRow();
 
@@ -109,7 +126,9 @@ class LiveRepair {
   std::vector<std::uint8_t> imputed_;
   std::vector<std::uint8_t> held_;
   std::uint8_t fallbackCauses_ = 0;
-  // The recent rows of a window imputer, oldest first; windowFilled_ of them hold rows.
+  // The recent rows of a window imputer, oldest first; windowFilled_ of them hold rows, of windowRows_ (and a
+  // spare row per windowLookahead() for the next step).
+  Eigen::Index windowRows_ = 0;
   MatrixF windowActions_, windowContext_;
   ActionMask windowMask_;
   Eigen::Index windowFilled_ = 0;

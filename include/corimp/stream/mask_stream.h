@@ -8,7 +8,8 @@
 
 namespace corimp {
 
-/// \brief Rows of generateMask(spec, horizon, dims), so live drops are exactly the offline ones.
+/// \brief Rows of generateMask(spec, horizon, dims), so live drops are exactly those of a dataset of `horizon` rows
+/// (a burst mask draws one dim's rows after the other's: another horizon gives the later dims other drops).
 ///
 /// The mask is drawn once at construction for `horizon` steps (the same call corrupt_dataset makes,
 /// hence identical block / entry / burst semantics and values for a given seed); step k uses row

@@ -38,7 +38,12 @@ enum class StaleContextFallback : std::uint8_t {
 /// state is older than `maxStateAge`, the missing channels get the StaleContextFallback instead (fallback
 /// kStaleContext).
 ///
-/// delayed:
+/// delayed, with a model that reads the step after the row (Imputer::windowLookahead() 1, corimp_seq fitted with
+/// --time-view next_step): each tick's context is the latest state, as in causal mode, and its row waits for the
+/// next tick, whose inputs and state the model also sees; a row whose next tick has not come `maxRowWait` after its
+/// own is repaired from the past alone (no fallback: the model's repair without the step after).
+///
+/// delayed, with a transition model (corimp_ctx fitted with --context transition):
 /// - a tick's s_t is the latest state if it arrived within `stateFreshFor` before the tick, or else the next
 ///   one if it arrives within `lateStateWithin` after it (a state overtaken by its step's efforts on another
 ///   connection); several ticks of one step (a channel that came after max_wait) share it;
@@ -59,8 +64,9 @@ class StateContextRepair {
     StaleContextFallback staleFallback = StaleContextFallback::Model;  ///< causal: what such a row gets
   };
 
-  /// A LiveRepair of `imputer` for `channels` action dims whose context is `stateDim` columns (causal) or
-  /// 2 x `stateDim` (delayed: s_t then s_{t+1}). Throws Error as LiveRepair does.
+  /// A LiveRepair of `imputer` for `channels` action dims whose context is `stateDim` columns (causal, and
+  /// delayed with a next-step model) or 2 x `stateDim` (delayed: s_t then s_{t+1}). Throws Error as LiveRepair
+  /// does.
   StateContextRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, std::size_t stateDim, ContextMode mode,
                      const StdGate& gate, const Timing& timing, std::function<void(TimeNs stamp)> onRepaired);
 
@@ -107,6 +113,9 @@ class StateContextRepair {
   /// the oldest waiting row
   WaitingRow& oldest() { return rows_[first_]; }
 
+  /// delayed mode with a model that reads the step after the row (windowLookahead(): corimp_seq fitted with
+  /// --time-view next_step): a row waits for the next tick, its context is the state at its own tick
+  bool nextStep_;
   LiveRepair repair_;
   ContextMode mode_;
   Timing timing_;

@@ -34,7 +34,20 @@ StateLayout matchStateLayout(const ModelState& model, const LiveModelInputs& inp
 void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs, const StateLayout& layout) {
   const std::size_t stateColumns = inputs.contextTopic.empty() ? 0 : static_cast<std::size_t>(layout.width());
   const bool delayed = inputs.mode == ContextMode::Delayed;
-  const std::size_t modelColumns = delayed ? 2 * stateColumns : stateColumns;
+  // corimp_seq reads the past (a causal node's) or the past and the next step (a delayed node's), its context the
+  // state at each step
+  const auto view = model.attributes.find("time_view");
+  const std::string timeView = view == model.attributes.end() ? "" : view->second;
+  if (timeView == "next_step" && !delayed)
+    throw Error("model " + inputs.modelFile +
+                " was fitted with --time-view next_step: it repairs a step once the next one has come; set "
+                "context_mode delayed, or fit with --time-view past");
+  if (timeView == "past" && delayed)
+    throw Error("model " + inputs.modelFile +
+                " was fitted with --time-view past, for context_mode causal; set that, or fit with --time-view "
+                "next_step for delayed");
+  const bool transition = delayed && timeView != "next_step";
+  const std::size_t modelColumns = transition ? 2 * stateColumns : stateColumns;
   const bool takesContext = model.attributes.count("context_dim") != 0;
   if (delayed && !takesContext)
     throw Error(
@@ -48,7 +61,7 @@ void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs,
   const std::string hint =
       !delayed && stateColumns > 0 && columns == 2.0 * stateColumns
           ? "That is a transition model (s_t, s_{t+1}): set context_mode delayed"
-      : delayed && columns == static_cast<double>(stateColumns)
+      : transition && columns == static_cast<double>(stateColumns)
           ? "That is a state model (s_t): set context_mode causal, or fit with --context transition"
           : "Fit the model on observations of that layout (impute_dataset --context state for context_mode causal, "
             "--context transition for delayed, on a bag_to_hdf5 dataset with the same joints), or set the params to "
@@ -57,7 +70,7 @@ void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs,
   std::ostringstream text;
   text << "model " << inputs.modelFile << " takes " << columns << " context columns (context '"
        << (kind == model.attributes.end() ? "?" : kind->second) << "'), but context_mode '" << toString(inputs.mode)
-       << "' gives it " << modelColumns << ": " << (delayed ? "twice " : "") << stateColumns
+       << "' gives it " << modelColumns << ": " << (transition ? "twice " : "") << stateColumns
        << " state columns from context_topic '" << inputs.contextTopic << "', the positions of context_joints ("
        << joined(layout.joints) << ") less context_exclude_positions, then their velocities. " << hint;
   throw Error(text.str());

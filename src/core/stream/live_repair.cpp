@@ -53,18 +53,20 @@ LiveRepair::LiveRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, s
   // imputer's own dimension check (it throws on a mismatch) is what rejects a wrong channel count.
   for (Eigen::Index j = 0; j < modelMask_.size(); ++j) modelMask_[j] = 0;
   for (Eigen::Index d : required_) modelMask_[d] = 1;
-  const Eigen::Index window = imputer_->windowRows();
-  windowActions_ = MatrixF::Zero(window, static_cast<Eigen::Index>(channels));
-  windowMask_ = ActionMask::Zero(window, static_cast<Eigen::Index>(channels));
-  windowContext_ = MatrixF::Zero(window, static_cast<Eigen::Index>(contextDim));
-  if (window > 0) pushWindowRow();
+  windowRows_ = imputer_->windowRows();
+  const Eigen::Index lookahead = windowRows_ > 0 ? imputer_->windowLookahead() : 0;
+  windowActions_ = MatrixF::Zero(windowRows_ + lookahead, static_cast<Eigen::Index>(channels));
+  windowMask_ = ActionMask::Zero(windowRows_ + lookahead, static_cast<Eigen::Index>(channels));
+  windowContext_ = MatrixF::Zero(windowRows_ + lookahead, static_cast<Eigen::Index>(contextDim));
+  if (windowRows_ > 0) pushWindowRow();
   runModel();
-  windowFilled_ = 0;  // the warm-up row is no history
+  if (lookahead > 0) runModel(true);  // the next step's row is all zeros and missing: its passes are sized too
+  windowFilled_ = 0;                  // the warm-up row is no history
 }
 
 void LiveRepair::pushWindowRow() {
-  const Eigen::Index last = windowActions_.rows() - 1;
-  if (windowFilled_ == windowActions_.rows()) {  // full: every row moves up one (a few hundred floats, no allocation)
+  const Eigen::Index last = windowRows_ - 1;
+  if (windowFilled_ == windowRows_) {  // full: every row moves up one (a few hundred floats, no allocation)
     for (Eigen::Index r = 0; r < last; ++r) {
       windowActions_.row(r) = windowActions_.row(r + 1);
       windowMask_.row(r) = windowMask_.row(r + 1);
@@ -79,12 +81,12 @@ void LiveRepair::pushWindowRow() {
   windowContext_.row(at) = context_;
 }
 
-void LiveRepair::runModel() {
+void LiveRepair::runModel(bool withNext) {
   if (windowFilled_ > 0) {
-    const Eigen::Index rows = windowFilled_;
+    const Eigen::Index rows = windowFilled_ + (withNext ? 1 : 0);
     imputer_->imputeInWindow(windowActions_.topRows(rows), windowMask_.topRows(rows), windowContext_.topRows(rows),
-                             rows - 1);
-    row_ = windowActions_.row(rows - 1);
+                             windowFilled_ - 1);
+    row_ = windowActions_.row(windowFilled_ - 1);
   } else if (withStd_) {
     imputer_->imputeRowWithStd(row_, modelMask_, context_, rowStd_);
   } else {
@@ -93,6 +95,30 @@ void LiveRepair::runModel() {
 }
 
 void LiveRepair::repair(const std::vector<double>& values, const std::vector<std::uint8_t>& observed) {
+  repairRow(values, observed, nullptr);
+}
+
+void LiveRepair::repairWithNext(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
+                                const std::vector<double>& nextValues, const std::vector<std::uint8_t>& nextObserved,
+                                const Eigen::Ref<const RowVectorF>& nextContext) {
+  if (windowActions_.rows() == windowRows_)
+    throw Error(imputer_->name() + ": the model reads no step after the row (windowLookahead() is 0)");
+  const NextStep next{nextValues, nextObserved, nextContext};
+  repairRow(values, observed, &next);
+}
+
+void LiveRepair::putNextRow(const NextStep& next) {
+  const Eigen::Index at = windowFilled_;
+  for (Eigen::Index j = 0; j < windowActions_.cols(); ++j) {
+    const std::size_t k = static_cast<std::size_t>(j);
+    windowMask_(at, j) = next.observed[k];
+    windowActions_(at, j) = next.observed[k] ? static_cast<float>(next.values[k]) : 0.0f;
+  }
+  windowContext_.row(at) = next.context;
+}
+
+void LiveRepair::repairRow(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
+                           const NextStep* next) {
   const std::size_t n = effort_.size();
   bool anyMissing = false;
   fallbackCauses_ = 0;
@@ -115,10 +141,11 @@ void LiveRepair::repair(const std::vector<double>& values, const std::vector<std
     held_[d] = 1;
     fallbackCauses_ |= kUntrainedMissingSet;
   }
-  if (windowActions_.rows() > 0) pushWindowRow();
+  if (windowRows_ > 0) pushWindowRow();
+  if (next) putNextRow(*next);
   if (anyMissing) {
     try {
-      runModel();
+      runModel(next != nullptr);
     } catch (const std::exception&) {
       // Only a misbehaving model gets here; the failure is reported through fallback(), per tick.
       for (std::size_t j = 0; j < n; ++j) held_[j] = observed[j] ? 0 : 1;
@@ -169,7 +196,7 @@ void LiveRepair::holdMissing(const std::vector<double>& values, const std::vecto
     }
     modelMask_[j] = observed[j];
   }
-  if (windowActions_.rows() > 0) pushWindowRow();  // the row is history for the ticks after it
+  if (windowRows_ > 0) pushWindowRow();  // the row is history for the ticks after it
 }
 
 }  // namespace corimp

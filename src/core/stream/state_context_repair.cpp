@@ -12,7 +12,8 @@ std::size_t modelContextDim(std::size_t stateDim, ContextMode mode) {
 StateContextRepair::StateContextRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, std::size_t stateDim,
                                        ContextMode mode, const StdGate& gate, const Timing& timing,
                                        std::function<void(TimeNs stamp)> onRepaired)
-    : repair_(std::move(imputer), channels, modelContextDim(stateDim, mode), gate),
+    : nextStep_(mode == ContextMode::Delayed && imputer && imputer->windowLookahead() > 0),
+      repair_(std::move(imputer), channels, nextStep_ ? stateDim : modelContextDim(stateDim, mode), gate),
       mode_(mode),
       timing_(timing),
       onRepaired_(std::move(onRepaired)),
@@ -27,7 +28,7 @@ StateContextRepair::StateContextRepair(std::unique_ptr<Imputer> imputer, std::si
 void StateContextRepair::onState(TimeNs now) {
   stateSeen_ = true;
   stateTime_ = now;
-  if (mode_ != ContextMode::Delayed) return;
+  if (mode_ != ContextMode::Delayed || nextStep_) return;  // the state waits for the tick
   expire(now);  // a row past maxRowWait lost its s_{t+1}: this state is a later one
   // This is s_{t+1} of the rows with s_t (they share it, and come first).
   const Eigen::Index s = state_.size();
@@ -63,7 +64,20 @@ void StateContextRepair::onTick(const std::vector<double>& values, const std::ve
     return;
   }
   expire(now);
-  if (waiting_ == kMaxWaiting) expireOldest();
+  if (nextStep_) {
+    // the waiting row, with this tick as its next step; then this row waits for its own
+    if (waiting_ > 0) {
+      const WaitingRow& row = oldest();
+      repair_.context() = waitingState_;
+      repair_.repairWithNext(row.values, row.observed, values, observed, state_);
+      first_ = (first_ + 1) % kMaxWaiting;
+      --waiting_;
+      onRepaired_(row.stamp);
+    }
+    waitingState_ = state_;
+  } else if (waiting_ == kMaxWaiting) {
+    expireOldest();
+  }
   // A fresh state is the s_t of every waiting row too: a state arriving after their tick would have
   // completed them (or given them their s_t), so theirs is this one.
   const bool fresh = stateSeen_ && now - stateTime_ <= timing_.stateFreshFor;
@@ -88,7 +102,12 @@ void StateContextRepair::clockWentBack(TimeNs now) {
 
 void StateContextRepair::expireOldest() {
   const WaitingRow& row = oldest();
-  repair_.holdMissing(row.values, row.observed, kNoTransition);
+  if (nextStep_) {
+    repair_.context() = waitingState_;  // its next step did not come: the past alone
+    repair_.repair(row.values, row.observed);
+  } else {
+    repair_.holdMissing(row.values, row.observed, kNoTransition);
+  }
   first_ = (first_ + 1) % kMaxWaiting;
   --waiting_;
   onRepaired_(row.stamp);
