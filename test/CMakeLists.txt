@@ -71,6 +71,9 @@ add_test(NAME check_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_format
 # the python checks' verdicts survive python -O: no bare assert in test/'s python
 add_test(NAME check_no_bare_assert COMMAND ${CORIMP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_no_bare_assert.py)
 set_tests_properties(check_no_bare_assert PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+# every launch/*.launch and test/ros/*.test is XML roslaunch can read (a '--' in a comment is not)
+add_test(NAME check_launch_xml COMMAND ${CORIMP_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_launch_xml.py)
+set_tests_properties(check_launch_xml PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 corimp_pytest(check_h5py_roundtrip)
 corimp_pytest(check_tools_errors)
 corimp_pytest(check_readme_promises)  # Ctrl-C, sigma, action_std, --missing-as, thread counts: as the README says
