@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "allocation_counter.h"
+#include "corimp/stream/repair_status.h"
 #include "corimp/stream/step_assembler.h"
 #include "live_repair_fixtures.h"
 
@@ -348,6 +349,39 @@ TEST(StepAssembler, StepsAllocateNothing) {
     EXPECT_EQ(allocations, 0) << (input == ActionSource::Float64Topics ? "float64" : "float64_multi_array");
     EXPECT_GE(node.repaired - before, 20u);
   }
+}
+
+TEST(RepairStatus, WarnsBeforeTheFirstTickInAPeriodWithoutOneAndNamesWhatHappened) {
+  FakeNode node;
+  RepairTotals totals;
+  const RepairStatusNames names{{"j0", "j1", "j2"}, "", ContextMode::Causal, false, 30 * kMs};
+  const auto value = [](const RepairStatus& status, const std::string& key) {
+    for (const auto& [k, v] : status.values)
+      if (k == key) return v;
+    return std::string("(none)");
+  };
+  RepairStatus status = repairStatus(*node.assembler, totals, names, 0);
+  EXPECT_TRUE(status.warn);
+  EXPECT_EQ(status.message, "no tick yet");
+  node.warmUp();
+  node.wait(10 * kMs);
+  node.effort(0, 0.4);
+  node.effort(1, 0.5);
+  node.wait(3 * kMs);  // j2 late: repaired
+  totals.published(kHighStd, 0.002);
+  status = repairStatus(*node.assembler, totals, names, 0);
+  EXPECT_TRUE(status.warn) << status.message;
+  EXPECT_NE(status.message.find("j2"), std::string::npos) << status.message;
+  EXPECT_EQ(value(status, "ticks"), std::to_string(node.assembler->ticks()));
+  EXPECT_EQ(value(status, "fallback ticks max_std"), "1");
+  EXPECT_EQ(value(status, "latency max s"), "0.002");
+  EXPECT_EQ(value(status, "bad group commands"), "(none)") << "a group command counter for Float64 inputs";
+  node.assembler->events().reset();
+  totals.startPeriod();
+  status = repairStatus(*node.assembler, totals, names, 0);
+  EXPECT_TRUE(status.warn);
+  EXPECT_EQ(status.message, "no tick this period");
+  EXPECT_EQ(value(status, "latency max s"), "0");
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 
 #include <cblas.h>
 #include <diagnostic_msgs/KeyValue.h>
@@ -12,6 +11,7 @@
 #include "corimp/data/text.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/stream/live_model_check.h"
+#include "corimp/stream/repair_status.h"
 #include "corimp/nn/kernel.h"
 
 namespace corimp {
@@ -20,19 +20,6 @@ namespace {
 // the stream layer's clock: ros::Time and ros::Duration as whole nanoseconds (exact)
 TimeNs nanosecondsOf(ros::Time time) { return static_cast<TimeNs>(time.toNSec()); }
 TimeNs nanosecondsOf(ros::Duration duration) { return duration.toNSec(); }
-
-diagnostic_msgs::KeyValue keyValue(const std::string& key, const std::string& value) {
-  diagnostic_msgs::KeyValue kv;
-  kv.key = key;
-  kv.value = value;
-  return kv;
-}
-
-diagnostic_msgs::KeyValue keyValue(const std::string& key, double value) {
-  std::ostringstream text;
-  text << value;
-  return keyValue(key, text.str());
-}
 
 const char* toString(ContextMode mode) { return mode == ContextMode::Delayed ? "delayed" : "causal"; }
 
@@ -174,6 +161,7 @@ bool ImputerNode::initialize() {
   rules.waitWindow = nanosecondsOf(ros::Duration(waitWindow_));
   rules.queueSize = static_cast<std::size_t>(queueSize_);
   assembler_ = std::make_unique<StepAssembler>(rules, *repair_);
+  statusNames_ = {joints_, contextTopic_, contextMode_, input_ == ActionSource::Float64MultiArray, rules.waitWindow};
   effortValues_.assign(n, 0.0);
   effortPresent_.assign(n, 0);
   loggedState_.assign(n, ChannelState::NeverReceived);
@@ -353,15 +341,8 @@ void ImputerNode::publishRepaired(TimeNs stamp) {
   }
 
   const std::uint8_t causes = repair.fallbackCauses();
-  fallbackTicks_ += causes ? 1 : 0;
-  highStdTicks_ += causes & kHighStd ? 1 : 0;
-  noTransitionTicks_ += causes & kNoTransition ? 1 : 0;
-  staleContextTicks_ += causes & kStaleContext ? 1 : 0;
   assembler_->events().repaired(causes);
-  const double latency = static_cast<double>(streamNow().steady - assembler_->lastArrival()) * 1e-9;
-  latencySum_ += latency;
-  latencyMax_ = std::max(latencyMax_, latency);
-  ++latencyCount_;
+  totals_.published(causes, static_cast<double>(streamNow().steady - assembler_->lastArrival()) * 1e-9);
   logFallbackChange();
 }
 
@@ -414,49 +395,22 @@ void ImputerNode::logFallbackChange() {
 }
 
 void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
-  diagnostic_msgs::DiagnosticArray array;
-  array.header.stamp = ros::Time::now();
+  const RepairStatus repairStatus = corimp::repairStatus(*assembler_, totals_, statusNames_, badGroupCommands_);
   diagnostic_msgs::DiagnosticStatus status;
   status.name = pnh_.getNamespace() + ": live repair";
   status.hardware_id = modelId_;
-  RepairEvents& events = assembler_->events();
-  const std::uint64_t ticks = assembler_->ticks();
-  // What happened since the last status, so a fault shorter than the period is still seen.
-  bool warn = false;
-  const std::string period = events.describe(joints_, contextTopic_, nanosecondsOf(ros::Duration(waitWindow_)), warn);
-  const bool stalled = ticks > 0 && events.ticks() == 0;
-  status.level =
-      ticks == 0 || stalled || warn ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
-  status.message = ticks == 0 ? "no tick yet" : stalled ? "no tick this period" : period;
-  status.values.push_back(keyValue("ticks", static_cast<double>(ticks)));
-  status.values.push_back(keyValue("fallback ticks", static_cast<double>(fallbackTicks_)));
-  status.values.push_back(keyValue("fallback ticks max_std", static_cast<double>(highStdTicks_)));
-  status.values.push_back(keyValue("fallback ticks no transition", static_cast<double>(noTransitionTicks_)));
-  status.values.push_back(keyValue("fallback ticks stale context", static_cast<double>(staleContextTicks_)));
-  status.values.push_back(keyValue("context mode", toString(contextMode_)));
-  status.values.push_back(keyValue("latency mean s", latencyCount_ ? latencySum_ / latencyCount_ : 0.0));
-  status.values.push_back(keyValue("latency max s", latencyMax_));
-  status.values.push_back(keyValue("ticks this period", static_cast<double>(events.ticks())));
-  status.values.push_back(keyValue("ticks without input", static_cast<double>(events.ticksWithoutInput())));
-  status.values.push_back(keyValue("clock jumps back", static_cast<double>(events.clockJumps())));
-  if (input_ == ActionSource::Float64MultiArray) {
-    status.values.push_back(keyValue("bad group commands", static_cast<double>(badGroupCommands_)));
-    status.values.push_back(
-        keyValue("repeated group commands", static_cast<double>(assembler_->repeatedGroupCommands())));
+  status.level = repairStatus.warn ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
+  status.message = repairStatus.message;
+  for (const auto& [key, value] : repairStatus.values) {
+    diagnostic_msgs::KeyValue pair;
+    pair.key = key;
+    pair.value = value;
+    status.values.push_back(pair);
   }
-  if (contextDim() > 0) {
-    status.values.push_back(keyValue("context age max s", events.contextAgeMax()));
-    status.values.push_back(keyValue("context out of order", static_cast<double>(events.contextOutOfOrder())));
-    status.values.push_back(keyValue("context duplicate stamps", static_cast<double>(events.contextDuplicates())));
-  }
-  for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const double rate = ticks ? static_cast<double>(assembler_->missingTicks(j)) / ticks : 0.0;
-    status.values.push_back(keyValue(joints_[j] + " drop rate", rate));
-    status.values.push_back(keyValue(joints_[j] + " msgs per tick", events.messagesPerTick(j)));
-  }
-  latencySum_ = latencyMax_ = 0.0;
-  latencyCount_ = 0;
-  events.reset();
+  totals_.startPeriod();
+  assembler_->events().reset();
+  diagnostic_msgs::DiagnosticArray array;
+  array.header.stamp = ros::Time::now();
   array.status.push_back(status);
   diagnosticsPub_.publish(array);
 }

@@ -20,6 +20,7 @@
 #include "corimp/stream/group_command.h"
 #include "corimp/stream/joint_index.h"
 #include "corimp/stream/state_context_repair.h"
+#include "corimp/stream/repair_status.h"
 #include "corimp/stream/step_assembler.h"
 
 namespace corimp {
@@ -141,14 +142,9 @@ class ImputerNode {
   std_msgs::Float64 commandMsg_;
   std_msgs::Float64MultiArray arrayMsg_;  ///< every joint's repaired effort, in `joints` order, no layout
 
-  // ---- statistics for /diagnostics (counters only, so publishing stays allocation-free) ----
-  std::uint64_t fallbackTicks_ = 0;      ///< published rows with a fallback, of any cause
-  std::uint64_t highStdTicks_ = 0;       ///< ... for a standard deviation above max_std
-  std::uint64_t noTransitionTicks_ = 0;  ///< ... for want of (s_t, s_{t+1}) in delayed mode
-  std::uint64_t staleContextTicks_ = 0;  ///< ... for a state older than max_context_age in causal mode
-  double latencySum_ = 0.0;  ///< seconds from the input's receipt to the publication, since the last diagnostics
-  double latencyMax_ = 0.0;
-  std::uint64_t latencyCount_ = 0;
+  // ---- /diagnostics ----
+  RepairTotals totals_;            ///< the published rows (counters only, so publishing stays allocation-free)
+  RepairStatusNames statusNames_;  ///< what the status names besides the counters
 
   std::unique_ptr<PollAlarm> alarm_;  ///< last: destroyed first, so no ring reaches a half-destroyed node
 };

@@ -97,6 +97,7 @@ class StepAssembler {
   const ChannelBuffer& buffer() const { return buffer_; }
   /// what happened since the caller's last reset() of it
   RepairEvents& events() { return events_; }
+  const RepairEvents& events() const { return events_; }
   std::uint64_t ticks() const { return ticks_; }
   /// ticks `channel` was missing at, since the start
   std::uint64_t missingTicks(std::size_t channel) const { return missingTicks_[channel]; }
