@@ -2,6 +2,7 @@
 // The models the live repair tests repair with (test_live_repair.cpp and test_state_context_repair.cpp without
 // ROS, ros/test_imputer_node.cpp on topics), so they check the same known answers.
 
+#include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
@@ -46,6 +47,45 @@ inline std::unique_ptr<CorimpImputer> linearCorimp() {
   imputer->fit(actions, mask, MatrixF(rows, 0));
   return imputer;
 }
+
+/// A smooth walk on 3 channels, channel 1 a mix of the others and dropped in short runs from row 5; the state (2
+/// columns) is the walk. For corimp_seq's live paths against its offline one.
+struct SmoothWalk {
+  explicit SmoothWalk(Eigen::Index rows) : actions(rows, 3), state(rows, 2), mask(ActionMask::Ones(rows, 3)) {
+    float z0 = 0, z1 = 0;
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      z0 += 0.1f * std::sin(0.05f * i);
+      z1 += 0.1f * std::cos(0.03f * i);
+      actions.row(i) << z0, z0 - 0.5f * z1, z1;
+      state.row(i) << z0, z1;
+      if (i >= 5 && (i * 7) % 5 < 2) mask(i, 1) = 0;
+    }
+    gappy = (mask.array() != 0).select(actions, 0.0f);
+  }
+  /// row i as a live node gets it: NaN where dropped
+  std::vector<double> values(Eigen::Index i) const {
+    std::vector<double> v(3);
+    for (Eigen::Index j = 0; j < 3; ++j) v[j] = mask(i, j) ? actions(i, j) : std::nan("");
+    return v;
+  }
+  std::vector<std::uint8_t> observed(Eigen::Index i) const {
+    std::vector<std::uint8_t> o(3);
+    for (Eigen::Index j = 0; j < 3; ++j) o[j] = mask(i, j);
+    return o;
+  }
+  /// corimp_seq fitted on the walk with `timeView` (past, next_step), small and quick
+  std::unique_ptr<Imputer> fittedCorimpSeq(const std::string& timeView, int epochs, int hidden = 16) const {
+    ImputerSettings settings;
+    settings.time_view = timeView;
+    settings.max_epochs = epochs;
+    settings.context_hidden = hidden;
+    auto model = makeImputer("corimp_seq", settings);
+    model->fit(gappy, mask, state);
+    return model;
+  }
+  MatrixF actions, state, gappy;
+  ActionMask mask;
+};
 
 /// \brief A test double, never a product imputer: fills missing action j with context[j] (0.5 past the
 /// context's end), so a test can see which context a repair was given, and, if it gives standard

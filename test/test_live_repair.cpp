@@ -188,40 +188,18 @@ TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
 }
 
 TEST(LiveRepair, CorimpSeqRepairsEachTickFromTheRowsBeforeItAsOffline) {
-  // A smooth walk on 3 channels, channel 1 a mix of the others, dropped at random; the state is the walk.
   const Eigen::Index rows = 400;
-  MatrixF actions(rows, 3), state(rows, 2);
-  float z0 = 0, z1 = 0;
-  for (Eigen::Index i = 0; i < rows; ++i) {
-    z0 += 0.1f * std::sin(0.05f * i);
-    z1 += 0.1f * std::cos(0.03f * i);
-    actions.row(i) << z0, z0 - 0.5f * z1, z1;
-    state.row(i) << z0, z1;
-  }
-  ActionMask mask = ActionMask::Ones(rows, 3);
-  for (Eigen::Index i = 5; i < rows; ++i)
-    if ((i * 7) % 5 < 2) mask(i, 1) = 0;
-  const MatrixF gappy = (mask.array() != 0).select(actions, 0.0f);
-  ImputerSettings causal;
-  causal.time_view = "past";
-  causal.max_epochs = 20;
-  causal.context_hidden = 16;
-  auto model = makeImputer("corimp_seq", causal);
-  model->fit(gappy, mask, state);
-  const MatrixF offline = model->imputeEpisodes(gappy, mask, state, Episodes{});
+  const test::SmoothWalk walk(rows);
+  auto model = walk.fittedCorimpSeq("past", 20);
+  const MatrixF offline = model->imputeEpisodes(walk.gappy, walk.mask, walk.state, Episodes{});
   LiveRepair repair(std::move(model), 3, 2);
   for (Eigen::Index i = 0; i < rows; ++i) {
-    std::vector<double> values(3);
-    std::vector<std::uint8_t> observed(3);
-    for (Eigen::Index j = 0; j < 3; ++j) {
-      values[j] = mask(i, j) ? actions(i, j) : std::nan("");
-      observed[j] = mask(i, j);
-    }
-    repair.context() = state.row(i);
-    repair.repair(values, observed);
+    const std::vector<double> values = walk.values(i);
+    repair.context() = walk.state.row(i);
+    repair.repair(values, walk.observed(i));
     ASSERT_FALSE(repair.fallback()) << "tick " << i;
     EXPECT_FLOAT_EQ(static_cast<float>(repair.effort()[1]), offline(i, 1)) << "tick " << i;
-    if (observed[0]) EXPECT_EQ(repair.effort()[0], values[0]);
+    if (walk.mask(i, 0)) EXPECT_EQ(repair.effort()[0], values[0]);
   }
 }
 

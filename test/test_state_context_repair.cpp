@@ -226,42 +226,10 @@ TEST(StateContextRepair, DelayedClockGoingBackHandsOnTheWaitingRows) {
   EXPECT_EQ(r.outputs[1].causes, 0) << "the next state is the row's late s_t, the one after its s_{t+1}";
 }
 
-/// a smooth walk on 3 channels, channel 1 a mix of the others, dropped in short runs; the state is the walk
-struct Walk {
-  explicit Walk(Eigen::Index rows) : actions(rows, 3), state(rows, 2), mask(ActionMask::Ones(rows, 3)) {
-    float z0 = 0, z1 = 0;
-    for (Eigen::Index i = 0; i < rows; ++i) {
-      z0 += 0.1f * std::sin(0.05f * i);
-      z1 += 0.1f * std::cos(0.03f * i);
-      actions.row(i) << z0, z0 - 0.5f * z1, z1;
-      state.row(i) << z0, z1;
-      if (i >= 5 && (i * 7) % 5 < 2) mask(i, 1) = 0;
-    }
-    gappy = (mask.array() != 0).select(actions, 0.0f);
-  }
-  std::vector<double> values(Eigen::Index i) const {
-    std::vector<double> v(3);
-    for (Eigen::Index j = 0; j < 3; ++j) v[j] = mask(i, j) ? actions(i, j) : std::nan("");
-    return v;
-  }
-  std::vector<std::uint8_t> observed(Eigen::Index i) const {
-    std::vector<std::uint8_t> o(3);
-    for (Eigen::Index j = 0; j < 3; ++j) o[j] = mask(i, j);
-    return o;
-  }
-  MatrixF actions, state, gappy;
-  ActionMask mask;
-};
-
 TEST(StateContextRepair, DelayedCorimpSeqRepairsEachRowWithTheStepAfterItAsOffline) {
   const Eigen::Index rows = 300;
-  const Walk walk(rows);
-  ImputerSettings nextStep;
-  nextStep.time_view = "next_step";
-  nextStep.max_epochs = 20;
-  nextStep.context_hidden = 16;
-  auto model = makeImputer("corimp_seq", nextStep);
-  model->fit(walk.gappy, walk.mask, walk.state);
+  const test::SmoothWalk walk(rows);
+  auto model = walk.fittedCorimpSeq("next_step", 20);
   const MatrixF offline = model->imputeEpisodes(walk.gappy, walk.mask, walk.state, Episodes{});
   StateContextRepair::Timing timing{20 * kMs, 5 * kMs, 15 * kMs};
   std::vector<TimeNs> stamps;
@@ -293,13 +261,8 @@ TEST(StateContextRepair, DelayedCorimpSeqRepairsEachRowWithTheStepAfterItAsOffli
 }
 
 TEST(StateContextRepair, DelayedNextStepTicksAllocateNothing) {
-  const Walk walk(64);
-  ImputerSettings settings;
-  settings.time_view = "next_step";
-  settings.max_epochs = 1;
-  settings.context_hidden = 8;
-  auto model = makeImputer("corimp_seq", settings);
-  model->fit(walk.gappy, walk.mask, walk.state);
+  const test::SmoothWalk walk(64);
+  auto model = walk.fittedCorimpSeq("next_step", 1, 8);
   EXPECT_EQ(model->windowLookahead(), 1);
   std::size_t repaired = 0;
   StateContextRepair repair(std::move(model), 3, 2, ContextMode::Delayed, StdGate{},
