@@ -21,6 +21,11 @@ jobs: 0
 # checkpoints. Without it a folder that holds a run is refused. Defaults to false if unspecified.
 resume: false
 
+# Run only these of the grids' seeds, e.g. [3, 4]: a shard of the experiment, as run_experiment --seeds gives
+# (scripts/experiment_report.py merges the shards' folders). A seed that is in no grid stops the node at start.
+# Defaults to [] (every seed) if unspecified.
+seeds: []
+
 # Where run_experiment and the tools are (each step runs as a run_experiment process). Defaults to the build's
 # bin folder if unspecified.
 #bin_dir: /path/to/build/bin

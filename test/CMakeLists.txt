@@ -159,7 +159,8 @@ target_compile_definitions(test_bad_params PRIVATE CORIMP_IMPUTER_NODE="$<TARGET
                            CORIMP_DROPPER_NODE="$<TARGET_FILE:channel_dropper_node>" CORIMP_SIM_NODE="$<TARGET_FILE:sim_node>"
                            CORIMP_MONITOR_NODE="$<TARGET_FILE:repair_monitor>"
                            CORIMP_TRAIN_IMPUTER_NODE="$<TARGET_FILE:train_imputer_node>"
-                           CORIMP_EXPERIMENT_NODE="$<TARGET_FILE:experiment_node>")
+                           CORIMP_EXPERIMENT_NODE="$<TARGET_FILE:experiment_node>"
+                           CORIMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_bad_params imputer_node channel_dropper_node sim_node repair_monitor train_imputer_node
                  experiment_node)
 # sim_demo.test needs the model as a launch arg, which add_rostest_gtest cannot pass: the same steps by hand.

@@ -17,6 +17,8 @@ void ExperimentNode::loadParams(ParamReader& params) {
   params.read("backend", options_.backend);
   params.read("jobs", options_.jobs);
   params.read("resume", options_.resume);
+  std::vector<int> seeds;
+  params.read("seeds", seeds);
   params.read("bin_dir", bin_dir);
   params.read("progress_topic", topic_);
   params.read("progress_period", progressPeriod_);
@@ -24,6 +26,10 @@ void ExperimentNode::loadParams(ParamReader& params) {
   if (options_.config_path.empty()) throw Error(params.ns() + "/config: required (an experiment_*.yaml file)");
   if (options_.out_dir.empty()) throw Error(params.ns() + "/out_dir: required (the run folder)");
   if (!(progressPeriod_ > 0)) throw Error(params.ns() + "/progress_period: must be positive");
+  for (int seed : seeds) {
+    if (seed < 0) throw Error(params.ns() + "/seeds: " + std::to_string(seed) + " is negative");
+    options_.seeds.push_back(static_cast<unsigned>(seed));
+  }
   if (!std::filesystem::exists(options_.config_path)) throw Error(options_.config_path + ": no such experiment file");
   options_.tools.bin_dir = bin_dir;
   options_.tools.scripts_dir = std::string(CORIMP_SOURCE_DIR) + "/scripts";

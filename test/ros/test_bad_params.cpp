@@ -270,6 +270,14 @@ TEST(BadParams, ExperimentNodeUnknownParam) {
   expectFatal(CORIMP_EXPERIMENT_NODE, "typo_experiment", "param 'out_dirs' is not a setting of this node");
 }
 
+// seeds reaches the plan: a seed that is in no grid of the smoke preset (seeds [0]) stops the node
+TEST(BadParams, ExperimentNodeSeedInNoGrid) {
+  ros::param::set("/seed_experiment/config", std::string(CORIMP_SOURCE_DIR) + "/config/experiment_smoke.yaml");
+  ros::param::set("/seed_experiment/out_dir", "/tmp/corimp_seed_experiment_never_written");
+  ros::param::set("/seed_experiment/seeds", std::vector<int>{0, 7});
+  expectFatal(CORIMP_EXPERIMENT_NODE, "seed_experiment", "seed 7 is in no grid");
+}
+
 TEST(BadParams, MonitorWithoutJoints) {
   ros::param::set("/no_joints_monitor/print_period", 1.0);
   expectFatal(CORIMP_MONITOR_NODE, "no_joints_monitor", "param 'joints' is empty");
