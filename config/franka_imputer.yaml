@@ -7,7 +7,7 @@ effort_state_topic: dropped/joint_states
 # the same topic: each message's positions and velocities are the state of the step whose torques it carries
 # (what bag_to_hdf5 puts in the row beside them). context_joints defaults to joints.
 context_topic: dropped/joint_states
-context_mode: causal
+context_mode: model  # the model's: causal for corimp_seq --time-view past, delayed for next_step
 # The timing follows the robot's rate, not sim_node's 20 Hz or the fault campaign's 1 kHz: the watchdog ticks
 # 1.5 / rate = 51 ms after a message (one at 1 kHz's rate would tick between every two messages, every channel
 # missing), and a delayed row waits as long for s_{t+1}, which comes 34 ms after it.

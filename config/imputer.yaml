@@ -65,8 +65,11 @@ context_topic: ""
 #   With corimp_seq fitted with --time-view next_step (one state row wide, like causal) the row waits instead for the
 #   next tick, and the model also reads that step's efforts and state; a row whose next tick has not come 1.5/rate
 #   after its own is repaired from the past alone.
-# Defaults to causal if unspecified.
-context_mode: causal
+# - model: the mode the model was fitted for — delayed for --context transition and corimp_seq --time-view
+#   next_step, causal otherwise — so the fit's words (impute_dataset --context, --time-view) decide, and a model
+#   cannot meet a mode it was not made for.
+# Defaults to model if unspecified.
+context_mode: model
 
 # causal mode: a tick whose latest state on context_topic is older than max_context_age (s, ROS time) is not repaired
 # from that state (the robot has moved on: in the live fault campaign, repairs from a paused or lost state were worse

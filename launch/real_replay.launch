@@ -9,8 +9,8 @@
 <launch>
   <arg name="bag" doc="a bag with the robot's joint_states (the Franka's: /franka_state_controller/joint_states)"/>
   <arg name="model_file" doc="imputer model fitted on the robot's other bags (bag_to_hdf5 + impute_dataset)"/>
-  <arg name="context_mode" default="causal"
-       doc="causal (a --context state model) | delayed (corimp_seq with --time-view next_step, or a --context transition model; rows one step late)"/>
+  <arg name="context_mode" default="model"
+       doc="model (the mode the model was fitted for) | causal | delayed (rows one step late)"/>
   <arg name="topic" default="/franka_state_controller/joint_states" doc="the replayed JointState topic"/>
   <arg name="dropper_config" default="$(find corimp)/config/franka_dropper.yaml"/>
   <arg name="horizon" default="1000000"

@@ -13,8 +13,8 @@
   <arg name="dropper_config" default="$(find corimp)/config/dropper.yaml"/>
   <arg name="imputer_config" default="$(find corimp)/config/imputer.yaml"/>
   <arg name="context_topic" default="" doc="imputer_node's state context (joint_states for a corimp_ctx model)"/>
-  <arg name="context_mode" default="causal"
-       doc="causal (model sees s_t, a --context state model) | delayed (s_t, s_{t+1}, a --context transition model)"/>
+  <arg name="context_mode" default="model"
+       doc="model (the mode the model was fitted for) | causal (it sees s_t) | delayed (s_t, s_{t+1}; rows one step late)"/>
   <arg name="monitor" default="true" doc="start repair_monitor (the rostest hosts its own)"/>
   <arg name="monitor_config" default="$(find corimp)/config/monitor.yaml"/>
   <arg name="monitor_output" default="" doc="JSON (.json) or CSV file the monitor writes on shutdown"/>

@@ -45,7 +45,7 @@ std::string refusal(const ModelState& model, const LiveModelInputs& inputs) {
 }
 
 TEST(LiveModelCheck, TheNodeTakesTheModelsVelocityClipUnlessItSetsOne) {
-  EXPECT_EQ(checkLiveModel(contextModel(10.0), nodeInputs()).velocity_clip, 10.0);
+  EXPECT_EQ(checkLiveModel(contextModel(10.0), nodeInputs()).layout.velocity_clip, 10.0);
   LiveModelInputs inputs = nodeInputs();
   inputs.velocityClip = 0.5;
   EXPECT_NE(refusal(contextModel(10.0), inputs).find("velocity"), std::string::npos) << "another clip was taken";
@@ -53,7 +53,7 @@ TEST(LiveModelCheck, TheNodeTakesTheModelsVelocityClipUnlessItSetsOne) {
   EXPECT_EQ(refusal(contextModel(10.0), inputs), "");
   ModelState unrecorded = contextModel(10.0);
   unrecorded.attributes.erase("state_layout");  // older files: the width is all there is to check
-  EXPECT_TRUE(std::isinf(checkLiveModel(unrecorded, nodeInputs()).velocity_clip));
+  EXPECT_TRUE(std::isinf(checkLiveModel(unrecorded, nodeInputs()).layout.velocity_clip));
 }
 
 TEST(LiveModelCheck, OtherJointsOrStatesLaidOutOtherwiseAreRefusedByName) {
@@ -96,6 +96,24 @@ TEST(LiveModelCheck, CorimpSeqRunsInTheModeItsTimeViewIsFor) {
             std::string::npos);
   EXPECT_NE(refusal(past, nodeInputs(ContextMode::Delayed)).find("--time-view next_step for delayed"),
             std::string::npos);
+}
+
+TEST(LiveModelCheck, UnsetTheModeIsTheOneTheModelWasFittedFor) {
+  LiveModelInputs inputs = nodeInputs();
+  inputs.mode.reset();  // context_mode: model
+  ModelState state = contextModel(10.0), transition = contextModel(10.0, 14.0), past = contextModel(10.0),
+             nextStep = contextModel(10.0);
+  transition.attributes["context"] = "transition";
+  past.attributes["time_view"] = "past";
+  nextStep.attributes["time_view"] = "next_step";
+  EXPECT_EQ(checkLiveModel(state, inputs).mode, ContextMode::Causal);
+  EXPECT_EQ(checkLiveModel(transition, inputs).mode, ContextMode::Delayed);
+  EXPECT_EQ(checkLiveModel(past, inputs).mode, ContextMode::Causal);
+  EXPECT_EQ(checkLiveModel(nextStep, inputs).mode, ContextMode::Delayed);
+  inputs.contextTopic.clear();
+  EXPECT_NE(refusal(transition, inputs).find("context_mode 'delayed' (model ctx.h5's) needs 'context_topic'"),
+            std::string::npos)
+      << refusal(transition, inputs);
 }
 
 }  // namespace

@@ -58,8 +58,10 @@ void ImputerNode::loadParams(ParamReader& params) {
   params.read("queue_size", queueSize_);
   modelId_ = modelFile_;
   params.read("model_id", modelId_);
-  contextMode_ = params.choice<ContextMode>("context_mode", "causal",
-                                            {{"causal", ContextMode::Causal}, {"delayed", ContextMode::Delayed}});
+  // unset ('model'): the mode the model was fitted for (contextModeOf), known once it is read
+  contextModeParam_ = params.choice<std::optional<ContextMode>>(
+      "context_mode", "model",
+      {{"model", std::nullopt}, {"causal", ContextMode::Causal}, {"delayed", ContextMode::Delayed}});
   maxContextAge_ = waitWindow_;
   params.read("max_context_age", maxContextAge_);
   staleContextFallback_ = params.choice<StaleContextFallback>("stale_context_fallback", "zero",
@@ -93,7 +95,7 @@ void ImputerNode::loadParams(ParamReader& params) {
   contextLayout_ = makeStateLayout(contextJoints, contextExcluded, std::numeric_limits<double>::infinity(), "context");
   contextPosition_.assign(contextJoints.size(), 0.0);
   contextVelocity_.assign(contextJoints.size(), 0.0);
-  if (contextMode_ == ContextMode::Delayed && contextTopic_.empty())
+  if (contextModeParam_ == ContextMode::Delayed && contextTopic_.empty())
     throw Error(
         "param 'context_mode' is 'delayed', which needs 'context_topic' (the JointState topic whose next "
         "message completes each row's transition)");
@@ -129,8 +131,11 @@ bool ImputerNode::initialize() {
   openblas_set_num_threads(1);
   try {
     ROS_INFO("%s: %s", ns.c_str(), nn::kernelSummary().c_str());  // throws on a bad CORIMP_KERNEL
-    LiveModelInputs inputs{modelFile_, joints_, contextTopic_, contextLayout_, contextVelocityClip_, contextMode_};
-    contextLayout_ = checkLiveModel(readModelFile(modelFile_), inputs);
+    const LiveModelInputs inputs{modelFile_,           joints_,          contextTopic_, contextLayout_,
+                                 contextVelocityClip_, contextModeParam_};
+    const LiveModelFit fit = checkLiveModel(readModelFile(modelFile_), inputs);
+    contextLayout_ = fit.layout;
+    contextMode_ = fit.mode;
     StateContextRepair::Timing timing;
     // s_t must be as fresh as an observed channel, or as late as a late one; a row waits for s_{t+1} as long
     // as the watchdog waits for inputs.

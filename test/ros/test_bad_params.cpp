@@ -186,7 +186,8 @@ TEST(BadParams, ImputerNodeUnknownContextMode) {
   ros::param::set("/bad_mode/joints", kJoints);
   ros::param::set("/bad_mode/effort_topics", kTopics);
   ros::param::set("/bad_mode/context_mode", std::string("delay"));
-  expectFatal(CORIMP_IMPUTER_NODE, "bad_mode", "param 'context_mode' is 'delay', expected one of causal, delayed");
+  expectFatal(CORIMP_IMPUTER_NODE, "bad_mode",
+              "param 'context_mode' is 'delay', expected one of model, causal, delayed");
 }
 
 TEST(BadParams, ImputerNodeUnknownHighStdFallback) {

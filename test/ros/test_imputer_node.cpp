@@ -454,8 +454,7 @@ TEST(ImputerNode, AModelFittedOnStatesLaidOutOtherwiseIsRefused) {
 TEST(ImputerNode, DelayedModePublishesEachRowWhenTheNextStateArrives) {
   const std::string model = contextModel(true);
   Harness h("delayed_case", model, {"j0", "j1", "j2"}, "float64", [](ros::NodeHandle& pnh) {
-    contextParams(pnh);
-    pnh.setParam("context_mode", "delayed");
+    contextParams(pnh);  // context_mode unset: the model's, delayed for a transition model
   });
   const std::unique_ptr<Imputer> reference = loadImputer(model);
   const std::vector<std::string> names = {"j2", "base", "j0", "j1"};

@@ -9,6 +9,7 @@
 
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -103,7 +104,8 @@ class ImputerNode {
   std::vector<std::string> outputCommandTopics_;
   std::string outputArrayTopic_ = "repaired/effort_controller/command";
   std::string modelId_;
-  ContextMode contextMode_ = ContextMode::Causal;  ///< context_mode causal | delayed
+  std::optional<ContextMode> contextModeParam_;    ///< context_mode causal | delayed | model (unset)
+  ContextMode contextMode_ = ContextMode::Causal;  ///< ... the param's, or the model's
   StdGate stdGate_;                                ///< max_std, high_std_fallback
   double maxContextAge_ = 0.0;                     ///< causal: a state older than this (s) is not repaired from
   StaleContextFallback staleContextFallback_ = StaleContextFallback::Zero;  ///< ... what such a row gets instead

@@ -31,9 +31,10 @@ StateLayout matchStateLayout(const ModelState& model, const LiveModelInputs& inp
 }
 
 /// refuses a context model whose columns are not the state (causal) or the transition (delayed) the node gives
-void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs, const StateLayout& layout) {
+void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs, const StateLayout& layout,
+                         ContextMode mode) {
   const std::size_t stateColumns = inputs.contextTopic.empty() ? 0 : static_cast<std::size_t>(layout.width());
-  const bool delayed = inputs.mode == ContextMode::Delayed;
+  const bool delayed = mode == ContextMode::Delayed;
   // corimp_seq reads the past (a causal node's) or the past and the next step (a delayed node's), its context the
   // state at each step
   const auto view = model.attributes.find("time_view");
@@ -69,7 +70,7 @@ void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs,
   const auto kind = model.attributes.find("context");
   std::ostringstream text;
   text << "model " << inputs.modelFile << " takes " << columns << " context columns (context '"
-       << (kind == model.attributes.end() ? "?" : kind->second) << "'), but context_mode '" << toString(inputs.mode)
+       << (kind == model.attributes.end() ? "?" : kind->second) << "'), but context_mode '" << toString(mode)
        << "' gives it " << modelColumns << ": " << (transition ? "twice " : "") << stateColumns
        << " state columns from context_topic '" << inputs.contextTopic << "', the positions of context_joints ("
        << joined(layout.joints) << ") less context_exclude_positions, then their velocities. " << hint;
@@ -78,15 +79,26 @@ void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs,
 
 }  // namespace
 
-StateLayout checkLiveModel(const ModelState& model, const LiveModelInputs& inputs) {
+ContextMode contextModeOf(const ModelState& model) {
+  const auto context = model.attributes.find("context");
+  const auto view = model.attributes.find("time_view");
+  const bool transition = context != model.attributes.end() && context->second == "transition";
+  const bool nextStep = view != model.attributes.end() && view->second == "next_step";
+  return transition || nextStep ? ContextMode::Delayed : ContextMode::Causal;
+}
+
+LiveModelFit checkLiveModel(const ModelState& model, const LiveModelInputs& inputs) {
   // A model may record the joints it was trained on; if it does, they must be ours, in our order.
   const auto names = model.attributes.find("joint_names");
   if (names != model.attributes.end() && names->second != joined(inputs.joints))
     throw Error("param 'joints' (" + joined(inputs.joints) + ") does not match the joints of model " +
                 inputs.modelFile + " (" + names->second + ")");
-  const StateLayout layout = matchStateLayout(model, inputs);
-  matchContextColumns(model, inputs, layout);
-  return layout;
+  const LiveModelFit fit{matchStateLayout(model, inputs), inputs.mode ? *inputs.mode : contextModeOf(model)};
+  if (fit.mode == ContextMode::Delayed && inputs.contextTopic.empty())
+    throw Error(std::string("context_mode 'delayed'") + (inputs.mode ? "" : " (model " + inputs.modelFile + "'s)") +
+                " needs 'context_topic' (the JointState topic whose next message completes each row)");
+  matchContextColumns(model, inputs, fit.layout, fit.mode);
+  return fit;
 }
 
 }  // namespace corimp
