@@ -77,7 +77,8 @@ def main():
     start = time.monotonic()
     stuck = tool(args.bin, "impute_dataset", good, stuck_out, "--model", hang, expect=None, timeout=120,
                  env={**os.environ, "CORIMP_READ_TIMEOUT": "1"})
-    refusal(stuck, "hang_global_heap.h5: reading it did not finish in 1 s", "impute_dataset --model (a hanging file)")
+    refusal(stuck, "hang_global_heap.h5: reading it did not finish in 1 s of CPU time",
+            "impute_dataset --model (a hanging file)")
     check(time.monotonic() - start < 60, "the watchdog took a minute")
     check(not [e for e in os.listdir(args.work) if e.startswith("stuck.hdf5")], "a stuck read left an output")
     print("tool errors: all one-line, non-zero, nothing left behind")

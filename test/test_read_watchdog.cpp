@@ -19,18 +19,35 @@ using Clock = std::chrono::steady_clock;
 
 TEST(ReadWatchdog, AReadThatFinishesInTimeCostsNothing) {
   const auto start = Clock::now();
-  { const ReadWatchdog watchdog("some.h5", 30.0); }
+  { const ReadWatchdog watchdog("some.h5", 30.0, 300.0); }
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 1.0);  // no wait for the limit
 }
 
-TEST(ReadWatchdog, AStuckReadEndsTheProcessWithOneLine) {
+TEST(ReadWatchdog, AReadThatSpinsEndsTheProcessWithOneLine) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(
       {
-        const ReadWatchdog watchdog("stuck.h5", 0.2);
+        const ReadWatchdog watchdog("stuck.h5", 0.2, 60.0);
+        volatile double sink = 0.0;  // a library call looping for good
+        for (;;) sink = sink + 1.0;
+      },
+      ::testing::ExitedWithCode(1),
+      "^stuck.h5: reading it did not finish in 0 s of CPU time \\(stuck inside the file library");
+}
+
+TEST(ReadWatchdog, AReadStarvedOfTheCpuIsNotStuckButOneWaitingForGoodIs) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  // asleep for 0.6 s, past a 0.2 s CPU limit: slow (a loaded machine), not stuck
+  {
+    const ReadWatchdog watchdog("starved.h5", 0.2, 60.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  }
+  EXPECT_EXIT(
+      {
+        const ReadWatchdog watchdog("blocked.h5", 10.0, 0.3);
         std::this_thread::sleep_for(std::chrono::seconds(5));
       },
-      ::testing::ExitedWithCode(1), "^stuck.h5: reading it did not finish in 0 s \\(stuck inside the file library");
+      ::testing::ExitedWithCode(1), "^blocked.h5: reading it did not finish in 0 s \\(waiting inside the file library");
 }
 
 TEST(ReadWatchdog, TheFileThatHungLibhdf5IsOneLineAndExit1) {
@@ -43,7 +60,7 @@ TEST(ReadWatchdog, TheFileThatHungLibhdf5IsOneLineAndExit1) {
         readModelFile(path);
         std::exit(0);  // a read that came back (with or without an Error) is not what this file does
       },
-      ::testing::ExitedWithCode(1), "hang_global_heap.h5: reading it did not finish in 1 s");
+      ::testing::ExitedWithCode(1), "hang_global_heap.h5: reading it did not finish in 1 s of CPU time");
 }
 
 TEST(ReadWatchdog, TheTimeGrowsWithTheFileAndTheEnvironmentSetsTheBase) {
