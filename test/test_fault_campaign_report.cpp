@@ -1,6 +1,7 @@
 // The fault campaign's plan and scoring without ROS: the plan is the same for the same seed and holds what
 // its config asks for; a step tag survives in a value; the report counts a perfect node as perfect and
-// each kind of failure (a lost step, a seq gap, a NaN, no recovery, silent diagnostics) where it happened.
+// each kind of failure (a lost step, a seq gap, a NaN, no recovery, silent diagnostics) where it happened,
+// on per-joint Float64 input and on group commands (which name some faults in other words).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -84,18 +85,21 @@ TEST(StepTag, SurvivesInTheValueAndBarelyMovesIt) {
 
 /// A campaign of `steps` at 1 kHz where the node answers every step at once with every value right: the
 /// observed ones tagged, the dropped ones repaired to the truth; OK statuses every 10 ms outside faults,
-/// a WARN naming the fault inside.
+/// a WARN naming the fault inside (on group commands: a storm of copies only in the count of repeats).
 struct PerfectNode {
   FaultSchedule schedule;
   MatrixF truth;
   CampaignRecord record;
 
-  explicit PerfectNode(std::int64_t steps) : schedule(plan(1, steps)), truth(MatrixF::Random(500, 6)) {
+  explicit PerfectNode(std::int64_t steps, ActionSource input = ActionSource::Float64Topics)
+      : schedule(plan(1, steps)), truth(MatrixF::Random(500, 6)) {
     record.schedule = &schedule;
     record.truth = &truth;
     record.startNs = 1000000000;
     record.rate = 1000.0;
+    record.input = input;
     std::uint32_t seq = 0;
+    std::int64_t repeats = 0;
     for (std::int64_t s = 0; s < steps; ++s) {
       const FaultEvent* e = schedule.at(s);
       const std::int64_t sentNs = record.startNs + s * 1000000 + 100000;
@@ -115,8 +119,16 @@ struct PerfectNode {
             {s, sentNs,
              static_cast<std::uint32_t>(6 - (e ? std::count(e->channels.begin(), e->channels.end(), 1) : 0))});
       if (s % 10 == 5) {
-        const std::string word = e ? diagnosticsWord(e) : "";
-        record.statuses.push_back({out.receivedNs, e ? 1 : 0, e ? "something " + word : "all channels observed"});
+        const std::string word = e ? diagnosticsWord(e, input) : "";
+        const bool copies = word == kRepeatedGroupCommands;
+        CampaignStatus status{out.receivedNs, e ? 1 : 0,
+                              e ? "something " + (copies ? "" : word) : "all channels observed"};
+        if (input == ActionSource::Float64MultiArray) {
+          repeats += copies ? 9 : 0;
+          status.repeatedGroupCommands = repeats;
+          status.badGroupCommands = 0;
+        }
+        record.statuses.push_back(status);
       }
     }
   }
@@ -147,6 +159,45 @@ TEST(FaultCampaignReport, APerfectNodeLosesNothingAndRecoversFromEverything) {
   EXPECT_EQ(injected, node.schedule.events().size());
   EXPECT_NE(faultTableMarkdown(rows).find("| drop_one |"), std::string::npos);
   EXPECT_NE(faultTableJson(rows).find("\"lost_steps\": 0"), std::string::npos);
+}
+
+TEST(FaultCampaignReport, APerfectNodeOnGroupCommandsIsNamedInItsOwnWords) {
+  PerfectNode node(60000, ActionSource::Float64MultiArray);
+  const FaultEvent* copies = nullptr;
+  for (const FaultEvent& e : node.schedule.events())
+    if (e.kind == FaultKind::Storm && e.stormChannel >= 0) copies = &e;
+  ASSERT_NE(copies, nullptr) << "the plan has no storm of a command channel";
+  EXPECT_STREQ(diagnosticsWord(copies, ActionSource::Float64MultiArray), kRepeatedGroupCommands);
+  for (const FaultRow& row : reportFaultCampaign(node.record)) {
+    SCOPED_TRACE(toString(row.kind));
+    if (row.kind == FaultKind::None) continue;
+    EXPECT_EQ(row.explained, row.injected);
+    EXPECT_EQ(row.recovered, row.injected);
+  }
+  // the same statuses do not name the faults the words of the other input name: the words are the input's
+  node.record.input = ActionSource::Float64Topics;
+  for (const FaultRow& row : reportFaultCampaign(node.record)) {
+    SCOPED_TRACE(toString(row.kind));
+    if (row.kind == FaultKind::DropOne || row.kind == FaultKind::DropMany || row.kind == FaultKind::Storm) {
+      EXPECT_LT(row.explained, row.injected);
+    }
+  }
+}
+
+TEST(FaultCampaignReport, AStormOfGroupCommandsIsNamedByTheRepeatsAlone) {
+  PerfectNode node(60000, ActionSource::Float64MultiArray);
+  // every status says "storm", but the count of repeated group commands no longer grows
+  for (CampaignStatus& status : node.record.statuses) {
+    status.message += " storm";
+    status.repeatedGroupCommands = 0;
+  }
+  std::uint64_t copyStorms = 0;
+  for (const FaultEvent& e : node.schedule.events()) copyStorms += e.kind == FaultKind::Storm && e.stormChannel >= 0;
+  ASSERT_GT(copyStorms, 0u);
+  for (const FaultRow& row : reportFaultCampaign(node.record)) {
+    if (row.kind != FaultKind::Storm) continue;
+    EXPECT_EQ(row.explained, row.injected - copyStorms) << "a joint_states storm is named by the message";
+  }
 }
 
 TEST(FaultCampaignReport, EachFailureCountsWhereItHappened) {
@@ -203,6 +254,12 @@ TEST(FaultCampaignReport, StepsLostToALateSenderOrAStalledNodeAreCountedApart) {
   EXPECT_EQ(none.stalledSteps, 3u);
   EXPECT_EQ(none.lostSteps, 0u);
   EXPECT_EQ(none.lostInTransport, 0u);
+  // a group command is its whole step: two close together are two steps to the node, and one not answered is lost
+  node.record.input = ActionSource::Float64MultiArray;
+  const FaultRow& array = reportFaultCampaign(node.record)[0];
+  EXPECT_EQ(array.mergedSteps, 0u);
+  EXPECT_EQ(array.lostSteps, 1u);
+  EXPECT_EQ(array.stalledSteps, 3u);
 }
 
 TEST(FaultCampaignReport, ClockJumpsHaveTheirOwnRow) {

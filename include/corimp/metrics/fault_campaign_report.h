@@ -10,6 +10,7 @@
 
 #include "corimp/data/matrix.h"
 #include "corimp/missing/fault_schedule.h"
+#include "corimp/stream/converter_config.h"
 
 namespace corimp {
 
@@ -40,14 +41,20 @@ struct CampaignStatus {
   std::int64_t receivedNs = 0;
   int level = 0;  ///< diagnostic_msgs::DiagnosticStatus level
   std::string message;
+  /// group command input: the status's values "repeated group commands" (copies of the last array, since the
+  /// node started) and "bad group commands" (arrays it could not read); -1 where the status has none
+  std::int64_t repeatedGroupCommands = -1;
+  std::int64_t badGroupCommands = -1;
 };
 
 /// \brief What the campaign ran and what came back.
 struct CampaignRecord {
   const FaultSchedule* schedule = nullptr;
-  const MatrixF* truth = nullptr;       ///< the driver's efforts: step s sends row s mod rows
-  std::int64_t startNs = 0;             ///< steady time of step 0
-  double rate = 0.0;                    ///< steps per second
+  const MatrixF* truth = nullptr;  ///< the driver's efforts: step s sends row s mod rows
+  std::int64_t startNs = 0;        ///< steady time of step 0
+  double rate = 0.0;               ///< steps per second
+  /// how the driver sent the commands: Float64Topics or Float64MultiArray (one group command per step)
+  ActionSource input = ActionSource::Float64Topics;
   std::vector<CampaignOutput> outputs;  ///< in order of receipt
   std::vector<CampaignSentStep> sent;
   std::vector<CampaignStatus> statuses;    ///< in order of receipt
@@ -70,7 +77,8 @@ struct FaultRow {
   std::uint64_t sentSteps = 0;  ///< steps in its windows with a finite value sent to the node
   std::uint64_t lostSteps = 0;  ///< of those, steps whose values no output carried (but merged and stalled ones)
   /// steps no output carried that the driver, running late, sent less than a quarter period before the next:
-  /// per-joint Float64 commands carry no step, so two steps that close together are one to the node
+  /// per-joint Float64 commands carry no step, so two steps that close together are one to the node. None on
+  /// group command input: there each array is its whole step, and two close together are still two.
   std::uint64_t mergedSteps = 0;
   /// steps no output carried that came while the node published nothing for more than two periods (it was not
   /// scheduled, or fell behind): its queues of two per topic then keep only the newest steps
@@ -100,8 +108,13 @@ struct FaultRow {
   double rmseHold() const;
 };
 
-/// the phrase imputer_node's /diagnostics uses for `event` (a clock jump: event == nullptr)
-const char* diagnosticsWord(const FaultEvent* event);
+/// the key of the status value that counts copies of the last group command
+inline constexpr char kRepeatedGroupCommands[] = "repeated group commands";
+
+/// the phrase imputer_node's /diagnostics message uses for `event` (a clock jump: event == nullptr) on `input`;
+/// for a storm of group commands, which the message does not name, kRepeatedGroupCommands: a status names that
+/// storm if its value has grown since the status before
+const char* diagnosticsWord(const FaultEvent* event, ActionSource input = ActionSource::Float64Topics);
 
 /// One row per fault kind in the record (None first, then the schedule's kinds, then ClockJump if any).
 std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const CampaignReportSettings& settings = {});

@@ -49,6 +49,12 @@ struct FaultEvent {
   bool hits(std::size_t channel) const { return channel < channels.size() && channels[channel] != 0; }
 };
 
+/// On a group command input (one Float64MultiArray a step) a dropped channel has no message of its own to leave out:
+/// whether `kind` leaves out the entries of the channels it drops (a labelled layout without them, the form
+/// channel_dropper_node writes) rather than sending them as NaN. DropMany does; DropOne and the witness channel of
+/// the other faults send NaN, so that one campaign sees both forms.
+bool omitsFromGroupCommand(FaultKind kind);
+
 /// \brief How a schedule is drawn. Lengths in control steps.
 struct FaultPlanConfig {
   std::uint64_t seed = 0;

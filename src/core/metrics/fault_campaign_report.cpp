@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -92,6 +93,13 @@ double truthAt(const MatrixF& truth, std::int64_t step, std::size_t channel) {
   return static_cast<double>(truth(static_cast<Eigen::Index>(step % truth.rows()), static_cast<Eigen::Index>(channel)));
 }
 
+/// whether statuses[i] names the fault diagnosticsWord() gives `word` for
+bool statusNames(const std::vector<CampaignStatus>& statuses, std::size_t i, const char* word) {
+  if (std::strcmp(word, kRepeatedGroupCommands) != 0) return statuses[i].message.find(word) != std::string::npos;
+  return i > 0 && statuses[i - 1].repeatedGroupCommands >= 0 &&
+         statuses[i].repeatedGroupCommands > statuses[i - 1].repeatedGroupCommands;
+}
+
 std::string formatted(const char* format, double a, double b = 0.0) {
   char text[64];
   std::snprintf(text, sizeof text, format, a, b);
@@ -118,12 +126,16 @@ double FaultRow::rmseHold() const {
   return imputedEntries ? std::sqrt(sseHold / static_cast<double>(imputedEntries)) : std::nan("");
 }
 
-const char* diagnosticsWord(const FaultEvent* event) {
+const char* diagnosticsWord(const FaultEvent* event, ActionSource input) {
   if (!event) return "clock jumped back";
+  const bool groupCommand = input == ActionSource::Float64MultiArray;
   switch (event->kind) {
     case FaultKind::DropOne:
     case FaultKind::DropMany:
-      return "stale";
+      // A Float64 not sent goes stale. Group commands keep coming: the dropped channel is a NaN entry, or an entry
+      // left out (omitsFromGroupCommand), which the node calls absent.
+      if (!groupCommand) return "stale";
+      return omitsFromGroupCommand(event->kind) ? "absent" : "NaN/inf";
     case FaultKind::NanBurst:
     case FaultKind::InfBurst:
       return "NaN/inf";
@@ -132,7 +144,9 @@ const char* diagnosticsWord(const FaultEvent* event) {
     case FaultKind::StatePause:
       return "context stale";
     case FaultKind::Storm:
-      return "storm";
+      // Copies of a group command are dropped as repeats before the node counts messages per channel, so its
+      // message says nothing of them (a joint_states storm it names as on Float64 input).
+      return groupCommand && event->stormChannel >= 0 ? kRepeatedGroupCommands : "storm";
     case FaultKind::OutOfOrderStamps:
       return "out of order";
     case FaultKind::DuplicateStamps:
@@ -228,7 +242,8 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
   for (std::size_t i = 0; i < sent.size(); ++i) {
     const CampaignSentStep& s = sent[i];
     if (s.finite == 0 || !inside(s.step)) continue;
-    const bool merged = i + 1 < sent.size() && sent[i + 1].sentNs - s.sentNs < quarterPeriodNs;
+    const bool merged = record.input != ActionSource::Float64MultiArray && i + 1 < sent.size() &&
+                        sent[i + 1].sentNs - s.sentNs < quarterPeriodNs;
     const bool stalled = !answered[s.step] && !merged && stalledAt(s.sentNs);
     steps.forEach(s.step, [&](int r) {
       FaultRow& row = rows[r];
@@ -267,11 +282,16 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
   const auto name = [&](FaultRow& row, std::int64_t beginNs, std::int64_t endNs, const char* word) {
     std::uint8_t& exampleNamed = exampleNames[&row - rows.data()];
     bool named = false;
-    for (const CampaignStatus& status : record.statuses) {
+    for (std::size_t i = 0; i < record.statuses.size(); ++i) {
+      const CampaignStatus& status = record.statuses[i];
       if (status.receivedNs < beginNs || status.receivedNs > endNs) continue;
-      const bool names = status.message.find(word) != std::string::npos;
+      const bool names = statusNames(record.statuses, i, word);
       if (!exampleNamed && (names || (row.example.empty() && status.level != 0))) {
         row.example = status.message;
+        if (names && std::strcmp(word, kRepeatedGroupCommands) == 0)
+          row.example += " [" + std::string(word) + " +" +
+                         std::to_string(status.repeatedGroupCommands - record.statuses[i - 1].repeatedGroupCommands) +
+                         "]";
         exampleNamed = names;
       }
       named = named || names;
@@ -284,7 +304,7 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
     const FaultEvent& e = events[i];
     FaultRow& row = rows[steps.eventRow(i)];
     name(row, steps.nsAt(static_cast<double>(e.begin)), steps.nsAt(static_cast<double>(steps.windowEnd(i))) + lateNs,
-         diagnosticsWord(&e));
+         diagnosticsWord(&e, record.input));
     const std::int64_t nextNs = i + 1 < events.size() ? steps.nsAt(static_cast<double>(events[i + 1].begin)) : kNever;
     recover(row, e.end, steps.nsAt(static_cast<double>(e.end)), nextNs);
   }

@@ -67,6 +67,8 @@ const Choices<FaultKind>& schedulableFaultKinds() {
   return kinds;
 }
 
+bool omitsFromGroupCommand(FaultKind kind) { return kind == FaultKind::DropMany; }
+
 void FaultPlanConfig::validate() const {
   if (channels < 2) throw Error("fault plan: need at least 2 command channels, got " + std::to_string(channels));
   if (kinds.empty()) throw Error("fault plan: no fault kinds to draw from");
