@@ -9,12 +9,22 @@
 # velocities). Required.
 #dataset: /path/to/rollout.hdf5
 
+# How the efforts go out: "float64" (one std_msgs/Float64 topic per joint, effort_topics) or "float64_multi_array"
+# (one std_msgs/Float64MultiArray group command per step on effort_array_topic, the joints in `joints` order, as
+# ros_control's JointGroupEffortController takes it). On an array a dropped channel is a NaN entry (drop_one, the
+# witness channel of the other faults) or an entry left out under a labelled layout (drop_many), and a storm sends
+# copies of the step's array. imputer_node's input_type must match. Defaults to float64 if unspecified.
+output_type: float64
+
 # Joints (the dataset's action dims, in order) and one std_msgs/Float64 topic per joint: imputer_node's
-# effort_topics. Required.
+# effort_topics. Required (effort_topics only for output_type float64).
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 effort_topics: [input/bthigh_effort_controller/command, input/bshin_effort_controller/command,
                 input/bfoot_effort_controller/command, input/fthigh_effort_controller/command,
                 input/fshin_effort_controller/command, input/ffoot_effort_controller/command]
+# output_type float64_multi_array: the group command topic (imputer_node's effort_array_topic). Defaults to
+# effort_controller/command if unspecified.
+effort_array_topic: effort_controller/command
 
 # sensor_msgs/JointState topic the states go out on, before each step's commands (imputer_node's
 # context_topic); "" = none. Defaults to joint_states if unspecified.

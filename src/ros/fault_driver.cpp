@@ -39,12 +39,20 @@ FaultPlanConfig readFaultPlan(ParamReader& params, std::size_t channels) {
   return plan;
 }
 
+ActionSource readOutputType(ParamReader& params) {
+  return params.choice<ActionSource>(
+      "output_type", "float64",
+      {{"float64", ActionSource::Float64Topics}, {"float64_multi_array", ActionSource::Float64MultiArray}});
+}
+
 FaultDriver::FaultDriver(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
 void FaultDriver::loadParams(ParamReader& params) {
   params.read("dataset", datasetFile_);
   params.read("joints", joints_);
+  output_ = readOutputType(params);
   params.read("effort_topics", effortTopics_);
+  params.read("effort_array_topic", effortArrayTopic_);
   params.read("context_topic", contextTopic_);
   std::vector<std::string> contextJoints, contextExcluded;
   params.read("context_joints", contextJoints);
@@ -62,9 +70,12 @@ void FaultDriver::loadParams(ParamReader& params) {
   params.rejectUnknown();
 
   if (datasetFile_.empty()) throw Error("param 'dataset' is not set (a D4RL file whose actions and states to send)");
-  if (joints_.empty() || effortTopics_.size() != joints_.size())
+  if (joints_.empty()) throw Error("param 'joints' is empty (the dataset's action dims, in order)");
+  if (output_ == ActionSource::Float64Topics && effortTopics_.size() != joints_.size())
     throw Error("params 'joints' (" + std::to_string(joints_.size()) + ") and 'effort_topics' (" +
                 std::to_string(effortTopics_.size()) + ") need one topic per joint");
+  if (output_ == ActionSource::Float64MultiArray && effortArrayTopic_.empty())
+    throw Error("param 'effort_array_topic' is empty (output_type float64_multi_array needs the group command topic)");
   if (!(rate_ > 0.0) || stormFactor_ < 2) throw Error("param 'rate' must be positive and 'storm_factor' at least 2");
   schedule_ = std::make_unique<FaultSchedule>(plan);
   data_ = readDataset(datasetFile_);
@@ -91,17 +102,28 @@ bool FaultDriver::initialize() {
   }
   periodNs_ = static_cast<std::int64_t>(std::llround(1e9 / rate_));
   if (startNs_ == 0) startNs_ = steadyNanoseconds() + 1000000000;
-  for (const std::string& topic : effortTopics_) effortPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 100));
+  if (output_ == ActionSource::Float64MultiArray) {
+    arrayPub_ = nh_.advertise<std_msgs::Float64MultiArray>(effortArrayTopic_, 100);
+  } else {
+    for (const std::string& topic : effortTopics_) effortPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 100));
+  }
+  commands_.assign(joints_.size(), 0.0);
+  dropped_.assign(joints_.size(), 0);
   efforts_.resize(joints_.size());
+  groupCommand_.data.reserve(joints_.size());
+  groupCommand_.layout.dim.reserve(joints_.size());
   if (!contextTopic_.empty()) statePub_ = nh_.advertise<sensor_msgs::JointState>(contextTopic_, 100);
   sentPub_ = nh_.advertise<std_msgs::UInt64MultiArray>(sentTopic_, 100);
   state_.name = contextLayout_.joints;
   state_.position.assign(contextLayout_.joints.size(), 0.0);
   state_.velocity.assign(contextLayout_.joints.size(), 0.0);
   stamps_.assign(static_cast<std::size_t>(schedule_->config().out_of_order_lag) + 1, ros::Time());
-  ROS_INFO("%s: %zu joints from %s at %g Hz, %lld steps, %zu faults (seed %llu)", pnh_.getNamespace().c_str(),
-           joints_.size(), datasetFile_.c_str(), rate_, static_cast<long long>(schedule_->config().steps),
-           schedule_->events().size(), static_cast<unsigned long long>(schedule_->config().seed));
+  const std::string output = output_ == ActionSource::Float64MultiArray ? "group commands on " + effortArrayTopic_
+                                                                        : std::string("a Float64 per joint");
+  ROS_INFO("%s: %zu joints from %s at %g Hz as %s, %lld steps, %zu faults (seed %llu)", pnh_.getNamespace().c_str(),
+           joints_.size(), datasetFile_.c_str(), rate_, output.c_str(),
+           static_cast<long long>(schedule_->config().steps), schedule_->events().size(),
+           static_cast<unsigned long long>(schedule_->config().seed));
   return true;
 }
 
@@ -162,29 +184,60 @@ void FaultDriver::publishStep(std::int64_t step) {
     }
   }
   const Eigen::Index row = static_cast<Eigen::Index>(step % data_.rows());
+  for (std::size_t j = 0; j < commands_.size(); ++j) {
+    commands_[j] = withStepTag(static_cast<double>(data_.actions(row, static_cast<Eigen::Index>(j))), step);
+    dropped_[j] = 0;
+    if (!event || !event->hits(j)) continue;
+    if (kind == FaultKind::NanBurst) {
+      commands_[j] = std::numeric_limits<double>::quiet_NaN();
+    } else if (kind == FaultKind::InfBurst) {
+      commands_[j] = event->infSign[j] * std::numeric_limits<double>::infinity();
+    } else {
+      dropped_[j] = 1;  // DropOne, DropMany, and the witness channel of the other faults
+    }
+  }
+  logSent(step, output_ == ActionSource::Float64MultiArray ? publishGroupCommand(kind) : publishEfforts());
+}
+
+std::uint32_t FaultDriver::publishEfforts() {
   std::uint32_t finite = 0;
   for (std::size_t j = 0; j < effortPubs_.size(); ++j) {
-    double value = withStepTag(static_cast<double>(data_.actions(row, static_cast<Eigen::Index>(j))), step);
-    if (event && event->hits(j)) {
-      if (kind == FaultKind::NanBurst) {
-        value = std::numeric_limits<double>::quiet_NaN();
-      } else if (kind == FaultKind::InfBurst) {
-        value = event->infSign[j] * std::numeric_limits<double>::infinity();
-      } else {
-        continue;  // dropped (DropOne, DropMany, and the witness channel of the other faults)
-      }
-    }
-    efforts_[j].data = value;
-    if (std::isfinite(value) && effortPubs_[j].getNumSubscribers() > 0) ++finite;
+    if (dropped_[j]) continue;
+    efforts_[j].data = commands_[j];
+    if (std::isfinite(commands_[j]) && effortPubs_[j].getNumSubscribers() > 0) ++finite;
     effortPubs_[j].publish(efforts_[j]);
   }
-  logSent(step, finite);
+  return finite;
+}
+
+std::uint32_t FaultDriver::publishGroupCommand(FaultKind kind) {
+  // Entries in `joints` order and no layout, as JointGroupEffortController takes them; a step that leaves entries
+  // out labels every entry it keeps with its joint instead (GroupCommand's labelled layout).
+  const bool omit = omitsFromGroupCommand(kind);
+  groupCommand_.layout.dim.clear();
+  groupCommand_.data.clear();
+  std::uint32_t finite = 0;
+  for (std::size_t j = 0; j < commands_.size(); ++j) {
+    if (dropped_[j] && omit) continue;
+    const double value = dropped_[j] ? std::numeric_limits<double>::quiet_NaN() : commands_[j];
+    groupCommand_.data.push_back(value);
+    finite += std::isfinite(value) ? 1 : 0;
+    if (!omit) continue;
+    groupCommand_.layout.dim.emplace_back();
+    groupCommand_.layout.dim.back().label = joints_[j];
+    groupCommand_.layout.dim.back().size = 1;
+    groupCommand_.layout.dim.back().stride = 1;
+  }
+  arrayPub_.publish(groupCommand_);
+  return arrayPub_.getNumSubscribers() > 0 ? finite : 0;
 }
 
 void FaultDriver::storm(const FaultEvent& event, std::int64_t dueNs) {
   for (int i = 1; i < stormFactor_ && ros::ok(); ++i) {
     sleepUntil(dueNs + periodNs_ * i / stormFactor_);
-    if (event.stormChannel >= 0) {
+    if (event.stormChannel >= 0 && output_ == ActionSource::Float64MultiArray) {
+      arrayPub_.publish(groupCommand_);  // copies of the step's array: a group command has no channel of its own
+    } else if (event.stormChannel >= 0) {
       effortPubs_[event.stormChannel].publish(efforts_[event.stormChannel]);
     } else if (statePub_) {
       statePub_.publish(state_);

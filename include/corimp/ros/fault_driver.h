@@ -1,10 +1,12 @@
 #pragma once
 // fault_driver_node: a robot for the live fault campaign. Publishes a rollout's effort commands (one Float64
-// per joint) and joint states at the control rate, and injects the faults of a FaultSchedule into them.
+// per joint, or one Float64MultiArray group command per step) and joint states at the control rate, and injects
+// the faults of a FaultSchedule into them.
 
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Float64.h>
+#include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/UInt64MultiArray.h>
 
 #include <cstdint>
@@ -17,16 +19,25 @@
 #include "corimp/metrics/fault_campaign_report.h"
 #include "corimp/missing/fault_schedule.h"
 #include "corimp/ros/param_reader.h"
+#include "corimp/stream/converter_config.h"
 
 namespace corimp {
 
 /// The plan params (config/fault_driver.yaml: seed, steps, faults, the lengths), as FaultPlanConfig for
 /// `channels` command channels. The scorer reads the driver's namespace with it to draw the same plan.
 FaultPlanConfig readFaultPlan(ParamReader& params, std::size_t channels);
+/// The param output_type: float64 (Float64Topics, the default) or float64_multi_array (Float64MultiArray). The
+/// scorer reads it too: how a fault shows on /diagnostics depends on it.
+ActionSource readOutputType(ParamReader& params);
 
 /// \brief Publishes step s of the campaign at start_time + s / rate (steady clock): row s mod rows of the
-/// dataset's actions on the effort topics, each value carrying s in its low mantissa bits (step_tag.h),
-/// and the state of that row on the context topic first, then the faults of step s.
+/// dataset's actions on the effort topics (or as one group command on effort_array_topic), each value carrying s
+/// in its low mantissa bits (step_tag.h), and the state of that row on the context topic first, then the faults
+/// of step s.
+///
+/// On a group command a fault means what it means on the per-joint topics: a dropped channel is a NaN entry, or
+/// an entry left out (omitsFromGroupCommand), a burst those entries' NaN/inf, a storm copies of the step's array,
+/// a restart the array's publisher gone and back; the faults of joint_states are the same for both.
 ///
 /// A restarted driver (the campaign kills it for PublisherRestart) resumes at the step due, so the steps
 /// of its downtime are simply never sent. Each step sent is logged on `sent_topic` (step, steady ns after
@@ -46,6 +57,10 @@ class FaultDriver {
   void loadParams(ParamReader& params);
   void publishStep(std::int64_t step);
   void publishState(std::int64_t step, ros::Time stamp);
+  /// commands_ on the per-joint topics (a dropped channel not sent); the finite values sent to a subscriber
+  std::uint32_t publishEfforts();
+  /// commands_ as one group command, the dropped channels as `kind` leaves them; the same count
+  std::uint32_t publishGroupCommand(FaultKind kind);
   /// the storm's extra messages, spread over the rest of the period of the step due at `dueNs`
   void storm(const FaultEvent& event, std::int64_t dueNs);
   void logSent(std::int64_t step, std::uint32_t finite);
@@ -58,7 +73,9 @@ class FaultDriver {
   // ---- params ----
   std::string datasetFile_;
   std::vector<std::string> joints_;
+  ActionSource output_ = ActionSource::Float64Topics;  ///< output_type
   std::vector<std::string> effortTopics_;
+  std::string effortArrayTopic_ = "effort_controller/command";
   std::string contextTopic_ = "joint_states";
   StateLayout contextLayout_;  ///< context_joints, context_exclude_positions: the dataset's state columns
   std::string sentTopic_ = "fault_campaign/sent";
@@ -74,9 +91,13 @@ class FaultDriver {
 
   // ---- ROS communication ----
   std::vector<ros::Publisher> effortPubs_;
+  ros::Publisher arrayPub_;
   ros::Publisher statePub_;
   ros::Publisher sentPub_;
-  std::vector<std_msgs::Float64> efforts_;  ///< this step's command per channel (kept for a storm)
+  std::vector<double> commands_;              ///< this step's command per channel, the faults' NaN/inf in
+  std::vector<std::uint8_t> dropped_;         ///< per channel: 1 where this step does not send it
+  std::vector<std_msgs::Float64> efforts_;    ///< this step's command per channel (kept for a storm)
+  std_msgs::Float64MultiArray groupCommand_;  ///< this step's group command (kept for a storm)
   sensor_msgs::JointState state_;
   std_msgs::UInt64MultiArray sent_;
   std::vector<ros::Time> stamps_;  ///< the stamp each recent step's state went out with (a ring)
