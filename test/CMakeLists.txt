@@ -206,15 +206,27 @@ add_test(NAME ros_fault_campaign_data
 set_tests_properties(ros_fault_campaign_data PROPERTIES FIXTURES_SETUP fault_campaign_data)
 # rostest directly rather than add_rostest, for a short test name (rostest exits non-zero on a failure). The
 # control path (node, clock, driver, scorer: about half a core) runs under SCHED_FIFO where permitted, so the
-# other tests of the suite do not decide a 1 kHz node's lost steps (ros/as_realtime.sh).
-add_test(NAME ros_fault_campaign
-         COMMAND ${CATKIN_ENV} ${CORIMP_PYTHON} /usr/bin/rostest --package=corimp --results-filename fault_campaign.xml
-                 --results-base-dir ${CATKIN_TEST_RESULTS_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/ros/fault_campaign.test
-                 model_file:=${CORIMP_FAULT_DIR}/halfcheetah-expert_corimp_ctx.h5
-                 dataset:=${CORIMP_FAULT_DIR}/campaign-rollout.hdf5 sim_time:=true
-                 clock_bag:=${CORIMP_FAULT_DIR}/clock.bag report:=${CORIMP_FAULT_DIR}/report
-                 rt_prefix:=${CMAKE_CURRENT_SOURCE_DIR}/ros/as_realtime.sh)
-set_tests_properties(ros_fault_campaign PROPERTIES FIXTURES_REQUIRED fault_campaign_data TIMEOUT 120 RUN_SERIAL TRUE)
+# other tests of the suite do not decide a 1 kHz node's lost steps (ros/as_realtime.sh). Twice: the commands as a
+# Float64 per joint (ros_fault_campaign), and as one Float64MultiArray group command per step
+# (ros_fault_campaign_array, report-array.md), about 20 s each.
+foreach(_corimp_input float64 float64_multi_array)
+  if(_corimp_input STREQUAL float64)
+    set(_corimp_suffix "")
+  else()
+    set(_corimp_suffix _array)
+  endif()
+  string(REPLACE _ - _corimp_report report${_corimp_suffix})
+  add_test(NAME ros_fault_campaign${_corimp_suffix}
+           COMMAND ${CATKIN_ENV} ${CORIMP_PYTHON} /usr/bin/rostest --package=corimp
+                   --results-filename fault_campaign${_corimp_suffix}.xml --results-base-dir ${CATKIN_TEST_RESULTS_DIR}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/ros/fault_campaign.test
+                   model_file:=${CORIMP_FAULT_DIR}/halfcheetah-expert_corimp_ctx.h5
+                   dataset:=${CORIMP_FAULT_DIR}/campaign-rollout.hdf5 sim_time:=true
+                   clock_bag:=${CORIMP_FAULT_DIR}/clock.bag report:=${CORIMP_FAULT_DIR}/${_corimp_report}
+                   input_type:=${_corimp_input} rt_prefix:=${CMAKE_CURRENT_SOURCE_DIR}/ros/as_realtime.sh)
+  set_tests_properties(ros_fault_campaign${_corimp_suffix} PROPERTIES FIXTURES_REQUIRED fault_campaign_data
+                       TIMEOUT 120 RUN_SERIAL TRUE)
+endforeach()
 
 # ---- ros real robot replay ----
 # real_replay.test: a Franka Panda bag of ../shared/data/real (beside the project, as in CI) played at its own

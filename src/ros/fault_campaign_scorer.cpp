@@ -1,5 +1,8 @@
 #include "corimp/ros/fault_campaign_scorer.h"
 
+#include <cmath>
+#include <cstdlib>
+
 #include "corimp/data/text.h"
 #include "corimp/missing/step_tag.h"
 
@@ -72,8 +75,17 @@ void FaultCampaignScorer::diagnosticsCallback(const diagnostic_msgs::DiagnosticA
   const std::int64_t now = steadyNanoseconds();
   std::lock_guard<std::mutex> lock(mutex_);
   if (!recording_) return;
-  for (const auto& status : msg->status)
-    if (status.name == statusName_) record_.statuses.push_back({now, status.level, status.message});
+  for (const auto& status : msg->status) {
+    if (status.name != statusName_) continue;
+    CampaignStatus kept{now, status.level, status.message};
+    // the node's counters, as the text of a double
+    const auto count = [](const std::string& text) { return std::llround(std::strtod(text.c_str(), nullptr)); };
+    for (const auto& value : status.values) {
+      if (value.key == kRepeatedGroupCommands) kept.repeatedGroupCommands = count(value.value);
+      if (value.key == "bad group commands") kept.badGroupCommands = count(value.value);
+    }
+    record_.statuses.push_back(std::move(kept));
+  }
 }
 
 void FaultCampaignScorer::clockCallback(const rosgraph_msgs::Clock::ConstPtr& msg) {

@@ -2,7 +2,8 @@
 // started and SIGKILLed here, sends a rollout with every fault of its plan. Per fault kind: outputs lost,
 // NaN/inf published, latency, RMSE of the repair against zero-fill, recovery and what /diagnostics said
 // (metrics/fault_campaign_report.h says how each is counted). With sim_time:=true the whole system runs on
-// `rosbag play --loop --clock`, so sim time also jumps back at every loop of the bag.
+// `rosbag play --loop --clock`, so sim time also jumps back at every loop of the bag. input_type:=float64_multi_array
+// sends the commands as one group command per step, with every fault meaning the same on the array.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <sched.h>
@@ -68,6 +69,7 @@ TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
   driverParams.setParam("start_time", static_cast<double>(startNs) * 1e-9);
   ParamReader planParams(driverParams);
   const FaultSchedule schedule(readFaultPlan(planParams, joints.size()));
+  const ActionSource input = readOutputType(planParams);
   const Transitions data = readDataset(dataset);
 
   ros::AsyncSpinner spinner(1);
@@ -98,6 +100,7 @@ TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
   record.truth = &data.actions;
   record.startNs = startNs;
   record.rate = rate;
+  record.input = input;
   std::uint64_t seqBackwards = 0;  // the node's seq restarts only if the node does
   for (std::size_t i = 1; i < record.outputs.size(); ++i)
     seqBackwards += record.outputs[i].seq < record.outputs[i - 1].seq;
@@ -105,10 +108,12 @@ TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
   // The node, the clock and this test (the driver too) run as the .test's rt_prefix says.
   const bool realtime = sched_getscheduler(0) == SCHED_FIFO;
   char header[512];
-  std::snprintf(header, sizeof header, "imputer_node at %.0f Hz for %.0f s, %s, %s, seed %llu; %s\n\n", rate, seconds,
-                ros::Time::isSimTime() ? "sim time (rosbag play --loop --clock)" : "wall time",
-                realtime ? "control path under SCHED_FIFO 20" : "normal scheduling",
-                static_cast<unsigned long long>(schedule.config().seed), machine().c_str());
+  std::snprintf(
+      header, sizeof header, "imputer_node at %.0f Hz for %.0f s, %s, %s, %s, seed %llu; %s\n\n", rate, seconds,
+      input == ActionSource::Float64MultiArray ? "a Float64MultiArray group command per step" : "a Float64 per joint",
+      ros::Time::isSimTime() ? "sim time (rosbag play --loop --clock)" : "wall time",
+      realtime ? "control path under SCHED_FIFO 20" : "normal scheduling",
+      static_cast<unsigned long long>(schedule.config().seed), machine().c_str());
   const std::string table = faultTableMarkdown(rows);
   std::printf("\n%s%s\n", header, table.c_str());
   if (!report.empty()) {
@@ -136,6 +141,11 @@ TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
   }
 
   EXPECT_EQ(seqBackwards, 0u) << "imputer_node restarted";
+  if (input == ActionSource::Float64MultiArray) {
+    // the driver's arrays, NaN entries and labelled layouts alike, must all read: one that does not is a step lost
+    ASSERT_FALSE(record.statuses.empty());
+    EXPECT_EQ(record.statuses.back().badGroupCommands, 0) << "imputer_node could not read some group commands";
+  }
   ASSERT_GT(record.outputs.size(), static_cast<std::size_t>(steps / 2));
   // Whatever the load: no NaN, observed values bit-exact, nothing lost on the wire, every fault named.
   // Without real-time scheduling, lost steps and recovery (a run of whole steps, an OK status) say how busy
