@@ -33,6 +33,8 @@ for input in ${INPUT_TYPES:-float64}; do
         clock_bag:="$work/clock.bag" sim_time:="$sim" seconds:="$seconds" seed:="${SEED:-0}" rt_prefix:="$prefix" \
         queue_size:="${QUEUE_SIZE:-4}" input_type:="$input" \
         time_limit:="$((seconds + 90))" report:="$report" >"$report.log" 2>&1 || status=1
+      # rostest --text exits 0 whatever the test says ("overall test result is not accurate"): gtest's word counts
+      grep -q '^\[  PASSED  \] 1 test' "$report.log" || status=1
       if [ -f "$report.md" ]; then cat "$report.md"; echo; fi
       grep -E "Failure|Which is|not real-time" -A2 "$report.log" | head -30 || true
     done
