@@ -134,9 +134,11 @@ TEST(FaultCampaign, EveryFaultRecoveredWithoutLossOrNaN) {
     sent << "step,sent_ns,finite\n";
     for (const CampaignSentStep& s : record.sent) sent << s.step << "," << s.sentNs << "," << s.finite << "\n";
     std::ofstream statuses(report + "-statuses.csv");
-    statuses << "received_ns,level,message\n";
+    // the group command counters: -1 on Float64 input
+    statuses << "received_ns,level,message,repeated_group_commands,bad_group_commands\n";
     for (const CampaignStatus& s : record.statuses)
-      statuses << s.receivedNs << "," << s.level << ",\"" << s.message << "\"\n";
+      statuses << s.receivedNs << "," << s.level << ",\"" << s.message << "\"," << s.repeatedGroupCommands << ","
+               << s.badGroupCommands << "\n";
     std::ofstream(report + "-start.txt") << "start_ns " << startNs << "\nrate " << rate << "\n";
   }
 
