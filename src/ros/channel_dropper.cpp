@@ -11,10 +11,7 @@ namespace corimp {
 ChannelDropper::ChannelDropper(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
 void ChannelDropper::loadParams(ParamReader& params) {
-  input_ = params.choice<ActionSource>("input_type", "float64",
-                                       {{"float64", ActionSource::Float64Topics},
-                                        {"float64_multi_array", ActionSource::Float64MultiArray},
-                                        {"joint_state", ActionSource::JointStateEffort}});
+  input_ = params.choice<ActionSource>("input_type", "float64", inputTypeChoices());
   params.read("joints", joints_);
   params.read("input_topics", inputTopics_);
   params.read("output_topics", outputTopics_);

@@ -40,9 +40,11 @@ FaultPlanConfig readFaultPlan(ParamReader& params, std::size_t channels) {
 }
 
 ActionSource readOutputType(ParamReader& params) {
-  return params.choice<ActionSource>(
-      "output_type", "float64",
-      {{"float64", ActionSource::Float64Topics}, {"float64_multi_array", ActionSource::Float64MultiArray}});
+  Choices<ActionSource> outputs = inputTypeChoices();  // the driver sends commands, not JointStates
+  outputs.erase(std::remove_if(outputs.begin(), outputs.end(),
+                               [](const auto& choice) { return choice.second == ActionSource::JointStateEffort; }),
+                outputs.end());
+  return params.choice<ActionSource>("output_type", "float64", outputs);
 }
 
 FaultDriver::FaultDriver(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}

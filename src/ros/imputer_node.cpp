@@ -30,10 +30,7 @@ ImputerNode::ImputerNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh
 void ImputerNode::loadParams(ParamReader& params) {
   params.read("model_file", modelFile_);
   params.read("joints", joints_);
-  input_ = params.choice<ActionSource>("input_type", "float64",
-                                       {{"float64", ActionSource::Float64Topics},
-                                        {"float64_multi_array", ActionSource::Float64MultiArray},
-                                        {"joint_state", ActionSource::JointStateEffort}});
+  input_ = params.choice<ActionSource>("input_type", "float64", inputTypeChoices());
   params.read("effort_topics", effortTopics_);
   params.read("effort_array_topic", effortArrayTopic_);
   params.read("effort_state_topic", effortStateTopic_);

@@ -18,7 +18,7 @@ enum class ChannelState : std::uint8_t {
   Absent,         ///< the last JointState did not carry this joint (or had no effort for it)
 };
 
-/// "fresh", "never received", "stale", "NaN/inf", "absent from JointState"
+/// "fresh", "never received", "stale", "NaN/inf", "absent from the message" (a JointState or group command)
 const char* toString(ChannelState state);
 
 /// \brief What ChannelBuffer::update made of a message.

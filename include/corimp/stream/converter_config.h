@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "corimp/data/text.h"
 #include "corimp/stream/resampler.h"
 
 namespace corimp {
@@ -26,6 +27,11 @@ enum class ActionSource {
   /// JointGroupEffortController), read by GroupCommand
   Float64MultiArray,
 };
+
+/// The live nodes' names of the action sources (imputer_node's and channel_dropper_node's input_type,
+/// fault_driver's output_type): float64, float64_multi_array, joint_state. A converter config's `actions.source`
+/// calls the last joint_state_effort, and takes both.
+const Choices<ActionSource>& inputTypeChoices();
 
 /// \brief Where the rewards come from.
 enum class RewardSource {

@@ -158,7 +158,7 @@ class StepAssembler {
   int groupCommandsPending_ = 0;  ///< group commands no tick has taken yet (at most queue_size)
   std::uint64_t repeatedGroupCommands_ = 0;
   bool groupCommandSeen_ = false;
-  TimeNs lastGroupCommand_ = 0;  ///< ROS time of the last group command
+  TimeNs lastGroupCommand_ = 0;  ///< steady time of the last group command
   std::vector<double> lastGroupValues_;
   std::vector<std::uint8_t> lastGroupPresent_;
 };

@@ -23,7 +23,7 @@ const char* toString(ChannelState state) {
     case ChannelState::NonFinite:
       return "NaN/inf";
     case ChannelState::Absent:
-      return "absent from JointState";
+      return "absent from the message";
   }
   return "?";
 }

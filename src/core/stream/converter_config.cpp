@@ -13,6 +13,13 @@
 #include "corimp/data/yaml_reader.h"
 
 namespace corimp {
+
+const Choices<ActionSource>& inputTypeChoices() {
+  static const Choices<ActionSource> choices = {{"float64", ActionSource::Float64Topics},
+                                                {"float64_multi_array", ActionSource::Float64MultiArray},
+                                                {"joint_state", ActionSource::JointStateEffort}};
+  return choices;
+}
 namespace {
 
 template <class Enum>
@@ -113,10 +120,9 @@ ConverterConfig parseConverterConfig(const std::string& yaml_text, const std::st
       top, "interpolation", interpolation, {{"zoh", Interpolation::ZeroOrderHold}, {"linear", Interpolation::Linear}});
   config.time_source = parseChoice<TimeSource>(top, "time_source", time_source,
                                                {{"header", TimeSource::Header}, {"record", TimeSource::Record}});
-  config.action_source = parseChoice<ActionSource>(actions, "source", action_source,
-                                                   {{"float64", ActionSource::Float64Topics},
-                                                    {"joint_state_effort", ActionSource::JointStateEffort},
-                                                    {"float64_multi_array", ActionSource::Float64MultiArray}});
+  Choices<ActionSource> sources = inputTypeChoices();
+  sources.emplace_back("joint_state_effort", ActionSource::JointStateEffort);  // the converter's first name for it
+  config.action_source = parseChoice<ActionSource>(actions, "source", action_source, sources);
   config.reward_source = parseChoice<RewardSource>(rewards, "source", reward_source,
                                                    {{"none", RewardSource::None},
                                                     {"topic", RewardSource::Topic},

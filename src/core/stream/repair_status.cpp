@@ -36,25 +36,29 @@ RepairStatus repairStatus(const StepAssembler& assembler, const RepairTotals& to
     text << value;
     status.values.emplace_back(key, text.str());
   };
-  add("ticks", static_cast<double>(ticks));
-  add("fallback ticks", static_cast<double>(totals.fallbackRows));
-  add("fallback ticks max_std", static_cast<double>(totals.highStdRows));
-  add("fallback ticks no transition", static_cast<double>(totals.noTransitionRows));
-  add("fallback ticks stale context", static_cast<double>(totals.staleContextRows));
+  // counters in full: six significant digits would stop a 1 kHz node's tick count moving after 17 minutes
+  const auto count = [&status](const std::string& key, std::uint64_t value) {
+    status.values.emplace_back(key, std::to_string(value));
+  };
+  count("ticks", ticks);
+  count("fallback ticks", totals.fallbackRows);
+  count("fallback ticks max_std", totals.highStdRows);
+  count("fallback ticks no transition", totals.noTransitionRows);
+  count("fallback ticks stale context", totals.staleContextRows);
   status.values.emplace_back("context mode", names.mode == ContextMode::Delayed ? "delayed" : "causal");
   add("latency mean s", totals.latencyCount ? totals.latencySum / totals.latencyCount : 0.0);
   add("latency max s", totals.latencyMax);
-  add("ticks this period", static_cast<double>(events.ticks()));
-  add("ticks without input", static_cast<double>(events.ticksWithoutInput()));
-  add("clock jumps back", static_cast<double>(events.clockJumps()));
+  count("ticks this period", events.ticks());
+  count("ticks without input", events.ticksWithoutInput());
+  count("clock jumps back", events.clockJumps());
   if (names.groupCommands) {
-    add("bad group commands", static_cast<double>(badGroupCommands));
-    add("repeated group commands", static_cast<double>(assembler.repeatedGroupCommands()));
+    count("bad group commands", badGroupCommands);
+    count("repeated group commands", assembler.repeatedGroupCommands());
   }
   if (!names.contextTopic.empty()) {
     add("context age max s", events.contextAgeMax());
-    add("context out of order", static_cast<double>(events.contextOutOfOrder()));
-    add("context duplicate stamps", static_cast<double>(events.contextDuplicates()));
+    count("context out of order", events.contextOutOfOrder());
+    count("context duplicate stamps", events.contextDuplicates());
   }
   for (std::size_t j = 0; j < names.joints.size(); ++j) {
     add(names.joints[j] + " drop rate", ticks ? static_cast<double>(assembler.missingTicks(j)) / ticks : 0.0);

@@ -62,12 +62,13 @@ StepWakeups StepAssembler::onGroupCommand(StreamTime now, const std::vector<doub
   begin(now, wakeups);
   // A copy of the last array within half a control period (a sender repeating itself, a storm) is no new step, as a
   // storming Float64 channel's messages are none: each copy would tick the node once. The same values a period later
-  // are a step that holds its command.
-  bool copy = groupCommandSeen_ && now.ros - lastGroupCommand_ < copyWithin_ && present == lastGroupPresent_;
+  // are a step that holds its command. Half a period of the steady clock: sim time moves in steps of its own
+  // (rosbag play's 1 ms), so copies on either side of one would pass for two steps.
+  bool copy = groupCommandSeen_ && now.steady - lastGroupCommand_ < copyWithin_ && present == lastGroupPresent_;
   const auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };  // NaN: missing
   for (std::size_t j = 0; copy && j < values.size(); ++j) copy = !present[j] || same(values[j], lastGroupValues_[j]);
   groupCommandSeen_ = true;
-  lastGroupCommand_ = now.ros;
+  lastGroupCommand_ = now.steady;
   std::copy(values.begin(), values.end(), lastGroupValues_.begin());
   std::copy(present.begin(), present.end(), lastGroupPresent_.begin());
   if (copy) {
