@@ -1,9 +1,11 @@
 #pragma once
 // Small text helpers for messages and metadata attributes.
 
+#include <cstdio>
 #include <exception>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -56,6 +58,26 @@ inline std::string joinedWidths(const std::vector<int>& widths) {
   std::vector<std::string> items;
   for (const int width : widths) items.push_back(std::to_string(width));
   return joined(items);
+}
+
+/// A setting's value as a flag takes it and a YAML file holds it: a bool as true / false, a float with the
+/// digits that read back as the same float, layer widths as "256,256". The experiment's plan writes the
+/// tools' flags with it, and compares a setting with the tool's default through it.
+template <class T>
+std::string settingText(const T& value) {
+  if constexpr (std::is_same_v<T, std::string>) {
+    return value;
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return value ? "true" : "false";
+  } else if constexpr (std::is_floating_point_v<T>) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", static_cast<double>(value));  // round-trips a float exactly
+    return text;
+  } else if constexpr (std::is_same_v<T, std::vector<int>>) {
+    return joinedWidths(value);
+  } else {
+    return std::to_string(value);
+  }
 }
 
 /// The widths of "256,256"; anything but comma-separated positive integers is an Error naming `what`.

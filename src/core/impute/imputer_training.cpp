@@ -1,10 +1,10 @@
 #include "corimp/impute/imputer_training.h"
 
 #include <cmath>
-#include <cstdio>
 #include <type_traits>
 
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 #include "corimp/impute/time_baseline_imputer.h"
 
 namespace corimp {
@@ -29,29 +29,10 @@ ImputerSettings toolImputerSettings() {
   return settings;
 }
 
-namespace {
-
-template <class T>
-std::string optionText(const T& value) {
-  if constexpr (std::is_same_v<T, std::string>) {
-    return value;
-  } else if constexpr (std::is_same_v<T, bool>) {
-    return value ? "true" : "false";
-  } else if constexpr (std::is_floating_point_v<T>) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.9g", static_cast<double>(value));  // round-trips a float exactly
-    return text;
-  } else {
-    return std::to_string(value);
-  }
-}
-
-}  // namespace
-
 std::vector<std::string> imputerFlags(const ImputerSettings& settings) {
   ImputerSettings tool = toolImputerSettings(), wanted = settings;
   std::vector<std::string> defaults, argv;
-  forEachImputerOption(tool, [&](const ImputerOption&, auto& field) { defaults.push_back(optionText(field)); });
+  forEachImputerOption(tool, [&](const ImputerOption&, auto& field) { defaults.push_back(settingText(field)); });
   std::size_t k = 0;
   forEachImputerOption(wanted, [&](const ImputerOption& option, auto& field) {
     const std::string& fallback = defaults[k++];
@@ -64,7 +45,7 @@ std::vector<std::string> imputerFlags(const ImputerSettings& settings) {
         if (field) argv.push_back(option.flag);
         return;
       }
-    argv.insert(argv.end(), {option.flag, optionText(field)});
+    argv.insert(argv.end(), {option.flag, settingText(field)});
   });
   return argv;
 }
