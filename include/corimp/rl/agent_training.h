@@ -51,8 +51,10 @@ struct AgentTrainingOption {
   };
   const char* param;  ///< train_agent_node's private param (config/train.yaml)
   const char* flag;   ///< train_agent's flag; null with Flag::None
-  const char* group;  ///< train_agent's option group (sac, td3bc, iql, offline); "" = none
-  const char* help;   ///< what train_agent --help says of the flag
+  /// train_agent's option group, which also says which algorithms read the setting (agentOptionAppliesTo):
+  /// online (sac), sac, td3bc, iql, offline (td3bc and iql); "" = the loop's, every algorithm's
+  const char* group;
+  const char* help;  ///< what train_agent --help says of the flag
   Flag kind = Flag::Optional;
 };
 
@@ -66,6 +68,9 @@ void forEachAgentTrainingOption(AgentTrainingSettings& settings, Visit&& visit) 
   AgentTrainingSettings& s = settings;
   TrainingLoopConfig& loop = settings.loop;
   visit(O{"algo", "--algo", "", "algorithm: sac (online) or td3bc | iql (offline, from --data)", F::Required}, s.algo);
+  // Second, where an experiment's train commands have always named it: agentFlags writes the table's order, and
+  // a run folder's trainings are only resumed while their commands stay the same (experiment/step_runner).
+  visit(O{"data", "--data", "offline", "D4RL-format HDF5 dataset to train on"}, s.data);
   visit(O{"env", "--env", "", "halfcheetah | hopper | walker2d", F::Required}, loop.env_name);
   visit(O{"steps", "--steps", "", "env steps (online) or updates (offline) to train for, in total", F::Required},
         loop.total_steps);
@@ -76,13 +81,14 @@ void forEachAgentTrainingOption(AgentTrainingSettings& settings, Visit&& visit) 
   visit(O{"checkpoint_every", "--checkpoint-every", "", "steps between checkpoints"}, loop.checkpoint_every);
   visit(O{"progress_period", nullptr, "", "seconds between progress lines and messages", F::None},
         loop.progress_seconds);
-  visit(O{"warmup", "--warmup", "", "uniform random steps before the first update"}, loop.warmup_steps);
-  visit(O{"replay_size", "--replay-size", "", "replay buffer capacity"}, s.replay_size);
+  visit(O{"warmup", "--warmup", "online", "uniform random steps before the first update"}, loop.warmup_steps);
+  visit(O{"replay_size", "--replay-size", "online", "replay buffer capacity"}, s.replay_size);
   visit(O{"resume", "--resume", "",
           "continue from DIR/checkpoint.h5 (and DIR/replay.h5) if present; IQL only with the --steps it started "
           "with, which its cosine learning-rate schedule spans"},
         loop.resume);
-  visit(O{"replay_checkpoint", "--no-replay-checkpoint", "", "do not write DIR/replay.h5 at checkpoints", F::Negated},
+  visit(O{"replay_checkpoint", "--no-replay-checkpoint", "online", "do not write DIR/replay.h5 at checkpoints",
+          F::Negated},
         loop.save_replay);
   // SAC (defaults: rlkit examples/sac.py)
   visit(O{"sac_hidden", "--sac-hidden", "sac", "hidden layer widths of policy and Q networks"}, s.sac.hidden_sizes);
@@ -118,7 +124,6 @@ void forEachAgentTrainingOption(AgentTrainingSettings& settings, Visit&& visit) 
         s.iql_scale_rewards);
   visit(O{"iql_batch", "--iql-batch", "iql", "minibatch size"}, s.iql_batch);
   // the offline data (TD3+BC and IQL)
-  visit(O{"data", "--data", "offline", "D4RL-format HDF5 dataset to train on"}, s.data);
   visit(O{"drop_incomplete_actions", "--drop-incomplete-actions", "offline",
           "drop rows with any missing action (the 'discard' baseline); by default the mask is ignored and the "
           "stored actions, imputed or not, are used"},
@@ -133,6 +138,20 @@ void forEachAgentTrainingOption(AgentTrainingSettings& settings, Visit&& visit) 
 
 /// The algorithm names AgentTraining accepts.
 const std::vector<std::string>& agentAlgorithms();
+
+/// Whether a run of `algo` reads the setting, from the option's group: the loop's ("") every run,
+/// online's sac, offline's td3bc and iql, an algorithm's group that algorithm.
+bool agentOptionAppliesTo(const AgentTrainingOption& option, const std::string& algo);
+
+/// The train_agent arguments that give `settings` (algo, env, out_dir set) to a run of settings.algo, in the
+/// table's order. A loop setting ("" group) that takes a value is always written (a command says what it trains,
+/// how long, and how it is evaluated: --algo --env --steps --seed --out --eval-every --eval-episodes
+/// --checkpoint-every); any other setting that takes a value only where it differs from train_agent's default
+/// (--data, a hyper-parameter); a bool's flag where the bool has the value the flag gives (--resume,
+/// --no-state-normalization); settings algo does not read never. So another algorithm's settings, or a setting
+/// added to the table at its default, change no command: an experiment's run folder resumes a training only
+/// while its command stays the same (experiment/step_runner), and a command shows what is not the paper's.
+std::vector<std::string> agentFlags(const AgentTrainingSettings& settings);
 
 /// \brief How a run ended.
 struct AgentTrainingResult {

@@ -5,10 +5,12 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
 
 #include "corimp/data/error.h"
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/json_file.h"
+#include "corimp/data/text.h"
 
 namespace corimp {
 namespace {
@@ -50,6 +52,34 @@ nlohmann::json finalScore(const std::string& curvePath) {
 const std::vector<std::string>& agentAlgorithms() {
   static const std::vector<std::string> names = {"sac", "td3bc", "iql"};
   return names;
+}
+
+bool agentOptionAppliesTo(const AgentTrainingOption& option, const std::string& algo) {
+  const std::string group = option.group;
+  if (group.empty()) return true;
+  if (group == "online") return algo == "sac";
+  if (group == "offline") return algo != "sac";
+  return group == algo;
+}
+
+std::vector<std::string> agentFlags(const AgentTrainingSettings& settings) {
+  using Flag = AgentTrainingOption::Flag;
+  AgentTrainingSettings tool, wanted = settings;
+  std::vector<std::string> defaults, argv;
+  forEachAgentTrainingOption(tool,
+                             [&](const AgentTrainingOption&, auto& field) { defaults.push_back(settingText(field)); });
+  std::size_t k = 0;
+  forEachAgentTrainingOption(wanted, [&](const AgentTrainingOption& option, auto& field) {
+    const std::string& fallback = defaults[k++];
+    if (option.kind == Flag::None || !agentOptionAppliesTo(option, settings.algo)) return;
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, bool>) {
+      if (field == (option.kind != Flag::Negated)) argv.push_back(option.flag);  // train_agent's bare flags
+    } else {
+      const std::string text = settingText(field);
+      if (std::string(option.group).empty() || text != fallback) argv.insert(argv.end(), {option.flag, text});
+    }
+  });
+  return argv;
 }
 
 AgentTraining::AgentTraining(AgentTrainingSettings settings, Env& evalEnv, Env* trainEnv)
