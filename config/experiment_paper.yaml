@@ -31,13 +31,41 @@ imputer:
   uncertainty: gaussian  # corimp_ctx's sigma per filled entry (action_std): none, gaussian or ensemble. Defaults to gaussian.
   partial_rows: true   # corimp_ctx also trains on the observed entries of incomplete rows. Defaults to true.
 
-# train_agent's settings for every agent (hyper-parameters are train_agent's defaults: TD3+BC's and IQL's
-# published ones).
+# train_agent's settings for every agent. Every setting TD3+BC or IQL reads can be set here under its param name
+# (config/train.yaml's agent_training section describes each; one table, forEachAgentTrainingOption, for the
+# tool's flags, the node's params and this). A train command names the loop's settings and any other that differs
+# from train_agent's default, and only to the algorithm that reads it: changing iql_beta retrains only the IQL
+# cells of a resumed run. The plan sets algo, env, seed, data, out_dir, resume (on), drop_incomplete_actions (the
+# discard method) and missing_as for each cell; SAC's settings and warmup, replay_size, replay_checkpoint (online
+# training only) mean nothing here and are refused.
 agent:
   steps: 1000000         # updates. Defaults to 1000000.
   eval_every: 5000       # updates between evaluations. Defaults to 5000.
   eval_episodes: 10      # deterministic episodes per evaluation. Defaults to 10.
   checkpoint_every: 25000  # updates between checkpoints (what an interrupted task resumes from). Defaults to 25000.
+  # Train on (s - mean) / (std + 1e-3), as TD3+BC and CORL's IQL do. Defaults to true.
+  #normalize_states: true
+  # TD3+BC (the paper's for every D4RL locomotion dataset). Defaults to the values shown.
+  #td3bc_alpha: 2.5
+  #td3bc_actor_lr: 0.0003
+  #td3bc_critic_lr: 0.0003
+  #td3bc_discount: 0.99
+  #td3bc_tau: 0.005
+  #td3bc_policy_noise: 0.2
+  #td3bc_noise_clip: 0.5
+  #td3bc_policy_freq: 2
+  #td3bc_batch: 256
+  # IQL (the paper's locomotion settings, CORL's iql.py). Defaults to the values shown.
+  #iql_expectile: 0.7
+  #iql_beta: 3.0
+  #iql_actor_lr: 0.0003
+  #iql_critic_lr: 0.0003
+  #iql_value_lr: 0.0003
+  #iql_discount: 0.99
+  #iql_tau: 0.005
+  #iql_deterministic: false
+  #iql_reward_scale: true
+  #iql_batch: 256
 
 # --backend slurm only: every pending step becomes a task of an `sbatch --array` job (datasets, then
 # corruptions, then repairs, then trainings, each stage one array once the one before is done).

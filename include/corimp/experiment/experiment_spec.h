@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "corimp/impute/imputer_training.h"
+#include "corimp/rl/agent_training.h"
 
 namespace corimp::experiment {
 
@@ -54,13 +55,20 @@ struct ExperimentImputerSettings {
   std::string context = "transition";  ///< impute_dataset --context: transition, state or none
 };
 
-/// Settings of the agents (train_agent's flags).
-struct AgentSettings {
-  int steps = 1000000;
-  int eval_every = 5000;
-  int eval_episodes = 10;
-  int checkpoint_every = 25000;
+/// \brief An agent setting the plan sets for each cell, which an experiment's `agent:` section therefore may not.
+struct PerCellAgentSetting {
+  const char* param;   ///< its forEachAgentTrainingOption param
+  const char* set_by;  ///< where each cell's value comes from, for the error and the reader
 };
+
+/// algo, env, seed, data, out_dir, resume, drop_incomplete_actions and missing_as, each with where it comes from.
+const std::vector<PerCellAgentSetting>& perCellAgentSettings();
+
+/// Whether an experiment's `agent:` section takes `option`, under its param name: every setting with a train_agent
+/// flag that td3bc or iql (the agents a grid may name) reads, but the per-cell ones. That is the loop's steps,
+/// eval_every, eval_episodes and checkpoint_every and every TD3+BC, IQL and offline hyper-parameter; SAC's and
+/// the online loop's (warmup, replay_size, replay_checkpoint) would do nothing in an experiment.
+bool experimentSetsAgentOption(const AgentTrainingOption& option);
 
 /// Resources of one Slurm array task, and how the runner treats the queue.
 struct SlurmSettings {
@@ -80,7 +88,10 @@ struct ExperimentSpec {
   std::string yaml_text;    ///< its text, copied into the run folder
   int threads_per_job = 1;  ///< GEMM threads of each cell process
   ExperimentImputerSettings imputer;
-  AgentSettings agent;
+  /// train_agent's settings every training shares (the `agent:` section over the tool's defaults: 1M steps,
+  /// eval_every 5000, 10 episodes, checkpoint_every 25000, the papers' hyper-parameters); the plan sets the
+  /// per-cell ones
+  AgentTrainingSettings agent;
   SlurmSettings slurm;
   std::vector<GridSpec> grids;
 };

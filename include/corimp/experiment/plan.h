@@ -3,6 +3,7 @@
 // them (dataset -> corruption -> imputation -> agent training). A step shared by many cells — a dataset,
 // a corruption, an imputation, the oracle's training — is one step, done once.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,7 +39,7 @@ struct Cell {
   std::string method;
   std::string agent;  ///< empty: RMSE only
   unsigned seed = 0;
-  int steps = 0;                      ///< agent updates
+  std::int64_t steps = 0;             ///< agent updates
   std::vector<std::string> step_ids;  ///< every step the cell needs, in order
   std::string dataset_file, corrupted_file, corrupt_json, imputed_file, impute_json, agent_dir;
 };

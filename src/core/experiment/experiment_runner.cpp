@@ -285,7 +285,7 @@ std::string ExperimentRunner::describePlan() const {
     text << (first ? "" : ", ") << pending[kind] << " " << kind;
     first = false;
   }
-  text << " of " << spec_.agent.steps << " updates) in " << options_.out_dir;
+  text << " of " << spec_.agent.loop.total_steps << " updates) in " << options_.out_dir;
   return text.str();
 }
 

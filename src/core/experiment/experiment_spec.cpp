@@ -1,6 +1,7 @@
 #include "corimp/experiment/experiment_spec.h"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -180,7 +181,54 @@ void readImputerSettings(YamlReader& section, ExperimentImputerSettings& setting
     throw section.error("time_view", "is '" + options.time_view + "', expected " + joined(timeViewNames(), ", "));
 }
 
+/// The `agent:` section: train_agent's settings under their param names (one table, forEachAgentTrainingOption, for
+/// the tool's flags, the node's params, this and the plan's commands); a count must be positive, any other number
+/// finite and not negative. A per-cell setting, or one td3bc and iql do not read, is an error saying so.
+void readAgentSettings(YamlReader& section, AgentTrainingSettings& settings) {
+  for (const PerCellAgentSetting& cell : perCellAgentSettings())
+    if (section.has(cell.param))
+      throw section.error(cell.param, std::string("is set for each cell (") + cell.set_by + ")");
+  forEachAgentTrainingOption(settings, [&](const AgentTrainingOption& option, auto& field) {
+    if (!experimentSetsAgentOption(option)) {
+      if (option.flag && section.has(option.param))
+        throw section.error(option.param, "is not read by " + joined(kAgents, " or ") + ", the agents a grid may name");
+      return;
+    }
+    section.read(option.param, field);
+    using T = std::decay_t<decltype(field)>;
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) requirePositive(section, option.param, field);
+    if constexpr (std::is_floating_point_v<T>)
+      if (!std::isfinite(field) || field < 0)
+        throw section.error(option.param, "must be a finite number, not negative");
+  });
+  section.rejectUnknownKeys();
+}
+
 }  // namespace
+
+const std::vector<PerCellAgentSetting>& perCellAgentSettings() {
+  static const std::vector<PerCellAgentSetting> settings = {
+      {"algo", "from the grid's agents"},
+      {"env", "from the grid's envs"},
+      {"seed", "from the grid's seeds"},
+      {"data", "the file the cell trains on: complete (oracle), corrupted (discard) or repaired"},
+      {"out_dir", "the run folder's runs/<training>"},
+      {"resume", "always on: an interrupted training continues from its checkpoint"},
+      {"drop_incomplete_actions", "on for the discard method only"},
+      // every file a cell trains on but a source: file grid's own carries action_mask; how that file marks
+      // missing actions would be its grid's, and corrupt_dataset does not take it either
+      {"missing_as", "none: the plan's files say what is missing with their action_mask"},
+  };
+  return settings;
+}
+
+bool experimentSetsAgentOption(const AgentTrainingOption& option) {
+  if (option.kind == AgentTrainingOption::Flag::None) return false;  // a node param: train_agent cannot take it
+  for (const PerCellAgentSetting& cell : perCellAgentSettings())
+    if (std::string(cell.param) == option.param) return false;
+  return std::any_of(kAgents.begin(), kAgents.end(),
+                     [&](const std::string& algo) { return agentOptionAppliesTo(option, algo); });
+}
 
 const std::vector<std::string>& knownMethods() {
   static const std::vector<std::string> methods = {"oracle",      "zero",       "mean",   "hold_last",
@@ -202,11 +250,7 @@ ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::stri
   readImputerSettings(imputer, spec.imputer);
 
   YamlReader agent = top.section("agent");
-  readPositive(agent, "steps", spec.agent.steps);
-  readPositive(agent, "eval_every", spec.agent.eval_every);
-  readPositive(agent, "eval_episodes", spec.agent.eval_episodes);
-  readPositive(agent, "checkpoint_every", spec.agent.checkpoint_every);
-  agent.rejectUnknownKeys();
+  readAgentSettings(agent, spec.agent);
 
   YamlReader slurm = top.section("slurm");
   slurm.read("partition", spec.slurm.partition);

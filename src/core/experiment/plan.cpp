@@ -9,8 +9,9 @@
 
 #include "corimp/data/error.h"
 #include "corimp/data/json_file.h"
-#include "corimp/impute/imputer_training.h"
 #include "corimp/data/text.h"
+#include "corimp/impute/imputer_training.h"
+#include "corimp/rl/agent_training.h"
 
 namespace corimp::experiment {
 namespace {
@@ -29,7 +30,7 @@ class PlanBuilder {
     if (!cellIds_.insert(cellId(cell)).second) return;  // the same cell from an earlier grid
     cell.id = cellId(cell);
     cell.grid = grid.name;
-    cell.steps = cell.agent.empty() ? 0 : spec_.agent.steps;
+    cell.steps = cell.agent.empty() ? 0 : spec_.agent.loop.total_steps;
     const std::string dataset = datasetStep(grid, cell);
     cell.step_ids.push_back(dataset);
     std::string training_data = cell.dataset_file;
@@ -180,32 +181,22 @@ class PlanBuilder {
                                  ? cell.dataset_name + "-oracle-" + cell.agent + "-s" + std::to_string(cell.seed)
                                  : corruptionName(cell) + "-" + cell.method + "-" + cell.agent;
     cell.agent_dir = out_ + "/runs/" + name;
-    const AgentSettings& agent = spec_.agent;
+    // the experiment's settings, then the cell's own (perCellAgentSettings says which, and from what)
+    AgentTrainingSettings run = spec_.agent;
+    run.algo = cell.agent;
+    run.data = data;
+    run.loop.env_name = cell.env;
+    run.loop.seed = cell.seed;
+    run.loop.out_dir = cell.agent_dir;
+    run.loop.resume = true;  // an interrupted training continues from its checkpoint
+    run.drop_incomplete_actions = cell.method == "discard";
     Step step;
     step.id = "train-" + name;
     step.kind = "train";
     step.method = cell.method;
-    step.argv = {tools_.bin_dir + "/train_agent",
-                 "--algo",
-                 cell.agent,
-                 "--data",
-                 data,
-                 "--env",
-                 cell.env,
-                 "--steps",
-                 std::to_string(agent.steps),
-                 "--seed",
-                 std::to_string(cell.seed),
-                 "--out",
-                 cell.agent_dir,
-                 "--eval-every",
-                 std::to_string(agent.eval_every),
-                 "--eval-episodes",
-                 std::to_string(agent.eval_episodes),
-                 "--checkpoint-every",
-                 std::to_string(agent.checkpoint_every),
-                 "--resume"};  // an interrupted training continues from its checkpoint
-    if (cell.method == "discard") step.argv.push_back("--drop-incomplete-actions");
+    step.argv = {tools_.bin_dir + "/train_agent"};
+    const std::vector<std::string> flags = agentFlags(run);  // every setting, as the tool spells it
+    step.argv.insert(step.argv.end(), flags.begin(), flags.end());
     step.outputs = {cell.agent_dir + "/summary.json"};
     step.deps = {cell.step_ids.back()};
     step.priority = 3;
