@@ -1,15 +1,21 @@
 // The experiment grid's missing dims: a count is pinned once per env from dims_seed (the paper's protocol) and
 // reaches corrupt_dataset as --dim-list for every seed; dims_per_seed keeps each seed's own draw; --seeds keeps a
-// shard of the seeds.
+// shard of the seeds. Every imputer and agent setting an experiment may set reaches its tool's command, and a
+// train command reads back, through train_agent's own flags, as the settings it was made from.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
+#include "agent_training_flags.h"
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 #include "corimp/experiment/plan.h"
 #include "corimp/missing/missing_spec.h"
 
@@ -129,6 +135,186 @@ TEST(ExperimentPlan, EveryImputerOptionReachesTheRepairsCommand) {
   EXPECT_EQ(std::count(argv.begin(), argv.end(), "--seed"), 1);          // the cell's, not the table's
   EXPECT_THROW(parseExperimentSpec("name: t\nimputer:\n  time_view: sideways\ngrids: []\n", "t.yaml", kEnvs), Error);
   EXPECT_THROW(parseExperimentSpec("name: t\nimputer:\n  context_batch: 0\ngrids: []\n", "t.yaml", kEnvs), Error);
+}
+
+/// The settings train_agent reads from `argv` (argv[0] the tool), parsed with its own flags.
+AgentTrainingSettings readByTrainAgent(const std::vector<std::string>& argv) {
+  CLI::App app;
+  AgentTrainingSettings settings;
+  tools::AgentTrainingFlags flags(app, settings);
+  std::vector<char*> args;
+  for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
+  app.parse(static_cast<int>(args.size()), args.data());
+  flags.finishParse();
+  return settings;
+}
+
+/// Every setting's value as text, by param.
+std::map<std::string, std::string> settingTexts(AgentTrainingSettings settings) {
+  std::map<std::string, std::string> texts;
+  forEachAgentTrainingOption(
+      settings, [&](const AgentTrainingOption& option, auto& field) { texts[option.param] = settingText(field); });
+  return texts;
+}
+
+/// `field` moved off train_agent's default (a count stays positive, a number not negative).
+template <class T>
+void moveOffDefault(const AgentTrainingOption& option, T& field) {
+  if constexpr (std::is_same_v<T, bool>) {
+    field = !field;
+  } else if constexpr (std::is_integral_v<T>) {
+    field += 7;
+  } else if constexpr (std::is_floating_point_v<T>) {
+    field = static_cast<T>(field * 0.5 + 0.125);
+  } else {
+    ADD_FAILURE() << option.param << ": give this test a value other than the default for its type";
+  }
+}
+
+std::string commandLine(const std::vector<std::string>& argv) { return joined(argv, " "); }
+
+// Every agent setting an experiment takes, set off its default in the `agent:` section, reaches each train command
+// of an algorithm that reads it; train_agent's own flags read the command back as the experiment's settings plus
+// the cell's own. The values and keys come from the table, so a setting added to it is covered here too.
+TEST(ExperimentPlan, EveryAgentSettingReachesTheTrainCommandAndReadsBack) {
+  AgentTrainingSettings changed;
+  std::string yaml = "name: t\nagent:\n";
+  std::set<std::string> taken;
+  forEachAgentTrainingOption(changed, [&](const AgentTrainingOption& option, auto& field) {
+    if (!experimentSetsAgentOption(option)) return;
+    taken.insert(option.param);
+    moveOffDefault(option, field);
+    yaml += std::string("  ") + option.param + ": " + settingText(field) + "\n";
+  });
+  for (const char* param : {"steps", "eval_every", "eval_episodes", "checkpoint_every", "td3bc_alpha", "td3bc_batch",
+                            "iql_beta", "iql_deterministic", "iql_reward_scale", "normalize_states"})
+    EXPECT_EQ(taken.count(param), 1u) << param << " is not an experiment setting";
+  for (const char* param : {"algo", "env", "seed", "out_dir", "data", "resume", "warmup", "sac_tau"})
+    EXPECT_EQ(taken.count(param), 0u) << param << " is per cell or online only";
+  yaml +=
+      "grids:\n  - envs: [hopper]\n    qualities: [medium]\n    rates: [0.5]\n    dims: [1]\n"
+      "    methods: [oracle, corimp, discard]\n    agents: [td3bc, iql]\n    seeds: [3]\n";
+  const Plan plan = makePlan(parseExperimentSpec(yaml, "test.yaml", kEnvs), "/run", {"/bin", "/scripts", "/policies"});
+  const std::map<std::string, std::string> defaults = settingTexts({}), experiment = settingTexts(changed);
+  ASSERT_EQ(plan.cells.size(), 6u);
+  for (const Cell& cell : plan.cells) {
+    const std::vector<std::string>& argv = plan.step(cell.step_ids.back()).argv;
+    SCOPED_TRACE(commandLine(argv));
+    ASSERT_EQ(argv.at(0), "/bin/train_agent");
+    AgentTrainingSettings read;
+    try {
+      read = readByTrainAgent(argv);
+    } catch (const CLI::Error& error) {
+      FAIL() << "train_agent would refuse the command: " << error.what();
+    }
+    const std::string data = cell.method == "oracle"    ? cell.dataset_file
+                             : cell.method == "discard" ? cell.corrupted_file
+                                                        : cell.imputed_file;
+    const std::map<std::string, std::string> own = {{"algo", cell.agent},
+                                                    {"env", cell.env},
+                                                    {"seed", "3"},
+                                                    {"out_dir", cell.agent_dir},
+                                                    {"data", data},
+                                                    {"resume", "true"},
+                                                    {"drop_incomplete_actions", settingText(cell.method == "discard")}};
+    const std::map<std::string, std::string> got = settingTexts(read);
+    forEachAgentTrainingOption(changed, [&](const AgentTrainingOption& option, auto&) {
+      const std::string param = option.param;
+      const bool fromExperiment = taken.count(param) && agentOptionAppliesTo(option, cell.agent);
+      const std::string wanted = own.count(param) ? own.at(param) : (fromExperiment ? experiment : defaults).at(param);
+      EXPECT_EQ(got.at(param), wanted) << param << " of " << cell.id;
+    });
+  }
+}
+
+// The train commands of the presets' run folders, flag for flag: a run folder resumes a training only while its
+// command is the same (step_runner's settings.txt), so a renamed or reordered flag would retrain every one. A
+// hyper-parameter set in the experiment joins the commands of the algorithms that read it, spelt as train_agent
+// registers it.
+TEST(ExperimentPlan, TrainCommandsSpellEachSettingAsTrainAgentTakesIt) {
+  const std::string grid =
+      "grids:\n  - envs: [hopper]\n    qualities: [medium]\n    rates: [0.7]\n    dims: [[1, 2]]\n"
+      "    methods: [oracle, discard]\n    agents: [td3bc, iql]\n";
+  const std::string quick = "name: t\nagent:\n  steps: 15000\n  eval_every: 1500\n  checkpoint_every: 5000\n";
+  const auto commands = [](const std::string& yaml) {
+    const Plan plan =
+        makePlan(parseExperimentSpec(yaml, "test.yaml", kEnvs), "/run", {"/bin", "/scripts", "/policies"});
+    std::map<std::string, std::string> byCell;
+    for (const Cell& cell : plan.cells)
+      byCell[cell.method + " " + cell.agent] = commandLine(plan.step(cell.step_ids.back()).argv);
+    return byCell;
+  };
+  const std::string loop = " --steps 15000 --seed 0";
+  const std::string evaluation = " --eval-every 1500 --eval-episodes 10 --checkpoint-every 5000 --resume";
+  const std::string oracle =
+      "/bin/train_agent --algo td3bc --data /run/cache/datasets/hopper-medium-n1000000-s0.hdf5"
+      " --env hopper" +
+      loop + " --out /run/runs/hopper-medium-n1000000-s0-oracle-td3bc-s0" + evaluation;
+  const std::string discard =
+      "/bin/train_agent --algo iql --data /run/cache/corrupted/hopper-medium-n1000000-s0-d1_2-p0.7-block-s0.hdf5"
+      " --env hopper" +
+      loop + " --out /run/runs/hopper-medium-n1000000-s0-d1_2-p0.7-block-s0-discard-iql" + evaluation;
+  auto plain = commands(quick + grid);
+  EXPECT_EQ(plain.at("oracle td3bc"), oracle);
+  EXPECT_EQ(plain.at("discard iql"), discard + " --drop-incomplete-actions");
+
+  const std::string tuned =
+      "  td3bc_alpha: 5\n  iql_beta: 10\n  iql_deterministic: true\n  iql_reward_scale: false\n"
+      "  normalize_states: false\n";
+  auto set = commands(quick + tuned + grid);
+  EXPECT_EQ(set.at("oracle td3bc"), oracle + " --td3bc-alpha 5 --no-state-normalization");
+  EXPECT_EQ(set.at("discard iql"), discard +
+                                       " --iql-beta 10 --iql-deterministic --iql-no-reward-scale"
+                                       " --drop-incomplete-actions --no-state-normalization");
+}
+
+/// The one line parseExperimentSpec throws for `agent_keys` under `agent:`; "" if none.
+std::string agentSectionError(const std::string& agent_keys) {
+  try {
+    parseExperimentSpec("name: t\nagent:\n" + agent_keys + "grids: []\n", "t.yaml", kEnvs);
+  } catch (const Error& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(ExperimentPlan, BadAgentSettingIsOneLineNamingTheKey) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"  steps: 0\n", "'agent.steps' must be positive"},
+      {"  td3bc_batch: -256\n", "'agent.td3bc_batch' must be positive"},
+      {"  eval_every: 1.5\n", "'agent.eval_every' has the wrong type"},
+      {"  iql_deterministic: maybe\n", "'agent.iql_deterministic' has the wrong type"},
+      {"  td3bc_alpha: -1\n", "'agent.td3bc_alpha' must be a finite number, not negative"},
+      {"  iql_beta: .nan\n", "'agent.iql_beta' must be a finite number, not negative"},
+      {"  seed: 3\n", "'agent.seed' is set for each cell (from the grid's seeds)"},
+      {"  data: x.hdf5\n", "'agent.data' is set for each cell"},
+      {"  sac_tau: 0.01\n", "'agent.sac_tau' is not read by td3bc or iql"},
+      {"  warmup: 10\n", "'agent.warmup' is not read by td3bc or iql"},
+      {"  stepz: 5\n", "'agent.stepz' is not an experiment setting"},
+  };
+  for (const auto& [keys, expected] : cases) {
+    const std::string message = agentSectionError(keys);
+    EXPECT_NE(message.find(expected), std::string::npos) << keys << "gave: " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  }
+}
+
+// The per-cell settings are settings of the table, and config/experiment_paper.yaml (which documents every key of
+// an experiment) names every agent setting an experiment takes.
+TEST(ExperimentPlan, AgentSettingsOfAnExperimentAreTheTablesAndDocumented) {
+  std::ifstream file(std::string(CORIMP_TEST_DIR) + "/../config/experiment_paper.yaml");
+  ASSERT_TRUE(file) << "config/experiment_paper.yaml";
+  std::stringstream paper;
+  paper << file.rdbuf();
+  AgentTrainingSettings settings;
+  std::set<std::string> params;
+  forEachAgentTrainingOption(settings, [&](const AgentTrainingOption& option, auto&) {
+    params.insert(option.param);
+    if (!experimentSetsAgentOption(option)) return;
+    EXPECT_NE(paper.str().find(option.param), std::string::npos) << option.param << " is not in experiment_paper.yaml";
+  });
+  for (const PerCellAgentSetting& cell : perCellAgentSettings())
+    EXPECT_EQ(params.count(cell.param), 1u) << cell.param << " is no setting of forEachAgentTrainingOption";
 }
 
 }  // namespace
