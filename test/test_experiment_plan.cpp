@@ -133,8 +133,31 @@ TEST(ExperimentPlan, EveryImputerOptionReachesTheRepairsCommand) {
   EXPECT_EQ(value("--hidden"), "1024");                                  // unset: the tool's default, said out loud
   EXPECT_EQ(std::count(argv.begin(), argv.end(), "--partial-rows"), 0);  // a bare flag, off
   EXPECT_EQ(std::count(argv.begin(), argv.end(), "--seed"), 1);          // the cell's, not the table's
-  EXPECT_THROW(parseExperimentSpec("name: t\nimputer:\n  time_view: sideways\ngrids: []\n", "t.yaml", kEnvs), Error);
   EXPECT_THROW(parseExperimentSpec("name: t\nimputer:\n  context_batch: 0\ngrids: []\n", "t.yaml", kEnvs), Error);
+}
+
+/// The one line parseExperimentSpec throws for `sections` before `grids`; "" if none.
+std::string specError(const std::string& sections, const std::string& grids = "grids: []\n") {
+  try {
+    parseExperimentSpec("name: t\n" + sections + grids, "t.yaml", kEnvs);
+  } catch (const Error& error) {
+    return error.what();
+  }
+  return "";
+}
+
+// A setting that names a mode or a kind is one of its names, checked and said the same way for every such key.
+TEST(ExperimentPlan, NamedSettingIsOneOfItsNames) {
+  EXPECT_EQ(specError("imputer:\n  time_view: sideways\n"),
+            "t.yaml: 'imputer.time_view' is 'sideways', expected one of both, past, next_step");
+  EXPECT_EQ(specError("imputer:\n  uncertainty: bayes\n"),
+            "t.yaml: 'imputer.uncertainty' is 'bayes', expected one of none, gaussian, ensemble");
+  EXPECT_EQ(specError("imputer:\n  context: full\n"),
+            "t.yaml: 'imputer.context' is 'full', expected one of transition, state, none");
+  const std::string grid =
+      "grids:\n  - envs: [hopper]\n    qualities: [medium]\n    dataset: {source: web}\n    rates: [0.5]\n"
+      "    dims: [1]\n    methods: [zero]\n    agents: []\n";
+  EXPECT_EQ(specError("", grid), "t.yaml: 'grids[0].dataset.source' is 'web', expected one of make_dataset, ros, file");
 }
 
 /// The settings train_agent reads from `argv` (argv[0] the tool), parsed with its own flags.
@@ -268,16 +291,6 @@ TEST(ExperimentPlan, TrainCommandsSpellEachSettingAsTrainAgentTakesIt) {
                                        " --drop-incomplete-actions --no-state-normalization");
 }
 
-/// The one line parseExperimentSpec throws for `agent_keys` under `agent:`; "" if none.
-std::string agentSectionError(const std::string& agent_keys) {
-  try {
-    parseExperimentSpec("name: t\nagent:\n" + agent_keys + "grids: []\n", "t.yaml", kEnvs);
-  } catch (const Error& error) {
-    return error.what();
-  }
-  return "";
-}
-
 TEST(ExperimentPlan, BadAgentSettingIsOneLineNamingTheKey) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"  steps: 0\n", "'agent.steps' must be positive"},
@@ -293,7 +306,7 @@ TEST(ExperimentPlan, BadAgentSettingIsOneLineNamingTheKey) {
       {"  stepz: 5\n", "'agent.stepz' is not an experiment setting"},
   };
   for (const auto& [keys, expected] : cases) {
-    const std::string message = agentSectionError(keys);
+    const std::string message = specError("agent:\n" + keys);
     EXPECT_NE(message.find(expected), std::string::npos) << keys << "gave: " << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
   }

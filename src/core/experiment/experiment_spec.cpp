@@ -21,10 +21,17 @@ namespace {
 const std::vector<std::string> kQualities = {"random", "medium", "expert", "medium-expert"};
 const std::vector<std::string> kPatterns = {"block", "entry", "burst"};
 const std::vector<std::string> kAgents = {"td3bc", "iql"};
-const std::vector<std::string> kContexts = {"transition", "state", "none"};
+const std::vector<std::string> kDatasetSources = {"make_dataset", "ros", "file"};
 
 bool contains(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+/// A setting read from `key` that names one of `names` (a mode, a kind): the one check, and the one message, of
+/// every such key.
+void requireOneOf(const YamlReader& reader, const std::string& key, const std::string& value,
+                  const std::vector<std::string>& names) {
+  if (!contains(names, value)) throw reader.error(key, "is '" + value + "', expected one of " + joined(names, ", "));
 }
 
 /// A list of names, each one of `allowed`; at least one unless `may_be_empty`.
@@ -123,8 +130,7 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
   dataset.read("path", spec.dataset.path);
   readPositive(dataset, "real_time_factor", spec.dataset.real_time_factor);
   dataset.rejectUnknownKeys();
-  if (spec.dataset.kind != "make_dataset" && spec.dataset.kind != "ros" && spec.dataset.kind != "file")
-    throw dataset.error("source", "is '" + spec.dataset.kind + "', expected make_dataset, ros or file");
+  requireOneOf(dataset, "source", spec.dataset.kind, kDatasetSources);
   if ((spec.dataset.kind == "file") != !spec.dataset.path.empty())
     throw dataset.error("path", "names the dataset of source: file (and only of it)");
   if (spec.dataset.kind == "file" && spec.envs.size() != 1)
@@ -171,14 +177,9 @@ void readImputerSettings(YamlReader& section, ExperimentImputerSettings& setting
   });
   section.read("context", settings.context);
   section.rejectUnknownKeys();
-  const ImputerSettings& options = settings.options;
-  if (!contains(uncertaintyNames(), options.uncertainty))
-    throw section.error("uncertainty",
-                        "is '" + options.uncertainty + "', expected " + joined(uncertaintyNames(), ", "));
-  if (!contains(kContexts, settings.context))
-    throw section.error("context", "is '" + settings.context + "', expected " + joined(kContexts, ", "));
-  if (!contains(timeViewNames(), options.time_view))
-    throw section.error("time_view", "is '" + options.time_view + "', expected " + joined(timeViewNames(), ", "));
+  requireOneOf(section, "uncertainty", settings.options.uncertainty, uncertaintyNames());
+  requireOneOf(section, "context", settings.context, imputationContextKinds());
+  requireOneOf(section, "time_view", settings.options.time_view, timeViewNames());
 }
 
 /// The `agent:` section: train_agent's settings under their param names (one table, forEachAgentTrainingOption, for
