@@ -1,6 +1,7 @@
 #include "corimp/experiment/experiment_spec.h"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -20,10 +21,17 @@ namespace {
 const std::vector<std::string> kQualities = {"random", "medium", "expert", "medium-expert"};
 const std::vector<std::string> kPatterns = {"block", "entry", "burst"};
 const std::vector<std::string> kAgents = {"td3bc", "iql"};
-const std::vector<std::string> kContexts = {"transition", "state", "none"};
+const std::vector<std::string> kDatasetSources = {"make_dataset", "ros", "file"};
 
 bool contains(const std::vector<std::string>& names, const std::string& name) {
   return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+/// A setting read from `key` that names one of `names` (a mode, a kind): the one check, and the one message, of
+/// every such key.
+void requireOneOf(const YamlReader& reader, const std::string& key, const std::string& value,
+                  const std::vector<std::string>& names) {
+  if (!contains(names, value)) throw reader.error(key, "is '" + value + "', expected one of " + joined(names, ", "));
 }
 
 /// A list of names, each one of `allowed`; at least one unless `may_be_empty`.
@@ -122,8 +130,7 @@ GridSpec readGrid(YamlReader grid, const EnvActionDims& action_dims, std::size_t
   dataset.read("path", spec.dataset.path);
   readPositive(dataset, "real_time_factor", spec.dataset.real_time_factor);
   dataset.rejectUnknownKeys();
-  if (spec.dataset.kind != "make_dataset" && spec.dataset.kind != "ros" && spec.dataset.kind != "file")
-    throw dataset.error("source", "is '" + spec.dataset.kind + "', expected make_dataset, ros or file");
+  requireOneOf(dataset, "source", spec.dataset.kind, kDatasetSources);
   if ((spec.dataset.kind == "file") != !spec.dataset.path.empty())
     throw dataset.error("path", "names the dataset of source: file (and only of it)");
   if (spec.dataset.kind == "file" && spec.envs.size() != 1)
@@ -170,17 +177,59 @@ void readImputerSettings(YamlReader& section, ExperimentImputerSettings& setting
   });
   section.read("context", settings.context);
   section.rejectUnknownKeys();
-  const ImputerSettings& options = settings.options;
-  if (!contains(uncertaintyNames(), options.uncertainty))
-    throw section.error("uncertainty",
-                        "is '" + options.uncertainty + "', expected " + joined(uncertaintyNames(), ", "));
-  if (!contains(kContexts, settings.context))
-    throw section.error("context", "is '" + settings.context + "', expected " + joined(kContexts, ", "));
-  if (!contains(timeViewNames(), options.time_view))
-    throw section.error("time_view", "is '" + options.time_view + "', expected " + joined(timeViewNames(), ", "));
+  requireOneOf(section, "uncertainty", settings.options.uncertainty, uncertaintyNames());
+  requireOneOf(section, "context", settings.context, imputationContextKinds());
+  requireOneOf(section, "time_view", settings.options.time_view, timeViewNames());
+}
+
+/// The `agent:` section: train_agent's settings under their param names (one table, forEachAgentTrainingOption, for
+/// the tool's flags, the node's params, this and the plan's commands); a count must be positive, any other number
+/// finite and not negative. A per-cell setting, or one td3bc and iql do not read, is an error saying so.
+void readAgentSettings(YamlReader& section, AgentTrainingSettings& settings) {
+  for (const PerCellAgentSetting& cell : perCellAgentSettings())
+    if (section.has(cell.param))
+      throw section.error(cell.param, std::string("is set for each cell (") + cell.set_by + ")");
+  forEachAgentTrainingOption(settings, [&](const AgentTrainingOption& option, auto& field) {
+    if (!experimentSetsAgentOption(option)) {
+      if (option.flag && section.has(option.param))
+        throw section.error(option.param, "is not read by " + joined(kAgents, " or ") + ", the agents a grid may name");
+      return;
+    }
+    section.read(option.param, field);
+    using T = std::decay_t<decltype(field)>;
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) requirePositive(section, option.param, field);
+    if constexpr (std::is_floating_point_v<T>)
+      if (!std::isfinite(field) || field < 0)
+        throw section.error(option.param, "must be a finite number, not negative");
+  });
+  section.rejectUnknownKeys();
 }
 
 }  // namespace
+
+const std::vector<PerCellAgentSetting>& perCellAgentSettings() {
+  static const std::vector<PerCellAgentSetting> settings = {
+      {"algo", "from the grid's agents"},
+      {"env", "from the grid's envs"},
+      {"seed", "from the grid's seeds"},
+      {"data", "the file the cell trains on: complete (oracle), corrupted (discard) or repaired"},
+      {"out_dir", "the run folder's runs/<training>"},
+      {"resume", "always on: an interrupted training continues from its checkpoint"},
+      {"drop_incomplete_actions", "on for the discard method only"},
+      // every file a cell trains on but a source: file grid's own carries action_mask; how that file marks
+      // missing actions would be its grid's, and corrupt_dataset does not take it either
+      {"missing_as", "none: the plan's files say what is missing with their action_mask"},
+  };
+  return settings;
+}
+
+bool experimentSetsAgentOption(const AgentTrainingOption& option) {
+  if (option.kind == AgentTrainingOption::Flag::None) return false;  // a node param: train_agent cannot take it
+  for (const PerCellAgentSetting& cell : perCellAgentSettings())
+    if (std::string(cell.param) == option.param) return false;
+  return std::any_of(kAgents.begin(), kAgents.end(),
+                     [&](const std::string& algo) { return agentOptionAppliesTo(option, algo); });
+}
 
 const std::vector<std::string>& knownMethods() {
   static const std::vector<std::string> methods = {"oracle",      "zero",       "mean",   "hold_last",
@@ -202,11 +251,7 @@ ExperimentSpec parseExperimentSpec(const std::string& yaml_text, const std::stri
   readImputerSettings(imputer, spec.imputer);
 
   YamlReader agent = top.section("agent");
-  readPositive(agent, "steps", spec.agent.steps);
-  readPositive(agent, "eval_every", spec.agent.eval_every);
-  readPositive(agent, "eval_episodes", spec.agent.eval_episodes);
-  readPositive(agent, "checkpoint_every", spec.agent.checkpoint_every);
-  agent.rejectUnknownKeys();
+  readAgentSettings(agent, spec.agent);
 
   YamlReader slurm = top.section("slurm");
   slurm.read("partition", spec.slurm.partition);
