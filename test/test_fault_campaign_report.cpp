@@ -4,6 +4,8 @@
 // on per-joint Float64 input and on group commands (which name some faults in other words).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <set>
 
@@ -274,6 +276,34 @@ TEST(FaultCampaignReport, ClockJumpsHaveTheirOwnRow) {
   EXPECT_EQ(rows.back().explained, 1u) << "only the first jump was named";
   EXPECT_EQ(rows.back().recovered, 2u);
   EXPECT_GT(rows.back().outputs, 500u);
+}
+
+TEST(FaultCampaignReport, AFaultTheDriverNeverSentIsNotScored) {
+  PerfectNode node(60000);
+  // the driver stalled over a whole storm: none of its steps went out, and no status could name it
+  const auto& events = node.schedule.events();
+  const auto storm =
+      std::find_if(events.begin(), events.end(), [](const FaultEvent& e) { return e.kind == FaultKind::Storm; });
+  ASSERT_NE(storm, events.end());
+  const auto inStorm = [&](std::int64_t step) { return step >= storm->begin && step < storm->end + 100; };
+  auto& sent = node.record.sent;
+  sent.erase(std::remove_if(sent.begin(), sent.end(), [&](const CampaignSentStep& s) { return inStorm(s.step); }),
+             sent.end());
+  auto& statuses = node.record.statuses;
+  const std::int64_t fromNs = node.record.startNs + storm->begin * 1000000,
+                     toNs = fromNs + (storm->end - storm->begin + 100) * 1000000;
+  statuses.erase(std::remove_if(statuses.begin(), statuses.end(),
+                                [&](const CampaignStatus& s) { return s.receivedNs >= fromNs && s.receivedNs < toNs; }),
+                 statuses.end());
+  const std::vector<FaultRow> rows = reportFaultCampaign(node.record);
+  const auto row = std::find_if(rows.begin(), rows.end(), [](const FaultRow& r) { return r.kind == FaultKind::Storm; });
+  ASSERT_NE(row, rows.end());
+  const auto storms = static_cast<std::uint64_t>(
+      std::count_if(events.begin(), events.end(), [](const FaultEvent& e) { return e.kind == FaultKind::Storm; }));
+  EXPECT_EQ(row->unsent, 1u);
+  EXPECT_EQ(row->injected, storms - 1);
+  EXPECT_EQ(row->explained, row->injected) << "the unsent storm counted as one /diagnostics missed";
+  EXPECT_EQ(row->recovered, row->injected);
 }
 
 }  // namespace

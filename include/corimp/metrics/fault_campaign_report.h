@@ -73,7 +73,9 @@ struct CampaignReportSettings {
 /// \brief The numbers of one fault kind (or of the steps between faults: kind None).
 struct FaultRow {
   FaultKind kind = FaultKind::None;
-  std::uint64_t injected = 0;   ///< events (clock jumps observed)
+  std::uint64_t injected = 0;  ///< events (clock jumps observed) the driver sent at least one step of
+  /// events the driver, stalled, sent no step of: never injected, so not scored (a restart sends none by design)
+  std::uint64_t unsent = 0;
   std::uint64_t sentSteps = 0;  ///< steps in its windows with a finite value sent to the node
   std::uint64_t lostSteps = 0;  ///< of those, steps whose values no output carried (but merged and stalled ones)
   /// steps no output carried that the driver, running late, sent less than a quarter period before the next:

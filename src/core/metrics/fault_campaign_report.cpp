@@ -30,9 +30,18 @@ class StepRows {
     };
     noneRow_ = rowOf(FaultKind::None);
     for (FaultKind kind : record.schedule->config().kinds) rowOf(kind);
+    std::vector<std::uint8_t> sent(steps_, 0);
+    for (const CampaignSentStep& s : record.sent)
+      if (s.step >= 0 && s.step < steps_) sent[s.step] = 1;
     for (std::size_t i = 0; i < events.size(); ++i) {
       const FaultEvent& e = events[i];
-      ++rows[rowOf(e.kind)].injected;
+      // a fault is injected by the steps the driver sends during it (a restart by the kill itself)
+      const bool injected =
+          e.kind == FaultKind::PublisherRestart ||
+          std::any_of(sent.begin() + std::clamp<std::int64_t>(e.begin, 0, steps_),
+                      sent.begin() + std::clamp<std::int64_t>(e.end, 0, steps_), [](std::uint8_t s) { return s != 0; });
+      ++(injected ? rows[rowOf(e.kind)].injected : rows[rowOf(e.kind)].unsent);
+      injected_.push_back(injected);
       const std::int64_t next = i + 1 < events.size() ? events[i + 1].begin : steps_;
       windowEnd_.push_back(std::min(next, e.end + tail(e, settings)));
       for (std::int64_t s = e.begin; s < windowEnd_.back(); ++s) event_[s] = static_cast<int>(i);
@@ -72,6 +81,8 @@ class StepRows {
   }
   std::int64_t windowEnd(std::size_t event) const { return windowEnd_[event]; }
   int eventRow(std::size_t event) const { return eventRow_[event]; }
+  /// whether the driver sent a step of `event` (else it is not scored)
+  bool injected(std::size_t event) const { return injected_[event] != 0; }
   int jumpRow() const { return jumpRow_; }
   /// the clock jumps within the campaign
   const std::vector<std::int64_t>& jumpsNs() const { return jumpsNs_; }
@@ -84,6 +95,7 @@ class StepRows {
   std::vector<std::uint8_t> jump_;  ///< per step: 1 inside a clock jump's window
   std::vector<std::int64_t> windowEnd_;
   std::vector<int> eventRow_;
+  std::vector<std::uint8_t> injected_;  ///< per event: StepRows::injected
   std::vector<std::int64_t> jumpsNs_;
   int noneRow_ = 0;
   int jumpRow_ = -1;
@@ -301,6 +313,7 @@ std::vector<FaultRow> reportFaultCampaign(const CampaignRecord& record, const Ca
   const std::int64_t lateNs = 300000000;
   const auto& events = record.schedule->events();
   for (std::size_t i = 0; i < events.size(); ++i) {
+    if (!steps.injected(i)) continue;
     const FaultEvent& e = events[i];
     FaultRow& row = rows[steps.eventRow(i)];
     name(row, steps.nsAt(static_cast<double>(e.begin)), steps.nsAt(static_cast<double>(steps.windowEnd(i))) + lateNs,
@@ -361,6 +374,7 @@ std::string faultTableJson(const std::vector<FaultRow>& rows) {
   for (const FaultRow& r : rows) {
     json.push_back({{"fault", toString(r.kind)},
                     {"injected", r.injected},
+                    {"unsent", r.unsent},
                     {"sent_steps", r.sentSteps},
                     {"lost_steps", r.lostSteps},
                     {"lost_in_transport", r.lostInTransport},
