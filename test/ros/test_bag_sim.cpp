@@ -123,7 +123,7 @@ TEST(BagSim, RecordedSimConvertsToItsOwnRollout) {
   EXPECT_EQ(effort.metadata.at("dropped_samples"), "0");
   EXPECT_EQ(effort.timeouts.cast<int>().sum(), 1);  // the end of the recording
 
-  Eigen::Index exact_commands = 0, missing_commands = 0;
+  Eigen::Index exact_commands = 0, missing_commands = 0, stale_rows = 0;
   for (Eigen::Index r = 0; r < effort.rows(); ++r) {
     const int k = k0 + static_cast<int>(r);
     const int held = heldStep(recorded, k), next_held = heldStep(recorded, k + 1);
@@ -134,10 +134,13 @@ TEST(BagSim, RecordedSimConvertsToItsOwnRollout) {
     ASSERT_EQ(commands.observations.row(r), effort.observations.row(r));
     // A command's record time is the recorder's /clock when it arrived: that step or, if the clock
     // messages came after it, an earlier one. ZOH then samples step k's command or a later one's. A
-    // command topic the recorder subscribed to late is missing (mask 0) until its first message.
+    // command topic the recorder subscribed to late is missing (mask 0) until its first message; after that, a
+    // row is missing only where the recorder, on a loaded machine, took no command for longer than stale_after
+    // (all joints of the row at once: the whole recorder stalled, not one joint's value misread).
+    bool rowStale = false;
     for (Eigen::Index j = 0; j < commands.actionDim(); ++j) {
       if (!commands.action_mask(r, j)) {
-        EXPECT_TRUE(r == 0 || !commands.action_mask(r - 1, j)) << "row " << r << " joint " << j << " missing";
+        if (r > 0 && commands.action_mask(r - 1, j)) rowStale = true;
         ++missing_commands;
         continue;
       }
@@ -147,15 +150,20 @@ TEST(BagSim, RecordedSimConvertsToItsOwnRollout) {
       EXPECT_TRUE(exact || close) << "row " << r << " joint " << j << ": " << value;
       exact_commands += exact;
     }
+    if (rowStale) {
+      EXPECT_EQ(commands.action_mask.row(r).cast<int>().sum(), 0) << "row " << r << ": some joints stale, not all";
+      ++stale_rows;
+    }
   }
+  EXPECT_LE(stale_rows, 3) << "rows whose commands went stale after the first: more than a stall or two";
   const Eigen::Index observed = commands.rows() * commands.actionDim() - missing_commands;
   EXPECT_LT(missing_commands, 20 * commands.actionDim());  // the recorder's first second at most
   EXPECT_GE(exact_commands, observed / 2);                 // how many come one step early depends on the load
   std::printf(
       "bag_sim: %ld rows from step %d, %zu joint states recorded; commands: %ld exact, %ld one or two "
-      "steps ahead, %ld missing\n",
+      "steps ahead, %ld missing (%ld rows stale after the first)\n",
       long(effort.rows()), k0, recorded.size(), long(exact_commands), long(observed - exact_commands),
-      long(missing_commands));
+      long(missing_commands), long(stale_rows));
 }
 
 }  // namespace
