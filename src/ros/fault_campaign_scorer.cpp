@@ -78,7 +78,7 @@ void FaultCampaignScorer::diagnosticsCallback(const diagnostic_msgs::DiagnosticA
   for (const auto& status : msg->status) {
     if (status.name != statusName_) continue;
     CampaignStatus kept{now, status.level, status.message};
-    // the node's counters, as the text of a double
+    // the node's counters, as text (whole numbers; an older node wrote them as a double's six digits)
     const auto count = [](const std::string& text) { return std::llround(std::strtod(text.c_str(), nullptr)); };
     for (const auto& value : status.values) {
       if (value.key == kRepeatedGroupCommands) kept.repeatedGroupCommands = count(value.value);

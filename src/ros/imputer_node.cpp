@@ -8,6 +8,7 @@
 #include <diagnostic_msgs/KeyValue.h>
 
 #include "corimp/data/error.h"
+#include "corimp/data/model_file.h"
 #include "corimp/data/text.h"
 #include "corimp/impute/imputer_factory.h"
 #include "corimp/stream/live_model_check.h"
@@ -130,7 +131,8 @@ bool ImputerNode::initialize() {
     ROS_INFO("%s: %s", ns.c_str(), nn::kernelSummary().c_str());  // throws on a bad CORIMP_KERNEL
     const LiveModelInputs inputs{modelFile_,           joints_,          contextTopic_, contextLayout_,
                                  contextVelocityClip_, contextModeParam_};
-    const LiveModelFit fit = checkLiveModel(readModelFile(modelFile_), inputs);
+    const ModelState model = readModelFile(modelFile_);  // read once: checked, then loaded
+    const LiveModelFit fit = checkLiveModel(model, inputs);
     contextLayout_ = fit.layout;
     contextMode_ = fit.mode;
     StateContextRepair::Timing timing;
@@ -141,8 +143,8 @@ bool ImputerNode::initialize() {
     timing.maxRowWait = nanosecondsOf(ros::Duration(1.5 / rate_));
     timing.maxStateAge = nanosecondsOf(ros::Duration(maxContextAge_));
     timing.staleFallback = staleContextFallback_;
-    repair_ = std::make_unique<StateContextRepair>(loadImputer(modelFile_), n, contextDim(), contextMode_, stdGate_,
-                                                   timing, [this](TimeNs stamp) { publishRepaired(stamp); });
+    repair_ = std::make_unique<StateContextRepair>(loadImputer(model, modelFile_), n, contextDim(), contextMode_,
+                                                   stdGate_, timing, [this](TimeNs stamp) { publishRepaired(stamp); });
   } catch (const std::exception& e) {
     ROS_FATAL("%s: cannot use model file '%s' for %zu joints: %s", ns.c_str(), modelFile_.c_str(), n, e.what());
     return false;

@@ -69,5 +69,7 @@ void saveImputer(const Imputer& imputer, const std::string& path, const Metadata
 
 /// Reads a file written by saveImputer and returns the fitted imputer it holds.
 std::unique_ptr<Imputer> loadImputer(const std::string& path);
+/// The fitted imputer `state` (readModelFile of `path`) holds; errors name `path`.
+std::unique_ptr<Imputer> loadImputer(const ModelState& state, const std::string& path);
 
 }  // namespace corimp

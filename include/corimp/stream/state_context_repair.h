@@ -108,8 +108,13 @@ class StateContextRepair {
   /// one tick of one step plus late ticks of it; more wait only if max_wait is far below the jitter
   static constexpr std::size_t kMaxWaiting = 4;
 
-  /// hands on the oldest waiting row with the fallback
+  /// hands on the oldest waiting row with the fallback (a next-step model: repaired from the past alone)
   void expireOldest();
+  /// the oldest waiting row leaves the queue, and its repair (in repair_) goes to onRepaired
+  void handOnOldest();
+  /// a tick's row waits, with its s_t (`hasState`) or without
+  void queueRow(const std::vector<double>& values, const std::vector<std::uint8_t>& observed, TimeNs tick, TimeNs stamp,
+                bool hasState);
   /// the oldest waiting row
   WaitingRow& oldest() { return rows_[first_]; }
 

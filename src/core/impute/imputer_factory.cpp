@@ -78,8 +78,9 @@ void saveImputer(const Imputer& imputer, const std::string& path, const Metadata
   writeModelFile(path, state);
 }
 
-std::unique_ptr<Imputer> loadImputer(const std::string& path) {
-  const ModelState state = readModelFile(path);
+std::unique_ptr<Imputer> loadImputer(const std::string& path) { return loadImputer(readModelFile(path), path); }
+
+std::unique_ptr<Imputer> loadImputer(const ModelState& state, const std::string& path) {
   const auto method = state.attributes.find("method");
   if (method == state.attributes.end()) throw Error(path + ": not an imputer model (no 'method' attribute)");
   std::unique_ptr<Imputer> imputer = makeImputer(method->second);

@@ -36,11 +36,8 @@ void StateContextRepair::onState(TimeNs now) {
   context.head(s) = waitingState_;
   context.tail(s) = state_;
   while (waiting_ > 0 && oldest().hasState) {
-    const WaitingRow& row = oldest();
-    repair_.repair(row.values, row.observed);
-    first_ = (first_ + 1) % kMaxWaiting;
-    --waiting_;
-    onRepaired_(row.stamp);
+    repair_.repair(oldest().values, oldest().observed);
+    handOnOldest();
   }
   // And the s_t of the rows that had none, if it came soon enough after their tick.
   while (waiting_ > 0 && now - oldest().tick > timing_.lateStateWithin) expireOldest();
@@ -65,30 +62,40 @@ void StateContextRepair::onTick(const std::vector<double>& values, const std::ve
   }
   expire(now);
   if (nextStep_) {
-    // the waiting row, with this tick as its next step; then this row waits for its own
+    // the waiting row, with this tick as its next step; then this row waits for its own, with the latest state
     if (waiting_ > 0) {
-      const WaitingRow& row = oldest();
       repair_.context() = waitingState_;
-      repair_.repairWithNext(row.values, row.observed, values, observed, state_);
-      first_ = (first_ + 1) % kMaxWaiting;
-      --waiting_;
-      onRepaired_(row.stamp);
+      repair_.repairWithNext(oldest().values, oldest().observed, values, observed, state_);
+      handOnOldest();
     }
     waitingState_ = state_;
-  } else if (waiting_ == kMaxWaiting) {
-    expireOldest();
+    queueRow(values, observed, now, stamp, true);
+    return;
   }
+  if (waiting_ == kMaxWaiting) expireOldest();
   // A fresh state is the s_t of every waiting row too: a state arriving after their tick would have
   // completed them (or given them their s_t), so theirs is this one.
   const bool fresh = stateSeen_ && now - stateTime_ <= timing_.stateFreshFor;
   if (fresh) waitingState_ = state_;
+  queueRow(values, observed, now, stamp, fresh);
+}
+
+void StateContextRepair::queueRow(const std::vector<double>& values, const std::vector<std::uint8_t>& observed,
+                                  TimeNs tick, TimeNs stamp, bool hasState) {
   WaitingRow& row = rows_[(first_ + waiting_) % kMaxWaiting];
   row.values = values;  // same size: copies without allocating
   row.observed = observed;
-  row.tick = now;
+  row.tick = tick;
   row.stamp = stamp;
-  row.hasState = fresh;
+  row.hasState = hasState;
   ++waiting_;
+}
+
+void StateContextRepair::handOnOldest() {
+  const TimeNs stamp = oldest().stamp;
+  first_ = (first_ + 1) % kMaxWaiting;
+  --waiting_;
+  onRepaired_(stamp);
 }
 
 void StateContextRepair::expire(TimeNs now) {
@@ -108,9 +115,7 @@ void StateContextRepair::expireOldest() {
   } else {
     repair_.holdMissing(row.values, row.observed, kNoTransition);
   }
-  first_ = (first_ + 1) % kMaxWaiting;
-  --waiting_;
-  onRepaired_(row.stamp);
+  handOnOldest();
 }
 
 }  // namespace corimp
