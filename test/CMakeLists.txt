@@ -168,10 +168,11 @@ add_dependencies(test_bad_params imputer_node channel_dropper_node sim_node repa
 corimp_rostest_executable(test_sim_demo sim_node channel_dropper_node imputer_node gait_dataset make_dataset
                           corrupt_dataset impute_dataset)
 # The sim demos and the fault campaign run alone (RUN_SERIAL): their scorers pair messages by arrival time, and
-# under ctest -j2 another test could delay one process of the chain by a whole step.
+# under ctest -j2 another test could delay one process of the chain by a whole step. Tests whose verdict rests on
+# the machine keeping time carry LABELS wall_clock: scripts/test.sh gives a failed one a second run.
 set(CORIMP_GAIT_MODEL_DIR ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_model)
 corimp_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_GAIT_MODEL_DIR}/gait_corimp.h5 DEPENDENCIES test_sim_demo
-               PROPERTIES FIXTURES_REQUIRED gait_model RUN_SERIAL TRUE)
+               PROPERTIES FIXTURES_REQUIRED gait_model RUN_SERIAL TRUE LABELS wall_clock)
 add_test(NAME ros_sim_demo_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh ${CMAKE_BINARY_DIR}/bin
          ${CORIMP_GAIT_MODEL_DIR} scripted --hidden 64 --patience 10 --max-epochs 150)
 set_tests_properties(ros_sim_demo_model PROPERTIES FIXTURES_SETUP gait_model ENVIRONMENT "DEMO_STEPS=10000")
@@ -182,7 +183,7 @@ set(CORIMP_DEMO_POLICY ${PROJECT_SOURCE_DIR}/policies/halfcheetah-expert.h5)
 set(CORIMP_CTX_MODEL ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_ctx_model/halfcheetah-expert_corimp_ctx.h5)
 corimp_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_MODEL} policy_file:=halfcheetah-expert.h5
                context_topic:=joint_states DEPENDENCIES test_sim_demo
-               PROPERTIES FIXTURES_REQUIRED ctx_model RUN_SERIAL TRUE)
+               PROPERTIES FIXTURES_REQUIRED ctx_model RUN_SERIAL TRUE LABELS wall_clock)
 add_test(NAME ros_sim_demo_ctx_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh ${CMAKE_BINARY_DIR}/bin
          ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_ctx_model ${CORIMP_DEMO_POLICY} --patience 15 --max-epochs 150)
 set_tests_properties(ros_sim_demo_ctx_model PROPERTIES FIXTURES_SETUP ctx_model
@@ -192,7 +193,7 @@ set_tests_properties(ros_sim_demo_ctx_model PROPERTIES FIXTURES_SETUP ctx_model
 set(CORIMP_CTX_TRANSITION_MODEL ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_tr/halfcheetah-expert_corimp_ctx-transition.h5)
 corimp_rostest(ros/sim_demo.test ARGS model_file:=${CORIMP_CTX_TRANSITION_MODEL} policy_file:=halfcheetah-expert.h5
                context_topic:=joint_states context_mode:=delayed DEPENDENCIES test_sim_demo
-               PROPERTIES FIXTURES_REQUIRED ctx_transition_model RUN_SERIAL TRUE)
+               PROPERTIES FIXTURES_REQUIRED ctx_transition_model RUN_SERIAL TRUE LABELS wall_clock)
 add_test(NAME ros_sim_demo_ctx_transition_model COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_model.sh
          ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/sim_demo_tr ${CORIMP_DEMO_POLICY} --patience 15 --max-epochs 150)
 set_tests_properties(ros_sim_demo_ctx_transition_model PROPERTIES FIXTURES_SETUP ctx_transition_model
@@ -230,7 +231,7 @@ foreach(_corimp_input float64 float64_multi_array)
                    clock_bag:=${CORIMP_FAULT_DIR}/clock.bag report:=${CORIMP_FAULT_DIR}/${_corimp_report}
                    input_type:=${_corimp_input} rt_prefix:=${CMAKE_CURRENT_SOURCE_DIR}/ros/as_realtime.sh)
   set_tests_properties(ros_fault_campaign${_corimp_suffix} PROPERTIES FIXTURES_REQUIRED fault_campaign_data
-                       TIMEOUT 120 RUN_SERIAL TRUE)
+                       TIMEOUT 120 RUN_SERIAL TRUE LABELS wall_clock)
 endforeach()
 
 # ---- ros real robot replay ----
@@ -266,7 +267,7 @@ foreach(_corimp_mode causal delayed)
                    context_mode:=${_corimp_mode}
                    max_rmse:=${_corimp_bound})
   set_tests_properties(ros_real_replay_${_corimp_mode} PROPERTIES FIXTURES_REQUIRED real_model_${_corimp_mode}
-                       TIMEOUT 90 RUN_SERIAL TRUE)
+                       TIMEOUT 90 RUN_SERIAL TRUE LABELS wall_clock)
 endforeach()
 
 # ---- ros training nodes ----
@@ -301,7 +302,8 @@ corimp_pytest(check_ros2_bags --ros2 ${CMAKE_CURRENT_SOURCE_DIR}/../../shared/da
 corimp_rostest_executable(test_bag_sim sim_node)
 target_compile_definitions(test_bag_sim PRIVATE CORIMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bag_sim)
-corimp_rostest(ros/bag_sim.test ARGS bag:=${CMAKE_CURRENT_BINARY_DIR}/bag_sim/sim.bag DEPENDENCIES test_bag_sim)
+corimp_rostest(ros/bag_sim.test ARGS bag:=${CMAKE_CURRENT_BINARY_DIR}/bag_sim/sim.bag DEPENDENCIES test_bag_sim
+               PROPERTIES LABELS wall_clock)
 
 # ---- kernel families (nn/kernels) ----
 corimp_pytest(check_kernel_choice)  # --version names the kernel; CORIMP_KERNEL forces or refuses one
