@@ -85,6 +85,7 @@ corimp_gtest(test_live_repair  corimp_core)
 corimp_gtest(test_state_context_repair  corimp_core)  # context_mode causal / delayed: pairing rows with s_{t+1}
 corimp_gtest(test_step_assembler  corimp_core)  # when the live repair ticks, on a fake clock: storms, copies, clock jumps
 corimp_gtest(test_live_model_check  corimp_core)  # which models the live node refuses at start, and why
+corimp_gtest(test_live_repair_config  corimp_core)  # imputer_node's params without a master; its context row
 corimp_gtest(test_group_command  corimp_core)  # Float64MultiArray group commands in joint order, bad ones refused
 corimp_gtest(test_fault_campaign_report  corimp_core)  # the live fault campaign's plan and scoring
 

@@ -3,6 +3,8 @@
 // whole-episode filter; the channel layout of a config; JointState name lookup.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/stream/converter_config.h"
 #include "corimp/stream/converter_layout.h"
@@ -158,6 +160,20 @@ TEST(JointIndex, FindsEachWantedJointAndFollowsANewNameList) {
   EXPECT_EQ(index.of({"a", "b", "c"}), (std::vector<int>{1, -1, 0}));
   EXPECT_EQ(index.of({"x"}), (std::vector<int>{-1, 0, -1}));
   EXPECT_EQ(index.of({}), (std::vector<int>{-1, -1, -1}));
+}
+
+TEST(JointIndex, PicksEachWantedJointsEntryAndSaysWhichAMessageLacks) {
+  JointIndex index({"b", "x", "a"});
+  std::vector<double> picked(3, -1.0);
+  std::vector<std::uint8_t> present(3, 9);
+  // "a" is named but its field is short: a JointState may carry names without efforts
+  index.pick({"x", "b", "a"}, {1.5, 2.5}, picked, present);
+  EXPECT_EQ(picked, (std::vector<double>{2.5, 1.5, 0.0}));
+  EXPECT_EQ(present, (std::vector<std::uint8_t>{1, 1, 0}));
+  index.pick({"a"}, {NAN}, picked, present);  // NaN is the channel's to judge, not the message's
+  EXPECT_EQ(present, (std::vector<std::uint8_t>{0, 0, 1}));
+  EXPECT_TRUE(std::isnan(picked[2]));
+  EXPECT_EQ(picked[0], 0.0);
 }
 
 }  // namespace

@@ -1,8 +1,6 @@
 #include "corimp/ros/imputer_node.h"
 
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
 
 #include <cblas.h>
 #include <diagnostic_msgs/KeyValue.h>
@@ -18,135 +16,65 @@
 namespace corimp {
 namespace {
 
-// the stream layer's clock: ros::Time and ros::Duration as whole nanoseconds (exact)
+// the stream layer's clock: ros::Time as whole nanoseconds (exact)
 TimeNs nanosecondsOf(ros::Time time) { return static_cast<TimeNs>(time.toNSec()); }
-TimeNs nanosecondsOf(ros::Duration duration) { return duration.toNSec(); }
-
-const char* toString(ContextMode mode) { return mode == ContextMode::Delayed ? "delayed" : "causal"; }
 
 }  // namespace
 
 ImputerNode::ImputerNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {}
 
 void ImputerNode::loadParams(ParamReader& params) {
-  params.read("model_file", modelFile_);
-  params.read("joints", joints_);
-  input_ = params.choice<ActionSource>("input_type", "float64", inputTypeChoices());
-  params.read("effort_topics", effortTopics_);
-  params.read("effort_array_topic", effortArrayTopic_);
-  params.read("effort_state_topic", effortStateTopic_);
-  params.read("context_topic", contextTopic_);
-  std::vector<std::string> contextJoints = joints_, contextExcluded;
-  params.read("context_joints", contextJoints);
-  params.read("context_exclude_positions", contextExcluded);
-  params.read("context_velocity_clip", contextVelocityClip_);
-  params.read("repaired_topic", repairedTopic_);
-  params.read("repaired_joint_state_topic", repairedJointStateTopic_);
-  params.read("output_command_topics", outputCommandTopics_);
-  params.read("output_array_topic", outputArrayTopic_);
-  params.read("rate", rate_);
-  // the timing defaults scale with the rate
-  staleAfter_ = 0.5 / rate_;
-  maxWait_ = 0.25 / rate_;
-  waitWindow_ = 3.0 / rate_;
-  params.read("stale_after", staleAfter_);
-  params.read("max_wait", maxWait_);
-  params.read("wait_window", waitWindow_);
-  params.read("diagnostics_period", diagnosticsPeriod_);
-  params.read("queue_size", queueSize_);
-  modelId_ = modelFile_;
-  params.read("model_id", modelId_);
-  // unset ('model'): the mode the model was fitted for (contextModeOf), known once it is read
-  contextModeParam_ = params.choice<std::optional<ContextMode>>(
-      "context_mode", "model",
-      {{"model", std::nullopt}, {"causal", ContextMode::Causal}, {"delayed", ContextMode::Delayed}});
-  maxContextAge_ = waitWindow_;
-  params.read("max_context_age", maxContextAge_);
-  staleContextFallback_ = params.choice<StaleContextFallback>("stale_context_fallback", "zero",
-                                                              {{"zero", StaleContextFallback::Zero},
-                                                               {"hold", StaleContextFallback::Hold},
-                                                               {"model", StaleContextFallback::Model}});
-  params.read("max_std", stdGate_.maxStd);
-  stdGate_.fallback = params.choice<HighStdFallback>(
-      "high_std_fallback", "hold", {{"hold", HighStdFallback::Hold}, {"zero", HighStdFallback::Zero}});
+  LiveRepairConfig& c = config_;
+  params.read("model_file", c.modelFile);
+  params.read("joints", c.joints);
+  c.input = params.choice<ActionSource>("input_type", "float64", inputTypeChoices());
+  params.read("effort_topics", c.effortTopics);
+  params.read("effort_array_topic", c.effortArrayTopic);
+  params.read("effort_state_topic", c.effortStateTopic);
+  params.read("context_topic", c.contextTopic);
+  params.read("context_joints", c.contextJoints);
+  params.read("context_exclude_positions", c.contextExcluded);
+  params.read("context_velocity_clip", c.contextVelocityClip);
+  params.read("repaired_topic", c.repairedTopic);
+  params.read("repaired_joint_state_topic", c.repairedJointStateTopic);
+  params.read("output_command_topics", c.outputCommandTopics);
+  params.read("output_array_topic", c.outputArrayTopic);
+  params.read("rate", c.rate);
+  params.read("stale_after", c.staleAfter);
+  params.read("max_wait", c.maxWait);
+  params.read("wait_window", c.waitWindow);
+  params.read("diagnostics_period", c.diagnosticsPeriod);
+  params.read("queue_size", c.queueSize);
+  params.read("model_id", c.modelId);
+  c.contextMode = params.choice("context_mode", "model", contextModeParamChoices());
+  params.read("max_context_age", c.maxContextAge);
+  c.staleContextFallback = params.choice("stale_context_fallback", "zero", staleContextFallbackChoices());
+  params.read("max_std", c.stdGate.maxStd);
+  c.stdGate.fallback = params.choice("high_std_fallback", "hold", highStdFallbackChoices());
   params.rejectUnknown();
-
-  if (modelFile_.empty()) throw Error("param 'model_file' is not set (a model written by impute_dataset --model-out)");
-  if (joints_.empty()) throw Error("param 'joints' is empty; list the joint names in the model's channel order");
-  if (input_ == ActionSource::Float64Topics && effortTopics_.size() != joints_.size())
-    throw Error("param 'effort_topics' has " + std::to_string(effortTopics_.size()) + " topics, 'joints' has " +
-                std::to_string(joints_.size()) + " names; give one Float64 topic per joint");
-  if (input_ == ActionSource::JointStateEffort && effortStateTopic_.empty())
-    throw Error("param 'effort_state_topic' is empty (input_type joint_state needs a JointState topic)");
-  if (input_ == ActionSource::Float64MultiArray && effortArrayTopic_.empty())
-    throw Error("param 'effort_array_topic' is empty (input_type float64_multi_array needs a Float64MultiArray topic)");
-  if (outputArrayTopic_.empty())
-    throw Error("param 'output_array_topic' is empty; name the topic of the repaired group command");
-  for (const std::string& name : contextExcluded)
-    if (std::find(contextJoints.begin(), contextJoints.end(), name) == contextJoints.end())
-      throw Error("param 'context_exclude_positions' names '" + name + "', which is not in 'context_joints' (" +
-                  joined(contextJoints) + ")");
-  if (!std::isnan(contextVelocityClip_) && !(contextVelocityClip_ > 0.0))
-    throw Error("param 'context_velocity_clip' is " + std::to_string(contextVelocityClip_) +
-                ", expected > 0 (unset: the model's, or none)");
-  // the clip stays open until the model is read (unset: the model's)
-  contextLayout_ = makeStateLayout(contextJoints, contextExcluded, std::numeric_limits<double>::infinity(), "context");
-  contextPosition_.assign(contextJoints.size(), 0.0);
-  contextVelocity_.assign(contextJoints.size(), 0.0);
-  if (contextModeParam_ == ContextMode::Delayed && contextTopic_.empty())
-    throw Error(
-        "param 'context_mode' is 'delayed', which needs 'context_topic' (the JointState topic whose next "
-        "message completes each row's transition)");
-  if (!(maxContextAge_ >= 0.0))
-    throw Error("param 'max_context_age' is " + std::to_string(maxContextAge_) + ", expected >= 0 (0 = any age)");
-  if (!(stdGate_.maxStd >= 0.0))
-    throw Error("param 'max_std' is " + std::to_string(stdGate_.maxStd) + ", expected >= 0 (0 = off)");
-  if (outputCommandTopics_.empty())
-    for (const std::string& joint : joints_) outputCommandTopics_.push_back("repaired/" + joint + "/command");
-  if (outputCommandTopics_.size() != joints_.size())
-    throw Error("param 'output_command_topics' has " + std::to_string(outputCommandTopics_.size()) +
-                " topics, 'joints' has " + std::to_string(joints_.size()) + " names");
-  if (!(rate_ > 0.0) || !(staleAfter_ > 0.0) || !(maxWait_ >= 0.0) || !(waitWindow_ >= 0.0) ||
-      !(diagnosticsPeriod_ > 0.0) || queueSize_ < 1) {
-    char text[512];
-    std::snprintf(text, sizeof text,
-                  "params rate (%g), stale_after (%g), diagnostics_period (%g) and queue_size (%d) "
-                  "must be positive, max_wait (%g) and wait_window (%g) non-negative",
-                  rate_, staleAfter_, diagnosticsPeriod_, queueSize_, maxWait_, waitWindow_);
-    throw Error(text);
-  }
-  effortIndex_ = JointIndex(joints_);
-  contextIndex_ = JointIndex(contextLayout_.joints);
-  groupCommand_ = std::make_unique<GroupCommand>(joints_);
+  c.check();
+  effortIndex_ = JointIndex(c.joints);
+  groupCommand_ = std::make_unique<GroupCommand>(c.joints);
 }
 
 bool ImputerNode::initialize() {
   const std::string ns = pnh_.getNamespace();
   if (!loadParamsOrFatal(pnh_, [this](ParamReader& params) { loadParams(params); })) return false;
-  const std::size_t n = joints_.size();
+  const std::size_t n = config_.joints.size();
   // One row per tick is too small to share: OpenBLAS worker threads would only add wake-up jitter and
   // spin on the cores the rest of the robot needs.
   openblas_set_num_threads(1);
   try {
     ROS_INFO("%s: %s", ns.c_str(), nn::kernelSummary().c_str());  // throws on a bad CORIMP_KERNEL
-    const LiveModelInputs inputs{modelFile_,           joints_,          contextTopic_, contextLayout_,
-                                 contextVelocityClip_, contextModeParam_};
-    const ModelState model = readModelFile(modelFile_);  // read once: checked, then loaded
-    const LiveModelFit fit = checkLiveModel(model, inputs);
-    contextLayout_ = fit.layout;
+    const ModelState model = readModelFile(config_.modelFile);    // read once: checked, then loaded
+    const LiveModelFit fit = checkLiveModel(model, config_.modelInputs());
+    context_ = ContextRow(fit.layout);
     contextMode_ = fit.mode;
-    StateContextRepair::Timing timing;
-    // s_t must be as fresh as an observed channel, or as late as a late one; a row waits for s_{t+1} as long
-    // as the watchdog waits for inputs.
-    timing.stateFreshFor = nanosecondsOf(ros::Duration(staleAfter_));
-    timing.lateStateWithin = nanosecondsOf(ros::Duration(maxWait_));
-    timing.maxRowWait = nanosecondsOf(ros::Duration(1.5 / rate_));
-    timing.maxStateAge = nanosecondsOf(ros::Duration(maxContextAge_));
-    timing.staleFallback = staleContextFallback_;
-    repair_ = std::make_unique<StateContextRepair>(loadImputer(model, modelFile_), n, contextDim(), contextMode_,
-                                                   stdGate_, timing, [this](TimeNs stamp) { publishRepaired(stamp); });
+    repair_ = std::make_unique<StateContextRepair>(loadImputer(model, config_.modelFile), n, contextDim(), contextMode_,
+                                                   config_.stdGate, config_.repairTiming(),
+                                                   [this](TimeNs stamp) { publishRepaired(stamp); });
   } catch (const std::exception& e) {
-    ROS_FATAL("%s: cannot use model file '%s' for %zu joints: %s", ns.c_str(), modelFile_.c_str(), n, e.what());
+    ROS_FATAL("%s: cannot use model file '%s' for %zu joints: %s", ns.c_str(), config_.modelFile.c_str(), n, e.what());
     return false;
   }
   const Imputer& imputer = repair_->repair().imputer();
@@ -154,81 +82,65 @@ bool ImputerNode::initialize() {
     ROS_WARN("%s: method '%s' has no allocation-free row path; ticks allocate (fine for tests, not for a robot)",
              ns.c_str(), imputer.name().c_str());
   }
-
-  StepRules rules;
-  rules.input = input_;
-  rules.channels = n;
-  rules.contextDim = contextDim();
-  rules.rate = rate_;
-  rules.staleAfter = nanosecondsOf(ros::Duration(staleAfter_));
-  rules.maxWait = nanosecondsOf(ros::Duration(maxWait_));
-  rules.waitWindow = nanosecondsOf(ros::Duration(waitWindow_));
-  rules.queueSize = static_cast<std::size_t>(queueSize_);
+  const StepRules rules = config_.stepRules(contextDim());
   assembler_ = std::make_unique<StepAssembler>(rules, *repair_);
-  statusNames_ = {joints_, contextTopic_, contextMode_, input_ == ActionSource::Float64MultiArray, rules.waitWindow};
+  statusNames_ = {config_.joints, config_.contextTopic, contextMode_, config_.input == ActionSource::Float64MultiArray,
+                  rules.waitWindow};
+  stateChanges_ = std::make_unique<ChannelStateChanges>(config_.joints);
   effortValues_.assign(n, 0.0);
   effortPresent_.assign(n, 0);
-  loggedState_.assign(n, ChannelState::NeverReceived);
-  repairedMsg_.name = joints_;
+  if (!connect()) return false;
+  ROS_INFO("%s: repairing %s", ns.c_str(), config_.summary(imputer, contextMode_).c_str());
+  return true;
+}
+
+bool ImputerNode::connect() {
+  try {
+    alarm_ = std::make_unique<PollAlarm>([this] { onAlarm(); });
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", pnh_.getNamespace().c_str(), e.what());
+    return false;
+  }
+  const LiveRepairConfig& c = config_;
+  const std::size_t n = c.joints.size();
+  repairedMsg_.name = c.joints;
   repairedMsg_.effort.assign(n, 0.0);
   repairedMsg_.observed.assign(n, false);
   repairedMsg_.imputed.assign(n, false);
   repairedMsg_.std.assign(n, 0.0);
-  repairedMsg_.model_id = modelId_;
-  jointStateMsg_.name = joints_;
+  repairedMsg_.model_id = c.modelId;
+  jointStateMsg_.name = c.joints;
   jointStateMsg_.effort.assign(n, 0.0);
   arrayMsg_.data.assign(n, 0.0);
-
-  repairedPub_ = nh_.advertise<corimp::RepairedEffort>(repairedTopic_, 10);
-  jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(repairedJointStateTopic_, 10);
-  for (const std::string& topic : outputCommandTopics_)
+  repairedPub_ = nh_.advertise<corimp::RepairedEffort>(c.repairedTopic, 10);
+  jointStatePub_ = nh_.advertise<sensor_msgs::JointState>(c.repairedJointStateTopic, 10);
+  for (const std::string& topic : c.outputCommandTopics)
     commandPubs_.push_back(nh_.advertise<std_msgs::Float64>(topic, 10));
-  arrayPub_ = nh_.advertise<std_msgs::Float64MultiArray>(outputArrayTopic_, 10);
+  arrayPub_ = nh_.advertise<std_msgs::Float64MultiArray>(c.outputArrayTopic, 10);
   diagnosticsPub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
 
-  try {
-    alarm_ = std::make_unique<PollAlarm>([this] { onAlarm(); });
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", ns.c_str(), e.what());
-    return false;
-  }
-
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
-  if (input_ == ActionSource::Float64Topics) {
+  if (c.input == ActionSource::Float64Topics) {
     for (std::size_t j = 0; j < n; ++j) {
       subscribers_.push_back(nh_.subscribe<std_msgs::Float64>(
-          effortTopics_[j], queueSize_, [this, j](const std_msgs::Float64::ConstPtr& msg) { effortCallback(msg, j); },
+          c.effortTopics[j], c.queueSize, [this, j](const std_msgs::Float64::ConstPtr& msg) { effortCallback(msg, j); },
           ros::VoidConstPtr(), hints));
     }
-  } else if (input_ == ActionSource::Float64MultiArray) {
+  } else if (c.input == ActionSource::Float64MultiArray) {
     subscribers_.push_back(
-        nh_.subscribe(effortArrayTopic_, queueSize_, &ImputerNode::groupCommandCallback, this, hints));
+        nh_.subscribe(c.effortArrayTopic, c.queueSize, &ImputerNode::groupCommandCallback, this, hints));
   } else {
     subscribers_.push_back(
-        nh_.subscribe(effortStateTopic_, queueSize_, &ImputerNode::effortStateCallback, this, hints));
+        nh_.subscribe(c.effortStateTopic, c.queueSize, &ImputerNode::effortStateCallback, this, hints));
   }
-  if (!contextTopic_.empty() && !contextFromEffortMessage()) {
+  if (!c.contextTopic.empty() && !c.contextFromEffortMessage()) {
     // The stamp order check must see every message: in a queue of one, a late older state arriving right after
     // the newest one would replace it unseen. Each message only refills the context row.
-    const int contextQueue = std::max(queueSize_, 10);
-    subscribers_.push_back(nh_.subscribe(contextTopic_, contextQueue, &ImputerNode::contextCallback, this, hints));
+    const int contextQueue = std::max(c.queueSize, 10);
+    subscribers_.push_back(nh_.subscribe(c.contextTopic, contextQueue, &ImputerNode::contextCallback, this, hints));
   }
   diagnosticsTimer_ =
-      nh_.createWallTimer(ros::WallDuration(diagnosticsPeriod_), &ImputerNode::publishDiagnostics, this);
-
-  const std::string source = input_ == ActionSource::Float64Topics       ? std::to_string(n) + " Float64 topics"
-                             : input_ == ActionSource::Float64MultiArray ? "Float64MultiArray " + effortArrayTopic_
-                                                                         : effortStateTopic_;
-  const std::string gate = stdGate_.maxStd > 0.0
-                               ? "max_std " + std::to_string(stdGate_.maxStd) + " (then " +
-                                     (stdGate_.fallback == HighStdFallback::Zero ? "zero" : "hold") + ")"
-                           : imputer.givesStd() ? "std published, no max_std"
-                                                : "no std (model gives none)";
-  ROS_INFO(
-      "%s: repairing %zu joints (%s) from %s with model %s (method %s), context_mode %s, %s, rate %g Hz, "
-      "stale_after %g s, max_wait %g s, wait_window %g s",
-      ns.c_str(), n, joined(joints_).c_str(), source.c_str(), modelFile_.c_str(), imputer.name().c_str(),
-      toString(contextMode_), gate.c_str(), rate_, staleAfter_, maxWait_, waitWindow_);
+      nh_.createWallTimer(ros::WallDuration(c.diagnosticsPeriod), &ImputerNode::publishDiagnostics, this);
   return true;
 }
 
@@ -260,13 +172,8 @@ void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& m
   const StreamTime now = streamNow();
   // The step's own state first, from the same message: a second subscription to the topic would be called after
   // this one, and the tick would see the state of the message before (causal: s_{t-1}; delayed: (s_{t-1}, s_t)).
-  if (contextFromEffortMessage()) takeContext(now, *msg);
-  const std::vector<int>& effortIndex = effortIndex_.of(msg->name);
-  for (std::size_t j = 0; j < joints_.size(); ++j) {
-    const int k = effortIndex[j];
-    effortPresent_[j] = k >= 0 && static_cast<std::size_t>(k) < msg->effort.size();
-    effortValues_[j] = effortPresent_[j] ? msg->effort[k] : 0.0;
-  }
+  if (config_.contextFromEffortMessage()) takeContext(now, *msg);
+  effortIndex_.pick(msg->name, msg->effort, effortValues_, effortPresent_);
   // derived data carries the stamp of what it was derived from, so a replay can be matched to its source
   const TimeNs stamp = msg->header.stamp.isZero() ? StateContextRepair::kStampIsTick : nanosecondsOf(msg->header.stamp);
   follow(now, assembler_->onJointState(now, effortValues_, effortPresent_, stamp));
@@ -281,34 +188,21 @@ void ImputerNode::groupCommandCallback(const std_msgs::Float64MultiArray::ConstP
     ++badGroupCommands_;
     const ros::WallTime wall = ros::WallTime::now();
     if (wall >= nextBadGroupLog_) {
-      nextBadGroupLog_ = wall + ros::WallDuration(diagnosticsPeriod_);
+      nextBadGroupLog_ = wall + ros::WallDuration(config_.diagnosticsPeriod);
       ROS_ERROR("%s: dropped a Float64MultiArray on '%s' (%llu so far): %s", pnh_.getNamespace().c_str(),
-                effortArrayTopic_.c_str(), static_cast<unsigned long long>(badGroupCommands_), e.what());
+                config_.effortArrayTopic.c_str(), static_cast<unsigned long long>(badGroupCommands_), e.what());
     }
     return;
   }
   follow(now, assembler_->onGroupCommand(now, groupCommand_->values(), groupCommand_->present()));
 }
 
-bool ImputerNode::contextFromEffortMessage() const {
-  return input_ == ActionSource::JointStateEffort && !contextTopic_.empty() && contextTopic_ == effortStateTopic_;
-}
-
 void ImputerNode::contextCallback(const sensor_msgs::JointState::ConstPtr& msg) { takeContext(streamNow(), *msg); }
 
 void ImputerNode::takeContext(StreamTime now, const sensor_msgs::JointState& msg) {
-  // bag_to_hdf5's observation layout; a joint or field the message lacks (or NaN) keeps its last value, as the
-  // converter keeps it (0 before any): a joint a dropper left out of its message has not gone to 0
   const auto writeRow = [this, &msg](Eigen::Ref<RowVectorF> row) {
-    const std::vector<int>& contextIndex = contextIndex_.of(msg.name);
-    const auto field = [](const std::vector<double>& values, int k, double& last) {
-      if (k >= 0 && static_cast<std::size_t>(k) < values.size() && std::isfinite(values[k])) last = values[k];
-    };
-    for (std::size_t i = 0; i < contextPosition_.size(); ++i) {
-      field(msg.position, contextIndex[i], contextPosition_[i]);
-      field(msg.velocity, contextIndex[i], contextVelocity_[i]);
-    }
-    contextLayout_.encode(contextPosition_.data(), contextVelocity_.data(), row.data());
+    context_.take(msg.name, msg.position, msg.velocity);
+    context_.write(row.data());
   };
   follow(now, assembler_->onState(now, nanosecondsOf(msg.header.stamp), writeRow));
 }
@@ -318,14 +212,10 @@ void ImputerNode::onAlarm() {
   follow(now, assembler_->onDeadline(now));
 }
 
-std::size_t ImputerNode::contextDim() const {
-  return contextTopic_.empty() ? 0 : static_cast<std::size_t>(contextLayout_.width());
-}
-
 void ImputerNode::publishRepaired(TimeNs stamp) {
   const LiveRepair& repair = repair_->repair();
   const std::vector<double>& effort = repair.effort();
-  const std::size_t n = joints_.size();
+  const std::size_t n = config_.joints.size();
   repairedMsg_.header.stamp.fromNSec(static_cast<std::uint64_t>(stamp));
   jointStateMsg_.header.stamp = repairedMsg_.header.stamp;
   for (std::size_t j = 0; j < n; ++j) {
@@ -359,30 +249,16 @@ void ImputerNode::logStateChanges() {
   const std::string& ns = pnh_.getNamespace();
   if (!loggedNoContext_ && !assembler_->contextSeen() && contextDim() > 0) {
     loggedNoContext_ = true;
-    ROS_WARN("%s: no message on context_topic '%s' yet; until one arrives %s", ns.c_str(), contextTopic_.c_str(),
+    ROS_WARN("%s: no message on context_topic '%s' yet; until one arrives %s", ns.c_str(), config_.contextTopic.c_str(),
              contextMode_ == ContextMode::Delayed ? "the missing channels hold their last value"
                                                   : "the model repairs with a zero context");
   }
-  const ChannelBuffer& buffer = assembler_->buffer();
-  bool changed = false;
-  for (std::size_t j = 0; j < joints_.size() && !changed; ++j) changed = buffer.state(j) != loggedState_[j];
-  if (changed) {
-    // One line per tick that changed something; building it allocates, which only state changes pay for.
-    std::vector<std::string> missing, recovered;
-    for (std::size_t j = 0; j < joints_.size(); ++j) {
-      const ChannelState state = buffer.state(j);
-      if (state == loggedState_[j]) continue;
-      if (state == ChannelState::Fresh) {
-        recovered.push_back(joints_[j]);
-      } else if (state != ChannelState::NeverReceived) {
-        missing.push_back(joints_[j] + " (" + toString(state) + ")");
-      }
-      loggedState_[j] = state;
-    }
-    if (!missing.empty()) ROS_WARN("%s: missing, now repaired: %s", ns.c_str(), joined(missing, ", ").c_str());
-    if (!recovered.empty()) ROS_INFO("%s: observed again: %s", ns.c_str(), joined(recovered, ", ").c_str());
-    nextStateLog_ = now + ros::WallDuration(diagnosticsPeriod_);
-  }
+  if (!stateChanges_->changed(assembler_->buffer())) return;
+  const ChannelStateChanges::Report report = stateChanges_->report(assembler_->buffer());
+  if (!report.missing.empty())
+    ROS_WARN("%s: missing, now repaired: %s", ns.c_str(), joined(report.missing, ", ").c_str());
+  if (!report.recovered.empty()) ROS_INFO("%s: observed again: %s", ns.c_str(), joined(report.recovered, ", ").c_str());
+  nextStateLog_ = now + ros::WallDuration(config_.diagnosticsPeriod);
 }
 
 void ImputerNode::logFallbackChange() {
@@ -402,7 +278,7 @@ void ImputerNode::publishDiagnostics(const ros::WallTimerEvent&) {
   const RepairStatus repairStatus = corimp::repairStatus(*assembler_, totals_, statusNames_, badGroupCommands_);
   diagnostic_msgs::DiagnosticStatus status;
   status.name = pnh_.getNamespace() + ": live repair";
-  status.hardware_id = modelId_;
+  status.hardware_id = config_.modelId;
   status.level = repairStatus.warn ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
   status.message = repairStatus.message;
   for (const auto& [key, value] : repairStatus.values) {

@@ -53,6 +53,14 @@ const Enum* findChoice(const std::string& text, const Choices<Enum>& choices) {
   return nullptr;
 }
 
+/// The name `value` has in `choices` (the first, if several), or "?" if it has none.
+template <class Enum>
+std::string choiceName(const Enum& value, const Choices<Enum>& choices) {
+  for (const auto& choice : choices)
+    if (choice.second == value) return choice.first;
+  return "?";
+}
+
 /// Layer widths as "256,256", the form flags take and policy files store.
 inline std::string joinedWidths(const std::vector<int>& widths) {
   std::vector<std::string> items;

@@ -7,21 +7,20 @@
 #include <std_msgs/Float64.h>
 #include <std_msgs/Float64MultiArray.h>
 
-#include <limits>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
-#include "corimp/data/state_layout.h"
 #include "corimp/RepairedEffort.h"
 #include "corimp/ros/param_reader.h"
 #include "corimp/ros/poll_alarm.h"
-#include "corimp/stream/converter_config.h"
+#include "corimp/stream/channel_state_changes.h"
+#include "corimp/stream/context_row.h"
 #include "corimp/stream/group_command.h"
 #include "corimp/stream/joint_index.h"
-#include "corimp/stream/state_context_repair.h"
+#include "corimp/stream/live_repair_config.h"
 #include "corimp/stream/repair_status.h"
+#include "corimp/stream/state_context_repair.h"
 #include "corimp/stream/step_assembler.h"
 
 namespace corimp {
@@ -52,8 +51,9 @@ class ImputerNode {
   /// param or the model file is unusable.
   bool initialize();
 
-  /// Reads every param (config/imputer.yaml) and checks them; throws Error naming the bad one. Touches no topic:
-  /// initialize() starts with it, and the ros_params fuzz target runs it without a master.
+  /// Reads every param (config/imputer.yaml) and checks them (LiveRepairConfig::check); throws Error naming the
+  /// bad one. Touches no topic: initialize() starts with it, and the ros_params fuzz target runs it without a
+  /// master.
   void loadParams(ParamReader& params);
 
  private:
@@ -65,7 +65,7 @@ class ImputerNode {
   void effortStateCallback(const sensor_msgs::JointState::ConstPtr& msg);
   void groupCommandCallback(const std_msgs::Float64MultiArray::ConstPtr& msg);
   void contextCallback(const sensor_msgs::JointState::ConstPtr& msg);
-  /// a context message: its positions and velocities, laid out by contextLayout_, as the repair's state row
+  /// a context message: its positions and velocities as the repair's state row
   void takeContext(StreamTime now, const sensor_msgs::JointState& msg);
   void onAlarm();
   /// arms the alarm at the deadlines `wakeups` names, logs a clock jump and the channels' state changes
@@ -74,62 +74,37 @@ class ImputerNode {
   void publishRepaired(TimeNs stamp);
   ///@}
   static StreamTime streamNow();
-  /// context_topic is effort_state_topic: each message's positions and velocities are its own step's context
-  bool contextFromEffortMessage() const;
+  /// the publishers and subscribers; false after a ROS_FATAL line
+  bool connect();
   void publishDiagnostics(const ros::WallTimerEvent& event);
   /// one log line per channel whose state changed (at most one a diagnostics period)
   void logStateChanges();
   /// one log line when the fallback starts, stops or changes cause
   void logFallbackChange();
-  /// columns of the context row: contextLayout_'s (0 without context_topic)
-  std::size_t contextDim() const;
+  /// columns of the context row (0 without context_topic)
+  std::size_t contextDim() const { return config_.contextTopic.empty() ? 0 : context_.width(); }
 
   ros::NodeHandle nh_;
   ros::NodeHandle pnh_;
-
-  // ---- params (loadParams) ----
-  std::string modelFile_;
-  std::vector<std::string> joints_;
-  ActionSource input_ = ActionSource::Float64Topics;  ///< input_type float64 | float64_multi_array | joint_state
-  std::vector<std::string> effortTopics_;
-  std::string effortArrayTopic_ = "effort_controller/command";
-  std::string effortStateTopic_ = "effort_states";
-  std::string contextTopic_;
-  /// context_joints, context_exclude_positions, context_velocity_clip: how a JointState becomes the state row
-  StateLayout contextLayout_;
-  double contextVelocityClip_ = std::numeric_limits<double>::quiet_NaN();  ///< NaN: the model's
-  std::vector<double> contextPosition_, contextVelocity_;  ///< per context joint, the last finite value (0 before)
-  std::string repairedTopic_ = "repaired_effort";
-  std::string repairedJointStateTopic_ = "repaired_joint_states";
-  std::vector<std::string> outputCommandTopics_;
-  std::string outputArrayTopic_ = "repaired/effort_controller/command";
-  std::string modelId_;
-  std::optional<ContextMode> contextModeParam_;    ///< context_mode causal | delayed | model (unset)
-  ContextMode contextMode_ = ContextMode::Causal;  ///< ... the param's, or the model's
-  StdGate stdGate_;                                ///< max_std, high_std_fallback
-  double maxContextAge_ = 0.0;                     ///< causal: a state older than this (s) is not repaired from
-  StaleContextFallback staleContextFallback_ = StaleContextFallback::Zero;  ///< ... what such a row gets instead
-  double rate_ = 100.0;
-  double staleAfter_ = 0.0;
-  double maxWait_ = 0.0;
-  double waitWindow_ = 0.0;
-  double diagnosticsPeriod_ = 1.0;
-  int queueSize_ = 4;
+  LiveRepairConfig config_;                        ///< the params (loadParams)
+  ContextMode contextMode_ = ContextMode::Causal;  ///< context_mode's, or the model's
 
   // ---- repair state ----
   std::unique_ptr<StateContextRepair> repair_;
-  std::unique_ptr<StepAssembler> assembler_;  ///< when to tick, and the counters of what arrived
-  std::vector<double> effortValues_;          ///< joint_state input: the message's efforts per joint ...
-  std::vector<std::uint8_t> effortPresent_;   ///< ... and which joints it carried
-  std::vector<ChannelState> loggedState_;     ///< the state last logged per channel
-  std::uint8_t loggedFallbackCauses_ = 0;     ///< FallbackCause bits last logged
-  ros::WallTime nextStateLog_;                ///< no state-change line before then
-  bool loggedNoContext_ = false;
+  std::unique_ptr<StepAssembler> assembler_;    ///< when to tick, and the counters of what arrived
+  ContextRow context_;                          ///< the state row from context_topic, in the model's layout
   JointIndex effortIndex_;                      ///< `joints` in the effort JointState
-  JointIndex contextIndex_;                     ///< `context_joints` in the context JointState
+  std::vector<double> effortValues_;            ///< joint_state input: the message's efforts per joint ...
+  std::vector<std::uint8_t> effortPresent_;     ///< ... and which joints it carried
   std::unique_ptr<GroupCommand> groupCommand_;  ///< float64_multi_array: the message's entries per joint
-  std::uint64_t badGroupCommands_ = 0;          ///< group commands dropped as malformed, since the start
-  ros::WallTime nextBadGroupLog_;               ///< no bad-command line before then
+
+  // ---- logging ----
+  std::unique_ptr<ChannelStateChanges> stateChanges_;  ///< the channel states last logged
+  ros::WallTime nextStateLog_;                         ///< no state-change line before then
+  std::uint8_t loggedFallbackCauses_ = 0;              ///< FallbackCause bits last logged
+  bool loggedNoContext_ = false;
+  std::uint64_t badGroupCommands_ = 0;  ///< group commands dropped as malformed, since the start
+  ros::WallTime nextBadGroupLog_;       ///< no bad-command line before then
 
   // ---- ROS communication ----
   std::vector<ros::Subscriber> subscribers_;

@@ -2,6 +2,7 @@
 // Where each joint of interest sits in a JointState's name list, the lookup the live node and the rosbag
 // converter both do per message.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,10 @@ class JointIndex {
   ///@{
   /// per wanted joint, its index in `names`, or -1 if absent
   const std::vector<int>& of(const std::vector<std::string>& names);
+  /// per wanted joint, its entry of `values` (a field of a message whose names are `names`) in `picked`, and in
+  /// `present` whether the message had one (where it had not, `picked` holds 0); both hold wanted().size()
+  void pick(const std::vector<std::string>& names, const std::vector<double>& values, std::vector<double>& picked,
+            std::vector<std::uint8_t>& present);
   ///@}
 
   const std::vector<std::string>& wanted() const { return wanted_; }

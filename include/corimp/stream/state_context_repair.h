@@ -19,6 +19,9 @@ enum class ContextMode : std::uint8_t {
   Delayed,  ///< (s_t, s_{t+1}); the row is published when s_{t+1} arrives, one control period late
 };
 
+/// causal or delayed, as imputer_node's context_mode and its /diagnostics name the mode
+const char* toString(ContextMode mode);
+
 /// \brief What a causal row whose latest state is older than Timing::maxStateAge gets instead of the model's
 /// repair from that state (which, the robot having moved on, is worse than zero-fill in the fault campaign).
 enum class StaleContextFallback : std::uint8_t {

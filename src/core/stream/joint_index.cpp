@@ -16,4 +16,14 @@ const std::vector<int>& JointIndex::of(const std::vector<std::string>& names) {
   return index_;
 }
 
+void JointIndex::pick(const std::vector<std::string>& names, const std::vector<double>& values,
+                      std::vector<double>& picked, std::vector<std::uint8_t>& present) {
+  const std::vector<int>& index = of(names);
+  for (std::size_t j = 0; j < wanted_.size(); ++j) {
+    const int k = index[j];
+    present[j] = k >= 0 && static_cast<std::size_t>(k) < values.size();
+    picked[j] = present[j] ? values[k] : 0.0;
+  }
+}
+
 }  // namespace corimp

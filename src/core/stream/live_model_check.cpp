@@ -9,8 +9,6 @@
 namespace corimp {
 namespace {
 
-const char* toString(ContextMode mode) { return mode == ContextMode::Delayed ? "delayed" : "causal"; }
-
 /// the node's layout with its velocity clip resolved; refuses a model fitted on states laid out otherwise
 StateLayout matchStateLayout(const ModelState& model, const LiveModelInputs& inputs) {
   StateLayout layout = inputs.layout;

@@ -45,7 +45,7 @@ RepairStatus repairStatus(const StepAssembler& assembler, const RepairTotals& to
   count("fallback ticks max_std", totals.highStdRows);
   count("fallback ticks no transition", totals.noTransitionRows);
   count("fallback ticks stale context", totals.staleContextRows);
-  status.values.emplace_back("context mode", names.mode == ContextMode::Delayed ? "delayed" : "causal");
+  status.values.emplace_back("context mode", toString(names.mode));
   add("latency mean s", totals.latencyCount ? totals.latencySum / totals.latencyCount : 0.0);
   add("latency max s", totals.latencyMax);
   count("ticks this period", events.ticks());

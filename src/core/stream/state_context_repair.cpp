@@ -9,6 +9,8 @@ std::size_t modelContextDim(std::size_t stateDim, ContextMode mode) {
 
 }  // namespace
 
+const char* toString(ContextMode mode) { return mode == ContextMode::Delayed ? "delayed" : "causal"; }
+
 StateContextRepair::StateContextRepair(std::unique_ptr<Imputer> imputer, std::size_t channels, std::size_t stateDim,
                                        ContextMode mode, const StdGate& gate, const Timing& timing,
                                        std::function<void(TimeNs stamp)> onRepaired)
