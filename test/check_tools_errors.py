@@ -55,6 +55,13 @@ def main():
 
     expect_failure(args.bin, "unknown imputation method 'magic'", "impute_dataset", good, out, "--method", "magic",
                    output=out)
+    # a setting that breaks its table rule is refused before any work, whichever method reads it
+    expect_failure(args.bin, "hidden (--hidden) must be positive, got 0", "impute_dataset", good, out, "--method",
+                   "mean", "--hidden", "0", output=out)
+    expect_failure(args.bin, "uncertainty (--uncertainty) is 'bayes', expected one of none, gaussian, ensemble",
+                   "impute_dataset", good, out, "--uncertainty", "bayes", output=out)
+    expect_failure(args.bin, "context_lr (--context-lr) must be a finite number, not negative, got nan",
+                   "impute_dataset", good, out, "--method", "corimp_ctx", "--context-lr", "nan", output=out)
     expect_failure(args.bin, "give --dims C or --dim-list", "corrupt_dataset", good, out, output=out)
     expect_failure(args.bin, "missing dim 5 is out of range 0..2", "corrupt_dataset", good, out, "--dim-list", "5",
                    output=out)

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <set>
 
 #include "corimp/data/error.h"
@@ -116,6 +117,51 @@ TEST(ImputerOptions, EverySettingOnceAndDocumentedInTrainYaml) {
       EXPECT_EQ(option.flag, flag) << "the flag is the param with '-' for '_'";
     }
   });
+}
+
+/// what checkImputerSettings refuses `settings` with after `change` ("" if it accepts them)
+std::string imputerSettingsRefusal(const std::function<void(ImputerSettings&)>& change) {
+  ImputerSettings settings = toolImputerSettings();
+  change(settings);
+  try {
+    checkImputerSettings(settings);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Every rule of the table, broken once: the tool, the node and an experiment refuse these alike (their tests say
+// so with their own words around it), before any work, whichever method would read the setting.
+TEST(ImputerOptions, EachRuleRefusesWithTheSettingNamed) {
+  EXPECT_EQ(imputerSettingsRefusal([](ImputerSettings&) {}), "");  // the defaults keep every rule
+  EXPECT_EQ(imputerSettingsRefusal([](ImputerSettings& s) { s.action_low = NAN; }), "");  // NaN: the data's own
+  EXPECT_EQ(imputerSettingsRefusal([](ImputerSettings& s) { s.knn_neighbors = 0; }),
+            "knn_neighbors (--knn-neighbors) must be positive, got 0");
+  EXPECT_EQ(imputerSettingsRefusal([](ImputerSettings& s) { s.max_epochs = -3; }),
+            "max_epochs (--max-epochs) must be positive, got -3");
+  EXPECT_EQ(imputerSettingsRefusal([](ImputerSettings& s) { s.lr = -1e-4f; }),
+            "lr (--lr) must be a finite number, not negative, got -9.99999975e-05");
+  EXPECT_EQ(imputerSettingsRefusal([](ImputerSettings& s) { s.context_lr = INFINITY; }),
+            "context_lr (--context-lr) must be a finite number, not negative, got inf");
+  EXPECT_EQ(imputerSettingsRefusal([](ImputerSettings& s) { s.uncertainty = "bayes"; }),
+            "uncertainty (--uncertainty) is 'bayes', expected one of none, gaussian, ensemble");
+  EXPECT_EQ(imputerSettingsRefusal([](ImputerSettings& s) { s.time_view = "future"; }),
+            "time_view (--time-view) is 'future', expected one of both, past, next_step");
+  EXPECT_EQ(imputerSettingsRefusal([](ImputerSettings& s) { s.lr = 0.0f; }), "");  // frozen, but a run
+}
+
+TEST(SettingRule, ARuleThatDoesNotFitItsFieldIsTheTablesMistake) {
+  EXPECT_THROW(keepsSettingRule(SettingRule::Count, 0.5, {}, "x"), Error);
+  EXPECT_THROW(keepsSettingRule(SettingRule::Fraction, 3, {}, "x"), Error);
+  EXPECT_THROW(keepsSettingRule(SettingRule::OneOf, true, {}, "x"), Error);
+  EXPECT_TRUE(keepsSettingRule(SettingRule::CountOrZero, 0, {}, "x"));
+  EXPECT_FALSE(keepsSettingRule(SettingRule::Count, std::uint64_t{0}, {}, "x"));
+  EXPECT_TRUE(keepsSettingRule(SettingRule::AnyInteger, -7, {}, "x"));
+  EXPECT_FALSE(keepsSettingRule(SettingRule::Fraction, 1.5, {}, "x"));
+  EXPECT_FALSE(keepsSettingRule(SettingRule::Widths, std::vector<int>{256, 0}, {}, "x"));
+  EXPECT_FALSE(keepsSettingRule(SettingRule::Widths, std::vector<int>{}, {}, "x"));
+  EXPECT_TRUE(keepsSettingRule(SettingRule::OneOf, std::string("b"), {"a", "b"}, "x"));
 }
 
 }  // namespace

@@ -217,7 +217,9 @@ TEST(RepairFallback, EveryMethodRepairsALogWithGapsOfItsOwn) {
     imputer->fit(log.data.actions, mask, log.data.observations, log.episodes);
     const Transitions repaired = repairedDataset(log.data, *imputer, log.data.observations, "test");
     EXPECT_TRUE(repaired.actions.allFinite());
-    if (method != "zero") EXPECT_NE(repaired.actions.row(305).cwiseAbs().maxCoeff(), 0.0f) << "a gap row left at 0.0";
+    if (method != "zero") {
+      EXPECT_NE(repaired.actions.row(305).cwiseAbs().maxCoeff(), 0.0f) << "a gap row left at 0.0";
+    }
   }
 }
 

@@ -39,10 +39,12 @@ bool ImputerTrainingNode::loadParams(ParamReader& params) {
   if (std::find(kinds.begin(), kinds.end(), contextKind_) == kinds.end())
     return job_.fail("param 'context' is '" + contextKind_ + "', expected one of " + joined(kinds));
   missingAs_ = parseMissingAs(missingAs, "param 'missing_as'");
-  const bool learned = method_ == "corimp" || method_ == "corimp_ctx";
-  if (learned && (settings_.max_epochs < 1 || settings_.patience < 1 || settings_.hidden < 1 || settings_.batch < 1 ||
-                  settings_.context_hidden < 1 || settings_.context_batch < 1))
-    return job_.fail("params max_epochs, patience, hidden, batch, context_hidden and context_batch must be positive");
+  try {
+    checkImputerSettings(settings_);
+  } catch (const Error& e) {
+    return job_.fail(e.what());
+  }
+  const bool learned = method_ == "corimp" || method_ == "corimp_ctx" || method_ == "corimp_seq";
   job_.message().algorithm = method_;
   job_.message().total_steps = learned ? settings_.max_epochs : 1;
   progress_.report = [this](const EpochProgress& progress) { onEpoch(progress); };

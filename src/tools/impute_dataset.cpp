@@ -146,6 +146,7 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "also write the RMSE table as JSON to this file");
   corimp::tools::addMissingAsFlag(app, missing_as);
   return corimp::tools::runTool(app, argc, argv, [&] {
+    corimp::checkImputerSettings(settings);
     const std::vector<std::string> methods =
         model_in.empty() ? parseMethods(method_text) : std::vector<std::string>{""};
     if (methods.empty()) throw corimp::Error("--method: no method given");

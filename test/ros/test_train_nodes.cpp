@@ -154,6 +154,16 @@ TEST(TrainImputerNode, UnknownContext) {
   expectFatal(CORIMP_TRAIN_IMPUTER_NODE, "imputer_context", "param 'context' is 'future'");
 }
 
+TEST(TrainImputerNode, SettingThatBreaksItsRule) {
+  setImputerParams("imputer_view");
+  ros::param::set("/imputer_view/time_view", std::string("sideways"));
+  expectFatal(CORIMP_TRAIN_IMPUTER_NODE, "imputer_view",
+              "time_view (--time-view) is 'sideways', expected one of both, past, next_step");
+  setImputerParams("imputer_batch");
+  ros::param::set("/imputer_batch/context_batch", -4);
+  expectFatal(CORIMP_TRAIN_IMPUTER_NODE, "imputer_batch", "context_batch (--context-batch) must be positive, got -4");
+}
+
 TEST(TrainImputerNode, JointNamesThatDoNotFitTheDataset) {
   setImputerParams("imputer_joints");
   ros::param::set("/imputer_joints/joint_names", std::vector<std::string>{"thigh", "leg"});

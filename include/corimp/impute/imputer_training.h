@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "corimp/data/setting_rule.h"
 #include "corimp/data/transitions.h"
 #include "corimp/impute/imputer.h"
 #include "corimp/impute/imputer_factory.h"
@@ -17,6 +18,8 @@ struct ImputerOption {
   const char* param;  ///< train_imputer_node's private param (config/train.yaml)
   const char* flag;   ///< impute_dataset's flag, its default shown in --help; null = a param of the node only
   const char* help;   ///< what impute_dataset --help says of the flag
+  SettingRule rule = SettingRule::Unchecked;             ///< what a valid value is (checkImputerSettings)
+  const std::vector<std::string>& (*names)() = nullptr;  ///< SettingRule::OneOf: the valid names
 };
 
 /// Calls `visit(option, field)` for every ImputerSettings field, `field` being the member of `settings`
@@ -25,8 +28,9 @@ struct ImputerOption {
 template <class Visit>
 void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
   using O = ImputerOption;
+  using R = SettingRule;
   ImputerSettings& s = settings;
-  visit(O{"seed", "--seed", "seed of every random choice (splits, init, shuffles)"}, s.seed);
+  visit(O{"seed", "--seed", "seed of every random choice (splits, init, shuffles)", R::AnyInteger}, s.seed);
   visit(O{"action_low", "--action-low",
           "lower bound of every action dim, learned imputers clamp to it (default nan: the dataset's own, from its "
           "metadata action_low / action_high or its env's action space; none for a log without them)"},
@@ -35,28 +39,32 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
         s.action_high);
   visit(O{"knn_neighbors", "--knn-neighbors",
           "KNN: k; a donor sharing no observed dim with the row never counts (scikit-learn >= 1.6; "
-          "1.2 averages such donors in when fewer than k others exist)"},
+          "1.2 averages such donors in when fewer than k others exist)",
+          R::Count},
         s.knn_neighbors);
-  visit(O{"mice_rounds", "--mice-rounds", "MICE: maximum rounds"}, s.mice_rounds);
+  visit(O{"mice_rounds", "--mice-rounds", "MICE: maximum rounds", R::Count}, s.mice_rounds);
   visit(O{"max_epochs", "--max-epochs",
-          "CORIMP and corimp_ctx: epoch cap besides early stopping (ours; the paper stops on its patience of 35 only)"},
+          "CORIMP and corimp_ctx: epoch cap besides early stopping (ours; the paper stops on its patience of 35 only)",
+          R::Count},
         s.max_epochs);
-  visit(O{"patience", "--patience", "CORIMP and corimp_ctx: early-stopping patience in epochs"}, s.patience);
-  visit(O{"hidden", "--hidden", "CORIMP: hidden layer width"}, s.hidden);
-  visit(O{"lr", "--lr", "CORIMP: Adam learning rate"}, s.lr);
-  visit(O{"batch", "--batch", "CORIMP: minibatch rows"}, s.batch);
-  visit(O{"context_hidden", "--context-hidden", "corimp_ctx: hidden layer width"}, s.context_hidden);
-  visit(O{"context_lr", "--context-lr", "corimp_ctx: Adam learning rate"}, s.context_lr);
-  visit(O{"context_batch", "--context-batch", "corimp_ctx: minibatch rows"}, s.context_batch);
+  visit(O{"patience", "--patience", "CORIMP and corimp_ctx: early-stopping patience in epochs", R::Count}, s.patience);
+  visit(O{"hidden", "--hidden", "CORIMP: hidden layer width", R::Count}, s.hidden);
+  visit(O{"lr", "--lr", "CORIMP: Adam learning rate", R::NonNegative}, s.lr);
+  visit(O{"batch", "--batch", "CORIMP: minibatch rows", R::Count}, s.batch);
+  visit(O{"context_hidden", "--context-hidden", "corimp_ctx: hidden layer width", R::Count}, s.context_hidden);
+  visit(O{"context_lr", "--context-lr", "corimp_ctx: Adam learning rate", R::NonNegative}, s.context_lr);
+  visit(O{"context_batch", "--context-batch", "corimp_ctx: minibatch rows", R::Count}, s.context_batch);
   visit(O{"uncertainty", "--uncertainty",
           "corimp_ctx: none, gaussian (a variance head: each filled entry's sigma, written as action_std) or "
-          "ensemble (--ensemble-members such networks)"},
+          "ensemble (--ensemble-members such networks)",
+          R::OneOf, uncertaintyNames},
         s.uncertainty);
-  visit(O{"ensemble_members", "--ensemble-members", "corimp_ctx: networks of --uncertainty ensemble"},
+  visit(O{"ensemble_members", "--ensemble-members", "corimp_ctx: networks of --uncertainty ensemble", R::Count},
         s.ensemble_members);
   visit(O{"mean_networks", "--mean-networks",
           "corimp_ctx (not --uncertainty ensemble): mean networks from different seeds whose mean fills the entries; "
-          "with --uncertainty gaussian the variance network learns that mean's errors"},
+          "with --uncertainty gaussian the variance network learns that mean's errors",
+          R::Count},
         s.mean_networks);
   visit(O{"partial_rows", "--partial-rows",
           "corimp_ctx: train on the observed entries of every row, not only on the complete rows"},
@@ -66,7 +74,8 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
         s.transition_deltas);
   visit(O{"time_view", "--time-view",
           "corimp_seq: the neighbours in time it reads: both (offline), past (for a live node in causal mode) or "
-          "next_step (delayed mode)"},
+          "next_step (delayed mode)",
+          R::OneOf, timeViewNames},
         s.time_view);
 }
 
@@ -75,6 +84,10 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
 /// toolImputerSettings is a bare flag, any other option takes its value. The experiment's plan builds each
 /// repair's command from it, so a renamed or added flag reaches every plan.
 std::vector<std::string> imputerFlags(const ImputerSettings& settings);
+
+/// Throws Error naming the first setting (its param and flag) whose value breaks its rule, and the value: what
+/// impute_dataset, train_imputer_node and an experiment's `imputer:` section refuse alike, before any work.
+void checkImputerSettings(const ImputerSettings& settings);
 
 /// The context kinds imputationContext accepts.
 const std::vector<std::string>& imputationContextKinds();

@@ -173,13 +173,13 @@ void readImputerSettings(YamlReader& section, ExperimentImputerSettings& setting
   forEachImputerOption(settings.options, [&](const ImputerOption& option, auto& field) {
     if (std::string(option.param) == "seed") return;  // each cell's own
     section.read(option.param, field);
-    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, int>) requirePositive(section, option.param, field);
+    const std::vector<std::string> names = option.names ? option.names() : std::vector<std::string>{};
+    if (!keepsSettingRule(option.rule, field, names, option.param))
+      throw section.error(option.param, settingRuleBreak(option.rule, settingText(field), names));
   });
   section.read("context", settings.context);
   section.rejectUnknownKeys();
-  requireOneOf(section, "uncertainty", settings.options.uncertainty, uncertaintyNames());
   requireOneOf(section, "context", settings.context, imputationContextKinds());
-  requireOneOf(section, "time_view", settings.options.time_view, timeViewNames());
 }
 
 /// The `agent:` section: train_agent's settings under their param names (one table, forEachAgentTrainingOption, for

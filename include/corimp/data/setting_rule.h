@@ -1,0 +1,67 @@
+#pragma once
+// What a valid value of a setting is, for the option tables (forEachImputerOption, forEachAgentTrainingOption): a
+// tool's flag, a node's param and an experiment file's key are one table entry, checked by its rule, so all three
+// refuse the same values in the same words.
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "corimp/data/error.h"
+
+namespace corimp {
+
+/// \brief A setting's rule. Each fits one kind of field; a table whose rule does not fit its field is an Error
+/// every run shows at once. The tables' defaults keep their rules.
+enum class SettingRule {
+  Unchecked,    ///< nothing to check here: a bool, a path, a name checked where it is used, a bound NaN may leave open
+  Count,        ///< an integer > 0: a step, episode, epoch or batch count, a width, a period a step is divided by
+  CountOrZero,  ///< an integer >= 0
+  AnyInteger,   ///< any integer (a seed)
+  /// a finite number >= 0: a learning rate, a loss weight, a noise scale, seconds. 0 is a run still: td3bc_alpha 0
+  /// is plain behaviour cloning, iql_beta 0 weighs every action alike, a learning rate 0 freezes a network.
+  NonNegative,
+  Fraction,  ///< a number in [0, 1]: a discount, a Polyak rate, an expectile
+  Widths,    ///< layer widths: at least one, each > 0
+  OneOf,     ///< a string among the setting's names
+};
+
+/// What `rule` asks, as every error about it says it ("must be positive"); `names` are OneOf's.
+std::string settingRuleText(SettingRule rule, const std::vector<std::string>& names = {});
+/// How `value` (as settingText spells it) breaks `rule`, after the setting's name: "must be positive, got 0", or for
+/// OneOf "is 'x', expected one of a, b" (the words of every named setting's error).
+std::string settingRuleBreak(SettingRule rule, const std::string& value, const std::vector<std::string>& names = {});
+
+/// Whether `value` keeps `rule` (`names`: OneOf's). Throws Error naming `setting` if the rule does not fit T.
+template <class T>
+bool keepsSettingRule(SettingRule rule, const T& value, const std::vector<std::string>& names, const char* setting) {
+  using R = SettingRule;
+  const auto fits = [&](std::initializer_list<SettingRule> rules) {
+    if (std::find(rules.begin(), rules.end(), rule) == rules.end())
+      throw Error(std::string("setting ") + setting + ": its rule does not fit its type");
+  };
+  if (rule == R::Unchecked) return true;
+  if constexpr (std::is_same_v<T, bool>) {
+    fits({});
+    return true;
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    fits({R::OneOf});
+    return std::find(names.begin(), names.end(), value) != names.end();
+  } else if constexpr (std::is_same_v<T, std::vector<int>>) {
+    fits({R::Widths});
+    return !value.empty() && std::all_of(value.begin(), value.end(), [](int width) { return width > 0; });
+  } else if constexpr (std::is_integral_v<T>) {
+    fits({R::Count, R::CountOrZero, R::AnyInteger});
+    if (rule == R::AnyInteger) return true;
+    const long double number = value;  // one comparison for signed and unsigned fields
+    return rule == R::Count ? number > 0 : number >= 0;
+  } else {
+    fits({R::NonNegative, R::Fraction});
+    return std::isfinite(value) && value >= 0 && (rule != R::Fraction || value <= 1);
+  }
+}
+
+}  // namespace corimp
