@@ -34,10 +34,9 @@ sys.path.insert(0, HERE)
 from report_runs import ReadError, load_runs  # noqa: E402
 from report_stats import aggregate, percent_of_oracle  # noqa: E402
 
-METHODS = ["oracle", "zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "corimp_seq",
-           "discard"]
-# what competes for bold: not oracle or discard
+# what competes for bold: the repairs, in impute_dataset's order (imputerMethods), not oracle or discard
 IMPUTERS = ["zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "corimp_seq"]
+METHODS = ["oracle", *IMPUTERS, "discard"]  # an experiment's methods, as knownMethods() lists them
 LABEL = {"oracle": "Oracle", "zero": "Zero", "mean": "Mean", "hold_last": "Hold-last", "interpolate": "Interp.",
          "mice": "LR", "knn": "KNN", "corimp": "CORIMP", "corimp_ctx": "CORIMP-ctx", "corimp_seq": "CORIMP-seq",
          "discard": "Discard"}

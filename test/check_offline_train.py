@@ -4,7 +4,7 @@ summary (final score = mean of the last five evaluations) and a final actor that
 must be built) scores exactly as the run's last evaluation did; --resume continues from the checkpoint
 (IQL only with the --steps its cosine schedule was made for); the discard baseline drops incomplete
 rows. Bad input — dims that do not match the env, an empty dataset, NaN rewards, nothing left after
-discarding — gives one clear line on stderr and a non-zero exit."""
+discarding, a flag's value its setting's rule refuses — gives one clear line on stderr and a non-zero exit."""
 import csv
 import json
 import os
@@ -168,6 +168,24 @@ def main():
                    "--steps", "10", "--out", w("bad5"))
     expect_failure(args, "--sac-hidden: expected comma-separated positive layer widths, got '256,x'", "train_agent",
                    "--algo", "sac", "--env", "hopper", "--steps", "10", "--out", w("bad6"), "--sac-hidden", "256,x")
+    # A value its setting's rule refuses (the table's, rl/agent_training.h) is one line naming the param, the flag and
+    # the rule, exit 1, and no run folder: it is refused before any training, the dataset not even read.
+    for algo, flags, fragment in [
+            ("td3bc", ["--steps", "-5"], "steps (--steps) must be positive, got -5"),
+            ("td3bc", ["--steps", "10", "--td3bc-batch", "0"], "td3bc_batch (--td3bc-batch) must be positive, got 0"),
+            ("td3bc", ["--steps", "10", "--td3bc-alpha", "nan"],
+             "td3bc_alpha (--td3bc-alpha) must be a finite number, not negative, got nan"),
+            ("td3bc", ["--steps", "10", "--td3bc-discount", "1.5"],
+             "td3bc_discount (--td3bc-discount) must be a number in [0, 1], got 1.5"),
+            ("iql", ["--steps", "10", "--iql-expectile", "-0.5"],
+             "iql_expectile (--iql-expectile) must be a number in [0, 1], got -0.5"),
+    ]:
+        out = w("bad_value")
+        command = ["train_agent", "--algo", algo, "--data", data, "--env", "hopper", "--out", out, *flags]
+        line = check_lib.refusal(tool(args.bin, *command, expect=1), fragment, " ".join(command))
+        check(line == "train_agent: error: " + fragment, line)
+        check(not os.path.exists(out), f"{' '.join(command)}: made {out}")
+        print(f"ok   {algo} {' '.join(flags)}: {line}")
     print("all offline train_agent checks passed")
     return 0
 

@@ -4,19 +4,24 @@
 // counting the training time before the stop, and IQL's cosine schedule stays that of the whole run
 // across the resume; bad settings fail in the constructor, before any
 // training. The settings list the tool's flags and the node's params come from names every setting
-// once, and config/train.yaml documents each param.
+// once, and config/train.yaml documents each param; each setting's rule refuses the values outside it,
+// naming param and flag, and takes those on its edges.
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <map>
 #include <set>
+#include <type_traits>
 
 #include "corimp/data/error.h"
 #include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/model_file.h"
+#include "corimp/data/text.h"
 #include "corimp/rl/agent_training.h"
 #include "corimp/sim/make_env.h"
 #include "test_fixtures.h"
@@ -187,13 +192,132 @@ TEST(AgentTraining, BadSettingsFailBeforeTraining) {
   EXPECT_NE(message(settings, *hopper).find("algorithm 'ppo'"), std::string::npos);
   settings = smallRun("agent_training_bad");
   settings.loop.eval_every = 0;
-  EXPECT_NE(message(settings, *hopper).find("eval_every must be positive"), std::string::npos);
+  EXPECT_NE(message(settings, *hopper).find("eval_every (--eval-every) must be positive, got 0"), std::string::npos);
   settings = smallRun("agent_training_bad");
   settings.loop.env_name = "halfcheetah";
   EXPECT_NE(message(settings, *cheetah).find("env halfcheetah has 17 x 6"), std::string::npos);
   settings = smallRun("agent_training_bad");
   settings.algo = "sac";
   EXPECT_NE(message(settings, *hopper).find("needs an env to train in"), std::string::npos);
+  // A value its rule refuses fails before the dataset is read: this one does not exist.
+  settings = smallRun("agent_training_bad");
+  settings.td3bc.alpha = std::nanf("");
+  settings.data = "/nonexistent/gappy.hdf5";
+  EXPECT_EQ(message(settings, *hopper), "td3bc_alpha (--td3bc-alpha) must be a finite number, not negative, got nan");
+}
+
+/// Values that break `rule` for a field of type T: the edges just outside it and what a typo or a bad sum gives.
+template <class T>
+std::vector<T> valuesBreaking(AgentTrainingOption::Rule rule) {
+  using Rule = AgentTrainingOption::Rule;
+  if constexpr (std::is_same_v<T, std::vector<int>>) {
+    return rule == Rule::Widths ? std::vector<T>{{}, {256, 0}, {-1}} : std::vector<T>{};
+  } else if constexpr (std::is_floating_point_v<T>) {
+    const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
+    if (rule == Rule::NonNegative) return {T(-1e-6), T(-1), nan, inf, -inf};
+    if (rule == Rule::Fraction) return {T(-1e-6), T(1.5), nan, inf};
+    return {};
+  } else if constexpr (std::is_integral_v<T> && std::is_signed_v<T>) {
+    if (rule == Rule::Count) return {0, -1, std::numeric_limits<T>::min()};
+    if (rule == Rule::CountOrZero) return {-1, std::numeric_limits<T>::min()};
+    return {};
+  } else {
+    return {};
+  }
+}
+
+/// Values that keep `rule`, its edges included.
+template <class T>
+std::vector<T> valuesKeeping(AgentTrainingOption::Rule rule) {
+  using Rule = AgentTrainingOption::Rule;
+  if constexpr (std::is_same_v<T, std::vector<int>>) {
+    return {{1}, {64, 32, 16}};
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (rule == Rule::Fraction) return {T(0), T(0.5), T(1)};
+    return {T(0), T(1e-30), T(1e30)};
+  } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    if (rule == Rule::AnyInteger) return {std::numeric_limits<T>::min(), 0, std::numeric_limits<T>::max()};
+    if (rule == Rule::CountOrZero) return {0, 1, std::numeric_limits<T>::max()};
+    return {1, std::numeric_limits<T>::max()};
+  } else {
+    return {};
+  }
+}
+
+// Every setting's rule, set by the table: each value just outside it is refused with one line naming the param, the
+// flag train_agent takes, the rule and the value; the values on its edges and the defaults pass. The loop covers a
+// setting added to the table too, and every kind of rule must be among the table's.
+TEST(AgentTrainingOptions, EveryRuleRefusesItsBadValuesNamingParamAndFlag) {
+  using Rule = AgentTrainingOption::Rule;
+  AgentTrainingSettings settings;
+  EXPECT_NO_THROW(checkAgentTrainingSettings(settings)) << "the defaults keep every rule";
+  std::set<Rule> seen;
+  forEachAgentTrainingOption(settings, [&](const AgentTrainingOption& option, auto& field) {
+    using T = std::decay_t<decltype(field)>;
+    seen.insert(option.rule);
+    if constexpr (!std::is_same_v<T, bool> && !std::is_same_v<T, std::string>)
+      EXPECT_NE(option.rule, Rule::Unchecked) << option.param << ": a number without a rule";
+    const T kept = field;
+    const std::string names = std::string(option.param) + (option.flag ? std::string(" (") + option.flag + ")" : "");
+    for (const T& bad : valuesBreaking<T>(option.rule)) {
+      field = bad;
+      const std::string value = settingText(bad).empty() ? "nothing" : settingText(bad);
+      try {
+        checkAgentTrainingSettings(settings);
+        ADD_FAILURE() << option.param << " took " << value;
+      } catch (const Error& e) {
+        const std::string what = e.what();
+        EXPECT_EQ(what.rfind(names + " must ", 0), 0u) << what;
+        EXPECT_NE(what.find(", got " + value), std::string::npos) << what;
+        EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+      }
+    }
+    for (const T& good : valuesKeeping<T>(option.rule)) {
+      field = good;
+      EXPECT_NO_THROW(checkAgentTrainingSettings(settings)) << option.param << " = " << settingText(good);
+    }
+    field = kept;
+  });
+  for (const Rule rule : {Rule::Unchecked, Rule::Count, Rule::CountOrZero, Rule::AnyInteger, Rule::NonNegative,
+                          Rule::Fraction, Rule::Widths})
+    EXPECT_EQ(seen.count(rule), 1u) << "no setting has rule " << static_cast<int>(rule);
+}
+
+// Each rule's words, as train_agent, train_agent_node and an experiment file say them.
+TEST(AgentTrainingOptions, EachRuleSaysWhatItAsks) {
+  const auto message = [](const std::function<void(AgentTrainingSettings&)>& change) {
+    AgentTrainingSettings settings;
+    change(settings);
+    try {
+      checkAgentTrainingSettings(settings);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message([](AgentTrainingSettings& s) { s.loop.total_steps = -5; }),
+            "steps (--steps) must be positive, got -5");
+  EXPECT_EQ(message([](AgentTrainingSettings& s) { s.td3bc_batch = 0; }),
+            "td3bc_batch (--td3bc-batch) must be positive, got 0");
+  EXPECT_EQ(message([](AgentTrainingSettings& s) { s.loop.warmup_steps = -1; }),
+            "warmup (--warmup) must not be negative, got -1");
+  EXPECT_EQ(message([](AgentTrainingSettings& s) { s.iql.beta = -2; }),
+            "iql_beta (--iql-beta) must be a finite number, not negative, got -2");
+  EXPECT_EQ(message([](AgentTrainingSettings& s) { s.loop.progress_seconds = -1; }),
+            "progress_period must be a finite number, not negative, got -1")
+      << "a node param has no flag to name";
+  EXPECT_EQ(message([](AgentTrainingSettings& s) { s.iql.expectile = 1.5f; }),
+            "iql_expectile (--iql-expectile) must be a number in [0, 1], got 1.5");
+  EXPECT_EQ(message([](AgentTrainingSettings& s) { s.sac.hidden_sizes = {}; }),
+            "sac_hidden (--sac-hidden) must list at least one layer width, each positive, got nothing");
+  EXPECT_EQ(message([](AgentTrainingSettings& s) { s.loop.seed = std::numeric_limits<std::uint64_t>::max(); }),
+            "no error");
+  // The first break in the table's order is the one named.
+  EXPECT_EQ(message([](AgentTrainingSettings& s) {
+              s.iql_batch = 0;
+              s.td3bc.discount = 2;
+            }),
+            "td3bc_discount (--td3bc-discount) must be a number in [0, 1], got 2");
 }
 
 TEST(AgentTrainingOptions, EverySettingOnceAndDocumentedInTrainYaml) {

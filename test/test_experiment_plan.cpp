@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -17,6 +18,7 @@
 #include "corimp/data/error.h"
 #include "corimp/data/text.h"
 #include "corimp/experiment/plan.h"
+#include "corimp/impute/imputer_factory.h"
 #include "corimp/missing/missing_spec.h"
 
 namespace corimp::experiment {
@@ -160,6 +162,19 @@ TEST(ExperimentPlan, NamedSettingIsOneOfItsNames) {
   EXPECT_EQ(specError("", grid), "t.yaml: 'grids[0].dataset.source' is 'web', expected one of make_dataset, ros, file");
 }
 
+// A grid's methods are every imputer impute_dataset has (an imputer added there is one here too), oracle and discard.
+TEST(ExperimentPlan, GridMethodsAreEveryImputerWithOracleAndDiscard) {
+  const std::string grid = "grids:\n  - envs: [hopper]\n    qualities: [medium]\n    rates: [0.5]\n    dims: [1]\n";
+  std::vector<std::string> methods = {"oracle"};
+  for (const std::string& method : imputerMethods()) methods.push_back(method);
+  methods.push_back("discard");
+  const ExperimentSpec every = parseExperimentSpec(
+      "name: t\n" + grid + "    methods: [" + joined(methods, ", ") + "]\n    agents: [td3bc]\n", "t.yaml", kEnvs);
+  EXPECT_EQ(every.grids.at(0).methods, methods);
+  EXPECT_EQ(specError("", grid + "    methods: [magic]\n    agents: [td3bc]\n"),
+            "t.yaml: 'grids[0].methods' has 'magic', expected one of " + joined(methods, ", "));
+}
+
 /// The settings train_agent reads from `argv` (argv[0] the tool), parsed with its own flags.
 AgentTrainingSettings readByTrainAgent(const std::vector<std::string>& argv) {
   CLI::App app;
@@ -299,6 +314,10 @@ TEST(ExperimentPlan, BadAgentSettingIsOneLineNamingTheKey) {
       {"  iql_deterministic: maybe\n", "'agent.iql_deterministic' has the wrong type"},
       {"  td3bc_alpha: -1\n", "'agent.td3bc_alpha' must be a finite number, not negative"},
       {"  iql_beta: .nan\n", "'agent.iql_beta' must be a finite number, not negative"},
+      // the rule of each setting, the one every run is checked with
+      {"  iql_expectile: 1.5\n", "'agent.iql_expectile' must be a number in [0, 1]"},
+      {"  td3bc_discount: -0.1\n", "'agent.td3bc_discount' must be a number in [0, 1]"},
+      {"  td3bc_policy_freq: 0\n", "'agent.td3bc_policy_freq' must be positive"},
       {"  seed: 3\n", "'agent.seed' is set for each cell (from the grid's seeds)"},
       {"  data: x.hdf5\n", "'agent.data' is set for each cell"},
       {"  sac_tau: 0.01\n", "'agent.sac_tau' is not read by td3bc or iql"},
@@ -310,6 +329,30 @@ TEST(ExperimentPlan, BadAgentSettingIsOneLineNamingTheKey) {
     EXPECT_NE(message.find(expected), std::string::npos) << keys << "gave: " << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
   }
+}
+
+// Every numeric agent setting an experiment takes is refused, at its key, by its option's rule: the one every run
+// is checked with (brokenAgentRule), so a plan cannot write a train command train_agent would refuse.
+TEST(ExperimentPlan, AgentSettingsKeepTheRuleEveryRunIsCheckedWith) {
+  using Rule = AgentTrainingOption::Rule;
+  AgentTrainingSettings settings;
+  std::size_t checked = 0;
+  forEachAgentTrainingOption(settings, [&](const AgentTrainingOption& option, auto& field) {
+    using T = std::decay_t<decltype(field)>;
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      if (!experimentSetsAgentOption(option)) return;
+      const T kept = field;
+      field = option.rule == Rule::Fraction ? T(2) : T(-1);  // outside a count's, a finite number's and [0, 1]
+      const std::optional<AgentRuleBreak> broken = brokenAgentRule(settings);
+      ASSERT_TRUE(broken) << option.param << " takes " << settingText(field);
+      const std::string key = option.param;
+      EXPECT_EQ(specError("agent:\n  " + key + ": " + settingText(field) + "\n"),
+                "t.yaml: 'agent." + key + "' " + broken->rule);
+      field = kept;
+      ++checked;
+    }
+  });
+  EXPECT_GE(checked, 21u) << "the loop's four counts, TD3+BC's nine settings and IQL's eight";
 }
 
 // The per-cell settings are settings of the table, and config/experiment_paper.yaml (which documents every key of

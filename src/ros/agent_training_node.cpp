@@ -31,7 +31,7 @@ bool AgentTrainingNode::loadParams(ParamReader& params) {
   parseMissingAs(s.missing_as, "param 'missing_as'");  // AgentTraining parses it again when it reads the data
   job_.message().algorithm = s.algo;
   job_.message().total_steps = loop.total_steps;
-  checkTrainingLoopConfig(loop);
+  checkAgentTrainingSettings(s);  // AgentTraining checks again, but here a bad value fails before any wait for data
   return true;
 }
 

@@ -1,8 +1,9 @@
 // train_agent_node and train_imputer_node as processes on the test's master. Bad params fail at start
 // with one FATAL line and a non-zero exit: a missing or late dataset, an unknown algorithm, env or
-// method, dims that do not fit the env, a param of the wrong type or a misspelt one, a writer node
-// that exits without writing. A Ctrl-C (SIGINT) stops the agent between two steps with a checkpoint,
-// and resume continues from exactly that step; the imputer stops after its epoch and writes nothing.
+// method, dims that do not fit the env, a param of the wrong type or a misspelt one, a value its
+// setting's rule refuses (before any wait for the dataset), a writer node that exits without writing.
+// A Ctrl-C (SIGINT) stops the agent between two steps with a checkpoint, and resume continues from
+// exactly that step; the imputer stops after its epoch and writes nothing.
 // corimp_ctx is fitted on the state or on the transition, the models of imputer_node's two context modes.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
@@ -108,7 +109,18 @@ TEST(TrainAgentNode, MisspeltParam) {
 TEST(TrainAgentNode, NonPositiveEvalPeriod) {
   setAgentParams("agent_eval_zero");
   ros::param::set("/agent_eval_zero/eval_every", 0);
-  expectFatal(CORIMP_TRAIN_AGENT_NODE, "agent_eval_zero", "eval_every must be positive");
+  expectFatal(CORIMP_TRAIN_AGENT_NODE, "agent_eval_zero", "eval_every (--eval-every) must be positive, got 0");
+}
+
+// A value its setting's rule refuses fails at once, before the node waits for its dataset.
+TEST(TrainAgentNode, ValueItsRuleRefuses) {
+  setAgentParams("agent_expectile");
+  ros::param::set("/agent_expectile/algo", std::string("iql"));
+  ros::param::set("/agent_expectile/iql_expectile", 1.5);
+  ros::param::set("/agent_expectile/data", (scratch() / "never.hdf5").string());
+  ros::param::set("/agent_expectile/wait_for_data", 600.0);
+  expectFatal(CORIMP_TRAIN_AGENT_NODE, "agent_expectile",
+              "iql_expectile (--iql-expectile) must be a number in [0, 1], got 1.5");
 }
 
 TEST(TrainAgentNode, DatasetThatNeverAppears) {

@@ -99,8 +99,8 @@ struct ExperimentSpec {
 /// The action dims of each env the spec may name (the tool asks MuJoCo; tests pass their own).
 using EnvActionDims = std::map<std::string, int>;
 
-/// Every method a cell may use: the paper's (oracle, zero, mean, mice = "LR", knn, corimp), ours
-/// (corimp_ctx) and the discard baseline.
+/// Every method a cell may use: oracle (the complete data), every imputer impute_dataset has (imputerMethods: the
+/// paper's zero, mean, mice = "LR", knn, corimp and ours) and the discard baseline.
 const std::vector<std::string>& knownMethods();
 
 /// Parses and checks an experiment file. Any unknown key, unknown env / quality / method / agent /

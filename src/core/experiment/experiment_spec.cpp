@@ -1,8 +1,8 @@
 #include "corimp/experiment/experiment_spec.h"
 
 #include <algorithm>
-#include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <type_traits>
@@ -11,6 +11,7 @@
 #include "corimp/data/text.h"
 #include "corimp/data/yaml_reader.h"
 #include "corimp/impute/context_corimp_imputer.h"
+#include "corimp/impute/imputer_factory.h"
 #include "corimp/impute/imputer_training.h"
 #include "corimp/impute/sequence_corimp_imputer.h"
 #include "corimp/missing/missing_spec.h"
@@ -183,8 +184,9 @@ void readImputerSettings(YamlReader& section, ExperimentImputerSettings& setting
 }
 
 /// The `agent:` section: train_agent's settings under their param names (one table, forEachAgentTrainingOption, for
-/// the tool's flags, the node's params, this and the plan's commands); a count must be positive, any other number
-/// finite and not negative. A per-cell setting, or one td3bc and iql do not read, is an error saying so.
+/// the tool's flags, the node's params, this and the plan's commands); each value must keep its option's rule, the
+/// one every run checks (brokenAgentRule), so a plan never writes a command train_agent refuses. A per-cell setting,
+/// or one td3bc and iql do not read, is an error saying so.
 void readAgentSettings(YamlReader& section, AgentTrainingSettings& settings) {
   for (const PerCellAgentSetting& cell : perCellAgentSettings())
     if (section.has(cell.param))
@@ -196,12 +198,10 @@ void readAgentSettings(YamlReader& section, AgentTrainingSettings& settings) {
       return;
     }
     section.read(option.param, field);
-    using T = std::decay_t<decltype(field)>;
-    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) requirePositive(section, option.param, field);
-    if constexpr (std::is_floating_point_v<T>)
-      if (!std::isfinite(field) || field < 0)
-        throw section.error(option.param, "must be a finite number, not negative");
   });
+  // The settings this section does not read hold their defaults, which keep every rule: a break is a key's.
+  if (const std::optional<AgentRuleBreak> broken = brokenAgentRule(settings))
+    throw section.error(broken->option.param, broken->rule);
   section.rejectUnknownKeys();
 }
 
@@ -232,9 +232,13 @@ bool experimentSetsAgentOption(const AgentTrainingOption& option) {
 }
 
 const std::vector<std::string>& knownMethods() {
-  static const std::vector<std::string> methods = {"oracle",      "zero",       "mean",   "hold_last",
-                                                   "interpolate", "mice",       "knn",    "corimp",
-                                                   "corimp_ctx",  "corimp_seq", "discard"};
+  static const std::vector<std::string> methods = [] {
+    std::vector<std::string> names = {"oracle"};  // trains on the complete data: no repair
+    const std::vector<std::string> imputers = imputerMethods();
+    names.insert(names.end(), imputers.begin(), imputers.end());
+    names.push_back("discard");  // trains on the corrupted data without its incomplete rows
+    return names;
+  }();
   return methods;
 }
 
