@@ -17,8 +17,9 @@ imputer_training:
   # Defaults to none if unspecified.
   missing_as: none
 
-  # Imputation method: zero, mean, mice, knn, corimp (the paper's MLP) or corimp_ctx (corimp's own: sees the
-  # mask and the context; serves any missing set). Defaults to corimp if unspecified.
+  # Imputation method: zero, mean, hold_last, interpolate (in time, per episode), mice, knn, corimp (the paper's
+  # MLP), corimp_ctx (corimp's own: sees the mask and the context; serves any missing set) or corimp_seq (also its
+  # neighbours in time). Defaults to corimp if unspecified.
   method: corimp
 
   # Where the fitted imputer is saved: the model_file imputer_node loads (written atomically). Required;

@@ -15,7 +15,7 @@
   <arg name="out_dir" doc="directory for the model, the repaired dataset and the agent's run directory"/>
   <arg name="stage" default="both" doc="both (imputer, then agent on its repaired data) | imputer | agent"/>
   <arg name="algo" default="td3bc" doc="td3bc | iql (| sac: online, no dataset)"/>
-  <arg name="method" default="corimp" doc="imputation method: corimp | corimp_ctx | mean | zero | mice | knn"/>
+  <arg name="method" default="corimp" doc="imputation method: corimp | corimp_ctx | corimp_seq | mean | zero | hold_last | interpolate | mice | knn"/>
   <arg name="context" default=""
        doc="corimp_ctx's context: state (imputer_node causal) | transition (delayed) | none; empty = the config's"/>
   <arg name="seed" default="" doc="seed of both jobs; empty = the config's"/>

@@ -255,8 +255,9 @@ TEST(AgentTrainingOptions, EveryRuleRefusesItsBadValuesNamingParamAndFlag) {
   forEachAgentTrainingOption(settings, [&](const AgentTrainingOption& option, auto& field) {
     using T = std::decay_t<decltype(field)>;
     seen.insert(option.rule);
-    if constexpr (!std::is_same_v<T, bool> && !std::is_same_v<T, std::string>)
+    if constexpr (!std::is_same_v<T, bool> && !std::is_same_v<T, std::string>) {
       EXPECT_NE(option.rule, Rule::Unchecked) << option.param << ": a number without a rule";
+    }
     const T kept = field;
     const std::string names = std::string(option.param) + (option.flag ? std::string(" (") + option.flag + ")" : "");
     for (const T& bad : valuesBreaking<T>(option.rule)) {

@@ -14,10 +14,11 @@
 
 namespace corimp {
 
-/// \brief A setting's rule. Each fits one kind of field; a table whose rule does not fit its field is an Error
-/// every run shows at once. The tables' defaults keep their rules.
+/// \brief A setting's rule. Each fits one kind of field (a number must be given one); a table whose rule does not
+/// fit its field is an Error every run shows at once. The tables' defaults keep their rules.
 enum class SettingRule {
-  Unchecked,    ///< nothing to check here: a bool, a path, a name checked where it is used, a bound NaN may leave open
+  Unchecked,    ///< a bool, or a string (a path, a name checked where it is used): nothing to check here
+  AnyNumber,    ///< any number, NaN included (a bound NaN leaves to the data)
   Count,        ///< an integer > 0: a step, episode, epoch or batch count, a width, a period a step is divided by
   CountOrZero,  ///< an integer >= 0
   AnyInteger,   ///< any integer (a seed)
@@ -43,13 +44,12 @@ bool keepsSettingRule(SettingRule rule, const T& value, const std::vector<std::s
     if (std::find(rules.begin(), rules.end(), rule) == rules.end())
       throw Error(std::string("setting ") + setting + ": its rule does not fit its type");
   };
-  if (rule == R::Unchecked) return true;
   if constexpr (std::is_same_v<T, bool>) {
-    fits({});
+    fits({R::Unchecked});
     return true;
   } else if constexpr (std::is_same_v<T, std::string>) {
-    fits({R::OneOf});
-    return std::find(names.begin(), names.end(), value) != names.end();
+    fits({R::Unchecked, R::OneOf});
+    return rule == R::Unchecked || std::find(names.begin(), names.end(), value) != names.end();
   } else if constexpr (std::is_same_v<T, std::vector<int>>) {
     fits({R::Widths});
     return !value.empty() && std::all_of(value.begin(), value.end(), [](int width) { return width > 0; });
@@ -59,7 +59,8 @@ bool keepsSettingRule(SettingRule rule, const T& value, const std::vector<std::s
     const long double number = value;  // one comparison for signed and unsigned fields
     return rule == R::Count ? number > 0 : number >= 0;
   } else {
-    fits({R::NonNegative, R::Fraction});
+    fits({R::AnyNumber, R::NonNegative, R::Fraction});
+    if (rule == R::AnyNumber) return true;
     return std::isfinite(value) && value >= 0 && (rule != R::Fraction || value <= 1);
   }
 }

@@ -33,9 +33,11 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
   visit(O{"seed", "--seed", "seed of every random choice (splits, init, shuffles)", R::AnyInteger}, s.seed);
   visit(O{"action_low", "--action-low",
           "lower bound of every action dim, learned imputers clamp to it (default nan: the dataset's own, from its "
-          "metadata action_low / action_high or its env's action space; none for a log without them)"},
+          "metadata action_low / action_high or its env's action space; none for a log without them)",
+          R::AnyNumber},
         s.action_low);
-  visit(O{"action_high", "--action-high", "upper bound of every action dim (default nan: the dataset's own)"},
+  visit(O{"action_high", "--action-high", "upper bound of every action dim (default nan: the dataset's own)",
+          R::AnyNumber},
         s.action_high);
   visit(O{"knn_neighbors", "--knn-neighbors",
           "KNN: k; a donor sharing no observed dim with the row never counts (scikit-learn >= 1.6; "

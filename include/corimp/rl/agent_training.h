@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "corimp/data/setting_rule.h"
 #include "corimp/rl/agent.h"
 #include "corimp/rl/env.h"
 #include "corimp/rl/iql.h"
@@ -50,20 +51,10 @@ struct AgentTrainingOption {
     Negated,   ///< a bool that --flag sets false; the param holds the bool itself
     None       ///< no flag: a param of the node only
   };
-  /// What a valid value of the setting is. Every run checks its settings against it (checkAgentTrainingSettings) and
-  /// an experiment file's `agent:` section is read with it, so the tool, the node and an experiment refuse the same
-  /// values. Each rule fits one kind of field; the table's defaults keep every rule.
-  enum class Rule {
-    Unchecked,    ///< a string (a name checked where it is used, a path) or a bool: nothing to check here
-    Count,        ///< an integer > 0: a step, episode or batch count, a period a step is divided by
-    CountOrZero,  ///< an integer >= 0
-    AnyInteger,   ///< any integer (a seed)
-    /// a finite number >= 0: a learning rate, a loss weight, a noise scale, seconds. 0 is a run still: td3bc_alpha 0
-    /// is plain behaviour cloning, iql_beta 0 weighs every action alike, a learning rate 0 freezes a network.
-    NonNegative,
-    Fraction,  ///< a number in [0, 1]: a discount, a Polyak rate, an expectile
-    Widths     ///< layer widths: at least one, each > 0
-  };
+  /// What a valid value of the setting is (data/setting_rule). Every run checks its settings against it
+  /// (checkAgentTrainingSettings) and an experiment file's `agent:` section is read with it, so the tool, the node
+  /// and an experiment refuse the same values.
+  using Rule = SettingRule;
   const char* param;  ///< train_agent_node's private param (config/train.yaml)
   const char* flag;   ///< train_agent's flag; null with Flag::None
   /// train_agent's option group, which also says which algorithms read the setting (agentOptionAppliesTo):
@@ -177,7 +168,8 @@ bool agentOptionAppliesTo(const AgentTrainingOption& option, const std::string& 
 struct AgentRuleBreak {
   AgentTrainingOption option;
   std::string value;  ///< as a flag takes it (settingText): "" for an empty list
-  std::string rule;   ///< what the rule asks, as every error says it: "must be positive"
+  /// how the value breaks the rule, as every error says it after the setting's name: "must be positive, got 0"
+  std::string rule;
 };
 
 /// The first setting, in the table's order, whose value breaks its option's rule; none if all keep theirs. Every

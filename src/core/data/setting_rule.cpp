@@ -19,6 +19,7 @@ std::string settingRuleText(SettingRule rule, const std::vector<std::string>& na
     case SettingRule::OneOf:
       return "must be one of " + joined(names, ", ");
     case SettingRule::Unchecked:
+    case SettingRule::AnyNumber:
     case SettingRule::AnyInteger:
       break;
   }

@@ -49,53 +49,6 @@ nlohmann::json finalScore(const std::string& curvePath) {
           {"evaluations", scores.size()}};
 }
 
-using Rule = AgentTrainingOption::Rule;
-
-// What a rule asks, in the words of every error about it: train_agent's, train_agent_node's, an experiment file's.
-const char* ruleText(Rule rule) {
-  switch (rule) {
-    case Rule::Count:
-      return "must be positive";
-    case Rule::CountOrZero:
-      return "must not be negative";
-    case Rule::NonNegative:
-      return "must be a finite number, not negative";
-    case Rule::Fraction:
-      return "must be a number in [0, 1]";
-    case Rule::Widths:
-      return "must list at least one layer width, each positive";
-    case Rule::Unchecked:
-    case Rule::AnyInteger:
-      break;
-  }
-  return "";
-}
-
-// Whether `value` keeps its option's rule. A rule that does not fit the field (a count rule on a float) is the
-// table's mistake, an Error that every run shows at once.
-template <class T>
-bool keepsRule(const AgentTrainingOption& option, const T& value) {
-  const auto fits = [&option](std::initializer_list<Rule> rules) {
-    if (std::find(rules.begin(), rules.end(), option.rule) == rules.end())
-      throw Error(std::string("agent training setting ") + option.param + ": its rule does not fit its type");
-  };
-  if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::string>) {
-    fits({Rule::Unchecked});
-    return true;
-  } else if constexpr (std::is_same_v<T, std::vector<int>>) {
-    fits({Rule::Widths});
-    return !value.empty() && std::all_of(value.begin(), value.end(), [](int width) { return width > 0; });
-  } else if constexpr (std::is_integral_v<T>) {
-    fits({Rule::Count, Rule::CountOrZero, Rule::AnyInteger});
-    if (option.rule == Rule::AnyInteger) return true;
-    const long double number = value;  // one comparison for signed and unsigned fields
-    return option.rule == Rule::Count ? number > 0 : number >= 0;
-  } else {
-    fits({Rule::NonNegative, Rule::Fraction});
-    return std::isfinite(value) && value >= 0 && (option.rule != Rule::Fraction || value <= 1);
-  }
-}
-
 }  // namespace
 
 const std::vector<std::string>& agentAlgorithms() {
@@ -115,8 +68,8 @@ std::optional<AgentRuleBreak> brokenAgentRule(const AgentTrainingSettings& setti
   AgentTrainingSettings values = settings;  // forEachAgentTrainingOption hands out settable fields
   std::optional<AgentRuleBreak> broken;
   forEachAgentTrainingOption(values, [&](const AgentTrainingOption& option, const auto& field) {
-    if (!broken && !keepsRule(option, field))
-      broken = AgentRuleBreak{option, settingText(field), ruleText(option.rule)};
+    if (!broken && !keepsSettingRule(option.rule, field, {}, option.param))
+      broken = AgentRuleBreak{option, settingText(field), settingRuleBreak(option.rule, settingText(field))};
   });
   return broken;
 }
@@ -126,8 +79,7 @@ void checkAgentTrainingSettings(const AgentTrainingSettings& settings) {
   if (!broken) return;
   const AgentTrainingOption& option = broken->option;
   const std::string flag = option.flag ? std::string(" (") + option.flag + ")" : "";
-  const std::string value = broken->value.empty() ? "nothing" : broken->value;  // an empty list of widths
-  throw Error(option.param + flag + " " + broken->rule + ", got " + value);
+  throw Error(option.param + flag + " " + broken->rule);
 }
 
 std::vector<std::string> agentFlags(const AgentTrainingSettings& settings) {
