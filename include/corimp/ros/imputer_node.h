@@ -74,7 +74,7 @@ class ImputerNode {
   void publishRepaired(TimeNs stamp);
   ///@}
   static StreamTime streamNow();
-  /// the publishers and subscribers; false after a ROS_FATAL line
+  /// the alarm, the publishers and the subscribers; false after a ROS_FATAL line
   bool connect();
   void publishDiagnostics(const ros::WallTimerEvent& event);
   /// one log line per channel whose state changed (at most one a diagnostics period)
