@@ -28,6 +28,7 @@ import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -592,6 +593,8 @@ def fig10(cells, path, drawn, curves_csv):
                 axes.fill_between(updates, mean - std, mean + std, color=COLOR[method], alpha=0.15, lw=0)
                 drawn["bands"] += 1
         axes.set(title=f"{AGENT_NAME[agent]}, {label}", xlabel="updates", ylabel="normalised score")
+        # 300k updates in full digits run into each other
+        axes.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x / 1000:g}k" if x else "0"))
         axes.title.set_fontsize(8)
         axes.grid(alpha=0.3)
         axes.legend(fontsize=6, ncol=2)
