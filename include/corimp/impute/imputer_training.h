@@ -20,6 +20,9 @@ struct ImputerOption {
   const char* help;   ///< what impute_dataset --help says of the flag
   SettingRule rule = SettingRule::Unchecked;             ///< what a valid value is (checkImputerSettings)
   const std::vector<std::string>& (*names)() = nullptr;  ///< SettingRule::OneOf: the valid names
+
+  /// the names a OneOf setting takes (none for another rule)
+  std::vector<std::string> validNames() const { return names ? names() : std::vector<std::string>{}; }
 };
 
 /// Calls `visit(option, field)` for every ImputerSettings field, `field` being the member of `settings`

@@ -174,7 +174,7 @@ void readImputerSettings(YamlReader& section, ExperimentImputerSettings& setting
   forEachImputerOption(settings.options, [&](const ImputerOption& option, auto& field) {
     if (std::string(option.param) == "seed") return;  // each cell's own
     section.read(option.param, field);
-    const std::vector<std::string> names = option.names ? option.names() : std::vector<std::string>{};
+    const std::vector<std::string> names = option.validNames();
     if (!keepsSettingRule(option.rule, field, names, option.param))
       throw section.error(option.param, settingRuleBreak(option.rule, settingText(field), names));
   });

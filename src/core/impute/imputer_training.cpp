@@ -27,7 +27,7 @@ void checkImputerSettings(const ImputerSettings& settings) {
   ImputerSettings values = settings;  // forEachImputerOption hands out settable fields
   std::string broken;
   forEachImputerOption(values, [&](const ImputerOption& option, const auto& field) {
-    const std::vector<std::string> names = option.names ? option.names() : std::vector<std::string>{};
+    const std::vector<std::string> names = option.validNames();
     if (!broken.empty() || keepsSettingRule(option.rule, field, names, option.param)) return;
     const std::string flag = option.flag ? std::string(" (") + option.flag + ")" : "";
     broken = option.param + flag + " " + settingRuleBreak(option.rule, settingText(field), names);
