@@ -31,10 +31,13 @@ using Clock = std::chrono::steady_clock;
 // no status, as an interrupted step does.
 constexpr const char* kFakeRunner = R"SH(#!/bin/bash
 out="$2"; id="$4"; dir="$out/steps/$id"; mkdir -p "$dir"
+# FAKE_DEAF: the first SIGINT is lost, as one sent while the batch step was still starting
+[ -n "$FAKE_SLOW" ] && trap 'if [ -n "$FAKE_DEAF" ] && [ -z "$lost" ]; then lost=1; echo lost >> "$dir/attempts";
+  else echo SIGINT >> "$dir/attempts"; exit 130; fi' INT
 echo "start $id $SLURM_ARRAY_JOB_ID $SLURM_ARRAY_TASK_ID OMP=$OMP_NUM_THREADS cwd=$PWD" >> "$dir/attempts"
 if [ -n "$FAKE_SLOW" ]; then
-  trap 'echo SIGINT >> "$dir/attempts"; exit 130' INT
   sleep 60 & wait $!
+  [ -n "$FAKE_DEAF" ] && { sleep 60 & wait $!; }
 fi
 [ "$id" = vanish ] && { echo "vanish: gone without a word" >&2; exit 7; }
 code=0; err=""
@@ -140,7 +143,10 @@ class SlurmBackendTest : public ::testing::Test {
   }
 };
 
-/// Records what the backend reports; asks to stop once `stop_after_started` steps have started.
+/// Records what the backend reports; asks to stop once `stop_after_started` steps have started (and, with
+/// `out_dir` set, their runners have said so in steps/<id>/attempts, so they are past their trap: squeue calls
+/// a task running before its batch script has begun, and a SIGINT then is lost, which the backend's SIGINTs at
+/// each poll make up for but the test would not see).
 class RecordingMonitor : public RunMonitor {
  public:
   void stepStarted(const Step& step) override {
@@ -155,7 +161,10 @@ class RecordingMonitor : public RunMonitor {
   }
   void tick() override {}
   bool stopRequested() const override {
-    return stop_after_started > 0 && static_cast<int>(started.size()) >= stop_after_started;
+    if (stop_after_started <= 0 || static_cast<int>(started.size()) < stop_after_started) return false;
+    return std::all_of(started.begin(), started.end(), [this](const std::string& id) {
+      return out_dir.empty() || slurpFile(out_dir + "/steps/" + id + "/attempts").find("start") != std::string::npos;
+    });
   }
 
   std::vector<std::string> started, order;
@@ -163,6 +172,7 @@ class RecordingMonitor : public RunMonitor {
   std::map<std::string, StepStatus> finished;
   int most_running = 0;
   int stop_after_started = 0;
+  std::string out_dir;
 };
 
 TEST_F(SlurmBackendTest, RunsStepsInDependencyOrderAndRetriesAFailedOne) {
@@ -236,6 +246,7 @@ TEST_F(SlurmBackendTest, AStopCancelsWhatWaitsAndInterruptsWhatRuns) {
   const Plan plan = makeTestPlan("stop");
   RecordingMonitor monitor;
   monitor.stop_after_started = 2;  // the node's 2 CPUs: a0 and a1 run, a2, a3 and bad wait
+  monitor.out_dir = plan.out_dir;
   setenv("FAKE_SLOW", "1", 1);
   const auto start = Clock::now();
   SlurmBackend(g_work + "/fake_runner.sh", quickSettings(), 1).run(plan, allIds(plan), monitor);
@@ -251,6 +262,29 @@ TEST_F(SlurmBackendTest, AStopCancelsWhatWaitsAndInterruptsWhatRuns) {
   EXPECT_EQ(monitor.finished.size(), 2u) << "steps that never started are not reported";
   for (const char* id : {"a2", "a3", "bad"}) EXPECT_EQ(attempts(plan, id), 0) << id;
   EXPECT_EQ(queueOf("stop"), "");
+}
+
+// A task that missed the stop's first SIGINT gets another at the next poll, not a run to its end.
+TEST_F(SlurmBackendTest, AStopSignalsUntilTheRunningStepsEnd) {
+  const Plan plan = makeTestPlan("deaf");
+  RecordingMonitor monitor;
+  monitor.stop_after_started = 2;
+  monitor.out_dir = plan.out_dir;
+  setenv("FAKE_SLOW", "1", 1);
+  setenv("FAKE_DEAF", "1", 1);
+  const auto start = Clock::now();
+  SlurmBackend(g_work + "/fake_runner.sh", quickSettings(), 1).run(plan, allIds(plan), monitor);
+  unsetenv("FAKE_DEAF");
+  unsetenv("FAKE_SLOW");
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 30.0);
+  ASSERT_EQ(monitor.started.size(), 2u);
+  for (const std::string& id : monitor.started) {
+    const std::string attempts = slurpFile(plan.out_dir + "/steps/" + id + "/attempts");
+    EXPECT_NE(attempts.find("lost\nSIGINT"), std::string::npos) << id << ": " << attempts;
+    EXPECT_EQ(monitor.finished[id].state, StepState::Pending) << id;
+    EXPECT_FALSE(fs::exists(plan.out_dir + "/steps/" + id + "/status.json")) << id;
+  }
+  EXPECT_EQ(queueOf("deaf"), "");
 }
 
 TEST_F(SlurmBackendTest, ARequestTheClusterCanNeverRunIsAnError) {

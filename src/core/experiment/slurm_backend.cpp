@@ -150,6 +150,10 @@ class SlurmRun {
         last_poll = Clock::now();
         pollQueue();
         if (!stopping_) submitReady();  // what the finished tasks made ready, and retries
+        // A SIGINT that reached a task while its batch step was still starting is lost (the task then runs to its
+        // end): sent again at each poll until the tasks end. A tool stops at the first it sees; the others find it
+        // stopping already.
+        if (stopping_ && !killed_ && !tasks_.empty()) scancel({"--signal=INT", "--batch"});
       }
     }
   }
