@@ -343,11 +343,11 @@ TEST(ExperimentPlan, AgentSettingsKeepTheRuleEveryRunIsCheckedWith) {
       if (!experimentSetsAgentOption(option)) return;
       const T kept = field;
       field = option.rule == Rule::Fraction ? T(2) : T(-1);  // outside a count's, a finite number's and [0, 1]
-      const std::optional<AgentRuleBreak> broken = brokenAgentRule(settings);
+      const std::optional<SettingBreak> broken = brokenAgentRule(settings);
       ASSERT_TRUE(broken) << option.param << " takes " << settingText(field);
       const std::string key = option.param;
       EXPECT_EQ(specError("agent:\n  " + key + ": " + settingText(field) + "\n"),
-                "t.yaml: 'agent." + key + "' " + broken->rule);
+                "t.yaml: 'agent." + key + "' " + broken->how);
       field = kept;
       ++checked;
     }

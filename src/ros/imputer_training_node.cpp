@@ -34,10 +34,10 @@ bool ImputerTrainingNode::loadParams(ParamReader& params) {
   if (gzip_ < 0 || gzip_ > 9) return job_.fail("param 'gzip' is " + std::to_string(gzip_) + ", expected 0..9");
   const std::vector<std::string>& methods = imputerMethods();
   if (std::find(methods.begin(), methods.end(), method_) == methods.end())
-    return job_.fail("param 'method' is '" + method_ + "', expected one of " + joined(methods));
+    return job_.fail("param 'method' " + settingRuleBreak(SettingRule::OneOf, method_, methods));
   const std::vector<std::string>& kinds = imputationContextKinds();
   if (std::find(kinds.begin(), kinds.end(), contextKind_) == kinds.end())
-    return job_.fail("param 'context' is '" + contextKind_ + "', expected one of " + joined(kinds));
+    return job_.fail("param 'context' " + settingRuleBreak(SettingRule::OneOf, contextKind_, kinds));
   missingAs_ = parseMissingAs(missingAs, "param 'missing_as'");
   try {
     checkImputerSettings(settings_);

@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 
 namespace corimp {
 
@@ -63,6 +65,32 @@ bool keepsSettingRule(SettingRule rule, const T& value, const std::vector<std::s
     if (rule == R::AnyNumber) return true;
     return std::isfinite(value) && value >= 0 && (rule != R::Fraction || value <= 1);
   }
+}
+
+/// \brief A setting whose value breaks its option's rule.
+struct SettingBreak {
+  std::string param;  ///< the node's param and the experiment file's key
+  std::string flag;   ///< the tool's flag ("" for a param of the node only)
+  std::string how;    ///< settingRuleBreak's words: "must be positive, got 0"
+
+  /// "param (--flag) how": the one line a tool and a node refuse the value with
+  std::string line() const;
+};
+
+/// The first option, in its table's order, whose field in `settings` breaks its rule; none if every field keeps
+/// its own. `forEachOption(settings, visit)` is the table (forEachImputerOption, forEachAgentTrainingOption); its
+/// options have param, flag (may be null), rule and validNames().
+template <class Settings, class ForEachOption>
+std::optional<SettingBreak> firstBrokenRule(Settings settings, ForEachOption&& forEachOption) {
+  std::optional<SettingBreak> broken;
+  forEachOption(settings, [&](const auto& option, const auto& field) {
+    if (broken) return;
+    const std::vector<std::string> names = option.validNames();
+    if (!keepsSettingRule(option.rule, field, names, option.param))
+      broken = SettingBreak{option.param, option.flag ? option.flag : "",
+                            settingRuleBreak(option.rule, settingText(field), names)};
+  });
+  return broken;
 }
 
 }  // namespace corimp

@@ -3,6 +3,7 @@
 // train_imputer_node: the imputer settings both take (as flags and as params), the per-row context it
 // sees, the provenance its model file records, and the repaired copy of the dataset.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -90,8 +91,12 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
 /// repair's command from it, so a renamed or added flag reaches every plan.
 std::vector<std::string> imputerFlags(const ImputerSettings& settings);
 
-/// Throws Error naming the first setting (its param and flag) whose value breaks its rule, and the value: what
-/// impute_dataset, train_imputer_node and an experiment's `imputer:` section refuse alike, before any work.
+/// The first setting whose value breaks its rule (firstBrokenRule of the table); none if all keep theirs.
+std::optional<SettingBreak> brokenImputerRule(const ImputerSettings& settings);
+
+/// Throws Error on the first setting brokenImputerRule finds, naming its param, its flag, the rule and the value:
+/// what impute_dataset and train_imputer_node refuse, before any work (an experiment's `imputer:` section refuses
+/// the same at its key).
 void checkImputerSettings(const ImputerSettings& settings);
 
 /// The context kinds imputationContext accepts.

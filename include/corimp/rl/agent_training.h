@@ -64,6 +64,9 @@ struct AgentTrainingOption {
   /// a number's must be given: a rule that does not fit its field (Unchecked on a float) fails every run
   Rule rule = Rule::Unchecked;
   Flag kind = Flag::Optional;
+
+  /// no setting of an agent is a name checked by its rule (firstBrokenRule asks)
+  std::vector<std::string> validNames() const { return {}; }
 };
 
 /// Calls `visit(option, field)` for every setting train_agent and train_agent_node take, `field` being
@@ -164,18 +167,10 @@ const std::vector<std::string>& agentAlgorithms();
 /// online's sac, offline's td3bc and iql, an algorithm's group that algorithm.
 bool agentOptionAppliesTo(const AgentTrainingOption& option, const std::string& algo);
 
-/// \brief A setting whose value breaks its option's rule.
-struct AgentRuleBreak {
-  AgentTrainingOption option;
-  std::string value;  ///< as a flag takes it (settingText): "" for an empty list
-  /// how the value breaks the rule, as every error says it after the setting's name: "must be positive, got 0"
-  std::string rule;
-};
-
-/// The first setting, in the table's order, whose value breaks its option's rule; none if all keep theirs. Every
-/// setting is checked, those settings.algo does not read too (left alone, they hold their defaults, which keep
-/// every rule).
-std::optional<AgentRuleBreak> brokenAgentRule(const AgentTrainingSettings& settings);
+/// The first setting, in the table's order, whose value breaks its option's rule (firstBrokenRule); none if all
+/// keep theirs. Every setting is checked, those settings.algo does not read too (left alone, they hold their
+/// defaults, which keep every rule).
+std::optional<SettingBreak> brokenAgentRule(const AgentTrainingSettings& settings);
 
 /// Throws Error on the first setting brokenAgentRule finds, naming its param, its train_agent flag, the rule and
 /// the value: "td3bc_alpha (--td3bc-alpha) must be a finite number, not negative, got nan".

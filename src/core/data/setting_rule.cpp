@@ -26,6 +26,8 @@ std::string settingRuleText(SettingRule rule, const std::vector<std::string>& na
   return "";
 }
 
+std::string SettingBreak::line() const { return param + (flag.empty() ? "" : " (" + flag + ")") + " " + how; }
+
 std::string settingRuleBreak(SettingRule rule, const std::string& value, const std::vector<std::string>& names) {
   if (rule == SettingRule::OneOf) return "is '" + value + "', expected one of " + joined(names, ", ");
   return settingRuleText(rule, names) + ", got " + (value.empty() ? "nothing" : value);

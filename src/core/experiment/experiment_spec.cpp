@@ -32,7 +32,7 @@ bool contains(const std::vector<std::string>& names, const std::string& name) {
 /// every such key.
 void requireOneOf(const YamlReader& reader, const std::string& key, const std::string& value,
                   const std::vector<std::string>& names) {
-  if (!contains(names, value)) throw reader.error(key, "is '" + value + "', expected one of " + joined(names, ", "));
+  if (!contains(names, value)) throw reader.error(key, settingRuleBreak(SettingRule::OneOf, value, names));
 }
 
 /// A list of names, each one of `allowed`; at least one unless `may_be_empty`.
@@ -174,10 +174,10 @@ void readImputerSettings(YamlReader& section, ExperimentImputerSettings& setting
   forEachImputerOption(settings.options, [&](const ImputerOption& option, auto& field) {
     if (std::string(option.param) == "seed") return;  // each cell's own
     section.read(option.param, field);
-    const std::vector<std::string> names = option.validNames();
-    if (!keepsSettingRule(option.rule, field, names, option.param))
-      throw section.error(option.param, settingRuleBreak(option.rule, settingText(field), names));
   });
+  // The seed this section does not read holds its default, which keeps its rule: a break is a key's.
+  if (const std::optional<SettingBreak> broken = brokenImputerRule(settings.options))
+    throw section.error(broken->param, broken->how);
   section.read("context", settings.context);
   section.rejectUnknownKeys();
   requireOneOf(section, "context", settings.context, imputationContextKinds());
@@ -200,8 +200,8 @@ void readAgentSettings(YamlReader& section, AgentTrainingSettings& settings) {
     section.read(option.param, field);
   });
   // The settings this section does not read hold their defaults, which keep every rule: a break is a key's.
-  if (const std::optional<AgentRuleBreak> broken = brokenAgentRule(settings))
-    throw section.error(broken->option.param, broken->rule);
+  if (const std::optional<SettingBreak> broken = brokenAgentRule(settings))
+    throw section.error(broken->param, broken->how);
   section.rejectUnknownKeys();
 }
 

@@ -23,16 +23,12 @@ MatrixF imputationContext(const Transitions& data, const std::string& kind) {
   return transition;
 }
 
+std::optional<SettingBreak> brokenImputerRule(const ImputerSettings& settings) {
+  return firstBrokenRule(settings, [](ImputerSettings& values, auto&& visit) { forEachImputerOption(values, visit); });
+}
+
 void checkImputerSettings(const ImputerSettings& settings) {
-  ImputerSettings values = settings;  // forEachImputerOption hands out settable fields
-  std::string broken;
-  forEachImputerOption(values, [&](const ImputerOption& option, const auto& field) {
-    const std::vector<std::string> names = option.validNames();
-    if (!broken.empty() || keepsSettingRule(option.rule, field, names, option.param)) return;
-    const std::string flag = option.flag ? std::string(" (") + option.flag + ")" : "";
-    broken = option.param + flag + " " + settingRuleBreak(option.rule, settingText(field), names);
-  });
-  if (!broken.empty()) throw Error(broken);
+  if (const std::optional<SettingBreak> broken = brokenImputerRule(settings)) throw Error(broken->line());
 }
 
 ImputerSettings toolImputerSettings() {

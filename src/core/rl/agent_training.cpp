@@ -64,22 +64,13 @@ bool agentOptionAppliesTo(const AgentTrainingOption& option, const std::string& 
   return group == algo;
 }
 
-std::optional<AgentRuleBreak> brokenAgentRule(const AgentTrainingSettings& settings) {
-  AgentTrainingSettings values = settings;  // forEachAgentTrainingOption hands out settable fields
-  std::optional<AgentRuleBreak> broken;
-  forEachAgentTrainingOption(values, [&](const AgentTrainingOption& option, const auto& field) {
-    if (!broken && !keepsSettingRule(option.rule, field, {}, option.param))
-      broken = AgentRuleBreak{option, settingText(field), settingRuleBreak(option.rule, settingText(field))};
-  });
-  return broken;
+std::optional<SettingBreak> brokenAgentRule(const AgentTrainingSettings& settings) {
+  return firstBrokenRule(
+      settings, [](AgentTrainingSettings& values, auto&& visit) { forEachAgentTrainingOption(values, visit); });
 }
 
 void checkAgentTrainingSettings(const AgentTrainingSettings& settings) {
-  const std::optional<AgentRuleBreak> broken = brokenAgentRule(settings);
-  if (!broken) return;
-  const AgentTrainingOption& option = broken->option;
-  const std::string flag = option.flag ? std::string(" (") + option.flag + ")" : "";
-  throw Error(option.param + flag + " " + broken->rule);
+  if (const std::optional<SettingBreak> broken = brokenAgentRule(settings)) throw Error(broken->line());
 }
 
 std::vector<std::string> agentFlags(const AgentTrainingSettings& settings) {
