@@ -199,7 +199,9 @@ TEST(LiveRepair, CorimpSeqRepairsEachTickFromTheRowsBeforeItAsOffline) {
     repair.repair(values, walk.observed(i));
     ASSERT_FALSE(repair.fallback()) << "tick " << i;
     EXPECT_FLOAT_EQ(static_cast<float>(repair.effort()[1]), offline(i, 1)) << "tick " << i;
-    if (walk.mask(i, 0)) EXPECT_EQ(repair.effort()[0], values[0]);
+    if (walk.mask(i, 0)) {
+      EXPECT_EQ(repair.effort()[0], values[0]);
+    }
   }
 }
 

@@ -46,7 +46,9 @@ TEST(MeanImputer, UsesTheMeanOfObservedEntriesOnly) {
   EXPECT_FLOAT_EQ(out(3, 1), 20.0f);
   for (Eigen::Index i = 0; i < 4; ++i)
     for (Eigen::Index j = 0; j < 3; ++j)
-      if (g.mask(i, j)) EXPECT_EQ(out(i, j), g.actions(i, j)) << "observed entries are untouched";
+      if (g.mask(i, j)) {
+        EXPECT_EQ(out(i, j), g.actions(i, j)) << "observed entries are untouched";
+      }
 }
 
 TEST(MeanImputer, RefusesAColumnWithNothingObservedAndAMismatchedMask) {

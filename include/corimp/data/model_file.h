@@ -18,6 +18,8 @@ struct ModelState {
   const MatrixF& array(const std::string& name) const;
   /// The attribute called `name`; throws Error naming `name` if it is absent.
   const std::string& attribute(const std::string& name) const;
+  /// The attribute called `name`, or `fallback` if it is absent (one the file may or may not record).
+  std::string attributeOr(const std::string& name, const std::string& fallback) const;
   /// The attribute `name` parsed as a number; throws Error naming it if absent or not a number.
   double number(const std::string& name) const;
   /// Stores `value` as text that reads back to the same double.

@@ -55,9 +55,10 @@ struct LiveRepairConfig {
 
   /// context_topic is effort_state_topic: each message's positions and velocities are its own step's context
   bool contextFromEffortMessage() const;
-  /// how a JointState becomes the state row, the velocity clip still open (checkLiveModel settles it)
+  /// how a JointState becomes the state row (after check(), which fills context_joints), the velocity clip still
+  /// open (checkLiveModel settles it)
   StateLayout contextLayout() const;
-  /// what checkLiveModel is to check a model against
+  /// what checkLiveModel is to check a model against (after check())
   LiveModelInputs modelInputs() const;
   /// StepAssembler's rules, for a context of `contextDim` columns
   StepRules stepRules(std::size_t contextDim) const;

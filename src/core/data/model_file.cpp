@@ -21,6 +21,11 @@ const std::string& ModelState::attribute(const std::string& name) const {
   return it->second;
 }
 
+std::string ModelState::attributeOr(const std::string& name, const std::string& fallback) const {
+  const auto it = attributes.find(name);
+  return it == attributes.end() ? fallback : it->second;
+}
+
 double ModelState::number(const std::string& name) const {
   const std::string& text = attribute(name);
   try {

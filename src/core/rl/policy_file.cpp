@@ -43,10 +43,10 @@ LoadedPolicy loadPolicyFile(const std::string& path) {
     info.policy_class = state.attribute("policy_class");
     info.observation_dim = std::stoi(state.attribute("observation_dim"));
     info.action_dim = std::stoi(state.attribute("action_dim"));
-    info.hidden_sizes = state.attributes.count("hidden_sizes") ? state.attribute("hidden_sizes") : "";
-    info.algorithm = state.attributes.count("algorithm") ? state.attribute("algorithm") : "";
-    info.env = state.attributes.count("env") ? state.attribute("env") : "";
-    info.source = state.attributes.count("source") ? state.attribute("source") : "";
+    info.hidden_sizes = state.attributeOr("hidden_sizes", "");
+    info.algorithm = state.attributeOr("algorithm", "");
+    info.env = state.attributeOr("env", "");
+    info.source = state.attributeOr("source", "");
     info.training_step = state.attributes.count("training_step") ? std::stoll(state.attribute("training_step")) : 0;
     info.normalizer = StateNormalizer::load(state);
     for (const auto& [key, value] : state.attributes) {

@@ -35,8 +35,7 @@ void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs,
   const bool delayed = mode == ContextMode::Delayed;
   // corimp_seq reads the past (a causal node's) or the past and the next step (a delayed node's), its context the
   // state at each step
-  const auto view = model.attributes.find("time_view");
-  const std::string timeView = view == model.attributes.end() ? "" : view->second;
+  const std::string timeView = model.attributeOr("time_view", "");
   if (timeView == "next_step" && !delayed)
     throw Error("model " + inputs.modelFile +
                 " was fitted with --time-view next_step: it repairs a step once the next one has come; set "
@@ -52,8 +51,7 @@ void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs,
     throw Error(
         "context_mode 'delayed' needs a model that sees the transition (s_t, s_{t+1}), corimp_ctx fitted with "
         "--context transition; model " +
-        inputs.modelFile + " (method " + (model.attributes.count("method") ? model.attribute("method") : "?") +
-        ") takes no context");
+        inputs.modelFile + " (method " + model.attributeOr("method", "?") + ") takes no context");
   if (!takesContext) return;
   const double columns = model.number("context_dim");
   if (columns == static_cast<double>(modelColumns)) return;
@@ -65,23 +63,20 @@ void matchContextColumns(const ModelState& model, const LiveModelInputs& inputs,
           : "Fit the model on observations of that layout (impute_dataset --context state for context_mode causal, "
             "--context transition for delayed, on a bag_to_hdf5 dataset with the same joints), or set the params to "
             "match";
-  const auto kind = model.attributes.find("context");
   std::ostringstream text;
   text << "model " << inputs.modelFile << " takes " << columns << " context columns (context '"
-       << (kind == model.attributes.end() ? "?" : kind->second) << "'), but context_mode '" << toString(mode)
-       << "' gives it " << modelColumns << ": " << (transition ? "twice " : "") << stateColumns
-       << " state columns from context_topic '" << inputs.contextTopic << "', the positions of context_joints ("
-       << joined(layout.joints) << ") less context_exclude_positions, then their velocities. " << hint;
+       << model.attributeOr("context", "?") << "'), but context_mode '" << toString(mode) << "' gives it "
+       << modelColumns << ": " << (transition ? "twice " : "") << stateColumns << " state columns from context_topic '"
+       << inputs.contextTopic << "', the positions of context_joints (" << joined(layout.joints)
+       << ") less context_exclude_positions, then their velocities. " << hint;
   throw Error(text.str());
 }
 
 }  // namespace
 
 ContextMode contextModeOf(const ModelState& model) {
-  const auto context = model.attributes.find("context");
-  const auto view = model.attributes.find("time_view");
-  const bool transition = context != model.attributes.end() && context->second == "transition";
-  const bool nextStep = view != model.attributes.end() && view->second == "next_step";
+  const bool transition = model.attributeOr("context", "") == "transition";
+  const bool nextStep = model.attributeOr("time_view", "") == "next_step";
   return transition || nextStep ? ContextMode::Delayed : ContextMode::Causal;
 }
 

@@ -89,8 +89,7 @@ bool LiveRepairConfig::contextFromEffortMessage() const {
 }
 
 StateLayout LiveRepairConfig::contextLayout() const {
-  return makeStateLayout(contextJoints.empty() ? joints : contextJoints, contextExcluded,
-                         std::numeric_limits<double>::infinity(), "context");
+  return makeStateLayout(contextJoints, contextExcluded, std::numeric_limits<double>::infinity(), "context");
 }
 
 LiveModelInputs LiveRepairConfig::modelInputs() const {
