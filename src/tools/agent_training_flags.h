@@ -10,6 +10,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/text.h"
 #include "corimp/rl/agent_training.h"
 
@@ -28,7 +29,7 @@ class AgentTrainingFlags {
     forEachAgentTrainingOption(settings,
                                [this](const AgentTrainingOption& option, auto& field) { add(option, field); });
     app.get_option("--algo")->check(CLI::IsMember(agentAlgorithms()));
-    app.get_option("--missing-as")->check(CLI::IsMember({"none", "nan", "zero"}));
+    app.get_option("--missing-as")->check(CLI::IsMember(missingAsNames()));
   }
 
   /// Sets the list settings from their flags' text; call it after parsing.

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "corimp/data/error.h"
+#include "corimp/data/hdf5_dataset.h"
 #include "corimp/data/json_file.h"
 #include "corimp/nn/kernel.h"
 
@@ -85,7 +86,7 @@ class ProgressPace {
 inline void addMissingAsFlag(CLI::App& app, std::string& value) {
   app.add_option("--missing-as", value,
                  "how a file without 'action_mask' marks missing actions: none (all observed), nan or zero")
-      ->check(CLI::IsMember({"none", "nan", "zero"}))
+      ->check(CLI::IsMember(corimp::missingAsNames()))
       ->default_val("none");
 }
 

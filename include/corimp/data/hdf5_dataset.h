@@ -20,7 +20,9 @@ enum class MissingAs {
   Zero,  ///< exact 0.0 entries are missing (the paper's convention)
 };
 
-/// Parses "none" | "nan" | "zero"; throws Error starting with `what` (the flag or param it came from) otherwise.
+/// "none", "nan", "zero": the names of MissingAs, as --missing-as and the missing_as params take them.
+const std::vector<std::string>& missingAsNames();
+/// Parses one of missingAsNames(); throws Error starting with `what` (the flag or param it came from) otherwise.
 MissingAs parseMissingAs(const std::string& text, const std::string& what = "--missing-as");
 
 /// True for a repaired dataset (metadata `imputed_by` set): its actions where the mask is 0 hold the

@@ -14,6 +14,11 @@
 
 namespace corimp {
 
+const std::vector<std::string>& missingAsNames() {
+  static const std::vector<std::string> names = {"none", "nan", "zero"};
+  return names;
+}
+
 MissingAs parseMissingAs(const std::string& text, const std::string& what) {
   if (text == "none") return MissingAs::None;
   if (text == "nan") return MissingAs::Nan;
