@@ -88,6 +88,10 @@ imputer_training:
   # corimp_seq: the neighbours in time it reads: both (offline), past (for imputer_node in context_mode causal:
   # the last observed value and the rows before) or next_step (the next step too). Defaults to both.
   time_view: both
+  # corimp_seq: what maps its inputs to a filled entry: mlp (corimp_ctx's network; on simulated HalfCheetah,
+  # 200k rows) or ridge (a linear map per action dim; on a real arm's small log, docs/results/real/held_out.md).
+  # Defaults to mlp.
+  sequence_model: mlp
 
   # gzip level of repaired_file, 0 = none. Defaults to 0 if unspecified.
   gzip: 0

@@ -8,7 +8,8 @@
 # Environment: REPLAY_DIMS (0-based dims, default 1,3), REPLAY_PATTERN (block | entry | burst, default block),
 # REPLAY_RATE (0.3), REPLAY_MEAN_BURST (burst: mean run in rows, 10), REPLAY_SEED (0), REPLAY_MODES ("causal
 # delayed"), REPLAY_CAUSAL_METHOD (corimp_seq, fitted with --time-view past; or corimp_ctx), REPLAY_DELAYED_METHOD
-# (corimp_seq, fitted with --time-view next_step; or corimp_ctx, the transition model), REPLAY_SIM_TIME (false; true plays the bag's clock under use_sim_time), REPLAY_JSON (the table as
+# (corimp_seq, fitted with --time-view next_step; or corimp_ctx, the transition model), REPLAY_SEQUENCE_MODEL
+# (corimp_seq's map: ridge, which carries to a bag it never saw, docs/results/real/held_out.md; or mlp), REPLAY_SIM_TIME (false; true plays the bag's clock under use_sim_time), REPLAY_JSON (the table as
 # JSON; default in the work dir).
 set -euo pipefail
 # shellcheck source-path=SCRIPTDIR source=lib.sh
@@ -21,6 +22,7 @@ burst="${REPLAY_MEAN_BURST:-10}"
 seed="${REPLAY_SEED:-0}"
 modes="${REPLAY_MODES:-causal delayed}"
 sim_time="${REPLAY_SIM_TIME:-false}"
+sequence_model="${REPLAY_SEQUENCE_MODEL:-ridge}"
 [ -f "$bag" ] || { echo "real_replay: no bag $bag (the real bags live in ../shared/data/real)" >&2; exit 1; }
 build_targets bag_to_hdf5 corrupt_dataset impute_dataset channel_dropper_node imputer_node repair_monitor >/dev/null
 spec="$pattern-d${dims//,/_}-r$rate$([ "$pattern" != burst ] || echo "-b$burst")-s$seed"
@@ -42,8 +44,13 @@ for mode in $modes; do
   esac
   fit=(--seed 0)
   context=state
-  if [ "$method" = corimp_seq ]; then fit+=(--time-view "$view"); elif [ "$mode" = delayed ]; then context=transition; fi
   dir="$work/$mode"
+  if [ "$method" = corimp_seq ]; then
+    fit+=(--time-view "$view" --sequence-model "$sequence_model")
+    dir="$work/$mode-$sequence_model"  # the cached model is the one asked for
+  elif [ "$mode" = delayed ]; then
+    context=transition
+  fi
   model="$dir/model-$method-$context.h5"
   if [ ! -f "$model" ]; then
     echo "real_replay: fitting $method (context $context) on the other Franka bags into $dir"

@@ -20,7 +20,9 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 BAGS = ["pih_1", "pih_2", "pih_3", "pih_back_2", "pih_back_3"]
-METHODS = ["zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "corimp_seq"]
+FITTED = ["zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "corimp_seq"]
+# corimp_seq with its ridge map (--sequence-model ridge), fitted in a call of its own
+METHODS = FITTED + ["corimp_seq_ridge"]
 SETTINGS = [  # (pattern, rate, dims)
     ("block", 0.3, "0,1"), ("block", 0.5, "0,1"), ("burst", 0.3, "0,1"),
     ("block", 0.3, "0,1,2,3"), ("block", 0.5, "0,1,2,3"), ("burst", 0.3, "0,1,2,3"),
@@ -86,9 +88,13 @@ def main():
             gappy = work / f"{tag}.hdf5"
             run(bindir / "corrupt_dataset", data, gappy, "--dim-list", dims, "--rate", rate, "--pattern", pattern,
                 "--mean-burst", 10, "--seed", seed)
-            run(bindir / "impute_dataset", gappy, work / f"{tag}-repaired.hdf5", "--method", ",".join(METHODS),
+            run(bindir / "impute_dataset", gappy, work / f"{tag}-repaired.hdf5", "--method", ",".join(FITTED),
                 "--context", "state", "--truth", data, "--seed", seed, "--json", work / f"{tag}.json", "--quiet")
+            run(bindir / "impute_dataset", gappy, work / f"{tag}-repaired-corimp_seq_ridge.hdf5", "--method",
+                "corimp_seq", "--sequence-model", "ridge", "--context", "state", "--truth", data, "--seed", seed,
+                "--json", work / f"{tag}-ridge.json", "--quiet")
             fits = {r["method"]: r for r in json.loads((work / f"{tag}.json").read_text())["results"]}
+            fits["corimp_seq_ridge"] = json.loads((work / f"{tag}-ridge.json").read_text())["results"][0]
             with h5py.File(gappy, "r") as f:
                 mask = f["action_mask"][:]
             for method in METHODS:
@@ -111,7 +117,8 @@ def write_markdown(table, path):
              f"{sorted({r['seed'] for r in table})} (the seed draws the mask and the fits); in brackets the RMSE "
              "as a share of each channel's std in that bag. The five bags converted together "
              "(`config/converter_franka.yaml`: 1,403 rows, an episode per bag and one more at pih_3's own gap), every method fitted on the corrupted file "
-             "itself (`impute_dataset --method ... --context state`). Bold: the best mean of the row.", ""]
+             "itself (`impute_dataset --method ... --context state`; `corimp_seq_ridge`: corimp_seq with "
+             "`--sequence-model ridge`). Bold: the best mean of the row.", ""]
     for pattern, rate, dims in SETTINGS:
         rows = [r for r in table if (r["pattern"], r["rate"], r["dims"]) == (pattern, rate, dims)]
         if not rows:

@@ -237,7 +237,7 @@ endforeach()
 
 # ---- ros real robot replay ----
 # real_replay.test: a Franka Panda bag of ../shared/data/real (beside the project, as in CI) played at its own
-# rate through launch/real_replay.launch, in both context modes with corimp_seq — causal fitted with --time-view
+# rate through launch/real_replay.launch, in both context modes with corimp_seq (its ridge map) — causal fitted with --time-view
 # past (the node's window of recent rows), delayed with --time-view next_step (each row held back for the step
 # after it) — each fitted on the other four Franka bags in a fixture (scripts/make_real_model.sh: bag_to_hdf5,
 # corrupt_dataset, impute_dataset; a few seconds). About 20 s each (the bag is 13.4 s); RUN_SERIAL, since a step
@@ -250,15 +250,16 @@ set(CORIMP_REAL_DIR ${CMAKE_CURRENT_BINARY_DIR}/real_replay)
 foreach(_corimp_mode causal delayed)
   if(_corimp_mode STREQUAL causal)
     set(_corimp_view past)
-    set(_corimp_bound 0.5)  # measured 0.228 (0.281 and 0.158 Nm on the two joints)
+    set(_corimp_bound 0.24)  # measured 0.215 (0.275 and 0.129 Nm on the two joints; hold-last 0.250)
   else()
     set(_corimp_view next_step)
-    set(_corimp_bound 0.4)  # measured 0.192 (0.238 and 0.124 Nm)
+    set(_corimp_bound 0.2)  # measured 0.177 (0.223 and 0.114 Nm)
   endif()
   add_test(NAME ros_real_replay_model_${_corimp_mode}
            COMMAND env REAL_METHOD=corimp_seq ${PROJECT_SOURCE_DIR}/scripts/make_real_model.sh
                    ${CMAKE_BINARY_DIR}/bin ${CORIMP_REAL_DIR}/${_corimp_mode} ${CORIMP_REAL_BAG} state
-                   --pattern block --dim-list 1,3 --rate 0.3 --seed 0 -- --seed 0 --time-view ${_corimp_view})
+                   --pattern block --dim-list 1,3 --rate 0.3 --seed 0 -- --seed 0 --time-view ${_corimp_view}
+                   --sequence-model ridge)
   set_tests_properties(ros_real_replay_model_${_corimp_mode} PROPERTIES FIXTURES_SETUP real_model_${_corimp_mode})
   add_test(NAME ros_real_replay_${_corimp_mode}
            COMMAND ${CATKIN_ENV} ${CORIMP_PYTHON} /usr/bin/rostest --package=corimp

@@ -104,7 +104,9 @@ void expectSigmaThatMeansWhatItSays(const ImputerSettings& settings, bool strict
   // step may dip within the 15% calibration tolerance; over two steps sigma must grow.
   for (int m = 2; m <= 4 && strictlyGrowing; ++m)
     EXPECT_GT(sigma[m] / count[m], 0.95 * sigma[m - 1] / count[m - 1]) << m << " missing dims";
-  if (strictlyGrowing) EXPECT_GT(sigma[3] / count[3], sigma[1] / count[1]);
+  if (strictlyGrowing) {
+    EXPECT_GT(sigma[3] / count[3], sigma[1] / count[1]);
+  }
   EXPECT_GT(sigma[4] / count[4], 2.0 * sigma[1] / count[1]);
 
   const CalibrationReport c = missingCalibration(filled, q.truth, queryMask, std);

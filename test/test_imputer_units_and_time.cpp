@@ -90,9 +90,13 @@ TEST(ImputerUnits, AnAffineChangeOfOneDimScalesOnlyThatDimsError) {
   Log scaled = log;
   const float a = 40.0f, b = -48.0f;  // a Franka's joint 2: tens of Nm around -48
   scaled.data.actions.col(2) = (a * log.data.actions.col(2).array() + b).matrix();
-  for (const char* method : {"corimp", "corimp_ctx"}) {
+  ImputerSettings ridge = small();
+  ridge.sequence_model = "ridge";
+  for (const auto& [method, settings] :
+       {std::pair<const char*, ImputerSettings>{"corimp", small()}, {"corimp_ctx", small()}, {"corimp_seq", ridge}}) {
     SCOPED_TRACE(method);
-    const RmseReport plain = repairRmse(method, log, mask), affine = repairRmse(method, scaled, mask);
+    const RmseReport plain = repairRmse(method, log, mask, settings),
+                     affine = repairRmse(method, scaled, mask, settings);
     std::printf("%s: dim 1 %.4f -> %.4f, dim 2 %.4f -> %.4f (x%.1f)\n", method, plain.per_dim[1], affine.per_dim[1],
                 plain.per_dim[2], affine.per_dim[2], affine.per_dim[2] / plain.per_dim[2]);
     EXPECT_NEAR(affine.per_dim[2] / plain.per_dim[2], a, 0.05 * a);
@@ -162,13 +166,26 @@ TEST(SequenceCorimp, BeatsInterpolationWhereTheOtherChannelsTellTheGap) {
               learned.overall, hold.overall, past.overall);
   EXPECT_LT(learned.overall, 0.5 * line.overall);
   EXPECT_LT(past.overall, 0.5 * hold.overall);
+
+  // The ridge map: these torques are linear mixes of one walk, so a linear map of the changes tells the gap too.
+  ImputerSettings ridge = small();
+  ridge.sequence_model = "ridge";
+  const RmseReport ridgeBoth = repairRmse("corimp_seq", log, mask, ridge);
+  ridge.time_view = "past";
+  const RmseReport ridgePast = repairRmse("corimp_seq", log, mask, ridge);
+  std::printf("ridge: %.4f (both), %.4f (past only)\n", ridgeBoth.overall, ridgePast.overall);
+  EXPECT_LT(ridgeBoth.overall, 0.5 * line.overall);
+  EXPECT_LT(ridgePast.overall, 0.5 * hold.overall);
 }
 
-TEST(SequenceCorimp, TheWindowPathRepairsTheLastRowAsTheOfflinePathDoes) {
+class SequenceModels : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SequenceModels, TheWindowPathRepairsTheLastRowAsTheOfflinePathDoes) {
   const Log log = smoothLog(1000);
   const ActionMask mask = blockMask(1000, {0, 1}, 0.4, 4);
   ImputerSettings causal = small();
   causal.time_view = "past";
+  causal.sequence_model = GetParam();
   auto imputer = makeImputer("corimp_seq", causal);
   const MatrixF gappy = hidden(log.data.actions, mask);
   imputer->fit(gappy, mask, log.data.observations, log.episodes);
@@ -185,7 +202,10 @@ TEST(SequenceCorimp, TheWindowPathRepairsTheLastRowAsTheOfflinePathDoes) {
   auto reloaded = makeImputer("corimp_seq");
   reloaded->load(imputer->save());
   EXPECT_TRUE(reloaded->imputeEpisodes(gappy, mask, log.data.observations, log.episodes).cwiseEqual(offline).all());
+  EXPECT_EQ(imputer->save().attribute("sequence_model"), GetParam());
 }
+
+INSTANTIATE_TEST_SUITE_P(MlpAndRidge, SequenceModels, ::testing::Values("mlp", "ridge"));
 
 TEST(RepairFallback, RowsCorimpCannotFillGoToInterpolationAndAreCounted) {
   Log log = smoothLog(1200);

@@ -166,6 +166,10 @@ TEST(LiveRepair, TickAllocatesNothingAfterWarmUp) {
   auto seqModel = makeImputer("corimp_seq", causal);
   seqModel->fit((mask.array() != 0).select(actions, 0.0f), mask, MatrixF::Random(256, 3));
   repairs.push_back(std::make_unique<LiveRepair>(std::move(seqModel), 4, 3));
+  causal.sequence_model = "ridge";  // and with its ridge map
+  auto ridgeModel = makeImputer("corimp_seq", causal);
+  ridgeModel->fit((mask.array() != 0).select(actions, 0.0f), mask, MatrixF::Random(256, 3));
+  repairs.push_back(std::make_unique<LiveRepair>(std::move(ridgeModel), 4, 3));
   auto holdModel = makeImputer("hold_last");  // hold-last through the same window
   holdModel->fit((mask.array() != 0).select(actions, 0.0f), mask, MatrixF());
   repairs.push_back(std::make_unique<LiveRepair>(std::move(holdModel), 4));

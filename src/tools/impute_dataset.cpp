@@ -57,11 +57,17 @@ nlohmann::json reportFit(const std::string& method, const corimp::FitReport& r) 
     std::snprintf(number, sizeof number, "%g", value);
     details += ", " + name + " " + number;
   }
-  std::printf(
-      "         %s: %d epochs (best %d, ended by %s), validation loss %.6f, test-split rmse %.5f, "
-      "%ld/%ld/%ld train/val/test rows, %.0f rows/s%s\n",
-      method.c_str(), r.epochs, r.best_epoch, r.stopReason().c_str(), r.best_validation_loss, r.test_rmse,
-      long(r.train_rows), long(r.validation_rows), long(r.test_rows), r.rows_per_second, details.c_str());
+  if (r.closed_form)  // solved, not trained: no epochs to tell
+    std::printf(
+        "         %s: closed form, validation loss %.6f, test-split rmse %.5f, %ld/%ld/%ld train/val/test rows%s\n",
+        method.c_str(), r.best_validation_loss, r.test_rmse, long(r.train_rows), long(r.validation_rows),
+        long(r.test_rows), details.c_str());
+  else
+    std::printf(
+        "         %s: %d epochs (best %d, ended by %s), validation loss %.6f, test-split rmse %.5f, "
+        "%ld/%ld/%ld train/val/test rows, %.0f rows/s%s\n",
+        method.c_str(), r.epochs, r.best_epoch, r.stopReason().c_str(), r.best_validation_loss, r.test_rmse,
+        long(r.train_rows), long(r.validation_rows), long(r.test_rows), r.rows_per_second, details.c_str());
   nlohmann::json json = {{"epochs", r.epochs},
                          {"best_epoch", r.best_epoch},
                          {"stopped_early", r.stopped_early},

@@ -108,6 +108,7 @@ TEST(RealReplay, EveryStepRepairedOnceByStampAndBetterThanZeroFill) {
   EXPECT_EQ(total.observed_max_abs_error, 0.0) << "observed torques must pass through bit for bit";
   EXPECT_LT(dropped.rmseModel(), dropped.rmseZero());
   EXPECT_LT(dropped.rmseModel(), maxRmse) << "the measured regression bound";
+  EXPECT_LT(dropped.rmseModel(), dropped.rmseHold()) << "the learned repair must beat holding the last value";
 }
 
 }  // namespace

@@ -33,6 +33,7 @@ struct FitReport {
   int best_epoch = 0;                 ///< 1-based epoch whose weights were kept
   bool stopped_early = false;         ///< patience ran out before the epoch cap
   bool stop_requested = false;        ///< FitProgress::stop ended training (not kept in model files)
+  bool closed_form = false;           ///< solved, not trained (corimp_seq's ridge map): no epochs
   double best_validation_loss = 0.0;  ///< loss of the kept weights on the validation split
   double test_rmse = 0.0;             ///< RMSE over the entries the model fills in the test split, kept weights
   Eigen::Index train_rows = 0;
@@ -43,9 +44,9 @@ struct FitReport {
   /// The method's own numbers beyond these (corimp_ctx: its missing sets and context columns).
   std::vector<std::pair<std::string, double>> details;
 
-  /// "patience", "stop requested" or "epoch cap": what ended training.
+  /// "closed form", "patience", "stop requested" or "epoch cap": what ended training.
   std::string stopReason() const {
-    return stopped_early ? "patience" : stop_requested ? "stop requested" : "epoch cap";
+    return closed_form ? "closed form" : stopped_early ? "patience" : stop_requested ? "stop requested" : "epoch cap";
   }
 };
 

@@ -49,6 +49,8 @@ struct ImputerSettings {
   /// corimp_seq: the neighbours in time it may read: both (offline), past (a live causal node) or next_step
   /// (a live delayed node)
   std::string time_view = "both";
+  /// corimp_seq: what maps its inputs to a filled entry: mlp or ridge (per dim, closed form)
+  std::string sequence_model = "mlp";
 };
 
 /// CORIMP's settings from `settings` (its dropout and Huber delta stay the paper's).

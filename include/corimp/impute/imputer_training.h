@@ -83,6 +83,11 @@ void forEachImputerOption(ImputerSettings& settings, Visit&& visit) {
           "next_step (delayed mode)",
           R::OneOf, timeViewNames},
         s.time_view);
+  visit(O{"sequence_model", "--sequence-model",
+          "corimp_seq: mlp (corimp_ctx's network) or ridge (a linear map per action dim, its penalty picked on the "
+          "validation entries; the one that carries to a real arm's bag it never saw)",
+          R::OneOf, sequenceModelNames},
+        s.sequence_model);
 }
 
 /// The impute_dataset flags that give `settings` (every option that has a flag, but the seed; a NaN bound is the

@@ -7,7 +7,9 @@
 // live), for every missing entry, from the data's observed entries with gaps drawn like the data's own.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,16 @@ const std::vector<std::string>& timeViewNames();
 /// Throws Error listing the names if `name` is none of them.
 TimeView parseTimeView(const std::string& name);
 
+/// \brief What maps corimp_seq's inputs to an entry's deviation from its base: an MLP, or per action dim a ridge
+/// regression (closed form, its penalty picked on the validation entries). On a real arm's log (the Franka bags,
+/// about 1,000 rows) the linear map generalises to a bag it never saw where the MLP does not: under impedance
+/// control a torque's change is close to linear in the state's change (docs/results/real/held_out.md).
+enum class SequenceModel { Mlp, Ridge };
+/// "mlp", "ridge", in enum order.
+const std::vector<std::string>& sequenceModelNames();
+/// Throws Error listing the names if `name` is none of them.
+SequenceModel parseSequenceModel(const std::string& name);
+
 /// \brief corimp_seq's settings: corimp_ctx's network and training.
 struct SequenceCorimpConfig {
   std::uint64_t seed = 0;  ///< split, weight init, gap and mask draws, shuffles
@@ -33,19 +45,21 @@ struct SequenceCorimpConfig {
   int hidden = 256;        ///< width of each of the two hidden layers
   EarlyStoppingConfig training{1e-3f, 256};
   TimeView view = TimeView::Both;
+  SequenceModel model = SequenceModel::Mlp;
 };
 
 /// \brief Per missing entry (row i, dim j): the base is j's linear interpolation between its observed
 /// neighbours in the episode (hold-last with TimeView::Past; the column mean with no neighbour), and an
-/// MLP predicts the entry's deviation from it, in units of the dim's one-step change, from: which dim,
-/// every observed dim's deviation from its own line over j's gap, the context's deviation from its line
-/// over the gap, the gap's length on both sides and j's values there. Only deviations: on the Franka logs
+/// MLP (or per dim a ridge map, SequenceModel) predicts the entry's deviation from it, in units of the dim's one-step
+/// change, from: which dim, every observed dim's deviation from its own line over j's gap, the context's deviation from
+/// its line over the gap, the gap's length on both sides and j's values there. Only deviations: on the Franka logs
 /// (1,464 rows) the raw values, the raw state and the state's one-step changes around i made the network
 /// fit its training entries and nothing else (RMSE 0.139 -> 0.160 Nm with them; docs/results/real).
 ///
 /// fit(): every observed entry of the 70% training rows is a target, with a gap around it drawn from the
 /// lengths of the data's own runs of missing entries and the row's other dims hidden like a missing set of
-/// the data; Adam, Huber loss, early stopping on the validation rows' entries, best weights restored.
+/// the data; the MLP: Adam, Huber loss, early stopping on the validation rows' entries, best weights restored;
+/// the ridge map: least squares on 8 such draws of each entry, the penalty picked on the validation entries.
 /// Rows are steps in time order; episodes (fit and imputeEpisodes) are never crossed.
 class SequenceCorimpImputer : public Imputer {
  public:
@@ -89,6 +103,22 @@ class SequenceCorimpImputer : public Imputer {
   void learnEpisodes(const MatrixF& actions, const ActionMask& mask, const MatrixF& context, const Episodes& episodes,
                      const FitProgress& progress) override;
   nn::Mlp buildNetwork(std::uint64_t seed) const;
+  /// \brief Entries (row, dim) with one fixed gap draw each: their inputs, targets and bases.
+  struct DrawnEntries {
+    std::vector<std::pair<Eigen::Index, Eigen::Index>> entries;
+    MatrixF input, target;
+    std::vector<float> base;
+  };
+  /// one training draw of an entry: writes its input and target (in one-step changes), returns its base
+  using DrawEntry = std::function<float(std::pair<Eigen::Index, Eigen::Index>, std::mt19937_64&, float*, float&)>;
+  void fitMlp(const std::vector<std::pair<Eigen::Index, Eigen::Index>>& train, const DrawnEntries& validation,
+              const DrawEntry& draw, std::mt19937_64& rng, const FitProgress& progress);
+  /// per dim a ridge map on a few gap draws of each of its training entries, the penalty the one of the lowest
+  /// squared error on the dim's validation entries
+  void fitRidge(const std::vector<std::pair<Eigen::Index, Eigen::Index>>& train, const DrawnEntries& validation,
+                const DrawEntry& draw, std::mt19937_64& rng);
+  /// the model's output (deviation from the base) for each row of `input`, entry `entries[r]`'s
+  MatrixF outputs(const MatrixF& input, const std::vector<std::pair<Eigen::Index, Eigen::Index>>& entries) const;
   void requireFitted() const;
   Eigen::Index inputWidth() const;
 
@@ -101,7 +131,14 @@ class SequenceCorimpImputer : public Imputer {
   float encode(const Eigen::Ref<const MatrixF>& actions, const Eigen::Ref<const ActionMask>& mask,
                const Eigen::Ref<const MatrixF>& context, const std::uint8_t* rowMask, const EntryPlace& at,
                float* input) const;
-  /// the filled value of entry `at` from its base and the network's output
+  /// entry `at`'s deviation from its base, in one-step changes, from its input: ridge's (the MLP's comes from a
+  /// batch of inputs through network_)
+  float ridgeOutput(const EntryPlace& at, const float* input) const {
+    return ridgeWeights_.row(at.dim).dot(Eigen::Map<const RowVectorF>(input, ridgeWeights_.cols())) +
+           ridgeBias_[at.dim];
+  }
+  bool fitted() const { return network_.has_value() || ridgeWeights_.size() > 0; }
+  /// the filled value of entry `at` from its base and the model's output
   float toAction(const EntryPlace& at, float base, float output) const {
     return config_.bounds.clamp(at.dim, base + stepStd_[at.dim] * output);
   }
@@ -111,6 +148,8 @@ class SequenceCorimpImputer : public Imputer {
   RowVectorF actionMean_, actionStd_, stepStd_;  ///< per action dim; stepStd_: of one-step changes
   RowVectorF contextStepStd_;                    ///< per context column, of one-step changes
   mutable std::optional<nn::Mlp> network_;       // forward passes reuse its buffers (not thread-safe)
+  MatrixF ridgeWeights_;                         ///< SequenceModel::Ridge: per action dim (row), over the input
+  RowVectorF ridgeBias_;                         ///< SequenceModel::Ridge: per action dim
   mutable MatrixF rowInput_;                     ///< imputeInWindow's inputs, sized once
   FitReport report_;
 };

@@ -52,6 +52,7 @@ SequenceCorimpConfig sequenceCorimpConfig(const ImputerSettings& settings) {
   SequenceCorimpConfig config = learnedImputerConfig<SequenceCorimpConfig>(settings, settings.context_hidden,
                                                                            settings.context_lr, settings.context_batch);
   config.view = parseTimeView(settings.time_view);
+  config.model = parseSequenceModel(settings.sequence_model);
   return config;
 }
 

@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <random>
 #include <tuple>
+
+#include <Eigen/Cholesky>
 
 #include "corimp/data/error.h"
 #include "corimp/impute/complete_row_split.h"
@@ -74,7 +78,52 @@ class GapLengths {
   std::vector<Index> all_;
 };
 
+/// \brief The sums a ridge regression needs, added one sample at a time (no sample is kept).
+struct RidgeSums {
+  explicit RidgeSums(Index width)
+      : xx(Eigen::MatrixXd::Zero(width, width)), x(Eigen::VectorXd::Zero(width)), xy(Eigen::VectorXd::Zero(width)) {}
+  void add(const Eigen::Ref<const Eigen::VectorXd>& row, double target) {
+    xx.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    x += row;
+    xy += target * row;
+    y += target;
+    ++n;
+  }
+  /// Weights (on the raw columns) and intercept of the ridge regression with penalty `lambda` on standardised
+  /// columns (the samples' mean squared error plus lambda times the squared weights); a constant column gets none.
+  std::pair<Eigen::VectorXd, double> solve(double lambda) const {
+    const double count = static_cast<double>(n);
+    const Eigen::VectorXd mean = x / count;
+    Eigen::MatrixXd covariance = xx.selfadjointView<Eigen::Lower>();
+    covariance = covariance / count - mean * mean.transpose();
+    Eigen::VectorXd scale = covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    for (Index c = 0; c < scale.size(); ++c) scale[c] = scale[c] > 1e-9 ? 1.0 / scale[c] : 0.0;
+    const double yMean = y / count;
+    Eigen::MatrixXd gram = scale.asDiagonal() * covariance * scale.asDiagonal();
+    gram.diagonal().array() += lambda;
+    const Eigen::VectorXd w = gram.ldlt().solve(scale.asDiagonal() * (xy / count - mean * yMean));
+    const Eigen::VectorXd raw = scale.cwiseProduct(w);
+    return {raw, yMean - mean.dot(raw)};
+  }
+  Eigen::MatrixXd xx;  ///< lower triangle of the sum of x x^T
+  Eigen::VectorXd x, xy;
+  double y = 0;
+  Index n = 0;
+};
+
 }  // namespace
+
+const std::vector<std::string>& sequenceModelNames() {
+  static const std::vector<std::string> names = {"mlp", "ridge"};
+  return names;
+}
+
+SequenceModel parseSequenceModel(const std::string& name) {
+  const auto& names = sequenceModelNames();
+  const auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end()) throw Error("sequence model '" + name + "': expected mlp or ridge");
+  return static_cast<SequenceModel>(it - names.begin());
+}
 
 const std::vector<std::string>& timeViewNames() {
   static const std::vector<std::string> names = {"both", "past", "next_step"};
@@ -104,7 +153,7 @@ nn::Mlp SequenceCorimpImputer::buildNetwork(std::uint64_t seed) const {
 }
 
 void SequenceCorimpImputer::requireFitted() const {
-  if (!network_) throw Error(name() + ": the imputer is not fitted (call fit or load first)");
+  if (!fitted()) throw Error(name() + ": the imputer is not fitted (call fit or load first)");
 }
 
 float SequenceCorimpImputer::encode(const Eigen::Ref<const MatrixF>& actions, const Eigen::Ref<const ActionMask>& mask,
@@ -214,49 +263,27 @@ void SequenceCorimpImputer::learnEpisodes(const MatrixF& actions, const ActionMa
     return base;
   };
   // Validation and test entries get one fixed draw, so their losses compare across epochs.
-  struct Fixed {
-    MatrixF input, target;
-    std::vector<float> base;
-  };
   const auto fixedDraw = [&](const std::vector<std::pair<Index, Index>>& entries, std::uint64_t seed) {
     std::mt19937_64 draws(seed);
-    Fixed f{MatrixF(static_cast<Index>(entries.size()), width), MatrixF(static_cast<Index>(entries.size()), 1), {}};
-    for (std::size_t e = 0; e < entries.size(); ++e)
-      f.base.push_back(encodeTarget(entries[e], draws, f.input.row(static_cast<Index>(e)).data(),
-                                    f.target(static_cast<Index>(e), 0)));
+    const Index n = static_cast<Index>(entries.size());
+    DrawnEntries f{entries, MatrixF(n, width), MatrixF(n, 1), {}};
+    for (Index e = 0; e < n; ++e)
+      f.base.push_back(
+          encodeTarget(entries[static_cast<std::size_t>(e)], draws, f.input.row(e).data(), f.target(e, 0)));
     return f;
   };
-  const Fixed validationSet = fixedDraw(validation, rng()), testSet = fixedDraw(test, rng());
+  const DrawnEntries validationSet = fixedDraw(validation, rng()), testSet = fixedDraw(test, rng());
   if (train.empty() || validation.empty()) throw Error(name() + ": too few observed rows to fit on");
-
-  nn::Mlp& net = network_.emplace(buildNetwork(rng()));
-  nn::Mlp scratch = buildNetwork(0);
-  const float delta = config_.training.huber_delta;
-  const Index batchRows = std::max(1, config_.training.batch);
-  MatrixF batchInput(batchRows, width), batchTarget(batchRows, 1);
-  const auto predict = [&](const MatrixF& input) {
-    MatrixF out(input.rows(), 1);
-    for (Index start = 0; start < input.rows(); start += batchRows) {
-      const Index rows = std::min(batchRows, input.rows() - start);
-      out.middleRows(start, rows) = net.forward(input.middleRows(start, rows), nn::Mode::Eval);
-    }
-    return out;
-  };
-  EarlyStoppingTask task;
-  task.train_rows = static_cast<Index>(train.size());
-  task.train_batch = [&](const Index* order, Index rows) {
-    for (Index r = 0; r < rows; ++r)
-      encodeTarget(train[static_cast<std::size_t>(order[r])], rng, batchInput.row(r).data(), batchTarget(r, 0));
-    const auto prediction = net.forward(batchInput.topRows(rows), nn::Mode::Train);
-    return static_cast<double>(nn::huberLoss(prediction, batchTarget.topRows(rows), delta, net.outputGradient()));
-  };
-  task.validation_loss = [&] {
-    return static_cast<double>(nn::huberLoss(predict(validationSet.input), validationSet.target, delta));
-  };
-  report_ = trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
+  network_.reset();
+  ridgeWeights_.resize(0, 0);
+  if (config_.model == SequenceModel::Ridge) {
+    fitRidge(train, validationSet, encodeTarget, rng);
+  } else {
+    fitMlp(train, validationSet, encodeTarget, rng, progress);
+  }
   report_.validation_rows = static_cast<Index>(split.validation.size());
   report_.test_rows = static_cast<Index>(split.test.size());
-  const MatrixF testOutput = predict(testSet.input);
+  const MatrixF testOutput = outputs(testSet.input, test);
   double squared = 0;
   for (std::size_t e = 0; e < test.size(); ++e) {
     const EntryPlace at{0, 0, test[e].first, test[e].second, -1, -1};
@@ -265,6 +292,92 @@ void SequenceCorimpImputer::learnEpisodes(const MatrixF& actions, const ActionMa
     squared += error * error;
   }
   report_.test_rmse = test.empty() ? 0.0 : std::sqrt(squared / static_cast<double>(test.size()));
+}
+
+MatrixF SequenceCorimpImputer::outputs(const MatrixF& input,
+                                       const std::vector<std::pair<Index, Index>>& entries) const {
+  MatrixF out(input.rows(), 1);
+  if (config_.model == SequenceModel::Ridge) {
+    for (Index e = 0; e < input.rows(); ++e)
+      out(e, 0) =
+          ridgeOutput(EntryPlace{0, 0, 0, entries[static_cast<std::size_t>(e)].second, -1, -1}, input.row(e).data());
+    return out;
+  }
+  const Index batchRows = std::max(1, config_.training.batch);
+  for (Index start = 0; start < input.rows(); start += batchRows) {
+    const Index rows = std::min(batchRows, input.rows() - start);
+    out.middleRows(start, rows) = network_->forward(input.middleRows(start, rows), nn::Mode::Eval);
+  }
+  return out;
+}
+
+void SequenceCorimpImputer::fitMlp(const std::vector<std::pair<Index, Index>>& train, const DrawnEntries& validation,
+                                   const DrawEntry& draw, std::mt19937_64& rng, const FitProgress& progress) {
+  nn::Mlp& net = network_.emplace(buildNetwork(rng()));
+  nn::Mlp scratch = buildNetwork(0);
+  const float delta = config_.training.huber_delta;
+  const Index batchRows = std::max(1, config_.training.batch);
+  MatrixF batchInput(batchRows, inputWidth()), batchTarget(batchRows, 1);
+  EarlyStoppingTask task;
+  task.train_rows = static_cast<Index>(train.size());
+  task.train_batch = [&](const Index* order, Index rows) {
+    for (Index r = 0; r < rows; ++r)
+      draw(train[static_cast<std::size_t>(order[r])], rng, batchInput.row(r).data(), batchTarget(r, 0));
+    const auto prediction = net.forward(batchInput.topRows(rows), nn::Mode::Train);
+    return static_cast<double>(nn::huberLoss(prediction, batchTarget.topRows(rows), delta, net.outputGradient()));
+  };
+  task.validation_loss = [&] {
+    return static_cast<double>(nn::huberLoss(outputs(validation.input, validation.entries), validation.target, delta));
+  };
+  report_ = trainWithEarlyStopping(name(), config_.training, task, net, scratch, rng, progress);
+}
+
+void SequenceCorimpImputer::fitRidge(const std::vector<std::pair<Index, Index>>& train, const DrawnEntries& validation,
+                                     const DrawEntry& draw, std::mt19937_64& rng) {
+  // Every training entry kRidgeDraws times, each with a gap of its own: the map sees the gap lengths the data has.
+  constexpr int kRidgeDraws = 8;
+  const Index width = inputWidth();
+  std::vector<std::vector<Index>> ofDim(static_cast<std::size_t>(actionDim_));
+  for (std::size_t e = 0; e < train.size(); ++e) ofDim[static_cast<std::size_t>(train[e].second)].push_back(e);
+  ridgeWeights_ = MatrixF::Zero(actionDim_, width);
+  ridgeBias_ = RowVectorF::Zero(actionDim_);
+  std::vector<float> input(static_cast<std::size_t>(width));
+  report_ = FitReport{};
+  report_.closed_form = true;
+  report_.train_rows = static_cast<Index>(train.size());
+  for (Index j = 0; j < actionDim_; ++j) {
+    const auto& entries = ofDim[static_cast<std::size_t>(j)];
+    if (entries.empty()) continue;  // a dim never observed keeps its base
+    RidgeSums sums(width);
+    for (int pass = 0; pass < kRidgeDraws; ++pass)
+      for (const Index e : entries) {
+        float target = 0;
+        draw(train[static_cast<std::size_t>(e)], rng, input.data(), target);
+        sums.add(Eigen::Map<const RowVectorF>(input.data(), width).cast<double>().transpose(), target);
+      }
+    // The penalty of the lowest squared error on this dim's validation entries; with none, the middle one.
+    std::vector<Index> checks;
+    for (std::size_t e = 0; e < validation.entries.size(); ++e)
+      if (validation.entries[e].second == j) checks.push_back(static_cast<Index>(e));
+    std::pair<Eigen::VectorXd, double> chosen = sums.solve(1e-2);
+    double best = std::numeric_limits<double>::infinity();
+    for (const double lambda :
+         checks.empty() ? std::vector<double>{} : std::vector<double>{1e-4, 1e-3, 1e-2, 1e-1, 1}) {
+      auto fit = sums.solve(lambda);
+      double squared = 0;
+      for (const Index r : checks) {
+        const double error =
+            validation.input.row(r).cast<double>().dot(fit.first) + fit.second - validation.target(r, 0);
+        squared += error * error;
+      }
+      if (squared < best) best = squared, chosen = std::move(fit);
+    }
+    ridgeWeights_.row(j) = chosen.first.cast<float>().transpose();
+    ridgeBias_[j] = static_cast<float>(chosen.second);
+  }
+  const MatrixF out = outputs(validation.input, validation.entries);  // validation is never empty (learnEpisodes)
+  report_.best_validation_loss =
+      static_cast<double>((out - validation.target).squaredNorm()) / static_cast<double>(out.rows());
 }
 
 MatrixF SequenceCorimpImputer::impute(const MatrixF& actions, const ActionMask& mask, const MatrixF& context) const {
@@ -285,9 +398,14 @@ MatrixF SequenceCorimpImputer::imputeEpisodes(const MatrixF& actions, const Acti
   std::vector<EntryPlace> places;
   std::vector<float> bases;
   const auto flush = [&] {
-    const auto output = network_->forward(input.topRows(static_cast<Index>(places.size())), nn::Mode::Eval);
-    for (std::size_t e = 0; e < places.size(); ++e)
-      out(places[e].row, places[e].dim) = toAction(places[e], bases[e], output(static_cast<Index>(e), 0));
+    const Index count = static_cast<Index>(places.size());
+    if (config_.model == SequenceModel::Ridge) {
+      for (Index e = 0; e < count; ++e)
+        out(places[e].row, places[e].dim) = toAction(places[e], bases[e], ridgeOutput(places[e], input.row(e).data()));
+    } else {
+      const auto output = network_->forward(input.topRows(count), nn::Mode::Eval);
+      for (Index e = 0; e < count; ++e) out(places[e].row, places[e].dim) = toAction(places[e], bases[e], output(e, 0));
+    }
     places.clear();
     bases.clear();
   };
@@ -332,6 +450,11 @@ void SequenceCorimpImputer::imputeInWindow(Eigen::Ref<MatrixF> actions, const Ei
     ++count;
   }
   if (count == 0) return;
+  if (config_.model == SequenceModel::Ridge) {
+    for (Index e = 0; e < count; ++e)
+      actions(row, places[e].dim) = toAction(places[e], bases[e], ridgeOutput(places[e], rowInput_.row(e).data()));
+    return;
+  }
   const auto output = network_->forward(rowInput_, nn::Mode::Eval);
   for (Index e = 0; e < count; ++e) actions(row, places[e].dim) = toAction(places[e], bases[e], output(e, 0));
 }
@@ -339,9 +462,15 @@ void SequenceCorimpImputer::imputeInWindow(Eigen::Ref<MatrixF> actions, const Ei
 ModelState SequenceCorimpImputer::save() const {
   requireFitted();
   ModelState state;
-  network_->saveParameters(state);
   state.attributes["method"] = name();
-  state.attributes["architecture"] = network_->describe();
+  state.attributes["sequence_model"] = sequenceModelNames()[static_cast<std::size_t>(config_.model)];
+  if (config_.model == SequenceModel::Ridge) {
+    state.arrays["ridge_weights"] = ridgeWeights_;
+    state.arrays["ridge_bias"] = MatrixF(ridgeBias_);
+  } else {
+    network_->saveParameters(state);
+    state.attributes["architecture"] = network_->describe();
+  }
   state.attributes["time_view"] = timeViewNames()[static_cast<std::size_t>(config_.view)];
   state.setNumber("action_dim", static_cast<double>(actionDim_));
   state.setNumber("context_dim", static_cast<double>(contextDim_));
@@ -396,6 +525,23 @@ void SequenceCorimpImputer::load(const ModelState& state) {
   loadSetting(state, "best_epoch", report_.best_epoch, name());
   loadSetting(state, "best_validation_loss", report_.best_validation_loss, name());
   loadSetting(state, "test_rmse", report_.test_rmse, name());
+  try {  // a file from before the ridge map holds an MLP
+    config_.model = parseSequenceModel(state.attributeOr("sequence_model", "mlp"));
+  } catch (const Error& e) {
+    throw Error(name() + ": model attribute " + e.what());
+  }
+  network_.reset();
+  ridgeWeights_.resize(0, 0);
+  report_.closed_form = config_.model == SequenceModel::Ridge;
+  if (config_.model == SequenceModel::Ridge) {
+    const MatrixF& weights = state.array("ridge_weights");
+    if (weights.rows() != a || weights.cols() != inputWidth() || !weights.allFinite())
+      throw Error(name() + ": model array 'ridge_weights' must be " + std::to_string(a) + " x " +
+                  std::to_string(inputWidth()) + " finite values");
+    ridgeBias_ = row("ridge_bias", a, false);
+    ridgeWeights_ = weights;
+    return;
+  }
   if (config_.hidden < 1 || config_.hidden > 65536) throw Error(name() + ": model hidden width is out of range");
   nn::Mlp net = buildNetwork(0);
   net.loadParameters(state);
