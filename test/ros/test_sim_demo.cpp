@@ -47,8 +47,9 @@ TEST(SimDemo, RepairedRmseBelowZeroFill) {
   // The transition (s_t, s_{t+1}) nearly fixes the action. Issue 16's target, delayed <= 0.4 x causal, in units
   // of zero-fill: the causal state model scores about 0.36 x zero-fill here, so delayed must stay below 0.144;
   // 0.2 leaves room for a short run's noise.
-  if (mode == "delayed")
+  if (mode == "delayed") {
     EXPECT_LT(total.rmseModel(), 0.2 * total.rmseZero()) << "the transition model should be far better";
+  }
   EXPECT_GT(total.observed, 100u);
   EXPECT_EQ(total.observed_max_abs_error, 0.0) << "observed efforts must pass through bit-exact";
 }

@@ -61,6 +61,23 @@ std::string choiceName(const Enum& value, const Choices<Enum>& choices) {
   return "?";
 }
 
+/// "a, b or c": the names a setting may take, for "expected ..." messages.
+inline std::string alternatives(const std::vector<std::string>& names) {
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    text += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return text;
+}
+
+/// The value named `name` of an enum whose values are the positions of `names` (its ...Names() list, in enum
+/// order); throws Error "WHAT 'NAME': expected a, b or c" if `name` is none of them.
+template <class Enum>
+Enum enumNamed(const std::string& name, const std::vector<std::string>& names, const std::string& what) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<Enum>(i);
+  throw Error(what + " '" + name + "': expected " + alternatives(names));
+}
+
 /// Layer widths as "256,256", the form flags take and policy files store.
 inline std::string joinedWidths(const std::vector<int>& widths) {
   std::vector<std::string> items;

@@ -5,6 +5,7 @@
 
 #include "context_corimp_fit.h"
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 #include "corimp/impute/mask_checks.h"
 #include "corimp/nn/loss.h"
 #include "saved_settings.h"
@@ -25,10 +26,7 @@ const std::vector<std::string>& uncertaintyNames() {
 }
 
 Uncertainty parseUncertainty(const std::string& name) {
-  const auto& names = uncertaintyNames();
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) throw Error("uncertainty '" + name + "': expected none, gaussian or ensemble");
-  return static_cast<Uncertainty>(it - names.begin());
+  return enumNamed<Uncertainty>(name, uncertaintyNames(), "uncertainty");
 }
 
 ContextCorimpImputer::ContextCorimpImputer(const ContextCorimpConfig& config) : config_(config) {}

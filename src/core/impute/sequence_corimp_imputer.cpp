@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 
 #include "corimp/data/error.h"
+#include "corimp/data/text.h"
 #include "corimp/impute/complete_row_split.h"
 #include "corimp/impute/mask_checks.h"
 #include "corimp/impute/time_neighbours.h"
@@ -119,10 +120,7 @@ const std::vector<std::string>& sequenceModelNames() {
 }
 
 SequenceModel parseSequenceModel(const std::string& name) {
-  const auto& names = sequenceModelNames();
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) throw Error("sequence model '" + name + "': expected mlp or ridge");
-  return static_cast<SequenceModel>(it - names.begin());
+  return enumNamed<SequenceModel>(name, sequenceModelNames(), "sequence model");
 }
 
 const std::vector<std::string>& timeViewNames() {
@@ -130,12 +128,7 @@ const std::vector<std::string>& timeViewNames() {
   return names;
 }
 
-TimeView parseTimeView(const std::string& name) {
-  const auto& names = timeViewNames();
-  const auto it = std::find(names.begin(), names.end(), name);
-  if (it == names.end()) throw Error("time view '" + name + "': expected both, past or next_step");
-  return static_cast<TimeView>(it - names.begin());
-}
+TimeView parseTimeView(const std::string& name) { return enumNamed<TimeView>(name, timeViewNames(), "time view"); }
 
 SequenceCorimpImputer::SequenceCorimpImputer(const SequenceCorimpConfig& config) : config_(config) {}
 
