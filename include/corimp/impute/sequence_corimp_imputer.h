@@ -131,11 +131,10 @@ class SequenceCorimpImputer : public Imputer {
   float encode(const Eigen::Ref<const MatrixF>& actions, const Eigen::Ref<const ActionMask>& mask,
                const Eigen::Ref<const MatrixF>& context, const std::uint8_t* rowMask, const EntryPlace& at,
                float* input) const;
-  /// entry `at`'s deviation from its base, in one-step changes, from its input: ridge's (the MLP's comes from a
-  /// batch of inputs through network_)
-  float ridgeOutput(const EntryPlace& at, const float* input) const {
-    return ridgeWeights_.row(at.dim).dot(Eigen::Map<const RowVectorF>(input, ridgeWeights_.cols())) +
-           ridgeBias_[at.dim];
+  /// the deviation from its base, in one-step changes, of an entry of action dim `dim` from its input: the ridge
+  /// map's (the MLP's comes from a batch of inputs through network_)
+  float ridgeOutput(Eigen::Index dim, const float* input) const {
+    return ridgeWeights_.row(dim).dot(Eigen::Map<const RowVectorF>(input, ridgeWeights_.cols())) + ridgeBias_[dim];
   }
   bool fitted() const { return network_.has_value() || ridgeWeights_.size() > 0; }
   /// the filled value of entry `at` from its base and the model's output

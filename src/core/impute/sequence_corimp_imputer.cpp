@@ -292,8 +292,7 @@ MatrixF SequenceCorimpImputer::outputs(const MatrixF& input,
   MatrixF out(input.rows(), 1);
   if (config_.model == SequenceModel::Ridge) {
     for (Index e = 0; e < input.rows(); ++e)
-      out(e, 0) =
-          ridgeOutput(EntryPlace{0, 0, 0, entries[static_cast<std::size_t>(e)].second, -1, -1}, input.row(e).data());
+      out(e, 0) = ridgeOutput(entries[static_cast<std::size_t>(e)].second, input.row(e).data());
     return out;
   }
   const Index batchRows = std::max(1, config_.training.batch);
@@ -352,18 +351,21 @@ void SequenceCorimpImputer::fitRidge(const std::vector<std::pair<Index, Index>>&
     std::vector<Index> checks;
     for (std::size_t e = 0; e < validation.entries.size(); ++e)
       if (validation.entries[e].second == j) checks.push_back(static_cast<Index>(e));
-    std::pair<Eigen::VectorXd, double> chosen = sums.solve(1e-2);
-    double best = std::numeric_limits<double>::infinity();
-    for (const double lambda :
-         checks.empty() ? std::vector<double>{} : std::vector<double>{1e-4, 1e-3, 1e-2, 1e-1, 1}) {
-      auto fit = sums.solve(lambda);
-      double squared = 0;
-      for (const Index r : checks) {
-        const double error =
-            validation.input.row(r).cast<double>().dot(fit.first) + fit.second - validation.target(r, 0);
-        squared += error * error;
+    std::pair<Eigen::VectorXd, double> chosen;
+    if (checks.empty()) {
+      chosen = sums.solve(1e-2);
+    } else {
+      double best = std::numeric_limits<double>::infinity();
+      for (const double lambda : {1e-4, 1e-3, 1e-2, 1e-1, 1.0}) {
+        auto fit = sums.solve(lambda);
+        double squared = 0;
+        for (const Index r : checks) {
+          const double error =
+              validation.input.row(r).cast<double>().dot(fit.first) + fit.second - validation.target(r, 0);
+          squared += error * error;
+        }
+        if (squared < best) best = squared, chosen = std::move(fit);
       }
-      if (squared < best) best = squared, chosen = std::move(fit);
     }
     ridgeWeights_.row(j) = chosen.first.cast<float>().transpose();
     ridgeBias_[j] = static_cast<float>(chosen.second);
@@ -394,7 +396,8 @@ MatrixF SequenceCorimpImputer::imputeEpisodes(const MatrixF& actions, const Acti
     const Index count = static_cast<Index>(places.size());
     if (config_.model == SequenceModel::Ridge) {
       for (Index e = 0; e < count; ++e)
-        out(places[e].row, places[e].dim) = toAction(places[e], bases[e], ridgeOutput(places[e], input.row(e).data()));
+        out(places[e].row, places[e].dim) =
+            toAction(places[e], bases[e], ridgeOutput(places[e].dim, input.row(e).data()));
     } else {
       const auto output = network_->forward(input.topRows(count), nn::Mode::Eval);
       for (Index e = 0; e < count; ++e) out(places[e].row, places[e].dim) = toAction(places[e], bases[e], output(e, 0));
@@ -445,7 +448,7 @@ void SequenceCorimpImputer::imputeInWindow(Eigen::Ref<MatrixF> actions, const Ei
   if (count == 0) return;
   if (config_.model == SequenceModel::Ridge) {
     for (Index e = 0; e < count; ++e)
-      actions(row, places[e].dim) = toAction(places[e], bases[e], ridgeOutput(places[e], rowInput_.row(e).data()));
+      actions(row, places[e].dim) = toAction(places[e], bases[e], ridgeOutput(places[e].dim, rowInput_.row(e).data()));
     return;
   }
   const auto output = network_->forward(rowInput_, nn::Mode::Eval);
