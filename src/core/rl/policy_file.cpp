@@ -47,7 +47,7 @@ LoadedPolicy loadPolicyFile(const std::string& path) {
     info.algorithm = state.attributeOr("algorithm", "");
     info.env = state.attributeOr("env", "");
     info.source = state.attributeOr("source", "");
-    info.training_step = state.attributes.count("training_step") ? std::stoll(state.attribute("training_step")) : 0;
+    info.training_step = std::stoll(state.attributeOr("training_step", "0"));
     info.normalizer = StateNormalizer::load(state);
     for (const auto& [key, value] : state.attributes) {
       if (key.compare(0, 5, "note/") == 0) info.notes[key.substr(5)] = value;
