@@ -208,14 +208,16 @@ def check_dry_run(args, w):
     # The other long presets, as their headers and the README count them. quick, per seed: fig8 3 envs x 10 methods
     # (oracle, zero, mean, hold_last, interpolate, mice, knn, corimp, corimp_ctx, discard), iql 3 x 4, fig7 3 x 5
     # rates x 8 RMSE-only methods, ros 2 and ros_twin 1: 165 cells, 45 trainings. converged: 4 datasets x 5 methods
-    # x 3 seeds: 60 cells, 60 trainings of 300k updates.
+    # x 3 seeds: 60 cells, 60 trainings of 300k updates. hopper: 3 dim pairs x 2 rates x 4 methods x 3 seeds, the
+    # oracle trained once a seed: 72 cells, 57 trainings.
     for preset, whole, shard in [("quick", "quick: 825 cells", "quick: 165 cells"),
-                                 ("converged", "converged: 60 cells", "converged: 20 cells")]:
+                                 ("converged", "converged: 60 cells", "converged: 20 cells"),
+                                 ("hopper", "hopper: 72 cells, 130 steps", "hopper: 24 cells, 44 steps")]:
         path = os.path.join(ROOT, "config", f"experiment_{preset}.yaml")
         every = runner(args, "--config", path, "--out", w(preset), "--dry-run").stdout
         one = runner(args, "--config", path, "--out", w(preset), "--dry-run", "--seeds", "0").stdout
         check(whole in every and shard in one, f"--dry-run on the {preset} preset: {every} / --seeds 0: {one}")
-    print("--dry-run on the quick (825 cells, 165 a seed) and converged (60 cells, 20 a seed) presets: ok")
+    print("--dry-run on the quick (825 cells, 165 a seed), converged (60, 20) and hopper (72, 24) presets: ok")
 
 
 def main():
