@@ -1,12 +1,15 @@
 #!/usr/bin/env python3
-"""The offline repair table of docs/results/real: the five Franka Panda bags of ../shared/data/real converted
-together (config/converter_franka.yaml: one episode per bag, torques in Nm), channels dropped with
-corrupt_dataset (block at rates 0.3 and 0.5, burst at 0.3 with mean burst 10 rows; 2 and 4 dims; seeds 0-2),
-repaired by every method of impute_dataset (--context state), and scored per bag from the written files with
-h5py: RMSE over the dropped entries in Nm and as a share of each channel's std in that bag. Writes
-OUT/offline.csv (one row per bag, setting, seed and method) and OUT/offline.md (mean ± std over the seeds).
+"""The offline repair tables of docs/results/real, one per robot (--robot):
+- franka: the five Franka Panda bags of ../shared/data/real converted together (config/converter_franka.yaml: one
+  episode per bag, torques in Nm) -> OUT/offline.{csv,md};
+- ur6dof: the 6-DoF arm's bag (config/converter_ur6dof.yaml: nameless JointStates read by index, no velocities,
+  efforts in undocumented units) -> OUT/offline_ur6dof.{csv,md}.
+Channels are dropped with corrupt_dataset (block at rates 0.3 and 0.5, burst at 0.3 with mean burst 10 rows; 2 and
+4 dims; seeds 0-2), repaired by every method of impute_dataset (--context state), and scored per bag from the
+written files with h5py: RMSE over the dropped entries in the data's units and as a share of each channel's std in
+that bag. OUT/<stem>.csv has one row per bag, setting, seed and method; OUT/<stem>.md the mean ± std over the seeds.
 
-  /usr/bin/python3 scripts/real_results.py --bin build/bin --work /tmp/real --out docs/results/real
+  /usr/bin/python3 scripts/real_results.py --bin build/bin --work /tmp/real --out docs/results/real [--robot ur6dof]
 Nothing made from the bags is written to OUT but the numbers."""
 import argparse
 import csv
@@ -19,7 +22,14 @@ import h5py
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-BAGS = ["pih_1", "pih_2", "pih_3", "pih_back_2", "pih_back_3"]
+# robot: (bag file prefix, bags, converter config, output stem, what the table is of, unit)
+ROBOTS = {
+    "franka": ("franka_panda_gpmpc_", ["pih_1", "pih_2", "pih_3", "pih_back_2", "pih_back_3"],
+               "converter_franka.yaml", "offline", "the Franka Panda's torques", "Nm"),
+    "ur6dof": ("", ["ur6dof_gpmpc_acc_twobag_r1"], "converter_ur6dof.yaml", "offline_ur6dof",
+               "the 6-DoF arm's efforts",
+               "the bag's effort units (undocumented; they look like motor currents)"),
+}
 FITTED = ["zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "corimp_seq"]
 # corimp_seq with its ridge map (--sequence-model ridge), fitted in a call of its own
 METHODS = FITTED + ["corimp_seq_ridge"]
@@ -37,10 +47,10 @@ def run(*args):
     return done.stdout
 
 
-def score(truth, gappy_mask, repaired, bounds):
-    """Per bag: RMSE over dropped entries whose truth is known, in Nm and as a share of each channel's std."""
+def score(truth, gappy_mask, repaired, bounds, bags):
+    """Per bag: RMSE over dropped entries whose truth is known, in its units and as a share of each channel's std."""
     rows = []
-    for bag, (b, e) in zip(BAGS, bounds):
+    for bag, (b, e) in zip(bags, bounds):
         known = truth["mask"][b:e] == 1
         dropped = (gappy_mask[b:e] == 0) & known
         error = repaired[b:e] - truth["actions"][b:e]
@@ -59,13 +69,15 @@ def main():
     parser.add_argument("--work", required=True, help="folder for the converted and repaired files")
     parser.add_argument("--out", default=str(ROOT / "docs" / "results" / "real"))
     parser.add_argument("--seeds", default=",".join(map(str, SEEDS)))
+    parser.add_argument("--robot", choices=sorted(ROBOTS), default="franka")
     args = parser.parse_args()
+    prefix, labels, config_name, stem, title, unit = ROBOTS[args.robot]
     bindir, work, out = pathlib.Path(args.bin), pathlib.Path(args.work), pathlib.Path(args.out)
     work.mkdir(parents=True, exist_ok=True)
     out.mkdir(parents=True, exist_ok=True)
-    bags = [ROOT.parent / "shared" / "data" / "real" / f"franka_panda_gpmpc_{b}.bag" for b in BAGS]
-    config = ROOT / "config" / "converter_franka.yaml"
-    data = work / "franka.hdf5"
+    bags = [ROOT.parent / "shared" / "data" / "real" / f"{prefix}{label}.bag" for label in labels]
+    config = ROOT / "config" / config_name
+    data = work / f"{args.robot}.hdf5"
     run(bindir / "bag_to_hdf5", *bags, "-o", data, "--config", config, "--quiet")
     # Each bag is a recording of its own, so its rows are the ones it gives alone (pih_3 also has a gap of its own,
     # an episode end inside the bag).
@@ -77,6 +89,7 @@ def main():
         start = bounds[-1][1]
     with h5py.File(data, "r") as f:
         truth = {"actions": f["actions"][:], "mask": f["action_mask"][:] if "action_mask" in f else None}
+        episodes = int(f["terminals"][:].sum() + f["timeouts"][:].sum())
     if truth["mask"] is None:
         truth["mask"] = np.ones_like(truth["actions"], dtype=np.uint8)
     if start != truth["actions"].shape[0]:
@@ -84,7 +97,7 @@ def main():
     table = []
     for pattern, rate, dims in SETTINGS:
         for seed in map(int, args.seeds.split(",")):
-            tag = f"{pattern}-r{rate}-d{dims.replace(',', '')}-s{seed}"
+            tag = f"{args.robot}-{pattern}-r{rate}-d{dims.replace(',', '')}-s{seed}"
             gappy = work / f"{tag}.hdf5"
             run(bindir / "corrupt_dataset", data, gappy, "--dim-list", dims, "--rate", rate, "--pattern", pattern,
                 "--mean-burst", 10, "--seed", seed)
@@ -100,23 +113,25 @@ def main():
             for method in METHODS:
                 with h5py.File(work / f"{tag}-repaired-{method}.hdf5", "r") as f:
                     repaired = f["actions"][:]
-                for row in score(truth, mask, repaired, bounds):
+                for row in score(truth, mask, repaired, bounds, labels):
                     table.append({"pattern": pattern, "rate": rate, "dims": dims, "seed": seed, "method": method,
                                   "fallback_rows": fits[method].get("fallback_rows", 0), **row})
             print(f"real_results: {tag} done", file=sys.stderr)
-    with open(out / "offline.csv", "w", newline="") as f:
+    with open(out / f"{stem}.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(table[0]))
         writer.writeheader()
         writer.writerows(table)
-    write_markdown(table, out / "offline.md")
+    layout = (f"The {len(bags)} bags converted together" if len(bags) > 1 else "The bag converted") + \
+        f" (`config/{config_name}`: {truth['actions'].shape[0]:,} rows, {episodes} episode" + \
+        ("s)" if episodes > 1 else ")")
+    write_markdown(table, out / f"{stem}.md", labels, title, unit, layout)
 
 
-def write_markdown(table, path):
-    lines = ["# Offline repair of the Franka Panda's torques (`scripts/real_results.py`)", "",
-             "RMSE over the dropped entries, Nm, mean ± std over seeds "
+def write_markdown(table, path, bags, title, unit, layout):
+    lines = [f"# Offline repair of {title} (`scripts/real_results.py`)", "",
+             f"RMSE over the dropped entries, in {unit}, mean ± std over seeds "
              f"{sorted({r['seed'] for r in table})} (the seed draws the mask and the fits); in brackets the RMSE "
-             "as a share of each channel's std in that bag. The five bags converted together "
-             "(`config/converter_franka.yaml`: 1,403 rows, an episode per bag and one more at pih_3's own gap), every method fitted on the corrupted file "
+             f"as a share of each channel's std in that bag. {layout}, every method fitted on the corrupted file "
              "itself (`impute_dataset --method ... --context state`; `corimp_seq_ridge`: corimp_seq with "
              "`--sequence-model ridge`). Bold: the best mean of the row.", ""]
     for pattern, rate, dims in SETTINGS:
@@ -125,7 +140,7 @@ def write_markdown(table, path):
             continue
         lines += [f"## {pattern}, rate {rate}, dims {dims}" + (" (mean burst 10 rows)" if pattern == "burst" else ""),
                   "", "| bag | " + " | ".join(METHODS) + " |", "|---" * (len(METHODS) + 1) + "|"]
-        for bag in BAGS + ["all"]:
+        for bag in bags + (["all"] if len(bags) > 1 else []):
             cells, means = [], []
             for method in METHODS:
                 picked = [r for r in rows if r["method"] == method and (bag == "all" or r["bag"] == bag)]

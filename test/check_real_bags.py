@@ -7,7 +7,9 @@ ur6dof bag (nameless JointStates read by index), cross-checked with python rosba
    none older than episodes.gap), recomputed here from the header stamps: a Franka row is one message and the
    next (no message held twice), each recording re-anchors its grid, the time between recordings drops nothing;
 3. the effort limits are the file's action_low / action_high;
-4. the rewardless dataset goes through dataset_info, corrupt_dataset and impute_dataset.
+4. the rewardless dataset goes through dataset_info, corrupt_dataset and impute_dataset;
+5. on the ur6dof arm, corimp_ctx repairs 2 dims dropped in blocks at rate 0.5 well below interpolation
+   (docs/results/real/offline_ur6dof.md: 0.273 against 0.449 at seed 0).
 Skipped (exit 77) if the bags are not there."""
 import json
 import os
@@ -144,6 +146,7 @@ def ur6dof(args, w, real):
     check(meta["joints_by_index"] == "true" and data["observations"].shape[1] == 6,
           (meta["joints_by_index"], data["observations"].shape))
     print(f"{name}: {messages} messages -> {rows} rows, {episodes} episode")
+    return out
 
 
 def repair(args, w, dataset):
@@ -158,6 +161,19 @@ def repair(args, w, dataset):
           len(data["rewards"]))
 
 
+def repair_ur6dof(args, w, dataset):
+    """the cross-joint repair beats the temporal ones on this arm (a regression bound, seed 0 as measured)"""
+    tool(args.bin, "corrupt_dataset", dataset, w("ur-gappy.hdf5"), "--dim-list", "0,1", "--rate", "0.5", "--pattern",
+         "block", "--seed", "0")
+    tool(args.bin, "impute_dataset", w("ur-gappy.hdf5"), w("ur-repaired.hdf5"), "--method",
+         "hold_last,interpolate,corimp_ctx", "--context", "state", "--truth", dataset, "--seed", "0", "--json",
+         w("ur.json"), "--quiet")
+    with open(w("ur.json")) as f:
+        rmse = {r["method"]: r["rmse"] for r in json.load(f)["results"]}
+    check(rmse["corimp_ctx"] < 0.30 and rmse["corimp_ctx"] < 0.75 * rmse["interpolate"] < rmse["hold_last"], rmse)
+    print("ur6dof, dims 0,1 in blocks at 0.5: " + ", ".join(f"{m} {v:.3f}" for m, v in rmse.items()))
+
+
 def main():
     parser = argument_parser()
     parser.add_argument("--real", default=os.path.join(ROOT, "..", "shared", "data", "real"))
@@ -168,7 +184,7 @@ def main():
         sys.exit(77)
     w = path_in(args.work)
     repair(args, w, franka(args, w, args.real))
-    ur6dof(args, w, args.real)
+    repair_ur6dof(args, w, ur6dof(args, w, args.real))
     shutil.rmtree(args.work)
     print("check_real_bags: OK")
 
