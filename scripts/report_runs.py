@@ -74,7 +74,12 @@ def read_table(run):
             if name not in reader.fieldnames:
                 raise ReadError(f"{path}: no column '{name}'")
         rows = list(reader)
-    return rows, [parse_row(row, line, path) for line, row in enumerate(rows, start=2)]
+    cells = [parse_row(row, line, path) for line, row in enumerate(rows, start=2)]
+    for cell in cells:  # a shard committed without its cache keeps each training's curve in RUN/runs/<name>
+        here = os.path.join(run, "runs", os.path.basename(cell["agent_dir"].rstrip("/")))
+        if cell["agent_dir"] and not os.path.isdir(cell["agent_dir"]) and os.path.isdir(here):
+            cell["agent_dir"] = here
+    return rows, cells
 
 
 def read_meta(run):

@@ -10,6 +10,7 @@ import csv
 import json
 import os
 import re
+import shutil
 
 import h5py
 import numpy as np
@@ -300,6 +301,18 @@ def check_figures(args, w):
     with open(os.path.join(out, "curves.csv")) as f:
         curves = list(csv.DictReader(f))
     check(len(curves) == 28 and curves[0]["updates"] == "250", f"curves.csv: {len(curves)} rows, {curves[:1]}")
+    # A shard committed without its run folder: agent_dir names a path that is gone, the curves are in runs/
+    moved = w("figures-moved")
+    for row in rows:
+        if row["agent_dir"]:
+            name = os.path.basename(row["agent_dir"])
+            os.makedirs(os.path.join(moved, "runs", name))
+            shutil.copy(os.path.join(row["agent_dir"], "curve.csv"), os.path.join(moved, "runs", name))
+    write_run(moved, [{**row, "agent_dir": row["agent_dir"] and "/gone/" + os.path.basename(row["agent_dir"])}
+                      for row in rows])
+    report(moved, "--bin", args.bin)
+    expect_drawn(drawn(os.path.join(moved, "report")), "fig10_learning_curves.png", panels=2, lines=3, bands=2,
+                 points=12)
     return run
 
 
