@@ -1,16 +1,17 @@
 #!/usr/bin/env python3
-"""How well anything can repair a one-step gap in a Franka torque from what a repair node has
+"""How well anything can repair a gap in a Franka torque from what a repair node has
 (docs/results/real/predictability.md).
 
-For each dropped joint j and each of the five bags held out in turn, a model fitted on the other four predicts,
-at every step t, what hold-last and interpolation leave over:
-- hold:        tau_j(t) - tau_j(t-1)                      (what hold-last misses)
-- interpolate: tau_j(t) - (tau_j(t-1) + tau_j(t+1)) / 2   (what interpolation misses)
-from the other joints' torques, the positions and the velocities around t (their changes t-2..t+2, their values at
-t) and j's own changes before the gap (and after it, for interpolation). The future steps are given in both views,
-so a causal repair has less. Two models: ridge regression and scikit-learn's gradient-boosted trees. Their pooled
-RMSE over the baseline's is what a repair of one-step gaps can reach from these signals (a block drop-out's gap is
-mostly one step long). Reads ../shared/data/real with python rosbag.
+For each dropped joint j and each of the five bags held out in turn, a model fitted on the other four predicts
+what hold-last or interpolation leaves over, and its pooled RMSE over the baseline's is written:
+1. one-step gaps, every step t: tau_j(t) - tau_j(t-1) (hold-last's miss) and tau_j(t) - (tau_j(t-1) + tau_j(t+1))
+   / 2 (interpolation's), from the other joints' torques, the positions and the velocities (their changes t-2..t+2,
+   their values at t) and j's own changes before the gap (and after it, for interpolation). The future steps are
+   given in both views, so a causal repair has less.
+2. gaps of L steps (1, 2, 5, 10), every placement: what interpolation over the gap misses at each of its steps,
+   from what corimp_seq reads (the other joints', the positions' and the velocities' deviations from their own
+   line over the gap, where in the gap the step is) plus the raw state and j's slopes at both edges.
+Two models: ridge regression and scikit-learn's gradient-boosted trees. Reads ../shared/data/real with python rosbag.
 
   /usr/bin/python3 scripts/real_predictability.py [--out docs/results/real/predictability.md]"""
 import argparse
@@ -26,18 +27,32 @@ from sklearn.preprocessing import StandardScaler
 REAL = pathlib.Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "real"
 BAGS = ["pih_1", "pih_2", "pih_3", "pih_back_2", "pih_back_3"]
 DROPPED = ([0, 1], [1, 3])  # the live replays' two settings (block 0.5 dims 0,1; block 0.3 dims 1,3)
+GAP_LENGTHS = (1, 2, 5, 10)
 MODELS = {
     "ridge": lambda: make_pipeline(StandardScaler(), Ridge(1.0)),
     "boosted trees": lambda: HistGradientBoostingRegressor(max_iter=300, learning_rate=0.05, random_state=0),
 }
-HEADER = """# How far a one-step gap can be repaired from what a node has
+HEADER = """# How far a gap can be repaired from what a node has
 
-`scripts/real_predictability.py` (written by it). Pooled RMSE of a model's repair of every step of a dropped Franka
-joint over the baseline's, each of the five bags held out once and the model fitted on the other four. The model
-reads the other joints' torques, the positions and velocities (their changes from t-2 to t+2 and their values at t)
-and the joint's own changes before t, and for interpolation after t too. Future steps are given in both rows, so a
-causal repair has less. Models: ridge regression (penalty 1 on standardised inputs) and scikit-learn's
-HistGradientBoostingRegressor (300 trees, learning rate 0.05). One fit per bag; no seeds.
+`scripts/real_predictability.py` (written by it). A model of what the baseline misses is fitted on four Franka bags
+and tested on the fifth, each bag held out once; the numbers are its pooled RMSE over the baseline's. Models: ridge
+regression (penalty 1 on standardised inputs) and scikit-learn's HistGradientBoostingRegressor (300 trees,
+learning rate 0.05). One fit per bag; no seeds.
+
+## One-step gaps
+
+Every step of a dropped joint, from the other joints' torques, the positions and velocities (their changes from
+t-2 to t+2 and their values at t) and the joint's own changes before t, and for interpolation after t too. Future
+steps are given in both rows, so a causal repair has less.
+
+"""
+GAPS = """
+## Gaps of L steps, against interpolation
+
+Every placement of a gap of L steps in each bag, every step in it. The model reads what corimp_seq reads (the other
+joints', the positions' and the velocities' deviations from their own straight line over the gap, and where in the
+gap the step is), the raw positions and velocities, and the joint's slopes at both edges of the gap. "both": pooled
+over the setting's two joints.
 
 """
 
@@ -52,8 +67,8 @@ def load(name):
     return np.array(q), np.array(v), np.array(e)
 
 
-def features(q, v, e, dropped, j, view):
-    """Inputs and target for every step t in [3, n-3) of one bag."""
+def step_features(q, v, e, dropped, j, view):
+    """Inputs and target of a one-step gap at every step t in [3, n-3) of one bag."""
     n = len(e)
     t = np.arange(3, n - 3)
     change = lambda a, lag: a[t + lag] - a[t + lag - 1]  # the step ending at t + lag
@@ -68,41 +83,81 @@ def features(q, v, e, dropped, j, view):
     return np.hstack(x), y
 
 
-def held_out_ratio(logs, dropped, j, view, make_model):
-    """Pooled RMSE of the model's repair over the baseline's, every bag held out once."""
+def gap_features(q, v, e, dropped, j, length):
+    """Inputs and interpolation's miss at every step of every gap [g, g + length) with two observed rows either
+    side."""
+    observed = [k for k in range(e.shape[1]) if k not in dropped]
+    g = np.arange(2, len(e) - length - 2)
+    p, n = g - 1, g + length  # the gap's observed neighbours
+    xs, ys = [], []
+    for offset in range(length):
+        t = g + offset
+        w = ((t - p) / (n - p))[:, None]
+        line = lambda a: (1 - w) * a[p] + w * a[n]
+        xs.append(np.hstack([e[t][:, observed] - line(e[:, observed]), q[t] - line(q), v[t] - line(v), q[t], v[t], w,
+                             (e[p, j] - e[p - 1, j])[:, None], (e[n + 1, j] - e[n, j])[:, None]]))
+        ys.append(e[t, j] - line(e[:, [j]])[:, 0])
+    return np.vstack(xs), np.concatenate(ys)
+
+
+def held_out(logs, make_features, make_model):
+    """(squared miss of the model, squared miss of the baseline), summed over every bag held out once."""
+    data = {name: make_features(*logs[name]) for name in BAGS}
     miss, base = 0.0, 0.0
     for held in BAGS:
-        train = [features(*logs[name], dropped, j, view) for name in BAGS if name != held]
-        x, y = np.vstack([a for a, _ in train]), np.concatenate([b for _, b in train])
-        xt, yt = features(*logs[held], dropped, j, view)
+        x = np.vstack([data[name][0] for name in BAGS if name != held])
+        y = np.concatenate([data[name][1] for name in BAGS if name != held])
+        xt, yt = data[held]
         miss += ((yt - make_model().fit(x, y).predict(xt))**2).sum()
         base += (yt**2).sum()
-    return np.sqrt(miss / base)
+    return miss, base
+
+
+def table(header, rows):
+    return [f"| {' | '.join(header)} |", "|" + "---|" * len(header)] + [f"| {' | '.join(r)} |" for r in rows]
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=pathlib.Path, help="write the table here as markdown")
+    parser.add_argument("--out", type=pathlib.Path, help="write the tables here as markdown")
     args = parser.parse_args()
     logs = {name: load(name) for name in BAGS}
-    rows = ["| dims dropped | joint | baseline | " + " | ".join(MODELS) + " |", "|---|---|---|" + "---|" * len(MODELS)]
+    ratio = lambda sums: f"{np.sqrt(sums[0] / sums[1]):.2f}"
+
+    steps = []
     for dropped in DROPPED:
         for j in dropped:
             for view, baseline in (("hold", "hold-last"), ("interpolate", "interpolation")):
-                ratios = [held_out_ratio(logs, dropped, j, view, make) for make in MODELS.values()]
-                rows.append(f"| {dropped[0]}, {dropped[1]} | panda_joint{j + 1} | {baseline} | " +
-                            " | ".join(f"{r:.2f}" for r in ratios) + " |")
-                print(rows[-1], flush=True)
+                sums = [held_out(logs, lambda q, v, e: step_features(q, v, e, dropped, j, view), make)
+                        for make in MODELS.values()]
+                steps.append([f"{dropped[0]}, {dropped[1]}", f"panda_joint{j + 1}", baseline] + list(map(ratio, sums)))
+                print(steps[-1], flush=True)
+
+    gaps = []
+    for dropped in DROPPED:
+        for length in GAP_LENGTHS:
+            row = [f"{dropped[0]}, {dropped[1]}", str(length)]
+            for make in MODELS.values():
+                per_joint = [held_out(logs, lambda q, v, e: gap_features(q, v, e, dropped, j, length), make)
+                             for j in dropped]
+                row += [ratio(s) for s in per_joint] + [ratio(np.sum(per_joint, axis=0))]
+            gaps.append(row)
+            print(gaps[-1], flush=True)
+
     # White measurement noise on a smooth torque makes successive one-step changes correlate at -0.5.
-    rows += ["", "Correlation of successive one-step torque changes, per bag (white noise alone gives -0.5):", "",
-             "| joint | " + " | ".join(BAGS) + " |", "|---|" + "---|" * len(BAGS)]
+    noise = []
     for j in sorted({j for dims in DROPPED for j in dims}):
         changes = [np.diff(logs[name][2][:, j]) for name in BAGS]
-        rows.append(f"| panda_joint{j + 1} | " + " | ".join(f"{np.corrcoef(c[1:], c[:-1])[0, 1]:+.2f}"
-                                                            for c in changes) + " |")
-    print("\n".join(rows[-6:]))
+        noise.append([f"panda_joint{j + 1}"] + [f"{np.corrcoef(c[1:], c[:-1])[0, 1]:+.2f}" for c in changes])
+
+    lines = table(["dims dropped", "joint", "baseline", *MODELS], steps)
+    lines += [GAPS.rstrip("\n") + "\n"] + table(["dims dropped", "L"] + [f"{m}: {what}" for m in MODELS
+                                                     for what in ("first joint", "second joint", "both")], gaps)
+    lines += ["", "## Noise", "", "Correlation of successive one-step torque changes, per bag (white noise on a "
+              "smooth torque alone gives -0.5):", ""] + table(["joint", *BAGS], noise)
+    print("\n".join(lines[-len(noise) - 2:]))
     if args.out:
-        args.out.write_text(HEADER + "\n".join(rows) + "\n")
+        args.out.write_text(HEADER + "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":
