@@ -41,7 +41,8 @@ def dataset_names(row):
     if row["dataset"] == "file":
         return None, f"{base} ({os.path.basename(row['dataset_file'])})"
     if size and int(float(size)) not in (0, D4RL_ROWS):
-        return base, f"{base} ({int(float(size)):,} rows)"
+        per = " per policy" if row["quality"] == "medium-expert" else ""  # make_dataset writes 2 x size there
+        return base, f"{base} ({int(float(size)):,} rows{per})"
     return base, base
 
 
