@@ -27,7 +27,7 @@ VIEWS = {"causal": "past", "delayed": "next_step"}
 MODELS = ["mlp", "ridge"]
 LEARNED = [f"corimp_seq_{model}_{mode}" for model in MODELS for mode in VIEWS]
 BASELINES = ["zero", "hold_last"]
-SEEDS = [0, 1, 2, 3, 4, 5]
+SEEDS = list(range(12))
 
 
 def run(*args):
