@@ -5,6 +5,12 @@
 # Relayed joints, in the order the missing spec's dims refer to (dim j = joints[j]). Required.
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 
+# true: a sensor_msgs/JointState without names (some arm drivers publish only the fields, e.g. ../shared/data/real's
+# ur6dof bag) holds its fields in the order of `joints`, as bag_to_hdf5's joints_by_index reads it, and a dropped
+# value goes out as NaN whatever drop_as says (the field's place names the joint). false: such a message holds none
+# of them (an error line says so once). Defaults to false if unspecified.
+joints_by_index: false
+
 # "float64": one std_msgs/Float64 topic per joint (channel j's k-th message is step k of channel j);
 # "float64_multi_array": one std_msgs/Float64MultiArray group command per step (read as imputer_node reads it,
 # config/imputer.yaml effort_array_topic; a malformed one is not relayed, with an error line at most once a

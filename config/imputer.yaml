@@ -13,6 +13,12 @@
 # list must equal it; otherwise its length must be the model's action dim. Required.
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 
+# true: a sensor_msgs/JointState without names (some arm drivers publish only the fields, e.g. ../shared/data/real's
+# ur6dof bag) holds the efforts in the order of `joints` and the context in that of `context_joints`, as
+# bag_to_hdf5's joints_by_index reads it. false: such a message holds none of them (an error line says so once).
+# Defaults to false if unspecified.
+joints_by_index: false
+
 # Where the efforts come from: "float64" (one std_msgs/Float64 topic per joint, as ros_control's
 # /<controller>/command), "float64_multi_array" (one std_msgs/Float64MultiArray per step for every joint, as
 # ros_control's JointGroupEffortController takes) or "joint_state" (the effort field of one sensor_msgs/JointState
@@ -100,6 +106,9 @@ context_exclude_positions: [rootx]
 # then be the model's, or the node stops with a FATAL line naming the first column that differs.
 # Defaults to the model's (none for a model that records no layout) if unspecified.
 # context_velocity_clip: 10.0
+# false: the state row is the positions only, for a robot whose JointState carries no velocities (bag_to_hdf5's
+# observations.velocities: false; the model's layout must say the same). Defaults to true if unspecified.
+context_velocities: true
 
 # Outputs: corimp/RepairedEffort (values + observed/imputed flags + std + model id), a sensor_msgs/JointState with
 # the repaired efforts, one std_msgs/Float64 per joint and one std_msgs/Float64MultiArray of every joint in the

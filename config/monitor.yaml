@@ -6,6 +6,11 @@
 # with a warning). Required.
 joints: [bthigh, bshin, bfoot, fthigh, fshin, ffoot]
 
+# A sensor_msgs/JointState without names (some arm drivers publish only the fields, e.g. ../shared/data/real's
+# ur6dof bag) holds the truth in the order of `joints` when this is true, as bag_to_hdf5's joints_by_index reads it;
+# when false such a message holds none of them. Defaults to false if unspecified.
+joints_by_index: false
+
 # Where the truth comes from: "float64" (channel_dropper's per-joint truth topics; no stamp, so a repaired message
 # is paired with the truth received within match_window of its stamp) or "joint_state" (channel_dropper's truth
 # JointState; a repaired message is paired with the truth of the same header stamp, which imputer_node copies

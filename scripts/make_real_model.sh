@@ -6,6 +6,7 @@
 # corrupt_dataset with the replay's missing flags (the missing sets the model trains for) -> impute_dataset
 # --method REAL_METHOD --context CONTEXT (state: context_mode causal; transition: delayed) --model-out
 # OUT_DIR/model-REAL_METHOD-CONTEXT.h5. Also converts REPLAY_BAG (OUT_DIR/replay.hdf5), for the offline check of the same model.
+# REAL_TRAIN_BAGS (paths, space-separated) fits on those bags instead of the other Franka bags.
 # Writes into OUT_DIR only; the bags and everything made from them stay out of the repository.
 set -euo pipefail
 # shellcheck source-path=SCRIPTDIR source=lib.sh
@@ -19,7 +20,11 @@ config="${CONVERTER_CONFIG:-$root/config/converter_franka.yaml}"
 case "$context" in state | transition) ;; *) echo "make_real_model: CONTEXT '$context' is not state or transition" >&2; exit 1 ;; esac
 [ -f "$bags_dir/$replay" ] || { echo "make_real_model: no bag $bags_dir/$replay" >&2; exit 1; }
 train=()
-for bag in "$bags_dir"/franka_panda_gpmpc_pih_*.bag; do [ "$(basename "$bag")" = "$replay" ] || train+=("$bag"); done
+if [ -n "${REAL_TRAIN_BAGS:-}" ]; then
+  read -r -a train <<<"$REAL_TRAIN_BAGS"  # the bags to fit on, named by the caller (a robot with one bag: itself)
+else
+  for bag in "$bags_dir"/franka_panda_gpmpc_pih_*.bag; do [ "$(basename "$bag")" = "$replay" ] || train+=("$bag"); done
+fi
 [ ${#train[@]} -gt 0 ] || { echo "make_real_model: no other Franka bag in $bags_dir to fit on" >&2; exit 1; }
 mkdir -p "$out"
 "$bin/bag_to_hdf5" "${train[@]}" -o "$out/train.hdf5" --config "$config" --quiet >/dev/null

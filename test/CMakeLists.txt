@@ -271,6 +271,25 @@ foreach(_corimp_mode causal delayed)
   set_tests_properties(ros_real_replay_${_corimp_mode} PROPERTIES FIXTURES_REQUIRED real_model_${_corimp_mode}
                        TIMEOUT 90 RUN_SERIAL TRUE LABELS wall_clock)
 endforeach()
+# The 6-DoF arm's bag: its driver's /joint_state names no joint, so dropper, imputer_node and monitor read the
+# fields in order (joints_by_index, config/ur6dof_*.yaml). One bag, so corimp_ctx (context: the positions at the
+# step, causal) is fitted on the bag it repairs: this checks the nameless chain end to end, not a held-out repair.
+set(CORIMP_UR6DOF_BAG ${PROJECT_SOURCE_DIR}/../shared/data/real/ur6dof_gpmpc_acc_twobag_r1.bag)
+add_test(NAME ros_real_replay_model_ur6dof
+         COMMAND env REAL_METHOD=corimp_ctx REAL_TRAIN_BAGS=${CORIMP_UR6DOF_BAG}
+                 CONVERTER_CONFIG=${PROJECT_SOURCE_DIR}/config/converter_ur6dof.yaml
+                 ${PROJECT_SOURCE_DIR}/scripts/make_real_model.sh ${CMAKE_BINARY_DIR}/bin ${CORIMP_REAL_DIR}/ur6dof
+                 ${CORIMP_UR6DOF_BAG} state --pattern block --dim-list 0,1 --rate 0.5 --seed 0 -- --seed 0)
+set_tests_properties(ros_real_replay_model_ur6dof PROPERTIES FIXTURES_SETUP real_model_ur6dof)
+add_test(NAME ros_real_replay_ur6dof
+         COMMAND ${CATKIN_ENV} ${CORIMP_PYTHON} /usr/bin/rostest --package=corimp
+                 --results-filename real_replay_ur6dof.xml --results-base-dir ${CATKIN_TEST_RESULTS_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/ros/real_replay.test bag:=${CORIMP_UR6DOF_BAG}
+                 model_file:=${CORIMP_REAL_DIR}/ur6dof/model-corimp_ctx-state.h5 context_mode:=causal
+                 robot:=ur6dof topic:=/joint_state dim_list:=[0,1] drop_rate:=0.5
+                 max_rmse:=0.3)  # offline on the same bag and mask 0.273 (hold-last 0.512, zero-fill 1.368)
+set_tests_properties(ros_real_replay_ur6dof PROPERTIES FIXTURES_REQUIRED real_model_ur6dof
+                     TIMEOUT 90 RUN_SERIAL TRUE LABELS wall_clock)
 
 # ---- ros training nodes ----
 # Node processes started by the test: bad params, Ctrl-C and resume.

@@ -192,6 +192,20 @@ TEST(ContextRow, EncodesTheLayoutAndKeepsWhatAMessageLacks) {
   EXPECT_EQ(std::vector<float>(out, out + 5), (std::vector<float>{0.75f, 1.1f, 4.0f, 0.25f, -10.0f}));
 }
 
+TEST(ContextRow, ReadsANamelessMessageInTheLayoutsOrderWhenAskedTo) {
+  StateLayout positions = makeStateLayout({"j0", "j1"}, {}, 10.0, "the test's");
+  positions.velocities = false;  // the ur6dof bag's /joint_state has none
+  ContextRow byName(positions), byIndex(positions, true);
+  ASSERT_EQ(byIndex.width(), 2u);
+  float out[2];
+  byName.take({}, {0.5, -0.25}, {});
+  byName.write(out);
+  EXPECT_EQ(std::vector<float>(out, out + 2), (std::vector<float>{0.0f, 0.0f}));
+  byIndex.take({}, {0.5, -0.25}, {});
+  byIndex.write(out);
+  EXPECT_EQ(std::vector<float>(out, out + 2), (std::vector<float>{0.5f, -0.25f}));
+}
+
 TEST(ChannelStateChanges, ReportsEachChangeOnce) {
   const TimeNs ms = 1000000;
   ChannelBuffer buffer(3, 5 * ms);  // stale_after 5 ms

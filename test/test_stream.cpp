@@ -176,5 +176,19 @@ TEST(JointIndex, PicksEachWantedJointsEntryAndSaysWhichAMessageLacks) {
   EXPECT_EQ(picked[0], 0.0);
 }
 
+TEST(JointIndex, ReadsANamelessMessageInOrderOnlyWhenAskedTo) {
+  // a 6-DoF arm's driver publishes positions and efforts without names (../shared/data/real's ur6dof bag)
+  JointIndex byName({"j0", "j1", "j2"}), byIndex({"j0", "j1", "j2"}, true);
+  EXPECT_EQ(byName.of({}), (std::vector<int>{-1, -1, -1}));
+  EXPECT_EQ(byIndex.of({}), (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(byIndex.of({"j2", "j0"}), (std::vector<int>{1, -1, 0}));  // names, where a message has them, rule
+  std::vector<double> picked(3);
+  std::vector<std::uint8_t> present(3);
+  byIndex.pick({}, {1.0, NAN}, picked, present);  // a short field: j2 absent; a NaN: the channel judges it
+  EXPECT_EQ(present, (std::vector<std::uint8_t>{1, 1, 0}));
+  EXPECT_EQ(picked[0], 1.0);
+  EXPECT_TRUE(std::isnan(picked[1]));
+}
+
 }  // namespace
 }  // namespace corimp

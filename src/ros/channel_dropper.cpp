@@ -13,6 +13,7 @@ ChannelDropper::ChannelDropper(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
 void ChannelDropper::loadParams(ParamReader& params) {
   input_ = params.choice<ActionSource>("input_type", "float64", inputTypeChoices());
   params.read("joints", joints_);
+  params.read("joints_by_index", jointsByIndex_);
   params.read("input_topics", inputTopics_);
   params.read("output_topics", outputTopics_);
   params.read("truth_topics", truthTopics_);
@@ -122,12 +123,23 @@ void ChannelDropper::stateCallback(const sensor_msgs::JointState::ConstPtr& msg)
   relayed_.position.clear();
   relayed_.velocity.clear();
   relayed_.effort.clear();
-  for (std::size_t k = 0; k < msg->name.size(); ++k) {
-    const auto found = std::find(joints_.begin(), joints_.end(), msg->name[k]);
+  // A nameless message (joints_by_index) holds `joints` in order: the fields' positions name them, so a dropped
+  // value can only go out as NaN.
+  const bool byIndex = msg->name.empty() && jointsByIndex_;
+  if (msg->name.empty() && !jointsByIndex_)
+    ROS_ERROR_ONCE(
+        "%s: a JointState on '%s' has no names, so it holds none of the joints; set joints_by_index: true "
+        "to read its fields in the order of joints",
+        pnh_.getNamespace().c_str(), inputStateTopic_.c_str());
+  const std::size_t fields =
+      byIndex ? std::max({msg->position.size(), msg->velocity.size(), msg->effort.size()}) : msg->name.size();
+  for (std::size_t k = 0; k < fields; ++k) {
+    const auto found = byIndex ? joints_.begin() + static_cast<std::ptrdiff_t>(std::min(k, joints_.size()))
+                               : std::find(joints_.begin(), joints_.end(), msg->name[k]);
     const int channel = found == joints_.end() ? -1 : static_cast<int>(found - joints_.begin());
     const bool kept = channel < 0 || mask_->kept(step, channel);
-    if (!kept && !dropAsNan_) continue;
-    relayed_.name.push_back(msg->name[k]);
+    if (!kept && !dropAsNan_ && !byIndex) continue;
+    if (!byIndex) relayed_.name.push_back(msg->name[k]);
     if (k < msg->position.size()) relayed_.position.push_back(msg->position[k]);
     if (k < msg->velocity.size()) relayed_.velocity.push_back(msg->velocity[k]);
     if (k < msg->effort.size())

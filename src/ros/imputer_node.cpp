@@ -27,6 +27,7 @@ void ImputerNode::loadParams(ParamReader& params) {
   LiveRepairConfig& c = config_;
   params.read("model_file", c.modelFile);
   params.read("joints", c.joints);
+  params.read("joints_by_index", c.jointsByIndex);
   c.input = params.choice<ActionSource>("input_type", "float64", inputTypeChoices());
   params.read("effort_topics", c.effortTopics);
   params.read("effort_array_topic", c.effortArrayTopic);
@@ -34,6 +35,7 @@ void ImputerNode::loadParams(ParamReader& params) {
   params.read("context_topic", c.contextTopic);
   params.read("context_joints", c.contextJoints);
   params.read("context_exclude_positions", c.contextExcluded);
+  params.read("context_velocities", c.contextVelocities);
   params.read("context_velocity_clip", c.contextVelocityClip);
   params.read("repaired_topic", c.repairedTopic);
   params.read("repaired_joint_state_topic", c.repairedJointStateTopic);
@@ -53,7 +55,7 @@ void ImputerNode::loadParams(ParamReader& params) {
   c.stdGate.fallback = params.choice("high_std_fallback", "hold", highStdFallbackChoices());
   params.rejectUnknown();
   c.check();
-  effortIndex_ = JointIndex(c.joints);
+  effortIndex_ = JointIndex(c.joints, c.jointsByIndex);
   groupCommand_ = std::make_unique<GroupCommand>(c.joints);
 }
 
@@ -68,7 +70,7 @@ bool ImputerNode::initialize() {
     ROS_INFO("%s: %s", ns.c_str(), nn::kernelSummary().c_str());  // throws on a bad CORIMP_KERNEL
     const ModelState model = readModelFile(config_.modelFile);    // read once: checked, then loaded
     const LiveModelFit fit = checkLiveModel(model, config_.modelInputs());
-    context_ = ContextRow(fit.layout);
+    context_ = ContextRow(fit.layout, config_.jointsByIndex);
     contextMode_ = fit.mode;
     repair_ = std::make_unique<StateContextRepair>(loadImputer(model, config_.modelFile), n, contextDim(), contextMode_,
                                                    config_.stdGate, config_.repairTiming(),
@@ -173,6 +175,11 @@ void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& m
   // The step's own state first, from the same message: a second subscription to the topic would be called after
   // this one, and the tick would see the state of the message before (causal: s_{t-1}; delayed: (s_{t-1}, s_t)).
   if (config_.contextFromEffortMessage()) takeContext(now, *msg);
+  if (msg->name.empty() && !config_.jointsByIndex)
+    ROS_ERROR_ONCE(
+        "%s: a JointState on '%s' has no names, so it holds none of the joints; set joints_by_index: true "
+        "to read its fields in the order of joints",
+        pnh_.getNamespace().c_str(), config_.effortStateTopic.c_str());
   effortIndex_.pick(msg->name, msg->effort, effortValues_, effortPresent_);
   // derived data carries the stamp of what it was derived from, so a replay can be matched to its source
   const TimeNs stamp = msg->header.stamp.isZero() ? StateContextRepair::kStampIsTick : nanosecondsOf(msg->header.stamp);

@@ -61,6 +61,7 @@ RepairMonitor::RepairMonitor(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh),
 
 void RepairMonitor::loadParams(ParamReader& params) {
   params.read("joints", joints_);
+  params.read("joints_by_index", jointsByIndex_);
   truthByStamp_ = params.choice<bool>("truth_type", "float64", {{"float64", false}, {"joint_state", true}});
   params.read("truth_topics", truthTopics_);
   params.read("truth_state_topic", truthStateTopic_);
@@ -72,7 +73,7 @@ void RepairMonitor::loadParams(ParamReader& params) {
   if (joints_.empty()) throw Error("param 'joints' is empty; list the joints in the imputer's order");
   if (truthByStamp_ && truthStateTopic_.empty())
     throw Error("param 'truth_state_topic' is empty (truth_type joint_state needs the dropper's truth JointState)");
-  truthIndex_ = JointIndex(joints_);
+  truthIndex_ = JointIndex(joints_, jointsByIndex_);
   if (truthTopics_.empty())
     for (const std::string& joint : joints_) truthTopics_.push_back("truth/" + joint + "/command");
   if (truthTopics_.size() != joints_.size() || !(printPeriod_ > 0.0) || !(matchWindow_ > 0.0)) {

@@ -54,7 +54,8 @@ class ChannelDropper {
   std::string inputArrayTopic_ = "effort_controller/command";
   std::string outputArrayTopic_ = "dropped/effort_controller/command";
   std::string truthArrayTopic_ = "truth/effort_controller/command";
-  bool dropAsNan_ = false;  ///< drop_as nan (else omit)
+  bool dropAsNan_ = false;      ///< drop_as nan (else omit)
+  bool jointsByIndex_ = false;  ///< joints_by_index: a JointState without names holds `joints` in order
   MissingSpec spec_;
   int horizon_ = 1000000;
 

@@ -101,7 +101,8 @@ class RepairMonitor {
 
   // ---- params ----
   std::vector<std::string> joints_;
-  bool truthByStamp_ = false;  ///< truth_type joint_state
+  bool truthByStamp_ = false;   ///< truth_type joint_state
+  bool jointsByIndex_ = false;  ///< joints_by_index: a truth JointState without names holds `joints` in order
   std::vector<std::string> truthTopics_;
   std::string truthStateTopic_ = "truth/effort_states";
   std::string repairedTopic_ = "repaired_effort";

@@ -17,7 +17,8 @@ namespace corimp {
 class ContextRow {
  public:
   ContextRow() = default;
-  explicit ContextRow(StateLayout layout);
+  /// `byIndex`: a JointState without names holds the layout's joints in order (JointIndex)
+  explicit ContextRow(StateLayout layout, bool byIndex = false);
 
   /// \name Real-Time Safe Functions (while `names` stay those of the last call)
   ///@{

@@ -10,10 +10,15 @@ namespace corimp {
 
 /// \brief Per wanted joint, its position in a message's names; recomputed only when the names change
 /// (JointState publishers rarely change them), so a lookup with the same names allocates nothing.
+///
+/// `byIndex`: a message without names (some arm drivers publish only the fields) holds the wanted joints in
+/// their order, joint j at field j, as the converter's `joints_by_index` reads it. Without it such a message
+/// has none of them.
 class JointIndex {
  public:
   JointIndex() = default;
-  explicit JointIndex(std::vector<std::string> wanted) : wanted_(std::move(wanted)) {}
+  explicit JointIndex(std::vector<std::string> wanted, bool byIndex = false)
+      : wanted_(std::move(wanted)), byIndex_(byIndex) {}
 
   /// \name Real-Time Safe Functions (while `names` stay those of the last call)
   ///@{
@@ -26,11 +31,13 @@ class JointIndex {
   ///@}
 
   const std::vector<std::string>& wanted() const { return wanted_; }
+  bool byIndex() const { return byIndex_; }
   /// the names of the last call (for messages)
   const std::vector<std::string>& names() const { return names_; }
 
  private:
   std::vector<std::string> wanted_;
+  bool byIndex_ = false;
   std::vector<std::string> names_;  ///< the names `index_` was computed for
   std::vector<int> index_;
   bool computed_ = false;

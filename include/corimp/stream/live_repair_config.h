@@ -23,13 +23,15 @@ struct LiveRepairConfig {
   std::string modelFile;            ///< model_file: written by impute_dataset --model-out
   std::string modelId;              ///< model_id: /diagnostics' hardware_id and RepairedEffort's model_id
   std::vector<std::string> joints;  ///< the effort channels, in the model's channel order
+  bool jointsByIndex = false;  ///< joints_by_index: a JointState without names holds `joints` (context_joints) in order
   ActionSource input = ActionSource::Float64Topics;  ///< input_type float64 | float64_multi_array | joint_state
   std::vector<std::string> effortTopics;             ///< float64: one topic per joint
   std::string effortArrayTopic = "effort_controller/command";
   std::string effortStateTopic = "effort_states";
-  std::string contextTopic;                                               ///< empty: no state context
-  std::vector<std::string> contextJoints;                                 ///< empty: `joints`
-  std::vector<std::string> contextExcluded;                               ///< context_exclude_positions
+  std::string contextTopic;                  ///< empty: no state context
+  std::vector<std::string> contextJoints;    ///< empty: `joints`
+  std::vector<std::string> contextExcluded;  ///< context_exclude_positions
+  bool contextVelocities = true;             ///< context_velocities: false, the state row is the positions only
   double contextVelocityClip = std::numeric_limits<double>::quiet_NaN();  ///< unset: the model's
   std::string repairedTopic = "repaired_effort";
   std::string repairedJointStateTopic = "repaired_joint_states";

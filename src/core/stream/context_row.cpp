@@ -4,9 +4,9 @@
 
 namespace corimp {
 
-ContextRow::ContextRow(StateLayout layout)
+ContextRow::ContextRow(StateLayout layout, bool byIndex)
     : layout_(std::move(layout)),
-      index_(layout_.joints),
+      index_(layout_.joints, byIndex),
       position_(layout_.joints.size(), 0.0),
       velocity_(layout_.joints.size(), 0.0) {}
 

@@ -10,6 +10,10 @@ const std::vector<int>& JointIndex::of(const std::vector<std::string>& names) {
   names_ = names;
   index_.assign(wanted_.size(), -1);
   for (std::size_t j = 0; j < wanted_.size(); ++j) {
+    if (names.empty() && byIndex_) {
+      index_[j] = static_cast<int>(j);
+      continue;
+    }
     const auto found = std::find(names.begin(), names.end(), wanted_[j]);
     if (found != names.end()) index_[j] = static_cast<int>(found - names.begin());
   }

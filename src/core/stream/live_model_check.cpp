@@ -19,9 +19,9 @@ StateLayout matchStateLayout(const ModelState& model, const LiveModelInputs& inp
                          : fitted                         ? modelLayout.velocity_clip
                                                           : std::numeric_limits<double>::infinity();
   if (!fitted) return layout;
-  const std::string difference =
-      firstDifference(modelLayout, "model " + inputs.modelFile + "'s states", layout,
-                      "this node's (params context_joints, context_exclude_positions, context_velocity_clip)");
+  const std::string difference = firstDifference(
+      modelLayout, "model " + inputs.modelFile + "'s states", layout,
+      "this node's (params context_joints, context_exclude_positions, context_velocities, context_velocity_clip)");
   if (!difference.empty())
     throw Error("the model was fitted on states laid out otherwise than this node lays out context_topic '" +
                 inputs.contextTopic + "': " + difference);

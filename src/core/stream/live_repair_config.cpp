@@ -89,7 +89,10 @@ bool LiveRepairConfig::contextFromEffortMessage() const {
 }
 
 StateLayout LiveRepairConfig::contextLayout() const {
-  return makeStateLayout(contextJoints, contextExcluded, std::numeric_limits<double>::infinity(), "context");
+  StateLayout layout =
+      makeStateLayout(contextJoints, contextExcluded, std::numeric_limits<double>::infinity(), "context");
+  layout.velocities = contextVelocities;
+  return layout;
 }
 
 LiveModelInputs LiveRepairConfig::modelInputs() const {
