@@ -31,7 +31,6 @@ class JointIndex {
   ///@}
 
   const std::vector<std::string>& wanted() const { return wanted_; }
-  bool byIndex() const { return byIndex_; }
   /// the names of the last call (for messages)
   const std::vector<std::string>& names() const { return names_; }
 
