@@ -71,12 +71,14 @@ TEST(RealReplay, EveryStepRepairedOnceByStampAndBetterThanZeroFill) {
   }
   monitor.print();
 
-  std::uint64_t missing = 0, repeated = 0;
+  std::uint64_t missing = 0, repeated = 0, index = 0;
+  std::string where;  // the first missing steps' places in the bag: at its start, the chain was not yet connected
   for (const auto& step : repairsOf) {
-    missing += step.second == 0 ? 1 : 0;
+    if (step.second == 0 && ++missing <= 5) where += " " + std::to_string(index);
     repeated += step.second > 1 ? 1 : 0;
+    ++index;
   }
-  EXPECT_EQ(missing, 0u) << "bag steps without a repaired message of their stamp";
+  EXPECT_EQ(missing, 0u) << "bag steps without a repaired message of their stamp, the first at steps" << where;
   EXPECT_EQ(repeated, 0u) << "bag steps repaired more than once";
   // A watchdog tick (1.5 periods, 51 ms, without input) is the node's answer to a late step; rosbag play on a loaded
   // 2-core machine is now and then that late (2 such ticks seen in one suite run of 394 steps, none in others).
