@@ -20,8 +20,9 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 BAGS = ["pih_1", "pih_2", "pih_3", "pih_back_2", "pih_back_3"]
-SETTINGS = [  # (pattern, rate, dims), the live replay's three
+SETTINGS = [  # (pattern, rate, dims): the live replay's three, then the same patterns at 4 dims
     ("block", 0.3, "1,3"), ("burst", 0.3, "1,3"), ("block", 0.5, "0,1"),
+    ("block", 0.3, "0,1,2,3"), ("burst", 0.3, "0,1,2,3"), ("block", 0.5, "0,1,2,3"),
 ]
 VIEWS = {"causal": "past", "delayed": "next_step"}
 MODELS = ["mlp", "ridge"]
@@ -139,7 +140,7 @@ def write_markdown(table, path):
         rows = [r for r in table if (r["pattern"], r["rate"], r["dims"]) == setting]
         if not rows:
             continue
-        name = f"{setting[0]} {setting[1]}" + (" (10)" if setting[0] == "burst" else "")
+        name = f"{setting[0]} {setting[1]}" + (" (10)" if setting[0] == "burst" else "") + f", dims {setting[2]}"
         for dim in sorted({r["dim"] for r in rows}) + ["all"]:
             values = [pooled([r for r in rows if r["method"] == m and (dim == "all" or r["dim"] == dim)])
                       for m in methods]
@@ -160,6 +161,16 @@ def write_markdown(table, path):
             point, low, high, worse, units = ratio_interval(table, m, setting)
             cells.append(f"{point:.2f} [{low:.2f}, {high:.2f}], {worse} worse")
         lines.append(f"| {setting[0]} {setting[1]}, dims {setting[2]} | " + " | ".join(cells) + f" | {units} |")
+    bags = sorted({r["bag"] for r in table}, key=BAGS.index)
+    lines += ["", "Per held-out bag: each learned repair's pooled RMSE over hold-last's, over the seeds.", "",
+              "| setting | method | " + " | ".join(bags) + " |", "|---" * (len(bags) + 2) + "|"]
+    for setting in SETTINGS:
+        rows = [r for r in table if (r["pattern"], r["rate"], r["dims"]) == setting]
+        for m in methods[2:] if rows else []:
+            ratio = lambda bag: (pooled([r for r in rows if r["bag"] == bag and r["method"] == m]) /
+                                 pooled([r for r in rows if r["bag"] == bag and r["method"] == "hold_last"]))
+            lines.append(f"| {setting[0]} {setting[1]}, dims {setting[2]} | {m} | " +
+                         " | ".join(f"{ratio(bag):.2f}" for bag in bags) + " |")
     path.write_text("\n".join(lines) + "\n")
 
 
