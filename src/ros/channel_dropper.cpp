@@ -5,6 +5,7 @@
 
 #include "corimp/data/error.h"
 #include "corimp/data/text.h"
+#include "corimp/stream/joint_index.h"
 
 namespace corimp {
 
@@ -127,16 +128,15 @@ void ChannelDropper::stateCallback(const sensor_msgs::JointState::ConstPtr& msg)
   // value can only go out as NaN.
   const bool byIndex = msg->name.empty() && jointsByIndex_;
   if (msg->name.empty() && !jointsByIndex_)
-    ROS_ERROR_ONCE(
-        "%s: a JointState on '%s' has no names, so it holds none of the joints; set joints_by_index: true "
-        "to read its fields in the order of joints",
-        pnh_.getNamespace().c_str(), inputStateTopic_.c_str());
+    ROS_ERROR_ONCE("%s", namelessJointStateError(pnh_.getNamespace(), inputStateTopic_).c_str());
   const std::size_t fields =
       byIndex ? std::max({msg->position.size(), msg->velocity.size(), msg->effort.size()}) : msg->name.size();
   for (std::size_t k = 0; k < fields; ++k) {
-    const auto found = byIndex ? joints_.begin() + static_cast<std::ptrdiff_t>(std::min(k, joints_.size()))
-                               : std::find(joints_.begin(), joints_.end(), msg->name[k]);
-    const int channel = found == joints_.end() ? -1 : static_cast<int>(found - joints_.begin());
+    int channel = byIndex && k < joints_.size() ? static_cast<int>(k) : -1;
+    if (!byIndex) {
+      const auto found = std::find(joints_.begin(), joints_.end(), msg->name[k]);
+      if (found != joints_.end()) channel = static_cast<int>(found - joints_.begin());
+    }
     const bool kept = channel < 0 || mask_->kept(step, channel);
     if (!kept && !dropAsNan_ && !byIndex) continue;
     if (!byIndex) relayed_.name.push_back(msg->name[k]);

@@ -176,10 +176,7 @@ void ImputerNode::effortStateCallback(const sensor_msgs::JointState::ConstPtr& m
   // this one, and the tick would see the state of the message before (causal: s_{t-1}; delayed: (s_{t-1}, s_t)).
   if (config_.contextFromEffortMessage()) takeContext(now, *msg);
   if (msg->name.empty() && !config_.jointsByIndex)
-    ROS_ERROR_ONCE(
-        "%s: a JointState on '%s' has no names, so it holds none of the joints; set joints_by_index: true "
-        "to read its fields in the order of joints",
-        pnh_.getNamespace().c_str(), config_.effortStateTopic.c_str());
+    ROS_ERROR_ONCE("%s", namelessJointStateError(pnh_.getNamespace(), config_.effortStateTopic).c_str());
   effortIndex_.pick(msg->name, msg->effort, effortValues_, effortPresent_);
   // derived data carries the stamp of what it was derived from, so a replay can be matched to its source
   const TimeNs stamp = msg->header.stamp.isZero() ? StateContextRepair::kStampIsTick : nanosecondsOf(msg->header.stamp);

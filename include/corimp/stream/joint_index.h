@@ -42,4 +42,7 @@ class JointIndex {
   bool computed_ = false;
 };
 
+/// The error line of a node that meets a nameless JointState on `topic` without joints_by_index.
+std::string namelessJointStateError(const std::string& node, const std::string& topic);
+
 }  // namespace corimp

@@ -30,4 +30,10 @@ void JointIndex::pick(const std::vector<std::string>& names, const std::vector<d
   }
 }
 
+std::string namelessJointStateError(const std::string& node, const std::string& topic) {
+  return node + ": a JointState on '" + topic +
+         "' has no names, so it holds none of the joints; set joints_by_index: true to read its fields in the order "
+         "of joints";
+}
+
 }  // namespace corimp
