@@ -390,10 +390,17 @@ def fig5(cells, binary, out, path, drawn):
         files = sorted({c["dataset_file"] for c in cells if c["name"] == f"{env}-medium" and c["dataset_file"]})
         file = next((f for f in files if os.path.isfile(f)), None)
         matrix, why = (None, "no dataset file in the run" if not files else f"{files[0]}: no such file")
+        # A committed report keeps its matrices beside it; once the dataset is gone, the one an earlier report
+        # wrote into this folder for the same file name is the record left.
+        kept = [os.path.join(out, f"dcor_{os.path.basename(f)}.csv") for f in files]
+        kept = next((k for k in kept if os.path.isfile(k)), None)
         if file and not os.path.isfile(binary):
             why = f"{binary}: no such tool (pass --bin)"
         elif file:
             matrix, why = dcor(binary, file, out)
+        elif kept:
+            matrix = np.loadtxt(kept, delimiter=",", ndmin=2)
+            notes.append(f"{env}-medium: the dataset is gone, the matrix is the one kept in {os.path.basename(kept)}")
         axes.set_title(f"{env}-medium")
         if matrix is None:
             axes.axis("off")
@@ -559,9 +566,11 @@ def fig10(cells, path, drawn, curves_csv):
     """Learning curves at 2 dims / rate 0.7 (and the oracle): the normalised score of each evaluation against the
     updates, per agent and dataset, the mean over seeds with a band of ± one std; every curve to `curves_csv`."""
     series = defaultdict(dict)  # (agent, label, method) -> {seed: [(updates, score)]}
+    wanted = 0
     for c in cells:
         if c["scored"] and (c["method"] == "oracle" or (c["dim_count"] == 2 and c["rate"] == 0.7 and
                                                         c["pattern"] == "block")):
+            wanted += 1
             curve = read_curve(c["agent_dir"])
             if curve:
                 series[(c["agent"], c["label"], c["method"])][c["seed"]] = curve
@@ -573,7 +582,9 @@ def fig10(cells, path, drawn, curves_csv):
                 out.writerows([agent, label, method, seed, u, f"{v:.6g}"] for u, v in curve)
     panels = sorted({(a, l) for a, l, _ in series}, key=lambda p: (list(AGENT_NAME).index(p[0]), p[1]))
     if not panels:
-        return placeholder(path, "Learning curves", "no training in this run left a curve.csv", drawn)
+        why = (f"the curve.csv of each of its {wanted} trainings is gone (neither in its agent_dir nor in the run "
+               "folder's runs/)") if wanted else "no scored training at 2 dims / rate 0.7 (block) or of the oracle"
+        return placeholder(path, "Learning curves", why, drawn)
     columns = min(len(panels), 4)
     rows = (len(panels) + columns - 1) // columns
     figure, grid = plt.subplots(rows, columns, figsize=(4.2 * columns, 3.2 * rows), squeeze=False)

@@ -5,8 +5,11 @@ listed; on a table of several seeds and dataset sizes (200k-row cells among them
 exactly the points / bars / boxes / panels of the cells it is about (report.json, counted by hand below:
 a blank or wrongly filtered figure fails); the IQM, its bootstrap interval and percent of oracle against
 numpy / scipy; shards merged and a cell that differs between folders named; a two-cell smoke run still
-gives every file; a missing or malformed results.csv is one line on stderr and exit 1."""
+gives every file; a missing or malformed results.csv is one line on stderr and exit 1. And the reports committed
+under docs/results: every figure drew something, or (in a one-seed history folder whose run kept no repaired files
+or curves) says which files are gone."""
 import csv
+import glob
 import json
 import os
 import re
@@ -308,11 +311,18 @@ def check_figures(args, w):
             name = os.path.basename(row["agent_dir"])
             os.makedirs(os.path.join(moved, "runs", name))
             shutil.copy(os.path.join(row["agent_dir"], "curve.csv"), os.path.join(moved, "runs", name))
-    write_run(moved, [{**row, "agent_dir": row["agent_dir"] and "/gone/" + os.path.basename(row["agent_dir"])}
+    gone = lambda path: path and "/gone/" + os.path.basename(path)
+    write_run(moved, [{**row, "agent_dir": gone(row["agent_dir"]), "dataset_file": gone(row["dataset_file"])}
                       for row in rows])
     report(moved, "--bin", args.bin)
     expect_drawn(drawn(os.path.join(moved, "report")), "fig10_learning_curves.png", panels=2, lines=3, bands=2,
                  points=12)
+    check(drawn(os.path.join(moved, "report"))["fig5_dcor.png"]["matrices"] == 0, "Fig. 5 without its datasets")
+    # ... and its datasets are gone too: Fig. 5 draws the matrices an earlier report kept beside it.
+    for kept in glob.glob(os.path.join(out, "dcor_*.csv")):
+        shutil.copy(kept, os.path.join(moved, "report"))
+    report(moved, "--bin", args.bin)
+    expect_drawn(drawn(os.path.join(moved, "report")), "fig5_dcor.png", matrices=3)
     return run
 
 
@@ -329,6 +339,9 @@ def check_aggregates(args, w):
     report(run, "--bin", args.bin)
     with open(os.path.join(run, "report", "report.json")) as f:
         first = json.load(f)["aggregates"]
+    # no agent_dir and no runs/: Fig. 10 says the curves of its 11 scored trainings are gone
+    check("each of its 11 trainings is gone" in drawn(run + "/report")["fig10_learning_curves.png"]["placeholder"],
+          drawn(run + "/report")["fig10_learning_curves.png"])
     report(run, "--bin", args.bin)
     with open(os.path.join(run, "report", "report.json")) as f:
         check(json.load(f)["aggregates"] == first, "two reports of one run differ: the bootstrap is not seeded")
@@ -429,8 +442,35 @@ def check_paper_numbers():
     print(f"ok   paper_results.json: {count} cells agree with the paper's Average rows")
 
 
+def check_committed():
+    """The committed reports, as a reader opens them: each report.json names all seven figures, each PNG exists
+    and each figure drew a positive count; a placeholder is allowed only where its reason is files that are gone."""
+    docs = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "docs", "results")
+    reports = sorted(glob.glob(os.path.join(docs, "*", "report.md")) +
+                     glob.glob(os.path.join(docs, "*", "report", "report.md")))
+    found = [os.path.join(os.path.dirname(r), "report.json") for r in reports]
+    check(len(found) >= 5, f"committed reports: {reports}")
+    for path in found:  # what each figure drew is on record for every committed report
+        check(os.path.isfile(path), f"{path}: no such file (redraw the report with scripts/experiment_report.py)")
+    for path in found:
+        folder = os.path.dirname(path)
+        with open(path) as f:
+            figures = json.load(f)["figures"]
+        check(sorted(figures) == sorted(FIGURES), f"{path}: figures {sorted(figures)}")
+        for name, counts in figures.items():
+            check(os.path.isfile(os.path.join(folder, name)), f"{folder}/{name}: no such file")
+            why = counts["placeholder"]
+            if why is None:
+                check(all(v > 0 for k, v in counts.items() if k in ("points", "bars", "dots", "matrices", "lines")
+                          ) and any(v > 0 for k, v in counts.items() if k != "placeholder"), f"{path}: {name} {counts}")
+            else:
+                check(" gone" in why, f"{path}: {name} is a placeholder: {why}")
+    print(f"ok   {len(found)} committed reports: every figure drew data or names the files that are gone")
+
+
 def main():
     args = parse_arguments()
+    check_committed()
     w = path_in(args.work)
     check_paper_numbers()
     check_figures(args, w)
