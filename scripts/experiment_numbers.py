@@ -2,19 +2,30 @@
 """The numbers the README's Experiments section quotes, from a committed quick-preset results folder (its
 report/report.json and shards/seed*/results.csv): the TD3+BC / IQL table at 2 dims / rate 0.7 (mean ± std, the row's
 best in bold), every percent of the oracle with its interval, the Spearman correlation of RMSE and score across the
-imputers, the Fig. 7 RMSE order per rate, the lowest hopper seed and the ROS dataset's scores.
-    scripts/experiment_numbers.py docs/results/quick-5seeds"""
+imputers, the Fig. 7 RMSE order per rate, the lowest hopper seed and the ROS dataset's scores, and the verdict on each
+of the paper's claims by the rules in CLAIMS. Works on any such folder (quick-5seeds, converged); a section with
+nothing to read in the folder prints nothing.
+    scripts/experiment_numbers.py docs/results/quick-5seeds
+    scripts/experiment_numbers.py docs/results/converged"""
 import collections
 import csv
 import glob
+import itertools
 import json
 import sys
 
 import numpy as np
-from scipy.stats import spearmanr
 
 METHODS = ["oracle", "zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "discard"]
-DATASETS = ["halfcheetah-medium", "walker2d-medium", "hopper-medium"]
+PAPER_IMPUTERS = ["zero", "mean", "mice", "knn", "corimp"]
+MIN_SEEDS = 3  # below this a percentile bootstrap over seeds is the seeds' range, not an interval: no verdict
+# The paper's claims, each judged on percent of the oracle (IQM, 95% bootstrap interval over seeds) against a line:
+# supported when the whole interval is on the claim's side, contradicted when it is all on the other, else unsettled.
+CLAIMS = {
+    "zero": ("zero-fill costs most of the score", ["zero"], 50.0, "below"),
+    "near": ("CORIMP is near the oracle (the paper: 84-93% on halfcheetah / walker2d)", ["corimp"], 80.0, "above"),
+    "collapse": ("hopper collapses with every imputer (the paper: ~10 of 57)", PAPER_IMPUTERS, 50.0, "below"),
+}
 
 
 def short_name(label):
@@ -22,10 +33,17 @@ def short_name(label):
     return label.split(" (")[0] + (" ROS" if "rosbag" in label else "") + (" twin" if "53,024" in label else "")
 
 
+def datasets(aggregates):
+    """The datasets of the 2-dim / rate-0.7 table, in the order the report lists them."""
+    return list(dict.fromkeys(d for _, d, _ in aggregates if not d.endswith(("ROS", "twin"))))
+
+
 def table(aggregates):
     for agent in ["td3bc", "iql"]:
-        for dataset in DATASETS:
+        for dataset in datasets(aggregates):
             row = {m: aggregates[(agent, dataset, m)] for m in METHODS if (agent, dataset, m) in aggregates}
+            if not row:
+                continue
             best = max(row, key=lambda m: row[m]["mean"])
             cells = [(f"**{row[m]['mean']:.1f} ± {row[m]['std']:.1f}**" if m == best else
                       f"{row[m]['mean']:.1f} ± {row[m]['std']:.1f}") if m in row else "" for m in METHODS]
@@ -40,17 +58,102 @@ def percents(aggregates):
                   f"seeds={[round(x, 1) for x in a['scores']]}")
 
 
+def scored_repairs(rows):
+    """TD3+BC trainings on a repair at 2 dims / rate 0.7 (block) of make_dataset data, by dataset:
+    {(env, quality, rows): {method: ([rmse], [score])}}"""
+    groups = collections.defaultdict(lambda: collections.defaultdict(lambda: ([], [])))
+    for r in rows:
+        if (r["agent"] == "td3bc" and r["dataset"] == "make_dataset" and r["dim_count"] == "2" and r["rate"] == "0.7"
+                and r["pattern"] == "block" and r["rmse"] and r["final_score"] and r["grid"] != "ros_twin"):
+            per_method = groups[(r["env"], r["quality"], int(r["dataset_size"]))][r["method"]]
+            per_method[0].append(float(r["rmse"]))
+            per_method[1].append(float(r["final_score"]))
+    return groups
+
+
+def ranks(values):
+    return np.argsort(np.argsort(values)).astype(float)  # the imputers' means have no ties in practice
+
+
+def spearman_exact(x, y):
+    """Spearman's rho of two short series and its exact two-sided permutation p-value (every ordering of y; the
+    t approximation scipy uses is wrong for a handful of points: it gives p = 0 for four points in order)."""
+    rx, ry = ranks(x), ranks(y)
+    rho = np.corrcoef(rx, ry)[0, 1]
+    orders = np.array(list(itertools.permutations(ry)))
+    every = np.array([np.corrcoef(rx, o)[0, 1] for o in orders])
+    return rho, float(np.mean(np.abs(every) >= abs(rho) - 1e-12))
+
+
 def rmse_and_score(rows):
-    for env in ["halfcheetah", "walker2d", "hopper"]:
-        per_method = collections.defaultdict(lambda: ([], []))
-        for r in rows:
-            if r["env"] == env and r["grid"] == "fig8" and r["rmse"] and r["final_score"]:
-                per_method[r["method"]][0].append(float(r["rmse"]))
-                per_method[r["method"]][1].append(float(r["final_score"]))
+    """Spearman's rho of mean RMSE and mean score across the imputers (the imputer is the unit; seeds averaged),
+    per dataset with its exact permutation p, and over all datasets together: the mean of their rhos, tested by
+    permuting the scores within each dataset (200,000 seeded draws). Returns the claim's verdicts."""
+    per_dataset = {}
+    groups = scored_repairs(rows)
+    sizes = collections.Counter((env, quality) for env, quality, _ in groups)
+    for (env, quality, size), per_method in sorted(groups.items()):
         methods = sorted(per_method)
-        rho, p = spearmanr([np.mean(per_method[m][0]) for m in methods], [np.mean(per_method[m][1]) for m in methods])
-        print(f"TD3+BC {env}: Spearman rho {rho:.2f} (p = {p:.3f}) over {len(methods)} imputers; RMSE",
-              {m: round(float(np.mean(per_method[m][0])), 3) for m in methods})
+        if len(methods) < 3:
+            continue
+        rmse = [np.mean(per_method[m][0]) for m in methods]
+        score = [np.mean(per_method[m][1]) for m in methods]
+        rho, p = spearman_exact(rmse, score)
+        name = f"{env}-{quality}" + (f" ({size:,} rows)" if sizes[(env, quality)] > 1 else "")
+        seeds = min(len(per_method[m][0]) for m in methods)
+        per_dataset[name] = (rho, p, len(methods), seeds, ranks(rmse), ranks(score))
+        print(f"TD3+BC {name}: Spearman rho {rho:.2f} (exact p = {p:.3f}) over {len(methods)} imputers, "
+              f"{seeds}+ seeds each; RMSE", {m: round(float(r), 3) for m, r in zip(methods, rmse)})
+    def word(rho, p, seeds):  # as with the intervals, fewer than MIN_SEEDS seeds per imputer settle nothing
+        return "unsettled" if seeds < MIN_SEEDS or p >= 0.05 else "supported" if rho < 0 else "contradicted"
+    verdicts = {name: (word(rho, p, seeds), f"rho {rho:.2f}, exact p = {p:.3f} over {n} imputers ({seeds}+ seeds each)")
+                for name, (rho, p, n, seeds, _, _) in per_dataset.items()}
+    if len(per_dataset) > 1:
+        rng = np.random.default_rng(0)
+        observed = np.mean([v[0] for v in per_dataset.values()])
+        null = np.zeros(200000)
+        for _, _, n, _, rx, ry in per_dataset.values():
+            shuffled = np.argsort(rng.random((null.size, n)), axis=1).astype(float)  # a random ranking per draw
+            null += ((shuffled - shuffled.mean(1, keepdims=True)) @ (rx - rx.mean())) / np.sum((rx - rx.mean()) ** 2)
+        null /= len(per_dataset)
+        p = float((np.sum(np.abs(null) >= abs(observed) - 1e-12) + 1) / (null.size + 1))  # never 0 from draws
+        print(f"TD3+BC, {len(per_dataset)} datasets together: mean rho {observed:.2f} (permutation p = {p:.4f})")
+        seeds = min(v[3] for v in per_dataset.values())
+        verdicts["all datasets"] = (word(observed, p, seeds), f"mean rho {observed:.2f}, permutation p = {p:.4f} over "
+                                    f"{len(per_dataset)} datasets ({seeds}+ seeds per imputer)")
+    return verdicts
+
+
+def verdict(aggregate, line, side):
+    """supported / contradicted / unsettled for one percent-of-oracle interval against `line`."""
+    low, high = aggregate["percent_of_oracle_ci95"]
+    text = f"{aggregate['percent_of_oracle']:.0f}% [{low:.0f}, {high:.0f}], n={aggregate['n']}"
+    if aggregate["n"] < MIN_SEEDS:
+        return "unsettled", text + f" (fewer than {MIN_SEEDS} seeds)"
+    on_side = high < line if side == "below" else low >= line
+    off_side = low >= line if side == "below" else high < line
+    return ("supported" if on_side else "contradicted" if off_side else "unsettled"), text
+
+
+def claims(aggregates, rmse_verdicts):
+    for key, (claim, methods, line, side) in CLAIMS.items():
+        print(f"claim: {claim} (line {line:.0f}% of the oracle, {side})")
+        for agent in ["td3bc", "iql"]:
+            for dataset in datasets(aggregates):
+                if key == "collapse" and not dataset.startswith("hopper"):
+                    continue
+                found = [(m, verdict(aggregates[(agent, dataset, m)], line, side)) for m in methods
+                         if (agent, dataset, m) in aggregates]
+                if not found:
+                    continue
+                words = {v for _, (v, _) in found}
+                # collapse: every imputer must lose most of the score; one that keeps more contradicts it
+                overall = ("contradicted" if "contradicted" in words else
+                           "supported" if words == {"supported"} else "unsettled")
+                print(f"  {agent} {dataset}: {overall}; " + "; ".join(f"{m} {t}" for m, (_, t) in found))
+    print("claim: a lower RMSE gives a higher score (Spearman over the imputers, p < 0.05)")
+    for name, (word, text) in rmse_verdicts.items():
+        print(f"  td3bc {name}: {word}; {text}")
 
 
 def rmse_order(rows):
@@ -61,6 +164,8 @@ def rmse_order(rows):
                 if r["grid"] == "fig7" and r["env"] == env and r["rate"] == rate and r["rmse"]:
                     per_method[r["method"]].append(float(r["rmse"]))
             order = sorted(per_method, key=lambda m: np.mean(per_method[m]))
+            if not order:
+                continue
             print(env, rate, " < ".join(f"{m}:{np.mean(per_method[m]):.3f}" for m in order))
 
 
@@ -72,19 +177,22 @@ def main():
     rows = []
     for path in sorted(glob.glob(f"{folder}/shards/seed*/results.csv")):
         with open(path, newline="") as f:
-            rows += [r for r in csv.DictReader(f) if r["dataset_size"] in ("200000", "50000")]
+            rows += list(csv.DictReader(f))
     table(aggregates)
     print()
     percents(aggregates)
     print()
-    rmse_and_score(rows)
+    rmse_verdicts = rmse_and_score(rows)
     rmse_order(rows)
     hopper = [float(r["final_score"]) for r in rows if r["env"] == "hopper" and r["grid"] == "fig8" and
               r["final_score"] and r["method"] not in ("mean", "hold_last")]
-    print("hopper's lowest seed score (all but Mean and hold-last):", min(hopper))
+    if hopper:
+        print("hopper's lowest seed score (all but Mean and hold-last):", min(hopper))
     for key, a in aggregates.items():
         if key[1].endswith(("ROS", "twin")):
             print(key, f"{a['mean']:.2f} ± {a['std']:.2f} (n={a['n']})")
+    print()
+    claims(aggregates, rmse_verdicts)
 
 
 if __name__ == "__main__":

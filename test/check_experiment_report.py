@@ -442,6 +442,40 @@ def check_paper_numbers():
     print(f"ok   paper_results.json: {count} cells agree with the paper's Average rows")
 
 
+def check_claims(w):
+    """scripts/experiment_numbers.py's verdicts on a three-seed folder laid out as docs/results/converged (shards and
+    report/), by hand: hopper's zero keeps 12 / 62 = 19% (supported: costs most), CORIMP 59 / 62 = 95% (near: supported;
+    collapse: contradicted by it); walker2d has one seed, so every verdict there is unsettled; four imputers in the
+    order of their RMSE give rho -1 with the exact p = 2 / 4! = 0.083, which settles nothing."""
+    folder = w("claims")
+    scores = {"oracle": [60.0, 62.0, 64.0], "zero": [10.0, 12.0, 14.0], "knn": [30.0, 31.0, 32.0],
+              "corimp": [58.0, 59.0, 60.0], "corimp_ctx": [61.0, 62.0, 63.0]}
+    rmse = {"zero": 0.8, "knn": 0.6, "corimp": 0.5, "corimp_ctx": 0.1}
+    shards = []
+    for seed in range(3):
+        rows = [cell(f"hop-{m}-s{seed}", "hopper", m, seed=seed, dims=(0, 1), score=v[seed], rmse=rmse.get(m))
+                for m, v in scores.items()]
+        if seed == 0:
+            rows += [cell(f"wk-{m}", "walker2d", m, dims=(0, 1), score=v[0] + 5, rmse=rmse.get(m))
+                     for m, v in scores.items()]
+        shards.append(os.path.join(folder, "shards", f"seed{seed}"))
+        write_run(shards[-1], rows)
+    report(*shards, "--out", os.path.join(folder, "report"))
+    numbers = check_lib.run([PYTHON, os.path.join(os.path.dirname(SCRIPT), "experiment_numbers.py"), folder], 0)
+    text = numbers.stdout
+    sections = dict(zip(["zero", "near", "collapse", "rmse"], text.split("claim: ")[1:]))
+    check(sections["zero"].count("\n") > 2 and "td3bc hopper-medium: supported; zero 19% [" in sections["zero"], text)
+    check("td3bc walker2d-medium: unsettled; zero" in sections["zero"] and "(fewer than 3 seeds)" in sections["zero"],
+          sections["zero"])
+    check("td3bc hopper-medium: supported; corimp 95% [" in sections["near"], sections["near"])
+    check("td3bc hopper-medium: contradicted; zero 19%" in sections["collapse"], sections["collapse"])
+    check("td3bc hopper-medium: unsettled; rho -1.00, exact p = 0.083 over 4 imputers (3+ seeds each)" in
+          sections["rmse"], sections["rmse"])
+    check("td3bc all datasets: unsettled" in sections["rmse"] and "(1+ seeds per imputer)" in sections["rmse"],
+          sections["rmse"])
+    print("ok   experiment_numbers.py: the claims' verdicts on a three-seed folder, one-seed cells unsettled")
+
+
 def check_committed():
     """The committed reports, as a reader opens them: each report.json names all seven figures, each PNG exists
     and each figure drew a positive count; a placeholder is allowed only where its reason is files that are gone."""
@@ -475,6 +509,7 @@ def main():
     check_paper_numbers()
     check_figures(args, w)
     check_aggregates(args, w)
+    check_claims(w)
     check_shards(args, w)
     check_full(args, w)
     check_smoke(w)
