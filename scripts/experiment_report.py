@@ -266,7 +266,8 @@ def aggregates_section(rows):
            "the seeds, as rliable and CORL report) with its 95% percentile-bootstrap interval over seeds (2,000 "
            "resamples, seeded), and IQM / the oracle's IQM · 100 with its interval (method and oracle seeds "
            "resampled independently). With fewer than four seeds the IQM is the mean; with one seed the interval "
-           "is the point itself, so a one-seed cell settles nothing.", ""]
+           "is the point itself and with two it is the two seeds' range, so neither settles anything "
+           "(scripts/experiment_numbers.py gives no verdict below three seeds).", ""]
     if not rows:
         return out + ["No scored cells in this run.", ""]
     out += ["| Agent | Dataset | Pattern | Dims | Rate | Method | n | Mean ± std | IQM [95% CI] | % of oracle [95% CI] |",
