@@ -15,12 +15,14 @@ import json
 import sys
 
 import numpy as np
+from scipy.stats import t as student_t
 
 METHODS = ["oracle", "zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "discard"]
 PAPER_IMPUTERS = ["zero", "mean", "mice", "knn", "corimp"]
 MIN_SEEDS = 3  # below this a percentile bootstrap over seeds is the seeds' range, not an interval: no verdict
-# The paper's claims, each judged on percent of the oracle (IQM, 95% bootstrap interval over seeds) against a line:
-# supported when the whole interval is on the claim's side, contradicted when it is all on the other, else unsettled.
+# The paper's claims, each judged on percent of the oracle against a line: supported when the 95% bootstrap interval
+# (IQM, over seeds) and the 95% Welch t interval of method - line x oracle are wholly on the claim's side,
+# contradicted when both are wholly on the other, else unsettled.
 CLAIMS = {
     "zero": ("zero-fill costs most of the score", ["zero"], 50.0, "below"),
     "near": ("CORIMP is near the oracle (the paper: 84-93% on halfcheetah / walker2d)", ["corimp"], 80.0, "above"),
@@ -124,14 +126,28 @@ def rmse_and_score(rows):
     return verdicts
 
 
-def verdict(aggregate, line, side):
-    """supported / contradicted / unsettled for one percent-of-oracle interval against `line`."""
+def welch_interval(method, oracle, line):
+    """95% Welch t interval of mean(method) - line/100 * mean(oracle): with a handful of seeds a percentile bootstrap
+    is narrower than the spread warrants; the t quantile at Welch-Satterthwaite's degrees of freedom is not."""
+    a, b = np.asarray(method, float), line / 100.0 * np.asarray(oracle, float)
+    va, vb = a.var(ddof=1) / a.size, b.var(ddof=1) / b.size
+    half = student_t.ppf(0.975, (va + vb) ** 2 / (va ** 2 / (a.size - 1) + vb ** 2 / (b.size - 1))) * np.sqrt(va + vb)
+    difference = a.mean() - b.mean()
+    return difference - half, difference + half
+
+
+def verdict(aggregate, oracle, line, side):
+    """supported / contradicted / unsettled for one method against `line` percent of the oracle: the bootstrap
+    interval of percent of oracle and the Welch interval of the difference must both be on one side of it."""
     low, high = aggregate["percent_of_oracle_ci95"]
     text = f"{aggregate['percent_of_oracle']:.0f}% [{low:.0f}, {high:.0f}], n={aggregate['n']}"
-    if aggregate["n"] < MIN_SEEDS:
+    if aggregate["n"] < MIN_SEEDS or oracle["n"] < MIN_SEEDS:
         return "unsettled", text + f" (fewer than {MIN_SEEDS} seeds)"
-    on_side = high < line if side == "below" else low >= line
-    off_side = low >= line if side == "below" else high < line
+    t_low, t_high = welch_interval(aggregate["scores"], oracle["scores"], line)
+    text += f", Welch [{t_low:+.1f}, {t_high:+.1f}] points from the line"
+    below = high < line and t_high < 0
+    above = low >= line and t_low >= 0
+    on_side, off_side = (below, above) if side == "below" else (above, below)
     return ("supported" if on_side else "contradicted" if off_side else "unsettled"), text
 
 
@@ -142,8 +158,9 @@ def claims(aggregates, rmse_verdicts):
             for dataset in datasets(aggregates):
                 if key == "collapse" and not dataset.startswith("hopper"):
                     continue
-                found = [(m, verdict(aggregates[(agent, dataset, m)], line, side)) for m in methods
-                         if (agent, dataset, m) in aggregates]
+                oracle = aggregates.get((agent, dataset, "oracle"))
+                found = [(m, verdict(aggregates[(agent, dataset, m)], oracle, line, side)) for m in methods
+                         if (agent, dataset, m) in aggregates and oracle]
                 if not found:
                     continue
                 words = {v for _, (v, _) in found}

@@ -10,6 +10,7 @@ under docs/results: every figure drew something, or (in a one-seed history folde
 or curves) says which files are gone."""
 import csv
 import glob
+import importlib.util
 import json
 import os
 import re
@@ -473,7 +474,20 @@ def check_claims(w):
           sections["rmse"], sections["rmse"])
     check("td3bc all datasets: unsettled" in sections["rmse"] and "(1+ seeds per imputer)" in sections["rmse"],
           sections["rmse"])
-    print("ok   experiment_numbers.py: the claims' verdicts on a three-seed folder, one-seed cells unsettled")
+    check(re.search(r"zero 19% \[\d+, \d+\], n=3, Welch \[-\d+\.\d, -\d+\.\d\] points", sections["zero"]),
+          sections["zero"])
+    # the Welch interval's ends are where scipy's Welch test of the shifted scores gives p = 0.05
+    from scipy.stats import ttest_ind
+    script = os.path.join(os.path.dirname(SCRIPT), "experiment_numbers.py")
+    spec = importlib.util.spec_from_file_location("numbers", script)
+    numbers_module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(numbers_module)
+    zero, oracle = np.array(scores["zero"]), np.array(scores["oracle"])
+    for end in numbers_module.welch_interval(zero, oracle, 50.0):
+        p = ttest_ind(zero - end, 0.5 * oracle, equal_var=False).pvalue
+        check(abs(p - 0.05) < 1e-9, f"Welch interval end {end}: p = {p}")
+    print("ok   experiment_numbers.py: the claims' verdicts on a three-seed folder, one-seed cells unsettled; "
+          "the Welch interval's ends at scipy's p = 0.05")
 
 
 def check_committed():
