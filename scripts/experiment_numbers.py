@@ -87,6 +87,11 @@ def spearman_exact(x, y):
     return rho, float(np.mean(np.abs(every) >= abs(rho) - 1e-12))
 
 
+def rank_verdict(rho, p, seeds):
+    """As with the intervals, fewer than MIN_SEEDS seeds per imputer settle nothing."""
+    return "unsettled" if seeds < MIN_SEEDS or p >= 0.05 else "supported" if rho < 0 else "contradicted"
+
+
 def rmse_and_score(rows):
     """Spearman's rho of mean RMSE and mean score across the imputers (the imputer is the unit; seeds averaged),
     per dataset with its exact permutation p, and over all datasets together: the mean of their rhos, tested by
@@ -106,9 +111,8 @@ def rmse_and_score(rows):
         per_dataset[name] = (rho, p, len(methods), seeds, ranks(rmse), ranks(score))
         print(f"TD3+BC {name}: Spearman rho {rho:.2f} (exact p = {p:.3f}) over {len(methods)} imputers, "
               f"{seeds}+ seeds each; RMSE", {m: round(float(r), 3) for m, r in zip(methods, rmse)})
-    def word(rho, p, seeds):  # as with the intervals, fewer than MIN_SEEDS seeds per imputer settle nothing
-        return "unsettled" if seeds < MIN_SEEDS or p >= 0.05 else "supported" if rho < 0 else "contradicted"
-    verdicts = {name: (word(rho, p, seeds), f"rho {rho:.2f}, exact p = {p:.3f} over {n} imputers ({seeds}+ seeds each)")
+    verdicts = {name: (rank_verdict(rho, p, seeds),
+                       f"rho {rho:.2f}, exact p = {p:.3f} over {n} imputers ({seeds}+ seeds each)")
                 for name, (rho, p, n, seeds, _, _) in per_dataset.items()}
     if len(per_dataset) > 1:
         rng = np.random.default_rng(0)
@@ -121,7 +125,7 @@ def rmse_and_score(rows):
         p = float((np.sum(np.abs(null) >= abs(observed) - 1e-12) + 1) / (null.size + 1))  # never 0 from draws
         print(f"TD3+BC, {len(per_dataset)} datasets together: mean rho {observed:.2f} (permutation p = {p:.4f})")
         seeds = min(v[3] for v in per_dataset.values())
-        verdicts["all datasets"] = (word(observed, p, seeds), f"mean rho {observed:.2f}, permutation p = {p:.4f} over "
+        verdicts["all datasets"] = (rank_verdict(observed, p, seeds), f"mean rho {observed:.2f}, permutation p = {p:.4f} over "
                                     f"{len(per_dataset)} datasets ({seeds}+ seeds per imputer)")
     return verdicts
 
