@@ -66,7 +66,7 @@ def scored_repairs(rows):
     groups = collections.defaultdict(lambda: collections.defaultdict(lambda: ([], [])))
     for r in rows:
         if (r["agent"] == "td3bc" and r["dataset"] == "make_dataset" and r["dim_count"] == "2" and r["rate"] == "0.7"
-                and r["pattern"] == "block" and r["rmse"] and r["final_score"] and r["grid"] != "ros_twin"):
+                and r["pattern"] == "block" and r["rmse"] and r["final_score"]):
             per_method = groups[(r["env"], r["quality"], int(r["dataset_size"]))][r["method"]]
             per_method[0].append(float(r["rmse"]))
             per_method[1].append(float(r["final_score"]))
@@ -77,13 +77,19 @@ def ranks(values):
     return np.argsort(np.argsort(values)).astype(float)  # the imputers' means have no ties in practice
 
 
+def rank_correlations(rx, orderings):
+    """Spearman's rho of the ranks `rx` with each row of `orderings` (each a permutation of the same ranks, so both
+    have one variance)."""
+    centred = rx - rx.mean()
+    return ((orderings - orderings.mean(axis=-1, keepdims=True)) @ centred) / np.sum(centred ** 2)
+
+
 def spearman_exact(x, y):
     """Spearman's rho of two short series and its exact two-sided permutation p-value (every ordering of y; the
     t approximation scipy uses is wrong for a handful of points: it gives p = 0 for four points in order)."""
     rx, ry = ranks(x), ranks(y)
-    rho = np.corrcoef(rx, ry)[0, 1]
-    orders = np.array(list(itertools.permutations(ry)))
-    every = np.array([np.corrcoef(rx, o)[0, 1] for o in orders])
+    rho = rank_correlations(rx, ry)
+    every = rank_correlations(rx, np.array(list(itertools.permutations(ry))))
     return rho, float(np.mean(np.abs(every) >= abs(rho) - 1e-12))
 
 
@@ -120,7 +126,7 @@ def rmse_and_score(rows):
         null = np.zeros(200000)
         for _, _, n, _, rx, ry in per_dataset.values():
             shuffled = np.argsort(rng.random((null.size, n)), axis=1).astype(float)  # a random ranking per draw
-            null += ((shuffled - shuffled.mean(1, keepdims=True)) @ (rx - rx.mean())) / np.sum((rx - rx.mean()) ** 2)
+            null += rank_correlations(rx, shuffled)
         null /= len(per_dataset)
         p = float((np.sum(np.abs(null) >= abs(observed) - 1e-12) + 1) / (null.size + 1))  # never 0 from draws
         print(f"TD3+BC, {len(per_dataset)} datasets together: mean rho {observed:.2f} (permutation p = {p:.4f})")

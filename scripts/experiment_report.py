@@ -391,17 +391,19 @@ def fig5(cells, binary, out, path, drawn):
         files = sorted({c["dataset_file"] for c in cells if c["name"] == f"{env}-medium" and c["dataset_file"]})
         file = next((f for f in files if os.path.isfile(f)), None)
         matrix, why = (None, "no dataset file in the run" if not files else f"{files[0]}: no such file")
-        # A committed report keeps its matrices beside it; once the dataset is gone, the one an earlier report
-        # wrote into this folder for the same file name is the record left.
-        kept = [os.path.join(out, f"dcor_{os.path.basename(f)}.csv") for f in files]
-        kept = next((k for k in kept if os.path.isfile(k)), None)
         if file and not os.path.isfile(binary):
             why = f"{binary}: no such tool (pass --bin)"
         elif file:
             matrix, why = dcor(binary, file, out)
-        elif kept:
-            matrix = np.loadtxt(kept, delimiter=",", ndmin=2)
-            notes.append(f"{env}-medium: the dataset is gone, the matrix is the one kept in {os.path.basename(kept)}")
+        else:
+            # A committed report keeps its matrices beside it; once the dataset is gone, the one an earlier report
+            # wrote into this folder for the same file name is the record left.
+            kept = (os.path.join(out, f"dcor_{os.path.basename(f)}.csv") for f in files)
+            kept = next((k for k in kept if os.path.isfile(k)), None)
+            if kept:
+                matrix = np.loadtxt(kept, delimiter=",", ndmin=2)
+                notes.append(f"{env}-medium: the dataset is gone, the matrix is the one kept in "
+                             f"{os.path.basename(kept)}")
         axes.set_title(f"{env}-medium")
         if matrix is None:
             axes.axis("off")
