@@ -2,8 +2,8 @@
 """run_experiment end to end on the smoke preset (two cells: make_dataset, corrupt, CORIMP, TD3+BC, scored
 in MuJoCo): the table and every report figure appear; a re-run needs --resume and then runs nothing;
 SIGKILL to the runner while a cell trains, then --resume, gives the table of an uninterrupted run; a cell
-whose dataset path is bad is reported failed while the others finish; --dry-run counts the paper
-preset's cells and writes nothing; and every bad config (unknown key,
+whose dataset path is bad is reported failed while the others finish; --nice puts the steps at that nice in
+sessions of their own; --dry-run counts the paper preset's cells and writes nothing; and every bad config (unknown key,
 env or method, rate outside [0, 1], too many dims) is one line naming the key, before anything is written."""
 import csv
 import glob
@@ -62,6 +62,16 @@ def processes_using(path):
     return pids
 
 
+def priority_of(pid):
+    """(nice, whether it runs in a session other than ours) of a process, or None if it has ended."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()  # from field 3 (state) on
+    except OSError:
+        return None
+    return int(fields[16]), int(fields[3]) != os.getsid(0)
+
+
 def check_smoke_and_rerun(args, w):
     out = w("smoke")
     runner(args, "--config", SMOKE, "--out", out)
@@ -96,9 +106,9 @@ def check_kill_and_resume(args, w):
     reference = w("reference")
     runner(args, "--config", config, "--out", reference)
 
-    out = w("killed")
-    process = subprocess.Popen([os.path.join(args.bin, "run_experiment"), "--config", config, "--out", out],
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    out = w("killed")  # at low priority too: the same table, and a step in a session of its own still dies
+    process = subprocess.Popen([os.path.join(args.bin, "run_experiment"), "--config", config, "--out", out,
+                                "--nice", "19"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
     while time.time() < deadline:  # until an agent has evaluated twice: mid-training
         curves = glob.glob(os.path.join(out, "runs", "*", "curve.csv"))
@@ -106,8 +116,12 @@ def check_kill_and_resume(args, w):
             break
         check(process.poll() is None, "the run ended before it could be killed")
         time.sleep(0.05)
+    steps = [(pid, priority_of(pid)) for pid in processes_using(out) if pid != process.pid]
     os.kill(process.pid, signal.SIGKILL)
     process.wait()
+    steps = [(pid, seen) for pid, seen in steps if seen]  # one may have ended in between
+    check(steps and all(seen == (19, True) for _, seen in steps),
+          f"--nice 19: steps as (nice, own session): {steps}")
     deadline = time.time() + 60
     while processes_using(out) and time.time() < deadline:
         time.sleep(0.1)  # its steps notice the runner died, checkpoint and stop
@@ -118,7 +132,8 @@ def check_kill_and_resume(args, w):
     check("resumed" in logs, "no training resumed from its checkpoint")
     check(compared(table(out)) == compared(table(reference)),
           f"killed + resumed:\n{compared(table(out))}\nuninterrupted:\n{compared(table(reference))}")
-    print("SIGKILL mid-training, then --resume: the uninterrupted table: ok")
+    print(f"--nice 19 ({len(steps)} step processes at nice 19 in their own sessions), SIGKILL mid-training, "
+          "then --resume: the uninterrupted table: ok")
     return config, reference
 
 
@@ -204,6 +219,10 @@ def check_dry_run(args, w):
     bad = runner(args, "--config", paper, "--out", out, "--dry-run", "--seeds", "1,9", expect=1)
     check(len(bad.stderr.strip().splitlines()) == 1 and "seed 9 is in no grid" in bad.stderr,
           f"--seeds 1,9: {bad.stderr!r}")
+    slurm_nice = runner(args, "--config", paper, "--out", out, "--dry-run", "--backend", "slurm", "--nice", "5",
+                        expect=1)
+    check(len(slurm_nice.stderr.strip().splitlines()) == 1 and "--nice is for the local backend" in slurm_nice.stderr,
+          f"--nice on Slurm: {slurm_nice.stderr!r}")
     print("--dry-run on the paper preset: 2352 cells, 2088 trainings, 784 cells of --seeds 1, nothing written: ok")
     # The other long presets, as their headers and the README count them. quick, per seed: fig8 3 envs x 10 methods
     # (oracle, zero, mean, hold_last, interpolate, mice, knn, corimp, corimp_ctx, discard), iql 3 x 4, fig7 3 x 5

@@ -16,8 +16,11 @@
 
 namespace corimp::experiment {
 
-LocalBackend::LocalBackend(std::string runner, int jobs, int threads_per_job)
-    : runner_(std::move(runner)), jobs_(std::max(1, jobs)), threadsPerJob_(std::max(1, threads_per_job)) {}
+LocalBackend::LocalBackend(std::string runner, int jobs, int threads_per_job, int nice)
+    : runner_(std::move(runner)),
+      jobs_(std::max(1, jobs)),
+      threadsPerJob_(std::max(1, threads_per_job)),
+      nice_(std::clamp(nice, 0, 19)) {}
 
 void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending, RunMonitor& monitor) {
   // failed: failed, or will never run because a dependency failed
@@ -27,6 +30,7 @@ void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending
   options.env = {{"OMP_NUM_THREADS", std::to_string(threadsPerJob_)},
                  {"OPENBLAS_NUM_THREADS", std::to_string(threadsPerJob_)}};
   options.die_with_parent = true;  // a killed runner takes its steps with it (they keep their checkpoints)
+  options.nice = nice_;  // steps in a session of their own miss the terminal's Ctrl-C: the SIGTERM below tells them
   bool stopping = false;
   auto last_tick = std::chrono::steady_clock::now();
 
