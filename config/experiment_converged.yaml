@@ -7,7 +7,7 @@
 # 60 trainings of 300k updates: about 15 core-hours on Zen 5 cores (the quick preset's TD3+BC trainings of 15k
 # updates took a median 43 CPU-seconds there, docs/results/quick-s11), 4-5x that on a Zen 2; one shard per seed
 # (44 steps, 20 trainings) is ~5 core-hours. Meant to run one shard after another over days,
-# at low priority (--nice 19) beside other work; --resume continues an interrupted shard from its checkpoints.
+# at low priority (--background) beside other work; --resume continues an interrupted shard from its checkpoints.
 # The oracle's target: 90% of CORL's 1M-update TD3+BC scores on the same-named D4RL datasets (halfcheetah-medium
 # 48.1, hopper-medium 60.4, walker2d-medium 82.7, halfcheetah-medium-expert 90.8); ours are make_dataset's files of
 # the committed policies, not D4RL's, so the comparison is of level, not of the same data.

@@ -17,9 +17,10 @@ backend: local
 # local: steps run at once; 0 = one per core (each with one GEMM thread, measured fastest). Defaults to 0.
 jobs: 0
 
-# local: 1-19 runs every step at that nice in a session of its own, with that session's autogroup lowered too
-# (roslaunch's node sessions would otherwise compete as equals); 0 = the node's own priority. Defaults to 0.
-nice: 0
+# local: true runs the steps at nice 19, each in a session of its own whose autogroup is at nice 19 too, so a long
+# grid can run beside the robot's own nodes (roslaunch gives each node a session, and nice alone counts only
+# within one). Defaults to false.
+background: false
 
 # Continue the run in out_dir: finished steps are kept, failed ones retried, trainings resumed from their
 # checkpoints. Without it a folder that holds a run is refused. Defaults to false if unspecified.

@@ -12,7 +12,7 @@
   <arg name="out_dir" doc="run folder: plan, cached datasets, agent runs, results.csv"/>
   <arg name="backend" default="local" doc="local (this machine) | slurm (sbatch --array on a cluster)"/>
   <arg name="jobs" default="0" doc="local: steps at once; 0 = one per core"/>
-  <arg name="nice" default="0" doc="local: 1-19 runs the steps at low priority beside other work; 0 = normal"/>
+  <arg name="background" default="false" doc="local: steps at nice 19 in sessions of their own, beside other work"/>
   <arg name="resume" default="false" doc="continue the run in out_dir (finished steps kept, failed ones retried)"/>
   <arg name="seeds" default="[]" doc="only these of the grids' seeds, e.g. [3,4] (a shard); [] = every seed"/>
   <arg name="progress_period" default="10.0" doc="seconds between two progress messages while steps run"/>
@@ -26,7 +26,7 @@
     <param name="out_dir" value="$(arg out_dir)"/>
     <param name="backend" value="$(arg backend)"/>
     <param name="jobs" value="$(arg jobs)"/>
-    <param name="nice" value="$(arg nice)"/>
+    <param name="background" value="$(arg background)"/>
     <param name="resume" value="$(arg resume)"/>
     <rosparam param="seeds" subst_value="true">$(arg seeds)</rosparam>
     <param name="progress_period" value="$(arg progress_period)"/>

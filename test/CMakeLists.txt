@@ -344,7 +344,7 @@ set_tests_properties(check_older_cpus PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYT
 corimp_pytest(check_experiment_report)  # scripts/experiment_report.py on a synthetic run and a two-cell smoke run
 corimp_gtest(test_experiment_plan corimp_core CLI11::CLI11)  # dims from dims_seed, shards, every setting in its command
 target_include_directories(test_experiment_plan PRIVATE ${PROJECT_SOURCE_DIR}/src/tools)  # train_agent's flags
-corimp_gtest(test_step_priority corimp_core)  # --nice: a step in a session of its own, its autogroup lowered
+corimp_gtest(test_step_priority corimp_core)  # --background: SCHED_IDLE, nice 19, a session of its own
 # A real single-node Slurm (test/slurm_cluster.py: slurmctld + slurmd, every file under the work folder, free
 # ports picked at random: two such clusters run side by side, so no RUN_SERIAL). About 10 s.
 corimp_pytest(check_slurm_cluster)

@@ -2,7 +2,7 @@
 """run_experiment end to end on the smoke preset (two cells: make_dataset, corrupt, CORIMP, TD3+BC, scored
 in MuJoCo): the table and every report figure appear; a re-run needs --resume and then runs nothing;
 SIGKILL to the runner while a cell trains, then --resume, gives the table of an uninterrupted run; a cell
-whose dataset path is bad is reported failed while the others finish; --nice puts the steps at that nice in
+whose dataset path is bad is reported failed while the others finish; --background puts the steps at nice 19 in
 sessions of their own; --dry-run counts the paper preset's cells and writes nothing; and every bad config (unknown key,
 env or method, rate outside [0, 1], too many dims) is one line naming the key, before anything is written."""
 import csv
@@ -106,9 +106,9 @@ def check_kill_and_resume(args, w):
     reference = w("reference")
     runner(args, "--config", config, "--out", reference)
 
-    out = w("killed")  # at low priority too: the same table, and a step in a session of its own still dies
+    out = w("killed")  # in the background too: the same table, and a step in a session of its own still dies
     process = subprocess.Popen([os.path.join(args.bin, "run_experiment"), "--config", config, "--out", out,
-                                "--nice", "19"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                "--background"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 300
     while time.time() < deadline:  # until an agent has evaluated twice: mid-training
         curves = glob.glob(os.path.join(out, "runs", "*", "curve.csv"))
@@ -121,7 +121,7 @@ def check_kill_and_resume(args, w):
     process.wait()
     steps = [(pid, seen) for pid, seen in steps if seen]  # one may have ended in between
     check(steps and all(seen == (19, True) for _, seen in steps),
-          f"--nice 19: steps as (nice, own session): {steps}")
+          f"--background: steps as (nice, own session): {steps}")
     deadline = time.time() + 60
     while processes_using(out) and time.time() < deadline:
         time.sleep(0.1)  # its steps notice the runner died, checkpoint and stop
@@ -132,7 +132,7 @@ def check_kill_and_resume(args, w):
     check("resumed" in logs, "no training resumed from its checkpoint")
     check(compared(table(out)) == compared(table(reference)),
           f"killed + resumed:\n{compared(table(out))}\nuninterrupted:\n{compared(table(reference))}")
-    print(f"--nice 19 ({len(steps)} step processes at nice 19 in their own sessions), SIGKILL mid-training, "
+    print(f"--background ({len(steps)} step processes at nice 19 in their own sessions), SIGKILL mid-training, "
           "then --resume: the uninterrupted table: ok")
     return config, reference
 
@@ -219,10 +219,10 @@ def check_dry_run(args, w):
     bad = runner(args, "--config", paper, "--out", out, "--dry-run", "--seeds", "1,9", expect=1)
     check(len(bad.stderr.strip().splitlines()) == 1 and "seed 9 is in no grid" in bad.stderr,
           f"--seeds 1,9: {bad.stderr!r}")
-    slurm_nice = runner(args, "--config", paper, "--out", out, "--dry-run", "--backend", "slurm", "--nice", "5",
-                        expect=1)
-    check(len(slurm_nice.stderr.strip().splitlines()) == 1 and "--nice is for the local backend" in slurm_nice.stderr,
-          f"--nice on Slurm: {slurm_nice.stderr!r}")
+    on_slurm = runner(args, "--config", paper, "--out", out, "--dry-run", "--backend", "slurm", "--background",
+                      expect=1)
+    check(len(on_slurm.stderr.strip().splitlines()) == 1 and "--background is for the local backend" in on_slurm.stderr,
+          f"--background on Slurm: {on_slurm.stderr!r}")
     print("--dry-run on the paper preset: 2352 cells, 2088 trainings, 784 cells of --seeds 1, nothing written: ok")
     # The other long presets, as their headers and the README count them. quick, per seed: fig8 3 envs x 10 methods
     # (oracle, zero, mean, hold_last, interpolate, mice, knn, corimp, corimp_ctx, discard), iql 3 x 4, fig7 3 x 5

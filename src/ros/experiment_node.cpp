@@ -16,7 +16,7 @@ void ExperimentNode::loadParams(ParamReader& params) {
   params.read("out_dir", options_.out_dir);
   params.read("backend", options_.backend);
   params.read("jobs", options_.jobs);
-  params.read("nice", options_.nice);
+  params.read("background", options_.background);
   params.read("resume", options_.resume);
   std::vector<int> seeds;
   params.read("seeds", seeds);

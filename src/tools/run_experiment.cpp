@@ -24,10 +24,9 @@ int main(int argc, char** argv) {
       ->default_val("local");
   app.add_option("--jobs", options.jobs, "local: steps run at once (default: one per core)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--nice", options.nice,
-                 "local: run the steps at this nice (1-19), each in a session of its own with its autogroup "
-                 "lowered too, so other work on the machine keeps the cores")
-      ->check(CLI::Range(0, 19));
+  app.add_flag("--background", options.background,
+               "local: run the steps at nice 19, each in a session of its own whose autogroup is at nice 19 too, "
+               "so the run can go on beside other work (ROS nodes included)");
   app.add_option("--seeds", options.seeds,
                  "run only these of the grids' seeds, e.g. 3,4 (a shard; experiment_report.py merges the folders)")
       ->delimiter(',');

@@ -16,7 +16,7 @@ struct RunnerOptions {
   std::string out_dir;
   std::string backend = "local";  ///< local | slurm
   int jobs = 0;                   ///< local: steps at once; 0 = one per core
-  int nice = 0;                   ///< local: 1-19 runs the steps at low priority (SpawnOptions::nice)
+  bool background = false;        ///< local: steps at nice 19 in sessions of their own (SpawnOptions::background)
   bool resume = false;            ///< continue the run in out_dir (finished steps are kept)
   std::vector<unsigned> seeds;    ///< only these of the grids' seeds (a shard); empty = every seed
   ToolPaths tools;

@@ -8,8 +8,8 @@ namespace corimp::experiment {
 class LocalBackend : public Backend {
  public:
   /// `runner`: the run_experiment executable; each step process gets OMP_NUM_THREADS=threads_per_job and,
-  /// if `nice` > 0, runs at that nice in a session of its own (SpawnOptions::nice).
-  LocalBackend(std::string runner, int jobs, int threads_per_job, int nice = 0);
+  /// with `background`, runs at nice 19 in a session of its own (SpawnOptions::background).
+  LocalBackend(std::string runner, int jobs, int threads_per_job, bool background = false);
   std::string name() const override { return "local"; }
   void run(const Plan& plan, const std::vector<std::string>& pending, RunMonitor& monitor) override;
 
@@ -17,7 +17,7 @@ class LocalBackend : public Backend {
   std::string runner_;
   int jobs_;
   int threadsPerJob_;
-  int nice_;
+  bool background_;
 };
 
 }  // namespace corimp::experiment

@@ -14,10 +14,11 @@ struct SpawnOptions {
   std::map<std::string, std::string> env;  ///< set in the child's environment
   std::string log_path;                    ///< stdout and stderr appended here; empty = inherited
   bool die_with_parent = false;            ///< the child gets SIGTERM if the launching process dies
-  /// > 0: the child runs at this nice value in a session of its own, whose autogroup gets the same nice. Under
-  /// autogroup scheduling (sched(7)) a nice value counts only within its session, and roslaunch starts every
-  /// node in a session of its own, so nice alone would leave the child competing with them as an equal.
-  int nice = 0;
+  /// true: the child runs at nice 19 in a session of its own whose autogroup is at nice 19 too. Under autogroup
+  /// scheduling (sched(7)) a nice counts only within its session, and roslaunch starts every node in a session
+  /// of its own, so nice alone leaves the child an equal of every node (bench/background_load.py measures it;
+  /// SCHED_IDLE on top made the nodes' wake-ups later there, so it is not used).
+  bool background = false;
 };
 
 /// Starts argv[0] (a path) with `argv`; Error if it cannot be started.

@@ -193,9 +193,8 @@ std::string minutes(double seconds) {
 ExperimentRunner::ExperimentRunner(RunnerOptions options) : options_(std::move(options)) {
   if (options_.backend != "local" && options_.backend != "slurm")
     throw Error("--backend: '" + options_.backend + "' is not a backend (local or slurm)");
-  if (options_.nice < 0 || options_.nice > 19) throw Error("--nice: " + std::to_string(options_.nice) + " is not 0-19");
-  if (options_.nice > 0 && options_.backend != "local")
-    throw Error("--nice is for the local backend: on Slurm, give the partition or sbatch its priority");
+  if (options_.background && options_.backend != "local")
+    throw Error("--background is for the local backend: on Slurm, the partition and sbatch set the priority");
   spec_ = loadExperimentSpec(options_.config_path, options_.envs);
   if (!options_.seeds.empty()) keepSeeds(spec_, options_.seeds);
   if (options_.jobs <= 0) options_.jobs = std::max(1u, std::thread::hardware_concurrency() / spec_.threads_per_job);
@@ -251,7 +250,8 @@ int ExperimentRunner::run(const ProgressHooks<Progress>& progress) {
   if (options_.backend == "slurm")
     backend = std::make_unique<SlurmBackend>(options_.runner_path, spec_.slurm, spec_.threads_per_job);
   else
-    backend = std::make_unique<LocalBackend>(options_.runner_path, options_.jobs, spec_.threads_per_job, options_.nice);
+    backend =
+        std::make_unique<LocalBackend>(options_.runner_path, options_.jobs, spec_.threads_per_job, options_.background);
 
   Monitor monitor(plan_, run_info, options_.backend == "slurm" ? static_cast<int>(pending.size()) : options_.jobs,
                   progress);

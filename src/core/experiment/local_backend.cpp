@@ -16,11 +16,11 @@
 
 namespace corimp::experiment {
 
-LocalBackend::LocalBackend(std::string runner, int jobs, int threads_per_job, int nice)
+LocalBackend::LocalBackend(std::string runner, int jobs, int threads_per_job, bool background)
     : runner_(std::move(runner)),
       jobs_(std::max(1, jobs)),
       threadsPerJob_(std::max(1, threads_per_job)),
-      nice_(std::clamp(nice, 0, 19)) {}
+      background_(background) {}
 
 void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending, RunMonitor& monitor) {
   // failed: failed, or will never run because a dependency failed
@@ -29,8 +29,8 @@ void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending
   SpawnOptions options;
   options.env = {{"OMP_NUM_THREADS", std::to_string(threadsPerJob_)},
                  {"OPENBLAS_NUM_THREADS", std::to_string(threadsPerJob_)}};
-  options.die_with_parent = true;  // a killed runner takes its steps with it (they keep their checkpoints)
-  options.nice = nice_;  // steps in a session of their own miss the terminal's Ctrl-C: the SIGTERM below tells them
+  options.die_with_parent = true;    // a killed runner takes its steps with it (they keep their checkpoints)
+  options.background = background_;  // in a session of their own they miss the terminal's Ctrl-C: see the SIGTERM
   bool stopping = false;
   auto last_tick = std::chrono::steady_clock::now();
 

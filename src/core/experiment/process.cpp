@@ -38,20 +38,16 @@ std::vector<char*> cArgs(const std::vector<std::string>& argv) {
   _exit(127);
 }
 
-/// In the child, after fork: a session of its own at `nice`, so that its autogroup can be lowered without
-/// lowering the launching terminal's. Best effort: without autogroup scheduling the file is absent, and a
-/// nice below the inherited one is refused to a user; either way the child still runs.
-void lowerPriority(int nice) {
+/// In the child, after fork (plain system calls only): SpawnOptions::background. The session of its own lets
+/// its autogroup be lowered without lowering the launching terminal's. Best effort: without autogroup scheduling
+/// the file is absent; the child runs either way.
+void moveToBackground() {
   setsid();
-  setpriority(PRIO_PROCESS, 0, nice);
+  setpriority(PRIO_PROCESS, 0, 19);
   const int autogroup = open("/proc/self/autogroup", O_WRONLY | O_CLOEXEC);
   if (autogroup < 0) return;
-  char text[2];  // 1 to 19; no snprintf between fork and exec
-  int length = 0;
-  if (nice >= 10) text[length++] = static_cast<char>('0' + nice / 10);
-  text[length++] = static_cast<char>('0' + nice % 10);
-  if (write(autogroup, text, static_cast<std::size_t>(length)) < 0) {
-    // refused (e.g. a lower nice than the session had): the process nice above still applies within it
+  if (write(autogroup, "19", 2) < 0) {
+    // refused: the process nice still applies within the session
   }
   close(autogroup);
 }
@@ -75,7 +71,7 @@ pid_t spawnProcess(const std::vector<std::string>& argv, const SpawnOptions& opt
     }
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
-    if (options.nice > 0) lowerPriority(options.nice);
+    if (options.background) moveToBackground();
     if (log >= 0) {
       dup2(log, STDOUT_FILENO);
       dup2(log, STDERR_FILENO);
