@@ -17,6 +17,9 @@
        doc="steps of the dropper's mask; the converted bag's rows give its steps the drops corrupt_dataset gives the rows
             (a burst mask draws one dim's steps after the other's, so another horizon drops other steps of the second)"/>
   <arg name="imputer_config" default="$(find corimp)/config/franka_imputer.yaml"/>
+  <arg name="queue_size" default="50"
+       doc="imputer_node's input queue, over the robot config's: a replay scores every step, so a node descheduled
+            for up to ~1 s catches up on each (on the robot a few are kept: a controller wants the newest)"/>
   <arg name="monitor_config" default="$(find corimp)/config/franka_monitor.yaml"/>
   <!-- the missing spec (config/dropper.yaml's keys): which dims, how -->
   <arg name="pattern" default="block" doc="block | entry | burst"/>
@@ -53,6 +56,7 @@
     <rosparam command="load" file="$(arg imputer_config)"/>
     <param name="model_file" value="$(arg model_file)"/>
     <param name="context_mode" value="$(arg context_mode)"/>
+    <param name="queue_size" value="$(arg queue_size)" type="int"/>
   </node>
 
   <node if="$(arg monitor)" pkg="corimp" type="repair_monitor" name="repair_monitor" output="screen"

@@ -274,6 +274,8 @@ endforeach()
 # The 6-DoF arm's bag: its driver's /joint_state names no joint, so dropper, imputer_node and monitor read the
 # fields in order (joints_by_index, config/ur6dof_*.yaml). One bag, so corimp_ctx (context: the positions at the
 # step, causal) is fitted on the bag it repairs: this checks the nameless chain end to end, not a held-out repair.
+# Mid-bag the test stops imputer_node for 0.15 s (7 steps at 49.5 Hz; this 2-vCPU VM descheduled a node for ~0.1 s
+# now and then): the node must catch up on every step it missed (real_replay.launch's queue_size).
 set(CORIMP_UR6DOF_BAG ${PROJECT_SOURCE_DIR}/../shared/data/real/ur6dof_gpmpc_acc_twobag_r1.bag)
 add_test(NAME ros_real_replay_model_ur6dof
          COMMAND env REAL_METHOD=corimp_ctx REAL_TRAIN_BAGS=${CORIMP_UR6DOF_BAG}
@@ -286,7 +288,7 @@ add_test(NAME ros_real_replay_ur6dof
                  --results-filename real_replay_ur6dof.xml --results-base-dir ${CATKIN_TEST_RESULTS_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR}/ros/real_replay.test bag:=${CORIMP_UR6DOF_BAG}
                  model_file:=${CORIMP_REAL_DIR}/ur6dof/model-corimp_ctx-state.h5 context_mode:=causal
-                 robot:=ur6dof topic:=/joint_state dim_list:=[0,1] drop_rate:=0.5
+                 robot:=ur6dof topic:=/joint_state dim_list:=[0,1] drop_rate:=0.5 stall_seconds:=0.15
                  max_rmse:=0.3)  # offline on the same bag and mask 0.273 (hold-last 0.512, zero-fill 1.368)
 set_tests_properties(ros_real_replay_ur6dof PROPERTIES FIXTURES_REQUIRED real_model_ur6dof
                      TIMEOUT 90 RUN_SERIAL TRUE LABELS wall_clock)

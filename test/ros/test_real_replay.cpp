@@ -2,32 +2,63 @@
 // imputer_node): every message of the bag gets exactly one repaired output carrying its stamp, nothing published is
 // NaN, observed torques pass through bit for bit, and the repaired RMSE on the dropped channels beats zero-fill and
 // stays below a bound measured on this bag (docs/results/real/live.md). A RepairMonitor inside the test pairs the
-// repairs with the dropper's truth by stamp.
+// repairs with the dropper's truth by stamp. With stall_seconds, the test stops imputer_node (SIGSTOP) for that long
+// mid-bag, as a loaded machine deschedules it now and then: no step may be lost for it.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include <signal.h>
+
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
+#include <thread>
 
 #include "corimp/ros/repair_monitor.h"
 
 namespace corimp {
 namespace {
 
+/// The pid of the process roslaunch started as node `name` (its argv holds __name:=name), or -1.
+pid_t nodePid(const std::string& name) {
+  const std::string arg = "__name:=" + name;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "cmdline", std::ios::binary);
+    const std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (cmdline.find(arg + '\0') != std::string::npos) return static_cast<pid_t>(std::stol(pid));
+  }
+  return -1;
+}
+
+/// Stops node `name` for `seconds` (SIGSTOP, then SIGCONT): the node is descheduled, its input piles up.
+bool stallNode(const std::string& name, double seconds) {
+  const pid_t pid = nodePid(name);
+  if (pid <= 0 || kill(pid, SIGSTOP) != 0) return false;
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  return kill(pid, SIGCONT) == 0;
+}
+
 TEST(RealReplay, EveryStepRepairedOnceByStampAndBetterThanZeroFill) {
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
   std::string bagPath, topic = "/franka_state_controller/joint_states", mode = "causal";
-  double maxRmse = 0.0, seconds = 40.0;
+  double maxRmse = 0.0, seconds = 40.0, stallSeconds = 0.0;
+  int stallAtStep = 600;
   ASSERT_TRUE(pnh.getParam("bag", bagPath));
   ASSERT_TRUE(pnh.getParam("max_rmse", maxRmse));
   pnh.param("topic", topic, topic);
   pnh.param("context_mode", mode, mode);
   pnh.param("seconds", seconds, seconds);
+  pnh.param("stall_seconds", stallSeconds, stallSeconds);
+  pnh.param("stall_at_step", stallAtStep, stallAtStep);
 
   // the steps of the bag, by stamp
   std::map<ros::Time, int> repairsOf;
@@ -60,10 +91,18 @@ TEST(RealReplay, EveryStepRepairedOnceByStampAndBetterThanZeroFill) {
 
   // until every step is answered (delayed: the last row goes out when its s_{t+1} is overdue) or time is up
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  bool stalled = false;
   while (ros::ok() && ros::WallTime::now() < end && answeredSteps < repairsOf.size()) {
     ros::spinOnce();
+    if (stallSeconds > 0.0 && !stalled && answeredSteps >= static_cast<std::uint64_t>(stallAtStep)) {
+      ASSERT_TRUE(stallNode("imputer_node", stallSeconds)) << "no imputer_node process to stall";
+      std::printf("real_replay: imputer_node stopped for %.3f s after %llu answered steps\n", stallSeconds,
+                  static_cast<unsigned long long>(answeredSteps));
+      stalled = true;
+    }
     ros::WallDuration(0.001).sleep();
   }
+  EXPECT_EQ(stalled, stallSeconds > 0.0) << "the bag ended before step " << stallAtStep;
   ros::WallTime settle = ros::WallTime::now() + ros::WallDuration(0.5);  // a duplicate would come now
   while (ros::ok() && ros::WallTime::now() < settle) {
     ros::spinOnce();
