@@ -11,6 +11,7 @@
 
 #include <signal.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>

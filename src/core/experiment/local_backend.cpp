@@ -29,8 +29,9 @@ void LocalBackend::run(const Plan& plan, const std::vector<std::string>& pending
   SpawnOptions options;
   options.env = {{"OMP_NUM_THREADS", std::to_string(threadsPerJob_)},
                  {"OPENBLAS_NUM_THREADS", std::to_string(threadsPerJob_)}};
-  options.die_with_parent = true;    // a killed runner takes its steps with it (they keep their checkpoints)
-  options.background = background_;  // in a session of their own they miss the terminal's Ctrl-C: see the SIGTERM
+  options.die_with_parent = true;  // a killed runner takes its steps with it (they keep their checkpoints)
+  // Steps in a session of their own miss the terminal's Ctrl-C; the SIGTERM of a stop below still reaches them.
+  options.background = background_;
   bool stopping = false;
   auto last_tick = std::chrono::steady_clock::now();
 
