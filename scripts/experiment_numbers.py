@@ -12,6 +12,7 @@ import csv
 import glob
 import itertools
 import json
+import math
 import sys
 
 import numpy as np
@@ -98,6 +99,13 @@ def rank_verdict(rho, p, seeds):
     return "unsettled" if seeds < MIN_SEEDS or p >= 0.05 else "supported" if rho < 0 else "contradicted"
 
 
+def floor_of_p(imputers):
+    """What the exact test cannot show with so few imputers: its smallest two-sided p is that of a perfect ranking,
+    2 of the n! orderings."""
+    floor = 2.0 / math.factorial(imputers)
+    return f"; with {imputers} imputers p cannot go below {floor:.3f}" if floor >= 0.05 else ""
+
+
 def rmse_and_score(rows):
     """Spearman's rho of mean RMSE and mean score across the imputers (the imputer is the unit; seeds averaged),
     per dataset with its exact permutation p, and over all datasets together: the mean of their rhos, tested by
@@ -118,7 +126,7 @@ def rmse_and_score(rows):
         print(f"TD3+BC {name}: Spearman rho {rho:.2f} (exact p = {p:.3f}) over {len(methods)} imputers, "
               f"{seeds}+ seeds each; RMSE", {m: round(float(r), 3) for m, r in zip(methods, rmse)})
     verdicts = {name: (rank_verdict(rho, p, seeds),
-                       f"rho {rho:.2f}, exact p = {p:.3f} over {n} imputers ({seeds}+ seeds each)")
+                       f"rho {rho:.2f}, exact p = {p:.3f} over {n} imputers ({seeds}+ seeds each)" + floor_of_p(n))
                 for name, (rho, p, n, seeds, _, _) in per_dataset.items()}
     if len(per_dataset) > 1:
         rng = np.random.default_rng(0)

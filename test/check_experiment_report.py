@@ -470,8 +470,8 @@ def check_claims(w):
           sections["zero"])
     check("td3bc hopper-medium: supported; corimp 95% [" in sections["near"], sections["near"])
     check("td3bc hopper-medium: contradicted; zero 19%" in sections["collapse"], sections["collapse"])
-    check("td3bc hopper-medium: unsettled; rho -1.00, exact p = 0.083 over 4 imputers (3+ seeds each)" in
-          sections["rmse"], sections["rmse"])
+    check("td3bc hopper-medium: unsettled; rho -1.00, exact p = 0.083 over 4 imputers (3+ seeds each); with 4 "
+          "imputers p cannot go below 0.083" in sections["rmse"], sections["rmse"])
     check("td3bc all datasets: unsettled" in sections["rmse"] and "(1+ seeds per imputer)" in sections["rmse"],
           sections["rmse"])
     check(re.search(r"zero 19% \[\d+, \d+\], n=3, Welch \[-\d+\.\d, -\d+\.\d\] points", sections["zero"]),
