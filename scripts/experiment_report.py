@@ -450,8 +450,8 @@ def fig6(cells, paper, path, drawn):
         for env, label in series:
             color = {"halfcheetah": "tab:blue", "walker2d": "tab:green", "hopper": "tab:red"}[env]
             zero = 0
-            for method, ls in (("zero", "-"), ("corimp", "--")):
-                n = errorline(axes, groups, label, method, fixed, vary, color=color, ls=ls, marker="o",
+            for method, ls, marker in (("zero", "-", "o"), ("corimp", "--", "s")):  # one rate draws no line
+                n = errorline(axes, groups, label, method, fixed, vary, color=color, ls=ls, marker=marker,
                               label=f"{label} {LABEL[method]}")
                 drawn["points"] += n
                 zero = zero or (n if method == "zero" else 0)
