@@ -10,8 +10,9 @@ thread: a training's inner loop) runs:
 - `autogroup`: nice 19 in a session of its own whose autogroup is at nice 19 too,
   what `run_experiment --background` gives its steps;
 - `idle`: that, and SCHED_IDLE (sched(7): "for running very low priority background jobs").
-Prints a Markdown table, the modes --repeat times in turn: per mode, the wake-ups, the worst lateness, the 99.9th percentile, how many were later
-than 20 ms (a ROS step at 50 Hz), and what the load got done (GEMMs per second, all cores).
+Prints a Markdown table, the modes --repeat times in turn: per mode, the wake-ups, the worst lateness, the 99.9th
+percentile, how many were later than 20 ms (a ROS step at 50 Hz), and what the load got done (GEMMs per second, all
+cores).
 
     /usr/bin/python3 bench/background_load.py --seconds 20 --repeat 3
 """
@@ -86,15 +87,10 @@ def run_mode(mode, args):
 
 def cpu_name():
     with open("/proc/cpuinfo") as f:
-        for line in f:
-            if line.startswith("model name"):
-                name = line.split(":", 1)[1].strip()
-                break
-        else:
-            name = platform.processor()
-    with open("/proc/cpuinfo") as f:
-        avx512 = "avx512f" in f.read()
-    return f"{name}, {'AVX-512' if avx512 else 'AVX2 only'}, {os.cpu_count()} cores"
+        info = f.read()
+    name = next((line.split(":", 1)[1].strip() for line in info.splitlines() if line.startswith("model name")),
+                platform.processor())
+    return f"{name}, {'AVX-512' if 'avx512f' in info else 'AVX2 only'}, {os.cpu_count()} cores"
 
 
 def main():
