@@ -2,8 +2,9 @@
 """The numbers the README's Experiments section quotes, from a committed quick-preset results folder (its
 report/report.json and shards/seed*/results.csv): the TD3+BC / IQL table at 2 dims / rate 0.7 (mean ± std, the row's
 best in bold), every percent of the oracle with its interval, the Spearman correlation of RMSE and score across the
-imputers, the Fig. 7 RMSE order per rate, the lowest hopper seed and the ROS dataset's scores, and the verdict on each
-of the paper's claims by the rules in CLAIMS. Works on any such folder (quick-5seeds, converged); a section with
+imputers, percent of the oracle along the training (from the committed learning curves), the Fig. 7 RMSE order per
+rate, the lowest hopper seed and the ROS dataset's scores, and the verdict on each of the paper's claims by the rules
+in CLAIMS. Works on any such folder (quick-5seeds, converged); a section with
 nothing to read in the folder prints nothing.
     scripts/experiment_numbers.py docs/results/quick-5seeds
     scripts/experiment_numbers.py docs/results/converged"""
@@ -13,10 +14,14 @@ import glob
 import itertools
 import json
 import math
+import os
 import sys
 
 import numpy as np
 from scipy.stats import t as student_t
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # also when a test loads this file by its path
+import report_stats  # noqa: E402
 
 METHODS = ["oracle", "zero", "mean", "hold_last", "interpolate", "mice", "knn", "corimp", "corimp_ctx", "discard"]
 PAPER_IMPUTERS = ["zero", "mean", "mice", "knn", "corimp"]
@@ -139,7 +144,8 @@ def rmse_and_score(rows):
         p = float((np.sum(np.abs(null) >= abs(observed) - 1e-12) + 1) / (null.size + 1))  # never 0 from draws
         print(f"TD3+BC, {len(per_dataset)} datasets together: mean rho {observed:.2f} (permutation p = {p:.4f})")
         seeds = min(v[3] for v in per_dataset.values())
-        verdicts["all datasets"] = (rank_verdict(observed, p, seeds), f"mean rho {observed:.2f}, permutation p = {p:.4f} over "
+        verdicts["all datasets"] = (rank_verdict(observed, p, seeds),
+                                    f"mean rho {observed:.2f}, permutation p = {p:.4f} over "
                                     f"{len(per_dataset)} datasets ({seeds}+ seeds per imputer)")
     return verdicts
 
@@ -191,6 +197,47 @@ def claims(aggregates, rmse_verdicts):
         print(f"  td3bc {name}: {word}; {text}")
 
 
+# Windows of a learning curve (updates, both ends included): each training's mean evaluation there. 10k-20k is centred
+# on the quick preset's 15k updates; 250k-300k is the converged preset's last evaluations.
+WINDOWS = [(10000, 20000), (50000, 100000), (150000, 200000), (250000, 300000)]
+
+
+def along_training(folder, rows):
+    """Percent of the oracle (IQM over seeds, 95% bootstrap interval) in each WINDOWS span of the TD3+BC learning
+    curves at 2 dims / rate 0.7: whether a repair falls behind the oracle early or only once the oracle learns on.
+    A training's curve is shards/seed<N>/runs/<its agent folder>/curve.csv."""
+    scores = collections.defaultdict(lambda: collections.defaultdict(list))  # (dataset, window) -> method -> [score]
+    sizes = collections.Counter((r["env"], r["quality"]) for r in {(r["env"], r["quality"], r["dataset_size"]): r
+                                                                       for r in rows}.values())
+    for r in rows:
+        at_07 = r["method"] == "oracle" or (r["dim_count"] == "2" and r["rate"] == "0.7" and r["pattern"] == "block")
+        if not (r["agent"] == "td3bc" and at_07 and r["agent_dir"] and r["status"] == "done"):
+            continue
+        found = glob.glob(f"{folder}/shards/seed*/runs/{r['agent_dir'].rstrip('/').split('/')[-1]}/curve.csv")
+        if not found:
+            continue
+        with open(found[0], newline="") as f:
+            curve = [(int(c["updates"]), float(c["eval_normalized_mean"])) for c in csv.DictReader(f)]
+        for low, high in WINDOWS:
+            inside = [score for updates, score in curve if low <= updates <= high]
+            if inside:
+                name = f"{r['env']}-{r['quality']}" + (f" ({int(r['dataset_size']):,} rows)"
+                                                       if sizes[(r["env"], r["quality"])] > 1 else "")
+                scores[(name, (low, high))][r["method"]].append(np.mean(inside))
+    for (dataset, (low, high)), per_method in sorted(scores.items()):
+        oracle = report_stats.aggregate(per_method.get("oracle", []))
+        if oracle is None:
+            continue
+        parts = [f"oracle {oracle.mean:.1f}"]
+        for method in METHODS[1:]:
+            ours = report_stats.aggregate(per_method.get(method, []))
+            percent = report_stats.percent_of_oracle(ours, oracle)
+            if percent:
+                seeds = "" if ours.n == oracle.n else f" (n={ours.n})"
+                parts.append(f"{method} {ours.mean:.1f}{seeds}: {percent[0]:.0f}% [{percent[1]:.0f}, {percent[2]:.0f}]")
+        print(f"td3bc {dataset} at {low // 1000}k-{high // 1000}k updates (n={oracle.n}): " + ", ".join(parts))
+
+
 def rmse_order(rows):
     for env in ["halfcheetah", "walker2d", "hopper"]:
         for rate in ["0.1", "0.3", "0.5", "0.7", "0.9"]:
@@ -218,6 +265,7 @@ def main():
     percents(aggregates)
     print()
     rmse_verdicts = rmse_and_score(rows)
+    along_training(folder, rows)
     rmse_order(rows)
     hopper = [float(r["final_score"]) for r in rows if r["env"] == "hopper" and r["grid"] == "fig8" and
               r["final_score"] and r["method"] not in ("mean", "hold_last")]

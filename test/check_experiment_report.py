@@ -447,7 +447,8 @@ def check_claims(w):
     """scripts/experiment_numbers.py's verdicts on a three-seed folder laid out as docs/results/converged (shards and
     report/), by hand: hopper's zero keeps 12 / 62 = 19% (supported: costs most), CORIMP 59 / 62 = 95% (near: supported;
     collapse: contradicted by it); walker2d has one seed, so every verdict there is unsettled; four imputers in the
-    order of their RMSE give rho -1 with the exact p = 2 / 4! = 0.083, which settles nothing."""
+    order of their RMSE give rho -1 with the exact p = 2 / 4! = 0.083, which settles nothing; the learning curves'
+    windows give percent of the oracle along the training, and a window with no evaluation in it prints nothing."""
     folder = w("claims")
     scores = {"oracle": [60.0, 62.0, 64.0], "zero": [10.0, 12.0, 14.0], "knn": [30.0, 31.0, 32.0],
               "corimp": [58.0, 59.0, 60.0], "corimp_ctx": [61.0, 62.0, 63.0]}
@@ -456,6 +457,14 @@ def check_claims(w):
     for seed in range(3):
         rows = [cell(f"hop-{m}-s{seed}", "hopper", m, seed=seed, dims=(0, 1), score=v[seed], rmse=rmse.get(m))
                 for m, v in scores.items()]
+        for row in rows:  # learning curves: at 10k-20k updates every method is at half its final score
+            row["agent_dir"] = f"/gone/runs/{row['cell']}"
+            curve = os.path.join(folder, "shards", f"seed{seed}", "runs", row["cell"], "curve.csv")
+            os.makedirs(os.path.dirname(curve))
+            with open(curve, "w") as f:
+                f.write("updates,eval_normalized_mean\n" + "".join(
+                    f"{updates},{row['final_score'] * (0.5 if updates <= 20000 else 1.0)}\n"
+                    for updates in (5000, 10000, 15000, 20000, 25000, 250000, 300000)))
         if seed == 0:
             rows += [cell(f"wk-{m}", "walker2d", m, dims=(0, 1), score=v[0] + 5, rmse=rmse.get(m))
                      for m, v in scores.items()]
@@ -474,6 +483,9 @@ def check_claims(w):
           "imputers p cannot go below 0.083" in sections["rmse"], sections["rmse"])
     check("td3bc all datasets: unsettled" in sections["rmse"] and "(1+ seeds per imputer)" in sections["rmse"],
           sections["rmse"])
+    check("td3bc hopper-medium at 10k-20k updates (n=3): oracle 31.0, zero 6.0: 19% [" in text and
+          "td3bc hopper-medium at 250k-300k updates (n=3): oracle 62.0, zero 12.0: 19% [" in text and
+          "at 50k-100k" not in text and "walker2d-medium at" not in text, text)
     check(re.search(r"zero 19% \[\d+, \d+\], n=3, Welch \[-\d+\.\d, -\d+\.\d\] points", sections["zero"]),
           sections["zero"])
     # the Welch interval's ends are where scipy's Welch test of the shifted scores gives p = 0.05
