@@ -2,10 +2,9 @@
 """The numbers the README's Experiments section quotes, from a committed quick-preset results folder (its
 report/report.json and shards/seed*/results.csv): the TD3+BC / IQL table at 2 dims / rate 0.7 (mean ± std, the row's
 best in bold), every percent of the oracle with its interval, the Spearman correlation of RMSE and score across the
-imputers, percent of the oracle along the training (from the committed learning curves), the Fig. 7 RMSE order per
-rate, the lowest hopper seed and the ROS dataset's scores, and the verdict on each of the paper's claims by the rules
-in CLAIMS. Works on any such folder (quick-5seeds, converged); a section with
-nothing to read in the folder prints nothing.
+imputers, percent of the oracle along the training (report/curves.csv), the Fig. 7 RMSE order per rate, the lowest
+hopper seed and the ROS dataset's scores, and the verdict on each of the paper's claims by the rules in CLAIMS. Works
+on any such folder (quick-5seeds, converged); a section with nothing to read in the folder prints nothing.
     scripts/experiment_numbers.py docs/results/quick-5seeds
     scripts/experiment_numbers.py docs/results/converged"""
 import collections
@@ -202,28 +201,25 @@ def claims(aggregates, rmse_verdicts):
 WINDOWS = [(10000, 20000), (50000, 100000), (150000, 200000), (250000, 300000)]
 
 
-def along_training(folder, rows):
+def along_training(folder):
     """Percent of the oracle (IQM over seeds, 95% bootstrap interval) in each WINDOWS span of the TD3+BC learning
     curves at 2 dims / rate 0.7: whether a repair falls behind the oracle early or only once the oracle learns on.
-    A training's curve is shards/seed<N>/runs/<its agent folder>/curve.csv."""
+    The curves are the report's report/curves.csv (Fig. 10's, every evaluation of every training)."""
+    try:
+        with open(f"{folder}/report/curves.csv", newline="") as f:
+            evaluations = [r for r in csv.DictReader(f) if r["agent"] == "td3bc"]
+    except FileNotFoundError:
+        return
+    curves = collections.defaultdict(list)  # (dataset, method, seed) -> [(updates, score)]
+    for r in evaluations:
+        curves[(short_name(r["dataset"]), r["method"], r["seed"])].append((int(r["updates"]),
+                                                                          float(r["normalized_score"])))
     scores = collections.defaultdict(lambda: collections.defaultdict(list))  # (dataset, window) -> method -> [score]
-    sizes = collections.Counter((r["env"], r["quality"]) for r in {(r["env"], r["quality"], r["dataset_size"]): r
-                                                                       for r in rows}.values())
-    for r in rows:
-        at_07 = r["method"] == "oracle" or (r["dim_count"] == "2" and r["rate"] == "0.7" and r["pattern"] == "block")
-        if not (r["agent"] == "td3bc" and at_07 and r["agent_dir"] and r["status"] == "done"):
-            continue
-        found = glob.glob(f"{folder}/shards/seed*/runs/{r['agent_dir'].rstrip('/').split('/')[-1]}/curve.csv")
-        if not found:
-            continue
-        with open(found[0], newline="") as f:
-            curve = [(int(c["updates"]), float(c["eval_normalized_mean"])) for c in csv.DictReader(f)]
+    for (dataset, method, _), curve in curves.items():
         for low, high in WINDOWS:
             inside = [score for updates, score in curve if low <= updates <= high]
             if inside:
-                name = f"{r['env']}-{r['quality']}" + (f" ({int(r['dataset_size']):,} rows)"
-                                                       if sizes[(r["env"], r["quality"])] > 1 else "")
-                scores[(name, (low, high))][r["method"]].append(np.mean(inside))
+                scores[(dataset, (low, high))][method].append(np.mean(inside))
     for (dataset, (low, high)), per_method in sorted(scores.items()):
         oracle = report_stats.aggregate(per_method.get("oracle", []))
         if oracle is None:
@@ -265,7 +261,7 @@ def main():
     percents(aggregates)
     print()
     rmse_verdicts = rmse_and_score(rows)
-    along_training(folder, rows)
+    along_training(folder)
     rmse_order(rows)
     hopper = [float(r["final_score"]) for r in rows if r["env"] == "hopper" and r["grid"] == "fig8" and
               r["final_score"] and r["method"] not in ("mean", "hold_last")]
